@@ -1,0 +1,110 @@
+cmake_minimum_required(VERSION 3.25)
+project(eigengrasp VERSION 0.1.0 LANGUAGES C CXX
+        DESCRIPTION "Eigengrasp planning with operator targets and confidence")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+option(EIGENGRASP_BUILD_TESTS "Build the tests" ON)
+option(EIGENGRASP_BUILD_BENCH "Build the benchmarks" ON)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+# PCL (later modules) appends its Find modules to CMAKE_MODULE_PATH: always ask for CONFIG packages.
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(embree 3 REQUIRED CONFIG)
+find_package(assimp REQUIRED CONFIG)
+find_package(urdfdom REQUIRED CONFIG)
+find_package(mujoco REQUIRED CONFIG)
+find_package(yaml-cpp REQUIRED CONFIG)
+find_package(nlohmann_json 3 REQUIRED CONFIG)
+find_package(CLI11 REQUIRED CONFIG)
+find_package(spdlog REQUIRED CONFIG)
+find_package(Qhull REQUIRED CONFIG)
+find_package(PNG REQUIRED)
+
+# Warnings as errors for the project's own code only.
+add_library(eigengrasp_warnings INTERFACE)
+target_compile_options(eigengrasp_warnings INTERFACE -Wall -Wextra -Werror)
+
+# Where the CLI and tests find the shipped datasets when run from the build tree.
+set(EIGENGRASP_SOURCE_DATASETS "${CMAKE_CURRENT_SOURCE_DIR}/datasets")
+set(EIGENGRASP_INSTALL_DATASETS "${CMAKE_INSTALL_FULL_DATADIR}/eigengrasp/datasets")
+
+function(eigengrasp_module name)
+  # eigengrasp_module(<name> SOURCES ... PUBLIC_DEPS ... PRIVATE_DEPS ...)
+  cmake_parse_arguments(M "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(eigengrasp_${name} ${M_SOURCES})
+  add_library(eigengrasp::${name} ALIAS eigengrasp_${name})
+  target_include_directories(eigengrasp_${name} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/${name}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(eigengrasp_${name} PUBLIC ${M_PUBLIC_DEPS}
+                        PRIVATE ${M_PRIVATE_DEPS} $<BUILD_INTERFACE:eigengrasp_warnings>)
+  set_target_properties(eigengrasp_${name} PROPERTIES EXPORT_NAME ${name})
+  install(TARGETS eigengrasp_${name} EXPORT eigengraspTargets
+          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(DIRECTORY ${name}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+endfunction()
+
+eigengrasp_module(core
+  SOURCES core/src/error.cpp core/src/transform.cpp core/src/mesh.cpp core/src/mesh_io.cpp
+          core/src/primitives.cpp core/src/scene.cpp core/src/kinematic_tree.cpp
+          core/src/urdf_loader.cpp core/src/mjcf_loader.cpp core/src/renderer.cpp
+          core/src/data_paths.cpp
+  PUBLIC_DEPS Eigen3::Eigen
+  PRIVATE_DEPS embree assimp::assimp urdfdom::urdfdom_model mujoco::mujoco PNG::PNG)
+target_compile_definitions(eigengrasp_core PRIVATE
+  EIGENGRASP_SOURCE_DATASETS="${EIGENGRASP_SOURCE_DATASETS}"
+  EIGENGRASP_INSTALL_DATASETS="${EIGENGRASP_INSTALL_DATASETS}")
+
+eigengrasp_module(hand
+  SOURCES hand/src/eigengrasp_subspace.cpp hand/src/pca.cpp hand/src/hand_model.cpp
+          hand/src/hand_state.cpp hand/src/auto_grasp.cpp hand/src/posture_csv.cpp
+  PUBLIC_DEPS eigengrasp_core
+  PRIVATE_DEPS yaml-cpp)
+
+# The umbrella target: everything a user of the library needs.
+add_library(eigengrasp_eigengrasp INTERFACE)
+add_library(eigengrasp::eigengrasp ALIAS eigengrasp_eigengrasp)
+target_link_libraries(eigengrasp_eigengrasp INTERFACE eigengrasp_core eigengrasp_hand)
+set_target_properties(eigengrasp_eigengrasp PROPERTIES EXPORT_NAME eigengrasp)
+install(TARGETS eigengrasp_eigengrasp EXPORT eigengraspTargets)
+
+# The command-line tool: CLI11 is expensive to compile, so it lives in one TU (cli_main.cpp).
+add_executable(eigengrasp pipelines/cli_main.cpp pipelines/hand_commands.cpp pipelines/json_output.cpp)
+target_link_libraries(eigengrasp PRIVATE eigengrasp::eigengrasp CLI11::CLI11 nlohmann_json::nlohmann_json
+                      yaml-cpp eigengrasp_warnings)
+install(TARGETS eigengrasp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY datasets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/eigengrasp/datasets)
+
+# Package config so find_package(eigengrasp) works from another project.
+install(EXPORT eigengraspTargets NAMESPACE eigengrasp:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/eigengrasp)
+configure_package_config_file(cmake/eigengraspConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/eigengraspConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/eigengrasp)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/eigengraspConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/eigengraspConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/eigengraspConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/eigengrasp)
+
+if(EIGENGRASP_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(EIGENGRASP_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,63 @@
+#pragma once
+/// \file mesh.hpp
+/// A triangle mesh with the derived quantities grasp planning needs (volume, centre of mass, max radius).
+#include <Eigen/Core>
+#include <array>
+#include <vector>
+
+#include "eigengrasp/core/transform.hpp"
+
+namespace eigengrasp {
+
+/// Axis-aligned bounds.
+struct Bounds {
+  Vec3 min{Vec3::Constant(0.0)};
+  Vec3 max{Vec3::Constant(0.0)};
+  Vec3 size() const { return max - min; }
+  Vec3 center() const { return 0.5 * (min + max); }
+};
+
+/// An indexed triangle mesh in metres. Faces are counter-clockwise seen from outside.
+class Mesh {
+public:
+  Mesh() = default;
+  /// Builds a mesh and computes its normals. Throws InvalidArgument on bad indices or non-finite vertices.
+  Mesh(std::vector<Vec3> vertices, std::vector<std::array<int, 3>> faces);
+
+  const std::vector<Vec3>& vertices() const { return vertices_; }
+  const std::vector<std::array<int, 3>>& faces() const { return faces_; }
+  /// Unit face normals (size = faces()).
+  const std::vector<Vec3>& faceNormals() const { return face_normals_; }
+  /// Area-weighted unit vertex normals (size = vertices()).
+  const std::vector<Vec3>& vertexNormals() const { return vertex_normals_; }
+
+  std::size_t numVertices() const { return vertices_.size(); }
+  std::size_t numFaces() const { return faces_.size(); }
+  bool empty() const { return faces_.empty(); }
+
+  Bounds bounds() const;
+  double area() const;
+  /// Signed volume by the divergence theorem (m³); meaningful when closed().
+  double volume() const;
+  /// Centre of mass of the solid of uniform density (divergence theorem); for an open or
+  /// zero-volume mesh, the area-weighted surface centroid.
+  Vec3 centerOfMass() const;
+  /// Largest distance from the centre of mass to a vertex: GraspIt!'s torque scale.
+  double maxRadius() const;
+  /// True if every edge is shared by exactly two faces with opposite orientation.
+  bool closed() const;
+
+  /// The mesh with every vertex mapped by T.
+  Mesh transformed(const Transform& T) const;
+  /// Appends another mesh (for building compound shapes).
+  void append(const Mesh& other);
+
+private:
+  void computeNormals();
+  std::vector<Vec3> vertices_;
+  std::vector<std::array<int, 3>> faces_;
+  std::vector<Vec3> face_normals_;
+  std::vector<Vec3> vertex_normals_;
+};
+
+}  // namespace eigengrasp

@@ -1,0 +1,14 @@
+#pragma once
+/// \file primitives.hpp
+/// Tessellated primitive shapes (URDF and MJCF geometry), centred at the origin, metres.
+#include "eigengrasp/core/mesh.hpp"
+
+namespace eigengrasp {
+
+Mesh makeBox(const Vec3& size);                                    ///< full extents along x, y, z
+Mesh makeSphere(double radius, int rings = 12, int segments = 24);
+Mesh makeCylinder(double radius, double length, int segments = 24);  ///< axis along z
+Mesh makeCapsule(double radius, double length, int segments = 24, int rings = 6);  ///< axis z; length of the cylinder part
+Mesh makeEllipsoid(const Vec3& radii, int rings = 12, int segments = 24);
+
+}  // namespace eigengrasp
