@@ -1,1 +1,75 @@
-int main(){return 0;}
+// eigengrasp: the command-line tool. One subcommand per job; errors are one line on stderr, exit code 2.
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+
+#include "commands.hpp"
+#include "eigengrasp/core/error.hpp"
+
+int main(int argc, char** argv) {
+  using namespace eigengrasp::cli;
+  CLI::App app{"eigengrasp: dexterous grasp planning in eigengrasp space (units: metres, radians)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "eigengrasp 0.1.0");
+
+  auto* hand = app.add_subcommand("hand", "Inspect and render hand models");
+  hand->require_subcommand(1);
+  HandInfoArgs info;
+  auto* info_cmd = hand->add_subcommand("info", "Print a hand's DOFs, eigengrasps and virtual contacts");
+  info_cmd->add_option("hand", info.hand, "hand name (datasets/hands/<name>) or path to a hand.yaml")->required();
+  info_cmd->add_flag("--json", info.json, "print JSON instead of text");
+
+  HandRenderArgs render;
+  auto* render_cmd = hand->add_subcommand("render", "Render a hand posture to a PNG (four views)");
+  render_cmd->add_option("hand", render.hand, "hand name or path to a hand.yaml")->required();
+  render_cmd->add_option("--amplitudes,-a", render.amplitudes, "eigengrasp amplitudes a1,a2,... (default: origin)")->delimiter(',');
+  render_cmd->add_option("--out,-o", render.out, "output PNG")->capture_default_str();
+  render_cmd->add_option("--size", render.size, "tile size in pixels")->capture_default_str()->check(CLI::Range(16, 4096));
+
+  PcaArgs pca_args;
+  auto* pca_cmd = app.add_subcommand("pca", "Fit eigengrasps to recorded postures (CSV: header of joint names, rows in rad)");
+  pca_cmd->add_option("postures", pca_args.csv, "posture CSV")->required();
+  pca_cmd->add_option("--components,-k", pca_args.components, "number of eigengrasps")->capture_default_str();
+  pca_cmd->add_option("--out,-o", pca_args.out, "output eigengrasp YAML")->capture_default_str();
+
+  AutoGraspArgs ag;
+  auto* ag_cmd = app.add_subcommand("autograsp", "Place a hand before an object, close it to contact, report contacts and render");
+  ag_cmd->add_option("--hand", ag.hand, "hand name or hand.yaml")->capture_default_str();
+  ag_cmd->add_option("--object", ag.object, "object name (datasets/objects/<name>) or mesh file (metres)")->capture_default_str();
+  ag_cmd->add_option("--amplitudes,-a", ag.amplitudes, "pre-grasp eigengrasp amplitudes (default: origin)")->delimiter(',');
+  ag_cmd->add_option("--approach", ag.approach, "approach direction in the object frame x,y,z")->delimiter(',')->expected(3);
+  ag_cmd->add_option("--roll", ag.roll, "roll about the approach direction, rad")->capture_default_str();
+  ag_cmd->add_option("--standoff", ag.standoff, "gap between the hand's approach point and the object, m")->capture_default_str();
+  ag_cmd->add_option("--out,-o", ag.out, "output PNG (empty: no picture)")->capture_default_str();
+  ag_cmd->add_option("--json", ag.json, "write the result as JSON to this file ('-' for stdout)");
+  ag_cmd->add_option("--size", ag.size, "tile size in pixels")->capture_default_str()->check(CLI::Range(16, 4096));
+
+  MeshInfoArgs mesh;
+  auto* mesh_cmd = app.add_subcommand("mesh", "Load a mesh and print what was found (triangles, closed, volume)");
+  mesh_cmd->add_option("file", mesh.file, "OBJ, STL, PLY, ... file")->required();
+  mesh_cmd->add_option("--scale", mesh.scale, "scale factor to metres (e.g. 0.001 for mm)")->capture_default_str();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "eigengrasp: error: " << e.what() << " (see --help)\n";
+    return 2;
+  }
+  try {
+    if (*info_cmd) return handInfo(info);
+    if (*render_cmd) return handRender(render);
+    if (*pca_cmd) return pca(pca_args);
+    if (*ag_cmd) return autoGraspCommand(ag);
+    if (*mesh_cmd) return meshInfo(mesh);
+  } catch (const std::exception& e) {
+    std::cerr << "eigengrasp: error: " << e.what() << "\n";
+    return 2;
+  }
+  return 2;
+}

@@ -1,1 +1,225 @@
+#include <yaml-cpp/yaml.h>
 
+#include <chrono>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "eigengrasp/core/data_paths.hpp"
+#include "eigengrasp/core/error.hpp"
+#include "eigengrasp/core/mesh_io.hpp"
+#include "eigengrasp/core/renderer.hpp"
+#include "eigengrasp/hand/auto_grasp.hpp"
+#include "eigengrasp/hand/hand_scene.hpp"
+#include "eigengrasp/hand/posture_csv.hpp"
+
+namespace eigengrasp::cli {
+using nlohmann::json;
+
+namespace {
+
+json vec(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+json vec(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+
+Eigen::VectorXd amplitudesOrOrigin(const HandModel& hand, const std::vector<double>& a) {
+  const int b = hand.eigengrasps().dimension();
+  if (a.empty()) return Eigen::VectorXd::Zero(b);
+  if (static_cast<int>(a.size()) != b)
+    throw Error(ErrorCode::InvalidArgument, "--amplitudes",
+                "hand '" + hand.name() + "' has " + std::to_string(b) + " eigengrasps, got " + std::to_string(a.size()) + " amplitudes");
+  Eigen::VectorXd out = Eigen::Map<const Eigen::VectorXd>(a.data(), b);
+  for (int i = 0; i < b; ++i) {
+    requireFinite(out[i], "--amplitudes", "amplitude " + std::to_string(i + 1));
+    const double lo = hand.eigengrasps().amplitudeMin()[i], hi = hand.eigengrasps().amplitudeMax()[i];
+    if (out[i] < lo || out[i] > hi)
+      throw Error(ErrorCode::InvalidArgument, "--amplitudes",
+                  "amplitude " + std::to_string(i + 1) + " = " + std::to_string(out[i]) + " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  }
+  return out;
+}
+
+void writeImage(const Scene& scene, const std::string& out, int size) {
+  savePng(renderViews(scene, standardViews(scene.bounds(), size)), out);
+}
+
+}  // namespace
+
+int handInfo(const HandInfoArgs& args) {
+  const HandModel hand = HandModel::load(resolveHandFile(args.hand));
+  const KinematicTree& tree = hand.tree();
+  json j;
+  j["name"] = hand.name();
+  j["source"] = hand.source().string();
+  j["links"] = tree.links().size();
+  j["palm_link"] = tree.links()[hand.palmLink()].name;
+  j["dofs"] = json::array();
+  for (int d = 0; d < tree.numDofs(); ++d) {
+    const Joint& J = tree.joints()[tree.dofJoint(d)];
+    j["dofs"].push_back({{"name", J.name}, {"type", toString(J.type)}, {"lower", J.lower}, {"upper", J.upper}});
+  }
+  j["mimic_joints"] = json::array();
+  for (std::size_t i = 0; i < tree.joints().size(); ++i) {
+    const Joint& J = tree.joints()[i];
+    if (!J.mimic_joint.empty())
+      j["mimic_joints"].push_back({{"name", J.name}, {"follows", J.mimic_joint}, {"multiplier", J.multiplier}, {"offset", J.offset}});
+  }
+  j["posture_joints"] = hand.postureJoints();
+  const EigengraspSubspace& eg = hand.eigengrasps();
+  j["eigengrasps"] = json::array();
+  for (int i = 0; i < eg.dimension(); ++i)
+    j["eigengrasps"].push_back({{"name", eg.names()[i]}, {"eigenvalue", eg.eigenvalues()[i]}, {"min", eg.amplitudeMin()[i]},
+                                {"max", eg.amplitudeMax()[i]}, {"values", vec(Eigen::VectorXd(eg.basis().row(i).transpose()))}});
+  j["origin"] = vec(eg.origin());
+  j["closing"] = vec(hand.closingDirection());
+  j["virtual_contacts"] = json::array();
+  for (const auto& vc : hand.contacts())
+    j["virtual_contacts"].push_back({{"link", tree.links()[vc.link].name}, {"position", vec(vc.position)}, {"normal", vec(vc.normal)}, {"mu", vc.mu}});
+  if (args.json) {
+    std::cout << j.dump(2) << "\n";
+    return 0;
+  }
+  std::cout << "hand " << hand.name() << "  (" << hand.source().string() << ")\n"
+            << "  links: " << tree.links().size() << ", palm: " << j["palm_link"].get<std::string>() << "\n"
+            << "  DOFs: " << tree.numDofs() << " independent, " << j["mimic_joints"].size() << " mimic\n";
+  for (const auto& d : j["dofs"])
+    std::cout << "    " << d["name"].get<std::string>() << " (" << d["type"].get<std::string>() << ") ["
+              << d["lower"].get<double>() << ", " << d["upper"].get<double>() << "]\n";
+  for (const auto& m : j["mimic_joints"])
+    std::cout << "    " << m["name"].get<std::string>() << " = " << m["multiplier"].get<double>() << " * "
+              << m["follows"].get<std::string>() << " + " << m["offset"].get<double>() << "\n";
+  std::cout << "  eigengrasps: " << eg.dimension() << " over " << hand.postureSize() << " posture joints\n";
+  for (const auto& e : j["eigengrasps"])
+    std::cout << "    " << e["name"].get<std::string>() << ": eigenvalue " << e["eigenvalue"].get<double>() << ", amplitude ["
+              << e["min"].get<double>() << ", " << e["max"].get<double>() << "]\n";
+  std::cout << "  virtual contacts: " << hand.contacts().size() << "\n";
+  for (const auto& c : j["virtual_contacts"])
+    std::cout << "    " << c["link"].get<std::string>() << "  p=" << c["position"].dump() << "  n=" << c["normal"].dump()
+              << "  mu=" << c["mu"].get<double>() << "\n";
+  return 0;
+}
+
+int handRender(const HandRenderArgs& args) {
+  const HandModel hand = HandModel::load(resolveHandFile(args.hand));
+  HandState state(hand);
+  state.setAmplitudes(amplitudesOrOrigin(hand, args.amplitudes));
+  HandScene hs = HandScene::build(hand, nullptr, Transform::Identity(), true);
+  hs.update(state);
+  writeImage(hs.scene, args.out, args.size);
+  std::cout << "wrote " << args.out << "\n";
+  return 0;
+}
+
+int pca(const PcaArgs& args) {
+  const PostureTable table = readPostureCsv(args.csv);
+  const PcaFit fit = fitPca(table.values, args.components);
+  const EigengraspSubspace& s = fit.subspace;
+  YAML::Emitter out;
+  out << YAML::BeginMap << YAML::Key << "source" << YAML::Value << args.csv;
+  out << YAML::Key << "postures" << YAML::Value << table.values.rows();
+  out << YAML::Key << "origin" << YAML::Value << YAML::BeginMap;
+  for (std::size_t c = 0; c < table.joints.size(); ++c) out << YAML::Key << table.joints[c] << YAML::Value << s.origin()[static_cast<Eigen::Index>(c)];
+  out << YAML::EndMap << YAML::Key << "components" << YAML::Value << YAML::BeginSeq;
+  for (int i = 0; i < s.dimension(); ++i) {
+    out << YAML::BeginMap << YAML::Key << "name" << YAML::Value << s.names()[i];
+    out << YAML::Key << "eigenvalue" << YAML::Value << s.eigenvalues()[i];
+    out << YAML::Key << "variance_explained" << YAML::Value << fit.variance_explained[i];
+    out << YAML::Key << "range" << YAML::Value << YAML::Flow << std::vector<double>{s.amplitudeMin()[i], s.amplitudeMax()[i]};
+    out << YAML::Key << "values" << YAML::Value << YAML::BeginMap;
+    for (std::size_t c = 0; c < table.joints.size(); ++c) out << YAML::Key << table.joints[c] << YAML::Value << s.basis()(i, static_cast<Eigen::Index>(c));
+    out << YAML::EndMap << YAML::EndMap;
+  }
+  out << YAML::EndSeq << YAML::EndMap;
+  std::ofstream file(args.out);
+  if (!file) throw Error(ErrorCode::FileNotFound, args.out, "cannot write");
+  file << "# Eigengrasps fitted by `eigengrasp pca` (joint values in rad or m). Paste under a hand.yaml's eigengrasps:.\n"
+       << out.c_str() << "\n";
+  std::cout << "fitted " << s.dimension() << " eigengrasps to " << table.values.rows() << " postures of " << table.joints.size() << " joints\n";
+  double cumulative = 0.0;
+  for (int i = 0; i < s.dimension(); ++i) {
+    cumulative += fit.variance_explained[i];
+    std::printf("  %s: %5.1f%% of the variance (cumulative %5.1f%%)\n", s.names()[i].c_str(), 100.0 * fit.variance_explained[i], 100.0 * cumulative);
+  }
+  std::cout << "wrote " << args.out << "\n";
+  return 0;
+}
+
+int autoGraspCommand(const AutoGraspArgs& args) {
+  const HandModel hand = HandModel::load(resolveHandFile(args.hand));
+  const MeshLoadResult object = loadMesh(resolveObjectFile(args.object));
+  if (args.approach.size() != 3) throw Error(ErrorCode::InvalidArgument, "--approach", "expected x,y,z");
+  const Vec3 dir(args.approach[0], args.approach[1], args.approach[2]);
+  if (!dir.allFinite() || dir.norm() < 1e-9) throw Error(ErrorCode::InvalidArgument, "--approach", "direction must be a finite non-zero vector");
+  requireFinite(args.roll, "--roll", "roll");
+  requireFinite(args.standoff, "--standoff", "standoff");
+  if (args.standoff < 0.0 || args.standoff > 1.0) throw Error(ErrorCode::InvalidArgument, "--standoff", "must be in [0, 1] m");
+
+  HandState state(hand);
+  state.setAmplitudes(amplitudesOrOrigin(hand, args.amplitudes));
+  HandScene hs = HandScene::build(hand, std::make_shared<const Mesh>(object.mesh), Transform::Identity(), false);
+  // Aim the approach axis through the centre of mass; stop `standoff` short of the first surface hit.
+  const Vec3 com = object.mesh.centerOfMass();
+  const Vec3 z = dir.normalized();
+  const double far = 2.0 * object.mesh.maxRadius() + 1.0;
+  hs.update(state);
+  const RayHit hit = hs.scene.castRay({com - far * z, z, 0.0, 2.0 * far});
+  if (!hit.hit || hit.body != hs.object) throw Error(ErrorCode::InvalidArgument, "--approach", "the approach line misses the object");
+  Transform T_world_approach = frameFromZAxis(hit.point - args.standoff * z, z);
+  T_world_approach.rotate(Eigen::AngleAxisd(args.roll, Vec3::UnitZ()));
+  state.setPalmPose(T_world_approach * hand.T_palm_approach().inverse(Eigen::Isometry));
+
+  const auto t0 = std::chrono::steady_clock::now();
+  const AutoGraspResult r = autoGrasp(state, hs.scene, hs.object);
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+
+  json j;
+  j["hand"] = hand.name();
+  j["object"] = args.object;
+  j["status"] = toString(r.status);
+  j["reason"] = r.reason;
+  j["iterations"] = r.iterations;
+  j["distance_queries"] = r.distance_queries;
+  j["time_ms"] = ms;
+  j["T_world_palm"] = {{"translation", vec(Vec3(state.T_world_palm().translation()))},
+                       {"quaternion_wxyz", {Eigen::Quaterniond(state.T_world_palm().linear()).w(), Eigen::Quaterniond(state.T_world_palm().linear()).x(),
+                                            Eigen::Quaterniond(state.T_world_palm().linear()).y(), Eigen::Quaterniond(state.T_world_palm().linear()).z()}}};
+  j["posture"] = json::object();
+  const Eigen::VectorXd posture = hand.postureOf(state.configuration());
+  for (int i = 0; i < hand.postureSize(); ++i) j["posture"][hand.postureJoints()[i]] = posture[i];
+  j["contacts"] = json::array();
+  for (const auto& c : r.contacts)
+    j["contacts"].push_back({{"link", hand.tree().links()[c.link].name}, {"point", vec(c.point)}, {"normal", vec(c.normal)},
+                             {"gap", c.distance}, {"mu", c.mu}});
+  std::cout << hand.name() << " on " << args.object << ": " << toString(r.status) << " (" << r.reason << ") in " << r.iterations
+            << " iterations, " << ms << " ms\n";
+  for (const auto& c : j["contacts"]) std::cout << "  contact on " << c["link"].get<std::string>() << " at " << c["point"].dump() << "\n";
+  if (!args.json.empty()) {
+    if (args.json == "-") {
+      std::cout << j.dump(2) << "\n";
+    } else {
+      std::ofstream f(args.json);
+      if (!f) throw Error(ErrorCode::FileNotFound, args.json, "cannot write");
+      f << j.dump(2) << "\n";
+    }
+  }
+  if (!args.out.empty()) {
+    HandScene picture = HandScene::build(hand, std::make_shared<const Mesh>(object.mesh), Transform::Identity(), true);
+    picture.update(state);
+    writeImage(picture.scene, args.out, args.size);
+    std::cout << "wrote " << args.out << "\n";
+  }
+  return r.status == AutoGraspStatus::StartsInCollision ? 1 : 0;
+}
+
+int meshInfo(const MeshInfoArgs& args) {
+  const MeshLoadResult r = loadMesh(args.file, {args.scale});
+  const Bounds b = r.mesh.bounds();
+  json j = {{"file", args.file}, {"vertices", r.mesh.numVertices()}, {"triangles", r.mesh.numFaces()},
+            {"dropped_degenerate", r.dropped_degenerate}, {"welded_vertices", r.welded_vertices}, {"closed", r.closed},
+            {"volume_m3", r.mesh.volume()}, {"area_m2", r.mesh.area()}, {"center_of_mass", vec(r.mesh.centerOfMass())},
+            {"max_radius", r.mesh.maxRadius()}, {"bounds_min", vec(b.min)}, {"bounds_max", vec(b.max)}};
+  std::cout << j.dump(2) << "\n";
+  return 0;
+}
+
+}  // namespace eigengrasp::cli

@@ -100,19 +100,18 @@ double Mesh::maxRadius() const {
 
 bool Mesh::closed() const {
   if (faces_.empty()) return false;
-  // Each directed edge must appear once and its reverse once.
+  // Watertight and consistently oriented: every directed edge a→b is matched by as many b→a. This admits
+  // pinched vertices (scanned meshes have a few) but no boundary and no flipped face.
   std::unordered_map<std::uint64_t, int> directed;
   directed.reserve(faces_.size() * 3);
   auto key = [](int a, int b) { return (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b); };
-  for (const auto& f : faces_) {
-    for (int k = 0; k < 3; ++k) {
-      if (++directed[key(f[k], f[(k + 1) % 3])] > 1) return false;
-    }
-  }
+  for (const auto& f : faces_)
+    for (int k = 0; k < 3; ++k) ++directed[key(f[k], f[(k + 1) % 3])];
   for (const auto& [k, count] : directed) {
     const int a = static_cast<int>(k >> 32);
     const int b = static_cast<int>(k & 0xffffffffu);
-    if (directed.find(key(b, a)) == directed.end()) return false;
+    const auto it = directed.find(key(b, a));
+    if (it == directed.end() || it->second != count) return false;
   }
   return true;
 }

@@ -1,1 +1,220 @@
+#include "eigengrasp/hand/hand_model.hpp"
 
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "eigengrasp/core/error.hpp"
+#include "eigengrasp/core/robot_description.hpp"
+
+namespace eigengrasp {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr std::size_t kMaxSamplesPerLink = 160;
+
+// Reads YAML with errors that name the file and the key path.
+struct YamlReader {
+  std::string file;
+
+  [[noreturn]] void fail(const std::string& key, const std::string& problem) const {
+    throw Error(ErrorCode::ParseError, file, key + ": " + problem);
+  }
+  YAML::Node require(const YAML::Node& node, const std::string& key, const std::string& path) const {
+    if (!node.IsMap() || !node[key]) fail(path.empty() ? key : path + "." + key, "missing");
+    return node[key];
+  }
+  double number(const YAML::Node& node, const std::string& path) const {
+    double v = 0.0;
+    try {
+      v = node.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(path, "expected a number");
+    }
+    if (!std::isfinite(v)) throw Error(ErrorCode::InvalidArgument, file, path + ": value is not finite");
+    return v;
+  }
+  std::string text(const YAML::Node& node, const std::string& path) const {
+    if (!node.IsScalar()) fail(path, "expected a string");
+    return node.as<std::string>();
+  }
+  Vec3 vec3(const YAML::Node& node, const std::string& path) const {
+    if (!node.IsSequence() || node.size() != 3) fail(path, "expected [x, y, z]");
+    return Vec3(number(node[0], path + "[0]"), number(node[1], path + "[1]"), number(node[2], path + "[2]"));
+  }
+  // A per-joint vector given as a list (in posture order) or a map {joint: value} (missing = 0).
+  Eigen::VectorXd jointVector(const YAML::Node& node, const std::vector<std::string>& joints, const std::string& path) const {
+    Eigen::VectorXd out = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(joints.size()));
+    if (node.IsSequence()) {
+      if (node.size() != joints.size())
+        throw Error(ErrorCode::InvalidArgument, file,
+                    path + ": has " + std::to_string(node.size()) + " values, the hand has " + std::to_string(joints.size()) + " posture joints");
+      for (std::size_t i = 0; i < joints.size(); ++i) out[static_cast<Eigen::Index>(i)] = number(node[i], path + "[" + std::to_string(i) + "]");
+      return out;
+    }
+    if (!node.IsMap()) fail(path, "expected a list or a map of joint values");
+    for (const auto& kv : node) {
+      const std::string joint = kv.first.as<std::string>();
+      const auto it = std::find(joints.begin(), joints.end(), joint);
+      if (it == joints.end()) throw Error(ErrorCode::InvalidArgument, file, path + ": unknown joint '" + joint + "'");
+      out[it - joints.begin()] = number(kv.second, path + "." + joint);
+    }
+    return out;
+  }
+};
+
+std::shared_ptr<const Mesh> merge(const std::vector<Geometry>& shapes) {
+  if (shapes.empty()) return nullptr;
+  Mesh merged;
+  for (const auto& g : shapes) merged.append(g.mesh->transformed(g.T_link_geometry));
+  return std::make_shared<const Mesh>(std::move(merged));
+}
+
+LinkGeometry buildLinkGeometry(const Link& link) {
+  LinkGeometry g;
+  g.collision = merge(link.collisions.empty() ? link.visuals : link.collisions);
+  g.visual = merge(link.visuals.empty() ? link.collisions : link.visuals);
+  if (!link.visuals.empty()) g.visual_rgb = link.visuals.front().rgb;
+  if (!g.collision) return g;
+  const auto& v = g.collision->vertices();
+  const std::size_t stride = std::max<std::size_t>(1, (v.size() + kMaxSamplesPerLink - 1) / kMaxSamplesPerLink);
+  for (std::size_t i = 0; i < v.size(); i += stride) g.samples.push_back(v[i]);
+  const Bounds b = g.collision->bounds();
+  g.sphere_center = b.center();
+  for (const auto& p : v) g.sphere_radius = std::max(g.sphere_radius, (p - g.sphere_center).norm());
+  return g;
+}
+
+}  // namespace
+
+HandModel HandModel::load(const fs::path& yaml_path) {
+  const std::string file = yaml_path.string();
+  std::error_code ec;
+  if (!fs::is_regular_file(yaml_path, ec)) throw Error(ErrorCode::FileNotFound, file, "no such hand file");
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(file);
+  } catch (const YAML::Exception& e) {
+    throw Error(ErrorCode::ParseError, file, "malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+  const YamlReader y{file};
+  if (!root.IsMap()) y.fail("(root)", "expected a map");
+
+  HandModel h;
+  h.source_ = yaml_path;
+  h.name_ = y.text(y.require(root, "name", ""), "name");
+  const fs::path description = yaml_path.parent_path() / y.text(y.require(root, "description", ""), "description");
+  h.tree_ = loadRobotDescription(description);
+
+  const std::string palm = y.text(y.require(root, "palm_link", ""), "palm_link");
+  h.palm_link_ = h.tree_.linkIndex(palm);
+  if (h.palm_link_ < 0) throw Error(ErrorCode::InvalidArgument, file, "palm_link: unknown link '" + palm + "'");
+
+  const YAML::Node approach = y.require(root, "approach", "");
+  const Vec3 a_origin = y.vec3(y.require(approach, "origin", "approach"), "approach.origin");
+  const Vec3 a_dir = y.vec3(y.require(approach, "direction", "approach"), "approach.direction");
+  if (a_dir.norm() < 1e-9) throw Error(ErrorCode::InvalidArgument, file, "approach.direction: zero vector");
+  h.T_palm_approach_ = frameFromZAxis(a_origin, a_dir);
+
+  // Posture joints: the listed ones, or every independent DOF.
+  if (root["posture_joints"]) {
+    const YAML::Node pj = root["posture_joints"];
+    if (!pj.IsSequence() || pj.size() == 0) y.fail("posture_joints", "expected a non-empty list of joint names");
+    for (std::size_t i = 0; i < pj.size(); ++i) {
+      const std::string name = y.text(pj[i], "posture_joints[" + std::to_string(i) + "]");
+      const int dof = h.tree_.dofIndex(name);
+      if (dof < 0)
+        throw Error(ErrorCode::InvalidArgument, file,
+                    "posture_joints: '" + name + "' is not an independent joint of " + description.filename().string());
+      h.posture_joints_.push_back(name);
+      h.posture_dofs_.push_back(dof);
+    }
+  } else {
+    for (int d = 0; d < h.tree_.numDofs(); ++d) {
+      h.posture_joints_.push_back(h.tree_.dofName(d));
+      h.posture_dofs_.push_back(d);
+    }
+  }
+  h.rest_q_ = h.tree_.clamp(Eigen::VectorXd::Zero(h.tree_.numDofs()));
+
+  // Eigengrasps.
+  const YAML::Node eg = y.require(root, "eigengrasps", "");
+  const Eigen::VectorXd origin = y.jointVector(y.require(eg, "origin", "eigengrasps"), h.posture_joints_, "eigengrasps.origin");
+  const YAML::Node comps = y.require(eg, "components", "eigengrasps");
+  if (!comps.IsSequence() || comps.size() == 0) y.fail("eigengrasps.components", "expected a non-empty list");
+  const auto b = static_cast<Eigen::Index>(comps.size());
+  Eigen::MatrixXd E(b, h.postureSize());
+  Eigen::VectorXd lo(b), hi(b), ev(b);
+  std::vector<std::string> names;
+  for (Eigen::Index i = 0; i < b; ++i) {
+    const std::string path = "eigengrasps.components[" + std::to_string(i) + "]";
+    const YAML::Node c = comps[static_cast<std::size_t>(i)];
+    E.row(i) = y.jointVector(y.require(c, "values", path), h.posture_joints_, path + ".values").transpose();
+    names.push_back(c["name"] ? y.text(c["name"], path + ".name") : "EG" + std::to_string(i + 1));
+    ev[i] = c["eigenvalue"] ? y.number(c["eigenvalue"], path + ".eigenvalue") : 1.0;
+    const YAML::Node range = y.require(c, "range", path);
+    if (!range.IsSequence() || range.size() != 2) y.fail(path + ".range", "expected [min, max]");
+    lo[i] = y.number(range[0], path + ".range[0]");
+    hi[i] = y.number(range[1], path + ".range[1]");
+  }
+  try {
+    h.subspace_ = EigengraspSubspace(E, origin, lo, hi, names, ev);
+    if (eg["normalize"] && eg["normalize"].as<bool>()) h.subspace_ = h.subspace_.normalized();
+  } catch (const Error& e) {
+    throw Error(ErrorCode::InvalidArgument, file, e.what());
+  }
+
+  h.closing_ = y.jointVector(y.require(root, "closing", ""), h.posture_joints_, "closing");
+  if (h.closing_.isZero()) throw Error(ErrorCode::InvalidArgument, file, "closing: every joint velocity is zero");
+
+  if (root["virtual_contacts"]) {
+    const YAML::Node vcs = root["virtual_contacts"];
+    if (!vcs.IsSequence()) y.fail("virtual_contacts", "expected a list");
+    for (std::size_t i = 0; i < vcs.size(); ++i) {
+      const std::string path = "virtual_contacts[" + std::to_string(i) + "]";
+      VirtualContact vc;
+      const std::string link = y.text(y.require(vcs[i], "link", path), path + ".link");
+      vc.link = h.tree_.linkIndex(link);
+      if (vc.link < 0) throw Error(ErrorCode::InvalidArgument, file, path + ".link: unknown link '" + link + "'");
+      vc.position = y.vec3(y.require(vcs[i], "position", path), path + ".position");
+      vc.normal = y.vec3(y.require(vcs[i], "normal", path), path + ".normal");
+      if (vc.normal.norm() < 1e-9) throw Error(ErrorCode::InvalidArgument, file, path + ".normal: zero vector");
+      vc.normal.normalize();
+      vc.mu = vcs[i]["mu"] ? y.number(vcs[i]["mu"], path + ".mu") : 0.5;
+      if (vc.mu < 0.0) throw Error(ErrorCode::InvalidArgument, file, path + ".mu: friction must be ≥ 0");
+      h.contacts_.push_back(vc);
+    }
+  }
+  for (const auto& link : h.tree_.links()) h.link_geometry_.push_back(buildLinkGeometry(link));
+  return h;
+}
+
+Eigen::VectorXd HandModel::treeConfiguration(const Eigen::VectorXd& posture) const {
+  if (posture.size() != postureSize())
+    throw Error(ErrorCode::InvalidArgument, name_, "expected a posture of " + std::to_string(postureSize()) + " joints, got " + std::to_string(posture.size()));
+  if (!posture.allFinite()) throw Error(ErrorCode::InvalidArgument, name_, "posture contains NaN or infinite values");
+  Eigen::VectorXd q = rest_q_;
+  for (int i = 0; i < postureSize(); ++i) q[posture_dofs_[i]] = posture[i];
+  return tree_.clamp(q);
+}
+
+Eigen::VectorXd HandModel::postureFromAmplitudes(const Eigen::VectorXd& a) const {
+  if (!a.allFinite()) throw Error(ErrorCode::InvalidArgument, name_, "amplitudes contain NaN or infinite values");
+  return postureOf(treeConfiguration(subspace_.posture(a)));
+}
+
+Eigen::VectorXd HandModel::postureOf(const Eigen::VectorXd& q) const {
+  Eigen::VectorXd p(postureSize());
+  for (int i = 0; i < postureSize(); ++i) p[i] = q[posture_dofs_[i]];
+  return p;
+}
+
+Eigen::VectorXd HandModel::treeClosingDirection() const {
+  Eigen::VectorXd v = Eigen::VectorXd::Zero(tree_.numDofs());
+  for (int i = 0; i < postureSize(); ++i) v[posture_dofs_[i]] = closing_[i];
+  return v;
+}
+
+}  // namespace eigengrasp

@@ -44,7 +44,7 @@ public:
   Vec3 centerOfMass() const;
   /// Largest distance from the centre of mass to a vertex: GraspIt!'s torque scale.
   double maxRadius() const;
-  /// True if every edge is shared by exactly two faces with opposite orientation.
+  /// True if watertight and consistently oriented: each directed edge a→b is matched by as many b→a.
   bool closed() const;
 
   /// The mesh with every vertex mapped by T.

@@ -1,0 +1,49 @@
+#pragma once
+/// \file auto_grasp.hpp
+/// Closing the hand to contact (GraspIt!'s autoGrasp) by conservative advancement on Embree distances.
+#include <string>
+#include <vector>
+
+#include "eigengrasp/core/scene.hpp"
+#include "eigengrasp/hand/hand_state.hpp"
+
+namespace eigengrasp {
+
+/// A contact between a link and the object.
+struct GraspContact {
+  int link = -1;
+  Vec3 point{Vec3::Zero()};   ///< on the object surface, world frame, m
+  Vec3 normal{Vec3::Zero()};  ///< object's outward surface normal there, world frame
+  double distance = 0.0;      ///< link-to-object gap at rest, m (≤ contact_distance)
+  double mu = 0.5;
+};
+
+enum class AutoGraspStatus {
+  Closed,             ///< every closing DOF stopped at a contact or a joint limit
+  StartsInCollision,  ///< the hand already penetrated the object before closing
+  IterationLimit,     ///< the budget ran out before every DOF stopped
+};
+const char* toString(AutoGraspStatus status);
+
+struct AutoGraspOptions {
+  double contact_distance = 0.002;  ///< a link touches when its gap falls below this, m
+  double max_step = 0.15;           ///< largest joint change per iteration, rad (or m for prismatic)
+  int max_iterations = 400;
+  double friction = 0.5;            ///< μ reported with each contact (virtual contacts carry their own)
+};
+
+struct AutoGraspResult {
+  AutoGraspStatus status = AutoGraspStatus::Closed;
+  std::string reason;
+  std::vector<GraspContact> contacts;  ///< one per touching link
+  std::vector<bool> dof_at_limit;      ///< per tree DOF: stopped by its limit
+  int iterations = 0;
+  int distance_queries = 0;
+};
+
+/// Closes the hand from its current configuration along the model's closing direction until each
+/// moving link touches `object_body` of `scene` or its joints reach their limits. On return `state` holds
+/// the closed configuration.
+AutoGraspResult autoGrasp(HandState& state, const Scene& scene, int object_body, const AutoGraspOptions& options = {});
+
+}  // namespace eigengrasp

@@ -1,0 +1,82 @@
+#pragma once
+/// \file hand_model.hpp
+/// A hand: its kinematic tree, palm and approach frame, virtual contacts, eigengrasps and closing
+/// direction, loaded from datasets/hands/<name>/hand.yaml (format in docs/FORMATS.md).
+///
+/// The model is immutable and shared; per-thread mutable state lives in HandState.
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "eigengrasp/core/kinematic_tree.hpp"
+#include "eigengrasp/hand/eigengrasp_subspace.hpp"
+
+namespace eigengrasp {
+
+/// A pre-specified contact location on a link (GraspIt!'s virtual contact); normal points outward.
+struct VirtualContact {
+  int link = -1;
+  Vec3 position{Vec3::Zero()};  ///< link frame, m
+  Vec3 normal{Vec3::UnitZ()};   ///< link frame, unit, outward
+  double mu = 0.5;              ///< Coulomb friction coefficient
+};
+
+/// Points and a bounding sphere of one link's collision geometry, in the link frame.
+struct LinkGeometry {
+  std::shared_ptr<const Mesh> collision;  ///< all collision shapes merged (null if the link has none)
+  std::shared_ptr<const Mesh> visual;     ///< all visual shapes merged (falls back to collision)
+  Vec3 visual_rgb{0.8, 0.7, 0.6};
+  std::vector<Vec3> samples;  ///< surface points used for distance queries
+  Vec3 sphere_center{Vec3::Zero()};
+  double sphere_radius = 0.0;
+};
+
+class HandModel {
+public:
+  /// Loads a hand.yaml. Throws Error naming the file and the problem.
+  static HandModel load(const std::filesystem::path& yaml_path);
+
+  const std::string& name() const { return name_; }
+  const std::filesystem::path& source() const { return source_; }
+  const KinematicTree& tree() const { return tree_; }
+  int palmLink() const { return palm_link_; }
+  /// Approach frame in the palm frame: origin at the reference point, z along the approach direction.
+  const Transform& T_palm_approach() const { return T_palm_approach_; }
+  const std::vector<VirtualContact>& contacts() const { return contacts_; }
+  const EigengraspSubspace& eigengrasps() const { return subspace_; }
+  /// The joints the posture vector (and the eigengrasps) range over, in order.
+  const std::vector<std::string>& postureJoints() const { return posture_joints_; }
+  int postureSize() const { return static_cast<int>(posture_dofs_.size()); }
+  /// Tree DOF of each posture joint.
+  const std::vector<int>& postureDofs() const { return posture_dofs_; }
+  /// Auto-grasp closing direction in posture space (rad per unit step), size postureSize().
+  const Eigen::VectorXd& closingDirection() const { return closing_; }
+  const std::vector<LinkGeometry>& linkGeometry() const { return link_geometry_; }
+
+  /// Tree configuration (all DOFs) for a posture; joints outside the posture keep their rest value.
+  /// Clamped to joint limits.
+  Eigen::VectorXd treeConfiguration(const Eigen::VectorXd& posture) const;
+  /// Posture for amplitudes (eq. 2), clamped to joint limits. Throws on a wrong size or NaN.
+  Eigen::VectorXd postureFromAmplitudes(const Eigen::VectorXd& amplitudes) const;
+  /// Posture part of a tree configuration.
+  Eigen::VectorXd postureOf(const Eigen::VectorXd& tree_q) const;
+  /// Closing direction as a tree-DOF velocity.
+  Eigen::VectorXd treeClosingDirection() const;
+
+private:
+  std::string name_;
+  std::filesystem::path source_;
+  KinematicTree tree_;
+  int palm_link_ = -1;
+  Transform T_palm_approach_{Transform::Identity()};
+  std::vector<VirtualContact> contacts_;
+  EigengraspSubspace subspace_;
+  std::vector<std::string> posture_joints_;
+  std::vector<int> posture_dofs_;
+  Eigen::VectorXd rest_q_;
+  Eigen::VectorXd closing_;
+  std::vector<LinkGeometry> link_geometry_;
+};
+
+}  // namespace eigengrasp

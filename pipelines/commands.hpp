@@ -1,0 +1,50 @@
+#pragma once
+// The eigengrasp CLI's jobs, one function per subcommand; cli_main.cpp only parses arguments.
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace eigengrasp::cli {
+
+struct HandInfoArgs {
+  std::string hand;
+  bool json = false;
+};
+
+struct HandRenderArgs {
+  std::string hand;
+  std::vector<double> amplitudes;  ///< empty: the eigengrasp origin
+  std::string out = "hand.png";
+  int size = 400;
+};
+
+struct PcaArgs {
+  std::string csv;
+  int components = 2;
+  std::string out = "eigen.yaml";
+};
+
+struct AutoGraspArgs {
+  std::string hand = "human20";
+  std::string object = "mug";
+  std::vector<double> amplitudes;        ///< pre-grasp posture (empty: the eigengrasp origin)
+  std::vector<double> approach{1, 0, 0}; ///< world direction the hand moves along to reach the object
+  double roll = 0.0;                     ///< rotation about the approach direction, rad
+  double standoff = 0.01;                ///< gap between approach point and object surface, m
+  std::string out = "grasp.png";
+  std::string json;                      ///< also write the result here ("-" for stdout)
+  int size = 400;
+};
+
+struct MeshInfoArgs {
+  std::string file;
+  double scale = 1.0;
+};
+
+int handInfo(const HandInfoArgs& args);
+int handRender(const HandRenderArgs& args);
+int pca(const PcaArgs& args);
+int autoGraspCommand(const AutoGraspArgs& args);
+int meshInfo(const MeshInfoArgs& args);
+
+}  // namespace eigengrasp::cli
