@@ -28,6 +28,7 @@ struct AutoGraspArgs {
   std::string hand = "human20";
   std::string object = "mug";
   std::vector<double> amplitudes;        ///< pre-grasp posture (empty: the eigengrasp origin)
+  bool open = false;                     ///< start from the fully open posture instead
   std::vector<double> approach{1, 0, 0}; ///< world direction the hand moves along to reach the object
   double roll = 0.0;                     ///< rotation about the approach direction, rad
   double standoff = 0.01;                ///< gap between approach point and object surface, m

@@ -156,20 +156,22 @@ int autoGraspCommand(const AutoGraspArgs& args) {
 
   HandState state(hand);
   state.setAmplitudes(amplitudesOrOrigin(hand, args.amplitudes));
+  if (args.open) state.setPosture(hand.openPosture());
   HandScene hs = HandScene::build(hand, std::make_shared<const Mesh>(object.mesh), Transform::Identity(), false);
   // Aim the approach axis through the centre of mass; stop `standoff` short of the first surface hit.
   const Vec3 com = object.mesh.centerOfMass();
   const Vec3 z = dir.normalized();
   const double far = 2.0 * object.mesh.maxRadius() + 1.0;
-  hs.update(state);
-  const RayHit hit = hs.scene.castRay({com - far * z, z, 0.0, 2.0 * far});
-  if (!hit.hit || hit.body != hs.object) throw Error(ErrorCode::InvalidArgument, "--approach", "the approach line misses the object");
+  const RayHit hit = hs.scene.castRay({com - far * z, z, 0.0, 2.0 * far}, hs.object);
+  if (!hit.hit) throw Error(ErrorCode::InvalidArgument, "--approach", "the approach line misses the object");
   Transform T_world_approach = frameFromZAxis(hit.point - args.standoff * z, z);
   T_world_approach.rotate(Eigen::AngleAxisd(args.roll, Vec3::UnitZ()));
   state.setPalmPose(T_world_approach * hand.T_palm_approach().inverse(Eigen::Isometry));
 
   const auto t0 = std::chrono::steady_clock::now();
-  const AutoGraspResult r = autoGrasp(state, hs.scene, hs.object);
+  AutoGraspOptions options;
+  options.measure_penetration = true;
+  const AutoGraspResult r = autoGrasp(state, hs, options);
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 
   json j;
@@ -180,6 +182,7 @@ int autoGraspCommand(const AutoGraspArgs& args) {
   j["iterations"] = r.iterations;
   j["distance_queries"] = r.distance_queries;
   j["time_ms"] = ms;
+  j["max_penetration"] = r.max_penetration;
   j["T_world_palm"] = {{"translation", vec(Vec3(state.T_world_palm().translation()))},
                        {"quaternion_wxyz", {Eigen::Quaterniond(state.T_world_palm().linear()).w(), Eigen::Quaterniond(state.T_world_palm().linear()).x(),
                                             Eigen::Quaterniond(state.T_world_palm().linear()).y(), Eigen::Quaterniond(state.T_world_palm().linear()).z()}}};

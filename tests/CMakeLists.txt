@@ -1,1 +1,26 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+set(EIGENGRASP_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Third-party data used by tests")
+
+function(eigengrasp_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main eigengrasp_warnings)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    EIGENGRASP_SHARED_DATA="${EIGENGRASP_SHARED_DATA}"
+    EIGENGRASP_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 120)
+endfunction()
+
+eigengrasp_test(test_core
+  SOURCES core/test_mesh.cpp core/test_mesh_io.cpp core/test_scene.cpp core/test_kinematics.cpp
+          core/test_robot_description.cpp core/test_renderer.cpp
+  LIBS eigengrasp::core)
+
+eigengrasp_test(test_hand
+  SOURCES hand/test_eigengrasp_subspace.cpp hand/test_hand_model.cpp hand/test_auto_grasp.cpp
+  LIBS eigengrasp::hand)
+
+add_subdirectory(pipelines)

@@ -26,7 +26,7 @@ Transform posQuat(const mjtNum* pos, const mjtNum* quat) { return makeTransform(
 std::shared_ptr<const Mesh> geomMesh(const mjModel* m, int g, std::vector<std::shared_ptr<const Mesh>>& mesh_cache) {
   const mjtNum* s = m->geom_size + 3 * g;
   switch (m->geom_type[g]) {
-    case mjGEOM_SPHERE: return std::make_shared<const Mesh>(makeSphere(s[0]));
+    case mjGEOM_SPHERE: return std::make_shared<const Mesh>(makeSphere(s[0], 8, 16));
     case mjGEOM_CAPSULE: return std::make_shared<const Mesh>(makeCapsule(s[0], 2.0 * s[1], 16, 4));
     case mjGEOM_ELLIPSOID: return std::make_shared<const Mesh>(makeEllipsoid(vec3(s)));
     case mjGEOM_CYLINDER: return std::make_shared<const Mesh>(makeCylinder(s[0], 2.0 * s[1], 16));

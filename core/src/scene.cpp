@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <tuple>
 
 #include "eigengrasp/core/error.hpp"
 #include "triangle_geometry.hpp"
@@ -44,6 +45,11 @@ bool pointQueryCallback(RTCPointQueryFunctionArguments* args) {
   const Mesh& mesh = *ctx->body->mesh;
   const auto& f = mesh.faces()[args->primID];
   const auto& v = mesh.vertices();
+  // Cheap rejection: the triangle's bounding box is already farther than the best distance.
+  const Vec3 lo = v[f[0]].cwiseMin(v[f[1]]).cwiseMin(v[f[2]]);
+  const Vec3 hi = v[f[0]].cwiseMax(v[f[1]]).cwiseMax(v[f[2]]);
+  const double box_d2 = ((lo - ctx->p_local).cwiseMax(ctx->p_local - hi)).cwiseMax(0.0).squaredNorm();
+  if (box_d2 >= (ctx->collect ? ctx->collect_radius * ctx->collect_radius * (1.0 + 1e-12) : ctx->best_d2)) return false;
   const Vec3 q = detail::closestPointOnTriangle(ctx->p_local, v[f[0]], v[f[1]], v[f[2]]);
   const double d2 = (q - ctx->p_local).squaredNorm();
   if (ctx->collect) {
@@ -105,7 +111,13 @@ struct Scene::Impl {
   Body& body(int i) { return const_cast<Body&>(static_cast<const Impl*>(this)->body(i)); }
 
   // Exact distance refinement on the chosen face; returns {found, local point, face, d2}.
+  // Exact nearest face within max_distance. (Growing the radius in steps was tried: each rtcPointQuery
+  // call has a fixed cost that outweighs the smaller search, see docs/PERFORMANCE.md.)
   PointQueryContext query(const Body& b, const Vec3& p_world, double max_distance) const {
+    return queryWithin(b, p_world, max_distance);
+  }
+
+  PointQueryContext queryWithin(const Body& b, const Vec3& p_world, double max_distance) const {
     PointQueryContext ctx;
     ctx.body = &b;
     ctx.p_local = b.T_body_world * p_world;
@@ -374,6 +386,19 @@ RayHit Scene::castRay(const Ray& ray) const {
   return refineHit(impl_->bodies, ray, rh.hit.instID[0], rh.hit.primID, rh.ray.tfar);
 }
 
+RayHit Scene::castRay(const Ray& ray, int body) const {
+  const Body& b = impl_->body(body);
+  if (!ray.origin.allFinite() || !ray.direction.allFinite()) throw Error(ErrorCode::InvalidArgument, "scene", "ray is not finite");
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  RTCRayHit rh;
+  rh.ray = makeRay(b.T_body_world * ray.origin, b.T_body_world.linear() * ray.direction, ray.tnear, ray.tfar);
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(b.local, &ctx, &rh);
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return {};
+  return refineHit(impl_->bodies, ray, static_cast<unsigned>(body), rh.hit.primID, rh.ray.tfar);
+}
+
 void Scene::castRays(std::span<const Ray> rays, std::span<RayHit> hits) const {
   if (impl_->dirty) throw Error(ErrorCode::InvalidArgument, "scene", "ray query before commit()");
   if (rays.size() != hits.size()) throw Error(ErrorCode::InvalidArgument, "scene", "castRays: rays and hits differ in size");
@@ -431,18 +456,32 @@ CollisionResult Scene::collide(int body_a, int body_b) const {
   const Vec3 cb = B.T_world_body * B.sphere_center;
   if ((ca - cb).norm() > A.sphere_radius + B.sphere_radius) return out;
   std::vector<int> near_a, near_b;
-  out.crossing_edges = impl_->crossingEdges(A, B, near_a) + impl_->crossingEdges(B, A, near_b);
-  out.colliding = out.crossing_edges > 0;
-  if (!out.colliding) {
-    // No surfaces cross: either apart, or one body wholly inside the other.
-    const Vec3 a0 = B.T_body_world * (A.T_world_body * A.mesh->vertices()[0]);
-    const Vec3 b0 = A.T_body_world * (B.T_world_body * B.mesh->vertices()[0]);
-    out.colliding = impl_->containsLocal(B, a0) || impl_->containsLocal(A, b0);
-    if (out.colliding) {
-      near_a.resize(A.mesh->numVertices());
-      near_b.resize(B.mesh->numVertices());
-      for (std::size_t i = 0; i < near_a.size(); ++i) near_a[i] = static_cast<int>(i);
-      for (std::size_t i = 0; i < near_b.size(); ++i) near_b[i] = static_cast<int>(i);
+  auto allVertices = [](const Body& b) {
+    std::vector<int> v(b.mesh->numVertices());
+    for (std::size_t i = 0; i < v.size(); ++i) v[i] = static_cast<int>(i);
+    return v;
+  };
+  // If one body's bounding sphere holds none of the other's surface, the surfaces cannot cross and the
+  // bodies collide only if that sphere lies wholly inside the other body: one point query decides.
+  const bool a_clear = impl_->query(B, ca, A.sphere_radius).best_face < 0;
+  const bool b_clear = !a_clear && impl_->query(A, cb, B.sphere_radius).best_face < 0;
+  if (a_clear || b_clear) {
+    out.colliding = a_clear ? impl_->containsLocal(B, B.T_body_world * ca) : impl_->containsLocal(A, A.T_body_world * cb);
+    if (!out.colliding) return out;
+    near_a = allVertices(A);
+    near_b = allVertices(B);
+  } else {
+    out.crossing_edges = impl_->crossingEdges(A, B, near_a) + impl_->crossingEdges(B, A, near_b);
+    out.colliding = out.crossing_edges > 0;
+    if (!out.colliding) {
+      // No surfaces cross: either apart, or one body wholly inside the other.
+      const Vec3 a0 = B.T_body_world * (A.T_world_body * A.mesh->vertices()[0]);
+      const Vec3 b0 = A.T_body_world * (B.T_world_body * B.mesh->vertices()[0]);
+      out.colliding = impl_->containsLocal(B, a0) || impl_->containsLocal(A, b0);
+      if (out.colliding) {
+        near_a = allVertices(A);
+        near_b = allVertices(B);
+      }
     }
   }
   if (!out.colliding) return out;

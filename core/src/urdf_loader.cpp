@@ -59,11 +59,11 @@ std::shared_ptr<const Mesh> toMesh(const urdf::GeometrySharedPtr& g, const fs::p
     }
     case urdf::Geometry::CYLINDER: {
       const auto& c = static_cast<const urdf::Cylinder&>(*g);
-      return std::make_shared<const Mesh>(makeCylinder(c.radius, c.length));
+      return std::make_shared<const Mesh>(makeCylinder(c.radius, c.length, 16));
     }
     case urdf::Geometry::SPHERE: {
       const auto& s = static_cast<const urdf::Sphere&>(*g);
-      return std::make_shared<const Mesh>(makeSphere(s.radius));
+      return std::make_shared<const Mesh>(makeSphere(s.radius, 8, 16));
     }
     case urdf::Geometry::MESH: {
       const auto& m = static_cast<const urdf::Mesh&>(*g);
@@ -100,7 +100,13 @@ KinematicTree loadUrdf(const fs::path& path) {
     for (const auto& v : link->visual_array) {
       Geometry g;
       g.T_link_geometry = toTransform(v->origin);
-      g.mesh = toMesh(v->geometry, dir, where, cache);
+      try {
+        g.mesh = toMesh(v->geometry, dir, where, cache);
+      } catch (const Error& e) {
+        // Visual meshes are optional (datasets often ship collision meshes only); collision ones are not.
+        if (e.code() != ErrorCode::FileNotFound) throw;
+        continue;
+      }
       if (v->material) g.rgb = Vec3(v->material->color.r, v->material->color.g, v->material->color.b);
       if (g.mesh) L.visuals.push_back(std::move(g));
     }

@@ -1,6 +1,7 @@
 #include "eigengrasp/hand/auto_grasp.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "eigengrasp/core/error.hpp"
@@ -37,29 +38,54 @@ LinkDistance linkGap(const LinkGeometry& g, const Transform& T_world_link, const
   }
   out.gap = cs.distance - g.sphere_radius;
   if (out.gap > contact_distance) return out;
-  // The sphere is close: take the true gap over the link's surface samples.
+  // The sphere is close: take the true gap over the link's surface samples, visiting the clusters nearest
+  // first and skipping those whose bounding sphere is farther than the best gap so far.
   double best = reach + contact_distance;
   bool found = false;
-  for (const Vec3& p_link : g.samples) {
-    const Vec3 p = T_world_link * p_link;
+  const std::size_t nc = g.cluster_center.size();
+  std::array<std::pair<double, int>, 64> order;
+  std::size_t n_order = 0;
+  for (std::size_t k = 0; k < nc && n_order < order.size(); ++k) {
     ++queries;
-    const ClosestPoint cp = scene.closestPoint(p, object, best);
-    if (!cp.found) continue;
-    double d = cp.distance;
-    if ((p - cp.point).dot(cp.normal) < 0.0) d = -d;  // the sample is inside the object
-    if (!found || d < best) {
-      best = d;
-      out.closest = cp;
-      found = true;
+    const ClosestPoint cc = scene.closestPoint(T_world_link * g.cluster_center[k], object, best + g.cluster_radius[k]);
+    if (cc.found) order[n_order++] = {cc.distance - g.cluster_radius[k], static_cast<int>(k)};
+  }
+  std::sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(n_order));
+  for (std::size_t o = 0; o < n_order; ++o) {
+    if (order[o].first > best) break;
+    const int k = order[o].second;
+    for (int i = g.cluster_begin[k]; i < g.cluster_begin[k + 1]; ++i) {
+      const Vec3 p = T_world_link * g.samples[i];
+      ++queries;
+      const ClosestPoint cp = scene.closestPoint(p, object, found ? std::max(best, 0.0) : best);
+      if (!cp.found) continue;
+      double d = cp.distance;
+      if ((p - cp.point).dot(cp.normal) < 0.0) d = -d;  // the sample is inside the object
+      if (!found || d < best) {
+        best = d;
+        out.closest = cp;
+        found = true;
+      }
     }
   }
   out.gap = found ? best : reach + contact_distance;
   return out;
 }
 
+double measurePenetration(const HandState& state, HandScene& hs) {
+  hs.update(state);
+  double depth = 0.0;
+  for (int body : hs.link_bodies)
+    if (body >= 0) depth = std::max(depth, hs.scene.collide(body, hs.object).penetration_depth);
+  return depth;
+}
+
 }  // namespace
 
-AutoGraspResult autoGrasp(HandState& state, const Scene& scene, int object, const AutoGraspOptions& opt) {
+AutoGraspResult autoGrasp(HandState& state, HandScene& hand_scene, const AutoGraspOptions& opt) {
+  const Scene& scene = hand_scene.scene;
+  const int object = hand_scene.object;
+  if (object < 0) throw Error(ErrorCode::InvalidArgument, "autograsp", "the scene has no object");
   if (!(opt.contact_distance > 0.0) || !(opt.max_step > 0.0) || opt.max_iterations <= 0)
     throw Error(ErrorCode::InvalidArgument, "autograsp", "contact_distance, max_step and max_iterations must be positive");
   const HandModel& hand = state.model();
@@ -85,14 +111,15 @@ AutoGraspResult autoGrasp(HandState& state, const Scene& scene, int object, cons
     return false;
   };
 
-  // Refuse to close a hand that already penetrates the object.
+  // Refuse to close a hand that already penetrates the object (exact surface and containment test).
+  hand_scene.update(state);
   for (int l = 0; l < nl; ++l) {
-    const LinkGeometry& g = hand.linkGeometry()[l];
-    if (g.samples.empty()) continue;
-    const LinkDistance ld = linkGap(g, state.T_world_link(l), scene, object, 0.0, 0.0, result.distance_queries);
-    if (ld.gap < 0.0) {
+    const int body = hand_scene.link_bodies[l];
+    if (body < 0) continue;
+    const CollisionResult c = scene.collide(body, object);
+    if (c.colliding) {
       result.status = AutoGraspStatus::StartsInCollision;
-      result.reason = "link '" + tree.links()[l].name + "' penetrates the object by " + std::to_string(-ld.gap) + " m";
+      result.reason = "link '" + tree.links()[l].name + "' penetrates the object by " + std::to_string(c.penetration_depth) + " m";
       return result;
     }
   }
@@ -110,6 +137,7 @@ AutoGraspResult autoGrasp(HandState& state, const Scene& scene, int object, cons
     if (vmax == 0.0) {
       result.status = AutoGraspStatus::Closed;
       result.reason = std::to_string(result.contacts.size()) + " links in contact";
+      if (opt.measure_penetration) result.max_penetration = measurePenetration(state, hand_scene);
       return result;
     }
     double dt = opt.max_step / vmax;
@@ -176,6 +204,7 @@ AutoGraspResult autoGrasp(HandState& state, const Scene& scene, int object, cons
     }
     state.setConfiguration(q);
   }
+  if (opt.measure_penetration) result.max_penetration = measurePenetration(state, hand_scene);
   result.status = AutoGraspStatus::IterationLimit;
   result.reason = "no rest after " + std::to_string(opt.max_iterations) + " iterations";
   return result;

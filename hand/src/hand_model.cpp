@@ -14,6 +14,7 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr std::size_t kMaxSamplesPerLink = 160;
+constexpr std::size_t kClusterSize = 12;
 
 // Reads YAML with errors that name the file and the key path.
 struct YamlReader {
@@ -84,6 +85,23 @@ LinkGeometry buildLinkGeometry(const Link& link) {
   const Bounds b = g.collision->bounds();
   g.sphere_center = b.center();
   for (const auto& p : v) g.sphere_radius = std::max(g.sphere_radius, (p - g.sphere_center).norm());
+  // Clusters of ~kClusterSize samples in slabs along the longest axis, each with its bounding sphere, so a
+  // distance query skips the samples of clusters that cannot be nearest.
+  Eigen::Index axis;
+  b.size().maxCoeff(&axis);
+  std::sort(g.samples.begin(), g.samples.end(), [axis](const Vec3& a, const Vec3& c) { return a[axis] < c[axis]; });
+  for (std::size_t start = 0; start < g.samples.size(); start += kClusterSize) {
+    const std::size_t end = std::min(g.samples.size(), start + kClusterSize);
+    Vec3 c = Vec3::Zero();
+    for (std::size_t i = start; i < end; ++i) c += g.samples[i];
+    c /= static_cast<double>(end - start);
+    double r = 0.0;
+    for (std::size_t i = start; i < end; ++i) r = std::max(r, (g.samples[i] - c).norm());
+    g.cluster_center.push_back(c);
+    g.cluster_radius.push_back(r);
+    g.cluster_begin.push_back(static_cast<int>(start));
+  }
+  g.cluster_begin.push_back(static_cast<int>(g.samples.size()));
   return g;
 }
 
@@ -106,7 +124,11 @@ HandModel HandModel::load(const fs::path& yaml_path) {
   h.source_ = yaml_path;
   h.name_ = y.text(y.require(root, "name", ""), "name");
   const fs::path description = yaml_path.parent_path() / y.text(y.require(root, "description", ""), "description");
-  h.tree_ = loadRobotDescription(description);
+  try {
+    h.tree_ = loadRobotDescription(description);
+  } catch (const Error& e) {
+    throw Error(e.code(), file, std::string("description: ") + e.what());
+  }
 
   const std::string palm = y.text(y.require(root, "palm_link", ""), "palm_link");
   h.palm_link_ = h.tree_.linkIndex(palm);
@@ -208,6 +230,16 @@ Eigen::VectorXd HandModel::postureFromAmplitudes(const Eigen::VectorXd& a) const
 Eigen::VectorXd HandModel::postureOf(const Eigen::VectorXd& q) const {
   Eigen::VectorXd p(postureSize());
   for (int i = 0; i < postureSize(); ++i) p[i] = q[posture_dofs_[i]];
+  return p;
+}
+
+Eigen::VectorXd HandModel::openPosture() const {
+  Eigen::VectorXd p = postureOf(treeConfiguration(subspace_.origin()));
+  const Eigen::VectorXd lo = tree_.lowerLimits(), hi = tree_.upperLimits();
+  for (int i = 0; i < postureSize(); ++i) {
+    if (closing_[i] > 0.0) p[i] = lo[posture_dofs_[i]];
+    if (closing_[i] < 0.0) p[i] = hi[posture_dofs_[i]];
+  }
   return p;
 }
 

@@ -8,7 +8,8 @@
 namespace eigengrasp {
 
 /// Loads a URDF. Mesh filenames may be relative or package://pkg/rel (resolved against the URDF's
-/// folder and its parents). Throws Error naming the file and the problem.
+/// folder and its parents). A missing visual mesh is skipped (the collision mesh is drawn instead); a missing
+/// collision mesh is an error. Throws Error naming the file and the problem.
 KinematicTree loadUrdf(const std::filesystem::path& path);
 
 /// Loads an MJCF through mj_loadXML and reads the compiled model: bodies, hinge/slide joints and ranges,

@@ -88,6 +88,8 @@ public:
                                double max_distance = std::numeric_limits<double>::infinity()) const;
   /// First hit along a ray among the enabled bodies.
   RayHit castRay(const Ray& ray) const;
+  /// First hit along a ray on one body only (enabled or not); needs no commit().
+  RayHit castRay(const Ray& ray, int body) const;
   /// Many rays, traced in packets of 16. hits.size() must equal rays.size().
   void castRays(std::span<const Ray> rays, std::span<RayHit> hits) const;
   /// True if the segment from a to b crosses the surface of body (an occlusion query).

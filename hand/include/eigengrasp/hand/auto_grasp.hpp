@@ -4,8 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "eigengrasp/core/scene.hpp"
-#include "eigengrasp/hand/hand_state.hpp"
+#include "eigengrasp/hand/hand_scene.hpp"
 
 namespace eigengrasp {
 
@@ -30,6 +29,9 @@ struct AutoGraspOptions {
   double max_step = 0.15;           ///< largest joint change per iteration, rad (or m for prismatic)
   int max_iterations = 400;
   double friction = 0.5;            ///< μ reported with each contact (virtual contacts carry their own)
+  /// Measure the final penetration exactly (AutoGraspResult::max_penetration); costs about one
+  /// Scene::collide per link, so planners that close thousands of times leave it off.
+  bool measure_penetration = false;
 };
 
 struct AutoGraspResult {
@@ -39,11 +41,16 @@ struct AutoGraspResult {
   std::vector<bool> dof_at_limit;      ///< per tree DOF: stopped by its limit
   int iterations = 0;
   int distance_queries = 0;
+  /// Deepest penetration of a link's collision mesh into the object after closing, measured exactly
+  /// (Scene::collide) when AutoGraspOptions::measure_penetration is set; the closing itself works on
+  /// surface samples, so this reports how well it did, m. −1 when not measured.
+  double max_penetration = -1.0;
 };
 
 /// Closes the hand from its current configuration along the model's closing direction until each
-/// moving link touches `object_body` of `scene` or its joints reach their limits. On return `state` holds
-/// the closed configuration.
-AutoGraspResult autoGrasp(HandState& state, const Scene& scene, int object_body, const AutoGraspOptions& options = {});
+/// moving link touches the object of `scene` or its joints reach their limits. `scene` must hold the
+/// hand's collision meshes (HandScene::build with visual = false); its link poses are updated. On return
+/// `state` holds the closed configuration.
+AutoGraspResult autoGrasp(HandState& state, HandScene& scene, const AutoGraspOptions& options = {});
 
 }  // namespace eigengrasp

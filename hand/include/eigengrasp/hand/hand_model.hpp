@@ -27,7 +27,11 @@ struct LinkGeometry {
   std::shared_ptr<const Mesh> collision;  ///< all collision shapes merged (null if the link has none)
   std::shared_ptr<const Mesh> visual;     ///< all visual shapes merged (falls back to collision)
   Vec3 visual_rgb{0.8, 0.7, 0.6};
-  std::vector<Vec3> samples;  ///< surface points used for distance queries
+  std::vector<Vec3> samples;  ///< surface points used for distance queries, grouped by cluster
+  /// A second level of bounding spheres: cluster c holds samples [cluster_begin[c], cluster_begin[c+1]).
+  std::vector<Vec3> cluster_center;
+  std::vector<double> cluster_radius;
+  std::vector<int> cluster_begin;
   Vec3 sphere_center{Vec3::Zero()};
   double sphere_radius = 0.0;
 };
@@ -61,6 +65,9 @@ public:
   Eigen::VectorXd postureFromAmplitudes(const Eigen::VectorXd& amplitudes) const;
   /// Posture part of a tree configuration.
   Eigen::VectorXd postureOf(const Eigen::VectorXd& tree_q) const;
+  /// The fully open posture: every closing joint at the limit it closes away from, the rest at the
+  /// eigengrasp origin (clamped). A safe start for auto-grasp.
+  Eigen::VectorXd openPosture() const;
   /// Closing direction as a tree-DOF velocity.
   Eigen::VectorXd treeClosingDirection() const;
 

@@ -1,0 +1,62 @@
+#include <gtest/gtest.h>
+
+#include <numbers>
+
+#include "eigengrasp/core/error.hpp"
+#include "test_support.hpp"
+
+using namespace eigengrasp;
+
+TEST(Mesh, box_has_analytic_volume_area_centre_and_radius) {
+  const Mesh box = makeBox(Vec3(2.0, 4.0, 6.0));
+  EXPECT_NEAR(box.volume(), 48.0, 1e-12);
+  EXPECT_NEAR(box.area(), 2 * (8.0 + 12.0 + 24.0), 1e-12);
+  EXPECT_LT(box.centerOfMass().norm(), 1e-12);
+  EXPECT_NEAR(box.maxRadius(), std::sqrt(1.0 + 4.0 + 9.0), 1e-12);
+  EXPECT_TRUE(box.closed());
+  EXPECT_EQ(box.faceNormals().size(), 12u);
+  for (std::size_t i = 0; i < box.numFaces(); ++i) {
+    const auto& f = box.faces()[i];
+    const Vec3 centroid = (box.vertices()[f[0]] + box.vertices()[f[1]] + box.vertices()[f[2]]) / 3.0;
+    EXPECT_GT(box.faceNormals()[i].dot(centroid), 0.0) << "face " << i << " normal points inward";
+  }
+}
+
+TEST(Mesh, centre_of_mass_follows_a_rigid_motion_and_volume_does_not_change) {
+  std::mt19937 rng(3);
+  const Mesh blob = test::randomBlob(rng);
+  const Transform T = test::randomPose(rng, 2.0);
+  const Mesh moved = blob.transformed(T);
+  EXPECT_NEAR(moved.volume(), blob.volume(), 1e-12 * std::abs(blob.volume()) + 1e-14);
+  EXPECT_LT((moved.centerOfMass() - T * blob.centerOfMass()).norm(), 1e-12);
+  EXPECT_NEAR(moved.maxRadius(), blob.maxRadius(), 1e-12);
+}
+
+TEST(Mesh, primitives_approach_their_analytic_volumes) {
+  const double r = 0.03, l = 0.08;
+  EXPECT_NEAR(makeSphere(r, 48, 96).volume(), 4.0 / 3.0 * std::numbers::pi * r * r * r, 0.01 * r * r * r);
+  EXPECT_NEAR(makeCylinder(r, l, 128).volume(), std::numbers::pi * r * r * l, 0.002 * r * r * l);
+  const double capsule = std::numbers::pi * r * r * l + 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  EXPECT_NEAR(makeCapsule(r, l, 128, 32).volume(), capsule, 0.005 * capsule);
+  for (const Mesh& m : {makeSphere(r), makeCylinder(r, l), makeCapsule(r, l), makeEllipsoid(Vec3(1, 2, 3)), makeBox(Vec3::Ones())})
+    EXPECT_TRUE(m.closed());
+}
+
+TEST(Mesh, removing_a_face_opens_it) {
+  const Mesh box = makeBox(Vec3::Ones());
+  auto faces = box.faces();
+  faces.pop_back();
+  EXPECT_FALSE(Mesh(box.vertices(), faces).closed());
+}
+
+TEST(Mesh, a_flipped_face_is_not_closed) {
+  const Mesh box = makeBox(Vec3::Ones());
+  auto faces = box.faces();
+  std::swap(faces[0][1], faces[0][2]);
+  EXPECT_FALSE(Mesh(box.vertices(), faces).closed());
+}
+
+TEST(Mesh, rejects_bad_indices_and_nan_vertices) {
+  EXPECT_THROW(Mesh({Vec3::Zero(), Vec3::UnitX(), Vec3::UnitY()}, {{0, 1, 3}}), Error);
+  EXPECT_THROW(Mesh({Vec3::Zero(), Vec3::UnitX(), Vec3(0, std::nan(""), 0)}, {{0, 1, 2}}), Error);
+}

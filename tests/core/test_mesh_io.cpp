@@ -1,0 +1,91 @@
+#include <gtest/gtest.h>
+
+#include <map>
+
+#include "eigengrasp/core/error.hpp"
+#include "eigengrasp/core/mesh_io.hpp"
+#include "test_support.hpp"
+
+using namespace eigengrasp;
+namespace fs = std::filesystem;
+
+TEST(MeshIo, ycb_meshes_drop_their_degenerate_triangles_and_come_out_closed) {
+  // data/README.md: these eight have 2-6 zero-area triangles; the other sixteen none.
+  const std::map<std::string, std::size_t> degenerate = {
+      {"005_tomato_soup_can", 2}, {"006_mustard_bottle", 2}, {"007_tuna_fish_can", 4}, {"024_bowl", 6},
+      {"025_mug", 6}, {"026_sponge", 4}, {"035_power_drill", 2}, {"042_adjustable_wrench", 2}};
+  int checked = 0;
+  for (const auto& entry : fs::directory_iterator(test::sharedData() / "ycb-elpis" / "ycb")) {
+    const fs::path obj = entry.path() / "google_16k" / "textured.obj";
+    if (!fs::exists(obj)) continue;
+    const MeshLoadResult r = loadMesh(obj);
+    const std::string name = entry.path().filename().string();
+    const auto it = degenerate.find(name);
+    EXPECT_EQ(r.dropped_degenerate, it == degenerate.end() ? 0u : it->second) << name;
+    EXPECT_TRUE(r.closed) << name;
+    EXPECT_GT(r.mesh.volume(), 0.0) << name;
+    EXPECT_GT(r.welded_vertices, 0u) << name << ": OBJ splits vertices by UV, the loader must weld them";
+    ++checked;
+  }
+  EXPECT_EQ(checked, 24);
+}
+
+TEST(MeshIo, stl_and_ply_load) {
+  const MeshLoadResult stl = loadMesh(test::sharedData() / "ycb-elpis/ycb/025_mug/google_16k/textured_vhacd.stl");
+  EXPECT_GT(stl.mesh.numFaces(), 100u);
+  const auto dir = test::tempDir("ply");
+  saveMesh(stl.mesh, dir / "mug.ply");
+  const MeshLoadResult ply = loadMesh(dir / "mug.ply");
+  EXPECT_EQ(ply.mesh.numFaces(), stl.mesh.numFaces());
+}
+
+TEST(MeshIo, ply_and_gltf_round_trip_keeps_the_geometry) {
+  const Mesh mug = loadMesh(test::datasets() / "objects/mug/mesh.obj").mesh;
+  const auto dir = test::tempDir("roundtrip");
+  for (const char* name : {"mug.ply", "mug.gltf"}) {
+    saveMesh(mug, dir / name);
+    const MeshLoadResult back = loadMesh(dir / name);
+    EXPECT_EQ(back.mesh.numFaces(), mug.numFaces()) << name;
+    EXPECT_EQ(back.mesh.numVertices(), mug.numVertices()) << name;
+    EXPECT_TRUE(back.closed) << name;
+    EXPECT_NEAR(back.mesh.volume(), mug.volume(), 1e-6 * mug.volume()) << name;  // float storage
+  }
+}
+
+TEST(MeshIo, scale_option_converts_units) {
+  const auto dir = test::tempDir("scale");
+  saveMesh(makeBox(Vec3(10, 20, 30)), dir / "box.ply");
+  const MeshLoadResult r = loadMesh(dir / "box.ply", {0.001});
+  EXPECT_NEAR(r.mesh.volume(), 6000.0 * 1e-9, 1e-12);
+}
+
+TEST(MeshIo, missing_file_is_reported_with_its_name) {
+  try {
+    loadMesh("/nonexistent/thing.obj");
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::FileNotFound);
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/thing.obj"), std::string::npos);
+  }
+}
+
+TEST(MeshIo, malformed_files_are_parse_errors) {
+  const auto dir = test::tempDir("malformed");
+  test::writeFile(dir / "garbage.stl", "solid x\n facet normal 0 0 banana\n");
+  test::writeFile(dir / "empty.obj", "");
+  test::writeFile(dir / "lines.obj", "v 0 0 0\nv 1 0 0\nl 1 2\n");
+  test::writeFile(dir / "flat.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n");
+  for (const char* name : {"garbage.stl", "empty.obj", "lines.obj", "flat.obj"}) {
+    try {
+      loadMesh(dir / name);
+      ADD_FAILURE() << name << " loaded";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.code(), ErrorCode::ParseError) << name << ": " << e.what();
+      EXPECT_NE(std::string(e.what()).find(name), std::string::npos);
+    }
+  }
+}
+
+TEST(MeshIo, unknown_output_format_is_rejected) {
+  EXPECT_THROW(saveMesh(makeBox(Vec3::Ones()), test::tempDir("fmt") / "box.xyz"), Error);
+}

@@ -1,0 +1,131 @@
+#include <gtest/gtest.h>
+
+#include "eigengrasp/core/error.hpp"
+#include "eigengrasp/core/mesh_io.hpp"
+#include "eigengrasp/hand/auto_grasp.hpp"
+#include "eigengrasp/hand/hand_scene.hpp"
+#include "test_support.hpp"
+
+using namespace eigengrasp;
+
+namespace {
+
+struct HandBeforeObject {
+  HandModel hand;
+  std::shared_ptr<const Mesh> object;
+  HandScene hs;
+  HandState state;
+  explicit HandBeforeObject(const std::string& hand_name, const std::string& object_name = "mug")
+      : hand(HandModel::load(test::datasets() / "hands" / hand_name / "hand.yaml")),
+        object(std::make_shared<const Mesh>(loadMesh(test::datasets() / "objects" / object_name / "mesh.obj").mesh)),
+        hs(HandScene::build(hand, object, Transform::Identity(), false)),
+        state(hand) {}
+
+  // Approach along +y toward the object's centre, stopping `standoff` before its surface.
+  void placeBefore(double standoff, double roll = 0.0) {
+    const Vec3 z = Vec3::UnitY();
+    const Vec3 c = object->centerOfMass();
+    const RayHit hit = hs.scene.castRay({c - 1.0 * z, z, 0.0, 2.0}, hs.object);
+    ASSERT_TRUE(hit.hit);
+    Transform T_world_approach = frameFromZAxis(hit.point - standoff * z, z);
+    T_world_approach.rotate(Eigen::AngleAxisd(roll, Vec3::UnitZ()));
+    state.setPalmPose(T_world_approach * hand.T_palm_approach().inverse());
+  }
+};
+
+}  // namespace
+
+TEST(AutoGrasp, human_hand_closes_on_the_mug_without_penetrating_it) {
+  HandBeforeObject s("human20");
+  s.state.setAmplitudes(Eigen::Vector2d(-2.0, 0.0));  // an open hand
+  s.placeBefore(0.01);
+  AutoGraspOptions measured;
+  measured.measure_penetration = true;
+  const AutoGraspResult r = autoGrasp(s.state, s.hs, measured);
+  ASSERT_EQ(r.status, AutoGraspStatus::Closed) << r.reason;
+  EXPECT_GE(r.contacts.size(), 3u);
+  AutoGraspOptions defaults;
+  for (const auto& c : r.contacts) {
+    EXPECT_LE(c.distance, defaults.contact_distance);
+    EXPECT_NEAR(c.normal.norm(), 1.0, 1e-9);
+  }
+  EXPECT_GE(r.max_penetration, 0.0);
+  EXPECT_LT(r.max_penetration, 1e-3);
+  // After closing, no collision mesh of a link crosses the object's surface.
+  s.hs.update(s.state);
+  for (std::size_t l = 0; l < s.hs.link_bodies.size(); ++l) {
+    if (s.hs.link_bodies[l] < 0) continue;
+    const CollisionResult c = s.hs.scene.collide(s.hs.link_bodies[l], s.hs.object);
+    EXPECT_LT(c.penetration_depth, 1e-3) << s.hand.tree().links()[l].name;
+  }
+  const Eigen::VectorXd q = s.state.configuration();
+  EXPECT_TRUE((q.array() >= s.hand.tree().lowerLimits().array()).all());
+  EXPECT_TRUE((q.array() <= s.hand.tree().upperLimits().array()).all());
+}
+
+TEST(AutoGrasp, is_deterministic) {
+  HandBeforeObject a("human20"), b("human20");
+  a.state.setAmplitudes(Eigen::Vector2d(-2.0, 0.0));
+  b.state.setAmplitudes(Eigen::Vector2d(-2.0, 0.0));
+  a.placeBefore(0.01);
+  b.placeBefore(0.01);
+  const AutoGraspResult ra = autoGrasp(a.state, a.hs);
+  const AutoGraspResult rb = autoGrasp(b.state, b.hs);
+  EXPECT_EQ(a.state.configuration(), b.state.configuration());
+  EXPECT_EQ(ra.contacts.size(), rb.contacts.size());
+}
+
+TEST(AutoGrasp, far_from_the_object_every_closing_joint_reaches_its_limit) {
+  HandBeforeObject s("human20");
+  s.state.setPalmPose(makeTransform(Vec3(2.0, 2.0, 2.0), Mat3::Identity()));
+  const AutoGraspResult r = autoGrasp(s.state, s.hs);
+  ASSERT_EQ(r.status, AutoGraspStatus::Closed);
+  EXPECT_TRUE(r.contacts.empty());
+  const Eigen::VectorXd v = s.hand.treeClosingDirection();
+  for (int d = 0; d < v.size(); ++d) {
+    if (v[d] > 0) {
+      EXPECT_DOUBLE_EQ(s.state.configuration()[d], s.hand.tree().upperLimits()[d]);
+      EXPECT_TRUE(r.dof_at_limit[d]);
+    }
+  }
+}
+
+TEST(AutoGrasp, a_hand_inside_the_object_is_reported_not_closed) {
+  // Put the palm's centre at the can's centre of mass: the palm is inside.
+  HandBeforeObject can("human20", "soup_can");
+  can.state.setPalmPose(makeTransform(can.object->centerOfMass() + Vec3(0.09, 0, 0), Mat3::Identity()));
+  const AutoGraspResult r = autoGrasp(can.state, can.hs);
+  EXPECT_EQ(r.status, AutoGraspStatus::StartsInCollision);
+  EXPECT_NE(r.reason.find("penetrates"), std::string::npos) << r.reason;
+}
+
+TEST(AutoGrasp, runs_out_of_iterations_with_a_reason) {
+  HandBeforeObject s("human20");
+  s.state.setAmplitudes(Eigen::Vector2d(-2.0, 0.0));
+  s.placeBefore(0.03);
+  AutoGraspOptions o;
+  o.max_iterations = 1;
+  const AutoGraspResult r = autoGrasp(s.state, s.hs, o);
+  EXPECT_EQ(r.status, AutoGraspStatus::IterationLimit);
+  EXPECT_FALSE(r.reason.empty());
+  o.contact_distance = -1;
+  EXPECT_THROW(autoGrasp(s.state, s.hs, o), Error);
+}
+
+TEST(AutoGrasp, every_shipped_hand_closes_on_the_soup_can) {
+  // A pre-grasp per hand: fully open, approaching along +y; standoff and roll suit the hand's size
+  // (the parallel jaw must open across the can, not along its axis).
+  const struct {
+    const char* hand;
+    double standoff, roll;
+  } cases[] = {{"human20", 0.01, 0.0}, {"monkey20", 0.02, 0.0}, {"shadow", 0.01, 0.0}, {"barrett", 0.02, 0.0},
+               {"panda_gripper", 0.0, M_PI / 2}};
+  for (const auto& c : cases) {
+    HandBeforeObject s(c.hand, "soup_can");
+    s.state.setPosture(s.hand.openPosture());
+    s.placeBefore(c.standoff, c.roll);
+    const AutoGraspResult r = autoGrasp(s.state, s.hs);
+    EXPECT_EQ(r.status, AutoGraspStatus::Closed) << c.hand << ": " << r.reason;
+    EXPECT_GE(r.contacts.size(), 1u) << c.hand;
+  }
+}

@@ -1,0 +1,159 @@
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <regex>
+
+#include "eigengrasp/core/error.hpp"
+#include "eigengrasp/hand/hand_state.hpp"
+#include "test_support.hpp"
+
+using namespace eigengrasp;
+namespace fs = std::filesystem;
+
+namespace {
+
+const char* kHands[] = {"human20", "monkey20", "shadow", "barrett", "panda_gripper"};
+
+fs::path handFile(const std::string& name) { return test::datasets() / "hands" / name / "hand.yaml"; }
+
+// GraspIt!'s eigengrasp XML values, read as plain numbers: <DimVals d0="..." .../> per <EG>.
+std::vector<std::vector<double>> graspitEigengrasps(const fs::path& path, int dims) {
+  std::ifstream in(path);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<std::vector<double>> out;
+  const std::regex dimvals(R"(<DimVals([^/]*)/>)");
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), dimvals); it != std::sregex_iterator(); ++it) {
+    std::vector<double> v(dims, 0.0);
+    const std::string attrs = (*it)[1];
+    const std::regex kv(R"#(d(\d+)="\s*([-0-9.eE+]+)\s*")#");
+    for (auto a = std::sregex_iterator(attrs.begin(), attrs.end(), kv); a != std::sregex_iterator(); ++a)
+      v[std::stoi((*a)[1])] = std::stod((*a)[2]);
+    out.push_back(v);
+  }
+  return out;  // the EGs, then the ORIGIN
+}
+
+std::string errorOf(const std::string& yaml, const std::string& name = "hand.yaml") {
+  const auto dir = test::tempDir("hand_yaml");
+  fs::copy_file(test::datasets() / "hands/human20/human20.urdf", dir / "human20.urdf", fs::copy_options::overwrite_existing);
+  test::writeFile(dir / name, yaml);
+  try {
+    HandModel::load(dir / name);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+const char* kMinimal = R"(name: t
+description: human20.urdf
+palm_link: palm
+approach: {origin: [0, 0, 0], direction: [0, -1, 0]}
+posture_joints: [index_mcp, index_pip]
+eigengrasps:
+  origin: [0.1, 0.2]
+  components:
+    - {name: close, range: [-1, 1], values: [1, 1]}
+closing: [1, 1]
+)";
+
+}  // namespace
+
+TEST(HandModel, every_shipped_hand_loads_and_its_posture_round_trips) {
+  for (const char* name : kHands) {
+    const HandModel hand = HandModel::load(handFile(name));
+    EXPECT_EQ(hand.name(), name);
+    EXPECT_GE(hand.eigengrasps().dimension(), 1) << name;
+    EXPECT_EQ(hand.eigengrasps().postureSize(), hand.postureSize()) << name;
+    EXPECT_FALSE(hand.contacts().empty()) << name;
+    for (const auto& vc : hand.contacts()) EXPECT_NEAR(vc.normal.norm(), 1.0, 1e-12) << name;
+    // Inside the limits, posture → amplitudes → posture is the identity on the subspace.
+    const Eigen::VectorXd a = 0.1 * (hand.eigengrasps().amplitudeMin() + hand.eigengrasps().amplitudeMax());
+    const Eigen::VectorXd p = hand.eigengrasps().posture(a);
+    EXPECT_LT((hand.eigengrasps().project(p) - a).norm(), 1e-9) << name;
+    HandState state(hand);
+    state.setAmplitudes(a);
+    const Eigen::VectorXd q = state.configuration();
+    EXPECT_TRUE((q.array() >= hand.tree().lowerLimits().array()).all()) << name;
+    EXPECT_TRUE((q.array() <= hand.tree().upperLimits().array()).all()) << name;
+  }
+}
+
+TEST(HandModel, human20_carries_graspit_eigengrasps) {
+  const HandModel hand = HandModel::load(handFile("human20"));
+  const auto eg = graspitEigengrasps(test::sharedData() / "graspit/models/robots/HumanHand/eigen/human_eigen.xml", 20);
+  ASSERT_EQ(eg.size(), 3u);
+  ASSERT_EQ(hand.eigengrasps().dimension(), 2);
+  for (int i = 0; i < 2; ++i) {
+    const Eigen::VectorXd e = Eigen::Map<const Eigen::VectorXd>(eg[i].data(), 20).normalized();  // GraspIt! normalises
+    EXPECT_LT((hand.eigengrasps().basis().row(i).transpose() - e).norm(), 1e-6) << "EG" << i + 1;
+  }
+  EXPECT_LT((hand.eigengrasps().origin() - Eigen::Map<const Eigen::VectorXd>(eg[2].data(), 20)).norm(), 1e-6);
+  EXPECT_EQ(hand.tree().numDofs(), 20);
+}
+
+TEST(HandModel, monkey20_carries_the_first_three_graspit_eigengrasps) {
+  const HandModel hand = HandModel::load(handFile("monkey20"));
+  const auto eg = graspitEigengrasps(test::sharedData() / "graspit/models/robots/MonkeyHand/eigen/monkey_eigen.xml", 20);
+  ASSERT_EQ(hand.eigengrasps().dimension(), 3);
+  for (int i = 0; i < 3; ++i) {
+    const Eigen::VectorXd e = Eigen::Map<const Eigen::VectorXd>(eg[i].data(), 20).normalized();
+    EXPECT_LT((hand.eigengrasps().basis().row(i).transpose() - e).norm(), 1e-6) << "EG" << i + 1;
+  }
+}
+
+TEST(HandModel, closing_flexes_the_fingers_towards_the_palm) {
+  // Sanity of the generated kinematics: closing moves the human fingertips along the approach direction.
+  const HandModel hand = HandModel::load(handFile("human20"));
+  HandState state(hand);
+  state.setPosture(Eigen::VectorXd::Zero(hand.postureSize()));
+  const int tip = hand.tree().linkIndex("index3");
+  const Vec3 open = state.T_world_link(tip).translation();
+  state.setPosture(0.5 * hand.closingDirection());
+  const Vec3 closed = state.T_world_link(tip).translation();
+  const Vec3 approach = hand.T_palm_approach().linear().col(2);
+  EXPECT_GT((closed - open).dot(approach), 0.01);
+}
+
+TEST(HandModel, a_minimal_file_loads) { EXPECT_EQ(errorOf(kMinimal), ""); }
+
+TEST(HandModel, bad_files_get_one_line_naming_file_and_problem) {
+  struct Case {
+    std::string yaml, expect;
+  };
+  const std::string m = kMinimal;
+  auto replace = [&](const std::string& from, const std::string& to) {
+    std::string s = m;
+    s.replace(s.find(from), from.size(), to);
+    return s;
+  };
+  const std::vector<Case> cases = {
+      {"name: [unclosed", "malformed YAML"},
+      {replace("description: human20.urdf", "description: nosuch.urdf"), "nosuch.urdf"},
+      {replace("palm_link: palm", "palm_link: wrist"), "unknown link 'wrist'"},
+      {replace("[index_mcp, index_pip]", "[index_mcp, elbow]"), "'elbow'"},
+      {replace("values: [1, 1]", "values: [1, 1, 1]"), "has 3 values, the hand has 2 posture joints"},
+      {replace("values: [1, 1]", "values: {index_mcp: 1, knee: 2}"), "unknown joint 'knee'"},
+      {replace("origin: [0.1, 0.2]", "origin: [0.1, .nan]"), "not finite"},
+      {replace("range: [-1, 1]", "range: [1, -1]"), "min > max"},
+      {replace("closing: [1, 1]", "closing: [0, 0]"), "closing"},
+      {replace("closing: [1, 1]\n", ""), "closing: missing"},
+      {m + "virtual_contacts:\n  - {link: nose, position: [0, 0, 0], normal: [0, 1, 0]}\n", "unknown link 'nose'"},
+      {m + "virtual_contacts:\n  - {link: palm, position: [0, 0], normal: [0, 1, 0]}\n", "expected [x, y, z]"},
+  };
+  for (const auto& c : cases) {
+    const std::string what = errorOf(c.yaml);
+    EXPECT_NE(what.find(c.expect), std::string::npos) << "expected '" << c.expect << "' in: " << what;
+    EXPECT_NE(what.find("hand.yaml"), std::string::npos) << what;
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+  }
+  EXPECT_THROW(HandModel::load("/nonexistent/hand.yaml"), Error);
+}
+
+TEST(HandModel, nan_amplitudes_and_wrong_sizes_are_rejected) {
+  const HandModel hand = HandModel::load(handFile("human20"));
+  HandState state(hand);
+  EXPECT_THROW(state.setAmplitudes(Eigen::Vector2d(std::nan(""), 0.0)), Error);
+  EXPECT_THROW(state.setAmplitudes(Eigen::Vector3d::Zero()), Error);
+  EXPECT_THROW(state.setPosture(Eigen::VectorXd::Zero(3)), Error);
+}

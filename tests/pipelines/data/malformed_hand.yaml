@@ -1,0 +1,2 @@
+name: broken
+description: [this is: not valid

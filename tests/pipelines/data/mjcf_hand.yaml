@@ -1,0 +1,6 @@
+name: mjcf_broken
+description: malformed_mjcf.xml
+palm_link: a
+approach: {origin: [0, 0, 0], direction: [0, 0, 1]}
+eigengrasps: {origin: [], components: []}
+closing: []
