@@ -69,6 +69,17 @@ static void BM_ClosestPoint_Mug16k(benchmark::State& state) {
 }
 BENCHMARK(BM_ClosestPoint_Mug16k)->Arg(0)->Arg(5)->Arg(20);
 
+// Points within 1 mm of the surface (contact queries). Arg: radius in mm (0: unbounded).
+static void BM_ClosestPoint_Mug16k_Near(benchmark::State& state) {
+  Scene scene;
+  const int body = scene.addBody(mug());
+  const auto points = pointsNearMug(0.001, 4096);
+  const double radius = state.range(0) == 0 ? std::numeric_limits<double>::infinity() : state.range(0) * 1e-3;
+  std::size_t i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(scene.closestPoint(points[i++ & 4095], body, radius));
+}
+BENCHMARK(BM_ClosestPoint_Mug16k_Near)->Arg(0)->Arg(2);
+
 static void BM_RayPacket_Mug16k(benchmark::State& state) {
   Scene scene;
   scene.addBody(mug());
@@ -94,9 +105,10 @@ struct MugGrasp {
   HandModel hand = HandModel::load(kData + "/hands/human20/hand.yaml");
   HandScene hs = HandScene::build(hand, mug(), Transform::Identity(), false);
   HandState start{hand};
-  MugGrasp() {
+  explicit MugGrasp(bool fully_open = false) {
     // The demo's pre-grasp: open hand (EG1 = -2), approaching along +y, 1 cm before the mug.
     start.setAmplitudes(Eigen::Vector2d(-2.0, 0.0));
+    if (fully_open) start.setPosture(hand.openPosture());
     const Vec3 z = Vec3::UnitY();
     const RayHit hit = hs.scene.castRay({mug()->centerOfMass() - z, z, 0.0, 2.0}, hs.object);
     start.setPalmPose(frameFromZAxis(hit.point - 0.01 * z, z) * hand.T_palm_approach().inverse());
@@ -104,8 +116,9 @@ struct MugGrasp {
 };
 }  // namespace
 
+// Arg 0: the demo's pre-grasp (EG1 = -2); arg 1: every closing joint at its open limit (longer closing).
 static void BM_AutoGrasp_Human20_Mug(benchmark::State& state) {
-  MugGrasp g;
+  MugGrasp g(state.range(0) == 1);
   AutoGraspResult r;
   for (auto _ : state) {
     HandState s = g.start;
@@ -116,7 +129,19 @@ static void BM_AutoGrasp_Human20_Mug(benchmark::State& state) {
   state.counters["iterations"] = r.iterations;
   state.counters["queries"] = r.distance_queries;
 }
-BENCHMARK(BM_AutoGrasp_Human20_Mug)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_AutoGrasp_Human20_Mug)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// The part of auto-grasp that proves the start is collision-free (exact Scene::collide per link).
+static void BM_AutoGrasp_StartCheck_Human20_Mug(benchmark::State& state) {
+  MugGrasp g;
+  AutoGraspOptions one;
+  one.max_iterations = 1;
+  for (auto _ : state) {
+    HandState s = g.start;
+    benchmark::DoNotOptimize(autoGrasp(s, g.hs, one).iterations);
+  }
+}
+BENCHMARK(BM_AutoGrasp_StartCheck_Human20_Mug)->Unit(benchmark::kMillisecond);
 
 static void BM_Collide_Link_Mug(benchmark::State& state) {
   MugGrasp g;

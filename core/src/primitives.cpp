@@ -1,5 +1,6 @@
 #include "eigengrasp/core/primitives.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -69,9 +70,13 @@ Mesh makeEllipsoid(const Vec3& radii, int rings, int segments) {
   return Mesh(std::move(v), unit.faces());
 }
 
-Mesh makeCylinder(double radius, double length, int segments) {
+Mesh makeCylinder(double radius, double length, int segments, int rings) {
   const double h = 0.5 * length;
-  return revolve({{0.0, -h}, {radius, -h}, {radius, h}, {0.0, h}}, segments);
+  std::vector<std::pair<double, double>> profile{{0.0, -h}};
+  rings = std::max(rings, 1);
+  for (int i = 0; i <= rings; ++i) profile.emplace_back(radius, -h + length * i / rings);
+  profile.emplace_back(0.0, h);
+  return revolve(profile, segments);
 }
 
 Mesh makeCapsule(double radius, double length, int segments, int rings) {

@@ -215,7 +215,8 @@ struct Scene::Impl {
 };
 
 Scene::Scene() : impl_(std::make_unique<Impl>()) {
-  impl_->device = rtcNewDevice(nullptr);
+  // One build thread: TBB workers left spinning after a build steal the core the queries run on.
+  impl_->device = rtcNewDevice("threads=1");
   if (impl_->device == nullptr) throw Error(ErrorCode::Internal, "embree", "could not create a device");
   impl_->top = rtcNewScene(impl_->device);
 }
@@ -260,6 +261,7 @@ int Scene::addBody(std::shared_ptr<const Mesh> mesh, const Transform& T_world_bo
   rtcCommitGeometry(geom);
   b.local = rtcNewScene(m.device);
   rtcSetSceneFlags(b.local, RTC_SCENE_FLAG_ROBUST);
+  rtcSetSceneBuildQuality(b.local, RTC_BUILD_QUALITY_HIGH);
   rtcAttachGeometry(b.local, geom);
   rtcReleaseGeometry(geom);
   rtcCommitScene(b.local);

@@ -2,6 +2,7 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <numbers>
 #include <sstream>
@@ -59,7 +60,9 @@ std::shared_ptr<const Mesh> toMesh(const urdf::GeometrySharedPtr& g, const fs::p
     }
     case urdf::Geometry::CYLINDER: {
       const auto& c = static_cast<const urdf::Cylinder&>(*g);
-      return std::make_shared<const Mesh>(makeCylinder(c.radius, c.length, 16));
+      // Rings along the length keep edges short, which keeps surface samples dense (auto-grasp).
+      const int rings = std::clamp(static_cast<int>(std::ceil(c.length / (2.0 * M_PI * c.radius / 16.0))), 1, 16);
+      return std::make_shared<const Mesh>(makeCylinder(c.radius, c.length, 16, rings));
     }
     case urdf::Geometry::SPHERE: {
       const auto& s = static_cast<const urdf::Sphere&>(*g);

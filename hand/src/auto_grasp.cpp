@@ -24,23 +24,23 @@ struct LinkDistance {
   ClosestPoint closest;                                   // set when the exact samples were queried
 };
 
-// Gap between one link and the object, exact (over samples) only when the bounding sphere is near.
+// Lower bound on the gap between one link and the object, looking no farther than `horizon`; exact (the
+// signed minimum over the link's samples) when the bounding sphere comes within `exact_within`.
 LinkDistance linkGap(const LinkGeometry& g, const Transform& T_world_link, const Scene& scene, int object,
-                     double reach, double contact_distance, int& queries) {
+                     double horizon, double exact_within, int& queries) {
   LinkDistance out;
   const Vec3 c = T_world_link * g.sphere_center;
-  const double horizon = reach + g.sphere_radius + contact_distance;
   ++queries;
-  const ClosestPoint cs = scene.closestPoint(c, object, horizon);
+  const ClosestPoint cs = scene.closestPoint(c, object, horizon + g.sphere_radius);
   if (!cs.found) {
-    out.gap = horizon - g.sphere_radius;
+    out.gap = horizon;
     return out;
   }
   out.gap = cs.distance - g.sphere_radius;
-  if (out.gap > contact_distance) return out;
+  if (out.gap > exact_within) return out;
   // The sphere is close: take the true gap over the link's surface samples, visiting the clusters nearest
   // first and skipping those whose bounding sphere is farther than the best gap so far.
-  double best = reach + contact_distance;
+  double best = horizon;
   bool found = false;
   const std::size_t nc = g.cluster_center.size();
   std::array<std::pair<double, int>, 64> order;
@@ -68,7 +68,7 @@ LinkDistance linkGap(const LinkGeometry& g, const Transform& T_world_link, const
       }
     }
   }
-  out.gap = found ? best : reach + contact_distance;
+  out.gap = found ? best : horizon;
   return out;
 }
 
@@ -111,11 +111,16 @@ AutoGraspResult autoGrasp(HandState& state, HandScene& hand_scene, const AutoGra
     return false;
   };
 
-  // Refuse to close a hand that already penetrates the object (exact surface and containment test).
+  // Refuse to close a hand that already penetrates the object. Exact: a link whose samples all lie outside
+  // and farther than its cover radius cannot cross the surface; any other link gets Scene::collide.
   hand_scene.update(state);
   for (int l = 0; l < nl; ++l) {
     const int body = hand_scene.link_bodies[l];
     if (body < 0) continue;
+    const LinkGeometry& g = hand.linkGeometry()[l];
+    const double cover = g.cover_radius;
+    const LinkDistance ld = linkGap(g, state.T_world_link(l), scene, object, 1.01 * cover + 1e-9, cover, result.distance_queries);
+    if (ld.gap > cover && !g.samples.empty() && !scene.contains(object, state.T_world_link(l) * g.samples[0])) continue;
     const CollisionResult c = scene.collide(body, object);
     if (c.colliding) {
       result.status = AutoGraspStatus::StartsInCollision;
@@ -125,10 +130,36 @@ AutoGraspResult autoGrasp(HandState& state, HandScene& hand_scene, const AutoGra
   }
 
   std::vector<bool> touching(static_cast<std::size_t>(nl), false);
+  // Conservative advancement: each link has a time it may still close without touching (its gap over a
+  // bound on its speed). Only links whose time has run out are queried again, so an iteration costs
+  // about one link's distance query, not every link's. Stopping DOFs only slows links: times stay valid.
+  std::vector<double> safe_time(static_cast<std::size_t>(nl), 0.0);
   auto friction = [&](int l) {
     for (const auto& vc : hand.contacts())
       if (vc.link == l) return vc.mu;
     return opt.friction;
+  };
+  // Bound on the speed of any point of link l per unit closing time: Σ |rate_j| · (distance to joint j).
+  auto speedBound = [&](int l) {
+    const LinkGeometry& g = hand.linkGeometry()[l];
+    const Vec3 c = state.T_world_link(l) * g.sphere_center;
+    double speed = 0.0;
+    for (int link = l; tree.links()[link].parent_joint >= 0;) {
+      const int j = tree.links()[link].parent_joint;
+      const Joint& J = tree.joints()[j];
+      const JointDrive& D = tree.drive(j);
+      if (D.dof >= 0 && active[D.dof]) {
+        const double rate = std::abs(D.multiplier * v[D.dof]);
+        if (J.type == JointType::Revolute) {
+          const Vec3 origin = state.T_world_link(J.child_link) * J.T_joint_child.inverse(Eigen::Isometry).translation();
+          speed += rate * ((c - origin).norm() + g.sphere_radius);
+        } else {
+          speed += rate;
+        }
+      }
+      link = J.parent_link;
+    }
+    return speed;
   };
   for (result.iterations = 0; result.iterations < opt.max_iterations; ++result.iterations) {
     double vmax = 0.0;
@@ -140,68 +171,45 @@ AutoGraspResult autoGrasp(HandState& state, HandScene& hand_scene, const AutoGra
       if (opt.measure_penetration) result.max_penetration = measurePenetration(state, hand_scene);
       return result;
     }
-    double dt = opt.max_step / vmax;
-    bool stopped_some = false;
+    const double max_dt = opt.max_step / vmax;
+    double dt = max_dt;
     for (int l = 0; l < nl; ++l) {
       const LinkGeometry& g = hand.linkGeometry()[l];
       if (touching[l] || g.samples.empty() || !movesWithActive(l)) continue;
-      const Transform& T = state.T_world_link(l);
-      const Vec3 c = T * g.sphere_center;
-      // Speed bound of any point of the link per unit dt: Σ |ṡ_j| · (distance to joint axis).
-      double speed = 0.0;
-      for (int link = l; tree.links()[link].parent_joint >= 0;) {
-        const int j = tree.links()[link].parent_joint;
-        const Joint& J = tree.joints()[j];
-        const JointDrive& D = tree.drive(j);
-        if (D.dof >= 0 && active[D.dof]) {
-          const double rate = std::abs(D.multiplier * v[D.dof]);
-          if (J.type == JointType::Revolute) {
-            const Vec3 origin = state.T_world_link(J.child_link) * J.T_joint_child.inverse(Eigen::Isometry).translation();
-            speed += rate * ((c - origin).norm() + g.sphere_radius);
-          } else {
-            speed += rate;
-          }
+      if (safe_time[l] <= 0.0) {
+        const double speed = speedBound(l);
+        if (speed == 0.0) continue;
+        const LinkDistance ld = linkGap(g, state.T_world_link(l), scene, object, speed * max_dt + opt.contact_distance,
+                                        opt.contact_distance, result.distance_queries);
+        if (ld.gap <= opt.contact_distance) {
+          touching[l] = true;
+          GraspContact contact;
+          contact.link = l;
+          contact.point = ld.closest.point;
+          contact.normal = ld.closest.normal;
+          contact.distance = std::max(ld.gap, 0.0);
+          contact.mu = friction(l);
+          result.contacts.push_back(contact);
+          for (int d : tree.dofsMovingLink(l)) active[d] = false;  // GraspIt!: a touching link stops its chain
+          continue;
         }
-        link = J.parent_link;
+        safe_time[l] = (ld.gap - 0.5 * opt.contact_distance) / speed;
       }
-      if (speed == 0.0) continue;
-      const LinkDistance ld = linkGap(g, T, scene, object, speed * dt, opt.contact_distance, result.distance_queries);
-      if (ld.gap <= opt.contact_distance) {
-        touching[l] = true;
-        stopped_some = true;
-        GraspContact contact;
-        contact.link = l;
-        contact.point = ld.closest.point;
-        contact.normal = ld.closest.normal;
-        contact.distance = std::max(ld.gap, 0.0);
-        contact.mu = friction(l);
-        result.contacts.push_back(contact);
-        for (int d : tree.dofsMovingLink(l)) active[d] = false;  // GraspIt!: a touching link stops its chain
-        continue;
-      }
-      dt = std::min(dt, (ld.gap - 0.5 * opt.contact_distance) / speed);  // conservative advancement
+      dt = std::min(dt, safe_time[l]);
     }
-    if (stopped_some) continue;  // the active set changed: recompute the step
-    std::vector<int> reaching;
-    for (int d = 0; d < nd; ++d) {
-      if (!active[d]) continue;
-      const double t_limit = ((v[d] > 0.0 ? hi[d] : lo[d]) - q[d]) / v[d];
-      if (t_limit <= dt) {
-        dt = t_limit;
-        reaching.assign(1, d);
-      }
-    }
+    // A DOF whose limit lies within the step stops there.
     for (int d = 0; d < nd; ++d)
-      if (active[d]) q[d] += dt * v[d];
-    // Every DOF whose limit lies within this step stops there.
+      if (active[d]) dt = std::min(dt, ((v[d] > 0.0 ? hi[d] : lo[d]) - q[d]) / v[d]);
     for (int d = 0; d < nd; ++d) {
       if (!active[d]) continue;
+      q[d] += dt * v[d];
       if ((v[d] > 0.0 && q[d] >= hi[d] - 1e-12) || (v[d] < 0.0 && q[d] <= lo[d] + 1e-12)) {
         q[d] = v[d] > 0.0 ? hi[d] : lo[d];
         active[d] = false;
         result.dof_at_limit[d] = true;
       }
     }
+    for (int l = 0; l < nl; ++l) safe_time[l] -= dt;
     state.setConfiguration(q);
   }
   if (opt.measure_penetration) result.max_penetration = measurePenetration(state, hand_scene);

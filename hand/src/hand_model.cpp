@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/robot_description.hpp"
@@ -14,7 +15,7 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr std::size_t kMaxSamplesPerLink = 160;
-constexpr std::size_t kClusterSize = 12;
+constexpr std::size_t kClusterSize = 32;
 
 // Reads YAML with errors that name the file and the key path.
 struct YamlReader {
@@ -102,6 +103,15 @@ LinkGeometry buildLinkGeometry(const Link& link) {
     g.cluster_begin.push_back(static_cast<int>(start));
   }
   g.cluster_begin.push_back(static_cast<int>(g.samples.size()));
+  double farthest = 0.0, longest = 0.0;
+  for (const auto& p : v) {
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const auto& s : g.samples) nearest = std::min(nearest, (p - s).norm());
+    farthest = std::max(farthest, nearest);
+  }
+  for (const auto& f : g.collision->faces())
+    for (int k = 0; k < 3; ++k) longest = std::max(longest, (v[f[k]] - v[f[(k + 1) % 3]]).norm());
+  g.cover_radius = farthest + longest;
   return g;
 }
 

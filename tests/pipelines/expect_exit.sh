@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# expect_exit.sh CODE REGEX -- command...: passes when the command exits with CODE and, for CODE != 0,
-# for CODE 2 (bad input) prints exactly one line on stderr that matches REGEX.
+# expect_exit.sh CODE REGEX -- command...: passes when the command exits with CODE and, for CODE 2
+# (bad input), prints exactly one line on stderr that matches REGEX.
 set -u
 code="$1"; regex="$2"; shift 3
 err=$(mktemp)

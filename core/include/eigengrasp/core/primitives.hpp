@@ -7,7 +7,8 @@ namespace eigengrasp {
 
 Mesh makeBox(const Vec3& size);                                    ///< full extents along x, y, z
 Mesh makeSphere(double radius, int rings = 12, int segments = 24);
-Mesh makeCylinder(double radius, double length, int segments = 24);  ///< axis along z
+/// Axis along z; `rings` > 1 splits the side along its length, so no edge is much longer than the chord.
+Mesh makeCylinder(double radius, double length, int segments = 24, int rings = 1);
 Mesh makeCapsule(double radius, double length, int segments = 24, int rings = 6);  ///< axis z; length of the cylinder part
 Mesh makeEllipsoid(const Vec3& radii, int rings = 12, int segments = 24);
 

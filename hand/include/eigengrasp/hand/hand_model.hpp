@@ -34,6 +34,10 @@ struct LinkGeometry {
   std::vector<int> cluster_begin;
   Vec3 sphere_center{Vec3::Zero()};
   double sphere_radius = 0.0;
+  /// Every point of the collision surface lies within this distance of a sample (the farthest vertex from
+  /// its nearest sample plus the longest edge): if every sample is farther than this from another surface,
+  /// the two surfaces cannot cross.
+  double cover_radius = 0.0;
 };
 
 class HandModel {
