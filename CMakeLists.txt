@@ -86,7 +86,7 @@ install(TARGETS eigengrasp_eigengrasp EXPORT eigengraspTargets)
 # The command-line tool: CLI11 is expensive to compile, so it lives in one TU (cli_main.cpp).
 add_executable(eigengrasp pipelines/cli_main.cpp pipelines/hand_commands.cpp)
 target_link_libraries(eigengrasp PRIVATE eigengrasp::eigengrasp CLI11::CLI11 nlohmann_json::nlohmann_json
-                      yaml-cpp eigengrasp_warnings)
+                      eigengrasp_warnings)
 install(TARGETS eigengrasp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY datasets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/eigengrasp/datasets)
 

@@ -38,10 +38,10 @@ int main(int argc, char** argv) {
   ag_cmd->add_option("--object", ag.object, "object name (datasets/objects/<name>) or mesh file (metres)")->capture_default_str();
   ag_cmd->add_option("--amplitudes,-a", ag.amplitudes, "pre-grasp eigengrasp amplitudes (default: origin)")->delimiter(',');
   ag_cmd->add_flag("--open", ag.open, "start from the fully open hand (overrides --amplitudes)");
-  ag_cmd->add_option("--approach", ag.approach, "approach direction in the object frame x,y,z")->delimiter(',')->expected(3);
+  ag_cmd->add_option("--approach", ag.approach, "approach direction in the object frame x,y,z")->delimiter(',')->expected(3)->capture_default_str();
   ag_cmd->add_option("--roll", ag.roll, "roll about the approach direction, rad")->capture_default_str();
   ag_cmd->add_option("--standoff", ag.standoff, "gap between the hand's approach point and the object, m")->capture_default_str();
-  ag_cmd->add_option("--out,-o", ag.out, "output PNG (empty: no picture)")->capture_default_str();
+  ag_cmd->add_option("--out,-o", ag.out, "output PNG ('none': no picture)")->capture_default_str();
   ag_cmd->add_option("--json", ag.json, "write the result as JSON to this file ('-' for stdout)");
   ag_cmd->add_option("--size", ag.size, "tile size in pixels")->capture_default_str()->check(CLI::Range(16, 4096));
 

@@ -32,7 +32,7 @@ struct AutoGraspArgs {
   std::vector<double> approach{1, 0, 0}; ///< world direction the hand moves along to reach the object
   double roll = 0.0;                     ///< rotation about the approach direction, rad
   double standoff = 0.01;                ///< gap between approach point and object surface, m
-  std::string out = "grasp.png";
+  std::string out = "grasp.png";            ///< "none": no picture
   std::string json;                      ///< also write the result here ("-" for stdout)
   int size = 400;
 };

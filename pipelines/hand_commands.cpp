@@ -1,5 +1,3 @@
-#include <yaml-cpp/yaml.h>
-
 #include <chrono>
 #include <fstream>
 #include <iostream>
@@ -9,6 +7,7 @@
 #include "eigengrasp/core/data_paths.hpp"
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/mesh_io.hpp"
+#include "eigengrasp/core/primitives.hpp"
 #include "eigengrasp/core/renderer.hpp"
 #include "eigengrasp/hand/auto_grasp.hpp"
 #include "eigengrasp/hand/hand_scene.hpp"
@@ -114,26 +113,9 @@ int pca(const PcaArgs& args) {
   const PostureTable table = readPostureCsv(args.csv);
   const PcaFit fit = fitPca(table.values, args.components);
   const EigengraspSubspace& s = fit.subspace;
-  YAML::Emitter out;
-  out << YAML::BeginMap << YAML::Key << "source" << YAML::Value << args.csv;
-  out << YAML::Key << "postures" << YAML::Value << table.values.rows();
-  out << YAML::Key << "origin" << YAML::Value << YAML::BeginMap;
-  for (std::size_t c = 0; c < table.joints.size(); ++c) out << YAML::Key << table.joints[c] << YAML::Value << s.origin()[static_cast<Eigen::Index>(c)];
-  out << YAML::EndMap << YAML::Key << "components" << YAML::Value << YAML::BeginSeq;
-  for (int i = 0; i < s.dimension(); ++i) {
-    out << YAML::BeginMap << YAML::Key << "name" << YAML::Value << s.names()[i];
-    out << YAML::Key << "eigenvalue" << YAML::Value << s.eigenvalues()[i];
-    out << YAML::Key << "variance_explained" << YAML::Value << fit.variance_explained[i];
-    out << YAML::Key << "range" << YAML::Value << YAML::Flow << std::vector<double>{s.amplitudeMin()[i], s.amplitudeMax()[i]};
-    out << YAML::Key << "values" << YAML::Value << YAML::BeginMap;
-    for (std::size_t c = 0; c < table.joints.size(); ++c) out << YAML::Key << table.joints[c] << YAML::Value << s.basis()(i, static_cast<Eigen::Index>(c));
-    out << YAML::EndMap << YAML::EndMap;
-  }
-  out << YAML::EndSeq << YAML::EndMap;
-  std::ofstream file(args.out);
-  if (!file) throw Error(ErrorCode::FileNotFound, args.out, "cannot write");
-  file << "# Eigengrasps fitted by `eigengrasp pca` (joint values in rad or m). Paste under a hand.yaml's eigengrasps:.\n"
-       << out.c_str() << "\n";
+  saveEigengraspYaml(s, table.joints, args.out, fit.variance_explained,
+                     "Eigengrasps fitted by `eigengrasp pca` to " + std::to_string(table.values.rows()) + " postures of " +
+                         args.csv + ". Use as a hand.yaml's eigengrasps: block, or name this file there.");
   std::cout << "fitted " << s.dimension() << " eigengrasps to " << table.values.rows() << " postures of " << table.joints.size() << " joints\n";
   double cumulative = 0.0;
   for (int i = 0; i < s.dimension(); ++i) {
@@ -193,9 +175,11 @@ int autoGraspCommand(const AutoGraspArgs& args) {
   for (const auto& c : r.contacts)
     j["contacts"].push_back({{"link", hand.tree().links()[c.link].name}, {"point", vec(c.point)}, {"normal", vec(c.normal)},
                              {"gap", c.distance}, {"mu", c.mu}});
-  std::cout << hand.name() << " on " << args.object << ": " << toString(r.status) << " (" << r.reason << ") in " << r.iterations
+  // With --json - the JSON owns stdout and the human summary moves to stderr.
+  std::ostream& log = args.json == "-" ? std::cerr : std::cout;
+  log << hand.name() << " on " << args.object << ": " << toString(r.status) << " (" << r.reason << ") in " << r.iterations
             << " iterations, " << ms << " ms\n";
-  for (const auto& c : j["contacts"]) std::cout << "  contact on " << c["link"].get<std::string>() << " at " << c["point"].dump() << "\n";
+  for (const auto& c : j["contacts"]) log << "  contact on " << c["link"].get<std::string>() << " at " << c["point"].dump() << "\n";
   if (!args.json.empty()) {
     if (args.json == "-") {
       std::cout << j.dump(2) << "\n";
@@ -205,11 +189,17 @@ int autoGraspCommand(const AutoGraspArgs& args) {
       f << j.dump(2) << "\n";
     }
   }
-  if (!args.out.empty()) {
+  if (!args.out.empty() && args.out != "none") {
     HandScene picture = HandScene::build(hand, std::make_shared<const Mesh>(object.mesh), Transform::Identity(), true);
+    // Contacts as red dots, 4 mm across, so a person sees where the hand touches.
+    const auto dot = std::make_shared<const Mesh>(makeSphere(0.002, 8, 12));
+    for (const auto& c : r.contacts) {
+      const int b = picture.scene.addBody(dot, makeTransform(c.point, Mat3::Identity()), "contact");
+      picture.scene.setColor(b, Vec3(0.9, 0.1, 0.1));
+    }
     picture.update(state);
     writeImage(picture.scene, args.out, args.size);
-    std::cout << "wrote " << args.out << "\n";
+    log << "wrote " << args.out << "\n";
   }
   return r.status == AutoGraspStatus::StartsInCollision ? 1 : 0;
 }

@@ -172,7 +172,16 @@ HandModel HandModel::load(const fs::path& yaml_path) {
   h.rest_q_ = h.tree_.clamp(Eigen::VectorXd::Zero(h.tree_.numDofs()));
 
   // Eigengrasps.
-  const YAML::Node eg = y.require(root, "eigengrasps", "");
+  YAML::Node eg = y.require(root, "eigengrasps", "");
+  if (eg.IsScalar()) {  // eigengrasps: <file>, e.g. the output of `eigengrasp pca`
+    const fs::path eg_path = yaml_path.parent_path() / eg.as<std::string>();
+    if (!fs::is_regular_file(eg_path, ec)) throw Error(ErrorCode::FileNotFound, file, "eigengrasps: no such file " + eg_path.string());
+    try {
+      eg = YAML::LoadFile(eg_path.string());
+    } catch (const YAML::Exception& e) {
+      throw Error(ErrorCode::ParseError, eg_path.string(), "malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    }
+  }
   const Eigen::VectorXd origin = y.jointVector(y.require(eg, "origin", "eigengrasps"), h.posture_joints_, "eigengrasps.origin");
   const YAML::Node comps = y.require(eg, "components", "eigengrasps");
   if (!comps.IsSequence() || comps.size() == 0) y.fail("eigengrasps.components", "expected a non-empty list");

@@ -1,4 +1,7 @@
 #include <Eigen/Dense>
+#include <yaml-cpp/yaml.h>
+
+#include <fstream>
 
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/hand/eigengrasp_subspace.hpp"
@@ -32,6 +35,33 @@ PcaFit fitPca(const Eigen::MatrixXd& X, int k) {
                                 amplitudes.colwise().maxCoeff().transpose(), {}, variance.head(k)),
              variance, variance.head(k) / total};
   return fit;
+}
+
+void saveEigengraspYaml(const EigengraspSubspace& s, const std::vector<std::string>& joints, const std::filesystem::path& path,
+                        const Eigen::VectorXd& variance_explained, const std::string& comment) {
+  if (static_cast<int>(joints.size()) != s.postureSize())
+    throw Error(ErrorCode::InvalidArgument, path.string(), "one joint name per posture value expected");
+  YAML::Emitter out;
+  out.SetDoublePrecision(12);
+  out << YAML::BeginMap << YAML::Key << "origin" << YAML::Value << YAML::BeginMap;
+  for (std::size_t c = 0; c < joints.size(); ++c) out << YAML::Key << joints[c] << YAML::Value << s.origin()[static_cast<Eigen::Index>(c)];
+  out << YAML::EndMap << YAML::Key << "components" << YAML::Value << YAML::BeginSeq;
+  for (int i = 0; i < s.dimension(); ++i) {
+    out << YAML::BeginMap << YAML::Key << "name" << YAML::Value << s.names()[i];
+    out << YAML::Key << "eigenvalue" << YAML::Value << s.eigenvalues()[i];
+    if (variance_explained.size() == s.dimension())
+      out << YAML::Key << "variance_explained" << YAML::Value << variance_explained[i];
+    out << YAML::Key << "range" << YAML::Value << YAML::Flow << std::vector<double>{s.amplitudeMin()[i], s.amplitudeMax()[i]};
+    out << YAML::Key << "values" << YAML::Value << YAML::BeginMap;
+    for (std::size_t c = 0; c < joints.size(); ++c) out << YAML::Key << joints[c] << YAML::Value << s.basis()(i, static_cast<Eigen::Index>(c));
+    out << YAML::EndMap << YAML::EndMap;
+  }
+  out << YAML::EndSeq << YAML::EndMap;
+  std::ofstream file(path);
+  if (!file) throw Error(ErrorCode::FileNotFound, path.string(), "cannot write");
+  if (!comment.empty()) file << "# " << comment << "\n";
+  file << out.c_str() << "\n";
+  if (!file) throw Error(ErrorCode::FileNotFound, path.string(), "write failed");
 }
 
 }  // namespace eigengrasp

@@ -117,6 +117,31 @@ TEST(HandModel, closing_flexes_the_fingers_towards_the_palm) {
 
 TEST(HandModel, a_minimal_file_loads) { EXPECT_EQ(errorOf(kMinimal), ""); }
 
+TEST(HandModel, eigengrasps_fitted_by_pca_load_from_their_own_file) {
+  // Postures along a known direction over two joints; fit, save, and name the file in a hand.yaml.
+  std::mt19937 rng(9);
+  std::normal_distribution<double> n(0.0, 1.0);
+  Eigen::MatrixXd X(50, 2);
+  for (int i = 0; i < 50; ++i) {
+    const double a = n(rng);
+    X.row(i) << 0.5 + 0.3 * a + 0.001 * n(rng), 0.4 + 0.4 * a + 0.001 * n(rng);
+  }
+  const PcaFit fit = fitPca(X, 1);
+  const auto dir = test::tempDir("pca_hand");
+  fs::copy_file(test::datasets() / "hands/human20/human20.urdf", dir / "human20.urdf", fs::copy_options::overwrite_existing);
+  saveEigengraspYaml(fit.subspace, {"index_mcp", "index_pip"}, dir / "eigen.yaml", fit.variance_explained, "test");
+  std::string yaml = kMinimal;
+  const auto at = yaml.find("eigengrasps:");
+  yaml = yaml.substr(0, at) + "eigengrasps: eigen.yaml\nclosing: [1, 1]\n";
+  test::writeFile(dir / "hand.yaml", yaml);
+  const HandModel hand = HandModel::load(dir / "hand.yaml");
+  ASSERT_EQ(hand.eigengrasps().dimension(), 1);
+  EXPECT_LT((hand.eigengrasps().basis() - fit.subspace.basis()).norm(), 1e-9);
+  EXPECT_LT((hand.eigengrasps().origin() - fit.subspace.origin()).norm(), 1e-9);
+  EXPECT_NEAR(hand.eigengrasps().amplitudeMax()[0], fit.subspace.amplitudeMax()[0], 1e-9);
+  EXPECT_GT(std::abs(hand.eigengrasps().basis()(0, 1) / hand.eigengrasps().basis()(0, 0)), 1.2);  // 0.4/0.3
+}
+
 TEST(HandModel, bad_files_get_one_line_naming_file_and_problem) {
   struct Case {
     std::string yaml, expect;

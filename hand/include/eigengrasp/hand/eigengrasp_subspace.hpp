@@ -2,6 +2,7 @@
 /// \file eigengrasp_subspace.hpp
 /// A low-dimensional posture subspace: p = p_m + Σ aᵢ eᵢ (paper eq. 2).
 #include <Eigen/Core>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -52,5 +53,11 @@ struct PcaFit {
 /// directions, amplitude limits = the range the data spans along each. Throws InvalidArgument if
 /// n < 2, k ∉ [1, d] or the data are not finite.
 PcaFit fitPca(const Eigen::MatrixXd& postures, int k);
+
+/// Writes a subspace as the `eigengrasps:` block of a hand.yaml (docs/FORMATS.md), joints by name;
+/// `variance_explained` (optional, size b) is written beside each component. Throws Error on I/O failure.
+void saveEigengraspYaml(const EigengraspSubspace& subspace, const std::vector<std::string>& joints,
+                        const std::filesystem::path& path, const Eigen::VectorXd& variance_explained = {},
+                        const std::string& comment = {});
 
 }  // namespace eigengrasp
