@@ -157,8 +157,13 @@ int autoGraspCommand(const AutoGraspArgs& args) {
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 
   json j;
+  j["format"] = "eigengrasp.autograsp/1";
+  j["frame"] = "object (world = object frame; metres, radians)";
   j["hand"] = hand.name();
   j["object"] = args.object;
+  j["approach"] = {dir.normalized().x(), dir.normalized().y(), dir.normalized().z()};
+  j["roll"] = args.roll;
+  j["standoff"] = args.standoff;
   j["status"] = toString(r.status);
   j["reason"] = r.reason;
   j["iterations"] = r.iterations;
