@@ -24,3 +24,8 @@ eigengrasp_test(test_hand
   LIBS eigengrasp::hand)
 
 add_subdirectory(pipelines)
+
+# find_package(eigengrasp) from another project, against an install of this build.
+add_test(NAME package.find_package
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package/find_package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(package.find_package PROPERTIES TIMEOUT 300 PASS_REGULAR_EXPRESSION "human20 20 dofs, closed")
