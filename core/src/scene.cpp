@@ -114,29 +114,17 @@ struct Scene::Impl {
   // Exact nearest face within max_distance. (Growing the radius in steps was tried: each rtcPointQuery
   // call has a fixed cost that outweighs the smaller search, see docs/PERFORMANCE.md.)
   PointQueryContext query(const Body& b, const Vec3& p_world, double max_distance) const {
-    return queryWithin(b, p_world, max_distance);
-  }
-
-  PointQueryContext queryWithin(const Body& b, const Vec3& p_world, double max_distance) const {
     PointQueryContext ctx;
     ctx.body = &b;
     ctx.p_local = b.T_body_world * p_world;
-    // A finite start radius is much faster: no surface point lies farther than the farthest sphere point.
-    double radius = (ctx.p_local - b.sphere_center).norm() + b.sphere_radius;
-    radius = std::min(radius, max_distance);
     ctx.best_d2 = std::isinf(max_distance) ? std::numeric_limits<double>::infinity() : max_distance * max_distance;
-    RTCPointQuery q;
-    q.x = static_cast<float>(ctx.p_local.x());
-    q.y = static_cast<float>(ctx.p_local.y());
-    q.z = static_cast<float>(ctx.p_local.z());
-    q.time = 0.0f;
-    q.radius = std::nextafter(static_cast<float>(radius), std::numeric_limits<float>::infinity());
-    RTCPointQueryContext qc;
-    rtcInitPointQueryContext(&qc);
-    rtcPointQuery(b.local, &q, &qc, nullptr, &ctx);
+    // A finite start radius is much faster: no surface point lies farther than the farthest sphere point.
+    const double radius = std::min((ctx.p_local - b.sphere_center).norm() + b.sphere_radius, max_distance);
+    runPointQuery(b, radius, ctx);
     return ctx;
   }
 
+  // Every triangle of b within `radius` of c_local (local frame).
   std::vector<int> trianglesNear(const Body& b, const Vec3& c_local, double radius) const {
     std::vector<int> out;
     PointQueryContext ctx;
@@ -145,16 +133,20 @@ struct Scene::Impl {
     ctx.collect = true;
     ctx.collect_radius = radius;
     ctx.collected = &out;
+    runPointQuery(b, radius, ctx);
+    return out;
+  }
+
+  static void runPointQuery(const Body& b, double radius, PointQueryContext& ctx) {
     RTCPointQuery q;
-    q.x = static_cast<float>(c_local.x());
-    q.y = static_cast<float>(c_local.y());
-    q.z = static_cast<float>(c_local.z());
+    q.x = static_cast<float>(ctx.p_local.x());
+    q.y = static_cast<float>(ctx.p_local.y());
+    q.z = static_cast<float>(ctx.p_local.z());
     q.time = 0.0f;
-    q.radius = std::nextafter(static_cast<float>(radius), std::numeric_limits<float>::infinity());
+    q.radius = std::nextafter(static_cast<float>(radius), std::numeric_limits<float>::infinity());  // float rounding up
     RTCPointQueryContext qc;
     rtcInitPointQueryContext(&qc);
     rtcPointQuery(b.local, &q, &qc, nullptr, &ctx);
-    return out;
   }
 
   bool occludedLocal(const Body& b, const Vec3& a_local, const Vec3& b_local) const {

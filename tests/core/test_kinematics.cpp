@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <functional>
+
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/robot_description.hpp"
 #include "test_support.hpp"
@@ -92,31 +94,22 @@ TEST(Kinematics, tree_structure_errors_are_reported) {
     t.addLink(link("a"));
     EXPECT_THROW(t.finalize("duplicate"), Error);
   }
-  {
+  // Two links joined by one revolute joint, altered by `edit`.
+  auto twoLinks = [&](const std::function<void(Joint&)>& edit) {
     KinematicTree t;
-    const int a = t.addLink(link("a")), b = t.addLink(link("b"));
     Joint j;
     j.name = "j";
     j.type = JointType::Revolute;
-    j.parent_link = a;
-    j.child_link = b;
-    j.lower = 1.0;
-    j.upper = -1.0;
+    j.parent_link = t.addLink(link("a"));
+    j.child_link = t.addLink(link("b"));
+    edit(j);
     t.addJoint(j);
-    EXPECT_THROW(t.finalize("bad_limits"), Error);
-  }
-  {
-    KinematicTree t;
-    const int a = t.addLink(link("a")), b = t.addLink(link("b"));
-    Joint j;
-    j.name = "j";
-    j.type = JointType::Revolute;
-    j.parent_link = a;
-    j.child_link = b;
-    j.mimic_joint = "j";  // mimics itself
-    t.addJoint(j);
-    EXPECT_THROW(t.finalize("mimic_cycle"), Error);
-  }
+    return t;
+  };
+  EXPECT_NO_THROW(twoLinks([](Joint&) {}).finalize("fine"));
+  EXPECT_THROW(twoLinks([](Joint& j) { j.lower = 1.0, j.upper = -1.0; }).finalize("bad_limits"), Error);
+  EXPECT_THROW(twoLinks([](Joint& j) { j.mimic_joint = j.name; }).finalize("mimic_cycle"), Error);  // mimics itself
+  EXPECT_THROW(twoLinks([](Joint& j) { j.axis = Vec3::Zero(); }).finalize("zero_axis"), Error);
 }
 
 TEST(Kinematics, wrong_configuration_size_is_rejected) {
