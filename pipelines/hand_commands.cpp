@@ -170,9 +170,9 @@ int autoGraspCommand(const AutoGraspArgs& args) {
   j["distance_queries"] = r.distance_queries;
   j["time_ms"] = ms;
   j["max_penetration"] = r.max_penetration;
+  const Eigen::Quaterniond q_palm(state.T_world_palm().linear());
   j["T_world_palm"] = {{"translation", vec(Vec3(state.T_world_palm().translation()))},
-                       {"quaternion_wxyz", {Eigen::Quaterniond(state.T_world_palm().linear()).w(), Eigen::Quaterniond(state.T_world_palm().linear()).x(),
-                                            Eigen::Quaterniond(state.T_world_palm().linear()).y(), Eigen::Quaterniond(state.T_world_palm().linear()).z()}}};
+                       {"quaternion_wxyz", {q_palm.w(), q_palm.x(), q_palm.y(), q_palm.z()}}};
   j["posture"] = json::object();
   const Eigen::VectorXd posture = hand.postureOf(state.configuration());
   for (int i = 0; i < hand.postureSize(); ++i) j["posture"][hand.postureJoints()[i]] = posture[i];

@@ -139,23 +139,23 @@ AutoGraspResult autoGrasp(HandState& state, HandScene& hand_scene, const AutoGra
       if (vc.link == l) return vc.mu;
     return opt.friction;
   };
-  // Bound on the speed of any point of link l per unit closing time: Σ |rate_j| · (distance to joint j).
+  // Bound on the speed of any point of link l per unit closing time: Σ |rate_j| · reach_j, where reach_j
+  // runs from joint j through the joint origins down to the link's bounding sphere. Each term is a
+  // distance between two points of one rigid link, so the bound holds for the whole motion, not only here.
   auto speedBound = [&](int l) {
     const LinkGeometry& g = hand.linkGeometry()[l];
-    const Vec3 c = state.T_world_link(l) * g.sphere_center;
-    double speed = 0.0;
+    Vec3 previous = state.T_world_link(l) * g.sphere_center;
+    double reach = g.sphere_radius, speed = 0.0;
     for (int link = l; tree.links()[link].parent_joint >= 0;) {
       const int j = tree.links()[link].parent_joint;
       const Joint& J = tree.joints()[j];
       const JointDrive& D = tree.drive(j);
+      const Vec3 origin = state.T_world_link(J.child_link) * J.T_joint_child.inverse(Eigen::Isometry).translation();
+      reach += (previous - origin).norm();
+      previous = origin;
       if (D.dof >= 0 && active[D.dof]) {
         const double rate = std::abs(D.multiplier * v[D.dof]);
-        if (J.type == JointType::Revolute) {
-          const Vec3 origin = state.T_world_link(J.child_link) * J.T_joint_child.inverse(Eigen::Isometry).translation();
-          speed += rate * ((c - origin).norm() + g.sphere_radius);
-        } else {
-          speed += rate;
-        }
+        speed += J.type == JointType::Revolute ? rate * reach : rate;
       }
       link = J.parent_link;
     }

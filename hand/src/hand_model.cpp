@@ -16,6 +16,8 @@ namespace {
 
 constexpr std::size_t kMaxSamplesPerLink = 160;
 constexpr std::size_t kClusterSize = 32;
+// auto_grasp.cpp orders a link's clusters in a fixed array of 64.
+static_assert((kMaxSamplesPerLink + kClusterSize - 1) / kClusterSize <= 64);
 
 // Reads YAML with errors that name the file and the key path.
 struct YamlReader {

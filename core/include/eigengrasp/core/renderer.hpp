@@ -3,6 +3,7 @@
 /// An offscreen ray-cast renderer on the Embree scene: Lambert shading, one colour per body, PNG out.
 #include <cstdint>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include "eigengrasp/core/scene.hpp"
@@ -17,7 +18,7 @@ struct Camera {
   double fov_y = 0.7;  ///< vertical field of view, rad
   int width = 400;
   int height = 400;
-  std::string label;  ///< shown in nothing but the tile order; kept for logs
+  std::string label;  ///< the view's name ("front", "side", ...)
 };
 
 /// An 8-bit RGB image, rows top to bottom.
