@@ -46,6 +46,11 @@ TEST(Urdf, errors_name_the_problem) {
   test::writeFile(dir / "mesh.urdf",
                   "<robot name='x'><link name='a'><collision><geometry><mesh filename='package://p/none.stl'/></geometry>"
                   "</collision></link></robot>");
+  test::writeFile(dir / "garbage.stl", "solid x\n facet normal 0 0 banana\n");
+  test::writeFile(dir / "bad_mesh.urdf",
+                  "<robot name='x'><link name='a'><collision><geometry><mesh filename='garbage.stl'/></geometry>"
+                  "</collision></link></robot>");
+  EXPECT_EQ(codeOf([&] { loadUrdf(dir / "bad_mesh.urdf"); }), ErrorCode::ParseError);
   EXPECT_EQ(codeOf([&] { loadUrdf(dir / "missing.urdf"); }), ErrorCode::FileNotFound);
   EXPECT_EQ(codeOf([&] { loadUrdf(dir / "broken.urdf"); }), ErrorCode::ParseError);
   EXPECT_EQ(codeOf([&] { loadUrdf(dir / "mimic.urdf"); }), ErrorCode::ParseError);

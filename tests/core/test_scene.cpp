@@ -197,6 +197,24 @@ TEST(Scene, single_rays_and_packets_match_brute_force) {
   EXPECT_GT(hits, 200);
 }
 
+TEST(Scene, segment_tests_match_brute_force) {
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> u(-1.5, 1.5);
+  Scene scene;
+  const auto mesh = std::make_shared<const Mesh>(test::randomBlob(rng, 0.8));
+  const Transform T = test::randomPose(rng, 0.3);
+  const int body = scene.addBody(mesh, T);
+  int crossing = 0;
+  for (int i = 0; i < 500; ++i) {
+    const Vec3 a(u(rng), u(rng), u(rng)), b(u(rng), u(rng), u(rng));
+    const bool expected = bruteSegmentCrosses(a, b, *mesh, T);
+    EXPECT_EQ(scene.segmentHits(a, b, body), expected) << "segment " << i;
+    crossing += expected;
+  }
+  EXPECT_GT(crossing, 100);
+  EXPECT_LT(crossing, 450);
+}
+
 TEST(Scene, ray_on_one_body_ignores_the_others) {
   Scene scene;
   const int near = scene.addBody(std::make_shared<const Mesh>(makeBox(Vec3::Ones())), makeTransform(Vec3(0, 0, 0), Mat3::Identity()));
