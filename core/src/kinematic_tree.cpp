@@ -138,27 +138,19 @@ void KinematicTree::finalize(const std::string& source) {
     dofs.erase(std::unique(dofs.begin(), dofs.end()), dofs.end());
     link_dofs_[J.child_link] = std::move(dofs);
   }
+  lower_.resize(numDofs());
+  upper_.resize(numDofs());
+  for (int d = 0; d < numDofs(); ++d) {
+    lower_[d] = joints_[dof_joints_[d]].lower;
+    upper_[d] = joints_[dof_joints_[d]].upper;
+  }
   has_post_.assign(joints_.size(), false);
   for (std::size_t j = 0; j < joints_.size(); ++j)
     has_post_[j] = !joints_[j].T_joint_child.isApprox(Transform::Identity(), 0.0);
   finalized_ = true;
 }
 
-Eigen::VectorXd KinematicTree::lowerLimits() const {
-  Eigen::VectorXd l(numDofs());
-  for (int d = 0; d < numDofs(); ++d) l[d] = joints_[dof_joints_[d]].lower;
-  return l;
-}
-
-Eigen::VectorXd KinematicTree::upperLimits() const {
-  Eigen::VectorXd u(numDofs());
-  for (int d = 0; d < numDofs(); ++d) u[d] = joints_[dof_joints_[d]].upper;
-  return u;
-}
-
-Eigen::VectorXd KinematicTree::clamp(const Eigen::VectorXd& q) const {
-  return q.cwiseMax(lowerLimits()).cwiseMin(upperLimits());
-}
+Eigen::VectorXd KinematicTree::clamp(const Eigen::VectorXd& q) const { return q.cwiseMax(lower_).cwiseMin(upper_); }
 
 KinematicData KinematicTree::makeData() const {
   KinematicData d;

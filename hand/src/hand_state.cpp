@@ -15,7 +15,7 @@ void HandState::setConfiguration(const Eigen::VectorXd& q) {
   if (q.size() != model_->tree().numDofs())
     throw Error(ErrorCode::InvalidArgument, model_->name(), "expected " + std::to_string(model_->tree().numDofs()) + " joint values, got " + std::to_string(q.size()));
   if (!q.allFinite()) throw Error(ErrorCode::InvalidArgument, model_->name(), "joint values contain NaN or infinite values");
-  q_ = model_->tree().clamp(q);
+  q_ = q.cwiseMax(model_->tree().lowerLimits()).cwiseMin(model_->tree().upperLimits());  // no allocation
   update();
 }
 

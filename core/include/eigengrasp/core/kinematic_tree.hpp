@@ -80,8 +80,8 @@ public:
   int linkIndex(const std::string& name) const;   ///< -1 if absent
   int jointIndex(const std::string& name) const;  ///< -1 if absent
   int dofIndex(const std::string& joint_name) const;  ///< -1 if absent or not independent
-  Eigen::VectorXd lowerLimits() const;
-  Eigen::VectorXd upperLimits() const;
+  const Eigen::VectorXd& lowerLimits() const { return lower_; }  ///< per DOF, rad or m
+  const Eigen::VectorXd& upperLimits() const { return upper_; }
   /// q clamped into the joint limits.
   Eigen::VectorXd clamp(const Eigen::VectorXd& q) const;
   /// The DOFs whose motion moves a link (its ancestors' drives), sorted.
@@ -103,6 +103,7 @@ private:
   std::vector<int> dof_joints_;
   std::vector<std::vector<int>> link_dofs_;
   std::vector<bool> has_post_;  ///< T_joint_child is not identity
+  Eigen::VectorXd lower_, upper_;
   int root_ = -1;
   bool finalized_ = false;
 };
