@@ -76,10 +76,15 @@ eigengrasp_module(hand
   PUBLIC_DEPS eigengrasp_core
   PRIVATE_DEPS yaml-cpp)
 
+eigengrasp_module(planning
+  SOURCES planning/src/annealing.cpp planning/src/termination.cpp planning/src/grasp_wrench_space.cpp
+  PUBLIC_DEPS eigengrasp_hand
+  PRIVATE_DEPS Qhull::qhull_r)
+
 # The umbrella target: everything a user of the library needs.
 add_library(eigengrasp_eigengrasp INTERFACE)
 add_library(eigengrasp::eigengrasp ALIAS eigengrasp_eigengrasp)
-target_link_libraries(eigengrasp_eigengrasp INTERFACE eigengrasp_core eigengrasp_hand)
+target_link_libraries(eigengrasp_eigengrasp INTERFACE eigengrasp_core eigengrasp_hand eigengrasp_planning)
 set_target_properties(eigengrasp_eigengrasp PROPERTIES EXPORT_NAME eigengrasp)
 install(TARGETS eigengrasp_eigengrasp EXPORT eigengraspTargets)
 

@@ -29,3 +29,7 @@ add_subdirectory(pipelines)
 add_test(NAME package.find_package
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package/find_package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(package.find_package PROPERTIES TIMEOUT 300 PASS_REGULAR_EXPRESSION "human20 20 dofs, closed")
+
+eigengrasp_test(test_planning
+  SOURCES planning/test_annealing.cpp planning/test_grasp_wrench_space.cpp
+  LIBS eigengrasp::planning)

@@ -1,0 +1,47 @@
+#pragma once
+/// \file grasp_wrench_space.hpp
+/// The grasp wrench space of a set of frictional point contacts, its ε (L1) and volume quality, and a
+/// fast form-closure test (Ferrari & Canny; GraspIt!'s QualEpsilon/QualVolume with "L1 Norm").
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "eigengrasp/core/transform.hpp"
+
+namespace eigengrasp {
+
+/// A contact on the object: where the hand pushes and how.
+struct WrenchContact {
+  Vec3 point{Vec3::Zero()};   ///< object frame, m
+  Vec3 normal{Vec3::UnitZ()}; ///< object's outward surface normal at the point (the hand pushes along −normal)
+  double mu = 0.5;            ///< Coulomb friction coefficient, ≥ 0
+};
+
+using Wrench = Eigen::Matrix<double, 6, 1>;
+
+struct GraspQuality {
+  bool force_closure = false;  ///< the origin lies strictly inside the hull
+  double epsilon = 0.0;        ///< radius of the largest origin-centred ball inside the hull (≤ 0: not closed)
+  double volume = 0.0;         ///< 6-D volume of the hull (0 when it is flat)
+  int wrenches = 0;
+  int facets = 0;
+  std::string note;            ///< why the hull was not built (too few wrenches, flat input), if so
+};
+
+/// Builds the primitive wrenches: each contact's friction cone with `cone_edges` edges, unit normal force,
+/// torques about `center` divided by `torque_scale` (GraspIt!: the object's max radius).
+std::vector<Wrench> contactWrenches(const std::vector<WrenchContact>& contacts, int cone_edges, const Vec3& center,
+                                    double torque_scale);
+
+/// Fast test: is the origin strictly inside the convex hull of the wrenches? A rank check plus a small
+/// linear program (a positive combination of all wrenches that sums to zero), no hull.
+bool formClosure(const std::vector<Wrench>& wrenches);
+
+/// ε and volume from the convex hull (qhull, reentrant libqhull_r: no global lock, thread-safe).
+GraspQuality epsilonQuality(const std::vector<Wrench>& wrenches);
+
+/// Convenience: wrenches, the fast test, and the hull only when the test passes.
+GraspQuality evaluateGrasp(const std::vector<WrenchContact>& contacts, int cone_edges, const Vec3& center,
+                           double torque_scale);
+
+}  // namespace eigengrasp

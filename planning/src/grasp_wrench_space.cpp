@@ -1,0 +1,149 @@
+#include "eigengrasp/planning/grasp_wrench_space.hpp"
+
+extern "C" {
+#include <libqhull_r/qhull_ra.h>
+}
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include "eigengrasp/core/error.hpp"
+
+namespace eigengrasp {
+
+std::vector<Wrench> contactWrenches(const std::vector<WrenchContact>& contacts, int m, const Vec3& center, double scale) {
+  if (m < 3) throw Error(ErrorCode::InvalidArgument, "wrench space", "a friction cone needs at least 3 edges");
+  if (!(scale > 0.0)) throw Error(ErrorCode::InvalidArgument, "wrench space", "torque scale must be positive");
+  std::vector<Wrench> out;
+  out.reserve(contacts.size() * static_cast<std::size_t>(m));
+  for (const auto& c : contacts) {
+    if (!c.point.allFinite() || !c.normal.allFinite() || !std::isfinite(c.mu) || c.mu < 0.0 || c.normal.norm() < 1e-12)
+      throw Error(ErrorCode::InvalidArgument, "wrench space", "a contact has a non-finite point, a zero normal or μ < 0");
+    const Vec3 n = -c.normal.normalized();  // the force the hand applies points into the object
+    const Vec3 t1 = (std::abs(n.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY()).cross(n).normalized();
+    const Vec3 t2 = n.cross(t1);
+    const int edges = c.mu == 0.0 ? 1 : m;  // frictionless: the normal force only
+    for (int k = 0; k < edges; ++k) {
+      const double a = 2.0 * std::numbers::pi * k / m;
+      const Vec3 f = n + c.mu * (std::cos(a) * t1 + std::sin(a) * t2);
+      Wrench w;
+      w.head<3>() = f;
+      w.tail<3>() = (c.point - center).cross(f) / scale;
+      out.push_back(w);
+    }
+  }
+  return out;
+}
+
+namespace {
+
+// Phase-1 simplex with Bland's rule on A x = b, x ≥ 0 (b ≥ 0 after sign flips): feasible? Dense and small
+// (6 rows); the iteration cap is far above what Bland's rule needs and keeps it from ever looping.
+bool feasible(Eigen::MatrixXd A, Eigen::VectorXd b) {
+  const Eigen::Index m = A.rows(), n = A.cols();
+  for (Eigen::Index i = 0; i < m; ++i)
+    if (b[i] < 0) A.row(i) *= -1.0, b[i] = -b[i];
+  // Tableau [A I | b], objective: minimise the sum of the artificials.
+  Eigen::MatrixXd T = Eigen::MatrixXd::Zero(m + 1, n + m + 1);
+  T.topLeftCorner(m, n) = A;
+  T.block(0, n, m, m).setIdentity();
+  T.topRightCorner(m, 1) = b;
+  std::vector<Eigen::Index> basis(static_cast<std::size_t>(m));
+  for (Eigen::Index i = 0; i < m; ++i) basis[i] = n + i;
+  for (Eigen::Index j = 0; j < n; ++j) T(m, j) = -A.col(j).sum();  // reduced costs
+  T(m, n + m) = -b.sum();
+  const double tol = 1e-10 * (1.0 + b.cwiseAbs().maxCoeff());
+  for (int iter = 0; iter < 50 * (n + m); ++iter) {
+    Eigen::Index enter = -1;
+    for (Eigen::Index j = 0; j < n + m; ++j)
+      if (T(m, j) < -1e-12) { enter = j; break; }  // Bland: the first improving column
+    if (enter < 0) break;
+    Eigen::Index leave = -1;
+    double best = std::numeric_limits<double>::infinity();
+    for (Eigen::Index i = 0; i < m; ++i) {
+      if (T(i, enter) <= 1e-12) continue;
+      const double ratio = T(i, n + m) / T(i, enter);
+      if (ratio < best - 1e-15 || (std::abs(ratio - best) <= 1e-15 && basis[i] < basis[leave])) {
+        best = ratio;
+        leave = i;
+      }
+    }
+    if (leave < 0) break;  // unbounded cannot happen in phase 1; stop safely
+    T.row(leave) /= T(leave, enter);
+    for (Eigen::Index i = 0; i <= m; ++i)
+      if (i != leave && T(i, enter) != 0.0) T.row(i) -= T(i, enter) * T.row(leave);
+    basis[leave] = enter;
+  }
+  return -T(m, n + m) <= tol;
+}
+
+struct NullFile {
+  FILE* f = std::fopen("/dev/null", "w");
+  ~NullFile() {
+    if (f) std::fclose(f);
+  }
+};
+
+}  // namespace
+
+bool formClosure(const std::vector<Wrench>& w) {
+  const Eigen::Index n = static_cast<Eigen::Index>(w.size());
+  if (n < 7) return false;  // a 6-D interior needs at least 7 points
+  Eigen::MatrixXd W(6, n);
+  for (Eigen::Index i = 0; i < n; ++i) W.col(i) = w[static_cast<std::size_t>(i)];
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(W);
+  qr.setThreshold(1e-9);
+  if (qr.rank() < 6) return false;
+  // Interior ⇔ some λ > 0 has Wλ = 0. Scale so λ ≥ 1 and write λ = 1 + x, x ≥ 0: W x = −W·1.
+  return feasible(W, -W.rowwise().sum());
+}
+
+GraspQuality epsilonQuality(const std::vector<Wrench>& w) {
+  GraspQuality q;
+  q.wrenches = static_cast<int>(w.size());
+  if (w.size() < 7) {
+    q.note = "fewer than 7 wrenches span no 6-D hull";
+    return q;
+  }
+  std::vector<coordT> points(6 * w.size());
+  for (std::size_t i = 0; i < w.size(); ++i)
+    for (int k = 0; k < 6; ++k) points[6 * i + k] = w[i][k];
+  thread_local NullFile null_file;
+  qhT qh_storage;
+  qhT* qh = &qh_storage;
+  qh_zero(qh, null_file.f);
+  char flags[] = "qhull Qt FA";  // triangulated facets; FA computes the volume
+  const int code = qh_new_qhull(qh, 6, static_cast<int>(w.size()), points.data(), False, flags, nullptr, null_file.f);
+  if (code == 0) {
+    double eps = std::numeric_limits<double>::infinity();
+    facetT* facet;
+    FORALLfacets {
+      eps = std::min(eps, -facet->offset);  // facet: normal·x + offset = 0, outward normal
+      ++q.facets;
+    }
+    q.epsilon = eps;
+    q.volume = qh->totvol;
+    q.force_closure = eps > 0.0;
+  } else {
+    q.note = "the wrenches are flat in 6-D (qhull: no initial simplex)";
+  }
+  qh_freeqhull(qh, !qh_ALL);
+  int curlong = 0, totlong = 0;
+  qh_memfreeshort(qh, &curlong, &totlong);
+  return q;
+}
+
+GraspQuality evaluateGrasp(const std::vector<WrenchContact>& contacts, int cone_edges, const Vec3& center, double scale) {
+  const std::vector<Wrench> w = contactWrenches(contacts, cone_edges, center, scale);
+  if (!formClosure(w)) {
+    GraspQuality q;
+    q.wrenches = static_cast<int>(w.size());
+    q.note = "not force closure (fast test)";
+    return q;
+  }
+  return epsilonQuality(w);
+}
+
+}  // namespace eigengrasp
