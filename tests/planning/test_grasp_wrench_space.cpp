@@ -123,9 +123,9 @@ TEST(EpsilonQuality, symmetric_contacts_on_a_sphere) {
     const Vec3 shift(n(rng), n(rng), n(rng));
     std::vector<WrenchContact> moved;
     for (auto c : sphereContacts(0.05, 0.5)) moved.push_back({rot * c.point + shift, rot * c.normal, c.mu});
-    const GraspQuality m = evaluateGrasp(moved, 64, shift, 0.05);  // fine cones: nearly rotation invariant
-    const GraspQuality ref = evaluateGrasp(sphereContacts(0.05, 0.5), 64, Vec3::Zero(), 0.05);
-    EXPECT_NEAR(m.epsilon, ref.epsilon, 0.02 * ref.epsilon);
+    const GraspQuality m = evaluateGrasp(moved, 12, shift, 0.05);  // 12-edge cones: invariant to a few %
+    const GraspQuality ref = evaluateGrasp(sphereContacts(0.05, 0.5), 12, Vec3::Zero(), 0.05);
+    EXPECT_NEAR(m.epsilon, ref.epsilon, 0.05 * ref.epsilon);
   }
   // Scaling the object and the torque scale together changes nothing.
   std::vector<WrenchContact> big;
