@@ -78,6 +78,8 @@ eigengrasp_module(hand
 
 eigengrasp_module(planning
   SOURCES planning/src/annealing.cpp planning/src/termination.cpp planning/src/grasp_wrench_space.cpp
+          planning/src/search_space.cpp planning/src/energy.cpp planning/src/simulated_annealing.cpp
+          planning/src/grasp_planner.cpp
   PUBLIC_DEPS eigengrasp_hand
   PRIVATE_DEPS Qhull::qhull_r)
 

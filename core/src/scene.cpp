@@ -93,6 +93,13 @@ RTCRay makeRay(const Vec3& o, const Vec3& d, double tnear, double tfar) {
 
 }  // namespace
 
+// A body at a given pose (its stored one, or one a caller passes for a thread-local query).
+struct Posed {
+  const Body& b;
+  Transform T_wb;
+  Transform T_bw;
+};
+
 struct Scene::Impl {
   RTCDevice device = nullptr;
   RTCScene top = nullptr;
@@ -110,13 +117,16 @@ struct Scene::Impl {
   }
   Body& body(int i) { return const_cast<Body&>(static_cast<const Impl*>(this)->body(i)); }
 
-  // Exact distance refinement on the chosen face; returns {found, local point, face, d2}.
   // Exact nearest face within max_distance. (Growing the radius in steps was tried: each rtcPointQuery
   // call has a fixed cost that outweighs the smaller search, see docs/PERFORMANCE.md.)
   PointQueryContext query(const Body& b, const Vec3& p_world, double max_distance) const {
+    return queryLocal(b, b.T_body_world * p_world, max_distance);
+  }
+
+  PointQueryContext queryLocal(const Body& b, const Vec3& p_local, double max_distance) const {
     PointQueryContext ctx;
     ctx.body = &b;
-    ctx.p_local = b.T_body_world * p_world;
+    ctx.p_local = p_local;
     ctx.best_d2 = std::isinf(max_distance) ? std::numeric_limits<double>::infinity() : max_distance * max_distance;
     // A finite start radius is much faster: no surface point lies farther than the farthest sphere point.
     const double radius = std::min((ctx.p_local - b.sphere_center).norm() + b.sphere_radius, max_distance);
@@ -187,23 +197,25 @@ struct Scene::Impl {
   }
 
   // Counts edges of `from` (triangles near `into`) that cross the surface of `into`.
-  int crossingEdges(const Body& from, const Body& into, std::vector<int>& candidate_vertices) const {
-    const Transform T_into_from = into.T_body_world * from.T_world_body;
-    const Vec3 c_from = from.T_body_world * (into.T_world_body * into.sphere_center);
-    const std::vector<int> tris = trianglesNear(from, c_from, into.sphere_radius);
-    const auto& v = from.mesh->vertices();
+  int crossingEdges(const Posed& from, const Posed& into, std::vector<int>& candidate_vertices) const {
+    const Transform T_into_from = into.T_bw * from.T_wb;
+    const Vec3 c_from = from.T_bw * (into.T_wb * into.b.sphere_center);
+    const std::vector<int> tris = trianglesNear(from.b, c_from, into.b.sphere_radius);
+    const auto& v = from.b.mesh->vertices();
     int count = 0;
     for (int t : tris) {
-      const auto& f = from.mesh->faces()[t];
+      const auto& f = from.b.mesh->faces()[t];
       for (int k = 0; k < 3; ++k) {
         const int i = f[k], j = f[(k + 1) % 3];
         candidate_vertices.push_back(i);
-        if (i > j && from.closed) continue;  // in a closed mesh each edge appears twice: test once
-        if (occludedLocal(into, T_into_from * v[i], T_into_from * v[j])) ++count;
+        if (i > j && from.b.closed) continue;  // in a closed mesh each edge appears twice: test once
+        if (occludedLocal(into.b, T_into_from * v[i], T_into_from * v[j])) ++count;
       }
     }
     return count;
   }
+
+  CollisionResult collide(const Posed& A, const Posed& B) const;
 };
 
 Scene::Scene() : impl_(std::make_unique<Impl>()) {
@@ -445,10 +457,21 @@ bool Scene::contains(int body, const Vec3& p_world) const {
 CollisionResult Scene::collide(int body_a, int body_b) const {
   const Body& A = impl_->body(body_a);
   const Body& B = impl_->body(body_b);
+  return impl_->collide({A, A.T_world_body, A.T_body_world}, {B, B.T_world_body, B.T_body_world});
+}
+
+CollisionResult Scene::collide(int body_a, const Transform& T_world_a, int body_b) const {
+  if (!T_world_a.matrix().allFinite()) throw Error(ErrorCode::InvalidArgument, "scene", "collision pose is not finite");
+  const Body& A = impl_->body(body_a);
+  const Body& B = impl_->body(body_b);
+  return impl_->collide({A, T_world_a, T_world_a.inverse(Eigen::Isometry)}, {B, B.T_world_body, B.T_body_world});
+}
+
+CollisionResult Scene::Impl::collide(const Posed& A, const Posed& B) const {
   CollisionResult out;
-  const Vec3 ca = A.T_world_body * A.sphere_center;
-  const Vec3 cb = B.T_world_body * B.sphere_center;
-  if ((ca - cb).norm() > A.sphere_radius + B.sphere_radius) return out;
+  const Vec3 ca = A.T_wb * A.b.sphere_center;
+  const Vec3 cb = B.T_wb * B.b.sphere_center;
+  if ((ca - cb).norm() > A.b.sphere_radius + B.b.sphere_radius) return out;
   std::vector<int> near_a, near_b;
   auto allVertices = [](const Body& b) {
     std::vector<int> v(b.mesh->numVertices());
@@ -457,37 +480,37 @@ CollisionResult Scene::collide(int body_a, int body_b) const {
   };
   // If one body's bounding sphere holds none of the other's surface, the surfaces cannot cross and the
   // bodies collide only if that sphere lies wholly inside the other body: one point query decides.
-  const bool a_clear = impl_->query(B, ca, A.sphere_radius).best_face < 0;
-  const bool b_clear = !a_clear && impl_->query(A, cb, B.sphere_radius).best_face < 0;
+  const bool a_clear = queryLocal(B.b, B.T_bw * ca, A.b.sphere_radius).best_face < 0;
+  const bool b_clear = !a_clear && queryLocal(A.b, A.T_bw * cb, B.b.sphere_radius).best_face < 0;
   if (a_clear || b_clear) {
-    out.colliding = a_clear ? impl_->containsLocal(B, B.T_body_world * ca) : impl_->containsLocal(A, A.T_body_world * cb);
+    out.colliding = a_clear ? containsLocal(B.b, B.T_bw * ca) : containsLocal(A.b, A.T_bw * cb);
     if (!out.colliding) return out;
-    near_a = allVertices(A);
-    near_b = allVertices(B);
+    near_a = allVertices(A.b);
+    near_b = allVertices(B.b);
   } else {
-    out.crossing_edges = impl_->crossingEdges(A, B, near_a) + impl_->crossingEdges(B, A, near_b);
+    out.crossing_edges = crossingEdges(A, B, near_a) + crossingEdges(B, A, near_b);
     out.colliding = out.crossing_edges > 0;
     if (!out.colliding) {
       // No surfaces cross: either apart, or one body wholly inside the other.
-      const Vec3 a0 = B.T_body_world * (A.T_world_body * A.mesh->vertices()[0]);
-      const Vec3 b0 = A.T_body_world * (B.T_world_body * B.mesh->vertices()[0]);
-      out.colliding = impl_->containsLocal(B, a0) || impl_->containsLocal(A, b0);
+      const Vec3 a0 = B.T_bw * (A.T_wb * A.b.mesh->vertices()[0]);
+      const Vec3 b0 = A.T_bw * (B.T_wb * B.b.mesh->vertices()[0]);
+      out.colliding = containsLocal(B.b, a0) || containsLocal(A.b, b0);
       if (out.colliding) {
-        near_a = allVertices(A);
-        near_b = allVertices(B);
+        near_a = allVertices(A.b);
+        near_b = allVertices(B.b);
       }
     }
   }
   if (!out.colliding) return out;
-  auto depth = [&](const Body& from, const std::vector<int>& verts, const Body& into) {
+  auto depth = [&](const Posed& from, const std::vector<int>& verts, const Posed& into) {
     double d = 0.0;
     std::vector<int> sorted = verts;
     std::sort(sorted.begin(), sorted.end());
     sorted.erase(std::unique(sorted.begin(), sorted.end()), sorted.end());
     for (int i : sorted) {
-      const Vec3 w = from.T_world_body * from.mesh->vertices()[i];
-      if (!impl_->containsLocal(into, into.T_body_world * w)) continue;
-      d = std::max(d, impl_->query(into, w, std::numeric_limits<double>::infinity()).best_d2);
+      const Vec3 local = into.T_bw * (from.T_wb * from.b.mesh->vertices()[i]);
+      if (!containsLocal(into.b, local)) continue;
+      d = std::max(d, queryLocal(into.b, local, std::numeric_limits<double>::infinity()).best_d2);
     }
     return std::sqrt(d);
   };

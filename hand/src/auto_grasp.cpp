@@ -72,17 +72,18 @@ LinkDistance linkGap(const LinkGeometry& g, const Transform& T_world_link, const
   return out;
 }
 
-double measurePenetration(const HandState& state, HandScene& hs) {
-  hs.update(state);
+double measurePenetration(const HandState& state, const HandScene& hs) {
   double depth = 0.0;
-  for (int body : hs.link_bodies)
-    if (body >= 0) depth = std::max(depth, hs.scene.collide(body, hs.object).penetration_depth);
+  for (std::size_t l = 0; l < hs.link_bodies.size(); ++l) {
+    const int body = hs.link_bodies[l];
+    if (body >= 0) depth = std::max(depth, hs.scene.collide(body, state.T_world_link(static_cast<int>(l)), hs.object).penetration_depth);
+  }
   return depth;
 }
 
 }  // namespace
 
-AutoGraspResult autoGrasp(HandState& state, HandScene& hand_scene, const AutoGraspOptions& opt) {
+AutoGraspResult autoGrasp(HandState& state, const HandScene& hand_scene, const AutoGraspOptions& opt) {
   const Scene& scene = hand_scene.scene;
   const int object = hand_scene.object;
   if (object < 0) throw Error(ErrorCode::InvalidArgument, "autograsp", "the scene has no object");
@@ -113,7 +114,6 @@ AutoGraspResult autoGrasp(HandState& state, HandScene& hand_scene, const AutoGra
 
   // Refuse to close a hand that already penetrates the object. Exact: a link whose samples all lie outside
   // and farther than its cover radius cannot cross the surface; any other link gets Scene::collide.
-  hand_scene.update(state);
   for (int l = 0; l < nl; ++l) {
     const int body = hand_scene.link_bodies[l];
     if (body < 0) continue;
@@ -121,7 +121,7 @@ AutoGraspResult autoGrasp(HandState& state, HandScene& hand_scene, const AutoGra
     const double cover = g.cover_radius;
     const LinkDistance ld = linkGap(g, state.T_world_link(l), scene, object, 1.01 * cover + 1e-9, cover, result.distance_queries);
     if (ld.gap > cover && !g.samples.empty() && !scene.contains(object, state.T_world_link(l) * g.samples[0])) continue;
-    const CollisionResult c = scene.collide(body, object);
+    const CollisionResult c = scene.collide(body, state.T_world_link(l), object);
     if (c.colliding) {
       result.status = AutoGraspStatus::StartsInCollision;
       result.reason = "link '" + tree.links()[l].name + "' penetrates the object by " + std::to_string(c.penetration_depth) + " m";

@@ -100,39 +100,57 @@ bool formClosure(const std::vector<Wrench>& w) {
   return feasible(W, -W.rowwise().sum());
 }
 
-GraspQuality epsilonQuality(const std::vector<Wrench>& w) {
+namespace {
+
+// ε and volume of the hull of n points in `dim` dimensions (qhull, reentrant).
+GraspQuality hullQuality(const std::vector<coordT>& points, int dim) {
   GraspQuality q;
-  q.wrenches = static_cast<int>(w.size());
-  if (w.size() < 7) {
-    q.note = "fewer than 7 wrenches span no 6-D hull";
+  const int n = static_cast<int>(points.size()) / dim;
+  q.wrenches = n;
+  if (n < dim + 1) {
+    q.note = "too few wrenches to span a hull";
     return q;
   }
-  std::vector<coordT> points(6 * w.size());
-  for (std::size_t i = 0; i < w.size(); ++i)
-    for (int k = 0; k < 6; ++k) points[6 * i + k] = w[i][k];
   thread_local NullFile null_file;
+  std::vector<coordT> copy = points;  // qhull may reorder its input
   qhT qh_storage;
   qhT* qh = &qh_storage;
   qh_zero(qh, null_file.f);
   char flags[] = "qhull Qt FA";  // triangulated facets; FA computes the volume
-  const int code = qh_new_qhull(qh, 6, static_cast<int>(w.size()), points.data(), False, flags, nullptr, null_file.f);
+  const int code = qh_new_qhull(qh, dim, n, copy.data(), False, flags, nullptr, null_file.f);
   if (code == 0) {
     double eps = std::numeric_limits<double>::infinity();
     facetT* facet;
     FORALLfacets {
-      eps = std::min(eps, -facet->offset);  // facet: normal·x + offset = 0, outward normal
+      eps = std::min(eps, -facet->offset);  // facet: normal·x + offset = 0, outward unit normal
       ++q.facets;
     }
     q.epsilon = eps;
     q.volume = qh->totvol;
     q.force_closure = eps > 0.0;
   } else {
-    q.note = "the wrenches are flat in 6-D (qhull: no initial simplex)";
+    q.note = "the wrenches are flat (qhull found no initial simplex)";
   }
   qh_freeqhull(qh, !qh_ALL);
   int curlong = 0, totlong = 0;
   qh_memfreeshort(qh, &curlong, &totlong);
   return q;
+}
+
+}  // namespace
+
+GraspQuality epsilonQuality(const std::vector<Wrench>& w) {
+  std::vector<coordT> points(6 * w.size());
+  for (std::size_t i = 0; i < w.size(); ++i)
+    for (int k = 0; k < 6; ++k) points[6 * i + k] = w[i][k];
+  return hullQuality(points, 6);
+}
+
+GraspQuality forceEpsilonQuality(const std::vector<Vec3>& forces) {
+  std::vector<coordT> points(3 * forces.size());
+  for (std::size_t i = 0; i < forces.size(); ++i)
+    for (int k = 0; k < 3; ++k) points[3 * i + k] = forces[i][k];
+  return hullQuality(points, 3);
 }
 
 GraspQuality evaluateGrasp(const std::vector<WrenchContact>& contacts, int cone_edges, const Vec3& center, double scale) {

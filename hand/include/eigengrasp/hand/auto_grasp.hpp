@@ -49,8 +49,8 @@ struct AutoGraspResult {
 
 /// Closes the hand from its current configuration along the model's closing direction until each
 /// moving link touches the object of `scene` or its joints reach their limits. `scene` must hold the
-/// hand's collision meshes (HandScene::build with visual = false); its link poses are updated. On return
-/// `state` holds the closed configuration.
-AutoGraspResult autoGrasp(HandState& state, HandScene& scene, const AutoGraspOptions& options = {});
+/// hand's collision meshes (HandScene::build with visual = false); it is only read (the link poses come
+/// from `state`), so threads can share it. On return `state` holds the closed configuration.
+AutoGraspResult autoGrasp(HandState& state, const HandScene& scene, const AutoGraspOptions& options = {});
 
 }  // namespace eigengrasp

@@ -40,6 +40,9 @@ bool formClosure(const std::vector<Wrench>& wrenches);
 /// ε and volume from the convex hull (qhull, reentrant libqhull_r: no global lock, thread-safe).
 GraspQuality epsilonQuality(const std::vector<Wrench>& wrenches);
 
+/// ε and volume of the force-only (3-D) hull, as GraspIt!'s potential-quality energy uses it.
+GraspQuality forceEpsilonQuality(const std::vector<Vec3>& forces);
+
 /// Convenience: wrenches, the fast test, and the hull only when the test passes.
 GraspQuality evaluateGrasp(const std::vector<WrenchContact>& contacts, int cone_edges, const Vec3& center,
                            double torque_scale);

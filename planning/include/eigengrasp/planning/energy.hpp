@@ -1,0 +1,58 @@
+#pragma once
+/// \file energy.hpp
+/// The search energies of GraspIt!'s eigengrasp planner (graspit.md §3), on Embree distance queries.
+/// Distances inside the energies are in millimetres, as in GraspIt!, so its annealing parameters keep
+/// their meaning; everything outside is SI.
+#include <string>
+
+#include "eigengrasp/core/scene.hpp"
+#include "eigengrasp/hand/hand_state.hpp"
+
+namespace eigengrasp {
+
+enum class EnergyType {
+  Contact,                 ///< (1/N) Σ |pᵢ| + 50·(1 − ĉᵢ·p̂ᵢ): virtual contacts onto the surface (§3.2)
+  PotentialQuality,        ///< −ε of the force-only hull of distance-weighted contacts; +1 if none (§3.3)
+  GuidedPotentialQuality,  ///< contact energy until the potential quality closes, then −ε (§3.4)
+};
+const char* toString(EnergyType type);
+EnergyType energyTypeFromString(const std::string& name);  ///< "contact", "potential_quality", "guided"
+
+struct EnergyResult {
+  bool legal = false;  ///< the hand does not penetrate the object
+  double energy = 0.0;
+};
+
+/// Evaluates states of one hand against one object. Immutable and thread-safe: each thread passes its
+/// own HandState.
+class GraspEnergy {
+public:
+  /// \param object_body the object's body in `scene` (its pose is the object frame)
+  /// \param object_center, object_max_radius the object's centre of mass and max radius (object frame)
+  GraspEnergy(const HandModel& hand, const Scene& scene, int object_body, const Vec3& object_center,
+              double object_max_radius, EnergyType type);
+
+  EnergyResult evaluate(const HandState& state) const;
+  double contactEnergy(const HandState& state) const;
+  double potentialQualityEnergy(const HandState& state) const;
+  /// No link's surface samples lie inside the object (bounding spheres first; a fast, sample-based test,
+  /// made exact later by auto-grasp's start check).
+  bool legal(const HandState& state) const;
+  EnergyType type() const { return type_; }
+
+private:
+  struct ContactDistance {
+    double distance_mm;
+    Vec3 direction;  ///< unit, from the virtual contact towards the object
+  };
+  ContactDistance toObject(const Vec3& p_world) const;
+
+  const HandModel* hand_;
+  const Scene* scene_;
+  int object_;
+  Vec3 center_world_;
+  double radius_;
+  EnergyType type_;
+};
+
+}  // namespace eigengrasp

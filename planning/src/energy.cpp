@@ -1,0 +1,132 @@
+#include "eigengrasp/planning/energy.hpp"
+
+#include <cmath>
+
+#include "eigengrasp/core/error.hpp"
+#include "eigengrasp/planning/grasp_wrench_space.hpp"
+
+namespace eigengrasp {
+
+namespace {
+constexpr double kExactBand = 0.03;  // m: exact distances within 3 cm; beyond, the bounding-sphere gap
+constexpr double kMm = 1000.0;
+}  // namespace
+
+const char* toString(EnergyType type) {
+  switch (type) {
+    case EnergyType::Contact: return "contact";
+    case EnergyType::PotentialQuality: return "potential_quality";
+    case EnergyType::GuidedPotentialQuality: return "guided";
+  }
+  return "?";
+}
+
+EnergyType energyTypeFromString(const std::string& name) {
+  if (name == "contact") return EnergyType::Contact;
+  if (name == "potential_quality") return EnergyType::PotentialQuality;
+  if (name == "guided") return EnergyType::GuidedPotentialQuality;
+  throw Error(ErrorCode::InvalidArgument, "energy", "unknown energy '" + name + "' (contact, potential_quality, guided)");
+}
+
+GraspEnergy::GraspEnergy(const HandModel& hand, const Scene& scene, int object_body, const Vec3& object_center,
+                         double object_max_radius, EnergyType type)
+    : hand_(&hand),
+      scene_(&scene),
+      object_(object_body),
+      center_world_(scene.pose(object_body) * object_center),
+      radius_(object_max_radius),
+      type_(type) {
+  if (hand.contacts().empty()) throw Error(ErrorCode::InvalidArgument, hand.name(), "the hand has no virtual contacts");
+}
+
+GraspEnergy::ContactDistance GraspEnergy::toObject(const Vec3& p) const {
+  const ClosestPoint cp = scene_->closestPoint(p, object_, kExactBand);
+  if (cp.found && cp.distance > 1e-12) return {cp.distance * kMm, (cp.point - p) / cp.distance};
+  if (cp.found) return {0.0, -cp.normal};
+  // Beyond the band: a lower bound that meets the exact distance at the band's edge, aimed at the centre.
+  const Vec3 to_center = center_world_ - p;
+  const double norm = to_center.norm();
+  return {std::max(kExactBand, norm - radius_) * kMm, norm > 0.0 ? Vec3(to_center / norm) : Vec3::UnitZ()};
+}
+
+double GraspEnergy::contactEnergy(const HandState& state) const {
+  const auto& vcs = hand_->contacts();
+  double sum = 0.0;
+  for (std::size_t i = 0; i < vcs.size(); ++i) {
+    const ContactDistance d = toObject(state.contactPosition(static_cast<int>(i)));
+    sum += d.distance_mm + 50.0 * (1.0 - state.contactNormal(static_cast<int>(i)).dot(d.direction));
+  }
+  return sum / static_cast<double>(vcs.size());
+}
+
+double GraspEnergy::potentialQualityEnergy(const HandState& state) const {
+  // GraspIt!: each virtual contact's friction cone, weighted by f(d, cosθ) = cos(3.14·d/50) + 1 when
+  // cosθ ≥ 0.7 and d ≤ 50 mm; at least three weighted contacts build a 3-D force hull; E = −ε.
+  const auto& vcs = hand_->contacts();
+  std::vector<Vec3> forces;
+  int counted = 0;
+  for (std::size_t i = 0; i < vcs.size(); ++i) {
+    const Vec3 n = state.contactNormal(static_cast<int>(i));
+    const ContactDistance d = toObject(state.contactPosition(static_cast<int>(i)));
+    const double cos_theta = n.dot(d.direction);
+    if (cos_theta < 0.7 || d.distance_mm > 50.0) continue;
+    const double f = std::cos(3.14 * d.distance_mm / 50.0) + 1.0;
+    if (f <= 0.25) continue;
+    ++counted;
+    const Vec3 t1 = (std::abs(n.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY()).cross(n).normalized();
+    const Vec3 t2 = n.cross(t1);
+    for (int k = 0; k < 6; ++k) {
+      const double a = 2.0 * M_PI * k / 6.0;
+      forces.push_back(f * (n + vcs[i].mu * (std::cos(a) * t1 + std::sin(a) * t2)));
+    }
+  }
+  if (counted < 3) return 1.0;
+  const GraspQuality q = forceEpsilonQuality(forces);
+  return q.force_closure ? -q.epsilon : 1.0;
+}
+
+bool GraspEnergy::legal(const HandState& state) const {
+  const auto& geometry = hand_->linkGeometry();
+  for (std::size_t l = 0; l < geometry.size(); ++l) {
+    const LinkGeometry& g = geometry[l];
+    if (g.samples.empty()) continue;
+    const Transform& T = state.T_world_link(static_cast<int>(l));
+    if (!scene_->closestPoint(T * g.sphere_center, object_, g.sphere_radius).found) {
+      // No surface within the sphere: the link is wholly outside, or wholly inside a larger object.
+      if ((T * g.sphere_center - center_world_).norm() > radius_) continue;
+      if (scene_->contains(object_, T * g.sphere_center)) return false;
+      continue;
+    }
+    for (std::size_t c = 0; c + 1 < g.cluster_begin.size(); ++c) {
+      const Vec3 cc = T * g.cluster_center[c];
+      if (!scene_->closestPoint(cc, object_, g.cluster_radius[c]).found) {
+        if (scene_->contains(object_, cc)) return false;
+        continue;
+      }
+      for (int i = g.cluster_begin[c]; i < g.cluster_begin[c + 1]; ++i) {
+        const Vec3 p = T * g.samples[static_cast<std::size_t>(i)];
+        const ClosestPoint cp = scene_->closestPoint(p, object_, g.cluster_radius[c] * 2.0 + 1e-3);
+        if (cp.found && (p - cp.point).dot(cp.normal) < 0.0) return false;
+      }
+    }
+  }
+  return true;
+}
+
+EnergyResult GraspEnergy::evaluate(const HandState& state) const {
+  EnergyResult r;
+  r.legal = legal(state);
+  if (!r.legal) return r;
+  switch (type_) {
+    case EnergyType::Contact: r.energy = contactEnergy(state); break;
+    case EnergyType::PotentialQuality: r.energy = potentialQualityEnergy(state); break;
+    case EnergyType::GuidedPotentialQuality: {
+      const double pq = potentialQualityEnergy(state);
+      r.energy = pq > 0.0 ? contactEnergy(state) : pq;
+      break;
+    }
+  }
+  return r;
+}
+
+}  // namespace eigengrasp

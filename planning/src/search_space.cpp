@@ -1,0 +1,106 @@
+#include "eigengrasp/planning/search_space.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include "eigengrasp/core/error.hpp"
+
+namespace eigengrasp {
+
+GraspSearchSpace::GraspSearchSpace(const HandModel& hand, const Bounds& b, double margin) {
+  const EigengraspSubspace& eg = hand.eigengrasps();
+  amplitudes_ = eg.dimension();
+  for (int i = 0; i < amplitudes_; ++i) {
+    SearchVariable v;
+    v.name = std::string("a").append(std::to_string(i + 1));
+    v.min = eg.amplitudeMin()[i];
+    v.max = eg.amplitudeMax()[i];
+    v.value = std::clamp(0.0, v.min, v.max);
+    variables_.push_back(v);
+    aliases_.push_back(eg.names()[i]);
+  }
+  const char* axes[3] = {"x", "y", "z"};
+  for (int k = 0; k < 3; ++k) {
+    SearchVariable v;
+    v.name = axes[k];
+    v.min = b.min[k] - margin;
+    v.max = b.max[k] + margin;
+    v.value = 0.5 * (v.min + v.max);
+    variables_.push_back(v);
+    aliases_.emplace_back();
+  }
+  const double pi = std::numbers::pi;
+  variables_.push_back({"theta", 0.0, pi, 0.0, false, false, pi / 2, {}});
+  variables_.push_back({"phi", -pi, pi, 0.0, true, false, 0.0, {}});
+  variables_.push_back({"roll", -pi, pi, 0.0, true, false, 0.0, {}});
+  aliases_.insert(aliases_.end(), 3, std::string());
+}
+
+int GraspSearchSpace::index(const std::string& name) const {
+  std::string known;
+  for (std::size_t i = 0; i < variables_.size(); ++i) {
+    if (variables_[i].name == name || (!aliases_[i].empty() && aliases_[i] == name)) return static_cast<int>(i);
+    if (i) known.append(", ");
+    known.append(variables_[i].name);
+  }
+  throw Error(ErrorCode::InvalidArgument, "target", "unknown variable '" + name + "' (known: " + known + ")");
+}
+
+void GraspSearchSpace::setTarget(const std::string& name, double value, double confidence) {
+  SearchVariable& v = variables_[static_cast<std::size_t>(index(name))];
+  requireFinite(value, "target " + name, "value");
+  requireFinite(confidence, "target " + name, "confidence");
+  if (confidence < 0.0 || confidence > 1.0)
+    throw Error(ErrorCode::InvalidArgument, "target " + name, "confidence σ = " + std::to_string(confidence) + " is outside [0, 1]");
+  if (v.circular) value = v.min + std::fmod(std::fmod(value - v.min, v.range()) + v.range(), v.range());
+  if (value < v.min || value > v.max)
+    throw Error(ErrorCode::InvalidArgument, "target " + name,
+                "value " + std::to_string(value) + " is outside [" + std::to_string(v.min) + ", " + std::to_string(v.max) + "]");
+  v.target = {true, value, confidence};
+}
+
+void GraspSearchSpace::clearTargets() {
+  for (auto& v : variables_) v.target = {};
+}
+
+Eigen::VectorXd GraspSearchSpace::amplitudes(const std::vector<double>& values) const {
+  Eigen::VectorXd a(amplitudes_);
+  for (int i = 0; i < amplitudes_; ++i) a[i] = values[static_cast<std::size_t>(i)];
+  return a;
+}
+
+Transform GraspSearchSpace::T_object_palm(const std::vector<double>& v, const Transform& T_palm_approach) const {
+  const std::size_t w = static_cast<std::size_t>(amplitudes_);
+  Transform T = Transform::Identity();
+  T.translation() = Vec3(v[w], v[w + 1], v[w + 2]);
+  T.linear() = (Eigen::AngleAxisd(v[w + 4], Vec3::UnitZ()) * Eigen::AngleAxisd(v[w + 3], Vec3::UnitY()) *
+                Eigen::AngleAxisd(v[w + 5], Vec3::UnitZ()))
+                   .toRotationMatrix();
+  return T * T_palm_approach.inverse(Eigen::Isometry);
+}
+
+std::vector<double> GraspSearchSpace::wristValues(const Transform& T_object_palm, const Transform& T_palm_approach) const {
+  const Transform T = T_object_palm * T_palm_approach;
+  const Mat3 R = T.linear();
+  // ZYZ Euler angles: R = Rz(φ) Ry(θ) Rz(ψ).
+  const double theta = std::acos(std::clamp(R(2, 2), -1.0, 1.0));
+  double phi = std::atan2(R(1, 2), R(0, 2)), psi = std::atan2(R(2, 1), -R(2, 0));
+  if (std::sin(theta) < 1e-9) {  // at a pole only φ + ψ is defined
+    phi = 0.0;
+    psi = std::atan2(R(1, 0), R(0, 0));
+  }
+  return {T.translation().x(), T.translation().y(), T.translation().z(), theta, phi, psi};
+}
+
+std::vector<double> GraspSearchSpace::values() const {
+  std::vector<double> out;
+  for (const auto& v : variables_) out.push_back(v.value);
+  return out;
+}
+
+void GraspSearchSpace::setValues(const std::vector<double>& values) {
+  if (values.size() != variables_.size()) throw Error(ErrorCode::InvalidArgument, "search space", "wrong number of values");
+  for (std::size_t i = 0; i < values.size(); ++i) variables_[i].value = values[i];
+}
+
+}  // namespace eigengrasp
