@@ -37,7 +37,8 @@ find_package(PNG REQUIRED)
 
 # Warnings as errors for the project's own code only.
 add_library(eigengrasp_warnings INTERFACE)
-target_compile_options(eigengrasp_warnings INTERFACE -Wall -Wextra -Werror)
+# GCC 12 reports false -Wrestrict on std::string concatenation at -O3 (GCC PR 105329).
+target_compile_options(eigengrasp_warnings INTERFACE -Wall -Wextra -Werror $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 
 # Where the CLI and tests find the shipped datasets when run from the build tree.
 set(EIGENGRASP_SOURCE_DATASETS "${CMAKE_CURRENT_SOURCE_DIR}/datasets")
@@ -91,8 +92,8 @@ set_target_properties(eigengrasp_eigengrasp PROPERTIES EXPORT_NAME eigengrasp)
 install(TARGETS eigengrasp_eigengrasp EXPORT eigengraspTargets)
 
 # The command-line tool: CLI11 is expensive to compile, so it lives in one TU (cli_main.cpp).
-add_executable(eigengrasp pipelines/cli_main.cpp pipelines/hand_commands.cpp)
-target_link_libraries(eigengrasp PRIVATE eigengrasp::eigengrasp CLI11::CLI11 nlohmann_json::nlohmann_json
+add_executable(eigengrasp pipelines/cli_main.cpp pipelines/hand_commands.cpp pipelines/plan_command.cpp)
+target_link_libraries(eigengrasp PRIVATE eigengrasp::eigengrasp CLI11::CLI11 nlohmann_json::nlohmann_json yaml-cpp
                       eigengrasp_warnings)
 install(TARGETS eigengrasp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY datasets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/eigengrasp/datasets)

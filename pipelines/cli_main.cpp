@@ -45,6 +45,23 @@ int main(int argc, char** argv) {
   ag_cmd->add_option("--json", ag.json, "write the result as JSON to this file ('-' for stdout)");
   ag_cmd->add_option("--size", ag.size, "tile size in pixels")->capture_default_str()->check(CLI::Range(16, 4096));
 
+  PlanArgs plan;
+  auto* plan_cmd = app.add_subcommand("plan", "Plan form-closure grasps by simulated annealing in eigengrasp space, steered by targets");
+  plan_cmd->add_option("--hand", plan.hand, "hand name or hand.yaml")->capture_default_str();
+  plan_cmd->add_option("--object", plan.object, "object name or closed mesh file (metres)")->capture_default_str();
+  plan_cmd->add_option("--target", plan.targets, "operator target NAME=VALUE:CONFIDENCE, e.g. a1=0.4:0.9 or roll=1.2:0.5 (repeatable)");
+  plan_cmd->add_option("--target-posture", plan.target_posture, "YAML {joint: rad} posture projected onto the eigengrasps as targets");
+  plan_cmd->add_option("--confidence", plan.confidence, "σ for --target-posture, in [0, 1]")->capture_default_str();
+  plan_cmd->add_option("--budget", plan.budget, "time budget: 1s, 250ms, 2.5")->capture_default_str();
+  plan_cmd->add_option("--max-grasps", plan.max_grasps, "stop after this many distinct grasps")->capture_default_str()->check(CLI::Range(1, 1000));
+  plan_cmd->add_option("--seed", plan.seed, "random seed (same seed and thread count: same chains)")->capture_default_str();
+  plan_cmd->add_option("--threads", plan.threads, "annealing chains in parallel")->capture_default_str()->check(CLI::Range(1, 64));
+  plan_cmd->add_option("--energy", plan.energy, "search energy: guided, contact, potential_quality")->capture_default_str();
+  plan_cmd->add_option("--params", plan.params, "GraspIt! annealing set: online, default, loop, strict, modified")->capture_default_str();
+  plan_cmd->add_option("--param", plan.param, "override an annealing parameter NAME=VALUE (YC, HC, YDIMS, HDIMS, NBR_ADJ, ERR_ADJ, T0, K0)");
+  plan_cmd->add_option("--out,-o", plan.out, "grasps JSON")->capture_default_str();
+  plan_cmd->add_option("--render", plan.render, "PNG of the best grasp");
+
   MeshInfoArgs mesh;
   auto* mesh_cmd = app.add_subcommand("mesh", "Load a mesh and print what was found (triangles, closed, volume)");
   mesh_cmd->add_option("file", mesh.file, "OBJ, STL, PLY, ... file")->required();
@@ -68,6 +85,7 @@ int main(int argc, char** argv) {
     if (*pca_cmd) return pca(pca_args);
     if (*ag_cmd) return autoGraspCommand(ag);
     if (*mesh_cmd) return meshInfo(mesh);
+    if (*plan_cmd) return planCommand(plan);
   } catch (const std::exception& e) {
     std::cerr << "eigengrasp: error: " << e.what() << "\n";
     return 2;

@@ -1,5 +1,6 @@
 #pragma once
 // The eigengrasp CLI's jobs, one function per subcommand; cli_main.cpp only parses arguments.
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -42,7 +43,25 @@ struct MeshInfoArgs {
   double scale = 1.0;
 };
 
+struct PlanArgs {
+  std::string hand = "human20";
+  std::string object = "mug";
+  std::vector<std::string> targets;  ///< name=value:confidence
+  std::string target_posture;        ///< YAML {joint: rad}, projected onto the eigengrasps
+  double confidence = 0.8;
+  std::string budget = "1s";
+  int max_grasps = 10;
+  std::uint64_t seed = 1;
+  int threads = 2;
+  std::string energy = "guided";
+  std::string params = "online";
+  std::vector<std::string> param;    ///< NAME=VALUE overrides of the annealing parameters
+  std::string out = "grasps.json";
+  std::string render;
+};
+
 int handInfo(const HandInfoArgs& args);
+int planCommand(const PlanArgs& args);
 int handRender(const HandRenderArgs& args);
 int pca(const PcaArgs& args);
 int autoGraspCommand(const AutoGraspArgs& args);

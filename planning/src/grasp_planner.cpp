@@ -1,1 +1,216 @@
+#include "eigengrasp/planning/grasp_planner.hpp"
 
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <random>
+#include <thread>
+
+#include "eigengrasp/core/error.hpp"
+#include "eigengrasp/planning/simulated_annealing.hpp"
+
+namespace eigengrasp {
+
+const char* toString(PlanStatus status) {
+  switch (status) {
+    case PlanStatus::Found: return "found";
+    case PlanStatus::Timeout: return "timeout";
+    case PlanStatus::NoLegalStart: return "no_legal_start";
+  }
+  return "?";
+}
+
+namespace {
+
+// A slot of the lock-free best list: written once by the thread that reserved it, then published.
+struct Slot {
+  std::atomic<bool> ready{false};
+  PlannedGrasp grasp;
+};
+
+}  // namespace
+
+struct GraspPlanner::Impl {
+  const HandModel& hand;
+  std::shared_ptr<const Mesh> object;
+  HandScene hand_scene;
+  Vec3 center;
+  double max_radius;
+  GraspSearchSpace space;
+
+  Impl(const HandModel& h, std::shared_ptr<const Mesh> o)
+      : hand(h),
+        object(std::move(o)),
+        hand_scene(HandScene::build(h, object, Transform::Identity(), false)),
+        center(object->centerOfMass()),
+        max_radius(object->maxRadius()),
+        space(h, object->bounds()) {}
+};
+
+GraspPlanner::GraspPlanner(const HandModel& hand, std::shared_ptr<const Mesh> object, PlannerOptions options)
+    : options_(std::move(options)) {
+  if (!object || object->empty()) throw Error(ErrorCode::InvalidArgument, "plan", "the object mesh is empty");
+  if (!object->closed())
+    throw Error(ErrorCode::InvalidArgument, "plan", "the object mesh is open (not watertight): inside and outside are undefined");
+  if (options_.threads < 1 || options_.threads > 64) throw Error(ErrorCode::InvalidArgument, "plan", "threads must be in [1, 64]");
+  if (options_.max_grasps < 1) throw Error(ErrorCode::InvalidArgument, "plan", "max_grasps must be ≥ 1");
+  impl_ = std::make_unique<Impl>(hand, std::move(object));
+}
+
+GraspPlanner::~GraspPlanner() = default;
+
+const GraspSearchSpace& GraspPlanner::searchSpace() const { return impl_->space; }
+const HandScene& GraspPlanner::scene() const { return impl_->hand_scene; }
+
+double GraspPlanner::distance(const Transform& a, const Transform& b) const {
+  const double dt = (a.translation() - b.translation()).norm() / impl_->max_radius;
+  const double angle = Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle();
+  return std::max(dt, 0.5 * std::abs(angle) / std::numbers::pi);
+}
+
+PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const TerminationCondition& termination,
+                              const std::function<void(const PlannedGrasp&)>& on_found) const {
+  GraspSearchSpace space = impl_->space;
+  for (const auto& t : targets) space.setTarget(t.variable, t.value, t.confidence);
+  const HandModel& hand = impl_->hand;
+  const HandScene& hs = impl_->hand_scene;
+  const GraspEnergy energy(hand, hs.scene, hs.object, impl_->center, impl_->max_radius, options_.energy);
+
+  const auto start = std::chrono::steady_clock::now();
+  auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  const int capacity = options_.max_grasps;
+  std::vector<Slot> slots(static_cast<std::size_t>(capacity));
+  std::atomic<int> reserved{0}, published{0};
+  std::atomic<long> steps{0}, legal_steps{0}, candidates{0};
+  std::atomic<bool> stop{false};
+
+  auto chain = [&](int id) {
+    HandState state(hand);
+    std::vector<SearchVariable> vars = space.variables();
+    SimulatedAnnealing sa(options_.annealing, options_.seed * 1000003ULL + static_cast<std::uint64_t>(id));
+    std::uniform_real_distribution<double> u01(0.0, 1.0);
+    for (auto& v : vars)  // each chain starts somewhere else; targeted variables at their target
+      v.value = v.target.active ? v.target.value : v.min + u01(sa.rng()) * v.range();
+    std::vector<Transform> tested;  // pre-grasps this chain already closed (GraspIt!'s avoid list)
+    auto evaluate = [&](const std::vector<double>& values, bool& legal, double& e) {
+      state.setAmplitudes(space.amplitudes(values));
+      state.setPalmPose(space.T_object_palm(values, hand.T_palm_approach()));
+      const EnergyResult r = energy.evaluate(state);
+      legal = r.legal;
+      e = r.energy;
+    };
+    std::vector<double> values(vars.size());
+    for (std::size_t i = 0; i < vars.size(); ++i) values[i] = vars[i].value;
+    bool legal = false;
+    double e = 0.0;
+    evaluate(values, legal, e);
+    if (!legal) e = std::numeric_limits<double>::infinity();
+    long local_steps = 0;
+    while (!stop.load(std::memory_order_relaxed)) {
+      const SimulatedAnnealing::Outcome out = sa.iterate(vars, e, evaluate);
+      ++local_steps;
+      if (out != SimulatedAnnealing::Outcome::Illegal) legal_steps.fetch_add(1, std::memory_order_relaxed);
+      if ((local_steps & 31) == 0) {
+        const long total = steps.fetch_add(32, std::memory_order_relaxed) + 32;
+        if (termination({total, published.load()})) stop.store(true);
+      }
+      if (sa.step() - options_.annealing.K0 >= static_cast<double>(options_.restart_steps)) sa.restart();
+      if (out != SimulatedAnnealing::Outcome::Jump) continue;
+      const bool candidate = options_.energy == EnergyType::Contact ? e < options_.contact_candidate_mm : e < 0.0;
+      if (!candidate) continue;
+      for (std::size_t i = 0; i < vars.size(); ++i) values[i] = vars[i].value;
+      const Transform T_object_palm = space.T_object_palm(values, hand.T_palm_approach());
+      if (std::any_of(tested.begin(), tested.end(), [&](const Transform& t) { return distance(t, T_object_palm) < 0.1; }))
+        continue;
+      if (tested.size() > 200) tested.erase(tested.begin());
+      tested.push_back(T_object_palm);
+      candidates.fetch_add(1, std::memory_order_relaxed);
+      // Close the pre-grasp to contact and test the real contacts for force closure.
+      HandState grasp = state;
+      grasp.setAmplitudes(space.amplitudes(values));
+      grasp.setPalmPose(T_object_palm);
+      const Eigen::VectorXd pre = hand.postureOf(grasp.configuration());
+      const AutoGraspResult closed = autoGrasp(grasp, hs, options_.auto_grasp);
+      if (closed.status != AutoGraspStatus::Closed || closed.contacts.size() < 2) continue;
+      std::vector<WrenchContact> wc;
+      for (const auto& c : closed.contacts) wc.push_back({c.point, c.normal, c.mu});
+      const GraspQuality q = evaluateGrasp(wc, options_.cone_edges, impl_->center, impl_->max_radius);
+      if (!q.force_closure) continue;
+      // Distinct from every published grasp? (Concurrent finds are deduplicated at the end.)
+      const int n = std::min(published.load(std::memory_order_acquire), capacity);
+      bool same = false;
+      for (int i = 0; i < n && !same; ++i)
+        same = slots[static_cast<std::size_t>(i)].ready.load(std::memory_order_acquire) &&
+               distance(slots[static_cast<std::size_t>(i)].grasp.T_object_palm, T_object_palm) < options_.distinct;
+      if (same) continue;
+      const int slot = reserved.fetch_add(1);
+      if (slot >= capacity) {
+        stop.store(true);
+        continue;
+      }
+      PlannedGrasp& g = slots[static_cast<std::size_t>(slot)].grasp;
+      g.T_object_palm = T_object_palm;
+      g.amplitudes = space.amplitudes(values);
+      g.pre_grasp = pre;
+      g.posture = hand.postureOf(grasp.configuration());
+      g.contacts = closed.contacts;
+      g.quality = q;
+      g.energy = e;
+      g.time_found = seconds();
+      g.values = values;
+      g.chain = id;
+      g.target_distance.assign(vars.size(), std::numeric_limits<double>::quiet_NaN());
+      for (std::size_t i = 0; i < vars.size(); ++i) {
+        if (!vars[i].target.active) continue;
+        double d = values[i] - vars[i].target.value;
+        if (vars[i].circular) d = std::remainder(d, vars[i].range());
+        g.target_distance[i] = std::abs(d) / vars[i].range();
+      }
+      slots[static_cast<std::size_t>(slot)].ready.store(true, std::memory_order_release);
+      published.fetch_add(1, std::memory_order_acq_rel);
+      if (on_found) on_found(g);
+      if (termination({steps.load(), published.load()})) stop.store(true);
+    }
+    steps.fetch_add(local_steps & 31, std::memory_order_relaxed);
+  };
+
+  std::vector<std::thread> pool;
+  for (int t = 1; t < options_.threads; ++t) pool.emplace_back(chain, t);
+  chain(0);
+  for (auto& t : pool) t.join();
+
+  PlanResult result;
+  result.seconds = seconds();
+  result.steps = steps.load();
+  result.legal_steps = legal_steps.load();
+  result.candidates = candidates.load();
+  const int n = std::min(published.load(), capacity);
+  for (int i = 0; i < n; ++i) {
+    const PlannedGrasp& g = slots[static_cast<std::size_t>(i)].grasp;
+    const bool duplicate = std::any_of(result.grasps.begin(), result.grasps.end(),
+                                       [&](const PlannedGrasp& k) { return distance(k.T_object_palm, g.T_object_palm) < options_.distinct; });
+    if (!duplicate) result.grasps.push_back(g);
+  }
+  std::sort(result.grasps.begin(), result.grasps.end(),
+            [](const PlannedGrasp& a, const PlannedGrasp& b) { return a.quality.epsilon > b.quality.epsilon; });
+  if (!result.grasps.empty()) {
+    result.status = PlanStatus::Found;
+    result.reason = std::to_string(result.grasps.size()) + " distinct force-closure grasps, the first after " +
+                    std::to_string(std::min_element(result.grasps.begin(), result.grasps.end(), [](const auto& a, const auto& b) {
+                                     return a.time_found < b.time_found;
+                                   })->time_found) + " s";
+  } else if (result.legal_steps == 0) {
+    result.status = PlanStatus::NoLegalStart;
+    result.reason = "no legal state in " + std::to_string(result.steps) + " steps: the hand penetrated the object everywhere it was tried";
+  } else {
+    result.status = PlanStatus::Timeout;
+    result.reason = "stopped after " + std::to_string(result.steps) + " steps (" + std::to_string(result.seconds) + " s, " +
+                    std::to_string(result.candidates) + " pre-grasps closed) without a force-closure grasp";
+  }
+  return result;
+}
+
+}  // namespace eigengrasp

@@ -1,0 +1,196 @@
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <mutex>
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "eigengrasp/core/data_paths.hpp"
+#include "eigengrasp/core/error.hpp"
+#include "eigengrasp/core/mesh_io.hpp"
+#include "eigengrasp/core/primitives.hpp"
+#include "eigengrasp/core/renderer.hpp"
+#include "eigengrasp/planning/grasp_planner.hpp"
+
+namespace eigengrasp::cli {
+using nlohmann::json;
+
+namespace {
+
+double parseNumber(const std::string& text, const std::string& what) {
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text.size() || text.empty()) throw Error(ErrorCode::InvalidArgument, what, "'" + text + "' is not a number");
+  requireFinite(v, what, "'" + text + "'");
+  return v;
+}
+
+// "1s", "250ms", "2.5" (seconds).
+double parseBudget(std::string text) {
+  double scale = 1.0;
+  if (text.size() > 2 && text.substr(text.size() - 2) == "ms") scale = 1e-3, text.resize(text.size() - 2);
+  else if (!text.empty() && text.back() == 's') text.pop_back();
+  const double seconds = parseNumber(text, "--budget") * scale;
+  if (seconds <= 0.0 || seconds > 86400.0) throw Error(ErrorCode::InvalidArgument, "--budget", "must be in (0, 86400] s");
+  return seconds;
+}
+
+// "name=value:confidence"
+PlannerTarget parseTarget(const std::string& text) {
+  const auto eq = text.find('='), colon = text.rfind(':');
+  if (eq == std::string::npos || colon == std::string::npos || colon < eq)
+    throw Error(ErrorCode::InvalidArgument, "--target", "'" + text + "' is not name=value:confidence");
+  return {text.substr(0, eq), parseNumber(text.substr(eq + 1, colon - eq - 1), "--target " + text),
+          parseNumber(text.substr(colon + 1), "--target " + text)};
+}
+
+// A recorded posture {joint: rad} (and optionally wrist: {x, y, z, theta, phi, roll}) projected onto the
+// eigengrasps, as the paper feeds recorded grasps to the planner.
+std::vector<PlannerTarget> postureTargets(const HandModel& hand, const std::string& path, double confidence) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw Error(ErrorCode::FileNotFound, path, "no such posture file");
+  } catch (const YAML::Exception& e) {
+    throw Error(ErrorCode::ParseError, path, "malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+  const YAML::Node joints = root["joints"] ? root["joints"] : root;
+  if (!joints.IsMap()) throw Error(ErrorCode::ParseError, path, "expected a map {joint: angle}");
+  Eigen::VectorXd p = hand.eigengrasps().origin();
+  for (const auto& kv : joints) {
+    const std::string name = kv.first.as<std::string>();
+    if (name == "wrist") continue;
+    const auto& pj = hand.postureJoints();
+    const auto it = std::find(pj.begin(), pj.end(), name);
+    if (it == pj.end()) throw Error(ErrorCode::InvalidArgument, path, "unknown joint '" + name + "' for hand " + hand.name());
+    p[it - pj.begin()] = parseNumber(kv.second.as<std::string>(), path + ": " + name);
+  }
+  const Eigen::VectorXd a = hand.eigengrasps().project(p);
+  std::vector<PlannerTarget> out;
+  for (int i = 0; i < a.size(); ++i) {
+    const double lo = hand.eigengrasps().amplitudeMin()[i], hi = hand.eigengrasps().amplitudeMax()[i];
+    out.push_back({"a" + std::to_string(i + 1), std::clamp(a[i], lo, hi), confidence});
+  }
+  if (root["wrist"]) {
+    if (!root["wrist"].IsMap()) throw Error(ErrorCode::ParseError, path, "wrist: expected {x, y, z, theta, phi, roll}");
+    for (const auto& kv : root["wrist"])
+      out.push_back({kv.first.as<std::string>(), parseNumber(kv.second.as<std::string>(), path + ": wrist"), confidence});
+  }
+  return out;
+}
+
+json vec(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+json vec3(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+
+json graspJson(const HandModel& hand, const GraspSearchSpace& space, const PlannedGrasp& g) {
+  const Eigen::Quaterniond q(g.T_object_palm.linear());
+  json j;
+  j["T_object_palm"] = {{"translation", vec3(g.T_object_palm.translation())}, {"quaternion_wxyz", {q.w(), q.x(), q.y(), q.z()}}};
+  j["amplitudes"] = vec(g.amplitudes);
+  j["posture"] = json::object();
+  j["pre_grasp"] = json::object();
+  for (int i = 0; i < hand.postureSize(); ++i) {
+    j["posture"][hand.postureJoints()[i]] = g.posture[i];
+    j["pre_grasp"][hand.postureJoints()[i]] = g.pre_grasp[i];
+  }
+  j["epsilon"] = g.quality.epsilon;
+  j["volume"] = g.quality.volume;
+  j["energy"] = g.energy;
+  j["time_found_s"] = g.time_found;
+  j["chain"] = g.chain;
+  j["variables"] = json::object();
+  j["target_distance"] = json::object();
+  for (std::size_t i = 0; i < g.values.size(); ++i) {
+    const std::string& name = space.variables()[i].name;
+    j["variables"][name] = g.values[i];
+    if (!std::isnan(g.target_distance[i])) j["target_distance"][name] = g.target_distance[i];
+  }
+  j["contacts"] = json::array();
+  for (const auto& c : g.contacts)
+    j["contacts"].push_back({{"link", hand.tree().links()[c.link].name}, {"point", vec3(c.point)}, {"normal", vec3(c.normal)}, {"mu", c.mu}});
+  return j;
+}
+
+}  // namespace
+
+int planCommand(const PlanArgs& args) {
+  const HandModel hand = HandModel::load(resolveHandFile(args.hand));
+  const auto object = std::make_shared<const Mesh>(loadMesh(resolveObjectFile(args.object)).mesh);
+  PlannerOptions options;
+  options.threads = args.threads;
+  options.seed = args.seed;
+  options.max_grasps = args.max_grasps;
+  options.energy = energyTypeFromString(args.energy);
+  options.annealing = AnnealingParams::named(args.params);
+  for (const auto& p : args.param) {
+    const auto eq = p.find('=');
+    if (eq == std::string::npos) throw Error(ErrorCode::InvalidArgument, "--param", "'" + p + "' is not NAME=VALUE");
+    options.annealing.set(p.substr(0, eq), parseNumber(p.substr(eq + 1), "--param " + p));
+  }
+  const double budget = parseBudget(args.budget);
+  std::vector<PlannerTarget> targets;
+  if (!args.target_posture.empty()) {
+    if (!(args.confidence >= 0.0 && args.confidence <= 1.0))
+      throw Error(ErrorCode::InvalidArgument, "--confidence", "σ must be in [0, 1]");
+    targets = postureTargets(hand, args.target_posture, args.confidence);
+  }
+  for (const auto& t : args.targets) targets.push_back(parseTarget(t));
+
+  const GraspPlanner planner(hand, object, options);
+  std::mutex print;
+  const PlanResult result = planner.plan(
+      targets, TerminationCondition::timeBudget(budget) || TerminationCondition::solutions(args.max_grasps),
+      [&](const PlannedGrasp& g) {
+        std::lock_guard<std::mutex> lock(print);
+        std::printf("grasp %zu contacts  eps %.4f  volume %.3g  at %.1f ms (chain %d)\n", g.contacts.size(), g.quality.epsilon,
+                    g.quality.volume, 1e3 * g.time_found, g.chain);
+        std::fflush(stdout);
+      });
+  std::printf("%s: %s; %ld steps (%.0f steps/s), %ld legal, %ld pre-grasps closed, %.2f s\n", toString(result.status),
+              result.reason.c_str(), result.steps, result.steps / std::max(result.seconds, 1e-9), result.legal_steps,
+              result.candidates, result.seconds);
+
+  json out;
+  out["format"] = "eigengrasp.grasps/1";
+  out["frame"] = "object (metres, radians)";
+  out["hand"] = hand.name();
+  out["object"] = args.object;
+  out["status"] = toString(result.status);
+  out["reason"] = result.reason;
+  out["steps"] = result.steps;
+  out["seconds"] = result.seconds;
+  out["targets"] = json::array();
+  for (const auto& t : targets) out["targets"].push_back({{"variable", t.variable}, {"value", t.value}, {"confidence", t.confidence}});
+  out["grasps"] = json::array();
+  for (const auto& g : result.grasps) out["grasps"].push_back(graspJson(hand, planner.searchSpace(), g));
+  std::ofstream f(args.out);
+  if (!f) throw Error(ErrorCode::FileNotFound, args.out, "cannot write");
+  f << out.dump(2) << "\n";
+  std::printf("wrote %s\n", args.out.c_str());
+
+  if (!args.render.empty() && !result.grasps.empty()) {
+    const PlannedGrasp& best = result.grasps.front();
+    HandState state(hand);
+    Eigen::VectorXd q = state.configuration();
+    q = hand.treeConfiguration(best.posture);
+    state.setConfiguration(q);
+    state.setPalmPose(best.T_object_palm);
+    HandScene picture = HandScene::build(hand, object, Transform::Identity(), true);
+    const auto dot = std::make_shared<const Mesh>(makeSphere(0.002, 8, 12));
+    for (const auto& c : best.contacts) picture.scene.setColor(picture.scene.addBody(dot, makeTransform(c.point, Mat3::Identity())), Vec3(0.9, 0.1, 0.1));
+    picture.update(state);
+    savePng(renderViews(picture.scene, standardViews(picture.scene.bounds(), 320)), args.render);
+    std::printf("wrote %s (the best grasp, eps %.4f)\n", args.render.c_str(), best.quality.epsilon);
+  }
+  return result.status == PlanStatus::Found ? 0 : 1;
+}
+
+}  // namespace eigengrasp::cli

@@ -1,0 +1,95 @@
+#pragma once
+/// \file grasp_planner.hpp
+/// The eigengrasp planner (paper section III): annealing chains over eigengrasp amplitudes and the
+/// wrist's approach, biased towards operator targets; low-energy states are closed to contact
+/// (auto-grasp), and those whose contacts reach force closure are kept.
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "eigengrasp/hand/auto_grasp.hpp"
+#include "eigengrasp/planning/energy.hpp"
+#include "eigengrasp/planning/grasp_wrench_space.hpp"
+#include "eigengrasp/planning/search_space.hpp"
+#include "eigengrasp/planning/termination.hpp"
+
+namespace eigengrasp {
+
+struct PlannerOptions {
+  int threads = 2;                      ///< annealing chains run in parallel, one per thread
+  EnergyType energy = EnergyType::GuidedPotentialQuality;
+  AnnealingParams annealing = AnnealingParams::online();
+  long restart_steps = 1500;            ///< a chain re-anneals (k back to K0) after this many steps
+  double contact_candidate_mm = 12.0;   ///< with the contact energy: states below this go to auto-grasp
+  int max_grasps = 20;                  ///< distinct grasps kept
+  double distinct = 0.2;                ///< GraspIt!'s state distance below which two grasps are the same
+  int cone_edges = 8;                   ///< friction cone edges in the wrench space
+  std::uint64_t seed = 1;
+  AutoGraspOptions auto_grasp;
+};
+
+/// A target for one search variable, by name (see GraspSearchSpace::index).
+struct PlannerTarget {
+  std::string variable;
+  double value = 0.0;
+  double confidence = 0.0;  ///< σ ∈ [0, 1]
+};
+
+/// A form-closure grasp. Frames: object (the world of the planner's scene).
+struct PlannedGrasp {
+  Transform T_object_palm{Transform::Identity()};  ///< closed grasp's palm pose (the wrist does not move while closing)
+  Eigen::VectorXd amplitudes;                      ///< the searched (pre-grasp) eigengrasp amplitudes
+  Eigen::VectorXd pre_grasp;                       ///< pre-grasp posture (posture joints, rad / m)
+  Eigen::VectorXd posture;                         ///< closed posture after auto-grasp
+  std::vector<GraspContact> contacts;
+  GraspQuality quality;                            ///< ε and volume of the contacts' wrench space
+  double energy = 0.0;                             ///< search energy of the pre-grasp
+  double time_found = 0.0;                         ///< s since plan() started
+  std::vector<double> values;                      ///< the search variables
+  std::vector<double> target_distance;             ///< |value − target| / range per variable; NaN without target
+  int chain = 0;
+};
+
+enum class PlanStatus {
+  Found,         ///< at least one form-closure grasp
+  Timeout,       ///< the termination condition fired before any grasp was found
+  NoLegalStart,  ///< not one state of the search was legal (the hand always penetrated the object)
+};
+const char* toString(PlanStatus status);
+
+struct PlanResult {
+  PlanStatus status = PlanStatus::Timeout;
+  std::string reason;
+  std::vector<PlannedGrasp> grasps;  ///< best ε first
+  long steps = 0;
+  long legal_steps = 0;
+  long candidates = 0;  ///< states closed by auto-grasp
+  double seconds = 0.0;
+};
+
+class GraspPlanner {
+public:
+  /// Builds the scene once. Throws InvalidArgument for an empty or open object mesh (metres, object frame).
+  GraspPlanner(const HandModel& hand, std::shared_ptr<const Mesh> object, PlannerOptions options = {});
+  ~GraspPlanner();
+
+  const GraspSearchSpace& searchSpace() const;
+  const PlannerOptions& options() const { return options_; }
+  const HandScene& scene() const;
+
+  /// Runs the chains until `termination` holds (it is checked with the total steps and grasps found).
+  /// `on_found` is called, from the finding thread, for each new distinct grasp. Throws on a bad target.
+  PlanResult plan(const std::vector<PlannerTarget>& targets, const TerminationCondition& termination,
+                  const std::function<void(const PlannedGrasp&)>& on_found = {}) const;
+
+  /// GraspIt!'s state distance between two palm poses: max(|Δt| / max radius, 0.5·|Δangle| / π).
+  double distance(const Transform& a, const Transform& b) const;
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  PlannerOptions options_;
+};
+
+}  // namespace eigengrasp

@@ -1,0 +1,38 @@
+#pragma once
+/// \file simulated_annealing.hpp
+/// One annealing chain: every variable moves at once (graspit.md §1.5), Metropolis acceptance on the
+/// acceptance temperature, and the step k always advances, so a chain stuck among illegal states still
+/// cools and ends (GraspIt! does not advance k then, the hang of its issue #131).
+#include <functional>
+#include <random>
+#include <vector>
+
+#include "eigengrasp/planning/annealing.hpp"
+
+namespace eigengrasp {
+
+class SimulatedAnnealing {
+public:
+  enum class Outcome { Jump, Keep, Illegal };
+  /// Evaluates a candidate: legality and energy of the given variable values.
+  using Evaluate = std::function<void(const std::vector<double>& values, bool& legal, double& energy)>;
+
+  SimulatedAnnealing(const AnnealingParams& params, std::uint64_t seed);
+
+  /// One step from `variables` (whose values are the current state, of energy `energy`). On Jump the
+  /// values and energy are replaced by the neighbour's.
+  Outcome iterate(std::vector<SearchVariable>& variables, double& energy, const Evaluate& evaluate);
+  /// Back to the start of the schedule (re-annealing).
+  void restart() { k_ = params_.K0; }
+  double step() const { return k_; }
+  const AnnealingParams& params() const { return params_; }
+  std::mt19937_64& rng() { return rng_; }
+
+private:
+  AnnealingParams params_;
+  std::mt19937_64 rng_;
+  double k_;
+  std::vector<double> candidate_;
+};
+
+}  // namespace eigengrasp
