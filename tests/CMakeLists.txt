@@ -31,5 +31,5 @@ add_test(NAME package.find_package
 set_tests_properties(package.find_package PROPERTIES TIMEOUT 300 PASS_REGULAR_EXPRESSION "human20 20 dofs, closed")
 
 eigengrasp_test(test_planning
-  SOURCES planning/test_annealing.cpp planning/test_grasp_wrench_space.cpp
+  SOURCES planning/test_annealing.cpp planning/test_grasp_wrench_space.cpp planning/test_planner.cpp
   LIBS eigengrasp::planning)

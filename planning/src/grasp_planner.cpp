@@ -94,7 +94,8 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
     std::uniform_real_distribution<double> u01(0.0, 1.0);
     for (auto& v : vars)  // each chain starts somewhere else; targeted variables at their target
       v.value = v.target.active ? v.target.value : v.min + u01(sa.rng()) * v.range();
-    std::vector<Transform> tested;  // pre-grasps this chain already closed (GraspIt!'s avoid list)
+    // Pre-grasps this chain already closed (GraspIt!'s avoid list): a wrist pose and the amplitudes.
+    std::vector<std::pair<Transform, Eigen::VectorXd>> tested;
     auto evaluate = [&](const std::vector<double>& values, bool& legal, double& e) {
       state.setAmplitudes(space.amplitudes(values));
       state.setPalmPose(space.T_object_palm(values, hand.T_palm_approach()));
@@ -123,10 +124,15 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
       if (!candidate) continue;
       for (std::size_t i = 0; i < vars.size(); ++i) values[i] = vars[i].value;
       const Transform T_object_palm = space.T_object_palm(values, hand.T_palm_approach());
-      if (std::any_of(tested.begin(), tested.end(), [&](const Transform& t) { return distance(t, T_object_palm) < 0.1; }))
-        continue;
+      const Eigen::VectorXd a = space.amplitudes(values);
+      const auto& eg = hand.eigengrasps();
+      const auto near = [&](const std::pair<Transform, Eigen::VectorXd>& t) {
+        const double da = ((t.second - a).array() / (eg.amplitudeMax() - eg.amplitudeMin()).array()).abs().maxCoeff();
+        return distance(t.first, T_object_palm) < 0.1 && da < 0.1;
+      };
+      if (std::any_of(tested.begin(), tested.end(), near)) continue;
       if (tested.size() > 200) tested.erase(tested.begin());
-      tested.push_back(T_object_palm);
+      tested.emplace_back(T_object_palm, a);
       candidates.fetch_add(1, std::memory_order_relaxed);
       // Close the pre-grasp to contact and test the real contacts for force closure.
       HandState grasp = state;

@@ -1,0 +1,192 @@
+#include <gtest/gtest.h>
+
+#include <numbers>
+
+#include "eigengrasp/core/error.hpp"
+#include "eigengrasp/core/mesh_io.hpp"
+#include "eigengrasp/planning/grasp_planner.hpp"
+#include "eigengrasp/planning/simulated_annealing.hpp"
+#include "test_support.hpp"
+
+using namespace eigengrasp;
+
+namespace {
+
+const HandModel& human() {
+  static const HandModel hand = HandModel::load(test::datasets() / "hands/human20/hand.yaml");
+  return hand;
+}
+
+std::shared_ptr<const Mesh> mug() {
+  static const auto m = std::make_shared<const Mesh>(loadMesh(test::datasets() / "objects/mug/mesh.obj").mesh);
+  return m;
+}
+
+}  // namespace
+
+TEST(SearchSpace, wrist_values_round_trip_and_aim_the_approach_axis) {
+  const GraspSearchSpace space(human(), mug()->bounds());
+  EXPECT_EQ(space.variables().size(), 2u + 6u);
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int trial = 0; trial < 50; ++trial) {
+    std::vector<double> v;
+    for (const auto& var : space.variables()) v.push_back(var.min + u(rng) * var.range());
+    const Transform T = space.T_object_palm(v, human().T_palm_approach());
+    const Vec3 z = (T * human().T_palm_approach()).linear().col(2);
+    const double th = v[5], ph = v[6];
+    EXPECT_LT((z - Vec3(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th))).norm(), 1e-12);
+    const std::vector<double> w = space.wristValues(T, human().T_palm_approach());
+    std::vector<double> back(v.begin(), v.begin() + 2);
+    back.insert(back.end(), w.begin(), w.end());
+    EXPECT_TRUE(space.T_object_palm(back, human().T_palm_approach()).isApprox(T, 1e-9)) << "trial " << trial;
+  }
+}
+
+TEST(SearchSpace, targets_are_checked) {
+  GraspSearchSpace space(human(), mug()->bounds());
+  space.setTarget("a1", 1.0, 0.5);
+  space.setTarget("EG2", -1.0, 0.9);  // the eigengrasp's own name works too
+  space.setTarget("roll", 7.0, 1.0);  // circular: wrapped into [−π, π)
+  EXPECT_NEAR(space.variables()[space.index("roll")].target.value, 7.0 - 2 * std::numbers::pi, 1e-12);
+  EXPECT_TRUE(space.variables()[1].target.active);
+  EXPECT_THROW(space.setTarget("a9", 0.0, 0.5), Error);
+  EXPECT_THROW(space.setTarget("a1", 0.0, 1.5), Error);
+  EXPECT_THROW(space.setTarget("a1", 0.0, -0.1), Error);
+  EXPECT_THROW(space.setTarget("a1", 99.0, 0.5), Error);
+  EXPECT_THROW(space.setTarget("theta", 4.0, 0.5), Error);
+  EXPECT_THROW(space.setTarget("x", std::nan(""), 0.5), Error);
+  try {
+    space.setTarget("wrist_yaw", 0.0, 0.5);
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("known: a1, a2, x, y, z, theta, phi, roll"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Energy, contact_energy_grows_as_the_hand_backs_away_and_legality_sees_penetration) {
+  const HandScene hs = HandScene::build(human(), mug(), Transform::Identity(), false);
+  const GraspEnergy energy(human(), hs.scene, hs.object, mug()->centerOfMass(), mug()->maxRadius(), EnergyType::Contact);
+  HandState state(human());
+  state.setAmplitudes(Eigen::Vector2d(-2.0, 0.0));
+  const Vec3 z = Vec3::UnitY();
+  double previous = -1.0;
+  for (double standoff : {0.01, 0.02, 0.05, 0.2}) {
+    const RayHit hit = hs.scene.castRay({mug()->centerOfMass() - z, z, 0.0, 2.0}, hs.object);
+    state.setPalmPose(frameFromZAxis(hit.point - standoff * z, z) * human().T_palm_approach().inverse());
+    EXPECT_TRUE(energy.legal(state)) << standoff;
+    const double e = energy.contactEnergy(state);
+    EXPECT_GT(e, previous) << standoff;
+    previous = e;
+  }
+  EXPECT_GT(previous, 150.0);  // mm: 20 cm away
+  state.setPalmPose(makeTransform(mug()->centerOfMass() + Vec3(0.09, 0, 0), Mat3::Identity()));  // palm inside the mug
+  EXPECT_FALSE(energy.legal(state));
+  EXPECT_FALSE(energy.evaluate(state).legal);
+  state.setPalmPose(makeTransform(Vec3(1, 1, 1), Mat3::Identity()));
+  EXPECT_EQ(energy.potentialQualityEnergy(state), 1.0);  // nothing near: GraspIt!'s "no quality"
+}
+
+TEST(SimulatedAnnealing, finds_the_minimum_of_a_bowl_and_never_hangs_on_illegal_states) {
+  std::vector<SearchVariable> vars(2);
+  for (auto& v : vars) v.min = -1.0, v.max = 1.0, v.value = 0.9;
+  SimulatedAnnealing sa(AnnealingParams::strict(), 3);  // GraspIt!'s quality-only schedule: cools fast
+  double e = 1e4;
+  auto bowl = [](const std::vector<double>& x, bool& legal, double& energy) {
+    legal = true;
+    energy = 100.0 * ((x[0] - 0.3) * (x[0] - 0.3) + (x[1] + 0.2) * (x[1] + 0.2));
+  };
+  for (int i = 0; i < 3000; ++i) sa.iterate(vars, e, bowl);
+  EXPECT_NEAR(vars[0].value, 0.3, 0.05);
+  EXPECT_NEAR(vars[1].value, -0.2, 0.05);
+  const double k = sa.step();
+  auto never = [](const std::vector<double>&, bool& legal, double&) { legal = false; };
+  for (int i = 0; i < 100; ++i) EXPECT_EQ(sa.iterate(vars, e, never), SimulatedAnnealing::Outcome::Illegal);
+  EXPECT_EQ(sa.step(), k + 100);  // the schedule still advances
+  // σ = 1 on both: one step lands on the targets (a flat energy, so Metropolis accepts it).
+  for (auto& v : vars) v.target = {true, -0.5, 1.0};
+  auto flat = [](const std::vector<double>&, bool& legal, double& energy) { legal = true, energy = 0.0; };
+  e = 0.0;
+  EXPECT_EQ(sa.iterate(vars, e, flat), SimulatedAnnealing::Outcome::Jump);
+  EXPECT_NEAR(vars[0].value, -0.5, 1e-12);
+  EXPECT_NEAR(vars[1].value, -0.5, 1e-12);
+}
+
+TEST(GraspPlanner, finds_distinct_force_closure_grasps_on_the_mug) {
+  PlannerOptions o;
+  o.max_grasps = 4;
+  const GraspPlanner planner(human(), mug(), o);
+  int reported = 0;
+  const PlanResult r = planner.plan({}, TerminationCondition::timeBudget(10.0) || TerminationCondition::solutions(4),
+                                    [&](const PlannedGrasp&) { ++reported; });
+  ASSERT_EQ(r.status, PlanStatus::Found) << r.reason;
+  EXPECT_EQ(static_cast<int>(r.grasps.size()), reported);
+  EXPECT_GE(r.grasps.size(), 1u);
+  for (std::size_t i = 0; i < r.grasps.size(); ++i) {
+    const PlannedGrasp& g = r.grasps[i];
+    EXPECT_TRUE(g.quality.force_closure);
+    EXPECT_GT(g.quality.epsilon, 0.0);
+    EXPECT_GE(g.contacts.size(), 2u);
+    EXPECT_LE(g.time_found, r.seconds);
+    // Recompute ε from the reported contacts: the planner's claim holds.
+    std::vector<WrenchContact> wc;
+    for (const auto& c : g.contacts) wc.push_back({c.point, c.normal, c.mu});
+    EXPECT_NEAR(evaluateGrasp(wc, o.cone_edges, mug()->centerOfMass(), mug()->maxRadius()).epsilon, g.quality.epsilon, 1e-12);
+    for (std::size_t j = 0; j < i; ++j) EXPECT_GE(planner.distance(g.T_object_palm, r.grasps[j].T_object_palm), o.distinct);
+    if (i > 0) {
+      EXPECT_LE(g.quality.epsilon, r.grasps[i - 1].quality.epsilon);  // best first
+    }
+  }
+}
+
+TEST(GraspPlanner, one_chain_with_a_step_limit_is_deterministic) {
+  PlannerOptions o;
+  o.threads = 1;
+  o.seed = 5;
+  const GraspPlanner planner(human(), mug(), o);
+  const PlanResult a = planner.plan({}, TerminationCondition::stepLimit(3000));
+  const PlanResult b = planner.plan({}, TerminationCondition::stepLimit(3000));
+  ASSERT_GE(a.grasps.size(), 1u) << a.reason;  // the comparison below must compare something
+  ASSERT_EQ(a.grasps.size(), b.grasps.size());
+  EXPECT_EQ(a.steps, b.steps);
+  for (std::size_t i = 0; i < a.grasps.size(); ++i) EXPECT_EQ(a.grasps[i].values, b.grasps[i].values);
+}
+
+TEST(GraspPlanner, full_confidence_targets_reproduce_a_grasp) {
+  // Take a grasp found without targets, then ask for all its variables with σ = 1: every step lands on it.
+  PlannerOptions o;
+  o.max_grasps = 1;
+  const GraspPlanner planner(human(), mug(), o);
+  const PlanResult free = planner.plan({}, TerminationCondition::timeBudget(10.0) || TerminationCondition::solutions(1));
+  ASSERT_EQ(free.status, PlanStatus::Found) << free.reason;
+  const auto& vars = planner.searchSpace().variables();
+  std::vector<PlannerTarget> targets;
+  for (std::size_t i = 0; i < vars.size(); ++i) targets.push_back({vars[i].name, free.grasps[0].values[i], 1.0});
+  const PlanResult pinned = planner.plan(targets, TerminationCondition::timeBudget(10.0) || TerminationCondition::solutions(1));
+  ASSERT_EQ(pinned.status, PlanStatus::Found) << pinned.reason;
+  for (std::size_t i = 0; i < vars.size(); ++i) {
+    EXPECT_NEAR(pinned.grasps[0].values[i], free.grasps[0].values[i], 1e-9) << vars[i].name;
+    EXPECT_NEAR(pinned.grasps[0].target_distance[i], 0.0, 1e-9);
+  }
+  EXPECT_NEAR(pinned.grasps[0].quality.epsilon, free.grasps[0].quality.epsilon, 1e-9);
+}
+
+TEST(GraspPlanner, bad_objects_and_targets_are_reported) {
+  EXPECT_THROW(GraspPlanner(human(), std::make_shared<const Mesh>()), Error);
+  auto open = makeBox(Vec3::Constant(0.05));
+  auto faces = open.faces();
+  faces.pop_back();
+  EXPECT_THROW(GraspPlanner(human(), std::make_shared<const Mesh>(Mesh(open.vertices(), faces))), Error);
+  const GraspPlanner planner(human(), mug());
+  EXPECT_THROW(planner.plan({{"a7", 0.0, 0.5}}, TerminationCondition::stepLimit(10)), Error);
+  EXPECT_THROW(planner.plan({{"a1", 0.0, 2.0}}, TerminationCondition::stepLimit(10)), Error);
+  EXPECT_THROW(planner.plan({{"a1", 40.0, 0.5}}, TerminationCondition::stepLimit(10)), Error);
+}
+
+TEST(GraspPlanner, an_object_the_hand_cannot_grasp_ends_with_a_reason) {
+  // A 3 m cube: far too big to close a hand on; the search ends at its budget, saying why.
+  const GraspPlanner planner(human(), std::make_shared<const Mesh>(makeBox(Vec3::Constant(3.0))));
+  const PlanResult r = planner.plan({}, TerminationCondition::timeBudget(0.3));
+  EXPECT_NE(r.status, PlanStatus::Found);
+  EXPECT_FALSE(r.reason.empty());
+  EXPECT_LT(r.seconds, 2.0);
+}
