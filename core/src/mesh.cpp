@@ -22,10 +22,10 @@ Mesh::Mesh(std::vector<Vec3> vertices, std::vector<std::array<int, 3>> faces)
       }
     }
   }
-  computeNormals();
+  computeDerived();
 }
 
-void Mesh::computeNormals() {
+void Mesh::computeDerived() {
   face_normals_.assign(faces_.size(), Vec3::Zero());
   vertex_normals_.assign(vertices_.size(), Vec3::Zero());
   for (std::size_t i = 0; i < faces_.size(); ++i) {
@@ -39,6 +39,10 @@ void Mesh::computeNormals() {
     const double len = n.norm();
     if (len > 0.0) n /= len;
   }
+  closed_ = computeClosed();
+  center_of_mass_ = computeCenterOfMass();
+  max_radius_ = 0.0;
+  for (const auto& v : vertices_) max_radius_ = std::max(max_radius_, (v - center_of_mass_).norm());
 }
 
 Bounds Mesh::bounds() const {
@@ -66,7 +70,7 @@ double Mesh::volume() const {
   return v;
 }
 
-Vec3 Mesh::centerOfMass() const {
+Vec3 Mesh::computeCenterOfMass() const {
   // Sum of signed tetrahedra (origin, a, b, c): centroid (a+b+c)/4 weighted by volume.
   double vol = 0.0;
   Vec3 c = Vec3::Zero();
@@ -79,7 +83,7 @@ Vec3 Mesh::centerOfMass() const {
     c += v * (a + b + d) / 4.0;
   }
   const double scale = bounds().size().norm();
-  if (std::abs(vol) > 1e-12 * scale * scale * scale && closed()) return c / vol;
+  if (std::abs(vol) > 1e-12 * scale * scale * scale && closed_) return c / vol;
   // Open or flat: area-weighted centroid of the surface.
   double area_sum = 0.0;
   Vec3 s = Vec3::Zero();
@@ -91,14 +95,7 @@ Vec3 Mesh::centerOfMass() const {
   return area_sum > 0.0 ? Vec3(s / area_sum) : bounds().center();
 }
 
-double Mesh::maxRadius() const {
-  const Vec3 c = centerOfMass();
-  double r = 0.0;
-  for (const auto& v : vertices_) r = std::max(r, (v - c).norm());
-  return r;
-}
-
-bool Mesh::closed() const {
+bool Mesh::computeClosed() const {
   if (faces_.empty()) return false;
   // Watertight and consistently oriented: every directed edge a→b is matched by as many b→a. This admits
   // pinched vertices (scanned meshes have a few) but no boundary and no flipped face.
@@ -127,7 +124,7 @@ void Mesh::append(const Mesh& other) {
   const int base = static_cast<int>(vertices_.size());
   vertices_.insert(vertices_.end(), other.vertices_.begin(), other.vertices_.end());
   for (auto f : other.faces_) faces_.push_back({f[0] + base, f[1] + base, f[2] + base});
-  computeNormals();
+  computeDerived();
 }
 
 }  // namespace eigengrasp

@@ -116,7 +116,7 @@ GraspQuality hullQuality(const std::vector<coordT>& points, int dim) {
   qhT qh_storage;
   qhT* qh = &qh_storage;
   qh_zero(qh, null_file.f);
-  char flags[] = "qhull Qt FA";  // triangulated facets; FA computes the volume
+  char flags[] = "qhull Qt Q0 FA";  // triangulated facets, no pre-merging (faster in 6-D); FA computes the volume
   const int code = qh_new_qhull(qh, dim, n, copy.data(), False, flags, nullptr, null_file.f);
   if (code == 0) {
     double eps = std::numeric_limits<double>::infinity();

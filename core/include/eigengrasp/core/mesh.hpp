@@ -40,12 +40,12 @@ public:
   /// Signed volume by the divergence theorem (m³); meaningful when closed().
   double volume() const;
   /// Centre of mass of the solid of uniform density (divergence theorem); for an open or
-  /// zero-volume mesh, the area-weighted surface centroid.
-  Vec3 centerOfMass() const;
+  /// zero-volume mesh, the area-weighted surface centroid. Computed once, with the mesh.
+  const Vec3& centerOfMass() const { return center_of_mass_; }
   /// Largest distance from the centre of mass to a vertex: GraspIt!'s torque scale.
-  double maxRadius() const;
+  double maxRadius() const { return max_radius_; }
   /// True if watertight and consistently oriented: each directed edge a→b is matched by as many b→a.
-  bool closed() const;
+  bool closed() const { return closed_; }
 
   /// The mesh with every vertex mapped by T.
   Mesh transformed(const Transform& T) const;
@@ -53,11 +53,16 @@ public:
   void append(const Mesh& other);
 
 private:
-  void computeNormals();
+  void computeDerived();  // normals, closed, centre of mass, max radius
+  bool computeClosed() const;
+  Vec3 computeCenterOfMass() const;
   std::vector<Vec3> vertices_;
   std::vector<std::array<int, 3>> faces_;
   std::vector<Vec3> face_normals_;
   std::vector<Vec3> vertex_normals_;
+  bool closed_ = false;
+  Vec3 center_of_mass_{Vec3::Zero()};
+  double max_radius_ = 0.0;
 };
 
 }  // namespace eigengrasp
