@@ -102,24 +102,18 @@ bool formClosure(const std::vector<Wrench>& w) {
 
 namespace {
 
-// ε and volume of the hull of n points in `dim` dimensions (qhull, reentrant).
-GraspQuality hullQuality(const std::vector<coordT>& points, int dim) {
-  GraspQuality q;
-  const int n = static_cast<int>(points.size()) / dim;
-  q.wrenches = n;
-  if (n < dim + 1) {
-    q.note = "too few wrenches to span a hull";
-    return q;
-  }
+// One qhull run; false if qhull failed (precision or flat input).
+bool runHull(std::vector<coordT> points, int dim, const char* options, GraspQuality& q) {
   thread_local NullFile null_file;
-  std::vector<coordT> copy = points;  // qhull may reorder its input
   qhT qh_storage;
   qhT* qh = &qh_storage;
   qh_zero(qh, null_file.f);
-  char flags[] = "qhull Qt Q0 FA";  // triangulated facets, no pre-merging (faster in 6-D); FA computes the volume
-  const int code = qh_new_qhull(qh, dim, n, copy.data(), False, flags, nullptr, null_file.f);
+  std::string flags = std::string("qhull ") + options;
+  const int code = qh_new_qhull(qh, dim, static_cast<int>(points.size()) / dim, points.data(), False, flags.data(), nullptr,
+                                null_file.f);
   if (code == 0) {
     double eps = std::numeric_limits<double>::infinity();
+    q.facets = 0;
     facetT* facet;
     FORALLfacets {
       eps = std::min(eps, -facet->offset);  // facet: normal·x + offset = 0, outward unit normal
@@ -128,12 +122,25 @@ GraspQuality hullQuality(const std::vector<coordT>& points, int dim) {
     q.epsilon = eps;
     q.volume = qh->totvol;
     q.force_closure = eps > 0.0;
-  } else {
-    q.note = "the wrenches are flat (qhull found no initial simplex)";
   }
   qh_freeqhull(qh, !qh_ALL);
   int curlong = 0, totlong = 0;
   qh_memfreeshort(qh, &curlong, &totlong);
+  return code == 0;
+}
+
+// ε and volume of the hull of n points in `dim` dimensions (qhull, reentrant). Without pre-merging
+// ("Q0") the 6-D hull is about 3× faster; on the precision errors that nearly coplanar input can cause
+// there, qhull's default merging ("Qt" alone) is the fallback.
+GraspQuality hullQuality(const std::vector<coordT>& points, int dim) {
+  GraspQuality q;
+  q.wrenches = static_cast<int>(points.size()) / dim;
+  if (q.wrenches < dim + 1) {
+    q.note = "too few wrenches to span a hull";
+    return q;
+  }
+  if (!runHull(points, dim, "Qt Q0 FA", q) && !runHull(points, dim, "Qt FA", q))
+    q.note = "the wrenches are flat (qhull found no initial simplex)";
   return q;
 }
 
