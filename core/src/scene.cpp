@@ -38,6 +38,7 @@ struct PointQueryContext {
   Vec3 best_point{Vec3::Zero()};
   double collect_radius = 0.0;
   std::vector<int>* collected = nullptr;
+  bool any = false;  // stop at the first triangle within the radius
 };
 
 bool pointQueryCallback(RTCPointQueryFunctionArguments* args) {
@@ -60,6 +61,10 @@ bool pointQueryCallback(RTCPointQueryFunctionArguments* args) {
   ctx->best_d2 = d2;
   ctx->best_face = static_cast<int>(args->primID);
   ctx->best_point = q;
+  if (ctx->any) {  // found one: shrink the search to nothing so the traversal ends
+    args->query->radius = 0.0f;
+    return true;
+  }
   // Shrink the float search radius, rounded up so the true nearest triangle is never culled.
   const float r = std::nextafter(static_cast<float>(std::sqrt(d2)), std::numeric_limits<float>::infinity());
   if (r < args->query->radius) {
@@ -345,6 +350,17 @@ ClosestPoint Scene::closestPoint(const Vec3& p_world, int body, double max_dista
   out.body = body;
   out.face = ctx.best_face;
   return out;
+}
+
+bool Scene::anyWithin(const Vec3& p_world, int body, double radius) const {
+  const Body& b = impl_->body(body);
+  PointQueryContext ctx;
+  ctx.body = &b;
+  ctx.p_local = b.T_body_world * p_world;
+  ctx.best_d2 = radius * radius;
+  ctx.any = true;
+  impl_->runPointQuery(b, radius, ctx);
+  return ctx.best_face >= 0;
 }
 
 ClosestPoint Scene::closestPointAny(const Vec3& p_world, double max_distance) const {

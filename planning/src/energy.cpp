@@ -86,26 +86,31 @@ double GraspEnergy::potentialQualityEnergy(const HandState& state) const {
 }
 
 bool GraspEnergy::legal(const HandState& state) const {
+  // A ball that holds no surface is wholly outside or wholly inside: a cheap any-hit query, and a parity
+  // test only for balls within the object's reach. Where the surface passes through a cluster's ball,
+  // its samples are checked one by one (a sample is inside when it sits behind its closest face).
+  auto inside = [&](const Vec3& p, double r) {
+    return (p - center_world_).norm() <= radius_ + r && scene_->contains(object_, p);
+  };
   const auto& geometry = hand_->linkGeometry();
   for (std::size_t l = 0; l < geometry.size(); ++l) {
     const LinkGeometry& g = geometry[l];
     if (g.samples.empty()) continue;
     const Transform& T = state.T_world_link(static_cast<int>(l));
-    if (!scene_->closestPoint(T * g.sphere_center, object_, g.sphere_radius).found) {
-      // No surface within the sphere: the link is wholly outside, or wholly inside a larger object.
-      if ((T * g.sphere_center - center_world_).norm() > radius_) continue;
-      if (scene_->contains(object_, T * g.sphere_center)) return false;
+    const Vec3 c = T * g.sphere_center;
+    if (!scene_->anyWithin(c, object_, g.sphere_radius)) {
+      if (inside(c, g.sphere_radius)) return false;
       continue;
     }
-    for (std::size_t c = 0; c + 1 < g.cluster_begin.size(); ++c) {
-      const Vec3 cc = T * g.cluster_center[c];
-      if (!scene_->closestPoint(cc, object_, g.cluster_radius[c]).found) {
-        if (scene_->contains(object_, cc)) return false;
+    for (std::size_t k = 0; k + 1 < g.cluster_begin.size(); ++k) {
+      const Vec3 cc = T * g.cluster_center[k];
+      if (!scene_->anyWithin(cc, object_, g.cluster_radius[k])) {
+        if (inside(cc, g.cluster_radius[k])) return false;
         continue;
       }
-      for (int i = g.cluster_begin[c]; i < g.cluster_begin[c + 1]; ++i) {
+      for (int i = g.cluster_begin[k]; i < g.cluster_begin[k + 1]; ++i) {
         const Vec3 p = T * g.samples[static_cast<std::size_t>(i)];
-        const ClosestPoint cp = scene_->closestPoint(p, object_, g.cluster_radius[c] * 2.0 + 1e-3);
+        const ClosestPoint cp = scene_->closestPoint(p, object_, g.cluster_radius[k] * 2.0 + 1e-3);
         if (cp.found && (p - cp.point).dot(cp.normal) < 0.0) return false;
       }
     }

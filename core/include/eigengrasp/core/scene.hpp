@@ -83,6 +83,9 @@ public:
   /// Closest point on one body, searching within max_distance (a finite radius is ~20× faster).
   ClosestPoint closestPoint(const Vec3& p_world, int body,
                             double max_distance = std::numeric_limits<double>::infinity()) const;
+  /// True if some point of the body's surface lies within `radius` of p_world; stops at the first one found,
+  /// so it costs much less than closestPoint.
+  bool anyWithin(const Vec3& p_world, int body, double radius) const;
   /// Closest point over all enabled bodies.
   ClosestPoint closestPointAny(const Vec3& p_world,
                                double max_distance = std::numeric_limits<double>::infinity()) const;
