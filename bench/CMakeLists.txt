@@ -6,3 +6,9 @@ target_compile_definitions(bench_core PRIVATE EIGENGRASP_DATASETS_DIR="${PROJECT
 add_executable(bench_planning bench_planning.cpp)
 target_link_libraries(bench_planning PRIVATE eigengrasp::eigengrasp benchmark::benchmark eigengrasp_warnings)
 target_compile_definitions(bench_planning PRIVATE EIGENGRASP_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")
+
+# A pipeline benchmark, not Google Benchmark: distributions of the time to the first grasp.
+add_executable(first_grasp first_grasp.cpp)
+target_link_libraries(first_grasp PRIVATE eigengrasp::eigengrasp eigengrasp_warnings)
+target_compile_definitions(first_grasp PRIVATE EIGENGRASP_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets"
+                           EIGENGRASP_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")

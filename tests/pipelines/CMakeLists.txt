@@ -39,3 +39,20 @@ cli_test(starts_in_collision 1 "." autograsp --hand human20 --object mug --appro
 cli_test(bad_standoff 2 "standoff" autograsp --standoff -1 --out none)
 cli_test(zero_approach 2 "approach" autograsp --approach 0,0,0 --out none)
 cli_test(unwritable_png 2 "/no/dir/x.png" hand render human20 --out /no/dir/x.png)
+
+# eigengrasp plan
+cli_test(plan 0 "." plan --hand human20 --object mug --budget 5s --max-grasps 2 --target a1=0:0.5 --target roll=1.2:0.5
+         --out ${CMAKE_CURRENT_BINARY_DIR}/grasps.json --render ${CMAKE_CURRENT_BINARY_DIR}/plan.png)
+cli_test(plan_target_posture 0 "." plan --hand human20 --object soup_can --budget 5s --max-grasps 1
+         --target-posture ${D}/posture.yaml --confidence 0.8 --out ${CMAKE_CURRENT_BINARY_DIR}/grasps_posture.json)
+cli_test(plan_unknown_variable 2 "unknown variable 'wrist'" plan --target wrist=0:0.5 --budget 100ms --out none.json)
+cli_test(plan_sigma_out_of_range 2 "confidence .* outside \\[0, 1\\]" plan --target a1=0:1.5 --budget 100ms --out none.json)
+cli_test(plan_target_out_of_range 2 "target a1: value 99" plan --target a1=99:0.5 --budget 100ms --out none.json)
+cli_test(plan_bad_target_syntax 2 "not name=value:confidence" plan --target a1 --budget 100ms --out none.json)
+cli_test(plan_open_mesh 2 "open" plan --object ${D}/open_box.obj --budget 100ms --out none.json)
+cli_test(plan_empty_mesh 2 "empty.obj.*no triangles" plan --object ${D}/empty.obj --budget 100ms --out none.json)
+cli_test(plan_bad_budget 2 "--budget" plan --budget soon --out none.json)
+cli_test(plan_unknown_param 2 "unknown parameter 'T9'" plan --param T9=1 --budget 100ms --out none.json)
+cli_test(plan_unknown_energy 2 "unknown energy" plan --energy magic --budget 100ms --out none.json)
+cli_test(plan_posture_unknown_joint 2 "unknown joint 'elbow'" plan --target-posture ${D}/bad_posture.yaml --budget 100ms --out none.json)
+cli_test(plan_unreachable 1 "." plan --object ${D}/huge_box.obj --budget 300ms --out ${CMAKE_CURRENT_BINARY_DIR}/none.json)

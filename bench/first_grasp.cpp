@@ -1,0 +1,85 @@
+// Time to the first form-closure grasp (auto-grasp and the closure test included), human20 on YCB
+// objects, with no target and with targets at σ ∈ {0.5, 0.9}. The targets are a reference grasp's
+// variables, found beforehand with another seed, as the paper feeds recorded grasps to the planner.
+//
+// Run: build/bench/first_grasp [--runs N] [--budget S] [--ycb DIR] [object ...]
+// Prints one line per (object, σ) with median, p95 and success within the budget, then a total.
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "eigengrasp/core/mesh_io.hpp"
+#include "eigengrasp/planning/grasp_planner.hpp"
+
+using namespace eigengrasp;
+namespace fs = std::filesystem;
+
+namespace {
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const double idx = p * static_cast<double>(v.size() - 1);
+  const std::size_t lo = static_cast<std::size_t>(idx), hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (idx - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  int runs = 20;
+  double budget = 1.0;
+  std::string ycb = std::string(EIGENGRASP_SHARED_DATA) + "/ycb-elpis/ycb";
+  std::vector<std::string> objects;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--runs") && i + 1 < argc) runs = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--budget") && i + 1 < argc) budget = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--ycb") && i + 1 < argc) ycb = argv[++i];
+    else objects.emplace_back(argv[i]);
+  }
+  if (objects.empty())
+    for (const auto& e : fs::directory_iterator(ycb))
+      if (fs::exists(e.path() / "google_16k/textured.obj")) objects.push_back(e.path().filename().string());
+  std::sort(objects.begin(), objects.end());
+  const HandModel hand = HandModel::load(std::string(EIGENGRASP_DATASETS_DIR) + "/hands/human20/hand.yaml");
+  std::printf("%-24s %-6s %5s %9s %9s %9s\n", "object", "sigma", "runs", "median_ms", "p95_ms", "success");
+  std::vector<double> all;
+  int all_ok = 0, all_runs = 0;
+  for (const auto& name : objects) {
+    const auto mesh = std::make_shared<const Mesh>(loadMesh(fs::path(ycb) / name / "google_16k/textured.obj").mesh);
+    PlannerOptions o;
+    o.max_grasps = 1;
+    o.seed = 999;
+    const GraspPlanner planner(hand, mesh, o);
+    // The reference grasp that supplies the targets (not timed).
+    const PlanResult ref = planner.plan({}, TerminationCondition::timeBudget(5.0) || TerminationCondition::solutions(1));
+    for (double sigma : {-1.0, 0.5, 0.9}) {
+      std::vector<PlannerTarget> targets;
+      if (sigma >= 0.0 && !ref.grasps.empty())
+        for (std::size_t i = 0; i < ref.grasps[0].values.size(); ++i)
+          targets.push_back({planner.searchSpace().variables()[i].name, ref.grasps[0].values[i], sigma});
+      if (sigma >= 0.0 && targets.empty()) continue;
+      std::vector<double> times;
+      int ok = 0;
+      for (int r = 0; r < runs; ++r) {
+        PlannerOptions run_options = o;
+        run_options.seed = static_cast<std::uint64_t>(r + 1);
+        const GraspPlanner p(hand, mesh, run_options);
+        const PlanResult res = p.plan(targets, TerminationCondition::timeBudget(budget) || TerminationCondition::solutions(1));
+        const double t = res.grasps.empty() ? budget : res.grasps[0].time_found;
+        if (!res.grasps.empty()) ++ok;
+        times.push_back(1e3 * t);  // failures count as the budget
+      }
+      all.insert(all.end(), times.begin(), times.end());
+      all_ok += ok;
+      all_runs += runs;
+      std::printf("%-24s %-6s %5d %9.1f %9.1f %8.0f%%\n", name.c_str(), sigma < 0 ? "none" : (sigma == 0.5 ? "0.5" : "0.9"), runs,
+                  percentile(times, 0.5), percentile(times, 0.95), 100.0 * ok / runs);
+      std::fflush(stdout);
+    }
+  }
+  std::printf("%-24s %-6s %5d %9.1f %9.1f %8.1f%%\n", "ALL", "all", all_runs, percentile(all, 0.5), percentile(all, 0.95),
+              100.0 * all_ok / std::max(all_runs, 1));
+  return 0;
+}

@@ -1,0 +1,2 @@
+joints:
+  elbow: 0.3
