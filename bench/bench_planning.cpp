@@ -32,15 +32,15 @@ std::vector<HandState> annealedStates(int n) {
   SimulatedAnnealing sa(AnnealingParams::online(), 1);
   double e = std::numeric_limits<double>::infinity();
   std::vector<HandState> out;
-  auto evaluate = [&](const std::vector<double>& v, bool& legal, double& en) {
+  auto energy_of = [&](const std::vector<double>& v) {
     state.setAmplitudes(f.space.amplitudes(v));
     state.setPalmPose(f.space.T_object_palm(v, f.hand.T_palm_approach()));
-    const EnergyResult r = energy.evaluate(state);
-    legal = r.legal;
-    en = r.energy;
+    return energy.energy(state);
   };
+  auto legal = [&](const std::vector<double>&) { return energy.legal(state); };
   while (static_cast<int>(out.size()) < n) {
-    if (sa.iterate(vars, e, evaluate) != SimulatedAnnealing::Outcome::Illegal) out.push_back(state);
+    sa.iterate(vars, e, energy_of, legal);
+    out.push_back(state);  // every visited neighbour, legal or not: where the energies are evaluated
     if (sa.step() > 1600) sa.restart();
   }
   return out;
@@ -57,19 +57,18 @@ static void BM_AnnealingStep_Human20_Mug(benchmark::State& st) {
   SimulatedAnnealing sa(AnnealingParams::online(), 2);
   double e = std::numeric_limits<double>::infinity();
   long legal = 0;
-  auto evaluate = [&](const std::vector<double>& v, bool& ok, double& en) {
+  auto energy_of = [&](const std::vector<double>& v) {
     state.setAmplitudes(f.space.amplitudes(v));
     state.setPalmPose(f.space.T_object_palm(v, f.hand.T_palm_approach()));
-    const EnergyResult r = energy.evaluate(state);
-    ok = r.legal;
-    en = r.energy;
+    return energy.energy(state);
   };
+  auto legal_now = [&](const std::vector<double>&) { return energy.legal(state); };
   for (auto _ : st) {
-    legal += sa.iterate(vars, e, evaluate) != SimulatedAnnealing::Outcome::Illegal;
+    legal += sa.iterate(vars, e, energy_of, legal_now) == SimulatedAnnealing::Outcome::Jump;
     if (sa.step() - sa.params().K0 > 1500) sa.restart();
   }
   st.SetItemsProcessed(st.iterations());
-  st.counters["legal_fraction"] = static_cast<double>(legal) / static_cast<double>(st.iterations());
+  st.counters["jump_fraction"] = static_cast<double>(legal) / static_cast<double>(st.iterations());
   st.SetLabel(type == EnergyType::Contact ? "contact energy" : "guided potential quality");
 }
 BENCHMARK(BM_AnnealingStep_Human20_Mug)->Arg(0)->Arg(1);

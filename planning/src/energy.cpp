@@ -8,7 +8,7 @@
 namespace eigengrasp {
 
 namespace {
-constexpr double kExactBand = 0.03;  // m: exact distances within 3 cm; beyond, the bounding-sphere gap
+constexpr double kExactBand = 0.01;  // m: exact distances within 3 cm; beyond, the bounding-sphere gap
 constexpr double kMm = 1000.0;
 }  // namespace
 
@@ -49,40 +49,56 @@ GraspEnergy::ContactDistance GraspEnergy::toObject(const Vec3& p) const {
   return {std::max(kExactBand, norm - radius_) * kMm, norm > 0.0 ? Vec3(to_center / norm) : Vec3::UnitZ()};
 }
 
-double GraspEnergy::contactEnergy(const HandState& state) const {
-  const auto& vcs = hand_->contacts();
-  double sum = 0.0;
-  for (std::size_t i = 0; i < vcs.size(); ++i) {
-    const ContactDistance d = toObject(state.contactPosition(static_cast<int>(i)));
-    sum += d.distance_mm + 50.0 * (1.0 - state.contactNormal(static_cast<int>(i)).dot(d.direction));
-  }
-  return sum / static_cast<double>(vcs.size());
+namespace {
+constexpr std::size_t kMaxContacts = 64;  // virtual contacts per hand that the energies handle on the stack
+}  // namespace
+
+std::size_t GraspEnergy::contactDistances(const HandState& state, ContactDistance* out) const {
+  const std::size_t n = std::min(hand_->contacts().size(), kMaxContacts);
+  for (std::size_t i = 0; i < n; ++i) out[i] = toObject(state.contactPosition(static_cast<int>(i)));
+  return n;
 }
 
-double GraspEnergy::potentialQualityEnergy(const HandState& state) const {
+double GraspEnergy::contactEnergy(const HandState& state, const ContactDistance* d, std::size_t n) const {
+  double sum = 0.0;
+  for (std::size_t i = 0; i < n; ++i)
+    sum += d[i].distance_mm + 50.0 * (1.0 - state.contactNormal(static_cast<int>(i)).dot(d[i].direction));
+  return sum / static_cast<double>(n);
+}
+
+double GraspEnergy::potentialQualityEnergy(const HandState& state, const ContactDistance* d, std::size_t n) const {
   // GraspIt!: each virtual contact's friction cone, weighted by f(d, cosθ) = cos(3.14·d/50) + 1 when
   // cosθ ≥ 0.7 and d ≤ 50 mm; at least three weighted contacts build a 3-D force hull; E = −ε.
   const auto& vcs = hand_->contacts();
   std::vector<Vec3> forces;
   int counted = 0;
-  for (std::size_t i = 0; i < vcs.size(); ++i) {
-    const Vec3 n = state.contactNormal(static_cast<int>(i));
-    const ContactDistance d = toObject(state.contactPosition(static_cast<int>(i)));
-    const double cos_theta = n.dot(d.direction);
-    if (cos_theta < 0.7 || d.distance_mm > 50.0) continue;
-    const double f = std::cos(3.14 * d.distance_mm / 50.0) + 1.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 normal = state.contactNormal(static_cast<int>(i));
+    const double cos_theta = normal.dot(d[i].direction);
+    if (cos_theta < 0.7 || d[i].distance_mm > 50.0) continue;
+    const double f = std::cos(3.14 * d[i].distance_mm / 50.0) + 1.0;
     if (f <= 0.25) continue;
     ++counted;
-    const Vec3 t1 = (std::abs(n.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY()).cross(n).normalized();
-    const Vec3 t2 = n.cross(t1);
+    const Vec3 t1 = (std::abs(normal.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY()).cross(normal).normalized();
+    const Vec3 t2 = normal.cross(t1);
     for (int k = 0; k < 6; ++k) {
       const double a = 2.0 * M_PI * k / 6.0;
-      forces.push_back(f * (n + vcs[i].mu * (std::cos(a) * t1 + std::sin(a) * t2)));
+      forces.push_back(f * (normal + vcs[i].mu * (std::cos(a) * t1 + std::sin(a) * t2)));
     }
   }
   if (counted < 3) return 1.0;
   const GraspQuality q = forceEpsilonQuality(forces);
   return q.force_closure ? -q.epsilon : 1.0;
+}
+
+double GraspEnergy::contactEnergy(const HandState& state) const {
+  ContactDistance d[kMaxContacts];
+  return contactEnergy(state, d, contactDistances(state, d));
+}
+
+double GraspEnergy::potentialQualityEnergy(const HandState& state) const {
+  ContactDistance d[kMaxContacts];
+  return potentialQualityEnergy(state, d, contactDistances(state, d));
 }
 
 bool GraspEnergy::legal(const HandState& state) const {
@@ -118,19 +134,24 @@ bool GraspEnergy::legal(const HandState& state) const {
   return true;
 }
 
+double GraspEnergy::energy(const HandState& state) const {
+  ContactDistance d[kMaxContacts];
+  const std::size_t n = contactDistances(state, d);  // one distance query per virtual contact, shared
+  switch (type_) {
+    case EnergyType::Contact: return contactEnergy(state, d, n);
+    case EnergyType::PotentialQuality: return potentialQualityEnergy(state, d, n);
+    case EnergyType::GuidedPotentialQuality: {
+      const double pq = potentialQualityEnergy(state, d, n);
+      return pq > 0.0 ? contactEnergy(state, d, n) : pq;
+    }
+  }
+  return 0.0;
+}
+
 EnergyResult GraspEnergy::evaluate(const HandState& state) const {
   EnergyResult r;
   r.legal = legal(state);
-  if (!r.legal) return r;
-  switch (type_) {
-    case EnergyType::Contact: r.energy = contactEnergy(state); break;
-    case EnergyType::PotentialQuality: r.energy = potentialQualityEnergy(state); break;
-    case EnergyType::GuidedPotentialQuality: {
-      const double pq = potentialQualityEnergy(state);
-      r.energy = pq > 0.0 ? contactEnergy(state) : pq;
-      break;
-    }
-  }
+  if (r.legal) r.energy = energy(state);
   return r;
 }
 

@@ -92,16 +92,36 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
     std::vector<SearchVariable> vars = space.variables();
     SimulatedAnnealing sa(options_.annealing, options_.seed * 1000003ULL + static_cast<std::uint64_t>(id));
     std::uniform_real_distribution<double> u01(0.0, 1.0);
-    for (auto& v : vars)  // each chain starts somewhere else; targeted variables at their target
-      v.value = v.target.active ? v.target.value : v.min + u01(sa.rng()) * v.range();
+    // Each chain starts somewhere else: targeted variables at their target, the rest at random, and an
+    // untargeted approach point just before the surface along the approach direction (through the centre
+    // of mass), so the chain begins near a grasp instead of in empty space. Re-annealing does it again.
+    const int wx = space.amplitudeCount();
+    auto seed = [&] {
+      for (auto& v : vars)
+        if (!v.target.active) v.value = v.min + u01(sa.rng()) * v.range();
+      if (vars[wx].target.active || vars[wx + 1].target.active || vars[wx + 2].target.active) return;
+      const double th = vars[wx + 3].value, ph = vars[wx + 4].value;
+      const Vec3 d(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
+      const double far = 2.0 * impl_->max_radius + 1.0;
+      const RayHit hit = hs.scene.castRay({impl_->center - far * d, d, 0.0, 2.0 * far}, hs.object);
+      if (!hit.hit) return;
+      const Vec3 p = hit.point - (0.005 + 0.02 * u01(sa.rng())) * d;
+      for (int k = 0; k < 3; ++k) vars[wx + k].value = std::clamp(p[k], vars[wx + k].min, vars[wx + k].max);
+    };
+    for (auto& v : vars)
+      if (v.target.active) v.value = v.target.value;
+    seed();
     // Pre-grasps this chain already closed (GraspIt!'s avoid list): a wrist pose and the amplitudes.
     std::vector<std::pair<Transform, Eigen::VectorXd>> tested;
-    auto evaluate = [&](const std::vector<double>& values, bool& legal, double& e) {
+    auto energy_of = [&](const std::vector<double>& values) {
       state.setAmplitudes(space.amplitudes(values));
       state.setPalmPose(space.T_object_palm(values, hand.T_palm_approach()));
-      const EnergyResult r = energy.evaluate(state);
-      legal = r.legal;
-      e = r.energy;
+      return energy.energy(state);
+    };
+    auto legal_now = [&](const std::vector<double>&) { return energy.legal(state); };  // the state energy_of set
+    auto evaluate = [&](const std::vector<double>& values, bool& legal, double& e) {
+      e = energy_of(values);
+      legal = legal_now(values);
     };
     std::vector<double> values(vars.size());
     for (std::size_t i = 0; i < vars.size(); ++i) values[i] = vars[i].value;
@@ -111,14 +131,20 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
     if (!legal) e = std::numeric_limits<double>::infinity();
     long local_steps = 0;
     while (!stop.load(std::memory_order_relaxed)) {
-      const SimulatedAnnealing::Outcome out = sa.iterate(vars, e, evaluate);
+      const SimulatedAnnealing::Outcome out = sa.iterate(vars, e, energy_of, legal_now);
       ++local_steps;
-      if (out != SimulatedAnnealing::Outcome::Illegal) legal_steps.fetch_add(1, std::memory_order_relaxed);
+      if (out == SimulatedAnnealing::Outcome::Jump) legal_steps.fetch_add(1, std::memory_order_relaxed);
       if ((local_steps & 31) == 0) {
         const long total = steps.fetch_add(32, std::memory_order_relaxed) + 32;
         if (termination({total, published.load()})) stop.store(true);
       }
-      if (sa.step() - options_.annealing.K0 >= static_cast<double>(options_.restart_steps)) sa.restart();
+      if (sa.step() - options_.annealing.K0 >= static_cast<double>(options_.restart_steps)) {
+        sa.restart();
+        seed();
+        for (std::size_t i = 0; i < vars.size(); ++i) values[i] = vars[i].value;
+        evaluate(values, legal, e);
+        if (!legal) e = std::numeric_limits<double>::infinity();
+      }
       if (out != SimulatedAnnealing::Outcome::Jump) continue;
       const bool candidate = options_.energy == EnergyType::Contact ? e < options_.contact_candidate_mm : e < 0.0;
       if (!candidate) continue;

@@ -91,22 +91,22 @@ TEST(SimulatedAnnealing, finds_the_minimum_of_a_bowl_and_never_hangs_on_illegal_
   for (auto& v : vars) v.min = -1.0, v.max = 1.0, v.value = 0.9;
   SimulatedAnnealing sa(AnnealingParams::strict(), 3);  // GraspIt!'s quality-only schedule: cools fast
   double e = 1e4;
-  auto bowl = [](const std::vector<double>& x, bool& legal, double& energy) {
-    legal = true;
-    energy = 100.0 * ((x[0] - 0.3) * (x[0] - 0.3) + (x[1] + 0.2) * (x[1] + 0.2));
-  };
-  for (int i = 0; i < 3000; ++i) sa.iterate(vars, e, bowl);
+  auto bowl = [](const std::vector<double>& x) { return 100.0 * ((x[0] - 0.3) * (x[0] - 0.3) + (x[1] + 0.2) * (x[1] + 0.2)); };
+  auto always = [](const std::vector<double>&) { return true; };
+  for (int i = 0; i < 3000; ++i) sa.iterate(vars, e, bowl, always);
   EXPECT_NEAR(vars[0].value, 0.3, 0.05);
   EXPECT_NEAR(vars[1].value, -0.2, 0.05);
   const double k = sa.step();
-  auto never = [](const std::vector<double>&, bool& legal, double&) { legal = false; };
-  for (int i = 0; i < 100; ++i) EXPECT_EQ(sa.iterate(vars, e, never), SimulatedAnnealing::Outcome::Illegal);
+  // Every neighbour would be accepted (far lower energy) and none is legal.
+  auto deep = [](const std::vector<double>&) { return -1e9; };
+  auto never = [](const std::vector<double>&) { return false; };
+  for (int i = 0; i < 100; ++i) EXPECT_EQ(sa.iterate(vars, e, deep, never), SimulatedAnnealing::Outcome::Illegal);
   EXPECT_EQ(sa.step(), k + 100);  // the schedule still advances
   // σ = 1 on both: one step lands on the targets (a flat energy, so Metropolis accepts it).
   for (auto& v : vars) v.target = {true, -0.5, 1.0};
-  auto flat = [](const std::vector<double>&, bool& legal, double& energy) { legal = true, energy = 0.0; };
+  auto flat = [](const std::vector<double>&) { return 0.0; };
   e = 0.0;
-  EXPECT_EQ(sa.iterate(vars, e, flat), SimulatedAnnealing::Outcome::Jump);
+  EXPECT_EQ(sa.iterate(vars, e, flat, always), SimulatedAnnealing::Outcome::Jump);
   EXPECT_NEAR(vars[0].value, -0.5, 1e-12);
   EXPECT_NEAR(vars[1].value, -0.5, 1e-12);
 }

@@ -33,6 +33,8 @@ public:
               double object_max_radius, EnergyType type);
 
   EnergyResult evaluate(const HandState& state) const;
+  /// The search energy alone (no legality test).
+  double energy(const HandState& state) const;
   double contactEnergy(const HandState& state) const;
   double potentialQualityEnergy(const HandState& state) const;
   /// No link's surface samples lie inside the object (bounding spheres first; a fast, sample-based test,
@@ -46,6 +48,9 @@ private:
     Vec3 direction;  ///< unit, from the virtual contact towards the object
   };
   ContactDistance toObject(const Vec3& p_world) const;
+  std::size_t contactDistances(const HandState& state, ContactDistance* out) const;
+  double contactEnergy(const HandState& state, const ContactDistance* d, std::size_t n) const;
+  double potentialQualityEnergy(const HandState& state, const ContactDistance* d, std::size_t n) const;
 
   const HandModel* hand_;
   const Scene* scene_;

@@ -54,7 +54,7 @@ struct PlannedGrasp {
 enum class PlanStatus {
   Found,         ///< at least one form-closure grasp
   Timeout,       ///< the termination condition fired before any grasp was found
-  NoLegalStart,  ///< not one state of the search was legal (the hand always penetrated the object)
+  NoLegalStart,  ///< the search never reached a legal state (the hand always penetrated the object)
 };
 const char* toString(PlanStatus status);
 
@@ -63,7 +63,7 @@ struct PlanResult {
   std::string reason;
   std::vector<PlannedGrasp> grasps;  ///< best ε first
   long steps = 0;
-  long legal_steps = 0;
+  long legal_steps = 0;  ///< steps that moved to a (legal) neighbour
   long candidates = 0;  ///< states closed by auto-grasp
   double seconds = 0.0;
 };

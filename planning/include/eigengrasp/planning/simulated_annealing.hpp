@@ -3,6 +3,10 @@
 /// One annealing chain: every variable moves at once (graspit.md §1.5), Metropolis acceptance on the
 /// acceptance temperature, and the step k always advances, so a chain stuck among illegal states still
 /// cools and ends (GraspIt! does not advance k then, the hang of its issue #131).
+///
+/// Legality is checked only for a neighbour the Metropolis test would accept: a rejected neighbour is
+/// kept out whether legal or not, so the chain is the same as checking every neighbour, at a fraction
+/// of the cost (most neighbours are rejected once the chain cools).
 #include <functional>
 #include <random>
 #include <vector>
@@ -14,14 +18,16 @@ namespace eigengrasp {
 class SimulatedAnnealing {
 public:
   enum class Outcome { Jump, Keep, Illegal };
-  /// Evaluates a candidate: legality and energy of the given variable values.
-  using Evaluate = std::function<void(const std::vector<double>& values, bool& legal, double& energy)>;
+  /// The energy of a candidate (the variable values); called first.
+  using Energy = std::function<double(const std::vector<double>& values)>;
+  /// Whether that same candidate is legal; called only if the Metropolis test accepts it.
+  using Legal = std::function<bool(const std::vector<double>& values)>;
 
   SimulatedAnnealing(const AnnealingParams& params, std::uint64_t seed);
 
   /// One step from `variables` (whose values are the current state, of energy `energy`). On Jump the
   /// values and energy are replaced by the neighbour's.
-  Outcome iterate(std::vector<SearchVariable>& variables, double& energy, const Evaluate& evaluate);
+  Outcome iterate(std::vector<SearchVariable>& variables, double& energy, const Energy& energy_of, const Legal& legal);
   /// Back to the start of the schedule (re-annealing).
   void restart() { k_ = params_.K0; }
   double step() const { return k_; }
