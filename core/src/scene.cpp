@@ -220,7 +220,7 @@ struct Scene::Impl {
     return count;
   }
 
-  CollisionResult collide(const Posed& A, const Posed& B) const;
+  CollisionResult collide(const Posed& A, const Posed& B, bool with_depth) const;
 };
 
 Scene::Scene() : impl_(std::make_unique<Impl>()) {
@@ -470,20 +470,20 @@ bool Scene::contains(int body, const Vec3& p_world) const {
   return impl_->containsLocal(b, b.T_body_world * p_world);
 }
 
-CollisionResult Scene::collide(int body_a, int body_b) const {
+CollisionResult Scene::collide(int body_a, int body_b, bool with_depth) const {
   const Body& A = impl_->body(body_a);
   const Body& B = impl_->body(body_b);
-  return impl_->collide({A, A.T_world_body, A.T_body_world}, {B, B.T_world_body, B.T_body_world});
+  return impl_->collide({A, A.T_world_body, A.T_body_world}, {B, B.T_world_body, B.T_body_world}, with_depth);
 }
 
-CollisionResult Scene::collide(int body_a, const Transform& T_world_a, int body_b) const {
+CollisionResult Scene::collide(int body_a, const Transform& T_world_a, int body_b, bool with_depth) const {
   if (!T_world_a.matrix().allFinite()) throw Error(ErrorCode::InvalidArgument, "scene", "collision pose is not finite");
   const Body& A = impl_->body(body_a);
   const Body& B = impl_->body(body_b);
-  return impl_->collide({A, T_world_a, T_world_a.inverse(Eigen::Isometry)}, {B, B.T_world_body, B.T_body_world});
+  return impl_->collide({A, T_world_a, T_world_a.inverse(Eigen::Isometry)}, {B, B.T_world_body, B.T_body_world}, with_depth);
 }
 
-CollisionResult Scene::Impl::collide(const Posed& A, const Posed& B) const {
+CollisionResult Scene::Impl::collide(const Posed& A, const Posed& B, bool with_depth) const {
   CollisionResult out;
   const Vec3 ca = A.T_wb * A.b.sphere_center;
   const Vec3 cb = B.T_wb * B.b.sphere_center;
@@ -517,7 +517,7 @@ CollisionResult Scene::Impl::collide(const Posed& A, const Posed& B) const {
       }
     }
   }
-  if (!out.colliding) return out;
+  if (!out.colliding || !with_depth) return out;
   auto depth = [&](const Posed& from, const std::vector<int>& verts, const Posed& into) {
     double d = 0.0;
     std::vector<int> sorted = verts;

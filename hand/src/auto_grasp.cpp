@@ -121,10 +121,13 @@ AutoGraspResult autoGrasp(HandState& state, const HandScene& hand_scene, const A
     const double cover = g.cover_radius;
     const LinkDistance ld = linkGap(g, state.T_world_link(l), scene, object, 1.01 * cover + 1e-9, cover, result.distance_queries);
     if (ld.gap > cover && !g.samples.empty() && !scene.contains(object, state.T_world_link(l) * g.samples[0])) continue;
-    const CollisionResult c = scene.collide(body, state.T_world_link(l), object);
-    if (c.colliding) {
+    if (scene.collide(body, state.T_world_link(l), object, false).colliding) {
       result.status = AutoGraspStatus::StartsInCollision;
-      result.reason = "link '" + tree.links()[l].name + "' penetrates the object by " + std::to_string(c.penetration_depth) + " m";
+      result.reason = "link '" + tree.links()[l].name + "' penetrates the object";
+      if (opt.measure_penetration) {  // the depth costs more than the test: only when asked for
+        result.max_penetration = scene.collide(body, state.T_world_link(l), object).penetration_depth;
+        result.reason += " by " + std::to_string(result.max_penetration) + " m";
+      }
       return result;
     }
   }

@@ -98,10 +98,11 @@ public:
   /// True if the segment from a to b crosses the surface of body (an occlusion query).
   bool segmentHits(const Vec3& a_world, const Vec3& b_world, int body) const;
   /// Exact collision between the surfaces of two bodies, plus containment for closed meshes.
-  CollisionResult collide(int body_a, int body_b) const;
+  /// `with_depth` = false skips the penetration depth (the costly part when they collide).
+  CollisionResult collide(int body_a, int body_b, bool with_depth = true) const;
   /// The same with body_a at T_world_a instead of its stored pose: several threads can test one shared
   /// scene at their own poses.
-  CollisionResult collide(int body_a, const Transform& T_world_a, int body_b) const;
+  CollisionResult collide(int body_a, const Transform& T_world_a, int body_b, bool with_depth = true) const;
   /// True if p_world lies inside the closed mesh of body (ray parity).
   bool contains(int body, const Vec3& p_world) const;
 
