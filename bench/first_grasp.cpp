@@ -46,8 +46,8 @@ int main(int argc, char** argv) {
   std::sort(objects.begin(), objects.end());
   const HandModel hand = HandModel::load(std::string(EIGENGRASP_DATASETS_DIR) + "/hands/human20/hand.yaml");
   std::printf("%-24s %-6s %5s %9s %9s %9s\n", "object", "sigma", "runs", "median_ms", "p95_ms", "success");
-  std::vector<double> all;
-  int all_ok = 0, all_runs = 0;
+  std::vector<double> all, by_sigma[3];
+  int all_ok = 0, all_runs = 0, ok_sigma[3] = {0, 0, 0};
   for (const auto& name : objects) {
     const auto mesh = std::make_shared<const Mesh>(loadMesh(fs::path(ycb) / name / "google_16k/textured.obj").mesh);
     PlannerOptions o;
@@ -75,6 +75,9 @@ int main(int argc, char** argv) {
         times.push_back(1e3 * t);  // failures count as the budget
       }
       all.insert(all.end(), times.begin(), times.end());
+      const int si = sigma < 0 ? 0 : (sigma == 0.5 ? 1 : 2);
+      by_sigma[si].insert(by_sigma[si].end(), times.begin(), times.end());
+      ok_sigma[si] += ok;
       all_ok += ok;
       all_runs += runs;
       std::printf("%-24s %-6s %5d %9.1f %9.1f %8.0f%%\n", name.c_str(), sigma < 0 ? "none" : (sigma == 0.5 ? "0.5" : "0.9"), runs,
@@ -82,6 +85,10 @@ int main(int argc, char** argv) {
       std::fflush(stdout);
     }
   }
+  const char* names[3] = {"none", "0.5", "0.9"};
+  for (int si = 0; si < 3; ++si)
+    std::printf("%-24s %-6s %5zu %9.1f %9.1f %8.1f%%\n", "ALL", names[si], by_sigma[si].size(), percentile(by_sigma[si], 0.5),
+                percentile(by_sigma[si], 0.95), 100.0 * ok_sigma[si] / std::max<std::size_t>(by_sigma[si].size(), 1));
   std::printf("%-24s %-6s %5d %9.1f %9.1f %8.1f%%\n", "ALL", "all", all_runs, percentile(all, 0.5), percentile(all, 0.95),
               100.0 * all_ok / std::max(all_runs, 1));
   return 0;

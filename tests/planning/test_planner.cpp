@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <numbers>
 
 #include "eigengrasp/core/error.hpp"
@@ -115,11 +116,11 @@ TEST(GraspPlanner, finds_distinct_force_closure_grasps_on_the_mug) {
   PlannerOptions o;
   o.max_grasps = 4;
   const GraspPlanner planner(human(), mug(), o);
-  int reported = 0;
+  std::atomic<int> reported{0};  // on_found runs on the finding thread
   const PlanResult r = planner.plan({}, TerminationCondition::timeBudget(10.0) || TerminationCondition::solutions(4),
                                     [&](const PlannedGrasp&) { ++reported; });
   ASSERT_EQ(r.status, PlanStatus::Found) << r.reason;
-  EXPECT_EQ(static_cast<int>(r.grasps.size()), reported);
+  EXPECT_LE(static_cast<int>(r.grasps.size()), reported.load());  // concurrent finds of one grasp merge at the end
   EXPECT_GE(r.grasps.size(), 1u);
   for (std::size_t i = 0; i < r.grasps.size(); ++i) {
     const PlannedGrasp& g = r.grasps[i];
