@@ -86,7 +86,7 @@ double GraspEnergy::potentialQualityEnergy(const HandState& state, const Contact
       forces.push_back(f * (normal + vcs[i].mu * (std::cos(a) * t1 + std::sin(a) * t2)));
     }
   }
-  if (counted < 3) return 1.0;
+  if (counted < 3 || !forceClosure(forces)) return 1.0;  // the LP first: the hull only for closed sets
   const GraspQuality q = forceEpsilonQuality(forces);
   return q.force_closure ? -q.epsilon : 1.0;
 }

@@ -88,16 +88,28 @@ struct NullFile {
 
 }  // namespace
 
-bool formClosure(const std::vector<Wrench>& w) {
-  const Eigen::Index n = static_cast<Eigen::Index>(w.size());
-  if (n < 7) return false;  // a 6-D interior needs at least 7 points
-  Eigen::MatrixXd W(6, n);
-  for (Eigen::Index i = 0; i < n; ++i) W.col(i) = w[static_cast<std::size_t>(i)];
+namespace {
+// The origin is strictly inside the hull of the columns of W (d rows): rank d and a strictly positive
+// combination summing to zero. Scale so λ ≥ 1 and write λ = 1 + x, x ≥ 0: W x = −W·1.
+bool originStrictlyInside(const Eigen::MatrixXd& W) {
+  if (W.cols() < W.rows() + 1) return false;  // a d-D interior needs at least d + 1 points
   Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(W);
   qr.setThreshold(1e-9);
-  if (qr.rank() < 6) return false;
-  // Interior ⇔ some λ > 0 has Wλ = 0. Scale so λ ≥ 1 and write λ = 1 + x, x ≥ 0: W x = −W·1.
+  if (qr.rank() < W.rows()) return false;
   return feasible(W, -W.rowwise().sum());
+}
+}  // namespace
+
+bool formClosure(const std::vector<Wrench>& w) {
+  Eigen::MatrixXd W(6, static_cast<Eigen::Index>(w.size()));
+  for (std::size_t i = 0; i < w.size(); ++i) W.col(static_cast<Eigen::Index>(i)) = w[i];
+  return originStrictlyInside(W);
+}
+
+bool forceClosure(const std::vector<Vec3>& forces) {
+  Eigen::MatrixXd W(3, static_cast<Eigen::Index>(forces.size()));
+  for (std::size_t i = 0; i < forces.size(); ++i) W.col(static_cast<Eigen::Index>(i)) = forces[i];
+  return originStrictlyInside(W);
 }
 
 namespace {

@@ -169,3 +169,21 @@ TEST(WrenchSpace, bad_contacts_are_rejected) {
   EXPECT_THROW(contactWrenches({{Vec3::Zero(), Vec3::UnitX(), 0.5}}, 8, Vec3::Zero(), 0.0), Error);
   EXPECT_FALSE(epsilonQuality({}).force_closure);
 }
+
+TEST(FormClosure, force_only_test_agrees_with_the_3d_hull) {
+  std::mt19937 rng(13);
+  std::normal_distribution<double> n(0.0, 1.0);
+  int closed = 0, open = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    std::vector<Vec3> forces;
+    const int k = 3 + trial % 6;
+    const Vec3 bias = trial % 2 ? Vec3(n(rng), n(rng), n(rng)) : Vec3::Zero();  // half the sets leave the origin out
+    for (int i = 0; i < k; ++i) forces.push_back(Vec3(n(rng), n(rng), n(rng)) + 1.5 * bias);
+    const GraspQuality q = forceEpsilonQuality(forces);
+    if (std::abs(q.epsilon) < 1e-9 && q.note.empty()) continue;
+    EXPECT_EQ(forceClosure(forces), q.force_closure) << "trial " << trial;
+    (q.force_closure ? closed : open)++;
+  }
+  EXPECT_GT(closed, 30);
+  EXPECT_GT(open, 30);
+}

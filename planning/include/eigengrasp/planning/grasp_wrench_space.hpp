@@ -40,6 +40,9 @@ bool formClosure(const std::vector<Wrench>& wrenches);
 /// ε and volume from the convex hull (qhull, reentrant libqhull_r: no global lock, thread-safe).
 GraspQuality epsilonQuality(const std::vector<Wrench>& wrenches);
 
+/// The same test in the 3-D force space (GraspIt!'s potential-quality energy).
+bool forceClosure(const std::vector<Vec3>& forces);
+
 /// ε and volume of the force-only (3-D) hull, as GraspIt!'s potential-quality energy uses it.
 GraspQuality forceEpsilonQuality(const std::vector<Vec3>& forces);
 
