@@ -33,8 +33,7 @@ std::vector<HandState> annealedStates(int n) {
   double e = std::numeric_limits<double>::infinity();
   std::vector<HandState> out;
   auto energy_of = [&](const std::vector<double>& v) {
-    state.setAmplitudes(f.space.amplitudes(v));
-    state.setPalmPose(f.space.T_object_palm(v, f.hand.T_palm_approach()));
+    state.setAmplitudesAndPalmPose(f.space.amplitudes(v), f.space.T_object_palm(v, f.hand.T_palm_approach()));
     return energy.energy(state);
   };
   auto legal = [&](const std::vector<double>&) { return energy.legal(state); };
@@ -58,8 +57,7 @@ static void BM_AnnealingStep_Human20_Mug(benchmark::State& st) {
   double e = std::numeric_limits<double>::infinity();
   long legal = 0;
   auto energy_of = [&](const std::vector<double>& v) {
-    state.setAmplitudes(f.space.amplitudes(v));
-    state.setPalmPose(f.space.T_object_palm(v, f.hand.T_palm_approach()));
+    state.setAmplitudesAndPalmPose(f.space.amplitudes(v), f.space.T_object_palm(v, f.hand.T_palm_approach()));
     return energy.energy(state);
   };
   auto legal_now = [&](const std::vector<double>&) { return energy.legal(state); };

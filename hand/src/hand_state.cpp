@@ -32,6 +32,13 @@ void HandState::setPalmPose(const Transform& T_world_palm) {
   update();
 }
 
+void HandState::setAmplitudesAndPalmPose(const Eigen::VectorXd& a, const Transform& T_world_palm) {
+  if (!T_world_palm.matrix().allFinite()) throw Error(ErrorCode::InvalidArgument, model_->name(), "palm pose is not finite");
+  q_ = model_->treeConfiguration(model_->postureFromAmplitudes(a));
+  T_world_palm_ = T_world_palm;
+  update();
+}
+
 void HandState::update() {
   const KinematicTree& tree = model_->tree();
   tree.forwardKinematics(q_, data_);

@@ -114,8 +114,7 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
     // Pre-grasps this chain already closed (GraspIt!'s avoid list): a wrist pose and the amplitudes.
     std::vector<std::pair<Transform, Eigen::VectorXd>> tested;
     auto energy_of = [&](const std::vector<double>& values) {
-      state.setAmplitudes(space.amplitudes(values));
-      state.setPalmPose(space.T_object_palm(values, hand.T_palm_approach()));
+      state.setAmplitudesAndPalmPose(space.amplitudes(values), space.T_object_palm(values, hand.T_palm_approach()));
       return energy.energy(state);
     };
     auto legal_now = [&](const std::vector<double>&) { return energy.legal(state); };  // the state energy_of set
@@ -161,9 +160,7 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
       tested.emplace_back(T_object_palm, a);
       candidates.fetch_add(1, std::memory_order_relaxed);
       // Close the pre-grasp to contact and test the real contacts for force closure.
-      HandState grasp = state;
-      grasp.setAmplitudes(space.amplitudes(values));
-      grasp.setPalmPose(T_object_palm);
+      HandState grasp = state;  // already at the accepted values (energy_of set it)
       const Eigen::VectorXd pre = hand.postureOf(grasp.configuration());
       const AutoGraspResult closed = autoGrasp(grasp, hs, options_.auto_grasp);
       if (closed.status != AutoGraspStatus::Closed || closed.contacts.size() < 2) continue;

@@ -16,6 +16,8 @@ public:
   void setAmplitudes(const Eigen::VectorXd& amplitudes);
   /// Places the palm in the world.
   void setPalmPose(const Transform& T_world_palm);
+  /// Amplitudes and palm pose at once: one forward-kinematics pass instead of two (the planner's step).
+  void setAmplitudesAndPalmPose(const Eigen::VectorXd& amplitudes, const Transform& T_world_palm);
 
   const Eigen::VectorXd& configuration() const { return q_; }
   const Transform& T_world_palm() const { return T_world_palm_; }
