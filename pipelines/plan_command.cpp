@@ -154,9 +154,9 @@ int planCommand(const PlanArgs& args) {
                     g.quality.volume, 1e3 * g.time_found, g.chain);
         std::fflush(stdout);
       });
-  std::printf("%s: %s; %ld steps (%.0f steps/s), %ld legal, %ld pre-grasps closed, %.2f s\n", toString(result.status),
-              result.reason.c_str(), result.steps, result.steps / std::max(result.seconds, 1e-9), result.legal_steps,
-              result.candidates, result.seconds);
+  std::printf("%s: %s; %ld steps (%.0f steps/s), %ld moves, %ld pre-grasps tried (%ld started in collision, %ld not closed), %.2f s\n",
+              toString(result.status), result.reason.c_str(), result.steps, result.steps / std::max(result.seconds, 1e-9),
+              result.legal_steps, result.candidates, result.candidates_colliding, result.candidates_open, result.seconds);
 
   json out;
   out["format"] = "eigengrasp.grasps/1";
@@ -167,6 +167,8 @@ int planCommand(const PlanArgs& args) {
   out["reason"] = result.reason;
   out["steps"] = result.steps;
   out["seconds"] = result.seconds;
+  out["candidates"] = {{"tried", result.candidates}, {"started_in_collision", result.candidates_colliding},
+                       {"not_closed", result.candidates_open}};
   out["targets"] = json::array();
   for (const auto& t : targets) out["targets"].push_back({{"variable", t.variable}, {"value", t.value}, {"confidence", t.confidence}});
   out["grasps"] = json::array();

@@ -84,7 +84,7 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
   const int capacity = options_.max_grasps;
   std::vector<Slot> slots(static_cast<std::size_t>(capacity));
   std::atomic<int> reserved{0}, published{0};
-  std::atomic<long> steps{0}, legal_steps{0}, candidates{0};
+  std::atomic<long> steps{0}, legal_steps{0}, candidates{0}, colliding{0}, open{0};
   std::atomic<bool> stop{false};
 
   auto chain = [&](int id) {
@@ -163,11 +163,21 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
       HandState grasp = state;  // already at the accepted values (energy_of set it)
       const Eigen::VectorXd pre = hand.postureOf(grasp.configuration());
       const AutoGraspResult closed = autoGrasp(grasp, hs, options_.auto_grasp);
-      if (closed.status != AutoGraspStatus::Closed || closed.contacts.size() < 2) continue;
+      if (closed.status == AutoGraspStatus::StartsInCollision) {
+        colliding.fetch_add(1, std::memory_order_relaxed);
+        continue;
+      }
+      if (closed.status != AutoGraspStatus::Closed || closed.contacts.size() < 2) {
+        open.fetch_add(1, std::memory_order_relaxed);
+        continue;
+      }
       std::vector<WrenchContact> wc;
       for (const auto& c : closed.contacts) wc.push_back({c.point, c.normal, c.mu});
       const GraspQuality q = evaluateGrasp(wc, options_.cone_edges, impl_->center, impl_->max_radius);
-      if (!q.force_closure) continue;
+      if (!q.force_closure) {
+        open.fetch_add(1, std::memory_order_relaxed);
+        continue;
+      }
       // Distinct from every published grasp? (Concurrent finds are deduplicated at the end.)
       const int n = std::min(published.load(std::memory_order_acquire), capacity);
       bool same = false;
@@ -216,6 +226,8 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
   result.steps = steps.load();
   result.legal_steps = legal_steps.load();
   result.candidates = candidates.load();
+  result.candidates_colliding = colliding.load();
+  result.candidates_open = open.load();
   const int n = std::min(published.load(), capacity);
   for (int i = 0; i < n; ++i) {
     const PlannedGrasp& g = slots[static_cast<std::size_t>(i)].grasp;
@@ -237,7 +249,8 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
   } else {
     result.status = PlanStatus::Timeout;
     result.reason = "stopped after " + std::to_string(result.steps) + " steps (" + std::to_string(result.seconds) + " s, " +
-                    std::to_string(result.candidates) + " pre-grasps closed) without a force-closure grasp";
+                    std::to_string(result.candidates) + " pre-grasps tried: " + std::to_string(result.candidates_colliding) +
+                    " started in collision, " + std::to_string(result.candidates_open) + " closed without force closure)";
   }
   return result;
 }

@@ -64,7 +64,9 @@ struct PlanResult {
   std::vector<PlannedGrasp> grasps;  ///< best ε first
   long steps = 0;
   long legal_steps = 0;  ///< steps that moved to a (legal) neighbour
-  long candidates = 0;  ///< states closed by auto-grasp
+  long candidates = 0;            ///< pre-grasps sent to auto-grasp
+  long candidates_colliding = 0;  ///< … of which started in collision (auto-grasp refused them)
+  long candidates_open = 0;       ///< … of which closed but not into force closure
   double seconds = 0.0;
 };
 
