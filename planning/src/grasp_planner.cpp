@@ -162,7 +162,18 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
       // Close the pre-grasp to contact and test the real contacts for force closure.
       HandState grasp = state;  // already at the accepted values (energy_of set it)
       const Eigen::VectorXd pre = hand.postureOf(grasp.configuration());
-      const AutoGraspResult closed = autoGrasp(grasp, hs, options_.auto_grasp);
+      AutoGraspResult closed = autoGrasp(grasp, hs, options_.auto_grasp);
+      // Low contact energy puts the fingers on the surface, often a hair inside it: back the hand off along
+      // its approach direction (GraspIt!'s approach-to-contact, in reverse) and close again.
+      Transform T_object_palm_closed = T_object_palm;
+      for (double back : {0.004, 0.012}) {
+        if (closed.status != AutoGraspStatus::StartsInCollision) break;
+        const Vec3 approach = (T_object_palm * hand.T_palm_approach()).linear().col(2);
+        T_object_palm_closed = Transform(Eigen::Translation3d(-back * approach)) * T_object_palm;
+        grasp = state;
+        grasp.setPalmPose(T_object_palm_closed);
+        closed = autoGrasp(grasp, hs, options_.auto_grasp);
+      }
       if (closed.status == AutoGraspStatus::StartsInCollision) {
         colliding.fetch_add(1, std::memory_order_relaxed);
         continue;
@@ -183,7 +194,7 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
       bool same = false;
       for (int i = 0; i < n && !same; ++i)
         same = slots[static_cast<std::size_t>(i)].ready.load(std::memory_order_acquire) &&
-               distance(slots[static_cast<std::size_t>(i)].grasp.T_object_palm, T_object_palm) < options_.distinct;
+               distance(slots[static_cast<std::size_t>(i)].grasp.T_object_palm, T_object_palm_closed) < options_.distinct;
       if (same) continue;
       const int slot = reserved.fetch_add(1);
       if (slot >= capacity) {
@@ -191,7 +202,7 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
         continue;
       }
       PlannedGrasp& g = slots[static_cast<std::size_t>(slot)].grasp;
-      g.T_object_palm = T_object_palm;
+      g.T_object_palm = T_object_palm_closed;
       g.amplitudes = space.amplitudes(values);
       g.pre_grasp = pre;
       g.posture = hand.postureOf(grasp.configuration());

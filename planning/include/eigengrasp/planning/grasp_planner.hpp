@@ -38,7 +38,9 @@ struct PlannerTarget {
 
 /// A form-closure grasp. Frames: object (the world of the planner's scene).
 struct PlannedGrasp {
-  Transform T_object_palm{Transform::Identity()};  ///< closed grasp's palm pose (the wrist does not move while closing)
+  /// The closed grasp's palm pose: the searched one, or backed off up to 12 mm along the approach when the
+  /// searched pre-grasp touched the object (the wrist does not move while closing).
+  Transform T_object_palm{Transform::Identity()};
   Eigen::VectorXd amplitudes;                      ///< the searched (pre-grasp) eigengrasp amplitudes
   Eigen::VectorXd pre_grasp;                       ///< pre-grasp posture (posture joints, rad / m)
   Eigen::VectorXd posture;                         ///< closed posture after auto-grasp
