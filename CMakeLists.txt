@@ -92,7 +92,8 @@ set_target_properties(eigengrasp_eigengrasp PROPERTIES EXPORT_NAME eigengrasp)
 install(TARGETS eigengrasp_eigengrasp EXPORT eigengraspTargets)
 
 # The command-line tool: CLI11 is expensive to compile, so it lives in one TU (cli_main.cpp).
-add_executable(eigengrasp pipelines/cli_main.cpp pipelines/hand_commands.cpp pipelines/plan_command.cpp)
+add_executable(eigengrasp pipelines/cli_main.cpp pipelines/hand_commands.cpp pipelines/plan_command.cpp
+               pipelines/cli_support.cpp)
 target_link_libraries(eigengrasp PRIVATE eigengrasp::eigengrasp CLI11::CLI11 nlohmann_json::nlohmann_json yaml-cpp
                       eigengrasp_warnings)
 install(TARGETS eigengrasp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -3,12 +3,11 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "cli_support.hpp"
 #include "commands.hpp"
 #include "eigengrasp/core/data_paths.hpp"
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/mesh_io.hpp"
-#include "eigengrasp/core/primitives.hpp"
-#include "eigengrasp/core/renderer.hpp"
 #include "eigengrasp/hand/auto_grasp.hpp"
 #include "eigengrasp/hand/hand_scene.hpp"
 #include "eigengrasp/hand/posture_csv.hpp"
@@ -18,8 +17,6 @@ using nlohmann::json;
 
 namespace {
 
-json vec(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
-json vec(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
 
 Eigen::VectorXd amplitudesOrOrigin(const HandModel& hand, const std::vector<double>& a) {
   const int b = hand.eigengrasps().dimension();
@@ -36,10 +33,6 @@ Eigen::VectorXd amplitudesOrOrigin(const HandModel& hand, const std::vector<doub
                   "amplitude " + std::to_string(i + 1) + " = " + std::to_string(out[i]) + " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
   }
   return out;
-}
-
-void writeImage(const Scene& scene, const std::string& out, int size) {
-  savePng(renderViews(scene, standardViews(scene.bounds(), size)), out);
 }
 
 }  // namespace
@@ -102,9 +95,7 @@ int handRender(const HandRenderArgs& args) {
   const HandModel hand = HandModel::load(resolveHandFile(args.hand));
   HandState state(hand);
   state.setAmplitudes(amplitudesOrOrigin(hand, args.amplitudes));
-  HandScene hs = HandScene::build(hand, nullptr, Transform::Identity(), true);
-  hs.update(state);
-  writeImage(hs.scene, args.out, args.size);
+  renderGrasp(hand, state, nullptr, {}, args.out, args.size);
   std::cout << "wrote " << args.out << "\n";
   return 0;
 }
@@ -195,15 +186,7 @@ int autoGraspCommand(const AutoGraspArgs& args) {
     }
   }
   if (!args.out.empty() && args.out != "none") {
-    HandScene picture = HandScene::build(hand, std::make_shared<const Mesh>(object.mesh), Transform::Identity(), true);
-    // Contacts as red dots, 4 mm across, so a person sees where the hand touches.
-    const auto dot = std::make_shared<const Mesh>(makeSphere(0.002, 8, 12));
-    for (const auto& c : r.contacts) {
-      const int b = picture.scene.addBody(dot, makeTransform(c.point, Mat3::Identity()), "contact");
-      picture.scene.setColor(b, Vec3(0.9, 0.1, 0.1));
-    }
-    picture.update(state);
-    writeImage(picture.scene, args.out, args.size);
+    renderGrasp(hand, state, std::make_shared<const Mesh>(object.mesh), r.contacts, args.out, args.size);
     log << "wrote " << args.out << "\n";
   }
   return r.status == AutoGraspStatus::StartsInCollision ? 1 : 0;

@@ -6,12 +6,11 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 
+#include "cli_support.hpp"
 #include "commands.hpp"
 #include "eigengrasp/core/data_paths.hpp"
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/mesh_io.hpp"
-#include "eigengrasp/core/primitives.hpp"
-#include "eigengrasp/core/renderer.hpp"
 #include "eigengrasp/planning/grasp_planner.hpp"
 
 namespace eigengrasp::cli {
@@ -87,13 +86,11 @@ std::vector<PlannerTarget> postureTargets(const HandModel& hand, const std::stri
   return out;
 }
 
-json vec(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
-json vec3(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
 
 json graspJson(const HandModel& hand, const GraspSearchSpace& space, const PlannedGrasp& g) {
   const Eigen::Quaterniond q(g.T_object_palm.linear());
   json j;
-  j["T_object_palm"] = {{"translation", vec3(g.T_object_palm.translation())}, {"quaternion_wxyz", {q.w(), q.x(), q.y(), q.z()}}};
+  j["T_object_palm"] = {{"translation", vec(Vec3(g.T_object_palm.translation()))}, {"quaternion_wxyz", {q.w(), q.x(), q.y(), q.z()}}};
   j["amplitudes"] = vec(g.amplitudes);
   j["posture"] = json::object();
   j["pre_grasp"] = json::object();
@@ -115,7 +112,7 @@ json graspJson(const HandModel& hand, const GraspSearchSpace& space, const Plann
   }
   j["contacts"] = json::array();
   for (const auto& c : g.contacts)
-    j["contacts"].push_back({{"link", hand.tree().links()[c.link].name}, {"point", vec3(c.point)}, {"normal", vec3(c.normal)}, {"mu", c.mu}});
+    j["contacts"].push_back({{"link", hand.tree().links()[c.link].name}, {"point", vec(c.point)}, {"normal", vec(c.normal)}, {"mu", c.mu}});
   return j;
 }
 
@@ -181,15 +178,9 @@ int planCommand(const PlanArgs& args) {
   if (!args.render.empty() && !result.grasps.empty()) {
     const PlannedGrasp& best = result.grasps.front();
     HandState state(hand);
-    Eigen::VectorXd q = state.configuration();
-    q = hand.treeConfiguration(best.posture);
-    state.setConfiguration(q);
+    state.setPosture(best.posture);
     state.setPalmPose(best.T_object_palm);
-    HandScene picture = HandScene::build(hand, object, Transform::Identity(), true);
-    const auto dot = std::make_shared<const Mesh>(makeSphere(0.002, 8, 12));
-    for (const auto& c : best.contacts) picture.scene.setColor(picture.scene.addBody(dot, makeTransform(c.point, Mat3::Identity())), Vec3(0.9, 0.1, 0.1));
-    picture.update(state);
-    savePng(renderViews(picture.scene, standardViews(picture.scene.bounds(), 320)), args.render);
+    renderGrasp(hand, state, object, best.contacts, args.render, 320);
     std::printf("wrote %s (the best grasp, eps %.4f)\n", args.render.c_str(), best.quality.epsilon);
   }
   return result.status == PlanStatus::Found ? 0 : 1;

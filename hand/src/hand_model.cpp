@@ -71,9 +71,14 @@ struct YamlReader {
 
 std::shared_ptr<const Mesh> merge(const std::vector<Geometry>& shapes) {
   if (shapes.empty()) return nullptr;
-  Mesh merged;
-  for (const auto& g : shapes) merged.append(g.mesh->transformed(g.T_link_geometry));
-  return std::make_shared<const Mesh>(std::move(merged));
+  std::vector<Vec3> vertices;
+  std::vector<std::array<int, 3>> faces;
+  for (const auto& g : shapes) {
+    const int base = static_cast<int>(vertices.size());
+    for (const auto& v : g.mesh->vertices()) vertices.push_back(g.T_link_geometry * v);
+    for (const auto& f : g.mesh->faces()) faces.push_back({f[0] + base, f[1] + base, f[2] + base});
+  }
+  return std::make_shared<const Mesh>(Mesh(std::move(vertices), std::move(faces)));  // derived quantities once
 }
 
 LinkGeometry buildLinkGeometry(const Link& link) {

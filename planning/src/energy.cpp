@@ -79,12 +79,9 @@ double GraspEnergy::potentialQualityEnergy(const HandState& state, const Contact
     const double f = std::cos(3.14 * d[i].distance_mm / 50.0) + 1.0;
     if (f <= 0.25) continue;
     ++counted;
-    const Vec3 t1 = (std::abs(normal.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY()).cross(normal).normalized();
-    const Vec3 t2 = normal.cross(t1);
-    for (int k = 0; k < 6; ++k) {
-      const double a = 2.0 * M_PI * k / 6.0;
-      forces.push_back(f * (normal + vcs[i].mu * (std::cos(a) * t1 + std::sin(a) * t2)));
-    }
+    const std::size_t first = forces.size();
+    frictionConeEdges(normal, vcs[i].mu, 6, forces);
+    for (std::size_t k = first; k < forces.size(); ++k) forces[k] *= f;
   }
   if (counted < 3 || !forceClosure(forces)) return 1.0;  // the LP first: the hull only for closed sets
   const GraspQuality q = forceEpsilonQuality(forces);

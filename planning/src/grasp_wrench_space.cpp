@@ -13,21 +13,28 @@ extern "C" {
 
 namespace eigengrasp {
 
+void frictionConeEdges(const Vec3& n, double mu, int m, std::vector<Vec3>& out) {
+  const Vec3 t1 = (std::abs(n.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY()).cross(n).normalized();
+  const Vec3 t2 = n.cross(t1);
+  for (int k = 0; k < m; ++k) {
+    const double a = 2.0 * std::numbers::pi * k / m;
+    out.push_back(n + mu * (std::cos(a) * t1 + std::sin(a) * t2));
+  }
+}
+
 std::vector<Wrench> contactWrenches(const std::vector<WrenchContact>& contacts, int m, const Vec3& center, double scale) {
   if (m < 3) throw Error(ErrorCode::InvalidArgument, "wrench space", "a friction cone needs at least 3 edges");
   if (!(scale > 0.0)) throw Error(ErrorCode::InvalidArgument, "wrench space", "torque scale must be positive");
   std::vector<Wrench> out;
   out.reserve(contacts.size() * static_cast<std::size_t>(m));
+  std::vector<Vec3> edges;
   for (const auto& c : contacts) {
     if (!c.point.allFinite() || !c.normal.allFinite() || !std::isfinite(c.mu) || c.mu < 0.0 || c.normal.norm() < 1e-12)
       throw Error(ErrorCode::InvalidArgument, "wrench space", "a contact has a non-finite point, a zero normal or μ < 0");
-    const Vec3 n = -c.normal.normalized();  // the force the hand applies points into the object
-    const Vec3 t1 = (std::abs(n.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY()).cross(n).normalized();
-    const Vec3 t2 = n.cross(t1);
-    const int edges = c.mu == 0.0 ? 1 : m;  // frictionless: the normal force only
-    for (int k = 0; k < edges; ++k) {
-      const double a = 2.0 * std::numbers::pi * k / m;
-      const Vec3 f = n + c.mu * (std::cos(a) * t1 + std::sin(a) * t2);
+    edges.clear();
+    // The force the hand applies points into the object; frictionless: the normal force only.
+    frictionConeEdges(-c.normal.normalized(), c.mu, c.mu == 0.0 ? 1 : m, edges);
+    for (const Vec3& f : edges) {
       Wrench w;
       w.head<3>() = f;
       w.tail<3>() = (c.point - center).cross(f) / scale;

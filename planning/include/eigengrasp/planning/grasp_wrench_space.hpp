@@ -28,6 +28,10 @@ struct GraspQuality {
   std::string note;            ///< why the hull was not built (too few wrenches, flat input), if so
 };
 
+/// The m edges of a linearised Coulomb cone around the unit force direction `n`: n + μ(cos aₖ t₁ + sin aₖ t₂),
+/// aₖ = 2πk/m, with (t₁, t₂) a fixed tangent basis of n. Appends to `out`.
+void frictionConeEdges(const Vec3& n, double mu, int m, std::vector<Vec3>& out);
+
 /// Builds the primitive wrenches: each contact's friction cone with `cone_edges` edges, unit normal force,
 /// torques about `center` divided by `torque_scale` (GraspIt!: the object's max radius).
 std::vector<Wrench> contactWrenches(const std::vector<WrenchContact>& contacts, int cone_edges, const Vec3& center,

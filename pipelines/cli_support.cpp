@@ -1,0 +1,22 @@
+#include "cli_support.hpp"
+
+#include "eigengrasp/core/primitives.hpp"
+#include "eigengrasp/core/renderer.hpp"
+
+namespace eigengrasp::cli {
+
+nlohmann::json vec(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+nlohmann::json vec(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+
+void renderGrasp(const HandModel& hand, const HandState& state, std::shared_ptr<const Mesh> object,
+                 const std::vector<GraspContact>& contacts, const std::string& path, int tile_size) {
+  HandScene picture = HandScene::build(hand, std::move(object), Transform::Identity(), true);
+  // Contacts as red dots, 4 mm across, so a person sees where the hand touches.
+  const auto dot = std::make_shared<const Mesh>(makeSphere(0.002, 8, 12));
+  for (const auto& c : contacts)
+    picture.scene.setColor(picture.scene.addBody(dot, makeTransform(c.point, Mat3::Identity()), "contact"), Vec3(0.9, 0.1, 0.1));
+  picture.update(state);
+  savePng(renderViews(picture.scene, standardViews(picture.scene.bounds(), tile_size)), path);
+}
+
+}  // namespace eigengrasp::cli
