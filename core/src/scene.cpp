@@ -26,7 +26,26 @@ struct Body {
   Vec3 sphere_center{Vec3::Zero()};  // bounding sphere, local frame
   double sphere_radius = 0.0;
   double scale = 1.0;  // bounds diagonal, for relative tolerances
+  Vec3 box_min{Vec3::Zero()}, box_max{Vec3::Zero()};  // axis-aligned bounds, local frame
 };
+
+// Does the segment a→b meet the box (slab test)? Used to skip edges before casting them.
+bool segmentMeetsBox(const Vec3& a, const Vec3& b, const Vec3& lo, const Vec3& hi) {
+  double t0 = 0.0, t1 = 1.0;
+  const Vec3 d = b - a;
+  for (int k = 0; k < 3; ++k) {
+    if (std::abs(d[k]) < 1e-300) {
+      if (a[k] < lo[k] || a[k] > hi[k]) return false;
+      continue;
+    }
+    double ta = (lo[k] - a[k]) / d[k], tb = (hi[k] - a[k]) / d[k];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+    if (t0 > t1) return false;
+  }
+  return true;
+}
 
 // What a point query does in the callback: find the nearest triangle, or collect all within the radius.
 struct PointQueryContext {
@@ -201,12 +220,15 @@ struct Scene::Impl {
     return inside >= 2;
   }
 
-  // Counts edges of `from` (triangles near `into`) that cross the surface of `into`.
-  int crossingEdges(const Posed& from, const Posed& into, std::vector<int>& candidate_vertices) const {
+  // Counts edges of `from` (triangles near `into`) that cross the surface of `into`; with `first_only`,
+  // stops at the first. An edge that misses `into`'s bounding box (slightly grown) cannot cross it.
+  int crossingEdges(const Posed& from, const Posed& into, std::vector<int>& candidate_vertices, bool first_only) const {
     const Transform T_into_from = into.T_bw * from.T_wb;
     const Vec3 c_from = from.T_bw * (into.T_wb * into.b.sphere_center);
     const std::vector<int> tris = trianglesNear(from.b, c_from, into.b.sphere_radius);
     const auto& v = from.b.mesh->vertices();
+    const Vec3 grow = Vec3::Constant(1e-6 * into.b.scale);
+    const Vec3 lo = into.b.box_min - grow, hi = into.b.box_max + grow;
     int count = 0;
     for (int t : tris) {
       const auto& f = from.b.mesh->faces()[t];
@@ -214,7 +236,12 @@ struct Scene::Impl {
         const int i = f[k], j = f[(k + 1) % 3];
         candidate_vertices.push_back(i);
         if (i > j && from.b.closed) continue;  // in a closed mesh each edge appears twice: test once
-        if (occludedLocal(into.b, T_into_from * v[i], T_into_from * v[j])) ++count;
+        const Vec3 a = T_into_from * v[i], b = T_into_from * v[j];
+        if (!segmentMeetsBox(a, b, lo, hi)) continue;
+        if (occludedLocal(into.b, a, b)) {
+          ++count;
+          if (first_only) return count;
+        }
       }
     }
     return count;
@@ -255,6 +282,8 @@ int Scene::addBody(std::shared_ptr<const Mesh> mesh, const Transform& T_world_bo
   for (const auto& p : b.mesh->vertices()) b.sphere_radius = std::max(b.sphere_radius, (p - b.sphere_center).norm());
   b.sphere_radius *= 1.0 + 1e-9;
   b.scale = std::max(bb.size().norm(), 1e-9);
+  b.box_min = bb.min;
+  b.box_max = bb.max;
 
   RTCGeometry geom = rtcNewGeometry(m.device, RTC_GEOMETRY_TYPE_TRIANGLE);
   auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
@@ -504,7 +533,14 @@ CollisionResult Scene::Impl::collide(const Posed& A, const Posed& B, bool with_d
     near_a = allVertices(A.b);
     near_b = allVertices(B.b);
   } else {
-    out.crossing_edges = crossingEdges(A, B, near_a) + crossingEdges(B, A, near_b);
+    // Without the depth, the first crossing edge decides; the smaller body's edges go first.
+    const bool a_first = A.b.mesh->numFaces() <= B.b.mesh->numFaces();
+    const Posed& P = a_first ? A : B;
+    const Posed& Q = a_first ? B : A;
+    std::vector<int>& near_p = a_first ? near_a : near_b;
+    std::vector<int>& near_q = a_first ? near_b : near_a;
+    out.crossing_edges = crossingEdges(P, Q, near_p, !with_depth);
+    if (with_depth || out.crossing_edges == 0) out.crossing_edges += crossingEdges(Q, P, near_q, !with_depth);
     out.colliding = out.crossing_edges > 0;
     if (!out.colliding) {
       // No surfaces cross: either apart, or one body wholly inside the other.

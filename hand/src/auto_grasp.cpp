@@ -83,6 +83,67 @@ double measurePenetration(const HandState& state, const HandScene& hs) {
 
 }  // namespace
 
+int penetratingLink(const HandState& state, const HandScene& hand_scene, int* distance_queries) {
+  // Exact: a link whose samples all lie outside and farther than its cover radius cannot cross the
+  // surface; any other link gets Scene::collide.
+  const HandModel& hand = state.model();
+  const Scene& scene = hand_scene.scene;
+  const int object = hand_scene.object;
+  int queries = 0;
+  int found = -1;
+  for (int l = 0; l < static_cast<int>(hand.tree().links().size()) && found < 0; ++l) {
+    const int body = hand_scene.link_bodies[l];
+    if (body < 0) continue;
+    const LinkGeometry& g = hand.linkGeometry()[l];
+    const double cover = g.cover_radius;
+    const LinkDistance ld = linkGap(g, state.T_world_link(l), scene, object, 1.01 * cover + 1e-9, cover, queries);
+    if (ld.gap > cover && !g.samples.empty() && !scene.contains(object, state.T_world_link(l) * g.samples[0])) continue;
+    if (scene.collide(body, state.T_world_link(l), object, false).colliding) found = l;
+  }
+  if (distance_queries) *distance_queries += queries;
+  return found;
+}
+
+ApproachResult approachToContact(HandState& state, const HandScene& hand_scene, double max_distance, double contact_distance) {
+  if (!(max_distance >= 0.0) || !(contact_distance > 0.0))
+    throw Error(ErrorCode::InvalidArgument, "approach", "max_distance must be ≥ 0 and contact_distance positive");
+  const HandModel& hand = state.model();
+  const Scene& scene = hand_scene.scene;
+  const int object = hand_scene.object;
+  const int nl = static_cast<int>(hand.tree().links().size());
+  const Transform T_start = state.T_world_palm();
+  const Vec3 dir = (T_start * hand.T_palm_approach()).linear().col(2);
+  ApproachResult r;
+  // Conservative advancement of a rigid translation: every point moves at unit speed, so a link's gap
+  // is also the distance it may travel untouched. Only links whose allowance ran out are queried again.
+  std::vector<double> allowance(static_cast<std::size_t>(nl), 0.0);
+  for (int it = 0; it < 200; ++it) {
+    const double remaining = max_distance - r.distance;
+    double step = remaining;
+    for (int l = 0; l < nl; ++l) {
+      const LinkGeometry& g = hand.linkGeometry()[l];
+      if (g.samples.empty()) continue;
+      if (allowance[l] <= 0.0) {
+        const LinkDistance ld = linkGap(g, state.T_world_link(l), scene, object, remaining + contact_distance, contact_distance,
+                                        r.distance_queries);
+        if (ld.gap <= contact_distance) {
+          r.touched = true;
+          r.link = l;
+          return r;
+        }
+        allowance[l] = ld.gap - 0.5 * contact_distance;
+      }
+      step = std::min(step, allowance[l]);
+    }
+    if (step <= 0.0) break;
+    r.distance += step;
+    for (auto& a : allowance) a -= step;
+    state.setPalmPose(Transform(Eigen::Translation3d(r.distance * dir)) * T_start);
+    if (r.distance >= max_distance) break;
+  }
+  return r;
+}
+
 AutoGraspResult autoGrasp(HandState& state, const HandScene& hand_scene, const AutoGraspOptions& opt) {
   const Scene& scene = hand_scene.scene;
   const int object = hand_scene.object;
@@ -112,20 +173,14 @@ AutoGraspResult autoGrasp(HandState& state, const HandScene& hand_scene, const A
     return false;
   };
 
-  // Refuse to close a hand that already penetrates the object. Exact: a link whose samples all lie outside
-  // and farther than its cover radius cannot cross the surface; any other link gets Scene::collide.
-  for (int l = 0; l < nl; ++l) {
-    const int body = hand_scene.link_bodies[l];
-    if (body < 0) continue;
-    const LinkGeometry& g = hand.linkGeometry()[l];
-    const double cover = g.cover_radius;
-    const LinkDistance ld = linkGap(g, state.T_world_link(l), scene, object, 1.01 * cover + 1e-9, cover, result.distance_queries);
-    if (ld.gap > cover && !g.samples.empty() && !scene.contains(object, state.T_world_link(l) * g.samples[0])) continue;
-    if (scene.collide(body, state.T_world_link(l), object, false).colliding) {
+  // Refuse to close a hand that already penetrates the object.
+  if (opt.check_start) {
+    const int l = penetratingLink(state, hand_scene, &result.distance_queries);
+    if (l >= 0) {
       result.status = AutoGraspStatus::StartsInCollision;
       result.reason = "link '" + tree.links()[l].name + "' penetrates the object";
       if (opt.measure_penetration) {  // the depth costs more than the test: only when asked for
-        result.max_penetration = scene.collide(body, state.T_world_link(l), object).penetration_depth;
+        result.max_penetration = scene.collide(hand_scene.link_bodies[l], state.T_world_link(l), object).penetration_depth;
         result.reason += " by " + std::to_string(result.max_penetration) + " m";
       }
       return result;

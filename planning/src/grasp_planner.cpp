@@ -162,33 +162,42 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
       // Close the pre-grasp to contact and test the real contacts for force closure.
       HandState grasp = state;  // already at the accepted values (energy_of set it)
       const Eigen::VectorXd pre = hand.postureOf(grasp.configuration());
-      AutoGraspResult closed = autoGrasp(grasp, hs, options_.auto_grasp);
       // Low contact energy puts the fingers on the surface, often a hair inside it: back the hand off along
-      // its approach direction (GraspIt!'s approach-to-contact, in reverse) and close again.
+      // its approach direction (GraspIt!'s findInitialContact) until it is clear.
+      const Vec3 approach = (T_object_palm * hand.T_palm_approach()).linear().col(2);
       Transform T_object_palm_closed = T_object_palm;
-      for (double back : {0.004, 0.012}) {
-        if (closed.status != AutoGraspStatus::StartsInCollision) break;
-        const Vec3 approach = (T_object_palm * hand.T_palm_approach()).linear().col(2);
+      bool clear = false;
+      double back = 0.0;
+      for (double b : {0.0, 0.01, 0.025, 0.05}) {
+        back = b;
         T_object_palm_closed = Transform(Eigen::Translation3d(-back * approach)) * T_object_palm;
-        grasp = state;
         grasp.setPalmPose(T_object_palm_closed);
-        closed = autoGrasp(grasp, hs, options_.auto_grasp);
+        if ((clear = penetratingLink(grasp, hs) < 0)) break;
       }
-      if (closed.status == AutoGraspStatus::StartsInCollision) {
+      if (!clear) {
         colliding.fetch_add(1, std::memory_order_relaxed);
         continue;
       }
+      // Then move it in until it touches (GraspIt!'s approachToContact), so the palm joins the grasp, and close.
+      if (options_.approach_distance > 0.0) {
+        approachToContact(grasp, hs, back + options_.approach_distance, options_.auto_grasp.contact_distance);
+        T_object_palm_closed = grasp.T_world_palm();
+      }
+      AutoGraspOptions close_options = options_.auto_grasp;
+      close_options.check_start = false;  // checked above; the approach keeps it clear
+      AutoGraspResult closed = autoGrasp(grasp, hs, close_options);
       if (closed.status != AutoGraspStatus::Closed || closed.contacts.size() < 2) {
         open.fetch_add(1, std::memory_order_relaxed);
         continue;
       }
       std::vector<WrenchContact> wc;
       for (const auto& c : closed.contacts) wc.push_back({c.point, c.normal, c.mu});
-      const GraspQuality q = evaluateGrasp(wc, options_.cone_edges, impl_->center, impl_->max_radius);
-      if (!q.force_closure) {
+      const std::vector<Wrench> wrenches = contactWrenches(wc, options_.cone_edges, impl_->center, impl_->max_radius);
+      if (!formClosure(wrenches)) {  // the fast LP test; the ε hull only for grasps that pass it
         open.fetch_add(1, std::memory_order_relaxed);
         continue;
       }
+      const double found_at = seconds();
       // Distinct from every published grasp? (Concurrent finds are deduplicated at the end.)
       const int n = std::min(published.load(std::memory_order_acquire), capacity);
       bool same = false;
@@ -196,6 +205,11 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
         same = slots[static_cast<std::size_t>(i)].ready.load(std::memory_order_acquire) &&
                distance(slots[static_cast<std::size_t>(i)].grasp.T_object_palm, T_object_palm_closed) < options_.distinct;
       if (same) continue;
+      const GraspQuality q = epsilonQuality(wrenches);
+      if (!q.force_closure) {  // qhull disagrees with the LP only on the edge of closure: not kept
+        open.fetch_add(1, std::memory_order_relaxed);
+        continue;
+      }
       const int slot = reserved.fetch_add(1);
       if (slot >= capacity) {
         stop.store(true);
@@ -209,7 +223,8 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
       g.contacts = closed.contacts;
       g.quality = q;
       g.energy = e;
-      g.time_found = seconds();
+      g.time_found = found_at;
+      g.time_evaluated = seconds();
       g.values = values;
       g.chain = id;
       g.target_distance.assign(vars.size(), std::numeric_limits<double>::quiet_NaN());

@@ -48,7 +48,9 @@ struct CollisionResult {
   /// Largest distance from a vertex of one body that lies inside the other (closed) body to that
   /// body's surface, metres; 0 when only the surfaces cross without an enclosed vertex.
   double penetration_depth = 0.0;
-  int crossing_edges = 0;  ///< edges of one body that cross a triangle of the other
+  /// Edges of one body that cross a triangle of the other: all of them when the depth is asked for,
+  /// else at least one when colliding (the test stops at the first).
+  int crossing_edges = 0;
 };
 
 class Scene {

@@ -32,6 +32,9 @@ struct AutoGraspOptions {
   /// Measure the final penetration exactly (AutoGraspResult::max_penetration); costs about one
   /// Scene::collide per link, so planners that close thousands of times leave it off.
   bool measure_penetration = false;
+  /// Refuse a hand that already penetrates the object (penetratingLink). Callers that have just checked
+  /// it, or moved the hand there by approachToContact from a checked pose, may skip it.
+  bool check_start = true;
 };
 
 struct AutoGraspResult {
@@ -46,6 +49,23 @@ struct AutoGraspResult {
   /// surface samples, so this reports how well it did, m. −1 when not measured.
   double max_penetration = -1.0;
 };
+
+/// The first link whose collision mesh penetrates the object, or −1. Exact (Scene::collide), but only
+/// for links whose surface samples come within their cover radius of the object.
+int penetratingLink(const HandState& state, const HandScene& scene, int* distance_queries = nullptr);
+
+struct ApproachResult {
+  bool touched = false;   ///< a link came within the contact distance
+  int link = -1;          ///< the link that touched first
+  double distance = 0.0;  ///< how far the palm moved along its approach direction, m
+  int distance_queries = 0;
+};
+
+/// Moves the whole hand along its approach direction (the approach frame's z axis) until a link comes
+/// within `contact_distance` of the object or the palm has moved `max_distance` (GraspIt!'s
+/// approachToContact). Conservative advancement on the links' surface samples: the hand is not driven
+/// into the object, provided it starts outside it. On return `state` holds the final palm pose.
+ApproachResult approachToContact(HandState& state, const HandScene& scene, double max_distance, double contact_distance = 0.002);
 
 /// Closes the hand from its current configuration along the model's closing direction until each
 /// moving link touches the object of `scene` or its joints reach their limits. `scene` must hold the

@@ -24,6 +24,7 @@ struct PlannerOptions {
   double contact_candidate_mm = 12.0;   ///< with the contact energy: states below this go to auto-grasp
   int max_grasps = 20;                  ///< distinct grasps kept
   double distinct = 0.2;                ///< GraspIt!'s state distance below which two grasps are the same
+  double approach_distance = 0.03;      ///< before closing, the hand moves in along its approach until it touches, up to this, m
   int cone_edges = 8;                   ///< friction cone edges in the wrench space
   std::uint64_t seed = 1;
   AutoGraspOptions auto_grasp;
@@ -47,7 +48,8 @@ struct PlannedGrasp {
   std::vector<GraspContact> contacts;
   GraspQuality quality;                            ///< ε and volume of the contacts' wrench space
   double energy = 0.0;                             ///< search energy of the pre-grasp
-  double time_found = 0.0;                         ///< s since plan() started
+  double time_found = 0.0;                         ///< s since plan() started, when form closure was established
+  double time_evaluated = 0.0;                     ///< s since plan() started, when ε and volume were known
   std::vector<double> values;                      ///< the search variables
   std::vector<double> target_distance;             ///< |value − target| / range per variable; NaN without target
   int chain = 0;
