@@ -72,6 +72,42 @@ LinkDistance linkGap(const LinkGeometry& g, const Transform& T_world_link, const
   return out;
 }
 
+// The contacts of a link that touches: its samples within `within` of the object, each taken to its
+// closest object point, merged when closer than `merge` (the nearest sample of a group speaks for it), at
+// most kMaxContactsPerLink of them, nearest first. GraspIt! likewise reports a contact per touching
+// triangle pair, so a phalanx lying along a surface resists torques about it.
+constexpr std::size_t kMaxContactsPerLink = 4;
+
+std::vector<GraspContact> linkContacts(const LinkGeometry& g, const Transform& T_world_link, const Scene& scene, int object,
+                                       double within, double merge, int link, double mu, int& queries) {
+  std::vector<std::pair<double, ClosestPoint>> found;
+  for (std::size_t k = 0; k + 1 < g.cluster_begin.size(); ++k) {
+    ++queries;
+    if (!scene.anyWithin(T_world_link * g.cluster_center[k], object, g.cluster_radius[k] + within)) continue;
+    for (int i = g.cluster_begin[k]; i < g.cluster_begin[k + 1]; ++i) {
+      const Vec3 p = T_world_link * g.samples[i];
+      ++queries;
+      const ClosestPoint cp = scene.closestPoint(p, object, within);
+      if (cp.found) found.emplace_back((p - cp.point).dot(cp.normal) < 0.0 ? -cp.distance : cp.distance, cp);
+    }
+  }
+  std::sort(found.begin(), found.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<GraspContact> out;
+  for (const auto& [d, cp] : found) {
+    const bool merged = std::any_of(out.begin(), out.end(), [&](const GraspContact& c) { return (c.point - cp.point).norm() < merge; });
+    if (merged) continue;
+    GraspContact c;
+    c.link = link;
+    c.point = cp.point;
+    c.normal = cp.normal;
+    c.distance = std::max(d, 0.0);
+    c.mu = mu;
+    out.push_back(c);
+    if (out.size() == kMaxContactsPerLink) break;
+  }
+  return out;
+}
+
 double measurePenetration(const HandState& state, const HandScene& hs) {
   double depth = 0.0;
   for (std::size_t l = 0; l < hs.link_bodies.size(); ++l) {
@@ -129,17 +165,28 @@ ApproachResult approachToContact(HandState& state, const HandScene& hand_scene, 
         if (ld.gap <= contact_distance) {
           r.touched = true;
           r.link = l;
-          return r;
+          break;
         }
         allowance[l] = ld.gap - 0.5 * contact_distance;
       }
       step = std::min(step, allowance[l]);
     }
-    if (step <= 0.0) break;
+    if (r.touched || step <= 0.0) break;
     r.distance += step;
     for (auto& a : allowance) a -= step;
     state.setPalmPose(Transform(Eigen::Translation3d(r.distance * dir)) * T_start);
     if (r.distance >= max_distance) break;
+  }
+  // The samples stand for the surface to within their cover radius: make sure, exactly, that the hand did
+  // not pass into the object between them, backing off by the contact distance a few times if it did.
+  for (int back = 0; back < 5 && r.distance > 0.0; ++back) {
+    if (penetratingLink(state, hand_scene, &r.distance_queries) < 0) return r;
+    r.distance = std::max(0.0, r.distance - contact_distance);
+    state.setPalmPose(Transform(Eigen::Translation3d(r.distance * dir)) * T_start);
+  }
+  if (r.distance > 0.0 && penetratingLink(state, hand_scene, &r.distance_queries) >= 0) {
+    r.distance = 0.0;
+    state.setPalmPose(T_start);
   }
   return r;
 }
@@ -241,13 +288,18 @@ AutoGraspResult autoGrasp(HandState& state, const HandScene& hand_scene, const A
                                         opt.contact_distance, result.distance_queries);
         if (ld.gap <= opt.contact_distance) {
           touching[l] = true;
-          GraspContact contact;
-          contact.link = l;
-          contact.point = ld.closest.point;
-          contact.normal = ld.closest.normal;
-          contact.distance = std::max(ld.gap, 0.0);
-          contact.mu = friction(l);
-          result.contacts.push_back(contact);
+          std::vector<GraspContact> cs = linkContacts(g, state.T_world_link(l), scene, object, opt.contact_distance,
+                                                      opt.contact_merge_distance, l, friction(l), result.distance_queries);
+          if (cs.empty()) {  // the closest sample sat exactly on the band's edge: it alone
+            GraspContact contact;
+            contact.link = l;
+            contact.point = ld.closest.point;
+            contact.normal = ld.closest.normal;
+            contact.distance = std::max(ld.gap, 0.0);
+            contact.mu = friction(l);
+            cs.push_back(contact);
+          }
+          result.contacts.insert(result.contacts.end(), cs.begin(), cs.end());
           for (int d : tree.dofsMovingLink(l)) active[d] = false;  // GraspIt!: a touching link stops its chain
           continue;
         }

@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -81,6 +82,86 @@ std::shared_ptr<const Mesh> merge(const std::vector<Geometry>& shapes) {
   return std::make_shared<const Mesh>(Mesh(std::move(vertices), std::move(faces)));  // derived quantities once
 }
 
+// Points on a surface: every triangle is split at the midpoint of its longest edge until no edge is longer
+// than the spacing; the pieces' corners are the points. The spacing starts at 2 mm (the contact distance)
+// and grows until the points number at most kMaxDensePoints (or the mesh's own edges are shorter).
+constexpr std::size_t kMaxDensePoints = 4000;
+
+struct SurfaceSamples {
+  std::vector<Vec3> points;
+  double piece_edge = 0.0;  // longest edge of any piece: every surface point is this close to a point
+};
+
+SurfaceSamples sampleSurface(const Mesh& mesh) {
+  const auto& v = mesh.vertices();
+  double longest = 0.0;
+  for (const auto& f : mesh.faces())
+    for (int k = 0; k < 3; ++k) longest = std::max(longest, (v[f[k]] - v[f[(k + 1) % 3]]).norm());
+  SurfaceSamples out;
+  for (double h = 0.002;; h *= 1.5) {
+    const double spacing = std::min(h, longest);
+    out.points.clear();
+    out.piece_edge = 0.0;
+    std::vector<std::array<Vec3, 3>> stack;
+    bool too_many = false;
+    for (const auto& f : mesh.faces()) {
+      stack.push_back({v[f[0]], v[f[1]], v[f[2]]});
+      while (!stack.empty() && !too_many) {
+        const std::array<Vec3, 3> t = stack.back();
+        stack.pop_back();
+        int e = 0;
+        double len = 0.0;
+        for (int k = 0; k < 3; ++k) {
+          const double l = (t[k] - t[(k + 1) % 3]).norm();
+          if (l > len) len = l, e = k;
+        }
+        if (len <= spacing * (1.0 + 1e-9)) {
+          out.points.insert(out.points.end(), t.begin(), t.end());
+          out.piece_edge = std::max(out.piece_edge, len);
+          too_many = out.points.size() > 6 * kMaxDensePoints && spacing < longest;
+          continue;
+        }
+        const Vec3 m = 0.5 * (t[e] + t[(e + 1) % 3]);
+        const Vec3& opposite = t[(e + 2) % 3];
+        stack.push_back({t[e], m, opposite});
+        stack.push_back({m, t[(e + 1) % 3], opposite});
+      }
+      if (too_many) break;
+    }
+    if (too_many) continue;
+    // Shared corners appear once per piece: keep one of each (on a 0.1 µm grid, as a midpoint computed
+    // from either side of a shared edge can differ by rounding).
+    using Key = std::array<long long, 3>;
+    std::vector<std::pair<Key, Vec3>> keyed;
+    keyed.reserve(out.points.size());
+    for (const auto& p : out.points)
+      keyed.push_back({Key{std::llround(p.x() * 1e7), std::llround(p.y() * 1e7), std::llround(p.z() * 1e7)}, p});
+    std::sort(keyed.begin(), keyed.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    out.points.clear();
+    for (std::size_t i = 0; i < keyed.size(); ++i)
+      if (i == 0 || keyed[i].first != keyed[i - 1].first) out.points.push_back(keyed[i].second);
+    if (out.points.size() <= kMaxDensePoints || spacing >= longest) return out;
+  }
+}
+
+// At most n of the points, spread evenly (farthest-point sampling from the first point; deterministic).
+std::vector<Vec3> farthestPointSubset(const std::vector<Vec3>& points, std::size_t n) {
+  if (points.size() <= n) return points;
+  std::vector<Vec3> out;
+  std::vector<double> d(points.size(), std::numeric_limits<double>::infinity());
+  std::size_t next = 0;
+  while (out.size() < n) {
+    const Vec3 current = points[next];
+    out.push_back(current);
+    double best = -1.0;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      d[i] = std::min(d[i], (points[i] - current).squaredNorm());
+      if (d[i] > best) best = d[i], next = i;
+    }
+  }
+  return out;
+}
+
 LinkGeometry buildLinkGeometry(const Link& link) {
   LinkGeometry g;
   g.collision = merge(link.collisions.empty() ? link.visuals : link.collisions);
@@ -88,8 +169,8 @@ LinkGeometry buildLinkGeometry(const Link& link) {
   if (!link.visuals.empty()) g.visual_rgb = link.visuals.front().rgb;
   if (!g.collision) return g;
   const auto& v = g.collision->vertices();
-  const std::size_t stride = std::max<std::size_t>(1, (v.size() + kMaxSamplesPerLink - 1) / kMaxSamplesPerLink);
-  for (std::size_t i = 0; i < v.size(); i += stride) g.samples.push_back(v[i]);
+  const SurfaceSamples dense = sampleSurface(*g.collision);
+  g.samples = farthestPointSubset(dense.points, kMaxSamplesPerLink);
   const Bounds b = g.collision->bounds();
   g.sphere_center = b.center();
   for (const auto& p : v) g.sphere_radius = std::max(g.sphere_radius, (p - g.sphere_center).norm());
@@ -110,15 +191,15 @@ LinkGeometry buildLinkGeometry(const Link& link) {
     g.cluster_begin.push_back(static_cast<int>(start));
   }
   g.cluster_begin.push_back(static_cast<int>(g.samples.size()));
-  double farthest = 0.0, longest = 0.0;
-  for (const auto& p : v) {
+  // Every surface point lies within its piece's longest edge of a dense point, and every dense point
+  // within `farthest` of a sample.
+  double farthest = 0.0;
+  for (const auto& p : dense.points) {
     double nearest = std::numeric_limits<double>::infinity();
-    for (const auto& s : g.samples) nearest = std::min(nearest, (p - s).norm());
+    for (const auto& q : g.samples) nearest = std::min(nearest, (p - q).norm());
     farthest = std::max(farthest, nearest);
   }
-  for (const auto& f : g.collision->faces())
-    for (int k = 0; k < 3; ++k) longest = std::max(longest, (v[f[k]] - v[f[(k + 1) % 3]]).norm());
-  g.cover_radius = farthest + longest;
+  g.cover_radius = farthest + dense.piece_edge;
   return g;
 }
 

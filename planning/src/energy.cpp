@@ -117,12 +117,20 @@ bool GraspEnergy::legal(const HandState& state) const {
     }
     for (std::size_t k = 0; k + 1 < g.cluster_begin.size(); ++k) {
       const Vec3 cc = T * g.cluster_center[k];
-      if (!scene_->anyWithin(cc, object_, g.cluster_radius[k])) {
+      const ClosestPoint cpc = scene_->closestPoint(cc, object_, g.cluster_radius[k]);
+      if (!cpc.found) {
         if (inside(cc, g.cluster_radius[k])) return false;
         continue;
       }
+      // The surface passes through the cluster's ball. A sample on the same side as the centre (no
+      // crossing on the segment between them) shares its side; the others get their own closest face.
+      const bool centre_inside = (cc - cpc.point).dot(cpc.normal) < 0.0;
       for (int i = g.cluster_begin[k]; i < g.cluster_begin[k + 1]; ++i) {
         const Vec3 p = T * g.samples[static_cast<std::size_t>(i)];
+        if (!scene_->segmentHits(cc, p, object_)) {
+          if (centre_inside) return false;
+          continue;
+        }
         const ClosestPoint cp = scene_->closestPoint(p, object_, g.cluster_radius[k] * 2.0 + 1e-3);
         if (cp.found && (p - cp.point).dot(cp.normal) < 0.0) return false;
       }

@@ -129,3 +129,73 @@ TEST(AutoGrasp, every_shipped_hand_closes_on_the_soup_can) {
     EXPECT_GE(r.contacts.size(), 1u) << c.hand;
   }
 }
+
+namespace {
+// Smallest exact gap between any link's collision mesh and the object (negative: they collide).
+bool anyLinkCollides(const HandBeforeObject& s) {
+  for (std::size_t l = 0; l < s.hs.link_bodies.size(); ++l)
+    if (s.hs.link_bodies[l] >= 0 &&
+        s.hs.scene.collide(s.hs.link_bodies[l], s.state.T_world_link(static_cast<int>(l)), s.hs.object, false).colliding)
+      return true;
+  return false;
+}
+}  // namespace
+
+TEST(ApproachToContact, moves_along_the_approach_until_a_link_touches_without_penetrating) {
+  for (const char* hand : {"human20", "barrett", "panda_gripper"}) {
+    HandBeforeObject s(hand, "soup_can");
+    s.state.setPosture(s.hand.openPosture());
+    double standoff = 0.0;  // the open fingers reach past the approach point: start where the hand is clear
+    do s.placeBefore(standoff += 0.01);
+    while (penetratingLink(s.state, s.hs) >= 0 && standoff < 0.3);
+    const Transform T0 = s.state.T_world_palm();
+    ASSERT_FALSE(anyLinkCollides(s)) << hand;
+    const ApproachResult r = approachToContact(s.state, s.hs, 0.1);
+    ASSERT_TRUE(r.touched) << hand;
+    ASSERT_GE(r.link, 0);
+    // Moved along +y (the approach) only, by less than the standoff plus the fingers' reach.
+    const Vec3 moved = s.state.T_world_palm().translation() - T0.translation();
+    EXPECT_NEAR(moved.norm(), r.distance, 1e-9) << hand;
+    EXPECT_GT(moved.y(), 0.0) << hand;
+    EXPECT_NEAR(moved.normalized().y(), 1.0, 1e-9) << hand;
+    EXPECT_TRUE(s.state.T_world_palm().linear().isApprox(T0.linear(), 1e-12));
+    EXPECT_FALSE(anyLinkCollides(s)) << hand;
+    EXPECT_EQ(penetratingLink(s.state, s.hs), -1) << hand;
+    // It stopped at the first touch, not before: a few millimetres more and the hand collides.
+    s.state.setPalmPose(Transform(Eigen::Translation3d(0.006 * Vec3::UnitY())) * s.state.T_world_palm());
+    EXPECT_TRUE(anyLinkCollides(s)) << hand;
+  }
+}
+
+TEST(ApproachToContact, stops_at_its_distance_when_nothing_is_touched) {
+  HandBeforeObject s("human20", "soup_can");
+  s.state.setPosture(s.hand.openPosture());
+  s.placeBefore(0.1);
+  const Transform T0 = s.state.T_world_palm();
+  const ApproachResult full = approachToContact(s.state, s.hs, 0.2);
+  ASSERT_TRUE(full.touched);
+  s.state.setPalmPose(T0);
+  const ApproachResult r = approachToContact(s.state, s.hs, 0.5 * full.distance);
+  EXPECT_FALSE(r.touched);
+  EXPECT_EQ(r.link, -1);
+  EXPECT_NEAR(r.distance, 0.5 * full.distance, 1e-12);
+  EXPECT_THROW(approachToContact(s.state, s.hs, -1.0), Error);
+}
+
+TEST(PenetratingLink, agrees_with_exact_collision_along_an_approach) {
+  // Slide the open hand through the can in 2 mm steps: the cheap certificate plus exact test must give
+  // the same verdict as colliding every link exactly.
+  HandBeforeObject s("human20", "soup_can");
+  s.state.setPosture(s.hand.openPosture());
+  s.placeBefore(0.05);
+  const Transform T0 = s.state.T_world_palm();
+  int colliding = 0;
+  for (int k = 0; k < 60; ++k) {
+    s.state.setPalmPose(Transform(Eigen::Translation3d(0.002 * k * Vec3::UnitY())) * T0);
+    const bool exact = anyLinkCollides(s);
+    colliding += exact;
+    EXPECT_EQ(penetratingLink(s.state, s.hs) >= 0, exact) << "step " << k;
+  }
+  EXPECT_GT(colliding, 10);
+  EXPECT_LT(colliding, 60);
+}

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <random>
 #include <regex>
 
 #include "eigengrasp/core/error.hpp"
@@ -181,4 +182,36 @@ TEST(HandModel, nan_amplitudes_and_wrong_sizes_are_rejected) {
   EXPECT_THROW(state.setAmplitudes(Eigen::Vector2d(std::nan(""), 0.0)), Error);
   EXPECT_THROW(state.setAmplitudes(Eigen::Vector3d::Zero()), Error);
   EXPECT_THROW(state.setPosture(Eigen::VectorXd::Zero(3)), Error);
+}
+
+TEST(LinkGeometry, every_surface_point_lies_within_the_cover_radius_of_a_sample) {
+  // Random points on every link's collision surface (area-weighted triangles, uniform barycentrics): each
+  // must be within cover_radius of a sample, the bound the legality and closing tests rely on.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (const char* name : {"human20", "monkey20", "shadow", "barrett", "panda_gripper"}) {
+    const HandModel hand = HandModel::load(handFile(name));
+    for (std::size_t l = 0; l < hand.linkGeometry().size(); ++l) {
+      const LinkGeometry& g = hand.linkGeometry()[l];
+      if (!g.collision) continue;
+      ASSERT_FALSE(g.samples.empty());
+      EXPECT_LE(g.samples.size(), 160u);
+      EXPECT_EQ(g.cluster_begin.back(), static_cast<int>(g.samples.size()));
+      const auto& v = g.collision->vertices();
+      const auto& f = g.collision->faces();
+      double worst = 0.0;
+      for (int k = 0; k < 300; ++k) {
+        const auto& t = f[static_cast<std::size_t>(u(rng) * static_cast<double>(f.size())) % f.size()];
+        double a = u(rng), b = u(rng);
+        if (a + b > 1.0) a = 1.0 - a, b = 1.0 - b;
+        const Vec3 p = v[t[0]] + a * (v[t[1]] - v[t[0]]) + b * (v[t[2]] - v[t[0]]);
+        double nearest = 1e9;
+        for (const auto& s : g.samples) nearest = std::min(nearest, (p - s).norm());
+        worst = std::max(worst, nearest);
+      }
+      EXPECT_LE(worst, g.cover_radius) << name << " link " << hand.tree().links()[l].name;
+      // The samples are spread over the surface: far tighter than the link's own size.
+      EXPECT_LT(g.cover_radius, 0.5 * g.sphere_radius + 0.01) << name << " link " << hand.tree().links()[l].name;
+    }
+  }
 }

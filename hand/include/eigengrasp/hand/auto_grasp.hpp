@@ -26,6 +26,9 @@ const char* toString(AutoGraspStatus status);
 
 struct AutoGraspOptions {
   double contact_distance = 0.002;  ///< a link touches when its gap falls below this, m
+  /// A touching link reports each of its surface samples within contact_distance as a contact, merging
+  /// those closer than this on the object (at most 4 per link), m.
+  double contact_merge_distance = 0.005;
   double max_step = 0.15;           ///< largest joint change per iteration, rad (or m for prismatic)
   int max_iterations = 400;
   double friction = 0.5;            ///< μ reported with each contact (virtual contacts carry their own)
@@ -40,7 +43,7 @@ struct AutoGraspOptions {
 struct AutoGraspResult {
   AutoGraspStatus status = AutoGraspStatus::Closed;
   std::string reason;
-  std::vector<GraspContact> contacts;  ///< one per touching link
+  std::vector<GraspContact> contacts;  ///< 1–4 per touching link (its samples within the contact distance)
   std::vector<bool> dof_at_limit;      ///< per tree DOF: stopped by its limit
   int iterations = 0;
   int distance_queries = 0;
@@ -63,8 +66,10 @@ struct ApproachResult {
 
 /// Moves the whole hand along its approach direction (the approach frame's z axis) until a link comes
 /// within `contact_distance` of the object or the palm has moved `max_distance` (GraspIt!'s
-/// approachToContact). Conservative advancement on the links' surface samples: the hand is not driven
-/// into the object, provided it starts outside it. On return `state` holds the final palm pose.
+/// approachToContact). Conservative advancement on the links' surface samples, then an exact check
+/// (penetratingLink) that backs the hand off by the contact distance, up to 5 times, or to its start if it
+/// passed into the object between samples: a hand that starts clear ends clear. On return `state` holds
+/// the final palm pose.
 ApproachResult approachToContact(HandState& state, const HandScene& scene, double max_distance, double contact_distance = 0.002);
 
 /// Closes the hand from its current configuration along the model's closing direction until each
