@@ -45,7 +45,9 @@ int main(int argc, char** argv) {
       if (fs::exists(e.path() / "google_16k/textured.obj")) objects.push_back(e.path().filename().string());
   std::sort(objects.begin(), objects.end());
   const HandModel hand = HandModel::load(std::string(EIGENGRASP_DATASETS_DIR) + "/hands/human20/hand.yaml");
-  std::printf("%-24s %-6s %5s %9s %9s %9s\n", "object", "sigma", "runs", "median_ms", "p95_ms", "success");
+  // steps and tried: medians over the runs of the annealing steps (both chains) and of the pre-grasps
+  // closed (auto-grasp) until the run stopped.
+  std::printf("%-24s %-6s %5s %9s %9s %9s %7s %6s\n", "object", "sigma", "runs", "median_ms", "p95_ms", "success", "steps", "tried");
   std::vector<double> all, by_sigma[3];
   int all_ok = 0, all_runs = 0, ok_sigma[3] = {0, 0, 0};
   for (const auto& name : objects) {
@@ -63,7 +65,7 @@ int main(int argc, char** argv) {
         for (std::size_t i = 0; i < ref.grasps[0].values.size(); ++i)
           targets.push_back({planner.searchSpace().variables()[i].name, ref.grasps[0].values[i], sigma});
       if (sigma >= 0.0 && targets.empty()) continue;
-      std::vector<double> times;
+      std::vector<double> times, steps, tried;
       int ok = 0;
       for (int r = 0; r < runs; ++r) {
         PlannerOptions run_options = o;
@@ -72,6 +74,8 @@ int main(int argc, char** argv) {
         const PlanResult res = p.plan(targets, TerminationCondition::timeBudget(budget) || TerminationCondition::solutions(1));
         const double t = res.grasps.empty() ? budget : res.grasps[0].time_found;
         if (!res.grasps.empty()) ++ok;
+        steps.push_back(static_cast<double>(res.steps));
+        tried.push_back(static_cast<double>(res.candidates));
         times.push_back(1e3 * t);  // failures count as the budget
       }
       all.insert(all.end(), times.begin(), times.end());
@@ -80,8 +84,8 @@ int main(int argc, char** argv) {
       ok_sigma[si] += ok;
       all_ok += ok;
       all_runs += runs;
-      std::printf("%-24s %-6s %5d %9.1f %9.1f %8.0f%%\n", name.c_str(), sigma < 0 ? "none" : (sigma == 0.5 ? "0.5" : "0.9"), runs,
-                  percentile(times, 0.5), percentile(times, 0.95), 100.0 * ok / runs);
+      std::printf("%-24s %-6s %5d %9.1f %9.1f %8.0f%% %7.0f %6.0f\n", name.c_str(), sigma < 0 ? "none" : (sigma == 0.5 ? "0.5" : "0.9"),
+                  runs, percentile(times, 0.5), percentile(times, 0.95), 100.0 * ok / runs, percentile(steps, 0.5), percentile(tried, 0.5));
       std::fflush(stdout);
     }
   }

@@ -70,7 +70,8 @@ double GraspEnergy::potentialQualityEnergy(const HandState& state, const Contact
   // GraspIt!: each virtual contact's friction cone, weighted by f(d, cosθ) = cos(3.14·d/50) + 1 when
   // cosθ ≥ 0.7 and d ≤ 50 mm; at least three weighted contacts build a 3-D force hull; E = −ε.
   const auto& vcs = hand_->contacts();
-  std::vector<Vec3> forces;
+  thread_local std::vector<Vec3> forces;  // reused: this runs every annealing step
+  forces.clear();
   int counted = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3 normal = state.contactNormal(static_cast<int>(i));
@@ -84,7 +85,7 @@ double GraspEnergy::potentialQualityEnergy(const HandState& state, const Contact
     for (std::size_t k = first; k < forces.size(); ++k) forces[k] *= f;
   }
   if (counted < 3 || !forceClosure(forces)) return 1.0;  // the LP first: the hull only for closed sets
-  const GraspQuality q = forceEpsilonQuality(forces);
+  const GraspQuality q = forceEpsilonQuality(forces, false);  // ε only
   return q.force_closure ? -q.epsilon : 1.0;
 }
 

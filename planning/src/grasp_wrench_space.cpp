@@ -48,18 +48,22 @@ namespace {
 
 // Phase-1 simplex with Bland's rule on A x = b, x ≥ 0 (b ≥ 0 after sign flips): feasible? Dense and small
 // (6 rows); the iteration cap is far above what Bland's rule needs and keeps it from ever looping.
-bool feasible(Eigen::MatrixXd A, Eigen::VectorXd b) {
+bool feasible(const Eigen::MatrixXd& A, const Eigen::VectorXd& b_in) {
   const Eigen::Index m = A.rows(), n = A.cols();
-  for (Eigen::Index i = 0; i < m; ++i)
-    if (b[i] < 0) A.row(i) *= -1.0, b[i] = -b[i];
-  // Tableau [A I | b], objective: minimise the sum of the artificials.
-  Eigen::MatrixXd T = Eigen::MatrixXd::Zero(m + 1, n + m + 1);
-  T.topLeftCorner(m, n) = A;
+  // Tableau [A I | b] with rows flipped so b ≥ 0, objective: minimise the sum of the artificials. Reused
+  // per thread (the potential-quality energy solves one per annealing step).
+  thread_local Eigen::MatrixXd T;
+  T.setZero(m + 1, n + m + 1);
+  for (Eigen::Index i = 0; i < m; ++i) {
+    const double sign = b_in[i] < 0 ? -1.0 : 1.0;
+    T.row(i).head(n) = sign * A.row(i);
+    T(i, n + m) = sign * b_in[i];
+  }
   T.block(0, n, m, m).setIdentity();
-  T.topRightCorner(m, 1) = b;
+  const Eigen::VectorXd b = T.col(n + m).head(m);
   std::vector<Eigen::Index> basis(static_cast<std::size_t>(m));
   for (Eigen::Index i = 0; i < m; ++i) basis[i] = n + i;
-  for (Eigen::Index j = 0; j < n; ++j) T(m, j) = -A.col(j).sum();  // reduced costs
+  for (Eigen::Index j = 0; j < n; ++j) T(m, j) = -T.col(j).head(m).sum();  // reduced costs
   T(m, n + m) = -b.sum();
   const double tol = 1e-10 * (1.0 + b.cwiseAbs().maxCoeff());
   for (int iter = 0; iter < 50 * (n + m); ++iter) {
@@ -114,9 +118,17 @@ bool formClosure(const std::vector<Wrench>& w) {
 }
 
 bool forceClosure(const std::vector<Vec3>& forces) {
-  Eigen::MatrixXd W(3, static_cast<Eigen::Index>(forces.size()));
+  // Rank 3 from the 3×3 scatter matrix (its smallest eigenvalue, relative to the largest), then the LP.
+  // Buffers are reused per thread: the potential-quality energy calls this every annealing step.
+  if (forces.size() < 4) return false;
+  Mat3 S = Mat3::Zero();
+  for (const auto& f : forces) S.noalias() += f * f.transpose();
+  const Eigen::SelfAdjointEigenSolver<Mat3> es(S, Eigen::EigenvaluesOnly);
+  if (!(es.eigenvalues()[0] > 1e-18 * std::max(es.eigenvalues()[2], 1e-300))) return false;
+  thread_local Eigen::MatrixXd W;
+  W.resize(3, static_cast<Eigen::Index>(forces.size()));
   for (std::size_t i = 0; i < forces.size(); ++i) W.col(static_cast<Eigen::Index>(i)) = forces[i];
-  return originStrictlyInside(W);
+  return feasible(W, -W.rowwise().sum());
 }
 
 namespace {
@@ -139,7 +151,7 @@ bool runHull(std::vector<coordT> points, int dim, const char* options, GraspQual
       ++q.facets;
     }
     q.epsilon = eps;
-    q.volume = qh->totvol;
+    q.volume = qh->hasAreaVolume ? qh->totvol : std::nan("");
     q.force_closure = eps > 0.0;
   }
   qh_freeqhull(qh, !qh_ALL);
@@ -151,14 +163,14 @@ bool runHull(std::vector<coordT> points, int dim, const char* options, GraspQual
 // ε and volume of the hull of n points in `dim` dimensions (qhull, reentrant). Without pre-merging
 // ("Q0") the 6-D hull is about 3× faster; on the precision errors that nearly coplanar input can cause
 // there, qhull's default merging ("Qt" alone) is the fallback.
-GraspQuality hullQuality(const std::vector<coordT>& points, int dim) {
+GraspQuality hullQuality(const std::vector<coordT>& points, int dim, bool with_volume = true) {
   GraspQuality q;
   q.wrenches = static_cast<int>(points.size()) / dim;
   if (q.wrenches < dim + 1) {
     q.note = "too few wrenches to span a hull";
     return q;
   }
-  if (!runHull(points, dim, "Qt Q0 FA", q) && !runHull(points, dim, "Qt FA", q))
+  if (!runHull(points, dim, with_volume ? "Qt Q0 FA" : "Qt Q0", q) && !runHull(points, dim, with_volume ? "Qt FA" : "Qt", q))
     q.note = "the wrenches are flat (qhull found no initial simplex)";
   return q;
 }
@@ -172,11 +184,11 @@ GraspQuality epsilonQuality(const std::vector<Wrench>& w) {
   return hullQuality(points, 6);
 }
 
-GraspQuality forceEpsilonQuality(const std::vector<Vec3>& forces) {
+GraspQuality forceEpsilonQuality(const std::vector<Vec3>& forces, bool with_volume) {
   std::vector<coordT> points(3 * forces.size());
   for (std::size_t i = 0; i < forces.size(); ++i)
     for (int k = 0; k < 3; ++k) points[3 * i + k] = forces[i][k];
-  return hullQuality(points, 3);
+  return hullQuality(points, 3, with_volume);
 }
 
 GraspQuality evaluateGrasp(const std::vector<WrenchContact>& contacts, int cone_edges, const Vec3& center, double scale) {
