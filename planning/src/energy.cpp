@@ -85,7 +85,7 @@ double GraspEnergy::potentialQualityEnergy(const HandState& state, const Contact
     for (std::size_t k = first; k < forces.size(); ++k) forces[k] *= f;
   }
   if (counted < 3 || !forceClosure(forces)) return 1.0;  // the LP first: the hull only for closed sets
-  const GraspQuality q = forceEpsilonQuality(forces, false);  // ε only
+  const GraspQuality q = forceEpsilonQuality(forces);
   return q.force_closure ? -q.epsilon : 1.0;
 }
 

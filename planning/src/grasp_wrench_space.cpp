@@ -5,6 +5,7 @@ extern "C" {
 }
 
 #include <Eigen/Dense>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -151,7 +152,7 @@ bool runHull(std::vector<coordT> points, int dim, const char* options, GraspQual
       ++q.facets;
     }
     q.epsilon = eps;
-    q.volume = qh->hasAreaVolume ? qh->totvol : std::nan("");
+    q.volume = qh->totvol;
     q.force_closure = eps > 0.0;
   }
   qh_freeqhull(qh, !qh_ALL);
@@ -163,14 +164,14 @@ bool runHull(std::vector<coordT> points, int dim, const char* options, GraspQual
 // ε and volume of the hull of n points in `dim` dimensions (qhull, reentrant). Without pre-merging
 // ("Q0") the 6-D hull is about 3× faster; on the precision errors that nearly coplanar input can cause
 // there, qhull's default merging ("Qt" alone) is the fallback.
-GraspQuality hullQuality(const std::vector<coordT>& points, int dim, bool with_volume = true) {
+GraspQuality hullQuality(const std::vector<coordT>& points, int dim) {
   GraspQuality q;
   q.wrenches = static_cast<int>(points.size()) / dim;
   if (q.wrenches < dim + 1) {
     q.note = "too few wrenches to span a hull";
     return q;
   }
-  if (!runHull(points, dim, with_volume ? "Qt Q0 FA" : "Qt Q0", q) && !runHull(points, dim, with_volume ? "Qt FA" : "Qt", q))
+  if (!runHull(points, dim, "Qt Q0 FA", q) && !runHull(points, dim, "Qt FA", q))
     q.note = "the wrenches are flat (qhull found no initial simplex)";
   return q;
 }
@@ -184,11 +185,122 @@ GraspQuality epsilonQuality(const std::vector<Wrench>& w) {
   return hullQuality(points, 6);
 }
 
-GraspQuality forceEpsilonQuality(const std::vector<Vec3>& forces, bool with_volume) {
+GraspQuality forceEpsilonQualityQhull(const std::vector<Vec3>& forces) {
   std::vector<coordT> points(3 * forces.size());
   for (std::size_t i = 0; i < forces.size(); ++i)
     for (int k = 0; k < 3; ++k) points[3 * i + k] = forces[i][k];
-  return hullQuality(points, 3, with_volume);
+  return hullQuality(points, 3);
+}
+
+namespace {
+
+// A triangle of the 3-D hull: corners (counter-clockwise seen from outside) and its plane n·x = d, |n| = 1.
+struct Face {
+  std::array<int, 3> v;
+  Vec3 n;
+  double d;
+};
+
+bool makeFace(const std::vector<Vec3>& p, int a, int b, int c, Face& f) {
+  const Vec3 n = (p[b] - p[a]).cross(p[c] - p[a]);
+  const double len = n.norm();
+  if (!(len > 0.0)) return false;
+  f.v = {a, b, c};
+  f.n = n / len;
+  f.d = f.n.dot(p[a]);
+  return true;
+}
+
+}  // namespace
+
+GraspQuality forceEpsilonQuality(const std::vector<Vec3>& forces) {
+  // Incremental convex hull (Clarkson–Shor style, without conflict lists: the sets are small, ≤ a few
+  // hundred points). A point within `tol` of a face's plane does not see it, so near-coplanar points (a
+  // friction cone's edges share a plane) merge into existing faces instead of making slivers.
+  GraspQuality q;
+  const int n = static_cast<int>(forces.size());
+  q.wrenches = n;
+  if (n < 4) {
+    q.note = "too few wrenches to span a hull";
+    return q;
+  }
+  double scale = 0.0;
+  for (const auto& f : forces) scale = std::max(scale, f.cwiseAbs().maxCoeff());
+  if (!(scale > 0.0) || !std::isfinite(scale)) {
+    q.note = "the wrenches are flat (no initial simplex)";
+    return q;
+  }
+  const double tol = 1e-10 * scale;
+  const std::vector<Vec3>& p = forces;
+  // Initial tetrahedron from extreme points.
+  int i0 = 0;
+  for (int i = 1; i < n; ++i)
+    if (p[i].x() < p[i0].x()) i0 = i;
+  int i1 = -1, i2 = -1, i3 = -1;
+  double best = 0.0;
+  for (int i = 0; i < n; ++i)
+    if (const double d = (p[i] - p[i0]).norm(); d > best) best = d, i1 = i;
+  if (i1 < 0 || best <= tol) return q.note = "the wrenches are flat (no initial simplex)", q;
+  best = 0.0;
+  const Vec3 axis = (p[i1] - p[i0]).normalized();
+  for (int i = 0; i < n; ++i) {
+    const Vec3 r = p[i] - p[i0];
+    if (const double d = (r - r.dot(axis) * axis).norm(); d > best) best = d, i2 = i;
+  }
+  if (i2 < 0 || best <= tol) return q.note = "the wrenches are flat (no initial simplex)", q;
+  best = 0.0;
+  const Vec3 normal = (p[i1] - p[i0]).cross(p[i2] - p[i0]).normalized();
+  for (int i = 0; i < n; ++i)
+    if (const double d = std::abs(normal.dot(p[i] - p[i0])); d > best) best = d, i3 = i;
+  if (i3 < 0 || best <= tol) return q.note = "the wrenches are flat (no initial simplex)", q;
+  const Vec3 inner = 0.25 * (p[i0] + p[i1] + p[i2] + p[i3]);
+  thread_local std::vector<Face> faces, kept;
+  thread_local std::vector<std::pair<int, int>> edges;
+  faces.clear();
+  const int tet[4][3] = {{i0, i1, i2}, {i0, i3, i1}, {i1, i3, i2}, {i2, i3, i0}};
+  for (const auto& t : tet) {
+    Face f;
+    makeFace(p, t[0], t[1], t[2], f);
+    if (f.n.dot(inner) > f.d) makeFace(p, t[0], t[2], t[1], f);  // outward
+    faces.push_back(f);
+  }
+  for (int i = 0; i < n; ++i) {
+    if (i == i0 || i == i1 || i == i2 || i == i3) continue;
+    edges.clear();
+    kept.clear();
+    for (const Face& f : faces) {
+      if (f.n.dot(p[i]) - f.d > tol)
+        for (int k = 0; k < 3; ++k) edges.emplace_back(f.v[k], f.v[(k + 1) % 3]);
+      else
+        kept.push_back(f);
+    }
+    if (edges.empty()) continue;  // inside (or on) the hull so far
+    // The horizon: edges of visible faces whose twin belongs to no visible face. Each becomes a new face
+    // with the point, keeping its orientation.
+    for (const auto& [a, b] : edges) {
+      bool twin = false;
+      for (const auto& e : edges)
+        if (e.first == b && e.second == a) {
+          twin = true;
+          break;
+        }
+      if (twin) continue;
+      Face f;
+      if (makeFace(p, a, b, i, f)) kept.push_back(f);
+    }
+    std::swap(faces, kept);
+  }
+  double eps = std::numeric_limits<double>::infinity(), volume = 0.0;
+  for (const Face& f : faces) {
+    eps = std::min(eps, f.d);  // distance from the origin to the face's plane (negative: origin outside)
+    const Vec3 c = (p[f.v[1]] - p[f.v[0]]).cross(p[f.v[2]] - p[f.v[0]]);
+    volume += c.dot(p[f.v[0]] - inner) / 6.0;  // tetrahedron from an interior point
+  }
+  q.facets = static_cast<int>(faces.size());
+  q.epsilon = eps;
+  q.volume = volume;
+  q.force_closure = eps > 0.0;
+  return q;
 }
 
 GraspQuality evaluateGrasp(const std::vector<WrenchContact>& contacts, int cone_edges, const Vec3& center, double scale) {

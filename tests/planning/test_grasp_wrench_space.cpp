@@ -187,3 +187,61 @@ TEST(FormClosure, force_only_test_agrees_with_the_3d_hull) {
   EXPECT_GT(closed, 30);
   EXPECT_GT(open, 30);
 }
+
+TEST(ForceEpsilon, own_3d_hull_matches_qhull_on_random_and_friction_cone_sets) {
+  // Two kinds of input: Gaussian clouds (some with the origin outside), and what the potential-quality
+  // energy builds, weighted 6-edge friction cones whose edges are coplanar per contact.
+  std::mt19937 rng(29);
+  std::normal_distribution<double> n(0.0, 1.0);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int closed = 0, open = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    std::vector<Vec3> forces;
+    if (trial % 2 == 0) {
+      const int k = 4 + trial % 120;
+      const Vec3 bias = trial % 4 == 0 ? Vec3(n(rng), n(rng), n(rng)) : Vec3::Zero();
+      for (int i = 0; i < k; ++i) forces.push_back(Vec3(n(rng), n(rng), n(rng)) + 1.5 * bias);
+    } else {
+      const int contacts = 3 + trial % 17;
+      for (int c = 0; c < contacts; ++c) {
+        const Vec3 normal = Vec3(n(rng), n(rng), n(rng)).normalized();
+        const std::size_t first = forces.size();
+        frictionConeEdges(normal, u(rng) < 0.5 ? 0.2 : 1.0, 6, forces);
+        const double w = 0.25 + 1.75 * u(rng);
+        for (std::size_t k = first; k < forces.size(); ++k) forces[k] *= w;
+      }
+    }
+    const GraspQuality ours = forceEpsilonQuality(forces);
+    const GraspQuality ref = forceEpsilonQualityQhull(forces);
+    ASSERT_TRUE(ref.note.empty()) << "trial " << trial;
+    ASSERT_TRUE(ours.note.empty()) << "trial " << trial;
+    if (ref.force_closure || ours.force_closure) {
+      // Where the origin is inside, ε is a distance to a facet: the same facet in both hulls.
+      if (std::abs(ref.epsilon) > 1e-9) {
+        EXPECT_EQ(ours.force_closure, ref.force_closure) << "trial " << trial;
+      }
+      if (ref.force_closure) {
+        EXPECT_NEAR(ours.epsilon, ref.epsilon, 1e-9) << "trial " << trial;
+      }
+    } else {
+      EXPECT_LE(ours.epsilon, 1e-9) << "trial " << trial;
+    }
+    EXPECT_NEAR(ours.volume, ref.volume, 1e-9 * std::max(1.0, ref.volume)) << "trial " << trial;
+    (ref.force_closure ? closed : open)++;
+  }
+  EXPECT_GT(closed, 400);
+  EXPECT_GT(open, 200);
+}
+
+TEST(ForceEpsilon, flat_and_tiny_sets_are_reported_not_closed) {
+  EXPECT_FALSE(forceEpsilonQuality({Vec3::UnitX(), Vec3::UnitY(), -Vec3::UnitX()}).force_closure);
+  const GraspQuality flat = forceEpsilonQuality({Vec3::UnitX(), Vec3::UnitY(), -Vec3::UnitX(), -Vec3::UnitY(), Vec3(0.3, 0.3, 0)});
+  EXPECT_FALSE(flat.force_closure);
+  EXPECT_FALSE(flat.note.empty());
+  // The octahedron: ε = 1/√3, volume 4/3.
+  const GraspQuality oct = forceEpsilonQuality({Vec3::UnitX(), -Vec3::UnitX(), Vec3::UnitY(), -Vec3::UnitY(), Vec3::UnitZ(), -Vec3::UnitZ()});
+  EXPECT_TRUE(oct.force_closure);
+  EXPECT_NEAR(oct.epsilon, 1.0 / std::sqrt(3.0), 1e-12);
+  EXPECT_NEAR(oct.volume, 4.0 / 3.0, 1e-12);
+  EXPECT_EQ(oct.facets, 8);
+}

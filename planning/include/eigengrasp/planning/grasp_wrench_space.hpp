@@ -47,9 +47,11 @@ GraspQuality epsilonQuality(const std::vector<Wrench>& wrenches);
 /// The same test in the 3-D force space (GraspIt!'s potential-quality energy).
 bool forceClosure(const std::vector<Vec3>& forces);
 
-/// ε and volume of the force-only (3-D) hull, as GraspIt!'s potential-quality energy uses it. Without
-/// `with_volume` the volume is NaN and the hull is cheaper (no facet areas).
-GraspQuality forceEpsilonQuality(const std::vector<Vec3>& forces, bool with_volume = true);
+/// ε and volume of the force-only (3-D) hull, as GraspIt!'s potential-quality energy uses it: a small
+/// incremental hull of our own (qhull's set-up costs more than the whole hull at these sizes).
+GraspQuality forceEpsilonQuality(const std::vector<Vec3>& forces);
+/// The same from qhull: the reference the tests hold forceEpsilonQuality to.
+GraspQuality forceEpsilonQualityQhull(const std::vector<Vec3>& forces);
 
 /// Convenience: wrenches, the fast test, and the hull only when the test passes.
 GraspQuality evaluateGrasp(const std::vector<WrenchContact>& contacts, int cone_edges, const Vec3& center,
