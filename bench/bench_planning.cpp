@@ -56,9 +56,10 @@ static void BM_AnnealingStep_Human20_Mug(benchmark::State& st) {
   SimulatedAnnealing sa(AnnealingParams::online(), 2);
   double e = std::numeric_limits<double>::infinity();
   long legal = 0;
+  GraspEnergyData data;
   auto energy_of = [&](const std::vector<double>& v) {
     state.setAmplitudesAndPalmPose(f.space.amplitudes(v), f.space.T_object_palm(v, f.hand.T_palm_approach()));
-    return energy.energy(state);
+    return energy.energy(state, &data);
   };
   auto legal_now = [&](const std::vector<double>&) { return energy.legal(state); };
   for (auto _ : st) {

@@ -39,8 +39,15 @@ GraspEnergy::GraspEnergy(const HandModel& hand, const Scene& scene, int object_b
   if (hand.contacts().empty()) throw Error(ErrorCode::InvalidArgument, hand.name(), "the hand has no virtual contacts");
 }
 
-GraspEnergy::ContactDistance GraspEnergy::toObject(const Vec3& p) const {
-  const ClosestPoint cp = scene_->closestPoint(p, object_, kExactBand);
+GraspEnergy::ContactDistance GraspEnergy::toObject(const Vec3& p, Vec3* hint, bool* hint_valid) const {
+  // A surface point seen before bounds the distance: search no farther (rounded up, so it is found).
+  double radius = kExactBand;
+  if (hint && *hint_valid) radius = std::min(radius, (p - *hint).norm() * (1.0 + 1e-9) + 1e-12);
+  const ClosestPoint cp = scene_->closestPoint(p, object_, radius);
+  if (hint) {
+    *hint_valid = cp.found;
+    if (cp.found) *hint = cp.point;
+  }
   if (cp.found && cp.distance > 1e-12) return {cp.distance * kMm, (cp.point - p) / cp.distance};
   if (cp.found) return {0.0, -cp.normal};
   // Beyond the band: a lower bound that meets the exact distance at the band's edge, aimed at the centre.
@@ -50,12 +57,14 @@ GraspEnergy::ContactDistance GraspEnergy::toObject(const Vec3& p) const {
 }
 
 namespace {
-constexpr std::size_t kMaxContacts = 64;  // virtual contacts per hand that the energies handle on the stack
+constexpr std::size_t kMaxContacts = GraspEnergyData::kMaxContacts;  // virtual contacts the energies handle on the stack
 }  // namespace
 
-std::size_t GraspEnergy::contactDistances(const HandState& state, ContactDistance* out) const {
+std::size_t GraspEnergy::contactDistances(const HandState& state, ContactDistance* out, GraspEnergyData* data) const {
   const std::size_t n = std::min(hand_->contacts().size(), kMaxContacts);
-  for (std::size_t i = 0; i < n; ++i) out[i] = toObject(state.contactPosition(static_cast<int>(i)));
+  for (std::size_t i = 0; i < n; ++i)
+    out[i] = data ? toObject(state.contactPosition(static_cast<int>(i)), &data->last_point[i], &data->valid[i])
+                  : toObject(state.contactPosition(static_cast<int>(i)));
   return n;
 }
 
@@ -140,9 +149,9 @@ bool GraspEnergy::legal(const HandState& state) const {
   return true;
 }
 
-double GraspEnergy::energy(const HandState& state) const {
+double GraspEnergy::energy(const HandState& state, GraspEnergyData* data) const {
   ContactDistance d[kMaxContacts];
-  const std::size_t n = contactDistances(state, d);  // one distance query per virtual contact, shared
+  const std::size_t n = contactDistances(state, d, data);  // one distance query per virtual contact, shared
   switch (type_) {
     case EnergyType::Contact: return contactEnergy(state, d, n);
     case EnergyType::PotentialQuality: return potentialQualityEnergy(state, d, n);

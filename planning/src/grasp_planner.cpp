@@ -89,6 +89,7 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
 
   auto chain = [&](int id) {
     HandState state(hand);
+    GraspEnergyData energy_data;
     std::vector<SearchVariable> vars = space.variables();
     SimulatedAnnealing sa(options_.annealing, options_.seed * 1000003ULL + static_cast<std::uint64_t>(id));
     std::uniform_real_distribution<double> u01(0.0, 1.0);
@@ -115,7 +116,7 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
     std::vector<std::pair<Transform, Eigen::VectorXd>> tested;
     auto energy_of = [&](const std::vector<double>& values) {
       state.setAmplitudesAndPalmPose(space.amplitudes(values), space.T_object_palm(values, hand.T_palm_approach()));
-      return energy.energy(state);
+      return energy.energy(state, &energy_data);
     };
     auto legal_now = [&](const std::vector<double>&) { return energy.legal(state); };  // the state energy_of set
     auto evaluate = [&](const std::vector<double>& values, bool& legal, double& e) {

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include <atomic>
 #include <numbers>
 
@@ -85,6 +87,33 @@ TEST(Energy, contact_energy_grows_as_the_hand_backs_away_and_legality_sees_penet
   EXPECT_FALSE(energy.evaluate(state).legal);
   state.setPalmPose(makeTransform(Vec3(1, 1, 1), Mat3::Identity()));
   EXPECT_EQ(energy.potentialQualityEnergy(state), 1.0);  // nothing near: GraspIt!'s "no quality"
+}
+
+TEST(Energy, distance_hints_change_the_speed_not_the_answer) {
+  // A walk of small and large moves near the mug: every energy with the per-chain data equals the energy
+  // without it, for all three energies.
+  const HandScene hs = HandScene::build(human(), mug(), Transform::Identity(), false);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n(0.0, 1.0);
+  for (EnergyType type : {EnergyType::Contact, EnergyType::PotentialQuality, EnergyType::GuidedPotentialQuality}) {
+    const GraspEnergy energy(human(), hs.scene, hs.object, mug()->centerOfMass(), mug()->maxRadius(), type);
+    GraspEnergyData data;
+    HandState state(human());
+    const Vec3 z = Vec3::UnitY();
+    const RayHit hit = hs.scene.castRay({mug()->centerOfMass() - z, z, 0.0, 2.0}, hs.object);
+    const Transform T0 = frameFromZAxis(hit.point - 0.01 * z, z) * human().T_palm_approach().inverse();
+    int near = 0;
+    for (int k = 0; k < 400; ++k) {
+      const double step = k % 10 == 0 ? 0.02 : 0.003;  // about the pre-grasp, mostly small moves
+      Transform T = Transform(Eigen::Translation3d(step * Vec3(n(rng), n(rng), n(rng)))) * T0;
+      T.rotate(Eigen::AngleAxisd(5 * step * n(rng), Vec3::UnitZ()));
+      state.setAmplitudesAndPalmPose(Eigen::Vector2d(n(rng), n(rng)), T);
+      const double with = energy.energy(state, &data), without = energy.energy(state);
+      EXPECT_EQ(with, without) << toString(type) << " step " << k;
+      near += energy.contactEnergy(state) < 60.0;
+    }
+    EXPECT_GT(near, 0) << toString(type);  // the walk spent time where the hints matter
+  }
 }
 
 TEST(SimulatedAnnealing, finds_the_minimum_of_a_bowl_and_never_hangs_on_illegal_states) {

@@ -23,6 +23,16 @@ struct EnergyResult {
   double energy = 0.0;
 };
 
+/// Per-chain scratch of GraspEnergy (the model/data split): each virtual contact's closest object point at
+/// the last evaluation. The distance to it bounds the new distance from above, so the next query searches
+/// a ball of that radius instead of the whole band: the same exact answer, found sooner when the hand
+/// moved little (late in a chain). One per thread; never shared.
+struct GraspEnergyData {
+  static constexpr std::size_t kMaxContacts = 64;
+  Vec3 last_point[kMaxContacts];
+  bool valid[kMaxContacts] = {};
+};
+
 /// Evaluates states of one hand against one object. Immutable and thread-safe: each thread passes its
 /// own HandState.
 class GraspEnergy {
@@ -33,8 +43,9 @@ public:
               double object_max_radius, EnergyType type);
 
   EnergyResult evaluate(const HandState& state) const;
-  /// The search energy alone (no legality test).
-  double energy(const HandState& state) const;
+  /// The search energy alone (no legality test). `data`, if given, speeds up the distance queries of a
+  /// chain of nearby states (see GraspEnergyData); the result is the same with or without it.
+  double energy(const HandState& state, GraspEnergyData* data = nullptr) const;
   double contactEnergy(const HandState& state) const;
   double potentialQualityEnergy(const HandState& state) const;
   /// No link's surface samples lie inside the object (bounding spheres first; a fast, sample-based test,
@@ -47,8 +58,8 @@ private:
     double distance_mm;
     Vec3 direction;  ///< unit, from the virtual contact towards the object
   };
-  ContactDistance toObject(const Vec3& p_world) const;
-  std::size_t contactDistances(const HandState& state, ContactDistance* out) const;
+  ContactDistance toObject(const Vec3& p_world, Vec3* hint = nullptr, bool* hint_valid = nullptr) const;
+  std::size_t contactDistances(const HandState& state, ContactDistance* out, GraspEnergyData* data = nullptr) const;
   double contactEnergy(const HandState& state, const ContactDistance* d, std::size_t n) const;
   double potentialQualityEnergy(const HandState& state, const ContactDistance* d, std::size_t n) const;
 
