@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
   // steps and tried: medians over the runs of the annealing steps (both chains) and of the pre-grasps
   // closed (auto-grasp) until the run stopped.
   std::printf("%-24s %-6s %5s %9s %9s %9s %7s %6s\n", "object", "sigma", "runs", "median_ms", "p95_ms", "success", "steps", "tried");
-  std::vector<double> all, by_sigma[3];
+  std::vector<double> all, all_evaluated, by_sigma[3];
   int all_ok = 0, all_runs = 0, ok_sigma[3] = {0, 0, 0};
   for (const auto& name : objects) {
     const auto mesh = std::make_shared<const Mesh>(loadMesh(fs::path(ycb) / name / "google_16k/textured.obj").mesh);
@@ -73,6 +73,7 @@ int main(int argc, char** argv) {
         const GraspPlanner p(hand, mesh, run_options);
         const PlanResult res = p.plan(targets, TerminationCondition::timeBudget(budget) || TerminationCondition::solutions(1));
         const double t = res.grasps.empty() ? budget : res.grasps[0].time_found;
+        all_evaluated.push_back(1e3 * (res.grasps.empty() ? budget : res.grasps[0].time_evaluated));
         if (!res.grasps.empty()) ++ok;
         steps.push_back(static_cast<double>(res.steps));
         tried.push_back(static_cast<double>(res.candidates));
@@ -95,5 +96,8 @@ int main(int argc, char** argv) {
                 percentile(by_sigma[si], 0.95), 100.0 * ok_sigma[si] / std::max<std::size_t>(by_sigma[si].size(), 1));
   std::printf("%-24s %-6s %5d %9.1f %9.1f %8.1f%%\n", "ALL", "all", all_runs, percentile(all, 0.5), percentile(all, 0.95),
               100.0 * all_ok / std::max(all_runs, 1));
+  // The same grasps, timed when their ε and volume were known (the hull after the closure test).
+  std::printf("%-24s %-6s %5zu %9.1f %9.1f   (with ε)\n", "ALL", "all", all_evaluated.size(), percentile(all_evaluated, 0.5),
+              percentile(all_evaluated, 0.95));
   return 0;
 }

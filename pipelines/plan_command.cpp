@@ -102,6 +102,7 @@ json graspJson(const HandModel& hand, const GraspSearchSpace& space, const Plann
   j["volume"] = g.quality.volume;
   j["energy"] = g.energy;
   j["time_found_s"] = g.time_found;
+  j["time_evaluated_s"] = g.time_evaluated;
   j["chain"] = g.chain;
   j["variables"] = json::object();
   j["target_distance"] = json::object();

@@ -39,8 +39,8 @@ struct PlannerTarget {
 
 /// A form-closure grasp. Frames: object (the world of the planner's scene).
 struct PlannedGrasp {
-  /// The closed grasp's palm pose: the searched one, or backed off up to 12 mm along the approach when the
-  /// searched pre-grasp touched the object (the wrist does not move while closing).
+  /// The closed grasp's palm pose: the searched one, backed off (≤ 5 cm) along the approach if it penetrated
+  /// the object, then moved in along the approach until a link touched (the wrist does not move while closing).
   Transform T_object_palm{Transform::Identity()};
   Eigen::VectorXd amplitudes;                      ///< the searched (pre-grasp) eigengrasp amplitudes
   Eigen::VectorXd pre_grasp;                       ///< pre-grasp posture (posture joints, rad / m)
