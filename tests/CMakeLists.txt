@@ -32,4 +32,25 @@ set_tests_properties(package.find_package PROPERTIES TIMEOUT 300 PASS_REGULAR_EX
 
 eigengrasp_test(test_planning
   SOURCES planning/test_annealing.cpp planning/test_grasp_wrench_space.cpp planning/test_planner.cpp
+          planning/test_online.cpp
   LIBS eigengrasp::planning)
+
+# The on-line planner's threads under ThreadSanitizer: the planning sources are compiled again with the
+# instrumentation (core and hand, which hold no threads of their own, are linked as built).
+option(EIGENGRASP_TSAN_TEST "Build the ThreadSanitizer test of the on-line planner" ON)
+if(EIGENGRASP_TSAN_TEST)
+  get_target_property(eigengrasp_planning_sources eigengrasp_planning SOURCES)
+  list(TRANSFORM eigengrasp_planning_sources PREPEND "${PROJECT_SOURCE_DIR}/")
+  add_executable(test_online_tsan planning/test_online.cpp ${eigengrasp_planning_sources})
+  target_include_directories(test_online_tsan PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/planning/include
+                             ${PROJECT_SOURCE_DIR}/planning/src)
+  target_compile_options(test_online_tsan PRIVATE -fsanitize=thread -O1 -g)
+  target_link_options(test_online_tsan PRIVATE -fsanitize=thread)
+  target_link_libraries(test_online_tsan PRIVATE eigengrasp::hand Qhull::qhull_r GTest::gtest_main eigengrasp_warnings)
+  target_compile_definitions(test_online_tsan PRIVATE EIGENGRASP_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets"
+                             EIGENGRASP_SHARED_DATA="${EIGENGRASP_SHARED_DATA}")
+  add_test(NAME OnlinePlanner.tsan_concurrent_stream
+           COMMAND test_online_tsan --gtest_filter=OnlinePlanner.a_concurrent_stream_of_intents_keeps_answers_in_order:OnlinePlanner.answers_an_intent_with_grasps_tagged_by_it)
+  set_tests_properties(OnlinePlanner.tsan_concurrent_stream PROPERTIES TIMEOUT 300
+                       ENVIRONMENT "TSAN_OPTIONS=halt_on_error=1 second_deadlock_stack=1")
+endif()

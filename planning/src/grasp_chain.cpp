@@ -1,0 +1,160 @@
+#include "grasp_chain.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+namespace eigengrasp::detail {
+
+double stateDistance(const Transform& a, const Transform& b, double max_radius) {
+  const double dt = (a.translation() - b.translation()).norm() / max_radius;
+  const double angle = Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle();
+  return std::max(dt, 0.5 * std::abs(angle) / std::numbers::pi);
+}
+
+std::vector<double> targetDistances(const std::vector<SearchVariable>& vars, const std::vector<double>& values) {
+  std::vector<double> out(vars.size(), std::numeric_limits<double>::quiet_NaN());
+  for (std::size_t i = 0; i < vars.size(); ++i) {
+    if (!vars[i].target.active) continue;
+    double d = values[i] - vars[i].target.value;
+    if (vars[i].circular) d = std::remainder(d, vars[i].range());
+    out[i] = std::abs(d) / vars[i].range();
+  }
+  return out;
+}
+
+GraspChain::GraspChain(const ChainContext& context, const GraspSearchSpace& space, std::uint64_t seed, int id)
+    : ctx_(context), space_(space), state_(context.hand), vars_(space.variables()), sa_(context.options.annealing, seed), id_(id) {
+  energy_of_ = [this](const std::vector<double>& values) {
+    state_.setAmplitudesAndPalmPose(space_.amplitudes(values), space_.T_object_palm(values, ctx_.hand.T_palm_approach()));
+    return ctx_.energy.energy(state_, &energy_data_);
+  };
+  legal_now_ = [this](const std::vector<double>&) { return ctx_.energy.legal(state_); };  // the state energy_of_ set
+  values_.resize(vars_.size());
+  for (auto& v : vars_)
+    if (v.target.active) v.value = v.target.value;
+  this->seed();
+  evaluateCurrent();
+}
+
+void GraspChain::retarget(const GraspSearchSpace& space) {
+  space_ = space;
+  const std::vector<SearchVariable>& fresh = space.variables();
+  for (std::size_t i = 0; i < vars_.size(); ++i) {
+    const double keep = vars_[i].value;
+    vars_[i] = fresh[i];
+    vars_[i].value = fresh[i].target.active ? fresh[i].target.value : keep;
+  }
+  sa_.restart();
+  evaluateCurrent();
+}
+
+void GraspChain::seed() {
+  // Targeted variables stay at their target, the rest are drawn at random; an untargeted approach point
+  // goes just before the surface along the approach direction (through the centre of mass), so the chain
+  // begins near a grasp instead of in empty space. Re-annealing does it again.
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  for (auto& v : vars_)
+    if (!v.target.active) v.value = v.min + u01(sa_.rng()) * v.range();
+  const int wx = space_.amplitudeCount();
+  if (vars_[wx].target.active || vars_[wx + 1].target.active || vars_[wx + 2].target.active) return;
+  const double th = vars_[wx + 3].value, ph = vars_[wx + 4].value;
+  const Vec3 d(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
+  const double far = 2.0 * ctx_.max_radius + 1.0;
+  const RayHit hit = ctx_.scene.scene.castRay({ctx_.center - far * d, d, 0.0, 2.0 * far}, ctx_.scene.object);
+  if (!hit.hit) return;
+  const Vec3 p = hit.point - (0.005 + 0.02 * u01(sa_.rng())) * d;
+  for (int k = 0; k < 3; ++k) vars_[wx + k].value = std::clamp(p[k], vars_[wx + k].min, vars_[wx + k].max);
+}
+
+void GraspChain::evaluateCurrent() {
+  for (std::size_t i = 0; i < vars_.size(); ++i) values_[i] = vars_[i].value;
+  energy_ = energy_of_(values_);
+  if (!legal_now_(values_)) energy_ = std::numeric_limits<double>::infinity();
+}
+
+std::optional<ClosedGrasp> GraspChain::step(ChainCounters& counters) {
+  const SimulatedAnnealing::Outcome out = sa_.iterate(vars_, energy_, energy_of_, legal_now_);
+  if (out == SimulatedAnnealing::Outcome::Jump) counters.legal_steps.fetch_add(1, std::memory_order_relaxed);
+  if (sa_.step() - ctx_.options.annealing.K0 >= static_cast<double>(ctx_.options.restart_steps)) {
+    sa_.restart();
+    seed();
+    evaluateCurrent();
+    return std::nullopt;
+  }
+  if (out != SimulatedAnnealing::Outcome::Jump) return std::nullopt;
+  const bool candidate = ctx_.options.energy == EnergyType::Contact ? energy_ < ctx_.options.contact_candidate_mm : energy_ < 0.0;
+  if (!candidate) return std::nullopt;
+  return tryCandidate(counters);
+}
+
+std::optional<ClosedGrasp> GraspChain::tryCandidate(ChainCounters& counters) {
+  const HandModel& hand = ctx_.hand;
+  const HandScene& hs = ctx_.scene;
+  const PlannerOptions& options = ctx_.options;
+  for (std::size_t i = 0; i < vars_.size(); ++i) values_[i] = vars_[i].value;
+  const Transform T_object_palm = space_.T_object_palm(values_, hand.T_palm_approach());
+  const Eigen::VectorXd a = space_.amplitudes(values_);
+  const auto& eg = hand.eigengrasps();
+  const auto near = [&](const std::pair<Transform, Eigen::VectorXd>& t) {
+    const double da = ((t.second - a).array() / (eg.amplitudeMax() - eg.amplitudeMin()).array()).abs().maxCoeff();
+    return stateDistance(t.first, T_object_palm, ctx_.max_radius) < 0.1 && da < 0.1;
+  };
+  if (std::any_of(tested_.begin(), tested_.end(), near)) return std::nullopt;
+  if (tested_.size() > 200) tested_.erase(tested_.begin());
+  tested_.emplace_back(T_object_palm, a);
+  counters.candidates.fetch_add(1, std::memory_order_relaxed);
+  // Close the pre-grasp to contact and test the real contacts for force closure.
+  HandState grasp = state_;  // already at the accepted values (energy_of_ set it)
+  const Eigen::VectorXd pre = hand.postureOf(grasp.configuration());
+  // Low contact energy puts the fingers on the surface, often a hair inside it: back the hand off along
+  // its approach direction (GraspIt!'s findInitialContact) until it is clear.
+  const Vec3 approach = (T_object_palm * hand.T_palm_approach()).linear().col(2);
+  Transform T_closed = T_object_palm;
+  bool clear = false;
+  double back = 0.0;
+  for (double b : {0.0, 0.01, 0.025, 0.05}) {
+    back = b;
+    T_closed = Transform(Eigen::Translation3d(-back * approach)) * T_object_palm;
+    grasp.setPalmPose(T_closed);
+    if ((clear = penetratingLink(grasp, hs) < 0)) break;
+  }
+  if (!clear) {
+    counters.colliding.fetch_add(1, std::memory_order_relaxed);
+    return std::nullopt;
+  }
+  // Then move it in until it touches (GraspIt!'s approachToContact), so the palm joins the grasp, and close.
+  if (options.approach_distance > 0.0) {
+    approachToContact(grasp, hs, back + options.approach_distance, options.auto_grasp.contact_distance);
+    T_closed = grasp.T_world_palm();
+  }
+  AutoGraspOptions close_options = options.auto_grasp;
+  close_options.check_start = false;  // checked above; the approach keeps it clear
+  AutoGraspResult closed = autoGrasp(grasp, hs, close_options);
+  if (closed.status != AutoGraspStatus::Closed || closed.contacts.size() < 2) {
+    counters.open.fetch_add(1, std::memory_order_relaxed);
+    return std::nullopt;
+  }
+  std::vector<WrenchContact> wc;
+  for (const auto& c : closed.contacts) wc.push_back({c.point, c.normal, c.mu});
+  ClosedGrasp out;
+  out.wrenches = contactWrenches(wc, options.cone_edges, ctx_.center, ctx_.max_radius);
+  if (!formClosure(out.wrenches)) {  // the fast LP test; the ε hull only for grasps that pass it
+    counters.open.fetch_add(1, std::memory_order_relaxed);
+    return std::nullopt;
+  }
+  PlannedGrasp& g = out.grasp;
+  g.T_object_palm = T_closed;
+  g.amplitudes = a;
+  g.pre_grasp = pre;
+  g.posture = hand.postureOf(grasp.configuration());
+  g.contacts = std::move(closed.contacts);
+  g.energy = energy_;
+  g.values = values_;
+  g.chain = id_;
+  g.target_distance = targetDistances(vars_, values_);
+  return out;
+}
+
+}  // namespace eigengrasp::detail

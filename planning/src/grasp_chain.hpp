@@ -1,0 +1,84 @@
+#pragma once
+/// \file grasp_chain.hpp (private to the planning module)
+/// One annealing chain of the eigengrasp planner and what it does with a low-energy state: back off,
+/// approach to contact, close (auto-grasp) and test form closure. GraspPlanner runs one per thread for
+/// one set of targets; OnlinePlanner keeps them running and retargets them as intents arrive.
+#include <atomic>
+#include <optional>
+#include <random>
+#include <utility>
+#include <vector>
+
+#include "eigengrasp/planning/energy.hpp"
+#include "eigengrasp/planning/grasp_planner.hpp"
+#include "eigengrasp/planning/grasp_wrench_space.hpp"
+#include "eigengrasp/planning/search_space.hpp"
+#include "eigengrasp/planning/simulated_annealing.hpp"
+
+namespace eigengrasp::detail {
+
+/// What the chains share, read-only.
+struct ChainContext {
+  const HandModel& hand;
+  const HandScene& scene;
+  const GraspEnergy& energy;
+  Vec3 center;        ///< the object's centre of mass (object frame)
+  double max_radius;  ///< the object's max radius: torque scale and state distance
+  const PlannerOptions& options;
+};
+
+/// Counters all chains of one run add to.
+struct ChainCounters {
+  std::atomic<long> steps{0}, legal_steps{0}, candidates{0}, colliding{0}, open{0};
+};
+
+/// A pre-grasp closed into form closure (the LP test passed); ε is not computed yet.
+struct ClosedGrasp {
+  PlannedGrasp grasp;  ///< everything but quality, times and target distances
+  std::vector<Wrench> wrenches;
+};
+
+/// GraspIt!'s state distance between two palm poses: max(|Δt| / max radius, 0.5·|Δangle| / π).
+double stateDistance(const Transform& a, const Transform& b, double max_radius);
+
+/// |value − target| / range per variable (circular ones the short way round); NaN without a target.
+std::vector<double> targetDistances(const std::vector<SearchVariable>& vars, const std::vector<double>& values);
+
+class GraspChain {
+public:
+  /// The chain starts from `space`'s targets (targeted variables at their target, the rest seeded).
+  GraspChain(const ChainContext& context, const GraspSearchSpace& space, std::uint64_t seed, int id);
+  GraspChain(const GraspChain&) = delete;  // its energy callbacks point at it
+  GraspChain& operator=(const GraspChain&) = delete;
+
+  /// New targets: targeted variables jump to their targets, the others keep their values, and the
+  /// schedule starts again (the search is re-seeded around the intent, not restarted from scratch).
+  void retarget(const GraspSearchSpace& space);
+
+  /// One annealing step; when it lands on a candidate that closes into form closure, that grasp.
+  std::optional<ClosedGrasp> step(ChainCounters& counters);
+
+  const std::vector<SearchVariable>& variables() const { return vars_; }
+  int id() const { return id_; }
+
+private:
+  void seed();
+  void evaluateCurrent();
+  std::optional<ClosedGrasp> tryCandidate(ChainCounters& counters);
+
+  const ChainContext& ctx_;
+  GraspSearchSpace space_;
+  HandState state_;
+  GraspEnergyData energy_data_;
+  std::vector<SearchVariable> vars_;
+  SimulatedAnnealing sa_;
+  std::vector<double> values_;
+  double energy_ = 0.0;
+  int id_ = 0;
+  /// Pre-grasps this chain already closed (GraspIt!'s avoid list): a wrist pose and the amplitudes.
+  std::vector<std::pair<Transform, Eigen::VectorXd>> tested_;
+  SimulatedAnnealing::Energy energy_of_;
+  SimulatedAnnealing::Legal legal_now_;
+};
+
+}  // namespace eigengrasp::detail

@@ -1,0 +1,286 @@
+#include "eigengrasp/planning/online_planner.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "eigengrasp/core/error.hpp"
+#include "grasp_chain.hpp"
+
+namespace eigengrasp {
+
+const char* toString(OnlineEvent::Type type) {
+  switch (type) {
+    case OnlineEvent::Type::Grasp: return "grasp";
+    case OnlineEvent::Type::GaveUp: return "gave_up";
+    case OnlineEvent::Type::Done: return "done";
+  }
+  return "?";
+}
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+[[noreturn]] void refuse(std::uint64_t seq, const std::string& why) {
+  throw Error(ErrorCode::InvalidArgument, "intent " + std::to_string(seq), why);
+}
+}  // namespace
+
+struct OnlinePlanner::Impl {
+  const HandModel& hand;
+  std::shared_ptr<const Mesh> object;
+  OnlineOptions options;
+  std::function<void(const OnlineEvent&)> on_event;
+  HandScene hand_scene;
+  Vec3 center;
+  double max_radius;
+  GraspSearchSpace base_space;
+  GraspEnergy energy;
+  detail::ChainContext context;
+  detail::ChainCounters counters;
+
+  // The current intent, under `m`. Chains notice a new one through `version` without taking the lock.
+  mutable std::mutex m;
+  mutable std::condition_variable cv;
+  std::mutex emit_m;  // events go out one at a time, in the order they were decided
+  std::atomic<std::uint64_t> version{0};
+  std::atomic<bool> finished{false};  // the chains idle: the intent has its grasps or ran out of time
+  std::atomic<bool> settled{false};   // … and its last event (Done or GaveUp) has been delivered
+  std::atomic<bool> stopping{false};
+  GraspSearchSpace space;
+  std::uint64_t sequence = 0;
+  Clock::time_point received = Clock::now();
+  std::vector<PlannedGrasp> found;
+
+  std::vector<std::thread> threads;
+
+  Impl(const HandModel& h, std::shared_ptr<const Mesh> o, OnlineOptions opt, std::function<void(const OnlineEvent&)> cb)
+      : hand(h),
+        object(std::move(o)),
+        options(std::move(opt)),
+        on_event(std::move(cb)),
+        hand_scene(HandScene::build(h, object, Transform::Identity(), false)),
+        center(object->centerOfMass()),
+        max_radius(object->maxRadius()),
+        base_space(h, object->bounds()),
+        energy(h, hand_scene.scene, hand_scene.object, center, max_radius, options.planner.energy),
+        context{h, hand_scene, energy, center, max_radius, options.planner},
+        space(base_space) {}
+
+  // Called with `lk` holding `m`: hands the event to the emitter in order, then lets `m` go.
+  void emit(std::unique_lock<std::mutex>& lk, const OnlineEvent& e) {
+    std::unique_lock<std::mutex> out(emit_m);
+    lk.unlock();
+    if (on_event) on_event(e);
+  }
+
+  void finish(std::unique_lock<std::mutex>& lk, OnlineEvent::Type type, const std::string& reason) {
+    finished.store(true, std::memory_order_release);
+    OnlineEvent e;
+    e.type = type;
+    e.intent = sequence;
+    e.latency = since(received);
+    e.grasps = static_cast<int>(found.size());
+    e.reason = reason;
+    const std::uint64_t seen = version.load();
+    emit(lk, e);
+    lk.lock();
+    if (version.load() == seen) settled.store(true, std::memory_order_release);
+    cv.notify_all();
+    lk.unlock();
+  }
+
+  void checkBudget(std::uint64_t seen) {
+    std::unique_lock<std::mutex> lk(m);
+    if (version.load() != seen || finished.load() || since(received) < options.intent_budget) return;
+    if (found.empty())
+      finish(lk, OnlineEvent::Type::GaveUp, "no form-closure grasp within " + std::to_string(options.intent_budget) + " s");
+    else
+      finish(lk, OnlineEvent::Type::Done, "budget of " + std::to_string(options.intent_budget) + " s used");
+  }
+
+  void publish(std::uint64_t seen, detail::ClosedGrasp& closed) {
+    const GraspQuality q = epsilonQuality(closed.wrenches);  // outside the lock: the hull is the slow part
+    if (!q.force_closure) return;
+    std::unique_lock<std::mutex> lk(m);
+    if (version.load() != seen || finished.load()) return;  // it answers an intent that has been replaced
+    for (const auto& g : found)
+      if (detail::stateDistance(g.T_object_palm, closed.grasp.T_object_palm, max_radius) < options.planner.distinct) return;
+    PlannedGrasp g = std::move(closed.grasp);
+    g.quality = q;
+    g.time_found = g.time_evaluated = since(received);
+    found.push_back(g);
+    OnlineEvent e;
+    e.type = OnlineEvent::Type::Grasp;
+    e.intent = sequence;
+    e.latency = g.time_found;
+    e.grasp = g;
+    e.grasps = static_cast<int>(found.size());
+    if (static_cast<int>(found.size()) >= options.planner.max_grasps) {
+      std::unique_lock<std::mutex> out(emit_m);  // the grasp first, then Done
+      lk.unlock();
+      if (on_event) on_event(e);
+      out.unlock();
+      lk.lock();
+      if (version.load() == seen && !finished.load())
+        finish(lk, OnlineEvent::Type::Done, std::to_string(found.size()) + " grasps found");
+      return;
+    }
+    emit(lk, e);
+  }
+
+  void worker(int id) {
+    std::uint64_t seen;
+    GraspSearchSpace local = base_space;
+    {
+      std::lock_guard<std::mutex> lk(m);
+      seen = version.load();
+      local = space;
+    }
+    detail::GraspChain chain(context, local, options.planner.seed * 1000003ULL + static_cast<std::uint64_t>(id), id);
+    long n = 0;
+    while (!stopping.load(std::memory_order_relaxed)) {
+      if (version.load(std::memory_order_acquire) != seen) {
+        {
+          std::lock_guard<std::mutex> lk(m);
+          seen = version.load();
+          local = space;
+        }
+        chain.retarget(local);  // the next step already samples around the new targets
+      }
+      if (finished.load(std::memory_order_acquire)) {
+        std::unique_lock<std::mutex> lk(m);
+        cv.wait(lk, [&] { return stopping.load() || version.load() != seen || !finished.load(); });
+        continue;
+      }
+      std::optional<detail::ClosedGrasp> closed = chain.step(counters);
+      counters.steps.fetch_add(1, std::memory_order_relaxed);
+      if ((++n & 31) == 0) checkBudget(seen);
+      if (closed) publish(seen, *closed);
+    }
+  }
+
+  // Validates an intent against the current targets and returns the search space it leads to.
+  GraspSearchSpace apply(const OperatorIntent& in) const {
+    const std::uint64_t seq = in.sequence;
+    if (seq <= sequence) refuse(seq, "out of order: intent " + std::to_string(sequence) + " came already");
+    if (!std::isfinite(in.timestamp)) refuse(seq, "timestamp is not finite");
+    GraspSearchSpace next = space;
+    if (in.clear) next.clearTargets();
+    std::map<std::string, double> values;
+    const auto& vars = next.variables();
+    const int b = next.amplitudeCount();
+    if (in.T_object_palm) {
+      if (!in.T_object_palm->matrix().allFinite()) refuse(seq, "wrist pose is not finite");
+      const std::vector<double> w = next.wristValues(*in.T_object_palm, hand.T_palm_approach());
+      for (int k = 0; k < 6; ++k) values[vars[static_cast<std::size_t>(b + k)].name] = w[static_cast<std::size_t>(k)];
+    }
+    if (in.amplitudes && in.posture) refuse(seq, "give amplitudes or a posture, not both");
+    if (in.amplitudes) {
+      if (in.amplitudes->size() != b) refuse(seq, std::to_string(in.amplitudes->size()) + " amplitudes for " + std::to_string(b) + " eigengrasps");
+      if (!in.amplitudes->allFinite()) refuse(seq, "amplitudes are not finite");
+      for (int k = 0; k < b; ++k) values[vars[static_cast<std::size_t>(k)].name] = (*in.amplitudes)[k];
+    }
+    if (in.posture) {
+      if (in.posture->size() != hand.postureSize())
+        refuse(seq, std::to_string(in.posture->size()) + " posture values for " + std::to_string(hand.postureSize()) + " joints");
+      if (!in.posture->allFinite()) refuse(seq, "posture is not finite");
+      // Projected onto the subspace (least squares), then held to the amplitude ranges: a recorded posture
+      // lies outside the low-dimensional subspace, and its projection may too.
+      const Eigen::VectorXd a = hand.eigengrasps().project(*in.posture);
+      for (int k = 0; k < b; ++k)
+        values[vars[static_cast<std::size_t>(k)].name] = std::clamp(a[k], vars[static_cast<std::size_t>(k)].min, vars[static_cast<std::size_t>(k)].max);
+    }
+    if (!std::isfinite(in.confidence_all) || in.confidence_all < 0.0 || in.confidence_all > 1.0)
+      refuse(seq, "confidence " + std::to_string(in.confidence_all) + " is outside [0, 1]");
+    for (const auto& [name, sigma] : in.confidence) {
+      if (!std::isfinite(sigma) || sigma < 0.0 || sigma > 1.0) refuse(seq, "confidence of " + name + " is outside [0, 1]");
+      int i = -1;
+      try {
+        i = next.index(name);
+      } catch (const Error& e) {
+        refuse(seq, e.what());
+      }
+      if (!values.count(vars[static_cast<std::size_t>(i)].name) && !vars[static_cast<std::size_t>(i)].target.active)
+        refuse(seq, "a confidence for " + name + ", which has no target value");
+    }
+    for (const auto& [name, value] : values) {
+      const auto c = in.confidence.find(name);
+      try {
+        next.setTarget(name, value, c == in.confidence.end() ? in.confidence_all : c->second);
+      } catch (const Error& e) {
+        refuse(seq, e.what());
+      }
+    }
+    for (const auto& [name, sigma] : in.confidence) {  // σ alone: keep the value, change the confidence
+      const SearchVariable& v = next.variables()[static_cast<std::size_t>(next.index(name))];
+      if (!values.count(v.name)) next.setTarget(name, v.target.value, sigma);
+    }
+    return next;
+  }
+};
+
+OnlinePlanner::OnlinePlanner(const HandModel& hand, std::shared_ptr<const Mesh> object, OnlineOptions options,
+                             std::function<void(const OnlineEvent&)> on_event) {
+  if (!object || object->empty()) throw Error(ErrorCode::InvalidArgument, "online", "the object mesh is empty");
+  if (!object->closed())
+    throw Error(ErrorCode::InvalidArgument, "online", "the object mesh is open (not watertight): inside and outside are undefined");
+  if (options.planner.threads < 1 || options.planner.threads > 64) throw Error(ErrorCode::InvalidArgument, "online", "threads must be in [1, 64]");
+  if (options.planner.max_grasps < 1) throw Error(ErrorCode::InvalidArgument, "online", "max_grasps must be ≥ 1");
+  if (!(options.intent_budget > 0.0) || !std::isfinite(options.intent_budget))
+    throw Error(ErrorCode::InvalidArgument, "online", "the intent budget must be a positive number of seconds");
+  impl_ = std::make_unique<Impl>(hand, std::move(object), std::move(options), std::move(on_event));
+  for (int t = 0; t < impl_->options.planner.threads; ++t) impl_->threads.emplace_back([this, t] { impl_->worker(t); });
+}
+
+OnlinePlanner::~OnlinePlanner() { stop(); }
+
+void OnlinePlanner::stop() {
+  if (!impl_) return;
+  {
+    std::lock_guard<std::mutex> lk(impl_->m);
+    impl_->stopping.store(true);
+  }
+  impl_->cv.notify_all();
+  for (auto& t : impl_->threads)
+    if (t.joinable()) t.join();
+  impl_->threads.clear();
+}
+
+void OnlinePlanner::submit(const OperatorIntent& intent) {
+  Impl& s = *impl_;
+  std::unique_lock<std::mutex> lk(s.m);
+  GraspSearchSpace next = s.apply(intent);  // throws, changing nothing, on a bad intent
+  s.space = std::move(next);
+  s.sequence = intent.sequence;
+  s.received = Clock::now();
+  s.found.clear();
+  s.finished.store(false, std::memory_order_release);
+  s.settled.store(false, std::memory_order_release);
+  s.version.fetch_add(1, std::memory_order_acq_rel);
+  lk.unlock();
+  s.cv.notify_all();
+}
+
+bool OnlinePlanner::idle() const { return impl_->settled.load(std::memory_order_acquire); }
+
+bool OnlinePlanner::waitIdle(double timeout_s) const {
+  std::unique_lock<std::mutex> lk(impl_->m);
+  return impl_->cv.wait_for(lk, std::chrono::duration<double>(timeout_s), [&] { return impl_->settled.load(); });
+}
+
+const GraspSearchSpace& OnlinePlanner::searchSpace() const { return impl_->base_space; }
+
+std::uint64_t OnlinePlanner::currentIntent() const {
+  std::lock_guard<std::mutex> lk(impl_->m);
+  return impl_->sequence;
+}
+
+long OnlinePlanner::steps() const { return impl_->counters.steps.load(); }
+
+}  // namespace eigengrasp
