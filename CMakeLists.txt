@@ -92,10 +92,14 @@ set_target_properties(eigengrasp_eigengrasp PROPERTIES EXPORT_NAME eigengrasp)
 install(TARGETS eigengrasp_eigengrasp EXPORT eigengraspTargets)
 
 # The command-line tool: CLI11 is expensive to compile, so it lives in one TU (cli_main.cpp).
-add_executable(eigengrasp pipelines/cli_main.cpp pipelines/hand_commands.cpp pipelines/plan_command.cpp
-               pipelines/cli_support.cpp)
-target_link_libraries(eigengrasp PRIVATE eigengrasp::eigengrasp CLI11::CLI11 nlohmann_json::nlohmann_json yaml-cpp
-                      eigengrasp_warnings)
+# The CLI's jobs as a library of their own (not installed), so the tests can call them; the executable is
+# argument parsing only (CLI11 is slow to compile: one translation unit).
+add_library(eigengrasp_cli STATIC pipelines/hand_commands.cpp pipelines/plan_command.cpp pipelines/cli_support.cpp
+            pipelines/intent_stream.cpp pipelines/online_command.cpp)
+target_include_directories(eigengrasp_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/pipelines)
+target_link_libraries(eigengrasp_cli PUBLIC eigengrasp::eigengrasp nlohmann_json::nlohmann_json PRIVATE yaml-cpp eigengrasp_warnings)
+add_executable(eigengrasp pipelines/cli_main.cpp)
+target_link_libraries(eigengrasp PRIVATE eigengrasp_cli CLI11::CLI11 eigengrasp_warnings)
 install(TARGETS eigengrasp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY datasets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/eigengrasp/datasets)
 

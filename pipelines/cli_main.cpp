@@ -62,6 +62,19 @@ int main(int argc, char** argv) {
   plan_cmd->add_option("--out,-o", plan.out, "grasps JSON")->capture_default_str();
   plan_cmd->add_option("--render", plan.render, "PNG of the best grasp");
 
+  OnlineArgs online;
+  auto* online_cmd = app.add_subcommand("online", "Shared control: plan on-line from a stream of operator intents (JSON lines, docs/ONLINE.md); grasps out as JSON lines");
+  online_cmd->add_option("--hand", online.hand, "hand name or hand.yaml")->capture_default_str();
+  online_cmd->add_option("--object", online.object, "object name or closed mesh file (metres)")->capture_default_str();
+  online_cmd->add_option("--udp", online.udp, "read datagrams on 127.0.0.1:PORT instead of stdin (BCI2000 WATCH style)")->check(CLI::Range(1, 65535));
+  online_cmd->add_option("--replay", online.replay, "play a recorded trace (JSON lines) at its own timestamps instead of stdin");
+  online_cmd->add_option("--budget", online.budget, "give up on an intent with no grasp after this: 10s, 500ms")->capture_default_str();
+  online_cmd->add_option("--max-grasps", online.max_grasps, "grasps per intent, then the chains idle until the next")->capture_default_str()->check(CLI::Range(1, 1000));
+  online_cmd->add_option("--threads", online.threads, "annealing chains in parallel")->capture_default_str()->check(CLI::Range(1, 64));
+  online_cmd->add_option("--seed", online.seed, "random seed")->capture_default_str();
+  online_cmd->add_option("--energy", online.energy, "search energy: guided, contact, potential_quality")->capture_default_str();
+  online_cmd->add_option("--params", online.params, "GraspIt! annealing set: online, default, loop, strict, modified")->capture_default_str();
+  online_cmd->add_option("--duration", online.duration, "stop after this many seconds (0: when the input ends, or on Ctrl-C)")->capture_default_str();
   MeshInfoArgs mesh;
   auto* mesh_cmd = app.add_subcommand("mesh", "Load a mesh and print what was found (triangles, closed, volume)");
   mesh_cmd->add_option("file", mesh.file, "OBJ, STL, PLY, ... file")->required();
@@ -86,6 +99,7 @@ int main(int argc, char** argv) {
     if (*ag_cmd) return autoGraspCommand(ag);
     if (*mesh_cmd) return meshInfo(mesh);
     if (*plan_cmd) return planCommand(plan);
+    if (*online_cmd) return onlineCommand(online);
   } catch (const std::exception& e) {
     std::cerr << "eigengrasp: error: " << e.what() << "\n";
     return 2;

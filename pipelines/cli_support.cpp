@@ -1,5 +1,7 @@
 #include "cli_support.hpp"
 
+#include "eigengrasp/core/error.hpp"
+
 #include "eigengrasp/core/primitives.hpp"
 #include "eigengrasp/core/renderer.hpp"
 
@@ -17,6 +19,29 @@ void renderGrasp(const HandModel& hand, const HandState& state, std::shared_ptr<
     picture.scene.setColor(picture.scene.addBody(dot, makeTransform(c.point, Mat3::Identity()), "contact"), Vec3(0.9, 0.1, 0.1));
   picture.update(state);
   savePng(renderViews(picture.scene, standardViews(picture.scene.bounds(), tile_size)), path);
+}
+
+double parseNumber(const std::string& text, const std::string& what) {
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text.size() || text.empty()) throw Error(ErrorCode::InvalidArgument, what, "'" + text + "' is not a number");
+  requireFinite(v, what, "'" + text + "'");
+  return v;
+}
+
+// "1s", "250ms", "2.5" (seconds).
+double parseBudget(std::string text) {
+  double scale = 1.0;
+  if (text.size() > 2 && text.substr(text.size() - 2) == "ms") scale = 1e-3, text.resize(text.size() - 2);
+  else if (!text.empty() && text.back() == 's') text.pop_back();
+  const double seconds = parseNumber(text, "--budget") * scale;
+  if (seconds <= 0.0 || seconds > 86400.0) throw Error(ErrorCode::InvalidArgument, "--budget", "must be in (0, 86400] s");
+  return seconds;
 }
 
 }  // namespace eigengrasp::cli

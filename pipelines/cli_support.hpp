@@ -11,6 +11,11 @@ namespace eigengrasp::cli {
 nlohmann::json vec(const Eigen::VectorXd& v);
 nlohmann::json vec(const Vec3& v);
 
+/// A number from the command line; throws InvalidArgument naming `what` if it is not one, or not finite.
+double parseNumber(const std::string& text, const std::string& what);
+/// A time budget: "1s", "250ms", "2.5" (seconds), in (0, 86400] s.
+double parseBudget(std::string text);
+
 /// Renders the hand (visual meshes) in `state` on the object, contacts as red dots, four views to a PNG.
 void renderGrasp(const HandModel& hand, const HandState& state, std::shared_ptr<const Mesh> object,
                  const std::vector<GraspContact>& contacts, const std::string& path, int tile_size);

@@ -60,7 +60,22 @@ struct PlanArgs {
   std::string render;
 };
 
+struct OnlineArgs {
+  std::string hand = "human20";
+  std::string object = "mug";
+  int udp = 0;               ///< listen on 127.0.0.1:udp instead of stdin
+  std::string replay;        ///< play a recorded trace instead of stdin
+  std::string budget = "10s";  ///< per intent
+  int max_grasps = 5;        ///< per intent
+  int threads = 2;
+  std::uint64_t seed = 1;
+  std::string energy = "guided";
+  std::string params = "online";
+  double duration = 0.0;     ///< s; 0: until the source ends or a signal
+};
+
 int handInfo(const HandInfoArgs& args);
+int onlineCommand(const OnlineArgs& args);
 int planCommand(const PlanArgs& args);
 int handRender(const HandRenderArgs& args);
 int pca(const PcaArgs& args);

@@ -18,29 +18,6 @@ using nlohmann::json;
 
 namespace {
 
-double parseNumber(const std::string& text, const std::string& what) {
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != text.size() || text.empty()) throw Error(ErrorCode::InvalidArgument, what, "'" + text + "' is not a number");
-  requireFinite(v, what, "'" + text + "'");
-  return v;
-}
-
-// "1s", "250ms", "2.5" (seconds).
-double parseBudget(std::string text) {
-  double scale = 1.0;
-  if (text.size() > 2 && text.substr(text.size() - 2) == "ms") scale = 1e-3, text.resize(text.size() - 2);
-  else if (!text.empty() && text.back() == 's') text.pop_back();
-  const double seconds = parseNumber(text, "--budget") * scale;
-  if (seconds <= 0.0 || seconds > 86400.0) throw Error(ErrorCode::InvalidArgument, "--budget", "must be in (0, 86400] s");
-  return seconds;
-}
-
 // "name=value:confidence"
 PlannerTarget parseTarget(const std::string& text) {
   const auto eq = text.find('='), colon = text.rfind(':');

@@ -56,3 +56,9 @@ cli_test(plan_unknown_param 2 "unknown parameter 'T9'" plan --param T9=1 --budge
 cli_test(plan_unknown_energy 2 "unknown energy" plan --energy magic --budget 100ms --out none.json)
 cli_test(plan_posture_unknown_joint 2 "unknown joint 'elbow'" plan --target-posture ${D}/bad_posture.yaml --budget 100ms --out none.json)
 cli_test(plan_unreachable 1 "." plan --object ${D}/huge_box.obj --budget 300ms --out ${CMAKE_CURRENT_BINARY_DIR}/none.json)
+
+# eigengrasp online
+cli_test(online_replay 0 "." online --object mug --replay ${D}/trace.jsonl --budget 5s --max-grasps 1)
+cli_test(online_missing_trace 2 "/no/trace.jsonl.*no such trace" online --replay /no/trace.jsonl)
+cli_test(online_udp_and_replay 2 "not both" online --udp 47999 --replay ${D}/trace.jsonl)
+cli_test(online_bad_budget 2 "--budget" online --budget never --replay ${D}/trace.jsonl)
