@@ -75,6 +75,18 @@ int main(int argc, char** argv) {
   online_cmd->add_option("--energy", online.energy, "search energy: guided, contact, potential_quality")->capture_default_str();
   online_cmd->add_option("--params", online.params, "GraspIt! annealing set: online, default, loop, strict, modified")->capture_default_str();
   online_cmd->add_option("--duration", online.duration, "stop after this many seconds (0: when the input ends, or on Ctrl-C)")->capture_default_str();
+  ExperimentArgs exp;
+  auto* exp_cmd = app.add_subcommand("experiment", "The paper's experiments with stand-in recorded grasps: 'monkey' (Fig. 3) or 'human' (64 targets); CSV, plots, renders, index.html");
+  exp_cmd->add_option("kind", exp.kind, "monkey or human")->required()->check(CLI::IsMember({"monkey", "human"}));
+  exp_cmd->add_option("--out,-o", exp.out, "output folder")->capture_default_str();
+  exp_cmd->add_option("--trials", exp.trials, "monkey: trials per object and confidence level")->capture_default_str();
+  exp_cmd->add_option("--confidence", exp.confidence, "human: σ of every target, in [0, 1]")->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  exp_cmd->add_option("--budget", exp.budget, "time budget per trial (default 2s monkey, 10s human)");
+  exp_cmd->add_option("--seed", exp.seed, "random seed (recorded grasps, noise, trials)")->capture_default_str();
+  exp_cmd->add_option("--threads", exp.threads, "annealing chains per trial")->capture_default_str()->check(CLI::Range(1, 64));
+  exp_cmd->add_option("--noise-amplitude", exp.noise_amplitude, "input noise on amplitudes, σ as a fraction of each range")->capture_default_str();
+  exp_cmd->add_option("--noise-position", exp.noise_position, "input noise on the palm position, σ per axis, m")->capture_default_str();
+  exp_cmd->add_option("--noise-angle", exp.noise_angle, "input noise on the palm orientation, σ of the angle, rad")->capture_default_str();
   MeshInfoArgs mesh;
   auto* mesh_cmd = app.add_subcommand("mesh", "Load a mesh and print what was found (triangles, closed, volume)");
   mesh_cmd->add_option("file", mesh.file, "OBJ, STL, PLY, ... file")->required();
@@ -100,6 +112,7 @@ int main(int argc, char** argv) {
     if (*mesh_cmd) return meshInfo(mesh);
     if (*plan_cmd) return planCommand(plan);
     if (*online_cmd) return onlineCommand(online);
+    if (*exp_cmd) return experimentCommand(exp);
   } catch (const std::exception& e) {
     std::cerr << "eigengrasp: error: " << e.what() << "\n";
     return 2;

@@ -79,6 +79,15 @@ Mesh makeCylinder(double radius, double length, int segments, int rings) {
   return revolve(profile, segments);
 }
 
+Mesh makeCone(double radius, double height, int segments, int rings) {
+  const double h = 0.5 * height;
+  rings = std::max(rings, 1);
+  std::vector<std::pair<double, double>> profile{{0.0, -h}};
+  for (int i = 0; i < rings; ++i) profile.emplace_back(radius * (1.0 - static_cast<double>(i) / rings), -h + height * i / rings);
+  profile.emplace_back(0.0, h);
+  return revolve(profile, segments);
+}
+
 Mesh makeCapsule(double radius, double length, int segments, int rings) {
   const double h = 0.5 * length;
   std::vector<std::pair<double, double>> profile;

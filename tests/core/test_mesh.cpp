@@ -38,7 +38,11 @@ TEST(Mesh, primitives_approach_their_analytic_volumes) {
   EXPECT_NEAR(makeCylinder(r, l, 128).volume(), std::numbers::pi * r * r * l, 0.002 * r * r * l);
   const double capsule = std::numbers::pi * r * r * l + 4.0 / 3.0 * std::numbers::pi * r * r * r;
   EXPECT_NEAR(makeCapsule(r, l, 128, 32).volume(), capsule, 0.005 * capsule);
-  for (const Mesh& m : {makeSphere(r), makeCylinder(r, l), makeCapsule(r, l), makeEllipsoid(Vec3(1, 2, 3)), makeBox(Vec3::Ones())})
+  const double cone = std::numbers::pi * r * r * l / 3.0;
+  const Mesh c = makeCone(r, l, 128, 8);
+  EXPECT_NEAR(c.volume(), cone, 0.002 * cone);
+  EXPECT_NEAR(c.centerOfMass().z(), -l / 4.0, 1e-3 * l);  // a quarter of the height above the base
+  for (const Mesh& m : {makeSphere(r), makeCylinder(r, l), makeCapsule(r, l), makeEllipsoid(Vec3(1, 2, 3)), makeBox(Vec3::Ones()), makeCone(r, l)})
     EXPECT_TRUE(m.closed());
 }
 

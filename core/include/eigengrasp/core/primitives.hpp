@@ -9,6 +9,8 @@ Mesh makeBox(const Vec3& size);                                    ///< full ext
 Mesh makeSphere(double radius, int rings = 12, int segments = 24);
 /// Axis along z; `rings` > 1 splits the side along its length, so no edge is much longer than the chord.
 Mesh makeCylinder(double radius, double length, int segments = 24, int rings = 1);
+/// Axis along z, base (radius) at −height/2, apex at +height/2; `rings` splits the side along its length.
+Mesh makeCone(double radius, double height, int segments = 24, int rings = 4);
 Mesh makeCapsule(double radius, double length, int segments = 24, int rings = 6);  ///< axis z; length of the cylinder part
 Mesh makeEllipsoid(const Vec3& radii, int rings = 12, int segments = 24);
 
