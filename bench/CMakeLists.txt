@@ -12,3 +12,8 @@ add_executable(first_grasp first_grasp.cpp)
 target_link_libraries(first_grasp PRIVATE eigengrasp::eigengrasp eigengrasp_warnings)
 target_compile_definitions(first_grasp PRIVATE EIGENGRASP_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets"
                            EIGENGRASP_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+
+# Intent-to-answer latency of the on-line planner.
+add_executable(online_latency online_latency.cpp)
+target_link_libraries(online_latency PRIVATE eigengrasp::eigengrasp eigengrasp_warnings)
+target_compile_definitions(online_latency PRIVATE EIGENGRASP_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")

@@ -66,7 +66,7 @@ struct Trial {
   std::uint64_t seed = 0;
   bool success = false;
   double time = 0.0;
-  double a1_input = 0, a1_planned = 0, a1_distance = 0, orientation = 0, position = 0, epsilon = 0;
+  double a1_input = 0, a1_searched = 0, a1_planned = 0, a1_distance = 0, orientation = 0, position = 0, epsilon = 0;
 };
 
 double angleBetween(const Transform& a, const Transform& b) { return Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle(); }
@@ -199,8 +199,11 @@ int experimentCommand(const ExperimentArgs& args) {
           if (tr.success) {
             const PlannedGrasp& p = r.grasps[0];
             tr.time = p.time_found;
-            tr.a1_planned = p.amplitudes[0];
-            tr.a1_distance = std::abs(p.amplitudes[0] - in.amplitudes[0]) / vars[0].range();
+            // The planned grasp as executed: its closed posture projected onto the subspace, as the input was
+            // (the searched pre-grasp amplitude is kept too).
+            tr.a1_searched = p.amplitudes[0];
+            tr.a1_planned = hand.eigengrasps().project(p.posture)[0];
+            tr.a1_distance = std::abs(tr.a1_planned - in.amplitudes[0]) / vars[0].range();
             tr.orientation = angleBetween(p.T_object_palm, in.T_object_palm);
             tr.position = (p.T_object_palm.translation() - in.T_object_palm.translation()).norm();
             tr.epsilon = p.quality.epsilon;
@@ -220,11 +223,11 @@ int experimentCommand(const ExperimentArgs& args) {
 
   // trials.csv
   std::ostringstream csv;
-  csv << "experiment,object,recorded,sigma,seed,success,time_s,a1_input,a1_planned,a1_distance,orientation_rad,"
+  csv << "experiment,object,recorded,sigma,seed,success,time_s,a1_input,a1_searched,a1_planned,a1_distance,orientation_rad,"
          "orientation_distance,position_m,epsilon\n";
   for (const auto& t : trials)
     csv << args.kind << ',' << t.object << ',' << t.recorded << ',' << (t.sigma < 0 ? std::string("none") : fmt(t.sigma, 2)) << ','
-        << t.seed << ',' << t.success << ',' << fmt(t.time, 6) << ',' << fmt(t.a1_input, 6) << ',' << (t.success ? fmt(t.a1_planned, 6) : "")
+        << t.seed << ',' << t.success << ',' << fmt(t.time, 6) << ',' << fmt(t.a1_input, 6) << ',' << (t.success ? fmt(t.a1_searched, 6) : "") << ',' << (t.success ? fmt(t.a1_planned, 6) : "")
         << ',' << (t.success ? fmt(t.a1_distance, 6) : "") << ',' << (t.success ? fmt(t.orientation, 6) : "") << ','
         << (t.success ? fmt(t.orientation / std::numbers::pi, 6) : "") << ',' << (t.success ? fmt(t.position, 6) : "") << ','
         << (t.success ? fmt(t.epsilon, 6) : "") << '\n';
@@ -286,7 +289,7 @@ int experimentCommand(const ExperimentArgs& args) {
               "set terminal pngcairo size 1100,450 font 'Sans,11'\nset output '" + (out / "fig3.png").string() +
                   "'\nset multiplot layout 1,2 title 'Planned vs input grasp, against confidence (" + std::to_string(trials.size()) +
                   " trials)'\nset xrange [-0.2:1.05]\nset yrange [0:*]\nset xlabel 'confidence σ (-0.1: no target)'\nset grid\n"
-                  "set ylabel 'normalised distance'\nset title 'first eigengrasp amplitude |Δa1| / range'\n"
+                  "set ylabel 'normalised distance'\nset title 'first eigengrasp amplitude (closed grasp) |Δa1| / range'\n"
                   "plot '" + (out / "fig3.dat").string() + "' using 1:2:3 with yerrorlines lw 2 pt 7 title 'mean ± sd'\n"
                   "set title 'wrist orientation: angle / π'\n"
                   "plot '" + (out / "fig3.dat").string() + "' using 1:4:5 with yerrorlines lw 2 pt 7 lc 2 title 'mean ± sd'\n"
@@ -337,7 +340,8 @@ int experimentCommand(const ExperimentArgs& args) {
        << args.noise_amplitude << " × range, palm position σ = " << 1e3 * args.noise_position << " mm per axis, palm orientation a "
        << "rotation about a random axis by N(0, " << fmt(args.noise_angle * 180.0 / std::numbers::pi, 3)
        << "°). Every variable (amplitudes and the wrist's x, y, z, θ, φ, roll) then gets that input as its target, with the "
-          "confidence σ of the trial.</p>\n";
+          "confidence σ of the trial. The distances compare the planned grasp as closed (its posture projected onto the subspace, "
+          "its palm orientation) with the input.</p>\n";
   html << "<h2>Results</h2><table><tr><th>σ</th><th>trials</th><th>force closure</th><th>within 1 s</th><th>mean time (ms)</th>"
           "<th>|Δa1| / range</th><th>orientation / π</th></tr>\n";
   for (const auto& s : stats)

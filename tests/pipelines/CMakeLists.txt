@@ -62,3 +62,18 @@ cli_test(online_replay 0 "." online --object mug --replay ${D}/trace.jsonl --bud
 cli_test(online_missing_trace 2 "/no/trace.jsonl.*no such trace" online --replay /no/trace.jsonl)
 cli_test(online_udp_and_replay 2 "not both" online --udp 47999 --replay ${D}/trace.jsonl)
 cli_test(online_bad_budget 2 "--budget" online --budget never --replay ${D}/trace.jsonl)
+
+# eigengrasp experiment: the outputs exist and hold every trial (9 objects × 12 σ levels, 64 targets)
+set(EXP ${CMAKE_CURRENT_BINARY_DIR}/exp)
+add_test(NAME cli.experiment_monkey COMMAND bash -c
+  "rm -rf ${EXP}_m && ${CLI} experiment monkey --trials 1 --budget 200ms --out ${EXP}_m > /dev/null 2>&1 && \
+   test $(wc -l < ${EXP}_m/trials.csv) -eq 109 && test -s ${EXP}_m/fig3.png && test -s ${EXP}_m/times.png && \
+   grep -q 'fig3.png' ${EXP}_m/index.html && ls ${EXP}_m/img/*_planned.png > /dev/null && echo ok")
+add_test(NAME cli.experiment_human COMMAND bash -c
+  "rm -rf ${EXP}_h && ${CLI} experiment human --budget 1s --out ${EXP}_h > /dev/null 2>&1 && \
+   test $(wc -l < ${EXP}_h/trials.csv) -eq 65 && test -s ${EXP}_h/times.png && grep -q '64 planned trials' ${EXP}_h/index.html && echo ok")
+set_tests_properties(cli.experiment_monkey cli.experiment_human PROPERTIES TIMEOUT 240 PASS_REGULAR_EXPRESSION "^ok"
+                     ENVIRONMENT "EIGENGRASP_DATASETS=${PROJECT_SOURCE_DIR}/datasets")
+cli_test(experiment_unknown 2 "bogus" experiment bogus)
+cli_test(experiment_bad_trials 2 "--trials" experiment monkey --trials 0 --out ${EXP}_bad)
+cli_test(experiment_bad_noise 2 "noise" experiment monkey --noise-angle -1 --out ${EXP}_bad)
