@@ -13,20 +13,15 @@
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/mesh_io.hpp"
 #include "intent_stream.hpp"
-#include "test_support.hpp"
+#include "hand_fixtures.hpp"
 
 using namespace eigengrasp;
 using namespace eigengrasp::cli;
 
 namespace {
-const HandModel& human() {
-  static const HandModel h = HandModel::load(test::datasets() / "hands/human20/hand.yaml");
-  return h;
-}
-std::shared_ptr<const Mesh> mug() {
-  static const auto m = std::make_shared<const Mesh>(loadMesh(test::datasets() / "objects/mug/mesh.obj").mesh);
-  return m;
-}
+using test::human;
+using test::mug;
+
 std::string errorOf(const std::string& line) {
   try {
     parseIntent(line, human());

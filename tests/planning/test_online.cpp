@@ -11,20 +11,15 @@
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/mesh_io.hpp"
 #include "eigengrasp/planning/online_planner.hpp"
-#include "test_support.hpp"
+#include "hand_fixtures.hpp"
 
 using namespace eigengrasp;
 
 namespace {
+using test::human;
+using test::mug;
 
-const HandModel& human() {
-  static const HandModel h = HandModel::load(test::datasets() / "hands/human20/hand.yaml");
-  return h;
-}
-std::shared_ptr<const Mesh> mug() {
-  static const auto m = std::make_shared<const Mesh>(loadMesh(test::datasets() / "objects/mug/mesh.obj").mesh);
-  return m;
-}
+
 
 // Collects the planner's events (they arrive on its threads).
 struct Recorder {

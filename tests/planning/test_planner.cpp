@@ -9,23 +9,12 @@
 #include "eigengrasp/core/mesh_io.hpp"
 #include "eigengrasp/planning/grasp_planner.hpp"
 #include "eigengrasp/planning/simulated_annealing.hpp"
-#include "test_support.hpp"
+#include "hand_fixtures.hpp"
 
 using namespace eigengrasp;
 
-namespace {
-
-const HandModel& human() {
-  static const HandModel hand = HandModel::load(test::datasets() / "hands/human20/hand.yaml");
-  return hand;
-}
-
-std::shared_ptr<const Mesh> mug() {
-  static const auto m = std::make_shared<const Mesh>(loadMesh(test::datasets() / "objects/mug/mesh.obj").mesh);
-  return m;
-}
-
-}  // namespace
+using test::human;
+using test::mug;
 
 TEST(SearchSpace, wrist_values_round_trip_and_aim_the_approach_axis) {
   const GraspSearchSpace space(human(), mug()->bounds());
