@@ -34,6 +34,14 @@ find_package(CLI11 REQUIRED CONFIG)
 find_package(spdlog REQUIRED CONFIG)
 find_package(Qhull REQUIRED CONFIG)
 find_package(PNG REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(apriltag REQUIRED)
+# PCL last: its config searches VTK and OpenNI (not needed, slow, and they add Qt flags to every PCL TU)
+# and appends its own Find modules to CMAKE_MODULE_PATH (build-notes pitfalls 7 and 8).
+set(CMAKE_DISABLE_FIND_PACKAGE_VTK ON)
+set(CMAKE_DISABLE_FIND_PACKAGE_OpenNI ON)
+set(CMAKE_DISABLE_FIND_PACKAGE_OpenNI2 ON)
+find_package(PCL 1.13 REQUIRED COMPONENTS common io filters segmentation search kdtree features registration sample_consensus)
 
 # Warnings as errors for the project's own code only.
 add_library(eigengrasp_warnings INTERFACE)
@@ -85,9 +93,14 @@ eigengrasp_module(planning
   PRIVATE_DEPS Qhull::qhull_r)
 
 # The umbrella target: everything a user of the library needs.
+eigengrasp_module(perception
+  SOURCES perception/src/camera.cpp perception/src/apriltag.cpp perception/src/objects.cpp
+  PUBLIC_DEPS eigengrasp_core
+  PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d apriltag::apriltag yaml-cpp)
+
 add_library(eigengrasp_eigengrasp INTERFACE)
 add_library(eigengrasp::eigengrasp ALIAS eigengrasp_eigengrasp)
-target_link_libraries(eigengrasp_eigengrasp INTERFACE eigengrasp_core eigengrasp_hand eigengrasp_planning)
+target_link_libraries(eigengrasp_eigengrasp INTERFACE eigengrasp_core eigengrasp_hand eigengrasp_planning eigengrasp_perception)
 set_target_properties(eigengrasp_eigengrasp PROPERTIES EXPORT_NAME eigengrasp)
 install(TARGETS eigengrasp_eigengrasp EXPORT eigengraspTargets)
 

@@ -8,7 +8,7 @@ PACKAGES=(
   cmake g++ ninja-build pkg-config ccache
   libembree-dev libtbb-dev libeigen3-dev libassimp-dev liburdfdom-dev libmujoco-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libgtest-dev libbenchmark-dev
-  libqhull-dev libpng-dev gnuplot-nox
+  libqhull-dev libpng-dev gnuplot-nox libopencv-dev libapriltag-dev libpcl-dev
 )
 
 missing=()

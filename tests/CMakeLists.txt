@@ -23,6 +23,10 @@ eigengrasp_test(test_hand
   SOURCES hand/test_eigengrasp_subspace.cpp hand/test_hand_model.cpp hand/test_auto_grasp.cpp
   LIBS eigengrasp::hand)
 
+eigengrasp_test(test_perception
+  SOURCES perception/test_apriltag.cpp
+  LIBS eigengrasp::perception opencv_imgproc opencv_imgcodecs)
+
 eigengrasp_test(test_pipelines SOURCES pipelines/test_intent_stream.cpp LIBS eigengrasp_cli)
 
 add_subdirectory(pipelines)

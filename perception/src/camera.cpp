@@ -1,0 +1,100 @@
+#include "eigengrasp/perception/camera.hpp"
+
+#include <opencv2/core.hpp>
+
+#include <cmath>
+
+#include "eigengrasp/core/error.hpp"
+
+namespace eigengrasp {
+
+namespace {
+// Distortion (OpenCV's model) of normalised coordinates.
+Eigen::Vector2d distort(const std::vector<double>& k, double x, double y) {
+  auto c = [&](std::size_t i) { return i < k.size() ? k[i] : 0.0; };
+  const double r2 = x * x + y * y, r4 = r2 * r2, r6 = r4 * r2;
+  const double radial = (1 + c(0) * r2 + c(1) * r4 + c(4) * r6) / (1 + c(5) * r2 + c(6) * r4 + c(7) * r6);
+  return {x * radial + 2 * c(2) * x * y + c(3) * (r2 + 2 * x * x), y * radial + c(2) * (r2 + 2 * y * y) + 2 * c(3) * x * y};
+}
+}  // namespace
+
+Eigen::Vector2d PinholeCamera::project(const Vec3& p) const {
+  if (!(p.z() > 0.0)) throw Error(ErrorCode::InvalidArgument, "camera", "point behind the camera");
+  const Eigen::Vector2d d = distort(distortion, p.x() / p.z(), p.y() / p.z());
+  return {fx * d.x() + cx, fy * d.y() + cy};
+}
+
+Vec3 PinholeCamera::ray(const Eigen::Vector2d& px) const {
+  // Undo the distortion by fixed-point iteration (OpenCV's undistortPoints does the same); bounded.
+  const double xd = (px.x() - cx) / fx, yd = (px.y() - cy) / fy;
+  double x = xd, y = yd;
+  for (int i = 0; i < 20; ++i) {
+    const Eigen::Vector2d d = distort(distortion, x, y);
+    x += xd - d.x();
+    y += yd - d.y();
+  }
+  return Vec3(x, y, 1.0).normalized();
+}
+
+void PinholeCamera::validate(const std::string& where) const {
+  auto positive = [&](double v, const char* name) {
+    if (!(v > 0.0) || !std::isfinite(v)) throw Error(ErrorCode::InvalidArgument, where, std::string(name) + " must be a positive number");
+  };
+  positive(fx, "fx");
+  positive(fy, "fy");
+  if (!std::isfinite(cx) || !std::isfinite(cy)) throw Error(ErrorCode::InvalidArgument, where, "cx, cy must be finite");
+  for (double k : distortion)
+    if (!std::isfinite(k)) throw Error(ErrorCode::InvalidArgument, where, "a distortion coefficient is not finite");
+  if (!distortion.empty() && distortion.size() != 4 && distortion.size() != 5 && distortion.size() != 8)
+    throw Error(ErrorCode::InvalidArgument, where, "distortion needs 4, 5 or 8 coefficients, got " + std::to_string(distortion.size()));
+}
+
+PinholeCamera loadCamera(const std::filesystem::path& path) {
+  if (!std::filesystem::exists(path)) throw Error(ErrorCode::FileNotFound, path.string(), "no such camera file");
+  cv::FileStorage fs;
+  try {
+    if (!fs.open(path.string(), cv::FileStorage::READ)) throw Error(ErrorCode::ParseError, path.string(), "not an OpenCV YAML/XML file");
+  } catch (const cv::Exception& e) {
+    throw Error(ErrorCode::ParseError, path.string(), "not an OpenCV YAML/XML file: " + e.msg);
+  }
+  PinholeCamera cam;
+  cv::Mat K, D;
+  try {
+    fs["camera_matrix"] >> K;
+    fs["distortion_coefficients"] >> D;
+    if (!fs["image_width"].empty()) fs["image_width"] >> cam.width;
+    if (!fs["image_height"].empty()) fs["image_height"] >> cam.height;
+  } catch (const cv::Exception& e) {
+    throw Error(ErrorCode::ParseError, path.string(), "malformed calibration: " + e.msg);
+  }
+  if (K.empty()) throw Error(ErrorCode::ParseError, path.string(), "camera_matrix: missing (the intrinsics)");
+  if (K.rows != 3 || K.cols != 3) throw Error(ErrorCode::ParseError, path.string(), "camera_matrix: expected 3 × 3");
+  K.convertTo(K, CV_64F);
+  cam.fx = K.at<double>(0, 0);
+  cam.fy = K.at<double>(1, 1);
+  cam.cx = K.at<double>(0, 2);
+  cam.cy = K.at<double>(1, 2);
+  if (!D.empty()) {
+    D.convertTo(D, CV_64F);
+    for (int i = 0; i < static_cast<int>(D.total()); ++i) cam.distortion.push_back(D.at<double>(i));
+  }
+  cam.validate(path.string());
+  return cam;
+}
+
+void saveCamera(const PinholeCamera& cam, const std::filesystem::path& path) {
+  cam.validate(path.string());
+  cv::FileStorage fs;
+  try {
+    if (!fs.open(path.string(), cv::FileStorage::WRITE)) throw Error(ErrorCode::InvalidArgument, path.string(), "cannot write");
+  } catch (const cv::Exception& e) {
+    throw Error(ErrorCode::InvalidArgument, path.string(), "cannot write: " + e.msg);
+  }
+  const cv::Mat K = (cv::Mat_<double>(3, 3) << cam.fx, 0, cam.cx, 0, cam.fy, cam.cy, 0, 0, 1);
+  fs << "image_width" << cam.width << "image_height" << cam.height << "camera_matrix" << K;
+  cv::Mat D(1, static_cast<int>(cam.distortion.size()), CV_64F);
+  for (std::size_t i = 0; i < cam.distortion.size(); ++i) D.at<double>(0, static_cast<int>(i)) = cam.distortion[i];
+  fs << "distortion_coefficients" << D;
+}
+
+}  // namespace eigengrasp
