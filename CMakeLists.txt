@@ -94,7 +94,7 @@ eigengrasp_module(planning
 
 # The umbrella target: everything a user of the library needs.
 eigengrasp_module(perception
-  SOURCES perception/src/camera.cpp perception/src/apriltag.cpp perception/src/objects.cpp
+  SOURCES perception/src/camera.cpp perception/src/apriltag.cpp perception/src/objects.cpp perception/src/annotate.cpp
   PUBLIC_DEPS eigengrasp_core
   PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d apriltag::apriltag yaml-cpp)
 
@@ -108,7 +108,8 @@ install(TARGETS eigengrasp_eigengrasp EXPORT eigengraspTargets)
 # The CLI's jobs as a library of their own (not installed), so the tests can call them; the executable is
 # argument parsing only (CLI11 is slow to compile: one translation unit).
 add_library(eigengrasp_cli STATIC pipelines/hand_commands.cpp pipelines/plan_command.cpp pipelines/cli_support.cpp
-            pipelines/intent_stream.cpp pipelines/online_command.cpp pipelines/experiment_command.cpp)
+            pipelines/intent_stream.cpp pipelines/online_command.cpp pipelines/experiment_command.cpp
+            pipelines/localize_command.cpp pipelines/localize_cloud_command.cpp)
 target_include_directories(eigengrasp_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/pipelines)
 target_link_libraries(eigengrasp_cli PUBLIC eigengrasp::eigengrasp nlohmann_json::nlohmann_json PRIVATE yaml-cpp eigengrasp_warnings)
 add_executable(eigengrasp pipelines/cli_main.cpp)

@@ -17,3 +17,7 @@ target_compile_definitions(first_grasp PRIVATE EIGENGRASP_DATASETS_DIR="${PROJEC
 add_executable(online_latency online_latency.cpp)
 target_link_libraries(online_latency PRIVATE eigengrasp::eigengrasp eigengrasp_warnings)
 target_compile_definitions(online_latency PRIVATE EIGENGRASP_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")
+
+add_executable(bench_perception bench_perception.cpp)
+target_link_libraries(bench_perception PRIVATE eigengrasp::eigengrasp benchmark::benchmark eigengrasp_warnings)
+target_compile_definitions(bench_perception PRIVATE EIGENGRASP_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")

@@ -87,6 +87,22 @@ int main(int argc, char** argv) {
   exp_cmd->add_option("--noise-amplitude", exp.noise_amplitude, "input noise on amplitudes, σ as a fraction of each range")->capture_default_str();
   exp_cmd->add_option("--noise-position", exp.noise_position, "input noise on the palm position, σ per axis, m")->capture_default_str();
   exp_cmd->add_option("--noise-angle", exp.noise_angle, "input noise on the palm orientation, σ of the angle, rad")->capture_default_str();
+  LocalizeArgs loc;
+  auto* loc_cmd = app.add_subcommand("localize", "Find objects: AprilTags in an image (--image --camera [--registry | --tag-size]) or a tabletop point cloud (--cloud); JSON and an annotated picture");
+  loc_cmd->add_option("--image", loc.image, "image with AprilTags (PNG, JPEG, ...)");
+  loc_cmd->add_option("--camera", loc.camera, "OpenCV calibration YAML/XML (camera_matrix, distortion_coefficients)");
+  loc_cmd->add_option("--registry", loc.registry, "tag registry YAML: which tags are on which objects (docs/FORMATS.md)");
+  loc_cmd->add_option("--tag-size", loc.tag_size, "without a registry: the black square's edge, m; each tag is reported alone");
+  loc_cmd->add_option("--family", loc.family, "tag family (without a registry)")->capture_default_str();
+  loc_cmd->add_option("--decimate", loc.decimate, "quad decimation (1: full resolution)")->capture_default_str();
+  loc_cmd->add_option("--threads", loc.threads, "detector threads")->capture_default_str()->check(CLI::Range(1, 64));
+  loc_cmd->add_flag("--no-refine", loc.no_refine, "do not refine quad edges");
+  loc_cmd->add_option("--pose", loc.pose, "tag pose method: ippe (cv::solvePnP IPPE_SQUARE) or apriltag")->capture_default_str();
+  loc_cmd->add_option("--cloud", loc.cloud, "point cloud (PCD or PLY) of a tabletop scene");
+  loc_cmd->add_option("--models", loc.models, "folder of known object models to register (PCD clouds or meshes)");
+  loc_cmd->add_flag("--unknown-as-hull", loc.unknown_as_hull, "report unmatched clusters as objects with a convex-hull mesh");
+  loc_cmd->add_option("--out,-o", loc.out, "write the result as JSON");
+  loc_cmd->add_option("--annotate", loc.annotate, "write a picture: tag outlines and axes, or the clusters coloured");
   MeshInfoArgs mesh;
   auto* mesh_cmd = app.add_subcommand("mesh", "Load a mesh and print what was found (triangles, closed, volume)");
   mesh_cmd->add_option("file", mesh.file, "OBJ, STL, PLY, ... file")->required();
@@ -113,6 +129,7 @@ int main(int argc, char** argv) {
     if (*plan_cmd) return planCommand(plan);
     if (*online_cmd) return onlineCommand(online);
     if (*exp_cmd) return experimentCommand(exp);
+    if (*loc_cmd) return localizeCommand(loc);
   } catch (const std::exception& e) {
     std::cerr << "eigengrasp: error: " << e.what() << "\n";
     return 2;

@@ -87,7 +87,24 @@ struct ExperimentArgs {
   double noise_angle = 0.0873;    ///< σ of the palm orientation noise, rad (5°)
 };
 
+struct LocalizeArgs {
+  std::string image, camera, registry;  ///< the image form
+  double tag_size = 0.0;                ///< m; tags alone, without a registry
+  std::string family = "tag36h11";
+  double decimate = 2.0;
+  int threads = 1;
+  bool no_refine = false;
+  std::string pose = "ippe";            ///< ippe | apriltag
+  std::string cloud;                    ///< the point-cloud form
+  std::string models;                   ///< folder of known models (PCD or meshes) to register
+  bool unknown_as_hull = false;
+  std::string out;                      ///< JSON
+  std::string annotate;                 ///< PNG
+};
+
 int handInfo(const HandInfoArgs& args);
+int localizeCommand(const LocalizeArgs& args);
+int localizeCloudCommand(const LocalizeArgs& args);
 int experimentCommand(const ExperimentArgs& args);
 int onlineCommand(const OnlineArgs& args);
 int planCommand(const PlanArgs& args);

@@ -77,3 +77,17 @@ set_tests_properties(cli.experiment_monkey cli.experiment_human PROPERTIES TIMEO
 cli_test(experiment_unknown 2 "bogus" experiment bogus)
 cli_test(experiment_bad_trials 2 "--trials" experiment monkey --trials 0 --out ${EXP}_bad)
 cli_test(experiment_bad_noise 2 "noise" experiment monkey --noise-angle -1 --out ${EXP}_bad)
+
+# eigengrasp localize (images)
+set(VISP ${EIGENGRASP_SHARED_DATA}/visp-images/AprilTag/benchmark/640x480/tag36_11_640x480.png)
+cli_test(localize_tags 0 "." localize --image ${VISP} --camera ${D}/camera_700.yaml --tag-size 0.2
+         --out ${CMAKE_CURRENT_BINARY_DIR}/tags.json --annotate ${CMAKE_CURRENT_BINARY_DIR}/tags.png)
+cli_test(localize_registry 0 "." localize --image ${VISP} --camera ${D}/camera_700.yaml --registry ${D}/visp_registry.yaml
+         --out ${CMAKE_CURRENT_BINARY_DIR}/objects.json)
+cli_test(localize_no_tag 1 "." localize --image ${PROJECT_SOURCE_DIR}/docs/img/plan_mug.png --camera ${D}/camera_700.yaml --tag-size 0.1)
+cli_test(localize_unreadable_image 2 "bad_mesh.obj.*unreadable image" localize --image ${D}/bad_mesh.obj --camera ${D}/camera_700.yaml --tag-size 0.1)
+cli_test(localize_missing_image 2 "/no/image.png.*no such image" localize --image /no/image.png --camera ${D}/camera_700.yaml --tag-size 0.1)
+cli_test(localize_no_intrinsics 2 "camera_matrix: missing" localize --image ${VISP} --camera ${D}/camera_no_matrix.yaml --tag-size 0.1)
+cli_test(localize_no_camera 2 "--camera is required" localize --image ${VISP} --tag-size 0.1)
+cli_test(localize_wrong_family 2 "unknown tag family 'tag99h9'" localize --image ${VISP} --camera ${D}/camera_700.yaml --tag-size 0.1 --family tag99h9)
+cli_test(localize_no_size 2 "--tag-size" localize --image ${VISP} --camera ${D}/camera_700.yaml)

@@ -80,3 +80,14 @@ TagPose estimateTagPose(const TagDetection& detection, const PinholeCamera& came
                         TagPoseMethod method = TagPoseMethod::IppeSquare);
 
 }  // namespace eigengrasp
+
+namespace eigengrasp {
+
+/// Writes `image_path` in colour with each tag's outline (green), id, and — where a pose is given — its
+/// axes projected (x red, y green, z blue, `axis_length` m). Throws on an unreadable image or unwritable
+/// output.
+void saveAnnotatedImage(const std::filesystem::path& image_path, const std::vector<TagDetection>& detections,
+                        const std::vector<TagPose>& poses, const PinholeCamera& camera, double axis_length,
+                        const std::filesystem::path& out_path);
+
+}  // namespace eigengrasp

@@ -1,0 +1,39 @@
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "eigengrasp/core/error.hpp"
+#include "eigengrasp/perception/apriltag.hpp"
+
+namespace eigengrasp {
+
+void saveAnnotatedImage(const std::filesystem::path& image_path, const std::vector<TagDetection>& detections,
+                        const std::vector<TagPose>& poses, const PinholeCamera& camera, double axis_length,
+                        const std::filesystem::path& out_path) {
+  cv::Mat img = cv::imread(image_path.string(), cv::IMREAD_COLOR);
+  if (img.empty()) throw Error(ErrorCode::ParseError, image_path.string(), "unreadable image");
+  auto pt = [](const Eigen::Vector2d& p) { return cv::Point(static_cast<int>(std::lround(p.x())), static_cast<int>(std::lround(p.y()))); };
+  const int thick = std::max(1, img.cols / 400);
+  for (std::size_t i = 0; i < detections.size(); ++i) {
+    const TagDetection& d = detections[i];
+    for (int k = 0; k < 4; ++k) cv::line(img, pt(d.corners[static_cast<std::size_t>(k)]), pt(d.corners[static_cast<std::size_t>((k + 1) % 4)]), {0, 220, 0}, thick, cv::LINE_AA);
+    if (i < poses.size()) {
+      const Transform& T = poses[i].T_camera_tag;
+      const Vec3 o = T.translation();
+      const cv::Scalar colours[3] = {{0, 0, 255}, {0, 200, 0}, {255, 0, 0}};  // BGR: x red, y green, z blue
+      for (int a = 0; a < 3; ++a) {
+        const Vec3 tip = o + axis_length * T.linear().col(a);
+        if (o.z() > 0 && tip.z() > 0) cv::line(img, pt(camera.project(o)), pt(camera.project(tip)), colours[a], thick + 1, cv::LINE_AA);
+      }
+    }
+    cv::putText(img, std::to_string(d.id), pt(d.center) + cv::Point(4, -4), cv::FONT_HERSHEY_SIMPLEX, 0.5 * thick, {0, 255, 255}, thick, cv::LINE_AA);
+  }
+  bool ok = false;
+  try {
+    ok = cv::imwrite(out_path.string(), img);
+  } catch (const cv::Exception&) {
+    ok = false;
+  }
+  if (!ok) throw Error(ErrorCode::InvalidArgument, out_path.string(), "cannot write the annotated image");
+}
+
+}  // namespace eigengrasp
