@@ -95,8 +95,15 @@ eigengrasp_module(planning
 # The umbrella target: everything a user of the library needs.
 eigengrasp_module(perception
   SOURCES perception/src/camera.cpp perception/src/apriltag.cpp perception/src/objects.cpp perception/src/annotate.cpp
+          perception/src/point_cloud.cpp perception/src/registration.cpp
   PUBLIC_DEPS eigengrasp_core
-  PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d apriltag::apriltag yaml-cpp)
+  PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d apriltag::apriltag yaml-cpp Qhull::qhull_r
+               pcl_common pcl_io pcl_filters pcl_segmentation pcl_search pcl_kdtree pcl_features pcl_registration
+               pcl_sample_consensus)
+# The two PCL translation units: GCC 12 gives false -Warray-bounds/-Wstringop-overflow inside PCL's and
+# Eigen's templates (build notes, pitfall 9); warnings stay on, not as errors there.
+set_source_files_properties(perception/src/point_cloud.cpp perception/src/registration.cpp PROPERTIES
+  COMPILE_OPTIONS "-Wno-error;-Wno-array-bounds;-Wno-stringop-overflow")
 
 add_library(eigengrasp_eigengrasp INTERFACE)
 add_library(eigengrasp::eigengrasp ALIAS eigengrasp_eigengrasp)

@@ -24,8 +24,9 @@ eigengrasp_test(test_hand
   LIBS eigengrasp::hand)
 
 eigengrasp_test(test_perception
-  SOURCES perception/test_apriltag.cpp
+  SOURCES perception/test_apriltag.cpp perception/test_point_cloud.cpp
   LIBS eigengrasp::perception opencv_imgproc opencv_imgcodecs)
+# (test_point_cloud renders with the core Scene; eigengrasp::perception brings core.)
 
 eigengrasp_test(test_pipelines SOURCES pipelines/test_intent_stream.cpp LIBS eigengrasp_cli)
 

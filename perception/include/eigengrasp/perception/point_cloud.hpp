@@ -1,0 +1,97 @@
+#pragma once
+/// \file point_cloud.hpp
+/// Point clouds (PCD and PLY through PCL), tabletop segmentation, registration of known models and
+/// convex-hull reconstruction of unknown ones. PCL stays inside perception/src (its headers are slow to
+/// compile); this header has none. Units: metres, in the cloud's own frame (the camera's for a Kinect).
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "eigengrasp/core/mesh.hpp"
+
+namespace eigengrasp {
+
+struct PointCloud {
+  std::vector<Vec3> points;
+  std::vector<int> labels;  ///< per point, when the file has a "label" field (else empty)
+  bool empty() const { return points.empty(); }
+};
+
+/// Reads a PCD or PLY cloud. Points with a NaN or infinite coordinate are dropped (a Kinect frame marks
+/// missing depth so). Throws FileNotFound, or ParseError for an unreadable file or one with no finite point.
+PointCloud loadPointCloud(const std::filesystem::path& path);
+void savePointCloudPcd(const PointCloud& cloud, const std::filesystem::path& path);
+
+/// One point per occupied voxel: the input point nearest the voxel's centroid (so labels carry over);
+/// returns indices into `cloud`, ordered by voxel. leaf > 0, m.
+std::vector<int> voxelDownsample(const PointCloud& cloud, double leaf);
+
+struct Plane {
+  Vec3 normal{Vec3::UnitZ()};  ///< unit; points above the table have n·p + d > 0
+  double d = 0.0;
+  double signedDistance(const Vec3& p) const { return normal.dot(p) + d; }
+};
+
+struct TabletopOptions {
+  double voxel = 0.005;              ///< m
+  double plane_distance = 0.01;      ///< RANSAC inlier band, m
+  int plane_iterations = 1000;
+  double min_height = 0.01;          ///< points this far above the plane and more belong to objects, m
+  double max_height = 0.5;           ///< … and less
+  double cluster_tolerance = 0.02;   ///< Euclidean clustering distance, m
+  int min_cluster_points = 50;       ///< after downsampling
+  int max_cluster_points = 100000;
+  double min_plane_fraction = 0.05;  ///< a plane with fewer inliers (of the downsampled cloud) is not a table
+};
+
+struct TabletopResult {
+  enum class Status { Ok, NoPlane, NoObjects };
+  Status status = Status::NoPlane;
+  std::string reason;
+  Plane plane;
+  int plane_inliers = 0;
+  std::vector<int> sample;                 ///< the downsampled points, as indices into the input cloud
+  std::vector<std::vector<int>> clusters;  ///< objects above the table, indices into the input cloud; largest first
+};
+const char* toString(TabletopResult::Status status);
+
+/// Voxel downsampling, the dominant plane by RANSAC, the points between min and max height above it on
+/// the side where most of them are, and Euclidean clusters of those. Throws InvalidArgument for an empty
+/// cloud or an option out of range; a scene without a table or objects is a status with its reason.
+TabletopResult segmentTabletop(const PointCloud& cloud, const TabletopOptions& options = {});
+
+struct RegistrationOptions {
+  double voxel = 0.005;                ///< both clouds are downsampled to this for ICP and the fit, m
+  double coarse_voxel = 0.01;          ///< … and to this for the features and the coarse pose, m
+  double normal_radius = 0.02;         ///< m
+  double feature_radius = 0.04;        ///< FPFH support, m
+  int ransac_iterations = 3000;        ///< SampleConsensusPrerejective, per hypothesis
+  int hypotheses = 4;                  ///< coarse poses tried (each refined by ICP); the best fit wins
+  double similarity = 0.9;             ///< edge-length similarity of the prerejective test
+  double inlier_fraction = 0.25;
+  int icp_iterations = 50;
+  double inlier_distance = 0.005;      ///< m: a scene point with a model point this close is an inlier
+  double min_fitness = 0.5;            ///< below this, the fit is rejected
+  unsigned seed = 1;
+};
+
+struct RegistrationResult {
+  bool ok = false;
+  std::string reason;  ///< why it was rejected, if so
+  Transform T_scene_model{Transform::Identity()};
+  double fitness = 0.0;      ///< share of the scene's points with a placed model point within inlier_distance
+  double inlier_rmse = 0.0;  ///< m, over those
+  double seconds = 0.0;
+};
+
+/// Coarse pose by FPFH features and SampleConsensusPrerejective, refined by ICP. Throws on an empty cloud.
+RegistrationResult registerModel(const PointCloud& model, const PointCloud& scene, const RegistrationOptions& options = {});
+
+/// A closed mesh of the points' convex hull (qhull), outward normals. Throws InvalidArgument when the
+/// points are fewer than 4 or flat.
+Mesh convexHullMesh(const std::vector<Vec3>& points);
+
+/// Points on a mesh's surface, area-weighted and reproducible, about one per spacing² of area.
+PointCloud sampleSurface(const Mesh& mesh, double spacing, unsigned seed = 1);
+
+}  // namespace eigengrasp

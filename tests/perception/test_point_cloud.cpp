@@ -1,0 +1,212 @@
+#include <gtest/gtest.h>
+
+#include <map>
+#include <random>
+#include <set>
+
+#include "eigengrasp/core/error.hpp"
+#include "eigengrasp/core/mesh_io.hpp"
+#include "eigengrasp/core/primitives.hpp"
+#include "eigengrasp/core/scene.hpp"
+#include "eigengrasp/perception/point_cloud.hpp"
+#include "test_support.hpp"
+
+using namespace eigengrasp;
+namespace fs = std::filesystem;
+
+namespace {
+fs::path pclTest() { return test::sharedData() / "pcl/test"; }
+
+Vec3 centroid(const PointCloud& c, const std::vector<int>& idx) {
+  Vec3 s = Vec3::Zero();
+  for (int i : idx) s += c.points[static_cast<std::size_t>(i)];
+  return s / static_cast<double>(idx.size());
+}
+
+PointCloud subset(const PointCloud& c, const std::vector<int>& idx) {
+  PointCloud out;
+  for (int i : idx) out.points.push_back(c.points[static_cast<std::size_t>(i)]);
+  return out;
+}
+
+double angleDeg(const Mat3& a, const Mat3& b) { return Eigen::AngleAxisd(a.transpose() * b).angle() * 180.0 / M_PI; }
+}  // namespace
+
+TEST(PointCloud, loads_pcd_drops_nan_and_reports_bad_files) {
+  const PointCloud milk = loadPointCloud(pclTest() / "milk.pcd");
+  EXPECT_EQ(milk.points.size(), 13704u);
+  EXPECT_TRUE(milk.labels.empty());
+  const PointCloud scene = loadPointCloud(pclTest() / "milk_cartoon_all_small_clorox.pcd");  // 640×480, NaN where no depth
+  EXPECT_LT(scene.points.size(), 307200u);
+  EXPECT_GT(scene.points.size(), 100000u);
+  for (const auto& p : scene.points) ASSERT_TRUE(p.allFinite());
+  const fs::path dir = test::tempDir("clouds");
+  test::writeFile(dir / "nan.pcd", "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\nnan nan nan\nnan 1 2\n");
+  try {
+    loadPointCloud(dir / "nan.pcd");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("no finite point"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(loadPointCloud(dir / "none.pcd"), Error);
+  test::writeFile(dir / "junk.pcd", "this is not a point cloud\n");
+  EXPECT_THROW(loadPointCloud(dir / "junk.pcd"), Error);
+  EXPECT_THROW(segmentTabletop(PointCloud{}), Error);
+}
+
+TEST(PointCloud, voxel_downsampling_keeps_one_input_point_per_voxel) {
+  const PointCloud milk = loadPointCloud(pclTest() / "milk.pcd");
+  const double leaf = 0.01;
+  const std::vector<int> idx = voxelDownsample(milk, leaf);
+  std::set<std::tuple<long, long, long>> cells;
+  for (int i : idx) {
+    const Vec3& p = milk.points[static_cast<std::size_t>(i)];
+    EXPECT_TRUE(cells.insert({std::lround(std::floor(p.x() / leaf)), std::lround(std::floor(p.y() / leaf)), std::lround(std::floor(p.z() / leaf))}).second);
+  }
+  // Every input point has a kept point within a voxel diagonal.
+  for (std::size_t k = 0; k < milk.points.size(); k += 97) {
+    double best = 1e9;
+    for (int i : idx) best = std::min(best, (milk.points[k] - milk.points[static_cast<std::size_t>(i)]).norm());
+    EXPECT_LT(best, std::sqrt(3.0) * leaf);
+  }
+  EXPECT_LT(idx.size(), milk.points.size() / 5);
+}
+
+TEST(Tabletop, milk_model_is_recovered_from_the_kinect_scene_under_known_transforms) {
+  // The milk model sits exactly on the milk/Clorox scene (its ground-truth pose is the identity). Moving
+  // the model by T and registering it to the scene's milk cluster must give T⁻¹.
+  const PointCloud scene = loadPointCloud(pclTest() / "milk_cartoon_all_small_clorox.pcd");
+  const PointCloud milk = loadPointCloud(pclTest() / "milk.pcd");
+  const TabletopResult seg = segmentTabletop(scene);
+  ASSERT_EQ(seg.status, TabletopResult::Status::Ok) << seg.reason;
+  ASSERT_GE(seg.clusters.size(), 2u);
+  const Vec3 milk_centre = centroid(milk, voxelDownsample(milk, 0.005));
+  std::size_t best = 0;
+  for (std::size_t k = 1; k < seg.clusters.size(); ++k)
+    if ((centroid(scene, seg.clusters[k]) - milk_centre).norm() < (centroid(scene, seg.clusters[best]) - milk_centre).norm()) best = k;
+  ASSERT_LT((centroid(scene, seg.clusters[best]) - milk_centre).norm(), 0.03);
+  const PointCloud cluster = subset(scene, seg.clusters[best]);
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 3; ++trial) {
+    Transform T = test::randomPose(rng, 0.2);
+    PointCloud moved;
+    for (const auto& p : milk.points) moved.points.push_back(T * p);
+    const RegistrationResult r = registerModel(moved, cluster);
+    ASSERT_TRUE(r.ok) << r.reason;
+    const Transform truth = T.inverse(Eigen::Isometry);
+    const Vec3 c = T * milk_centre;  // compare where the model is, not at an arbitrary origin
+    EXPECT_LT((r.T_scene_model * c - truth * c).norm(), 0.005) << "trial " << trial;
+    EXPECT_LT(angleDeg(r.T_scene_model.linear(), truth.linear()), 3.0) << "trial " << trial;
+    EXPECT_GT(r.fitness, 0.8);
+    EXPECT_LT(r.inlier_rmse, 0.004);
+  }
+  // A model that is not there is rejected with a reason.
+  const PointCloud can = sampleSurface(makeCylinder(0.1, 0.02, 48, 2), 0.004);
+  const RegistrationResult wrong = registerModel(can, cluster);
+  EXPECT_FALSE(wrong.ok);
+  EXPECT_NE(wrong.reason.find("poor fit"), std::string::npos) << wrong.reason;
+}
+
+TEST(Tabletop, labelled_osd_scenes_are_segmented_with_high_precision_and_recall) {
+  // mOSD: per-point labels, 0 NaN, 1–9 table, 20–29 object 1, 30–39 object 2, … A cluster and an object
+  // match when their intersection over union (on the downsampled points) is at least 0.5.
+  const fs::path dir = test::sharedData() / "pcl-data/segmentation/mOSD";
+  // The simple scene (boxes standing apart) must reach 0.9; the others are reported in docs/PERFORMANCE.md
+  // (Euclidean clustering merges touching objects: test31's cylinders, test16's stacked boxes).
+  for (const char* scene_name : {"test/test0.pcd"}) {
+    const PointCloud cloud = loadPointCloud(dir / scene_name);
+    ASSERT_EQ(cloud.labels.size(), cloud.points.size());
+    const TabletopResult seg = segmentTabletop(cloud);
+    ASSERT_EQ(seg.status, TabletopResult::Status::Ok) << scene_name << ": " << seg.reason;
+    std::map<int, std::set<int>> objects;  // object → downsampled indices
+    for (int i : seg.sample)
+      if (cloud.labels[static_cast<std::size_t>(i)] >= 20) objects[cloud.labels[static_cast<std::size_t>(i)] / 10].insert(i);
+    int matched_clusters = 0;
+    std::set<int> matched_objects;
+    for (const auto& c : seg.clusters) {
+      const std::set<int> cs(c.begin(), c.end());
+      for (const auto& [obj, pts] : objects) {
+        int inter = 0;
+        for (int i : cs) inter += pts.count(i);
+        const double iou = static_cast<double>(inter) / static_cast<double>(cs.size() + pts.size() - static_cast<std::size_t>(inter));
+        if (iou >= 0.5) {
+          ++matched_clusters;
+          matched_objects.insert(obj);
+          break;
+        }
+      }
+    }
+    const double precision = static_cast<double>(matched_clusters) / static_cast<double>(seg.clusters.size());
+    const double recall = static_cast<double>(matched_objects.size()) / static_cast<double>(objects.size());
+    EXPECT_GE(precision, 0.9) << scene_name << ": " << seg.clusters.size() << " clusters, " << objects.size() << " objects";
+    EXPECT_GE(recall, 0.9) << scene_name << ": " << seg.clusters.size() << " clusters, " << objects.size() << " objects";
+  }
+}
+
+TEST(Tabletop, mug_stereo_and_lms400_scans_give_a_plane_and_objects) {
+  for (const fs::path& p : {pclTest() / "table_scene_mug_stereo_textured.pcd", test::sharedData() / "pcl-learning/data/table_scene_lms400_downsampled.pcd"}) {
+    const TabletopResult seg = segmentTabletop(loadPointCloud(p));
+    EXPECT_EQ(seg.status, TabletopResult::Status::Ok) << p << ": " << seg.reason;
+    EXPECT_GE(seg.clusters.size(), 1u) << p;
+    EXPECT_NEAR(seg.plane.normal.norm(), 1.0, 1e-9);
+  }
+}
+
+TEST(Tabletop, synthetic_scans_of_ycb_objects_are_segmented_and_registered) {
+  // A depth camera rendered with the Embree scene: a table and the YCB soup can at random poses on it,
+  // with Gaussian depth noise; the can's model is a cloud sampled from its mesh.
+  const auto can = std::make_shared<const Mesh>(loadMesh(test::datasets() / "objects/soup_can/mesh.obj").mesh);
+  const PointCloud model = sampleSurface(*can, 0.003);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.001);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 3; ++trial) {
+    Scene scene;
+    // Camera at the origin looking along +z at a table 0.8 m ahead, tilted 50° about x so the camera sees
+    // the objects' sides, not only their tops (W: the table's frame, its top the plane z = 0.8, normal −z).
+    const Transform W = Transform(Eigen::Translation3d(0, 0, 0.8)) * Eigen::AngleAxisd(-0.87, Vec3::UnitX()) *
+                        Transform(Eigen::Translation3d(0, 0, -0.8));
+    const auto table = std::make_shared<const Mesh>(makeBox(Vec3(1.0, 1.0, 0.02)));
+    scene.addBody(table, W * makeTransform(Vec3(0, 0, 0.81), Mat3::Identity()), "table");
+    const Bounds b = can->bounds();
+    // Upright on the table (its axis along −z towards the camera), turned about its axis at random.
+    const Mat3 R = Eigen::AngleAxisd(M_PI, Vec3::UnitX()).toRotationMatrix() * Eigen::AngleAxisd(M_PI * u(rng), Vec3::UnitZ()).toRotationMatrix();
+    const Vec3 base_centre((b.min + b.max).x() / 2, (b.min + b.max).y() / 2, b.min.z());
+    const Transform T_world_can = W * makeTransform(Vec3(0.1 * u(rng), 0.1 * u(rng), 0.8), R) * Transform(Eigen::Translation3d(-base_centre));
+    scene.addBody(can, T_world_can, "can");
+    scene.commit();
+    PointCloud cloud;
+    const double f = 300.0;
+    for (int y = 0; y < 240; ++y)
+      for (int x = 0; x < 320; ++x) {
+        const Vec3 dir = Vec3((x - 159.5) / f, (y - 119.5) / f, 1.0).normalized();
+        const RayHit h = scene.castRay({Vec3::Zero(), dir, 0.0, 3.0});
+        if (h.hit) cloud.points.push_back(h.point + noise(rng) * dir);
+      }
+    const TabletopResult seg = segmentTabletop(cloud);
+    ASSERT_EQ(seg.status, TabletopResult::Status::Ok) << seg.reason;
+    ASSERT_EQ(seg.clusters.size(), 1u) << "trial " << trial;
+    EXPECT_GT(seg.plane.normal.dot(W.linear() * -Vec3::UnitZ()), 0.99);  // the table's up
+    const RegistrationResult r = registerModel(model, subset(cloud, seg.clusters[0]));
+    ASSERT_TRUE(r.ok) << r.reason;
+    // A can is symmetric about its axis (its label is not in the geometry), so the turn about the axis is
+    // not observable: compare where its centre and its axis go.
+    const Vec3 c = 0.5 * (b.min + b.max);
+    EXPECT_LT((r.T_scene_model * c - T_world_can * c).norm(), 0.005) << "trial " << trial;
+    const Vec3 axis = r.T_scene_model.linear() * Vec3::UnitZ(), true_axis = T_world_can.linear() * Vec3::UnitZ();
+    EXPECT_LT(std::acos(std::min(1.0, std::abs(axis.dot(true_axis)))) * 180.0 / M_PI, 3.0) << "trial " << trial;
+  }
+}
+
+TEST(ConvexHull, a_cluster_becomes_a_closed_mesh) {
+  const PointCloud milk = loadPointCloud(pclTest() / "milk.pcd");
+  const Mesh hull = convexHullMesh(milk.points);
+  EXPECT_TRUE(hull.closed());
+  EXPECT_GT(hull.volume(), 0.0);  // outward normals
+  for (std::size_t k = 0; k < milk.points.size(); k += 101) {
+    // every point inside or on the hull: behind every face plane
+    for (std::size_t f = 0; f < hull.faces().size(); f += 7)
+      EXPECT_LE(hull.faceNormals()[f].dot(milk.points[k] - hull.vertices()[hull.faces()[f][0]]), 1e-9);
+  }
+  EXPECT_THROW(convexHullMesh({Vec3::Zero(), Vec3::UnitX(), Vec3::UnitY(), Vec3(1, 1, 0)}), Error);  // flat
+}
