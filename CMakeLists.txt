@@ -95,7 +95,7 @@ eigengrasp_module(planning
 # The umbrella target: everything a user of the library needs.
 eigengrasp_module(perception
   SOURCES perception/src/camera.cpp perception/src/apriltag.cpp perception/src/objects.cpp perception/src/annotate.cpp
-          perception/src/point_cloud.cpp perception/src/registration.cpp
+          perception/src/point_cloud.cpp perception/src/registration.cpp perception/src/cloud_image.cpp
   PUBLIC_DEPS eigengrasp_core
   PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d apriltag::apriltag yaml-cpp Qhull::qhull_r
                pcl_common pcl_io pcl_filters pcl_segmentation pcl_search pcl_kdtree pcl_features pcl_registration

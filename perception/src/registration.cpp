@@ -124,6 +124,9 @@ RegistrationResult registerModel(const PointCloud& model, const PointCloud& scen
     if (f > fitness + 1e-9 || (std::abs(f - fitness) <= 1e-9 && e < rmse)) fitness = f, rmse = e, T = Th;
   }
   if (fitness < 0.0) fitness = 0.0;
+  // The other side: how much of the model the scene shows. A small cluster is explained by any larger
+  // model; a real view covers a fair part of it.
+  r.coverage = fitOf(src, dst, T.inverse(), o.inlier_distance).first;
   T = T.inverse().eval();
   r.fitness = fitness;
   r.inlier_rmse = rmse;
@@ -132,8 +135,11 @@ RegistrationResult registerModel(const PointCloud& model, const PointCloud& scen
   const Eigen::JacobiSVD<Mat3> svd(r.T_scene_model.linear(), Eigen::ComputeFullU | Eigen::ComputeFullV);
   r.T_scene_model.linear() = svd.matrixU() * svd.matrixV().transpose();
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  r.ok = fitness >= o.min_fitness;
-  if (!r.ok)
+  r.ok = fitness >= o.min_fitness && r.coverage >= o.min_coverage;
+  if (!r.ok && fitness >= o.min_fitness)
+    r.reason = "the scene shows only " + std::to_string(static_cast<int>(100 * r.coverage)) + " % of the model (at least " +
+               std::to_string(static_cast<int>(100 * o.min_coverage)) + " % needed): the cluster is a smaller thing";
+  else if (!r.ok)
     r.reason = "poor fit: " + std::to_string(static_cast<int>(100 * fitness)) + " % of the scene points within " + std::to_string(1e3 * o.inlier_distance) +
                " mm of the placed model (at least " + std::to_string(static_cast<int>(100 * o.min_fitness)) + " % needed)" +
                (converged ? "" : "; the coarse alignment did not converge");

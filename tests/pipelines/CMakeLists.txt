@@ -91,3 +91,21 @@ cli_test(localize_no_intrinsics 2 "camera_matrix: missing" localize --image ${VI
 cli_test(localize_no_camera 2 "--camera is required" localize --image ${VISP} --tag-size 0.1)
 cli_test(localize_wrong_family 2 "unknown tag family 'tag99h9'" localize --image ${VISP} --camera ${D}/camera_700.yaml --tag-size 0.1 --family tag99h9)
 cli_test(localize_no_size 2 "--tag-size" localize --image ${VISP} --camera ${D}/camera_700.yaml)
+
+# eigengrasp localize (point clouds)
+set(MILK ${EIGENGRASP_SHARED_DATA}/pcl/test/milk_cartoon_all_small_clorox.pcd)
+add_test(NAME cli.localize_cloud_milk COMMAND bash -c
+  "rm -rf ${CMAKE_CURRENT_BINARY_DIR}/models && mkdir -p ${CMAKE_CURRENT_BINARY_DIR}/models && \
+   cp ${EIGENGRASP_SHARED_DATA}/pcl/test/milk.pcd ${CMAKE_CURRENT_BINARY_DIR}/models/ && \
+   ${CLI} localize --cloud ${MILK} --models ${CMAKE_CURRENT_BINARY_DIR}/models --out ${CMAKE_CURRENT_BINARY_DIR}/cloud.json \
+     --annotate ${CMAKE_CURRENT_BINARY_DIR}/cloud.png > /dev/null && \
+   grep -q '\"source\": \"registration\"' ${CMAKE_CURRENT_BINARY_DIR}/cloud.json && test -s ${CMAKE_CURRENT_BINARY_DIR}/cloud.png && echo ok")
+set_tests_properties(cli.localize_cloud_milk PROPERTIES TIMEOUT 120 PASS_REGULAR_EXPRESSION "^ok")
+cli_test(localize_cloud_hulls 0 "." localize --cloud ${EIGENGRASP_SHARED_DATA}/pcl/test/table_scene_mug_stereo_textured.pcd --unknown-as-hull
+         --out ${CMAKE_CURRENT_BINARY_DIR}/hulls.json)
+cli_test(localize_cloud_no_objects 1 "." localize --cloud ${EIGENGRASP_SHARED_DATA}/pcl/test/table_scene_mug_stereo_textured.pcd)
+cli_test(localize_cloud_missing 2 "/no/scene.pcd.*no such point cloud" localize --cloud /no/scene.pcd)
+cli_test(localize_cloud_not_a_cloud 2 "bad_mesh.obj.*not a point cloud format" localize --cloud ${D}/bad_mesh.obj)
+cli_test(localize_cloud_nan 2 "nan_cloud.pcd.*no finite point" localize --cloud ${D}/nan_cloud.pcd)
+cli_test(localize_cloud_junk 2 "junk_cloud.pcd.*not a PCD file" localize --cloud ${D}/junk_cloud.pcd)
+cli_test(localize_cloud_no_models 2 "/no/models.*no such models folder" localize --cloud ${MILK} --models /no/models)

@@ -72,6 +72,7 @@ struct RegistrationOptions {
   int icp_iterations = 50;
   double inlier_distance = 0.005;      ///< m: a scene point with a model point this close is an inlier
   double min_fitness = 0.5;            ///< below this, the fit is rejected
+  double min_coverage = 0.2;           ///< … and below this share of the model's points near the scene
   unsigned seed = 1;
 };
 
@@ -81,6 +82,7 @@ struct RegistrationResult {
   Transform T_scene_model{Transform::Identity()};
   double fitness = 0.0;      ///< share of the scene's points with a placed model point within inlier_distance
   double inlier_rmse = 0.0;  ///< m, over those
+  double coverage = 0.0;     ///< share of the model's points with a scene point within inlier_distance
   double seconds = 0.0;
 };
 
@@ -93,5 +95,14 @@ Mesh convexHullMesh(const std::vector<Vec3>& points);
 
 /// Points on a mesh's surface, area-weighted and reproducible, about one per spacing² of area.
 PointCloud sampleSurface(const Mesh& mesh, double spacing, unsigned seed = 1);
+
+}  // namespace eigengrasp
+
+namespace eigengrasp {
+
+/// A picture of a segmented cloud: table points grey, each cluster in its own colour, the rest dark. Seen
+/// through a Kinect-like pinhole from the origin (fx = fy = 525 px, 640 × 480) when the cloud lies in
+/// front of it, else from above the plane. Throws if the file cannot be written.
+void saveSegmentationImage(const PointCloud& cloud, const TabletopResult& segmentation, const std::filesystem::path& path);
 
 }  // namespace eigengrasp
