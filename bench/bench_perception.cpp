@@ -1,8 +1,9 @@
 // Perception speed: AprilTag detection on 640×480 frames (ViSP's render of 5 tag36h11 tags, and the real
-// photo of 12), by quad decimation, one thread.
+// photo of 12), by quad decimation, one thread; and the tabletop pipeline on a Kinect frame.
 #include <benchmark/benchmark.h>
 
 #include "eigengrasp/perception/apriltag.hpp"
+#include "eigengrasp/perception/point_cloud.hpp"
 
 using namespace eigengrasp;
 
@@ -18,5 +19,43 @@ static void BM_AprilTag_640x480(benchmark::State& st) {
   st.SetLabel(st.range(1) == 0 ? "ViSP render, 5 tags" : "real photo, 12 tags");
 }
 BENCHMARK(BM_AprilTag_640x480)->Args({1, 0})->Args({2, 0})->Args({1, 1})->Args({2, 1})->Unit(benchmark::kMillisecond);
+
+// The tabletop pipeline on the 640×480 Kinect frame of the milk carton and the Clorox jug (307 200 points,
+// NaN-free ones loaded beforehand): segmentation alone, and registration of the milk model to its cluster.
+namespace {
+const PointCloud& milkScene() {
+  static const PointCloud c = loadPointCloud(std::string(EIGENGRASP_SHARED_DATA) + "/pcl/test/milk_cartoon_all_small_clorox.pcd");
+  return c;
+}
+}  // namespace
+
+static void BM_Tabletop_KinectFrame(benchmark::State& st) {
+  std::size_t clusters = 0;
+  for (auto _ : st) clusters = segmentTabletop(milkScene()).clusters.size();
+  st.counters["clusters"] = static_cast<double>(clusters);
+}
+BENCHMARK(BM_Tabletop_KinectFrame)->Unit(benchmark::kMillisecond);
+
+static void BM_Register_Milk(benchmark::State& st) {
+  const PointCloud milk = loadPointCloud(std::string(EIGENGRASP_SHARED_DATA) + "/pcl/test/milk.pcd");
+  const TabletopResult seg = segmentTabletop(milkScene());
+  PointCloud best;
+  double dist = 1e9;
+  Vec3 mc = Vec3::Zero();
+  for (const auto& p : milk.points) mc += p;
+  mc /= static_cast<double>(milk.points.size());
+  for (const auto& c : seg.clusters) {
+    PointCloud part;
+    Vec3 s = Vec3::Zero();
+    for (int i : c) part.points.push_back(milkScene().points[static_cast<std::size_t>(i)]), s += part.points.back();
+    if ((s / static_cast<double>(c.size()) - mc).norm() < dist) dist = (s / static_cast<double>(c.size()) - mc).norm(), best = part;
+  }
+  RegistrationOptions o;
+  o.hypotheses = static_cast<int>(st.range(0));
+  double fitness = 0.0;
+  for (auto _ : st) fitness = registerModel(milk, best, o).fitness;
+  st.counters["fitness"] = fitness;
+}
+BENCHMARK(BM_Register_Milk)->Arg(1)->Arg(4)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

@@ -65,8 +65,8 @@ struct RegistrationOptions {
   double coarse_voxel = 0.01;          ///< … and to this for the features and the coarse pose, m
   double normal_radius = 0.02;         ///< m
   double feature_radius = 0.04;        ///< FPFH support, m
-  int ransac_iterations = 3000;        ///< SampleConsensusPrerejective, per hypothesis
-  int hypotheses = 4;                  ///< coarse poses tried (each refined by ICP); the best fit wins
+  int ransac_iterations = 1000;        ///< SampleConsensusPrerejective, per hypothesis
+  int hypotheses = 2;                  ///< coarse poses tried (each refined by ICP); the best fit wins
   double similarity = 0.9;             ///< edge-length similarity of the prerejective test
   double inlier_fraction = 0.25;
   int icp_iterations = 50;
