@@ -10,6 +10,12 @@ namespace eigengrasp::cli {
 nlohmann::json vec(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
 nlohmann::json vec(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
 
+nlohmann::ordered_json poseJson(const Transform& T) {
+  const Eigen::Quaterniond q(T.linear());
+  const Vec3 t = T.translation();
+  return {{"translation", {t.x(), t.y(), t.z()}}, {"quaternion_wxyz", {q.w(), q.x(), q.y(), q.z()}}};
+}
+
 void renderGrasp(const HandModel& hand, const HandState& state, std::shared_ptr<const Mesh> object,
                  const std::vector<GraspContact>& contacts, const std::string& path, int tile_size) {
   HandScene picture = HandScene::build(hand, std::move(object), Transform::Identity(), true);

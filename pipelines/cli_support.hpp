@@ -10,6 +10,8 @@ namespace eigengrasp::cli {
 
 nlohmann::json vec(const Eigen::VectorXd& v);
 nlohmann::json vec(const Vec3& v);
+/// {"translation": [x, y, z], "quaternion_wxyz": [w, x, y, z]}, metres.
+nlohmann::ordered_json poseJson(const Transform& T);
 
 /// A number from the command line; throws InvalidArgument naming `what` if it is not one, or not finite.
 double parseNumber(const std::string& text, const std::string& what);

@@ -111,9 +111,7 @@ nlohmann::ordered_json eventJson(const OnlineEvent& e, const HandModel& hand, co
     return j;
   }
   const PlannedGrasp& g = e.grasp;
-  const Eigen::Quaterniond q(g.T_object_palm.linear());
-  const Vec3 t = g.T_object_palm.translation();
-  j["T_object_palm"] = {{"translation", {t.x(), t.y(), t.z()}}, {"quaternion_wxyz", {q.w(), q.x(), q.y(), q.z()}}};
+  j["T_object_palm"] = poseJson(g.T_object_palm);
   j["amplitudes"] = std::vector<double>(g.amplitudes.data(), g.amplitudes.data() + g.amplitudes.size());
   j["posture"] = nlohmann::ordered_json::object();
   for (int i = 0; i < hand.postureSize(); ++i) j["posture"][hand.postureJoints()[static_cast<std::size_t>(i)]] = g.posture[i];

@@ -14,11 +14,6 @@ namespace eigengrasp::cli {
 using json = nlohmann::ordered_json;
 
 namespace {
-json poseJson(const Transform& T) {
-  const Eigen::Quaterniond q(T.linear());
-  const Vec3 t = T.translation();
-  return {{"translation", {t.x(), t.y(), t.z()}}, {"quaternion_wxyz", {q.w(), q.x(), q.y(), q.z()}}};
-}
 json number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 }  // namespace
 
