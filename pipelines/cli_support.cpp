@@ -1,5 +1,8 @@
 #include "cli_support.hpp"
 
+#include <cstdio>
+#include <fstream>
+
 #include "eigengrasp/core/error.hpp"
 
 #include "eigengrasp/core/primitives.hpp"
@@ -9,6 +12,14 @@ namespace eigengrasp::cli {
 
 nlohmann::json vec(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
 nlohmann::json vec(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+
+void writeJsonFile(const nlohmann::ordered_json& j, const std::string& path) {
+  if (path.empty()) return;
+  std::ofstream f(path);
+  if (!f) throw Error(ErrorCode::InvalidArgument, path, "cannot write");
+  f << j.dump(2) << "\n";
+  std::printf("wrote %s\n", path.c_str());
+}
 
 nlohmann::ordered_json poseJson(const Transform& T) {
   const Eigen::Quaterniond q(T.linear());

@@ -10,6 +10,8 @@ namespace eigengrasp::cli {
 
 nlohmann::json vec(const Eigen::VectorXd& v);
 nlohmann::json vec(const Vec3& v);
+/// Writes `j` (indented) to `path`, unless empty, and says so; throws InvalidArgument if it cannot.
+void writeJsonFile(const nlohmann::ordered_json& j, const std::string& path);
 /// {"translation": [x, y, z], "quaternion_wxyz": [w, x, y, z]}, metres.
 nlohmann::ordered_json poseJson(const Transform& T);
 

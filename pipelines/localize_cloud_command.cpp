@@ -104,12 +104,7 @@ int localizeCloudCommand(const LocalizeArgs& args) {
                                                                : "no cluster matched a model";
   std::printf("%s: %s; %s (%.0f ms)\n", out["status"].get<std::string>().c_str(), out["reason"].get<std::string>().c_str(), seg.reason.c_str(),
               1e3 * out["seconds"].get<double>());
-  if (!args.out.empty()) {
-    std::ofstream f(args.out);
-    if (!f) throw Error(ErrorCode::InvalidArgument, args.out, "cannot write");
-    f << out.dump(2) << "\n";
-    std::printf("wrote %s\n", args.out.c_str());
-  }
+  writeJsonFile(out, args.out);
   if (!args.annotate.empty()) {
     saveSegmentationImage(cloud, seg, args.annotate);
     std::printf("wrote %s\n", args.annotate.c_str());

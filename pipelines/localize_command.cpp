@@ -91,12 +91,7 @@ int localizeCommand(const LocalizeArgs& args) {
       const Vec3 t = poses[i].T_camera_tag.translation();
       std::printf("  tag %d at (%.3f, %.3f, %.3f) m, reprojection %.2f px\n", detections[i].id, t.x(), t.y(), t.z(), poses[i].reprojection_error);
     }
-  if (!args.out.empty()) {
-    std::ofstream f(args.out);
-    if (!f) throw Error(ErrorCode::InvalidArgument, args.out, "cannot write");
-    f << out.dump(2) << "\n";
-    std::printf("wrote %s\n", args.out.c_str());
-  }
+  writeJsonFile(out, args.out);
   if (!args.annotate.empty()) {
     double axis = args.tag_size > 0 ? 0.5 * args.tag_size : 0.03;
     if (!registry.objects.empty()) axis = 0.5 * registry.objects.front().tag_size;
