@@ -210,3 +210,23 @@ TEST(ConvexHull, a_cluster_becomes_a_closed_mesh) {
   }
   EXPECT_THROW(convexHullMesh({Vec3::Zero(), Vec3::UnitX(), Vec3::UnitY(), Vec3(1, 1, 0)}), Error);  // flat
 }
+
+TEST(Tabletop, a_scene_without_a_table_or_without_objects_is_a_status_with_its_reason) {
+  std::mt19937 rng(2);
+  std::normal_distribution<double> n(0.0, 0.2);
+  PointCloud blob;  // a Gaussian blob: no plane holds 5 % of it
+  for (int i = 0; i < 20000; ++i) blob.points.emplace_back(n(rng), n(rng), 1.0 + n(rng));
+  const TabletopResult a = segmentTabletop(blob);
+  EXPECT_EQ(a.status, TabletopResult::Status::NoPlane);
+  EXPECT_NE(a.reason.find("no plane"), std::string::npos) << a.reason;
+  PointCloud table;  // a bare table
+  std::uniform_real_distribution<double> u(-0.4, 0.4);
+  for (int i = 0; i < 20000; ++i) table.points.emplace_back(u(rng), u(rng), 0.9);
+  const TabletopResult b = segmentTabletop(table);
+  EXPECT_EQ(b.status, TabletopResult::Status::NoObjects);
+  EXPECT_FALSE(b.reason.empty());
+  EXPECT_NEAR(std::abs(b.plane.normal.z()), 1.0, 1e-6);
+  TabletopOptions bad;
+  bad.voxel = 0.0;
+  EXPECT_THROW(segmentTabletop(table, bad), Error);
+}
