@@ -56,6 +56,34 @@ static void BM_Register_Milk(benchmark::State& st) {
   for (auto _ : st) fitness = registerModel(milk, best, o).fitness;
   st.counters["fitness"] = fitness;
 }
-BENCHMARK(BM_Register_Milk)->Arg(1)->Arg(4)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Register_Milk)->Arg(1)->Arg(2)->Arg(4)->Unit(benchmark::kMillisecond);
+
+// The figure: segmentation of the frame plus registration of the milk model to the cluster
+// nearest it, default options (2 hypotheses).
+static void BM_TabletopAndRegister_Milk(benchmark::State& st) {
+  const PointCloud milk = loadPointCloud(std::string(EIGENGRASP_SHARED_DATA) + "/pcl/test/milk.pcd");
+  Vec3 mc = Vec3::Zero();
+  for (const auto& p : milk.points) mc += p;
+  mc /= static_cast<double>(milk.points.size());
+  double fitness = 0.0;
+  for (auto _ : st) {
+    const TabletopResult seg = segmentTabletop(milkScene());
+    PointCloud best;
+    double dist = 1e9;
+    for (const auto& c : seg.clusters) {
+      Vec3 s = Vec3::Zero();
+      for (int i : c) s += milkScene().points[static_cast<std::size_t>(i)];
+      s /= static_cast<double>(c.size());
+      if ((s - mc).norm() < dist) {
+        dist = (s - mc).norm();
+        best.points.clear();
+        for (int i : c) best.points.push_back(milkScene().points[static_cast<std::size_t>(i)]);
+      }
+    }
+    fitness = registerModel(milk, best).fitness;
+  }
+  st.counters["fitness"] = fitness;
+}
+BENCHMARK(BM_TabletopAndRegister_Milk)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

@@ -26,6 +26,7 @@ extern "C" {
 #include <unordered_map>
 
 #include "eigengrasp/core/error.hpp"
+#include "grid_search.hpp"
 
 namespace eigengrasp {
 
@@ -268,7 +269,7 @@ TabletopResult segmentTabletop(const PointCloud& cloud, const TabletopOptions& o
     r.reason = "nothing between " + std::to_string(o.min_height) + " and " + std::to_string(o.max_height) + " m above the plane";
     return r;
   }
-  pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
+  pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new detail::GridSearch(o.cluster_tolerance, true));
   tree->setInputCloud(objects);
   pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
   ec.setClusterTolerance(o.cluster_tolerance);

@@ -13,6 +13,7 @@
 
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/perception/point_cloud.hpp"
+#include "grid_search.hpp"
 
 namespace eigengrasp {
 
@@ -98,12 +99,14 @@ RegistrationResult registerModel(const PointCloud& model, const PointCloud& scen
   align.setSimilarityThreshold(static_cast<float>(o.similarity));
   align.setMaxCorrespondenceDistance(1.5 * o.coarse_voxel);
   align.setInlierFraction(static_cast<float>(o.inlier_fraction));
+  align.setSearchMethodTarget(pcl::search::KdTree<pcl::PointXYZ>::Ptr(new detail::GridSearch(1.5 * o.coarse_voxel)));
   // A few coarse hypotheses (the consensus is random; near-symmetric objects have several plausible
   // ones), each refined by ICP; the one that explains most of the cluster wins.
   pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> icp;
   icp.setInputSource(dst);
   icp.setInputTarget(src);
   icp.setMaxCorrespondenceDistance(3.0 * o.voxel);
+  icp.setSearchMethodTarget(pcl::search::KdTree<pcl::PointXYZ>::Ptr(new detail::GridSearch(3.0 * o.voxel)));
   icp.setMaximumIterations(o.icp_iterations);
   icp.setTransformationEpsilon(1e-9);
   Eigen::Matrix4f T = Eigen::Matrix4f::Identity();
