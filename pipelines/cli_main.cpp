@@ -103,6 +103,7 @@ int main(int argc, char** argv) {
   loc_cmd->add_flag("--unknown-as-hull", loc.unknown_as_hull, "report unmatched clusters as objects with a convex-hull mesh");
   loc_cmd->add_option("--out,-o", loc.out, "write the result as JSON");
   loc_cmd->add_option("--annotate", loc.annotate, "write a picture: tag outlines and axes, or the clusters coloured");
+  loc_cmd->add_option("--camera-pose", loc.camera_pose, "the camera in the world x,y,z,qw,qx,qy,qz (m): objects also get T_world_object")->delimiter(',');
   MeshInfoArgs mesh;
   auto* mesh_cmd = app.add_subcommand("mesh", "Load a mesh and print what was found (triangles, closed, volume)");
   mesh_cmd->add_option("file", mesh.file, "OBJ, STL, PLY, ... file")->required();

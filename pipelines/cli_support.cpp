@@ -13,6 +13,28 @@ namespace eigengrasp::cli {
 nlohmann::json vec(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
 nlohmann::json vec(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
 
+Transform cameraPoseFrom(const std::vector<double>& v) {
+  if (v.size() != 7) throw Error(ErrorCode::InvalidArgument, "--camera-pose", "expected x,y,z,qw,qx,qy,qz (7 numbers)");
+  for (double x : v) requireFinite(x, "--camera-pose", "a value");
+  const Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
+  if (q.norm() < 1e-9) throw Error(ErrorCode::InvalidArgument, "--camera-pose", "zero quaternion");
+  return makeTransform(Vec3(v[0], v[1], v[2]), q.normalized().toRotationMatrix());
+}
+
+void addWorldPoses(nlohmann::ordered_json& out, const std::vector<double>& pose) {
+  if (pose.empty()) return;
+  const Transform T_world_camera = cameraPoseFrom(pose);
+  out["T_world_camera"] = poseJson(T_world_camera);
+  for (auto& o : out["objects"]) {
+    const auto& p = o["T_camera_object"];
+    const auto& t = p["translation"];
+    const auto& q = p["quaternion_wxyz"];
+    const Transform T = makeTransform(Vec3(t[0].get<double>(), t[1].get<double>(), t[2].get<double>()),
+                                      Eigen::Quaterniond(q[0].get<double>(), q[1].get<double>(), q[2].get<double>(), q[3].get<double>()).toRotationMatrix());
+    o["T_world_object"] = poseJson(T_world_camera * T);
+  }
+}
+
 void writeJsonFile(const nlohmann::ordered_json& j, const std::string& path) {
   if (path.empty()) return;
   std::ofstream f(path);

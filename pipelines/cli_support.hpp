@@ -12,6 +12,10 @@ nlohmann::json vec(const Eigen::VectorXd& v);
 nlohmann::json vec(const Vec3& v);
 /// Writes `j` (indented) to `path`, unless empty, and says so; throws InvalidArgument if it cannot.
 void writeJsonFile(const nlohmann::ordered_json& j, const std::string& path);
+/// T_world_camera from "--camera-pose x,y,z,qw,qx,qy,qz" (7 numbers; the quaternion is normalised).
+Transform cameraPoseFrom(const std::vector<double>& v);
+/// Adds "T_world_object" to every object of `out["objects"]` and names the world frame, if `pose` is given.
+void addWorldPoses(nlohmann::ordered_json& out, const std::vector<double>& pose);
 /// {"translation": [x, y, z], "quaternion_wxyz": [w, x, y, z]}, metres.
 nlohmann::ordered_json poseJson(const Transform& T);
 

@@ -100,6 +100,7 @@ struct LocalizeArgs {
   bool unknown_as_hull = false;
   std::string out;                      ///< JSON
   std::string annotate;                 ///< PNG
+  std::vector<double> camera_pose;      ///< T_world_camera: x, y, z (m), qw, qx, qy, qz; empty: camera frame only
 };
 
 int handInfo(const HandInfoArgs& args);

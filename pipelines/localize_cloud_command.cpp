@@ -25,6 +25,7 @@ struct Model {
 }  // namespace
 
 int localizeCloudCommand(const LocalizeArgs& args) {
+  if (!args.camera_pose.empty()) cameraPoseFrom(args.camera_pose);  // bad input before any work
   const auto t0 = std::chrono::steady_clock::now();
   const PointCloud cloud = loadPointCloud(args.cloud);
   std::vector<Model> models;
@@ -104,6 +105,7 @@ int localizeCloudCommand(const LocalizeArgs& args) {
                                                                : "no cluster matched a model";
   std::printf("%s: %s; %s (%.0f ms)\n", out["status"].get<std::string>().c_str(), out["reason"].get<std::string>().c_str(), seg.reason.c_str(),
               1e3 * out["seconds"].get<double>());
+  addWorldPoses(out, args.camera_pose);
   writeJsonFile(out, args.out);
   if (!args.annotate.empty()) {
     saveSegmentationImage(cloud, seg, args.annotate);

@@ -22,6 +22,7 @@ int localizeCommand(const LocalizeArgs& args) {
   if (args.image.empty()) throw Error(ErrorCode::InvalidArgument, "localize", "give --image (with --camera) or --cloud");
   if (args.camera.empty()) throw Error(ErrorCode::InvalidArgument, "localize", "--camera is required with --image (the intrinsics)");
   if (args.registry.empty() && !(args.tag_size > 0.0)) throw Error(ErrorCode::InvalidArgument, "localize", "give --registry, or --tag-size METRES for tags alone");
+  if (!args.camera_pose.empty()) cameraPoseFrom(args.camera_pose);  // bad input before any work
   const PinholeCamera camera = loadCamera(args.camera);
   TagRegistry registry;
   if (!args.registry.empty()) registry = TagRegistry::load(args.registry);
@@ -91,6 +92,7 @@ int localizeCommand(const LocalizeArgs& args) {
       const Vec3 t = poses[i].T_camera_tag.translation();
       std::printf("  tag %d at (%.3f, %.3f, %.3f) m, reprojection %.2f px\n", detections[i].id, t.x(), t.y(), t.z(), poses[i].reprojection_error);
     }
+  addWorldPoses(out, args.camera_pose);
   writeJsonFile(out, args.out);
   if (!args.annotate.empty()) {
     double axis = args.tag_size > 0 ? 0.5 * args.tag_size : 0.03;

@@ -109,3 +109,8 @@ cli_test(localize_cloud_not_a_cloud 2 "bad_mesh.obj.*not a point cloud format" l
 cli_test(localize_cloud_nan 2 "nan_cloud.pcd.*no finite point" localize --cloud ${D}/nan_cloud.pcd)
 cli_test(localize_cloud_junk 2 "junk_cloud.pcd.*not a PCD file" localize --cloud ${D}/junk_cloud.pcd)
 cli_test(localize_cloud_no_models 2 "/no/models.*no such models folder" localize --cloud ${MILK} --models /no/models)
+add_test(NAME cli.localize_world_frame COMMAND bash -c
+  "${CLI} localize --image ${VISP} --camera ${D}/camera_700.yaml --registry ${D}/visp_registry.yaml --camera-pose 0,0,1,1,0,0,0 \
+     --out ${CMAKE_CURRENT_BINARY_DIR}/world.json > /dev/null && grep -q T_world_object ${CMAKE_CURRENT_BINARY_DIR}/world.json && echo ok")
+set_tests_properties(cli.localize_world_frame PROPERTIES PASS_REGULAR_EXPRESSION "^ok")
+cli_test(localize_bad_camera_pose 2 "--camera-pose: expected" localize --image ${VISP} --camera ${D}/camera_700.yaml --tag-size 0.2 --camera-pose 1,2,3)
