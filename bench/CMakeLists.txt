@@ -21,3 +21,8 @@ target_compile_definitions(online_latency PRIVATE EIGENGRASP_DATASETS_DIR="${PRO
 add_executable(bench_perception bench_perception.cpp)
 target_link_libraries(bench_perception PRIVATE eigengrasp::eigengrasp benchmark::benchmark eigengrasp_warnings)
 target_compile_definitions(bench_perception PRIVATE EIGENGRASP_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+
+# Segmentation precision and recall on the labelled mOSD scenes (the table in docs/PERFORMANCE.md).
+add_executable(mosd_segmentation mosd_segmentation.cpp)
+target_link_libraries(mosd_segmentation PRIVATE eigengrasp::eigengrasp eigengrasp_warnings)
+target_compile_definitions(mosd_segmentation PRIVATE EIGENGRASP_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")

@@ -53,7 +53,6 @@ int main(int argc, char** argv) {
     answered = e.intent;
     cv.notify_all();
   });
-  const GraspSearchSpace& space = planner.searchSpace();
   for (int i = 1; i <= intents; ++i) {
     const PlannedGrasp& g = recorded.grasps[static_cast<std::size_t>(i) % recorded.grasps.size()];
     OperatorIntent in;
@@ -61,7 +60,6 @@ int main(int argc, char** argv) {
     in.T_object_palm = g.T_object_palm;
     in.posture = g.posture;  // projected onto the subspace by the planner
     in.confidence_all = sigma;
-    (void)space;
     planner.submit(in);
     std::unique_lock<std::mutex> lk(m);
     cv.wait(lk, [&] { return answered >= static_cast<std::uint64_t>(i); });

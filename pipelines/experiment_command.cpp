@@ -237,7 +237,7 @@ int experimentCommand(const ExperimentArgs& args) {
   struct Stat {
     double sigma;
     int n = 0, ok = 0, within1 = 0;
-    double a_mean = 0, a_sd = 0, o_mean = 0, o_sd = 0, t_mean = 0, t_sum_all = 0;
+    double a_mean = 0, a_sd = 0, o_mean = 0, o_sd = 0, t_mean = 0, t_sd = 0;
     std::vector<double> times;
   };
   std::vector<Stat> stats;
@@ -248,7 +248,6 @@ int experimentCommand(const ExperimentArgs& args) {
     for (const auto& t : trials) {
       if (t.sigma != sigma) continue;
       ++s.n;
-      s.t_sum_all += t.time;
       if (!t.success) continue;
       ++s.ok;
       if (t.time <= 1.0) ++s.within1;
@@ -264,10 +263,9 @@ int experimentCommand(const ExperimentArgs& args) {
       for (double x : v) sd += (x - m) * (x - m);
       sd = v.size() > 1 ? std::sqrt(sd / static_cast<double>(v.size() - 1)) : 0.0;
     };
-    double dummy;
     meanSd(a, s.a_mean, s.a_sd);
     meanSd(o, s.o_mean, s.o_sd);
-    meanSd(s.times, s.t_mean, dummy);
+    meanSd(s.times, s.t_mean, s.t_sd);
     stats.push_back(s);
   }
   int total_ok = 0, total_within1 = 0;

@@ -21,7 +21,13 @@ struct Model {
   std::string name;
   fs::path file;
   PointCloud cloud;
+  double diagonal = 0.0;  // of its bounding box, m
 };
+double diagonal(const PointCloud& pc) {
+  Vec3 lo = Vec3::Constant(1e9), hi = Vec3::Constant(-1e9);
+  for (const auto& p : pc.points) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  return (hi - lo).norm();
+}
 }  // namespace
 
 int localizeCloudCommand(const LocalizeArgs& args) {
@@ -37,6 +43,7 @@ int localizeCloudCommand(const LocalizeArgs& args) {
       else if (ext == ".obj" || ext == ".stl") models.push_back({e.path().stem().string(), e.path(), sampleSurface(loadMesh(e.path()).mesh, 0.003)});
     }
     std::sort(models.begin(), models.end(), [](const Model& a, const Model& b) { return a.name < b.name; });
+    for (auto& m : models) m.diagonal = diagonal(m.cloud);
     if (models.empty()) throw Error(ErrorCode::InvalidArgument, args.models, "no model (PCD, PLY, OBJ, STL) in the folder");
   }
   const TabletopResult seg = segmentTabletop(cloud);
@@ -61,14 +68,10 @@ int localizeCloudCommand(const LocalizeArgs& args) {
     RegistrationResult best;
     const Model* best_model = nullptr;
     json tried = json::array();
-    const auto diagonal = [](const PointCloud& pc) {
-      Vec3 lo = Vec3::Constant(1e9), hi = Vec3::Constant(-1e9);
-      for (const auto& p : pc.points) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-      return (hi - lo).norm();
-    };
+    const double part_diagonal = diagonal(part);
     for (const auto& m : models) {
       // A cluster far smaller or larger than the model is not it (a view shows at least a third of it).
-      const double ratio = diagonal(part) / std::max(diagonal(m.cloud), 1e-9);
+      const double ratio = part_diagonal / std::max(m.diagonal, 1e-9);
       if (ratio < 0.3 || ratio > 1.5) {
         tried.push_back({{"model", m.name}, {"ok", false}, {"reason", "size does not match (cluster / model extent " + std::to_string(ratio) + ")"}});
         continue;

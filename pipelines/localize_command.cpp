@@ -47,7 +47,7 @@ int localizeCommand(const LocalizeArgs& args) {
   out["source"] = {{"image", args.image}, {"camera", args.camera}, {"family", o.family}};
   out["detect_s"] = detect_s;
   out["tags"] = json::array();
-  std::vector<TagPose> poses;
+  std::vector<std::optional<TagPose>> poses;  // none for a tag without a size (not in the registry, no --tag-size)
   for (const auto& d : detections) {
     double size = args.tag_size;
     for (const auto& e : registry.objects)
@@ -62,7 +62,7 @@ int localizeCommand(const LocalizeArgs& args) {
       t["T_camera_tag"] = poseJson(p.T_camera_tag);
       t["reprojection_error_px"] = p.reprojection_error;
     } else {
-      poses.push_back(TagPose{});  // not in the registry and no --tag-size: no pose
+      poses.emplace_back();
     }
     out["tags"].push_back(t);
   }
@@ -88,19 +88,16 @@ int localizeCommand(const LocalizeArgs& args) {
   std::printf("%s: %s (%zu tags, detection %.1f ms)\n", out["status"].get<std::string>().c_str(), out["reason"].get<std::string>().c_str(),
               detections.size(), 1e3 * detect_s);
   for (std::size_t i = 0; i < detections.size(); ++i)
-    if (out["tags"][i].contains("T_camera_tag")) {
-      const Vec3 t = poses[i].T_camera_tag.translation();
-      std::printf("  tag %d at (%.3f, %.3f, %.3f) m, reprojection %.2f px\n", detections[i].id, t.x(), t.y(), t.z(), poses[i].reprojection_error);
+    if (poses[i]) {
+      const Vec3 t = poses[i]->T_camera_tag.translation();
+      std::printf("  tag %d at (%.3f, %.3f, %.3f) m, reprojection %.2f px\n", detections[i].id, t.x(), t.y(), t.z(), poses[i]->reprojection_error);
     }
   addWorldPoses(out, args.camera_pose);
   writeJsonFile(out, args.out);
   if (!args.annotate.empty()) {
     double axis = args.tag_size > 0 ? 0.5 * args.tag_size : 0.03;
     if (!registry.objects.empty()) axis = 0.5 * registry.objects.front().tag_size;
-    std::vector<TagPose> drawn = poses;
-    for (std::size_t i = 0; i < drawn.size(); ++i)
-      if (!out["tags"][i].contains("T_camera_tag")) drawn[i].T_camera_tag.translation().z() = -1.0;  // no axes for it
-    saveAnnotatedImage(args.image, detections, drawn, camera, axis, args.annotate);
+    saveAnnotatedImage(args.image, detections, poses, camera, axis, args.annotate);
     std::printf("wrote %s\n", args.annotate.c_str());
   }
   return found > 0 ? 0 : 1;

@@ -7,7 +7,7 @@
 namespace eigengrasp {
 
 void saveAnnotatedImage(const std::filesystem::path& image_path, const std::vector<TagDetection>& detections,
-                        const std::vector<TagPose>& poses, const PinholeCamera& camera, double axis_length,
+                        const std::vector<std::optional<TagPose>>& poses, const PinholeCamera& camera, double axis_length,
                         const std::filesystem::path& out_path) {
   cv::Mat img = cv::imread(image_path.string(), cv::IMREAD_COLOR);
   if (img.empty()) throw Error(ErrorCode::ParseError, image_path.string(), "unreadable image");
@@ -16,8 +16,8 @@ void saveAnnotatedImage(const std::filesystem::path& image_path, const std::vect
   for (std::size_t i = 0; i < detections.size(); ++i) {
     const TagDetection& d = detections[i];
     for (int k = 0; k < 4; ++k) cv::line(img, pt(d.corners[static_cast<std::size_t>(k)]), pt(d.corners[static_cast<std::size_t>((k + 1) % 4)]), {0, 220, 0}, thick, cv::LINE_AA);
-    if (i < poses.size()) {
-      const Transform& T = poses[i].T_camera_tag;
+    if (i < poses.size() && poses[i]) {
+      const Transform& T = poses[i]->T_camera_tag;
       const Vec3 o = T.translation();
       const cv::Scalar colours[3] = {{0, 0, 255}, {0, 200, 0}, {255, 0, 0}};  // BGR: x red, y green, z blue
       for (int a = 0; a < 3; ++a) {

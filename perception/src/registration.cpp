@@ -3,7 +3,6 @@
 #include <pcl/features/fpfh.h>
 #include <pcl/common/centroid.h>
 #include <pcl/features/normal_3d.h>
-#include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_types.h>
 #include <pcl/registration/icp.h>
 #include <pcl/registration/sample_consensus_prerejective.h>
@@ -52,22 +51,21 @@ pcl::PointCloud<pcl::FPFHSignature33>::Ptr features(const Cloud::Ptr& cloud, con
   return f;
 }
 
-// Share of `source` points (transformed) with a `target` point within `dist`, and their RMS distance.
-std::pair<double, double> fitOf(const Cloud::Ptr& source, const Cloud::Ptr& target, const Eigen::Matrix4f& T, double dist) {
-  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
-  tree.setInputCloud(target);
+// Share of `source` points (moved by T) with a `target` point within the target grid's reach, and
+// their RMS distance.
+std::pair<double, double> fitOf(const Cloud& source, const detail::GridSearch& target, const Eigen::Matrix4f& T, double dist) {
   int inliers = 0;
   double sq = 0.0;
-  std::vector<int> k(1);
-  std::vector<float> d2(1);
-  for (const auto& p : source->points) {
+  pcl::Indices k;
+  std::vector<float> d2;
+  for (const auto& p : source.points) {
     const Eigen::Vector4f q = T * Eigen::Vector4f(p.x, p.y, p.z, 1.0f);
-    if (tree.nearestKSearch(pcl::PointXYZ(q.x(), q.y(), q.z()), 1, k, d2) == 1 && d2[0] <= dist * dist) {
+    if (target.nearestKSearch(pcl::PointXYZ(q.x(), q.y(), q.z()), 1, k, d2) == 1 && d2[0] <= dist * dist) {
       ++inliers;
       sq += d2[0];
     }
   }
-  return {source->empty() ? 0.0 : static_cast<double>(inliers) / static_cast<double>(source->size()), inliers ? std::sqrt(sq / inliers) : 0.0};
+  return {source.empty() ? 0.0 : static_cast<double>(inliers) / static_cast<double>(source.size()), inliers ? std::sqrt(sq / inliers) : 0.0};
 }
 }  // namespace
 
@@ -109,6 +107,10 @@ RegistrationResult registerModel(const PointCloud& model, const PointCloud& scen
   icp.setSearchMethodTarget(pcl::search::KdTree<pcl::PointXYZ>::Ptr(new detail::GridSearch(3.0 * o.voxel)));
   icp.setMaximumIterations(o.icp_iterations);
   icp.setTransformationEpsilon(1e-9);
+  // Grids of both fine clouds, built once for every fit measured below.
+  detail::GridSearch model_grid(o.inlier_distance), scene_grid(o.inlier_distance);
+  model_grid.setInputCloud(src);
+  scene_grid.setInputCloud(dst);
   Eigen::Matrix4f T = Eigen::Matrix4f::Identity();
   double fitness = -1.0, rmse = 0.0;
   bool converged = false;
@@ -123,13 +125,13 @@ RegistrationResult registerModel(const PointCloud& model, const PointCloud& scen
     const Eigen::Matrix4f Th = icp.hasConverged() ? icp.getFinalTransformation() : align.getFinalTransformation();
     // T maps the scene onto the model. Fitness on the scene's side, for the same reason: the share of
     // the cluster's points that the placed model explains (ties: the smaller RMS).
-    const auto [f, e] = fitOf(dst, src, Th, o.inlier_distance);
+    const auto [f, e] = fitOf(*dst, model_grid, Th, o.inlier_distance);
     if (f > fitness + 1e-9 || (std::abs(f - fitness) <= 1e-9 && e < rmse)) fitness = f, rmse = e, T = Th;
   }
   if (fitness < 0.0) fitness = 0.0;
   // The other side: how much of the model the scene shows. A small cluster is explained by any larger
   // model; a real view covers a fair part of it.
-  r.coverage = fitOf(src, dst, T.inverse(), o.inlier_distance).first;
+  r.coverage = fitOf(*src, scene_grid, T.inverse(), o.inlier_distance).first;
   T = T.inverse().eval();
   r.fitness = fitness;
   r.inlier_rmse = rmse;

@@ -5,8 +5,6 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
-#include <numbers>
-#include <random>
 #include <thread>
 
 #include "eigengrasp/core/error.hpp"

@@ -61,12 +61,11 @@ bool feasible(const Eigen::MatrixXd& A, const Eigen::VectorXd& b_in) {
     T(i, n + m) = sign * b_in[i];
   }
   T.block(0, n, m, m).setIdentity();
-  const Eigen::VectorXd b = T.col(n + m).head(m);
   std::vector<Eigen::Index> basis(static_cast<std::size_t>(m));
   for (Eigen::Index i = 0; i < m; ++i) basis[i] = n + i;
   for (Eigen::Index j = 0; j < n; ++j) T(m, j) = -T.col(j).head(m).sum();  // reduced costs
-  T(m, n + m) = -b.sum();
-  const double tol = 1e-10 * (1.0 + b.cwiseAbs().maxCoeff());
+  T(m, n + m) = -T.col(n + m).head(m).sum();
+  const double tol = 1e-10 * (1.0 + T.col(n + m).head(m).cwiseAbs().maxCoeff());
   for (int iter = 0; iter < 50 * (n + m); ++iter) {
     Eigen::Index enter = -1;
     for (Eigen::Index j = 0; j < n + m; ++j)

@@ -12,6 +12,7 @@
 #include <array>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -83,11 +84,11 @@ TagPose estimateTagPose(const TagDetection& detection, const PinholeCamera& came
 
 namespace eigengrasp {
 
-/// Writes `image_path` in colour with each tag's outline (green), id, and — where a pose is given — its
+/// Writes `image_path` in colour with each tag's outline (green), id, and — where it has a pose — its
 /// axes projected (x red, y green, z blue, `axis_length` m). Throws on an unreadable image or unwritable
 /// output.
 void saveAnnotatedImage(const std::filesystem::path& image_path, const std::vector<TagDetection>& detections,
-                        const std::vector<TagPose>& poses, const PinholeCamera& camera, double axis_length,
+                        const std::vector<std::optional<TagPose>>& poses, const PinholeCamera& camera, double axis_length,
                         const std::filesystem::path& out_path);
 
 }  // namespace eigengrasp
