@@ -98,6 +98,9 @@ struct LocalizeArgs {
   std::string cloud;                    ///< the point-cloud form
   std::string models;                   ///< folder of known models (PCD or meshes) to register
   bool unknown_as_hull = false;
+  double voxel = 0.005;                 ///< m, the segmentation's downsampling
+  double cluster_tolerance = 0.02;      ///< m
+  bool euclidean = false;               ///< plain Euclidean clusters: no split at concave creases, no overhang joins
   std::string out;                      ///< JSON
   std::string annotate;                 ///< PNG
   std::vector<double> camera_pose;      ///< T_world_camera: x, y, z (m), qw, qx, qy, qz; empty: camera frame only

@@ -46,7 +46,11 @@ int localizeCloudCommand(const LocalizeArgs& args) {
     for (auto& m : models) m.diagonal = diagonal(m.cloud);
     if (models.empty()) throw Error(ErrorCode::InvalidArgument, args.models, "no model (PCD, PLY, OBJ, STL) in the folder");
   }
-  const TabletopResult seg = segmentTabletop(cloud);
+  TabletopOptions seg_options;
+  seg_options.voxel = args.voxel;
+  seg_options.cluster_tolerance = args.cluster_tolerance;
+  if (args.euclidean) seg_options.concave_tolerance = M_PI, seg_options.support_gap = 0.0;
+  const TabletopResult seg = segmentTabletop(cloud, seg_options);
   const double seg_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   json out;
   out["format"] = "eigengrasp.localize/1";

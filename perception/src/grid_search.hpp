@@ -13,8 +13,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <limits>
-#include <unordered_map>
 #include <vector>
 
 namespace eigengrasp::detail {
@@ -23,29 +23,54 @@ class GridSearch : public pcl::search::KdTree<pcl::PointXYZ> {
 public:
   explicit GridSearch(double reach, bool sorted = false) : pcl::search::KdTree<pcl::PointXYZ>(sorted), reach_(reach) {}
 
+  // The points are stored sorted by cell, each cell a contiguous run found through an open-addressing
+  // table keyed by the exact cell (no two cells share a run, so no point is visited twice).
   void setInputCloud(const PointCloudConstPtr& cloud, const IndicesConstPtr& indices = IndicesConstPtr()) override {
     input_ = cloud;
     indices_ = indices;
-    cells_.clear();
-    for (std::size_t i = 0; i < cloud->size(); ++i) cells_[key(cell((*cloud)[i]))].push_back(static_cast<int>(i));
+    const std::size_t n = cloud->size();
+    std::vector<std::pair<std::uint64_t, int>> keyed(n);
+    for (std::size_t i = 0; i < n; ++i) keyed[i] = {key(cell((*cloud)[i])), static_cast<int>(i)};
+    std::sort(keyed.begin(), keyed.end());
+    ids_.resize(n);
+    xyz_.resize(n);
+    std::size_t cells = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      ids_[i] = keyed[i].second;
+      const auto& q = (*cloud)[static_cast<std::size_t>(keyed[i].second)];
+      xyz_[i] = {q.x, q.y, q.z};
+      cells += i == 0 || keyed[i].first != keyed[i - 1].first;
+    }
+    std::size_t cap = 16;
+    while (cap < 2 * cells) cap *= 2;
+    mask_ = cap - 1;
+    slots_.assign(cap, Slot{});
+    for (std::size_t i = 0; i < n;) {
+      std::size_t j = i;
+      while (j < n && keyed[j].first == keyed[i].first) ++j;
+      std::size_t h = hash(keyed[i].first);
+      while (slots_[h].end != 0) h = (h + 1) & mask_;
+      slots_[h] = {keyed[i].first, static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j)};
+      i = j;
+    }
   }
 
   int nearestKSearch(const pcl::PointXYZ& p, int k, pcl::Indices& idx, std::vector<float>& d2) const override {
     if (k != 1) return bruteForce(p, k, idx, d2);
     const auto c = cell(p);
     float best = std::numeric_limits<float>::max();
-    int best_i = 0;
+    std::size_t best_i = 0;
     for (long dx = -1; dx <= 1; ++dx)
       for (long dy = -1; dy <= 1; ++dy)
         for (long dz = -1; dz <= 1; ++dz) {
-          const auto it = cells_.find(key({c[0] + dx, c[1] + dy, c[2] + dz}));
-          if (it == cells_.end()) continue;
-          for (int i : it->second) {
-            const float e = sq(p, (*input_)[static_cast<std::size_t>(i)]);
+          const Slot* s = find({c[0] + dx, c[1] + dy, c[2] + dz});
+          if (!s) continue;
+          for (std::uint32_t i = s->begin; i < s->end; ++i) {
+            const float e = sq(p, xyz_[i]);
             if (e < best) best = e, best_i = i;
           }
         }
-    idx.assign(1, best_i);
+    idx.assign(1, ids_.empty() ? 0 : ids_[best_i]);
     d2.assign(1, best);
     return 1;
   }
@@ -54,22 +79,20 @@ public:
     idx.clear();
     d2.clear();
     const float r2 = static_cast<float>(radius * radius);
-    auto visit = [&](int i) {
-      const float e = sq(p, (*input_)[static_cast<std::size_t>(i)]);
-      if (e <= r2) idx.push_back(i), d2.push_back(e);
+    auto visit = [&](std::size_t i) {
+      const float e = sq(p, xyz_[i]);
+      if (e <= r2) idx.push_back(ids_[i]), d2.push_back(e);
     };
     const long span = static_cast<long>(std::ceil(radius / reach_));  // cells to look at on each side
     if (span > 3) {
-      for (std::size_t i = 0; i < input_->size(); ++i) visit(static_cast<int>(i));
+      for (std::size_t i = 0; i < xyz_.size(); ++i) visit(i);
     } else {
       const auto c = cell(p);
       for (long dx = -span; dx <= span; ++dx)
         for (long dy = -span; dy <= span; ++dy)
-          for (long dz = -span; dz <= span; ++dz) {
-            const auto it = cells_.find(key({c[0] + dx, c[1] + dy, c[2] + dz}));
-            if (it != cells_.end())
-              for (int i : it->second) visit(i);
-          }
+          for (long dz = -span; dz <= span; ++dz)
+            if (const Slot* s = find({c[0] + dx, c[1] + dy, c[2] + dz}))
+              for (std::uint32_t i = s->begin; i < s->end; ++i) visit(i);
     }
     if (sorted_results_ || (max_nn && idx.size() > max_nn)) {  // nearest first, as PCL's trees return them
       std::vector<std::size_t> order(idx.size());
@@ -85,13 +108,34 @@ public:
   }
 
 private:
+  struct Slot {
+    std::uint64_t key = 0;
+    std::uint32_t begin = 0, end = 0;  // end == 0: empty (a filled slot holds at least one point)
+  };
+  static float sq(const pcl::PointXYZ& a, const std::array<float, 3>& b) {
+    return (a.x - b[0]) * (a.x - b[0]) + (a.y - b[1]) * (a.y - b[1]) + (a.z - b[2]) * (a.z - b[2]);
+  }
   static float sq(const pcl::PointXYZ& a, const pcl::PointXYZ& b) {
     return (a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) + (a.z - b.z) * (a.z - b.z);
   }
   std::array<long, 3> cell(const pcl::PointXYZ& p) const {
     return {static_cast<long>(std::floor(p.x / reach_)), static_cast<long>(std::floor(p.y / reach_)), static_cast<long>(std::floor(p.z / reach_))};
   }
-  static long key(const std::array<long, 3>& c) { return (c[0] * 73856093L) ^ (c[1] * 19349669L) ^ (c[2] * 83492791L); }
+  // 21 bits a coordinate, offset: exact for cells within ±2²⁰ of the origin (5 km at 5 mm cells).
+  static std::uint64_t key(const std::array<long, 3>& c) {
+    auto b = [](long v) { return static_cast<std::uint64_t>(v + (1L << 20)) & 0x1FFFFFu; };
+    return (b(c[0]) << 42) | (b(c[1]) << 21) | b(c[2]);
+  }
+  std::size_t hash(std::uint64_t k) const { return static_cast<std::size_t>((k * 0x9E3779B97F4A7C15ull) >> 20) & mask_; }
+  const Slot* find(const std::array<long, 3>& c) const {
+    if (slots_.empty()) return nullptr;
+    const std::uint64_t k = key(c);
+    for (std::size_t h = hash(k);; h = (h + 1) & mask_) {
+      const Slot& s = slots_[h];
+      if (s.end == 0) return nullptr;
+      if (s.key == k) return &s;
+    }
+  }
   int bruteForce(const pcl::PointXYZ& p, int k, pcl::Indices& idx, std::vector<float>& d2) const {
     std::vector<std::pair<float, int>> all;
     for (std::size_t i = 0; i < input_->size(); ++i) all.emplace_back(sq(p, (*input_)[i]), static_cast<int>(i));
@@ -104,8 +148,10 @@ private:
   }
 
   double reach_;
-  // Hash collisions only put two cells' points in one list: still correct, as every point is measured.
-  std::unordered_map<long, std::vector<int>> cells_;
+  std::vector<int> ids_;                   // input index of each stored point, sorted by cell
+  std::vector<std::array<float, 3>> xyz_;  // the points in that order
+  std::vector<Slot> slots_;
+  std::size_t mask_ = 0;
 };
 
 }  // namespace eigengrasp::detail

@@ -9,7 +9,8 @@
 #include <pcl/sample_consensus/method_types.h>
 #include <pcl/sample_consensus/model_types.h>
 #include <pcl/search/kdtree.h>
-#include <pcl/segmentation/extract_clusters.h>
+
+#include <Eigen/Eigenvalues>
 #include <pcl/segmentation/sac_segmentation.h>
 
 extern "C" {
@@ -23,6 +24,9 @@ extern "C" {
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <array>
+#include <cstdint>
+#include <set>
 #include <unordered_map>
 
 #include "eigengrasp/core/error.hpp"
@@ -94,7 +98,9 @@ PointCloud loadPointCloud(const std::filesystem::path& path) {
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   if (ext == ".pcd" || ext == ".ply") checkHeader(path, ext);
   int rc = -1;
-  if (ext == ".pcd") rc = pcl::io::loadPCDFile(path.string(), blob);
+  Eigen::Vector4f origin = Eigen::Vector4f::Zero();
+  Eigen::Quaternionf orientation = Eigen::Quaternionf::Identity();
+  if (ext == ".pcd") rc = pcl::io::loadPCDFile(path.string(), blob, origin, orientation);
   else if (ext == ".ply") rc = pcl::io::loadPLYFile(path.string(), blob);
   else throw Error(ErrorCode::ParseError, path.string(), "not a point cloud format read here (PCD, PLY)");
   if (rc < 0) throw Error(ErrorCode::ParseError, path.string(), "unreadable point cloud");
@@ -120,6 +126,7 @@ PointCloud loadPointCloud(const std::filesystem::path& path) {
       if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) out.points.emplace_back(p.x, p.y, p.z);
   }
   if (out.points.empty()) throw Error(ErrorCode::ParseError, path.string(), "the cloud has no finite point (empty, or all NaN)");
+  out.viewpoint = origin.head<3>().cast<double>();
   return out;
 }
 
@@ -128,6 +135,7 @@ void savePointCloudPcd(const PointCloud& cloud, const std::filesystem::path& pat
   for (const auto& p : cloud.points) c.points.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
   c.width = static_cast<std::uint32_t>(c.points.size());
   c.height = 1;
+  c.sensor_origin_ = Eigen::Vector4f(static_cast<float>(cloud.viewpoint.x()), static_cast<float>(cloud.viewpoint.y()), static_cast<float>(cloud.viewpoint.z()), 0.0f);
   if (pcl::io::savePCDFileBinary(path.string(), c) < 0) throw Error(ErrorCode::InvalidArgument, path.string(), "cannot write");
 }
 
@@ -146,16 +154,18 @@ std::vector<int> voxelDownsample(const PointCloud& cloud, double leaf) {
   // Hash collisions between distinct voxels only merge two cells: harmless for a downsampling.
   std::unordered_map<long long, Cell> cells;
   cells.reserve(cloud.points.size() / 4 + 16);
-  for (const auto& p : cloud.points) {
-    auto [it, fresh] = cells.try_emplace(key(p));
+  std::vector<Cell*> of(cloud.points.size());  // each point's cell (node pointers stay valid on rehash)
+  for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+    auto [it, fresh] = cells.try_emplace(key(cloud.points[i]));
     if (fresh) it->second.order = static_cast<int>(cells.size()) - 1;
-    it->second.sum += p;
+    it->second.sum += cloud.points[i];
     ++it->second.n;
+    of[i] = &it->second;
   }
   std::vector<int> best(cells.size(), -1);
   std::vector<double> dist(cells.size(), std::numeric_limits<double>::infinity());
   for (std::size_t i = 0; i < cloud.points.size(); ++i) {
-    const Cell& c = cells.at(key(cloud.points[i]));
+    const Cell& c = *of[i];
     const double d = (cloud.points[i] - c.sum / c.n).squaredNorm();
     if (d < dist[static_cast<std::size_t>(c.order)]) dist[static_cast<std::size_t>(c.order)] = d, best[static_cast<std::size_t>(c.order)] = static_cast<int>(i);
   }
@@ -192,13 +202,210 @@ bool insideConvex(const std::vector<Eigen::Vector2d>& h, const Eigen::Vector2d& 
   }
   return true;
 }
+
+// Calls f(i, j, d²) once for every pair of points closer than `radius`: a grid of radius-wide cells, each
+// cell against itself and 13 of its 26 neighbours (the other 13 see it from their side).
+template <class F>
+void forEachPair(const pcl::PointCloud<pcl::PointXYZ>& pts, double radius, F&& f) {
+  const std::size_t n = pts.size();
+  auto cell = [&](const pcl::PointXYZ& p) {
+    return std::array<long, 3>{static_cast<long>(std::floor(p.x / radius)), static_cast<long>(std::floor(p.y / radius)), static_cast<long>(std::floor(p.z / radius))};
+  };
+  auto key = [](const std::array<long, 3>& c) {
+    auto b = [](long v) { return static_cast<std::uint64_t>(v + (1L << 20)) & 0x1FFFFFu; };
+    return (b(c[0]) << 42) | (b(c[1]) << 21) | b(c[2]);
+  };
+  std::vector<std::pair<std::uint64_t, int>> keyed(n);
+  for (std::size_t i = 0; i < n; ++i) keyed[i] = {key(cell(pts[i])), static_cast<int>(i)};
+  std::sort(keyed.begin(), keyed.end());
+  std::unordered_map<std::uint64_t, std::pair<std::size_t, std::size_t>> runs;
+  for (std::size_t i = 0; i < n;) {
+    std::size_t j = i;
+    while (j < n && keyed[j].first == keyed[i].first) ++j;
+    runs.emplace(keyed[i].first, std::make_pair(i, j));
+    i = j;
+  }
+  const float r2 = static_cast<float>(radius * radius);
+  auto d2 = [&](int i, int j) {
+    const auto &a = pts[static_cast<std::size_t>(i)], &b = pts[static_cast<std::size_t>(j)];
+    return (a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) + (a.z - b.z) * (a.z - b.z);
+  };
+  for (const auto& [k, run] : runs) {
+    const auto c = cell(pts[static_cast<std::size_t>(keyed[run.first].second)]);
+    for (std::size_t u = run.first; u < run.second; ++u)
+      for (std::size_t v = u + 1; v < run.second; ++v)
+        if (const float e = d2(keyed[u].second, keyed[v].second); e <= r2) f(keyed[u].second, keyed[v].second, e);
+    for (long dx = -1; dx <= 1; ++dx)
+      for (long dy = -1; dy <= 1; ++dy)
+        for (long dz = -1; dz <= 1; ++dz) {
+          if (dx < 0 || (dx == 0 && (dy < 0 || (dy == 0 && dz <= 0)))) continue;  // the forward half
+          const auto it = runs.find(key({c[0] + dx, c[1] + dy, c[2] + dz}));
+          if (it == runs.end()) continue;
+          for (std::size_t u = run.first; u < run.second; ++u)
+            for (std::size_t v = it->second.first; v < it->second.second; ++v)
+              if (const float e = d2(keyed[u].second, keyed[v].second); e <= r2) f(keyed[u].second, keyed[v].second, e);
+        }
+  }
+}
+
+// Euclidean clustering that does not join across concave creases, after the local convexity criterion
+// of LCCP (Stein et al., CVPR 2014): with normals n towards the viewpoint, the pair (i, j) is concave
+// when (nᵢ − nⱼ)·(pᵢ − pⱼ) < 0, and it is cut when the normals are also more than concave_tolerance
+// apart. Pieces smaller than min_cluster_points rejoin the neighbour they were cut from most often.
+std::vector<std::vector<int>> concaveAwareClusters(const pcl::PointCloud<pcl::PointXYZ>& pts, const Vec3& viewpoint, const Plane& plane,
+                                                   const TabletopOptions& o) {
+  const std::size_t n = pts.size();
+  auto at = [&](std::size_t i) { return Vec3(pts[i].x, pts[i].y, pts[i].z); };
+  const bool split = o.concave_tolerance < M_PI;
+  std::vector<Vec3> normal(n, Vec3::Zero());
+  std::vector<char> valley(n, 0);  // behind its neighbours' mean: in a concave crease, where normals blend
+  if (split) {
+    // PCA of each point's neighbours within normal_radius (itself included), from running sums.
+    std::vector<Vec3> sum(n);
+    std::vector<Eigen::Matrix3d> outer(n);
+    std::vector<int> count(n, 1);
+    for (std::size_t i = 0; i < n; ++i) sum[i] = at(i), outer[i] = at(i) * at(i).transpose();
+    forEachPair(pts, o.normal_radius, [&](int i, int j, float) {
+      const Vec3 pi = at(static_cast<std::size_t>(i)), pj = at(static_cast<std::size_t>(j));
+      sum[static_cast<std::size_t>(i)] += pj, outer[static_cast<std::size_t>(i)] += pj * pj.transpose(), ++count[static_cast<std::size_t>(i)];
+      sum[static_cast<std::size_t>(j)] += pi, outer[static_cast<std::size_t>(j)] += pi * pi.transpose(), ++count[static_cast<std::size_t>(j)];
+    });
+    for (std::size_t i = 0; i < n; ++i) {
+      if (count[i] < 3) continue;  // no normal: never cut
+      const Vec3 mean = sum[i] / count[i];
+      const Eigen::Matrix3d cov = outer[i] / count[i] - mean * mean.transpose();
+      Vec3 nn = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(0);
+      if (nn.dot(viewpoint - at(i)) < 0) nn = -nn;
+      normal[i] = nn;
+      valley[i] = nn.dot(at(i) - mean) < -o.valley_depth;
+    }
+  }
+  const double cos_tol = std::cos(o.concave_tolerance);
+  std::vector<int> parent(n);
+  for (std::size_t i = 0; i < n; ++i) parent[i] = static_cast<int>(i);
+  auto find = [&](int i) {
+    while (parent[static_cast<std::size_t>(i)] != i) i = parent[static_cast<std::size_t>(i)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(i)])];
+    return i;
+  };
+  // A pair across a crease (normals more than the tolerance apart) is cut when the crease is concave, when
+  // it is longer than convex_reach (a long pair can step over a concave crease from one convex edge to the
+  // next), or when it runs along the crease line nᵢ × nⱼ (within 60°: LCCP's sanity test): two surfaces
+  // that only pass each other, as a silhouette in front of the object behind it.
+  const double cos_sanity = 0.5;
+  const double convex_reach2 = o.convex_reach * o.convex_reach;
+  auto breaks = [&](const Vec3& ni, const Vec3& nj, const Vec3& d) {
+    if (ni.dot(nj) >= cos_tol) return false;
+    if ((ni - nj).dot(d) < 0 || d.squaredNorm() > convex_reach2) return true;
+    if (ni.dot(nj) < 0) return false;  // a fold (a rim, a thin wall): the crease line is ill-defined
+    const Vec3 line = ni.cross(nj);
+    return std::abs(line.dot(d)) > cos_sanity * line.norm() * d.norm();
+  };
+  std::vector<std::pair<int, int>> cut;
+  forEachPair(pts, o.cluster_tolerance, [&](int i, int j, float) {
+    const std::size_t a = static_cast<std::size_t>(i), b = static_cast<std::size_t>(j);
+    if (split && (valley[a] || valley[b] || breaks(normal[a], normal[b], at(a) - at(b)))) {
+      cut.emplace_back(i, j);
+      return;
+    }
+    parent[static_cast<std::size_t>(find(i))] = find(j);
+  });
+  // Small pieces (a crease's points, a noisy rim) rejoin the neighbour they were cut from most often, until
+  // no small piece has one. Each round keeps only the cut pairs that still join two pieces.
+  std::vector<int> size(n, 0);
+  for (bool merged = true; merged;) {
+    merged = false;
+    std::fill(size.begin(), size.end(), 0);
+    for (std::size_t i = 0; i < n; ++i) ++size[static_cast<std::size_t>(find(static_cast<int>(i)))];
+    std::unordered_map<std::uint64_t, int> links;  // (small piece, neighbour) → cut pairs
+    std::size_t kept = 0;
+    for (const auto& [i, j] : cut) {
+      const int a = find(i), b = find(j);
+      if (a == b) continue;
+      cut[kept++] = {i, j};
+      auto pack = [](int x, int y) { return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(x)) << 32) | static_cast<std::uint32_t>(y); };
+      if (size[static_cast<std::size_t>(a)] < o.min_cluster_points) ++links[pack(a, b)];
+      if (size[static_cast<std::size_t>(b)] < o.min_cluster_points) ++links[pack(b, a)];
+    }
+    cut.resize(kept);
+    std::unordered_map<int, std::pair<int, int>> best;  // small piece → (links, neighbour)
+    for (const auto& [ab, k] : links) {
+      const int a = static_cast<int>(ab >> 32), b = static_cast<int>(ab & 0xFFFFFFFFu);
+      auto& e = best[a];
+      if (k > e.first || (k == e.first && b < e.second)) e = {k, b};
+    }
+    for (const auto& [a, kb] : best)
+      if (find(a) != find(kb.second)) {
+        parent[static_cast<std::size_t>(find(a))] = find(kb.second);
+        merged = true;
+      }
+  }
+  std::map<int, std::vector<int>> groups;
+  for (std::size_t i = 0; i < n; ++i) groups[find(static_cast<int>(i))].push_back(static_cast<int>(i));
+  // A piece that floats (its lowest point support_gap above min_height) and rests on no other piece (no
+  // cut pair with any) is held up by something the camera cannot see. When it is in front of a piece
+  // (nearer the viewpoint) whose footprint comes within overhang_reach and which rises above the piece's
+  // lowest point, it is that piece's overhang seen across a gap in the depth (a bowl's front wall over
+  // its foot). Behind a piece, it is an object that piece hides; above a piece's top, one lying on it.
+  if (o.support_gap > 0 && groups.size() > 1) {
+    const Vec3 e1 = plane.normal.unitOrthogonal(), e2 = plane.normal.cross(e1);
+    pcl::PointCloud<pcl::PointXYZ>::Ptr foot(new pcl::PointCloud<pcl::PointXYZ>);
+    for (std::size_t i = 0; i < n; ++i) foot->points.emplace_back(static_cast<float>(e1.dot(at(i))), static_cast<float>(e2.dot(at(i))), 0.0f);
+    detail::GridSearch foot_grid(o.overhang_reach);
+    foot_grid.setInputCloud(foot);
+    pcl::Indices nb;
+    std::vector<float> d2;
+    std::set<int> touching;
+    for (const auto& [i, j] : cut)
+      if (find(i) != find(j)) touching.insert(find(i)), touching.insert(find(j));
+    std::unordered_map<int, double> depth, low, high;  // piece → distance of its centroid from the viewpoint, height range
+    for (const auto& [root, g] : groups) {
+      Vec3 c = Vec3::Zero();
+      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+      for (int i : g) {
+        c += at(static_cast<std::size_t>(i));
+        const double h = plane.signedDistance(at(static_cast<std::size_t>(i)));
+        lo = std::min(lo, h), hi = std::max(hi, h);
+      }
+      depth[root] = (c / static_cast<double>(g.size()) - viewpoint).norm();
+      low[root] = lo, high[root] = hi;
+    }
+    std::vector<std::pair<int, int>> joins;  // (floating piece, the piece it overhangs)
+    for (const auto& [root, g] : groups) {
+      if (low[root] < o.min_height + o.support_gap || touching.count(root)) continue;
+      std::map<int, float> gap;  // other piece → nearest footprint distance²
+      for (int i : g) {
+        foot_grid.radiusSearch(foot->points[static_cast<std::size_t>(i)], o.overhang_reach, nb, d2);
+        for (std::size_t k = 0; k < nb.size(); ++k) {
+          const int other = find(nb[k]);
+          if (other == root || depth[root] >= depth[other] || high[other] < low[root]) continue;
+          auto [it, fresh] = gap.try_emplace(other, d2[k]);
+          if (!fresh) it->second = std::min(it->second, d2[k]);
+        }
+      }
+      if (!gap.empty())
+        joins.emplace_back(root, std::min_element(gap.begin(), gap.end(), [](const auto& a, const auto& b) { return a.second < b.second; })->first);
+    }
+    if (!joins.empty()) {
+      for (const auto& [a, b] : joins) parent[static_cast<std::size_t>(find(a))] = find(b);
+      groups.clear();
+      for (std::size_t i = 0; i < n; ++i) groups[find(static_cast<int>(i))].push_back(static_cast<int>(i));
+    }
+  }
+  std::vector<std::vector<int>> out;
+  for (auto& [root, g] : groups)
+    if (static_cast<int>(g.size()) >= o.min_cluster_points && static_cast<int>(g.size()) <= o.max_cluster_points) out.push_back(std::move(g));
+  return out;
+}
 }  // namespace
 
 TabletopResult segmentTabletop(const PointCloud& cloud, const TabletopOptions& o) {
   if (cloud.empty()) throw Error(ErrorCode::InvalidArgument, "tabletop", "the cloud is empty");
   if (!(o.voxel > 0) || !(o.plane_distance > 0) || o.plane_iterations < 1 || !(o.cluster_tolerance > 0) || !(o.max_height > o.min_height) ||
-      o.min_cluster_points < 1)
-    throw Error(ErrorCode::InvalidArgument, "tabletop", "voxel, plane distance, cluster tolerance and iterations must be positive, max height above min height");
+      o.min_cluster_points < 1 || !(o.normal_radius > 0) || !(o.concave_tolerance > 0 && o.concave_tolerance <= M_PI) || !(o.valley_depth > 0) ||
+      !(o.support_gap >= 0) || !(o.overhang_reach > 0))
+    throw Error(ErrorCode::InvalidArgument, "tabletop",
+                "voxel, plane distance, cluster tolerance, normal radius, valley depth, overhang reach and iterations must be positive, "
+                "support gap not negative, max height above min height, concave tolerance in (0, π]");
   TabletopResult r;
   r.sample = voxelDownsample(cloud, o.voxel);
   pcl::PointCloud<pcl::PointXYZ>::Ptr pts(new pcl::PointCloud<pcl::PointXYZ>);
@@ -269,19 +476,9 @@ TabletopResult segmentTabletop(const PointCloud& cloud, const TabletopOptions& o
     r.reason = "nothing between " + std::to_string(o.min_height) + " and " + std::to_string(o.max_height) + " m above the plane";
     return r;
   }
-  pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new detail::GridSearch(o.cluster_tolerance, true));
-  tree->setInputCloud(objects);
-  pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
-  ec.setClusterTolerance(o.cluster_tolerance);
-  ec.setMinClusterSize(o.min_cluster_points);
-  ec.setMaxClusterSize(o.max_cluster_points);
-  ec.setSearchMethod(tree);
-  ec.setInputCloud(objects);
-  std::vector<pcl::PointIndices> found;
-  ec.extract(found);
-  for (const auto& c : found) {
+  for (const auto& c : concaveAwareClusters(*objects, cloud.viewpoint, r.plane, o)) {
     std::vector<int> idx;
-    for (int k : c.indices) idx.push_back(r.sample[static_cast<std::size_t>(object_index[static_cast<std::size_t>(k)])]);
+    for (int k : c) idx.push_back(r.sample[static_cast<std::size_t>(object_index[static_cast<std::size_t>(k)])]);
     r.clusters.push_back(std::move(idx));
   }
   std::sort(r.clusters.begin(), r.clusters.end(), [](const auto& a, const auto& b) { return a.size() > b.size(); });

@@ -111,9 +111,10 @@ TEST(Tabletop, labelled_osd_scenes_are_segmented_with_high_precision_and_recall)
   // mOSD: per-point labels, 0 NaN, 1–9 table, 20–29 object 1, 30–39 object 2, … A cluster and an object
   // match when their intersection over union (on the downsampled points) is at least 0.5.
   const fs::path dir = test::sharedData() / "pcl-data/segmentation/mOSD";
-  // The simple scene (boxes standing apart) must reach 0.9; the others are reported in docs/PERFORMANCE.md
-  // (Euclidean clustering merges touching objects: test31's cylinders, test16's stacked boxes).
-  for (const char* scene_name : {"test/test0.pcd"}) {
+  // The simple scenes (boxes standing apart, cylinders apart, cylinders side by side) must reach 0.9; the
+  // others (stacked, occluded, mixed) are reported in docs/PERFORMANCE.md. Plain Euclidean clustering
+  // fails two of these three (learn33: a bowl split by a gap in the depth; test31: touching cylinders).
+  for (const char* scene_name : {"test/test0.pcd", "learn/learn33.pcd", "test/test31.pcd"}) {
     const PointCloud cloud = loadPointCloud(dir / scene_name);
     ASSERT_EQ(cloud.labels.size(), cloud.points.size());
     const TabletopResult seg = segmentTabletop(cloud);
@@ -141,6 +142,79 @@ TEST(Tabletop, labelled_osd_scenes_are_segmented_with_high_precision_and_recall)
     EXPECT_GE(precision, 0.9) << scene_name << ": " << seg.clusters.size() << " clusters, " << objects.size() << " objects";
     EXPECT_GE(recall, 0.9) << scene_name << ": " << seg.clusters.size() << " clusters, " << objects.size() << " objects";
   }
+}
+
+namespace {
+// What a depth camera at the origin sees of boxes and cylinders standing on a table 0.8 m ahead, tilted
+// 50° (as in the scan test below), with 1 mm depth noise; labels: 0 table, k the k-th object (1-based).
+struct Placed {
+  Mesh mesh;
+  Vec3 at;  // its centre in the table's frame (top z = 0.8, up −z)
+};
+PointCloud renderTabletop(const std::vector<Placed>& objects, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, 0.001);
+  const Transform W = Transform(Eigen::Translation3d(0, 0, 0.8)) * Eigen::AngleAxisd(-0.87, Vec3::UnitX()) * Transform(Eigen::Translation3d(0, 0, -0.8));
+  Scene scene;
+  scene.addBody(std::make_shared<const Mesh>(makeBox(Vec3(1.0, 1.0, 0.02))), W * makeTransform(Vec3(0, 0, 0.81), Mat3::Identity()), "table");
+  for (const auto& o : objects) scene.addBody(std::make_shared<const Mesh>(o.mesh), W * makeTransform(o.at, Mat3::Identity()), "object");
+  scene.commit();
+  PointCloud cloud;
+  const double f = 300.0;
+  for (int y = 0; y < 240; ++y)
+    for (int x = 0; x < 320; ++x) {
+      const Vec3 dir = Vec3((x - 159.5) / f, (y - 119.5) / f, 1.0).normalized();
+      const RayHit h = scene.castRay({Vec3::Zero(), dir, 0.0, 3.0});
+      if (!h.hit) continue;
+      cloud.points.push_back(h.point + noise(rng) * dir);
+      cloud.labels.push_back(h.body);
+    }
+  return cloud;
+}
+// Objects (labels ≥ 1) matched one to one by a cluster with intersection over union ≥ 0.5.
+int matchedObjects(const PointCloud& cloud, const TabletopResult& seg) {
+  std::map<int, std::set<int>> objects;
+  for (int i : seg.sample)
+    if (cloud.labels[static_cast<std::size_t>(i)] > 0) objects[cloud.labels[static_cast<std::size_t>(i)]].insert(i);
+  std::set<int> matched;
+  for (const auto& c : seg.clusters)
+    for (const auto& [obj, pts] : objects) {
+      std::size_t inter = 0;
+      for (int i : c) inter += pts.count(i);
+      if (static_cast<double>(inter) / static_cast<double>(c.size() + pts.size() - inter) >= 0.5) matched.insert(obj);
+    }
+  return static_cast<int>(matched.size());
+}
+}  // namespace
+
+TEST(Tabletop, touching_and_stacked_objects_are_split_at_concave_creases) {
+  // A short can touching a tall one behind it, a box standing against a can, a box stacked on a bigger
+  // box: the objects touch, so Euclidean clustering joins each pair; the crease between them is concave
+  // (or the near one passes in front of the far one), so the default segmentation keeps them apart.
+  // Not split (limits): two cans of the same height (their tops make one flat surface), and two cans side
+  // by side seen across their contact, where the normals graze the view and their side is a guess.
+  const double h = 0.1;
+  const std::vector<std::vector<Placed>> scenes = {
+      {{makeCylinder(0.035, h, 48), Vec3(0.0, 0.035, 0.8 - h / 2)}, {makeCylinder(0.03, 2 * h, 48), Vec3(0.0, -0.03, 0.8 - h)}},
+      {{makeBox(Vec3(0.08, 0.06, h)), Vec3(-0.04, 0.0, 0.8 - h / 2)}, {makeCylinder(0.03, 0.14, 48), Vec3(0.03, 0.0, 0.8 - 0.07)}},
+      {{makeBox(Vec3(0.16, 0.12, 0.06)), Vec3(0, 0, 0.8 - 0.03)}, {makeBox(Vec3(0.08, 0.06, 0.05)), Vec3(0.01, 0.0, 0.8 - 0.06 - 0.025)}},
+  };
+  for (std::size_t k = 0; k < scenes.size(); ++k) {
+    const PointCloud cloud = renderTabletop(scenes[k], static_cast<unsigned>(k + 1));
+    const TabletopResult seg = segmentTabletop(cloud);
+    ASSERT_EQ(seg.status, TabletopResult::Status::Ok) << seg.reason;
+    EXPECT_EQ(seg.clusters.size(), 2u) << "scene " << k;
+    EXPECT_EQ(matchedObjects(cloud, seg), 2) << "scene " << k;
+    TabletopOptions euclidean;
+    euclidean.concave_tolerance = M_PI;
+    const TabletopResult joined = segmentTabletop(cloud, euclidean);
+    EXPECT_EQ(joined.clusters.size(), 1u) << "scene " << k;  // the pair touches: the crease test is what splits it
+  }
+  // One box alone stays whole: its faces meet at convex edges.
+  const PointCloud box = renderTabletop({{makeBox(Vec3(0.12, 0.08, 0.1)), Vec3(0, 0, 0.75)}}, 9);
+  const TabletopResult one = segmentTabletop(box);
+  EXPECT_EQ(one.clusters.size(), 1u);
+  EXPECT_EQ(matchedObjects(box, one), 1);
 }
 
 TEST(Tabletop, mug_stereo_and_lms400_scans_give_a_plane_and_objects) {

@@ -14,6 +14,7 @@ namespace eigengrasp {
 struct PointCloud {
   std::vector<Vec3> points;
   std::vector<int> labels;  ///< per point, when the file has a "label" field (else empty)
+  Vec3 viewpoint{Vec3::Zero()};  ///< where the sensor was, in the cloud's frame (a PCD's VIEWPOINT), m
   bool empty() const { return points.empty(); }
 };
 
@@ -39,6 +40,20 @@ struct TabletopOptions {
   double min_height = 0.01;          ///< points this far above the plane and more belong to objects, m
   double max_height = 0.5;           ///< … and less
   double cluster_tolerance = 0.02;   ///< Euclidean clustering distance, m
+  /// Two points within cluster_tolerance are not joined when they meet at a concave crease: their normals
+  /// (towards the viewpoint) turn towards each other by more than this, rad. Touching and stacked objects
+  /// meet at such creases; an object's own faces meet at convex edges. π: plain Euclidean clustering.
+  double concave_tolerance = 0.35;
+  double normal_radius = 0.015;      ///< support of the normals (PCA of the neighbours), m
+  double convex_reach = 0.0125;        ///< points across a convex edge are joined up to this far apart, m
+  /// A point this far behind its neighbours' mean (along its normal, away from the viewpoint) lies in a
+  /// concave crease, where normals blend across it: it joins nothing until the pieces are formed, m.
+  double valley_depth = 0.001;
+  /// A piece whose lowest point is this far above min_height, resting on no other piece, joins a piece
+  /// behind it (seen from the viewpoint) that rises above that point and whose footprint (on the plane)
+  /// comes within overhang_reach: an overhang seen across a gap in the depth. 0: never, m.
+  double support_gap = 0.015;
+  double overhang_reach = 0.04;  ///< m
   int min_cluster_points = 50;       ///< after downsampling
   int max_cluster_points = 100000;
   double min_plane_fraction = 0.05;  ///< a plane with fewer inliers (of the downsampled cloud) is not a table
