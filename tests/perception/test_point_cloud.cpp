@@ -272,6 +272,20 @@ TEST(Tabletop, synthetic_scans_of_ycb_objects_are_segmented_and_registered) {
   }
 }
 
+TEST(PointCloud, a_written_pcd_reads_back_with_its_points_and_viewpoint) {
+  PointCloud c;
+  c.points = {Vec3(0.1, 0.2, 0.9), Vec3(-0.3, 0.0, 1.2), Vec3(0.0, 0.05, 0.7)};
+  c.viewpoint = Vec3(0.5, -0.25, 0.125);
+  const fs::path file = test::tempDir("pcd") / "c.pcd";
+  savePointCloudPcd(c, file);
+  const PointCloud back = loadPointCloud(file);
+  ASSERT_EQ(back.points.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) EXPECT_LT((back.points[i] - c.points[i]).norm(), 1e-6);
+  EXPECT_LT((back.viewpoint - c.viewpoint).norm(), 1e-6);
+  // The Kinect frames carry the origin.
+  EXPECT_EQ(loadPointCloud(pclTest() / "milk_cartoon_all_small_clorox.pcd").viewpoint, Vec3::Zero());
+}
+
 TEST(ConvexHull, a_cluster_becomes_a_closed_mesh) {
   const PointCloud milk = loadPointCloud(pclTest() / "milk.pcd");
   const Mesh hull = convexHullMesh(milk.points);
@@ -303,4 +317,12 @@ TEST(Tabletop, a_scene_without_a_table_or_without_objects_is_a_status_with_its_r
   TabletopOptions bad;
   bad.voxel = 0.0;
   EXPECT_THROW(segmentTabletop(table, bad), Error);
+  for (double tol : {0.0, -0.1, 4.0, std::nan("")}) {
+    TabletopOptions b2;
+    b2.concave_tolerance = tol;
+    EXPECT_THROW(segmentTabletop(table, b2), Error) << tol;
+  }
+  TabletopOptions b3;
+  b3.support_gap = -0.01;
+  EXPECT_THROW(segmentTabletop(table, b3), Error);
 }
