@@ -145,20 +145,21 @@ TEST(Tabletop, labelled_osd_scenes_are_segmented_with_high_precision_and_recall)
 }
 
 namespace {
-// What a depth camera at the origin sees of boxes and cylinders standing on a table 0.8 m ahead, tilted
-// 50° (as in the scan test below), with 1 mm depth noise; labels: 0 table, k the k-th object (1-based).
-struct Placed {
-  Mesh mesh;
-  Vec3 at;  // its centre in the table's frame (top z = 0.8, up −z)
-};
-PointCloud renderTabletop(const std::vector<Placed>& objects, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::normal_distribution<double> noise(0.0, 0.001);
-  const Transform W = Transform(Eigen::Translation3d(0, 0, 0.8)) * Eigen::AngleAxisd(-0.87, Vec3::UnitX()) * Transform(Eigen::Translation3d(0, 0, -0.8));
+// The table's frame seen by a camera at the origin looking along +z: a table 0.8 m ahead, tilted 50°
+// about x so the camera sees the objects' sides, not only their tops (its top the plane z = 0.8, up −z).
+Transform tableFrame() {
+  return Transform(Eigen::Translation3d(0, 0, 0.8)) * Eigen::AngleAxisd(-0.87, Vec3::UnitX()) * Transform(Eigen::Translation3d(0, 0, -0.8));
+}
+// A 1 m table in that frame, ready for objects.
+Scene tableScene() {
   Scene scene;
-  scene.addBody(std::make_shared<const Mesh>(makeBox(Vec3(1.0, 1.0, 0.02))), W * makeTransform(Vec3(0, 0, 0.81), Mat3::Identity()), "table");
-  for (const auto& o : objects) scene.addBody(std::make_shared<const Mesh>(o.mesh), W * makeTransform(o.at, Mat3::Identity()), "object");
-  scene.commit();
+  scene.addBody(std::make_shared<const Mesh>(makeBox(Vec3(1.0, 1.0, 0.02))), tableFrame() * makeTransform(Vec3(0, 0, 0.81), Mat3::Identity()), "table");
+  return scene;
+}
+// A 320×240 depth camera (f = 300 px) at the origin, rendered with the Embree scene, with 1 mm Gaussian
+// depth noise; each point labelled with the body it hit.
+PointCloud depthScan(const Scene& scene, std::mt19937& rng) {
+  std::normal_distribution<double> noise(0.0, 0.001);
   PointCloud cloud;
   const double f = 300.0;
   for (int y = 0; y < 240; ++y)
@@ -170,6 +171,18 @@ PointCloud renderTabletop(const std::vector<Placed>& objects, unsigned seed) {
       cloud.labels.push_back(h.body);
     }
   return cloud;
+}
+// Boxes and cylinders standing on the table; labels: 0 table, k the k-th object (1-based).
+struct Placed {
+  Mesh mesh;
+  Vec3 at;  // its centre in the table's frame
+};
+PointCloud renderTabletop(const std::vector<Placed>& objects, unsigned seed) {
+  std::mt19937 rng(seed);
+  Scene scene = tableScene();
+  for (const auto& o : objects) scene.addBody(std::make_shared<const Mesh>(o.mesh), tableFrame() * makeTransform(o.at, Mat3::Identity()), "object");
+  scene.commit();
+  return depthScan(scene, rng);
 }
 // Objects (labels ≥ 1) matched one to one by a cluster with intersection over union ≥ 0.5.
 int matchedObjects(const PointCloud& cloud, const TabletopResult& seg) {
@@ -232,16 +245,10 @@ TEST(Tabletop, synthetic_scans_of_ycb_objects_are_segmented_and_registered) {
   const auto can = std::make_shared<const Mesh>(loadMesh(test::datasets() / "objects/soup_can/mesh.obj").mesh);
   const PointCloud model = sampleSurface(*can, 0.003);
   std::mt19937 rng(5);
-  std::normal_distribution<double> noise(0.0, 0.001);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const Transform W = tableFrame();
   for (int trial = 0; trial < 3; ++trial) {
-    Scene scene;
-    // Camera at the origin looking along +z at a table 0.8 m ahead, tilted 50° about x so the camera sees
-    // the objects' sides, not only their tops (W: the table's frame, its top the plane z = 0.8, normal −z).
-    const Transform W = Transform(Eigen::Translation3d(0, 0, 0.8)) * Eigen::AngleAxisd(-0.87, Vec3::UnitX()) *
-                        Transform(Eigen::Translation3d(0, 0, -0.8));
-    const auto table = std::make_shared<const Mesh>(makeBox(Vec3(1.0, 1.0, 0.02)));
-    scene.addBody(table, W * makeTransform(Vec3(0, 0, 0.81), Mat3::Identity()), "table");
+    Scene scene = tableScene();
     const Bounds b = can->bounds();
     // Upright on the table (its axis along −z towards the camera), turned about its axis at random.
     const Mat3 R = Eigen::AngleAxisd(M_PI, Vec3::UnitX()).toRotationMatrix() * Eigen::AngleAxisd(M_PI * u(rng), Vec3::UnitZ()).toRotationMatrix();
@@ -249,14 +256,7 @@ TEST(Tabletop, synthetic_scans_of_ycb_objects_are_segmented_and_registered) {
     const Transform T_world_can = W * makeTransform(Vec3(0.1 * u(rng), 0.1 * u(rng), 0.8), R) * Transform(Eigen::Translation3d(-base_centre));
     scene.addBody(can, T_world_can, "can");
     scene.commit();
-    PointCloud cloud;
-    const double f = 300.0;
-    for (int y = 0; y < 240; ++y)
-      for (int x = 0; x < 320; ++x) {
-        const Vec3 dir = Vec3((x - 159.5) / f, (y - 119.5) / f, 1.0).normalized();
-        const RayHit h = scene.castRay({Vec3::Zero(), dir, 0.0, 3.0});
-        if (h.hit) cloud.points.push_back(h.point + noise(rng) * dir);
-      }
+    const PointCloud cloud = depthScan(scene, rng);
     const TabletopResult seg = segmentTabletop(cloud);
     ASSERT_EQ(seg.status, TabletopResult::Status::Ok) << seg.reason;
     ASSERT_EQ(seg.clusters.size(), 1u) << "trial " << trial;
