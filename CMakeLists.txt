@@ -36,6 +36,9 @@ find_package(Qhull REQUIRED CONFIG)
 find_package(PNG REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 find_package(apriltag REQUIRED)
+find_package(fcl REQUIRED CONFIG)
+find_package(ompl REQUIRED)   # OMPL 1.5 exports variables only (OMPL_INCLUDE_DIRS, OMPL_LIBRARIES), no target
+find_library(TINYXML_LIBRARY tinyxml REQUIRED)   # the SRDF (urdfdom reads URDF with it too)
 # PCL last: its config searches VTK and OpenNI (not needed, slow, and they add Qt flags to every PCL TU)
 # and appends its own Find modules to CMAKE_MODULE_PATH (build-notes pitfalls 7 and 8).
 set(CMAKE_DISABLE_FIND_PACKAGE_VTK ON)
@@ -105,9 +108,15 @@ eigengrasp_module(perception
 set_source_files_properties(perception/src/point_cloud.cpp perception/src/registration.cpp PROPERTIES
   COMPILE_OPTIONS "-Wno-error;-Wno-array-bounds;-Wno-stringop-overflow")
 
+eigengrasp_module(reach
+  SOURCES reach/src/arm_model.cpp reach/src/ik.cpp reach/src/collision_world.cpp reach/src/reach_planner.cpp
+  PUBLIC_DEPS eigengrasp_hand
+  PRIVATE_DEPS fcl yaml-cpp ${TINYXML_LIBRARY} ${OMPL_LIBRARIES})
+target_include_directories(eigengrasp_reach SYSTEM PRIVATE ${OMPL_INCLUDE_DIR})
+
 add_library(eigengrasp_eigengrasp INTERFACE)
 add_library(eigengrasp::eigengrasp ALIAS eigengrasp_eigengrasp)
-target_link_libraries(eigengrasp_eigengrasp INTERFACE eigengrasp_core eigengrasp_hand eigengrasp_planning eigengrasp_perception)
+target_link_libraries(eigengrasp_eigengrasp INTERFACE eigengrasp_core eigengrasp_hand eigengrasp_planning eigengrasp_perception eigengrasp_reach)
 set_target_properties(eigengrasp_eigengrasp PROPERTIES EXPORT_NAME eigengrasp)
 install(TARGETS eigengrasp_eigengrasp EXPORT eigengraspTargets)
 

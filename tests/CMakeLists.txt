@@ -32,6 +32,8 @@ eigengrasp_test(test_grid_search SOURCES perception/test_grid_search.cpp LIBS pc
 # PCL's headers: no -Werror there (build notes, pitfall 9).
 target_compile_options(test_grid_search PRIVATE -Wno-error -Wno-array-bounds -Wno-stringop-overflow)
 
+eigengrasp_test(test_reach SOURCES reach/test_reach.cpp LIBS eigengrasp::reach)
+
 eigengrasp_test(test_pipelines SOURCES pipelines/test_intent_stream.cpp LIBS eigengrasp_cli)
 
 add_subdirectory(pipelines)

@@ -31,6 +31,18 @@ fs::path resolveHandFile(const std::string& name_or_path) {
   throw Error(ErrorCode::FileNotFound, name_or_path, "no such hand (give a name from datasets/hands or a hand.yaml path)");
 }
 
+fs::path resolveArmFile(const std::string& name_or_path) {
+  std::error_code ec;
+  const fs::path p(name_or_path);
+  if (fs::is_regular_file(p, ec)) return p;
+  if (fs::is_directory(p, ec) && fs::is_regular_file(p / "arm.yaml", ec)) return p / "arm.yaml";
+  if (name_or_path.find('/') == std::string::npos && !name_or_path.empty()) {
+    const fs::path candidate = datasetsDir() / "arms" / name_or_path / "arm.yaml";
+    if (fs::is_regular_file(candidate, ec)) return candidate;
+  }
+  throw Error(ErrorCode::FileNotFound, name_or_path, "no such arm (give a name from datasets/arms or an arm.yaml path)");
+}
+
 fs::path resolveObjectFile(const std::string& name_or_path) {
   std::error_code ec;
   const fs::path p(name_or_path);

@@ -155,6 +155,7 @@ KinematicTree loadUrdf(const fs::path& path) {
       J.lower = joint->limits->lower;
       J.upper = joint->limits->upper;
     }
+    if (joint->limits && joint->limits->velocity > 0) J.velocity = joint->limits->velocity;
     if (joint->mimic) {
       J.mimic_joint = joint->mimic->joint_name;
       J.multiplier = joint->mimic->multiplier;

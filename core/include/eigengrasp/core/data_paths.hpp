@@ -12,6 +12,9 @@ std::filesystem::path datasetsDir();
 /// Resolves a hand given by name ("human20") or by a path to a hand.yaml.
 std::filesystem::path resolveHandFile(const std::string& name_or_path);
 
+/// Resolves an arm given by name ("panda") or by a path to an arm.yaml.
+std::filesystem::path resolveArmFile(const std::string& name_or_path);
+
 /// Resolves an object given by name ("mug") or by a path to a mesh file.
 std::filesystem::path resolveObjectFile(const std::string& name_or_path);
 

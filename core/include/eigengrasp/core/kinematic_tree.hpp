@@ -42,6 +42,7 @@ struct Joint {
   Vec3 axis{Vec3::UnitZ()};                        ///< unit, joint frame
   double lower = 0.0;                              ///< rad or m
   double upper = 0.0;
+  double velocity = 0.0;                           ///< speed limit, rad/s or m/s (URDF <limit velocity>); 0: none given
   /// Mimic: value = multiplier · value(mimic_joint) + offset (URDF <mimic>, MJCF joint equality/tendon).
   std::string mimic_joint;
   double multiplier = 1.0;

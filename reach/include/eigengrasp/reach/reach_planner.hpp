@@ -1,0 +1,76 @@
+#pragma once
+/// \file reach_planner.hpp
+/// Planning the arm's reach to a planned grasp: home → pre-grasp (a stand-off back along the hand's
+/// approach direction) by OMPL in joint space, then a straight approach to the grasp pose (IK at every
+/// step, checked for collision), then closing the hand. The output is a joint trajectory, optionally
+/// timed under the URDF velocity limits. `rankByReachability` walks the planner's grasps in quality
+/// order and keeps the first N that can be reached, with the reason for each that cannot.
+#include <string>
+#include <vector>
+
+#include "eigengrasp/reach/collision_world.hpp"
+#include "eigengrasp/reach/ik.hpp"
+
+namespace eigengrasp {
+
+/// One grasp to reach, in the arm's base frame.
+struct ReachGoal {
+  Transform T_base_palm{Transform::Identity()};  ///< the palm of the closed grasp
+  Eigen::VectorXd pre_grasp;                     ///< hand posture while reaching and approaching
+  Eigen::VectorXd grasp;                         ///< the closed posture
+};
+
+struct ReachOptions {
+  std::string planner = "RRTConnect";  ///< any of plannerNames()
+  double plan_time = 1.0;              ///< s, the OMPL solve's budget
+  double simplify_time = 0.05;         ///< s for path simplification (0: none)
+  double resolution = 0.02;            ///< rad: the longest joint-space step between checked states
+  double standoff = 0.10;              ///< m: the pre-grasp, back along the approach direction
+  double approach_step = 0.005;        ///< m between the approach's checked poses
+  double contact_allowance = 0.01;     ///< m: over the approach's last part the hand may touch the target
+  int close_steps = 10;                ///< checked postures while closing
+  bool time_parameterize = true;       ///< time the waypoints under the velocity limits
+  double velocity_scale = 0.5;         ///< of the URDF limits
+  int ik_solutions = 4;                ///< distinct pre-grasp IK solutions tried
+  IkOptions ik;
+  unsigned seed = 1;                   ///< OMPL's random seed (set once per process, at the first plan)
+};
+
+struct Waypoint {
+  double t = 0.0;        ///< s from the start (0 everywhere if not timed)
+  Eigen::VectorXd q;     ///< full tree configuration (arm, then hand), rad / m
+  std::string segment;   ///< "preshape", "reach", "approach" or "close"
+};
+
+struct ReachResult {
+  enum class Status { Reached, NoIk, PreGraspInCollision, GraspInCollision, ApproachBlocked, NoPath, Timeout, StartInCollision };
+  Status status = Status::NoPath;
+  std::string reason;
+  std::vector<Waypoint> trajectory;
+  Eigen::VectorXd q_pre_grasp, q_grasp;  ///< full configurations, when found
+  double ik_seconds = 0.0, plan_seconds = 0.0, seconds = 0.0;
+  bool ok() const { return status == Status::Reached; }
+};
+const char* toString(ReachResult::Status status);
+
+/// The planners planReach can use by name.
+std::vector<std::string> plannerNames();
+
+/// Plans the reach from q_start (a full configuration) to the goal; `target` is the world object being
+/// grasped (it may touch the hand only at the end of the approach and while closing), −1 for none.
+/// Throws InvalidArgument for wrong sizes, non-finite values, an unknown planner or options out of range.
+ReachResult planReach(const CollisionWorld& world, const Eigen::VectorXd& q_start, const ReachGoal& goal, int target, const ReachOptions& options = {});
+
+struct RankedGrasp {
+  int index = -1;  ///< into the goals given
+  ReachResult result;
+};
+struct Ranking {
+  std::vector<RankedGrasp> reachable;  ///< the first N reached, in the order given
+  std::vector<RankedGrasp> failed;     ///< each one tried and not reached, with its status and reason
+};
+/// Goals in quality order (best first); stops after n reachable ones.
+Ranking rankByReachability(const CollisionWorld& world, const Eigen::VectorXd& q_start, const std::vector<ReachGoal>& goals, int target, int n,
+                           const ReachOptions& options = {});
+
+}  // namespace eigengrasp

@@ -1,0 +1,268 @@
+// OMPL's one translation unit.
+#include "eigengrasp/reach/reach_planner.hpp"
+
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/geometric/SimpleSetup.h>
+#include <ompl/geometric/planners/est/BiEST.h>
+#include <ompl/geometric/planners/est/EST.h>
+#include <ompl/geometric/planners/kpiece/BKPIECE1.h>
+#include <ompl/geometric/planners/kpiece/KPIECE1.h>
+#include <ompl/geometric/planners/kpiece/LBKPIECE1.h>
+#include <ompl/geometric/planners/prm/LazyPRM.h>
+#include <ompl/geometric/planners/prm/PRM.h>
+#include <ompl/geometric/planners/prm/PRMstar.h>
+#include <ompl/geometric/planners/rrt/BiTRRT.h>
+#include <ompl/geometric/planners/rrt/LazyRRT.h>
+#include <ompl/geometric/planners/rrt/RRT.h>
+#include <ompl/geometric/planners/rrt/RRTConnect.h>
+#include <ompl/geometric/planners/rrt/RRTstar.h>
+#include <ompl/geometric/planners/rrt/TRRT.h>
+#include <ompl/geometric/planners/sbl/SBL.h>
+#include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
+
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <map>
+#include <mutex>
+
+#include "eigengrasp/core/error.hpp"
+
+namespace eigengrasp {
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+
+const char* toString(ReachResult::Status s) {
+  switch (s) {
+    case ReachResult::Status::Reached: return "reached";
+    case ReachResult::Status::NoIk: return "no_ik";
+    case ReachResult::Status::PreGraspInCollision: return "pre_grasp_in_collision";
+    case ReachResult::Status::GraspInCollision: return "grasp_in_collision";
+    case ReachResult::Status::ApproachBlocked: return "approach_blocked";
+    case ReachResult::Status::NoPath: return "no_path";
+    case ReachResult::Status::Timeout: return "timeout";
+    case ReachResult::Status::StartInCollision: return "start_in_collision";
+  }
+  return "?";
+}
+
+namespace {
+using Factory = std::function<ob::PlannerPtr(const ob::SpaceInformationPtr&)>;
+const std::map<std::string, Factory>& planners() {
+  static const std::map<std::string, Factory> m = {
+      {"RRTConnect", [](const auto& si) { return std::make_shared<og::RRTConnect>(si); }},
+      {"RRT", [](const auto& si) { return std::make_shared<og::RRT>(si); }},
+      {"RRTstar", [](const auto& si) { return std::make_shared<og::RRTstar>(si); }},
+      {"LazyRRT", [](const auto& si) { return std::make_shared<og::LazyRRT>(si); }},
+      {"TRRT", [](const auto& si) { return std::make_shared<og::TRRT>(si); }},
+      {"BiTRRT", [](const auto& si) { return std::make_shared<og::BiTRRT>(si); }},
+      {"PRM", [](const auto& si) { return std::make_shared<og::PRM>(si); }},
+      {"PRMstar", [](const auto& si) { return std::make_shared<og::PRMstar>(si); }},
+      {"LazyPRM", [](const auto& si) { return std::make_shared<og::LazyPRM>(si); }},
+      {"KPIECE1", [](const auto& si) { return std::make_shared<og::KPIECE1>(si); }},
+      {"BKPIECE1", [](const auto& si) { return std::make_shared<og::BKPIECE1>(si); }},
+      {"LBKPIECE1", [](const auto& si) { return std::make_shared<og::LBKPIECE1>(si); }},
+      {"EST", [](const auto& si) { return std::make_shared<og::EST>(si); }},
+      {"BiEST", [](const auto& si) { return std::make_shared<og::BiEST>(si); }},
+      {"SBL", [](const auto& si) { return std::make_shared<og::SBL>(si); }},
+  };
+  return m;
+}
+
+void initOmpl(unsigned seed) {
+  static std::once_flag once;
+  std::call_once(once, [seed] {
+    ompl::msg::setLogLevel(ompl::msg::LOG_NONE);  // statuses carry the reasons
+    ompl::RNG::setSeed(seed == 0 ? 1 : seed);
+  });
+}
+
+double since(std::chrono::steady_clock::time_point t0) { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); }
+}  // namespace
+
+std::vector<std::string> plannerNames() {
+  std::vector<std::string> names;
+  for (const auto& [name, f] : planners()) names.push_back(name);
+  return names;
+}
+
+ReachResult planReach(const CollisionWorld& world, const Eigen::VectorXd& q_start, const ReachGoal& goal, int target, const ReachOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const ArmModel& arm = world.arm();
+  const KinematicTree& tree = arm.tree();
+  const int n = arm.armDofs();
+  const int hp = arm.hand().postureSize();
+  if (q_start.size() != tree.numDofs() || !q_start.allFinite())
+    throw Error(ErrorCode::InvalidArgument, "reach", "the start must have " + std::to_string(tree.numDofs()) + " finite values");
+  if (goal.pre_grasp.size() != hp || goal.grasp.size() != hp || !goal.pre_grasp.allFinite() || !goal.grasp.allFinite())
+    throw Error(ErrorCode::InvalidArgument, "reach", "the goal's postures must have " + std::to_string(hp) + " finite values");
+  if (!goal.T_base_palm.matrix().allFinite()) throw Error(ErrorCode::InvalidArgument, "reach", "the goal pose is not finite");
+  if (target < -1 || target >= world.numObjects()) throw Error(ErrorCode::InvalidArgument, "reach", "no world object " + std::to_string(target));
+  if (!planners().count(o.planner)) {
+    std::string all;
+    for (const auto& name : plannerNames()) all += (all.empty() ? "" : ", ") + name;
+    throw Error(ErrorCode::InvalidArgument, "reach", "unknown planner '" + o.planner + "' (one of " + all + ")");
+  }
+  if (!(o.plan_time > 0) || !(o.resolution > 0) || !(o.standoff >= 0) || !(o.approach_step > 0) || !(o.contact_allowance >= 0) || o.close_steps < 1 ||
+      !(o.velocity_scale > 0) || o.ik_solutions < 1 || !(o.simplify_time >= 0))
+    throw Error(ErrorCode::InvalidArgument, "reach", "plan time, resolution, approach step, velocity scale, close steps and IK solutions must be positive");
+  initOmpl(o.seed);
+  ReachResult r;
+  KinematicData data = tree.makeData();
+  auto finish = [&](ReachResult::Status s, std::string why) {
+    r.status = s;
+    r.reason = std::move(why);
+    r.seconds = since(t0);
+    return r;
+  };
+  if (const auto c = world.check(q_start, data); !c.valid) return finish(ReachResult::Status::StartInCollision, "the start is in collision: " + c.what);
+
+  // The approach: the palm moves along its approach direction (base frame) into the grasp.
+  const Vec3 dir = (goal.T_base_palm.linear() * arm.T_palm_approach().linear().col(2)).normalized();
+  auto palmAt = [&](double back) {  // the grasp pose moved back by `back` metres
+    Transform T = goal.T_base_palm;
+    T.translation() -= back * dir;
+    return T;
+  };
+  const Eigen::VectorXd seed = arm.configuration(arm.armPart(q_start), goal.pre_grasp);
+  IkOptions ik = o.ik;
+  ik.solutions = o.ik_solutions;
+  const auto ik0 = std::chrono::steady_clock::now();
+  const IkResult pre = solveIk(arm, palmAt(o.standoff), seed, ik);
+  r.ik_seconds += since(ik0);
+  if (!pre.ok()) return finish(ReachResult::Status::NoIk, "no IK for the pre-grasp: " + pre.reason);
+
+  // For each pre-grasp solution: free of collision, then the straight approach and the closing.
+  const int steps = std::max(1, static_cast<int>(std::ceil(o.standoff / o.approach_step)));
+  std::vector<Waypoint> approach, closing;
+  std::string last_failure;
+  ReachResult::Status last_status = ReachResult::Status::PreGraspInCollision;
+  bool found = false;
+  for (const Eigen::VectorXd& q_pre : pre.solutions) {
+    if (const auto c = world.check(q_pre, data); !c.valid) {
+      last_failure = "the pre-grasp is in collision: " + c.what;
+      continue;
+    }
+    approach.assign(1, {0.0, q_pre, "approach"});
+    bool blocked = false;
+    IkOptions step_ik = o.ik;
+    step_ik.max_restarts = 0;  // continue from the last step: the same IK branch
+    for (int k = 1; k <= steps && !blocked; ++k) {
+      const double back = o.standoff * (1.0 - static_cast<double>(k) / steps);
+      const auto t_ik = std::chrono::steady_clock::now();
+      const IkResult s = solveIk(arm, palmAt(back), approach.back().q, step_ik);
+      r.ik_seconds += since(t_ik);
+      if (!s.ok()) {
+        blocked = true, last_status = ReachResult::Status::ApproachBlocked;
+        last_failure = "the approach leaves the arm's reach " + std::to_string(back) + " m before the grasp";
+        break;
+      }
+      const Eigen::VectorXd& q = s.solutions.front();
+      if ((q.head(n) - approach.back().q.head(n)).cwiseAbs().maxCoeff() > 0.25) {
+        blocked = true, last_status = ReachResult::Status::ApproachBlocked;
+        last_failure = "the approach needs a joint to jump (a singularity or a limit) " + std::to_string(back) + " m before the grasp";
+        break;
+      }
+      const auto c = world.check(q, data, back <= o.contact_allowance + 1e-9 ? target : -1);
+      if (!c.valid) {
+        blocked = true, last_status = ReachResult::Status::ApproachBlocked;
+        last_failure = "the approach collides " + std::to_string(back) + " m before the grasp: " + c.what;
+        break;
+      }
+      approach.push_back({0.0, q, "approach"});
+    }
+    if (blocked) continue;
+    // Closing: the hand from its pre-grasp posture to the grasp; it may touch the target now.
+    closing.clear();
+    bool closes = true;
+    for (int k = 1; k <= o.close_steps; ++k) {
+      const Eigen::VectorXd posture = goal.pre_grasp + (goal.grasp - goal.pre_grasp) * (static_cast<double>(k) / o.close_steps);
+      const Eigen::VectorXd q = arm.configuration(arm.armPart(approach.back().q), posture);
+      if (const auto c = world.check(q, data, target); !c.valid) {
+        closes = false, last_status = ReachResult::Status::GraspInCollision;
+        last_failure = "closing the hand collides: " + c.what;
+        break;
+      }
+      closing.push_back({0.0, q, "close"});
+    }
+    if (!closes) continue;
+    r.q_pre_grasp = q_pre;
+    r.q_grasp = closing.back().q;
+    found = true;
+    break;
+  }
+  if (!found) return finish(last_status, last_failure);
+
+  // Preshape at the start (the hand to its pre-grasp posture), then OMPL from there to the pre-grasp.
+  std::vector<Waypoint> traj{{0.0, q_start, "preshape"}};
+  const Eigen::VectorXd q_shaped = arm.configuration(arm.armPart(q_start), goal.pre_grasp);
+  if ((q_shaped - q_start).cwiseAbs().maxCoeff() > 1e-12) {
+    for (int k = 1; k <= o.close_steps; ++k) {
+      const Eigen::VectorXd q = q_start + (q_shaped - q_start) * (static_cast<double>(k) / o.close_steps);
+      if (const auto c = world.check(q, data); !c.valid) return finish(ReachResult::Status::StartInCollision, "opening the hand at the start collides: " + c.what);
+    }
+    traj.push_back({0.0, q_shaped, "preshape"});
+  }
+  auto space = std::make_shared<ob::RealVectorStateSpace>(static_cast<unsigned>(n));
+  ob::RealVectorBounds bounds(static_cast<unsigned>(n));
+  for (int i = 0; i < n; ++i) bounds.setLow(static_cast<unsigned>(i), tree.lowerLimits()[i]), bounds.setHigh(static_cast<unsigned>(i), tree.upperLimits()[i]);
+  space->setBounds(bounds);
+  og::SimpleSetup ss(space);
+  Eigen::VectorXd q_check = q_shaped;
+  KinematicData check_data = tree.makeData();
+  ss.setStateValidityChecker([&](const ob::State* s) {
+    const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
+    for (int i = 0; i < n; ++i) q_check[i] = v->values[i];
+    return world.isValid(q_check, check_data);
+  });
+  ss.getSpaceInformation()->setStateValidityCheckingResolution(o.resolution / space->getMaximumExtent());
+  ob::ScopedState<> start(space), goal_state(space);
+  for (int i = 0; i < n; ++i) start[static_cast<unsigned>(i)] = q_shaped[i], goal_state[static_cast<unsigned>(i)] = r.q_pre_grasp[i];
+  ss.setStartAndGoalStates(start, goal_state);
+  ss.setPlanner(planners().at(o.planner)(ss.getSpaceInformation()));
+  const auto tp = std::chrono::steady_clock::now();
+  const ob::PlannerStatus status = ss.solve(ob::timedPlannerTerminationCondition(o.plan_time));
+  if (status == ob::PlannerStatus::EXACT_SOLUTION && o.simplify_time > 0) ss.simplifySolution(o.simplify_time);
+  r.plan_seconds = since(tp);
+  if (status != ob::PlannerStatus::EXACT_SOLUTION) {
+    if (status == ob::PlannerStatus::TIMEOUT || status == ob::PlannerStatus::APPROXIMATE_SOLUTION)
+      return finish(ReachResult::Status::Timeout, o.planner + " found no path to the pre-grasp within " + std::to_string(o.plan_time) + " s");
+    return finish(ReachResult::Status::NoPath, o.planner + ": " + status.asString());
+  }
+  const og::PathGeometric& path = ss.getSolutionPath();
+  for (std::size_t k = 1; k < path.getStateCount(); ++k) {
+    const auto* v = path.getState(k)->as<ob::RealVectorStateSpace::StateType>();
+    Eigen::VectorXd q = q_shaped;
+    for (int i = 0; i < n; ++i) q[i] = v->values[i];
+    traj.push_back({0.0, q, "reach"});
+  }
+  traj.back().q = r.q_pre_grasp;  // exactly the IK solution
+  for (std::size_t k = 1; k < approach.size(); ++k) traj.push_back(approach[k]);
+  for (const auto& w : closing) traj.push_back(w);
+  if (o.time_parameterize) {
+    // Each segment at the speed of its slowest joint under velocity_scale × the URDF limits.
+    const Eigen::VectorXd vmax = arm.velocityLimits() * o.velocity_scale;
+    for (std::size_t k = 1; k < traj.size(); ++k) {
+      const double dt = ((traj[k].q - traj[k - 1].q).cwiseAbs().array() / vmax.array()).maxCoeff();
+      traj[k].t = traj[k - 1].t + dt;
+    }
+  }
+  r.trajectory = std::move(traj);
+  return finish(ReachResult::Status::Reached, "reached: " + std::to_string(r.trajectory.size()) + " waypoints, " + std::to_string(approach.size() - 1) +
+                                                  " approach steps over " + std::to_string(o.standoff) + " m");
+}
+
+Ranking rankByReachability(const CollisionWorld& world, const Eigen::VectorXd& q_start, const std::vector<ReachGoal>& goals, int target, int n,
+                           const ReachOptions& options) {
+  if (n < 1) throw Error(ErrorCode::InvalidArgument, "reach", "ask for at least one reachable grasp");
+  Ranking out;
+  for (std::size_t i = 0; i < goals.size() && static_cast<int>(out.reachable.size()) < n; ++i) {
+    RankedGrasp g{static_cast<int>(i), planReach(world, q_start, goals[i], target, options)};
+    (g.result.ok() ? out.reachable : out.failed).push_back(std::move(g));
+    if (!out.failed.empty() && out.failed.back().result.status == ReachResult::Status::StartInCollision) break;  // no grasp can do better
+  }
+  return out;
+}
+
+}  // namespace eigengrasp

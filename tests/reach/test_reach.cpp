@@ -1,0 +1,321 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <fstream>
+#include <map>
+#include <random>
+
+#include "eigengrasp/core/data_paths.hpp"
+#include "eigengrasp/core/error.hpp"
+#include "eigengrasp/core/primitives.hpp"
+#include "eigengrasp/reach/reach_planner.hpp"
+#include "test_support.hpp"
+
+using namespace eigengrasp;
+namespace fs = std::filesystem;
+
+namespace {
+std::shared_ptr<const ArmModel> panda(const std::string& hand = "") {
+  static std::map<std::string, std::shared_ptr<const ArmModel>> cache;
+  auto& a = cache[hand];
+  if (!a) a = std::make_shared<const ArmModel>(ArmModel::load(resolveArmFile("panda"), hand));
+  return a;
+}
+
+Eigen::VectorXd randomArm(const ArmModel& arm, std::mt19937& rng) {
+  Eigen::VectorXd q(arm.armDofs());
+  for (int i = 0; i < arm.armDofs(); ++i)
+    q[i] = std::uniform_real_distribution<double>(arm.tree().lowerLimits()[i], arm.tree().upperLimits()[i])(rng);
+  return q;
+}
+
+
+// A table whose top is 2 mm below the arm's base, a 5 × 5 × 10 cm box to grasp in front of the arm and
+// two more objects beside it (the "Panda over a table with 3 objects").
+CollisionWorld tabletop(std::shared_ptr<const ArmModel> arm) {
+  CollisionWorld w(std::move(arm));
+  w.addBox("table", Vec3(1.6, 1.2, 0.04), makeTransform(Vec3(0.3, 0, -0.022), Mat3::Identity()));
+  w.addBox("target", Vec3(0.05, 0.05, 0.10), makeTransform(Vec3(0.5, 0.0, 0.05), Mat3::Identity()));
+  w.addMesh("can", std::make_shared<const Mesh>(makeCylinder(0.035, 0.12, 32)), makeTransform(Vec3(0.45, 0.22, 0.06), Mat3::Identity()));
+  w.addBox("carton", Vec3(0.08, 0.16, 0.2), makeTransform(Vec3(0.55, -0.25, 0.1), Mat3::Identity()));
+  return w;
+}
+
+// A top grasp of the panda gripper: palm z (its approach) pointing down, the approach point `depth`
+// below the top of an object at `top`, fingers open 4 cm each, closed on a 5 cm box.
+ReachGoal topGrasp(const ArmModel& arm, const Vec3& top, double yaw = 0.0, double depth = 0.03) {
+  ReachGoal g;
+  const Mat3 R = Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix() * Eigen::AngleAxisd(M_PI, Vec3::UnitX()).toRotationMatrix();
+  const Vec3 approach_point = top - Vec3(0, 0, depth);
+  g.T_base_palm = makeTransform(approach_point - R * arm.T_palm_approach().translation(), R);
+  g.pre_grasp = Eigen::VectorXd::Constant(1, 0.04);
+  g.grasp = Eigen::VectorXd::Constant(1, 0.025);
+  return g;
+}
+}  // namespace
+
+TEST(ArmModel, the_panda_loads_with_its_hand_limits_srdf_and_home) {
+  const auto arm = panda();
+  EXPECT_EQ(arm->armDofs(), 7);
+  EXPECT_EQ(arm->tree().numDofs(), 7 + arm->hand().tree().numDofs());
+  EXPECT_EQ(arm->hand().name(), "panda_gripper");
+  EXPECT_EQ(arm->armJointNames().front(), "panda_joint1");
+  EXPECT_NEAR(arm->velocityLimits()[0], 2.3925, 1e-9);  // the URDF's <limit velocity>
+  EXPECT_NEAR(arm->velocityLimits()[6], 2.871, 1e-9);
+  EXPECT_TRUE(arm->pairDisabled(arm->tree().linkIndex("panda_link0"), arm->tree().linkIndex("panda_link2")));  // SRDF "Never"
+  EXPECT_FALSE(arm->pairDisabled(arm->tree().linkIndex("panda_link0"), arm->tree().linkIndex("panda_link5")));
+  EXPECT_TRUE(arm->pairDisabled(arm->palmLink(), arm->tree().linkIndex("panda_link7")));
+  // Home is the SRDF's "ready" state.
+  EXPECT_NEAR(arm->home()[3], -2.356, 1e-9);
+  ASSERT_GE(arm->namedStates().size(), 2u);
+  // The mount: panda_hand at panda_link8 turned −45° about z, as in panda.urdf; the palm at home is above
+  // the table, pointing down.
+  KinematicData d = arm->tree().makeData();
+  const Transform T = arm->T_base_palm(arm->home(), d);
+  const Transform T_flange = d.T_root_link[static_cast<std::size_t>(arm->flangeLink())];
+  EXPECT_LT((T_flange.inverse(Eigen::Isometry) * T).translation().norm(), 1e-9);
+  EXPECT_GT(T.translation().z(), 0.3);
+  EXPECT_LT((T.linear() * Vec3::UnitZ()).z(), -0.99);
+}
+
+TEST(ArmModel, any_hand_mounts_with_its_approach_along_the_flange_axis) {
+  for (const char* hand : {"human20", "barrett", "shadow"}) {
+    const auto arm = panda(hand);
+    const Vec3 d = arm->T_flange_palm().linear() * arm->T_palm_approach().linear().col(2);
+    EXPECT_NEAR(d.z(), 1.0, 1e-9) << hand;
+    const Vec3 o = arm->T_flange_palm() * arm->T_palm_approach().translation();  // on the flange's axis
+    EXPECT_LT(o.head<2>().norm(), 1e-9) << hand;
+    EXPECT_GT(o.z(), 0.0) << hand;
+    // At home the arm and its new hand are free of collision with themselves.
+    CollisionWorld w(arm);
+    KinematicData data = arm->tree().makeData();
+    EXPECT_TRUE(w.isValid(arm->home(), data)) << hand << ": " << w.check(arm->home(), data).what;
+  }
+}
+
+TEST(ArmModel, bad_files_are_errors_that_name_the_problem) {
+  const fs::path dir = test::tempDir("arm_bad");
+  const fs::path src = resolveArmFile("panda").parent_path();
+  auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir / name) << text;
+    return dir / name;
+  };
+  for (const auto& e : fs::directory_iterator(src))
+    if (e.is_regular_file()) fs::copy_file(e.path(), dir / e.path().filename(), fs::copy_options::overwrite_existing);
+  fs::create_directories(dir / "meshes");
+  fs::copy(src / "meshes", dir / "meshes", fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+  auto expectError = [&](const fs::path& yaml, const std::string& needle) {
+    try {
+      ArmModel::load(yaml);
+      ADD_FAILURE() << "no error for " << needle;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  const std::string arm_only = "name: p\ndescription: panda_arm.urdf\nsrdf: panda.srdf\nbase_link: panda_link0\nflange_link: panda_link8\n";
+  const std::string good = arm_only + "hand: panda_gripper\n";
+  expectError(dir / "nothing.yaml", "no such arm file");
+  expectError(write("a1.yaml", good + "home: [0, 0, 0]\n"), "home: 3 values");
+  expectError(write("a2.yaml", good + "home: [0, 0, 0, 0.5, 0, 0, 0]\n"), "outside its limits");  // joint 4 ≤ 0.087
+  expectError(write("a3.yaml", good + "home: sleeping\n"), "no SRDF state 'sleeping'");
+  expectError(write("a4.yaml", "description: panda_arm.urdf\nbase_link: panda_link0\nflange_link: nowhere\nhand: panda_gripper\n"), "flange_link: no link 'nowhere'");
+  write("broken.srdf", "<robot><disable_collisions link1=\"a\"");
+  expectError(write("a5.yaml", "description: panda_arm.urdf\nsrdf: broken.srdf\nbase_link: panda_link0\nflange_link: panda_link8\nhand: panda_gripper\n"), "malformed SRDF");
+  write("broken.urdf", "<robot name=\"x\"><link name=\"a\"/><joint name=\"j\" type=\"revolute\"><parent link=\"a\"/><child link=\"zz\"/></joint></robot>");
+  try {
+    ArmModel::load(write("a6.yaml", "description: broken.urdf\nbase_link: a\nflange_link: a\nhand: panda_gripper\n"));
+    ADD_FAILURE() << "a broken URDF loaded";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("broken.urdf"), std::string::npos) << e.what();
+  }
+  expectError(write("a7.yaml", arm_only + "hand: no_such_hand\n"), "no such hand");
+}
+
+TEST(Ik, forward_kinematics_round_trips_are_solved_within_1_mm_and_half_a_degree) {
+  const auto arm = panda();
+  std::mt19937 rng(3);
+  KinematicData d = arm->tree().makeData();
+  int solved = 0;
+  const int trials = 500;
+  for (int t = 0; t < trials; ++t) {
+    const Eigen::VectorXd q = arm->configuration(randomArm(*arm, rng), Eigen::VectorXd::Constant(1, 0.04));
+    const Transform target = arm->T_base_palm(q, d);
+    const IkResult r = solveIk(*arm, target, arm->home());
+    if (!r.ok()) continue;
+    const auto [pe, ae] = palmError(*arm, r.solutions.front(), target);
+    EXPECT_LT(pe, 1e-3);
+    EXPECT_LT(ae, 0.5 * M_PI / 180);
+    for (int i = 0; i < arm->armDofs(); ++i) {
+      EXPECT_GE(r.solutions.front()[i], arm->tree().lowerLimits()[i]);
+      EXPECT_LE(r.solutions.front()[i], arm->tree().upperLimits()[i]);
+    }
+    solved += pe < 1e-3 && ae < 0.5 * M_PI / 180;
+  }
+  EXPECT_GE(solved, 0.99 * trials) << solved << " of " << trials;
+}
+
+TEST(Ik, several_distinct_solutions_and_an_unreachable_pose_within_the_budget) {
+  const auto arm = panda();
+  KinematicData d = arm->tree().makeData();
+  std::mt19937 rng(4);
+  const Transform target = arm->T_base_palm(arm->configuration(randomArm(*arm, rng), Eigen::VectorXd::Constant(1, 0.02)), d);
+  IkOptions o;
+  o.solutions = 3;
+  o.time_budget = 0.5;
+  const IkResult r = solveIk(*arm, target, arm->home(), o);
+  ASSERT_TRUE(r.ok()) << r.reason;
+  ASSERT_GE(r.solutions.size(), 2u);
+  for (std::size_t a = 0; a < r.solutions.size(); ++a)
+    for (std::size_t b = a + 1; b < r.solutions.size(); ++b) EXPECT_GE((r.solutions[a] - r.solutions[b]).head(7).cwiseAbs().maxCoeff(), o.distinct);
+  EXPECT_NEAR(r.solutions[0][7], arm->home()[7], 1e-12);  // the hand keeps the seed's posture
+  // 2 m away: not solved, and no longer than the budget (plus one descent).
+  IkOptions quick;
+  quick.time_budget = 0.02;
+  const IkResult far = solveIk(*arm, makeTransform(Vec3(2.0, 0, 0.5), Mat3::Identity()), arm->home(), quick);
+  EXPECT_FALSE(far.ok());
+  EXPECT_LT(far.seconds, 0.1);
+  EXPECT_NE(far.reason.find("best position error"), std::string::npos);
+  Eigen::VectorXd bad = arm->home();
+  bad[2] = std::nan("");
+  EXPECT_THROW(solveIk(*arm, target, bad), Error);
+  EXPECT_THROW(solveIk(*arm, target, Eigen::VectorXd::Zero(3)), Error);
+}
+
+TEST(CollisionWorld, objects_and_self_collisions_are_found_and_agree_with_the_full_list) {
+  const auto arm = panda();
+  CollisionWorld w = tabletop(arm);
+  KinematicData d = arm->tree().makeData();
+  EXPECT_TRUE(w.isValid(arm->home(), d)) << w.check(arm->home(), d).what;
+  // A box around the elbow.
+  CollisionWorld boxed(arm);
+  const Vec3 elbow = (arm->tree().forwardKinematics(arm->home(), d), d.T_root_link[static_cast<std::size_t>(arm->tree().linkIndex("panda_link4"))].translation());
+  boxed.addBox("block", Vec3(0.1, 0.1, 0.1), makeTransform(elbow, Mat3::Identity()));
+  const auto c = boxed.check(arm->home(), d);
+  EXPECT_FALSE(c.valid);
+  EXPECT_NE(c.what.find("block"), std::string::npos) << c.what;
+  EXPECT_THROW(boxed.addBox("block", Vec3(0.1, 0.1, 0.1), Transform::Identity()), Error);
+  EXPECT_THROW(boxed.addBox("flat", Vec3(0.1, 0.0, 0.1), Transform::Identity()), Error);
+  // Random configurations: the first-hit check agrees with the full list; some are in self-collision.
+  std::mt19937 rng(5);
+  int self = 0;
+  for (int t = 0; t < 300; ++t) {
+    const Eigen::VectorXd q = arm->configuration(randomArm(*arm, rng), Eigen::VectorXd::Constant(1, 0.04));
+    const auto all = w.collisions(q);
+    EXPECT_EQ(w.isValid(q, d), all.empty());
+    self += std::any_of(all.begin(), all.end(), [&](const std::string& s) {
+      return s.find("table") == std::string::npos && s.find("target") == std::string::npos && s.find("can") == std::string::npos &&
+             s.find("carton") == std::string::npos;
+    });
+  }
+  EXPECT_GT(self, 0);  // self-collision is checked
+  // The target may touch the hand only when allowed.
+  const int target = w.objectIndex("target");
+  ReachGoal g = topGrasp(*arm, Vec3(0.5, 0, 0.10), 0.0, 0.03);
+  const IkResult ik = solveIk(*arm, g.T_base_palm, arm->configuration(arm->armPart(arm->home()), g.grasp));
+  ASSERT_TRUE(ik.ok());
+  Eigen::VectorXd closed = ik.solutions.front();
+  closed[7] = 0.02;  // fingers 4 cm apart on a 5 cm box: they press into it
+  EXPECT_FALSE(w.isValid(closed, d));
+  EXPECT_TRUE(w.isValid(closed, d, target)) << w.check(closed, d, target).what;
+}
+
+TEST(Reach, a_top_grasp_among_three_objects_is_reached_by_a_checked_timed_trajectory) {
+  const auto arm = panda();
+  const CollisionWorld w = tabletop(arm);
+  const int target = w.objectIndex("target");
+  const ReachGoal g = topGrasp(*arm, Vec3(0.5, 0, 0.10));
+  const ReachResult r = planReach(w, arm->home(), g, target);
+  ASSERT_TRUE(r.ok()) << toString(r.status) << ": " << r.reason;
+  ASSERT_GE(r.trajectory.size(), 3u);
+  EXPECT_EQ(r.trajectory.front().q, arm->home());
+  const auto [pe, ae] = palmError(*arm, r.trajectory.back().q, g.T_base_palm);
+  EXPECT_LT(pe, 1e-3);
+  EXPECT_LT(ae, 0.01);
+  EXPECT_NEAR(r.trajectory.back().q[7], 0.025, 1e-9);  // closed
+  // Every segment, sampled finer than the planner's resolution, is free of collision (the target may
+  // touch the hand at the end of the approach and while closing); time grows and no joint is too fast.
+  KinematicData d = arm->tree().makeData();
+  const Eigen::VectorXd vmax = arm->velocityLimits() * ReachOptions{}.velocity_scale;
+  for (std::size_t k = 1; k < r.trajectory.size(); ++k) {
+    const auto &a = r.trajectory[k - 1], &b = r.trajectory[k];
+    EXPECT_GT(b.t, a.t);
+    EXPECT_LE(((b.q - a.q).cwiseAbs().array() / vmax.array()).maxCoeff(), b.t - a.t + 1e-9);
+    const int steps = static_cast<int>(std::ceil((b.q - a.q).norm() / 0.01)) + 1;
+    for (int s = 0; s <= steps; ++s) {
+      const Eigen::VectorXd q = a.q + (b.q - a.q) * (static_cast<double>(s) / steps);
+      const int allowed = (b.segment == "close" || b.segment == "approach") ? target : -1;
+      EXPECT_TRUE(w.isValid(q, d, allowed)) << "segment " << k << " (" << b.segment << "): " << w.check(q, d, allowed).what;
+    }
+  }
+  // The approach is straight: the palm moves along its approach direction.
+  const Vec3 dir = g.T_base_palm.linear() * arm->T_palm_approach().linear().col(2);
+  for (const auto& wp : r.trajectory)
+    if (wp.segment == "approach") {
+      const Vec3 off = arm->T_base_palm(wp.q, d).translation() - g.T_base_palm.translation();
+      EXPECT_LT((off - off.dot(dir) * dir).norm(), 1e-3);
+    }
+}
+
+TEST(Reach, unreachable_colliding_and_blocked_goals_get_their_status) {
+  const auto arm = panda();
+  const CollisionWorld w = tabletop(arm);
+  const int target = w.objectIndex("target");
+  ReachOptions o;
+  o.ik.time_budget = 0.02;
+  // Out of reach.
+  EXPECT_EQ(planReach(w, arm->home(), topGrasp(*arm, Vec3(1.5, 0, 0.1)), target, o).status, ReachResult::Status::NoIk);
+  // Inside the table: the approach (or the pre-grasp) collides.
+  const ReachResult sunk = planReach(w, arm->home(), topGrasp(*arm, Vec3(0.3, 0.4, -0.05)), target, o);
+  EXPECT_TRUE(sunk.status == ReachResult::Status::ApproachBlocked || sunk.status == ReachResult::Status::PreGraspInCollision) << toString(sunk.status) << ": " << sunk.reason;
+  // Through the carton.
+  const ReachResult through = planReach(w, arm->home(), topGrasp(*arm, Vec3(0.55, -0.25, 0.12), 0.0, 0.05), -1, o);
+  EXPECT_FALSE(through.ok());
+  EXPECT_NE(through.reason.find("carton"), std::string::npos) << through.reason;
+  // A start in collision.
+  CollisionWorld blocked = tabletop(arm);
+  KinematicData d = arm->tree().makeData();
+  arm->tree().forwardKinematics(arm->home(), d);
+  blocked.addBox("wall", Vec3(0.05, 0.05, 0.05), d.T_root_link[static_cast<std::size_t>(arm->tree().linkIndex("panda_link4"))]);
+  const ReachResult stuck = planReach(blocked, arm->home(), topGrasp(*arm, Vec3(0.5, 0, 0.10)), blocked.objectIndex("target"), o);
+  EXPECT_EQ(stuck.status, ReachResult::Status::StartInCollision);
+  EXPECT_NE(stuck.reason.find("wall"), std::string::npos);
+  // Bad input.
+  ReachOptions unknown;
+  unknown.planner = "Teleport";
+  EXPECT_THROW(planReach(w, arm->home(), topGrasp(*arm, Vec3(0.5, 0, 0.1)), target, unknown), Error);
+  ReachGoal nan_goal = topGrasp(*arm, Vec3(0.5, 0, 0.1));
+  nan_goal.T_base_palm.translation().x() = std::nan("");
+  EXPECT_THROW(planReach(w, arm->home(), nan_goal, target), Error);
+  EXPECT_THROW(planReach(w, arm->home(), topGrasp(*arm, Vec3(0.5, 0, 0.1)), 17), Error);
+}
+
+TEST(Reach, every_named_planner_plans_and_a_time_budget_is_kept) {
+  const auto arm = panda();
+  const CollisionWorld w = tabletop(arm);
+  const ReachGoal g = topGrasp(*arm, Vec3(0.5, 0, 0.10));
+  for (const std::string& p : plannerNames()) {
+    ReachOptions o;
+    o.planner = p;
+    o.plan_time = 0.5;
+    const ReachResult r = planReach(w, arm->home(), g, w.objectIndex("target"), o);
+    EXPECT_TRUE(r.ok() || r.status == ReachResult::Status::Timeout) << p << ": " << r.reason;
+    EXPECT_LT(r.plan_seconds, o.plan_time + o.simplify_time + 0.25) << p;
+  }
+}
+
+TEST(Reach, ranking_keeps_the_first_reachable_grasps_and_says_why_others_fail) {
+  const auto arm = panda();
+  const CollisionWorld w = tabletop(arm);
+  ReachOptions o;
+  o.ik.time_budget = 0.02;
+  const std::vector<ReachGoal> goals = {topGrasp(*arm, Vec3(1.5, 0, 0.1)), topGrasp(*arm, Vec3(0.5, 0, 0.10)), topGrasp(*arm, Vec3(0.5, 0, 0.10), M_PI / 2)};
+  const Ranking one = rankByReachability(w, arm->home(), goals, w.objectIndex("target"), 1, o);
+  ASSERT_EQ(one.reachable.size(), 1u);
+  EXPECT_EQ(one.reachable[0].index, 1);
+  ASSERT_EQ(one.failed.size(), 1u);
+  EXPECT_EQ(one.failed[0].index, 0);
+  EXPECT_EQ(one.failed[0].result.status, ReachResult::Status::NoIk);
+  const Ranking two = rankByReachability(w, arm->home(), goals, w.objectIndex("target"), 2, o);
+  EXPECT_EQ(two.reachable.size(), 2u);
+  EXPECT_THROW(rankByReachability(w, arm->home(), goals, 0, 0, o), Error);
+}
