@@ -107,6 +107,20 @@ int main(int argc, char** argv) {
   loc_cmd->add_option("--out,-o", loc.out, "write the result as JSON");
   loc_cmd->add_option("--annotate", loc.annotate, "write a picture: tag outlines and axes, or the clusters coloured");
   loc_cmd->add_option("--camera-pose", loc.camera_pose, "the camera in the world x,y,z,qw,qx,qy,qz (m): objects also get T_world_object")->delimiter(',');
+  ReachArgs reach;
+  auto* reach_cmd = app.add_subcommand("reach", "Plan the arm's reach to planned grasps: IK, OMPL to a pre-grasp, a straight approach, closing; JSON trajectory");
+  reach_cmd->add_option("--scene", reach.scene, "reach scene YAML: arm, hand, table, objects, target (docs/FORMATS.md)")->required();
+  reach_cmd->add_option("--grasps", reach.grasps, "grasps JSON from `eigengrasp plan --out` (object frame), best first")->required();
+  reach_cmd->add_option("--out,-o", reach.out, "trajectory JSON")->capture_default_str();
+  reach_cmd->add_option("--render", reach.render, "PNG of the arm at the pre-grasp and at the grasp");
+  reach_cmd->add_option("--planner", reach.planner, "OMPL planner: RRTConnect, RRT, RRTstar, PRM, KPIECE1, BKPIECE1, LBKPIECE1, EST, BiEST, SBL, …")->capture_default_str();
+  reach_cmd->add_option("--plan-time", reach.plan_time, "seconds per OMPL solve")->capture_default_str()->check(CLI::PositiveNumber);
+  reach_cmd->add_option("--standoff", reach.standoff, "pre-grasp distance back along the approach, m")->capture_default_str()->check(CLI::NonNegativeNumber);
+  reach_cmd->add_option("--resolution", reach.resolution, "collision-checking step in joint space, rad")->capture_default_str()->check(CLI::PositiveNumber);
+  reach_cmd->add_option("--count", reach.count, "reachable grasps to find (in quality order)")->capture_default_str()->check(CLI::Range(1, 1000));
+  reach_cmd->add_flag("--no-timing", reach.no_timing, "waypoints without times");
+  reach_cmd->add_option("--seed", reach.seed, "random seed (IK restarts, OMPL)")->capture_default_str();
+  reach_cmd->add_option("--size", reach.size, "render tile size, px")->capture_default_str()->check(CLI::Range(64, 4096));
   MeshInfoArgs mesh;
   auto* mesh_cmd = app.add_subcommand("mesh", "Load a mesh and print what was found (triangles, closed, volume)");
   mesh_cmd->add_option("file", mesh.file, "OBJ, STL, PLY, ... file")->required();
@@ -134,6 +148,7 @@ int main(int argc, char** argv) {
     if (*online_cmd) return onlineCommand(online);
     if (*exp_cmd) return experimentCommand(exp);
     if (*loc_cmd) return localizeCommand(loc);
+    if (*reach_cmd) return reachCommand(reach);
   } catch (const std::exception& e) {
     std::cerr << "eigengrasp: error: " << e.what() << "\n";
     return 2;

@@ -106,9 +106,25 @@ struct LocalizeArgs {
   std::vector<double> camera_pose;      ///< T_world_camera: x, y, z (m), qw, qx, qy, qz; empty: camera frame only
 };
 
+struct ReachArgs {
+  std::string scene;                  ///< reach scene YAML (docs/FORMATS.md)
+  std::string grasps;                 ///< grasps JSON from `eigengrasp plan --out`
+  std::string out = "trajectory.json";
+  std::string render;                 ///< PNG: the arm at pre-grasp and at grasp
+  std::string planner = "RRTConnect";
+  double plan_time = 1.0;             ///< s per OMPL solve
+  double standoff = 0.10;             ///< m
+  double resolution = 0.02;           ///< rad
+  int count = 1;                      ///< reachable grasps to keep
+  bool no_timing = false;
+  std::uint64_t seed = 1;
+  int size = 480;
+};
+
 int handInfo(const HandInfoArgs& args);
 int localizeCommand(const LocalizeArgs& args);
 int localizeCloudCommand(const LocalizeArgs& args);
+int reachCommand(const ReachArgs& args);
 int experimentCommand(const ExperimentArgs& args);
 int onlineCommand(const OnlineArgs& args);
 int planCommand(const PlanArgs& args);

@@ -114,3 +114,8 @@ add_test(NAME cli.localize_world_frame COMMAND bash -c
      --out ${CMAKE_CURRENT_BINARY_DIR}/world.json > /dev/null && grep -q T_world_object ${CMAKE_CURRENT_BINARY_DIR}/world.json && echo ok")
 set_tests_properties(cli.localize_world_frame PROPERTIES PASS_REGULAR_EXPRESSION "^ok")
 cli_test(localize_bad_camera_pose 2 "--camera-pose: expected" localize --image ${VISP} --camera ${D}/camera_700.yaml --tag-size 0.2 --camera-pose 1,2,3)
+
+cli_test(reach_missing_scene 2 "/no/scene.yaml.*no such scene" reach --scene /no/scene.yaml --grasps ${D}/reach_box_grasps.json --out none.json)
+cli_test(reach_missing_grasps 2 "/no/grasps.json.*no such grasps file" reach --scene ${D}/reach_box.yaml --grasps /no/grasps.json)
+cli_test(reach_bad_plan_time 2 "plan-time" reach --scene ${D}/reach_box.yaml --grasps ${D}/reach_box_grasps.json --plan-time -1)
+cli_test(reach_box 0 "reached grasp 1" reach --scene ${D}/reach_box.yaml --grasps ${D}/reach_box_grasps.json --out ${CMAKE_CURRENT_BINARY_DIR}/reach.json)

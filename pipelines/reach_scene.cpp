@@ -1,0 +1,201 @@
+#include "reach_scene.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "eigengrasp/core/data_paths.hpp"
+#include "eigengrasp/core/error.hpp"
+#include "eigengrasp/core/mesh_io.hpp"
+#include "eigengrasp/core/primitives.hpp"
+
+namespace eigengrasp::cli {
+namespace fs = std::filesystem;
+
+namespace {
+std::vector<double> numbers(const YAML::Node& n, std::size_t count, const std::string& file, const std::string& key) {
+  if (!n || !n.IsSequence() || n.size() != count) throw Error(ErrorCode::ParseError, file, key + ": expected " + std::to_string(count) + " numbers");
+  std::vector<double> v;
+  for (std::size_t i = 0; i < count; ++i) {
+    try {
+      v.push_back(n[i].as<double>());
+    } catch (const YAML::Exception&) {
+      throw Error(ErrorCode::ParseError, file, key + ": '" + n[i].Scalar() + "' is not a number");
+    }
+    if (!std::isfinite(v.back())) throw Error(ErrorCode::ParseError, file, key + ": not finite");
+  }
+  return v;
+}
+
+// {translation: [x, y, z], rpy: [r, p, y]} or {translation, quaternion_wxyz: [w, x, y, z]}; m, rad.
+Transform pose(const YAML::Node& n, const std::string& file, const std::string& key) {
+  if (!n) return Transform::Identity();
+  if (!n.IsMap()) throw Error(ErrorCode::ParseError, file, key + ": expected {translation, rpy} or {translation, quaternion_wxyz}");
+  const auto t = n["translation"] ? numbers(n["translation"], 3, file, key + ".translation") : std::vector<double>{0, 0, 0};
+  Mat3 R = Mat3::Identity();
+  if (n["quaternion_wxyz"]) {
+    const auto q = numbers(n["quaternion_wxyz"], 4, file, key + ".quaternion_wxyz");
+    const Eigen::Quaterniond quat(q[0], q[1], q[2], q[3]);
+    if (quat.norm() < 1e-9) throw Error(ErrorCode::ParseError, file, key + ".quaternion_wxyz: zero");
+    R = quat.normalized().toRotationMatrix();
+  } else if (n["rpy"]) {
+    const auto r = numbers(n["rpy"], 3, file, key + ".rpy");
+    R = rotationFromRpy(r[0], r[1], r[2]);
+  }
+  return makeTransform(Vec3(t[0], t[1], t[2]), R);
+}
+
+SceneObject objectFrom(const YAML::Node& n, const fs::path& scene, const std::string& key) {
+  const std::string file = scene.string();
+  if (!n.IsMap()) throw Error(ErrorCode::ParseError, file, key + ": expected a map with name, mesh or box, pose");
+  SceneObject o;
+  o.name = n["name"] && n["name"].IsScalar() ? n["name"].as<std::string>() : key;
+  o.T_base_object = pose(n["pose"], file, key + ".pose");
+  if (n["box"]) {
+    const auto s = numbers(n["box"], 3, file, key + ".box");
+    o.box = true;
+    o.size = Vec3(s[0], s[1], s[2]);
+    if (!(o.size.array() > 0).all()) throw Error(ErrorCode::ParseError, file, key + ".box: the extents must be positive");
+    o.mesh = std::make_shared<const Mesh>(makeBox(o.size));
+  } else if (n["mesh"] && n["mesh"].IsScalar()) {
+    const std::string ref = n["mesh"].as<std::string>();
+    const fs::path rel = scene.parent_path() / ref;
+    std::error_code ec;
+    const fs::path mesh_file = fs::is_regular_file(rel, ec) ? rel : resolveObjectFile(ref);
+    o.mesh = std::make_shared<const Mesh>(loadMesh(mesh_file).mesh);
+    if (o.mesh->faces().empty()) throw Error(ErrorCode::ParseError, file, key + ".mesh: '" + ref + "' has no triangles");
+  } else {
+    throw Error(ErrorCode::ParseError, file, key + ": needs a mesh (a name under datasets/objects or a path) or a box [x, y, z]");
+  }
+  return o;
+}
+}  // namespace
+
+ReachScene loadReachScene(const fs::path& path, const std::string& hand_hint) {
+  const std::string file = path.string();
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) throw Error(ErrorCode::FileNotFound, file, "no such scene file");
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(file);
+  } catch (const YAML::Exception& e) {
+    throw Error(ErrorCode::ParseError, file, std::string("malformed YAML: ") + e.what());
+  }
+  if (!root.IsMap()) throw Error(ErrorCode::ParseError, file, "expected a map (arm, hand, table, objects, target)");
+  ReachScene s;
+  const std::string arm_ref = root["arm"] && root["arm"].IsScalar() ? root["arm"].as<std::string>() : "panda";
+  std::string hand = root["hand"] && root["hand"].IsScalar() ? root["hand"].as<std::string>() : hand_hint;
+  const fs::path arm_rel = path.parent_path() / arm_ref;
+  const fs::path arm_file = fs::is_regular_file(arm_rel, ec) ? arm_rel : resolveArmFile(arm_ref);
+  std::optional<Transform> mount;
+  if (root["mount"]) mount = pose(root["mount"], file, "mount");
+  s.arm = std::make_shared<const ArmModel>(ArmModel::load(arm_file, hand, mount));
+  if (root["table"]) {
+    SceneObject t = objectFrom(root["table"], path, "table");
+    if (!root["table"]["name"]) t.name = "table";
+    s.objects.push_back(std::move(t));
+  }
+  if (const YAML::Node objs = root["objects"]) {
+    if (!objs.IsSequence()) throw Error(ErrorCode::ParseError, file, "objects: expected a list");
+    for (std::size_t i = 0; i < objs.size(); ++i) s.objects.push_back(objectFrom(objs[i], path, "objects[" + std::to_string(i) + "]"));
+  }
+  for (std::size_t a = 0; a < s.objects.size(); ++a)
+    for (std::size_t b = a + 1; b < s.objects.size(); ++b)
+      if (s.objects[a].name == s.objects[b].name) throw Error(ErrorCode::ParseError, file, "two objects named '" + s.objects[a].name + "'");
+  if (!root["target"] || !root["target"].IsScalar()) throw Error(ErrorCode::ParseError, file, "target: missing (the name of the object to grasp)");
+  s.target = root["target"].as<std::string>();
+  if (std::none_of(s.objects.begin(), s.objects.end(), [&](const SceneObject& o) { return o.name == s.target; }))
+    throw Error(ErrorCode::ParseError, file, "target: no object named '" + s.target + "'");
+  s.start = s.arm->home();
+  if (const YAML::Node st = root["start"]; st && st.IsSequence()) {
+    const auto v = numbers(st, static_cast<std::size_t>(s.arm->armDofs()), file, "start");
+    s.start.head(s.arm->armDofs()) = Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+    for (int i = 0; i < s.arm->armDofs(); ++i)
+      if (!(v[static_cast<std::size_t>(i)] >= s.arm->tree().lowerLimits()[i] && v[static_cast<std::size_t>(i)] <= s.arm->tree().upperLimits()[i]))
+        throw Error(ErrorCode::ParseError, file, "start: joint '" + s.arm->tree().dofName(i) + "' is outside its limits");
+  } else if (st && st.IsScalar() && st.as<std::string>() != "home") {
+    const std::string name = st.as<std::string>();
+    const auto& named = s.arm->namedStates();
+    const auto it = std::find_if(named.begin(), named.end(), [&](const auto& n) { return n.first == name; });
+    if (it == named.end()) throw Error(ErrorCode::ParseError, file, "start: no named state '" + name + "' (home, or one of the SRDF's)");
+    s.start.head(s.arm->armDofs()) = it->second;
+  }
+  return s;
+}
+
+CollisionWorld ReachScene::world() const {
+  CollisionWorld w(arm);
+  for (const auto& o : objects) {
+    if (o.box) w.addBox(o.name, o.size, o.T_base_object);
+    else w.addMesh(o.name, o.mesh, o.T_base_object);
+  }
+  return w;
+}
+
+const SceneObject& ReachScene::targetObject() const {
+  for (const auto& o : objects)
+    if (o.name == target) return o;
+  throw Error(ErrorCode::InvalidArgument, "scene", "no target '" + target + "'");
+}
+
+namespace {
+nlohmann::json readJson(const fs::path& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) throw Error(ErrorCode::FileNotFound, path.string(), "no such grasps file");
+  std::ifstream f(path);
+  try {
+    return nlohmann::json::parse(f);
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(ErrorCode::ParseError, path.string(), std::string("malformed JSON: ") + e.what());
+  }
+}
+}  // namespace
+
+std::string plannedGraspsHand(const fs::path& path) {
+  const nlohmann::json j = readJson(path);
+  return j.contains("hand") && j["hand"].is_string() ? j["hand"].get<std::string>() : "";
+}
+
+PlannedGrasps loadPlannedGrasps(const fs::path& path, const HandModel& hand) {
+  const std::string file = path.string();
+  const nlohmann::json j = readJson(path);
+  if (!j.is_object() || !j.contains("grasps") || !j["grasps"].is_array()) throw Error(ErrorCode::ParseError, file, "no \"grasps\" list (the output of eigengrasp plan --out)");
+  PlannedGrasps g;
+  g.hand = j.value("hand", "");
+  g.object = j.value("object", "");
+  if (!g.hand.empty() && g.hand != hand.name()) throw Error(ErrorCode::InvalidArgument, file, "the grasps are for hand '" + g.hand + "', the arm carries '" + hand.name() + "'");
+  try {
+    for (std::size_t k = 0; k < j["grasps"].size(); ++k) {
+      const auto& e = j["grasps"][k];
+      const std::string key = "grasps[" + std::to_string(k) + "]";
+      const auto& p = e.at("T_object_palm");
+      const auto t = p.at("translation").get<std::vector<double>>();
+      const auto q = p.at("quaternion_wxyz").get<std::vector<double>>();
+      if (t.size() != 3 || q.size() != 4) throw Error(ErrorCode::ParseError, file, key + ".T_object_palm: translation [3] and quaternion_wxyz [4]");
+      const Eigen::Quaterniond quat(q[0], q[1], q[2], q[3]);
+      if (!(quat.norm() > 1e-9) || !std::isfinite(t[0] + t[1] + t[2])) throw Error(ErrorCode::ParseError, file, key + ".T_object_palm: not a finite pose");
+      g.T_object_palm.push_back(makeTransform(Vec3(t[0], t[1], t[2]), quat.normalized().toRotationMatrix()));
+      auto posture = [&](const char* name) {
+        Eigen::VectorXd v(hand.postureSize());
+        const auto& m = e.at(name);
+        for (int i = 0; i < hand.postureSize(); ++i) {
+          const std::string& joint = hand.postureJoints()[static_cast<std::size_t>(i)];
+          if (!m.contains(joint)) throw Error(ErrorCode::ParseError, file, key + "." + name + ": no value for joint '" + joint + "'");
+          v[i] = m.at(joint).get<double>();
+          if (!std::isfinite(v[i])) throw Error(ErrorCode::ParseError, file, key + "." + name + "." + joint + ": not finite");
+        }
+        return v;
+      };
+      g.pre_grasp.push_back(posture("pre_grasp"));
+      g.grasp.push_back(posture("posture"));
+      g.epsilon.push_back(e.value("epsilon", 0.0));
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(ErrorCode::ParseError, file, std::string("a grasp is malformed: ") + e.what());
+  }
+  return g;
+}
+
+}  // namespace eigengrasp::cli

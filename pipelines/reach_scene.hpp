@@ -1,0 +1,46 @@
+#pragma once
+// Reach scenes (YAML: the arm, its hand, the table and the objects, in the arm's base frame) and planned
+// grasps (JSON from `eigengrasp plan`) read for `eigengrasp reach`. Formats in docs/FORMATS.md.
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "eigengrasp/core/mesh.hpp"
+#include "eigengrasp/reach/reach_planner.hpp"
+
+namespace eigengrasp::cli {
+
+struct SceneObject {
+  std::string name;
+  std::shared_ptr<const Mesh> mesh;  ///< a box's mesh too (for pictures)
+  bool box = false;
+  Vec3 size{Vec3::Zero()};           ///< a box's full extents, m
+  Transform T_base_object{Transform::Identity()};
+};
+
+struct ReachScene {
+  std::shared_ptr<const ArmModel> arm;
+  std::vector<SceneObject> objects;  ///< the table first, when there is one
+  std::string target;                ///< the object being grasped
+  Eigen::VectorXd start;             ///< full configuration
+  CollisionWorld world() const;
+  const SceneObject& targetObject() const;
+};
+
+/// `hand_hint`: the hand to mount when the scene names none (the grasps' hand). Throws Error naming the
+/// file, the key and the problem.
+ReachScene loadReachScene(const std::filesystem::path& path, const std::string& hand_hint = "");
+
+struct PlannedGrasps {
+  std::string hand, object;
+  std::vector<Transform> T_object_palm;
+  std::vector<Eigen::VectorXd> pre_grasp, grasp;  ///< hand postures, in the hand's posture-joint order
+  std::vector<double> epsilon;
+};
+/// Reads `eigengrasp plan --out`. Throws for a malformed file or postures that do not fit `hand`.
+PlannedGrasps loadPlannedGrasps(const std::filesystem::path& path, const HandModel& hand);
+/// Only the file's "hand" field (to choose the hand before loading the arm).
+std::string plannedGraspsHand(const std::filesystem::path& path);
+
+}  // namespace eigengrasp::cli

@@ -1,0 +1,87 @@
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "eigengrasp/core/error.hpp"
+#include "test_support.hpp"
+
+using namespace eigengrasp;
+namespace fs = std::filesystem;
+
+namespace {
+const fs::path kData = fs::path(EIGENGRASP_SOURCE_DIR) / "tests/pipelines/data";
+}
+
+TEST(ReachCli, the_first_reachable_grasp_gets_a_trajectory_and_the_unreachable_one_a_reason) {
+  const fs::path dir = test::tempDir("reach_cli");
+  cli::ReachArgs a;
+  a.scene = (kData / "reach_box.yaml").string();
+  a.grasps = (kData / "reach_box_grasps.json").string();
+  a.out = (dir / "t.json").string();
+  a.render = (dir / "r.png").string();
+  a.size = 96;
+  ASSERT_EQ(cli::reachCommand(a), 0);
+  std::ifstream f(a.out);
+  const auto j = nlohmann::json::parse(f);
+  EXPECT_EQ(j["format"], "eigengrasp.trajectory/1");
+  EXPECT_EQ(j["status"], "reached");
+  ASSERT_EQ(j["tried"].size(), 2u);
+  EXPECT_EQ(j["tried"][0]["status"], "no_ik");  // 0.9 m beyond the box
+  EXPECT_EQ(j["tried"][1]["status"], "reached");
+  ASSERT_EQ(j["reachable"].size(), 1u);
+  const auto& t = j["reachable"][0];
+  EXPECT_EQ(t["grasp"], 1);
+  EXPECT_EQ(j["joint_names"].size(), t["waypoints"][0]["q"].size());
+  EXPECT_EQ(t["waypoints"].front()["segment"], "preshape");
+  EXPECT_EQ(t["waypoints"].back()["segment"], "close");
+  EXPECT_GT(t["duration_s"].get<double>(), 0.0);
+  // The grasp palm is where the file put it, in the base frame (box at x = 0.5, z = 0.05).
+  const auto& p = t["grasp_pose"]["T_base_palm"]["translation"];
+  EXPECT_NEAR(p[0].get<double>(), 0.5, 1e-3);
+  EXPECT_NEAR(p[2].get<double>(), 0.05 + 0.1234, 1e-3);
+  EXPECT_TRUE(fs::file_size(a.render) > 1000);
+}
+
+TEST(ReachCli, no_reachable_grasp_is_exit_1_and_bad_input_an_error) {
+  const fs::path dir = test::tempDir("reach_cli_bad");
+  auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir / name) << text;
+    return (dir / name).string();
+  };
+  cli::ReachArgs a;
+  a.scene = (kData / "reach_box.yaml").string();
+  a.out = (dir / "t.json").string();
+  a.grasps = write("far.json", R"({"hand": "panda_gripper", "grasps": [{"T_object_palm": {"translation": [2, 0, 0.2], "quaternion_wxyz": [0, 1, 0, 0]},
+      "pre_grasp": {"panda_finger_joint1": 0.04}, "posture": {"panda_finger_joint1": 0.02}}]})");
+  EXPECT_EQ(cli::reachCommand(a), 1);
+  std::ifstream f(a.out);
+  EXPECT_EQ(nlohmann::json::parse(f)["status"], "no_reachable_grasp");
+  auto expectError = [&](cli::ReachArgs b, const std::string& needle) {
+    try {
+      cli::reachCommand(b);
+      ADD_FAILURE() << "no error for " << needle;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  cli::ReachArgs b = a;
+  b.grasps = write("hand.json", R"({"hand": "human20", "grasps": []})");
+  expectError(b, "the grasps are for hand 'human20', the arm carries 'panda_gripper'");
+  b.grasps = write("posture.json", R"({"hand": "panda_gripper", "grasps": [{"T_object_palm": {"translation": [0, 0, 0.2], "quaternion_wxyz": [0, 1, 0, 0]},
+      "pre_grasp": {}, "posture": {}}]})");
+  expectError(b, "no value for joint 'panda_finger_joint1'");
+  b.grasps = write("broken.json", "{\"grasps\": [");
+  expectError(b, "malformed JSON");
+  b.grasps = (kData / "reach_box_grasps.json").string();
+  b.scene = write("notarget.yaml", "arm: panda\nhand: panda_gripper\nobjects: [{name: a, box: [0.1, 0.1, 0.1]}]\ntarget: mug\n");
+  expectError(b, "target: no object named 'mug'");
+  b.scene = write("nan.yaml", "arm: panda\nhand: panda_gripper\nobjects: [{name: a, box: [0.1, .nan, 0.1]}]\ntarget: a\n");
+  expectError(b, "not finite");
+  b.scene = write("noarm.yaml", "arm: robonaut\nobjects: [{name: a, box: [0.1, 0.1, 0.1]}]\ntarget: a\n");
+  expectError(b, "no such arm");
+  b.scene = (kData / "reach_box.yaml").string();
+  b.planner = "Teleport";
+  expectError(b, "unknown planner 'Teleport'");
+}
