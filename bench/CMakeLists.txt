@@ -26,3 +26,7 @@ target_compile_definitions(bench_perception PRIVATE EIGENGRASP_SHARED_DATA="${PR
 add_executable(mosd_segmentation mosd_segmentation.cpp)
 target_link_libraries(mosd_segmentation PRIVATE eigengrasp::eigengrasp eigengrasp_warnings)
 target_compile_definitions(mosd_segmentation PRIVATE EIGENGRASP_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+
+# IK and reach time distributions, and reach success on reachable goals (docs/PERFORMANCE.md).
+add_executable(reach_stats reach_stats.cpp)
+target_link_libraries(reach_stats PRIVATE eigengrasp::eigengrasp eigengrasp_warnings)

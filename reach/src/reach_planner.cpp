@@ -2,6 +2,7 @@
 #include "eigengrasp/reach/reach_planner.hpp"
 
 #include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/geometric/PathSimplifier.h>
 #include <ompl/geometric/SimpleSetup.h>
 #include <ompl/geometric/planners/est/BiEST.h>
 #include <ompl/geometric/planners/est/EST.h>
@@ -105,7 +106,7 @@ ReachResult planReach(const CollisionWorld& world, const Eigen::VectorXd& q_star
     throw Error(ErrorCode::InvalidArgument, "reach", "unknown planner '" + o.planner + "' (one of " + all + ")");
   }
   if (!(o.plan_time > 0) || !(o.resolution > 0) || !(o.standoff >= 0) || !(o.approach_step > 0) || !(o.contact_allowance >= 0) || o.close_steps < 1 ||
-      !(o.velocity_scale > 0) || o.ik_solutions < 1 || !(o.simplify_time >= 0))
+      !(o.velocity_scale > 0) || o.ik_solutions < 1 || o.shortcut_steps < 0)
     throw Error(ErrorCode::InvalidArgument, "reach", "plan time, resolution, approach step, velocity scale, close steps and IK solutions must be positive");
   initOmpl(o.seed);
   ReachResult r;
@@ -223,7 +224,14 @@ ReachResult planReach(const CollisionWorld& world, const Eigen::VectorXd& q_star
   ss.setPlanner(planners().at(o.planner)(ss.getSpaceInformation()));
   const auto tp = std::chrono::steady_clock::now();
   const ob::PlannerStatus status = ss.solve(ob::timedPlannerTerminationCondition(o.plan_time));
-  if (status == ob::PlannerStatus::EXACT_SOLUTION && o.simplify_time > 0) ss.simplifySolution(o.simplify_time);
+  if (status == ob::PlannerStatus::EXACT_SOLUTION && o.shortcut_steps > 0) {
+    // Bounded simplification: drop needless vertices, then a fixed number of shortcut attempts. (OMPL's
+    // simplify(path, time) makes at least one full pass, 20–30 ms here, whatever the time given.)
+    og::PathSimplifier simplifier(ss.getSpaceInformation());
+    og::PathGeometric& p = ss.getSolutionPath();
+    simplifier.reduceVertices(p, static_cast<unsigned>(o.shortcut_steps));
+    simplifier.shortcutPath(p, static_cast<unsigned>(o.shortcut_steps));
+  }
   r.plan_seconds = since(tp);
   if (status != ob::PlannerStatus::EXACT_SOLUTION) {
     if (status == ob::PlannerStatus::TIMEOUT || status == ob::PlannerStatus::APPROXIMATE_SOLUTION)

@@ -299,7 +299,7 @@ TEST(Reach, every_named_planner_plans_and_a_time_budget_is_kept) {
     o.plan_time = 0.5;
     const ReachResult r = planReach(w, arm->home(), g, w.objectIndex("target"), o);
     EXPECT_TRUE(r.ok() || r.status == ReachResult::Status::Timeout) << p << ": " << r.reason;
-    EXPECT_LT(r.plan_seconds, o.plan_time + o.simplify_time + 0.25) << p;
+    EXPECT_LT(r.plan_seconds, o.plan_time + 0.25) << p;
   }
 }
 

@@ -23,7 +23,7 @@ struct ReachGoal {
 struct ReachOptions {
   std::string planner = "RRTConnect";  ///< any of plannerNames()
   double plan_time = 1.0;              ///< s, the OMPL solve's budget
-  double simplify_time = 0.05;         ///< s for path simplification (0: none)
+  int shortcut_steps = 40;             ///< path simplification: vertex-removal and shortcut attempts (0: none)
   double resolution = 0.02;            ///< rad: the longest joint-space step between checked states
   double standoff = 0.10;              ///< m: the pre-grasp, back along the approach direction
   double approach_step = 0.005;        ///< m between the approach's checked poses
