@@ -2,7 +2,9 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
+#include <limits>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -123,6 +125,44 @@ ReachScene loadReachScene(const fs::path& path, const std::string& hand_hint) {
     s.start.head(s.arm->armDofs()) = it->second;
   }
   return s;
+}
+
+SceneObject tableFromPlane(const Vec3& normal, double d, const std::vector<Vec3>& points, const Transform& T_base_cloud, double band,
+                           double thickness, double margin) {
+  if (!normal.allFinite() || !(normal.norm() > 0) || !std::isfinite(d)) throw Error(ErrorCode::InvalidArgument, "table", "the plane is not finite");
+  if (!(band > 0) || !(thickness > 0) || !(margin >= 0)) throw Error(ErrorCode::InvalidArgument, "table", "band and thickness must be positive, margin not negative");
+  const Vec3 n = normal.normalized();
+  const double dn = d / normal.norm();
+  const Vec3 e1 = n.unitOrthogonal(), e2 = n.cross(e1);
+  std::vector<Eigen::Vector2d> on;
+  for (const Vec3& p : points)
+    if (std::abs(n.dot(p) + dn) <= band) on.emplace_back(e1.dot(p), e2.dot(p));
+  if (on.size() < 3) throw Error(ErrorCode::InvalidArgument, "table", "fewer than 3 points on the plane");
+  // Principal directions of the table points in the plane, then their extent along them.
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const auto& q : on) mean += q;
+  mean /= static_cast<double>(on.size());
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+  for (const auto& q : on) cov += (q - mean) * (q - mean).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov);
+  const Eigen::Vector2d a = eig.eigenvectors().col(1), b = eig.eigenvectors().col(0);
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (const auto& q : on) {
+    const Eigen::Vector2d c((q - mean).dot(a), (q - mean).dot(b));
+    lo = lo.cwiseMin(c), hi = hi.cwiseMax(c);
+  }
+  const Eigen::Vector2d mid2 = mean + a * 0.5 * (lo.x() + hi.x()) + b * 0.5 * (lo.y() + hi.y());
+  const Vec3 ax = a.x() * e1 + a.y() * e2, ay = n.cross(ax);
+  const Vec3 top_centre = mid2.x() * e1 + mid2.y() * e2 - dn * n;  // on the plane
+  Mat3 R;
+  R << ax, ay, n;
+  SceneObject t;
+  t.name = "table";
+  t.box = true;
+  t.size = Vec3(hi.x() - lo.x() + 2 * margin, hi.y() - lo.y() + 2 * margin, thickness);
+  t.mesh = std::make_shared<const Mesh>(makeBox(t.size));
+  t.T_base_object = T_base_cloud * makeTransform(top_centre - 0.5 * thickness * n, R);
+  return t;
 }
 
 CollisionWorld ReachScene::world() const {

@@ -19,6 +19,13 @@ struct SceneObject {
   Transform T_base_object{Transform::Identity()};
 };
 
+/// The table as a box for the collision world, from a segmented support plane: its top face in the plane,
+/// spanning the table points' extent along their principal directions (plus `margin` each side), `thickness`
+/// deep below it; `T_base_cloud` takes the cloud's frame to the arm's base. Points farther than
+/// `band` from the plane are ignored. Throws InvalidArgument when fewer than 3 points are on the plane.
+SceneObject tableFromPlane(const Vec3& normal, double d, const std::vector<Vec3>& points, const Transform& T_base_cloud,
+                           double band = 0.01, double thickness = 0.02, double margin = 0.0);
+
 struct ReachScene {
   std::shared_ptr<const ArmModel> arm;
   std::vector<SceneObject> objects;  ///< the table first, when there is one

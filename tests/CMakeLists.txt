@@ -36,6 +36,7 @@ eigengrasp_test(test_reach SOURCES reach/test_reach.cpp LIBS eigengrasp::reach)
 
 eigengrasp_test(test_pipelines SOURCES pipelines/test_intent_stream.cpp pipelines/test_reach_cli.cpp LIBS eigengrasp_cli)
 target_compile_definitions(test_pipelines PRIVATE EIGENGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_include_directories(test_pipelines PRIVATE ${PROJECT_SOURCE_DIR}/pipelines)
 
 add_subdirectory(pipelines)
 

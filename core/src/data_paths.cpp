@@ -19,29 +19,24 @@ fs::path datasetsDir() {
   throw Error(ErrorCode::FileNotFound, "datasets", "no datasets folder found; set EIGENGRASP_DATASETS");
 }
 
-fs::path resolveHandFile(const std::string& name_or_path) {
+namespace {
+// A file given by path, by a folder holding `file`, or by name: datasets/<kind>/<name>/<file>.
+fs::path resolveNamed(const std::string& name_or_path, const char* kind, const char* file, const char* what) {
   std::error_code ec;
   const fs::path p(name_or_path);
   if (fs::is_regular_file(p, ec)) return p;
-  if (fs::is_directory(p, ec) && fs::is_regular_file(p / "hand.yaml", ec)) return p / "hand.yaml";
+  if (fs::is_directory(p, ec) && fs::is_regular_file(p / file, ec)) return p / file;
   if (name_or_path.find('/') == std::string::npos && !name_or_path.empty()) {
-    const fs::path candidate = datasetsDir() / "hands" / name_or_path / "hand.yaml";
+    const fs::path candidate = datasetsDir() / kind / name_or_path / file;
     if (fs::is_regular_file(candidate, ec)) return candidate;
   }
-  throw Error(ErrorCode::FileNotFound, name_or_path, "no such hand (give a name from datasets/hands or a hand.yaml path)");
+  throw Error(ErrorCode::FileNotFound, name_or_path, std::string("no such ") + what + " (give a name from datasets/" + kind + " or a " + file + " path)");
 }
+}  // namespace
 
-fs::path resolveArmFile(const std::string& name_or_path) {
-  std::error_code ec;
-  const fs::path p(name_or_path);
-  if (fs::is_regular_file(p, ec)) return p;
-  if (fs::is_directory(p, ec) && fs::is_regular_file(p / "arm.yaml", ec)) return p / "arm.yaml";
-  if (name_or_path.find('/') == std::string::npos && !name_or_path.empty()) {
-    const fs::path candidate = datasetsDir() / "arms" / name_or_path / "arm.yaml";
-    if (fs::is_regular_file(candidate, ec)) return candidate;
-  }
-  throw Error(ErrorCode::FileNotFound, name_or_path, "no such arm (give a name from datasets/arms or an arm.yaml path)");
-}
+fs::path resolveHandFile(const std::string& name_or_path) { return resolveNamed(name_or_path, "hands", "hand.yaml", "hand"); }
+
+fs::path resolveArmFile(const std::string& name_or_path) { return resolveNamed(name_or_path, "arms", "arm.yaml", "arm"); }
 
 fs::path resolveObjectFile(const std::string& name_or_path) {
   std::error_code ec;

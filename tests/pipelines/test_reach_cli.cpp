@@ -4,6 +4,8 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "eigengrasp/perception/point_cloud.hpp"
+#include "reach_scene.hpp"
 #include "eigengrasp/core/error.hpp"
 #include "test_support.hpp"
 
@@ -84,4 +86,32 @@ TEST(ReachCli, no_reachable_grasp_is_exit_1_and_bad_input_an_error) {
   b.scene = (kData / "reach_box.yaml").string();
   b.planner = "Teleport";
   expectError(b, "unknown planner 'Teleport'");
+}
+
+TEST(ReachScene, the_table_box_comes_from_the_segmented_plane_of_a_kinect_frame) {
+  const PointCloud cloud = loadPointCloud(fs::path(EIGENGRASP_SHARED_DATA) / "pcl/test/milk_cartoon_all_small_clorox.pcd");
+  const TabletopResult seg = segmentTabletop(cloud);
+  ASSERT_EQ(seg.status, TabletopResult::Status::Ok) << seg.reason;
+  std::vector<Vec3> pts;
+  for (int i : seg.sample) pts.push_back(cloud.points[static_cast<std::size_t>(i)]);
+  const Transform T_base_cloud = makeTransform(Vec3(0.2, -0.1, 0.9), Eigen::AngleAxisd(2.0, Vec3(1, 0, 0)).toRotationMatrix());
+  const cli::SceneObject t = cli::tableFromPlane(seg.plane.normal, seg.plane.d, pts, T_base_cloud);
+  EXPECT_TRUE(t.box);
+  EXPECT_NEAR(t.size.z(), 0.02, 1e-12);
+  EXPECT_GT(t.size.x(), 0.3);  // the frame sees a table more than 30 cm across
+  // The box's top face is the plane: its +z face centre is on it, its z axis the plane's normal.
+  const Transform T_cloud_box = T_base_cloud.inverse(Eigen::Isometry) * t.T_base_object;
+  const Vec3 top = T_cloud_box * Vec3(0, 0, 0.5 * t.size.z());
+  EXPECT_NEAR(seg.plane.signedDistance(top), 0.0, 1e-9);
+  EXPECT_NEAR((T_cloud_box.linear().col(2) - seg.plane.normal).norm(), 0.0, 1e-9);
+  // Every table point (within 1 cm of the plane) lies over the box's top face.
+  int inside = 0, on = 0;
+  for (const Vec3& p : pts) {
+    if (std::abs(seg.plane.signedDistance(p)) > 0.01) continue;
+    ++on;
+    const Vec3 q = T_cloud_box.inverse(Eigen::Isometry) * p;
+    inside += std::abs(q.x()) <= 0.5 * t.size.x() + 1e-9 && std::abs(q.y()) <= 0.5 * t.size.y() + 1e-9;
+  }
+  EXPECT_EQ(inside, on);
+  EXPECT_THROW(cli::tableFromPlane(Vec3::UnitZ(), 0.0, {Vec3(0, 0, 5)}, Transform::Identity()), Error);
 }
