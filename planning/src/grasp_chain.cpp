@@ -81,21 +81,41 @@ std::optional<ClosedGrasp> GraspChain::step(ChainCounters& counters) {
     sa_.restart();
     seed();
     evaluateCurrent();
+    window_best_ = std::numeric_limits<double>::infinity();
     return std::nullopt;
+  }
+  const long window = ctx_.options.best_candidate_steps;
+  if (window > 0 && static_cast<long>(sa_.step()) % window == 0 && window_best_ < std::numeric_limits<double>::infinity()) {
+    // The window's best state: closed as a candidate, then the chain's own state restored.
+    const double e = window_best_;
+    window_best_ = std::numeric_limits<double>::infinity();
+    std::vector<double> v = window_values_;
+    energy_of_(v);
+    std::optional<ClosedGrasp> g = tryCandidate(counters, v, e);
+    for (std::size_t i = 0; i < vars_.size(); ++i) values_[i] = vars_[i].value;
+    energy_of_(values_);
+    if (g) return g;
   }
   if (out != SimulatedAnnealing::Outcome::Jump) return std::nullopt;
   const bool candidate = ctx_.options.energy == EnergyType::Contact ? energy_ < ctx_.options.contact_candidate_mm : energy_ < 0.0;
-  if (!candidate) return std::nullopt;
-  return tryCandidate(counters);
+  if (!candidate) {
+    if (energy_ < window_best_) {
+      window_best_ = energy_;
+      window_values_.resize(vars_.size());
+      for (std::size_t i = 0; i < vars_.size(); ++i) window_values_[i] = vars_[i].value;
+    }
+    return std::nullopt;
+  }
+  for (std::size_t i = 0; i < vars_.size(); ++i) values_[i] = vars_[i].value;
+  return tryCandidate(counters, values_, energy_);
 }
 
-std::optional<ClosedGrasp> GraspChain::tryCandidate(ChainCounters& counters) {
+std::optional<ClosedGrasp> GraspChain::tryCandidate(ChainCounters& counters, const std::vector<double>& values, double energy) {
   const HandModel& hand = ctx_.hand;
   const HandScene& hs = ctx_.scene;
   const PlannerOptions& options = ctx_.options;
-  for (std::size_t i = 0; i < vars_.size(); ++i) values_[i] = vars_[i].value;
-  const Transform T_object_palm = space_.T_object_palm(values_, hand.T_palm_approach());
-  const Eigen::VectorXd a = space_.amplitudes(values_);
+  const Transform T_object_palm = space_.T_object_palm(values, hand.T_palm_approach());
+  const Eigen::VectorXd a = space_.amplitudes(values);
   const auto& eg = hand.eigengrasps();
   const auto near = [&](const std::pair<Transform, Eigen::VectorXd>& t) {
     const double da = ((t.second - a).array() / (eg.amplitudeMax() - eg.amplitudeMin()).array()).abs().maxCoeff();
@@ -150,10 +170,10 @@ std::optional<ClosedGrasp> GraspChain::tryCandidate(ChainCounters& counters) {
   g.pre_grasp = pre;
   g.posture = hand.postureOf(grasp.configuration());
   g.contacts = std::move(closed.contacts);
-  g.energy = energy_;
-  g.values = values_;
+  g.energy = energy;
+  g.values = values;
   g.chain = id_;
-  g.target_distance = targetDistances(vars_, values_);
+  g.target_distance = targetDistances(vars_, values);
   return out;
 }
 

@@ -1,4 +1,5 @@
 #pragma once
+#include <limits>
 /// \file grasp_chain.hpp (private to the planning module)
 /// One annealing chain of the eigengrasp planner and what it does with a low-energy state: back off,
 /// approach to contact, close (auto-grasp) and test form closure. GraspPlanner runs one per thread for
@@ -64,7 +65,8 @@ public:
 private:
   void seed();
   void evaluateCurrent();
-  std::optional<ClosedGrasp> tryCandidate(ChainCounters& counters);
+  /// Closes the pre-grasp at `values` (state_ must be at them) and tests it for form closure.
+  std::optional<ClosedGrasp> tryCandidate(ChainCounters& counters, const std::vector<double>& values, double energy);
 
   const ChainContext& ctx_;
   GraspSearchSpace space_;
@@ -74,6 +76,10 @@ private:
   SimulatedAnnealing sa_;
   std::vector<double> values_;
   double energy_ = 0.0;
+  /// GraspIt!'s on-line planner also tests states that improve on the best energy: the lowest-energy
+  /// accepted state of each window of steps goes to auto-grasp at the window's end.
+  double window_best_ = std::numeric_limits<double>::infinity();
+  std::vector<double> window_values_;
   int id_ = 0;
   /// Pre-grasps this chain already closed (GraspIt!'s avoid list): a wrist pose and the amplitudes.
   std::vector<std::pair<Transform, Eigen::VectorXd>> tested_;

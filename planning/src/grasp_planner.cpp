@@ -55,6 +55,8 @@ GraspPlanner::GraspPlanner(const HandModel& hand, std::shared_ptr<const Mesh> ob
     throw Error(ErrorCode::InvalidArgument, "plan", "the object mesh is open (not watertight): inside and outside are undefined");
   if (options_.threads < 1 || options_.threads > 64) throw Error(ErrorCode::InvalidArgument, "plan", "threads must be in [1, 64]");
   if (options_.max_grasps < 1) throw Error(ErrorCode::InvalidArgument, "plan", "max_grasps must be ≥ 1");
+  if (options_.best_candidate_steps < 0 || options_.restart_steps < 1)
+    throw Error(ErrorCode::InvalidArgument, "plan", "best_candidate_steps must be ≥ 0 and restart_steps ≥ 1");
   impl_ = std::make_unique<Impl>(hand, std::move(object));
 }
 

@@ -232,6 +232,8 @@ OnlinePlanner::OnlinePlanner(const HandModel& hand, std::shared_ptr<const Mesh> 
     throw Error(ErrorCode::InvalidArgument, "online", "the object mesh is open (not watertight): inside and outside are undefined");
   if (options.planner.threads < 1 || options.planner.threads > 64) throw Error(ErrorCode::InvalidArgument, "online", "threads must be in [1, 64]");
   if (options.planner.max_grasps < 1) throw Error(ErrorCode::InvalidArgument, "online", "max_grasps must be ≥ 1");
+  if (options.planner.best_candidate_steps < 0 || options.planner.restart_steps < 1)
+    throw Error(ErrorCode::InvalidArgument, "online", "best_candidate_steps must be ≥ 0 and restart_steps ≥ 1");
   if (!(options.intent_budget > 0.0) || !std::isfinite(options.intent_budget))
     throw Error(ErrorCode::InvalidArgument, "online", "the intent budget must be a positive number of seconds");
   impl_ = std::make_unique<Impl>(hand, std::move(object), std::move(options), std::move(on_event));

@@ -22,6 +22,10 @@ struct PlannerOptions {
   AnnealingParams annealing = AnnealingParams::online();
   long restart_steps = 1500;            ///< a chain re-anneals (k back to K0) after this many steps
   double contact_candidate_mm = 12.0;   ///< with the contact energy: states below this go to auto-grasp
+  /// Every this many steps the lowest-energy state the chain accepted in them goes to auto-grasp too, as
+  /// GraspIt!'s on-line planner tests states that improve on its best, not only closed ones (0: only
+  /// states whose potential quality closes, or below contact_candidate_mm).
+  long best_candidate_steps = 50;
   int max_grasps = 20;                  ///< distinct grasps kept
   double distinct = 0.2;                ///< GraspIt!'s state distance below which two grasps are the same
   double approach_distance = 0.03;      ///< before closing, the hand moves in along its approach until it touches, up to this, m
