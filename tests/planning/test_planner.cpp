@@ -199,6 +199,25 @@ TEST(GraspPlanner, bad_objects_and_targets_are_reported) {
   EXPECT_THROW(planner.plan({{"a7", 0.0, 0.5}}, TerminationCondition::stepLimit(10)), Error);
   EXPECT_THROW(planner.plan({{"a1", 0.0, 2.0}}, TerminationCondition::stepLimit(10)), Error);
   EXPECT_THROW(planner.plan({{"a1", 40.0, 0.5}}, TerminationCondition::stepLimit(10)), Error);
+  PlannerOptions negative;
+  negative.best_candidate_steps = -1;
+  EXPECT_THROW(GraspPlanner(human(), mug(), negative), Error);
+}
+
+TEST(GraspPlanner, window_best_candidates_close_more_pre_grasps_in_the_same_steps) {
+  // With the window-best candidates off, only closed potential quality goes to auto-grasp; on, every
+  // 50 steps a chain's best state goes too: more candidates for the same number of steps, each grasp
+  // still a checked form closure.
+  PlannerOptions off;
+  off.threads = 1;
+  off.seed = 3;
+  off.best_candidate_steps = 0;
+  PlannerOptions on = off;
+  on.best_candidate_steps = 50;
+  const PlanResult a = GraspPlanner(human(), mug(), off).plan({}, TerminationCondition::stepLimit(2000));
+  const PlanResult b = GraspPlanner(human(), mug(), on).plan({}, TerminationCondition::stepLimit(2000));
+  EXPECT_GE(b.candidates, a.candidates + 2000 / 50 / 4) << a.candidates << " vs " << b.candidates;
+  for (const auto& g : b.grasps) EXPECT_TRUE(g.quality.force_closure);
 }
 
 TEST(GraspPlanner, an_object_the_hand_cannot_grasp_ends_with_a_reason) {
