@@ -152,3 +152,8 @@ endif()
 if(EIGENGRASP_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+# Developer tool (not installed): regenerates datasets/scenes/tabletop from ../shared/data's tag bitmaps.
+add_executable(make_tabletop_scene pipelines/dev/make_tabletop_scene.cpp)
+target_link_libraries(make_tabletop_scene PRIVATE eigengrasp::eigengrasp opencv_core opencv_imgproc opencv_imgcodecs eigengrasp_warnings)
+set_target_properties(make_tabletop_scene PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/pipelines)

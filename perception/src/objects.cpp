@@ -67,9 +67,24 @@ TagRegistry TagRegistry::load(const std::filesystem::path& path) {
       Transform T = Transform::Identity();
       if (t["T_object_tag"]) {
         const YAML::Node p = t["T_object_tag"];
+        if (!p.IsMap()) bad(path, tk + ".T_object_tag", "expected {translation, rpy} or {translation, quaternion_wxyz}");
+        for (const auto& kv : p) {
+          const std::string k2 = kv.first.as<std::string>();
+          if (k2 != "translation" && k2 != "rpy" && k2 != "quaternion_wxyz") bad(path, tk + ".T_object_tag." + k2, "unknown key (translation, rpy, quaternion_wxyz)");
+        }
+        if (p["rpy"] && p["quaternion_wxyz"]) bad(path, tk + ".T_object_tag", "give rpy or quaternion_wxyz, not both");
         const auto tr = numbers(p["translation"], path, tk + ".T_object_tag.translation", 3);
-        const auto rpy = p["rpy"] ? numbers(p["rpy"], path, tk + ".T_object_tag.rpy", 3) : std::vector<double>{0, 0, 0};
-        T = makeTransform(Vec3(tr[0], tr[1], tr[2]), rotationFromRpy(rpy[0], rpy[1], rpy[2]));
+        Mat3 R = Mat3::Identity();
+        if (p["quaternion_wxyz"]) {
+          const auto q = numbers(p["quaternion_wxyz"], path, tk + ".T_object_tag.quaternion_wxyz", 4);
+          const Eigen::Quaterniond quat(q[0], q[1], q[2], q[3]);
+          if (!(quat.norm() > 1e-9)) bad(path, tk + ".T_object_tag.quaternion_wxyz", "zero");
+          R = quat.normalized().toRotationMatrix();
+        } else if (p["rpy"]) {
+          const auto rpy = numbers(p["rpy"], path, tk + ".T_object_tag.rpy", 3);
+          R = rotationFromRpy(rpy[0], rpy[1], rpy[2]);
+        }
+        T = makeTransform(Vec3(tr[0], tr[1], tr[2]), R);
       }
       e.T_object_tag[id] = T;
     }

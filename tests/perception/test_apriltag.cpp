@@ -320,4 +320,14 @@ objects:
     EXPECT_NE(std::string(e.what()).find("tag_size: missing"), std::string::npos) << e.what();
   }
   EXPECT_THROW(TagRegistry::load(dir / "none.yaml"), Error);
+  // A quaternion is read as such (an unread one once left the identity in its place), and an unknown key
+  // or both forms are errors, not silently ignored.
+  test::writeFile(dir / "quat.yaml", "objects:\n  - {name: a, mesh: a.obj, tag_size: 0.05, tags: [{id: 1, T_object_tag: {translation: [0, 0, 0], "
+                                      "quaternion_wxyz: [0.9238795, 0, 0, 0.3826834]}}]}\n");
+  const TagRegistry q = TagRegistry::load(dir / "quat.yaml");
+  EXPECT_NEAR(Eigen::AngleAxisd(q.objects[0].T_object_tag.at(1).linear()).angle(), M_PI / 4, 1e-6);
+  for (const char* pose : {"{translation: [0, 0, 0], quat: [1, 0, 0, 0]}", "{translation: [0, 0, 0], rpy: [0, 0, 0], quaternion_wxyz: [1, 0, 0, 0]}"}) {
+    test::writeFile(dir / "badpose.yaml", std::string("objects:\n  - {name: a, mesh: a.obj, tag_size: 0.05, tags: [{id: 1, T_object_tag: ") + pose + "}]}\n");
+    EXPECT_THROW(TagRegistry::load(dir / "badpose.yaml"), Error) << pose;
+  }
 }
