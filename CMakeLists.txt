@@ -75,7 +75,7 @@ eigengrasp_module(core
   SOURCES core/src/error.cpp core/src/transform.cpp core/src/mesh.cpp core/src/mesh_io.cpp
           core/src/primitives.cpp core/src/scene.cpp core/src/kinematic_tree.cpp
           core/src/urdf_loader.cpp core/src/mjcf_loader.cpp core/src/renderer.cpp
-          core/src/data_paths.cpp
+          core/src/data_paths.cpp core/src/gltf.cpp
   PUBLIC_DEPS Eigen3::Eigen
   PRIVATE_DEPS embree assimp::assimp urdfdom::urdfdom_model mujoco::mujoco PNG::PNG)
 target_compile_definitions(eigengrasp_core PRIVATE
@@ -126,7 +126,7 @@ install(TARGETS eigengrasp_eigengrasp EXPORT eigengraspTargets)
 add_library(eigengrasp_cli STATIC pipelines/hand_commands.cpp pipelines/plan_command.cpp pipelines/cli_support.cpp
             pipelines/intent_stream.cpp pipelines/online_command.cpp pipelines/experiment_command.cpp
             pipelines/localize_command.cpp pipelines/localize_cloud_command.cpp pipelines/reach_command.cpp
-            pipelines/reach_scene.cpp)
+            pipelines/reach_scene.cpp pipelines/run_command.cpp)
 target_include_directories(eigengrasp_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/pipelines)
 target_link_libraries(eigengrasp_cli PUBLIC eigengrasp::eigengrasp nlohmann_json::nlohmann_json PRIVATE yaml-cpp eigengrasp_warnings)
 add_executable(eigengrasp pipelines/cli_main.cpp)

@@ -121,6 +121,12 @@ int main(int argc, char** argv) {
   reach_cmd->add_flag("--no-timing", reach.no_timing, "waypoints without times");
   reach_cmd->add_option("--seed", reach.seed, "random seed (IK restarts, OMPL)")->capture_default_str();
   reach_cmd->add_option("--size", reach.size, "render tile size, px")->capture_default_str()->check(CLI::Range(64, 4096));
+  RunArgs run;
+  auto* run_cmd = app.add_subcommand("run", "One scene end to end: localize the objects (tags), pick the target, plan grasps, rank them by reachability, plan the reach; result.json, pictures, glTF");
+  run_cmd->add_option("--scene", run.scene, "run scene YAML: camera, image and tag registry, arm, hand, table, target, intent (docs/FORMATS.md)")->required();
+  run_cmd->add_option("--out,-o", run.out, "output folder")->capture_default_str();
+  run_cmd->add_flag("--no-render", run.no_render, "no PNG (the glTF scene is still written)");
+  run_cmd->add_option("--size", run.size, "render tile size, px")->capture_default_str()->check(CLI::Range(64, 4096));
   MeshInfoArgs mesh;
   auto* mesh_cmd = app.add_subcommand("mesh", "Load a mesh and print what was found (triangles, closed, volume)");
   mesh_cmd->add_option("file", mesh.file, "OBJ, STL, PLY, ... file")->required();
@@ -149,6 +155,7 @@ int main(int argc, char** argv) {
     if (*exp_cmd) return experimentCommand(exp);
     if (*loc_cmd) return localizeCommand(loc);
     if (*reach_cmd) return reachCommand(reach);
+    if (*run_cmd) return runCommand(run);
   } catch (const std::exception& e) {
     std::cerr << "eigengrasp: error: " << e.what() << "\n";
     return 2;

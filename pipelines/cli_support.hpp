@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "eigengrasp/hand/auto_grasp.hpp"
+#include "eigengrasp/planning/grasp_planner.hpp"
 
 namespace eigengrasp::cli {
 
@@ -23,6 +24,9 @@ nlohmann::ordered_json poseJson(const Transform& T);
 double parseNumber(const std::string& text, const std::string& what);
 /// A time budget: "1s", "250ms", "2.5" (seconds), in (0, 86400] s.
 double parseBudget(std::string text);
+
+/// One planned grasp as in `eigengrasp plan --out` (docs/FORMATS.md, planned grasps).
+nlohmann::json graspJson(const HandModel& hand, const GraspSearchSpace& space, const PlannedGrasp& g);
 
 /// Renders the hand (visual meshes) in `state` on the object, contacts as red dots, four views to a PNG.
 void renderGrasp(const HandModel& hand, const HandState& state, std::shared_ptr<const Mesh> object,

@@ -121,10 +121,18 @@ struct ReachArgs {
   int size = 480;
 };
 
+struct RunArgs {
+  std::string scene;         ///< run scene YAML (docs/FORMATS.md)
+  std::string out = "run";   ///< folder: result.json, reach.png, scene.gltf
+  bool no_render = false;
+  int size = 480;
+};
+
 int handInfo(const HandInfoArgs& args);
 int localizeCommand(const LocalizeArgs& args);
 int localizeCloudCommand(const LocalizeArgs& args);
 int reachCommand(const ReachArgs& args);
+int runCommand(const RunArgs& args);
 int experimentCommand(const ExperimentArgs& args);
 int onlineCommand(const OnlineArgs& args);
 int planCommand(const PlanArgs& args);

@@ -63,6 +63,7 @@ std::vector<PlannerTarget> postureTargets(const HandModel& hand, const std::stri
   return out;
 }
 
+}  // namespace
 
 json graspJson(const HandModel& hand, const GraspSearchSpace& space, const PlannedGrasp& g) {
   const Eigen::Quaterniond q(g.T_object_palm.linear());
@@ -93,8 +94,6 @@ json graspJson(const HandModel& hand, const GraspSearchSpace& space, const Plann
     j["contacts"].push_back({{"link", hand.tree().links()[c.link].name}, {"point", vec(c.point)}, {"normal", vec(c.normal)}, {"mu", c.mu}});
   return j;
 }
-
-}  // namespace
 
 int planCommand(const PlanArgs& args) {
   const HandModel hand = HandModel::load(resolveHandFile(args.hand));

@@ -5,68 +5,11 @@
 #include "cli_support.hpp"
 #include "commands.hpp"
 #include "eigengrasp/core/error.hpp"
-#include "eigengrasp/core/renderer.hpp"
 #include "reach_scene.hpp"
 
 namespace eigengrasp::cli {
 
 namespace {
-// The scene with the arm at q: objects, then every link's visual shapes (collision shapes where it has
-// none). The target is orange, the table brown, the arm grey, the hand skin-coloured.
-Scene sceneAt(const ReachScene& s, const Eigen::VectorXd& q) {
-  Scene scene;
-  for (const auto& o : s.objects) {
-    const int b = scene.addBody(o.mesh, o.T_base_object, o.name);
-    scene.setColor(b, o.name == s.target ? Vec3(0.95, 0.55, 0.15) : o.name == "table" ? Vec3(0.6, 0.45, 0.3) : Vec3(0.45, 0.6, 0.8));
-  }
-  const ArmModel& arm = *s.arm;
-  KinematicData d = arm.tree().makeData();
-  arm.tree().forwardKinematics(q, d);
-  for (std::size_t l = 0; l < arm.tree().links().size(); ++l) {
-    const Link& link = arm.tree().links()[l];
-    const auto& shapes = link.visuals.empty() ? link.collisions : link.visuals;
-    for (const Geometry& g : shapes) {
-      if (!g.mesh) continue;
-      const int b = scene.addBody(g.mesh, d.T_root_link[l] * g.T_link_geometry, link.name);
-      scene.setColor(b, arm.isHandLink(static_cast<int>(l)) ? Vec3(0.85, 0.7, 0.6) : Vec3(0.82, 0.82, 0.85));
-    }
-  }
-  scene.commit();
-  return scene;
-}
-
-Image hstack(const std::vector<Image>& tiles) {
-  Image out;
-  out.height = tiles.front().height;
-  for (const auto& t : tiles) out.width += t.width;
-  out.rgb.assign(static_cast<std::size_t>(out.width) * static_cast<std::size_t>(out.height) * 3, 0);
-  int x0 = 0;
-  for (const auto& t : tiles) {
-    for (int y = 0; y < t.height; ++y)
-      std::copy_n(t.rgb.begin() + static_cast<std::ptrdiff_t>(y) * t.width * 3, t.width * 3,
-                  out.rgb.begin() + (static_cast<std::ptrdiff_t>(y) * out.width + x0) * 3);
-    x0 += t.width;
-  }
-  return out;
-}
-
-// Three tiles: the arm at the pre-grasp, at the grasp, and the grasp close up.
-void renderReach(const ReachScene& s, const Eigen::VectorXd& q_pre, const Eigen::VectorXd& q_grasp, const std::string& path, int size) {
-  const Vec3 target = s.targetObject().T_base_object.translation();
-  // From in front of the arm (it faces +x of its base), a little to the side and above.
-  Camera wide;
-  wide.target = 0.5 * target + Vec3(0, 0, 0.3);
-  wide.eye = wide.target + Vec3(1.6, 0.5, 0.7);
-  wide.fov_y = 0.75;
-  wide.width = wide.height = size;
-  Camera close = wide;
-  close.target = target + Vec3(0, 0, 0.05);
-  close.eye = close.target + 0.45 * (wide.eye - wide.target).normalized() + Vec3(0, 0, 0.15);
-  close.fov_y = 0.7;
-  const Scene pre = sceneAt(s, q_pre), grasp = sceneAt(s, q_grasp);
-  savePng(hstack({render(pre, wide), render(grasp, wide), render(grasp, close)}), path);
-}
-
 nlohmann::ordered_json qJson(const Eigen::VectorXd& q) { return vec(q); }
 }  // namespace
 
@@ -138,7 +81,7 @@ int reachCommand(const ReachArgs& a) {
               planned.epsilon[static_cast<std::size_t>(best.index)], all.size(), best.result.trajectory.size(), best.result.trajectory.back().t,
               1e3 * best.result.seconds);
   if (!a.render.empty()) {
-    renderReach(scene, best.result.q_pre_grasp, best.result.q_grasp, a.render, a.size);
+    renderReachPicture(scene, best.result.q_pre_grasp, best.result.q_grasp, a.render, a.size);
     std::printf("wrote %s\n", a.render.c_str());
   }
   return 0;

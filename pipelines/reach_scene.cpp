@@ -12,6 +12,7 @@
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/mesh_io.hpp"
 #include "eigengrasp/core/primitives.hpp"
+#include "eigengrasp/core/renderer.hpp"
 
 namespace eigengrasp::cli {
 namespace fs = std::filesystem;
@@ -164,6 +165,65 @@ SceneObject tableFromPlane(const Vec3& normal, double d, const std::vector<Vec3>
   t.T_base_object = T_base_cloud * makeTransform(top_centre - 0.5 * thickness * n, R);
   return t;
 }
+
+// The target is orange, the table brown, the arm grey, the hand skin-coloured.
+Scene sceneWithArm(const ReachScene& s, const Eigen::VectorXd& q) {
+  Scene scene;
+  for (const auto& o : s.objects) {
+    const int b = scene.addBody(o.mesh, o.T_base_object, o.name);
+    scene.setColor(b, o.name == s.target ? Vec3(0.95, 0.55, 0.15) : o.name == "table" ? Vec3(0.6, 0.45, 0.3) : Vec3(0.45, 0.6, 0.8));
+  }
+  const ArmModel& arm = *s.arm;
+  KinematicData d = arm.tree().makeData();
+  arm.tree().forwardKinematics(q, d);
+  for (std::size_t l = 0; l < arm.tree().links().size(); ++l) {
+    const Link& link = arm.tree().links()[l];
+    const auto& shapes = link.visuals.empty() ? link.collisions : link.visuals;
+    for (const Geometry& g : shapes) {
+      if (!g.mesh) continue;
+      const int b = scene.addBody(g.mesh, d.T_root_link[l] * g.T_link_geometry, link.name);
+      scene.setColor(b, arm.isHandLink(static_cast<int>(l)) ? Vec3(0.85, 0.7, 0.6) : Vec3(0.82, 0.82, 0.85));
+    }
+  }
+  scene.commit();
+  return scene;
+}
+
+namespace {
+Image hstack(const std::vector<Image>& tiles) {
+  Image out;
+  out.height = tiles.front().height;
+  for (const auto& t : tiles) out.width += t.width;
+  out.rgb.assign(static_cast<std::size_t>(out.width) * static_cast<std::size_t>(out.height) * 3, 0);
+  int x0 = 0;
+  for (const auto& t : tiles) {
+    for (int y = 0; y < t.height; ++y)
+      std::copy_n(t.rgb.begin() + static_cast<std::ptrdiff_t>(y) * t.width * 3, t.width * 3,
+                  out.rgb.begin() + (static_cast<std::ptrdiff_t>(y) * out.width + x0) * 3);
+    x0 += t.width;
+  }
+  return out;
+}
+
+// Three tiles: the arm at the pre-grasp, at the grasp, and the grasp close up.
+}  // namespace
+
+void renderReachPicture(const ReachScene& s, const Eigen::VectorXd& q_pre, const Eigen::VectorXd& q_grasp, const std::string& path, int size) {
+  const Vec3 target = s.targetObject().T_base_object.translation();
+  // From in front of the arm (it faces +x of its base), a little to the side and above.
+  Camera wide;
+  wide.target = 0.5 * target + Vec3(0, 0, 0.3);
+  wide.eye = wide.target + Vec3(1.6, 0.5, 0.7);
+  wide.fov_y = 0.75;
+  wide.width = wide.height = size;
+  Camera close = wide;
+  close.target = target + Vec3(0, 0, 0.05);
+  close.eye = close.target + 0.45 * (wide.eye - wide.target).normalized() + Vec3(0, 0, 0.15);
+  close.fov_y = 0.7;
+  const Scene pre = sceneWithArm(s, q_pre), grasp = sceneWithArm(s, q_grasp);
+  savePng(hstack({render(pre, wide), render(grasp, wide), render(grasp, close)}), path);
+}
+
 
 CollisionWorld ReachScene::world() const {
   CollisionWorld w(arm);

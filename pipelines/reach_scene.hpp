@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "eigengrasp/core/mesh.hpp"
+#include "eigengrasp/core/scene.hpp"
 #include "eigengrasp/reach/reach_planner.hpp"
 
 namespace eigengrasp::cli {
@@ -38,6 +39,11 @@ struct ReachScene {
 /// `hand_hint`: the hand to mount when the scene names none (the grasps' hand). Throws Error naming the
 /// file, the key and the problem.
 ReachScene loadReachScene(const std::filesystem::path& path, const std::string& hand_hint = "");
+
+/// A picture of three tiles: the arm at the pre-grasp, at the grasp, and the grasp close up (PNG).
+void renderReachPicture(const ReachScene& scene, const Eigen::VectorXd& q_pre, const Eigen::VectorXd& q_grasp, const std::string& path, int size);
+/// The scene with the arm at q (objects, then every link's visual shapes, collision shapes where it has none).
+Scene sceneWithArm(const ReachScene& scene, const Eigen::VectorXd& q);
 
 struct PlannedGrasps {
   std::string hand, object;

@@ -16,8 +16,8 @@ endfunction()
 
 eigengrasp_test(test_core
   SOURCES core/test_mesh.cpp core/test_mesh_io.cpp core/test_scene.cpp core/test_kinematics.cpp
-          core/test_robot_description.cpp core/test_renderer.cpp
-  LIBS eigengrasp::core)
+          core/test_robot_description.cpp core/test_renderer.cpp core/test_gltf.cpp
+  LIBS eigengrasp::core nlohmann_json::nlohmann_json)
 
 eigengrasp_test(test_hand
   SOURCES hand/test_eigengrasp_subspace.cpp hand/test_hand_model.cpp hand/test_auto_grasp.cpp
@@ -34,7 +34,7 @@ target_compile_options(test_grid_search PRIVATE -Wno-error -Wno-array-bounds -Wn
 
 eigengrasp_test(test_reach SOURCES reach/test_reach.cpp LIBS eigengrasp::reach)
 
-eigengrasp_test(test_pipelines SOURCES pipelines/test_intent_stream.cpp pipelines/test_reach_cli.cpp LIBS eigengrasp_cli)
+eigengrasp_test(test_pipelines SOURCES pipelines/test_intent_stream.cpp pipelines/test_reach_cli.cpp pipelines/test_run_cli.cpp LIBS eigengrasp_cli yaml-cpp)
 target_compile_definitions(test_pipelines PRIVATE EIGENGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(test_pipelines PRIVATE ${PROJECT_SOURCE_DIR}/pipelines)
 

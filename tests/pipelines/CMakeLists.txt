@@ -119,3 +119,5 @@ cli_test(reach_missing_scene 2 "/no/scene.yaml.*no such scene" reach --scene /no
 cli_test(reach_missing_grasps 2 "/no/grasps.json.*no such grasps file" reach --scene ${D}/reach_box.yaml --grasps /no/grasps.json)
 cli_test(reach_bad_plan_time 2 "plan-time" reach --scene ${D}/reach_box.yaml --grasps ${D}/reach_box_grasps.json --plan-time -1)
 cli_test(reach_box 0 "reached grasp 1" reach --scene ${D}/reach_box.yaml --grasps ${D}/reach_box_grasps.json --out ${CMAKE_CURRENT_BINARY_DIR}/reach.json)
+cli_test(run_missing_scene 2 "/no/run.yaml.*no such scene file" run --scene /no/run.yaml --out ${CMAKE_CURRENT_BINARY_DIR}/run_missing)
+cli_test(run_tabletop 0 "run: mug, grasp" run --scene ${PROJECT_SOURCE_DIR}/datasets/scenes/tabletop/run.yaml --out ${CMAKE_CURRENT_BINARY_DIR}/run_tabletop --no-render)

@@ -1,0 +1,339 @@
+// eigengrasp run: one scene from what the camera sees to an executable grasp — localize the objects
+// (AprilTags), pick the target, plan grasps (biased by an optional intent), rank them by reachability,
+// plan the reach — with a status, a reason and a time per stage in result.json, and pictures.
+#include <yaml-cpp/yaml.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "cli_support.hpp"
+#include "commands.hpp"
+#include "eigengrasp/core/data_paths.hpp"
+#include "eigengrasp/core/error.hpp"
+#include "eigengrasp/core/gltf.hpp"
+#include "eigengrasp/core/primitives.hpp"
+#include "eigengrasp/perception/objects.hpp"
+#include "eigengrasp/planning/grasp_planner.hpp"
+#include "reach_scene.hpp"
+
+namespace eigengrasp::cli {
+namespace fs = std::filesystem;
+using ojson = nlohmann::ordered_json;
+
+namespace {
+Transform yamlPose(const YAML::Node& n, const std::string& file, const std::string& key) {
+  if (!n || !n.IsMap()) throw Error(ErrorCode::ParseError, file, key + ": expected {translation, rpy} or {translation, quaternion_wxyz}");
+  auto nums = [&](const char* k, std::size_t count) {
+    std::vector<double> v;
+    const YAML::Node a = n[k];
+    if (!a.IsSequence() || a.size() != count) throw Error(ErrorCode::ParseError, file, key + "." + k + ": expected " + std::to_string(count) + " numbers");
+    for (std::size_t i = 0; i < count; ++i) {
+      try {
+        v.push_back(a[i].as<double>());
+      } catch (const YAML::Exception&) {
+        throw Error(ErrorCode::ParseError, file, key + "." + k + ": not a number");
+      }
+      if (!std::isfinite(v.back())) throw Error(ErrorCode::ParseError, file, key + "." + k + ": not finite");
+    }
+    return v;
+  };
+  const auto t = n["translation"] ? nums("translation", 3) : std::vector<double>{0, 0, 0};
+  Mat3 R = Mat3::Identity();
+  if (n["quaternion_wxyz"]) {
+    const auto q = nums("quaternion_wxyz", 4);
+    const Eigen::Quaterniond quat(q[0], q[1], q[2], q[3]);
+    if (!(quat.norm() > 1e-9)) throw Error(ErrorCode::ParseError, file, key + ".quaternion_wxyz: zero");
+    R = quat.normalized().toRotationMatrix();
+  } else if (n["rpy"]) {
+    const auto r = nums("rpy", 3);
+    R = rotationFromRpy(r[0], r[1], r[2]);
+  }
+  return makeTransform(Vec3(t[0], t[1], t[2]), R);
+}
+
+struct Stage {
+  std::string name, status = "not_run", reason;
+  double seconds = 0.0;
+};
+
+}  // namespace
+
+// Exit codes: 0 a grasp and its reach; 1 no grasp possible (nothing in view, no grasp found, none
+// reachable); 2 bad input.
+int runCommand(const RunArgs& args) {
+  const auto t_all = std::chrono::steady_clock::now();
+  const fs::path scene_path(args.scene);
+  const std::string file = scene_path.string();
+  std::error_code ec;
+  ojson out;
+  out["format"] = "eigengrasp.run/1";
+  out["frame"] = "world = the arm's base (metres, radians, seconds)";
+  out["scene"] = file;
+  std::vector<Stage> stages;
+  for (const char* n : {"load", "localize", "select", "plan", "reach"}) stages.push_back({n, "not_run", "", 0.0});
+  auto stage = [&](const char* name) -> Stage& {
+    for (auto& s : stages)
+      if (s.name == name) return s;
+    return stages.front();
+  };
+  const fs::path dir(args.out);
+  auto finish = [&](int code) {
+    out["stages"] = ojson::array();
+    for (const auto& s : stages) out["stages"].push_back({{"name", s.name}, {"status", s.status}, {"reason", s.reason}, {"seconds", s.seconds}});
+    out["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_all).count();
+    out["exit_code"] = code;
+    fs::create_directories(dir, ec);
+    std::ofstream f(dir / "result.json");
+    f << out.dump(2) << "\n";
+    std::printf("wrote %s\n", (dir / "result.json").c_str());
+    return code;
+  };
+  auto fail = [&](Stage& s, int code, const std::string& why) {
+    s.status = code == 2 ? "bad_input" : "failed";
+    s.reason = why;
+    out["status"] = code == 2 ? "bad_input" : "no_grasp";
+    std::fprintf(stderr, "eigengrasp run: %s: %s\n", s.name.c_str(), why.c_str());
+    return finish(code);
+  };
+  auto timed = [](auto&& f) {
+    const auto t0 = std::chrono::steady_clock::now();
+    f();
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+
+  // 1. Load the scene: the camera, the arm and hand, the table, the stages' options.
+  YAML::Node root;
+  PinholeCamera camera;
+  Transform T_world_camera;
+  std::shared_ptr<const ArmModel> arm;
+  std::optional<SceneObject> table;
+  TagRegistry registry;
+  GrayImage image;
+  try {
+    stage("load").seconds = timed([&] {
+      if (!fs::is_regular_file(scene_path, ec)) throw Error(ErrorCode::FileNotFound, file, "no such scene file");
+      try {
+        root = YAML::LoadFile(file);
+      } catch (const YAML::Exception& e) {
+        throw Error(ErrorCode::ParseError, file, std::string("malformed YAML: ") + e.what());
+      }
+      const fs::path base = scene_path.parent_path();
+      auto path = [&](const char* key) {
+        if (!root[key] || !root[key].IsScalar()) throw Error(ErrorCode::ParseError, file, std::string(key) + ": missing (a path)");
+        return base / root[key].as<std::string>();
+      };
+      camera = loadCamera(path("camera"));
+      T_world_camera = yamlPose(root["T_world_camera"], file, "T_world_camera");
+      if (!root["image"]) throw Error(ErrorCode::ParseError, file, "image: missing (the picture with the tags; point clouds are not read by run yet)");
+      image = loadGrayImage(path("image"));
+      registry = TagRegistry::load(path("registry"));
+      const std::string arm_ref = root["arm"] && root["arm"].IsScalar() ? root["arm"].as<std::string>() : "panda";
+      const std::string hand_ref = root["hand"] && root["hand"].IsScalar() ? root["hand"].as<std::string>() : "";
+      const fs::path arm_rel = base / arm_ref;
+      arm = std::make_shared<const ArmModel>(ArmModel::load(fs::is_regular_file(arm_rel, ec) ? arm_rel : resolveArmFile(arm_ref), hand_ref));
+      if (const YAML::Node t = root["table"]) {
+        SceneObject tb;
+        tb.name = "table";
+        tb.box = true;
+        if (!t["box"] || !t["box"].IsSequence() || t["box"].size() != 3) throw Error(ErrorCode::ParseError, file, "table.box: expected 3 numbers");
+        tb.size = Vec3(t["box"][0].as<double>(), t["box"][1].as<double>(), t["box"][2].as<double>());
+        if (!(tb.size.array() > 0).all()) throw Error(ErrorCode::ParseError, file, "table.box: the extents must be positive");
+        tb.T_base_object = yamlPose(t["pose"], file, "table.pose");
+        tb.mesh = std::make_shared<const Mesh>(makeBox(tb.size));
+        table = tb;
+      }
+    });
+  } catch (const Error& e) {
+    return fail(stage("load"), 2, e.what());
+  } catch (const YAML::Exception& e) {
+    return fail(stage("load"), 2, file + ": " + e.what());
+  }
+  stage("load").status = "ok";
+  stage("load").reason = "arm " + arm->name() + " with hand " + arm->hand().name();
+  out["arm"] = arm->name();
+  out["hand"] = arm->hand().name();
+  out["T_world_camera"] = poseJson(T_world_camera);
+
+  // 2. Localize: the registry's objects seen by their tags, in the world.
+  std::vector<LocalizedObject> objects;
+  try {
+    stage("localize").seconds = timed([&] {
+      TagDetectorOptions dopt;
+      dopt.family = registry.family;
+      objects = localizeTags(TagDetector(dopt).detect(image), camera, registry);
+    });
+  } catch (const Error& e) {
+    return fail(stage("localize"), 2, e.what());
+  }
+  out["objects"] = ojson::array();
+  for (const auto& o : objects) {
+    ojson j = {{"name", o.name}, {"tags", o.tags}, {"source", o.source}, {"T_camera_object", poseJson(o.T_camera_object)},
+               {"T_world_object", poseJson(T_world_camera * o.T_camera_object)}, {"mesh", o.mesh_path.string()}};
+    if (!std::isnan(o.reprojection_error)) j["reprojection_error_px"] = o.reprojection_error;
+    out["objects"].push_back(std::move(j));
+  }
+  if (objects.empty()) return fail(stage("localize"), 1, "no object of the registry in view (no tag of it detected)");
+  for (const auto& o : objects)
+    if (!o.mesh) return fail(stage("localize"), 2, "object '" + o.name + "': its mesh could not be loaded");
+  stage("localize").status = "ok";
+  stage("localize").reason = std::to_string(objects.size()) + " object(s) from their tags";
+
+  // 3. Select the target: by name, by tag id, or the object nearest a point (world frame).
+  int target = -1;
+  {
+    const YAML::Node t = root["target"];
+    const auto t0 = std::chrono::steady_clock::now();
+    if (!t || !t.IsMap()) return fail(stage("select"), 2, file + ": target: expected {name: N}, {tag: ID} or {nearest: [x, y, z]}");
+    try {
+      if (t["name"]) {
+        const std::string name = t["name"].as<std::string>();
+        for (std::size_t i = 0; i < objects.size(); ++i)
+          if (objects[i].name == name) target = static_cast<int>(i);
+        if (target < 0) return fail(stage("select"), 1, "the target '" + name + "' is not in view");
+      } else if (t["tag"]) {
+        const int id = t["tag"].as<int>();
+        for (std::size_t i = 0; i < objects.size(); ++i)
+          if (std::find(objects[i].tags.begin(), objects[i].tags.end(), id) != objects[i].tags.end()) target = static_cast<int>(i);
+        if (target < 0) return fail(stage("select"), 1, "no object seen by tag " + std::to_string(id));
+      } else if (t["nearest"] && t["nearest"].IsSequence() && t["nearest"].size() == 3) {
+        const Vec3 p(t["nearest"][0].as<double>(), t["nearest"][1].as<double>(), t["nearest"][2].as<double>());
+        if (!p.allFinite()) return fail(stage("select"), 2, file + ": target.nearest: not finite");
+        double best = std::numeric_limits<double>::infinity();
+        for (std::size_t i = 0; i < objects.size(); ++i) {
+          const double dd = ((T_world_camera * objects[i].T_camera_object).translation() - p).norm();
+          if (dd < best) best = dd, target = static_cast<int>(i);
+        }
+      } else {
+        return fail(stage("select"), 2, file + ": target: expected {name: N}, {tag: ID} or {nearest: [x, y, z]}");
+      }
+    } catch (const YAML::Exception& e) {
+      return fail(stage("select"), 2, file + ": target: " + e.what());
+    }
+    stage("select").seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  const LocalizedObject& tgt = objects[static_cast<std::size_t>(target)];
+  const Transform T_world_target = T_world_camera * tgt.T_camera_object;
+  stage("select").status = "ok";
+  stage("select").reason = tgt.name;
+  out["target"] = tgt.name;
+
+  // 4. Plan grasps on the target (object frame), biased by the intent's targets if any.
+  PlannerOptions popt;
+  double budget = 1.0;
+  std::vector<PlannerTarget> targets;
+  try {
+    if (const YAML::Node p = root["plan"]) {
+      if (p["budget"]) budget = p["budget"].as<double>();
+      if (p["max_grasps"]) popt.max_grasps = p["max_grasps"].as<int>();
+      if (p["seed"]) popt.seed = p["seed"].as<std::uint64_t>();
+      if (p["threads"]) popt.threads = p["threads"].as<int>();
+    }
+    if (!(budget > 0 && budget <= 3600)) throw Error(ErrorCode::InvalidArgument, file, "plan.budget: must be in (0, 3600] s");
+    if (const YAML::Node in = root["intent"]; in && in["targets"])
+      for (const auto& t : in["targets"]) targets.push_back({t["variable"].as<std::string>(), t["value"].as<double>(), t["confidence"].as<double>()});
+  } catch (const YAML::Exception& e) {
+    return fail(stage("plan"), 2, file + ": plan or intent: " + e.what());
+  } catch (const Error& e) {
+    return fail(stage("plan"), 2, e.what());
+  }
+  // 4–5. Plan grasps, then rank them by reachability and plan the reach among the table and every
+  // localized object. Most planned grasps come from directions the arm cannot take (under the table,
+  // through a neighbour): when none of a round is reachable, plan another round with the next seed.
+  ReachScene rs;
+  rs.arm = arm;
+  if (table) rs.objects.push_back(*table);
+  for (const auto& o : objects) rs.objects.push_back({o.name, o.mesh, false, Vec3::Zero(), T_world_camera * o.T_camera_object});
+  rs.target = tgt.name;
+  rs.start = arm->home();
+  ReachOptions ropt;
+  int count = 1, rounds = 3;
+  try {
+    if (const YAML::Node r = root["reach"]) {
+      if (r["planner"]) ropt.planner = r["planner"].as<std::string>();
+      if (r["plan_time"]) ropt.plan_time = r["plan_time"].as<double>();
+      if (r["standoff"]) ropt.standoff = r["standoff"].as<double>();
+      if (r["count"]) count = r["count"].as<int>();
+      if (r["rounds"]) rounds = r["rounds"].as<int>();
+    }
+    if (count < 1 || rounds < 1) throw Error(ErrorCode::InvalidArgument, file, "reach.count and reach.rounds must be ≥ 1");
+  } catch (const YAML::Exception& e) {
+    return fail(stage("reach"), 2, file + ": reach: " + e.what());
+  } catch (const Error& e) {
+    return fail(stage("reach"), 2, e.what());
+  }
+  std::vector<PlannedGrasp> grasps;  // every round's, in the order tried
+  std::unique_ptr<GraspPlanner> planner;
+  Ranking ranking;
+  std::optional<CollisionWorld> world;
+  out["tried"] = ojson::array();
+  out["planned"] = ojson::array();
+  int round = 0;
+  for (; round < rounds && ranking.reachable.empty(); ++round) {
+    PlanResult planned;
+    try {
+      stage("plan").seconds += timed([&] {
+        popt.seed = popt.seed + static_cast<std::uint64_t>(round > 0);
+        planner = std::make_unique<GraspPlanner>(arm->hand(), tgt.mesh, popt);
+        planned = planner->plan(targets, TerminationCondition::timeBudget(budget) || TerminationCondition::solutions(popt.max_grasps));
+      });
+    } catch (const Error& e) {
+      return fail(stage("plan"), 2, e.what());
+    }
+    out["planned"].push_back({{"round", round}, {"seed", popt.seed}, {"status", toString(planned.status)}, {"reason", planned.reason},
+                              {"grasps", planned.grasps.size()}, {"steps", planned.steps}});
+    if (planned.grasps.empty()) continue;
+    stage("plan").status = "ok";
+    try {
+      stage("reach").seconds += timed([&] {
+        if (!world) world.emplace(rs.world());
+        std::vector<ReachGoal> goals;
+        for (const auto& g : planned.grasps) goals.push_back({T_world_target * g.T_object_palm, g.pre_grasp, g.posture});
+        ranking = rankByReachability(*world, rs.start, goals, world->objectIndex(rs.target), count, ropt);
+      });
+    } catch (const Error& e) {
+      return fail(stage("reach"), 2, e.what());
+    }
+    const int offset = static_cast<int>(grasps.size());
+    for (auto& g : planned.grasps) grasps.push_back(std::move(g));
+    for (auto* list : {&ranking.reachable, &ranking.failed})
+      for (auto& g : *list) {
+        g.index += offset;
+        out["tried"].push_back({{"grasp", g.index}, {"round", round}, {"status", toString(g.result.status)}, {"reason", g.result.reason}, {"seconds", g.result.seconds}});
+      }
+  }
+  if (grasps.empty()) return fail(stage("plan"), 1, "no form-closure grasp in " + std::to_string(round) + " round(s) of " + std::to_string(budget) + " s");
+  stage("plan").reason = std::to_string(grasps.size()) + " grasps in " + std::to_string(round) + " round(s)";
+  if (ranking.reachable.empty())
+    return fail(stage("reach"), 1, "none of the " + std::to_string(grasps.size()) + " grasps of " + std::to_string(round) +
+                                       " round(s) is reachable; the last: " + (ranking.failed.empty() ? std::string("-") : ranking.failed.back().result.reason));
+  const RankedGrasp& best = ranking.reachable.front();
+  const PlannedGrasp& g = grasps[static_cast<std::size_t>(best.index)];
+  stage("reach").status = "ok";
+  stage("reach").reason = "grasp " + std::to_string(best.index) + " reached: " + best.result.reason;
+  ojson chosen = graspJson(arm->hand(), planner->searchSpace(), g);
+  chosen["index"] = best.index;
+  chosen["T_world_palm"] = poseJson(T_world_target * g.T_object_palm);
+  out["grasp"] = std::move(chosen);
+  std::vector<std::string> names;
+  for (int d = 0; d < arm->tree().numDofs(); ++d) names.push_back(arm->tree().dofName(d));
+  ojson traj = {{"joint_names", names}, {"duration_s", best.result.trajectory.back().t}, {"waypoints", ojson::array()}};
+  for (const auto& w : best.result.trajectory) traj["waypoints"].push_back({{"t", w.t}, {"segment", w.segment}, {"q", vec(w.q)}});
+  out["trajectory"] = std::move(traj);
+  out["status"] = "ok";
+
+  // Pictures and the glTF scene (the arm at the grasp).
+  fs::create_directories(dir, ec);
+  if (!args.no_render) {
+    renderReachPicture(rs, best.result.q_pre_grasp, best.result.q_grasp, (dir / "reach.png").string(), args.size);
+    std::printf("wrote %s\n", (dir / "reach.png").c_str());
+  }
+  saveGltf(sceneWithArm(rs, best.result.q_grasp), dir / "scene.gltf");
+  std::printf("wrote %s\n", (dir / "scene.gltf").c_str());
+  std::printf("run: %s, grasp %d (ε %.3f) reached; localize %.1f ms, plan %.1f ms, reach %.1f ms\n", tgt.name.c_str(), best.index, g.quality.epsilon,
+              1e3 * stage("localize").seconds, 1e3 * stage("plan").seconds, 1e3 * stage("reach").seconds);
+  return finish(0);
+}
+
+}  // namespace eigengrasp::cli

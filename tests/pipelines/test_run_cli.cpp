@@ -1,0 +1,124 @@
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <fstream>
+#include <functional>
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "test_support.hpp"
+
+using namespace eigengrasp;
+namespace fs = std::filesystem;
+
+namespace {
+const fs::path kScene = fs::path(EIGENGRASP_SOURCE_DIR) / "datasets/scenes/tabletop";
+
+nlohmann::json result(const fs::path& dir) {
+  std::ifstream f(dir / "result.json");
+  return nlohmann::json::parse(f);
+}
+
+// The tabletop's run.yaml with some keys replaced, written beside copies of its files.
+fs::path variant(const std::string& name, const std::function<void(YAML::Node&)>& edit) {
+  const fs::path dir = test::tempDir("run_" + name);
+  for (const char* f : {"image.png", "camera.yaml", "tags.yaml"}) fs::copy_file(kScene / f, dir / f, fs::copy_options::overwrite_existing);
+  std::string tags;
+  {
+    std::ifstream in(kScene / "tags.yaml");
+    tags.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const std::string rel = "../../objects/";
+  for (std::size_t p = tags.find(rel); p != std::string::npos; p = tags.find(rel)) tags.replace(p, rel.size(), (fs::path(EIGENGRASP_SOURCE_DIR) / "datasets/objects/").string());
+  std::ofstream(dir / "tags.yaml") << tags;
+  YAML::Node root = YAML::LoadFile((kScene / "run.yaml").string());
+  edit(root);
+  std::ofstream(dir / "run.yaml") << root;
+  return dir / "run.yaml";
+}
+}  // namespace
+
+TEST(RunCli, the_bundled_tabletop_runs_every_stage_to_a_reached_grasp) {
+  cli::RunArgs a;
+  a.scene = (kScene / "run.yaml").string();
+  a.out = test::tempDir("run_ok").string();
+  a.size = 96;
+  ASSERT_EQ(cli::runCommand(a), 0);
+  const auto j = result(a.out);
+  EXPECT_EQ(j["status"], "ok");
+  for (const auto& s : j["stages"]) EXPECT_EQ(s["status"], "ok") << s["name"] << ": " << s["reason"];
+  EXPECT_EQ(j["target"], "mug");
+  // Every object where the ground truth puts it (the scene was rendered from it): ≤ 5 mm, ≤ 2°.
+  const YAML::Node truth = YAML::LoadFile((kScene / "truth.yaml").string());
+  ASSERT_EQ(j["objects"].size(), 2u);
+  for (const auto& o : j["objects"]) {
+    const YAML::Node t = truth["objects"][o["name"].get<std::string>()];
+    ASSERT_TRUE(t) << o["name"];
+    const auto& p = o["T_world_object"];
+    const Vec3 got(p["translation"][0], p["translation"][1], p["translation"][2]);
+    const Vec3 want(t["translation"][0].as<double>(), t["translation"][1].as<double>(), t["translation"][2].as<double>());
+    EXPECT_LT((got - want).norm(), 0.005) << o["name"];
+    const Eigen::Quaterniond qg(p["quaternion_wxyz"][0], p["quaternion_wxyz"][1], p["quaternion_wxyz"][2], p["quaternion_wxyz"][3]);
+    const Eigen::Quaterniond qw(t["quaternion_wxyz"][0].as<double>(), t["quaternion_wxyz"][1].as<double>(), t["quaternion_wxyz"][2].as<double>(),
+                                t["quaternion_wxyz"][3].as<double>());
+    EXPECT_LT(qg.angularDistance(qw) * 180 / M_PI, 2.0) << o["name"];
+  }
+  EXPECT_GT(j["grasp"]["epsilon"].get<double>(), 0.0);
+  EXPECT_EQ(j["trajectory"]["waypoints"].back()["segment"], "close");
+  EXPECT_EQ(j["trajectory"]["joint_names"].size(), j["trajectory"]["waypoints"][0]["q"].size());
+  EXPECT_GT(fs::file_size(fs::path(a.out) / "reach.png"), 1000u);
+  std::ifstream g(fs::path(a.out) / "scene.gltf");
+  const auto gltf = nlohmann::json::parse(g);
+  EXPECT_GT(gltf["nodes"].size(), 10u);  // table, 2 objects, arm and hand links
+}
+
+TEST(RunCli, each_stage_that_fails_says_so_with_its_exit_code) {
+  auto run = [](const fs::path& scene, const std::string& name) {
+    cli::RunArgs a;
+    a.scene = scene.string();
+    a.out = test::tempDir("run_out_" + name).string();
+    a.no_render = true;
+    const int code = cli::runCommand(a);  // before reading its result (argument order is unspecified)
+    return std::make_pair(code, result(a.out));
+  };
+  auto failed = [](const nlohmann::json& j) {
+    for (const auto& s : j["stages"])
+      if (s["status"] != "ok") return s;
+    return nlohmann::json();
+  };
+  {  // a missing file: bad input, at load
+    const auto [code, j] = run(variant("missing", [](YAML::Node& r) { r["image"] = "nothere.png"; }), "missing");
+    EXPECT_EQ(code, 2);
+    EXPECT_EQ(failed(j)["name"], "load");
+    EXPECT_NE(failed(j)["reason"].get<std::string>().find("nothere.png"), std::string::npos) << failed(j)["reason"];
+  }
+  {  // an unknown hand
+    const auto [code, j] = run(variant("hand", [](YAML::Node& r) { r["hand"] = "tentacle"; }), "hand");
+    EXPECT_EQ(code, 2);
+    EXPECT_NE(failed(j)["reason"].get<std::string>().find("no such hand"), std::string::npos);
+  }
+  {  // the target not in view: no grasp possible
+    const auto [code, j] = run(variant("target", [](YAML::Node& r) { r["target"]["name"] = "banana"; }), "target");
+    EXPECT_EQ(code, 1);
+    EXPECT_EQ(failed(j)["name"], "select");
+  }
+  {  // no object in view: the registry knows other tags only
+    const fs::path scene = variant("noview", [](YAML::Node&) {});
+    std::ofstream(scene.parent_path() / "tags.yaml")
+        << "objects:\n  - {name: ghost, mesh: " << (fs::path(EIGENGRASP_SOURCE_DIR) / "datasets/objects/mug/mesh.obj").string()
+        << ", tag_size: 0.05, tags: [{id: 40}]}\n";
+    const auto [code, j] = run(scene, "noview");
+    EXPECT_EQ(code, 1);
+    EXPECT_EQ(failed(j)["name"], "localize");
+  }
+  {  // the arm far from the table (the camera, and so the objects, 3 m away): nothing reachable
+    const auto [code, j] = run(variant("far", [](YAML::Node& r) { r["T_world_camera"]["translation"][0] = r["T_world_camera"]["translation"][0].as<double>() + 3.0; }), "far");
+    EXPECT_EQ(code, 1);
+    EXPECT_EQ(failed(j)["name"], "reach");
+    EXPECT_EQ(j["status"], "no_grasp");
+  }
+  {  // a malformed target
+    const auto [code, j] = run(variant("badtarget", [](YAML::Node& r) { r["target"] = "mug"; }), "badtarget");
+    EXPECT_EQ(code, 2);
+  }
+}
