@@ -162,6 +162,11 @@ int runCommand(const RunArgs& args) {
     stage("localize").seconds = timed([&] {
       TagDetectorOptions dopt;
       dopt.family = registry.family;
+      dopt.max_hamming = 1;  // one frame: hamming-2 tables cost 130 ms to build for tag36h11, more than the detection
+      if (const YAML::Node dn = root["detector"]) {
+        if (dn["max_hamming"]) dopt.max_hamming = dn["max_hamming"].as<int>();
+        if (dn["decimate"]) dopt.quad_decimate = dn["decimate"].as<double>();
+      }
       objects = localizeTags(TagDetector(dopt).detect(image), camera, registry);
     });
   } catch (const Error& e) {
