@@ -32,8 +32,9 @@ std::vector<double> numbers(const YAML::Node& n, std::size_t count, const std::s
   return v;
 }
 
-// {translation: [x, y, z], rpy: [r, p, y]} or {translation, quaternion_wxyz: [w, x, y, z]}; m, rad.
-Transform pose(const YAML::Node& n, const std::string& file, const std::string& key) {
+}  // namespace
+
+Transform yamlPose(const YAML::Node& n, const std::string& file, const std::string& key) {
   if (!n) return Transform::Identity();
   if (!n.IsMap()) throw Error(ErrorCode::ParseError, file, key + ": expected {translation, rpy} or {translation, quaternion_wxyz}");
   const auto t = n["translation"] ? numbers(n["translation"], 3, file, key + ".translation") : std::vector<double>{0, 0, 0};
@@ -50,12 +51,12 @@ Transform pose(const YAML::Node& n, const std::string& file, const std::string& 
   return makeTransform(Vec3(t[0], t[1], t[2]), R);
 }
 
-SceneObject objectFrom(const YAML::Node& n, const fs::path& scene, const std::string& key) {
+SceneObject sceneObjectFromYaml(const YAML::Node& n, const fs::path& scene, const std::string& key) {
   const std::string file = scene.string();
   if (!n.IsMap()) throw Error(ErrorCode::ParseError, file, key + ": expected a map with name, mesh or box, pose");
   SceneObject o;
   o.name = n["name"] && n["name"].IsScalar() ? n["name"].as<std::string>() : key;
-  o.T_base_object = pose(n["pose"], file, key + ".pose");
+  o.T_base_object = yamlPose(n["pose"], file, key + ".pose");
   if (n["box"]) {
     const auto s = numbers(n["box"], 3, file, key + ".box");
     o.box = true;
@@ -74,7 +75,6 @@ SceneObject objectFrom(const YAML::Node& n, const fs::path& scene, const std::st
   }
   return o;
 }
-}  // namespace
 
 ReachScene loadReachScene(const fs::path& path, const std::string& hand_hint) {
   const std::string file = path.string();
@@ -93,16 +93,16 @@ ReachScene loadReachScene(const fs::path& path, const std::string& hand_hint) {
   const fs::path arm_rel = path.parent_path() / arm_ref;
   const fs::path arm_file = fs::is_regular_file(arm_rel, ec) ? arm_rel : resolveArmFile(arm_ref);
   std::optional<Transform> mount;
-  if (root["mount"]) mount = pose(root["mount"], file, "mount");
+  if (root["mount"]) mount = yamlPose(root["mount"], file, "mount");
   s.arm = std::make_shared<const ArmModel>(ArmModel::load(arm_file, hand, mount));
   if (root["table"]) {
-    SceneObject t = objectFrom(root["table"], path, "table");
+    SceneObject t = sceneObjectFromYaml(root["table"], path, "table");
     if (!root["table"]["name"]) t.name = "table";
     s.objects.push_back(std::move(t));
   }
   if (const YAML::Node objs = root["objects"]) {
     if (!objs.IsSequence()) throw Error(ErrorCode::ParseError, file, "objects: expected a list");
-    for (std::size_t i = 0; i < objs.size(); ++i) s.objects.push_back(objectFrom(objs[i], path, "objects[" + std::to_string(i) + "]"));
+    for (std::size_t i = 0; i < objs.size(); ++i) s.objects.push_back(sceneObjectFromYaml(objs[i], path, "objects[" + std::to_string(i) + "]"));
   }
   for (std::size_t a = 0; a < s.objects.size(); ++a)
     for (std::size_t b = a + 1; b < s.objects.size(); ++b)

@@ -1,6 +1,8 @@
 #pragma once
 // Reach scenes (YAML: the arm, its hand, the table and the objects, in the arm's base frame) and planned
 // grasps (JSON from `eigengrasp plan`) read for `eigengrasp reach`. Formats in docs/FORMATS.md.
+#include <yaml-cpp/yaml.h>
+
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -26,6 +28,12 @@ struct SceneObject {
 /// `band` from the plane are ignored. Throws InvalidArgument when fewer than 3 points are on the plane.
 SceneObject tableFromPlane(const Vec3& normal, double d, const std::vector<Vec3>& points, const Transform& T_base_cloud,
                            double band = 0.01, double thickness = 0.02, double margin = 0.0);
+
+/// A pose: {translation: [x, y, z], rpy: [r, p, y]} or {translation, quaternion_wxyz: [w, x, y, z]}; m,
+/// rad; a missing node is the identity. Throws ParseError naming the file and key.
+Transform yamlPose(const YAML::Node& node, const std::string& file, const std::string& key);
+/// {name, mesh: name-or-path | box: [x, y, z], pose} (mesh paths relative to `scene`'s folder).
+SceneObject sceneObjectFromYaml(const YAML::Node& node, const std::filesystem::path& scene, const std::string& key);
 
 struct ReachScene {
   std::shared_ptr<const ArmModel> arm;

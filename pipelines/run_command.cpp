@@ -13,7 +13,6 @@
 #include "eigengrasp/core/data_paths.hpp"
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/gltf.hpp"
-#include "eigengrasp/core/primitives.hpp"
 #include "eigengrasp/perception/objects.hpp"
 #include "eigengrasp/planning/grasp_planner.hpp"
 #include "reach_scene.hpp"
@@ -23,36 +22,6 @@ namespace fs = std::filesystem;
 using ojson = nlohmann::ordered_json;
 
 namespace {
-Transform yamlPose(const YAML::Node& n, const std::string& file, const std::string& key) {
-  if (!n || !n.IsMap()) throw Error(ErrorCode::ParseError, file, key + ": expected {translation, rpy} or {translation, quaternion_wxyz}");
-  auto nums = [&](const char* k, std::size_t count) {
-    std::vector<double> v;
-    const YAML::Node a = n[k];
-    if (!a.IsSequence() || a.size() != count) throw Error(ErrorCode::ParseError, file, key + "." + k + ": expected " + std::to_string(count) + " numbers");
-    for (std::size_t i = 0; i < count; ++i) {
-      try {
-        v.push_back(a[i].as<double>());
-      } catch (const YAML::Exception&) {
-        throw Error(ErrorCode::ParseError, file, key + "." + k + ": not a number");
-      }
-      if (!std::isfinite(v.back())) throw Error(ErrorCode::ParseError, file, key + "." + k + ": not finite");
-    }
-    return v;
-  };
-  const auto t = n["translation"] ? nums("translation", 3) : std::vector<double>{0, 0, 0};
-  Mat3 R = Mat3::Identity();
-  if (n["quaternion_wxyz"]) {
-    const auto q = nums("quaternion_wxyz", 4);
-    const Eigen::Quaterniond quat(q[0], q[1], q[2], q[3]);
-    if (!(quat.norm() > 1e-9)) throw Error(ErrorCode::ParseError, file, key + ".quaternion_wxyz: zero");
-    R = quat.normalized().toRotationMatrix();
-  } else if (n["rpy"]) {
-    const auto r = nums("rpy", 3);
-    R = rotationFromRpy(r[0], r[1], r[2]);
-  }
-  return makeTransform(Vec3(t[0], t[1], t[2]), R);
-}
-
 struct Stage {
   std::string name, status = "not_run", reason;
   double seconds = 0.0;
@@ -134,15 +103,8 @@ int runCommand(const RunArgs& args) {
       const fs::path arm_rel = base / arm_ref;
       arm = std::make_shared<const ArmModel>(ArmModel::load(fs::is_regular_file(arm_rel, ec) ? arm_rel : resolveArmFile(arm_ref), hand_ref));
       if (const YAML::Node t = root["table"]) {
-        SceneObject tb;
-        tb.name = "table";
-        tb.box = true;
-        if (!t["box"] || !t["box"].IsSequence() || t["box"].size() != 3) throw Error(ErrorCode::ParseError, file, "table.box: expected 3 numbers");
-        tb.size = Vec3(t["box"][0].as<double>(), t["box"][1].as<double>(), t["box"][2].as<double>());
-        if (!(tb.size.array() > 0).all()) throw Error(ErrorCode::ParseError, file, "table.box: the extents must be positive");
-        tb.T_base_object = yamlPose(t["pose"], file, "table.pose");
-        tb.mesh = std::make_shared<const Mesh>(makeBox(tb.size));
-        table = tb;
+        table = sceneObjectFromYaml(t, scene_path, "table");
+        if (!t["name"]) table->name = "table";
       }
     });
   } catch (const Error& e) {
