@@ -127,6 +127,17 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--out,-o", run.out, "output folder")->capture_default_str();
   run_cmd->add_flag("--no-render", run.no_render, "no PNG (the glTF scene is still written)");
   run_cmd->add_option("--size", run.size, "render tile size, px")->capture_default_str()->check(CLI::Range(64, 4096));
+  EvalArgs ev;
+  auto* eval_cmd = app.add_subcommand("eval", "The planner over a dataset (objects × hands × σ × seeds): trials.csv (resumable, shardable), an HTML report with plots");
+  eval_cmd->add_option("--dataset", ev.dataset, "dataset YAML (docs/FORMATS.md)");
+  eval_cmd->add_option("--out,-o", ev.out, "output folder (a rerun resumes: finished trials are skipped)")->capture_default_str();
+  eval_cmd->add_option("--shard", ev.shard, "i/n: run the i-th of n deterministic slices (0-based); join them with `eval merge`");
+  eval_cmd->add_option("--workers", ev.workers, "trials in parallel")->capture_default_str()->check(CLI::Range(1, 64));
+  eval_cmd->add_flag("--no-report", ev.no_report, "trials only");
+  auto* merge_cmd = eval_cmd->add_subcommand("merge", "Join shards: eigengrasp eval merge --out DIR [--dataset D] SHARD_DIR...");
+  merge_cmd->add_option("inputs", ev.inputs, "the shards' output folders")->required();
+  merge_cmd->add_option("--out,-o", ev.out, "output folder")->capture_default_str();
+  merge_cmd->add_option("--dataset", ev.dataset, "the dataset (for the renders of the best grasps)");
   MeshInfoArgs mesh;
   auto* mesh_cmd = app.add_subcommand("mesh", "Load a mesh and print what was found (triangles, closed, volume)");
   mesh_cmd->add_option("file", mesh.file, "OBJ, STL, PLY, ... file")->required();
@@ -156,6 +167,11 @@ int main(int argc, char** argv) {
     if (*loc_cmd) return localizeCommand(loc);
     if (*reach_cmd) return reachCommand(reach);
     if (*run_cmd) return runCommand(run);
+    if (*eval_cmd) {
+      ev.merge = static_cast<bool>(*merge_cmd);
+      if (!ev.merge && ev.dataset.empty()) throw eigengrasp::Error(eigengrasp::ErrorCode::InvalidArgument, "eval", "--dataset is required");
+      return evalCommand(ev);
+    }
   } catch (const std::exception& e) {
     std::cerr << "eigengrasp: error: " << e.what() << "\n";
     return 2;

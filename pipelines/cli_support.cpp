@@ -1,6 +1,8 @@
 #include "cli_support.hpp"
 
+#include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 
 #include "eigengrasp/core/error.hpp"
@@ -9,6 +11,28 @@
 #include "eigengrasp/core/renderer.hpp"
 
 namespace eigengrasp::cli {
+
+void writeFile(const std::filesystem::path& p, const std::string& text) {
+  std::ofstream f(p);
+  if (!f) throw Error(ErrorCode::InvalidArgument, p.string(), "cannot write");
+  f << text;
+}
+
+void runGnuplot(const std::filesystem::path& script) {
+  const std::string cmd = "gnuplot '" + script.string() + "' 2>&1";
+  if (std::system(cmd.c_str()) != 0)
+    throw Error(ErrorCode::Internal, "gnuplot", "could not draw " + script.string() + " (is gnuplot-nox installed? scripts/setup.sh installs it)");
+}
+
+void Progress::tick(const std::string& what) {
+  ++done;
+  const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double eta = done > 0 ? el / done * (total - done) : 0.0;
+  std::fprintf(stderr, "\r[%d/%d] %-40s %5.0f s elapsed, ETA %4.0f s ", done, total, what.c_str(), el, eta);
+  if (done == total) std::fprintf(stderr, "\n");
+  std::fflush(stderr);
+}
+
 
 nlohmann::json vec(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
 nlohmann::json vec(const Vec3& v) { return {v.x(), v.y(), v.z()}; }

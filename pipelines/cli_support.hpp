@@ -1,5 +1,7 @@
 #pragma once
 // Pieces the CLI's commands share: JSON of vectors and the picture of a grasp.
+#include <chrono>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -8,6 +10,18 @@
 #include "eigengrasp/planning/grasp_planner.hpp"
 
 namespace eigengrasp::cli {
+
+/// Writes a text file; throws InvalidArgument if it cannot.
+void writeFile(const std::filesystem::path& p, const std::string& text);
+/// Runs gnuplot on a script; throws Internal if it fails.
+void runGnuplot(const std::filesystem::path& script);
+/// A progress line on stderr: done/total, what, elapsed and ETA.
+struct Progress {
+  int total;
+  int done = 0;
+  std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
+  void tick(const std::string& what);
+};
 
 nlohmann::json vec(const Eigen::VectorXd& v);
 nlohmann::json vec(const Vec3& v);

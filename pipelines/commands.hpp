@@ -128,11 +128,22 @@ struct RunArgs {
   int size = 480;
 };
 
+struct EvalArgs {
+  std::string dataset;              ///< dataset YAML (docs/FORMATS.md)
+  std::string out = "eval";
+  std::string shard;                ///< "i/n": this run takes every n-th trial from the i-th (0-based)
+  int workers = 2;                  ///< trials in parallel, one planner chain each
+  bool no_report = false;
+  bool merge = false;               ///< join the shards' trials.csv in `inputs` into `out`
+  std::vector<std::string> inputs;
+};
+
 int handInfo(const HandInfoArgs& args);
 int localizeCommand(const LocalizeArgs& args);
 int localizeCloudCommand(const LocalizeArgs& args);
 int reachCommand(const ReachArgs& args);
 int runCommand(const RunArgs& args);
+int evalCommand(const EvalArgs& args);
 int experimentCommand(const ExperimentArgs& args);
 int onlineCommand(const OnlineArgs& args);
 int planCommand(const PlanArgs& args);

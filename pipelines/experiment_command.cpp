@@ -78,32 +78,6 @@ std::string fmt(double v, int digits = 4) {
   return s.str();
 }
 
-void writeFile(const fs::path& p, const std::string& text) {
-  std::ofstream f(p);
-  if (!f) throw Error(ErrorCode::InvalidArgument, p.string(), "cannot write");
-  f << text;
-}
-
-void runGnuplot(const fs::path& script) {
-  const std::string cmd = "gnuplot '" + script.string() + "' 2>&1";
-  if (std::system(cmd.c_str()) != 0)
-    throw Error(ErrorCode::Internal, "gnuplot", "could not draw " + script.string() + " (is gnuplot-nox installed? scripts/setup.sh installs it)");
-}
-
-struct Progress {
-  int total;
-  int done = 0;
-  std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
-  void tick(const std::string& what) {
-    ++done;
-    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const double eta = done > 0 ? el / done * (total - done) : 0.0;
-    std::fprintf(stderr, "\r[%d/%d] %-40s %5.0f s elapsed, ETA %4.0f s ", done, total, what.c_str(), el, eta);
-    if (done == total) std::fprintf(stderr, "\n");
-    std::fflush(stderr);
-  }
-};
-
 }  // namespace
 
 int experimentCommand(const ExperimentArgs& args) {

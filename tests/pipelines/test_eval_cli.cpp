@@ -1,0 +1,75 @@
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <set>
+
+#include "commands.hpp"
+#include "eigengrasp/core/error.hpp"
+#include "test_support.hpp"
+
+using namespace eigengrasp;
+namespace fs = std::filesystem;
+
+namespace {
+std::vector<std::string> trialIds(const fs::path& csv) {
+  std::vector<std::string> ids;
+  std::ifstream f(csv);
+  std::string line;
+  std::getline(f, line);
+  EXPECT_EQ(line.substr(0, 6), "trial,");
+  while (std::getline(f, line))
+    if (!line.empty()) ids.push_back(line.substr(0, line.find(',')));
+  return ids;
+}
+}  // namespace
+
+TEST(EvalCli, trials_are_resumed_split_into_shards_and_merged_into_one_report) {
+  const fs::path dir = test::tempDir("eval");
+  std::ofstream(dir / "d.yaml") << "objects: [soup_can]\nhands: [human20]\nsigmas: [none, 0.9]\nbudget: 1.0\nseeds: 3\n";
+  cli::EvalArgs a;
+  a.dataset = (dir / "d.yaml").string();
+  a.out = (dir / "all").string();
+  ASSERT_EQ(cli::evalCommand(a), 0);
+  const auto all = trialIds(dir / "all/trials.csv");
+  ASSERT_EQ(all.size(), 6u);  // 1 object × 1 hand × 2 σ × 3 seeds
+  EXPECT_EQ(std::set<std::string>(all.begin(), all.end()).size(), 6u);
+  EXPECT_TRUE(fs::exists(dir / "all/index.html"));
+  EXPECT_TRUE(fs::exists(dir / "all/success.png"));
+  EXPECT_TRUE(fs::exists(dir / "all/img/human20_soup_can.png"));
+  // A rerun resumes: nothing is run twice.
+  ASSERT_EQ(cli::evalCommand(a), 0);
+  EXPECT_EQ(trialIds(dir / "all/trials.csv").size(), 6u);
+  // Two shards take disjoint slices that together are the whole; merge joins them.
+  cli::EvalArgs s0 = a, s1 = a;
+  s0.out = (dir / "s0").string(), s0.shard = "0/2", s0.no_report = true;
+  s1.out = (dir / "s1").string(), s1.shard = "1/2", s1.no_report = true;
+  ASSERT_EQ(cli::evalCommand(s0), 0);
+  ASSERT_EQ(cli::evalCommand(s1), 0);
+  const auto a0 = trialIds(dir / "s0/trials.csv"), a1 = trialIds(dir / "s1/trials.csv");
+  EXPECT_EQ(a0.size(), 3u);
+  EXPECT_EQ(a1.size(), 3u);
+  std::set<std::string> both(a0.begin(), a0.end());
+  both.insert(a1.begin(), a1.end());
+  EXPECT_EQ(both, std::set<std::string>(all.begin(), all.end()));
+  cli::EvalArgs m;
+  m.merge = true;
+  m.out = (dir / "merged").string();
+  m.dataset = a.dataset;
+  m.inputs = {s0.out, s1.out, s0.out};  // a shard given twice counts once
+  ASSERT_EQ(cli::evalCommand(m), 0);
+  EXPECT_EQ(trialIds(dir / "merged/trials.csv").size(), 6u);
+  EXPECT_TRUE(fs::exists(dir / "merged/index.html"));
+  // Bad input.
+  cli::EvalArgs bad = a;
+  bad.shard = "2/2";
+  EXPECT_THROW(cli::evalCommand(bad), Error);
+  std::ofstream(dir / "bad.yaml") << "objects: [soup_can]\nsigmas: [1.5]\n";
+  bad = a;
+  bad.dataset = (dir / "bad.yaml").string();
+  EXPECT_THROW(cli::evalCommand(bad), Error);
+  std::ofstream(dir / "none.yaml") << "hands: [human20]\n";
+  bad.dataset = (dir / "none.yaml").string();
+  EXPECT_THROW(cli::evalCommand(bad), Error);
+  bad.dataset = (dir / "missing.yaml").string();
+  EXPECT_THROW(cli::evalCommand(bad), Error);
+}
