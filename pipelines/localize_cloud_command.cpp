@@ -1,6 +1,8 @@
 // eigengrasp localize --cloud: tabletop segmentation, registration of known models (--models), convex
 // hulls of the rest (--unknown-as-hull).
+#include <algorithm>
 #include <chrono>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -8,6 +10,7 @@
 
 #include "cli_support.hpp"
 #include "commands.hpp"
+#include "localize_cloud.hpp"
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/mesh_io.hpp"
 #include "eigengrasp/perception/point_cloud.hpp"
@@ -17,12 +20,6 @@ using json = nlohmann::ordered_json;
 namespace fs = std::filesystem;
 
 namespace {
-struct Model {
-  std::string name;
-  fs::path file;
-  PointCloud cloud;
-  double diagonal = 0.0;  // of its bounding box, m
-};
 double diagonal(const PointCloud& pc) {
   Vec3 lo = Vec3::Constant(1e9), hi = Vec3::Constant(-1e9);
   for (const auto& p : pc.points) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
@@ -30,48 +27,48 @@ double diagonal(const PointCloud& pc) {
 }
 }  // namespace
 
-int localizeCloudCommand(const LocalizeArgs& args) {
-  if (!args.camera_pose.empty()) cameraPoseFrom(args.camera_pose);  // bad input before any work
-  const auto t0 = std::chrono::steady_clock::now();
-  const PointCloud cloud = loadPointCloud(args.cloud);
-  std::vector<Model> models;
-  if (!args.models.empty()) {
-    if (!fs::is_directory(args.models)) throw Error(ErrorCode::FileNotFound, args.models, "no such models folder");
-    for (const auto& e : fs::directory_iterator(args.models)) {
-      const std::string ext = e.path().extension().string();
-      if (ext == ".pcd" || ext == ".ply") models.push_back({e.path().stem().string(), e.path(), loadPointCloud(e.path())});
-      else if (ext == ".obj" || ext == ".stl") models.push_back({e.path().stem().string(), e.path(), sampleSurface(loadMesh(e.path()).mesh, 0.003)});
+std::vector<CloudModel> loadCloudModels(const std::string& folder) {
+  std::vector<CloudModel> models;
+  if (folder.empty()) return models;
+  if (!fs::is_directory(folder)) throw Error(ErrorCode::FileNotFound, folder, "no such models folder");
+  for (const auto& e : fs::directory_iterator(folder)) {
+    std::string ext = e.path().extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    CloudModel m{e.path().stem().string(), e.path(), {}, nullptr, 0.0};
+    if (ext == ".pcd" || ext == ".ply") {
+      m.cloud = loadPointCloud(e.path());
+      m.mesh = std::make_shared<const Mesh>(convexHullMesh(m.cloud.points));  // a cloud model's hull, its frame
+    } else if (ext == ".obj" || ext == ".stl") {
+      m.mesh = std::make_shared<const Mesh>(loadMesh(e.path()).mesh);
+      m.cloud = sampleSurface(*m.mesh, 0.003);
+    } else {
+      continue;
     }
-    std::sort(models.begin(), models.end(), [](const Model& a, const Model& b) { return a.name < b.name; });
-    for (auto& m : models) m.diagonal = diagonal(m.cloud);
-    if (models.empty()) throw Error(ErrorCode::InvalidArgument, args.models, "no model (PCD, PLY, OBJ, STL) in the folder");
+    m.diagonal = diagonal(m.cloud);
+    models.push_back(std::move(m));
   }
-  TabletopOptions seg_options;
-  seg_options.voxel = args.voxel;
-  seg_options.cluster_tolerance = args.cluster_tolerance;
-  if (args.euclidean) seg_options.concave_tolerance = M_PI, seg_options.support_gap = 0.0;
-  const TabletopResult seg = segmentTabletop(cloud, seg_options);
-  const double seg_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  json out;
-  out["format"] = "eigengrasp.localize/1";
-  out["frame"] = "the cloud's (a Kinect's: camera, metres, x right, y down, z forward)";
-  out["source"] = {{"cloud", args.cloud}, {"points", cloud.points.size()}};
-  out["segmentation"] = {{"status", toString(seg.status)}, {"reason", seg.reason}, {"seconds", seg_s}, {"sampled_points", seg.sample.size()}};
-  out["plane"] = {{"normal", {seg.plane.normal.x(), seg.plane.normal.y(), seg.plane.normal.z()}}, {"d", seg.plane.d}, {"inliers", seg.plane_inliers}};
-  out["clusters"] = json::array();
-  out["objects"] = json::array();
-  int found = 0;
-  for (std::size_t k = 0; k < seg.clusters.size(); ++k) {
+  std::sort(models.begin(), models.end(), [](const CloudModel& a, const CloudModel& b) { return a.name < b.name; });
+  if (models.empty()) throw Error(ErrorCode::InvalidArgument, folder, "no model (PCD, PLY, OBJ, STL) in the folder");
+  return models;
+}
+
+CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel>& models, bool unknown_as_hull, const TabletopOptions& options) {
+  CloudObjects r;
+  r.clusters = nlohmann::ordered_json::array();
+  const auto t0 = std::chrono::steady_clock::now();
+  r.seg = segmentTabletop(cloud, options);
+  r.segmentation_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  for (std::size_t k = 0; k < r.seg.clusters.size(); ++k) {
     PointCloud part;
-    for (int i : seg.clusters[k]) part.points.push_back(cloud.points[static_cast<std::size_t>(i)]);
+    for (int i : r.seg.clusters[k]) part.points.push_back(cloud.points[static_cast<std::size_t>(i)]);
     Vec3 c = Vec3::Zero();
     for (const auto& p : part.points) c += p;
     c /= static_cast<double>(part.points.size());
-    json cj{{"index", k}, {"points", part.points.size()}, {"centroid", {c.x(), c.y(), c.z()}}};
+    nlohmann::ordered_json cj{{"index", k}, {"points", part.points.size()}, {"centroid", {c.x(), c.y(), c.z()}}};
     // Known models first: the best accepted fit.
     RegistrationResult best;
-    const Model* best_model = nullptr;
-    json tried = json::array();
+    const CloudModel* best_model = nullptr;
+    nlohmann::ordered_json tried = nlohmann::ordered_json::array();
     const double part_diagonal = diagonal(part);
     for (const auto& m : models) {
       // A cluster far smaller or larger than the model is not it (a view shows at least a third of it).
@@ -80,29 +77,69 @@ int localizeCloudCommand(const LocalizeArgs& args) {
         tried.push_back({{"model", m.name}, {"ok", false}, {"reason", "size does not match (cluster / model extent " + std::to_string(ratio) + ")"}});
         continue;
       }
-      const RegistrationResult r = registerModel(m.cloud, part);
-      tried.push_back({{"model", m.name}, {"ok", r.ok}, {"fitness", r.fitness}, {"coverage", r.coverage}, {"inlier_rmse_m", r.inlier_rmse}, {"seconds", r.seconds}, {"reason", r.reason}});
-      if (r.ok && (!best_model || r.fitness > best.fitness)) best = r, best_model = &m;
+      const RegistrationResult reg = registerModel(m.cloud, part);
+      tried.push_back({{"model", m.name}, {"ok", reg.ok}, {"fitness", reg.fitness}, {"coverage", reg.coverage}, {"inlier_rmse_m", reg.inlier_rmse}, {"seconds", reg.seconds}, {"reason", reg.reason}});
+      if (reg.ok && (!best_model || reg.fitness > best.fitness)) best = reg, best_model = &m;
     }
     if (!models.empty()) cj["registration"] = tried;
+    LocalizedObject o;
+    o.cluster = static_cast<int>(k);
     if (best_model) {
-      out["objects"].push_back({{"id", best_model->name}, {"name", best_model->name}, {"mesh", best_model->file.string()}, {"source", "registration"},
-                                {"reconstructed", false}, {"cluster", k}, {"T_camera_object", poseJson(best.T_scene_model)},
-                                {"fitness", best.fitness}, {"inlier_rmse_m", best.inlier_rmse}});
-      ++found;
-    } else if (args.unknown_as_hull) {
-      // Reconstructed: the cluster's convex hull, in a frame at its centroid, written beside the JSON.
+      o.id = o.name = best_model->name;
+      o.mesh = best_model->mesh;
+      o.mesh_path = best_model->file;
+      o.T_camera_object = best.T_scene_model;
+      o.source = "registration";
+      o.fitness = best.fitness;
+      o.inlier_rmse = best.inlier_rmse;
+      r.objects.push_back(std::move(o));
+    } else if (unknown_as_hull) {
+      // Reconstructed: the cluster's convex hull, in a frame at its centroid.
       std::vector<Vec3> local;
       for (const auto& p : part.points) local.push_back(p - c);
-      const Mesh hull = convexHullMesh(local);
-      const fs::path mesh_path = (args.out.empty() ? fs::path("cluster") : fs::path(args.out).replace_extension("")).string() + "_cluster" + std::to_string(k) + ".ply";
-      saveMesh(hull, mesh_path);
-      out["objects"].push_back({{"id", "cluster_" + std::to_string(k)}, {"name", "unknown"}, {"mesh", mesh_path.string()}, {"source", "reconstructed"},
-                                {"reconstructed", true}, {"cluster", k}, {"T_camera_object", poseJson(makeTransform(c, Mat3::Identity()))},
-                                {"hull_volume_m3", hull.volume()}});
-      ++found;
+      o.id = "cluster_" + std::to_string(k);
+      o.name = "unknown";
+      o.mesh = std::make_shared<const Mesh>(convexHullMesh(local));
+      o.T_camera_object = makeTransform(c, Mat3::Identity());
+      o.source = "reconstructed";
+      o.reconstructed = true;
+      r.objects.push_back(std::move(o));
     }
-    out["clusters"].push_back(cj);
+    r.clusters.push_back(cj);
+  }
+  return r;
+}
+
+int localizeCloudCommand(const LocalizeArgs& args) {
+  if (!args.camera_pose.empty()) cameraPoseFrom(args.camera_pose);  // bad input before any work
+  const auto t0 = std::chrono::steady_clock::now();
+  const PointCloud cloud = loadPointCloud(args.cloud);
+  const std::vector<CloudModel> models = loadCloudModels(args.models);
+  TabletopOptions seg_options;
+  seg_options.voxel = args.voxel;
+  seg_options.cluster_tolerance = args.cluster_tolerance;
+  if (args.euclidean) seg_options.concave_tolerance = M_PI, seg_options.support_gap = 0.0;
+  const CloudObjects found_objects = localizeCloud(cloud, models, args.unknown_as_hull, seg_options);
+  json out;
+  out["format"] = "eigengrasp.localize/1";
+  out["frame"] = "the cloud's (a Kinect's: camera, metres, x right, y down, z forward)";
+  const TabletopResult& seg = found_objects.seg;
+  out["source"] = {{"cloud", args.cloud}, {"points", cloud.points.size()}};
+  out["segmentation"] = {{"status", toString(seg.status)}, {"reason", seg.reason}, {"seconds", found_objects.segmentation_seconds}, {"sampled_points", seg.sample.size()}};
+  out["plane"] = {{"normal", {seg.plane.normal.x(), seg.plane.normal.y(), seg.plane.normal.z()}}, {"d", seg.plane.d}, {"inliers", seg.plane_inliers}};
+  out["clusters"] = found_objects.clusters;
+  out["objects"] = json::array();
+  const int found = static_cast<int>(found_objects.objects.size());
+  for (const auto& o : found_objects.objects) {
+    if (!o.reconstructed) {
+      out["objects"].push_back({{"id", o.id}, {"name", o.name}, {"mesh", o.mesh_path.string()}, {"source", o.source}, {"reconstructed", false}, {"cluster", o.cluster},
+                                {"T_camera_object", poseJson(o.T_camera_object)}, {"fitness", o.fitness}, {"inlier_rmse_m", o.inlier_rmse}});
+    } else {
+      const fs::path mesh_path = (args.out.empty() ? fs::path("cluster") : fs::path(args.out).replace_extension("")).string() + "_cluster" + std::to_string(o.cluster) + ".ply";
+      saveMesh(*o.mesh, mesh_path);
+      out["objects"].push_back({{"id", o.id}, {"name", o.name}, {"mesh", mesh_path.string()}, {"source", o.source}, {"reconstructed", true}, {"cluster", o.cluster},
+                                {"T_camera_object", poseJson(o.T_camera_object)}, {"hull_volume_m3", o.mesh->volume()}});
+    }
   }
   out["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   out["status"] = found > 0 ? "found" : (seg.status == TabletopResult::Status::NoPlane ? "no_plane" : "no_object");

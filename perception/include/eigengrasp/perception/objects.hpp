@@ -28,6 +28,7 @@ struct LocalizedObject {
   double fitness = std::nan("");             ///< registration: share of model points with a scene point within the inlier distance
   double inlier_rmse = std::nan("");         ///< registration: m
   std::vector<int> tags;                     ///< the tag ids it was seen by
+  int cluster = -1;                          ///< the segmentation cluster it came from (point clouds)
 };
 
 /// Known objects by tag: each has a mesh, a tag size and the pose of each of its tags on it.
