@@ -209,7 +209,10 @@ Image hstack(const std::vector<Image>& tiles) {
 }  // namespace
 
 void renderReachPicture(const ReachScene& s, const Eigen::VectorXd& q_pre, const Eigen::VectorXd& q_grasp, const std::string& path, int size) {
-  const Vec3 target = s.targetObject().T_base_object.translation();
+  // The target's middle (a registered cloud model's frame may be far from its points).
+  const SceneObject& to = s.targetObject();
+  const Bounds tb = to.mesh->bounds();
+  const Vec3 target = to.T_base_object * (0.5 * (tb.min + tb.max));
   // From in front of the arm (it faces +x of its base), a little to the side and above.
   Camera wide;
   wide.target = 0.5 * target + Vec3(0, 0, 0.3);

@@ -15,6 +15,7 @@
 #include "eigengrasp/core/gltf.hpp"
 #include "eigengrasp/perception/objects.hpp"
 #include "eigengrasp/planning/grasp_planner.hpp"
+#include "localize_cloud.hpp"
 #include "reach_scene.hpp"
 
 namespace eigengrasp::cli {
@@ -80,6 +81,9 @@ int runCommand(const RunArgs& args) {
   std::optional<SceneObject> table;
   TagRegistry registry;
   GrayImage image;
+  PointCloud cloud;                 // the other form: a point cloud and known models
+  std::vector<CloudModel> models;
+  bool use_cloud = false;
   try {
     stage("load").seconds = timed([&] {
       if (!fs::is_regular_file(scene_path, ec)) throw Error(ErrorCode::FileNotFound, file, "no such scene file");
@@ -93,11 +97,17 @@ int runCommand(const RunArgs& args) {
         if (!root[key] || !root[key].IsScalar()) throw Error(ErrorCode::ParseError, file, std::string(key) + ": missing (a path)");
         return base / root[key].as<std::string>();
       };
-      camera = loadCamera(path("camera"));
       T_world_camera = yamlPose(root["T_world_camera"], file, "T_world_camera");
-      if (!root["image"]) throw Error(ErrorCode::ParseError, file, "image: missing (the picture with the tags; point clouds are not read by run yet)");
-      image = loadGrayImage(path("image"));
-      registry = TagRegistry::load(path("registry"));
+      use_cloud = static_cast<bool>(root["cloud"]);
+      if (use_cloud) {
+        cloud = loadPointCloud(path("cloud"));
+        if (root["models"]) models = loadCloudModels(path("models").string());
+      } else {
+        if (!root["image"]) throw Error(ErrorCode::ParseError, file, "image: missing (the picture with the tags), or cloud: a point cloud");
+        camera = loadCamera(path("camera"));
+        image = loadGrayImage(path("image"));
+        registry = TagRegistry::load(path("registry"));
+      }
       const std::string arm_ref = root["arm"] && root["arm"].IsScalar() ? root["arm"].as<std::string>() : "panda";
       const std::string hand_ref = root["hand"] && root["hand"].IsScalar() ? root["hand"].as<std::string>() : "";
       const fs::path arm_rel = base / arm_ref;
@@ -118,10 +128,27 @@ int runCommand(const RunArgs& args) {
   out["hand"] = arm->hand().name();
   out["T_world_camera"] = poseJson(T_world_camera);
 
-  // 2. Localize: the registry's objects seen by their tags, in the world.
+  // 2. Localize: the registry's objects seen by their tags, or the cloud's clusters registered to the
+  // known models (the rest as convex hulls), in the world. A cloud without a table in the scene file
+  // gives the table as a box under its segmented plane.
   std::vector<LocalizedObject> objects;
   try {
     stage("localize").seconds = timed([&] {
+      if (use_cloud) {
+        const bool hulls = !root["unknown_as_hull"] || root["unknown_as_hull"].as<bool>();
+        CloudObjects found = localizeCloud(cloud, models, hulls);
+        if (found.seg.status == TabletopResult::Status::NoPlane) throw Error(ErrorCode::InvalidArgument, "localize", "no table: " + found.seg.reason);
+        objects = std::move(found.objects);
+        for (std::size_t i = 0; i < objects.size(); ++i)
+          if (objects[i].reconstructed) objects[i].name = "unknown_" + std::to_string(objects[i].cluster);
+        if (!table) {
+          std::vector<Vec3> pts;
+          for (int i : found.seg.sample) pts.push_back(cloud.points[static_cast<std::size_t>(i)]);
+          table = tableFromPlane(found.seg.plane.normal, found.seg.plane.d, pts, T_world_camera);
+          out["table"] = {{"from", "the segmented plane"}, {"size", {table->size.x(), table->size.y(), table->size.z()}}, {"T_world_table", poseJson(table->T_base_object)}};
+        }
+        return;
+      }
       TagDetectorOptions dopt;
       dopt.family = registry.family;
       dopt.max_hamming = 1;  // one frame: hamming-2 tables cost 130 ms to build for tag36h11, more than the detection
@@ -132,7 +159,10 @@ int runCommand(const RunArgs& args) {
       objects = localizeTags(TagDetector(dopt).detect(image), camera, registry);
     });
   } catch (const Error& e) {
+    if (std::string(e.what()).find("no table") != std::string::npos) return fail(stage("localize"), 1, e.what());
     return fail(stage("localize"), 2, e.what());
+  } catch (const YAML::Exception& e) {
+    return fail(stage("localize"), 2, file + ": " + e.what());
   }
   out["objects"] = ojson::array();
   for (const auto& o : objects) {
@@ -141,11 +171,12 @@ int runCommand(const RunArgs& args) {
     if (!std::isnan(o.reprojection_error)) j["reprojection_error_px"] = o.reprojection_error;
     out["objects"].push_back(std::move(j));
   }
-  if (objects.empty()) return fail(stage("localize"), 1, "no object of the registry in view (no tag of it detected)");
+  if (objects.empty())
+    return fail(stage("localize"), 1, use_cloud ? "no object on the table (no cluster, or none registered)" : "no object of the registry in view (no tag of it detected)");
   for (const auto& o : objects)
     if (!o.mesh) return fail(stage("localize"), 2, "object '" + o.name + "': its mesh could not be loaded");
   stage("localize").status = "ok";
-  stage("localize").reason = std::to_string(objects.size()) + " object(s) from their tags";
+  stage("localize").reason = std::to_string(objects.size()) + (use_cloud ? " object(s) from the cloud" : " object(s) from their tags");
 
   // 3. Select the target: by name, by tag id, or the object nearest a point (world frame).
   int target = -1;
@@ -169,7 +200,8 @@ int runCommand(const RunArgs& args) {
         if (!p.allFinite()) return fail(stage("select"), 2, file + ": target.nearest: not finite");
         double best = std::numeric_limits<double>::infinity();
         for (std::size_t i = 0; i < objects.size(); ++i) {
-          const double dd = ((T_world_camera * objects[i].T_camera_object).translation() - p).norm();
+          const Bounds b = objects[i].mesh->bounds();  // its middle: a model's frame may be far from its points
+          const double dd = (T_world_camera * objects[i].T_camera_object * (0.5 * (b.min + b.max)) - p).norm();
           if (dd < best) best = dd, target = static_cast<int>(i);
         }
       } else {

@@ -122,3 +122,27 @@ TEST(RunCli, each_stage_that_fails_says_so_with_its_exit_code) {
     EXPECT_EQ(code, 2);
   }
 }
+
+TEST(RunCli, the_kinect_scene_registers_the_milk_and_reaches_it_over_the_segmented_table) {
+  cli::RunArgs a;
+  a.scene = (fs::path(EIGENGRASP_SOURCE_DIR) / "datasets/scenes/kinect_milk/run.yaml").string();
+  a.out = test::tempDir("run_kinect").string();
+  a.no_render = true;
+  ASSERT_EQ(cli::runCommand(a), 0);
+  const auto j = result(a.out);
+  for (const auto& s : j["stages"]) EXPECT_EQ(s["status"], "ok") << s["name"] << ": " << s["reason"];
+  EXPECT_EQ(j["target"], "milk");
+  EXPECT_TRUE(j.contains("table"));  // from the plane
+  bool milk = false;
+  for (const auto& o : j["objects"]) {
+    if (o["name"] != "milk") continue;
+    milk = true;
+    EXPECT_EQ(o["source"], "registration");
+    // The model was cut from this very frame: its true pose in the camera frame is the identity.
+    const auto& p = o["T_camera_object"];
+    EXPECT_LT(Vec3(p["translation"][0], p["translation"][1], p["translation"][2]).norm(), 0.005);
+    EXPECT_GT(std::abs(p["quaternion_wxyz"][0].get<double>()), std::cos(1.5 * M_PI / 180));  // within 3°
+  }
+  EXPECT_TRUE(milk);
+  EXPECT_GE(j["objects"].size(), 3u);  // the milk and the other clusters as hulls (obstacles)
+}
