@@ -18,6 +18,7 @@
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/mesh_io.hpp"
 #include "eigengrasp/planning/grasp_planner.hpp"
+#include "reach_scene.hpp"
 
 namespace eigengrasp::cli {
 namespace fs = std::filesystem;
@@ -35,13 +36,7 @@ struct Dataset {
 Dataset loadDataset(const fs::path& path) {
   const std::string file = path.string();
   std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) throw Error(ErrorCode::FileNotFound, file, "no such dataset file");
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file);
-  } catch (const YAML::Exception& e) {
-    throw Error(ErrorCode::ParseError, file, std::string("malformed YAML: ") + e.what());
-  }
+  YAML::Node root = loadYamlFile(path, "dataset");
   Dataset d;
   try {
     if (const YAML::Node ycb = root["ycb"]) {  // every <dir>/<name>/google_16k/textured.obj

@@ -34,6 +34,16 @@ std::vector<double> numbers(const YAML::Node& n, std::size_t count, const std::s
 
 }  // namespace
 
+YAML::Node loadYamlFile(const fs::path& path, const std::string& what) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) throw Error(ErrorCode::FileNotFound, path.string(), "no such " + what + " file");
+  try {
+    return YAML::LoadFile(path.string());
+  } catch (const YAML::Exception& e) {
+    throw Error(ErrorCode::ParseError, path.string(), std::string("malformed YAML: ") + e.what());
+  }
+}
+
 Transform yamlPose(const YAML::Node& n, const std::string& file, const std::string& key) {
   if (!n) return Transform::Identity();
   if (!n.IsMap()) throw Error(ErrorCode::ParseError, file, key + ": expected {translation, rpy} or {translation, quaternion_wxyz}");
@@ -79,13 +89,7 @@ SceneObject sceneObjectFromYaml(const YAML::Node& n, const fs::path& scene, cons
 ReachScene loadReachScene(const fs::path& path, const std::string& hand_hint) {
   const std::string file = path.string();
   std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) throw Error(ErrorCode::FileNotFound, file, "no such scene file");
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file);
-  } catch (const YAML::Exception& e) {
-    throw Error(ErrorCode::ParseError, file, std::string("malformed YAML: ") + e.what());
-  }
+  YAML::Node root = loadYamlFile(path, "scene");
   if (!root.IsMap()) throw Error(ErrorCode::ParseError, file, "expected a map (arm, hand, table, objects, target)");
   ReachScene s;
   const std::string arm_ref = root["arm"] && root["arm"].IsScalar() ? root["arm"].as<std::string>() : "panda";

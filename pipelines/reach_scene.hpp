@@ -29,6 +29,8 @@ struct SceneObject {
 SceneObject tableFromPlane(const Vec3& normal, double d, const std::vector<Vec3>& points, const Transform& T_base_cloud,
                            double band = 0.01, double thickness = 0.02, double margin = 0.0);
 
+/// A YAML file; throws FileNotFound ("no such <what> file") or ParseError naming the file.
+YAML::Node loadYamlFile(const std::filesystem::path& path, const std::string& what);
 /// A pose: {translation: [x, y, z], rpy: [r, p, y]} or {translation, quaternion_wxyz: [w, x, y, z]}; m,
 /// rad; a missing node is the identity. Throws ParseError naming the file and key.
 Transform yamlPose(const YAML::Node& node, const std::string& file, const std::string& key);

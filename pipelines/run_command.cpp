@@ -86,12 +86,7 @@ int runCommand(const RunArgs& args) {
   bool use_cloud = false;
   try {
     stage("load").seconds = timed([&] {
-      if (!fs::is_regular_file(scene_path, ec)) throw Error(ErrorCode::FileNotFound, file, "no such scene file");
-      try {
-        root = YAML::LoadFile(file);
-      } catch (const YAML::Exception& e) {
-        throw Error(ErrorCode::ParseError, file, std::string("malformed YAML: ") + e.what());
-      }
+      root = loadYamlFile(scene_path, "scene");
       const fs::path base = scene_path.parent_path();
       auto path = [&](const char* key) {
         if (!root[key] || !root[key].IsScalar()) throw Error(ErrorCode::ParseError, file, std::string(key) + ": missing (a path)");
