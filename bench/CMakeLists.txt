@@ -30,3 +30,8 @@ target_compile_definitions(mosd_segmentation PRIVATE EIGENGRASP_SHARED_DATA="${P
 # IK and reach time distributions, and reach success on reachable goals (docs/PERFORMANCE.md).
 add_executable(reach_stats reach_stats.cpp)
 target_link_libraries(reach_stats PRIVATE eigengrasp::eigengrasp eigengrasp_warnings)
+
+# End-to-end run times on the bundled scenes (docs/PERFORMANCE.md).
+add_executable(run_stats run_stats.cpp)
+target_link_libraries(run_stats PRIVATE eigengrasp_cli eigengrasp_warnings)
+target_compile_definitions(run_stats PRIVATE EIGENGRASP_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")

@@ -1,0 +1,46 @@
+// End-to-end `eigengrasp run` timings (a pipeline benchmark): the bundled scenes run N times in this
+// process, the median of each stage's time from result.json, and of the whole run.
+//
+// Run: build/bench/run_stats [runs] [scene.yaml ...]   (default 5 runs of datasets/scenes/tabletop and kinect_milk)
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+
+namespace fs = std::filesystem;
+
+int main(int argc, char** argv) {
+  int runs = argc > 1 ? std::atoi(argv[1]) : 5;
+  if (runs < 1) return 2;
+  std::vector<std::string> scenes(argv + std::min(argc, 2), argv + argc);
+  if (scenes.empty())
+    for (const char* s : {"tabletop", "kinect_milk"}) scenes.push_back(std::string(EIGENGRASP_DATASETS_DIR) + "/scenes/" + s + "/run.yaml");
+  const fs::path out = fs::temp_directory_path() / "eigengrasp_run_stats";
+  for (const auto& scene : scenes) {
+    std::map<std::string, std::vector<double>> t;
+    int ok = 0;
+    for (int r = 0; r < runs; ++r) {
+      eigengrasp::cli::RunArgs a;
+      a.scene = scene;
+      a.out = out.string();
+      a.no_render = true;
+      ok += eigengrasp::cli::runCommand(a) == 0;
+      std::ifstream f(out / "result.json");
+      const auto j = nlohmann::json::parse(f);
+      for (const auto& s : j["stages"]) t[s["name"]].push_back(1e3 * s["seconds"].get<double>());
+      t["all"].push_back(1e3 * j["seconds"].get<double>());
+    }
+    std::printf("%s: %d/%d reached; median ms:", scene.c_str(), ok, runs);
+    for (const char* k : {"load", "localize", "select", "plan", "reach", "all"}) {
+      auto v = t[k];
+      std::sort(v.begin(), v.end());
+      std::printf(" %s %.0f", k, v.empty() ? 0.0 : v[v.size() / 2]);
+    }
+    std::printf("\n");
+  }
+  return 0;
+}
