@@ -2,10 +2,12 @@
 // objects, with no target and with targets at σ ∈ {0.5, 0.9}. The targets are a reference grasp's
 // variables, found beforehand with another seed, as the paper feeds recorded grasps to the planner.
 //
-// Run: build/bench/first_grasp [--runs N] [--budget S] [--ycb DIR] [--energy guided|contact] [object ...]
+// Run: build/bench/first_grasp [--runs N] [--budget S] [--ycb DIR] [--energy guided|contact] [--window STEPS] [object ...]
+//   --window: PlannerOptions::best_candidate_steps (0: only closed potential quality goes to auto-grasp)
 // Prints one line per (object, σ) with median, p95 and success within the budget, then a total.
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <string>
@@ -33,11 +35,13 @@ int main(int argc, char** argv) {
   std::string ycb = std::string(EIGENGRASP_SHARED_DATA) + "/ycb-elpis/ycb";
   std::vector<std::string> objects;
   EnergyType energy = PlannerOptions{}.energy;
+  long window = PlannerOptions{}.best_candidate_steps;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--runs") && i + 1 < argc) runs = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--budget") && i + 1 < argc) budget = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--ycb") && i + 1 < argc) ycb = argv[++i];
     else if (!std::strcmp(argv[i], "--energy") && i + 1 < argc) energy = energyTypeFromString(argv[++i]);
+    else if (!std::strcmp(argv[i], "--window") && i + 1 < argc) window = std::atol(argv[++i]);
     else objects.emplace_back(argv[i]);
   }
   if (objects.empty())
@@ -56,6 +60,7 @@ int main(int argc, char** argv) {
     o.max_grasps = 1;
     o.seed = 999;
     o.energy = energy;
+    o.best_candidate_steps = window;
     const GraspPlanner planner(hand, mesh, o);
     // The reference grasp that supplies the targets (not timed).
     const PlanResult ref = planner.plan({}, TerminationCondition::timeBudget(5.0) || TerminationCondition::solutions(1));

@@ -77,11 +77,7 @@ struct Trial {
   fs::path mesh;
   double sigma;
   int seed;
-  std::string id() const {
-    char s[32];
-    std::snprintf(s, sizeof s, "%s", sigma < 0 ? "none" : std::to_string(sigma).substr(0, 4).c_str());
-    return hand + "/" + object + "/" + s + "/" + std::to_string(seed);
-  }
+  std::string id() const { return hand + "/" + object + "/" + (sigma < 0 ? "none" : std::to_string(sigma).substr(0, 4)) + "/" + std::to_string(seed); }
 };
 
 const char* kHeader = "trial,hand,object,sigma,seed,found,time_found_s,time_evaluated_s,epsilon,volume,steps,candidates,palm,posture";
@@ -126,7 +122,7 @@ double quantile(std::vector<double> v, double q) {
 // The report: success against budget, time to the first grasp per object and per hand, ε, and the best
 // grasp of each object drawn.
 void writeReport(const fs::path& out, const std::vector<Row>& rows, const Dataset* d) {
-  const std::vector<double> budgets = d ? d->report_budgets : std::vector<double>{0.01, 0.03, 0.1, 0.3, 1.0};
+  const std::vector<double> budgets = d ? d->report_budgets : Dataset{}.report_budgets;
   std::map<std::string, std::vector<const Row*>> by_hand, by_object;
   for (const auto& r : rows) by_hand[r.hand].push_back(&r), by_object[r.hand + " / " + r.object].push_back(&r);
   std::ostringstream success, times, eps;
@@ -147,7 +143,7 @@ void writeReport(const fs::path& out, const std::vector<Row>& rows, const Datase
     std::vector<double> t, e;
     int ok = 0;
     for (const Row* r : rs) {
-      t.push_back(1e3 * (r->found ? r->time_found : (d ? d->budget : 1.0)));
+      t.push_back(1e3 * r->time_found);  // a miss is written with the budget as its time
       if (r->found) e.push_back(r->epsilon), ++ok;
     }
     times << k << " \"" << name << "\" " << quantile(t, 0.5) << " " << quantile(t, 0.95) << "\n";

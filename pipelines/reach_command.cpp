@@ -9,9 +9,6 @@
 
 namespace eigengrasp::cli {
 
-namespace {
-nlohmann::ordered_json qJson(const Eigen::VectorXd& q) { return vec(q); }
-}  // namespace
 
 int reachCommand(const ReachArgs& a) {
   const std::string hand_hint = plannedGraspsHand(a.grasps);
@@ -43,10 +40,8 @@ int reachCommand(const ReachArgs& a) {
   out["hand"] = arm.hand().name();
   out["object"] = planned.object;
   out["target"] = scene.target;
-  std::vector<std::string> names;
-  for (int d = 0; d < arm.tree().numDofs(); ++d) names.push_back(arm.tree().dofName(d));
-  out["joint_names"] = names;
-  out["start"] = qJson(scene.start);
+  out["joint_names"] = dofNames(arm);
+  out["start"] = vec(scene.start);
   out["status"] = ranking.reachable.empty() ? "no_reachable_grasp" : "reached";
   out["tried"] = nlohmann::ordered_json::array();
   std::vector<std::pair<int, const ReachResult*>> all;
@@ -63,10 +58,9 @@ int reachCommand(const ReachArgs& a) {
     t["grasp"] = g.index;
     t["epsilon"] = planned.epsilon[static_cast<std::size_t>(g.index)];
     t["duration_s"] = g.result.trajectory.back().t;
-    t["pre_grasp"] = {{"q", qJson(g.result.q_pre_grasp)}, {"T_base_palm", poseJson(arm.T_base_palm(g.result.q_pre_grasp, d))}};
-    t["grasp_pose"] = {{"q", qJson(g.result.q_grasp)}, {"T_base_palm", poseJson(arm.T_base_palm(g.result.q_grasp, d))}};
-    t["waypoints"] = nlohmann::ordered_json::array();
-    for (const auto& w : g.result.trajectory) t["waypoints"].push_back({{"t", w.t}, {"segment", w.segment}, {"q", qJson(w.q)}});
+    t["pre_grasp"] = {{"q", vec(g.result.q_pre_grasp)}, {"T_base_palm", poseJson(arm.T_base_palm(g.result.q_pre_grasp, d))}};
+    t["grasp_pose"] = {{"q", vec(g.result.q_grasp)}, {"T_base_palm", poseJson(arm.T_base_palm(g.result.q_grasp, d))}};
+    t["waypoints"] = waypointsJson(g.result.trajectory);
     out["reachable"].push_back(std::move(t));
   }
   writeJsonFile(out, a.out);

@@ -232,6 +232,18 @@ void renderReachPicture(const ReachScene& s, const Eigen::VectorXd& q_pre, const
 }
 
 
+std::vector<std::string> dofNames(const ArmModel& arm) {
+  std::vector<std::string> names;
+  for (int d = 0; d < arm.tree().numDofs(); ++d) names.push_back(arm.tree().dofName(d));
+  return names;
+}
+
+nlohmann::ordered_json waypointsJson(const std::vector<Waypoint>& trajectory) {
+  nlohmann::ordered_json w = nlohmann::ordered_json::array();
+  for (const auto& p : trajectory) w.push_back({{"t", p.t}, {"segment", p.segment}, {"q", std::vector<double>(p.q.data(), p.q.data() + p.q.size())}});
+  return w;
+}
+
 CollisionWorld ReachScene::world() const {
   CollisionWorld w(arm);
   for (const auto& o : objects) {

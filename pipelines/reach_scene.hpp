@@ -4,6 +4,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <memory>
 #include <string>
 #include <vector>
@@ -49,6 +50,11 @@ struct ReachScene {
 /// `hand_hint`: the hand to mount when the scene names none (the grasps' hand). Throws Error naming the
 /// file, the key and the problem.
 ReachScene loadReachScene(const std::filesystem::path& path, const std::string& hand_hint = "");
+
+/// Every DOF's name of the arm + hand tree, in configuration order (the trajectories' "joint_names").
+std::vector<std::string> dofNames(const ArmModel& arm);
+/// A trajectory's waypoints as JSON: [{t, segment, q}].
+nlohmann::ordered_json waypointsJson(const std::vector<Waypoint>& trajectory);
 
 /// A picture of three tiles: the arm at the pre-grasp, at the grasp, and the grasp close up (PNG).
 void renderReachPicture(const ReachScene& scene, const Eigen::VectorXd& q_pre, const Eigen::VectorXd& q_grasp, const std::string& path, int size);

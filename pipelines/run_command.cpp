@@ -310,11 +310,7 @@ int runCommand(const RunArgs& args) {
   chosen["index"] = best.index;
   chosen["T_world_palm"] = poseJson(T_world_target * g.T_object_palm);
   out["grasp"] = std::move(chosen);
-  std::vector<std::string> names;
-  for (int d = 0; d < arm->tree().numDofs(); ++d) names.push_back(arm->tree().dofName(d));
-  ojson traj = {{"joint_names", names}, {"duration_s", best.result.trajectory.back().t}, {"waypoints", ojson::array()}};
-  for (const auto& w : best.result.trajectory) traj["waypoints"].push_back({{"t", w.t}, {"segment", w.segment}, {"q", vec(w.q)}});
-  out["trajectory"] = std::move(traj);
+  out["trajectory"] = {{"joint_names", dofNames(*arm)}, {"duration_s", best.result.trajectory.back().t}, {"waypoints", waypointsJson(best.result.trajectory)}};
   out["status"] = "ok";
 
   // Pictures and the glTF scene (the arm at the grasp).

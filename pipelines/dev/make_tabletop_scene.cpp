@@ -44,16 +44,14 @@ int main(int argc, char** argv) {
   const fs::path tags_dir = argv[1], out = argv[2];
   fs::create_directories(out);
   const double tag_size = 0.05;  // the black square, m
-  // The tag lies on the table (its z into the table, down), 9 cm in front of the object's origin (+x, towards the camera).
-  auto tagBeside = [&](double dx, double dy) { return makeTransform(Vec3(dx, dy, 0.0005), Eigen::AngleAxisd(M_PI, Vec3::UnitX()).toRotationMatrix()); };
-  const std::vector<Placed> objects = {
+  // Each tag lies on the table (its z into the table, down), 9 cm in front of its object's origin (+x,
+  // towards the camera); T_object_tag is that pose in the object frame.
+  std::vector<Placed> placed = {
       {"mug", "mug", 1, makeTransform(Vec3(0.50, -0.02, 0.0006), Eigen::AngleAxisd(0.4, Vec3::UnitZ()).toRotationMatrix()), Transform::Identity()},
       {"soup_can", "soup_can", 2, makeTransform(Vec3(0.48, 0.22, 0.0), Eigen::AngleAxisd(-0.3, Vec3::UnitZ()).toRotationMatrix()), Transform::Identity()},
   };
-  std::vector<Placed> placed = objects;
   for (auto& o : placed) {
-    // The tag 9 cm in front of the object on the table, expressed in the object frame.
-    const Transform T_world_tag = makeTransform(o.T_world_object.translation() + Vec3(0.09, 0, 0), Mat3::Identity()) * tagBeside(0, 0);
+    const Transform T_world_tag = makeTransform(o.T_world_object.translation() + Vec3(0.09, 0, 0.0005), Eigen::AngleAxisd(M_PI, Vec3::UnitX()).toRotationMatrix());
     o.T_object_tag = o.T_world_object.inverse(Eigen::Isometry) * T_world_tag;
   }
   // The scene: table top 2 mm below the arm's base, the objects, the arm at home.

@@ -147,6 +147,8 @@ CollisionWorld::Check CollisionWorld::check(const Eigen::VectorXd& q, KinematicD
   return {};
 }
 
+// Every pair, without check()'s bounding-sphere cull or its early return: the plain reference that the
+// fast check is tested against, and the full list for a reason.
 std::vector<std::string> CollisionWorld::collisions(const Eigen::VectorXd& q, int allowed) const {
   const KinematicTree& tree = arm_->tree();
   KinematicData data = tree.makeData();

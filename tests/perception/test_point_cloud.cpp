@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <map>
 #include <random>
 #include <set>
@@ -107,6 +108,36 @@ TEST(Tabletop, milk_model_is_recovered_from_the_kinect_scene_under_known_transfo
   EXPECT_NE(wrong.reason.find("poor fit"), std::string::npos) << wrong.reason;
 }
 
+namespace {
+// Clusters matched to labelled objects: a pair matches when their intersection over union on the
+// downsampled points is ≥ 0.5 (which makes a match unique). `object_of` maps a label to an object, or −1.
+struct Match {
+  int clusters_matched = 0, objects_matched = 0, objects = 0;
+};
+Match matchClusters(const PointCloud& cloud, const TabletopResult& seg, const std::function<int(int)>& object_of) {
+  std::map<int, std::set<int>> objects;  // object → downsampled indices
+  for (int i : seg.sample)
+    if (const int o = object_of(cloud.labels[static_cast<std::size_t>(i)]); o >= 0) objects[o].insert(i);
+  Match m;
+  m.objects = static_cast<int>(objects.size());
+  std::set<int> matched;
+  for (const auto& c : seg.clusters)
+    for (const auto& [obj, pts] : objects) {
+      std::size_t inter = 0;
+      for (int i : c) inter += pts.count(i);
+      if (static_cast<double>(inter) / static_cast<double>(c.size() + pts.size() - inter) >= 0.5) {
+        ++m.clusters_matched;
+        matched.insert(obj);
+        break;
+      }
+    }
+  m.objects_matched = static_cast<int>(matched.size());
+  return m;
+}
+int byBody(int label) { return label > 0 ? label : -1; }        // rendered scans: the body hit, 0 the table
+int byOsdLabel(int label) { return label >= 20 ? label / 10 : -1; }  // mOSD: 20–29 object 1, 30–39 object 2, …
+}  // namespace
+
 TEST(Tabletop, labelled_osd_scenes_are_segmented_with_high_precision_and_recall) {
   // mOSD: per-point labels, 0 NaN, 1–9 table, 20–29 object 1, 30–39 object 2, … A cluster and an object
   // match when their intersection over union (on the downsampled points) is at least 0.5.
@@ -119,28 +150,11 @@ TEST(Tabletop, labelled_osd_scenes_are_segmented_with_high_precision_and_recall)
     ASSERT_EQ(cloud.labels.size(), cloud.points.size());
     const TabletopResult seg = segmentTabletop(cloud);
     ASSERT_EQ(seg.status, TabletopResult::Status::Ok) << scene_name << ": " << seg.reason;
-    std::map<int, std::set<int>> objects;  // object → downsampled indices
-    for (int i : seg.sample)
-      if (cloud.labels[static_cast<std::size_t>(i)] >= 20) objects[cloud.labels[static_cast<std::size_t>(i)] / 10].insert(i);
-    int matched_clusters = 0;
-    std::set<int> matched_objects;
-    for (const auto& c : seg.clusters) {
-      const std::set<int> cs(c.begin(), c.end());
-      for (const auto& [obj, pts] : objects) {
-        int inter = 0;
-        for (int i : cs) inter += pts.count(i);
-        const double iou = static_cast<double>(inter) / static_cast<double>(cs.size() + pts.size() - static_cast<std::size_t>(inter));
-        if (iou >= 0.5) {
-          ++matched_clusters;
-          matched_objects.insert(obj);
-          break;
-        }
-      }
-    }
-    const double precision = static_cast<double>(matched_clusters) / static_cast<double>(seg.clusters.size());
-    const double recall = static_cast<double>(matched_objects.size()) / static_cast<double>(objects.size());
-    EXPECT_GE(precision, 0.9) << scene_name << ": " << seg.clusters.size() << " clusters, " << objects.size() << " objects";
-    EXPECT_GE(recall, 0.9) << scene_name << ": " << seg.clusters.size() << " clusters, " << objects.size() << " objects";
+    const Match m = matchClusters(cloud, seg, byOsdLabel);
+    const double precision = static_cast<double>(m.clusters_matched) / static_cast<double>(seg.clusters.size());
+    const double recall = static_cast<double>(m.objects_matched) / static_cast<double>(m.objects);
+    EXPECT_GE(precision, 0.9) << scene_name << ": " << seg.clusters.size() << " clusters, " << m.objects << " objects";
+    EXPECT_GE(recall, 0.9) << scene_name << ": " << seg.clusters.size() << " clusters, " << m.objects << " objects";
   }
 }
 
@@ -184,20 +198,6 @@ PointCloud renderTabletop(const std::vector<Placed>& objects, unsigned seed) {
   scene.commit();
   return depthScan(scene, rng);
 }
-// Objects (labels ≥ 1) matched one to one by a cluster with intersection over union ≥ 0.5.
-int matchedObjects(const PointCloud& cloud, const TabletopResult& seg) {
-  std::map<int, std::set<int>> objects;
-  for (int i : seg.sample)
-    if (cloud.labels[static_cast<std::size_t>(i)] > 0) objects[cloud.labels[static_cast<std::size_t>(i)]].insert(i);
-  std::set<int> matched;
-  for (const auto& c : seg.clusters)
-    for (const auto& [obj, pts] : objects) {
-      std::size_t inter = 0;
-      for (int i : c) inter += pts.count(i);
-      if (static_cast<double>(inter) / static_cast<double>(c.size() + pts.size() - inter) >= 0.5) matched.insert(obj);
-    }
-  return static_cast<int>(matched.size());
-}
 }  // namespace
 
 TEST(Tabletop, touching_and_stacked_objects_are_split_at_concave_creases) {
@@ -217,7 +217,7 @@ TEST(Tabletop, touching_and_stacked_objects_are_split_at_concave_creases) {
     const TabletopResult seg = segmentTabletop(cloud);
     ASSERT_EQ(seg.status, TabletopResult::Status::Ok) << seg.reason;
     EXPECT_EQ(seg.clusters.size(), 2u) << "scene " << k;
-    EXPECT_EQ(matchedObjects(cloud, seg), 2) << "scene " << k;
+    EXPECT_EQ(matchClusters(cloud, seg, byBody).objects_matched, 2) << "scene " << k;
     TabletopOptions euclidean;
     euclidean.concave_tolerance = M_PI;
     const TabletopResult joined = segmentTabletop(cloud, euclidean);
@@ -227,7 +227,7 @@ TEST(Tabletop, touching_and_stacked_objects_are_split_at_concave_creases) {
   const PointCloud box = renderTabletop({{makeBox(Vec3(0.12, 0.08, 0.1)), Vec3(0, 0, 0.75)}}, 9);
   const TabletopResult one = segmentTabletop(box);
   EXPECT_EQ(one.clusters.size(), 1u);
-  EXPECT_EQ(matchedObjects(box, one), 1);
+  EXPECT_EQ(matchClusters(box, one, byBody).objects_matched, 1);
 }
 
 TEST(Tabletop, mug_stereo_and_lms400_scans_give_a_plane_and_objects) {

@@ -38,7 +38,7 @@ public:
   /// except the arm's disabled pairs. `allowed_object` (≥ 0) may touch the hand's links (a grasp).
   Check check(const Eigen::VectorXd& q, KinematicData& data, int allowed_object = -1) const;
   bool isValid(const Eigen::VectorXd& q, KinematicData& data, int allowed_object = -1) const { return check(q, data, allowed_object).valid; }
-  /// Every colliding pair at q (for reasons and diagnostics).
+  /// Every colliding pair at q (for reasons and diagnostics; every pair tested, no cull: slower than check).
   std::vector<std::string> collisions(const Eigen::VectorXd& q, int allowed_object = -1) const;
 
   /// Counts of the checks made so far (all threads), for benchmarks.
