@@ -1,37 +1,24 @@
 find_package(benchmark REQUIRED)
-add_executable(bench_core bench_core.cpp)
-target_link_libraries(bench_core PRIVATE eigengrasp::eigengrasp benchmark::benchmark eigengrasp_warnings)
-target_compile_definitions(bench_core PRIVATE EIGENGRASP_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")
 
-add_executable(bench_planning bench_planning.cpp)
-target_link_libraries(bench_planning PRIVATE eigengrasp::eigengrasp benchmark::benchmark eigengrasp_warnings)
-target_compile_definitions(bench_planning PRIVATE EIGENGRASP_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")
+# eigengrasp_bench(<name> [LIBS ...]): bench/<name>.cpp against the libraries, with the shipped datasets
+# and ../shared/data where the benchmark reads them.
+function(eigengrasp_bench name)
+  cmake_parse_arguments(B "" "" "LIBS" ${ARGN})
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE ${B_LIBS} eigengrasp_warnings)
+  target_compile_definitions(${name} PRIVATE EIGENGRASP_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets"
+                             EIGENGRASP_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+endfunction()
 
-# A pipeline benchmark, not Google Benchmark: distributions of the time to the first grasp.
-add_executable(first_grasp first_grasp.cpp)
-target_link_libraries(first_grasp PRIVATE eigengrasp::eigengrasp eigengrasp_warnings)
-target_compile_definitions(first_grasp PRIVATE EIGENGRASP_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets"
-                           EIGENGRASP_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+# Google Benchmark: FK, queries, collision, auto-grasp; annealing steps, energies, ε; AprilTag,
+# segmentation, registration.
+eigengrasp_bench(bench_core LIBS eigengrasp::eigengrasp benchmark::benchmark)
+eigengrasp_bench(bench_planning LIBS eigengrasp::eigengrasp benchmark::benchmark)
+eigengrasp_bench(bench_perception LIBS eigengrasp::eigengrasp benchmark::benchmark)
 
-# Intent-to-answer latency of the on-line planner.
-add_executable(online_latency online_latency.cpp)
-target_link_libraries(online_latency PRIVATE eigengrasp::eigengrasp eigengrasp_warnings)
-target_compile_definitions(online_latency PRIVATE EIGENGRASP_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")
-
-add_executable(bench_perception bench_perception.cpp)
-target_link_libraries(bench_perception PRIVATE eigengrasp::eigengrasp benchmark::benchmark eigengrasp_warnings)
-target_compile_definitions(bench_perception PRIVATE EIGENGRASP_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
-
-# Segmentation precision and recall on the labelled mOSD scenes (the table in docs/PERFORMANCE.md).
-add_executable(mosd_segmentation mosd_segmentation.cpp)
-target_link_libraries(mosd_segmentation PRIVATE eigengrasp::eigengrasp eigengrasp_warnings)
-target_compile_definitions(mosd_segmentation PRIVATE EIGENGRASP_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
-
-# IK and reach time distributions, and reach success on reachable goals (docs/PERFORMANCE.md).
-add_executable(reach_stats reach_stats.cpp)
-target_link_libraries(reach_stats PRIVATE eigengrasp::eigengrasp eigengrasp_warnings)
-
-# End-to-end run times on the bundled scenes (docs/PERFORMANCE.md).
-add_executable(run_stats run_stats.cpp)
-target_link_libraries(run_stats PRIVATE eigengrasp_cli eigengrasp_warnings)
-target_compile_definitions(run_stats PRIVATE EIGENGRASP_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")
+# Pipeline benchmarks (distributions, not Google Benchmark), each behind a table in docs/PERFORMANCE.md:
+eigengrasp_bench(first_grasp LIBS eigengrasp::eigengrasp)         # the time to the first form-closure grasp
+eigengrasp_bench(online_latency LIBS eigengrasp::eigengrasp)      # intent-to-answer latency of the on-line planner
+eigengrasp_bench(mosd_segmentation LIBS eigengrasp::eigengrasp)   # segmentation precision and recall on mOSD
+eigengrasp_bench(reach_stats LIBS eigengrasp::eigengrasp)         # IK, collision checks, reach and its success
+eigengrasp_bench(run_stats LIBS eigengrasp_cli)                   # eigengrasp run's stage times on the bundled scenes
