@@ -13,6 +13,7 @@
 #include "eigengrasp/core/data_paths.hpp"
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/gltf.hpp"
+#include "eigengrasp/hand/hand_state.hpp"
 #include "eigengrasp/perception/objects.hpp"
 #include "eigengrasp/planning/grasp_planner.hpp"
 #include "localize_cloud.hpp"
@@ -243,8 +244,10 @@ int runCommand(const RunArgs& args) {
   rs.start = arm->home();
   ReachOptions ropt;
   int count = 1, rounds = 3;
+  bool prefilter = true;
   try {
     if (const YAML::Node r = root["reach"]) {
+      if (r["prefilter"]) prefilter = r["prefilter"].as<bool>();
       if (r["planner"]) ropt.planner = r["planner"].as<std::string>();
       if (r["plan_time"]) ropt.plan_time = r["plan_time"].as<double>();
       if (r["standoff"]) ropt.standoff = r["standoff"].as<double>();
@@ -263,7 +266,42 @@ int runCommand(const RunArgs& args) {
   std::optional<CollisionWorld> world;
   out["tried"] = ojson::array();
   out["planned"] = ojson::array();
+  // The planner works in the target's frame: the table top becomes its support plane (the hand stays
+  // above it), and each force-closure grasp must pass the reach's approach test (IK of the pre-grasp, the
+  // straight approach and the closing, free of collision) before it counts; only OMPL is left for later.
+  stage("reach").seconds += timed([&] { world.emplace(rs.world()); });
+  const Transform T_target_world = T_world_target.inverse();
+  if (table && table->box) {  // a box's top face (a mesh table is left to the reach's collision checks)
+    const Vec3 up = table->T_base_object.linear().col(2);
+    const Vec3 top = table->T_base_object * Vec3(0.0, 0.0, 0.5 * table->size.z());
+    const Vec3 n = T_target_world.linear() * up;
+    popt.support_planes.push_back({n, n.dot(T_target_world * top)});
+  }
+  const int target_index = world->objectIndex(rs.target);
+  {  // Out of the arm's reach altogether? Then no grasp can be: say so before planning.
+    HandState open(arm->hand());
+    open.setPosture(arm->hand().openPosture());
+    double hand_radius = 0.0;  // the open hand's extent from its palm
+    for (std::size_t l = 0; l < arm->hand().linkGeometry().size(); ++l) {
+      const LinkGeometry& lg = arm->hand().linkGeometry()[l];
+      if (!lg.samples.empty())
+        hand_radius = std::max(hand_radius, (open.T_world_link(static_cast<int>(l)) * lg.sphere_center - open.T_world_palm().translation()).norm() + lg.sphere_radius);
+    }
+    const double gap = (T_world_target * tgt.mesh->centerOfMass()).norm() - tgt.mesh->maxRadius();  // world = the arm's base
+    if (gap > arm->reach() + hand_radius) {
+      char why[200];
+      std::snprintf(why, sizeof why, "the target is %.2f m from the arm's base, and the arm with the hand reaches at most %.2f m", gap, arm->reach() + hand_radius);
+      return fail(stage("reach"), 1, why);
+    }
+  }
+  if (prefilter)
+    popt.accept = [&](const PlannedGrasp& g) {
+      const ReachResult r = planApproach(*world, rs.start, {T_world_target * g.T_object_palm, g.pre_grasp, g.posture}, target_index, ropt);
+      return r.ok() ? std::string() : r.reason;
+    };
   int round = 0;
+  long rejected = 0;  // force-closure grasps the approach test dropped
+  std::string last_rejection;
   for (; round < rounds && ranking.reachable.empty(); ++round) {
     PlanResult planned;
     try {
@@ -276,15 +314,16 @@ int runCommand(const RunArgs& args) {
       return fail(stage("plan"), 2, e.what());
     }
     out["planned"].push_back({{"round", round}, {"seed", popt.seed}, {"status", toString(planned.status)}, {"reason", planned.reason},
-                              {"grasps", planned.grasps.size()}, {"steps", planned.steps}});
+                              {"grasps", planned.grasps.size()}, {"steps", planned.steps}, {"dropped_unreachable", planned.rejected}});
+    rejected += planned.rejected;
+    if (planned.rejected > 0) last_rejection = planned.last_rejection;
     if (planned.grasps.empty()) continue;
     stage("plan").status = "ok";
     try {
       stage("reach").seconds += timed([&] {
-        if (!world) world.emplace(rs.world());
         std::vector<ReachGoal> goals;
         for (const auto& g : planned.grasps) goals.push_back({T_world_target * g.T_object_palm, g.pre_grasp, g.posture});
-        ranking = rankByReachability(*world, rs.start, goals, world->objectIndex(rs.target), count, ropt);
+        ranking = rankByReachability(*world, rs.start, goals, target_index, count, ropt);
       });
     } catch (const Error& e) {
       return fail(stage("reach"), 2, e.what());
@@ -297,6 +336,9 @@ int runCommand(const RunArgs& args) {
         out["tried"].push_back({{"grasp", g.index}, {"round", round}, {"status", toString(g.result.status)}, {"reason", g.result.reason}, {"seconds", g.result.seconds}});
       }
   }
+  if (grasps.empty() && rejected > 0)
+    return fail(stage("reach"), 1, "none of the " + std::to_string(rejected) + " force-closure grasps found in " + std::to_string(round) +
+                                       " round(s) can be approached by the arm; the last: " + last_rejection);
   if (grasps.empty()) return fail(stage("plan"), 1, "no form-closure grasp in " + std::to_string(round) + " round(s) of " + std::to_string(budget) + " s");
   stage("plan").reason = std::to_string(grasps.size()) + " grasps in " + std::to_string(round) + " round(s)";
   if (ranking.reachable.empty())

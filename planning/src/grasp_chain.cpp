@@ -5,12 +5,44 @@
 #include <limits>
 #include <numbers>
 
+#include "eigengrasp/core/error.hpp"
+
 namespace eigengrasp::detail {
 
 double stateDistance(const Transform& a, const Transform& b, double max_radius) {
   const double dt = (a.translation() - b.translation()).norm() / max_radius;
   const double angle = Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle();
   return std::max(dt, 0.5 * std::abs(angle) / std::numbers::pi);
+}
+
+void normalizeSupports(std::vector<SupportPlane>& planes, const char* who) {
+  for (SupportPlane& p : planes) {
+    const double len = p.normal.norm();
+    if (!(len > 1e-9) || !p.normal.allFinite() || !std::isfinite(p.offset))
+      throw Error(ErrorCode::InvalidArgument, who, "a support plane needs a finite, non-zero normal and a finite offset");
+    p.normal /= len;
+    p.offset /= len;
+  }
+}
+
+bool aboveSupports(const HandState& state, const std::vector<SupportPlane>& planes) {
+  if (planes.empty()) return true;
+  const auto& geometry = state.model().linkGeometry();
+  for (std::size_t l = 0; l < geometry.size(); ++l) {
+    const LinkGeometry& g = geometry[l];
+    if (!g.collision) continue;
+    const Transform& T = state.T_world_link(static_cast<int>(l));
+    const Vec3 c = T * g.sphere_center;
+    for (const SupportPlane& p : planes) {
+      if (p.normal.dot(c) - p.offset >= g.sphere_radius) continue;
+      // In the link's frame: n_l · v ≥ offset − n · t.
+      const Vec3 n = T.linear().transpose() * p.normal;
+      const double bound = p.offset - p.normal.dot(T.translation());
+      for (const Vec3& v : g.collision->vertices())
+        if (n.dot(v) < bound) return false;
+    }
+  }
+  return true;
 }
 
 std::vector<double> targetDistances(const std::vector<SearchVariable>& vars, const std::vector<double>& values) {
@@ -30,7 +62,9 @@ GraspChain::GraspChain(const ChainContext& context, const GraspSearchSpace& spac
     state_.setAmplitudesAndPalmPose(space_.amplitudes(values), space_.T_object_palm(values, ctx_.hand.T_palm_approach()));
     return ctx_.energy.energy(state_, &energy_data_);
   };
-  legal_now_ = [this](const std::vector<double>&) { return ctx_.energy.legal(state_); };  // the state energy_of_ set
+  legal_now_ = [this](const std::vector<double>&) {  // the state energy_of_ set
+    return aboveSupports(state_, ctx_.options.support_planes) && ctx_.energy.legal(state_);
+  };
   values_.resize(vars_.size());
   for (auto& v : vars_)
     if (v.target.active) v.value = v.target.value;
@@ -138,7 +172,7 @@ std::optional<ClosedGrasp> GraspChain::tryCandidate(ChainCounters& counters, con
     back = b;
     T_closed = Transform(Eigen::Translation3d(-back * approach)) * T_object_palm;
     grasp.setPalmPose(T_closed);
-    if ((clear = penetratingLink(grasp, hs) < 0)) break;
+    if ((clear = aboveSupports(grasp, options.support_planes) && penetratingLink(grasp, hs) < 0)) break;
   }
   if (!clear) {
     counters.colliding.fetch_add(1, std::memory_order_relaxed);
@@ -152,6 +186,10 @@ std::optional<ClosedGrasp> GraspChain::tryCandidate(ChainCounters& counters, con
   AutoGraspOptions close_options = options.auto_grasp;
   close_options.check_start = false;  // checked above; the approach keeps it clear
   AutoGraspResult closed = autoGrasp(grasp, hs, close_options);
+  if (!aboveSupports(grasp, options.support_planes)) {  // moved in, or closed, through the table
+    counters.colliding.fetch_add(1, std::memory_order_relaxed);
+    return std::nullopt;
+  }
   if (closed.status != AutoGraspStatus::Closed || closed.contacts.size() < 2) {
     counters.open.fetch_add(1, std::memory_order_relaxed);
     return std::nullopt;

@@ -30,7 +30,7 @@ struct ChainContext {
 
 /// Counters all chains of one run add to.
 struct ChainCounters {
-  std::atomic<long> steps{0}, legal_steps{0}, candidates{0}, colliding{0}, open{0};
+  std::atomic<long> steps{0}, legal_steps{0}, candidates{0}, colliding{0}, open{0}, rejected{0};
 };
 
 /// A pre-grasp closed into form closure (the LP test passed); ε is not computed yet.
@@ -41,6 +41,14 @@ struct ClosedGrasp {
 
 /// GraspIt!'s state distance between two palm poses: max(|Δt| / max radius, 0.5·|Δangle| / π).
 double stateDistance(const Transform& a, const Transform& b, double max_radius);
+
+/// Makes each plane's normal unit (scaling its offset); throws InvalidArgument, from `who`, for a zero or
+/// non-finite one.
+void normalizeSupports(std::vector<SupportPlane>& planes, const char* who);
+
+/// True if every link of the hand lies above every plane (exact: a link's bounding sphere first, then
+/// its collision mesh's vertices, since a plane's free side is convex).
+bool aboveSupports(const HandState& state, const std::vector<SupportPlane>& planes);
 
 /// |value − target| / range per variable (circular ones the short way round); NaN without a target.
 std::vector<double> targetDistances(const std::vector<SearchVariable>& vars, const std::vector<double>& values);

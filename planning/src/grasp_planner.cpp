@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <thread>
 
 #include "eigengrasp/core/error.hpp"
@@ -57,6 +58,7 @@ GraspPlanner::GraspPlanner(const HandModel& hand, std::shared_ptr<const Mesh> ob
   if (options_.max_grasps < 1) throw Error(ErrorCode::InvalidArgument, "plan", "max_grasps must be ≥ 1");
   if (options_.best_candidate_steps < 0 || options_.restart_steps < 1)
     throw Error(ErrorCode::InvalidArgument, "plan", "best_candidate_steps must be ≥ 0 and restart_steps ≥ 1");
+  detail::normalizeSupports(options_.support_planes, "plan");
   impl_ = std::make_unique<Impl>(hand, std::move(object));
 }
 
@@ -85,6 +87,8 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
   std::atomic<int> reserved{0}, published{0};
   detail::ChainCounters counters;
   std::atomic<bool> stop{false};
+  std::mutex rejection_mutex;
+  std::string last_rejection;
 
   auto chain = [&](int id) {
     detail::GraspChain walker(context, space, options_.seed * 1000003ULL + static_cast<std::uint64_t>(id), id);
@@ -109,6 +113,16 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
       if (!q.force_closure) {  // qhull disagrees with the LP only on the edge of closure: not kept
         counters.open.fetch_add(1, std::memory_order_relaxed);
         continue;
+      }
+      if (options_.accept) {
+        closed->grasp.quality = q;
+        closed->grasp.time_found = found_at;
+        if (std::string why = options_.accept(closed->grasp); !why.empty()) {
+          counters.rejected.fetch_add(1, std::memory_order_relaxed);
+          const std::lock_guard<std::mutex> lock(rejection_mutex);
+          last_rejection = std::move(why);
+          continue;
+        }
       }
       const int slot = reserved.fetch_add(1);
       if (slot >= capacity) {
@@ -140,6 +154,8 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
   result.candidates = counters.candidates.load();
   result.candidates_colliding = counters.colliding.load();
   result.candidates_open = counters.open.load();
+  result.rejected = counters.rejected.load();
+  result.last_rejection = last_rejection;
   const int n = std::min(published.load(), capacity);
   for (int i = 0; i < n; ++i) {
     const PlannedGrasp& g = slots[static_cast<std::size_t>(i)].grasp;
@@ -157,12 +173,13 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
                                    })->time_found) + " s";
   } else if (result.legal_steps == 0) {
     result.status = PlanStatus::NoLegalStart;
-    result.reason = "no legal state in " + std::to_string(result.steps) + " steps: the hand penetrated the object everywhere it was tried";
+    result.reason = "no legal state in " + std::to_string(result.steps) + " steps: the hand penetrated the object (or went below a support plane) everywhere it was tried";
   } else {
     result.status = PlanStatus::Timeout;
     result.reason = "stopped after " + std::to_string(result.steps) + " steps (" + std::to_string(result.seconds) + " s, " +
                     std::to_string(result.candidates) + " pre-grasps tried: " + std::to_string(result.candidates_colliding) +
-                    " started in collision, " + std::to_string(result.candidates_open) + " closed without force closure)";
+                    " started in collision, " + std::to_string(result.candidates_open) + " closed without force closure" +
+                    (result.rejected > 0 ? ", " + std::to_string(result.rejected) + " force-closure grasps dropped; the last: " + result.last_rejection : std::string()) + ")";
   }
   return result;
 }

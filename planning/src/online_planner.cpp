@@ -107,6 +107,10 @@ struct OnlinePlanner::Impl {
   void publish(std::uint64_t seen, detail::ClosedGrasp& closed) {
     const GraspQuality q = epsilonQuality(closed.wrenches);  // outside the lock: the hull is the slow part
     if (!q.force_closure) return;
+    if (options.planner.accept) {  // outside the lock too: a reach check takes milliseconds
+      closed.grasp.quality = q;
+      if (!options.planner.accept(closed.grasp).empty()) return;
+    }
     std::unique_lock<std::mutex> lk(m);
     if (version.load() != seen || finished.load()) return;  // it answers an intent that has been replaced
     for (const auto& g : found)
@@ -236,6 +240,7 @@ OnlinePlanner::OnlinePlanner(const HandModel& hand, std::shared_ptr<const Mesh> 
     throw Error(ErrorCode::InvalidArgument, "online", "best_candidate_steps must be ≥ 0 and restart_steps ≥ 1");
   if (!(options.intent_budget > 0.0) || !std::isfinite(options.intent_budget))
     throw Error(ErrorCode::InvalidArgument, "online", "the intent budget must be a positive number of seconds");
+  detail::normalizeSupports(options.planner.support_planes, "online");
   impl_ = std::make_unique<Impl>(hand, std::move(object), std::move(options), std::move(on_event));
   for (int t = 0; t < impl_->options.planner.threads; ++t) impl_->threads.emplace_back([this, t] { impl_->worker(t); });
 }

@@ -225,6 +225,15 @@ ArmModel ArmModel::load(const fs::path& arm_yaml, const std::string& hand_name, 
     if (!(home_arm[i] >= m.tree_.lowerLimits()[i] && home_arm[i] <= m.tree_.upperLimits()[i]))
       throw Error(ErrorCode::InvalidArgument, file, "home: joint '" + m.tree_.dofName(i) + "' at " + std::to_string(home_arm[i]) + " is outside its limits");
   m.home_ = m.configuration(home_arm, hand.openPosture());
+  // The reach bound: along the chain from the palm to the base, every joint's offsets (and a prismatic
+  // joint's travel) at full length.
+  for (int l = m.palm_link_; l != m.base_link_;) {
+    const auto j = std::find_if(m.tree_.joints().begin(), m.tree_.joints().end(), [&](const Joint& jt) { return jt.child_link == l; });
+    if (j == m.tree_.joints().end()) break;
+    m.reach_ += j->T_parent_joint.translation().norm() + j->T_joint_child.translation().norm();
+    if (j->type == JointType::Prismatic) m.reach_ += std::max(std::abs(j->lower), std::abs(j->upper));
+    l = j->parent_link;
+  }
   return m;
 }
 

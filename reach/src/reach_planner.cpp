@@ -88,7 +88,7 @@ std::vector<std::string> plannerNames() {
   return names;
 }
 
-ReachResult planReach(const CollisionWorld& world, const Eigen::VectorXd& q_start, const ReachGoal& goal, int target, const ReachOptions& o) {
+ReachResult planApproach(const CollisionWorld& world, const Eigen::VectorXd& q_start, const ReachGoal& goal, int target, const ReachOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   const ArmModel& arm = world.arm();
   const KinematicTree& tree = arm.tree();
@@ -108,7 +108,6 @@ ReachResult planReach(const CollisionWorld& world, const Eigen::VectorXd& q_star
   if (!(o.plan_time > 0) || !(o.resolution > 0) || !(o.standoff >= 0) || !(o.approach_step > 0) || !(o.contact_allowance >= 0) || o.close_steps < 1 ||
       !(o.velocity_scale > 0) || o.ik_solutions < 1 || o.shortcut_steps < 0)
     throw Error(ErrorCode::InvalidArgument, "reach", "plan time, resolution, approach step, velocity scale, close steps and IK solutions must be positive");
-  initOmpl(o.seed);
   ReachResult r;
   KinematicData data = tree.makeData();
   auto finish = [&](ReachResult::Status s, std::string why) {
@@ -194,6 +193,31 @@ ReachResult planReach(const CollisionWorld& world, const Eigen::VectorXd& q_star
     break;
   }
   if (!found) return finish(last_status, last_failure);
+  r.trajectory = std::move(approach);
+  for (auto& w : closing) r.trajectory.push_back(std::move(w));
+  return finish(ReachResult::Status::Reached, "the approach and the closing are free: " + std::to_string(r.trajectory.size() - closing.size() - 1) +
+                                                  " approach steps over " + std::to_string(o.standoff) + " m");
+}
+
+ReachResult planReach(const CollisionWorld& world, const Eigen::VectorXd& q_start, const ReachGoal& goal, int target, const ReachOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  ReachResult r = planApproach(world, q_start, goal, target, o);
+  if (!r.ok()) return r;
+  initOmpl(o.seed);
+  const ArmModel& arm = world.arm();
+  const KinematicTree& tree = arm.tree();
+  const int n = arm.armDofs();
+  KinematicData data = tree.makeData();
+  auto finish = [&](ReachResult::Status s, std::string why) {
+    r.status = s;
+    r.reason = std::move(why);
+    r.seconds = since(t0);
+    if (s != ReachResult::Status::Reached) r.trajectory.clear();
+    return r;
+  };
+  std::vector<Waypoint> approach, closing;  // planApproach's, from the pre-grasp on
+  for (auto& w : r.trajectory) (w.segment == "close" ? closing : approach).push_back(std::move(w));
+  r.trajectory.clear();
 
   // Preshape at the start (the hand to its pre-grasp posture), then OMPL from there to the pre-grasp.
   std::vector<Waypoint> traj{{0.0, q_start, "preshape"}};

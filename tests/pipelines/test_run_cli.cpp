@@ -82,8 +82,8 @@ TEST(RunCli, each_stage_that_fails_says_so_with_its_exit_code) {
     return std::make_pair(code, result(a.out));
   };
   auto failed = [](const nlohmann::json& j) {
-    for (const auto& s : j["stages"])
-      if (s["status"] != "ok") return s;
+    for (const auto& s : j["stages"])  // the stage that failed (a later one may fail before an earlier has run)
+      if (s["status"] == "failed" || s["status"] == "bad_input") return s;
     return nlohmann::json();
   };
   {  // a missing file: bad input, at load
@@ -116,6 +116,16 @@ TEST(RunCli, each_stage_that_fails_says_so_with_its_exit_code) {
     EXPECT_EQ(code, 1);
     EXPECT_EQ(failed(j)["name"], "reach");
     EXPECT_EQ(j["status"], "no_grasp");
+  }
+  {  // beyond the arm's 0.85 m but within the reach bound: the planner's grasps are all dropped by the approach test
+    const auto [code, j] = run(variant("beyond", [](YAML::Node& r) {
+      r["T_world_camera"]["translation"][0] = r["T_world_camera"]["translation"][0].as<double>() + 0.6;
+      r["plan"]["budget"] = 0.3;
+    }), "beyond");
+    EXPECT_EQ(code, 1);
+    EXPECT_EQ(failed(j)["name"], "reach");
+    EXPECT_NE(failed(j)["reason"].get<std::string>().find("can be approached"), std::string::npos) << failed(j)["reason"];
+    EXPECT_GT(j["planned"][0]["dropped_unreachable"].get<int>(), 0);
   }
   {  // a malformed target
     const auto [code, j] = run(variant("badtarget", [](YAML::Node& r) { r["target"] = "mug"; }), "badtarget");

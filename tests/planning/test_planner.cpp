@@ -7,6 +7,7 @@
 
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/mesh_io.hpp"
+#include "eigengrasp/hand/hand_state.hpp"
 #include "eigengrasp/planning/grasp_planner.hpp"
 #include "eigengrasp/planning/simulated_annealing.hpp"
 #include "hand_fixtures.hpp"
@@ -227,4 +228,65 @@ TEST(GraspPlanner, an_object_the_hand_cannot_grasp_ends_with_a_reason) {
   EXPECT_NE(r.status, PlanStatus::Found);
   EXPECT_FALSE(r.reason.empty());
   EXPECT_LT(r.seconds, 2.0);
+}
+
+namespace {
+// The lowest point of the hand, by every vertex of every link's collision mesh (the test's own count,
+// independent of the planner's check).
+double lowestHandPoint(const PlannedGrasp& g) {
+  HandState s(human());
+  s.setPosture(g.posture);
+  s.setPalmPose(g.T_object_palm);
+  double low = std::numeric_limits<double>::infinity();
+  for (std::size_t l = 0; l < human().linkGeometry().size(); ++l)
+    if (const auto& m = human().linkGeometry()[l].collision)
+      for (const Vec3& v : m->vertices()) low = std::min(low, (s.T_world_link(static_cast<int>(l)) * v).z());
+  return low;
+}
+}  // namespace
+
+TEST(GraspPlanner, a_support_plane_keeps_every_grasp_above_the_table) {
+  // The mug stands on a table at its lowest point. Without the plane some of its grasps come from under
+  // it (so the test can fail); with it, no vertex of the closed hand goes below the table top.
+  const double table = mug()->bounds().min.z();
+  PlannerOptions o;
+  o.threads = 1;
+  o.seed = 2;
+  o.max_grasps = 12;
+  const auto stop = TerminationCondition::timeBudget(10.0) || TerminationCondition::solutions(12);
+  const PlanResult free = GraspPlanner(human(), mug(), o).plan({}, stop);
+  ASSERT_GE(free.grasps.size(), 6u) << free.reason;
+  int below = 0;
+  for (const auto& g : free.grasps) below += lowestHandPoint(g) < table;
+  EXPECT_GT(below, 0) << "no free grasp reaches under the mug: the check below would prove nothing";
+  o.support_planes.push_back({Vec3(0.0, 0.0, 2.0), 2.0 * table});  // not unit: the planner normalizes it
+  const PlanResult held = GraspPlanner(human(), mug(), o).plan({}, stop);
+  ASSERT_GE(held.grasps.size(), 6u) << held.reason;
+  for (const auto& g : held.grasps) EXPECT_GE(lowestHandPoint(g), table - 1e-9);
+  PlannerOptions bad;
+  bad.support_planes.push_back({Vec3::Zero(), 0.0});
+  EXPECT_THROW(GraspPlanner(human(), mug(), bad), Error);
+  bad.support_planes[0] = {Vec3::UnitZ(), std::nan("")};
+  EXPECT_THROW(GraspPlanner(human(), mug(), bad), Error);
+}
+
+TEST(GraspPlanner, accept_drops_grasps_and_they_do_not_count) {
+  // Keep only grasps whose palm is above the mug's centre of mass; every kept one is, the dropped are
+  // counted with the last reason, and max_grasps counts kept grasps only.
+  const double cz = mug()->centerOfMass().z();
+  PlannerOptions o;
+  o.max_grasps = 3;
+  std::atomic<int> asked{0};
+  o.accept = [&](const PlannedGrasp& g) {
+    ++asked;
+    EXPECT_GT(g.quality.epsilon, 0.0);  // it sees the evaluated grasp
+    return g.T_object_palm.translation().z() > cz ? std::string() : "palm below the centre";
+  };
+  const PlanResult r = GraspPlanner(human(), mug(), o).plan({}, TerminationCondition::timeBudget(10.0) || TerminationCondition::solutions(3));
+  ASSERT_EQ(r.status, PlanStatus::Found) << r.reason;
+  EXPECT_GE(r.grasps.size(), 1u);
+  for (const auto& g : r.grasps) EXPECT_GT(g.T_object_palm.translation().z(), cz);
+  EXPECT_GT(r.rejected, 0) << "nothing was dropped: the filter was not exercised";
+  EXPECT_EQ(r.last_rejection, "palm below the centre");
+  EXPECT_GE(asked.load(), static_cast<int>(r.grasps.size() + r.rejected));
 }

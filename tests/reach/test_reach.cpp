@@ -289,6 +289,47 @@ TEST(Reach, unreachable_colliding_and_blocked_goals_get_their_status) {
   EXPECT_THROW(planReach(w, arm->home(), topGrasp(*arm, Vec3(0.5, 0, 0.1)), 17), Error);
 }
 
+TEST(Reach, the_approach_test_agrees_with_the_full_plan_without_planning_a_path) {
+  // planApproach is planReach's first part: the same pre-grasp and grasp where the reach succeeds, the
+  // same status where it fails before OMPL, and only approach and close waypoints.
+  const auto arm = panda();
+  const CollisionWorld w = tabletop(arm);
+  const int target = w.objectIndex("target");
+  ReachOptions o;
+  o.ik.time_budget = 0.02;
+  const ReachGoal g = topGrasp(*arm, Vec3(0.5, 0, 0.10));
+  const ReachResult a = planApproach(w, arm->home(), g, target, o);
+  const ReachResult full = planReach(w, arm->home(), g, target, o);
+  ASSERT_TRUE(a.ok()) << a.reason;
+  ASSERT_TRUE(full.ok()) << full.reason;
+  EXPECT_EQ(a.q_pre_grasp, full.q_pre_grasp);
+  EXPECT_EQ(a.q_grasp, full.q_grasp);
+  EXPECT_EQ(a.plan_seconds, 0.0);
+  ASSERT_FALSE(a.trajectory.empty());
+  EXPECT_EQ(a.trajectory.front().q, a.q_pre_grasp);
+  EXPECT_EQ(a.trajectory.back().q, a.q_grasp);
+  for (const auto& wp : a.trajectory) EXPECT_TRUE(wp.segment == "approach" || wp.segment == "close") << wp.segment;
+  for (const Vec3& p : {Vec3(1.5, 0, 0.1), Vec3(0.3, 0.4, -0.05)}) {
+    const ReachResult fa = planApproach(w, arm->home(), topGrasp(*arm, p), target, o);
+    const ReachResult ff = planReach(w, arm->home(), topGrasp(*arm, p), target, o);
+    EXPECT_FALSE(fa.ok());
+    EXPECT_EQ(fa.status, ff.status) << fa.reason << " / " << ff.reason;
+    EXPECT_EQ(fa.reason, ff.reason);
+  }
+}
+
+TEST(ArmModel, the_reach_bound_holds_over_random_configurations) {
+  const auto arm = panda("human20");
+  EXPECT_GT(arm->reach(), 0.8);  // the Panda reaches 0.855 m to its flange
+  EXPECT_LT(arm->reach(), 2.0);
+  std::mt19937 rng(4);
+  KinematicData d = arm->tree().makeData();
+  double farthest = 0.0;
+  for (int i = 0; i < 2000; ++i) farthest = std::max(farthest, arm->T_base_palm(arm->configuration(randomArm(*arm, rng), arm->hand().openPosture()), d).translation().norm());
+  EXPECT_LE(farthest, arm->reach());
+  EXPECT_GT(farthest, 0.5 * arm->reach());  // a bound, not a wild one
+}
+
 TEST(Reach, every_named_planner_plans_and_a_time_budget_is_kept) {
   const auto arm = panda();
   const CollisionWorld w = tabletop(arm);

@@ -16,6 +16,16 @@
 
 namespace eigengrasp {
 
+/// A plane the hand must stay above, in the object frame: n·p ≥ offset for every point of every link
+/// (the table top under the object). GraspIt! plans among the world's obstacles; this is the one that
+/// rules out most grasps of an object on a table.
+struct SupportPlane {
+  Vec3 normal{Vec3::UnitZ()};  ///< unit, pointing to the free side
+  double offset = 0.0;         ///< m
+};
+
+struct PlannedGrasp;
+
 struct PlannerOptions {
   int threads = 2;                      ///< annealing chains run in parallel, one per thread
   EnergyType energy = EnergyType::GuidedPotentialQuality;
@@ -32,6 +42,13 @@ struct PlannerOptions {
   int cone_edges = 8;                   ///< friction cone edges in the wrench space
   std::uint64_t seed = 1;
   AutoGraspOptions auto_grasp;
+  /// The hand stays above these planes in the searched pre-grasps (a state below one is illegal) and in
+  /// the closed grasps (exact: every vertex of every link's collision mesh).
+  std::vector<SupportPlane> support_planes;
+  /// Asked about each new distinct force-closure grasp, from the finding thread (so concurrently):
+  /// an empty string keeps it, anything else is the reason it is dropped (the arm cannot reach it, say). OnlinePlanner asks it too.
+  /// Dropped grasps do not count towards max_grasps.
+  std::function<std::string(const PlannedGrasp&)> accept;
 };
 
 /// A target for one search variable, by name (see GraspSearchSpace::index).
@@ -75,6 +92,8 @@ struct PlanResult {
   long candidates = 0;            ///< pre-grasps sent to auto-grasp
   long candidates_colliding = 0;  ///< … of which started in collision (auto-grasp refused them)
   long candidates_open = 0;       ///< … of which closed but not into force closure
+  long rejected = 0;              ///< force-closure grasps PlannerOptions::accept dropped
+  std::string last_rejection;     ///< the reason it gave for the last of them
   double seconds = 0.0;
 };
 

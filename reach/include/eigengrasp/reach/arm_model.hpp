@@ -60,6 +60,9 @@ public:
   Eigen::VectorXd configuration(const Eigen::VectorXd& arm_q, const Eigen::VectorXd& hand_posture) const;
   /// The arm part of a full configuration.
   Eigen::VectorXd armPart(const Eigen::VectorXd& q) const { return q.head(arm_dofs_); }
+  /// An upper bound on the palm's distance from the base link's origin over every configuration: the
+  /// joint offsets along the chain at full length, m. A goal farther than this cannot be reached.
+  double reach() const { return reach_; }
   /// The palm in the base frame for a full configuration.
   Transform T_base_palm(const Eigen::VectorXd& q, KinematicData& data) const;
 
@@ -67,6 +70,7 @@ private:
   std::string name_;
   KinematicTree tree_;
   std::shared_ptr<const HandModel> hand_;
+  double reach_ = 0.0;
   int arm_dofs_ = 0, base_link_ = -1, flange_link_ = -1, palm_link_ = -1, first_hand_link_ = 0;
   Transform T_flange_palm_{Transform::Identity()};
   std::vector<int> hand_links_;

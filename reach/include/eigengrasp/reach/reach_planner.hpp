@@ -56,6 +56,13 @@ const char* toString(ReachResult::Status status);
 /// The planners planReach can use by name.
 std::vector<std::string> plannerNames();
 
+/// The part of planReach that needs no motion planning: the start checked, IK of the pre-grasp, the
+/// straight approach and the closing, each checked. On success (status Reached, reason "the approach and
+/// the closing are free…") q_pre_grasp and q_grasp are set and `trajectory` holds the untimed approach
+/// ("approach", from the pre-grasp) and closing ("close") waypoints; there is no path from the start yet.
+/// A filter for planned grasps at a few milliseconds each (OMPL is the costly part). Throws as planReach.
+ReachResult planApproach(const CollisionWorld& world, const Eigen::VectorXd& q_start, const ReachGoal& goal, int target, const ReachOptions& options = {});
+
 /// Plans the reach from q_start (a full configuration) to the goal; `target` is the world object being
 /// grasped (it may touch the hand only at the end of the approach and while closing), −1 for none.
 /// Throws InvalidArgument for wrong sizes, non-finite values, an unknown planner or options out of range.
