@@ -34,7 +34,9 @@ find_package(CLI11 REQUIRED CONFIG)
 find_package(spdlog REQUIRED CONFIG)
 find_package(Qhull REQUIRED CONFIG)
 find_package(PNG REQUIRED)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(JPEG REQUIRED)
+find_package(meshoptimizer REQUIRED CONFIG)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)  # imgcodecs: tests and the dev tools only
 find_package(apriltag REQUIRED)
 find_package(fcl REQUIRED CONFIG)
 find_package(ompl REQUIRED)   # OMPL 1.5 exports variables only (OMPL_INCLUDE_DIRS, OMPL_LIBRARIES), no target
@@ -75,9 +77,9 @@ eigengrasp_module(core
   SOURCES core/src/error.cpp core/src/transform.cpp core/src/mesh.cpp core/src/mesh_io.cpp
           core/src/primitives.cpp core/src/scene.cpp core/src/kinematic_tree.cpp
           core/src/urdf_loader.cpp core/src/mjcf_loader.cpp core/src/renderer.cpp
-          core/src/data_paths.cpp core/src/gltf.cpp
+          core/src/data_paths.cpp core/src/gltf.cpp core/src/mesh_simplify.cpp core/src/image_io.cpp
   PUBLIC_DEPS Eigen3::Eigen
-  PRIVATE_DEPS embree assimp::assimp urdfdom::urdfdom_model mujoco::mujoco PNG::PNG)
+  PRIVATE_DEPS embree assimp::assimp urdfdom::urdfdom_model mujoco::mujoco PNG::PNG JPEG::JPEG meshoptimizer::meshoptimizer)
 target_compile_definitions(eigengrasp_core PRIVATE
   EIGENGRASP_SOURCE_DATASETS="${EIGENGRASP_SOURCE_DATASETS}"
   EIGENGRASP_INSTALL_DATASETS="${EIGENGRASP_INSTALL_DATASETS}")
@@ -100,7 +102,7 @@ eigengrasp_module(perception
   SOURCES perception/src/camera.cpp perception/src/apriltag.cpp perception/src/objects.cpp perception/src/annotate.cpp
           perception/src/point_cloud.cpp perception/src/registration.cpp perception/src/cloud_image.cpp
   PUBLIC_DEPS eigengrasp_core
-  PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d apriltag::apriltag yaml-cpp Qhull::qhull_r
+  PRIVATE_DEPS opencv_core opencv_imgproc opencv_calib3d apriltag::apriltag yaml-cpp Qhull::qhull_r
                pcl_common pcl_io pcl_filters pcl_segmentation pcl_search pcl_kdtree pcl_features pcl_registration
                pcl_sample_consensus)
 # The two PCL translation units: GCC 12 gives false -Warray-bounds/-Wstringop-overflow inside PCL's and

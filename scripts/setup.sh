@@ -9,7 +9,7 @@ PACKAGES=(
   libembree-dev libtbb-dev libeigen3-dev libassimp-dev liburdfdom-dev libmujoco-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libgtest-dev libbenchmark-dev
   libqhull-dev libpng-dev gnuplot-nox libopencv-dev libapriltag-dev libpcl-dev
-  libompl-dev libfcl-dev libtinyxml-dev
+  libompl-dev libfcl-dev libtinyxml-dev libmeshoptimizer-dev libjpeg-dev
 )
 
 missing=()

@@ -9,7 +9,10 @@
 #include <cctype>
 #include <cmath>
 #include <fstream>
-#include <map>
+#include <charconv>
+#include <cstdint>
+#include <cstring>
+#include <unordered_map>
 
 #include "eigengrasp/core/error.hpp"
 
@@ -44,7 +47,133 @@ void collect(const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent
   for (unsigned c = 0; c < node->mNumChildren; ++c) collect(scene, node->mChildren[c], T, scale, vertices, faces);
 }
 
+// Native readers for the two formats the project loads most (YCB's OBJ, URDF's STL): a 16k-triangle
+// OBJ parses in a few ms here against ~50 ms through Assimp. They read coordinates in single precision,
+// as Assimp does, so either path gives the same mesh; anything they do not handle (an OBJ with polygons,
+// which Assimp triangulates by ear clipping, or any other format) goes to Assimp. They fill raw corner
+// positions and triangles; loadMesh welds and cleans both paths alike.
+struct RawMesh {
+  std::vector<Vec3> vertices;
+  std::vector<std::array<int, 3>> faces;
+};
+
+bool readFile(const fs::path& path, std::string& bytes) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return false;
+  f.seekg(0, std::ios::end);
+  bytes.resize(static_cast<std::size_t>(f.tellg()));
+  f.seekg(0);
+  return static_cast<bool>(f.read(bytes.data(), static_cast<std::streamsize>(bytes.size())));
+}
+
+const char* skipBlanks(const char* p, const char* end) {
+  while (p < end && (*p == ' ' || *p == '\t' || *p == '\r')) ++p;
+  return p;
+}
+
+// An OBJ of "v" and triangular "f" lines (v, v/t, v//n, v/t/n; negative indices count back). Returns
+// false to hand the file to Assimp.
+bool readObj(const std::string& text, double scale, RawMesh& out) {
+  const char* p = text.data();
+  const char* const end = p + text.size();
+  while (p < end) {
+    const char* eol = static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end - p)));
+    if (!eol) eol = end;
+    const char* q = skipBlanks(p, eol);
+    if (q + 1 < eol && q[0] == 'v' && (q[1] == ' ' || q[1] == '\t')) {
+      float c[3];
+      q += 2;
+      for (float& x : c) {
+        q = skipBlanks(q, eol);
+        if (*q == '+') ++q;
+        const auto r = std::from_chars(q, eol, x);
+        if (r.ec != std::errc()) return false;
+        q = r.ptr;
+      }
+      out.vertices.emplace_back(scale * c[0], scale * c[1], scale * c[2]);
+    } else if (q + 1 < eol && q[0] == 'f' && (q[1] == ' ' || q[1] == '\t')) {
+      std::array<int, 3> f{};
+      int n = 0;
+      q += 2;
+      for (;;) {
+        q = skipBlanks(q, eol);
+        if (q >= eol) break;
+        long idx = 0;
+        const auto r = std::from_chars(q, eol, idx);
+        if (r.ec != std::errc() || idx == 0) return false;
+        q = r.ptr;
+        while (q < eol && *q != ' ' && *q != '\t' && *q != '\r') ++q;  // the /t/n part
+        const long nv = static_cast<long>(out.vertices.size());
+        const long i = idx > 0 ? idx - 1 : nv + idx;
+        if (i < 0 || i >= nv || n == 3) return false;  // a forward reference, or a polygon: Assimp's
+        f[static_cast<std::size_t>(n++)] = static_cast<int>(i);
+      }
+      if (n != 3) return false;
+      out.faces.push_back(f);
+    }
+    p = eol + 1;
+  }
+  return true;
+}
+
+// A binary STL (80-byte header, a count, 50 bytes per triangle) or an ASCII one ("vertex x y z").
+bool readStl(const std::string& bytes, double scale, RawMesh& out) {
+  if (bytes.size() >= 84) {
+    std::uint32_t count = 0;
+    std::memcpy(&count, bytes.data() + 80, 4);
+    if (bytes.size() == 84 + 50 * static_cast<std::size_t>(count)) {
+      for (std::uint32_t t = 0; t < count; ++t) {
+        const char* tri = bytes.data() + 84 + 50 * static_cast<std::size_t>(t) + 12;
+        for (int k = 0; k < 3; ++k) {
+          float c[3];
+          std::memcpy(c, tri + 12 * k, 12);
+          out.vertices.emplace_back(scale * c[0], scale * c[1], scale * c[2]);
+        }
+        const int b = static_cast<int>(3 * t);
+        out.faces.push_back({b, b + 1, b + 2});
+      }
+      return true;
+    }
+  }
+  if (bytes.compare(0, 5, "solid") != 0) return false;
+  const char* p = bytes.data();
+  const char* const end = p + bytes.size();
+  int corners = 0;
+  while (p < end) {
+    const char* eol = static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end - p)));
+    if (!eol) eol = end;
+    const char* q = skipBlanks(p, eol);
+    if (eol - q > 7 && std::memcmp(q, "vertex", 6) == 0 && (q[6] == ' ' || q[6] == '\t')) {
+      float c[3];
+      q += 7;
+      for (float& x : c) {
+        q = skipBlanks(q, eol);
+        if (*q == '+') ++q;
+        const auto r = std::from_chars(q, eol, x);
+        if (r.ec != std::errc()) return false;
+        q = r.ptr;
+      }
+      out.vertices.emplace_back(scale * c[0], scale * c[1], scale * c[2]);
+      if (++corners % 3 == 0) out.faces.push_back({corners - 3, corners - 2, corners - 1});
+    }
+    p = eol + 1;
+  }
+  return corners % 3 == 0;
+}
+
 }  // namespace
+
+bool readNativeMesh(const fs::path& path, double scale, std::vector<Vec3>& vertices, std::vector<std::array<int, 3>>& faces) {
+  const std::string ext = lowerExtension(path);
+  if (ext != ".obj" && ext != ".stl") return false;
+  std::string bytes;
+  if (!readFile(path, bytes)) return false;
+  RawMesh raw;
+  if (!(ext == ".obj" ? readObj(bytes, scale, raw) : readStl(bytes, scale, raw))) return false;
+  vertices = std::move(raw.vertices);
+  faces = std::move(raw.faces);
+  return true;
+}
 
 MeshLoadResult loadMesh(const fs::path& path, const MeshLoadOptions& options) {
   const std::string where = path.string();
@@ -53,30 +182,50 @@ MeshLoadResult loadMesh(const fs::path& path, const MeshLoadOptions& options) {
   if (!(options.scale > 0.0) || !std::isfinite(options.scale)) {
     throw Error(ErrorCode::InvalidArgument, where, "mesh scale must be a positive number");
   }
-  Assimp::Importer importer;
-  // Keep Assimp from welding or dropping anything itself: we weld by exact position and report drops.
-  const aiScene* scene = importer.ReadFile(path.string(), aiProcess_Triangulate | aiProcess_SortByPType);
-  if (scene == nullptr || scene->mRootNode == nullptr) {
-    std::string why = importer.GetErrorString();
-    if (why.empty()) why = "not a mesh Assimp can read";
-    std::replace(why.begin(), why.end(), '\n', ' ');
-    throw Error(ErrorCode::ParseError, where, why);
-  }
   std::vector<Vec3> raw_vertices;
   std::vector<std::array<int, 3>> raw_faces;
-  collect(scene, scene->mRootNode, aiMatrix4x4(), options.scale, raw_vertices, raw_faces);
+  if (!options.assimp_only && readNativeMesh(path, options.scale, raw_vertices, raw_faces)) {
+    // read natively
+  } else {
+    raw_vertices.clear();
+    raw_faces.clear();
+    Assimp::Importer importer;
+    // Keep Assimp from welding or dropping anything itself: we weld by exact position and report drops.
+    const aiScene* scene = importer.ReadFile(path.string(), aiProcess_Triangulate | aiProcess_SortByPType);
+    if (scene == nullptr || scene->mRootNode == nullptr) {
+      std::string why = importer.GetErrorString();
+      if (why.empty()) why = "not a mesh Assimp can read";
+      std::replace(why.begin(), why.end(), '\n', ' ');
+      throw Error(ErrorCode::ParseError, where, why);
+    }
+    collect(scene, scene->mRootNode, aiMatrix4x4(), options.scale, raw_vertices, raw_faces);
+  }
   if (raw_faces.empty()) throw Error(ErrorCode::ParseError, where, "the file holds no triangles");
   for (const auto& v : raw_vertices) {
     if (!v.allFinite()) throw Error(ErrorCode::ParseError, where, "a vertex has a NaN or infinite coordinate");
   }
 
   MeshLoadResult result;
-  // Weld vertices at identical positions (OBJ splits them by texture coordinate).
-  std::map<std::array<double, 3>, int> index_of;
+  // Weld vertices at identical positions (OBJ splits them by texture coordinate). Keyed by bit pattern,
+  // with −0 made +0 first so the two zeros weld.
+  struct KeyHash {
+    std::size_t operator()(const std::array<double, 3>& k) const {
+      std::uint64_t h = 1469598103934665603ULL;
+      for (double d : k) {
+        std::uint64_t b;
+        std::memcpy(&b, &d, 8);
+        h = (h ^ b) * 1099511628211ULL;
+        h ^= h >> 29;
+      }
+      return static_cast<std::size_t>(h);
+    }
+  };
+  std::unordered_map<std::array<double, 3>, int, KeyHash> index_of;
+  index_of.reserve(raw_vertices.size());
   std::vector<int> remap(raw_vertices.size());
   std::vector<Vec3> vertices;
   for (std::size_t i = 0; i < raw_vertices.size(); ++i) {
-    const std::array<double, 3> key{raw_vertices[i].x(), raw_vertices[i].y(), raw_vertices[i].z()};
+    const std::array<double, 3> key{raw_vertices[i].x() + 0.0, raw_vertices[i].y() + 0.0, raw_vertices[i].z() + 0.0};
     auto [it, inserted] = index_of.emplace(key, static_cast<int>(vertices.size()));
     if (inserted) vertices.push_back(raw_vertices[i]);
     remap[i] = it->second;

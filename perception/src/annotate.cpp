@@ -1,7 +1,8 @@
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "eigengrasp/core/error.hpp"
+#include "eigengrasp/core/image_io.hpp"
+#include "opencv_png.hpp"
 #include "eigengrasp/perception/apriltag.hpp"
 
 namespace eigengrasp {
@@ -9,8 +10,9 @@ namespace eigengrasp {
 void saveAnnotatedImage(const std::filesystem::path& image_path, const std::vector<TagDetection>& detections,
                         const std::vector<std::optional<TagPose>>& poses, const PinholeCamera& camera, double axis_length,
                         const std::filesystem::path& out_path) {
-  cv::Mat img = cv::imread(image_path.string(), cv::IMREAD_COLOR);
-  if (img.empty()) throw Error(ErrorCode::ParseError, image_path.string(), "unreadable image");
+  Image in = loadImage(image_path);
+  cv::Mat img;
+  cv::cvtColor(cv::Mat(in.height, in.width, CV_8UC3, in.rgb.data()), img, cv::COLOR_RGB2BGR);
   auto pt = [](const Eigen::Vector2d& p) { return cv::Point(static_cast<int>(std::lround(p.x())), static_cast<int>(std::lround(p.y()))); };
   const int thick = std::max(1, img.cols / 400);
   for (std::size_t i = 0; i < detections.size(); ++i) {
@@ -27,13 +29,7 @@ void saveAnnotatedImage(const std::filesystem::path& image_path, const std::vect
     }
     cv::putText(img, std::to_string(d.id), pt(d.center) + cv::Point(4, -4), cv::FONT_HERSHEY_SIMPLEX, 0.5 * thick, {0, 255, 255}, thick, cv::LINE_AA);
   }
-  bool ok = false;
-  try {
-    ok = cv::imwrite(out_path.string(), img);
-  } catch (const cv::Exception&) {
-    ok = false;
-  }
-  if (!ok) throw Error(ErrorCode::InvalidArgument, out_path.string(), "cannot write the annotated image");
+  writeBgrPng(img, out_path);
 }
 
 }  // namespace eigengrasp

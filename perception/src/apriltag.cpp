@@ -14,7 +14,6 @@ extern "C" {
 }
 
 #include <opencv2/calib3d.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
@@ -23,23 +22,6 @@ extern "C" {
 #include "eigengrasp/core/error.hpp"
 
 namespace eigengrasp {
-
-GrayImage loadGrayImage(const std::filesystem::path& path) {
-  if (!std::filesystem::exists(path)) throw Error(ErrorCode::FileNotFound, path.string(), "no such image");
-  cv::Mat m;
-  try {
-    m = cv::imread(path.string(), cv::IMREAD_GRAYSCALE);
-  } catch (const cv::Exception& e) {
-    throw Error(ErrorCode::ParseError, path.string(), "unreadable image: " + e.msg);
-  }
-  if (m.empty()) throw Error(ErrorCode::ParseError, path.string(), "unreadable image (not a format OpenCV reads, or corrupt)");
-  GrayImage img;
-  img.width = m.cols;
-  img.height = m.rows;
-  img.pixels.resize(static_cast<std::size_t>(m.cols) * static_cast<std::size_t>(m.rows));
-  for (int y = 0; y < m.rows; ++y) std::copy(m.ptr<std::uint8_t>(y), m.ptr<std::uint8_t>(y) + m.cols, img.pixels.begin() + static_cast<std::ptrdiff_t>(y) * m.cols);
-  return img;
-}
 
 namespace {
 struct Family {

@@ -1,7 +1,7 @@
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "eigengrasp/core/error.hpp"
+#include "opencv_png.hpp"
 #include "eigengrasp/perception/point_cloud.hpp"
 
 namespace eigengrasp {
@@ -42,12 +42,7 @@ void saveSegmentationImage(const PointCloud& cloud, const TabletopResult& seg, c
   for (std::size_t k = 0; k < seg.clusters.size() && k < 8; ++k)
     cv::putText(img, "cluster " + std::to_string(k) + ": " + std::to_string(seg.clusters[k].size()) + " points", {10, 20 + 18 * static_cast<int>(k)},
                 cv::FONT_HERSHEY_SIMPLEX, 0.5, palette[k % 8], 1, cv::LINE_AA);
-  bool ok = false;
-  try {
-    ok = cv::imwrite(path.string(), img);
-  } catch (const cv::Exception&) {
-  }
-  if (!ok) throw Error(ErrorCode::InvalidArgument, path.string(), "cannot write the picture");
+  writeBgrPng(img, path);
 }
 
 }  // namespace eigengrasp

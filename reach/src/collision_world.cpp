@@ -9,6 +9,7 @@
 #include <atomic>
 
 #include "eigengrasp/core/error.hpp"
+#include "eigengrasp/core/mesh_simplify.hpp"
 
 namespace eigengrasp {
 
@@ -89,12 +90,17 @@ int CollisionWorld::addBox(const std::string& name, const Vec3& size, const Tran
   return numObjects() - 1;
 }
 
-int CollisionWorld::addMesh(const std::string& name, std::shared_ptr<const Mesh> mesh, const Transform& T) {
+int CollisionWorld::addMesh(const std::string& name, std::shared_ptr<const Mesh> mesh, const Transform& T, double tolerance) {
   if (!mesh || mesh->faces().empty()) throw Error(ErrorCode::InvalidArgument, "collision world", "object '" + name + "': an empty mesh");
   if (objectIndex(name) >= 0) throw Error(ErrorCode::InvalidArgument, "collision world", "a second object named '" + name + "'");
   if (!T.matrix().allFinite()) throw Error(ErrorCode::InvalidArgument, "collision world", "object '" + name + "': the pose is not finite");
+  if (!(tolerance >= 0.0) || !std::isfinite(tolerance))
+    throw Error(ErrorCode::InvalidArgument, "collision world", "object '" + name + "': the simplification tolerance must be ≥ 0");
   const auto [c, r] = sphereOf(*mesh);
-  impl_->objects.push_back({name, T, bvhOf(*mesh), T * c, r, mesh});
+  // A YCB scan's 16k triangles take FCL ~70 ms to fit with OBBs; at 1 mm the mug keeps about a tenth.
+  std::shared_ptr<const Mesh> checked = mesh;
+  if (tolerance > 0.0 && mesh->numFaces() > kSimplifyAbove) checked = std::make_shared<const Mesh>(simplifyMesh(*mesh, tolerance, kSimplifyAbove / 4).mesh);
+  impl_->objects.push_back({name, T, bvhOf(*checked), T * c, r, checked});
   return numObjects() - 1;
 }
 

@@ -1,6 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <limits>
 #include <map>
+#include <vector>
 
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/mesh_io.hpp"
@@ -24,10 +27,56 @@ TEST(MeshIo, ycb_meshes_drop_their_degenerate_triangles_and_come_out_closed) {
     EXPECT_EQ(r.dropped_degenerate, it == degenerate.end() ? 0u : it->second) << name;
     EXPECT_TRUE(r.closed) << name;
     EXPECT_GT(r.mesh.volume(), 0.0) << name;
-    EXPECT_GT(r.welded_vertices, 0u) << name << ": OBJ splits vertices by UV, the loader must weld them";
+    EXPECT_GT(loadMesh(obj, {.assimp_only = true}).welded_vertices, 0u) << name << ": Assimp splits OBJ corners, the loader must weld them";
     ++checked;
   }
   EXPECT_EQ(checked, 24);
+}
+
+TEST(MeshIo, the_native_obj_and_stl_readers_give_what_assimp_gives) {
+  // Every YCB OBJ and STL in the shared data, and every OBJ and STL the project ships (hands, arm,
+  // objects): the same triangles, the same vertices (both read single precision), the same cleaning.
+  std::vector<fs::path> files;
+  for (const fs::path& root : {test::sharedData() / "ycb-elpis" / "ycb", test::datasets()})
+    for (const auto& e : fs::recursive_directory_iterator(root)) {
+      const std::string ext = e.path().extension().string();
+      if (e.is_regular_file() && (ext == ".obj" || ext == ".stl" || ext == ".STL")) files.push_back(e.path());
+    }
+  int native = 0;
+  for (const fs::path& f : files) {
+    std::vector<Vec3> v;
+    std::vector<std::array<int, 3>> t;
+    native += readNativeMesh(f, 1.0, v, t);
+    const MeshLoadResult a = loadMesh(f, {.assimp_only = true});
+    const MeshLoadResult b = loadMesh(f);
+    ASSERT_EQ(a.mesh.numFaces(), b.mesh.numFaces()) << f;
+    ASSERT_EQ(a.mesh.numVertices(), b.mesh.numVertices()) << f;
+    EXPECT_EQ(a.dropped_degenerate, b.dropped_degenerate) << f;
+    EXPECT_EQ(a.closed, b.closed) << f;
+    EXPECT_EQ(a.mesh.faces(), b.mesh.faces()) << f;
+    double worst = 0.0;  // in float ulps: Assimp's fast_atof is off by one now and then, from_chars rounds correctly
+    for (std::size_t i = 0; i < a.mesh.numVertices(); ++i)
+      for (int k = 0; k < 3; ++k) {
+        const double x = a.mesh.vertices()[i][k], y = b.mesh.vertices()[i][k];
+        worst = std::max(worst, std::abs(x - y) / (std::numeric_limits<float>::epsilon() * std::max({std::abs(x), std::abs(y), 1e-30})));
+      }
+    EXPECT_LE(worst, 2.0) << f;
+  }
+  EXPECT_GE(files.size(), 60u);
+  EXPECT_EQ(native, static_cast<int>(files.size())) << "some file went to Assimp: the comparison did not test the native reader on it";
+  // A polygon or a forward reference is left to Assimp.
+  const auto dir = test::tempDir("native");
+  test::writeFile(dir / "quad.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n");
+  std::vector<Vec3> v;
+  std::vector<std::array<int, 3>> t;
+  EXPECT_FALSE(readNativeMesh(dir / "quad.obj", 1.0, v, t));
+  EXPECT_EQ(loadMesh(dir / "quad.obj").mesh.numFaces(), 2u);
+  test::writeFile(dir / "forward.obj", "f 1 2 3\nv 0 0 0\nv 1 0 0\nv 0 1 0\n");
+  EXPECT_FALSE(readNativeMesh(dir / "forward.obj", 1.0, v, t));
+  test::writeFile(dir / "negative.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf -3/1/1 -2/2/2 -1/3/3\n");
+  ASSERT_TRUE(readNativeMesh(dir / "negative.obj", 2.0, v, t));
+  EXPECT_EQ(t.size(), 1u);
+  EXPECT_EQ(v[1], Vec3(2, 0, 0));
 }
 
 TEST(MeshIo, stl_and_ply_load) {

@@ -331,3 +331,43 @@ objects:
     EXPECT_THROW(TagRegistry::load(dir / "badpose.yaml"), Error) << pose;
   }
 }
+
+TEST(ImageIo, png_and_jpeg_read_as_opencv_reads_them) {
+  // Our libpng/libjpeg readers against OpenCV's imread (the tests still link imgcodecs): every pixel.
+  const std::vector<fs::path> files = {test::sharedData() / "visp-images/AprilTag/AprilTag.png",           // grey PNG
+                                       test::sharedData() / "apriltag-imgs/tag36h11/tag36_11_00001.png",  // RGBA PNG
+                                       test::datasets() / "scenes/tabletop/image.png",                    // RGB PNG
+                                       test::sharedData() / "apriltag/test/data/34085369442_304b6bafd9_c.jpg"};
+  for (const fs::path& f : files) {
+    const cv::Mat bgr = cv::imread(f.string(), cv::IMREAD_COLOR);
+    ASSERT_FALSE(bgr.empty()) << f;
+    const Image rgb = loadImage(f);
+    ASSERT_EQ(rgb.width, bgr.cols) << f;
+    ASSERT_EQ(rgb.height, bgr.rows) << f;
+    int worst = 0;
+    for (int y = 0; y < bgr.rows; ++y)
+      for (int x = 0; x < bgr.cols; ++x)
+        for (int c = 0; c < 3; ++c)
+          worst = std::max(worst, std::abs(int(rgb.rgb[3 * (static_cast<std::size_t>(y) * rgb.width + x) + c]) - int(bgr.at<cv::Vec3b>(y, x)[2 - c])));
+    EXPECT_EQ(worst, 0) << f;
+    // Grey: a grey PNG as it is, a colour PNG through cvtColor's weights, a JPEG as its luma (imread's own grey).
+    cv::Mat grey;
+    if (f.extension() == ".jpg") grey = cv::imread(f.string(), cv::IMREAD_GRAYSCALE);
+    else cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+    const GrayImage g = loadGrayImage(f);
+    ASSERT_EQ(g.width, grey.cols);
+    int gworst = 0;
+    for (int y = 0; y < grey.rows; ++y)
+      for (int x = 0; x < grey.cols; ++x) gworst = std::max(gworst, std::abs(int(g.at(x, y)) - int(grey.at<std::uint8_t>(y, x))));
+    EXPECT_LE(gworst, f.extension() == ".png" && f.filename() != "AprilTag.png" ? 1 : 0) << f;  // cvtColor's SIMD path rounds a hair differently
+  }
+  const auto dir = test::tempDir("image_io");
+  test::writeFile(dir / "fake.png", "\x89PNG\r\n\x1a\nnot really");
+  test::writeFile(dir / "text.jpg", "hello");
+  test::writeFile(dir / "cut.jpg", "\xFF\xD8\xFF\xE0 truncated");
+  for (const char* name : {"fake.png", "text.jpg", "cut.jpg"}) {
+    EXPECT_THROW(loadImage(dir / name), Error) << name;
+    EXPECT_THROW(loadGrayImage(dir / name), Error) << name;
+  }
+  EXPECT_THROW(loadImage(dir / "absent.png"), Error);
+}

@@ -1,7 +1,9 @@
 #pragma once
 /// \file mesh_io.hpp
 /// Mesh input (OBJ, STL, PLY, DAE, ... through Assimp) and output (PLY, glTF).
+#include <array>
 #include <filesystem>
+#include <vector>
 
 #include "eigengrasp/core/mesh.hpp"
 
@@ -9,6 +11,7 @@ namespace eigengrasp {
 
 struct MeshLoadOptions {
   double scale = 1.0;  ///< multiplies every coordinate (e.g. 0.001 for a file in millimetres)
+  bool assimp_only = false;  ///< skip the native OBJ/STL readers (to compare them with Assimp)
 };
 
 /// What loadMesh found while reading a file.
@@ -19,9 +22,15 @@ struct MeshLoadResult {
   bool closed = false;                 ///< every edge shared by two faces after cleaning
 };
 
-/// Loads a triangle mesh. Vertices at identical positions are merged and zero-area triangles dropped.
+/// Loads a triangle mesh: triangle OBJ and STL natively, everything else (and OBJ polygons) through Assimp.
+/// Vertices at identical positions are merged and zero-area triangles dropped.
 /// Throws Error (FileNotFound / ParseError) naming the file.
 MeshLoadResult loadMesh(const std::filesystem::path& path, const MeshLoadOptions& options = {});
+
+/// The native reader behind loadMesh for triangle OBJ and binary or ASCII STL: raw corners (scaled, read
+/// in single precision as Assimp reads them) and triangles, before welding. False for a file it leaves
+/// to Assimp (another format, an OBJ with polygons or forward references, a malformed number).
+bool readNativeMesh(const std::filesystem::path& path, double scale, std::vector<Vec3>& vertices, std::vector<std::array<int, 3>>& faces);
 
 /// Output formats Assimp writes for us.
 enum class MeshFormat { Ply, Gltf };

@@ -16,18 +16,13 @@
 #include <string>
 #include <vector>
 
+#include "eigengrasp/core/image_io.hpp"
+
 #include "eigengrasp/perception/camera.hpp"
 
 namespace eigengrasp {
 
-/// An 8-bit grey image, row-major, no padding.
-struct GrayImage {
-  int width = 0, height = 0;
-  std::vector<std::uint8_t> pixels;
-  std::uint8_t at(int x, int y) const { return pixels[static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x)]; }
-};
-/// Reads any image OpenCV reads (PNG, JPEG, PGM, …) as grey. Throws FileNotFound or ParseError.
-GrayImage loadGrayImage(const std::filesystem::path& path);
+// GrayImage and loadGrayImage (PNG or JPEG, as grey) come from core/image_io.hpp.
 
 struct TagDetectorOptions {
   std::string family = "tag36h11";  ///< tag16h5, tag25h9, tag36h11, tagCircle21h7, tagCircle49h12, tagStandard41h12, tagStandard52h13, tagCustom48h12
