@@ -46,6 +46,7 @@ find_library(TINYXML_LIBRARY tinyxml REQUIRED)   # the SRDF (urdfdom reads URDF 
 set(CMAKE_DISABLE_FIND_PACKAGE_VTK ON)
 set(CMAKE_DISABLE_FIND_PACKAGE_OpenNI ON)
 set(CMAKE_DISABLE_FIND_PACKAGE_OpenNI2 ON)
+# (io: the tests compare our PCD reader with PCL's; the library reads PCD and PLY itself.)
 find_package(PCL 1.13 REQUIRED COMPONENTS common io filters segmentation search kdtree features registration sample_consensus)
 
 # Warnings as errors for the project's own code only.
@@ -101,9 +102,10 @@ eigengrasp_module(planning
 eigengrasp_module(perception
   SOURCES perception/src/camera.cpp perception/src/apriltag.cpp perception/src/objects.cpp perception/src/annotate.cpp
           perception/src/point_cloud.cpp perception/src/registration.cpp perception/src/cloud_image.cpp
+          perception/src/cloud_io.cpp
   PUBLIC_DEPS eigengrasp_core
   PRIVATE_DEPS opencv_core opencv_imgproc opencv_calib3d apriltag::apriltag yaml-cpp Qhull::qhull_r
-               pcl_common pcl_io pcl_filters pcl_segmentation pcl_search pcl_kdtree pcl_features pcl_registration
+               pcl_common pcl_filters pcl_segmentation pcl_search pcl_kdtree pcl_features pcl_registration
                pcl_sample_consensus)
 # The two PCL translation units: GCC 12 gives false -Warray-bounds/-Wstringop-overflow inside PCL's and
 # Eigen's templates (build notes, pitfall 9); warnings stay on, not as errors there.

@@ -28,6 +28,9 @@ eigengrasp_test(test_perception
   LIBS eigengrasp::perception opencv_imgproc opencv_imgcodecs)
 # (test_point_cloud renders with the core Scene; eigengrasp::perception brings core.)
 
+eigengrasp_test(test_cloud_io SOURCES perception/test_cloud_io.cpp LIBS eigengrasp::perception pcl_io pcl_common)
+target_compile_options(test_cloud_io PRIVATE -Wno-error -Wno-array-bounds -Wno-stringop-overflow)
+
 eigengrasp_test(test_grid_search SOURCES perception/test_grid_search.cpp LIBS pcl_search pcl_kdtree pcl_common)
 # PCL's headers: no -Werror there (build notes, pitfall 9).
 target_compile_options(test_grid_search PRIVATE -Wno-error -Wno-array-bounds -Wno-stringop-overflow)

@@ -1,10 +1,6 @@
-// Point-cloud I/O, voxels, the tabletop plane and clusters (PCL), hulls (qhull). One of the two PCL TUs.
+// Voxels, the tabletop plane and clusters (PCL), hulls (qhull). One of the two PCL TUs.
 #include "eigengrasp/perception/point_cloud.hpp"
 
-#include <pcl/PCLPointCloud2.h>
-#include <pcl/conversions.h>
-#include <pcl/io/pcd_io.h>
-#include <pcl/io/ply_io.h>
 #include <pcl/point_types.h>
 #include <pcl/sample_consensus/method_types.h>
 #include <pcl/sample_consensus/model_types.h>
@@ -41,102 +37,6 @@ const char* toString(TabletopResult::Status s) {
     case TabletopResult::Status::NoObjects: return "no_objects";
   }
   return "?";
-}
-
-namespace {
-// PCL's readers crash on some malformed files (a PCD without a header segfaults in PCL 1.13): the header is
-// checked here first, so a bad file is an error and never a crash.
-void checkHeader(const std::filesystem::path& path, const std::string& ext) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(ErrorCode::FileNotFound, path.string(), "cannot open");
-  std::string line;
-  auto fail = [&](const std::string& why) { throw Error(ErrorCode::ParseError, path.string(), why); };
-  if (ext == ".ply") {
-    if (!std::getline(in, line) || line.rfind("ply", 0) != 0) fail("not a PLY file (no 'ply' magic)");
-    long vertices = -1;
-    for (int n = 0; n < 1000 && std::getline(in, line); ++n) {
-      std::istringstream ss(line);
-      std::string a, b;
-      ss >> a >> b;
-      if (a == "element" && b == "vertex") ss >> vertices;
-      if (a == "end_header") {
-        if (vertices <= 0) fail("the PLY file has no vertices");
-        return;
-      }
-    }
-    fail("PLY header without end_header");
-  }
-  std::map<std::string, std::vector<std::string>> keys;
-  for (int n = 0; n < 1000 && std::getline(in, line); ++n) {
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream ss(line);
-    std::string key, v;
-    ss >> key;
-    while (ss >> v) keys[key].push_back(v);
-    if (key == "DATA") break;
-  }
-  for (const char* k : {"FIELDS", "SIZE", "TYPE", "WIDTH", "POINTS", "DATA"})
-    if (!keys.count(k)) fail(std::string("not a PCD file (no ") + k + " in the header)");
-  if (keys["SIZE"].size() != keys["FIELDS"].size() || keys["TYPE"].size() != keys["FIELDS"].size())
-    fail("PCD header: FIELDS, SIZE and TYPE do not match");
-  long points = 0;
-  try {
-    points = std::stol(keys["POINTS"].at(0));
-  } catch (const std::exception&) {
-    fail("PCD header: POINTS is not a number");
-  }
-  if (points <= 0) fail("the cloud is empty (POINTS " + std::to_string(points) + ")");
-  const std::string data = keys["DATA"].empty() ? "" : keys["DATA"][0];
-  if (data != "ascii" && data != "binary" && data != "binary_compressed") fail("PCD header: unknown DATA '" + data + "'");
-}
-}  // namespace
-
-PointCloud loadPointCloud(const std::filesystem::path& path) {
-  if (!std::filesystem::exists(path)) throw Error(ErrorCode::FileNotFound, path.string(), "no such point cloud");
-  pcl::PCLPointCloud2 blob;
-  std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  if (ext == ".pcd" || ext == ".ply") checkHeader(path, ext);
-  int rc = -1;
-  Eigen::Vector4f origin = Eigen::Vector4f::Zero();
-  Eigen::Quaternionf orientation = Eigen::Quaternionf::Identity();
-  if (ext == ".pcd") rc = pcl::io::loadPCDFile(path.string(), blob, origin, orientation);
-  else if (ext == ".ply") rc = pcl::io::loadPLYFile(path.string(), blob);
-  else throw Error(ErrorCode::ParseError, path.string(), "not a point cloud format read here (PCD, PLY)");
-  if (rc < 0) throw Error(ErrorCode::ParseError, path.string(), "unreadable point cloud");
-  bool has_xyz = false, has_label = false;
-  for (const auto& f : blob.fields) {
-    has_xyz |= f.name == "x";
-    has_label |= f.name == "label";
-  }
-  if (!has_xyz) throw Error(ErrorCode::ParseError, path.string(), "the cloud has no x, y, z fields");
-  PointCloud out;
-  if (has_label) {
-    pcl::PointCloud<pcl::PointXYZL> c;
-    pcl::fromPCLPointCloud2(blob, c);
-    for (const auto& p : c.points)
-      if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) {
-        out.points.emplace_back(p.x, p.y, p.z);
-        out.labels.push_back(static_cast<int>(p.label));
-      }
-  } else {
-    pcl::PointCloud<pcl::PointXYZ> c;
-    pcl::fromPCLPointCloud2(blob, c);
-    for (const auto& p : c.points)
-      if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) out.points.emplace_back(p.x, p.y, p.z);
-  }
-  if (out.points.empty()) throw Error(ErrorCode::ParseError, path.string(), "the cloud has no finite point (empty, or all NaN)");
-  out.viewpoint = origin.head<3>().cast<double>();
-  return out;
-}
-
-void savePointCloudPcd(const PointCloud& cloud, const std::filesystem::path& path) {
-  pcl::PointCloud<pcl::PointXYZ> c;
-  for (const auto& p : cloud.points) c.points.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
-  c.width = static_cast<std::uint32_t>(c.points.size());
-  c.height = 1;
-  c.sensor_origin_ = Eigen::Vector4f(static_cast<float>(cloud.viewpoint.x()), static_cast<float>(cloud.viewpoint.y()), static_cast<float>(cloud.viewpoint.z()), 0.0f);
-  if (pcl::io::savePCDFileBinary(path.string(), c) < 0) throw Error(ErrorCode::InvalidArgument, path.string(), "cannot write");
 }
 
 std::vector<int> voxelDownsample(const PointCloud& cloud, double leaf) {
