@@ -22,3 +22,5 @@ eigengrasp_bench(online_latency LIBS eigengrasp::eigengrasp)      # intent-to-an
 eigengrasp_bench(mosd_segmentation LIBS eigengrasp::eigengrasp)   # segmentation precision and recall on mOSD
 eigengrasp_bench(reach_stats LIBS eigengrasp::eigengrasp)         # IK, collision checks, reach and its success
 eigengrasp_bench(run_stats LIBS eigengrasp_cli)                   # eigengrasp run's stage times on the bundled scenes
+target_compile_definitions(run_stats PRIVATE EIGENGRASP_CLI="$<TARGET_FILE:eigengrasp>")
+add_dependencies(run_stats eigengrasp)

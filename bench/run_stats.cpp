@@ -1,8 +1,14 @@
 // End-to-end `eigengrasp run` timings (a pipeline benchmark): the bundled scenes run N times in this
-// process, the median of each stage's time from result.json, and of the whole run.
+// process, the median of each stage's time from result.json, and of the whole run; then N fresh
+// processes of the CLI (what a user waits for: the dynamic loader, first mesh loads and all), timed
+// by their wall clock from fork to exit.
 //
 // Run: build/bench/run_stats [runs] [scene.yaml ...]   (default 5 runs of datasets/scenes/tabletop and kinect_milk)
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -41,6 +47,27 @@ int main(int argc, char** argv) {
       std::printf(" %s %.0f", k, v.empty() ? 0.0 : v[v.size() / 2]);
     }
     std::printf("\n");
+    // Fresh processes: `eigengrasp run --scene S --out DIR --no-render`, stdout and stderr to /dev/null.
+    std::vector<double> wall;
+    int fresh_ok = 0;
+    for (int r = 0; r < runs; ++r) {
+      std::fflush(stdout);  // or the child repeats what is buffered
+      const auto t0 = std::chrono::steady_clock::now();
+      const pid_t pid = fork();
+      if (pid == 0) {
+        std::freopen("/dev/null", "w", stdout);
+        std::freopen("/dev/null", "w", stderr);
+        execl(EIGENGRASP_CLI, EIGENGRASP_CLI, "run", "--scene", scene.c_str(), "--out", out.c_str(), "--no-render", static_cast<char*>(nullptr));
+        _exit(127);
+      }
+      int status = 0;
+      waitpid(pid, &status, 0);
+      wall.push_back(1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      fresh_ok += WIFEXITED(status) && WEXITSTATUS(status) == 0;
+    }
+    std::sort(wall.begin(), wall.end());
+    std::printf("%s: fresh processes %d/%d reached; wall ms median %.0f, min %.0f, max %.0f\n", scene.c_str(), fresh_ok, runs, wall[wall.size() / 2],
+                wall.front(), wall.back());
   }
   return 0;
 }

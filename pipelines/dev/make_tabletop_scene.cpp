@@ -130,7 +130,7 @@ int main(int argc, char** argv) {
       << "camera: camera.yaml\nT_world_camera: " << poseYaml(T_world_camera) << "\n"
       << "image: image.png\nregistry: tags.yaml\narm: panda\nhand: human20\n"
       << "table: {box: [" << table_size.x() << ", " << table_size.y() << ", " << table_size.z() << "], pose: " << poseYaml(T_table) << "}\n"
-      << "target: {name: mug}\nplan: {budget: 1.0, max_grasps: 10, seed: 1}\nreach: {count: 1, planner: RRTConnect, plan_time: 1.0}\n";
+      << "target: {name: mug}\nplan: {budget: 1.0, max_grasps: 5, seed: 1}\nreach: {count: 1, planner: RRTConnect, plan_time: 1.0}\n";
   std::printf("wrote %s: image.png, camera.yaml, tags.yaml, truth.yaml, run.yaml\n", out.c_str());
   return 0;
 }

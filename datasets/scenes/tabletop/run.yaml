@@ -8,5 +8,5 @@ arm: panda
 hand: human20
 table: {box: [1.6, 1.2, 0.04], pose: {translation: [0.300000, 0.000000, -0.022000], quaternion_wxyz: [1.000000000, 0.000000000, 0.000000000, 0.000000000]}}
 target: {name: mug}
-plan: {budget: 1.0, max_grasps: 10, seed: 1}
+plan: {budget: 1.0, max_grasps: 5, seed: 1}
 reach: {count: 1, planner: RRTConnect, plan_time: 1.0}
