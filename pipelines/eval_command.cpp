@@ -6,6 +6,8 @@
 #include <atomic>
 #include <cstdio>
 #include <fstream>
+#include <limits>
+#include <tuple>
 #include <map>
 #include <mutex>
 #include <set>
@@ -18,6 +20,7 @@
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/mesh_io.hpp"
 #include "eigengrasp/planning/grasp_planner.hpp"
+#include "eigengrasp/reach/reach_planner.hpp"
 #include "reach_scene.hpp"
 
 namespace eigengrasp::cli {
@@ -31,6 +34,13 @@ struct Dataset {
   double budget = 1.0;
   int seeds = 10;
   std::vector<double> report_budgets{0.01, 0.03, 0.1, 0.3, 1.0};
+  // Optional reach: each object stands on a table in front of the arm; a trial's grasp must pass the
+  // approach test while planning (PlannerOptions::accept) and is then reached (planReach).
+  bool reach = false;
+  std::string arm = "panda";
+  Vec3 place{0.5, 0.0, 0.0};   // where the object's lowest point stands, on the table top (z = place.z), arm base frame
+  double yaw = 0.0;            // its turn about the vertical, rad
+  ReachOptions reach_options;
 };
 
 Dataset loadDataset(const fs::path& path) {
@@ -59,6 +69,20 @@ Dataset loadDataset(const fs::path& path) {
     if (root["budget"]) d.budget = root["budget"].as<double>();
     if (root["seeds"]) d.seeds = root["seeds"].as<int>();
     if (root["report_budgets"]) d.report_budgets = root["report_budgets"].as<std::vector<double>>();
+    if (const YAML::Node r = root["reach"]) {
+      d.reach = true;
+      if (r["arm"]) d.arm = r["arm"].as<std::string>();
+      if (r["place"]) {
+        const auto v = r["place"].as<std::vector<double>>();
+        if (v.size() != 3) throw Error(ErrorCode::ParseError, file, "reach.place: expected [x, y, z] (m)");
+        d.place = Vec3(v[0], v[1], v[2]);
+      }
+      if (r["yaw"]) d.yaw = r["yaw"].as<double>();
+      if (r["planner"]) d.reach_options.planner = r["planner"].as<std::string>();
+      if (r["plan_time"]) d.reach_options.plan_time = r["plan_time"].as<double>();
+      if (!d.place.allFinite() || !std::isfinite(d.yaw) || !(d.reach_options.plan_time > 0 && d.reach_options.plan_time <= 60))
+        throw Error(ErrorCode::ParseError, file, "reach: place and yaw must be finite and plan_time in (0, 60] s");
+    }
   } catch (const YAML::Exception& e) {
     throw Error(ErrorCode::ParseError, file, e.what());
   }
@@ -80,7 +104,7 @@ struct Trial {
   std::string id() const { return hand + "/" + object + "/" + (sigma < 0 ? "none" : std::to_string(sigma).substr(0, 4)) + "/" + std::to_string(seed); }
 };
 
-const char* kHeader = "trial,hand,object,sigma,seed,found,time_found_s,time_evaluated_s,epsilon,volume,steps,candidates,palm,posture";
+const char* kHeader = "trial,hand,object,sigma,seed,found,time_found_s,time_evaluated_s,epsilon,volume,steps,candidates,palm,posture,reached,reach_s,reach_status";
 
 std::set<std::string> doneTrials(const fs::path& csv) {
   std::set<std::string> done;
@@ -97,6 +121,7 @@ struct Row {
   bool found = false;
   double time_found = 0, epsilon = 0;
   std::string palm, posture;
+  std::string reached;  // "1", "0", or empty: reach not run
 };
 std::vector<Row> readRows(const fs::path& csv) {
   std::vector<Row> rows;
@@ -108,7 +133,7 @@ std::vector<Row> readRows(const fs::path& csv) {
     std::stringstream ss(line);
     for (std::string x; std::getline(ss, x, ',');) c.push_back(x);
     if (c.size() < 14) continue;
-    rows.push_back({c[0], c[1], c[2], c[3], c[5] == "1", std::stod(c[6]), std::stod(c[8]), c[12], c[13]});
+    rows.push_back({c[0], c[1], c[2], c[3], c[5] == "1", std::stod(c[6]), std::stod(c[8]), c[12], c[13], c.size() > 14 ? c[14] : ""});
   }
   return rows;
 }
@@ -138,7 +163,9 @@ void writeReport(const fs::path& out, const std::vector<Row>& rows, const Datase
   }
   int k = 0;
   std::ostringstream table;
-  table << "<table><tr><th>hand / object</th><th>trials</th><th>success</th><th>median time to the first grasp</th><th>p95</th><th>median ε</th></tr>\n";
+  const bool with_reach = std::any_of(rows.begin(), rows.end(), [](const Row& r) { return !r.reached.empty(); });
+  table << "<table><tr><th>hand / object</th><th>trials</th><th>success</th><th>median time to the first grasp</th><th>p95</th><th>median ε</th>"
+        << (with_reach ? "<th>reached by the arm</th>" : "") << "</tr>\n";
   for (const auto& [name, rs] : by_object) {
     std::vector<double> t, e;
     int ok = 0;
@@ -149,9 +176,15 @@ void writeReport(const fs::path& out, const std::vector<Row>& rows, const Datase
     times << k << " \"" << name << "\" " << quantile(t, 0.5) << " " << quantile(t, 0.95) << "\n";
     eps << k << " \"" << name << "\" " << quantile(e, 0.5) << " " << quantile(e, 0.95) << "\n";
     char buf[512];
-    std::snprintf(buf, sizeof buf, "<tr><td>%s</td><td>%zu</td><td>%.1f %%</td><td>%.1f ms</td><td>%.1f ms</td><td>%.3f</td></tr>\n", name.c_str(), rs.size(),
+    std::snprintf(buf, sizeof buf, "<tr><td>%s</td><td>%zu</td><td>%.1f %%</td><td>%.1f ms</td><td>%.1f ms</td><td>%.3f</td>", name.c_str(), rs.size(),
                   100.0 * ok / static_cast<double>(rs.size()), quantile(t, 0.5), quantile(t, 0.95), quantile(e, 0.5));
     table << buf;
+    if (with_reach) {
+      const long reached = std::count_if(rs.begin(), rs.end(), [](const Row* r) { return r->reached == "1"; });
+      std::snprintf(buf, sizeof buf, "<td>%.1f %%</td>", 100.0 * static_cast<double>(reached) / static_cast<double>(rs.size()));
+      table << buf;
+    }
+    table << "</tr>\n";
     ++k;
   }
   table << "</table>\n";
@@ -267,6 +300,8 @@ int evalCommand(const EvalArgs& a) {
   std::map<std::string, std::shared_ptr<const HandModel>> hands;
   std::map<std::string, std::shared_ptr<const Mesh>> meshes;
   std::map<std::string, std::vector<PlannerTarget>> reference;
+  std::map<std::string, std::shared_ptr<const ArmModel>> arms;
+  std::map<std::string, std::pair<std::shared_ptr<const CollisionWorld>, Transform>> worlds;  // per hand/object, and the object's pose
   std::mutex load_mutex, write_mutex;
   auto prepare = [&](const Trial& t) {
     std::lock_guard<std::mutex> lock(load_mutex);
@@ -282,6 +317,19 @@ int evalCommand(const EvalArgs& a) {
       if (!ref.grasps.empty())
         for (std::size_t i = 0; i < ref.grasps[0].values.size(); ++i) targets.push_back({p.searchSpace().variables()[i].name, ref.grasps[0].values[i], 0.0});
       reference[key] = targets;
+    }
+    if (d.reach && !worlds.count(key)) {
+      if (!arms.count(t.hand)) arms[t.hand] = std::make_shared<const ArmModel>(ArmModel::load(resolveArmFile(d.arm), t.hand));
+      // The object stands with its lowest point at `place`, turned by yaw; the table top is at place.z.
+      const Mesh& m = *meshes[t.object];
+      const Transform R = makeTransform(Vec3::Zero(), Eigen::AngleAxisd(d.yaw, Vec3::UnitZ()).toRotationMatrix());
+      double low = std::numeric_limits<double>::infinity();
+      for (const Vec3& v : m.vertices()) low = std::min(low, (R * v).z());
+      const Transform T_base_object = makeTransform(d.place - Vec3(0, 0, low), R.linear());
+      auto w = std::make_shared<CollisionWorld>(arms[t.hand]);
+      w->addBox("table", Vec3(1.6, 1.2, 0.04), makeTransform(Vec3(d.place.x() - 0.2, d.place.y(), d.place.z() - 0.021), Mat3::Identity()));
+      w->addMesh(t.object, meshes[t.object], T_base_object);
+      worlds[key] = {w, T_base_object};
     }
     return std::make_tuple(hands[t.hand], meshes[t.object], reference[key]);
   };
@@ -300,13 +348,44 @@ int evalCommand(const EvalArgs& a) {
         o.threads = 1;
         o.seed = static_cast<std::uint64_t>(t.seed);
         o.max_grasps = 1;
+        std::shared_ptr<const CollisionWorld> world;
+        Transform T_base_object = Transform::Identity();
+        if (d.reach) {
+          std::lock_guard<std::mutex> lock(load_mutex);
+          std::tie(world, T_base_object) = worlds.at(t.hand + "/" + t.object);
+        }
+        if (world) {
+          // The table top in the object's frame, and the approach test on each force-closure grasp.
+          const Transform T_object_base = T_base_object.inverse();
+          const Vec3 n = T_object_base.linear() * Vec3::UnitZ();
+          o.support_planes.push_back({n, n.dot(T_object_base * d.place)});
+          const int target = world->objectIndex(t.object);
+          o.accept = [&, target](const PlannedGrasp& g) {
+            const ReachResult ar = planApproach(*world, world->arm().home(), {T_base_object * g.T_object_palm, g.pre_grasp, g.posture}, target, d.reach_options);
+            return ar.ok() ? std::string() : ar.reason;
+          };
+        }
         const GraspPlanner p(*hand, mesh, o);
         const PlanResult r = p.plan(targets, TerminationCondition::timeBudget(d.budget) || TerminationCondition::solutions(1));
+        std::string reach_cells = ",,";  // reached, reach_s, reach_status: empty without reach
+        if (world) {
+          if (r.grasps.empty()) {
+            reach_cells = "0,0," + std::string(r.rejected > 0 ? "no_approach" : "no_grasp");
+          } else {
+            const PlannedGrasp& g = r.grasps[0];
+            const ReachResult rr = planReach(*world, world->arm().home(), {T_base_object * g.T_object_palm, g.pre_grasp, g.posture}, world->objectIndex(t.object),
+                                             d.reach_options);
+            std::ostringstream c;
+            c.precision(6);
+            c << (rr.ok() ? 1 : 0) << "," << rr.seconds << "," << toString(rr.status);
+            reach_cells = c.str();
+          }
+        }
         std::ostringstream row;
         row.precision(9);
         row << t.id() << "," << t.hand << "," << t.object << "," << (t.sigma < 0 ? std::string("none") : std::to_string(t.sigma)) << "," << t.seed << ",";
         if (r.grasps.empty()) {
-          row << "0," << d.budget << "," << d.budget << ",0,0," << r.steps << "," << r.candidates << ",,";
+          row << "0," << d.budget << "," << d.budget << ",0,0," << r.steps << "," << r.candidates << ",,,";
         } else {
           const PlannedGrasp& g = r.grasps[0];
           const Eigen::Quaterniond q(g.T_object_palm.linear());
@@ -314,7 +393,9 @@ int evalCommand(const EvalArgs& a) {
               << g.T_object_palm.translation().x() << " " << g.T_object_palm.translation().y() << " " << g.T_object_palm.translation().z() << " " << q.w() << " "
               << q.x() << " " << q.y() << " " << q.z() << ",";
           for (int i = 0; i < g.posture.size(); ++i) row << (i ? " " : "") << g.posture[i];
+          row << ",";
         }
+        row << reach_cells;
         std::lock_guard<std::mutex> lock(write_mutex);
         f << row.str() << "\n";
         f.flush();  // a killed run keeps what it finished: rerunning resumes

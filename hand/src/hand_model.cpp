@@ -4,8 +4,11 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
+#include <exception>
 #include <cmath>
 #include <limits>
+#include <thread>
 
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/robot_description.hpp"
@@ -316,7 +319,24 @@ HandModel HandModel::load(const fs::path& yaml_path) {
       h.contacts_.push_back(vc);
     }
   }
-  for (const auto& link : h.tree_.links()) h.link_geometry_.push_back(buildLinkGeometry(link));
+  // Each link's geometry is independent of the others': two threads (the machine's two cores) share them.
+  const auto& links = h.tree_.links();
+  h.link_geometry_.resize(links.size());
+  std::atomic<std::size_t> next{0};
+  std::exception_ptr failed[2];
+  auto build = [&](int who) {
+    try {
+      for (std::size_t l; (l = next.fetch_add(1)) < links.size();) h.link_geometry_[l] = buildLinkGeometry(links[l]);
+    } catch (...) {
+      failed[who] = std::current_exception();
+      next = links.size();
+    }
+  };
+  std::thread helper(build, 1);
+  build(0);
+  helper.join();
+  for (const auto& e : failed)
+    if (e) std::rethrow_exception(e);
   return h;
 }
 

@@ -2,6 +2,7 @@
 
 #include <fstream>
 #include <set>
+#include <sstream>
 
 #include "commands.hpp"
 #include "eigengrasp/core/error.hpp"
@@ -72,4 +73,53 @@ TEST(EvalCli, trials_are_resumed_split_into_shards_and_merged_into_one_report) {
   EXPECT_THROW(cli::evalCommand(bad), Error);
   bad.dataset = (dir / "missing.yaml").string();
   EXPECT_THROW(cli::evalCommand(bad), Error);
+}
+
+TEST(EvalCli, with_reach_each_grasp_is_approached_then_reached_by_the_arm) {
+  // The mug on a table in front of the Panda: every trial that finds a grasp reaches it; placed 2.5 m
+  // away, no grasp passes the approach test and the trials say so.
+  const fs::path dir = test::tempDir("eval_reach");
+  std::ofstream(dir / "near.yaml") << "objects: [mug]\nhands: [human20]\nsigmas: [none]\nbudget: 1.0\nseeds: 3\nreach: {arm: panda, place: [0.5, 0.0, 0.0]}\n";
+  std::ofstream(dir / "far.yaml") << "objects: [mug]\nhands: [human20]\nsigmas: [none]\nbudget: 0.3\nseeds: 1\nreach: {arm: panda, place: [2.5, 0.0, 0.0]}\n";
+  auto rows = [](const fs::path& csv) {
+    std::vector<std::vector<std::string>> out;
+    std::ifstream f(csv);
+    std::string line;
+    std::getline(f, line);
+    EXPECT_NE(line.find("reached,reach_s,reach_status"), std::string::npos) << line;
+    while (std::getline(f, line)) {
+      std::vector<std::string> c;
+      std::stringstream ss(line);
+      for (std::string x; std::getline(ss, x, ',');) c.push_back(x);
+      out.push_back(c);
+    }
+    return out;
+  };
+  cli::EvalArgs a;
+  a.dataset = (dir / "near.yaml").string();
+  a.out = (dir / "near").string();
+  ASSERT_EQ(cli::evalCommand(a), 0);
+  int reached = 0;
+  for (const auto& c : rows(dir / "near/trials.csv")) {
+    ASSERT_EQ(c.size(), 17u);
+    EXPECT_EQ(c[5], "1") << c[0];
+    EXPECT_EQ(c[16], c[14] == "1" ? "reached" : c[16]) << c[0];
+    reached += c[14] == "1";
+  }
+  EXPECT_EQ(reached, 3);
+  std::ifstream html(dir / "near/index.html");
+  const std::string page((std::istreambuf_iterator<char>(html)), std::istreambuf_iterator<char>());
+  EXPECT_NE(page.find("reached by the arm"), std::string::npos);
+  a.dataset = (dir / "far.yaml").string();
+  a.out = (dir / "far").string();
+  a.no_report = true;
+  ASSERT_EQ(cli::evalCommand(a), 0);
+  const auto far = rows(dir / "far/trials.csv");
+  ASSERT_EQ(far.size(), 1u);
+  EXPECT_EQ(far[0][5], "0");
+  EXPECT_EQ(far[0][14], "0");
+  EXPECT_EQ(far[0][16], "no_approach");
+  std::ofstream(dir / "bad.yaml") << "objects: [mug]\nreach: {place: [0.5, 0.0]}\n";
+  a.dataset = (dir / "bad.yaml").string();
+  EXPECT_THROW(cli::evalCommand(a), Error);
 }
