@@ -71,6 +71,20 @@ const char* skipBlanks(const char* p, const char* end) {
   return p;
 }
 
+// Three numbers from p on (single precision, as Assimp reads them), scaled, appended to `points`.
+bool readPoint(const char* p, const char* eol, double scale, std::vector<Vec3>& points) {
+  float c[3];
+  for (float& x : c) {
+    p = skipBlanks(p, eol);
+    if (p < eol && *p == '+') ++p;
+    const auto r = std::from_chars(p, eol, x);
+    if (r.ec != std::errc()) return false;
+    p = r.ptr;
+  }
+  points.emplace_back(scale * c[0], scale * c[1], scale * c[2]);
+  return true;
+}
+
 // An OBJ of "v" and triangular "f" lines (v, v/t, v//n, v/t/n; negative indices count back). Returns
 // false to hand the file to Assimp.
 bool readObj(const std::string& text, double scale, RawMesh& out) {
@@ -81,16 +95,7 @@ bool readObj(const std::string& text, double scale, RawMesh& out) {
     if (!eol) eol = end;
     const char* q = skipBlanks(p, eol);
     if (q + 1 < eol && q[0] == 'v' && (q[1] == ' ' || q[1] == '\t')) {
-      float c[3];
-      q += 2;
-      for (float& x : c) {
-        q = skipBlanks(q, eol);
-        if (*q == '+') ++q;
-        const auto r = std::from_chars(q, eol, x);
-        if (r.ec != std::errc()) return false;
-        q = r.ptr;
-      }
-      out.vertices.emplace_back(scale * c[0], scale * c[1], scale * c[2]);
+      if (!readPoint(q + 2, eol, scale, out.vertices)) return false;
     } else if (q + 1 < eol && q[0] == 'f' && (q[1] == ' ' || q[1] == '\t')) {
       std::array<int, 3> f{};
       int n = 0;
@@ -144,16 +149,7 @@ bool readStl(const std::string& bytes, double scale, RawMesh& out) {
     if (!eol) eol = end;
     const char* q = skipBlanks(p, eol);
     if (eol - q > 7 && std::memcmp(q, "vertex", 6) == 0 && (q[6] == ' ' || q[6] == '\t')) {
-      float c[3];
-      q += 7;
-      for (float& x : c) {
-        q = skipBlanks(q, eol);
-        if (*q == '+') ++q;
-        const auto r = std::from_chars(q, eol, x);
-        if (r.ec != std::errc()) return false;
-        q = r.ptr;
-      }
-      out.vertices.emplace_back(scale * c[0], scale * c[1], scale * c[2]);
+      if (!readPoint(q + 7, eol, scale, out.vertices)) return false;
       if (++corners % 3 == 0) out.faces.push_back({corners - 3, corners - 2, corners - 1});
     }
     p = eol + 1;
