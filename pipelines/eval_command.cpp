@@ -354,16 +354,10 @@ int evalCommand(const EvalArgs& a) {
           std::lock_guard<std::mutex> lock(load_mutex);
           std::tie(world, T_base_object) = worlds.at(t.hand + "/" + t.object);
         }
-        if (world) {
-          // The table top in the object's frame, and the approach test on each force-closure grasp.
-          const Transform T_object_base = T_base_object.inverse();
-          const Vec3 n = T_object_base.linear() * Vec3::UnitZ();
-          o.support_planes.push_back({n, n.dot(T_object_base * d.place)});
-          const int target = world->objectIndex(t.object);
-          o.accept = [&, target](const PlannedGrasp& g) {
-            const ReachResult ar = planApproach(*world, world->arm().home(), {T_base_object * g.T_object_palm, g.pre_grasp, g.posture}, target, d.reach_options);
-            return ar.ok() ? std::string() : ar.reason;
-          };
+        const int target = world ? world->objectIndex(t.object) : -1;
+        if (world) {  // the table top in the object's frame, and the approach test on each force-closure grasp
+          o.support_planes.push_back(supportPlane(T_base_object, Vec3::UnitZ(), d.place));
+          o.accept = approachTest(*world, world->arm().home(), T_base_object, target, d.reach_options);
         }
         const GraspPlanner p(*hand, mesh, o);
         const PlanResult r = p.plan(targets, TerminationCondition::timeBudget(d.budget) || TerminationCondition::solutions(1));
@@ -373,8 +367,7 @@ int evalCommand(const EvalArgs& a) {
             reach_cells = "0,0," + std::string(r.rejected > 0 ? "no_approach" : "no_grasp");
           } else {
             const PlannedGrasp& g = r.grasps[0];
-            const ReachResult rr = planReach(*world, world->arm().home(), {T_base_object * g.T_object_palm, g.pre_grasp, g.posture}, world->objectIndex(t.object),
-                                             d.reach_options);
+            const ReachResult rr = planReach(*world, world->arm().home(), {T_base_object * g.T_object_palm, g.pre_grasp, g.posture}, target, d.reach_options);
             std::ostringstream c;
             c.precision(6);
             c << (rr.ok() ? 1 : 0) << "," << rr.seconds << "," << toString(rr.status);

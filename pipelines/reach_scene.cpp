@@ -317,4 +317,18 @@ PlannedGrasps loadPlannedGrasps(const fs::path& path, const HandModel& hand) {
   return g;
 }
 
+SupportPlane supportPlane(const Transform& T_world_object, const Vec3& up, const Vec3& point) {
+  const Transform T_object_world = T_world_object.inverse();
+  const Vec3 n = T_object_world.linear() * up;
+  return {n, n.dot(T_object_world * point)};
+}
+
+std::function<std::string(const PlannedGrasp&)> approachTest(const CollisionWorld& world, const Eigen::VectorXd& start, const Transform& T_world_object,
+                                                             int target, const ReachOptions& options) {
+  return [&world, start, T_world_object, target, options](const PlannedGrasp& g) {
+    const ReachResult r = planApproach(world, start, {T_world_object * g.T_object_palm, g.pre_grasp, g.posture}, target, options);
+    return r.ok() ? std::string() : r.reason;
+  };
+}
+
 }  // namespace eigengrasp::cli

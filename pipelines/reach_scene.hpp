@@ -4,6 +4,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <memory>
 #include <string>
@@ -11,6 +12,7 @@
 
 #include "eigengrasp/core/mesh.hpp"
 #include "eigengrasp/core/scene.hpp"
+#include "eigengrasp/planning/grasp_planner.hpp"
 #include "eigengrasp/reach/reach_planner.hpp"
 
 namespace eigengrasp::cli {
@@ -60,6 +62,14 @@ nlohmann::ordered_json waypointsJson(const std::vector<Waypoint>& trajectory);
 void renderReachPicture(const ReachScene& scene, const Eigen::VectorXd& q_pre, const Eigen::VectorXd& q_grasp, const std::string& path, int size);
 /// The scene with the arm at q (objects, then every link's visual shapes, collision shapes where it has none).
 Scene sceneWithArm(const ReachScene& scene, const Eigen::VectorXd& q);
+
+/// The planner's view of a table top through `point` (world) with upward normal `up`, in the frame of an
+/// object at T_world_object.
+SupportPlane supportPlane(const Transform& T_world_object, const Vec3& up, const Vec3& point);
+/// PlannerOptions::accept for grasps of the world's object `target` (at T_world_object): the reach's
+/// approach test (planApproach) from `start`; empty when it passes, else its reason.
+std::function<std::string(const PlannedGrasp&)> approachTest(const CollisionWorld& world, const Eigen::VectorXd& start, const Transform& T_world_object,
+                                                             int target, const ReachOptions& options);
 
 struct PlannedGrasps {
   std::string hand, object;

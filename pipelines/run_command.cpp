@@ -13,7 +13,6 @@
 #include "eigengrasp/core/data_paths.hpp"
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/gltf.hpp"
-#include "eigengrasp/hand/hand_state.hpp"
 #include "eigengrasp/perception/objects.hpp"
 #include "eigengrasp/planning/grasp_planner.hpp"
 #include "localize_cloud.hpp"
@@ -270,35 +269,18 @@ int runCommand(const RunArgs& args) {
   // above it), and each force-closure grasp must pass the reach's approach test (IK of the pre-grasp, the
   // straight approach and the closing, free of collision) before it counts; only OMPL is left for later.
   stage("reach").seconds += timed([&] { world.emplace(rs.world()); });
-  const Transform T_target_world = T_world_target.inverse();
-  if (table && table->box) {  // a box's top face (a mesh table is left to the reach's collision checks)
-    const Vec3 up = table->T_base_object.linear().col(2);
-    const Vec3 top = table->T_base_object * Vec3(0.0, 0.0, 0.5 * table->size.z());
-    const Vec3 n = T_target_world.linear() * up;
-    popt.support_planes.push_back({n, n.dot(T_target_world * top)});
-  }
+  if (table && table->box)  // a box's top face (a mesh table is left to the reach's collision checks)
+    popt.support_planes.push_back(
+        supportPlane(T_world_target, table->T_base_object.linear().col(2), table->T_base_object * Vec3(0.0, 0.0, 0.5 * table->size.z())));
   const int target_index = world->objectIndex(rs.target);
-  {  // Out of the arm's reach altogether? Then no grasp can be: say so before planning.
-    HandState open(arm->hand());
-    open.setPosture(arm->hand().openPosture());
-    double hand_radius = 0.0;  // the open hand's extent from its palm
-    for (std::size_t l = 0; l < arm->hand().linkGeometry().size(); ++l) {
-      const LinkGeometry& lg = arm->hand().linkGeometry()[l];
-      if (!lg.samples.empty())
-        hand_radius = std::max(hand_radius, (open.T_world_link(static_cast<int>(l)) * lg.sphere_center - open.T_world_palm().translation()).norm() + lg.sphere_radius);
-    }
-    const double gap = (T_world_target * tgt.mesh->centerOfMass()).norm() - tgt.mesh->maxRadius();  // world = the arm's base
-    if (gap > arm->reach() + hand_radius) {
-      char why[200];
-      std::snprintf(why, sizeof why, "the target is %.2f m from the arm's base, and the arm with the hand reaches at most %.2f m", gap, arm->reach() + hand_radius);
-      return fail(stage("reach"), 1, why);
-    }
+  // Out of the arm's reach altogether? Then no grasp can be: say so before planning.
+  if (const double gap = (T_world_target * tgt.mesh->centerOfMass()).norm() - tgt.mesh->maxRadius();  // world = the arm's base
+      gap > arm->reach() + arm->handExtent()) {
+    char why[200];
+    std::snprintf(why, sizeof why, "the target is %.2f m from the arm's base, and the arm with the hand reaches at most %.2f m", gap, arm->reach() + arm->handExtent());
+    return fail(stage("reach"), 1, why);
   }
-  if (prefilter)
-    popt.accept = [&](const PlannedGrasp& g) {
-      const ReachResult r = planApproach(*world, rs.start, {T_world_target * g.T_object_palm, g.pre_grasp, g.posture}, target_index, ropt);
-      return r.ok() ? std::string() : r.reason;
-    };
+  if (prefilter) popt.accept = approachTest(*world, rs.start, T_world_target, target_index, ropt);
   int round = 0;
   long rejected = 0;  // force-closure grasps the approach test dropped
   std::string last_rejection;

@@ -28,15 +28,16 @@ Kind sniff(const fs::path& path) {
   return Kind::Other;
 }
 
-// libpng's simplified API: `format` is PNG_FORMAT_RGB or PNG_FORMAT_GRAY; colour to grey is done by the
-// caller, so only grey files are read as grey here.
-std::vector<std::uint8_t> readPng(const fs::path& path, png_uint_32 format, int& width, int& height, bool& grey_file) {
+// libpng's simplified API, as RGB, or as grey when `grey` is asked and the file is grey (colour to grey
+// is the caller's, with OpenCV's weights). `channels` says which it read: 1 or 3.
+std::vector<std::uint8_t> readPng(const fs::path& path, bool grey, int& width, int& height, int& channels) {
   png_image png;
   std::memset(&png, 0, sizeof png);
   png.version = PNG_IMAGE_VERSION;
   if (!png_image_begin_read_from_file(&png, path.c_str())) throw Error(ErrorCode::ParseError, path.string(), std::string("unreadable PNG: ") + png.message);
-  grey_file = (png.format & PNG_FORMAT_FLAG_COLOR) == 0;
-  png.format = format;
+  const bool grey_file = (png.format & PNG_FORMAT_FLAG_COLOR) == 0;
+  png.format = grey && grey_file ? PNG_FORMAT_GRAY : PNG_FORMAT_RGB;
+  channels = grey && grey_file ? 1 : 3;
   std::vector<std::uint8_t> px(PNG_IMAGE_SIZE(png));
   if (!png_image_finish_read(&png, nullptr, px.data(), 0, nullptr)) {
     const std::string why = png.message;
@@ -102,9 +103,9 @@ void checkFile(const fs::path& path) {
 Image loadImage(const fs::path& path) {
   checkFile(path);
   Image img;
-  bool grey_file = false;
+  int channels = 3;
   switch (sniff(path)) {
-    case Kind::Png: img.rgb = readPng(path, PNG_FORMAT_RGB, img.width, img.height, grey_file); break;
+    case Kind::Png: img.rgb = readPng(path, false, img.width, img.height, channels); break;
     case Kind::Jpeg: img.rgb = readJpeg(path, false, img.width, img.height); break;
     case Kind::Other: throw Error(ErrorCode::ParseError, path.string(), "unreadable image (not a PNG or JPEG file)");
   }
@@ -114,30 +115,18 @@ Image loadImage(const fs::path& path) {
 GrayImage loadGrayImage(const fs::path& path) {
   checkFile(path);
   GrayImage g;
-  const Kind kind = sniff(path);
-  if (kind == Kind::Other) throw Error(ErrorCode::ParseError, path.string(), "unreadable image (not a PNG or JPEG file)");
-  if (kind == Kind::Jpeg) {
-    g.pixels = readJpeg(path, true, g.width, g.height);
-    return g;
+  int channels = 1;
+  switch (sniff(path)) {
+    case Kind::Png: g.pixels = readPng(path, true, g.width, g.height, channels); break;
+    case Kind::Jpeg: g.pixels = readJpeg(path, true, g.width, g.height); break;
+    case Kind::Other: throw Error(ErrorCode::ParseError, path.string(), "unreadable image (not a PNG or JPEG file)");
   }
-  bool grey_file = false;
-  {
-    png_image png;
-    std::memset(&png, 0, sizeof png);
-    png.version = PNG_IMAGE_VERSION;
-    if (!png_image_begin_read_from_file(&png, path.c_str())) throw Error(ErrorCode::ParseError, path.string(), std::string("unreadable PNG: ") + png.message);
-    grey_file = (png.format & PNG_FORMAT_FLAG_COLOR) == 0;
-    png_image_free(&png);
+  if (channels == 3) {  // a colour PNG: cvtColor's fixed point, Y = (R·4899 + G·9617 + B·1868 + 2^13) >> 14
+    const std::vector<std::uint8_t> rgb = std::move(g.pixels);
+    g.pixels.resize(rgb.size() / 3);
+    for (std::size_t i = 0; i < g.pixels.size(); ++i)
+      g.pixels[i] = static_cast<std::uint8_t>((rgb[3 * i] * 4899u + rgb[3 * i + 1] * 9617u + rgb[3 * i + 2] * 1868u + 8192u) >> 14);
   }
-  if (grey_file) {
-    g.pixels = readPng(path, PNG_FORMAT_GRAY, g.width, g.height, grey_file);
-    return g;
-  }
-  const std::vector<std::uint8_t> rgb = readPng(path, PNG_FORMAT_RGB, g.width, g.height, grey_file);
-  g.pixels.resize(rgb.size() / 3);
-  // cvtColor's fixed point: Y = (R·4899 + G·9617 + B·1868 + 2^13) >> 14.
-  for (std::size_t i = 0; i < g.pixels.size(); ++i)
-    g.pixels[i] = static_cast<std::uint8_t>((rgb[3 * i] * 4899u + rgb[3 * i + 1] * 9617u + rgb[3 * i + 2] * 1868u + 8192u) >> 14);
   return g;
 }
 

@@ -180,11 +180,7 @@ MeshLoadResult loadMesh(const fs::path& path, const MeshLoadOptions& options) {
   }
   std::vector<Vec3> raw_vertices;
   std::vector<std::array<int, 3>> raw_faces;
-  if (!options.assimp_only && readNativeMesh(path, options.scale, raw_vertices, raw_faces)) {
-    // read natively
-  } else {
-    raw_vertices.clear();
-    raw_faces.clear();
+  if (options.assimp_only || !readNativeMesh(path, options.scale, raw_vertices, raw_faces)) {  // it fills them only on success
     Assimp::Importer importer;
     // Keep Assimp from welding or dropping anything itself: we weld by exact position and report drops.
     const aiScene* scene = importer.ReadFile(path.string(), aiProcess_Triangulate | aiProcess_SortByPType);

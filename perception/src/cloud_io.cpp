@@ -152,11 +152,10 @@ PointCloud readPcd(const fs::path& path, const std::string& bytes) {
       data = v.empty() ? "?" : v[0];
     }
   }
-  for (const char* k : {"FIELDS", "SIZE", "TYPE"})
-    if ((std::string(k) == "FIELDS" && fields.empty()) || (std::string(k) == "SIZE" && sizes.empty()) || (std::string(k) == "TYPE" && types.empty()))
-      bad(path, std::string("not a PCD file (no ") + k + " in the header)");
-  if (width < 0) bad(path, "not a PCD file (no WIDTH in the header)");
-  if (data.empty()) bad(path, "not a PCD file (no DATA in the header)");
+  const std::pair<const char*, bool> required[] = {{"FIELDS", !fields.empty()}, {"SIZE", !sizes.empty()}, {"TYPE", !types.empty()},
+                                                   {"WIDTH", width >= 0}, {"DATA", !data.empty()}};
+  for (const auto& [key, present] : required)
+    if (!present) bad(path, std::string("not a PCD file (no ") + key + " in the header)");
   if (points < 0) points = width * height;
   if (sizes.size() != fields.size() || types.size() != fields.size() || (!counts.empty() && counts.size() != fields.size()))
     bad(path, "PCD header: FIELDS, SIZE, TYPE and COUNT do not match");

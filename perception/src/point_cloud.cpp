@@ -14,9 +14,7 @@ extern "C" {
 }
 
 #include <algorithm>
-#include <fstream>
 #include <map>
-#include <sstream>
 #include <cmath>
 #include <cstdio>
 #include <random>

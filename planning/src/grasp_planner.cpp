@@ -114,9 +114,9 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
         counters.open.fetch_add(1, std::memory_order_relaxed);
         continue;
       }
+      closed->grasp.quality = q;
+      closed->grasp.time_found = found_at;
       if (options_.accept) {
-        closed->grasp.quality = q;
-        closed->grasp.time_found = found_at;
         if (std::string why = options_.accept(closed->grasp); !why.empty()) {
           counters.rejected.fetch_add(1, std::memory_order_relaxed);
           const std::lock_guard<std::mutex> lock(rejection_mutex);
@@ -131,8 +131,6 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
       }
       PlannedGrasp& g = slots[static_cast<std::size_t>(slot)].grasp;
       g = std::move(closed->grasp);
-      g.quality = q;
-      g.time_found = found_at;
       g.time_evaluated = seconds();
       slots[static_cast<std::size_t>(slot)].ready.store(true, std::memory_order_release);
       published.fetch_add(1, std::memory_order_acq_rel);

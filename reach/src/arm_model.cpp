@@ -11,6 +11,7 @@
 #include "eigengrasp/core/data_paths.hpp"
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/robot_description.hpp"
+#include "eigengrasp/hand/hand_state.hpp"
 
 namespace eigengrasp {
 namespace fs = std::filesystem;
@@ -234,6 +235,11 @@ ArmModel ArmModel::load(const fs::path& arm_yaml, const std::string& hand_name, 
     if (j->type == JointType::Prismatic) m.reach_ += std::max(std::abs(j->lower), std::abs(j->upper));
     l = j->parent_link;
   }
+  HandState open(hand);
+  open.setPosture(hand.openPosture());
+  for (std::size_t l = 0; l < hand.linkGeometry().size(); ++l)
+    if (const LinkGeometry& g = hand.linkGeometry()[l]; !g.samples.empty())
+      m.hand_extent_ = std::max(m.hand_extent_, (open.T_world_link(static_cast<int>(l)) * g.sphere_center - open.T_world_palm().translation()).norm() + g.sphere_radius);
   return m;
 }
 

@@ -97,7 +97,8 @@ int CollisionWorld::addMesh(const std::string& name, std::shared_ptr<const Mesh>
   if (!(tolerance >= 0.0) || !std::isfinite(tolerance))
     throw Error(ErrorCode::InvalidArgument, "collision world", "object '" + name + "': the simplification tolerance must be ≥ 0");
   const auto [c, r] = sphereOf(*mesh);
-  // A YCB scan's 16k triangles take FCL ~70 ms to fit with OBBs; at 1 mm the mug keeps about a tenth.
+  // A YCB scan's 16k triangles take FCL ~70 ms to fit with OBBs; at 1 mm the mug keeps 7 % of them, and
+  // its surface moves by 1.6 mm at most (tests/core/test_mesh.cpp).
   std::shared_ptr<const Mesh> checked = mesh;
   if (tolerance > 0.0 && mesh->numFaces() > kSimplifyAbove) checked = std::make_shared<const Mesh>(simplifyMesh(*mesh, tolerance, kSimplifyAbove / 4).mesh);
   impl_->objects.push_back({name, T, bvhOf(*checked), T * c, r, checked});

@@ -1,8 +1,14 @@
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cmath>
 #include <numbers>
+#include <set>
 
 #include "eigengrasp/core/error.hpp"
+#include "eigengrasp/core/mesh_io.hpp"
+#include "eigengrasp/core/mesh_simplify.hpp"
+#include "eigengrasp/core/scene.hpp"
 #include "test_support.hpp"
 
 using namespace eigengrasp;
@@ -63,4 +69,28 @@ TEST(Mesh, a_flipped_face_is_not_closed) {
 TEST(Mesh, rejects_bad_indices_and_nan_vertices) {
   EXPECT_THROW(Mesh({Vec3::Zero(), Vec3::UnitX(), Vec3::UnitY()}, {{0, 1, 3}}), Error);
   EXPECT_THROW(Mesh({Vec3::Zero(), Vec3::UnitX(), Vec3(0, std::nan(""), 0)}, {{0, 1, 2}}), Error);
+}
+
+TEST(MeshSimplify, the_mug_at_1_mm_keeps_its_shape_with_fewer_triangles) {
+  // Every kept vertex is an original one, and every original vertex lies within about the tolerance of
+  // the simplified surface (meshoptimizer's error is an estimate, so 2× is allowed); 0 keeps the mesh.
+  const Mesh mug = loadMesh(test::datasets() / "objects/mug/mesh.obj").mesh;
+  const SimplifyResult s = simplifyMesh(mug, 0.001, 500);
+  EXPECT_LT(s.mesh.numFaces(), mug.numFaces() / 4) << s.mesh.numFaces();
+  EXPECT_GE(s.mesh.numFaces(), 500u);
+  EXPECT_LE(s.error, 0.001);
+  std::set<std::array<double, 3>> original;
+  for (const Vec3& v : mug.vertices()) original.insert({v.x(), v.y(), v.z()});
+  for (const Vec3& v : s.mesh.vertices()) EXPECT_TRUE(original.count({v.x(), v.y(), v.z()}));
+  Scene scene;
+  const int body = scene.addBody(std::make_shared<const Mesh>(s.mesh));
+  scene.commit();
+  double worst = 0.0;
+  for (const Vec3& v : mug.vertices()) worst = std::max(worst, scene.closestPoint(v, body).distance);
+  EXPECT_LE(worst, 0.002) << "the simplified mug strays " << worst << " m from the original";
+  EXPECT_GT(worst, 0.0);  // it did simplify
+  EXPECT_EQ(simplifyMesh(mug, 0.0).mesh.numFaces(), mug.numFaces());
+  EXPECT_THROW(simplifyMesh(mug, -0.001), Error);
+  EXPECT_THROW(simplifyMesh(mug, std::nan("")), Error);
+  EXPECT_THROW(simplifyMesh(Mesh(), 0.001), Error);
 }

@@ -99,14 +99,14 @@ TEST(EvalCli, with_reach_each_grasp_is_approached_then_reached_by_the_arm) {
   a.dataset = (dir / "near.yaml").string();
   a.out = (dir / "near").string();
   ASSERT_EQ(cli::evalCommand(a), 0);
-  int reached = 0;
-  for (const auto& c : rows(dir / "near/trials.csv")) {
+  const auto near = rows(dir / "near/trials.csv");
+  EXPECT_EQ(near.size(), 3u);
+  for (const auto& c : near) {
     ASSERT_EQ(c.size(), 17u);
     EXPECT_EQ(c[5], "1") << c[0];
-    EXPECT_EQ(c[16], c[14] == "1" ? "reached" : c[16]) << c[0];
-    reached += c[14] == "1";
+    EXPECT_EQ(c[14], "1") << c[0];
+    EXPECT_EQ(c[16], "reached") << c[0];
   }
-  EXPECT_EQ(reached, 3);
   std::ifstream html(dir / "near/index.html");
   const std::string page((std::istreambuf_iterator<char>(html)), std::istreambuf_iterator<char>());
   EXPECT_NE(page.find("reached by the arm"), std::string::npos);

@@ -212,3 +212,38 @@ TEST(OnlinePlanner, a_concurrent_stream_of_intents_keeps_answers_in_order) {
   EXPECT_EQ(last, 300u);
   EXPECT_NE(events.back().type, OnlineEvent::Type::Grasp);
 }
+
+TEST(OnlinePlanner, accept_and_support_planes_hold_for_every_grasp_it_emits) {
+  // With the table under the mug, only grasps whose palm is on the +x side of its centre of mass are
+  // emitted, and none reaches below the table top; the filter saw more than it kept (so it was
+  // exercised); a bad plane is refused.
+  const double cx = mug()->centerOfMass().x(), table = mug()->bounds().min.z();
+  std::atomic<int> asked{0}, dropped{0};
+  OnlineOptions o = quick(10.0, 3);
+  o.planner.support_planes.push_back({Vec3::UnitZ(), table});
+  o.planner.accept = [&](const PlannedGrasp& g) {
+    ++asked;
+    if (g.T_object_palm.translation().x() > cx) return std::string();
+    ++dropped;
+    return std::string("palm on the -x side");
+  };
+  Recorder rec;
+  {
+    OnlinePlanner planner(human(), mug(), o, rec.callback());
+    planner.submit(intentFor(reference(), 1, 0.0));
+    ASSERT_TRUE(planner.waitIdle(30.0));
+  }
+  int grasps = 0;
+  for (const auto& e : rec.snapshot())
+    if (e.type == OnlineEvent::Type::Grasp) {
+      ++grasps;
+      EXPECT_GT(e.grasp.T_object_palm.translation().x(), cx);
+      EXPECT_GE(e.grasp.T_object_palm.translation().z(), table);  // the palm at least (the planner test checks every vertex)
+    }
+  EXPECT_GE(grasps, 3);
+  EXPECT_GT(dropped.load(), 0) << "nothing was dropped: the filter was not exercised";
+  EXPECT_GE(asked.load(), grasps + dropped.load());
+  OnlineOptions bad = quick();
+  bad.planner.support_planes.push_back({Vec3::Zero(), 0.0});
+  EXPECT_THROW(OnlinePlanner(human(), mug(), bad, rec.callback()), Error);
+}

@@ -63,6 +63,9 @@ public:
   /// An upper bound on the palm's distance from the base link's origin over every configuration: the
   /// joint offsets along the chain at full length, m. A goal farther than this cannot be reached.
   double reach() const { return reach_; }
+  /// How far the open hand extends from its palm (its links' bounding spheres), m: an object farther
+  /// than reach() + handExtent() from the base cannot be touched.
+  double handExtent() const { return hand_extent_; }
   /// The palm in the base frame for a full configuration.
   Transform T_base_palm(const Eigen::VectorXd& q, KinematicData& data) const;
 
@@ -70,7 +73,7 @@ private:
   std::string name_;
   KinematicTree tree_;
   std::shared_ptr<const HandModel> hand_;
-  double reach_ = 0.0;
+  double reach_ = 0.0, hand_extent_ = 0.0;
   int arm_dofs_ = 0, base_link_ = -1, flange_link_ = -1, palm_link_ = -1, first_hand_link_ = 0;
   Transform T_flange_palm_{Transform::Identity()};
   std::vector<int> hand_links_;

@@ -23,8 +23,9 @@ public:
   /// Adds a box (full extents, m) or a mesh at a pose in the arm's base frame; returns its index.
   /// Names must be unique. Throws InvalidArgument for a bad size, an empty mesh or a duplicate name.
   int addBox(const std::string& name, const Vec3& size, const Transform& T_base_box);
-  /// A mesh of more than kSimplifyAbove triangles is checked as its simplification within `tolerance` (m;
-  /// 0 keeps every triangle): the hand and arm may come that much closer, or stop that much sooner.
+  /// A mesh of more than kSimplifyAbove triangles is checked as its simplification to about `tolerance`
+  /// (m; meshoptimizer's estimate, up to 1.6× it measured on the mug; 0 keeps every triangle): the hand
+  /// and arm may come that much closer, or stop that much sooner.
   int addMesh(const std::string& name, std::shared_ptr<const Mesh> mesh, const Transform& T_base_mesh, double tolerance = 0.001);
   static constexpr std::size_t kSimplifyAbove = 2000;
   int objectIndex(const std::string& name) const;  ///< -1 if absent
