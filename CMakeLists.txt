@@ -54,6 +54,11 @@ add_library(eigengrasp_warnings INTERFACE)
 # GCC 12 reports false -Wrestrict on std::string concatenation at -O3 (GCC PR 105329).
 target_compile_options(eigengrasp_warnings INTERFACE -Wall -Wextra -Werror $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 
+# Strict YAML reading shared by the modules' readers (core/internal: header-only, never installed).
+add_library(eigengrasp_yaml INTERFACE)
+target_include_directories(eigengrasp_yaml INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/core/internal>)
+target_link_libraries(eigengrasp_yaml INTERFACE yaml-cpp)
+
 # Where the CLI and tests find the shipped datasets when run from the build tree.
 set(EIGENGRASP_SOURCE_DATASETS "${CMAKE_CURRENT_SOURCE_DIR}/datasets")
 set(EIGENGRASP_INSTALL_DATASETS "${CMAKE_INSTALL_FULL_DATADIR}/eigengrasp/datasets")
@@ -78,7 +83,7 @@ eigengrasp_module(core
   SOURCES core/src/error.cpp core/src/transform.cpp core/src/mesh.cpp core/src/mesh_io.cpp
           core/src/primitives.cpp core/src/scene.cpp core/src/kinematic_tree.cpp
           core/src/urdf_loader.cpp core/src/mjcf_loader.cpp core/src/renderer.cpp
-          core/src/data_paths.cpp core/src/gltf.cpp core/src/mesh_simplify.cpp core/src/image_io.cpp
+          core/src/data_paths.cpp core/src/gltf.cpp core/src/mesh_simplify.cpp core/src/image_io.cpp core/src/ply.cpp
   PUBLIC_DEPS Eigen3::Eigen
   PRIVATE_DEPS embree assimp::assimp urdfdom::urdfdom_model mujoco::mujoco PNG::PNG JPEG::JPEG meshoptimizer::meshoptimizer)
 target_compile_definitions(eigengrasp_core PRIVATE
@@ -89,7 +94,7 @@ eigengrasp_module(hand
   SOURCES hand/src/eigengrasp_subspace.cpp hand/src/pca.cpp hand/src/hand_model.cpp
           hand/src/hand_state.cpp hand/src/auto_grasp.cpp hand/src/posture_csv.cpp
   PUBLIC_DEPS eigengrasp_core
-  PRIVATE_DEPS yaml-cpp)
+  PRIVATE_DEPS yaml-cpp $<BUILD_INTERFACE:eigengrasp_yaml>)
 
 eigengrasp_module(planning
   SOURCES planning/src/annealing.cpp planning/src/termination.cpp planning/src/grasp_wrench_space.cpp
@@ -104,7 +109,7 @@ eigengrasp_module(perception
           perception/src/point_cloud.cpp perception/src/registration.cpp perception/src/cloud_image.cpp
           perception/src/cloud_io.cpp
   PUBLIC_DEPS eigengrasp_core
-  PRIVATE_DEPS opencv_core opencv_imgproc opencv_calib3d apriltag::apriltag yaml-cpp Qhull::qhull_r
+  PRIVATE_DEPS opencv_core opencv_imgproc opencv_calib3d apriltag::apriltag yaml-cpp $<BUILD_INTERFACE:eigengrasp_yaml> Qhull::qhull_r
                pcl_common pcl_filters pcl_segmentation pcl_search pcl_kdtree pcl_features pcl_registration
                pcl_sample_consensus)
 # The two PCL translation units: GCC 12 gives false -Warray-bounds/-Wstringop-overflow inside PCL's and
@@ -115,7 +120,7 @@ set_source_files_properties(perception/src/point_cloud.cpp perception/src/regist
 eigengrasp_module(reach
   SOURCES reach/src/arm_model.cpp reach/src/ik.cpp reach/src/collision_world.cpp reach/src/reach_planner.cpp
   PUBLIC_DEPS eigengrasp_hand
-  PRIVATE_DEPS fcl yaml-cpp ${TINYXML_LIBRARY} ${OMPL_LIBRARIES})
+  PRIVATE_DEPS fcl yaml-cpp $<BUILD_INTERFACE:eigengrasp_yaml> ${TINYXML_LIBRARY} ${OMPL_LIBRARIES})
 target_include_directories(eigengrasp_reach SYSTEM PRIVATE ${OMPL_INCLUDE_DIR})
 
 add_library(eigengrasp_eigengrasp INTERFACE)
@@ -132,7 +137,7 @@ add_library(eigengrasp_cli STATIC pipelines/hand_commands.cpp pipelines/plan_com
             pipelines/localize_command.cpp pipelines/localize_cloud_command.cpp pipelines/reach_command.cpp
             pipelines/reach_scene.cpp pipelines/run_command.cpp pipelines/eval_command.cpp)
 target_include_directories(eigengrasp_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/pipelines)
-target_link_libraries(eigengrasp_cli PUBLIC eigengrasp::eigengrasp nlohmann_json::nlohmann_json PRIVATE yaml-cpp eigengrasp_warnings)
+target_link_libraries(eigengrasp_cli PUBLIC eigengrasp::eigengrasp nlohmann_json::nlohmann_json PRIVATE eigengrasp_yaml eigengrasp_warnings)
 add_executable(eigengrasp pipelines/cli_main.cpp)
 target_link_libraries(eigengrasp PRIVATE eigengrasp_cli CLI11::CLI11 eigengrasp_warnings)
 install(TARGETS eigengrasp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

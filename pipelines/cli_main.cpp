@@ -117,6 +117,7 @@ int main(int argc, char** argv) {
   reach_cmd->add_option("--plan-time", reach.plan_time, "seconds per OMPL solve")->capture_default_str()->check(CLI::PositiveNumber);
   reach_cmd->add_option("--standoff", reach.standoff, "pre-grasp distance back along the approach, m")->capture_default_str()->check(CLI::NonNegativeNumber);
   reach_cmd->add_option("--resolution", reach.resolution, "collision-checking step in joint space, rad")->capture_default_str()->check(CLI::PositiveNumber);
+  reach_cmd->add_option("--budget", reach.budget, "seconds for every grasp tried together; the rest are left untried")->capture_default_str()->check(CLI::PositiveNumber);
   reach_cmd->add_option("--count", reach.count, "reachable grasps to find (in quality order)")->capture_default_str()->check(CLI::Range(1, 1000));
   reach_cmd->add_flag("--no-timing", reach.no_timing, "waypoints without times");
   reach_cmd->add_option("--seed", reach.seed, "random seed (IK restarts, OMPL)")->capture_default_str();

@@ -19,9 +19,21 @@ void writeFile(const std::filesystem::path& p, const std::string& text) {
 }
 
 void runGnuplot(const std::filesystem::path& script) {
+  if (std::system("command -v gnuplot > /dev/null 2>&1") != 0)
+    throw Error(ErrorCode::Internal, "gnuplot", "not found: install gnuplot-nox (scripts/setup.sh does) to draw " + script.string());
+  // gnuplot's own first complaint, on one line, when the script fails (bad data, a bad value in it).
   const std::string cmd = "gnuplot '" + script.string() + "' 2>&1";
-  if (std::system(cmd.c_str()) != 0)
-    throw Error(ErrorCode::Internal, "gnuplot", "could not draw " + script.string() + " (is gnuplot-nox installed? scripts/setup.sh installs it)");
+  std::FILE* p = ::popen(cmd.c_str(), "r");
+  if (!p) throw Error(ErrorCode::Internal, "gnuplot", "could not start it");
+  std::string said;
+  char buf[512];
+  while (std::fgets(buf, sizeof buf, p))
+    if (said.size() < 400) said += buf;
+  if (::pclose(p) != 0) {
+    for (char& c : said)
+      if (c == '\n' || c == '\r') c = ' ';
+    throw Error(ErrorCode::InvalidArgument, script.string(), "gnuplot could not draw it: " + said.substr(0, 300));
+  }
 }
 
 void Progress::tick(const std::string& what) {

@@ -115,6 +115,7 @@ struct ReachArgs {
   double plan_time = 1.0;             ///< s per OMPL solve
   double standoff = 0.10;             ///< m
   double resolution = 0.02;           ///< rad
+  double budget = 30.0;               ///< s for all the grasps tried
   int count = 1;                      ///< reachable grasps to keep
   bool no_timing = false;
   std::uint64_t seed = 1;

@@ -21,6 +21,7 @@
 #include "eigengrasp/core/mesh_io.hpp"
 #include "eigengrasp/planning/grasp_planner.hpp"
 #include "eigengrasp/reach/reach_planner.hpp"
+#include "eigengrasp/internal/yaml_strict.hpp"
 #include "reach_scene.hpp"
 
 namespace eigengrasp::cli {
@@ -43,14 +44,27 @@ struct Dataset {
   ReachOptions reach_options;
 };
 
+// A list at `key`: absent → empty; a scalar is an error (`sigmas: 0.5` must not run as "none").
+YAML::Node listAt(const YAML::Node& root, const char* key, const std::string& file, bool may_be_empty) {
+  const YAML::Node n = root[key];
+  if (!n) return n;
+  if (!n.IsSequence()) throw Error(ErrorCode::ParseError, file, std::string(key) + ": expected a list, e.g. " + key + ": [...]");
+  if (n.size() == 0 && !may_be_empty) throw Error(ErrorCode::ParseError, file, std::string(key) + ": an empty list (leave the key out for the default)");
+  return n;
+}
+
 Dataset loadDataset(const fs::path& path) {
+  using namespace internal;
   const std::string file = path.string();
   std::error_code ec;
   YAML::Node root = loadYamlFile(path, "dataset");
+  if (!root.IsMap()) throw Error(ErrorCode::ParseError, file, "expected a map (objects, ycb, hands, sigmas, budget, seeds, report_budgets, reach)");
+  requireKnownKeys(root, file, "", {"objects", "ycb", "hands", "sigmas", "budget", "seeds", "report_budgets", "reach"});
+  requireKnownKeys(root["reach"], file, "reach", {"arm", "place", "yaw", "planner", "plan_time"});
   Dataset d;
   try {
     if (const YAML::Node ycb = root["ycb"]) {  // every <dir>/<name>/google_16k/textured.obj
-      const fs::path dir = path.parent_path() / ycb.as<std::string>();
+      const fs::path dir = path.parent_path() / text(ycb, file, "ycb");
       if (!fs::is_directory(dir, ec)) throw Error(ErrorCode::FileNotFound, file, "ycb: no folder " + dir.string());
       std::vector<std::pair<std::string, fs::path>> found;
       for (const auto& e : fs::directory_iterator(dir))
@@ -58,30 +72,38 @@ Dataset loadDataset(const fs::path& path) {
       std::sort(found.begin(), found.end());
       d.objects.insert(d.objects.end(), found.begin(), found.end());
     }
-    for (const auto& o : root["objects"]) {
-      const std::string ref = o.as<std::string>();
+    const YAML::Node objects = listAt(root, "objects", file, false);
+    for (std::size_t i = 0; objects && i < objects.size(); ++i) {
+      const std::string ref = text(objects[i], file, "objects[" + std::to_string(i) + "]");
       const fs::path rel = path.parent_path() / ref;
       d.objects.emplace_back(fs::path(ref).stem() == "mesh" ? fs::path(ref).parent_path().filename().string() : fs::path(ref).stem().string(),
                              fs::is_regular_file(rel, ec) ? rel : resolveObjectFile(ref));
     }
-    for (const auto& h : root["hands"]) d.hands.push_back(h.as<std::string>());
-    for (const auto& s : root["sigmas"]) d.sigmas.push_back(s.as<std::string>() == "none" ? -1.0 : s.as<double>());
-    if (root["budget"]) d.budget = root["budget"].as<double>();
-    if (root["seeds"]) d.seeds = root["seeds"].as<int>();
-    if (root["report_budgets"]) d.report_budgets = root["report_budgets"].as<std::vector<double>>();
+    const YAML::Node hands = listAt(root, "hands", file, false);
+    for (std::size_t i = 0; hands && i < hands.size(); ++i) d.hands.push_back(text(hands[i], file, "hands[" + std::to_string(i) + "]"));
+    const YAML::Node sigmas = listAt(root, "sigmas", file, false);
+    for (std::size_t i = 0; sigmas && i < sigmas.size(); ++i) {
+      const std::string key = "sigmas[" + std::to_string(i) + "]";
+      d.sigmas.push_back(sigmas[i].IsScalar() && sigmas[i].Scalar() == "none" ? -1.0 : numberIn(sigmas[i], file, key, 0.0, 1.0));
+    }
+    if (root["budget"]) d.budget = numberIn(root["budget"], file, "budget", 1e-3, 3600.0, "s");
+    if (root["seeds"]) d.seeds = static_cast<int>(integerIn(root["seeds"], file, "seeds", 1, 100000));
+    if (const YAML::Node rb = listAt(root, "report_budgets", file, false)) {
+      d.report_budgets.clear();
+      for (std::size_t i = 0; i < rb.size(); ++i) d.report_budgets.push_back(numberIn(rb[i], file, "report_budgets[" + std::to_string(i) + "]", 1e-6, 3600.0, "s"));
+      if (!std::is_sorted(d.report_budgets.begin(), d.report_budgets.end())) throw Error(ErrorCode::ParseError, file, "report_budgets: must be increasing");
+    }
     if (const YAML::Node r = root["reach"]) {
       d.reach = true;
-      if (r["arm"]) d.arm = r["arm"].as<std::string>();
+      if (r["arm"]) d.arm = text(r["arm"], file, "reach.arm");
       if (r["place"]) {
-        const auto v = r["place"].as<std::vector<double>>();
-        if (v.size() != 3) throw Error(ErrorCode::ParseError, file, "reach.place: expected [x, y, z] (m)");
+        const auto v = numbers(r["place"], 3, file, "reach.place");
         d.place = Vec3(v[0], v[1], v[2]);
       }
-      if (r["yaw"]) d.yaw = r["yaw"].as<double>();
-      if (r["planner"]) d.reach_options.planner = r["planner"].as<std::string>();
-      if (r["plan_time"]) d.reach_options.plan_time = r["plan_time"].as<double>();
-      if (!d.place.allFinite() || !std::isfinite(d.yaw) || !(d.reach_options.plan_time > 0 && d.reach_options.plan_time <= 60))
-        throw Error(ErrorCode::ParseError, file, "reach: place and yaw must be finite and plan_time in (0, 60] s");
+      if (r["yaw"]) d.yaw = number(r["yaw"], file, "reach.yaw");
+      if (r["planner"]) d.reach_options.planner = text(r["planner"], file, "reach.planner");
+      if (r["plan_time"]) d.reach_options.plan_time = numberIn(r["plan_time"], file, "reach.plan_time", 1e-3, 60.0, "s");
+      validateReachOptions(d.reach_options, file + ": reach");
     }
   } catch (const YAML::Exception& e) {
     throw Error(ErrorCode::ParseError, file, e.what());
@@ -89,10 +111,6 @@ Dataset loadDataset(const fs::path& path) {
   if (d.objects.empty()) throw Error(ErrorCode::ParseError, file, "objects: none (a list of names or meshes, or ycb: a folder)");
   if (d.hands.empty()) d.hands.push_back("human20");
   if (d.sigmas.empty()) d.sigmas.push_back(-1.0);
-  for (double s : d.sigmas)
-    if (s > 1.0 || (s < 0.0 && s != -1.0)) throw Error(ErrorCode::ParseError, file, "sigmas: each is none or in [0, 1]");
-  if (!(d.budget > 0 && d.budget <= 3600)) throw Error(ErrorCode::ParseError, file, "budget: must be in (0, 3600] s");
-  if (d.seeds < 1 || d.seeds > 100000) throw Error(ErrorCode::ParseError, file, "seeds: must be in [1, 100000]");
   return d;
 }
 
@@ -299,7 +317,12 @@ int evalCommand(const EvalArgs& a) {
   // The loaded hands and objects, and each (hand, object)'s reference grasp (the σ targets; not timed).
   std::map<std::string, std::shared_ptr<const HandModel>> hands;
   std::map<std::string, std::shared_ptr<const Mesh>> meshes;
-  std::map<std::string, std::vector<PlannerTarget>> reference;
+  // Each (hand, object)'s reference grasp, planned once, outside the load lock, and only for trials with a σ.
+  struct Reference {
+    std::once_flag once;
+    std::vector<PlannerTarget> targets;
+  };
+  std::map<std::string, std::unique_ptr<Reference>> reference;
   std::map<std::string, std::shared_ptr<const ArmModel>> arms;
   std::map<std::string, std::pair<std::shared_ptr<const CollisionWorld>, Transform>> worlds;  // per hand/object, and the object's pose
   std::mutex load_mutex, write_mutex;
@@ -308,16 +331,7 @@ int evalCommand(const EvalArgs& a) {
     if (!hands.count(t.hand)) hands[t.hand] = std::make_shared<const HandModel>(HandModel::load(resolveHandFile(t.hand)));
     if (!meshes.count(t.object)) meshes[t.object] = std::make_shared<const Mesh>(loadMesh(t.mesh).mesh);
     const std::string key = t.hand + "/" + t.object;
-    if (!reference.count(key)) {
-      PlannerOptions o;
-      o.threads = 1, o.max_grasps = 1, o.seed = 999;
-      const GraspPlanner p(*hands[t.hand], meshes[t.object], o);
-      const PlanResult ref = p.plan({}, TerminationCondition::timeBudget(5.0) || TerminationCondition::solutions(1));
-      std::vector<PlannerTarget> targets;
-      if (!ref.grasps.empty())
-        for (std::size_t i = 0; i < ref.grasps[0].values.size(); ++i) targets.push_back({p.searchSpace().variables()[i].name, ref.grasps[0].values[i], 0.0});
-      reference[key] = targets;
-    }
+    if (!reference.count(key)) reference[key] = std::make_unique<Reference>();
     if (d.reach && !worlds.count(key)) {
       if (!arms.count(t.hand)) arms[t.hand] = std::make_shared<const ArmModel>(ArmModel::load(resolveArmFile(d.arm), t.hand));
       // The object stands with its lowest point at `place`, turned by yaw; the table top is at place.z.
@@ -331,7 +345,20 @@ int evalCommand(const EvalArgs& a) {
       w->addMesh(t.object, meshes[t.object], T_base_object);
       worlds[key] = {w, T_base_object};
     }
-    return std::make_tuple(hands[t.hand], meshes[t.object], reference[key]);
+    return std::make_tuple(hands[t.hand], meshes[t.object], reference[key].get());
+  };
+  // The σ targets: the reference grasp's values (a fixed seed, at most kReferenceSteps annealing steps).
+  constexpr long kReferenceSteps = 200000;
+  auto referenceTargets = [&](const HandModel& hand, const std::shared_ptr<const Mesh>& mesh, Reference& ref) {
+    std::call_once(ref.once, [&] {
+      PlannerOptions o;
+      o.threads = 1, o.max_grasps = 1, o.seed = 999;
+      const GraspPlanner p(hand, mesh, o);
+      const PlanResult r = p.plan({}, TerminationCondition::stepLimit(kReferenceSteps) || TerminationCondition::solutions(1));
+      if (!r.grasps.empty())
+        for (std::size_t i = 0; i < r.grasps[0].values.size(); ++i) ref.targets.push_back({p.searchSpace().variables()[i].name, r.grasps[0].values[i], 0.0});
+    });
+    return ref.targets;
   };
   Progress progress{static_cast<int>(todo.size())};
   std::atomic<std::size_t> next{0};
@@ -341,9 +368,10 @@ int evalCommand(const EvalArgs& a) {
     try {
       for (std::size_t k; (k = next.fetch_add(1)) < todo.size();) {
         const Trial& t = todo[k];
-        auto [hand, mesh, targets] = prepare(t);
+        auto [hand, mesh, ref] = prepare(t);
+        std::vector<PlannerTarget> targets;
+        if (t.sigma >= 0) targets = referenceTargets(*hand, mesh, *ref);
         for (auto& x : targets) x.confidence = t.sigma;
-        if (t.sigma < 0) targets.clear();
         PlannerOptions o;
         o.threads = 1;
         o.seed = static_cast<std::uint64_t>(t.seed);

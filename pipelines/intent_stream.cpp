@@ -15,6 +15,7 @@
 
 #include "cli_support.hpp"
 #include "eigengrasp/core/error.hpp"
+#include "eigengrasp/internal/yaml_strict.hpp"
 
 namespace eigengrasp::cli {
 using nlohmann::json;
@@ -66,7 +67,7 @@ OperatorIntent parseIntent(const std::string& line, const HandModel& hand) {
       bad("wrist", "expected {\"translation\": [x, y, z], \"quaternion_wxyz\": [w, x, y, z]}");
     const Eigen::VectorXd t = numbers(w["translation"], "wrist.translation", 3);
     const Eigen::VectorXd q = numbers(w["quaternion_wxyz"], "wrist.quaternion_wxyz", 4);
-    if (q.norm() < 1e-9) bad("wrist.quaternion_wxyz", "zero quaternion");
+    internal::requireUnitQuaternion({q[0], q[1], q[2], q[3]}, "intent", "wrist.quaternion_wxyz");
     const Eigen::Quaterniond quat(q[0], q[1], q[2], q[3]);
     in.T_object_palm = makeTransform(Vec3(t[0], t[1], t[2]), quat.normalized().toRotationMatrix());
   }
@@ -135,9 +136,19 @@ public:
   StreamSource(std::istream& in, std::string name) : in_(in), name_(std::move(name)) {}
   std::optional<std::string> next(const std::atomic<bool>& stop) override {
     std::string line;
-    while (!stop.load() && std::getline(in_, line))
+    while (!stop.load() && readLine(line))
       if (line.find_first_not_of(" \t\r") != std::string::npos) return line;  // blank lines are not messages
     return std::nullopt;
+  }
+  // One line, of at most kMaxIntentBytes: the rest of a longer one is skipped, and what is kept is then
+  // refused by the parser as malformed JSON (memory stays bounded whatever the sender does).
+  bool readLine(std::string& line) {
+    line.clear();
+    for (int c; (c = in_.get()) != EOF;) {
+      if (c == '\n') return true;
+      if (line.size() < kMaxIntentBytes) line.push_back(static_cast<char>(c));
+    }
+    return !line.empty();
   }
   std::string describe() const override { return name_; }
 
@@ -196,22 +207,42 @@ private:
 
 class ReplaySource : public IntentSource {
 public:
+  // The trace is checked whole before it plays: every timestamp finite, none going back, and no gap over
+  // kMaxReplayGap, so that a replay never waits unbounded (a timestamp far ahead is refused, not slept on).
   explicit ReplaySource(const std::string& path) : path_(path) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) throw Error(ErrorCode::FileNotFound, path, "no such trace file");
+    if (std::filesystem::file_size(path, ec) > kMaxTraceBytes) throw Error(ErrorCode::ParseError, path, "the trace is over 64 MiB, the most replayed");
     std::ifstream in(path);
     if (!in) throw Error(ErrorCode::FileNotFound, path, "no such trace file");
     std::string line;
-    while (std::getline(in, line))
-      if (line.find_first_not_of(" \t\r") != std::string::npos) lines_.push_back(line);
+    double last = std::nan("");
+    for (long n = 1; std::getline(in, line); ++n) {
+      if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+      double t = std::nan("");
+      try {
+        const json j = json::parse(line);
+        if (j.is_object() && j.contains("t")) {
+          if (!j["t"].is_number() || !std::isfinite(j["t"].get<double>())) throw Error(ErrorCode::ParseError, path, "line " + std::to_string(n) + ": t is not a finite number");
+          t = j["t"].get<double>();
+        }
+      } catch (const json::exception&) {  // a malformed line plays as it is and is refused by the planner's reader, in order
+      }
+      if (std::isfinite(t)) {
+        if (std::isfinite(last) && t < last) throw Error(ErrorCode::ParseError, path, "line " + std::to_string(n) + ": t goes back (" + std::to_string(t) + " s after " + std::to_string(last) + " s)");
+        if (std::isfinite(last) && t - last > kMaxReplayGap)
+          throw Error(ErrorCode::ParseError, path, "line " + std::to_string(n) + ": t jumps " + std::to_string(t - last) + " s ahead; a replay waits at most " +
+                                                       std::to_string(static_cast<int>(kMaxReplayGap)) + " s between intents");
+        last = t;
+      }
+      times_.push_back(t);
+      lines_.push_back(line);
+    }
   }
   std::optional<std::string> next(const std::atomic<bool>& stop) override {
     if (i_ >= lines_.size()) return std::nullopt;
+    const double t = times_[i_];
     const std::string& line = lines_[i_++];
-    double t = std::nan("");
-    try {
-      const json j = json::parse(line);
-      if (j.is_object() && j.contains("t") && j["t"].is_number()) t = j["t"].get<double>();
-    } catch (const json::exception&) {
-    }
     if (std::isfinite(t)) {
       if (!started_) {
         started_ = true;
@@ -230,6 +261,7 @@ public:
 private:
   std::string path_;
   std::vector<std::string> lines_;
+  std::vector<double> times_;  // each line's t, NaN where it has none
   std::size_t i_ = 0;
   bool started_ = false;
   double t0_ = 0.0;

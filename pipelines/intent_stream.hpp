@@ -3,6 +3,8 @@
 // they come from (an adapter interface: a stream, UDP datagrams, a recorded trace; LSL can be one more),
 // and the JSON lines the planner answers with.
 #include <atomic>
+#include <cstdint>
+#include <filesystem>
 #include <chrono>
 #include <istream>
 #include <memory>
@@ -39,7 +41,12 @@ std::unique_ptr<IntentSource> streamSource(std::istream& in, std::string name);
 std::unique_ptr<IntentSource> udpSource(int port);
 /// A recorded trace (JSON lines), played at its own timestamps ("t", s): each line is released when
 /// t − t_first has passed since the first. Lines without a readable "t" go out at once (and are then
-/// judged by the parser like any other).
+/// judged by the parser like any other). The whole trace is checked first: a t that is not finite, goes
+/// back, or jumps more than kMaxReplayGap ahead is a ParseError naming the line; a file over
+/// kMaxTraceBytes is refused.
+constexpr std::size_t kMaxIntentBytes = 1 << 20;        ///< one intent line (stdin, a trace, a datagram)
+constexpr double kMaxReplayGap = 60.0;                  ///< s between consecutive intents of a trace
+constexpr std::uintmax_t kMaxTraceBytes = 64ull << 20;  ///< a recorded trace's size
 std::unique_ptr<IntentSource> replaySource(const std::string& path);
 
 }  // namespace eigengrasp::cli

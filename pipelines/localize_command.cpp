@@ -22,6 +22,8 @@ int localizeCommand(const LocalizeArgs& args) {
   if (args.image.empty()) throw Error(ErrorCode::InvalidArgument, "localize", "give --image (with --camera) or --cloud");
   if (args.camera.empty()) throw Error(ErrorCode::InvalidArgument, "localize", "--camera is required with --image (the intrinsics)");
   if (args.registry.empty() && !(args.tag_size > 0.0)) throw Error(ErrorCode::InvalidArgument, "localize", "give --registry, or --tag-size METRES for tags alone");
+  if (args.tag_size != 0.0 && !(args.tag_size >= kMinTagSize && args.tag_size <= kMaxTagSize))
+    throw Error(ErrorCode::InvalidArgument, "--tag-size", "must be in [0.001, 10] m (the black square's edge)");
   if (!args.camera_pose.empty()) cameraPoseFrom(args.camera_pose);  // bad input before any work
   const PinholeCamera camera = loadCamera(args.camera);
   TagRegistry registry;
@@ -35,8 +37,7 @@ int localizeCommand(const LocalizeArgs& args) {
   if (args.pose != "apriltag" && args.pose != "ippe") throw Error(ErrorCode::InvalidArgument, "--pose", "unknown method '" + args.pose + "' (ippe, apriltag)");
   const TagDetector detector(o);
   const GrayImage image = loadGrayImage(args.image);
-  if (camera.width > 0 && (camera.width != image.width || camera.height != image.height))
-    std::fprintf(stderr, "eigengrasp localize: warning: the camera file is for %d×%d, the image is %d×%d\n", camera.width, camera.height, image.width, image.height);
+  camera.requireImageSize(image.width, image.height, args.image);
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<TagDetection> detections = detector.detect(image);
   const double detect_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -69,7 +70,8 @@ int localizeCommand(const LocalizeArgs& args) {
   out["objects"] = json::array();
   std::size_t found = detections.size();
   if (!args.registry.empty()) {
-    const std::vector<LocalizedObject> objects = localizeTags(detections, camera, registry, method, false);
+    // The meshes are loaded: an object whose mesh cannot be read is bad input, never "found".
+    const std::vector<LocalizedObject> objects = localizeTags(detections, camera, registry, method, true);
     for (const auto& ob : objects) {
       json j{{"id", ob.id}, {"name", ob.name}, {"mesh", ob.mesh_path.string()}, {"source", ob.source}, {"reconstructed", ob.reconstructed}};
       j["T_camera_object"] = poseJson(ob.T_camera_object);

@@ -10,6 +10,7 @@
 #include "commands.hpp"
 #include "eigengrasp/core/data_paths.hpp"
 #include "eigengrasp/core/error.hpp"
+#include "eigengrasp/internal/yaml_strict.hpp"
 #include "eigengrasp/core/mesh_io.hpp"
 #include "eigengrasp/planning/grasp_planner.hpp"
 
@@ -30,24 +31,20 @@ PlannerTarget parseTarget(const std::string& text) {
 // A recorded posture {joint: rad} (and optionally wrist: {x, y, z, theta, phi, roll}) projected onto the
 // eigengrasps, as the paper feeds recorded grasps to the planner.
 std::vector<PlannerTarget> postureTargets(const HandModel& hand, const std::string& path, double confidence) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw Error(ErrorCode::FileNotFound, path, "no such posture file");
-  } catch (const YAML::Exception& e) {
-    throw Error(ErrorCode::ParseError, path, "malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
+  const YAML::Node root = internal::loadYaml(path, "posture");
+  if (!root.IsMap()) throw Error(ErrorCode::ParseError, path, "expected a map {joint: angle} or {joints: {...}, wrist: {...}}");
+  if (root["joints"]) internal::requireKnownKeys(root, path, "", {"joints", "wrist"});
+  internal::requireKnownKeys(root["wrist"], path, "wrist", {"x", "y", "z", "theta", "phi", "roll"});
   const YAML::Node joints = root["joints"] ? root["joints"] : root;
   if (!joints.IsMap()) throw Error(ErrorCode::ParseError, path, "expected a map {joint: angle}");
   Eigen::VectorXd p = hand.eigengrasps().origin();
   for (const auto& kv : joints) {
-    const std::string name = kv.first.as<std::string>();
+    const std::string name = kv.first.Scalar();
     if (name == "wrist") continue;
     const auto& pj = hand.postureJoints();
     const auto it = std::find(pj.begin(), pj.end(), name);
     if (it == pj.end()) throw Error(ErrorCode::InvalidArgument, path, "unknown joint '" + name + "' for hand " + hand.name());
-    p[it - pj.begin()] = parseNumber(kv.second.as<std::string>(), path + ": " + name);
+    p[it - pj.begin()] = internal::number(kv.second, path, name);
   }
   const Eigen::VectorXd a = hand.eigengrasps().project(p);
   std::vector<PlannerTarget> out;
@@ -58,7 +55,7 @@ std::vector<PlannerTarget> postureTargets(const HandModel& hand, const std::stri
   if (root["wrist"]) {
     if (!root["wrist"].IsMap()) throw Error(ErrorCode::ParseError, path, "wrist: expected {x, y, z, theta, phi, roll}");
     for (const auto& kv : root["wrist"])
-      out.push_back({kv.first.as<std::string>(), parseNumber(kv.second.as<std::string>(), path + ": wrist"), confidence});
+      out.push_back({kv.first.Scalar(), internal::number(kv.second, path, "wrist." + kv.first.Scalar()), confidence});
   }
   return out;
 }

@@ -12,6 +12,16 @@ namespace eigengrasp::cli {
 
 int reachCommand(const ReachArgs& a) {
   const std::string hand_hint = plannedGraspsHand(a.grasps);
+  ReachOptions o;
+  o.planner = a.planner;
+  o.plan_time = a.plan_time;
+  o.standoff = a.standoff;
+  o.resolution = a.resolution;
+  o.rank_budget = a.budget;
+  o.time_parameterize = !a.no_timing;
+  o.seed = static_cast<unsigned>(a.seed);
+  o.ik.seed = static_cast<unsigned>(a.seed);
+  validateReachOptions(o, "reach options");  // bad input before any file is read
   const ReachScene scene = loadReachScene(a.scene, hand_hint);
   const ArmModel& arm = *scene.arm;
   const PlannedGrasps planned = loadPlannedGrasps(a.grasps, arm.hand());
@@ -21,14 +31,6 @@ int reachCommand(const ReachArgs& a) {
   const Transform T_base_object = scene.targetObject().T_base_object;
   std::vector<ReachGoal> goals;
   for (std::size_t k = 0; k < planned.T_object_palm.size(); ++k) goals.push_back({T_base_object * planned.T_object_palm[k], planned.pre_grasp[k], planned.grasp[k]});
-  ReachOptions o;
-  o.planner = a.planner;
-  o.plan_time = a.plan_time;
-  o.standoff = a.standoff;
-  o.resolution = a.resolution;
-  o.time_parameterize = !a.no_timing;
-  o.seed = static_cast<unsigned>(a.seed);
-  o.ik.seed = static_cast<unsigned>(a.seed);
   std::fprintf(stderr, "reach: %zu grasps of %s for %s on %s, target %s\n", goals.size(), arm.hand().name().c_str(), planned.object.c_str(), arm.name().c_str(),
                scene.target.c_str());
   const Ranking ranking = rankByReachability(world, scene.start, goals, target, a.count, o);
@@ -43,6 +45,7 @@ int reachCommand(const ReachArgs& a) {
   out["joint_names"] = dofNames(arm);
   out["start"] = vec(scene.start);
   out["status"] = ranking.reachable.empty() ? "no_reachable_grasp" : "reached";
+  out["untried"] = ranking.untried;  // grasps left when --budget ran out
   out["tried"] = nlohmann::ordered_json::array();
   std::vector<std::pair<int, const ReachResult*>> all;
   for (const auto& g : ranking.reachable) all.emplace_back(g.index, &g.result);
@@ -66,6 +69,7 @@ int reachCommand(const ReachArgs& a) {
   writeJsonFile(out, a.out);
   if (ranking.reachable.empty()) {
     std::fprintf(stderr, "reach: no reachable grasp among %zu tried", ranking.failed.size());
+    if (ranking.untried > 0) std::fprintf(stderr, " (%d left untried: the %.1f s budget ran out)", ranking.untried, a.budget);
     if (!ranking.failed.empty()) std::fprintf(stderr, "; the best: %s (%s)", toString(ranking.failed.front().result.status), ranking.failed.front().result.reason.c_str());
     std::fprintf(stderr, "\n");
     return 1;

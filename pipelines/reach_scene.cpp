@@ -13,68 +13,31 @@
 #include "eigengrasp/core/mesh_io.hpp"
 #include "eigengrasp/core/primitives.hpp"
 #include "eigengrasp/core/renderer.hpp"
+#include "eigengrasp/internal/yaml_strict.hpp"
 
 namespace eigengrasp::cli {
 namespace fs = std::filesystem;
 
-namespace {
-std::vector<double> numbers(const YAML::Node& n, std::size_t count, const std::string& file, const std::string& key) {
-  if (!n || !n.IsSequence() || n.size() != count) throw Error(ErrorCode::ParseError, file, key + ": expected " + std::to_string(count) + " numbers");
-  std::vector<double> v;
-  for (std::size_t i = 0; i < count; ++i) {
-    try {
-      v.push_back(n[i].as<double>());
-    } catch (const YAML::Exception&) {
-      throw Error(ErrorCode::ParseError, file, key + ": '" + n[i].Scalar() + "' is not a number");
-    }
-    if (!std::isfinite(v.back())) throw Error(ErrorCode::ParseError, file, key + ": not finite");
-  }
-  return v;
-}
+YAML::Node loadYamlFile(const fs::path& path, const std::string& what) { return internal::loadYaml(path, what); }
 
-}  // namespace
-
-YAML::Node loadYamlFile(const fs::path& path, const std::string& what) {
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) throw Error(ErrorCode::FileNotFound, path.string(), "no such " + what + " file");
-  try {
-    return YAML::LoadFile(path.string());
-  } catch (const YAML::Exception& e) {
-    throw Error(ErrorCode::ParseError, path.string(), std::string("malformed YAML: ") + e.what());
-  }
-}
-
-Transform yamlPose(const YAML::Node& n, const std::string& file, const std::string& key) {
-  if (!n) return Transform::Identity();
-  if (!n.IsMap()) throw Error(ErrorCode::ParseError, file, key + ": expected {translation, rpy} or {translation, quaternion_wxyz}");
-  const auto t = n["translation"] ? numbers(n["translation"], 3, file, key + ".translation") : std::vector<double>{0, 0, 0};
-  Mat3 R = Mat3::Identity();
-  if (n["quaternion_wxyz"]) {
-    const auto q = numbers(n["quaternion_wxyz"], 4, file, key + ".quaternion_wxyz");
-    const Eigen::Quaterniond quat(q[0], q[1], q[2], q[3]);
-    if (quat.norm() < 1e-9) throw Error(ErrorCode::ParseError, file, key + ".quaternion_wxyz: zero");
-    R = quat.normalized().toRotationMatrix();
-  } else if (n["rpy"]) {
-    const auto r = numbers(n["rpy"], 3, file, key + ".rpy");
-    R = rotationFromRpy(r[0], r[1], r[2]);
-  }
-  return makeTransform(Vec3(t[0], t[1], t[2]), R);
-}
+Transform yamlPose(const YAML::Node& n, const std::string& file, const std::string& key) { return internal::pose(n, file, key); }
 
 SceneObject sceneObjectFromYaml(const YAML::Node& n, const fs::path& scene, const std::string& key) {
   const std::string file = scene.string();
   if (!n.IsMap()) throw Error(ErrorCode::ParseError, file, key + ": expected a map with name, mesh or box, pose");
+  internal::requireKnownKeys(n, file, key, {"name", "mesh", "box", "pose"});
+  if (n["mesh"] && n["box"]) throw Error(ErrorCode::ParseError, file, key + ": give mesh or box, not both");
   SceneObject o;
-  o.name = n["name"] && n["name"].IsScalar() ? n["name"].as<std::string>() : key;
+  o.name = n["name"] ? internal::text(n["name"], file, key + ".name") : key;
   o.T_base_object = yamlPose(n["pose"], file, key + ".pose");
   if (n["box"]) {
-    const auto s = numbers(n["box"], 3, file, key + ".box");
+    const auto s = internal::numbers(n["box"], 3, file, key + ".box");
     o.box = true;
     o.size = Vec3(s[0], s[1], s[2]);
     if (!(o.size.array() > 0).all()) throw Error(ErrorCode::ParseError, file, key + ".box: the extents must be positive");
     o.mesh = std::make_shared<const Mesh>(makeBox(o.size));
-  } else if (n["mesh"] && n["mesh"].IsScalar()) {
-    const std::string ref = n["mesh"].as<std::string>();
+  } else if (n["mesh"]) {
+    const std::string ref = internal::text(n["mesh"], file, key + ".mesh");
     const fs::path rel = scene.parent_path() / ref;
     std::error_code ec;
     const fs::path mesh_file = fs::is_regular_file(rel, ec) ? rel : resolveObjectFile(ref);
@@ -91,9 +54,10 @@ ReachScene loadReachScene(const fs::path& path, const std::string& hand_hint) {
   std::error_code ec;
   YAML::Node root = loadYamlFile(path, "scene");
   if (!root.IsMap()) throw Error(ErrorCode::ParseError, file, "expected a map (arm, hand, table, objects, target)");
+  internal::requireKnownKeys(root, file, "", {"arm", "hand", "mount", "table", "objects", "target", "start"});
   ReachScene s;
-  const std::string arm_ref = root["arm"] && root["arm"].IsScalar() ? root["arm"].as<std::string>() : "panda";
-  std::string hand = root["hand"] && root["hand"].IsScalar() ? root["hand"].as<std::string>() : hand_hint;
+  const std::string arm_ref = root["arm"] ? internal::text(root["arm"], file, "arm") : "panda";
+  std::string hand = root["hand"] ? internal::text(root["hand"], file, "hand") : hand_hint;
   const fs::path arm_rel = path.parent_path() / arm_ref;
   const fs::path arm_file = fs::is_regular_file(arm_rel, ec) ? arm_rel : resolveArmFile(arm_ref);
   std::optional<Transform> mount;
@@ -112,18 +76,20 @@ ReachScene loadReachScene(const fs::path& path, const std::string& hand_hint) {
     for (std::size_t b = a + 1; b < s.objects.size(); ++b)
       if (s.objects[a].name == s.objects[b].name) throw Error(ErrorCode::ParseError, file, "two objects named '" + s.objects[a].name + "'");
   if (!root["target"] || !root["target"].IsScalar()) throw Error(ErrorCode::ParseError, file, "target: missing (the name of the object to grasp)");
-  s.target = root["target"].as<std::string>();
+  s.target = root["target"].Scalar();
   if (std::none_of(s.objects.begin(), s.objects.end(), [&](const SceneObject& o) { return o.name == s.target; }))
     throw Error(ErrorCode::ParseError, file, "target: no object named '" + s.target + "'");
   s.start = s.arm->home();
   if (const YAML::Node st = root["start"]; st && st.IsSequence()) {
-    const auto v = numbers(st, static_cast<std::size_t>(s.arm->armDofs()), file, "start");
+    const auto v = internal::numbers(st, static_cast<std::size_t>(s.arm->armDofs()), file, "start");
     s.start.head(s.arm->armDofs()) = Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
     for (int i = 0; i < s.arm->armDofs(); ++i)
       if (!(v[static_cast<std::size_t>(i)] >= s.arm->tree().lowerLimits()[i] && v[static_cast<std::size_t>(i)] <= s.arm->tree().upperLimits()[i]))
         throw Error(ErrorCode::ParseError, file, "start: joint '" + s.arm->tree().dofName(i) + "' is outside its limits");
-  } else if (st && st.IsScalar() && st.as<std::string>() != "home") {
-    const std::string name = st.as<std::string>();
+  } else if (st && !st.IsScalar()) {
+    throw Error(ErrorCode::ParseError, file, "start: expected home, an SRDF state name or one value per arm joint");
+  } else if (st && st.Scalar() != "home") {
+    const std::string name = st.Scalar();
     const auto& named = s.arm->namedStates();
     const auto it = std::find_if(named.begin(), named.end(), [&](const auto& n) { return n.first == name; });
     if (it == named.end()) throw Error(ErrorCode::ParseError, file, "start: no named state '" + name + "' (home, or one of the SRDF's)");
@@ -270,6 +236,23 @@ nlohmann::json readJson(const fs::path& path) {
     throw Error(ErrorCode::ParseError, path.string(), std::string("malformed JSON: ") + e.what());
   }
 }
+
+// The keys `plan --out` writes; any other is a typo or another format, and an error.
+void requireKnownJsonKeys(const nlohmann::json& j, const std::string& file, const std::string& path, std::initializer_list<std::string_view> allowed) {
+  for (const auto& [key, value] : j.items())
+    if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
+      std::string list;
+      for (std::string_view a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+      throw Error(ErrorCode::ParseError, file, internal::keyPath(path, key) + ": unknown key (allowed here: " + list + ")");
+    }
+}
+
+double finiteJson(const nlohmann::json& v, const std::string& file, const std::string& key) {
+  if (!v.is_number()) throw Error(ErrorCode::ParseError, file, key + ": expected a number");
+  const double d = v.get<double>();
+  if (!std::isfinite(d)) throw Error(ErrorCode::ParseError, file, key + ": not finite");
+  return d;
+}
 }  // namespace
 
 std::string plannedGraspsHand(const fs::path& path) {
@@ -281,6 +264,10 @@ PlannedGrasps loadPlannedGrasps(const fs::path& path, const HandModel& hand) {
   const std::string file = path.string();
   const nlohmann::json j = readJson(path);
   if (!j.is_object() || !j.contains("grasps") || !j["grasps"].is_array()) throw Error(ErrorCode::ParseError, file, "no \"grasps\" list (the output of eigengrasp plan --out)");
+  requireKnownJsonKeys(j, file, "", {"format", "frame", "hand", "object", "status", "reason", "steps", "seconds", "candidates", "targets", "grasps"});
+  if (j.contains("format") && j["format"] != "eigengrasp.grasps/1") throw Error(ErrorCode::ParseError, file, "format: expected \"eigengrasp.grasps/1\"");
+  for (const char* key : {"hand", "object"})
+    if (j.contains(key) && !j[key].is_string()) throw Error(ErrorCode::ParseError, file, std::string(key) + ": expected a string");
   PlannedGrasps g;
   g.hand = j.value("hand", "");
   g.object = j.value("object", "");
@@ -289,27 +276,39 @@ PlannedGrasps loadPlannedGrasps(const fs::path& path, const HandModel& hand) {
     for (std::size_t k = 0; k < j["grasps"].size(); ++k) {
       const auto& e = j["grasps"][k];
       const std::string key = "grasps[" + std::to_string(k) + "]";
+      if (!e.is_object()) throw Error(ErrorCode::ParseError, file, key + ": expected an object");
+      requireKnownJsonKeys(e, file, key, {"T_object_palm", "amplitudes", "pre_grasp", "posture", "epsilon", "volume", "energy", "time_found_s",
+                                          "time_evaluated_s", "chain", "variables", "target_distance", "contacts"});
       const auto& p = e.at("T_object_palm");
-      const auto t = p.at("translation").get<std::vector<double>>();
-      const auto q = p.at("quaternion_wxyz").get<std::vector<double>>();
-      if (t.size() != 3 || q.size() != 4) throw Error(ErrorCode::ParseError, file, key + ".T_object_palm: translation [3] and quaternion_wxyz [4]");
+      if (!p.is_object()) throw Error(ErrorCode::ParseError, file, key + ".T_object_palm: expected {translation, quaternion_wxyz}");
+      requireKnownJsonKeys(p, file, key + ".T_object_palm", {"translation", "quaternion_wxyz"});
+      const auto& tj = p.at("translation");
+      const auto& qj = p.at("quaternion_wxyz");
+      if (!tj.is_array() || tj.size() != 3 || !qj.is_array() || qj.size() != 4)
+        throw Error(ErrorCode::ParseError, file, key + ".T_object_palm: translation [3] and quaternion_wxyz [4]");
+      std::vector<double> t, q;
+      for (std::size_t i = 0; i < 3; ++i) t.push_back(finiteJson(tj[i], file, key + ".T_object_palm.translation"));
+      for (std::size_t i = 0; i < 4; ++i) q.push_back(finiteJson(qj[i], file, key + ".T_object_palm.quaternion_wxyz"));
+      internal::requireUnitQuaternion(q, file, key + ".T_object_palm.quaternion_wxyz");
       const Eigen::Quaterniond quat(q[0], q[1], q[2], q[3]);
-      if (!(quat.norm() > 1e-9) || !std::isfinite(t[0] + t[1] + t[2])) throw Error(ErrorCode::ParseError, file, key + ".T_object_palm: not a finite pose");
       g.T_object_palm.push_back(makeTransform(Vec3(t[0], t[1], t[2]), quat.normalized().toRotationMatrix()));
       auto posture = [&](const char* name) {
         Eigen::VectorXd v(hand.postureSize());
         const auto& m = e.at(name);
+        if (!m.is_object()) throw Error(ErrorCode::ParseError, file, key + "." + name + ": expected {joint: value}");
+        for (const auto& [joint, value] : m.items())
+          if (std::find(hand.postureJoints().begin(), hand.postureJoints().end(), joint) == hand.postureJoints().end())
+            throw Error(ErrorCode::ParseError, file, key + "." + name + "." + joint + ": not a posture joint of hand '" + hand.name() + "'");
         for (int i = 0; i < hand.postureSize(); ++i) {
           const std::string& joint = hand.postureJoints()[static_cast<std::size_t>(i)];
           if (!m.contains(joint)) throw Error(ErrorCode::ParseError, file, key + "." + name + ": no value for joint '" + joint + "'");
-          v[i] = m.at(joint).get<double>();
-          if (!std::isfinite(v[i])) throw Error(ErrorCode::ParseError, file, key + "." + name + "." + joint + ": not finite");
+          v[i] = finiteJson(m.at(joint), file, key + "." + name + "." + joint);
         }
         return v;
       };
       g.pre_grasp.push_back(posture("pre_grasp"));
       g.grasp.push_back(posture("posture"));
-      g.epsilon.push_back(e.value("epsilon", 0.0));
+      g.epsilon.push_back(e.contains("epsilon") ? finiteJson(e["epsilon"], file, key + ".epsilon") : 0.0);
     }
   } catch (const nlohmann::json::exception& e) {
     throw Error(ErrorCode::ParseError, file, std::string("a grasp is malformed: ") + e.what());

@@ -13,6 +13,7 @@
 #include "eigengrasp/core/data_paths.hpp"
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/gltf.hpp"
+#include "eigengrasp/internal/yaml_strict.hpp"
 #include "eigengrasp/perception/objects.hpp"
 #include "eigengrasp/planning/grasp_planner.hpp"
 #include "localize_cloud.hpp"
@@ -87,10 +88,20 @@ int runCommand(const RunArgs& args) {
   try {
     stage("load").seconds = timed([&] {
       root = loadYamlFile(scene_path, "scene");
+      if (!root.IsMap()) throw Error(ErrorCode::ParseError, file, "expected a map (docs/FORMATS.md, run scene)");
+      using internal::requireKnownKeys;
+      requireKnownKeys(root, file, "", {"camera", "T_world_camera", "image", "registry", "cloud", "models", "unknown_as_hull", "detector", "arm",
+                                        "hand", "table", "target", "intent", "plan", "reach"});
+      requireKnownKeys(root["detector"], file, "detector", {"max_hamming", "decimate"});
+      requireKnownKeys(root["target"], file, "target", {"name", "tag", "nearest"});
+      requireKnownKeys(root["intent"], file, "intent", {"targets"});
+      requireKnownKeys(root["plan"], file, "plan", {"budget", "max_grasps", "seed", "threads"});
+      requireKnownKeys(root["reach"], file, "reach", {"count", "planner", "plan_time", "standoff", "rounds", "prefilter"});
+      if (root["cloud"] && root["image"]) throw Error(ErrorCode::ParseError, file, "give image (with camera and registry) or cloud, not both");
       const fs::path base = scene_path.parent_path();
       auto path = [&](const char* key) {
         if (!root[key] || !root[key].IsScalar()) throw Error(ErrorCode::ParseError, file, std::string(key) + ": missing (a path)");
-        return base / root[key].as<std::string>();
+        return base / root[key].Scalar();
       };
       T_world_camera = yamlPose(root["T_world_camera"], file, "T_world_camera");
       use_cloud = static_cast<bool>(root["cloud"]);
@@ -101,10 +112,11 @@ int runCommand(const RunArgs& args) {
         if (!root["image"]) throw Error(ErrorCode::ParseError, file, "image: missing (the picture with the tags), or cloud: a point cloud");
         camera = loadCamera(path("camera"));
         image = loadGrayImage(path("image"));
+        camera.requireImageSize(image.width, image.height, path("image").string());
         registry = TagRegistry::load(path("registry"));
       }
-      const std::string arm_ref = root["arm"] && root["arm"].IsScalar() ? root["arm"].as<std::string>() : "panda";
-      const std::string hand_ref = root["hand"] && root["hand"].IsScalar() ? root["hand"].as<std::string>() : "";
+      const std::string arm_ref = root["arm"] ? internal::text(root["arm"], file, "arm") : "panda";
+      const std::string hand_ref = root["hand"] ? internal::text(root["hand"], file, "hand") : "";
       const fs::path arm_rel = base / arm_ref;
       arm = std::make_shared<const ArmModel>(ArmModel::load(fs::is_regular_file(arm_rel, ec) ? arm_rel : resolveArmFile(arm_ref), hand_ref));
       if (const YAML::Node t = root["table"]) {
@@ -130,7 +142,7 @@ int runCommand(const RunArgs& args) {
   try {
     stage("localize").seconds = timed([&] {
       if (use_cloud) {
-        const bool hulls = !root["unknown_as_hull"] || root["unknown_as_hull"].as<bool>();
+        const bool hulls = !root["unknown_as_hull"] || internal::boolean(root["unknown_as_hull"], file, "unknown_as_hull");
         CloudObjects found = localizeCloud(cloud, models, hulls);
         if (found.seg.status == TabletopResult::Status::NoPlane) throw Error(ErrorCode::InvalidArgument, "localize", "no table: " + found.seg.reason);
         objects = std::move(found.objects);
@@ -148,8 +160,8 @@ int runCommand(const RunArgs& args) {
       dopt.family = registry.family;
       dopt.max_hamming = 1;  // one frame: hamming-2 tables cost 130 ms to build for tag36h11, more than the detection
       if (const YAML::Node dn = root["detector"]) {
-        if (dn["max_hamming"]) dopt.max_hamming = dn["max_hamming"].as<int>();
-        if (dn["decimate"]) dopt.quad_decimate = dn["decimate"].as<double>();
+        if (dn["max_hamming"]) dopt.max_hamming = static_cast<int>(internal::integerIn(dn["max_hamming"], file, "detector.max_hamming", 0, 3));
+        if (dn["decimate"]) dopt.quad_decimate = internal::numberIn(dn["decimate"], file, "detector.decimate", 1.0, 16.0);
       }
       objects = localizeTags(TagDetector(dopt).detect(image), camera, registry);
     });
@@ -181,18 +193,18 @@ int runCommand(const RunArgs& args) {
     if (!t || !t.IsMap()) return fail(stage("select"), 2, file + ": target: expected {name: N}, {tag: ID} or {nearest: [x, y, z]}");
     try {
       if (t["name"]) {
-        const std::string name = t["name"].as<std::string>();
+        const std::string name = internal::text(t["name"], file, "target.name");
         for (std::size_t i = 0; i < objects.size(); ++i)
           if (objects[i].name == name) target = static_cast<int>(i);
         if (target < 0) return fail(stage("select"), 1, "the target '" + name + "' is not in view");
       } else if (t["tag"]) {
-        const int id = t["tag"].as<int>();
+        const int id = static_cast<int>(internal::integerIn(t["tag"], file, "target.tag", 0, 1 << 20));
         for (std::size_t i = 0; i < objects.size(); ++i)
           if (std::find(objects[i].tags.begin(), objects[i].tags.end(), id) != objects[i].tags.end()) target = static_cast<int>(i);
         if (target < 0) return fail(stage("select"), 1, "no object seen by tag " + std::to_string(id));
       } else if (t["nearest"] && t["nearest"].IsSequence() && t["nearest"].size() == 3) {
-        const Vec3 p(t["nearest"][0].as<double>(), t["nearest"][1].as<double>(), t["nearest"][2].as<double>());
-        if (!p.allFinite()) return fail(stage("select"), 2, file + ": target.nearest: not finite");
+        const std::vector<double> v = internal::numbers(t["nearest"], 3, file, "target.nearest");
+        const Vec3 p(v[0], v[1], v[2]);
         double best = std::numeric_limits<double>::infinity();
         for (std::size_t i = 0; i < objects.size(); ++i) {
           const Bounds b = objects[i].mesh->bounds();  // its middle: a model's frame may be far from its points
@@ -204,6 +216,8 @@ int runCommand(const RunArgs& args) {
       }
     } catch (const YAML::Exception& e) {
       return fail(stage("select"), 2, file + ": target: " + e.what());
+    } catch (const Error& e) {
+      return fail(stage("select"), 2, e.what());
     }
     stage("select").seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
@@ -219,14 +233,21 @@ int runCommand(const RunArgs& args) {
   std::vector<PlannerTarget> targets;
   try {
     if (const YAML::Node p = root["plan"]) {
-      if (p["budget"]) budget = p["budget"].as<double>();
-      if (p["max_grasps"]) popt.max_grasps = p["max_grasps"].as<int>();
-      if (p["seed"]) popt.seed = p["seed"].as<std::uint64_t>();
-      if (p["threads"]) popt.threads = p["threads"].as<int>();
+      if (p["budget"]) budget = internal::numberIn(p["budget"], file, "plan.budget", 1e-3, 3600.0, "s");
+      if (p["max_grasps"]) popt.max_grasps = static_cast<int>(internal::integerIn(p["max_grasps"], file, "plan.max_grasps", 1, 10000));
+      if (p["seed"]) popt.seed = static_cast<std::uint64_t>(internal::integerIn(p["seed"], file, "plan.seed", 0, std::numeric_limits<long>::max()));
+      if (p["threads"]) popt.threads = static_cast<int>(internal::integerIn(p["threads"], file, "plan.threads", 1, 64));
     }
-    if (!(budget > 0 && budget <= 3600)) throw Error(ErrorCode::InvalidArgument, file, "plan.budget: must be in (0, 3600] s");
-    if (const YAML::Node in = root["intent"]; in && in["targets"])
-      for (const auto& t : in["targets"]) targets.push_back({t["variable"].as<std::string>(), t["value"].as<double>(), t["confidence"].as<double>()});
+    if (const YAML::Node in = root["intent"]; in && in["targets"]) {
+      if (!in["targets"].IsSequence()) throw Error(ErrorCode::ParseError, file, "intent.targets: expected a list of {variable, value, confidence}");
+      for (std::size_t i = 0; i < in["targets"].size(); ++i) {
+        const YAML::Node t = in["targets"][i];
+        const std::string key = "intent.targets[" + std::to_string(i) + "]";
+        internal::requireKnownKeys(t, file, key, {"variable", "value", "confidence"});
+        targets.push_back({internal::text(t["variable"], file, key + ".variable"), internal::number(t["value"], file, key + ".value"),
+                           internal::numberIn(t["confidence"], file, key + ".confidence", 0.0, 1.0)});
+      }
+    }
   } catch (const YAML::Exception& e) {
     return fail(stage("plan"), 2, file + ": plan or intent: " + e.what());
   } catch (const Error& e) {
@@ -246,14 +267,14 @@ int runCommand(const RunArgs& args) {
   bool prefilter = true;
   try {
     if (const YAML::Node r = root["reach"]) {
-      if (r["prefilter"]) prefilter = r["prefilter"].as<bool>();
-      if (r["planner"]) ropt.planner = r["planner"].as<std::string>();
-      if (r["plan_time"]) ropt.plan_time = r["plan_time"].as<double>();
-      if (r["standoff"]) ropt.standoff = r["standoff"].as<double>();
-      if (r["count"]) count = r["count"].as<int>();
-      if (r["rounds"]) rounds = r["rounds"].as<int>();
+      if (r["prefilter"]) prefilter = internal::boolean(r["prefilter"], file, "reach.prefilter");
+      if (r["planner"]) ropt.planner = internal::text(r["planner"], file, "reach.planner");
+      if (r["plan_time"]) ropt.plan_time = internal::numberIn(r["plan_time"], file, "reach.plan_time", 1e-3, 3600.0, "s");
+      if (r["standoff"]) ropt.standoff = internal::numberIn(r["standoff"], file, "reach.standoff", 0.0, 1.0, "m");
+      if (r["count"]) count = static_cast<int>(internal::integerIn(r["count"], file, "reach.count", 1, 1000));
+      if (r["rounds"]) rounds = static_cast<int>(internal::integerIn(r["rounds"], file, "reach.rounds", 1, 100));
     }
-    if (count < 1 || rounds < 1) throw Error(ErrorCode::InvalidArgument, file, "reach.count and reach.rounds must be ≥ 1");
+    validateReachOptions(ropt, file);
   } catch (const YAML::Exception& e) {
     return fail(stage("reach"), 2, file + ": reach: " + e.what());
   } catch (const Error& e) {

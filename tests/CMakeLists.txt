@@ -1,7 +1,15 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-set(EIGENGRASP_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Third-party data used by tests")
+# Third-party data that is not in the repository (../shared/data beside the clone). Tests that need it skip
+# with one line when it is missing; $EIGENGRASP_SHARED_DATA overrides the folder, at configure time for the
+# CLI tests and at run time for the C++ tests.
+if(DEFINED ENV{EIGENGRASP_SHARED_DATA})
+  set(eigengrasp_shared_default "$ENV{EIGENGRASP_SHARED_DATA}")
+else()
+  set(eigengrasp_shared_default "${PROJECT_SOURCE_DIR}/../shared/data")
+endif()
+set(EIGENGRASP_SHARED_DATA "${eigengrasp_shared_default}" CACHE PATH "Third-party data used by tests")
 
 function(eigengrasp_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
@@ -10,7 +18,8 @@ function(eigengrasp_test name)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     EIGENGRASP_SHARED_DATA="${EIGENGRASP_SHARED_DATA}"
-    EIGENGRASP_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")
+    EIGENGRASP_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets"
+    EIGENGRASP_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 120)
 endfunction()
 
@@ -66,7 +75,7 @@ if(EIGENGRASP_TSAN_TEST)
   target_link_options(test_online_tsan PRIVATE -fsanitize=thread)
   target_link_libraries(test_online_tsan PRIVATE eigengrasp::hand Qhull::qhull_r GTest::gtest_main eigengrasp_warnings)
   target_compile_definitions(test_online_tsan PRIVATE EIGENGRASP_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets"
-                             EIGENGRASP_SHARED_DATA="${EIGENGRASP_SHARED_DATA}")
+                             EIGENGRASP_SHARED_DATA="${EIGENGRASP_SHARED_DATA}" EIGENGRASP_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
   add_test(NAME OnlinePlanner.tsan_concurrent_stream
            COMMAND test_online_tsan --gtest_filter=OnlinePlanner.a_concurrent_stream_of_intents_keeps_answers_in_order:OnlinePlanner.answers_an_intent_with_grasps_tagged_by_it)
   set_tests_properties(OnlinePlanner.tsan_concurrent_stream PROPERTIES TIMEOUT 300

@@ -1,5 +1,6 @@
 #pragma once
 // Shared helpers for the tests: data locations and random meshes.
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -10,8 +11,21 @@
 
 namespace eigengrasp::test {
 
-inline std::filesystem::path sharedData() { return EIGENGRASP_SHARED_DATA; }
+/// The third-party data (../shared/data beside the clone, or $EIGENGRASP_SHARED_DATA). It is not part of
+/// the repository: a test that reads it starts with EIGENGRASP_REQUIRE_SHARED and skips without it.
+inline std::filesystem::path sharedData() {
+  if (const char* env = std::getenv("EIGENGRASP_SHARED_DATA"); env != nullptr && *env != '\0') return env;
+  return EIGENGRASP_SHARED_DATA;
+}
+
+/// True when `relative` exists under the shared data.
+inline bool haveShared(const std::filesystem::path& relative) {
+  std::error_code ec;
+  return std::filesystem::exists(sharedData() / relative, ec);
+}
 inline std::filesystem::path datasets() { return EIGENGRASP_DATASETS_DIR; }
+/// Small third-party fixtures kept in the repository (tests/data, each folder with its licence).
+inline std::filesystem::path fixtures() { return EIGENGRASP_TEST_DATA; }
 
 /// A closed, star-shaped blob: a sphere whose vertices are pushed in or out at random.
 inline Mesh randomBlob(std::mt19937& rng, double radius = 1.0, int rings = 10, int segments = 16) {
@@ -53,3 +67,11 @@ inline std::filesystem::path tempDir(const std::string& name) {
 inline void writeFile(const std::filesystem::path& p, const std::string& text) { std::ofstream(p) << text; }
 
 }  // namespace eigengrasp::test
+
+/// Skips the calling test with one line when `relative` (a path under the shared data) is missing.
+#define EIGENGRASP_REQUIRE_SHARED(relative)                                                                 \
+  do {                                                                                                      \
+    if (!::eigengrasp::test::haveShared(relative))                                                          \
+      GTEST_SKIP() << "needs ../shared/data/" << std::filesystem::path(relative).string()                    \
+                   << " (third-party data, not in the repository; set EIGENGRASP_SHARED_DATA to its folder)"; \
+  } while (0)

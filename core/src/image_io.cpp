@@ -19,6 +19,13 @@ namespace {
 
 enum class Kind { Png, Jpeg, Other };
 
+void checkSize(const fs::path& path, long long width, long long height) {
+  if (width < 1 || height < 1 || width > kMaxImageSide || height > kMaxImageSide || width * height > kMaxImagePixels)
+    throw Error(ErrorCode::ParseError, path.string(), "the image declares " + std::to_string(width) + " × " + std::to_string(height) +
+                                                          " px; at most " + std::to_string(kMaxImageSide) + " a side and " + std::to_string(kMaxImagePixels / (1024 * 1024)) +
+                                                          " megapixels are read");
+}
+
 Kind sniff(const fs::path& path) {
   unsigned char head[8] = {};
   std::ifstream f(path, std::ios::binary);
@@ -35,6 +42,12 @@ std::vector<std::uint8_t> readPng(const fs::path& path, bool grey, int& width, i
   std::memset(&png, 0, sizeof png);
   png.version = PNG_IMAGE_VERSION;
   if (!png_image_begin_read_from_file(&png, path.c_str())) throw Error(ErrorCode::ParseError, path.string(), std::string("unreadable PNG: ") + png.message);
+  try {
+    checkSize(path, png.width, png.height);
+  } catch (...) {
+    png_image_free(&png);
+    throw;
+  }
   const bool grey_file = (png.format & PNG_FORMAT_FLAG_COLOR) == 0;
   png.format = grey && grey_file ? PNG_FORMAT_GRAY : PNG_FORMAT_RGB;
   channels = grey && grey_file ? 1 : 3;
@@ -78,6 +91,13 @@ std::vector<std::uint8_t> readJpeg(const fs::path& path, bool grey, int& width, 
   jpeg_create_decompress(&cinfo);
   jpeg_stdio_src(&cinfo, file.get());
   jpeg_read_header(&cinfo, TRUE);
+  if (cinfo.image_width < 1 || cinfo.image_height < 1 || cinfo.image_width > static_cast<unsigned>(kMaxImageSide) ||
+      cinfo.image_height > static_cast<unsigned>(kMaxImageSide) ||
+      static_cast<long long>(cinfo.image_width) * cinfo.image_height > kMaxImagePixels) {
+    const long long w = cinfo.image_width, h = cinfo.image_height;
+    jpeg_destroy_decompress(&cinfo);
+    checkSize(path, w, h);  // throws: no libjpeg call follows
+  }
   cinfo.out_color_space = grey ? JCS_GRAYSCALE : JCS_RGB;
   jpeg_start_decompress(&cinfo);
   width = static_cast<int>(cinfo.output_width);
@@ -89,7 +109,10 @@ std::vector<std::uint8_t> readJpeg(const fs::path& path, bool grey, int& width, 
     jpeg_read_scanlines(&cinfo, &r, 1);
   }
   jpeg_finish_decompress(&cinfo);
+  // libjpeg only warns on a cut or damaged stream, and fills the rest with grey: here that is an error.
+  const long warnings = err.mgr.num_warnings;
   jpeg_destroy_decompress(&cinfo);
+  if (warnings > 0) throw Error(ErrorCode::ParseError, path.string(), "corrupt JPEG: the data is cut short or damaged");
   return px;
 }
 

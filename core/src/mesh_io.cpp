@@ -12,9 +12,11 @@
 #include <charconv>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <unordered_map>
 
 #include "eigengrasp/core/error.hpp"
+#include "eigengrasp/core/ply.hpp"
 
 namespace eigengrasp {
 namespace fs = std::filesystem;
@@ -40,6 +42,8 @@ void collect(const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent
     for (unsigned i = 0; i < mesh->mNumFaces; ++i) {
       const aiFace& f = mesh->mFaces[i];
       if (f.mNumIndices != 3) continue;  // points and lines carry no surface
+      if (f.mIndices[0] >= mesh->mNumVertices || f.mIndices[1] >= mesh->mNumVertices || f.mIndices[2] >= mesh->mNumVertices)
+        throw Error(ErrorCode::ParseError, "mesh", "a face names a vertex the file does not have");
       faces.push_back({base + static_cast<int>(f.mIndices[0]), base + static_cast<int>(f.mIndices[1]),
                        base + static_cast<int>(f.mIndices[2])});
     }
@@ -85,17 +89,21 @@ bool readPoint(const char* p, const char* eol, double scale, std::vector<Vec3>& 
   return true;
 }
 
-// An OBJ of "v" and triangular "f" lines (v, v/t, v//n, v/t/n; negative indices count back). Returns
-// false to hand the file to Assimp.
-bool readObj(const std::string& text, double scale, RawMesh& out) {
+[[noreturn]] void malformed(const fs::path& path, const std::string& why) { throw Error(ErrorCode::ParseError, path.string(), why); }
+
+// An OBJ of "v" and "f" lines (v, v/t, v//n, v/t/n; negative indices count back). A malformed vertex or
+// face, or an index that names no vertex defined before it, is an error with its line. Returns false to
+// hand the file to Assimp when a face is a polygon (Assimp triangulates by ear clipping).
+bool readObj(const fs::path& path, const std::string& text, double scale, RawMesh& out) {
   const char* p = text.data();
   const char* const end = p + text.size();
-  while (p < end) {
+  for (long line = 1; p < end; ++line) {
     const char* eol = static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end - p)));
     if (!eol) eol = end;
     const char* q = skipBlanks(p, eol);
+    const std::string at = "line " + std::to_string(line) + ": ";
     if (q + 1 < eol && q[0] == 'v' && (q[1] == ' ' || q[1] == '\t')) {
-      if (!readPoint(q + 2, eol, scale, out.vertices)) return false;
+      if (!readPoint(q + 2, eol, scale, out.vertices)) malformed(path, at + "a vertex needs three numbers (x y z)");
     } else if (q + 1 < eol && q[0] == 'f' && (q[1] == ' ' || q[1] == '\t')) {
       std::array<int, 3> f{};
       int n = 0;
@@ -105,15 +113,16 @@ bool readObj(const std::string& text, double scale, RawMesh& out) {
         if (q >= eol) break;
         long idx = 0;
         const auto r = std::from_chars(q, eol, idx);
-        if (r.ec != std::errc() || idx == 0) return false;
+        if (r.ec != std::errc() || idx == 0) malformed(path, at + "a face index is not a non-zero integer");
         q = r.ptr;
         while (q < eol && *q != ' ' && *q != '\t' && *q != '\r') ++q;  // the /t/n part
         const long nv = static_cast<long>(out.vertices.size());
         const long i = idx > 0 ? idx - 1 : nv + idx;
-        if (i < 0 || i >= nv || n == 3) return false;  // a forward reference, or a polygon: Assimp's
+        if (i < 0 || i >= nv) malformed(path, at + "face index " + std::to_string(idx) + " names no vertex (" + std::to_string(nv) + " defined before it)");
+        if (n == 3) return false;  // a polygon: Assimp's
         f[static_cast<std::size_t>(n++)] = static_cast<int>(i);
       }
-      if (n != 3) return false;
+      if (n != 3) malformed(path, at + "a face needs at least three vertices");
       out.faces.push_back(f);
     }
     p = eol + 1;
@@ -121,12 +130,14 @@ bool readObj(const std::string& text, double scale, RawMesh& out) {
   return true;
 }
 
-// A binary STL (80-byte header, a count, 50 bytes per triangle) or an ASCII one ("vertex x y z").
-bool readStl(const std::string& bytes, double scale, RawMesh& out) {
+// A binary STL (80-byte header, a count, 50 bytes per triangle) or an ASCII one ("vertex x y z" …
+// "endsolid"). A size that matches neither, or an ASCII file without its end, is an error.
+void readStl(const fs::path& path, const std::string& bytes, double scale, RawMesh& out) {
   if (bytes.size() >= 84) {
     std::uint32_t count = 0;
     std::memcpy(&count, bytes.data() + 80, 4);
     if (bytes.size() == 84 + 50 * static_cast<std::size_t>(count)) {
+      out.vertices.reserve(3 * static_cast<std::size_t>(count));
       for (std::uint32_t t = 0; t < count; ++t) {
         const char* tri = bytes.data() + 84 + 50 * static_cast<std::size_t>(t) + 12;
         for (int k = 0; k < 3; ++k) {
@@ -137,35 +148,84 @@ bool readStl(const std::string& bytes, double scale, RawMesh& out) {
         const int b = static_cast<int>(3 * t);
         out.faces.push_back({b, b + 1, b + 2});
       }
-      return true;
+      return;
     }
+    if (bytes.compare(0, 5, "solid") != 0)
+      malformed(path, "binary STL: the header says " + std::to_string(count) + " triangles (" + std::to_string(84 + 50 * static_cast<std::size_t>(count)) +
+                          " bytes), the file has " + std::to_string(bytes.size()));
   }
-  if (bytes.compare(0, 5, "solid") != 0) return false;
+  if (bytes.compare(0, 5, "solid") != 0) malformed(path, "not an STL file (neither 'solid' nor a binary header)");
   const char* p = bytes.data();
   const char* const end = p + bytes.size();
   int corners = 0;
-  while (p < end) {
+  bool ended = false;
+  for (long line = 1; p < end; ++line) {
     const char* eol = static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end - p)));
     if (!eol) eol = end;
     const char* q = skipBlanks(p, eol);
     if (eol - q > 7 && std::memcmp(q, "vertex", 6) == 0 && (q[6] == ' ' || q[6] == '\t')) {
-      if (!readPoint(q + 7, eol, scale, out.vertices)) return false;
+      if (corners == std::numeric_limits<int>::max() - 3) malformed(path, "too many triangles");
+      if (!readPoint(q + 7, eol, scale, out.vertices)) malformed(path, "line " + std::to_string(line) + ": a vertex needs three numbers");
       if (++corners % 3 == 0) out.faces.push_back({corners - 3, corners - 2, corners - 1});
+    } else if (eol - q >= 8 && std::memcmp(q, "endsolid", 8) == 0) {
+      ended = true;
     }
     p = eol + 1;
   }
-  return corners % 3 == 0;
+  if (corners % 3 != 0) malformed(path, "ASCII STL: " + std::to_string(corners) + " vertices, not a whole number of triangles");
+  if (!ended) malformed(path, "ASCII STL without 'endsolid': the file is cut short");
+}
+
+// A PLY's "vertex" (x, y, z) and "face" (vertex_indices or vertex_index) elements; polygons are split
+// into a fan. Every index must be a whole number naming a vertex.
+void readPlyMesh(const fs::path& path, const std::string& bytes, double scale, RawMesh& out) {
+  const PlyData ply = readPly(bytes, path.string());
+  const PlyElement* v = ply.element("vertex");
+  if (!v) malformed(path, "PLY: no vertex element");
+  const int px = v->property("x"), py = v->property("y"), pz = v->property("z");
+  if (px < 0 || py < 0 || pz < 0) malformed(path, "PLY: the vertex element has no x, y, z");
+  for (int k : {px, py, pz})
+    if (v->properties[static_cast<std::size_t>(k)].list) malformed(path, "PLY: vertex x, y, z must be scalars");
+  const auto& X = v->columns[static_cast<std::size_t>(px)].values;
+  const auto& Y = v->columns[static_cast<std::size_t>(py)].values;
+  const auto& Z = v->columns[static_cast<std::size_t>(pz)].values;
+  if (v->count > static_cast<std::size_t>(std::numeric_limits<int>::max())) malformed(path, "PLY: too many vertices");
+  out.vertices.reserve(v->count);
+  for (std::size_t i = 0; i < v->count; ++i)  // single precision, as Assimp and the other readers
+    out.vertices.emplace_back(scale * static_cast<float>(X[i]), scale * static_cast<float>(Y[i]), scale * static_cast<float>(Z[i]));
+  const PlyElement* f = ply.element("face");
+  if (!f) return;
+  int pi = f->property("vertex_indices");
+  if (pi < 0) pi = f->property("vertex_index");
+  if (pi < 0 || !f->properties[static_cast<std::size_t>(pi)].list) malformed(path, "PLY: the face element has no vertex_indices list");
+  const PlyColumn& c = f->columns[static_cast<std::size_t>(pi)];
+  const double nv = static_cast<double>(v->count);
+  for (std::size_t r = 0; r < f->count; ++r) {
+    const std::size_t b = c.offsets[r], e = c.offsets[r + 1];
+    if (e - b < 3) malformed(path, "PLY: face " + std::to_string(r) + " has " + std::to_string(e - b) + " vertices");
+    for (std::size_t k = b; k < e; ++k)
+      if (!(c.values[k] >= 0.0 && c.values[k] < nv) || c.values[k] != std::floor(c.values[k]))
+        malformed(path, "PLY: face " + std::to_string(r) + " names vertex " + std::to_string(c.values[k]) + "; there are " + std::to_string(v->count));
+    for (std::size_t k = b + 1; k + 1 < e; ++k)
+      out.faces.push_back({static_cast<int>(c.values[b]), static_cast<int>(c.values[k]), static_cast<int>(c.values[k + 1])});
+  }
 }
 
 }  // namespace
 
 bool readNativeMesh(const fs::path& path, double scale, std::vector<Vec3>& vertices, std::vector<std::array<int, 3>>& faces) {
   const std::string ext = lowerExtension(path);
-  if (ext != ".obj" && ext != ".stl") return false;
+  if (ext != ".obj" && ext != ".stl" && ext != ".ply") return false;
   std::string bytes;
-  if (!readFile(path, bytes)) return false;
+  if (!readFile(path, bytes)) throw Error(ErrorCode::FileNotFound, path.string(), "cannot read the mesh file");
   RawMesh raw;
-  if (!(ext == ".obj" ? readObj(bytes, scale, raw) : readStl(bytes, scale, raw))) return false;
+  if (ext == ".obj") {
+    if (!readObj(path, bytes, scale, raw)) return false;
+  } else if (ext == ".stl") {
+    readStl(path, bytes, scale, raw);
+  } else {
+    readPlyMesh(path, bytes, scale, raw);
+  }
   vertices = std::move(raw.vertices);
   faces = std::move(raw.faces);
   return true;
@@ -181,6 +241,9 @@ MeshLoadResult loadMesh(const fs::path& path, const MeshLoadOptions& options) {
   std::vector<Vec3> raw_vertices;
   std::vector<std::array<int, 3>> raw_faces;
   if (options.assimp_only || !readNativeMesh(path, options.scale, raw_vertices, raw_faces)) {  // it fills them only on success
+    // Assimp allocates what a header announces: a file over kMaxMeshFileBytes is refused before it reads.
+    if (fs::file_size(path, ec) > kMaxMeshFileBytes)
+      throw Error(ErrorCode::ParseError, where, "the file is over " + std::to_string(kMaxMeshFileBytes >> 20) + " MiB, the most read");
     Assimp::Importer importer;
     // Keep Assimp from welding or dropping anything itself: we weld by exact position and report drops.
     const aiScene* scene = importer.ReadFile(path.string(), aiProcess_Triangulate | aiProcess_SortByPType);
@@ -190,7 +253,11 @@ MeshLoadResult loadMesh(const fs::path& path, const MeshLoadOptions& options) {
       std::replace(why.begin(), why.end(), '\n', ' ');
       throw Error(ErrorCode::ParseError, where, why);
     }
-    collect(scene, scene->mRootNode, aiMatrix4x4(), options.scale, raw_vertices, raw_faces);
+    try {
+      collect(scene, scene->mRootNode, aiMatrix4x4(), options.scale, raw_vertices, raw_faces);
+    } catch (const Error&) {
+      throw Error(ErrorCode::ParseError, where, "a face names a vertex the file does not have");
+    }
   }
   if (raw_faces.empty()) throw Error(ErrorCode::ParseError, where, "the file holds no triangles");
   for (const auto& v : raw_vertices) {

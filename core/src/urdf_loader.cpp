@@ -50,26 +50,37 @@ fs::path resolveMeshPath(const std::string& uri, const fs::path& urdf_dir, const
   throw Error(ErrorCode::FileNotFound, where, "mesh '" + uri + "' not found");
 }
 
+// A primitive's sizes: each a positive, finite number of metres, at most 100 (urdfdom reads "-1" and "nan").
+void requireSizes(std::initializer_list<double> sizes, const std::string& where, const char* what) {
+  for (double s : sizes)
+    if (!(s > 0.0 && s <= 100.0)) throw Error(ErrorCode::ParseError, where, std::string(what) + ": a size of " + std::to_string(s) + " m (each must be in (0, 100] m)");
+}
+
 std::shared_ptr<const Mesh> toMesh(const urdf::GeometrySharedPtr& g, const fs::path& dir, const std::string& where,
                                    detail::MeshCache& cache) {
   if (!g) return nullptr;
   switch (g->type) {
     case urdf::Geometry::BOX: {
       const auto& b = static_cast<const urdf::Box&>(*g);
+      requireSizes({b.dim.x, b.dim.y, b.dim.z}, where, "box");
       return std::make_shared<const Mesh>(makeBox(Vec3(b.dim.x, b.dim.y, b.dim.z)));
     }
     case urdf::Geometry::CYLINDER: {
       const auto& c = static_cast<const urdf::Cylinder&>(*g);
+      requireSizes({c.radius, c.length}, where, "cylinder");
       // Rings along the length keep edges short, which keeps surface samples dense (auto-grasp).
       const int rings = std::clamp(static_cast<int>(std::ceil(c.length / (2.0 * M_PI * c.radius / 16.0))), 1, 16);
       return std::make_shared<const Mesh>(makeCylinder(c.radius, c.length, 16, rings));
     }
     case urdf::Geometry::SPHERE: {
       const auto& s = static_cast<const urdf::Sphere&>(*g);
+      requireSizes({s.radius}, where, "sphere");
       return std::make_shared<const Mesh>(makeSphere(s.radius, 8, 16));
     }
     case urdf::Geometry::MESH: {
       const auto& m = static_cast<const urdf::Mesh&>(*g);
+      for (double s : {m.scale.x, m.scale.y, m.scale.z})
+        if (!(std::abs(s) > 1e-9 && std::abs(s) <= 1e6)) throw Error(ErrorCode::ParseError, where, "mesh '" + m.filename + "': a scale of " + std::to_string(s));
       return cache.load(resolveMeshPath(m.filename, dir, where), Vec3(m.scale.x, m.scale.y, m.scale.z));
     }
   }

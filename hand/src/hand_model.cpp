@@ -12,6 +12,7 @@
 
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/robot_description.hpp"
+#include "eigengrasp/internal/yaml_strict.hpp"
 
 namespace eigengrasp {
 namespace fs = std::filesystem;
@@ -209,6 +210,15 @@ LinkGeometry buildLinkGeometry(const Link& link) {
 }  // namespace
 
 HandModel HandModel::load(const fs::path& yaml_path) {
+  try {
+    return loadChecked(yaml_path);
+  } catch (const YAML::Exception& e) {  // a conversion the reader did not check itself: still the file and line
+    throw Error(ErrorCode::ParseError, yaml_path.string(), "line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+}
+
+HandModel HandModel::loadChecked(const fs::path& yaml_path) {
+  using internal::requireKnownKeys;
   const std::string file = yaml_path.string();
   std::error_code ec;
   if (!fs::is_regular_file(yaml_path, ec)) throw Error(ErrorCode::FileNotFound, file, "no such hand file");
@@ -220,6 +230,7 @@ HandModel HandModel::load(const fs::path& yaml_path) {
   }
   const YamlReader y{file};
   if (!root.IsMap()) y.fail("(root)", "expected a map");
+  requireKnownKeys(root, file, "", {"name", "description", "palm_link", "approach", "posture_joints", "eigengrasps", "closing", "virtual_contacts"});
 
   HandModel h;
   h.source_ = yaml_path;
@@ -236,6 +247,7 @@ HandModel HandModel::load(const fs::path& yaml_path) {
   if (h.palm_link_ < 0) throw Error(ErrorCode::InvalidArgument, file, "palm_link: unknown link '" + palm + "'");
 
   const YAML::Node approach = y.require(root, "approach", "");
+  requireKnownKeys(approach, file, "approach", {"origin", "direction"});
   const Vec3 a_origin = y.vec3(y.require(approach, "origin", "approach"), "approach.origin");
   const Vec3 a_dir = y.vec3(y.require(approach, "direction", "approach"), "approach.direction");
   if (a_dir.norm() < 1e-9) throw Error(ErrorCode::InvalidArgument, file, "approach.direction: zero vector");
@@ -265,7 +277,7 @@ HandModel HandModel::load(const fs::path& yaml_path) {
   // Eigengrasps.
   YAML::Node eg = y.require(root, "eigengrasps", "");
   if (eg.IsScalar()) {  // eigengrasps: <file>, e.g. the output of `eigengrasp pca`
-    const fs::path eg_path = yaml_path.parent_path() / eg.as<std::string>();
+    const fs::path eg_path = yaml_path.parent_path() / internal::text(eg, file, "eigengrasps");
     if (!fs::is_regular_file(eg_path, ec)) throw Error(ErrorCode::FileNotFound, file, "eigengrasps: no such file " + eg_path.string());
     try {
       eg = YAML::LoadFile(eg_path.string());
@@ -273,6 +285,7 @@ HandModel HandModel::load(const fs::path& yaml_path) {
       throw Error(ErrorCode::ParseError, eg_path.string(), "malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
     }
   }
+  requireKnownKeys(eg, file, "eigengrasps", {"origin", "components", "normalize"});
   const Eigen::VectorXd origin = y.jointVector(y.require(eg, "origin", "eigengrasps"), h.posture_joints_, "eigengrasps.origin");
   const YAML::Node comps = y.require(eg, "components", "eigengrasps");
   if (!comps.IsSequence() || comps.size() == 0) y.fail("eigengrasps.components", "expected a non-empty list");
@@ -283,6 +296,7 @@ HandModel HandModel::load(const fs::path& yaml_path) {
   for (Eigen::Index i = 0; i < b; ++i) {
     const std::string path = "eigengrasps.components[" + std::to_string(i) + "]";
     const YAML::Node c = comps[static_cast<std::size_t>(i)];
+    requireKnownKeys(c, file, path, {"name", "eigenvalue", "variance_explained", "range", "values"});
     E.row(i) = y.jointVector(y.require(c, "values", path), h.posture_joints_, path + ".values").transpose();
     names.push_back(c["name"] ? y.text(c["name"], path + ".name") : "EG" + std::to_string(i + 1));
     ev[i] = c["eigenvalue"] ? y.number(c["eigenvalue"], path + ".eigenvalue") : 1.0;
@@ -293,7 +307,7 @@ HandModel HandModel::load(const fs::path& yaml_path) {
   }
   try {
     h.subspace_ = EigengraspSubspace(E, origin, lo, hi, names, ev);
-    if (eg["normalize"] && eg["normalize"].as<bool>()) h.subspace_ = h.subspace_.normalized();
+    if (eg["normalize"] && internal::boolean(eg["normalize"], file, "eigengrasps.normalize")) h.subspace_ = h.subspace_.normalized();
   } catch (const Error& e) {
     throw Error(ErrorCode::InvalidArgument, file, e.what());
   }
@@ -307,6 +321,7 @@ HandModel HandModel::load(const fs::path& yaml_path) {
     for (std::size_t i = 0; i < vcs.size(); ++i) {
       const std::string path = "virtual_contacts[" + std::to_string(i) + "]";
       VirtualContact vc;
+      requireKnownKeys(vcs[i], file, path, {"link", "position", "normal", "mu"});
       const std::string link = y.text(y.require(vcs[i], "link", path), path + ".link");
       vc.link = h.tree_.linkIndex(link);
       if (vc.link < 0) throw Error(ErrorCode::InvalidArgument, file, path + ".link: unknown link '" + link + "'");

@@ -37,8 +37,11 @@ PostureTable readPostureCsv(const std::filesystem::path& path) {
     const auto cells = splitCsv(line);
     if (table.joints.empty()) {
       table.joints = cells;
-      for (const auto& name : table.joints)
-        if (name.empty()) throw Error(ErrorCode::ParseError, where, "line " + std::to_string(line_no) + ": empty joint name in the header");
+      for (std::size_t c = 0; c < table.joints.size(); ++c) {
+        if (table.joints[c].empty()) throw Error(ErrorCode::ParseError, where, "line " + std::to_string(line_no) + ": empty joint name in the header");
+        for (std::size_t k = 0; k < c; ++k)
+          if (table.joints[k] == table.joints[c]) throw Error(ErrorCode::ParseError, where, "line " + std::to_string(line_no) + ": joint '" + table.joints[c] + "' appears twice in the header");
+      }
       continue;
     }
     if (cells.size() != table.joints.size())

@@ -80,6 +80,8 @@ TagDetector::~TagDetector() = default;
 std::vector<TagDetection> TagDetector::detect(const GrayImage& image) const {
   if (image.width <= 0 || image.height <= 0 || image.pixels.size() != static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height))
     throw Error(ErrorCode::InvalidArgument, "apriltag", "empty or inconsistent image");
+  if (image.width < kMinTagImageSide || image.height < kMinTagImageSide) return {};
+  if (static_cast<long long>(image.width) * image.height > kMaxImagePixels) throw Error(ErrorCode::InvalidArgument, "apriltag", "the image is over the pixel limit");
   image_u8_t im{image.width, image.height, image.width, const_cast<std::uint8_t*>(image.pixels.data())};
   zarray_t* found = apriltag_detector_detect(impl_->td, &im);
   std::vector<TagDetection> out;
@@ -101,7 +103,8 @@ std::vector<TagDetection> TagDetector::detect(const GrayImage& image) const {
 }
 
 TagPose estimateTagPose(const TagDetection& det, const PinholeCamera& camera, double tag_size, TagPoseMethod method) {
-  if (!(tag_size > 0.0) || !std::isfinite(tag_size)) throw Error(ErrorCode::InvalidArgument, "tag pose", "the tag size must be a positive number of metres");
+  if (!(tag_size >= kMinTagSize && tag_size <= kMaxTagSize))
+    throw Error(ErrorCode::InvalidArgument, "tag pose", "the tag size must be in [" + std::to_string(kMinTagSize) + ", " + std::to_string(kMaxTagSize) + "] m");
   camera.validate("tag pose");
   const double h = 0.5 * tag_size;
   const std::vector<cv::Point3d> object{{-h, h, 0}, {h, h, 0}, {h, -h, 0}, {-h, -h, 0}};  // libapriltag's corner order

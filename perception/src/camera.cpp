@@ -47,6 +47,21 @@ void PinholeCamera::validate(const std::string& where) const {
     if (!std::isfinite(k)) throw Error(ErrorCode::InvalidArgument, where, "a distortion coefficient is not finite");
   if (!distortion.empty() && distortion.size() != 4 && distortion.size() != 5 && distortion.size() != 8)
     throw Error(ErrorCode::InvalidArgument, where, "distortion needs 4, 5 or 8 coefficients, got " + std::to_string(distortion.size()));
+  // The image size: both or neither (0), each in [1, kMaxImageSide]; the principal point inside the image.
+  if ((width == 0) != (height == 0) || width < 0 || height < 0 || width > kMaxImageSide || height > kMaxImageSide)
+    throw Error(ErrorCode::InvalidArgument, where, "image_width and image_height must both be given, each in [1, " + std::to_string(kMaxImageSide) + "] px (got " +
+                                                       std::to_string(width) + " × " + std::to_string(height) + ")");
+  if (width > 0 && (cx < -0.5 || cx > width - 0.5 || cy < -0.5 || cy > height - 0.5))
+    throw Error(ErrorCode::InvalidArgument, where, "the principal point (" + std::to_string(cx) + ", " + std::to_string(cy) + ") lies outside the " +
+                                                       std::to_string(width) + " × " + std::to_string(height) + " image");
+  // A focal length under a pixel, or over a million, is no camera (a typo in units or digits).
+  if (fx < 1.0 || fy < 1.0 || fx > 1e6 || fy > 1e6) throw Error(ErrorCode::InvalidArgument, where, "fx and fy must be in [1, 1e6] px");
+}
+
+void PinholeCamera::requireImageSize(int image_width, int image_height, const std::string& where) const {
+  if (width > 0 && (width != image_width || height != image_height))
+    throw Error(ErrorCode::InvalidArgument, where, "the camera is calibrated for " + std::to_string(width) + " × " + std::to_string(height) + " px, the image is " +
+                                                       std::to_string(image_width) + " × " + std::to_string(image_height));
 }
 
 PinholeCamera loadCamera(const std::filesystem::path& path) {
@@ -70,6 +85,10 @@ PinholeCamera loadCamera(const std::filesystem::path& path) {
   if (K.empty()) throw Error(ErrorCode::ParseError, path.string(), "camera_matrix: missing (the intrinsics)");
   if (K.rows != 3 || K.cols != 3) throw Error(ErrorCode::ParseError, path.string(), "camera_matrix: expected 3 × 3");
   K.convertTo(K, CV_64F);
+  // OpenCV's model: no skew, and a last row of (0, 0, 1). Anything else is not a pinhole we can use.
+  if (K.at<double>(0, 1) != 0.0) throw Error(ErrorCode::ParseError, path.string(), "camera_matrix: a skew (row 1, column 2) is not supported; it must be 0");
+  if (K.at<double>(1, 0) != 0.0 || K.at<double>(2, 0) != 0.0 || K.at<double>(2, 1) != 0.0 || K.at<double>(2, 2) != 1.0)
+    throw Error(ErrorCode::ParseError, path.string(), "camera_matrix: expected [fx 0 cx; 0 fy cy; 0 0 1]");
   cam.fx = K.at<double>(0, 0);
   cam.fy = K.at<double>(1, 1);
   cam.cx = K.at<double>(0, 2);

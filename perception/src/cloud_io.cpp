@@ -8,17 +8,22 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "eigengrasp/core/error.hpp"
+#include "eigengrasp/core/ply.hpp"
 #include "eigengrasp/perception/point_cloud.hpp"
 
 namespace eigengrasp {
 namespace fs = std::filesystem;
 
 namespace {
+
+// The most points a cloud file may announce (a Kinect frame has 307 200; a 16-megapixel depth image 16.7 M).
+constexpr double kMaxCloudPoints = 50e6;
 
 [[noreturn]] void bad(const fs::path& path, const std::string& why) { throw Error(ErrorCode::ParseError, path.string(), why); }
 
@@ -105,7 +110,11 @@ void collect(const std::vector<Field>& fields, std::size_t points, Value&& value
     const Vec3 v(value(p, fx), value(p, fy), value(p, fz));
     if (!v.allFinite()) continue;
     out.points.push_back(v);
-    if (fl >= 0) out.labels.push_back(static_cast<int>(value(p, fl)));
+    if (fl >= 0) {
+      const double l = value(p, fl);
+      if (!(std::abs(l) <= 2147483647.0)) bad(path, "point " + std::to_string(p) + ": label " + std::to_string(l) + " is not a 32-bit integer");
+      out.labels.push_back(static_cast<int>(l));
+    }
   }
 }
 
@@ -129,23 +138,29 @@ PointCloud readPcd(const fs::path& path, const std::string& bytes) {
     auto number = [&](const std::string& s) {
       double x = 0.0;
       const auto r = std::from_chars(s.data(), s.data() + s.size(), x);
-      if (r.ec != std::errc() || r.ptr != s.data() + s.size()) bad(path, "PCD header: '" + s + "' in " + key + " is not a number");
+      if (r.ec != std::errc() || r.ptr != s.data() + s.size() || !std::isfinite(x)) bad(path, "PCD header: '" + s + "' in " + key + " is not a number");
       return x;
+    };
+    // A whole number in [0, hi], checked before it is cast (a POINTS of 1e30 must not overflow a long).
+    auto whole = [&](const std::string& s, double hi) {
+      const double x = number(s);
+      if (x < 0 || x > hi || x != std::floor(x)) bad(path, "PCD header: " + key + " " + s + " is not a whole number in [0, " + std::to_string(static_cast<long long>(hi)) + "]");
+      return static_cast<long>(x);
     };
     if (key == "FIELDS") {
       for (const auto& n : v) fields.push_back({n});
     } else if (key == "SIZE") {
-      for (const auto& s : v) sizes.push_back(static_cast<int>(number(s)));
+      for (const auto& s : v) sizes.push_back(static_cast<int>(whole(s, 8)));
     } else if (key == "TYPE") {
       for (const auto& s : v) types.push_back(s.empty() ? '?' : s[0]);
     } else if (key == "COUNT") {
-      for (const auto& s : v) counts.push_back(static_cast<int>(number(s)));
+      for (const auto& s : v) counts.push_back(static_cast<int>(whole(s, 100000)));
     } else if (key == "WIDTH" && !v.empty()) {
-      width = static_cast<long>(number(v[0]));
+      width = whole(v[0], kMaxCloudPoints);
     } else if (key == "HEIGHT" && !v.empty()) {
-      height = static_cast<long>(number(v[0]));
+      height = whole(v[0], kMaxCloudPoints);
     } else if (key == "POINTS" && !v.empty()) {
-      points = static_cast<long>(number(v[0]));
+      points = whole(v[0], kMaxCloudPoints);
     } else if (key == "VIEWPOINT" && v.size() >= 3) {
       viewpoint = Vec3(number(v[0]), number(v[1]), number(v[2]));
     } else if (key == "DATA") {
@@ -156,6 +171,7 @@ PointCloud readPcd(const fs::path& path, const std::string& bytes) {
                                                    {"WIDTH", width >= 0}, {"DATA", !data.empty()}};
   for (const auto& [key, present] : required)
     if (!present) bad(path, std::string("not a PCD file (no ") + key + " in the header)");
+  if (static_cast<double>(width) * static_cast<double>(height) > kMaxCloudPoints) bad(path, "PCD header: WIDTH × HEIGHT is over the " + std::to_string(static_cast<long>(kMaxCloudPoints)) + " points read");
   if (points < 0) points = width * height;
   if (sizes.size() != fields.size() || types.size() != fields.size() || (!counts.empty() && counts.size() != fields.size()))
     bad(path, "PCD header: FIELDS, SIZE, TYPE and COUNT do not match");
@@ -170,6 +186,7 @@ PointCloud readPcd(const fs::path& path, const std::string& bytes) {
     record += static_cast<std::size_t>(f.size) * static_cast<std::size_t>(f.count);
   }
   const std::size_t n = static_cast<std::size_t>(points);
+  const std::size_t left = bytes.size() - std::min(pos, bytes.size());
   PointCloud out;
   out.viewpoint = viewpoint;
   if (data == "ascii") {
@@ -177,6 +194,7 @@ PointCloud readPcd(const fs::path& path, const std::string& bytes) {
     std::vector<std::size_t> first(fields.size());
     std::size_t column = 0;
     for (std::size_t i = 0; i < fields.size(); ++i) first[i] = column, column += static_cast<std::size_t>(fields[i].count);
+    if (n > (left + 1) / (2 * column)) bad(path, "PCD ascii data: POINTS " + std::to_string(n) + " that the " + std::to_string(left) + " bytes after the header cannot hold");
     std::vector<double> values;
     values.reserve(n * column);
     const char* p = bytes.data() + std::min(pos, bytes.size());
@@ -207,7 +225,7 @@ PointCloud readPcd(const fs::path& path, const std::string& bytes) {
     if (rows < n) bad(path, "PCD ascii data: " + std::to_string(rows) + " rows for POINTS " + std::to_string(n));
     collect(fields, n, [&](std::size_t pt, int f) { return values[pt * column + first[static_cast<std::size_t>(f)]]; }, out, path);
   } else if (data == "binary") {
-    if (bytes.size() < pos + n * record) bad(path, "PCD binary data: the file is cut short");
+    if (n > left / record) bad(path, "PCD binary data: POINTS " + std::to_string(n) + " need " + std::to_string(n) + " × " + std::to_string(record) + " bytes, the file has " + std::to_string(left) + " after the header");
     const char* base = bytes.data() + pos;
     collect(fields, n, [&](std::size_t pt, int f) { return decode(base + pt * record + fields[static_cast<std::size_t>(f)].offset, fields[static_cast<std::size_t>(f)], false); }, out, path);
   } else if (data == "binary_compressed") {
@@ -215,7 +233,9 @@ PointCloud readPcd(const fs::path& path, const std::string& bytes) {
     std::uint32_t packed = 0, unpacked = 0;
     std::memcpy(&packed, bytes.data() + pos, 4);
     std::memcpy(&unpacked, bytes.data() + pos + 4, 4);
-    if (bytes.size() < pos + 8 + packed || unpacked != n * record) bad(path, "PCD binary_compressed data: the sizes do not match the header");
+    if (bytes.size() < pos + 8 + packed || n > std::numeric_limits<std::uint32_t>::max() / record || unpacked != n * record)
+      bad(path, "PCD binary_compressed data: the sizes do not match the header");
+    if (unpacked > 100ull * packed + 64) bad(path, "PCD binary_compressed data: " + std::to_string(packed) + " bytes cannot unpack to " + std::to_string(unpacked));  // LZF expands at most ~88×
     std::vector<unsigned char> raw(unpacked);
     if (!lzfDecompress(reinterpret_cast<const unsigned char*>(bytes.data() + pos + 8), packed, raw.data(), raw.size()))
       bad(path, "PCD binary_compressed data: corrupt LZF stream");
@@ -232,64 +252,17 @@ PointCloud readPcd(const fs::path& path, const std::string& bytes) {
   return out;
 }
 
-PointCloud readPly(const fs::path& path, const std::string& bytes) {
-  if (bytes.compare(0, 3, "ply") != 0) bad(path, "not a PLY file (no 'ply' magic)");
-  const std::size_t end_header = bytes.find("end_header");
-  if (end_header == std::string::npos) bad(path, "PLY header without end_header");
-  std::size_t pos = bytes.find('\n', end_header);
-  pos = pos == std::string::npos ? bytes.size() : pos + 1;
-  std::istringstream header(bytes.substr(0, end_header));
-  std::string format;
-  long vertices = -1;
-  bool in_vertex = false, vertex_seen = false, before_vertex = false;
+PointCloud readPlyCloud(const fs::path& path, const std::string& bytes) {
+  const PlyData ply = readPly(bytes, path.string());
+  const PlyElement* v = ply.element("vertex");
+  if (!v || v->count == 0) bad(path, "the PLY file has no vertices");
   std::vector<Field> fields;
-  std::size_t record = 0;
-  for (std::string line; std::getline(header, line);) {
-    std::istringstream ss(line);
-    std::string a, b, c;
-    ss >> a >> b >> c;
-    if (a == "format") format = b;
-    if (a == "element") {
-      in_vertex = b == "vertex";
-      if (in_vertex) vertices = std::atol(c.c_str()), vertex_seen = true;
-      else if (!vertex_seen) before_vertex = true;
-    }
-    if (a == "property" && in_vertex) {
-      if (b == "list") bad(path, "PLY: a list property in the vertex element is not read here");
-      static const std::pair<const char*, std::pair<char, int>> types[] = {
-          {"char", {'I', 1}}, {"int8", {'I', 1}}, {"uchar", {'U', 1}}, {"uint8", {'U', 1}}, {"short", {'I', 2}}, {"int16", {'I', 2}},
-          {"ushort", {'U', 2}}, {"uint16", {'U', 2}}, {"int", {'I', 4}}, {"int32", {'I', 4}}, {"uint", {'U', 4}}, {"uint32", {'U', 4}},
-          {"float", {'F', 4}}, {"float32", {'F', 4}}, {"double", {'F', 8}}, {"float64", {'F', 8}}};
-      const auto t = std::find_if(std::begin(types), std::end(types), [&](const auto& e) { return b == e.first; });
-      if (t == std::end(types)) bad(path, "PLY: unknown property type '" + b + "'");
-      fields.push_back({c, t->second.second, t->second.first, 1, record});
-      record += static_cast<std::size_t>(t->second.second);
-    }
+  for (const auto& p : v->properties) {
+    if (p.list) bad(path, "PLY: a list property in the vertex element is not read here");
+    fields.push_back({p.name, p.size, p.type, 1, 0});
   }
-  if (vertices <= 0) bad(path, "the PLY file has no vertices");
-  if (before_vertex && format != "ascii") bad(path, "PLY: an element before the vertices (binary) is not read here");
-  const std::size_t n = static_cast<std::size_t>(vertices);
   PointCloud out;
-  if (format == "ascii") {
-    std::istringstream body(bytes.substr(pos));
-    std::vector<double> values(n * fields.size());
-    for (std::size_t i = 0; i < values.size(); ++i) {
-      std::string w;
-      if (!(body >> w)) bad(path, "PLY ascii data: cut short");
-      if (std::from_chars(w.data(), w.data() + w.size(), values[i]).ec != std::errc()) {
-        if (w == "nan" || w == "-nan") values[i] = std::nan("");
-        else bad(path, "PLY ascii data: '" + w + "' is not a number");
-      }
-    }
-    collect(fields, n, [&](std::size_t p, int f) { return values[p * fields.size() + static_cast<std::size_t>(f)]; }, out, path);
-  } else if (format == "binary_little_endian" || format == "binary_big_endian") {
-    if (bytes.size() < pos + n * record) bad(path, "PLY binary data: the file is cut short");
-    const bool swap = (format == "binary_big_endian") == (std::endian::native == std::endian::little);
-    const char* base = bytes.data() + pos;
-    collect(fields, n, [&](std::size_t p, int f) { return decode(base + p * record + fields[static_cast<std::size_t>(f)].offset, fields[static_cast<std::size_t>(f)], swap); }, out, path);
-  } else {
-    bad(path, "PLY: unknown format '" + format + "'");
-  }
+  collect(fields, v->count, [&](std::size_t pt, int f) { return v->columns[static_cast<std::size_t>(f)].values[pt]; }, out, path);
   return out;
 }
 
@@ -302,7 +275,7 @@ PointCloud loadPointCloud(const fs::path& path) {
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   if (ext != ".pcd" && ext != ".ply") throw Error(ErrorCode::ParseError, path.string(), "not a point cloud format read here (PCD, PLY)");
   const std::string bytes = readAll(path);
-  PointCloud out = ext == ".pcd" ? readPcd(path, bytes) : readPly(path, bytes);
+  PointCloud out = ext == ".pcd" ? readPcd(path, bytes) : readPlyCloud(path, bytes);
   if (out.points.empty()) throw Error(ErrorCode::ParseError, path.string(), "the cloud has no finite point (empty, or all NaN)");
   return out;
 }

@@ -7,86 +7,49 @@
 
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/mesh_io.hpp"
+#include "eigengrasp/internal/yaml_strict.hpp"
 
 namespace eigengrasp {
 
-namespace {
-[[noreturn]] void bad(const std::filesystem::path& file, const std::string& key, const std::string& why) {
-  throw Error(ErrorCode::ParseError, file.string(), key + ": " + why);
-}
-std::vector<double> numbers(const YAML::Node& n, const std::filesystem::path& file, const std::string& key, std::size_t size) {
-  if (!n || !n.IsSequence() || n.size() != size) bad(file, key, "expected " + std::to_string(size) + " numbers");
-  std::vector<double> v;
-  for (const auto& x : n) {
-    double d = 0.0;
-    try {
-      d = x.as<double>();
-    } catch (const YAML::Exception&) {
-      bad(file, key, "not a number");
-    }
-    if (!std::isfinite(d)) bad(file, key, "not finite");
-    v.push_back(d);
-  }
-  return v;
-}
-}  // namespace
-
 TagRegistry TagRegistry::load(const std::filesystem::path& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path.string());
-  } catch (const YAML::BadFile&) {
-    throw Error(ErrorCode::FileNotFound, path.string(), "no such registry file");
-  } catch (const YAML::Exception& e) {
-    throw Error(ErrorCode::ParseError, path.string(), "malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
+  using namespace internal;
+  const std::string file = path.string();
+  const YAML::Node root = loadYaml(path, "registry");
+  if (!root.IsMap()) throw Error(ErrorCode::ParseError, file, "expected a map (family, objects)");
+  requireKnownKeys(root, file, "", {"family", "objects"});
   TagRegistry reg;
-  if (root["family"]) reg.family = root["family"].as<std::string>();
-  if (!root["objects"] || !root["objects"].IsSequence()) bad(path, "objects", "missing (a list of objects)");
+  if (root["family"]) reg.family = text(root["family"], file, "family");
+  const YAML::Node objects = root["objects"];
+  if (!objects || !objects.IsSequence() || objects.size() == 0) throw Error(ErrorCode::ParseError, file, "objects: missing (a list of objects)");
   std::map<int, std::string> owner;
-  for (std::size_t i = 0; i < root["objects"].size(); ++i) {
-    const YAML::Node o = root["objects"][i];
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    const YAML::Node o = objects[i];
     const std::string key = "objects[" + std::to_string(i) + "]";
+    if (!o.IsMap()) throw Error(ErrorCode::ParseError, file, key + ": expected a map (name, mesh, tag_size, tags)");
+    requireKnownKeys(o, file, key, {"name", "mesh", "tag_size", "tags"});
     Entry e;
-    if (!o["name"]) bad(path, key + ".name", "missing");
-    e.name = o["name"].as<std::string>();
-    if (!o["mesh"]) bad(path, key + ".mesh", "missing");
-    e.mesh = o["mesh"].as<std::string>();
+    if (!o["name"]) throw Error(ErrorCode::ParseError, file, key + ".name: missing");
+    e.name = text(o["name"], file, key + ".name");
+    for (const auto& other : reg.objects)
+      if (other.name == e.name) throw Error(ErrorCode::ParseError, file, key + ".name: a second object named '" + e.name + "'");
+    if (!o["mesh"]) throw Error(ErrorCode::ParseError, file, key + ".mesh: missing");
+    e.mesh = text(o["mesh"], file, key + ".mesh");
     if (e.mesh.is_relative()) e.mesh = path.parent_path() / e.mesh;
-    if (!o["tag_size"]) bad(path, key + ".tag_size", "missing");
-    e.tag_size = numbers(YAML::Node(std::vector<double>{o["tag_size"].as<double>()}), path, key + ".tag_size", 1)[0];
-    if (!(e.tag_size > 0.0)) bad(path, key + ".tag_size", "must be positive (m)");
-    if (!o["tags"] || !o["tags"].IsSequence() || o["tags"].size() == 0) bad(path, key + ".tags", "missing (a list of {id, T_object_tag})");
-    for (std::size_t k = 0; k < o["tags"].size(); ++k) {
-      const YAML::Node t = o["tags"][k];
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(e.mesh, ec)) throw Error(ErrorCode::FileNotFound, file, key + ".mesh: no such file " + e.mesh.string());
+    if (!o["tag_size"]) throw Error(ErrorCode::ParseError, file, key + ".tag_size: missing");
+    e.tag_size = numberIn(o["tag_size"], file, key + ".tag_size", kMinTagSize, kMaxTagSize, "m");
+    const YAML::Node tags = o["tags"];
+    if (!tags || !tags.IsSequence() || tags.size() == 0) throw Error(ErrorCode::ParseError, file, key + ".tags: missing (a list of {id, T_object_tag})");
+    for (std::size_t k = 0; k < tags.size(); ++k) {
+      const YAML::Node t = tags[k];
       const std::string tk = key + ".tags[" + std::to_string(k) + "]";
-      if (!t["id"]) bad(path, tk + ".id", "missing");
-      const int id = t["id"].as<int>();
-      if (owner.count(id)) bad(path, tk + ".id", "tag " + std::to_string(id) + " is already on " + owner[id]);
+      requireKnownKeys(t, file, tk, {"id", "T_object_tag"});
+      if (!t["id"]) throw Error(ErrorCode::ParseError, file, tk + ".id: missing");
+      const int id = static_cast<int>(integerIn(t["id"], file, tk + ".id", 0, 1 << 20));
+      if (owner.count(id)) throw Error(ErrorCode::ParseError, file, tk + ".id: tag " + std::to_string(id) + " is already on " + owner[id]);
       owner[id] = e.name;
-      Transform T = Transform::Identity();
-      if (t["T_object_tag"]) {
-        const YAML::Node p = t["T_object_tag"];
-        if (!p.IsMap()) bad(path, tk + ".T_object_tag", "expected {translation, rpy} or {translation, quaternion_wxyz}");
-        for (const auto& kv : p) {
-          const std::string k2 = kv.first.as<std::string>();
-          if (k2 != "translation" && k2 != "rpy" && k2 != "quaternion_wxyz") bad(path, tk + ".T_object_tag." + k2, "unknown key (translation, rpy, quaternion_wxyz)");
-        }
-        if (p["rpy"] && p["quaternion_wxyz"]) bad(path, tk + ".T_object_tag", "give rpy or quaternion_wxyz, not both");
-        const auto tr = numbers(p["translation"], path, tk + ".T_object_tag.translation", 3);
-        Mat3 R = Mat3::Identity();
-        if (p["quaternion_wxyz"]) {
-          const auto q = numbers(p["quaternion_wxyz"], path, tk + ".T_object_tag.quaternion_wxyz", 4);
-          const Eigen::Quaterniond quat(q[0], q[1], q[2], q[3]);
-          if (!(quat.norm() > 1e-9)) bad(path, tk + ".T_object_tag.quaternion_wxyz", "zero");
-          R = quat.normalized().toRotationMatrix();
-        } else if (p["rpy"]) {
-          const auto rpy = numbers(p["rpy"], path, tk + ".T_object_tag.rpy", 3);
-          R = rotationFromRpy(rpy[0], rpy[1], rpy[2]);
-        }
-        T = makeTransform(Vec3(tr[0], tr[1], tr[2]), R);
-      }
-      e.T_object_tag[id] = T;
+      e.T_object_tag[id] = pose(t["T_object_tag"], file, tk + ".T_object_tag");
     }
     reg.objects.push_back(std::move(e));
   }

@@ -15,6 +15,14 @@ double stateDistance(const Transform& a, const Transform& b, double max_radius) 
   return std::max(dt, 0.5 * std::abs(angle) / std::numbers::pi);
 }
 
+void requirePlannableObject(const Mesh* object, const char* who) {
+  if (!object || object->empty()) throw Error(ErrorCode::InvalidArgument, who, "the object mesh is empty");
+  if (!object->closed()) throw Error(ErrorCode::InvalidArgument, who, "the object mesh is open (not watertight): inside and outside are undefined");
+  if (!(object->volume() > 0.0))
+    throw Error(ErrorCode::InvalidArgument, who, "the object mesh is inside out (its volume is " + std::to_string(object->volume()) +
+                                                     " m³): its faces must wind counter-clockwise seen from outside");
+}
+
 void normalizeSupports(std::vector<SupportPlane>& planes, const char* who) {
   for (SupportPlane& p : planes) {
     const double len = p.normal.norm();

@@ -45,6 +45,9 @@ double stateDistance(const Transform& a, const Transform& b, double max_radius);
 /// Makes each plane's normal unit (scaling its offset); throws InvalidArgument, from `who`, for a zero or
 /// non-finite one.
 void normalizeSupports(std::vector<SupportPlane>& planes, const char* who);
+/// Throws InvalidArgument unless the object is a closed mesh enclosing a positive volume (an inside-out
+/// mesh has its normals, and so every contact's friction cone, pointing into the object).
+void requirePlannableObject(const Mesh* object, const char* who);
 
 /// True if every link of the hand lies above every plane (exact: a link's bounding sphere first, then
 /// its collision mesh's vertices, since a plane's free side is convex).

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <mutex>
 #include <thread>
@@ -51,9 +52,7 @@ struct GraspPlanner::Impl {
 
 GraspPlanner::GraspPlanner(const HandModel& hand, std::shared_ptr<const Mesh> object, PlannerOptions options)
     : options_(std::move(options)) {
-  if (!object || object->empty()) throw Error(ErrorCode::InvalidArgument, "plan", "the object mesh is empty");
-  if (!object->closed())
-    throw Error(ErrorCode::InvalidArgument, "plan", "the object mesh is open (not watertight): inside and outside are undefined");
+  detail::requirePlannableObject(object.get(), "plan");
   if (options_.threads < 1 || options_.threads > 64) throw Error(ErrorCode::InvalidArgument, "plan", "threads must be in [1, 64]");
   if (options_.max_grasps < 1) throw Error(ErrorCode::InvalidArgument, "plan", "max_grasps must be ≥ 1");
   if (options_.best_candidate_steps < 0 || options_.restart_steps < 1)
@@ -140,10 +139,24 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
     counters.steps.fetch_add(local_steps & 31, std::memory_order_relaxed);
   };
 
+  // No exception leaves a chain (a caller's accept filter may throw): the first one stops every chain
+  // and is rethrown here once all have joined.
+  std::exception_ptr failure;
+  std::mutex failure_mutex;
+  auto guarded = [&](int id) {
+    try {
+      chain(id);
+    } catch (...) {
+      const std::lock_guard<std::mutex> lock(failure_mutex);
+      if (!failure) failure = std::current_exception();
+      stop.store(true);
+    }
+  };
   std::vector<std::thread> pool;
-  for (int t = 1; t < options_.threads; ++t) pool.emplace_back(chain, t);
-  chain(0);
+  for (int t = 1; t < options_.threads; ++t) pool.emplace_back(guarded, t);
+  guarded(0);
   for (auto& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
 
   PlanResult result;
   result.seconds = seconds();

@@ -138,7 +138,25 @@ struct OnlinePlanner::Impl {
     emit(lk, e);
   }
 
+  // A chain's exception (a caller's accept filter, an allocation) ends that chain and the current intent
+  // with GaveUp and its reason; it never leaves the thread.
   void worker(int id) {
+    try {
+      run(id);
+    } catch (const std::exception& e) {
+      fail(e.what());
+    } catch (...) {
+      fail("unknown exception");
+    }
+  }
+
+  void fail(const std::string& what) {
+    std::unique_lock<std::mutex> lk(m);
+    if (finished.load()) return;
+    finish(lk, OnlineEvent::Type::GaveUp, "a planning chain failed: " + what);
+  }
+
+  void run(int id) {
     std::uint64_t seen;
     GraspSearchSpace local = base_space;
     {
@@ -231,9 +249,7 @@ struct OnlinePlanner::Impl {
 
 OnlinePlanner::OnlinePlanner(const HandModel& hand, std::shared_ptr<const Mesh> object, OnlineOptions options,
                              std::function<void(const OnlineEvent&)> on_event) {
-  if (!object || object->empty()) throw Error(ErrorCode::InvalidArgument, "online", "the object mesh is empty");
-  if (!object->closed())
-    throw Error(ErrorCode::InvalidArgument, "online", "the object mesh is open (not watertight): inside and outside are undefined");
+  detail::requirePlannableObject(object.get(), "online");
   if (options.planner.threads < 1 || options.planner.threads > 64) throw Error(ErrorCode::InvalidArgument, "online", "threads must be in [1, 64]");
   if (options.planner.max_grasps < 1) throw Error(ErrorCode::InvalidArgument, "online", "max_grasps must be ≥ 1");
   if (options.planner.best_candidate_steps < 0 || options.planner.restart_steps < 1)

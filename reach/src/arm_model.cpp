@@ -12,31 +12,12 @@
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/robot_description.hpp"
 #include "eigengrasp/hand/hand_state.hpp"
+#include "eigengrasp/internal/yaml_strict.hpp"
 
 namespace eigengrasp {
 namespace fs = std::filesystem;
 
 namespace {
-
-Transform poseFromYaml(const YAML::Node& node, const std::string& file, const std::string& path) {
-  auto vec = [&](const char* key) {
-    const YAML::Node v = node[key];
-    if (!v) return Vec3(Vec3::Zero());
-    if (!v.IsSequence() || v.size() != 3) throw Error(ErrorCode::ParseError, file, path + "." + key + ": expected 3 numbers");
-    Vec3 out;
-    for (int i = 0; i < 3; ++i) {
-      try {
-        out[i] = v[static_cast<std::size_t>(i)].as<double>();
-      } catch (const YAML::Exception&) {
-        throw Error(ErrorCode::ParseError, file, path + "." + key + ": not a number");
-      }
-      if (!std::isfinite(out[i])) throw Error(ErrorCode::ParseError, file, path + "." + key + ": not finite");
-    }
-    return out;
-  };
-  const Vec3 rpy = vec("rpy");
-  return makeTransform(vec("translation"), rotationFromRpy(rpy.x(), rpy.y(), rpy.z()));
-}
 
 // The hand's approach direction along the flange's z, its approach point on the flange's axis, and the
 // back of its palm (the palm mesh's extreme point against the approach) on the flange plane.
@@ -96,19 +77,16 @@ ArmModel ArmModel::load(const fs::path& arm_yaml, const std::string& hand_name, 
   const std::string file = arm_yaml.string();
   std::error_code ec;
   if (!fs::is_regular_file(arm_yaml, ec)) throw Error(ErrorCode::FileNotFound, file, "no such arm file");
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file);
-  } catch (const YAML::Exception& e) {
-    throw Error(ErrorCode::ParseError, file, std::string("malformed YAML: ") + e.what());
-  }
+  const YAML::Node root = internal::loadYaml(arm_yaml, "arm");
+  if (!root.IsMap()) throw Error(ErrorCode::ParseError, file, "expected a map (name, description, base_link, flange_link, home, hand, mounts)");
+  internal::requireKnownKeys(root, file, "", {"name", "description", "srdf", "base_link", "flange_link", "home", "hand", "mounts"});
   auto text = [&](const char* key) {
     const YAML::Node n = root[key];
     if (!n || !n.IsScalar()) throw Error(ErrorCode::ParseError, file, std::string(key) + ": missing (a string)");
-    return n.as<std::string>();
+    return n.Scalar();
   };
   ArmModel m;
-  m.name_ = root["name"] && root["name"].IsScalar() ? root["name"].as<std::string>() : arm_yaml.parent_path().filename().string();
+  m.name_ = root["name"] ? internal::text(root["name"], file, "name") : arm_yaml.parent_path().filename().string();
   const KinematicTree arm = loadRobotDescription(arm_yaml.parent_path() / text("description"));
   const std::string hand_ref = hand_name.empty() ? text("hand") : hand_name;
   m.hand_ = std::make_shared<const HandModel>(HandModel::load(resolveHandFile(hand_ref)));
@@ -143,7 +121,7 @@ ArmModel ArmModel::load(const fs::path& arm_yaml, const std::string& hand_name, 
   if (mount) {
     m.T_flange_palm_ = *mount;
   } else if (const YAML::Node mounts = root["mounts"]; mounts && mounts[hand.name()]) {
-    m.T_flange_palm_ = poseFromYaml(mounts[hand.name()], file, "mounts." + hand.name());
+    m.T_flange_palm_ = internal::pose(mounts[hand.name()], file, "mounts." + hand.name());
   } else {
     m.T_flange_palm_ = autoMount(hand);
   }
@@ -214,13 +192,13 @@ ArmModel ArmModel::load(const fs::path& arm_yaml, const std::string& hand_name, 
   // Home.
   Eigen::VectorXd home_arm = Eigen::VectorXd::Zero(m.arm_dofs_);
   if (const YAML::Node h = root["home"]; h && h.IsScalar()) {
-    const std::string name = h.as<std::string>();
+    const std::string name = h.Scalar();
     const auto it = std::find_if(m.named_.begin(), m.named_.end(), [&](const auto& s) { return s.first == name; });
     if (it == m.named_.end()) throw Error(ErrorCode::ParseError, file, "home: no SRDF state '" + name + "' over the arm's joints");
     home_arm = it->second;
   } else if (h && h.IsSequence()) {
     if (static_cast<int>(h.size()) != m.arm_dofs_) throw Error(ErrorCode::ParseError, file, "home: " + std::to_string(h.size()) + " values, the arm has " + std::to_string(m.arm_dofs_) + " joints");
-    for (int i = 0; i < m.arm_dofs_; ++i) home_arm[i] = h[static_cast<std::size_t>(i)].as<double>();
+    for (int i = 0; i < m.arm_dofs_; ++i) home_arm[i] = internal::number(h[static_cast<std::size_t>(i)], file, "home[" + std::to_string(i) + "]");
   }
   for (int i = 0; i < m.arm_dofs_; ++i)
     if (!(home_arm[i] >= m.tree_.lowerLimits()[i] && home_arm[i] <= m.tree_.upperLimits()[i]))

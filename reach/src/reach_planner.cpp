@@ -100,14 +100,7 @@ ReachResult planApproach(const CollisionWorld& world, const Eigen::VectorXd& q_s
     throw Error(ErrorCode::InvalidArgument, "reach", "the goal's postures must have " + std::to_string(hp) + " finite values");
   if (!goal.T_base_palm.matrix().allFinite()) throw Error(ErrorCode::InvalidArgument, "reach", "the goal pose is not finite");
   if (target < -1 || target >= world.numObjects()) throw Error(ErrorCode::InvalidArgument, "reach", "no world object " + std::to_string(target));
-  if (!planners().count(o.planner)) {
-    std::string all;
-    for (const auto& name : plannerNames()) all += (all.empty() ? "" : ", ") + name;
-    throw Error(ErrorCode::InvalidArgument, "reach", "unknown planner '" + o.planner + "' (one of " + all + ")");
-  }
-  if (!(o.plan_time > 0) || !(o.resolution > 0) || !(o.standoff >= 0) || !(o.approach_step > 0) || !(o.contact_allowance >= 0) || o.close_steps < 1 ||
-      !(o.velocity_scale > 0) || o.ik_solutions < 1 || o.shortcut_steps < 0)
-    throw Error(ErrorCode::InvalidArgument, "reach", "plan time, resolution, approach step, velocity scale, close steps and IK solutions must be positive");
+  validateReachOptions(o, "reach");
   ReachResult r;
   KinematicData data = tree.makeData();
   auto finish = [&](ReachResult::Status s, std::string why) {
@@ -285,11 +278,46 @@ ReachResult planReach(const CollisionWorld& world, const Eigen::VectorXd& q_star
                                                   " approach steps over " + std::to_string(o.standoff) + " m");
 }
 
+void validateReachOptions(const ReachOptions& o, const std::string& where) {
+  if (!planners().count(o.planner)) {
+    std::string all;
+    for (const auto& name : plannerNames()) all += (all.empty() ? "" : ", ") + name;
+    throw Error(ErrorCode::InvalidArgument, where, "unknown planner '" + o.planner + "' (one of " + all + ")");
+  }
+  auto in = [&](double v, double lo, double hi, bool open_low, const char* what, const char* unit) {
+    if (!(open_low ? v > lo : v >= lo) || !(v <= hi))
+      throw Error(ErrorCode::InvalidArgument, where, std::string(what) + " " + std::to_string(v) + " is outside " + (open_low ? "(" : "[") + std::to_string(lo) + ", " +
+                                                          std::to_string(hi) + "] " + unit);
+  };
+  in(o.plan_time, 0.0, 3600.0, true, "plan time", "s");
+  in(o.resolution, 0.005, 0.5, false, "resolution", "rad");
+  in(o.standoff, 0.0, 1.0, false, "standoff", "m");
+  in(o.approach_step, 0.0005, 0.1, false, "approach step", "m");
+  if (o.standoff / o.approach_step > 2000) throw Error(ErrorCode::InvalidArgument, where, "the standoff over the approach step makes more than 2000 approach steps");
+  in(o.contact_allowance, 0.0, 0.1, false, "contact allowance", "m");
+  in(o.close_steps, 1, 1000, false, "close steps", "");
+  in(o.velocity_scale, 0.0, 1.0, true, "velocity scale", "");
+  in(o.ik_solutions, 1, 100, false, "IK solutions", "");
+  in(o.shortcut_steps, 0, 10000, false, "shortcut steps", "");
+  in(o.rank_budget, 0.0, 86400.0, true, "rank budget", "s");
+  in(o.ik.position_tolerance, 0.0, 0.1, true, "IK position tolerance", "m");
+  in(o.ik.angle_tolerance, 0.0, 0.5, true, "IK angle tolerance", "rad");
+  in(o.ik.max_iterations, 1, 10000, false, "IK iterations", "");
+  in(o.ik.max_restarts, 0, 10000, false, "IK restarts", "");
+  in(o.ik.time_budget, 0.0, 60.0, true, "IK time budget", "s");
+}
+
 Ranking rankByReachability(const CollisionWorld& world, const Eigen::VectorXd& q_start, const std::vector<ReachGoal>& goals, int target, int n,
                            const ReachOptions& options) {
   if (n < 1) throw Error(ErrorCode::InvalidArgument, "reach", "ask for at least one reachable grasp");
+  validateReachOptions(options, "reach");
   Ranking out;
+  const auto t0 = std::chrono::steady_clock::now();
   for (std::size_t i = 0; i < goals.size() && static_cast<int>(out.reachable.size()) < n; ++i) {
+    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > options.rank_budget) {
+      out.untried = static_cast<int>(goals.size() - i);
+      break;
+    }
     RankedGrasp g{static_cast<int>(i), planReach(world, q_start, goals[i], target, options)};
     (g.result.ok() ? out.reachable : out.failed).push_back(std::move(g));
     if (!out.failed.empty() && out.failed.back().result.status == ReachResult::Status::StartInCollision) break;  // no grasp can do better

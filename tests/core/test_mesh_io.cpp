@@ -17,6 +17,7 @@ TEST(MeshIo, ycb_meshes_drop_their_degenerate_triangles_and_come_out_closed) {
   const std::map<std::string, std::size_t> degenerate = {
       {"005_tomato_soup_can", 2}, {"006_mustard_bottle", 2}, {"007_tuna_fish_can", 4}, {"024_bowl", 6},
       {"025_mug", 6}, {"026_sponge", 4}, {"035_power_drill", 2}, {"042_adjustable_wrench", 2}};
+  EIGENGRASP_REQUIRE_SHARED("ycb-elpis/ycb");
   int checked = 0;
   for (const auto& entry : fs::directory_iterator(test::sharedData() / "ycb-elpis" / "ycb")) {
     const fs::path obj = entry.path() / "google_16k" / "textured.obj";
@@ -36,8 +37,10 @@ TEST(MeshIo, ycb_meshes_drop_their_degenerate_triangles_and_come_out_closed) {
 TEST(MeshIo, the_native_obj_and_stl_readers_give_what_assimp_gives) {
   // Every YCB OBJ and STL in the shared data, and every OBJ and STL the project ships (hands, arm,
   // objects): the same triangles, the same vertices (both read single precision), the same cleaning.
-  std::vector<fs::path> files;
-  for (const fs::path& root : {test::sharedData() / "ycb-elpis" / "ycb", test::datasets()})
+  // Without the shared data, the shipped files alone.
+  std::vector<fs::path> files, roots{test::datasets()};
+  if (test::haveShared("ycb-elpis/ycb")) roots.push_back(test::sharedData() / "ycb-elpis" / "ycb");
+  for (const fs::path& root : roots)
     for (const auto& e : fs::recursive_directory_iterator(root)) {
       const std::string ext = e.path().extension().string();
       if (e.is_regular_file() && (ext == ".obj" || ext == ".stl" || ext == ".STL")) files.push_back(e.path());
@@ -62,7 +65,7 @@ TEST(MeshIo, the_native_obj_and_stl_readers_give_what_assimp_gives) {
       }
     EXPECT_LE(worst, 2.0) << f;
   }
-  EXPECT_GE(files.size(), 60u);
+  EXPECT_GE(files.size(), roots.size() == 1 ? 20u : 60u);
   EXPECT_EQ(native, static_cast<int>(files.size())) << "some file went to Assimp: the comparison did not test the native reader on it";
   // A polygon or a forward reference is left to Assimp.
   const auto dir = test::tempDir("native");
@@ -71,8 +74,9 @@ TEST(MeshIo, the_native_obj_and_stl_readers_give_what_assimp_gives) {
   std::vector<std::array<int, 3>> t;
   EXPECT_FALSE(readNativeMesh(dir / "quad.obj", 1.0, v, t));
   EXPECT_EQ(loadMesh(dir / "quad.obj").mesh.numFaces(), 2u);
+  // A forward reference names no vertex yet: an error with its line, not a file for Assimp to guess at.
   test::writeFile(dir / "forward.obj", "f 1 2 3\nv 0 0 0\nv 1 0 0\nv 0 1 0\n");
-  EXPECT_FALSE(readNativeMesh(dir / "forward.obj", 1.0, v, t));
+  EXPECT_THROW(readNativeMesh(dir / "forward.obj", 1.0, v, t), Error);
   test::writeFile(dir / "negative.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf -3/1/1 -2/2/2 -1/3/3\n");
   ASSERT_TRUE(readNativeMesh(dir / "negative.obj", 2.0, v, t));
   EXPECT_EQ(t.size(), 1u);
@@ -80,7 +84,7 @@ TEST(MeshIo, the_native_obj_and_stl_readers_give_what_assimp_gives) {
 }
 
 TEST(MeshIo, stl_and_ply_load) {
-  const MeshLoadResult stl = loadMesh(test::sharedData() / "ycb-elpis/ycb/025_mug/google_16k/textured_vhacd.stl");
+  const MeshLoadResult stl = loadMesh(test::datasets() / "arms/panda/meshes/collision/link1.stl");
   EXPECT_GT(stl.mesh.numFaces(), 100u);
   const auto dir = test::tempDir("ply");
   saveMesh(stl.mesh, dir / "mug.ply");

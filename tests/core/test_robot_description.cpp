@@ -18,6 +18,7 @@ ErrorCode codeOf(const std::function<void()>& f) {
 }  // namespace
 
 TEST(Urdf, panda_arm_loads_with_its_joint_limits_in_file_order) {
+  EIGENGRASP_REQUIRE_SHARED("moveit_resources/panda_description/urdf/panda.urdf");
   const KinematicTree tree = loadUrdf(test::sharedData() / "moveit_resources/panda_description/urdf/panda.urdf");
   ASSERT_GE(tree.numDofs(), 7);
   EXPECT_EQ(tree.dofName(0), "panda_joint1");

@@ -81,6 +81,7 @@ TEST(HandModel, every_shipped_hand_loads_and_its_posture_round_trips) {
 }
 
 TEST(HandModel, human20_carries_graspit_eigengrasps) {
+  EIGENGRASP_REQUIRE_SHARED("graspit/models/robots/HumanHand/eigen/human_eigen.xml");
   const HandModel hand = HandModel::load(handFile("human20"));
   const auto eg = graspitEigengrasps(test::sharedData() / "graspit/models/robots/HumanHand/eigen/human_eigen.xml", 20);
   ASSERT_EQ(eg.size(), 3u);
@@ -94,8 +95,10 @@ TEST(HandModel, human20_carries_graspit_eigengrasps) {
 }
 
 TEST(HandModel, monkey20_carries_the_first_three_graspit_eigengrasps) {
+  EIGENGRASP_REQUIRE_SHARED("graspit/models/robots/MonkeyHand/eigen/monkey_eigen.xml");
   const HandModel hand = HandModel::load(handFile("monkey20"));
   const auto eg = graspitEigengrasps(test::sharedData() / "graspit/models/robots/MonkeyHand/eigen/monkey_eigen.xml", 20);
+  ASSERT_GE(eg.size(), 3u);
   ASSERT_EQ(hand.eigengrasps().dimension(), 3);
   for (int i = 0; i < 3; ++i) {
     const Eigen::VectorXd e = Eigen::Map<const Eigen::VectorXd>(eg[i].data(), 20).normalized();

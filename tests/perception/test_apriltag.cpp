@@ -36,7 +36,8 @@ const TagDetection* findId(const std::vector<TagDetection>& ds, int id) {
 GrayImage renderTag(int id, const PinholeCamera& cam, const Transform& T_camera_tag, double tag_size) {
   char name[64];
   std::snprintf(name, sizeof name, "tag36_11_%05d.png", id);
-  cv::Mat bitmap = cv::imread((test::sharedData() / "apriltag-imgs/tag36h11" / name).string(), cv::IMREAD_GRAYSCALE);
+  // Tags 0–49, kept in tests/data (apriltag-imgs, BSD-2).
+  cv::Mat bitmap = cv::imread((test::fixtures() / "apriltag-imgs/tag36h11" / name).string(), cv::IMREAD_GRAYSCALE);
   EXPECT_FALSE(bitmap.empty());
   const int scale = 40;  // upsample before warping (build notes, pitfall 3)
   cv::Mat big;
@@ -112,6 +113,7 @@ TEST(TagDetector, bad_options_are_refused) {
 TEST(AprilTag, visp_renders_every_family_corners_and_poses) {
   // 640×480 renders of 5 tags per family with exact poses: fx = fy = 700, (320, 240); tags 0–2 are 0.25 m
   // across, 3–4 0.125 m, the black square 8/10 of that for 36h11-like families (ViSP's layout).
+  EIGENGRASP_REQUIRE_SHARED("visp-images/AprilTag/benchmark/640x480");
   const PinholeCamera cam{700, 700, 320, 240, 640, 480, {}};
   const fs::path dir = visp() / "benchmark/640x480";
   const struct {
@@ -155,6 +157,7 @@ TEST(AprilTag, visp_renders_every_family_corners_and_poses) {
 
 TEST(AprilTag, real_photo_corners_and_poses) {
   // ViSP's AprilTag.png: 12 tag36h11 of 0.053 m, its intrinsics, corners as (v u), poses as (t, θu).
+  EIGENGRASP_REQUIRE_SHARED("visp-images/AprilTag/AprilTag.png");
   const PinholeCamera cam{615.1674805, 615.1675415, 312.1889954, 243.4373779, 640, 480, {}};
   TagDetectorOptions o;
   o.quad_decimate = 1.0;
@@ -185,6 +188,7 @@ TEST(AprilTag, real_photo_corners_and_poses) {
 
 TEST(AprilTag, dt_apriltags_rotations_recover_the_tilt_angle) {
   // The same tag rotated about the camera's optical axis by the angle in the file name; 0.065 m tags.
+  EIGENGRASP_REQUIRE_SHARED("dt-apriltags/test/test_files");
   const PinholeCamera cam{329.8729619143081, 332.94611303946357, 528.0, 396.0, 1056, 792, {}};
   const fs::path dir = test::sharedData() / "dt-apriltags/test/test_files";
   const TagDetector det;
@@ -213,14 +217,18 @@ TEST(AprilTag, regression_corners_of_the_detector_on_real_photos) {
   // libapriltag's own regression output (decimate 1, no edge refinement), in its pixel convention. The
   // reference decoded the JPEGs with libapriltag's own baseline decoder (pjpeg), we with OpenCV's libjpeg:
   // the pixels differ slightly, and so do a few corners (185 of 188 within 0.1 px, all within 0.15).
+  // Without the shared data, the one photo kept in tests/data (21 tags).
   TagDetectorOptions o;
   o.quad_decimate = 1.0;
   o.refine_edges = false;
   const TagDetector det(o);
-  const fs::path dir = test::sharedData() / "apriltag/test/data";
+  const bool all = test::haveShared("apriltag/test/data");
+  const fs::path dir = all ? test::sharedData() / "apriltag/test/data" : test::fixtures() / "apriltag";
+  std::vector<std::string> stems{"34085369442_304b6bafd9_c"};
+  if (all) stems = {"33369213973_9d9bb4cc96_c", "34085369442_304b6bafd9_c", "34139872896_defdb2f8d9_c"};
   const std::regex line(R"((\d+), \(([-\d.]+) ([-\d.]+)\), \(([-\d.]+) ([-\d.]+)\), \(([-\d.]+) ([-\d.]+)\), \(([-\d.]+) ([-\d.]+)\))");
   int matched = 0, within = 0;
-  for (const char* stem : {"33369213973_9d9bb4cc96_c", "34085369442_304b6bafd9_c", "34139872896_defdb2f8d9_c"}) {
+  for (const std::string& stem : stems) {
     const std::vector<TagDetection> ds = det.detect(loadGrayImage(dir / (std::string(stem) + ".jpg")));
     std::ifstream f(dir / (std::string(stem) + ".txt"));
     std::string text;
@@ -247,8 +255,8 @@ TEST(AprilTag, regression_corners_of_the_detector_on_real_photos) {
     }
     EXPECT_EQ(static_cast<int>(ds.size()), expected) << stem;
   }
-  EXPECT_EQ(matched, 47);
-  EXPECT_GE(within, 183);  // ≥ 97 % of the 188 corners within 0.1 px
+  EXPECT_EQ(matched, all ? 47 : 25);
+  EXPECT_GE(within, all ? 183 : 97);  // ≥ 97 % of the corners within 0.1 px (188, or 100 in the one photo)
 }
 
 TEST(AprilTag, own_renders_at_random_poses) {
@@ -296,6 +304,8 @@ objects:
       - {id: 3, T_object_tag: {translation: [-0.05, 0, 0.02], rpy: [0, 0, 0]}}
       - {id: 7, T_object_tag: {translation: [0.05, 0, 0.02], rpy: [0, 0, 0.3]}}
 )");
+  test::writeFile(dir / "box.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  test::writeFile(dir / "a.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
   const TagRegistry reg = TagRegistry::load(dir / "tags.yaml");
   ASSERT_EQ(reg.objects.size(), 1u);
   const Transform T_camera_object = makeTransform(Vec3(0.02, -0.01, 0.7), Eigen::AngleAxisd(0.3, Vec3(1, 1, 0).normalized()).toRotationMatrix());
@@ -334,10 +344,18 @@ objects:
 
 TEST(ImageIo, png_and_jpeg_read_as_opencv_reads_them) {
   // Our libpng/libjpeg readers against OpenCV's imread (the tests still link imgcodecs): every pixel.
-  const std::vector<fs::path> files = {test::sharedData() / "visp-images/AprilTag/AprilTag.png",           // grey PNG
-                                       test::sharedData() / "apriltag-imgs/tag36h11/tag36_11_00001.png",  // RGBA PNG
-                                       test::datasets() / "scenes/tabletop/image.png",                    // RGB PNG
-                                       test::sharedData() / "apriltag/test/data/34085369442_304b6bafd9_c.jpg"};
+  // The grey PNG is written here by OpenCV (a real photo's tile); ViSP's grey photo is added when present.
+  const auto tmp = test::tempDir("image_io_grey");
+  {
+    const cv::Mat photo = cv::imread((test::fixtures() / "apriltag/34085369442_304b6bafd9_c.jpg").string(), cv::IMREAD_GRAYSCALE);
+    ASSERT_FALSE(photo.empty());
+    cv::imwrite((tmp / "grey.png").string(), photo(cv::Rect(100, 50, 300, 200)));
+  }
+  std::vector<fs::path> files = {tmp / "grey.png",                                                    // grey PNG
+                                 test::fixtures() / "apriltag-imgs/tag36h11/tag36_11_00001.png",    // RGBA PNG
+                                 test::datasets() / "scenes/tabletop/image.png",                    // RGB PNG
+                                 test::fixtures() / "apriltag/34085369442_304b6bafd9_c.jpg"};       // JPEG
+  if (test::haveShared("visp-images/AprilTag/AprilTag.png")) files.push_back(test::sharedData() / "visp-images/AprilTag/AprilTag.png");
   for (const fs::path& f : files) {
     const cv::Mat bgr = cv::imread(f.string(), cv::IMREAD_COLOR);
     ASSERT_FALSE(bgr.empty()) << f;
@@ -359,7 +377,7 @@ TEST(ImageIo, png_and_jpeg_read_as_opencv_reads_them) {
     int gworst = 0;
     for (int y = 0; y < grey.rows; ++y)
       for (int x = 0; x < grey.cols; ++x) gworst = std::max(gworst, std::abs(int(g.at(x, y)) - int(grey.at<std::uint8_t>(y, x))));
-    EXPECT_LE(gworst, f.extension() == ".png" && f.filename() != "AprilTag.png" ? 1 : 0) << f;  // cvtColor's SIMD path rounds a hair differently
+    EXPECT_LE(gworst, f.extension() == ".png" && f.filename() != "AprilTag.png" && f.filename() != "grey.png" ? 1 : 0) << f;  // cvtColor's SIMD path rounds a hair differently
   }
   const auto dir = test::tempDir("image_io");
   test::writeFile(dir / "fake.png", "\x89PNG\r\n\x1a\nnot really");

@@ -55,6 +55,7 @@ void expectSame(const PointCloud& ours, const PointCloud& theirs, const std::str
 }  // namespace
 
 TEST(CloudIo, every_shared_pcd_reads_as_pcl_reads_it) {
+  EIGENGRASP_REQUIRE_SHARED("pcl");
   int files = 0, compressed = 0, ascii = 0;
   for (const fs::path& root : {test::sharedData() / "pcl", test::sharedData() / "pcl-data", test::sharedData() / "pcl-learning"}) {
     if (!fs::exists(root)) continue;
@@ -77,7 +78,7 @@ TEST(CloudIo, every_shared_pcd_reads_as_pcl_reads_it) {
 
 TEST(CloudIo, binary_pcd_and_ply_round_trip_through_pcl) {
   // Our binary PCD writer read back by PCL and by us; PCL's PLY writer (ascii and binary) read by us.
-  const PointCloud milk = loadPointCloud(test::sharedData() / "pcl/test/milk.pcd");
+  const PointCloud milk = loadPointCloud(test::datasets() / "scenes/kinect_milk/models/milk.pcd");
   const auto dir = test::tempDir("cloud_io");
   PointCloud seen = milk;
   seen.viewpoint = Vec3(0.1, -0.2, 0.3);

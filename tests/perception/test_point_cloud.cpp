@@ -17,6 +17,8 @@ namespace fs = std::filesystem;
 
 namespace {
 fs::path pclTest() { return test::sharedData() / "pcl/test"; }
+// PCL's Kinect frame and milk model, shipped in datasets/ (the same bytes as pcl/test's).
+fs::path kinectMilk() { return test::datasets() / "scenes/kinect_milk"; }
 
 Vec3 centroid(const PointCloud& c, const std::vector<int>& idx) {
   Vec3 s = Vec3::Zero();
@@ -34,10 +36,10 @@ double angleDeg(const Mat3& a, const Mat3& b) { return Eigen::AngleAxisd(a.trans
 }  // namespace
 
 TEST(PointCloud, loads_pcd_drops_nan_and_reports_bad_files) {
-  const PointCloud milk = loadPointCloud(pclTest() / "milk.pcd");
+  const PointCloud milk = loadPointCloud(kinectMilk() / "models/milk.pcd");
   EXPECT_EQ(milk.points.size(), 13704u);
   EXPECT_TRUE(milk.labels.empty());
-  const PointCloud scene = loadPointCloud(pclTest() / "milk_cartoon_all_small_clorox.pcd");  // 640×480, NaN where no depth
+  const PointCloud scene = loadPointCloud(kinectMilk() / "scan.pcd");  // 640×480, NaN where no depth
   EXPECT_LT(scene.points.size(), 307200u);
   EXPECT_GT(scene.points.size(), 100000u);
   for (const auto& p : scene.points) ASSERT_TRUE(p.allFinite());
@@ -56,7 +58,7 @@ TEST(PointCloud, loads_pcd_drops_nan_and_reports_bad_files) {
 }
 
 TEST(PointCloud, voxel_downsampling_keeps_one_input_point_per_voxel) {
-  const PointCloud milk = loadPointCloud(pclTest() / "milk.pcd");
+  const PointCloud milk = loadPointCloud(kinectMilk() / "models/milk.pcd");
   const double leaf = 0.01;
   const std::vector<int> idx = voxelDownsample(milk, leaf);
   std::set<std::tuple<long, long, long>> cells;
@@ -76,8 +78,8 @@ TEST(PointCloud, voxel_downsampling_keeps_one_input_point_per_voxel) {
 TEST(Tabletop, milk_model_is_recovered_from_the_kinect_scene_under_known_transforms) {
   // The milk model sits exactly on the milk/Clorox scene (its ground-truth pose is the identity). Moving
   // the model by T and registering it to the scene's milk cluster must give T⁻¹.
-  const PointCloud scene = loadPointCloud(pclTest() / "milk_cartoon_all_small_clorox.pcd");
-  const PointCloud milk = loadPointCloud(pclTest() / "milk.pcd");
+  const PointCloud scene = loadPointCloud(kinectMilk() / "scan.pcd");
+  const PointCloud milk = loadPointCloud(kinectMilk() / "models/milk.pcd");
   const TabletopResult seg = segmentTabletop(scene);
   ASSERT_EQ(seg.status, TabletopResult::Status::Ok) << seg.reason;
   ASSERT_GE(seg.clusters.size(), 2u);
@@ -141,6 +143,7 @@ int byOsdLabel(int label) { return label >= 20 ? label / 10 : -1; }  // mOSD: 20
 TEST(Tabletop, labelled_osd_scenes_are_segmented_with_high_precision_and_recall) {
   // mOSD: per-point labels, 0 NaN, 1–9 table, 20–29 object 1, 30–39 object 2, … A cluster and an object
   // match when their intersection over union (on the downsampled points) is at least 0.5.
+  EIGENGRASP_REQUIRE_SHARED("pcl-data/segmentation/mOSD");
   const fs::path dir = test::sharedData() / "pcl-data/segmentation/mOSD";
   // The simple scenes (boxes standing apart, cylinders apart, cylinders side by side) must reach 0.9; the
   // others (stacked, occluded, mixed) are reported in docs/PERFORMANCE.md. Plain Euclidean clustering
@@ -231,6 +234,8 @@ TEST(Tabletop, touching_and_stacked_objects_are_split_at_concave_creases) {
 }
 
 TEST(Tabletop, mug_stereo_and_lms400_scans_give_a_plane_and_objects) {
+  EIGENGRASP_REQUIRE_SHARED("pcl/test/table_scene_mug_stereo_textured.pcd");
+  EIGENGRASP_REQUIRE_SHARED("pcl-learning/data/table_scene_lms400_downsampled.pcd");
   for (const fs::path& p : {pclTest() / "table_scene_mug_stereo_textured.pcd", test::sharedData() / "pcl-learning/data/table_scene_lms400_downsampled.pcd"}) {
     const TabletopResult seg = segmentTabletop(loadPointCloud(p));
     EXPECT_EQ(seg.status, TabletopResult::Status::Ok) << p << ": " << seg.reason;
@@ -283,11 +288,11 @@ TEST(PointCloud, a_written_pcd_reads_back_with_its_points_and_viewpoint) {
   for (std::size_t i = 0; i < 3; ++i) EXPECT_LT((back.points[i] - c.points[i]).norm(), 1e-6);
   EXPECT_LT((back.viewpoint - c.viewpoint).norm(), 1e-6);
   // The Kinect frames carry the origin.
-  EXPECT_EQ(loadPointCloud(pclTest() / "milk_cartoon_all_small_clorox.pcd").viewpoint, Vec3::Zero());
+  EXPECT_EQ(loadPointCloud(kinectMilk() / "scan.pcd").viewpoint, Vec3::Zero());
 }
 
 TEST(ConvexHull, a_cluster_becomes_a_closed_mesh) {
-  const PointCloud milk = loadPointCloud(pclTest() / "milk.pcd");
+  const PointCloud milk = loadPointCloud(kinectMilk() / "models/milk.pcd");
   const Mesh hull = convexHullMesh(milk.points);
   EXPECT_TRUE(hull.closed());
   EXPECT_GT(hull.volume(), 0.0);  // outward normals

@@ -8,6 +8,13 @@ function(cli_test name code regex)
   set_tests_properties(cli.${name} PROPERTIES TIMEOUT 90 ENVIRONMENT "EIGENGRASP_DATASETS=${PROJECT_SOURCE_DIR}/datasets")
 endfunction()
 
+# cli_test_needs(name path code regex args...): the same, skipped (one line) when `path` (third-party data
+# outside the repository) is missing.
+function(cli_test_needs name needs code regex)
+  add_test(NAME cli.${name} COMMAND ${EXPECT} ${code} ${regex} --needs ${needs} -- ${CLI} ${ARGN})
+  set_tests_properties(cli.${name} PROPERTIES TIMEOUT 90 SKIP_RETURN_CODE 77 ENVIRONMENT "EIGENGRASP_DATASETS=${PROJECT_SOURCE_DIR}/datasets")
+endfunction()
+
 cli_test(help 0 "." --help)
 cli_test(hand_info_every_hand_human20 0 "." hand info human20)
 cli_test(hand_info_monkey20 0 "." hand info monkey20 --json)
@@ -78,42 +85,48 @@ cli_test(experiment_unknown 2 "bogus" experiment bogus)
 cli_test(experiment_bad_trials 2 "--trials" experiment monkey --trials 0 --out ${EXP}_bad)
 cli_test(experiment_bad_noise 2 "noise" experiment monkey --noise-angle -1 --out ${EXP}_bad)
 
-# eigengrasp localize (images)
-set(VISP ${EIGENGRASP_SHARED_DATA}/visp-images/AprilTag/benchmark/640x480/tag36_11_640x480.png)
-cli_test(localize_tags 0 "." localize --image ${VISP} --camera ${D}/camera_700.yaml --tag-size 0.2
+# eigengrasp localize (images): the bundled tabletop render (two tag36h11 tags of 0.05 m)
+set(TT ${PROJECT_SOURCE_DIR}/datasets/scenes/tabletop)
+set(IMG ${TT}/image.png)
+cli_test(localize_tags 0 "." localize --image ${IMG} --camera ${TT}/camera.yaml --tag-size 0.05
          --out ${CMAKE_CURRENT_BINARY_DIR}/tags.json --annotate ${CMAKE_CURRENT_BINARY_DIR}/tags.png)
-cli_test(localize_registry 0 "." localize --image ${VISP} --camera ${D}/camera_700.yaml --registry ${D}/visp_registry.yaml
+cli_test(localize_registry 0 "." localize --image ${IMG} --camera ${TT}/camera.yaml --registry ${TT}/tags.yaml
          --out ${CMAKE_CURRENT_BINARY_DIR}/objects.json)
-cli_test(localize_no_tag 1 "." localize --image ${PROJECT_SOURCE_DIR}/docs/img/plan_mug.png --camera ${D}/camera_700.yaml --tag-size 0.1)
+cli_test(localize_no_tag 1 "." localize --image ${PROJECT_SOURCE_DIR}/docs/img/plan_mug.png --camera ${D}/camera_nosize.yaml --tag-size 0.1)
+cli_test(localize_camera_size_mismatch 2 "plan_mug.png.*calibrated for 640 × 480 px, the image is 1280 × 320" localize --image ${PROJECT_SOURCE_DIR}/docs/img/plan_mug.png --camera ${D}/camera_700.yaml --tag-size 0.1)
 cli_test(localize_unreadable_image 2 "bad_mesh.obj.*unreadable image" localize --image ${D}/bad_mesh.obj --camera ${D}/camera_700.yaml --tag-size 0.1)
 cli_test(localize_missing_image 2 "/no/image.png.*no such image" localize --image /no/image.png --camera ${D}/camera_700.yaml --tag-size 0.1)
-cli_test(localize_no_intrinsics 2 "camera_matrix: missing" localize --image ${VISP} --camera ${D}/camera_no_matrix.yaml --tag-size 0.1)
-cli_test(localize_no_camera 2 "--camera is required" localize --image ${VISP} --tag-size 0.1)
-cli_test(localize_wrong_family 2 "unknown tag family 'tag99h9'" localize --image ${VISP} --camera ${D}/camera_700.yaml --tag-size 0.1 --family tag99h9)
-cli_test(localize_no_size 2 "--tag-size" localize --image ${VISP} --camera ${D}/camera_700.yaml)
+cli_test(localize_no_intrinsics 2 "camera_matrix: missing" localize --image ${IMG} --camera ${D}/camera_no_matrix.yaml --tag-size 0.1)
+cli_test(localize_no_camera 2 "--camera is required" localize --image ${IMG} --tag-size 0.1)
+cli_test(localize_wrong_family 2 "unknown tag family 'tag99h9'" localize --image ${IMG} --camera ${TT}/camera.yaml --tag-size 0.1 --family tag99h9)
+cli_test(localize_no_size 2 "--tag-size" localize --image ${IMG} --camera ${TT}/camera.yaml)
+add_test(NAME cli.localize_world_frame COMMAND bash -c
+  "${CLI} localize --image ${IMG} --camera ${TT}/camera.yaml --registry ${TT}/tags.yaml --camera-pose 0,0,1,1,0,0,0 \
+     --out ${CMAKE_CURRENT_BINARY_DIR}/world.json > /dev/null && grep -q T_world_object ${CMAKE_CURRENT_BINARY_DIR}/world.json && echo ok")
+set_tests_properties(cli.localize_world_frame PROPERTIES PASS_REGULAR_EXPRESSION "^ok")
+cli_test(localize_bad_camera_pose 2 "--camera-pose: expected" localize --image ${IMG} --camera ${TT}/camera.yaml --tag-size 0.2 --camera-pose 1,2,3)
+# ViSP's benchmark render (GPL, in ../shared/data only): skipped without it.
+set(VISP ${EIGENGRASP_SHARED_DATA}/visp-images/AprilTag/benchmark/640x480/tag36_11_640x480.png)
+cli_test_needs(localize_visp_registry ${VISP} 0 "." localize --image ${VISP} --camera ${D}/camera_700.yaml --registry ${D}/visp_registry.yaml
+               --out ${CMAKE_CURRENT_BINARY_DIR}/visp_objects.json)
 
-# eigengrasp localize (point clouds)
-set(MILK ${EIGENGRASP_SHARED_DATA}/pcl/test/milk_cartoon_all_small_clorox.pcd)
+# eigengrasp localize (point clouds): PCL's Kinect frame and milk model, shipped in datasets/scenes/kinect_milk
+set(KM ${PROJECT_SOURCE_DIR}/datasets/scenes/kinect_milk)
+set(MILK ${KM}/scan.pcd)
 add_test(NAME cli.localize_cloud_milk COMMAND bash -c
-  "rm -rf ${CMAKE_CURRENT_BINARY_DIR}/models && mkdir -p ${CMAKE_CURRENT_BINARY_DIR}/models && \
-   cp ${EIGENGRASP_SHARED_DATA}/pcl/test/milk.pcd ${CMAKE_CURRENT_BINARY_DIR}/models/ && \
-   ${CLI} localize --cloud ${MILK} --models ${CMAKE_CURRENT_BINARY_DIR}/models --out ${CMAKE_CURRENT_BINARY_DIR}/cloud.json \
+  "${CLI} localize --cloud ${MILK} --models ${KM}/models --out ${CMAKE_CURRENT_BINARY_DIR}/cloud.json \
      --annotate ${CMAKE_CURRENT_BINARY_DIR}/cloud.png > /dev/null && \
    grep -q '\"source\": \"registration\"' ${CMAKE_CURRENT_BINARY_DIR}/cloud.json && test -s ${CMAKE_CURRENT_BINARY_DIR}/cloud.png && echo ok")
 set_tests_properties(cli.localize_cloud_milk PROPERTIES TIMEOUT 120 PASS_REGULAR_EXPRESSION "^ok")
-cli_test(localize_cloud_hulls 0 "." localize --cloud ${EIGENGRASP_SHARED_DATA}/pcl/test/table_scene_mug_stereo_textured.pcd --unknown-as-hull
-         --out ${CMAKE_CURRENT_BINARY_DIR}/hulls.json)
-cli_test(localize_cloud_no_objects 1 "." localize --cloud ${EIGENGRASP_SHARED_DATA}/pcl/test/table_scene_mug_stereo_textured.pcd)
+cli_test(localize_cloud_hulls 0 "." localize --cloud ${MILK} --unknown-as-hull --out ${CMAKE_CURRENT_BINARY_DIR}/hulls.json)
+cli_test(localize_cloud_no_objects 1 "." localize --cloud ${MILK})
+set(MUG_STEREO ${EIGENGRASP_SHARED_DATA}/pcl/test/table_scene_mug_stereo_textured.pcd)
+cli_test_needs(localize_cloud_stereo_hulls ${MUG_STEREO} 0 "." localize --cloud ${MUG_STEREO} --unknown-as-hull --out ${CMAKE_CURRENT_BINARY_DIR}/stereo_hulls.json)
 cli_test(localize_cloud_missing 2 "/no/scene.pcd.*no such point cloud" localize --cloud /no/scene.pcd)
 cli_test(localize_cloud_not_a_cloud 2 "bad_mesh.obj.*not a point cloud format" localize --cloud ${D}/bad_mesh.obj)
 cli_test(localize_cloud_nan 2 "nan_cloud.pcd.*no finite point" localize --cloud ${D}/nan_cloud.pcd)
 cli_test(localize_cloud_junk 2 "junk_cloud.pcd.*not a PCD file" localize --cloud ${D}/junk_cloud.pcd)
 cli_test(localize_cloud_no_models 2 "/no/models.*no such models folder" localize --cloud ${MILK} --models /no/models)
-add_test(NAME cli.localize_world_frame COMMAND bash -c
-  "${CLI} localize --image ${VISP} --camera ${D}/camera_700.yaml --registry ${D}/visp_registry.yaml --camera-pose 0,0,1,1,0,0,0 \
-     --out ${CMAKE_CURRENT_BINARY_DIR}/world.json > /dev/null && grep -q T_world_object ${CMAKE_CURRENT_BINARY_DIR}/world.json && echo ok")
-set_tests_properties(cli.localize_world_frame PROPERTIES PASS_REGULAR_EXPRESSION "^ok")
-cli_test(localize_bad_camera_pose 2 "--camera-pose: expected" localize --image ${VISP} --camera ${D}/camera_700.yaml --tag-size 0.2 --camera-pose 1,2,3)
 
 cli_test(reach_missing_scene 2 "/no/scene.yaml.*no such scene" reach --scene /no/scene.yaml --grasps ${D}/reach_box_grasps.json --out none.json)
 cli_test(reach_missing_grasps 2 "/no/grasps.json.*no such grasps file" reach --scene ${D}/reach_box.yaml --grasps /no/grasps.json)

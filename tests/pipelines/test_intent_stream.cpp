@@ -34,14 +34,14 @@ std::string errorOf(const std::string& line) {
 
 TEST(IntentJson, a_full_message_parses_into_every_field) {
   const OperatorIntent in = parseIntent(
-      R"({"seq": 7, "t": 1.5, "wrist": {"translation": [0.01, -0.1, 0.02], "quaternion_wxyz": [0, 0, 0, 2]},
+      R"({"seq": 7, "t": 1.5, "wrist": {"translation": [0.01, -0.1, 0.02], "quaternion_wxyz": [0, 0, 0, 1]},
           "amplitudes": [0.5, -1.0], "confidence": {"a1": 0.9, "roll": 0.25}, "clear": true})",
       human());
   EXPECT_EQ(in.sequence, 7u);
   EXPECT_DOUBLE_EQ(in.timestamp, 1.5);
   ASSERT_TRUE(in.T_object_palm);
   EXPECT_TRUE(in.T_object_palm->translation().isApprox(Vec3(0.01, -0.1, 0.02)));
-  EXPECT_TRUE(in.T_object_palm->linear().isApprox(Eigen::AngleAxisd(M_PI, Vec3::UnitZ()).toRotationMatrix(), 1e-12));  // normalised
+  EXPECT_TRUE(in.T_object_palm->linear().isApprox(Eigen::AngleAxisd(M_PI, Vec3::UnitZ()).toRotationMatrix(), 1e-12));
   ASSERT_TRUE(in.amplitudes);
   EXPECT_EQ(*in.amplitudes, Eigen::Vector2d(0.5, -1.0));
   EXPECT_DOUBLE_EQ(in.confidence.at("a1"), 0.9);
@@ -60,7 +60,10 @@ TEST(IntentJson, malformed_messages_name_their_problem) {
   EXPECT_NE(errorOf(R"({"seq": 1, "amplitudes": [1e999, 0]})").find("malformed JSON"), std::string::npos);
   EXPECT_NE(errorOf(R"({"seq": 1, "amplitudes": ["a", 0]})").find("amplitudes[0]: expected a number"), std::string::npos);
   EXPECT_NE(errorOf(R"({"seq": 1, "wrist": {"translation": [0, 0]}})").find("wrist"), std::string::npos);
-  EXPECT_NE(errorOf(R"({"seq": 1, "wrist": {"translation": [0, 0, 0], "quaternion_wxyz": [0, 0, 0, 0]}})").find("zero quaternion"), std::string::npos);
+  EXPECT_NE(errorOf(R"({"seq": 1, "wrist": {"translation": [0, 0, 0], "quaternion_wxyz": [0, 0, 0, 0]}})").find("not 1"), std::string::npos);
+  // Not a unit quaternion: refused, never normalised into some other rotation (or, at 1e300, the identity).
+  EXPECT_NE(errorOf(R"({"seq": 1, "wrist": {"translation": [0, 0, 0], "quaternion_wxyz": [0, 0, 0, 2]}})").find("outside [-1, 1]"), std::string::npos);
+  EXPECT_NE(errorOf(R"({"seq": 1, "wrist": {"translation": [0, 0, 0], "quaternion_wxyz": [1e300, 1e300, 0, 0]}})").find("outside [-1, 1]"), std::string::npos);
   EXPECT_NE(errorOf(R"({"seq": 1, "posture": {"elbow": 1}})").find("unknown joint"), std::string::npos);
   EXPECT_NE(errorOf(R"({"seq": 1, "confidence": "high"})").find("confidence"), std::string::npos);
   EXPECT_NE(errorOf(R"({"seq": 1, "speed": 3})").find("unknown field"), std::string::npos);

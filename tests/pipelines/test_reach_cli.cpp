@@ -89,7 +89,7 @@ TEST(ReachCli, no_reachable_grasp_is_exit_1_and_bad_input_an_error) {
 }
 
 TEST(ReachScene, the_table_box_comes_from_the_segmented_plane_of_a_kinect_frame) {
-  const PointCloud cloud = loadPointCloud(fs::path(EIGENGRASP_SHARED_DATA) / "pcl/test/milk_cartoon_all_small_clorox.pcd");
+  const PointCloud cloud = loadPointCloud(fs::path(EIGENGRASP_DATASETS_DIR) / "scenes/kinect_milk/scan.pcd");
   const TabletopResult seg = segmentTabletop(cloud);
   ASSERT_EQ(seg.status, TabletopResult::Status::Ok) << seg.reason;
   std::vector<Vec3> pts;

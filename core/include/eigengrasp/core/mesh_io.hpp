@@ -2,6 +2,7 @@
 /// \file mesh_io.hpp
 /// Mesh input (OBJ, STL, PLY, DAE, ... through Assimp) and output (PLY, glTF).
 #include <array>
+#include <cstdint>
 #include <filesystem>
 #include <vector>
 
@@ -22,14 +23,18 @@ struct MeshLoadResult {
   bool closed = false;                 ///< every edge shared by two faces after cleaning
 };
 
-/// Loads a triangle mesh: triangle OBJ and STL natively, everything else (and OBJ polygons) through Assimp.
+/// The largest mesh file handed to Assimp (the native readers check every count against the file's size).
+constexpr std::uintmax_t kMaxMeshFileBytes = 512ull << 20;
+
+/// Loads a triangle mesh: OBJ, STL and PLY natively, everything else (and OBJ polygons) through Assimp.
 /// Vertices at identical positions are merged and zero-area triangles dropped.
-/// Throws Error (FileNotFound / ParseError) naming the file.
+/// Throws Error (FileNotFound / ParseError) naming the file: a malformed line (with its number), an index
+/// naming no vertex, a count the file cannot hold, a cut-short STL, a non-finite coordinate.
 MeshLoadResult loadMesh(const std::filesystem::path& path, const MeshLoadOptions& options = {});
 
-/// The native reader behind loadMesh for triangle OBJ and binary or ASCII STL: raw corners (scaled, read
-/// in single precision as Assimp reads them) and triangles, before welding. False for a file it leaves
-/// to Assimp (another format, an OBJ with polygons or forward references, a malformed number).
+/// The native reader behind loadMesh for OBJ, binary or ASCII STL, and PLY: raw corners (scaled, read in
+/// single precision as Assimp reads them) and triangles, before welding. False for a file it leaves to
+/// Assimp (another format, an OBJ with polygons); throws ParseError for a malformed one.
 bool readNativeMesh(const std::filesystem::path& path, double scale, std::vector<Vec3>& vertices, std::vector<std::array<int, 3>>& faces);
 
 /// Output formats Assimp writes for us.

@@ -76,6 +76,7 @@ public:
   Eigen::VectorXd treeClosingDirection() const;
 
 private:
+  static HandModel loadChecked(const std::filesystem::path& yaml_path);
   std::string name_;
   std::filesystem::path source_;
   KinematicTree tree_;

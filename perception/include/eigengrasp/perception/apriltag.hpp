@@ -22,6 +22,13 @@
 
 namespace eigengrasp {
 
+/// Tag sizes read (the black square's edge): 1 mm to 10 m. Outside that, a size is a typo in units.
+constexpr double kMinTagSize = 0.001;
+constexpr double kMaxTagSize = 10.0;
+/// The smallest image the detector is given: libapriltag crashes on images of a few pixels, and no tag fits
+/// in fewer than 16 px a side. A smaller image has no detections.
+constexpr int kMinTagImageSide = 16;
+
 // GrayImage and loadGrayImage (PNG or JPEG, as grey) come from core/image_io.hpp.
 
 struct TagDetectorOptions {

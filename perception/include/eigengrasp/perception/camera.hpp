@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "eigengrasp/core/image_io.hpp"
 #include "eigengrasp/core/transform.hpp"
 
 namespace eigengrasp {
@@ -22,8 +23,11 @@ struct PinholeCamera {
   Eigen::Vector2d project(const Vec3& p_camera) const;
   /// The unit ray through a pixel (distortion undone), camera frame.
   Vec3 ray(const Eigen::Vector2d& pixel) const;
-  /// Throws InvalidArgument naming what is missing or not positive.
+  /// Throws InvalidArgument for impossible intrinsics: fx, fy outside [1, 1e6] px, non-finite values, a
+  /// distortion of the wrong length, only one of width and height, or a principal point outside the image.
   void validate(const std::string& where) const;
+  /// Throws InvalidArgument when the camera has a size (width > 0) and the image is of another.
+  void requireImageSize(int image_width, int image_height, const std::string& where) const;
 };
 
 /// Reads an OpenCV calibration file (.yaml, .yml, .xml). Throws FileNotFound, or ParseError naming the

@@ -34,7 +34,16 @@ struct ReachOptions {
   int ik_solutions = 4;                ///< distinct pre-grasp IK solutions tried
   IkOptions ik;
   unsigned seed = 1;                   ///< OMPL's random seed (set once per process, at the first plan)
+  double rank_budget = 30.0;           ///< s: rankByReachability tries no further grasp after this much time
 };
+
+/// The bounds every option must keep (docs/RELIABILITY.md), so that no search runs unbounded:
+/// plan_time (0, 3600] s; resolution [0.005, 0.5] rad; standoff [0, 1] m; approach_step [0.0005, 0.1] m and at
+/// most 2000 approach steps; contact_allowance [0, 0.1] m; close_steps [1, 1000]; velocity_scale (0, 1];
+/// ik_solutions [1, 100]; shortcut_steps [0, 10000]; rank_budget (0, 86400] s; IK tolerances > 0,
+/// max_iterations [1, 10000], max_restarts [0, 10000], time_budget (0, 60] s; an existing planner name.
+/// Throws InvalidArgument naming `where` and the option.
+void validateReachOptions(const ReachOptions& options, const std::string& where);
 
 struct Waypoint {
   double t = 0.0;        ///< s from the start (0 everywhere if not timed)
@@ -75,8 +84,10 @@ struct RankedGrasp {
 struct Ranking {
   std::vector<RankedGrasp> reachable;  ///< the first N reached, in the order given
   std::vector<RankedGrasp> failed;     ///< each one tried and not reached, with its status and reason
+  int untried = 0;                     ///< goals left when rank_budget ran out
 };
-/// Goals in quality order (best first); stops after n reachable ones.
+/// Goals in quality order (best first); stops after n reachable ones, or once options.rank_budget is spent
+/// (the grasp under way is finished; `untried` counts the rest).
 Ranking rankByReachability(const CollisionWorld& world, const Eigen::VectorXd& q_start, const std::vector<ReachGoal>& goals, int target, int n,
                            const ReachOptions& options = {});
 
