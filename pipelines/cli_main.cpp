@@ -54,6 +54,7 @@ int main(int argc, char** argv) {
   plan_cmd->add_option("--confidence", plan.confidence, "σ for --target-posture, in [0, 1]")->capture_default_str();
   plan_cmd->add_option("--budget", plan.budget, "time budget: 1s, 250ms, 2.5")->capture_default_str();
   plan_cmd->add_option("--max-grasps", plan.max_grasps, "stop after this many distinct grasps")->capture_default_str()->check(CLI::Range(1, 1000));
+  plan_cmd->add_option("--max-steps", plan.max_steps, "stop after this many annealing steps (0: none); with --threads 1 and no budget cut, the same grasps on any machine")->capture_default_str();
   plan_cmd->add_option("--seed", plan.seed, "random seed: each chain's walk is reproducible; with several threads, which grasps arrive within the budget depends on timing")->capture_default_str();
   plan_cmd->add_option("--threads", plan.threads, "annealing chains in parallel")->capture_default_str()->check(CLI::Range(1, 64));
   plan_cmd->add_option("--energy", plan.energy, "search energy: guided, contact, potential_quality")->capture_default_str();

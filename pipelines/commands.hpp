@@ -51,6 +51,7 @@ struct PlanArgs {
   double confidence = 0.8;
   std::string budget = "1s";
   int max_grasps = 10;
+  long max_steps = 0;                ///< stop after this many annealing steps (0: none): with one thread, reproducible anywhere
   std::uint64_t seed = 1;
   int threads = 2;
   std::string energy = "guided";

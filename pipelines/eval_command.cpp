@@ -33,6 +33,7 @@ struct Dataset {
   std::vector<std::string> hands;
   std::vector<double> sigmas;  // < 0: no target
   double budget = 1.0;
+  long max_steps = 0;  // per trial (0: none): with one chain a trial, the same result on any machine
   int seeds = 10;
   std::vector<double> report_budgets{0.01, 0.03, 0.1, 0.3, 1.0};
   // Optional reach: each object stands on a table in front of the arm; a trial's grasp must pass the
@@ -59,7 +60,7 @@ Dataset loadDataset(const fs::path& path) {
   std::error_code ec;
   YAML::Node root = loadYamlFile(path, "dataset");
   if (!root.IsMap()) throw Error(ErrorCode::ParseError, file, "expected a map (objects, ycb, hands, sigmas, budget, seeds, report_budgets, reach)");
-  requireKnownKeys(root, file, "", {"objects", "ycb", "hands", "sigmas", "budget", "seeds", "report_budgets", "reach"});
+  requireKnownKeys(root, file, "", {"objects", "ycb", "hands", "sigmas", "budget", "max_steps", "seeds", "report_budgets", "reach"});
   requireKnownKeys(root["reach"], file, "reach", {"arm", "place", "yaw", "planner", "plan_time"});
   Dataset d;
   try {
@@ -87,6 +88,7 @@ Dataset loadDataset(const fs::path& path) {
       d.sigmas.push_back(sigmas[i].IsScalar() && sigmas[i].Scalar() == "none" ? -1.0 : numberIn(sigmas[i], file, key, 0.0, 1.0));
     }
     if (root["budget"]) d.budget = numberIn(root["budget"], file, "budget", 1e-3, 3600.0, "s");
+    if (root["max_steps"]) d.max_steps = integerIn(root["max_steps"], file, "max_steps", 1, 1000000000);
     if (root["seeds"]) d.seeds = static_cast<int>(integerIn(root["seeds"], file, "seeds", 1, 100000));
     if (const YAML::Node rb = listAt(root, "report_budgets", file, false)) {
       d.report_budgets.clear();
@@ -388,7 +390,9 @@ int evalCommand(const EvalArgs& a) {
           o.accept = approachTest(*world, world->arm().home(), T_base_object, target, d.reach_options);
         }
         const GraspPlanner p(*hand, mesh, o);
-        const PlanResult r = p.plan(targets, TerminationCondition::timeBudget(d.budget) || TerminationCondition::solutions(1));
+        TerminationCondition stop = TerminationCondition::timeBudget(d.budget) || TerminationCondition::solutions(1);
+        if (d.max_steps > 0) stop = stop || TerminationCondition::stepLimit(d.max_steps);
+        const PlanResult r = p.plan(targets, stop);
         std::string reach_cells = ",,";  // reached, reach_s, reach_status: empty without reach
         if (world) {
           if (r.grasps.empty()) {

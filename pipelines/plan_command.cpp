@@ -117,8 +117,11 @@ int planCommand(const PlanArgs& args) {
 
   const GraspPlanner planner(hand, object, options);
   std::mutex print;
+  if (args.max_steps < 0) throw Error(ErrorCode::InvalidArgument, "--max-steps", "must be ≥ 0 (0: no step limit)");
+  TerminationCondition stop = TerminationCondition::timeBudget(budget) || TerminationCondition::solutions(args.max_grasps);
+  if (args.max_steps > 0) stop = stop || TerminationCondition::stepLimit(args.max_steps);
   const PlanResult result = planner.plan(
-      targets, TerminationCondition::timeBudget(budget) || TerminationCondition::solutions(args.max_grasps),
+      targets, stop,
       [&](const PlannedGrasp& g) {
         std::lock_guard<std::mutex> lock(print);
         std::printf("grasp %zu contacts  eps %.4f  volume %.3g  at %.1f ms (chain %d)\n", g.contacts.size(), g.quality.epsilon,

@@ -21,6 +21,7 @@ int reachCommand(const ReachArgs& a) {
   o.time_parameterize = !a.no_timing;
   o.seed = static_cast<unsigned>(a.seed);
   o.ik.seed = static_cast<unsigned>(a.seed);
+  o.ik.time_budget = 2.0;  // IK ends on its restarts (50), not the clock: the same grasps are reached on a slow machine
   validateReachOptions(o, "reach options");  // bad input before any file is read
   const ReachScene scene = loadReachScene(a.scene, hand_hint);
   const ArmModel& arm = *scene.arm;

@@ -95,7 +95,7 @@ int runCommand(const RunArgs& args) {
       requireKnownKeys(root["detector"], file, "detector", {"max_hamming", "decimate"});
       requireKnownKeys(root["target"], file, "target", {"name", "tag", "nearest"});
       requireKnownKeys(root["intent"], file, "intent", {"targets"});
-      requireKnownKeys(root["plan"], file, "plan", {"budget", "max_grasps", "seed", "threads"});
+      requireKnownKeys(root["plan"], file, "plan", {"budget", "max_grasps", "max_steps", "seed", "threads"});
       requireKnownKeys(root["reach"], file, "reach", {"count", "planner", "plan_time", "standoff", "rounds", "prefilter"});
       if (root["cloud"] && root["image"]) throw Error(ErrorCode::ParseError, file, "give image (with camera and registry) or cloud, not both");
       const fs::path base = scene_path.parent_path();
@@ -230,10 +230,12 @@ int runCommand(const RunArgs& args) {
   // 4. Plan grasps on the target (object frame), biased by the intent's targets if any.
   PlannerOptions popt;
   double budget = 1.0;
+  long max_steps = 0;  // per round; 0: none
   std::vector<PlannerTarget> targets;
   try {
     if (const YAML::Node p = root["plan"]) {
       if (p["budget"]) budget = internal::numberIn(p["budget"], file, "plan.budget", 1e-3, 3600.0, "s");
+      if (p["max_steps"]) max_steps = internal::integerIn(p["max_steps"], file, "plan.max_steps", 1, 1000000000);
       if (p["max_grasps"]) popt.max_grasps = static_cast<int>(internal::integerIn(p["max_grasps"], file, "plan.max_grasps", 1, 10000));
       if (p["seed"]) popt.seed = static_cast<std::uint64_t>(internal::integerIn(p["seed"], file, "plan.seed", 0, std::numeric_limits<long>::max()));
       if (p["threads"]) popt.threads = static_cast<int>(internal::integerIn(p["threads"], file, "plan.threads", 1, 64));
@@ -311,7 +313,9 @@ int runCommand(const RunArgs& args) {
       stage("plan").seconds += timed([&] {
         popt.seed = popt.seed + static_cast<std::uint64_t>(round > 0);
         planner = std::make_unique<GraspPlanner>(arm->hand(), tgt.mesh, popt);
-        planned = planner->plan(targets, TerminationCondition::timeBudget(budget) || TerminationCondition::solutions(popt.max_grasps));
+        TerminationCondition stop = TerminationCondition::timeBudget(budget) || TerminationCondition::solutions(popt.max_grasps);
+        if (max_steps > 0) stop = stop || TerminationCondition::stepLimit(max_steps);
+        planned = planner->plan(targets, stop);
       });
     } catch (const Error& e) {
       return fail(stage("plan"), 2, e.what());

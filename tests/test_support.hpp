@@ -18,6 +18,10 @@ inline std::filesystem::path sharedData() {
   return EIGENGRASP_SHARED_DATA;
 }
 
+/// The annealing steps a test allows a search that should succeed: a bound on work, not on the clock, so
+/// a loaded or instrumented machine gives the same verdict (about a minute of steps at worst on 2 cores).
+inline constexpr long kTestSteps = 200000;
+
 /// True when `relative` exists under the shared data.
 inline bool haveShared(const std::filesystem::path& relative) {
   std::error_code ec;

@@ -48,9 +48,10 @@ cli_test(zero_approach 2 "approach" autograsp --approach 0,0,0 --out none)
 cli_test(unwritable_png 2 "/no/dir/x.png" hand render human20 --out /no/dir/x.png)
 
 # eigengrasp plan
-cli_test(plan 0 "." plan --hand human20 --object mug --budget 5s --max-grasps 2 --target a1=0:0.5 --target roll=1.2:0.5
+# Searches that must succeed run one seeded chain under a step limit: the same verdict on a slow machine.
+cli_test(plan 0 "." plan --hand human20 --object mug --threads 1 --seed 1 --max-steps 200000 --budget 300s --max-grasps 2 --target a1=0:0.5 --target roll=1.2:0.5
          --out ${CMAKE_CURRENT_BINARY_DIR}/grasps.json --render ${CMAKE_CURRENT_BINARY_DIR}/plan.png)
-cli_test(plan_target_posture 0 "." plan --hand human20 --object soup_can --budget 5s --max-grasps 1
+cli_test(plan_target_posture 0 "." plan --hand human20 --object soup_can --threads 1 --seed 1 --max-steps 200000 --budget 300s --max-grasps 1
          --target-posture ${D}/posture.yaml --confidence 0.8 --out ${CMAKE_CURRENT_BINARY_DIR}/grasps_posture.json)
 cli_test(plan_unknown_variable 2 "unknown variable 'wrist'" plan --target wrist=0:0.5 --budget 100ms --out none.json)
 cli_test(plan_sigma_out_of_range 2 "confidence .* outside \\[0, 1\\]" plan --target a1=0:1.5 --budget 100ms --out none.json)
@@ -62,7 +63,14 @@ cli_test(plan_bad_budget 2 "--budget" plan --budget soon --out none.json)
 cli_test(plan_unknown_param 2 "unknown parameter 'T9'" plan --param T9=1 --budget 100ms --out none.json)
 cli_test(plan_unknown_energy 2 "unknown energy" plan --energy magic --budget 100ms --out none.json)
 cli_test(plan_posture_unknown_joint 2 "unknown joint 'elbow'" plan --target-posture ${D}/bad_posture.yaml --budget 100ms --out none.json)
-cli_test(plan_unreachable 1 "." plan --object ${D}/huge_box.obj --budget 300ms --out ${CMAKE_CURRENT_BINARY_DIR}/none.json)
+cli_test(plan_unreachable 1 "." plan --object ${D}/huge_box.obj --max-steps 2000 --budget 300s --out ${CMAKE_CURRENT_BINARY_DIR}/none.json)
+cli_test(plan_negative_steps 2 "--max-steps" plan --max-steps -5 --budget 100ms --out none.json)
+# README's plan → reach example, exactly as written there.
+add_test(NAME cli.readme_plan_then_reach COMMAND bash -c
+  "cd ${CMAKE_CURRENT_BINARY_DIR} && ${CLI} plan --hand human20 --object mug --max-grasps 20 --threads 1 --seed 1 --budget 60s --out readme_grasps.json > /dev/null && \
+   ${CLI} reach --scene ${PROJECT_SOURCE_DIR}/datasets/scenes/reach_mug.yaml --grasps readme_grasps.json --out readme_trajectory.json 2>&1")
+set_tests_properties(cli.readme_plan_then_reach PROPERTIES TIMEOUT 180 PASS_REGULAR_EXPRESSION "reached grasp 15 "
+                     ENVIRONMENT "EIGENGRASP_DATASETS=${PROJECT_SOURCE_DIR}/datasets")
 
 # eigengrasp online
 cli_test(online_replay 0 "." online --object mug --replay ${D}/trace.jsonl --budget 5s --max-grasps 1)

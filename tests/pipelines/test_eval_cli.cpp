@@ -26,7 +26,7 @@ std::vector<std::string> trialIds(const fs::path& csv) {
 
 TEST(EvalCli, trials_are_resumed_split_into_shards_and_merged_into_one_report) {
   const fs::path dir = test::tempDir("eval");
-  std::ofstream(dir / "d.yaml") << "objects: [soup_can]\nhands: [human20]\nsigmas: [none, 0.9]\nbudget: 1.0\nseeds: 3\n";
+  std::ofstream(dir / "d.yaml") << "objects: [soup_can]\nhands: [human20]\nsigmas: [none, 0.9]\nbudget: 300\nmax_steps: 200000\nseeds: 3\n";
   cli::EvalArgs a;
   a.dataset = (dir / "d.yaml").string();
   a.out = (dir / "all").string();
@@ -79,8 +79,8 @@ TEST(EvalCli, with_reach_each_grasp_is_approached_then_reached_by_the_arm) {
   // The mug on a table in front of the Panda: every trial that finds a grasp reaches it; placed 2.5 m
   // away, no grasp passes the approach test and the trials say so.
   const fs::path dir = test::tempDir("eval_reach");
-  std::ofstream(dir / "near.yaml") << "objects: [mug]\nhands: [human20]\nsigmas: [none]\nbudget: 1.0\nseeds: 3\nreach: {arm: panda, place: [0.5, 0.0, 0.0]}\n";
-  std::ofstream(dir / "far.yaml") << "objects: [mug]\nhands: [human20]\nsigmas: [none]\nbudget: 0.3\nseeds: 1\nreach: {arm: panda, place: [2.5, 0.0, 0.0]}\n";
+  std::ofstream(dir / "near.yaml") << "objects: [mug]\nhands: [human20]\nsigmas: [none]\nbudget: 300\nmax_steps: 200000\nseeds: 3\nreach: {arm: panda, place: [0.5, 0.0, 0.0]}\n";
+  std::ofstream(dir / "far.yaml") << "objects: [mug]\nhands: [human20]\nsigmas: [none]\nbudget: 300\nmax_steps: 3000\nseeds: 1\nreach: {arm: panda, place: [2.5, 0.0, 0.0]}\n";
   auto rows = [](const fs::path& csv) {
     std::vector<std::vector<std::string>> out;
     std::ifstream f(csv);

@@ -142,10 +142,19 @@ TEST(IntentStream, replay_releases_lines_at_their_timestamps) {
   while (auto line = src->next(stop)) got.emplace_back(*line, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   ASSERT_EQ(got.size(), 3u);  // the blank line is not a message
   EXPECT_EQ(got[1].first, "garbage");
-  EXPECT_LT(got[0].second, 0.05);
-  EXPECT_GE(got[2].second, 0.29);
-  EXPECT_LT(got[2].second, 0.6);
+  // In order, and never early: the last line is held until 0.3 s after the first (a lower bound, which a
+  // loaded machine cannot break; how late it may come is the machine's, and not asserted).
+  EXPECT_LE(got[0].second, got[1].second);
+  EXPECT_LE(got[1].second, got[2].second);
+  EXPECT_GE(got[2].second, 0.3 - 1e-3);
   EXPECT_THROW(replaySource("/no/such/trace.jsonl"), Error);
+  // Timestamps that go back, jump past the longest wait, or are not numbers are refused before playing.
+  for (const char* trace : {R"({"seq": 1, "t": 5.0})" "\n" R"({"seq": 2, "t": 4.0})" "\n",
+                            R"({"seq": 1, "t": 0.0})" "\n" R"({"seq": 2, "t": 1e9})" "\n",
+                            R"({"seq": 1, "t": "soon"})" "\n"}) {
+    std::ofstream(path) << trace;
+    EXPECT_THROW(replaySource(path), Error) << trace;
+  }
 }
 
 TEST(IntentStream, udp_datagrams_arrive_as_messages) {

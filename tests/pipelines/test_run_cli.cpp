@@ -120,7 +120,9 @@ TEST(RunCli, each_stage_that_fails_says_so_with_its_exit_code) {
   {  // beyond the arm's 0.85 m but within the reach bound: the planner's grasps are all dropped by the approach test
     const auto [code, j] = run(variant("beyond", [](YAML::Node& r) {
       r["T_world_camera"]["translation"][0] = r["T_world_camera"]["translation"][0].as<double>() + 0.6;
-      r["plan"]["budget"] = 0.3;
+      r["plan"]["budget"] = 300;  // a step limit, not the clock, ends each round
+      r["plan"]["max_steps"] = 3000;
+      r["plan"]["threads"] = 1;
     }), "beyond");
     EXPECT_EQ(code, 1);
     EXPECT_EQ(failed(j)["name"], "reach");

@@ -147,9 +147,11 @@ TEST(Termination, conditions_stop_and_compose) {
   EXPECT_TRUE(TerminationCondition::stepLimit(10)(P{10, 0}));
   EXPECT_FALSE(TerminationCondition::stepLimit(10)(P{9, 0}));
   EXPECT_TRUE(TerminationCondition::solutions(1)(P{0, 1}));
-  const auto budget = TerminationCondition::timeBudget(0.02);
-  EXPECT_FALSE(budget(P{}));
-  std::this_thread::sleep_for(std::chrono::milliseconds(30));
+  // A clock condition, checked without timing anything: an hour has not passed, and once a sleep longer
+  // than a 1 ms budget has returned, that budget has.
+  EXPECT_FALSE(TerminationCondition::timeBudget(3600.0)(P{}));
+  const auto budget = TerminationCondition::timeBudget(0.001);
+  std::this_thread::sleep_for(std::chrono::milliseconds(2));
   EXPECT_TRUE(budget(P{}));
   auto flag = std::make_shared<std::atomic<bool>>(false);
   const auto either = TerminationCondition::cancelled(flag) || TerminationCondition::stepLimit(100);

@@ -43,7 +43,7 @@ const PlannedGrasp& reference() {
     PlannerOptions o;
     o.max_grasps = 1;
     o.seed = 77;
-    const PlanResult r = GraspPlanner(human(), mug(), o).plan({}, TerminationCondition::timeBudget(10.0) || TerminationCondition::solutions(1));
+    const PlanResult r = GraspPlanner(human(), mug(), o).plan({}, TerminationCondition::stepLimit(test::kTestSteps) || TerminationCondition::solutions(1));
     EXPECT_FALSE(r.grasps.empty());
     return r.grasps.at(0);
   }();

@@ -136,7 +136,7 @@ TEST(GraspPlanner, finds_distinct_force_closure_grasps_on_the_mug) {
   o.max_grasps = 4;
   const GraspPlanner planner(human(), mug(), o);
   std::atomic<int> reported{0};  // on_found runs on the finding thread
-  const PlanResult r = planner.plan({}, TerminationCondition::timeBudget(10.0) || TerminationCondition::solutions(4),
+  const PlanResult r = planner.plan({}, TerminationCondition::stepLimit(test::kTestSteps) || TerminationCondition::solutions(4),
                                     [&](const PlannedGrasp&) { ++reported; });
   ASSERT_EQ(r.status, PlanStatus::Found) << r.reason;
   EXPECT_LE(static_cast<int>(r.grasps.size()), reported.load());  // concurrent finds of one grasp merge at the end
@@ -176,12 +176,12 @@ TEST(GraspPlanner, full_confidence_targets_reproduce_a_grasp) {
   PlannerOptions o;
   o.max_grasps = 1;
   const GraspPlanner planner(human(), mug(), o);
-  const PlanResult free = planner.plan({}, TerminationCondition::timeBudget(10.0) || TerminationCondition::solutions(1));
+  const PlanResult free = planner.plan({}, TerminationCondition::stepLimit(test::kTestSteps) || TerminationCondition::solutions(1));
   ASSERT_EQ(free.status, PlanStatus::Found) << free.reason;
   const auto& vars = planner.searchSpace().variables();
   std::vector<PlannerTarget> targets;
   for (std::size_t i = 0; i < vars.size(); ++i) targets.push_back({vars[i].name, free.grasps[0].values[i], 1.0});
-  const PlanResult pinned = planner.plan(targets, TerminationCondition::timeBudget(10.0) || TerminationCondition::solutions(1));
+  const PlanResult pinned = planner.plan(targets, TerminationCondition::stepLimit(test::kTestSteps) || TerminationCondition::solutions(1));
   ASSERT_EQ(pinned.status, PlanStatus::Found) << pinned.reason;
   for (std::size_t i = 0; i < vars.size(); ++i) {
     EXPECT_NEAR(pinned.grasps[0].values[i], free.grasps[0].values[i], 1e-9) << vars[i].name;
@@ -222,12 +222,12 @@ TEST(GraspPlanner, window_best_candidates_close_more_pre_grasps_in_the_same_step
 }
 
 TEST(GraspPlanner, an_object_the_hand_cannot_grasp_ends_with_a_reason) {
-  // A 3 m cube: far too big to close a hand on; the search ends at its budget, saying why.
+  // A 3 m cube: far too big to close a hand on; the search ends at its step limit, saying why.
   const GraspPlanner planner(human(), std::make_shared<const Mesh>(makeBox(Vec3::Constant(3.0))));
-  const PlanResult r = planner.plan({}, TerminationCondition::timeBudget(0.3));
+  const PlanResult r = planner.plan({}, TerminationCondition::stepLimit(1000));
   EXPECT_NE(r.status, PlanStatus::Found);
   EXPECT_FALSE(r.reason.empty());
-  EXPECT_LT(r.seconds, 2.0);
+  EXPECT_GE(r.steps, 1000);
 }
 
 namespace {
@@ -253,7 +253,7 @@ TEST(GraspPlanner, a_support_plane_keeps_every_grasp_above_the_table) {
   o.threads = 1;
   o.seed = 2;
   o.max_grasps = 12;
-  const auto stop = TerminationCondition::timeBudget(10.0) || TerminationCondition::solutions(12);
+  const auto stop = TerminationCondition::stepLimit(test::kTestSteps) || TerminationCondition::solutions(12);
   const PlanResult free = GraspPlanner(human(), mug(), o).plan({}, stop);
   ASSERT_GE(free.grasps.size(), 6u) << free.reason;
   int below = 0;
@@ -282,7 +282,7 @@ TEST(GraspPlanner, accept_drops_grasps_and_they_do_not_count) {
     EXPECT_GT(g.quality.epsilon, 0.0);  // it sees the evaluated grasp
     return g.T_object_palm.translation().z() > cz ? std::string() : "palm below the centre";
   };
-  const PlanResult r = GraspPlanner(human(), mug(), o).plan({}, TerminationCondition::timeBudget(10.0) || TerminationCondition::solutions(3));
+  const PlanResult r = GraspPlanner(human(), mug(), o).plan({}, TerminationCondition::stepLimit(test::kTestSteps) || TerminationCondition::solutions(3));
   ASSERT_EQ(r.status, PlanStatus::Found) << r.reason;
   EXPECT_GE(r.grasps.size(), 1u);
   for (const auto& g : r.grasps) EXPECT_GT(g.T_object_palm.translation().z(), cz);

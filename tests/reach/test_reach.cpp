@@ -32,6 +32,14 @@ Eigen::VectorXd randomArm(const ArmModel& arm, std::mt19937& rng) {
 
 // A table whose top is 2 mm below the arm's base, a 5 × 5 × 10 cm box to grasp in front of the arm and
 // two more objects beside it (the "Panda over a table with 3 objects").
+// IK bounded by its restarts (and so the same on a slow machine), not by its 50 ms default clock.
+IkOptions iterationBoundIk() {
+  IkOptions o;
+  o.time_budget = 60.0;
+  o.max_restarts = 20;
+  return o;
+}
+
 CollisionWorld tabletop(std::shared_ptr<const ArmModel> arm) {
   CollisionWorld w(std::move(arm));
   w.addBox("table", Vec3(1.6, 1.2, 0.04), makeTransform(Vec3(0.3, 0, -0.022), Mat3::Identity()));
@@ -161,19 +169,17 @@ TEST(Ik, several_distinct_solutions_and_an_unreachable_pose_within_the_budget) {
   const Transform target = arm->T_base_palm(arm->configuration(randomArm(*arm, rng), Eigen::VectorXd::Constant(1, 0.02)), d);
   IkOptions o;
   o.solutions = 3;
-  o.time_budget = 0.5;
+  o.time_budget = 60.0;  // bounded by restarts, not by the clock
   const IkResult r = solveIk(*arm, target, arm->home(), o);
   ASSERT_TRUE(r.ok()) << r.reason;
   ASSERT_GE(r.solutions.size(), 2u);
   for (std::size_t a = 0; a < r.solutions.size(); ++a)
     for (std::size_t b = a + 1; b < r.solutions.size(); ++b) EXPECT_GE((r.solutions[a] - r.solutions[b]).head(7).cwiseAbs().maxCoeff(), o.distinct);
   EXPECT_NEAR(r.solutions[0][7], arm->home()[7], 1e-12);  // the hand keeps the seed's posture
-  // 2 m away: not solved, and no longer than the budget (plus one descent).
-  IkOptions quick;
-  quick.time_budget = 0.02;
-  const IkResult far = solveIk(*arm, makeTransform(Vec3(2.0, 0, 0.5), Mat3::Identity()), arm->home(), quick);
+  // 2 m away: not solved, after every restart the options allow (an iteration bound, not a clock).
+  const IkResult far = solveIk(*arm, makeTransform(Vec3(2.0, 0, 0.5), Mat3::Identity()), arm->home(), iterationBoundIk());
   EXPECT_FALSE(far.ok());
-  EXPECT_LT(far.seconds, 0.1);
+  EXPECT_EQ(far.status, IkResult::Status::NotSolved);
   EXPECT_NE(far.reason.find("best position error"), std::string::npos);
   Eigen::VectorXd bad = arm->home();
   bad[2] = std::nan("");
@@ -261,7 +267,7 @@ TEST(Reach, unreachable_colliding_and_blocked_goals_get_their_status) {
   const CollisionWorld w = tabletop(arm);
   const int target = w.objectIndex("target");
   ReachOptions o;
-  o.ik.time_budget = 0.02;
+  o.ik = iterationBoundIk();
   // Out of reach.
   EXPECT_EQ(planReach(w, arm->home(), topGrasp(*arm, Vec3(1.5, 0, 0.1)), target, o).status, ReachResult::Status::NoIk);
   // Inside the table: the approach (or the pre-grasp) collides.
@@ -296,7 +302,7 @@ TEST(Reach, the_approach_test_agrees_with_the_full_plan_without_planning_a_path)
   const CollisionWorld w = tabletop(arm);
   const int target = w.objectIndex("target");
   ReachOptions o;
-  o.ik.time_budget = 0.02;
+  o.ik = iterationBoundIk();
   const ReachGoal g = topGrasp(*arm, Vec3(0.5, 0, 0.10));
   const ReachResult a = planApproach(w, arm->home(), g, target, o);
   const ReachResult full = planReach(w, arm->home(), g, target, o);
@@ -313,8 +319,7 @@ TEST(Reach, the_approach_test_agrees_with_the_full_plan_without_planning_a_path)
     const ReachResult fa = planApproach(w, arm->home(), topGrasp(*arm, p), target, o);
     const ReachResult ff = planReach(w, arm->home(), topGrasp(*arm, p), target, o);
     EXPECT_FALSE(fa.ok());
-    EXPECT_EQ(fa.status, ff.status) << fa.reason << " / " << ff.reason;
-    EXPECT_EQ(fa.reason, ff.reason);
+    EXPECT_EQ(fa.status, ff.status) << fa.reason << " / " << ff.reason;  // typed outcomes, not texts
   }
 }
 
@@ -330,7 +335,9 @@ TEST(ArmModel, the_reach_bound_holds_over_random_configurations) {
   EXPECT_GT(farthest, 0.5 * arm->reach());  // a bound, not a wild one
 }
 
-TEST(Reach, every_named_planner_plans_and_a_time_budget_is_kept) {
+// (How well OMPL keeps plan_time is measured in bench/reach_stats, not asserted here: no test depends on
+// the clock.)
+TEST(Reach, every_named_planner_plans) {
   const auto arm = panda();
   const CollisionWorld w = tabletop(arm);
   const ReachGoal g = topGrasp(*arm, Vec3(0.5, 0, 0.10));
@@ -340,7 +347,6 @@ TEST(Reach, every_named_planner_plans_and_a_time_budget_is_kept) {
     o.plan_time = 0.5;
     const ReachResult r = planReach(w, arm->home(), g, w.objectIndex("target"), o);
     EXPECT_TRUE(r.ok() || r.status == ReachResult::Status::Timeout) << p << ": " << r.reason;
-    EXPECT_LT(r.plan_seconds, o.plan_time + 0.25) << p;
   }
 }
 
@@ -348,7 +354,7 @@ TEST(Reach, ranking_keeps_the_first_reachable_grasps_and_says_why_others_fail) {
   const auto arm = panda();
   const CollisionWorld w = tabletop(arm);
   ReachOptions o;
-  o.ik.time_budget = 0.02;
+  o.ik = iterationBoundIk();
   const std::vector<ReachGoal> goals = {topGrasp(*arm, Vec3(1.5, 0, 0.1)), topGrasp(*arm, Vec3(0.5, 0, 0.10)), topGrasp(*arm, Vec3(0.5, 0, 0.10), M_PI / 2)};
   const Ranking one = rankByReachability(w, arm->home(), goals, w.objectIndex("target"), 1, o);
   ASSERT_EQ(one.reachable.size(), 1u);
