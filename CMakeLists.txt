@@ -85,7 +85,7 @@ eigengrasp_module(core
           core/src/urdf_loader.cpp core/src/mjcf_loader.cpp core/src/renderer.cpp
           core/src/data_paths.cpp core/src/gltf.cpp core/src/mesh_simplify.cpp core/src/image_io.cpp core/src/ply.cpp
   PUBLIC_DEPS Eigen3::Eigen
-  PRIVATE_DEPS embree assimp::assimp urdfdom::urdfdom_model mujoco::mujoco PNG::PNG JPEG::JPEG meshoptimizer::meshoptimizer)
+  PRIVATE_DEPS embree assimp::assimp urdfdom::urdfdom_model mujoco::mujoco PNG::PNG JPEG::JPEG meshoptimizer::meshoptimizer ${TINYXML_LIBRARY})
 target_compile_definitions(eigengrasp_core PRIVATE
   EIGENGRASP_SOURCE_DATASETS="${EIGENGRASP_SOURCE_DATASETS}"
   EIGENGRASP_INSTALL_DATASETS="${EIGENGRASP_INSTALL_DATASETS}")

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <charconv>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <unordered_map>
@@ -205,7 +206,11 @@ void readPlyMesh(const fs::path& path, const std::string& bytes, double scale, R
     if (e - b < 3) malformed(path, "PLY: face " + std::to_string(r) + " has " + std::to_string(e - b) + " vertices");
     for (std::size_t k = b; k < e; ++k)
       if (!(c.values[k] >= 0.0 && c.values[k] < nv) || c.values[k] != std::floor(c.values[k]))
-        malformed(path, "PLY: face " + std::to_string(r) + " names vertex " + std::to_string(c.values[k]) + "; there are " + std::to_string(v->count));
+      {
+        char index[32];
+        std::snprintf(index, sizeof index, "%.17g", c.values[k]);
+        malformed(path, "PLY: face " + std::to_string(r) + " names vertex " + index + "; there are " + std::to_string(v->count));
+      }
     for (std::size_t k = b + 1; k + 1 < e; ++k)
       out.faces.push_back({static_cast<int>(c.values[b]), static_cast<int>(c.values[k]), static_cast<int>(c.values[k + 1])});
   }

@@ -1,4 +1,5 @@
 #include <console_bridge/console.h>
+#include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <algorithm>
@@ -16,6 +17,28 @@ namespace eigengrasp {
 namespace fs = std::filesystem;
 
 namespace {
+
+// urdfdom drops a <collision> or <visual> whose geometry it cannot read (a radius of "nan", an unknown
+// shape) without a word: count each link's elements in the XML and refuse the file when some went missing.
+void requireEveryGeometryRead(const std::string& xml, const urdf::ModelInterface& model, const std::string& where) {
+  TiXmlDocument doc;
+  doc.Parse(xml.c_str());
+  const TiXmlElement* robot = doc.RootElement();
+  if (!robot) return;  // urdfdom read it; nothing to compare against
+  for (const TiXmlElement* l = robot->FirstChildElement("link"); l; l = l->NextSiblingElement("link")) {
+    const char* name = l->Attribute("name");
+    if (!name) continue;
+    const auto it = model.links_.find(name);
+    if (it == model.links_.end()) continue;
+    for (const char* kind : {"collision", "visual"}) {
+      std::size_t n = 0;
+      for (const TiXmlElement* e = l->FirstChildElement(kind); e; e = e->NextSiblingElement(kind)) ++n;
+      const std::size_t read = std::string(kind) == "collision" ? it->second->collision_array.size() : it->second->visual_array.size();
+      if (read < n)
+        throw Error(ErrorCode::ParseError, where, std::string("link '") + name + "': a <" + kind + "> geometry could not be read (a size that is not a number, or an unknown shape)");
+    }
+  }
+}
 
 Transform toTransform(const urdf::Pose& pose) {
   return makeTransform(Vec3(pose.position.x, pose.position.y, pose.position.z), pose.rotation.w, pose.rotation.x,
@@ -103,6 +126,7 @@ KinematicTree loadUrdf(const fs::path& path) {
     throw Error(ErrorCode::ParseError, where, std::string("malformed URDF: ") + e.what());
   }
   if (!model) throw Error(ErrorCode::ParseError, where, "malformed URDF (urdfdom could not parse it)");
+  requireEveryGeometryRead(text.str(), *model, where);
 
   const fs::path dir = path.parent_path();
   detail::MeshCache cache;

@@ -142,3 +142,81 @@ TEST(MeshIo, malformed_files_are_parse_errors) {
 TEST(MeshIo, unknown_output_format_is_rejected) {
   EXPECT_THROW(saveMesh(makeBox(Vec3::Ones()), test::tempDir("fmt") / "box.xyz"), Error);
 }
+
+// Every malformed mesh the bad-input campaign (issue 13) and the fuzzers found, one case each: each is a
+// ParseError that names the file and says what is wrong, never a crash, a hang or an allocation as large as
+// a header claims.
+struct BadMesh {
+  const char* name;      // the file's name (its extension picks the reader)
+  std::string contents;
+  const char* says;      // a part of the message
+};
+void PrintTo(const BadMesh& b, std::ostream* os) { *os << b.name; }
+
+class MalformedMesh : public ::testing::TestWithParam<BadMesh> {};
+
+TEST_P(MalformedMesh, is_a_parse_error_naming_the_file) {
+  const BadMesh& b = GetParam();
+  const auto dir = test::tempDir("bad_mesh");
+  test::writeFile(dir / b.name, b.contents);
+  try {
+    loadMesh(dir / b.name);
+    FAIL() << b.name << " loaded";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::ParseError) << e.what();
+    EXPECT_NE(std::string(e.what()).find(b.name), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(b.says), std::string::npos) << e.what();
+  }
+}
+
+const std::string kPlyHead = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n";
+const std::string kTri = "0 0 0\n1 0 0\n0 1 0\n";
+std::string binaryStl(std::uint32_t count, std::size_t triangles) {
+  std::string s(80, ' ');
+  s.append(reinterpret_cast<const char*>(&count), 4);
+  s.append(50 * triangles, '\0');
+  return s;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Campaign, MalformedMesh,
+    ::testing::Values(
+        BadMesh{"index_out_of_range.ply", kPlyHead + "element face 1\nproperty list uchar int vertex_indices\nend_header\n" + kTri + "3 0 1 7\n", "names vertex 7"},
+        BadMesh{"negative_index.ply", kPlyHead + "element face 1\nproperty list uchar int vertex_indices\nend_header\n" + kTri + "3 0 -1 2\n", "names vertex -1"},
+        BadMesh{"ten_million.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 10000000\nproperty float x\nproperty float y\nproperty float z\nend_header\n", "cannot hold"},
+        BadMesh{"huge_list.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\nelement face 1\n"
+                                 "property list uint int vertex_indices\nend_header\n" + std::string(12, '\0') + std::string("\xff\xff\xff\x7f", 4), "cannot hold"},
+        BadMesh{"no_end_header.ply", kPlyHead, "no end_header"},
+        BadMesh{"bad_format.ply", "ply\nformat utf16 1.0\nend_header\n", "unknown format"},
+        BadMesh{"two_vertex_faces.ply", kPlyHead + "element face 1\nproperty list uchar int vertex_indices\nend_header\n" + kTri + "2 0 1\n", "has 2 vertices"},
+        BadMesh{"word_in_data.ply", kPlyHead + "end_header\n0 0 0\n1 zero 0\n0 1 0\n", "not a number"},
+        BadMesh{"count_overflow.ply", "ply\nformat ascii 1.0\nelement vertex 99999999999999999999\nend_header\n", "not a count"},
+        BadMesh{"truncated.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nv 0.5 0.", "a vertex needs three numbers"},
+        BadMesh{"cut_face.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2", "at least three vertices"},
+        BadMesh{"face_index_past_end.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n", "face index 4 names no vertex"},
+        BadMesh{"zero_index.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n", "not a non-zero integer"},
+        BadMesh{"nan_vertex.obj", "v nan 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "NaN or infinite"},
+        BadMesh{"cut_binary.stl", binaryStl(1000, 10), "the header says 1000 triangles"},
+        BadMesh{"wrapping_binary.stl", binaryStl(0xffffffffu, 1), "the header says 4294967295 triangles"},
+        BadMesh{"cut_ascii.stl", "solid x\n facet normal 0 0 1\n  outer loop\n   vertex 0 0 0\n   vertex 1 0 0\n   vertex 0 1 0\n  endloop\n endfacet\n", "without 'endsolid'"},
+        BadMesh{"tiny.stl", "abc", "not an STL file"}));
+
+TEST(MeshIo, ply_meshes_read_natively_as_assimp_reads_them) {
+  // Our binary PLY writer (through Assimp) read back by the native reader and by Assimp: the same mesh.
+  const Mesh mug = loadMesh(test::datasets() / "objects/mug/mesh.obj").mesh;
+  const auto dir = test::tempDir("native_ply");
+  saveMesh(mug, dir / "mug.ply");
+  std::vector<Vec3> v;
+  std::vector<std::array<int, 3>> t;
+  ASSERT_TRUE(readNativeMesh(dir / "mug.ply", 1.0, v, t));
+  const MeshLoadResult a = loadMesh(dir / "mug.ply", {.assimp_only = true});
+  const MeshLoadResult b = loadMesh(dir / "mug.ply");
+  EXPECT_EQ(a.mesh.faces(), b.mesh.faces());
+  ASSERT_EQ(a.mesh.numVertices(), b.mesh.numVertices());
+  for (std::size_t i = 0; i < a.mesh.numVertices(); ++i) EXPECT_EQ(a.mesh.vertices()[i], b.mesh.vertices()[i]);
+  // An ascii PLY with a quad: split into a fan of two triangles.
+  test::writeFile(dir / "quad.ply", "ply\nformat ascii 1.0\ncomment a unit square\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+                                     "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n");
+  ASSERT_TRUE(readNativeMesh(dir / "quad.ply", 1.0, v, t));
+  EXPECT_EQ(t.size(), 2u);
+}

@@ -122,6 +122,16 @@ TEST(CloudIo, malformed_clouds_are_parse_errors_not_crashes) {
       {"cut.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 5\nproperty float x\nproperty float y\nproperty float z\nend_header\n0123"},
       {"list.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty list uchar int x\nend_header\n1 2\n"},
       {"noend.ply", "ply\nformat ascii 1.0\nelement vertex 1\n"},
+      // The bad-input campaign's: counts that wrap or overflow, and headers that ask for gigabytes.
+      {"wrapping_binary.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1537228672809129302\nPOINTS 1537228672809129302\nDATA binary\n0123456789ab"},
+      {"huge_points.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nPOINTS 1e30\nDATA binary\n0123456789ab"},
+      {"huge_ascii.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 40000000\nPOINTS 40000000\nDATA ascii\n1 2 3\n"},
+      {"width_times_height.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 40000000\nHEIGHT 40000000\nDATA binary\n0123456789ab"},
+      {"negative_points.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nPOINTS -3\nDATA ascii\n1 2 3\n"},
+      {"fraction.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1.5\nDATA ascii\n1 2 3\n"},
+      {"lzf_bomb.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 100000000\nPOINTS 100000000\nDATA binary_compressed\n" + std::string("\x08\x00\x00\x00\x00\x84\xd7\x17", 8) + "01234567"},
+      {"huge_label.pcd", "FIELDS x y z label\nSIZE 4 4 4 4\nTYPE F F F F\nWIDTH 1\nPOINTS 1\nDATA ascii\n1 2 3 1e20\n"},
+      {"ten_million.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 10000000\nproperty float x\nproperty float y\nproperty float z\nend_header\n"},
   };
   for (const auto& [name, text] : cases) {
     test::writeFile(dir / name, text);

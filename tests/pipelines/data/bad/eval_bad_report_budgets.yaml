@@ -1,0 +1,2 @@
+objects: [mug]
+report_budgets: [0.1, banana]

@@ -1,0 +1,2 @@
+objects: [mug]
+seed: 3
