@@ -135,7 +135,7 @@ install(TARGETS eigengrasp_eigengrasp EXPORT eigengraspTargets)
 add_library(eigengrasp_cli STATIC pipelines/hand_commands.cpp pipelines/plan_command.cpp pipelines/cli_support.cpp
             pipelines/intent_stream.cpp pipelines/online_command.cpp pipelines/experiment_command.cpp
             pipelines/localize_command.cpp pipelines/localize_cloud_command.cpp pipelines/reach_command.cpp
-            pipelines/reach_scene.cpp pipelines/run_command.cpp pipelines/eval_command.cpp)
+            pipelines/reach_scene.cpp pipelines/run_scene.cpp pipelines/run_command.cpp pipelines/eval_dataset.cpp pipelines/eval_command.cpp)
 target_include_directories(eigengrasp_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/pipelines)
 target_link_libraries(eigengrasp_cli PUBLIC eigengrasp::eigengrasp nlohmann_json::nlohmann_json PRIVATE eigengrasp_yaml eigengrasp_warnings)
 add_executable(eigengrasp pipelines/cli_main.cpp)

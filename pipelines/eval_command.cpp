@@ -22,100 +22,13 @@
 #include "eigengrasp/planning/grasp_planner.hpp"
 #include "eigengrasp/reach/reach_planner.hpp"
 #include "eigengrasp/internal/yaml_strict.hpp"
+#include "eval_dataset.hpp"
 #include "reach_scene.hpp"
 
 namespace eigengrasp::cli {
 namespace fs = std::filesystem;
 
 namespace {
-struct Dataset {
-  std::vector<std::pair<std::string, fs::path>> objects;  // name, mesh file
-  std::vector<std::string> hands;
-  std::vector<double> sigmas;  // < 0: no target
-  double budget = 1.0;
-  long max_steps = 0;  // per trial (0: none): with one chain a trial, the same result on any machine
-  int seeds = 10;
-  std::vector<double> report_budgets{0.01, 0.03, 0.1, 0.3, 1.0};
-  // Optional reach: each object stands on a table in front of the arm; a trial's grasp must pass the
-  // approach test while planning (PlannerOptions::accept) and is then reached (planReach).
-  bool reach = false;
-  std::string arm = "panda";
-  Vec3 place{0.5, 0.0, 0.0};   // where the object's lowest point stands, on the table top (z = place.z), arm base frame
-  double yaw = 0.0;            // its turn about the vertical, rad
-  ReachOptions reach_options;
-};
-
-// A list at `key`: absent → empty; a scalar is an error (`sigmas: 0.5` must not run as "none").
-YAML::Node listAt(const YAML::Node& root, const char* key, const std::string& file, bool may_be_empty) {
-  const YAML::Node n = root[key];
-  if (!n) return n;
-  if (!n.IsSequence()) throw Error(ErrorCode::ParseError, file, std::string(key) + ": expected a list, e.g. " + key + ": [...]");
-  if (n.size() == 0 && !may_be_empty) throw Error(ErrorCode::ParseError, file, std::string(key) + ": an empty list (leave the key out for the default)");
-  return n;
-}
-
-Dataset loadDataset(const fs::path& path) {
-  using namespace internal;
-  const std::string file = path.string();
-  std::error_code ec;
-  YAML::Node root = loadYamlFile(path, "dataset");
-  if (!root.IsMap()) throw Error(ErrorCode::ParseError, file, "expected a map (objects, ycb, hands, sigmas, budget, seeds, report_budgets, reach)");
-  requireKnownKeys(root, file, "", {"objects", "ycb", "hands", "sigmas", "budget", "max_steps", "seeds", "report_budgets", "reach"});
-  requireKnownKeys(root["reach"], file, "reach", {"arm", "place", "yaw", "planner", "plan_time"});
-  Dataset d;
-  try {
-    if (const YAML::Node ycb = root["ycb"]) {  // every <dir>/<name>/google_16k/textured.obj
-      const fs::path dir = path.parent_path() / text(ycb, file, "ycb");
-      if (!fs::is_directory(dir, ec)) throw Error(ErrorCode::FileNotFound, file, "ycb: no folder " + dir.string());
-      std::vector<std::pair<std::string, fs::path>> found;
-      for (const auto& e : fs::directory_iterator(dir))
-        if (fs::is_regular_file(e.path() / "google_16k/textured.obj", ec)) found.emplace_back(e.path().filename().string(), e.path() / "google_16k/textured.obj");
-      std::sort(found.begin(), found.end());
-      d.objects.insert(d.objects.end(), found.begin(), found.end());
-    }
-    const YAML::Node objects = listAt(root, "objects", file, false);
-    for (std::size_t i = 0; objects && i < objects.size(); ++i) {
-      const std::string ref = text(objects[i], file, "objects[" + std::to_string(i) + "]");
-      const fs::path rel = path.parent_path() / ref;
-      d.objects.emplace_back(fs::path(ref).stem() == "mesh" ? fs::path(ref).parent_path().filename().string() : fs::path(ref).stem().string(),
-                             fs::is_regular_file(rel, ec) ? rel : resolveObjectFile(ref));
-    }
-    const YAML::Node hands = listAt(root, "hands", file, false);
-    for (std::size_t i = 0; hands && i < hands.size(); ++i) d.hands.push_back(text(hands[i], file, "hands[" + std::to_string(i) + "]"));
-    const YAML::Node sigmas = listAt(root, "sigmas", file, false);
-    for (std::size_t i = 0; sigmas && i < sigmas.size(); ++i) {
-      const std::string key = "sigmas[" + std::to_string(i) + "]";
-      d.sigmas.push_back(sigmas[i].IsScalar() && sigmas[i].Scalar() == "none" ? -1.0 : numberIn(sigmas[i], file, key, 0.0, 1.0));
-    }
-    if (root["budget"]) d.budget = numberIn(root["budget"], file, "budget", 1e-3, 3600.0, "s");
-    if (root["max_steps"]) d.max_steps = integerIn(root["max_steps"], file, "max_steps", 1, 1000000000);
-    if (root["seeds"]) d.seeds = static_cast<int>(integerIn(root["seeds"], file, "seeds", 1, 100000));
-    if (const YAML::Node rb = listAt(root, "report_budgets", file, false)) {
-      d.report_budgets.clear();
-      for (std::size_t i = 0; i < rb.size(); ++i) d.report_budgets.push_back(numberIn(rb[i], file, "report_budgets[" + std::to_string(i) + "]", 1e-6, 3600.0, "s"));
-      if (!std::is_sorted(d.report_budgets.begin(), d.report_budgets.end())) throw Error(ErrorCode::ParseError, file, "report_budgets: must be increasing");
-    }
-    if (const YAML::Node r = root["reach"]) {
-      d.reach = true;
-      if (r["arm"]) d.arm = text(r["arm"], file, "reach.arm");
-      if (r["place"]) {
-        const auto v = numbers(r["place"], 3, file, "reach.place");
-        d.place = Vec3(v[0], v[1], v[2]);
-      }
-      if (r["yaw"]) d.yaw = number(r["yaw"], file, "reach.yaw");
-      if (r["planner"]) d.reach_options.planner = text(r["planner"], file, "reach.planner");
-      if (r["plan_time"]) d.reach_options.plan_time = numberIn(r["plan_time"], file, "reach.plan_time", 1e-3, 60.0, "s");
-      validateReachOptions(d.reach_options, file + ": reach");
-    }
-  } catch (const YAML::Exception& e) {
-    throw Error(ErrorCode::ParseError, file, e.what());
-  }
-  if (d.objects.empty()) throw Error(ErrorCode::ParseError, file, "objects: none (a list of names or meshes, or ycb: a folder)");
-  if (d.hands.empty()) d.hands.push_back("human20");
-  if (d.sigmas.empty()) d.sigmas.push_back(-1.0);
-  return d;
-}
-
 struct Trial {
   std::string hand, object;
   fs::path mesh;
@@ -166,8 +79,8 @@ double quantile(std::vector<double> v, double q) {
 
 // The report: success against budget, time to the first grasp per object and per hand, ε, and the best
 // grasp of each object drawn.
-void writeReport(const fs::path& out, const std::vector<Row>& rows, const Dataset* d) {
-  const std::vector<double> budgets = d ? d->report_budgets : Dataset{}.report_budgets;
+void writeReport(const fs::path& out, const std::vector<Row>& rows, const EvalDataset* d) {
+  const std::vector<double> budgets = d ? d->report_budgets : EvalDataset{}.report_budgets;
   std::map<std::string, std::vector<const Row*>> by_hand, by_object;
   for (const auto& r : rows) by_hand[r.hand].push_back(&r), by_object[r.hand + " / " + r.object].push_back(&r);
   std::ostringstream success, times, eps;
@@ -280,12 +193,12 @@ int evalCommand(const EvalArgs& a) {
         if (!line.empty() && seen.insert(line.substr(0, line.find(','))).second) f << line << "\n";
     }
     f.close();
-    const Dataset d = a.dataset.empty() ? Dataset{} : loadDataset(a.dataset);
+    const EvalDataset d = a.dataset.empty() ? EvalDataset{} : loadEvalDataset(a.dataset);
     writeReport(out, readRows(out / "trials.csv"), a.dataset.empty() ? nullptr : &d);
     std::printf("merged %zu trials into %s; report %s\n", seen.size(), (out / "trials.csv").c_str(), (out / "index.html").c_str());
     return 0;
   }
-  const Dataset d = loadDataset(a.dataset);
+  const EvalDataset d = loadEvalDataset(a.dataset);
   int shard = 0, shards = 1;
   if (!a.shard.empty()) {
     const auto slash = a.shard.find('/');

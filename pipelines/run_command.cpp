@@ -1,8 +1,6 @@
 // eigengrasp run: one scene from what the camera sees to an executable grasp — localize the objects
 // (AprilTags), pick the target, plan grasps (biased by an optional intent), rank them by reachability,
 // plan the reach — with a status, a reason and a time per stage in result.json, and pictures.
-#include <yaml-cpp/yaml.h>
-
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -13,11 +11,11 @@
 #include "eigengrasp/core/data_paths.hpp"
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/gltf.hpp"
-#include "eigengrasp/internal/yaml_strict.hpp"
 #include "eigengrasp/perception/objects.hpp"
 #include "eigengrasp/planning/grasp_planner.hpp"
 #include "localize_cloud.hpp"
 #include "reach_scene.hpp"
+#include "run_scene.hpp"
 
 namespace eigengrasp::cli {
 namespace fs = std::filesystem;
@@ -74,61 +72,37 @@ int runCommand(const RunArgs& args) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
 
-  // 1. Load the scene: the camera, the arm and hand, the table, the stages' options.
-  YAML::Node root;
+  // 1. Load the scene: every value checked first (loadRunScene), then the camera, the image or cloud, the
+  // arm and hand.
+  RunScene sc;
   PinholeCamera camera;
-  Transform T_world_camera;
   std::shared_ptr<const ArmModel> arm;
   std::optional<SceneObject> table;
   TagRegistry registry;
   GrayImage image;
   PointCloud cloud;                 // the other form: a point cloud and known models
   std::vector<CloudModel> models;
-  bool use_cloud = false;
   try {
     stage("load").seconds = timed([&] {
-      root = loadYamlFile(scene_path, "scene");
-      if (!root.IsMap()) throw Error(ErrorCode::ParseError, file, "expected a map (docs/FORMATS.md, run scene)");
-      using internal::requireKnownKeys;
-      requireKnownKeys(root, file, "", {"camera", "T_world_camera", "image", "registry", "cloud", "models", "unknown_as_hull", "detector", "arm",
-                                        "hand", "table", "target", "intent", "plan", "reach"});
-      requireKnownKeys(root["detector"], file, "detector", {"max_hamming", "decimate"});
-      requireKnownKeys(root["target"], file, "target", {"name", "tag", "nearest"});
-      requireKnownKeys(root["intent"], file, "intent", {"targets"});
-      requireKnownKeys(root["plan"], file, "plan", {"budget", "max_grasps", "max_steps", "seed", "threads"});
-      requireKnownKeys(root["reach"], file, "reach", {"count", "planner", "plan_time", "standoff", "rounds", "prefilter"});
-      if (root["cloud"] && root["image"]) throw Error(ErrorCode::ParseError, file, "give image (with camera and registry) or cloud, not both");
-      const fs::path base = scene_path.parent_path();
-      auto path = [&](const char* key) {
-        if (!root[key] || !root[key].IsScalar()) throw Error(ErrorCode::ParseError, file, std::string(key) + ": missing (a path)");
-        return base / root[key].Scalar();
-      };
-      T_world_camera = yamlPose(root["T_world_camera"], file, "T_world_camera");
-      use_cloud = static_cast<bool>(root["cloud"]);
-      if (use_cloud) {
-        cloud = loadPointCloud(path("cloud"));
-        if (root["models"]) models = loadCloudModels(path("models").string());
+      sc = loadRunScene(scene_path);
+      table = sc.table;
+      if (sc.fromCloud()) {
+        cloud = loadPointCloud(sc.cloud);
+        if (!sc.models.empty()) models = loadCloudModels(sc.models.string());
       } else {
-        if (!root["image"]) throw Error(ErrorCode::ParseError, file, "image: missing (the picture with the tags), or cloud: a point cloud");
-        camera = loadCamera(path("camera"));
-        image = loadGrayImage(path("image"));
-        camera.requireImageSize(image.width, image.height, path("image").string());
-        registry = TagRegistry::load(path("registry"));
+        camera = loadCamera(sc.camera);
+        image = loadGrayImage(sc.image);
+        camera.requireImageSize(image.width, image.height, sc.image.string());
+        registry = TagRegistry::load(sc.registry);
       }
-      const std::string arm_ref = root["arm"] ? internal::text(root["arm"], file, "arm") : "panda";
-      const std::string hand_ref = root["hand"] ? internal::text(root["hand"], file, "hand") : "";
-      const fs::path arm_rel = base / arm_ref;
-      arm = std::make_shared<const ArmModel>(ArmModel::load(fs::is_regular_file(arm_rel, ec) ? arm_rel : resolveArmFile(arm_ref), hand_ref));
-      if (const YAML::Node t = root["table"]) {
-        table = sceneObjectFromYaml(t, scene_path, "table");
-        if (!t["name"]) table->name = "table";
-      }
+      const fs::path arm_rel = scene_path.parent_path() / sc.arm;
+      arm = std::make_shared<const ArmModel>(ArmModel::load(fs::is_regular_file(arm_rel, ec) ? arm_rel : resolveArmFile(sc.arm), sc.hand));
     });
   } catch (const Error& e) {
     return fail(stage("load"), 2, e.what());
-  } catch (const YAML::Exception& e) {
-    return fail(stage("load"), 2, file + ": " + e.what());
   }
+  const Transform& T_world_camera = sc.T_world_camera;
+  const bool use_cloud = sc.fromCloud();
   stage("load").status = "ok";
   stage("load").reason = "arm " + arm->name() + " with hand " + arm->hand().name();
   out["arm"] = arm->name();
@@ -139,12 +113,15 @@ int runCommand(const RunArgs& args) {
   // known models (the rest as convex hulls), in the world. A cloud without a table in the scene file
   // gives the table as a box under its segmented plane.
   std::vector<LocalizedObject> objects;
+  std::string no_table;  // a cloud without a table plane: an outcome (exit 1), not bad input
   try {
     stage("localize").seconds = timed([&] {
       if (use_cloud) {
-        const bool hulls = !root["unknown_as_hull"] || internal::boolean(root["unknown_as_hull"], file, "unknown_as_hull");
-        CloudObjects found = localizeCloud(cloud, models, hulls);
-        if (found.seg.status == TabletopResult::Status::NoPlane) throw Error(ErrorCode::InvalidArgument, "localize", "no table: " + found.seg.reason);
+        CloudObjects found = localizeCloud(cloud, models, sc.unknown_as_hull);
+        if (found.seg.status == TabletopResult::Status::NoPlane) {
+          no_table = "no table: " + found.seg.reason;
+          return;
+        }
         objects = std::move(found.objects);
         for (std::size_t i = 0; i < objects.size(); ++i)
           if (objects[i].reconstructed) objects[i].name = "unknown_" + std::to_string(objects[i].cluster);
@@ -156,21 +133,14 @@ int runCommand(const RunArgs& args) {
         }
         return;
       }
-      TagDetectorOptions dopt;
+      TagDetectorOptions dopt = sc.detector;
       dopt.family = registry.family;
-      dopt.max_hamming = 1;  // one frame: hamming-2 tables cost 130 ms to build for tag36h11, more than the detection
-      if (const YAML::Node dn = root["detector"]) {
-        if (dn["max_hamming"]) dopt.max_hamming = static_cast<int>(internal::integerIn(dn["max_hamming"], file, "detector.max_hamming", 0, 3));
-        if (dn["decimate"]) dopt.quad_decimate = internal::numberIn(dn["decimate"], file, "detector.decimate", 1.0, 16.0);
-      }
       objects = localizeTags(TagDetector(dopt).detect(image), camera, registry);
     });
   } catch (const Error& e) {
-    if (std::string(e.what()).find("no table") != std::string::npos) return fail(stage("localize"), 1, e.what());
     return fail(stage("localize"), 2, e.what());
-  } catch (const YAML::Exception& e) {
-    return fail(stage("localize"), 2, file + ": " + e.what());
   }
+  if (!no_table.empty()) return fail(stage("localize"), 1, no_table);
   out["objects"] = ojson::array();
   for (const auto& o : objects) {
     ojson j = {{"name", o.name}, {"tags", o.tags}, {"source", o.source}, {"T_camera_object", poseJson(o.T_camera_object)},
@@ -188,36 +158,22 @@ int runCommand(const RunArgs& args) {
   // 3. Select the target: by name, by tag id, or the object nearest a point (world frame).
   int target = -1;
   {
-    const YAML::Node t = root["target"];
     const auto t0 = std::chrono::steady_clock::now();
-    if (!t || !t.IsMap()) return fail(stage("select"), 2, file + ": target: expected {name: N}, {tag: ID} or {nearest: [x, y, z]}");
-    try {
-      if (t["name"]) {
-        const std::string name = internal::text(t["name"], file, "target.name");
-        for (std::size_t i = 0; i < objects.size(); ++i)
-          if (objects[i].name == name) target = static_cast<int>(i);
-        if (target < 0) return fail(stage("select"), 1, "the target '" + name + "' is not in view");
-      } else if (t["tag"]) {
-        const int id = static_cast<int>(internal::integerIn(t["tag"], file, "target.tag", 0, 1 << 20));
-        for (std::size_t i = 0; i < objects.size(); ++i)
-          if (std::find(objects[i].tags.begin(), objects[i].tags.end(), id) != objects[i].tags.end()) target = static_cast<int>(i);
-        if (target < 0) return fail(stage("select"), 1, "no object seen by tag " + std::to_string(id));
-      } else if (t["nearest"] && t["nearest"].IsSequence() && t["nearest"].size() == 3) {
-        const std::vector<double> v = internal::numbers(t["nearest"], 3, file, "target.nearest");
-        const Vec3 p(v[0], v[1], v[2]);
-        double best = std::numeric_limits<double>::infinity();
-        for (std::size_t i = 0; i < objects.size(); ++i) {
-          const Bounds b = objects[i].mesh->bounds();  // its middle: a model's frame may be far from its points
-          const double dd = (T_world_camera * objects[i].T_camera_object * (0.5 * (b.min + b.max)) - p).norm();
-          if (dd < best) best = dd, target = static_cast<int>(i);
-        }
-      } else {
-        return fail(stage("select"), 2, file + ": target: expected {name: N}, {tag: ID} or {nearest: [x, y, z]}");
+    if (!sc.target_name.empty()) {
+      for (std::size_t i = 0; i < objects.size(); ++i)
+        if (objects[i].name == sc.target_name) target = static_cast<int>(i);
+      if (target < 0) return fail(stage("select"), 1, "the target '" + sc.target_name + "' is not in view");
+    } else if (sc.target_tag) {
+      for (std::size_t i = 0; i < objects.size(); ++i)
+        if (std::find(objects[i].tags.begin(), objects[i].tags.end(), *sc.target_tag) != objects[i].tags.end()) target = static_cast<int>(i);
+      if (target < 0) return fail(stage("select"), 1, "no object seen by tag " + std::to_string(*sc.target_tag));
+    } else {
+      double best = std::numeric_limits<double>::infinity();
+      for (std::size_t i = 0; i < objects.size(); ++i) {
+        const Bounds b = objects[i].mesh->bounds();  // its middle: a model's frame may be far from its points
+        const double dd = (T_world_camera * objects[i].T_camera_object * (0.5 * (b.min + b.max)) - *sc.target_nearest).norm();
+        if (dd < best) best = dd, target = static_cast<int>(i);
       }
-    } catch (const YAML::Exception& e) {
-      return fail(stage("select"), 2, file + ": target: " + e.what());
-    } catch (const Error& e) {
-      return fail(stage("select"), 2, e.what());
     }
     stage("select").seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
@@ -228,33 +184,10 @@ int runCommand(const RunArgs& args) {
   out["target"] = tgt.name;
 
   // 4. Plan grasps on the target (object frame), biased by the intent's targets if any.
-  PlannerOptions popt;
-  double budget = 1.0;
-  long max_steps = 0;  // per round; 0: none
-  std::vector<PlannerTarget> targets;
-  try {
-    if (const YAML::Node p = root["plan"]) {
-      if (p["budget"]) budget = internal::numberIn(p["budget"], file, "plan.budget", 1e-3, 3600.0, "s");
-      if (p["max_steps"]) max_steps = internal::integerIn(p["max_steps"], file, "plan.max_steps", 1, 1000000000);
-      if (p["max_grasps"]) popt.max_grasps = static_cast<int>(internal::integerIn(p["max_grasps"], file, "plan.max_grasps", 1, 10000));
-      if (p["seed"]) popt.seed = static_cast<std::uint64_t>(internal::integerIn(p["seed"], file, "plan.seed", 0, std::numeric_limits<long>::max()));
-      if (p["threads"]) popt.threads = static_cast<int>(internal::integerIn(p["threads"], file, "plan.threads", 1, 64));
-    }
-    if (const YAML::Node in = root["intent"]; in && in["targets"]) {
-      if (!in["targets"].IsSequence()) throw Error(ErrorCode::ParseError, file, "intent.targets: expected a list of {variable, value, confidence}");
-      for (std::size_t i = 0; i < in["targets"].size(); ++i) {
-        const YAML::Node t = in["targets"][i];
-        const std::string key = "intent.targets[" + std::to_string(i) + "]";
-        internal::requireKnownKeys(t, file, key, {"variable", "value", "confidence"});
-        targets.push_back({internal::text(t["variable"], file, key + ".variable"), internal::number(t["value"], file, key + ".value"),
-                           internal::numberIn(t["confidence"], file, key + ".confidence", 0.0, 1.0)});
-      }
-    }
-  } catch (const YAML::Exception& e) {
-    return fail(stage("plan"), 2, file + ": plan or intent: " + e.what());
-  } catch (const Error& e) {
-    return fail(stage("plan"), 2, e.what());
-  }
+  PlannerOptions popt = sc.planner;
+  const double budget = sc.budget;
+  const long max_steps = sc.max_steps;
+  const std::vector<PlannerTarget>& targets = sc.intent;
   // 4–5. Plan grasps, then rank them by reachability and plan the reach among the table and every
   // localized object. Most planned grasps come from directions the arm cannot take (under the table,
   // through a neighbour): when none of a round is reachable, plan another round with the next seed.
@@ -264,24 +197,9 @@ int runCommand(const RunArgs& args) {
   for (const auto& o : objects) rs.objects.push_back({o.name, o.mesh, false, Vec3::Zero(), T_world_camera * o.T_camera_object});
   rs.target = tgt.name;
   rs.start = arm->home();
-  ReachOptions ropt;
-  int count = 1, rounds = 3;
-  bool prefilter = true;
-  try {
-    if (const YAML::Node r = root["reach"]) {
-      if (r["prefilter"]) prefilter = internal::boolean(r["prefilter"], file, "reach.prefilter");
-      if (r["planner"]) ropt.planner = internal::text(r["planner"], file, "reach.planner");
-      if (r["plan_time"]) ropt.plan_time = internal::numberIn(r["plan_time"], file, "reach.plan_time", 1e-3, 3600.0, "s");
-      if (r["standoff"]) ropt.standoff = internal::numberIn(r["standoff"], file, "reach.standoff", 0.0, 1.0, "m");
-      if (r["count"]) count = static_cast<int>(internal::integerIn(r["count"], file, "reach.count", 1, 1000));
-      if (r["rounds"]) rounds = static_cast<int>(internal::integerIn(r["rounds"], file, "reach.rounds", 1, 100));
-    }
-    validateReachOptions(ropt, file);
-  } catch (const YAML::Exception& e) {
-    return fail(stage("reach"), 2, file + ": reach: " + e.what());
-  } catch (const Error& e) {
-    return fail(stage("reach"), 2, e.what());
-  }
+  const ReachOptions& ropt = sc.reach;
+  const int count = sc.count, rounds = sc.rounds;
+  const bool prefilter = sc.prefilter;
   std::vector<PlannedGrasp> grasps;  // every round's, in the order tried
   std::unique_ptr<GraspPlanner> planner;
   Ranking ranking;
