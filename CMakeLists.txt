@@ -18,6 +18,26 @@ endif()
 
 option(EIGENGRASP_BUILD_TESTS "Build the tests" ON)
 option(EIGENGRASP_BUILD_BENCH "Build the benchmarks" ON)
+# Instrumented builds (scripts/sanitize.sh, docs/RELIABILITY.md): everything with AddressSanitizer and
+# UndefinedBehaviorSanitizer, and with EIGENGRASP_FUZZ (clang) the libFuzzer harnesses in tests/fuzz.
+option(EIGENGRASP_SANITIZE "Build with ASan and UBSan" OFF)
+option(EIGENGRASP_FUZZ "Build the libFuzzer harnesses (clang; implies EIGENGRASP_SANITIZE)" OFF)
+if(EIGENGRASP_FUZZ)
+  set(EIGENGRASP_SANITIZE ON)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "EIGENGRASP_FUZZ needs clang (libFuzzer): configure with CC=clang CXX=clang++")
+  endif()
+endif()
+if(EIGENGRASP_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
+  # Debian's OMPL and PCL free what Eigen allocates with plain free(): keep Eigen on malloc under ASan
+  # (build notes, pitfall 18), or every OMPL solve reports a false mismatch.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+  if(EIGENGRASP_FUZZ)
+    add_compile_options(-fsanitize=fuzzer-no-link)
+  endif()
+endif()
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -52,7 +72,7 @@ find_package(PCL 1.13 REQUIRED COMPONENTS common io filters segmentation search 
 # Warnings as errors for the project's own code only.
 add_library(eigengrasp_warnings INTERFACE)
 # GCC 12 reports false -Wrestrict on std::string concatenation at -O3 (GCC PR 105329).
-target_compile_options(eigengrasp_warnings INTERFACE -Wall -Wextra -Werror $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
+target_compile_options(eigengrasp_warnings INTERFACE -Wall -Wextra $<$<NOT:$<BOOL:${EIGENGRASP_SANITIZE}>>:-Werror> $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 
 # Strict YAML reading shared by the modules' readers (core/internal: header-only, never installed).
 add_library(eigengrasp_yaml INTERFACE)

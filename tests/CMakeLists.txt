@@ -20,7 +20,7 @@ function(eigengrasp_test name)
     EIGENGRASP_SHARED_DATA="${EIGENGRASP_SHARED_DATA}"
     EIGENGRASP_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets"
     EIGENGRASP_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
-  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 120)
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 300 LABELS ${name})
 endfunction()
 
 eigengrasp_test(test_core
@@ -32,30 +32,41 @@ eigengrasp_test(test_hand
   SOURCES hand/test_eigengrasp_subspace.cpp hand/test_hand_model.cpp hand/test_auto_grasp.cpp
   LIBS eigengrasp::hand)
 
+# Under ASan and UBSan (scripts/sanitize.sh) the module tests of core, hand, planning and reach run, and
+# the cloud reader's; the point-cloud segmentation and registration (PCL, prebuilt without
+# instrumentation, most of the suite's time) and the CLI tests do not: their readers are fuzzed instead.
+if(NOT EIGENGRASP_SANITIZE)
 eigengrasp_test(test_perception
   SOURCES perception/test_apriltag.cpp perception/test_point_cloud.cpp
   LIBS eigengrasp::perception opencv_imgproc opencv_imgcodecs)
 # (test_point_cloud renders with the core Scene; eigengrasp::perception brings core.)
 
+endif()
+
 eigengrasp_test(test_cloud_io SOURCES perception/test_cloud_io.cpp LIBS eigengrasp::perception pcl_io pcl_common)
-target_compile_options(test_cloud_io PRIVATE -Wno-error -Wno-array-bounds -Wno-stringop-overflow)
+target_compile_options(test_cloud_io PRIVATE -Wno-error $<$<CXX_COMPILER_ID:GNU>:-Wno-array-bounds -Wno-stringop-overflow>)
 
 eigengrasp_test(test_grid_search SOURCES perception/test_grid_search.cpp LIBS pcl_search pcl_kdtree pcl_common)
 # PCL's headers: no -Werror there (build notes, pitfall 9).
-target_compile_options(test_grid_search PRIVATE -Wno-error -Wno-array-bounds -Wno-stringop-overflow)
+target_compile_options(test_grid_search PRIVATE -Wno-error $<$<CXX_COMPILER_ID:GNU>:-Wno-array-bounds -Wno-stringop-overflow>)
 
 eigengrasp_test(test_reach SOURCES reach/test_reach.cpp LIBS eigengrasp::reach)
 
+if(NOT EIGENGRASP_SANITIZE)
 eigengrasp_test(test_pipelines SOURCES pipelines/test_intent_stream.cpp pipelines/test_reach_cli.cpp pipelines/test_run_cli.cpp pipelines/test_eval_cli.cpp LIBS eigengrasp_cli yaml-cpp)
 target_compile_definitions(test_pipelines PRIVATE EIGENGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(test_pipelines PRIVATE ${PROJECT_SOURCE_DIR}/pipelines)
 
 add_subdirectory(pipelines)
+endif()
 
-# find_package(eigengrasp) from another project, against an install of this build.
-add_test(NAME package.find_package
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package/find_package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-set_tests_properties(package.find_package PROPERTIES TIMEOUT 300 PASS_REGULAR_EXPRESSION "human20 20 dofs, closed")
+# find_package(eigengrasp) from another project, against an install of this build (not of an instrumented
+# one: the consumer would need the same sanitizer flags).
+if(NOT EIGENGRASP_SANITIZE)
+  add_test(NAME package.find_package
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package/find_package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(package.find_package PROPERTIES TIMEOUT 300 PASS_REGULAR_EXPRESSION "human20 20 dofs, closed")
+endif()
 
 eigengrasp_test(test_planning
   SOURCES planning/test_annealing.cpp planning/test_grasp_wrench_space.cpp planning/test_planner.cpp
@@ -65,6 +76,9 @@ eigengrasp_test(test_planning
 # The on-line planner's threads under ThreadSanitizer: the planning sources are compiled again with the
 # instrumentation (core and hand, which hold no threads of their own, are linked as built).
 option(EIGENGRASP_TSAN_TEST "Build the ThreadSanitizer test of the on-line planner" ON)
+if(EIGENGRASP_SANITIZE)  # TSan cannot share a build with ASan
+  set(EIGENGRASP_TSAN_TEST OFF)
+endif()
 if(EIGENGRASP_TSAN_TEST)
   get_target_property(eigengrasp_planning_sources eigengrasp_planning SOURCES)
   list(TRANSFORM eigengrasp_planning_sources PREPEND "${PROJECT_SOURCE_DIR}/")
@@ -80,4 +94,8 @@ if(EIGENGRASP_TSAN_TEST)
            COMMAND test_online_tsan --gtest_filter=OnlinePlanner.a_concurrent_stream_of_intents_keeps_answers_in_order:OnlinePlanner.answers_an_intent_with_grasps_tagged_by_it)
   set_tests_properties(OnlinePlanner.tsan_concurrent_stream PROPERTIES TIMEOUT 300
                        ENVIRONMENT "TSAN_OPTIONS=halt_on_error=1 second_deadlock_stack=1")
+endif()
+
+if(EIGENGRASP_FUZZ)
+  add_subdirectory(fuzz)
 endif()

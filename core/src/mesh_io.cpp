@@ -92,39 +92,84 @@ bool readPoint(const char* p, const char* eol, double scale, std::vector<Vec3>& 
 
 [[noreturn]] void malformed(const fs::path& path, const std::string& why) { throw Error(ErrorCode::ParseError, path.string(), why); }
 
+// A polygon (indices into `v`) cut into triangles by ear clipping in the plane it spans most (Newell's
+// normal): convex polygons come out as a fan from their first corner. A polygon with no ear left (self-
+// intersecting, or degenerate) has the rest fanned; zero-area pieces are dropped by loadMesh.
+constexpr std::size_t kMaxPolygon = 4096;
+
+void triangulate(const std::vector<Vec3>& v, const std::vector<int>& poly, std::vector<std::array<int, 3>>& faces) {
+  Vec3 n = Vec3::Zero();
+  for (std::size_t i = 0; i < poly.size(); ++i) {
+    const Vec3& a = v[static_cast<std::size_t>(poly[i])];
+    const Vec3& b = v[static_cast<std::size_t>(poly[(i + 1) % poly.size()])];
+    n += Vec3((a.y() - b.y()) * (a.z() + b.z()), (a.z() - b.z()) * (a.x() + b.x()), (a.x() - b.x()) * (a.y() + b.y()));
+  }
+  Eigen::Index drop;
+  n.cwiseAbs().maxCoeff(&drop);
+  const int u = drop == 0 ? 1 : 0, w = drop == 2 ? 1 : 2;
+  const double sign = n[drop] >= 0 ? 1.0 : -1.0;  // so that the polygon winds counter-clockwise in (u, w)
+  auto p2 = [&](int i) { return Eigen::Vector2d(v[static_cast<std::size_t>(i)][u], sign * v[static_cast<std::size_t>(i)][w]); };
+  auto cross = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
+    return (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
+  };
+  std::vector<int> rest = poly;
+  while (rest.size() > 3) {
+    bool clipped = false;
+    for (std::size_t k = 1; k <= rest.size() && !clipped; ++k) {
+      const std::size_t i = k % rest.size(), prev = (i + rest.size() - 1) % rest.size(), next = (i + 1) % rest.size();
+      const Eigen::Vector2d a = p2(rest[prev]), b = p2(rest[i]), c = p2(rest[next]);
+      if (cross(a, b, c) <= 0) continue;  // a reflex (or flat) corner is no ear
+      bool empty = true;
+      for (std::size_t j = 0; j < rest.size() && empty; ++j) {
+        if (j == prev || j == i || j == next) continue;
+        const Eigen::Vector2d p = p2(rest[j]);
+        empty = !(cross(a, b, p) >= 0 && cross(b, c, p) >= 0 && cross(c, a, p) >= 0);
+      }
+      if (!empty) continue;
+      faces.push_back({rest[prev], rest[i], rest[next]});
+      rest.erase(rest.begin() + static_cast<std::ptrdiff_t>(i));
+      clipped = true;
+    }
+    if (!clipped) break;
+  }
+  for (std::size_t i = 1; i + 1 < rest.size(); ++i) faces.push_back({rest[0], rest[i], rest[i + 1]});
+}
+
 // An OBJ of "v" and "f" lines (v, v/t, v//n, v/t/n; negative indices count back). A malformed vertex or
-// face, or an index that names no vertex defined before it, is an error with its line. Returns false to
-// hand the file to Assimp when a face is a polygon (Assimp triangulates by ear clipping).
+// face, or an index that names no vertex defined before it, is an error with its line. Polygons are
+// triangulated here (ear clipping), so no OBJ goes to Assimp.
 bool readObj(const fs::path& path, const std::string& text, double scale, RawMesh& out) {
   const char* p = text.data();
   const char* const end = p + text.size();
+  std::vector<int> polygon;
   for (long line = 1; p < end; ++line) {
     const char* eol = static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end - p)));
     if (!eol) eol = end;
     const char* q = skipBlanks(p, eol);
-    const std::string at = "line " + std::to_string(line) + ": ";
+    const auto at = [line] { return "line " + std::to_string(line) + ": "; };
     if (q + 1 < eol && q[0] == 'v' && (q[1] == ' ' || q[1] == '\t')) {
-      if (!readPoint(q + 2, eol, scale, out.vertices)) malformed(path, at + "a vertex needs three numbers (x y z)");
+      if (!readPoint(q + 2, eol, scale, out.vertices)) malformed(path, at() + "a vertex needs three numbers (x y z)");
     } else if (q + 1 < eol && q[0] == 'f' && (q[1] == ' ' || q[1] == '\t')) {
-      std::array<int, 3> f{};
-      int n = 0;
+      std::vector<int>& f = polygon;
+      f.clear();
       q += 2;
       for (;;) {
         q = skipBlanks(q, eol);
         if (q >= eol) break;
         long idx = 0;
         const auto r = std::from_chars(q, eol, idx);
-        if (r.ec != std::errc() || idx == 0) malformed(path, at + "a face index is not a non-zero integer");
+        if (r.ec != std::errc() || idx == 0) malformed(path, at() + "a face index is not a non-zero integer");
         q = r.ptr;
         while (q < eol && *q != ' ' && *q != '\t' && *q != '\r') ++q;  // the /t/n part
         const long nv = static_cast<long>(out.vertices.size());
         const long i = idx > 0 ? idx - 1 : nv + idx;
-        if (i < 0 || i >= nv) malformed(path, at + "face index " + std::to_string(idx) + " names no vertex (" + std::to_string(nv) + " defined before it)");
-        if (n == 3) return false;  // a polygon: Assimp's
-        f[static_cast<std::size_t>(n++)] = static_cast<int>(i);
+        if (i < 0 || i >= nv) malformed(path, at() + "face index " + std::to_string(idx) + " names no vertex (" + std::to_string(nv) + " defined before it)");
+        if (f.size() == kMaxPolygon) malformed(path, at() + "a face with more than " + std::to_string(kMaxPolygon) + " vertices");
+        f.push_back(static_cast<int>(i));
       }
-      if (n != 3) malformed(path, at + "a face needs at least three vertices");
-      out.faces.push_back(f);
+      if (f.size() < 3) malformed(path, at() + "a face needs at least three vertices");
+      if (f.size() == 3) out.faces.push_back({f[0], f[1], f[2]});
+      else triangulate(out.vertices, f, out.faces);
     }
     p = eol + 1;
   }

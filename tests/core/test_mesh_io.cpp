@@ -67,13 +67,25 @@ TEST(MeshIo, the_native_obj_and_stl_readers_give_what_assimp_gives) {
   }
   EXPECT_GE(files.size(), roots.size() == 1 ? 20u : 60u);
   EXPECT_EQ(native, static_cast<int>(files.size())) << "some file went to Assimp: the comparison did not test the native reader on it";
-  // A polygon or a forward reference is left to Assimp.
+  // Polygons are triangulated natively, by ear clipping: a quad in two, and a concave L (area 3) in four
+  // triangles that cover it exactly, as Assimp's do (a fan from the first corner would not).
   const auto dir = test::tempDir("native");
   test::writeFile(dir / "quad.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n");
   std::vector<Vec3> v;
   std::vector<std::array<int, 3>> t;
-  EXPECT_FALSE(readNativeMesh(dir / "quad.obj", 1.0, v, t));
+  EXPECT_TRUE(readNativeMesh(dir / "quad.obj", 1.0, v, t));
   EXPECT_EQ(loadMesh(dir / "quad.obj").mesh.numFaces(), 2u);
+  test::writeFile(dir / "ell.obj", "v 1 0 0\nv 2 0 0\nv 2 1 0\nv 1 1 0\nv 1 2 0\nv 0 2 0\nv 0 0 0\nf 4 5 6 7 1 2 3\n");
+  for (const bool assimp : {false, true}) {
+    const Mesh ell = loadMesh(dir / "ell.obj", {.assimp_only = assimp}).mesh;
+    double area = 0.0;
+    for (const auto& f : ell.faces()) {
+      const Vec3 c = (ell.vertices()[f[1]] - ell.vertices()[f[0]]).cross(ell.vertices()[f[2]] - ell.vertices()[f[0]]);
+      area += 0.5 * c.norm();
+      EXPECT_GT(c.z(), 0.0) << "assimp " << assimp << ": every piece keeps the polygon's winding";
+    }
+    EXPECT_NEAR(area, 3.0, 1e-9) << "assimp " << assimp;
+  }
   // A forward reference names no vertex yet: an error with its line, not a file for Assimp to guess at.
   test::writeFile(dir / "forward.obj", "f 1 2 3\nv 0 0 0\nv 1 0 0\nv 0 1 0\n");
   EXPECT_THROW(readNativeMesh(dir / "forward.obj", 1.0, v, t), Error);

@@ -1,0 +1,2 @@
+objects: [mug]
+sigmas: 0.5

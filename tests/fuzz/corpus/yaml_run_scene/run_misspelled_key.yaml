@@ -1,0 +1,9 @@
+camera: ../../../../datasets/scenes/tabletop/camera.yaml
+T_world_camera: {translation: [1.250000, 0.250000, 0.650000], quaternion_wxyz: [-0.267072992, 0.564041223, 0.706198682, -0.334384416]}
+image: ../../../../datasets/scenes/tabletop/image.png
+registry: ../../../../datasets/scenes/tabletop/tags.yaml
+arm: panda
+hand: human20
+table: {box: [1.6, 1.2, 0.04], pose: {translation: [0.3, 0, -0.022]}}
+target: {name: mug}
+reach: {plan_tme: 0.5}

@@ -1,0 +1,9 @@
+// libFuzzer harness: PCD point clouds (ascii, binary, binary_compressed) through loadPointCloud.
+#include "fuzz_support.hpp"
+#include "eigengrasp/perception/point_cloud.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const auto path = eigengrasp::fuzz::inputFile(data, size, "input.pcd");
+  eigengrasp::fuzz::read([&] { eigengrasp::loadPointCloud(path); });
+  return 0;
+}
