@@ -30,7 +30,12 @@ PlannerTarget parseTarget(const std::string& text) {
 
 // A recorded posture {joint: rad} (and optionally wrist: {x, y, z, theta, phi, roll}) projected onto the
 // eigengrasps, as the paper feeds recorded grasps to the planner.
+std::vector<PlannerTarget> postureTargetsChecked(const HandModel& hand, const std::string& path, double confidence);
 std::vector<PlannerTarget> postureTargets(const HandModel& hand, const std::string& path, double confidence) {
+  return internal::guarded(path, [&] { return postureTargetsChecked(hand, path, confidence); });
+}
+
+std::vector<PlannerTarget> postureTargetsChecked(const HandModel& hand, const std::string& path, double confidence) {
   const YAML::Node root = internal::loadYaml(path, "posture");
   if (!root.IsMap()) throw Error(ErrorCode::ParseError, path, "expected a map {joint: angle} or {joints: {...}, wrist: {...}}");
   if (root["joints"]) internal::requireKnownKeys(root, path, "", {"joints", "wrist"});

@@ -49,7 +49,16 @@ SceneObject sceneObjectFromYaml(const YAML::Node& n, const fs::path& scene, cons
   return o;
 }
 
+namespace {
+ReachScene loadReachSceneChecked(const fs::path& path, const std::string& hand_hint);
+}
+
 ReachScene loadReachScene(const fs::path& path, const std::string& hand_hint) {
+  return internal::guarded(path, [&] { return loadReachSceneChecked(path, hand_hint); });
+}
+
+namespace {
+ReachScene loadReachSceneChecked(const fs::path& path, const std::string& hand_hint) {
   const std::string file = path.string();
   std::error_code ec;
   YAML::Node root = loadYamlFile(path, "scene");
@@ -97,6 +106,8 @@ ReachScene loadReachScene(const fs::path& path, const std::string& hand_hint) {
   }
   return s;
 }
+
+}  // namespace
 
 SceneObject tableFromPlane(const Vec3& normal, double d, const std::vector<Vec3>& points, const Transform& T_base_cloud, double band,
                            double thickness, double margin) {

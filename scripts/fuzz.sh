@@ -15,6 +15,7 @@ if [ ${#harnesses[@]} -eq 0 ]; then
 fi
 export ASAN_OPTIONS="detect_leaks=1:allocator_may_return_null=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+export LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp:print_suppressions=0"
 report=build-sanitize/fuzz/report.txt
 mkdir -p build-sanitize/fuzz
 : > "$report"

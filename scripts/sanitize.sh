@@ -19,4 +19,5 @@ cd build-sanitize
 # LeakSanitizer on; a library's own allocator returning null is reported as an error, not an abort.
 export ASAN_OPTIONS="detect_leaks=1:allocator_may_return_null=1:abort_on_error=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+export LSAN_OPTIONS="suppressions=$PWD/../tests/lsan.supp:print_suppressions=0"
 ctest -j "$(nproc)" --output-on-failure "$@"

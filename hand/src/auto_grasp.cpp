@@ -93,14 +93,15 @@ std::vector<GraspContact> linkContacts(const LinkGeometry& g, const Transform& T
   }
   std::sort(found.begin(), found.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   std::vector<GraspContact> out;
-  for (const auto& [d, cp] : found) {
+  for (const auto& entry : found) {
+    const ClosestPoint& cp = entry.second;  // (not a structured binding: clang 14 cannot capture one)
     const bool merged = std::any_of(out.begin(), out.end(), [&](const GraspContact& c) { return (c.point - cp.point).norm() < merge; });
     if (merged) continue;
     GraspContact c;
     c.link = link;
     c.point = cp.point;
     c.normal = cp.normal;
-    c.distance = std::max(d, 0.0);
+    c.distance = std::max(entry.first, 0.0);
     c.mu = mu;
     out.push_back(c);
     if (out.size() == kMaxContactsPerLink) break;

@@ -5,6 +5,11 @@
 #include <cmath>
 
 #include "eigengrasp/core/error.hpp"
+#include "eigengrasp/internal/yaml_strict.hpp"
+
+#include <algorithm>
+#include <fstream>
+#include <sstream>
 
 namespace eigengrasp {
 
@@ -64,8 +69,64 @@ void PinholeCamera::requireImageSize(int image_width, int image_height, const st
                                                        std::to_string(image_width) + " × " + std::to_string(image_height));
 }
 
+namespace {
+
+// An OpenCV matrix in YAML ({rows, cols, dt, data}, tagged !!opencv-matrix), of at most max_values values.
+std::vector<double> yamlMatrix(const YAML::Node& n, const std::string& file, const std::string& key, int& rows, int& cols, int max_values) {
+  if (!n.IsMap()) throw Error(ErrorCode::ParseError, file, key + ": expected an opencv-matrix {rows, cols, dt, data}");
+  rows = static_cast<int>(internal::integerIn(n["rows"], file, key + ".rows", 0, max_values));
+  cols = static_cast<int>(internal::integerIn(n["cols"], file, key + ".cols", 0, max_values));
+  if (rows * cols > max_values) throw Error(ErrorCode::ParseError, file, key + ": " + std::to_string(rows) + " × " + std::to_string(cols) + " is too large");
+  const YAML::Node data = n["data"];
+  if (!data || !data.IsSequence() || data.size() != static_cast<std::size_t>(rows * cols))
+    throw Error(ErrorCode::ParseError, file, key + ".data: expected rows × cols = " + std::to_string(rows * cols) + " numbers");
+  std::vector<double> v;
+  for (std::size_t i = 0; i < data.size(); ++i) v.push_back(internal::number(data[i], file, key + ".data[" + std::to_string(i) + "]"));
+  return v;
+}
+
+// OpenCV's calibration YAML read with yaml-cpp: the project's own bounds on every size before anything is
+// allocated (OpenCV's FileStorage allocates whatever rows × cols a file claims).
+PinholeCamera readCameraYaml(const std::filesystem::path& path) {
+  const std::string file = path.string();
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(ErrorCode::FileNotFound, file, "no such camera file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  if (text.rfind("%YAML:", 0) == 0) text.erase(0, text.find('\n'));  // OpenCV's "%YAML:1.0" is not YAML's directive
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw Error(ErrorCode::ParseError, file, "malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+  if (!root.IsMap()) throw Error(ErrorCode::ParseError, file, "not an OpenCV calibration file (expected a map with camera_matrix)");
+  PinholeCamera cam;
+  if (root["image_width"]) cam.width = static_cast<int>(internal::integerIn(root["image_width"], file, "image_width", 0, kMaxImageSide));
+  if (root["image_height"]) cam.height = static_cast<int>(internal::integerIn(root["image_height"], file, "image_height", 0, kMaxImageSide));
+  if (!root["camera_matrix"]) throw Error(ErrorCode::ParseError, file, "camera_matrix: missing (the intrinsics)");
+  int rows = 0, cols = 0;
+  const std::vector<double> K = yamlMatrix(root["camera_matrix"], file, "camera_matrix", rows, cols, 9);
+  if (rows != 3 || cols != 3) throw Error(ErrorCode::ParseError, file, "camera_matrix: expected 3 × 3");
+  if (K[1] != 0.0) throw Error(ErrorCode::ParseError, file, "camera_matrix: a skew (row 1, column 2) is not supported; it must be 0");
+  if (K[3] != 0.0 || K[6] != 0.0 || K[7] != 0.0 || K[8] != 1.0) throw Error(ErrorCode::ParseError, file, "camera_matrix: expected [fx 0 cx; 0 fy cy; 0 0 1]");
+  cam.fx = K[0], cam.cx = K[2], cam.fy = K[4], cam.cy = K[5];
+  if (const YAML::Node D = root["distortion_coefficients"]) {
+    cam.distortion = yamlMatrix(D, file, "distortion_coefficients", rows, cols, 14);
+    if (rows > 1 && cols > 1) throw Error(ErrorCode::ParseError, file, "distortion_coefficients: expected a row or a column");
+  }
+  cam.validate(file);
+  return cam;
+}
+
+}  // namespace
+
 PinholeCamera loadCamera(const std::filesystem::path& path) {
   if (!std::filesystem::exists(path)) throw Error(ErrorCode::FileNotFound, path.string(), "no such camera file");
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (ext == ".yaml" || ext == ".yml") return internal::guarded(path, [&] { return readCameraYaml(path); });
   cv::FileStorage fs;
   try {
     if (!fs.open(path.string(), cv::FileStorage::READ)) throw Error(ErrorCode::ParseError, path.string(), "not an OpenCV YAML/XML file");

@@ -11,7 +11,9 @@
 
 namespace eigengrasp {
 
-TagRegistry TagRegistry::load(const std::filesystem::path& path) {
+TagRegistry TagRegistry::load(const std::filesystem::path& path) { return internal::guarded(path, [&] { return loadChecked(path); }); }
+
+TagRegistry TagRegistry::loadChecked(const std::filesystem::path& path) {
   using namespace internal;
   const std::string file = path.string();
   const YAML::Node root = loadYaml(path, "registry");

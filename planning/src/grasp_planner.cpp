@@ -95,10 +95,11 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
     while (!stop.load(std::memory_order_relaxed)) {
       std::optional<detail::ClosedGrasp> closed = walker.step(counters);
       ++local_steps;
-      if ((local_steps & 31) == 0) {
-        const long total = counters.steps.fetch_add(32, std::memory_order_relaxed) + 32;
-        if (termination({total, published.load()})) stop.store(true);
-      }
+      // The shared count is updated every 32 steps; the stop is asked every step (a clock read next to a
+      // step's ~10 µs), so that many chains on few cores still end close to a time budget.
+      const long total = (local_steps & 31) == 0 ? counters.steps.fetch_add(32, std::memory_order_relaxed) + 32
+                                                 : counters.steps.load(std::memory_order_relaxed) + (local_steps & 31);
+      if (termination({total, published.load()})) stop.store(true);
       if (!closed) continue;
       const double found_at = seconds();
       // Distinct from every published grasp? (Concurrent finds are deduplicated at the end.)

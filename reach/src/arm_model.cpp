@@ -74,12 +74,17 @@ Srdf loadSrdf(const fs::path& path) {
 }  // namespace
 
 ArmModel ArmModel::load(const fs::path& arm_yaml, const std::string& hand_name, const std::optional<Transform>& mount) {
+  return internal::guarded(arm_yaml, [&] { return loadChecked(arm_yaml, hand_name, mount); });
+}
+
+ArmModel ArmModel::loadChecked(const fs::path& arm_yaml, const std::string& hand_name, const std::optional<Transform>& mount) {
   const std::string file = arm_yaml.string();
   std::error_code ec;
   if (!fs::is_regular_file(arm_yaml, ec)) throw Error(ErrorCode::FileNotFound, file, "no such arm file");
   const YAML::Node root = internal::loadYaml(arm_yaml, "arm");
   if (!root.IsMap()) throw Error(ErrorCode::ParseError, file, "expected a map (name, description, base_link, flange_link, home, hand, mounts)");
   internal::requireKnownKeys(root, file, "", {"name", "description", "srdf", "base_link", "flange_link", "home", "hand", "mounts"});
+  if (root["mounts"] && !root["mounts"].IsMap()) throw Error(ErrorCode::ParseError, file, "mounts: expected a map {hand: pose}");
   auto text = [&](const char* key) {
     const YAML::Node n = root[key];
     if (!n || !n.IsScalar()) throw Error(ErrorCode::ParseError, file, std::string(key) + ": missing (a string)");
@@ -120,7 +125,7 @@ ArmModel ArmModel::load(const fs::path& arm_yaml, const std::string& hand_name, 
   }
   if (mount) {
     m.T_flange_palm_ = *mount;
-  } else if (const YAML::Node mounts = root["mounts"]; mounts && mounts[hand.name()]) {
+  } else if (const YAML::Node mounts = root["mounts"]; mounts && mounts.IsMap() && mounts[hand.name()]) {
     m.T_flange_palm_ = internal::pose(mounts[hand.name()], file, "mounts." + hand.name());
   } else {
     m.T_flange_palm_ = autoMount(hand);

@@ -102,8 +102,9 @@ IkResult solveIk(const ArmModel& arm, const Transform& target, const Eigen::Vect
       for (int i = 0; i < n; ++i) start[i] = std::uniform_real_distribution<double>(lo[i], hi[i])(rng);
     }
     ++r.attempts;
-    const auto [ok, q] = descend(start);
-    if (!ok) continue;
+    const auto descent = descend(start);  // (not a structured binding: clang 14 cannot capture one)
+    if (!descent.first) continue;
+    const Eigen::VectorXd& q = descent.second;
     const bool fresh = std::none_of(r.solutions.begin(), r.solutions.end(), [&](const Eigen::VectorXd& s) {
       return (s.head(n) - q.head(n)).cwiseAbs().maxCoeff() < o.distinct;
     });

@@ -92,6 +92,33 @@ TEST(Camera, calibration_files_round_trip_and_bad_ones_are_named) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("camera_matrix: missing"), std::string::npos) << e.what();
   }
+  // Found by fuzz_yaml_camera: a matrix header claiming more values than a camera has made OpenCV's
+  // FileStorage allocate over 2 GiB. The YAML reader is the project's own now and bounds each size first.
+  const std::string head = "%YAML:1.0
+---
+camera_matrix: !!opencv-matrix
+   rows: 3
+   cols: 3
+   dt: d
+   data: [ 700., 0., 320., 0., 700., 240., 0., 0., 1. ]
+";
+  for (const char* d : {"distortion_coefficients: !!opencv-matrix
+   rows: 1
+   cols: 100000000
+   dt: d
+   data: [ 0. ]
+",
+                        "distortion_coefficients: !!opencv-matrix
+   rows: 1
+   cols: <
+   dt: d
+   data: [ 0. ]
+",
+                        "distortion_coefficients: [1, 2]
+"}) {
+    test::writeFile(dir / "huge.yaml", head + d);
+    EXPECT_THROW(loadCamera(dir / "huge.yaml"), Error) << d;
+  }
 }
 
 TEST(TagDetector, bad_options_are_refused) {

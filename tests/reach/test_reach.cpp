@@ -123,6 +123,9 @@ TEST(ArmModel, bad_files_are_errors_that_name_the_problem) {
   const std::string arm_only = "name: p\ndescription: panda_arm.urdf\nsrdf: panda.srdf\nbase_link: panda_link0\nflange_link: panda_link8\n";
   const std::string good = arm_only + "hand: panda_gripper\n";
   expectError(dir / "nothing.yaml", "no such arm file");
+  // Found by fuzz_yaml_arm: a scalar where the mounts map belongs let yaml-cpp's BadSubscript escape.
+  expectError(write("mounts.yaml", good + "mounts: \"x\"\n"), "mounts: expected a map");
+  expectError(write("typo.yaml", good + "mount: {}\n"), "mount: unknown key (did you mean 'mounts'?");
   expectError(write("a1.yaml", good + "home: [0, 0, 0]\n"), "home: 3 values");
   expectError(write("a2.yaml", good + "home: [0, 0, 0, 0.5, 0, 0, 0]\n"), "outside its limits");  // joint 4 ≤ 0.087
   expectError(write("a3.yaml", good + "home: sleeping\n"), "no SRDF state 'sleeping'");
@@ -148,7 +151,9 @@ TEST(Ik, forward_kinematics_round_trips_are_solved_within_1_mm_and_half_a_degree
   for (int t = 0; t < trials; ++t) {
     const Eigen::VectorXd q = arm->configuration(randomArm(*arm, rng), Eigen::VectorXd::Constant(1, 0.04));
     const Transform target = arm->T_base_palm(q, d);
-    const IkResult r = solveIk(*arm, target, arm->home());
+    IkOptions o;
+    o.time_budget = 60.0;  // the default 50 restarts bound it, not the clock (an instrumented build is 3× slower)
+    const IkResult r = solveIk(*arm, target, arm->home(), o);
     if (!r.ok()) continue;
     const auto [pe, ae] = palmError(*arm, r.solutions.front(), target);
     EXPECT_LT(pe, 1e-3);

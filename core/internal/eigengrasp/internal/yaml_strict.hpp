@@ -20,6 +20,17 @@
 
 namespace eigengrasp::internal {
 
+/// Runs a reader's body: a yaml-cpp exception it did not check for itself (an operator[] on a scalar, a
+/// conversion) still becomes an Error naming the file and the line, never an escaping YAML::Exception.
+template <class F>
+auto guarded(const std::filesystem::path& path, F&& body) -> decltype(body()) {
+  try {
+    return body();
+  } catch (const YAML::Exception& e) {
+    throw Error(ErrorCode::ParseError, path.string(), "line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+}
+
 /// Levenshtein distance, for "did you mean" on a misspelled key.
 inline std::size_t editDistance(std::string_view a, std::string_view b) {
   std::vector<std::size_t> row(b.size() + 1);

@@ -44,6 +44,11 @@ struct TagRegistry {
 
   /// Reads a registry YAML. Throws FileNotFound, or ParseError naming the file and key.
   static TagRegistry load(const std::filesystem::path& path);
+
+private:
+  static TagRegistry loadChecked(const std::filesystem::path& path);
+
+public:
 };
 
 /// Objects of the registry seen in `detections`: each tag's pose, then the object pose fused over its

@@ -70,6 +70,7 @@ public:
   Transform T_base_palm(const Eigen::VectorXd& q, KinematicData& data) const;
 
 private:
+  static ArmModel loadChecked(const std::filesystem::path& arm_yaml, const std::string& hand, const std::optional<Transform>& T_flange_palm);
   std::string name_;
   KinematicTree tree_;
   std::shared_ptr<const HandModel> hand_;
