@@ -94,28 +94,10 @@ TEST(Camera, calibration_files_round_trip_and_bad_ones_are_named) {
   }
   // Found by fuzz_yaml_camera: a matrix header claiming more values than a camera has made OpenCV's
   // FileStorage allocate over 2 GiB. The YAML reader is the project's own now and bounds each size first.
-  const std::string head = "%YAML:1.0
----
-camera_matrix: !!opencv-matrix
-   rows: 3
-   cols: 3
-   dt: d
-   data: [ 700., 0., 320., 0., 700., 240., 0., 0., 1. ]
-";
-  for (const char* d : {"distortion_coefficients: !!opencv-matrix
-   rows: 1
-   cols: 100000000
-   dt: d
-   data: [ 0. ]
-",
-                        "distortion_coefficients: !!opencv-matrix
-   rows: 1
-   cols: <
-   dt: d
-   data: [ 0. ]
-",
-                        "distortion_coefficients: [1, 2]
-"}) {
+  const std::string head = "%YAML:1.0\n---\ncamera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 700., 0., 320., 0., 700., 240., 0., 0., 1. ]\n";
+  for (const char* d : {"distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 100000000\n   dt: d\n   data: [ 0. ]\n",
+                        "distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: <\n   dt: d\n   data: [ 0. ]\n",
+                        "distortion_coefficients: [1, 2]\n"}) {
     test::writeFile(dir / "huge.yaml", head + d);
     EXPECT_THROW(loadCamera(dir / "huge.yaml"), Error) << d;
   }
