@@ -56,7 +56,9 @@ std::vector<std::string_view> words(std::string_view line) {
   return out;
 }
 
-double decode(const char* p, char type, int size, bool swap) {
+}  // namespace
+
+double decodeScalar(const char* p, char type, int size, bool swap) {
   unsigned char b[8];
   std::memcpy(b, p, static_cast<std::size_t>(size));
   if (swap) std::reverse(b, b + size);
@@ -105,6 +107,8 @@ double decode(const char* p, char type, int size, bool swap) {
       }
   }
 }
+
+namespace {
 
 // A list's length: a whole number, at most what the rest of the data could hold.
 std::size_t listLength(double n, std::size_t limit, const std::string& where, const std::string& what) {
@@ -238,13 +242,13 @@ PlyData readPly(const std::string& bytes, const std::string& where) {
         } else if (p.list) {
           need(static_cast<std::size_t>(p.count_size), what);
           const std::size_t limit = static_cast<std::size_t>(bin_end - bin - p.count_size) / static_cast<std::size_t>(p.size);
-          const std::size_t n = listLength(decode(bin, p.count_type, p.count_size, swap), limit, where, what);
+          const std::size_t n = listLength(decodeScalar(bin, p.count_type, p.count_size, swap), limit, where, what);
           bin += p.count_size;
-          for (std::size_t i = 0; i < n; ++i, bin += p.size) c.values.push_back(decode(bin, p.type, p.size, swap));
+          for (std::size_t i = 0; i < n; ++i, bin += p.size) c.values.push_back(decodeScalar(bin, p.type, p.size, swap));
           c.offsets.push_back(c.values.size());
         } else {
           need(static_cast<std::size_t>(p.size), what);
-          c.values.push_back(decode(bin, p.type, p.size, swap));
+          c.values.push_back(decodeScalar(bin, p.type, p.size, swap));
           bin += p.size;
         }
       }

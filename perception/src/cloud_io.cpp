@@ -44,26 +44,7 @@ struct Field {
   std::size_t offset = 0;  // in a point-major record
 };
 
-double decode(const char* p, const Field& f, bool swap) {
-  char b[8];
-  std::memcpy(b, p, static_cast<std::size_t>(f.size));
-  if (swap) std::reverse(b, b + f.size);
-  switch (f.type) {
-    case 'F':
-      if (f.size == 4) { float v; std::memcpy(&v, b, 4); return v; }
-      { double v; std::memcpy(&v, b, 8); return v; }
-    case 'I':
-      if (f.size == 1) return static_cast<std::int8_t>(b[0]);
-      if (f.size == 2) { std::int16_t v; std::memcpy(&v, b, 2); return v; }
-      if (f.size == 4) { std::int32_t v; std::memcpy(&v, b, 4); return v; }
-      { std::int64_t v; std::memcpy(&v, b, 8); return static_cast<double>(v); }
-    default:
-      if (f.size == 1) return static_cast<std::uint8_t>(b[0]);
-      if (f.size == 2) { std::uint16_t v; std::memcpy(&v, b, 2); return v; }
-      if (f.size == 4) { std::uint32_t v; std::memcpy(&v, b, 4); return v; }
-      { std::uint64_t v; std::memcpy(&v, b, 8); return static_cast<double>(v); }
-  }
-}
+double decode(const char* p, const Field& f, bool swap) { return decodeScalar(p, f.type, f.size, swap); }
 
 // liblzf's format (what PCL's binary_compressed uses): a control byte < 32 starts a run of ctrl + 1
 // literals; otherwise a back reference of length (ctrl >> 5) + 2 (7: plus the next byte) at distance

@@ -47,6 +47,10 @@ struct PlyData {
   const PlyElement* element(const std::string& name) const;
 };
 
+/// One binary scalar as a double: type 'F', 'I' or 'U' of 1, 2, 4 or 8 bytes (PLY's and PCD's types),
+/// byte-swapped first when `swap`. `bytes` must hold `size` bytes.
+double decodeScalar(const char* bytes, char type, int size, bool swap);
+
 /// The most records one element may announce (a further bound comes from the file's size).
 constexpr std::size_t kMaxPlyRecords = 200'000'000;
 
