@@ -138,15 +138,17 @@ struct OnlinePlanner::Impl {
     emit(lk, e);
   }
 
-  // A chain's exception (a caller's accept filter, an allocation) ends that chain and the current intent
-  // with GaveUp and its reason; it never leaves the thread.
+  // A chain's exception (a caller's accept filter, an allocation) ends the current intent with GaveUp
+  // and its reason; it never leaves the thread, and the chain starts again for the next intent.
   void worker(int id) {
-    try {
-      run(id);
-    } catch (const std::exception& e) {
-      fail(e.what());
-    } catch (...) {
-      fail("unknown exception");
+    while (!stopping.load()) {
+      try {
+        run(id);
+      } catch (const std::exception& e) {
+        fail(e.what());
+      } catch (...) {
+        fail("unknown exception");
+      }
     }
   }
 

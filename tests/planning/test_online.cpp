@@ -247,3 +247,16 @@ TEST(OnlinePlanner, accept_and_support_planes_hold_for_every_grasp_it_emits) {
   bad.planner.support_planes.push_back({Vec3::Zero(), 0.0});
   EXPECT_THROW(OnlinePlanner(human(), mug(), bad, rec.callback()), Error);
 }
+
+TEST(OnlinePlanner, an_exception_in_a_chain_ends_the_intent_with_its_reason) {
+  Recorder rec;
+  OnlineOptions o = quick(30.0, 1);
+  o.planner.accept = [](const PlannedGrasp&) -> std::string { throw Error(ErrorCode::InvalidArgument, "filter", "refused on purpose"); };
+  OnlinePlanner planner(human(), mug(), o, rec.callback());
+  planner.submit(intentFor(reference(), 1, 0.5));
+  ASSERT_TRUE(planner.waitIdle(60.0));
+  const auto events = rec.snapshot();
+  ASSERT_FALSE(events.empty());
+  EXPECT_EQ(events.back().type, OnlineEvent::Type::GaveUp);
+  EXPECT_NE(events.back().reason.find("refused on purpose"), std::string::npos) << events.back().reason;
+}

@@ -290,3 +290,18 @@ TEST(GraspPlanner, accept_drops_grasps_and_they_do_not_count) {
   EXPECT_EQ(r.last_rejection, "palm below the centre");
   EXPECT_GE(asked.load(), static_cast<int>(r.grasps.size() + r.rejected));
 }
+
+TEST(GraspPlanner, an_exception_in_a_chain_reaches_the_caller_after_every_chain_stopped) {
+  // A caller's filter that throws, on two chains: plan() rethrows it once both have joined (it once
+  // ended the process with "terminate called without an active exception").
+  PlannerOptions o;
+  o.threads = 2;
+  o.accept = [](const PlannedGrasp&) -> std::string { throw Error(ErrorCode::InvalidArgument, "filter", "refused on purpose"); };
+  const GraspPlanner planner(human(), mug(), o);
+  try {
+    planner.plan({}, TerminationCondition::stepLimit(test::kTestSteps) || TerminationCondition::solutions(1));
+    FAIL() << "the filter's exception was lost";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("refused on purpose"), std::string::npos) << e.what();
+  }
+}
