@@ -2,14 +2,13 @@
 
 #include <opencv2/core.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <sstream>
 
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/internal/yaml_strict.hpp"
-
-#include <algorithm>
-#include <fstream>
-#include <sstream>
 
 namespace eigengrasp {
 
