@@ -1,6 +1,5 @@
 // eigengrasp eval: the planner over a dataset's full cross product (objects × hands × σ × seeds), every
 // trial in trials.csv (resumable, shardable), and an HTML report with plots and the best grasp per object.
-#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <atomic>
@@ -21,7 +20,6 @@
 #include "eigengrasp/core/mesh_io.hpp"
 #include "eigengrasp/planning/grasp_planner.hpp"
 #include "eigengrasp/reach/reach_planner.hpp"
-#include "eigengrasp/internal/yaml_strict.hpp"
 #include "eval_dataset.hpp"
 #include "reach_scene.hpp"
 
