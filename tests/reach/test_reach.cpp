@@ -340,8 +340,8 @@ TEST(ArmModel, the_reach_bound_holds_over_random_configurations) {
   EXPECT_GT(farthest, 0.5 * arm->reach());  // a bound, not a wild one
 }
 
-// (How well OMPL keeps plan_time is measured in bench/reach_stats, not asserted here: no test depends on
-// the clock.)
+// (How closely OMPL keeps plan_time is not asserted here, since no test depends on the clock;
+// bench/reach_stats measures the plan times.)
 TEST(Reach, every_named_planner_plans) {
   const auto arm = panda();
   const CollisionWorld w = tabletop(arm);
