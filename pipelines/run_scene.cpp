@@ -95,12 +95,6 @@ RunScene parse(const fs::path& path) {
 
 }  // namespace
 
-RunScene loadRunScene(const fs::path& path) {
-  try {
-    return parse(path);
-  } catch (const YAML::Exception& e) {  // a conversion not checked above: still the file and the line
-    throw Error(ErrorCode::ParseError, path.string(), "line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
-}
+RunScene loadRunScene(const fs::path& path) { return internal::guarded(path, [&] { return parse(path); }); }
 
 }  // namespace eigengrasp::cli

@@ -138,7 +138,7 @@ void triangulate(const std::vector<Vec3>& v, const std::vector<int>& poly, std::
 // An OBJ of "v" and "f" lines (v, v/t, v//n, v/t/n; negative indices count back). A malformed vertex or
 // face, or an index that names no vertex defined before it, is an error with its line. Polygons are
 // triangulated here (ear clipping), so no OBJ goes to Assimp.
-bool readObj(const fs::path& path, const std::string& text, double scale, RawMesh& out) {
+void readObj(const fs::path& path, const std::string& text, double scale, RawMesh& out) {
   const char* p = text.data();
   const char* const end = p + text.size();
   std::vector<int> polygon;
@@ -173,7 +173,6 @@ bool readObj(const fs::path& path, const std::string& text, double scale, RawMes
     }
     p = eol + 1;
   }
-  return true;
 }
 
 // A binary STL (80-byte header, a count, 50 bytes per triangle) or an ASCII one ("vertex x y z" …
@@ -270,7 +269,7 @@ bool readNativeMesh(const fs::path& path, double scale, std::vector<Vec3>& verti
   if (!readFile(path, bytes)) throw Error(ErrorCode::FileNotFound, path.string(), "cannot read the mesh file");
   RawMesh raw;
   if (ext == ".obj") {
-    if (!readObj(path, bytes, scale, raw)) return false;
+    readObj(path, bytes, scale, raw);
   } else if (ext == ".stl") {
     readStl(path, bytes, scale, raw);
   } else {

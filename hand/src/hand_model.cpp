@@ -209,13 +209,7 @@ LinkGeometry buildLinkGeometry(const Link& link) {
 
 }  // namespace
 
-HandModel HandModel::load(const fs::path& yaml_path) {
-  try {
-    return loadChecked(yaml_path);
-  } catch (const YAML::Exception& e) {  // a conversion the reader did not check itself: still the file and line
-    throw Error(ErrorCode::ParseError, yaml_path.string(), "line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
-}
+HandModel HandModel::load(const fs::path& yaml_path) { return internal::guarded(yaml_path, [&] { return loadChecked(yaml_path); }); }
 
 HandModel HandModel::loadChecked(const fs::path& yaml_path) {
   using internal::requireKnownKeys;
