@@ -112,7 +112,7 @@ target_compile_definitions(eigengrasp_core PRIVATE
 
 eigengrasp_module(hand
   SOURCES hand/src/eigengrasp_subspace.cpp hand/src/pca.cpp hand/src/hand_model.cpp
-          hand/src/hand_state.cpp hand/src/auto_grasp.cpp hand/src/posture_csv.cpp
+          hand/src/hand_state.cpp hand/src/auto_grasp.cpp hand/src/posture_csv.cpp hand/src/self_collision.cpp
   PUBLIC_DEPS eigengrasp_core
   PRIVATE_DEPS yaml-cpp $<BUILD_INTERFACE:eigengrasp_yaml>)
 

@@ -24,3 +24,4 @@ eigengrasp_bench(reach_stats LIBS eigengrasp::eigengrasp)         # IK, collisio
 eigengrasp_bench(run_stats LIBS eigengrasp_cli)                   # eigengrasp run's stage times on the bundled scenes
 target_compile_definitions(run_stats PRIVATE EIGENGRASP_CLI="$<TARGET_FILE:eigengrasp>")
 add_dependencies(run_stats eigengrasp)
+eigengrasp_bench(steering LIBS eigengrasp::eigengrasp)            # does the operator steer: distances to the intent against σ

@@ -54,9 +54,10 @@ int main(int argc, char** argv) {
   plan_cmd->add_option("--confidence", plan.confidence, "σ for --target-posture, in [0, 1]")->capture_default_str();
   plan_cmd->add_option("--budget", plan.budget, "time budget: 1s, 250ms, 2.5")->capture_default_str();
   plan_cmd->add_option("--max-grasps", plan.max_grasps, "stop after this many distinct grasps")->capture_default_str()->check(CLI::Range(1, 1000));
-  plan_cmd->add_option("--max-steps", plan.max_steps, "stop after this many annealing steps (0: none); with --threads 1 and no budget cut, the same grasps on any machine")->capture_default_str();
-  plan_cmd->add_option("--seed", plan.seed, "random seed: each chain's walk is reproducible; with several threads, which grasps arrive within the budget depends on timing")->capture_default_str();
-  plan_cmd->add_option("--threads", plan.threads, "annealing chains in parallel")->capture_default_str()->check(CLI::Range(1, 64));
+  plan_cmd->add_option("--max-steps", plan.max_steps, "stop after this many annealing steps (0: none); unless the budget cuts in first, the same grasps on any machine and thread count")->capture_default_str();
+  plan_cmd->add_option("--seed", plan.seed, "random seed: with a step or grasp-count stop, the same seed gives the same grasps on any thread count")->capture_default_str();
+  plan_cmd->add_option("--chains", plan.chains, "annealing chains (the results depend on this, not on --threads)")->capture_default_str()->check(CLI::Range(1, 256));
+  plan_cmd->add_option("--threads", plan.threads, "threads that run the chains")->capture_default_str()->check(CLI::Range(1, 64));
   plan_cmd->add_option("--energy", plan.energy, "search energy: guided, contact, potential_quality")->capture_default_str();
   plan_cmd->add_option("--params", plan.params, "GraspIt! annealing set: online, default, loop, strict, modified")->capture_default_str();
   plan_cmd->add_option("--param", plan.param, "override an annealing parameter NAME=VALUE (YC, HC, YDIMS, HDIMS, NBR_ADJ, ERR_ADJ, T0, K0)");

@@ -51,7 +51,8 @@ struct PlanArgs {
   double confidence = 0.8;
   std::string budget = "1s";
   int max_grasps = 10;
-  long max_steps = 0;                ///< stop after this many annealing steps (0: none): with one thread, reproducible anywhere
+  long max_steps = 0;                ///< stop after this many annealing steps (0: none): reproducible on any thread count
+  int chains = 4;                    ///< annealing chains (PlannerOptions::chains)
   std::uint64_t seed = 1;
   int threads = 2;
   std::string energy = "guided";

@@ -124,8 +124,11 @@ nlohmann::ordered_json eventJson(const OnlineEvent& e, const HandModel& hand, co
   for (std::size_t i = 0; i < g.values.size(); ++i) {
     const std::string& name = space.variables()[i].name;
     j["variables"][name] = g.values[i];
-    if (!std::isnan(g.target_distance[i])) j["target_distance"][name] = g.target_distance[i];
+    if (!std::isnan(g.intent.variable[i])) j["target_distance"][name] = g.intent.variable[i];
   }
+  j["intent"] = {{"answers", g.intent.answers}, {"worst", g.intent.worst}};
+  if (std::isfinite(g.intent.orientation)) j["intent"]["orientation_rad"] = g.intent.orientation;
+  if (std::isfinite(g.intent.position)) j["intent"]["position_m"] = g.intent.position;
   return j;
 }
 

@@ -4,6 +4,7 @@
 #include <fstream>
 #include <iostream>
 #include <mutex>
+#include <numbers>
 #include <nlohmann/json.hpp>
 
 #include "cli_support.hpp"
@@ -89,8 +90,11 @@ json graspJson(const HandModel& hand, const GraspSearchSpace& space, const Plann
   for (std::size_t i = 0; i < g.values.size(); ++i) {
     const std::string& name = space.variables()[i].name;
     j["variables"][name] = g.values[i];
-    if (!std::isnan(g.target_distance[i])) j["target_distance"][name] = g.target_distance[i];
+    if (!std::isnan(g.intent.variable[i])) j["target_distance"][name] = g.intent.variable[i];
   }
+  j["intent"] = {{"answers", g.intent.answers}, {"worst", g.intent.worst}};
+  if (std::isfinite(g.intent.orientation)) j["intent"]["orientation_rad"] = g.intent.orientation;
+  if (std::isfinite(g.intent.position)) j["intent"]["position_m"] = g.intent.position;
   j["contacts"] = json::array();
   for (const auto& c : g.contacts)
     j["contacts"].push_back({{"link", hand.tree().links()[c.link].name}, {"point", vec(c.point)}, {"normal", vec(c.normal)}, {"mu", c.mu}});
@@ -102,6 +106,7 @@ int planCommand(const PlanArgs& args) {
   const auto object = std::make_shared<const Mesh>(loadMesh(resolveObjectFile(args.object)).mesh);
   PlannerOptions options;
   options.threads = args.threads;
+  options.chains = args.chains;
   options.seed = args.seed;
   options.max_grasps = args.max_grasps;
   options.energy = energyTypeFromString(args.energy);
@@ -129,8 +134,13 @@ int planCommand(const PlanArgs& args) {
       targets, stop,
       [&](const PlannedGrasp& g) {
         std::lock_guard<std::mutex> lock(print);
-        std::printf("grasp %zu contacts  eps %.4f  volume %.3g  at %.1f ms (chain %d)\n", g.contacts.size(), g.quality.epsilon,
-                    g.quality.volume, 1e3 * g.time_found, g.chain);
+        if (std::isfinite(g.intent.orientation) || std::isfinite(g.intent.position))
+          std::printf("grasp %zu contacts  eps %.4f  volume %.3g  at %.1f ms (chain %d)  from the intent: %.1f° %.1f mm\n", g.contacts.size(),
+                      g.quality.epsilon, g.quality.volume, 1e3 * g.time_found, g.chain, g.intent.orientation * 180.0 / std::numbers::pi,
+                      1e3 * g.intent.position);
+        else
+          std::printf("grasp %zu contacts  eps %.4f  volume %.3g  at %.1f ms (chain %d)\n", g.contacts.size(), g.quality.epsilon,
+                      g.quality.volume, 1e3 * g.time_found, g.chain);
         std::fflush(stdout);
       });
   std::printf("%s: %s; %ld steps (%.0f steps/s), %ld moves, %ld pre-grasps tried (%ld started in collision, %ld not closed), %.2f s\n",
@@ -146,8 +156,9 @@ int planCommand(const PlanArgs& args) {
   out["reason"] = result.reason;
   out["steps"] = result.steps;
   out["seconds"] = result.seconds;
+  out["answering"] = result.answering;
   out["candidates"] = {{"tried", result.candidates}, {"started_in_collision", result.candidates_colliding},
-                       {"not_closed", result.candidates_open}};
+                       {"not_closed", result.candidates_open}, {"self_colliding", result.candidates_self_colliding}};
   out["targets"] = json::array();
   for (const auto& t : targets) out["targets"].push_back({{"variable", t.variable}, {"value", t.value}, {"confidence", t.confidence}});
   out["grasps"] = json::array();

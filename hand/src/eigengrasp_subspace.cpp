@@ -53,14 +53,8 @@ Eigen::VectorXd EigengraspSubspace::project(const Eigen::VectorXd& p) const {
 
 EigengraspSubspace EigengraspSubspace::normalized() const {
   Eigen::MatrixXd E = basis_;
-  Eigen::VectorXd lo = amin_, hi = amax_;
-  for (Eigen::Index i = 0; i < E.rows(); ++i) {
-    const double n = E.row(i).norm();
-    E.row(i) /= n;
-    lo[i] *= n;  // the same postures stay reachable
-    hi[i] *= n;
-  }
-  return EigengraspSubspace(E, origin_, lo, hi, names_, eigenvalues_);
+  for (Eigen::Index i = 0; i < E.rows(); ++i) E.row(i) /= E.row(i).norm();
+  return EigengraspSubspace(E, origin_, amin_, amax_, names_, eigenvalues_);  // limits on the unit vectors
 }
 
 }  // namespace eigengrasp

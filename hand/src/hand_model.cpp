@@ -315,7 +315,7 @@ HandModel HandModel::loadChecked(const fs::path& yaml_path) {
     for (std::size_t i = 0; i < vcs.size(); ++i) {
       const std::string path = "virtual_contacts[" + std::to_string(i) + "]";
       VirtualContact vc;
-      requireKnownKeys(vcs[i], file, path, {"link", "position", "normal", "mu"});
+      requireKnownKeys(vcs[i], file, path, {"link", "position", "normal", "mu", "edges"});
       const std::string link = y.text(y.require(vcs[i], "link", path), path + ".link");
       vc.link = h.tree_.linkIndex(link);
       if (vc.link < 0) throw Error(ErrorCode::InvalidArgument, file, path + ".link: unknown link '" + link + "'");
@@ -325,6 +325,7 @@ HandModel HandModel::loadChecked(const fs::path& yaml_path) {
       vc.normal.normalize();
       vc.mu = vcs[i]["mu"] ? y.number(vcs[i]["mu"], path + ".mu") : 0.5;
       if (vc.mu < 0.0) throw Error(ErrorCode::InvalidArgument, file, path + ".mu: friction must be ≥ 0");
+      if (vcs[i]["edges"]) vc.cone_edges = static_cast<int>(internal::integerIn(vcs[i]["edges"], file, path + ".edges", 3, 64));
       h.contacts_.push_back(vc);
     }
   }

@@ -28,18 +28,25 @@ namespace {
 constexpr int kRedraws = 16;        // out-of-range neighbours redrawn at most this often, then clamped
 constexpr int kNormalRejections = 64;  // truncated-normal rejection tries before clamping u
 
+// A circular variable's value as the representative nearest the target (the trust region is unwrapped
+// about it); others unchanged.
+double unwrapped(const SearchVariable& v, double x) {
+  if (!v.circular || !v.target.active) return x;
+  return v.target.value + std::remainder(x - v.target.value, v.range());
+}
+
 // The signed jump, in units of the variable's jump scale, that lands exactly on the target (eq. 7);
 // circular variables go the short way round.
-double targetJump(const SearchVariable& v) {
-  double d = v.target.value - v.value;
+double targetJump(const SearchVariable& v, double from) {
+  double d = v.target.value - from;
   if (v.circular) d = std::remainder(d, v.range());
   return std::clamp(d / v.jumpScale(), -1.0, 1.0);
 }
 
-double drawU(const SearchVariable& v, double T, std::mt19937_64& rng) {
+double drawU(const SearchVariable& v, double from, double T, std::mt19937_64& rng) {
   std::uniform_real_distribution<double> uniform(-1.0, 1.0);
   if (!v.target.active) return uniform(rng);
-  const double mean = generatingFunctionInverse(targetJump(v), T);  // eq. 8
+  const double mean = generatingFunctionInverse(targetJump(v, from), T);  // eq. 8
   const double sd = std::sqrt(std::max(0.0, 1.0 - v.target.confidence));  // variance 1 − σ
   if (sd == 0.0) return mean;  // σ = 1: exactly the target jump
   std::normal_distribution<double> normal(mean, sd);
@@ -59,19 +66,41 @@ double wrap(double x, double lo, double hi) {
 
 }  // namespace
 
+double SearchVariable::lower() const {
+  if (!confined()) return min;
+  return circular ? target.value - target.reach : std::max(min, target.value - target.reach);
+}
+
+double SearchVariable::upper() const {
+  if (!confined()) return max;
+  return circular ? target.value + target.reach : std::min(max, target.value + target.reach);
+}
+
+bool SearchVariable::inBounds(double x) const {
+  if (circular && !confined()) return true;
+  const double u = circular ? target.value + std::remainder(x - target.value, range()) : x;
+  const double eps = 1e-12 * range();
+  return u >= lower() - eps && u <= upper() + eps;
+}
+
 double sampleNeighbor(const SearchVariable& v, double T, std::mt19937_64& rng) {
   if (v.fixed) return v.value;
+  if (v.target.active && v.target.confidence >= 1.0) return v.target.value;  // σ = 1: onto the target in one step
+  const bool wraps = v.circular && !v.confined();
+  const double from = unwrapped(v, v.value);
+  const double lo = v.lower(), hi = v.upper();
   for (int attempt = 0; attempt < kRedraws; ++attempt) {
-    const double y = generatingFunction(drawU(v, T, rng), T);
-    double next = v.value + y * v.jumpScale();  // eq. 6
-    if (v.circular) return wrap(next, v.min, v.max);
-    // Snap what rounding pushed a hair outside (σ = 1 onto a target at the boundary).
+    const double y = generatingFunction(drawU(v, from, T, rng), T);
+    double next = from + y * v.jumpScale();  // eq. 6
+    if (wraps) return wrap(next, v.min, v.max);
+    // Snap what rounding pushed a hair outside (a target at the boundary).
     const double eps = 1e-12 * v.range();
-    if (next < v.min && next > v.min - eps) next = v.min;
-    if (next > v.max && next < v.max + eps) next = v.max;
-    if (next >= v.min && next <= v.max) return next;
+    if (next < lo && next > lo - eps) next = lo;
+    if (next > hi && next < hi + eps) next = hi;
+    if (next >= lo && next <= hi) return v.circular ? wrap(next, v.min, v.max) : next;
   }
-  return std::clamp(v.value + generatingFunction(drawU(v, T, rng), T) * v.jumpScale(), v.min, v.max);
+  const double last = std::clamp(from + generatingFunction(drawU(v, from, T, rng), T) * v.jumpScale(), lo, hi);
+  return v.circular ? wrap(last, v.min, v.max) : last;
 }
 
 AnnealingParams AnnealingParams::graspitDefault() { return {7.0, 7.0, 8, 8, 1.0, 1e-6, 1e6, 30000}; }

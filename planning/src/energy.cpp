@@ -90,7 +90,7 @@ double GraspEnergy::potentialQualityEnergy(const HandState& state, const Contact
     if (f <= 0.25) continue;
     ++counted;
     const std::size_t first = forces.size();
-    frictionConeEdges(normal, vcs[i].mu, 6, forces);
+    frictionConeEdges(normal, vcs[i].mu, vcs[i].cone_edges, forces);  // the hand file's count
     for (std::size_t k = first; k < forces.size(); ++k) forces[k] *= f;
   }
   if (counted < 3 || !forceClosure(forces)) return 1.0;  // the LP first: the hull only for closed sets

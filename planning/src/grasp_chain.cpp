@@ -53,17 +53,6 @@ bool aboveSupports(const HandState& state, const std::vector<SupportPlane>& plan
   return true;
 }
 
-std::vector<double> targetDistances(const std::vector<SearchVariable>& vars, const std::vector<double>& values) {
-  std::vector<double> out(vars.size(), std::numeric_limits<double>::quiet_NaN());
-  for (std::size_t i = 0; i < vars.size(); ++i) {
-    if (!vars[i].target.active) continue;
-    double d = values[i] - vars[i].target.value;
-    if (vars[i].circular) d = std::remainder(d, vars[i].range());
-    out[i] = std::abs(d) / vars[i].range();
-  }
-  return out;
-}
-
 GraspChain::GraspChain(const ChainContext& context, const GraspSearchSpace& space, std::uint64_t seed, int id)
     : ctx_(context), space_(space), state_(context.hand), vars_(space.variables()), sa_(context.options.annealing, seed), id_(id) {
   energy_of_ = [this](const std::vector<double>& values) {
@@ -74,11 +63,19 @@ GraspChain::GraspChain(const ChainContext& context, const GraspSearchSpace& spac
     return aboveSupports(state_, ctx_.options.support_planes) && ctx_.energy.legal(state_);
   };
   values_.resize(vars_.size());
-  for (auto& v : vars_)
-    if (v.target.active) v.value = v.target.value;
   this->seed();
   evaluateCurrent();
 }
+
+namespace {
+// A value held into a variable's search bounds (its trust region when confined; onto the target at σ = 1).
+double heldIn(const SearchVariable& v, double x) {
+  if (v.target.active && v.target.confidence >= 1.0) return v.target.value;
+  if (!v.circular) return v.inBounds(x) ? x : std::clamp(x, v.lower(), v.upper());
+  const double u = std::clamp(v.target.value + std::remainder(x - v.target.value, v.range()), v.lower(), v.upper());
+  return v.min + std::fmod(std::fmod(u - v.min, v.range()) + v.range(), v.range());
+}
+}  // namespace
 
 void GraspChain::retarget(const GraspSearchSpace& space) {
   space_ = space;
@@ -86,19 +83,19 @@ void GraspChain::retarget(const GraspSearchSpace& space) {
   for (std::size_t i = 0; i < vars_.size(); ++i) {
     const double keep = vars_[i].value;
     vars_[i] = fresh[i];
-    vars_[i].value = fresh[i].target.active ? fresh[i].target.value : keep;
+    vars_[i].value = heldIn(vars_[i], keep);
   }
-  sa_.restart();
   evaluateCurrent();
+  window_best_ = std::numeric_limits<double>::infinity();
 }
 
 void GraspChain::seed() {
-  // Targeted variables stay at their target, the rest are drawn at random; an untargeted approach point
-  // goes just before the surface along the approach direction (through the centre of mass), so the chain
-  // begins near a grasp instead of in empty space. Re-annealing does it again.
+  // Every variable is drawn at random over its search bounds (a targeted one within its trust region, onto
+  // the target at σ = 1); an untargeted approach point goes just before the surface along the approach
+  // direction (through the centre of mass), so the chain begins near a grasp instead of in empty space.
+  // Re-annealing does it again.
   std::uniform_real_distribution<double> u01(0.0, 1.0);
-  for (auto& v : vars_)
-    if (!v.target.active) v.value = v.min + u01(sa_.rng()) * v.range();
+  for (auto& v : vars_) v.value = heldIn(v, v.lower() + u01(sa_.rng()) * (v.upper() - v.lower()));
   const int wx = space_.amplitudeCount();
   if (vars_[wx].target.active || vars_[wx + 1].target.active || vars_[wx + 2].target.active) return;
   const double th = vars_[wx + 3].value, ph = vars_[wx + 4].value;
@@ -198,6 +195,10 @@ std::optional<ClosedGrasp> GraspChain::tryCandidate(ChainCounters& counters, con
     counters.colliding.fetch_add(1, std::memory_order_relaxed);
     return std::nullopt;
   }
+  if (ctx_.self_collision.collides(grasp, hs)) {  // a finger closed through another
+    counters.self_colliding.fetch_add(1, std::memory_order_relaxed);
+    return std::nullopt;
+  }
   if (closed.status != AutoGraspStatus::Closed || closed.contacts.size() < 2) {
     counters.open.fetch_add(1, std::memory_order_relaxed);
     return std::nullopt;
@@ -219,7 +220,7 @@ std::optional<ClosedGrasp> GraspChain::tryCandidate(ChainCounters& counters, con
   g.energy = energy;
   g.values = values;
   g.chain = id_;
-  g.target_distance = targetDistances(vars_, values);
+  g.intent = space_.distanceToIntent(values, T_closed, hand.T_palm_approach());
   return out;
 }
 

@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "eigengrasp/hand/self_collision.hpp"
 #include "eigengrasp/planning/energy.hpp"
 #include "eigengrasp/planning/grasp_planner.hpp"
 #include "eigengrasp/planning/grasp_wrench_space.hpp"
@@ -26,11 +27,12 @@ struct ChainContext {
   Vec3 center;        ///< the object's centre of mass (object frame)
   double max_radius;  ///< the object's max radius: torque scale and state distance
   const PlannerOptions& options;
+  const SelfCollision& self_collision;
 };
 
 /// Counters all chains of one run add to.
 struct ChainCounters {
-  std::atomic<long> steps{0}, legal_steps{0}, candidates{0}, colliding{0}, open{0}, rejected{0};
+  std::atomic<long> steps{0}, legal_steps{0}, candidates{0}, colliding{0}, self_colliding{0}, open{0}, rejected{0};
 };
 
 /// A pre-grasp closed into form closure (the LP test passed); ε is not computed yet.
@@ -53,18 +55,16 @@ void requirePlannableObject(const Mesh* object, const char* who);
 /// its collision mesh's vertices, since a plane's free side is convex).
 bool aboveSupports(const HandState& state, const std::vector<SupportPlane>& planes);
 
-/// |value − target| / range per variable (circular ones the short way round); NaN without a target.
-std::vector<double> targetDistances(const std::vector<SearchVariable>& vars, const std::vector<double>& values);
-
 class GraspChain {
 public:
-  /// The chain starts from `space`'s targets (targeted variables at their target, the rest seeded).
+  /// The chain starts from a random state: targeted variables drawn within their trust regions (onto the
+  /// target at σ = 1), the rest over their ranges.
   GraspChain(const ChainContext& context, const GraspSearchSpace& space, std::uint64_t seed, int id);
   GraspChain(const GraspChain&) = delete;  // its energy callbacks point at it
   GraspChain& operator=(const GraspChain&) = delete;
 
-  /// New targets: targeted variables jump to their targets, the others keep their values, and the
-  /// schedule starts again (the search is re-seeded around the intent, not restarted from scratch).
+  /// New targets refine the search: every variable keeps its value, held into its new trust region
+  /// (onto the target at σ = 1), and the schedule goes on where it was (no re-annealing).
   void retarget(const GraspSearchSpace& space);
 
   /// One annealing step; when it lands on a candidate that closes into form closure, that grasp.

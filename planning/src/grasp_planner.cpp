@@ -7,6 +7,7 @@
 #include <exception>
 #include <limits>
 #include <mutex>
+#include <barrier>
 #include <thread>
 
 #include "eigengrasp/core/error.hpp"
@@ -17,21 +18,12 @@ namespace eigengrasp {
 const char* toString(PlanStatus status) {
   switch (status) {
     case PlanStatus::Found: return "found";
+    case PlanStatus::FarFromIntent: return "far_from_intent";
     case PlanStatus::Timeout: return "timeout";
     case PlanStatus::NoLegalStart: return "no_legal_start";
   }
   return "?";
 }
-
-namespace {
-
-// A slot of the lock-free best list: written once by the thread that reserved it, then published.
-struct Slot {
-  std::atomic<bool> ready{false};
-  PlannedGrasp grasp;
-};
-
-}  // namespace
 
 struct GraspPlanner::Impl {
   const HandModel& hand;
@@ -40,25 +32,30 @@ struct GraspPlanner::Impl {
   Vec3 center;
   double max_radius;
   GraspSearchSpace space;
+  SelfCollision self_collision;
 
-  Impl(const HandModel& h, std::shared_ptr<const Mesh> o)
+  Impl(const HandModel& h, std::shared_ptr<const Mesh> o, bool self)
       : hand(h),
         object(std::move(o)),
         hand_scene(HandScene::build(h, object, Transform::Identity(), false)),
         center(object->centerOfMass()),
         max_radius(object->maxRadius()),
-        space(h, object->bounds()) {}
+        space(h, object->bounds()),
+        self_collision(self ? SelfCollision::build(h, hand_scene) : SelfCollision()) {}
 };
 
 GraspPlanner::GraspPlanner(const HandModel& hand, std::shared_ptr<const Mesh> object, PlannerOptions options)
     : options_(std::move(options)) {
   detail::requirePlannableObject(object.get(), "plan");
   if (options_.threads < 1 || options_.threads > 64) throw Error(ErrorCode::InvalidArgument, "plan", "threads must be in [1, 64]");
+  if (options_.chains < 1 || options_.chains > 256) throw Error(ErrorCode::InvalidArgument, "plan", "chains must be in [1, 256]");
+  if (options_.round_steps < 1 || options_.round_steps > 100000) throw Error(ErrorCode::InvalidArgument, "plan", "round_steps must be in [1, 100000]");
   if (options_.max_grasps < 1) throw Error(ErrorCode::InvalidArgument, "plan", "max_grasps must be ≥ 1");
   if (options_.best_candidate_steps < 0 || options_.restart_steps < 1)
     throw Error(ErrorCode::InvalidArgument, "plan", "best_candidate_steps must be ≥ 0 and restart_steps ≥ 1");
   detail::normalizeSupports(options_.support_planes, "plan");
-  impl_ = std::make_unique<Impl>(hand, std::move(object));
+  impl_ = std::make_unique<Impl>(hand, std::move(object), options_.self_collision);
+  impl_->space.setTrustRegion(options_.trust_region);
 }
 
 GraspPlanner::~GraspPlanner() = default;
@@ -77,85 +74,122 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
   const HandModel& hand = impl_->hand;
   const HandScene& hs = impl_->hand_scene;
   const GraspEnergy energy(hand, hs.scene, hs.object, impl_->center, impl_->max_radius, options_.energy);
-  const detail::ChainContext context{hand, hs, energy, impl_->center, impl_->max_radius, options_};
+  const detail::ChainContext context{hand, hs, energy, impl_->center, impl_->max_radius, options_, impl_->self_collision};
 
   const auto start = std::chrono::steady_clock::now();
   auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
   const int capacity = options_.max_grasps;
-  std::vector<Slot> slots(static_cast<std::size_t>(capacity));
-  std::atomic<int> reserved{0}, published{0};
+  const int n_chains = options_.chains;
+  const int n_threads = std::min(options_.threads, n_chains);
+  const long R = options_.round_steps;
   detail::ChainCounters counters;
-  std::atomic<bool> stop{false};
   std::mutex rejection_mutex;
   std::string last_rejection;
 
-  auto chain = [&](int id) {
-    detail::GraspChain walker(context, space, options_.seed * 1000003ULL + static_cast<std::uint64_t>(id), id);
-    long local_steps = 0;
-    while (!stop.load(std::memory_order_relaxed)) {
-      std::optional<detail::ClosedGrasp> closed = walker.step(counters);
-      ++local_steps;
-      // The shared count is updated every 32 steps; the stop is asked every step (a clock read next to a
-      // step's ~10 µs), so that many chains on few cores still end close to a time budget.
-      const long total = (local_steps & 31) == 0 ? counters.steps.fetch_add(32, std::memory_order_relaxed) + 32
-                                                 : counters.steps.load(std::memory_order_relaxed) + (local_steps & 31);
-      if (termination({total, published.load()})) stop.store(true);
-      if (!closed) continue;
-      const double found_at = seconds();
-      // Distinct from every published grasp? (Concurrent finds are deduplicated at the end.)
-      const int n = std::min(published.load(std::memory_order_acquire), capacity);
-      bool same = false;
-      for (int i = 0; i < n && !same; ++i)
-        same = slots[static_cast<std::size_t>(i)].ready.load(std::memory_order_acquire) &&
-               distance(slots[static_cast<std::size_t>(i)].grasp.T_object_palm, closed->grasp.T_object_palm) < options_.distinct;
-      if (same) continue;
-      const GraspQuality q = epsilonQuality(closed->wrenches);
-      if (!q.force_closure) {  // qhull disagrees with the LP only on the edge of closure: not kept
-        counters.open.fetch_add(1, std::memory_order_relaxed);
-        continue;
-      }
-      closed->grasp.quality = q;
-      closed->grasp.time_found = found_at;
-      if (options_.accept) {
-        if (std::string why = options_.accept(closed->grasp); !why.empty()) {
-          counters.rejected.fetch_add(1, std::memory_order_relaxed);
-          const std::lock_guard<std::mutex> lock(rejection_mutex);
-          last_rejection = std::move(why);
-          continue;
-        }
-      }
-      const int slot = reserved.fetch_add(1);
-      if (slot >= capacity) {
-        stop.store(true);
-        continue;
-      }
-      PlannedGrasp& g = slots[static_cast<std::size_t>(slot)].grasp;
-      g = std::move(closed->grasp);
-      g.time_evaluated = seconds();
-      slots[static_cast<std::size_t>(slot)].ready.store(true, std::memory_order_release);
-      published.fetch_add(1, std::memory_order_acq_rel);
-      if (on_found) on_found(g);
-      if (termination({counters.steps.load(), published.load()})) stop.store(true);
-    }
-    counters.steps.fetch_add(local_steps & 31, std::memory_order_relaxed);
-  };
+  std::vector<std::unique_ptr<detail::GraspChain>> chains;
+  for (int c = 0; c < n_chains; ++c)
+    chains.push_back(std::make_unique<detail::GraspChain>(context, space, options_.seed * 1000003ULL + static_cast<std::uint64_t>(c), c));
 
-  // No exception leaves a chain (a caller's accept filter may throw): the first one stops every chain
-  // and is rethrown here once all have joined.
+  // A find: the chain's step within the run, the chain, and the grasp with ε known and accepted.
+  struct Find {
+    long step;
+    int chain;
+    PlannedGrasp grasp;
+  };
+  std::vector<std::vector<Find>> finds(static_cast<std::size_t>(n_chains));
+  std::vector<PlannedGrasp> answering, far;
+  long round = 0;         // rounds merged
+  long done_steps = 0;    // steps of the merged rounds
+  // `finished` is written only by the merge, which runs before any thread leaves the barrier, so every
+  // thread reads the same value; a worker that must stop early raises `aborted` and still arrives.
+  bool finished = false;
+  std::atomic<bool> aborted{false};
   std::exception_ptr failure;
   std::mutex failure_mutex;
-  auto guarded = [&](int id) {
+  auto fail = [&] {
+    const std::lock_guard<std::mutex> lock(failure_mutex);
+    if (!failure) failure = std::current_exception();
+    aborted.store(true);
+  };
+  auto distinctFrom = [&](const std::vector<PlannedGrasp>& kept, const PlannedGrasp& g) {
+    return std::none_of(kept.begin(), kept.end(), [&](const PlannedGrasp& k) { return distance(k.T_object_palm, g.T_object_palm) < options_.distinct; });
+  };
+
+  // The merge, on one thread while the others wait: finds in (step, chain) order, so the same on any
+  // thread count.
+  auto merge = [&]() noexcept {
     try {
-      chain(id);
+      std::vector<Find> all;
+      for (auto& f : finds) {
+        for (auto& x : f) all.push_back(std::move(x));
+        f.clear();
+      }
+      std::sort(all.begin(), all.end(), [](const Find& a, const Find& b) { return a.step != b.step ? a.step < b.step : a.chain < b.chain; });
+      for (Find& f : all) {
+        if (static_cast<int>(answering.size()) >= capacity) break;
+        if (f.grasp.intent.answers) {
+          if (!distinctFrom(answering, f.grasp)) continue;
+          answering.push_back(std::move(f.grasp));
+          if (on_found) on_found(answering.back());
+        } else if (static_cast<int>(far.size()) < capacity && distinctFrom(far, f.grasp)) {
+          far.push_back(std::move(f.grasp));
+        }
+      }
+      ++round;
+      done_steps = counters.steps.load();
+      if (aborted.load() || static_cast<int>(answering.size()) >= capacity || termination({done_steps, static_cast<int>(answering.size())}))
+        finished = true;
     } catch (...) {
-      const std::lock_guard<std::mutex> lock(failure_mutex);
-      if (!failure) failure = std::current_exception();
-      stop.store(true);
+      fail();
+      finished = true;
+    }
+  };
+  std::barrier sync(n_threads, merge);
+
+  auto worker = [&](int t) {
+    while (!finished) {
+      try {
+        const long base = round * R;
+        const TerminationCondition::Progress frozen{done_steps, static_cast<int>(answering.size())};
+        for (int c = t; c < n_chains && !aborted.load(std::memory_order_relaxed); c += n_threads) {
+          detail::GraspChain& walker = *chains[static_cast<std::size_t>(c)];
+          for (long k = 0; k < R; ++k) {
+            // Between merges the counts are frozen: only a clock (or a caller's flag) can end a round early.
+            if (termination(frozen)) {
+              aborted.store(true);
+              break;
+            }
+            std::optional<detail::ClosedGrasp> closed = walker.step(counters);
+            counters.steps.fetch_add(1, std::memory_order_relaxed);
+            if (!closed) continue;
+            const GraspQuality q = epsilonQuality(closed->wrenches);
+            if (!q.force_closure) {  // qhull disagrees with the LP only on the edge of closure: not kept
+              counters.open.fetch_add(1, std::memory_order_relaxed);
+              continue;
+            }
+            closed->grasp.quality = q;
+            closed->grasp.time_found = seconds();
+            if (options_.accept) {
+              if (std::string why = options_.accept(closed->grasp); !why.empty()) {
+                counters.rejected.fetch_add(1, std::memory_order_relaxed);
+                const std::lock_guard<std::mutex> lock(rejection_mutex);
+                last_rejection = std::move(why);
+                continue;
+              }
+            }
+            closed->grasp.time_evaluated = seconds();
+            finds[static_cast<std::size_t>(c)].push_back({base + k, c, std::move(closed->grasp)});
+          }
+        }
+      } catch (...) {
+        fail();
+      }
+      sync.arrive_and_wait();
     }
   };
   std::vector<std::thread> pool;
-  for (int t = 1; t < options_.threads; ++t) pool.emplace_back(guarded, t);
-  guarded(0);
+  for (int t = 1; t < n_threads; ++t) pool.emplace_back(worker, t);
+  worker(0);
   for (auto& t : pool) t.join();
   if (failure) std::rethrow_exception(failure);
 
@@ -168,16 +202,18 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
   result.candidates_open = counters.open.load();
   result.rejected = counters.rejected.load();
   result.last_rejection = last_rejection;
-  const int n = std::min(published.load(), capacity);
-  for (int i = 0; i < n; ++i) {
-    const PlannedGrasp& g = slots[static_cast<std::size_t>(i)].grasp;
-    const bool duplicate = std::any_of(result.grasps.begin(), result.grasps.end(),
-                                       [&](const PlannedGrasp& k) { return distance(k.T_object_palm, g.T_object_palm) < options_.distinct; });
-    if (!duplicate) result.grasps.push_back(g);
-  }
-  std::sort(result.grasps.begin(), result.grasps.end(),
-            [](const PlannedGrasp& a, const PlannedGrasp& b) { return a.quality.epsilon > b.quality.epsilon; });
-  if (!result.grasps.empty()) {
+  auto by_epsilon = [](const PlannedGrasp& a, const PlannedGrasp& b) { return a.quality.epsilon > b.quality.epsilon; };
+  std::sort(answering.begin(), answering.end(), by_epsilon);
+  std::sort(far.begin(), far.end(), [](const PlannedGrasp& a, const PlannedGrasp& b) { return a.intent.worst < b.intent.worst; });
+  result.answering = static_cast<int>(answering.size());
+  result.grasps = std::move(answering);
+  for (auto& g : far) result.grasps.push_back(std::move(g));
+  result.candidates_self_colliding = counters.self_colliding.load();
+  if (result.answering == 0 && !result.grasps.empty()) {
+    result.status = PlanStatus::FarFromIntent;
+    result.reason = std::to_string(result.grasps.size()) + " form-closure grasps, none within the targets' trust regions (the nearest is " +
+                    std::to_string(result.grasps[0].intent.worst) + " × its region's half-width away)";
+  } else if (!result.grasps.empty()) {
     result.status = PlanStatus::Found;
     result.reason = std::to_string(result.grasps.size()) + " distinct force-closure grasps, the first after " +
                     std::to_string(std::min_element(result.grasps.begin(), result.grasps.end(), [](const auto& a, const auto& b) {

@@ -40,6 +40,7 @@ struct OnlinePlanner::Impl {
   Vec3 center;
   double max_radius;
   GraspSearchSpace base_space;
+  SelfCollision self_collision;
   GraspEnergy energy;
   detail::ChainContext context;
   detail::ChainCounters counters;
@@ -68,9 +69,13 @@ struct OnlinePlanner::Impl {
         center(object->centerOfMass()),
         max_radius(object->maxRadius()),
         base_space(h, object->bounds()),
+        self_collision(options.planner.self_collision ? SelfCollision::build(h, hand_scene) : SelfCollision()),
         energy(h, hand_scene.scene, hand_scene.object, center, max_radius, options.planner.energy),
-        context{h, hand_scene, energy, center, max_radius, options.planner},
-        space(base_space) {}
+        context{h, hand_scene, energy, center, max_radius, options.planner, self_collision},
+        space(base_space) {
+    base_space.setTrustRegion(options.planner.trust_region);
+    space = base_space;
+  }
 
   // Called with `lk` holding `m`: hands the event to the emitter in order, then lets `m` go.
   void emit(std::unique_lock<std::mutex>& lk, const OnlineEvent& e) {

@@ -56,11 +56,83 @@ void GraspSearchSpace::setTarget(const std::string& name, double value, double c
   if (value < v.min || value > v.max)
     throw Error(ErrorCode::InvalidArgument, "target " + name,
                 "value " + std::to_string(value) + " is outside [" + std::to_string(v.min) + ", " + std::to_string(v.max) + "]");
-  v.target = {true, value, confidence};
+  v.target = {true, value, confidence, reachOf(static_cast<std::size_t>(index(name)), confidence)};
+}
+
+double GraspSearchSpace::reachOf(std::size_t i, double confidence) const {
+  const int w = amplitudes_;
+  const double H = static_cast<int>(i) < w       ? region_.amplitude * variables_[i].range()
+                   : static_cast<int>(i) < w + 3 ? region_.position
+                                                 : region_.angle;
+  return (1.0 - confidence) * H;
+}
+
+void GraspSearchSpace::setTrustRegion(const TrustRegion& region) {
+  if (!(region.amplitude > 0.0) || !(region.position > 0.0) || !(region.angle > 0.0) || !std::isfinite(region.amplitude) ||
+      !std::isfinite(region.position) || !std::isfinite(region.angle))
+    throw Error(ErrorCode::InvalidArgument, "trust region", "every half-width must be a positive number");
+  region_ = region;
+  for (std::size_t i = 0; i < variables_.size(); ++i)
+    if (variables_[i].target.active) variables_[i].target.reach = reachOf(i, variables_[i].target.confidence);
 }
 
 void GraspSearchSpace::clearTargets() {
   for (auto& v : variables_) v.target = {};
+}
+
+bool GraspSearchSpace::hasTargets() const {
+  for (const auto& v : variables_)
+    if (v.target.active) return true;
+  return false;
+}
+
+Transform GraspSearchSpace::targetPalm(const Transform& T_palm_approach) const {
+  std::vector<double> v = values();
+  for (std::size_t i = 0; i < v.size(); ++i)
+    if (variables_[i].target.active) v[i] = variables_[i].target.value;
+  return T_object_palm(v, T_palm_approach);
+}
+
+IntentDistance GraspSearchSpace::distanceToIntent(const std::vector<double>& searched, const Transform& T_object_palm_closed,
+                                                  const Transform& T_palm_approach) const {
+  IntentDistance d;
+  const std::size_t n = variables_.size(), w = static_cast<std::size_t>(amplitudes_);
+  d.variable.assign(n, std::numeric_limits<double>::quiet_NaN());
+  const std::vector<double>& at = searched;
+  bool all_position = true, all_angle = true;
+  for (std::size_t i = 0; i < n; ++i) {
+    const SearchVariable& v = variables_[i];
+    if (!v.target.active) {
+      if (i >= w && i < w + 3) all_position = false;
+      if (i >= w + 3) all_angle = false;
+      continue;
+    }
+    double diff = at[i] - v.target.value;
+    if (v.circular) diff = std::remainder(diff, v.range());
+    diff = std::abs(diff);
+    d.variable[i] = diff / v.range();
+    const double ratio = v.target.reach > 0.0 ? diff / v.target.reach : (diff <= 1e-9 * v.range() ? 0.0 : std::numeric_limits<double>::infinity());
+    d.worst = std::max(d.worst, ratio);
+  }
+  d.answers = d.worst <= 1.0 + 1e-9;
+  if (all_angle || all_position) {
+    const Transform target = targetPalm(T_palm_approach);
+    const Transform pre = T_object_palm(searched, T_palm_approach);
+    if (all_angle) d.orientation = Eigen::AngleAxisd(target.linear().transpose() * pre.linear()).angle();
+    if (all_position && all_angle) {
+      d.position = (target.translation() - pre.translation()).norm();
+      const Transform A_target = target * T_palm_approach, A_closed = T_object_palm_closed * T_palm_approach;
+      Vec3 delta = A_target.linear().transpose() * (A_closed.translation() - A_target.translation());
+      delta.z() = 0.0;  // motion along the approach is ignored
+      const double angle = Eigen::AngleAxisd(A_target.linear().transpose() * A_closed.linear()).angle();
+      d.outside_approach = std::max(angle / (std::numbers::pi / 4.0), delta.norm() / 0.050);
+    } else if (all_position) {
+      Vec3 t, v;
+      for (std::size_t k = 0; k < 3; ++k) t[static_cast<Eigen::Index>(k)] = variables_[w + k].target.value, v[static_cast<Eigen::Index>(k)] = searched[w + k];
+      d.position = (t - v).norm();
+    }
+  }
+  return d;
 }
 
 Eigen::VectorXd GraspSearchSpace::amplitudes(const std::vector<double>& values) const {

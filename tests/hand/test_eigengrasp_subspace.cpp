@@ -44,7 +44,7 @@ TEST(EigengraspSubspace, projection_is_least_squares) {
   EXPECT_LT((s.basis() * residual).norm(), 1e-10);
 }
 
-TEST(EigengraspSubspace, normalizing_keeps_the_reachable_postures) {
+TEST(EigengraspSubspace, normalizing_keeps_the_subspace_and_the_stated_limits) {
   std::mt19937 rng(3);
   const EigengraspSubspace s = randomSubspace(rng, 2, 8);
   const EigengraspSubspace u = s.normalized();
@@ -52,7 +52,9 @@ TEST(EigengraspSubspace, normalizing_keeps_the_reachable_postures) {
   const Eigen::Vector2d a(1.5, -0.5);
   const Eigen::VectorXd p = s.posture(a);
   EXPECT_LT((u.posture(u.project(p)) - p).norm(), 1e-10);
-  EXPECT_NEAR(u.amplitudeMax()[0], 4.0 * s.basis().row(0).norm(), 1e-12);
+  // GraspIt!'s convention: the limits hold for the unit vectors (±4 stays ±4, not ±4·|e|).
+  EXPECT_EQ(u.amplitudeMax()[0], s.amplitudeMax()[0]);
+  EXPECT_EQ(u.amplitudeMin()[1], s.amplitudeMin()[1]);
 }
 
 TEST(EigengraspSubspace, rejects_bad_sizes_nan_and_dependent_rows) {

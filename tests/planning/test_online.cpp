@@ -86,8 +86,8 @@ TEST(OnlinePlanner, answers_an_intent_with_grasps_tagged_by_it) {
       EXPECT_GT(e.grasp.quality.epsilon, 0.0);
       EXPECT_GE(e.latency, 0.0);
       EXPECT_LT(e.latency, 10.0);
-      ASSERT_EQ(e.grasp.target_distance.size(), 8u);
-      for (double d : e.grasp.target_distance) EXPECT_TRUE(std::isfinite(d));  // every variable had a target
+      ASSERT_EQ(e.grasp.intent.variable.size(), 8u);
+      for (double d : e.grasp.intent.variable) EXPECT_TRUE(std::isfinite(d));  // every variable had a target
     }
   }
   EXPECT_EQ(grasps, 2);
@@ -104,7 +104,7 @@ TEST(OnlinePlanner, full_confidence_puts_every_variable_on_its_target) {
   for (const auto& e : rec.snapshot()) {
     if (e.intent != 5 || e.type != OnlineEvent::Type::Grasp) continue;
     seen = true;
-    for (double d : e.grasp.target_distance) EXPECT_LT(d, 1e-9);  // σ = 1 jumps onto the target (eq. 7–8)
+    for (double d : e.grasp.intent.variable) EXPECT_LT(d, 1e-9);  // σ = 1 jumps onto the target (eq. 7–8)
   }
   EXPECT_TRUE(seen);
 }
@@ -230,7 +230,10 @@ TEST(OnlinePlanner, accept_and_support_planes_hold_for_every_grasp_it_emits) {
   Recorder rec;
   {
     OnlinePlanner planner(human(), mug(), o, rec.callback());
-    planner.submit(intentFor(reference(), 1, 0.0));
+    OperatorIntent free;  // no targets: the whole space, so the filter has grasps on both sides to sort
+    free.sequence = 1;
+    free.clear = true;
+    planner.submit(free);
     ASSERT_TRUE(planner.waitIdle(30.0));
   }
   int grasps = 0;

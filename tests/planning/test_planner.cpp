@@ -185,7 +185,7 @@ TEST(GraspPlanner, full_confidence_targets_reproduce_a_grasp) {
   ASSERT_EQ(pinned.status, PlanStatus::Found) << pinned.reason;
   for (std::size_t i = 0; i < vars.size(); ++i) {
     EXPECT_NEAR(pinned.grasps[0].values[i], free.grasps[0].values[i], 1e-9) << vars[i].name;
-    EXPECT_NEAR(pinned.grasps[0].target_distance[i], 0.0, 1e-9);
+    EXPECT_NEAR(pinned.grasps[0].intent.variable[i], 0.0, 1e-9);
   }
   EXPECT_NEAR(pinned.grasps[0].quality.epsilon, free.grasps[0].quality.epsilon, 1e-9);
 }

@@ -32,7 +32,10 @@ public:
   Eigen::VectorXd posture(const Eigen::VectorXd& amplitudes) const;
   /// Least-squares amplitudes: argmin_a |p_m + Eᵀa − p|.
   Eigen::VectorXd project(const Eigen::VectorXd& posture) const;
-  /// The same subspace with unit-length eigengrasps (GraspIt! normalises them), amplitude limits rescaled.
+  /// The same subspace with unit-length eigengrasps, as GraspIt! loads them. The amplitude limits stay
+  /// as stated: they are limits on the unit vectors' amplitudes (GraspIt!'s planner searches ±4 on unit
+  /// vectors), so a stated ±4 is ±4 rad along each unit direction, whatever the vector's written length.
+  /// The postures the subspace spans are the same; the span of each amplitude is |eᵢ| times smaller.
   EigengraspSubspace normalized() const;
 
 private:

@@ -20,6 +20,9 @@ struct VirtualContact {
   Vec3 position{Vec3::Zero()};  ///< link frame, m
   Vec3 normal{Vec3::UnitZ()};   ///< link frame, unit, outward
   double mu = 0.5;              ///< Coulomb friction coefficient
+  /// Edges of the linearised friction cone in the potential-quality energy (GraspIt!'s virtual-contact
+  /// files give each contact its own; 8 is its PointContact's count). hand.yaml `edges`.
+  int cone_edges = 8;
 };
 
 /// Points and a bounding sphere of one link's collision geometry, in the link frame.

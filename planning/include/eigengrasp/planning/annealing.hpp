@@ -21,6 +21,10 @@ struct VariableTarget {
   bool active = false;
   double value = 0.0;
   double confidence = 0.0;
+  /// Half-width of the trust region about the target that the search keeps to, in the variable's units
+  /// (GraspSearchSpace sets it to (1 − σ)·H for the variable's kind, docs/ONLINE.md). ≤ 0 with σ < 1,
+  /// or wider than the range: the whole range, the paper's eqs. 7–8 alone.
+  double reach = 0.0;
 };
 
 /// One search variable: an eigengrasp amplitude or a wrist-pose coordinate.
@@ -37,13 +41,24 @@ struct SearchVariable {
   VariableTarget target;
 
   double range() const { return max - min; }
-  double jumpScale() const { return jump > 0.0 ? jump : max - min; }
+  /// True when a target confines the search to its trust region [target − reach, target + reach].
+  bool confined() const { return target.active && target.reach > 0.0 && 2.0 * target.reach < range(); }
+  /// The bounds the search keeps to: the trust region (held inside [min, max], except that a circular
+  /// variable's region may run past them, unwrapped about the target) or the whole range.
+  double lower() const;
+  double upper() const;
+  /// Scale of one jump: the trust region's width when confined (so eqs. 6–8 act within it), else
+  /// `jump` if set, else the range.
+  double jumpScale() const { return confined() ? upper() - lower() : jump > 0.0 ? jump : max - min; }
+  /// Whether a value lies in the search bounds (circular: after unwrapping about the target).
+  bool inBounds(double x) const;
 };
 
 /// Draws α' for one variable at neighbour temperature T (eqs. 6–8). Without a target u ~ U[−1, 1];
-/// with one, u ~ N(u_t, 1 − σ) truncated to [−1, 1] where u_t = y⁻¹(target_jmp). Out-of-range results
-/// are redrawn a bounded number of times, then clamped (circular variables wrap), so it never loops
-/// forever (GraspIt! issue #131).
+/// with one, u ~ N(u_t, 1 − σ) truncated to [−1, 1] where u_t = y⁻¹(target_jmp), and eq. 7's range is
+/// the trust region's width when the target confines the variable. σ = 1 returns the target (the
+/// paper's one-step jump). Results outside the search bounds are redrawn a bounded number of times,
+/// then clamped (unconfined circular variables wrap), so it never loops forever (GraspIt! issue #131).
 double sampleNeighbor(const SearchVariable& var, double temperature, std::mt19937_64& rng);
 
 /// GraspIt!'s annealing parameters (graspit.md §1.2). T(k) = T0·exp(−c·k^(1/d)).

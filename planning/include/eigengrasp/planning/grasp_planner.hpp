@@ -27,7 +27,12 @@ struct SupportPlane {
 struct PlannedGrasp;
 
 struct PlannerOptions {
-  int threads = 2;                      ///< annealing chains run in parallel, one per thread
+  /// Annealing chains. The work is split into this many chains whatever the thread count, and they
+  /// advance in rounds of `round_steps` steps whose finds are merged in a fixed order, so a seed gives
+  /// the same grasps on any number of threads when the stop is a step or grasp count.
+  int chains = 4;
+  int threads = 2;                      ///< threads that run the chains (at most `chains` are used)
+  long round_steps = 32;                ///< steps each chain takes between merges
   EnergyType energy = EnergyType::GuidedPotentialQuality;
   AnnealingParams annealing = AnnealingParams::online();
   long restart_steps = 1500;            ///< a chain re-anneals (k back to K0) after this many steps
@@ -40,12 +45,16 @@ struct PlannerOptions {
   double distinct = 0.2;                ///< GraspIt!'s state distance below which two grasps are the same
   double approach_distance = 0.03;      ///< before closing, the hand moves in along its approach until it touches, up to this, m
   int cone_edges = 8;                   ///< friction cone edges in the wrench space
+  /// How far from their targets targeted variables are searched (GraspSearchSpace::setTrustRegion).
+  TrustRegion trust_region;
+  /// Reject closed grasps whose links interpenetrate (SelfCollision).
+  bool self_collision = true;
   std::uint64_t seed = 1;
   AutoGraspOptions auto_grasp;
   /// The hand stays above these planes in the searched pre-grasps (a state below one is illegal) and in
   /// the closed grasps (exact: every vertex of every link's collision mesh).
   std::vector<SupportPlane> support_planes;
-  /// Asked about each new distinct force-closure grasp, from the finding thread (so concurrently):
+  /// Asked about each new force-closure grasp, from the finding thread (so concurrently):
   /// an empty string keeps it, anything else is the reason it is dropped (the arm cannot reach it, say). OnlinePlanner asks it too.
   /// Dropped grasps do not count towards max_grasps.
   std::function<std::string(const PlannedGrasp&)> accept;
@@ -72,26 +81,31 @@ struct PlannedGrasp {
   double time_found = 0.0;                         ///< s since plan() started, when form closure was established
   double time_evaluated = 0.0;                     ///< s since plan() started, when ε and volume were known
   std::vector<double> values;                      ///< the search variables
-  std::vector<double> target_distance;             ///< |value − target| / range per variable; NaN without target
+  IntentDistance intent;                           ///< how far it is from the targets (answers = true without any)
   int chain = 0;
 };
 
 enum class PlanStatus {
-  Found,         ///< at least one form-closure grasp
-  Timeout,       ///< the termination condition fired before any grasp was found
-  NoLegalStart,  ///< the search never reached a legal state (the hand always penetrated the object)
+  Found,          ///< at least one form-closure grasp that answers the targets (any, without targets)
+  FarFromIntent,  ///< form-closure grasps were found, but none within the targets' trust regions
+  Timeout,        ///< the termination condition fired before any grasp was found
+  NoLegalStart,   ///< the search never reached a legal state (the hand always penetrated the object)
 };
 const char* toString(PlanStatus status);
 
 struct PlanResult {
   PlanStatus status = PlanStatus::Timeout;
   std::string reason;
-  std::vector<PlannedGrasp> grasps;  ///< best ε first
+  /// Those that answer the targets first, best ε first; then (up to max_grasps) form-closure grasps
+  /// outside the trust regions, nearest first (PlannedGrasp::intent).
+  std::vector<PlannedGrasp> grasps;
+  int answering = 0;              ///< how many of `grasps` answer the targets (all of them without targets)
   long steps = 0;
   long legal_steps = 0;  ///< steps that moved to a (legal) neighbour
   long candidates = 0;            ///< pre-grasps sent to auto-grasp
   long candidates_colliding = 0;  ///< … of which started in collision (auto-grasp refused them)
   long candidates_open = 0;       ///< … of which closed but not into force closure
+  long candidates_self_colliding = 0;  ///< … of which closed with links through each other
   long rejected = 0;              ///< force-closure grasps PlannerOptions::accept dropped
   std::string last_rejection;     ///< the reason it gave for the last of them
   double seconds = 0.0;
@@ -107,8 +121,11 @@ public:
   const PlannerOptions& options() const { return options_; }
   const HandScene& scene() const;
 
-  /// Runs the chains until `termination` holds (it is checked with the total steps and grasps found).
-  /// `on_found` is called, from the finding thread, for each new distinct grasp. Throws on a bad target.
+  /// Runs the chains until `termination` holds or max_grasps answering grasps are kept. It is checked
+  /// with the steps and answering grasps at every round's end (so step and grasp counts stop at the same
+  /// place on any thread count), and with those counts frozen at every step in between (for clocks).
+  /// `on_found` is called for each new distinct answering grasp, one call at a time, as rounds are
+  /// merged. Throws on a bad target.
   PlanResult plan(const std::vector<PlannerTarget>& targets, const TerminationCondition& termination,
                   const std::function<void(const PlannedGrasp&)>& on_found = {}) const;
 
