@@ -116,6 +116,11 @@ int main(int argc, char** argv) {
         if (!ref.grasps.empty()) references.push_back(ref.grasps[0]);
       }
       int done = 0;
+      // With no target the result depends on the seed only: one trial per seed, measured against every
+      // reference (the distance of a grasp that ignores the operator to each operator's wish).
+      std::vector<PlanResult> free_runs;
+      for (int s = 0; s < seeds && !references.empty(); ++s)
+        free_runs.push_back(planners[static_cast<std::size_t>(s)]->plan({}, TerminationCondition::timeBudget(budget) || TerminationCondition::solutions(1)));
       for (std::size_t r = 0; r < references.size(); ++r) {
         const PlannedGrasp& ref = references[r];
         for (int noisy = 0; noisy < 2; ++noisy) {
@@ -139,8 +144,9 @@ int main(int argc, char** argv) {
             if (sigma >= 0.0)
               for (std::size_t k = 0; k < vars.size(); ++k) targets.push_back({vars[k].name, target[k], sigma});
             for (int s = 0; s < seeds; ++s) {
-              const PlanResult res = planners[static_cast<std::size_t>(s)]->plan(
-                  targets, TerminationCondition::timeBudget(budget) || TerminationCondition::solutions(1));
+              const PlanResult res = sigma < 0.0 ? free_runs[static_cast<std::size_t>(s)]
+                                                 : planners[static_cast<std::size_t>(s)]->plan(
+                                                       targets, TerminationCondition::timeBudget(budget) || TerminationCondition::solutions(1));
               Row& row = rows[{noisy, static_cast<int>(si)}];
               ++row.trials;
               const bool ok = res.answering > 0;

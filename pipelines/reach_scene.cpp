@@ -275,7 +275,7 @@ PlannedGrasps loadPlannedGrasps(const fs::path& path, const HandModel& hand) {
   const std::string file = path.string();
   const nlohmann::json j = readJson(path);
   if (!j.is_object() || !j.contains("grasps") || !j["grasps"].is_array()) throw Error(ErrorCode::ParseError, file, "no \"grasps\" list (the output of eigengrasp plan --out)");
-  requireKnownJsonKeys(j, file, "", {"format", "frame", "hand", "object", "status", "reason", "steps", "seconds", "candidates", "targets", "grasps"});
+  requireKnownJsonKeys(j, file, "", {"format", "frame", "hand", "object", "status", "reason", "steps", "seconds", "answering", "candidates", "targets", "grasps"});
   if (j.contains("format") && j["format"] != "eigengrasp.grasps/1") throw Error(ErrorCode::ParseError, file, "format: expected \"eigengrasp.grasps/1\"");
   for (const char* key : {"hand", "object"})
     if (j.contains(key) && !j[key].is_string()) throw Error(ErrorCode::ParseError, file, std::string(key) + ": expected a string");
@@ -289,7 +289,7 @@ PlannedGrasps loadPlannedGrasps(const fs::path& path, const HandModel& hand) {
       const std::string key = "grasps[" + std::to_string(k) + "]";
       if (!e.is_object()) throw Error(ErrorCode::ParseError, file, key + ": expected an object");
       requireKnownJsonKeys(e, file, key, {"T_object_palm", "amplitudes", "pre_grasp", "posture", "epsilon", "volume", "energy", "time_found_s",
-                                          "time_evaluated_s", "chain", "variables", "target_distance", "contacts"});
+                                          "time_evaluated_s", "chain", "variables", "target_distance", "intent", "contacts"});
       const auto& p = e.at("T_object_palm");
       if (!p.is_object()) throw Error(ErrorCode::ParseError, file, key + ".T_object_palm: expected {translation, quaternion_wxyz}");
       requireKnownJsonKeys(p, file, key + ".T_object_palm", {"translation", "quaternion_wxyz"});

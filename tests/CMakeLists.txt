@@ -29,7 +29,7 @@ eigengrasp_test(test_core
   LIBS eigengrasp::core nlohmann_json::nlohmann_json)
 
 eigengrasp_test(test_hand
-  SOURCES hand/test_eigengrasp_subspace.cpp hand/test_hand_model.cpp hand/test_auto_grasp.cpp
+  SOURCES hand/test_eigengrasp_subspace.cpp hand/test_hand_model.cpp hand/test_auto_grasp.cpp hand/test_self_collision.cpp
   LIBS eigengrasp::hand)
 
 # Under ASan and UBSan (scripts/sanitize.sh) the module tests of core, hand, planning and reach run, and

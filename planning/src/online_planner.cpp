@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <deque>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -19,6 +20,7 @@ const char* toString(OnlineEvent::Type type) {
     case OnlineEvent::Type::Grasp: return "grasp";
     case OnlineEvent::Type::GaveUp: return "gave_up";
     case OnlineEvent::Type::Done: return "done";
+    case OnlineEvent::Type::Superseded: return "superseded";
   }
   return "?";
 }
@@ -57,6 +59,8 @@ struct OnlinePlanner::Impl {
   std::uint64_t sequence = 0;
   Clock::time_point received = Clock::now();
   std::vector<PlannedGrasp> found;
+  std::deque<PlannedGrasp> pool;  // the latest form-closure grasps of any intent, newest last
+  static constexpr std::size_t kPool = 64;
 
   std::vector<std::thread> threads;
 
@@ -109,28 +113,26 @@ struct OnlinePlanner::Impl {
       finish(lk, OnlineEvent::Type::Done, "budget of " + std::to_string(options.intent_budget) + " s used");
   }
 
-  void publish(std::uint64_t seen, detail::ClosedGrasp& closed) {
-    const GraspQuality q = epsilonQuality(closed.wrenches);  // outside the lock: the hull is the slow part
-    if (!q.force_closure) return;
-    if (options.planner.accept) {  // outside the lock too: a reach check takes milliseconds
-      closed.grasp.quality = q;
-      if (!options.planner.accept(closed.grasp).empty()) return;
-    }
-    std::unique_lock<std::mutex> lk(m);
-    if (version.load() != seen || finished.load()) return;  // it answers an intent that has been replaced
-    for (const auto& g : found)
-      if (detail::stateDistance(g.T_object_palm, closed.grasp.T_object_palm, max_radius) < options.planner.distinct) return;
-    PlannedGrasp g = std::move(closed.grasp);
-    g.quality = q;
+  // Whether a grasp is distinct from every grasp reported for the current intent.
+  bool distinct(const PlannedGrasp& g) const {
+    for (const auto& f : found)
+      if (detail::stateDistance(f.T_object_palm, g.T_object_palm, max_radius) < options.planner.distinct) return false;
+    return true;
+  }
+
+  // Called with `lk` holding `m`, `g` answering the current intent and distinct: reports it (and Done
+  // once the intent has its grasps), then lets `m` go.
+  void report(std::unique_lock<std::mutex>& lk, PlannedGrasp g) {
     g.time_found = g.time_evaluated = since(received);
     found.push_back(g);
     OnlineEvent e;
     e.type = OnlineEvent::Type::Grasp;
     e.intent = sequence;
     e.latency = g.time_found;
-    e.grasp = g;
+    e.grasp = std::move(g);
     e.grasps = static_cast<int>(found.size());
     if (static_cast<int>(found.size()) >= options.planner.max_grasps) {
+      const std::uint64_t seen = version.load();
       std::unique_lock<std::mutex> out(emit_m);  // the grasp first, then Done
       lk.unlock();
       if (on_event) on_event(e);
@@ -138,9 +140,29 @@ struct OnlinePlanner::Impl {
       lk.lock();
       if (version.load() == seen && !finished.load())
         finish(lk, OnlineEvent::Type::Done, std::to_string(found.size()) + " grasps found");
+      else
+        lk.unlock();
       return;
     }
     emit(lk, e);
+  }
+
+  void publish(std::uint64_t seen, detail::ClosedGrasp& closed) {
+    const GraspQuality q = epsilonQuality(closed.wrenches);  // outside the lock: the hull is the slow part
+    if (!q.force_closure) return;
+    closed.grasp.quality = q;
+    if (options.planner.accept && !options.planner.accept(closed.grasp).empty()) return;  // outside the lock too: a reach check takes ms
+    std::unique_lock<std::mutex> lk(m);
+    pool.push_back(closed.grasp);
+    if (pool.size() > kPool) pool.pop_front();
+    if (finished.load()) return;
+    PlannedGrasp g = std::move(closed.grasp);
+    if (version.load() != seen) {  // found for an earlier intent: it answers this one only inside its trust regions
+      g.intent = space.distanceToIntent(g.values, g.T_object_palm, hand.T_palm_approach());
+      if (!g.intent.answers) return;
+    }
+    if (!distinct(g)) return;
+    report(lk, std::move(g));
   }
 
   // A chain's exception (a caller's accept filter, an allocation) ends the current intent with GaveUp
@@ -286,13 +308,42 @@ void OnlinePlanner::submit(const OperatorIntent& intent) {
   Impl& s = *impl_;
   std::unique_lock<std::mutex> lk(s.m);
   GraspSearchSpace next = s.apply(intent);  // throws, changing nothing, on a bad intent
+  std::optional<OnlineEvent> superseded;
+  if (!s.finished.load()) {
+    superseded.emplace();
+    superseded->type = OnlineEvent::Type::Superseded;
+    superseded->intent = s.sequence;
+    superseded->latency = since(s.received);
+    superseded->grasps = static_cast<int>(s.found.size());
+    superseded->reason = "intent " + std::to_string(intent.sequence) + " replaced it";
+  }
   s.space = std::move(next);
   s.sequence = intent.sequence;
   s.received = Clock::now();
   s.found.clear();
   s.finished.store(false, std::memory_order_release);
   s.settled.store(false, std::memory_order_release);
-  s.version.fetch_add(1, std::memory_order_acq_rel);
+  const std::uint64_t mine = s.version.fetch_add(1, std::memory_order_acq_rel) + 1;
+  // The grasps found for earlier intents that lie in this one's trust regions answer it at once.
+  std::vector<PlannedGrasp> answers;
+  for (auto it = s.pool.rbegin(); it != s.pool.rend(); ++it) {
+    PlannedGrasp g = *it;
+    g.intent = s.space.distanceToIntent(g.values, g.T_object_palm, s.hand.T_palm_approach());
+    if (!g.intent.answers) continue;
+    bool same = false;
+    for (const auto& a : answers) same = same || detail::stateDistance(a.T_object_palm, g.T_object_palm, s.max_radius) < s.options.planner.distinct;
+    if (!same) answers.push_back(std::move(g));
+  }
+  if (superseded) {
+    s.emit(lk, *superseded);  // before anything of the new intent
+    lk.lock();
+  }
+  for (auto& g : answers) {
+    if (s.finished.load() || s.version.load() != mine) break;  // done already, or a newer intent came
+    if (!s.distinct(g)) continue;                               // a chain reported it meanwhile
+    s.report(lk, std::move(g));
+    lk.lock();
+  }
   lk.unlock();
   s.cv.notify_all();
 }

@@ -67,9 +67,9 @@ cli_test(plan_unreachable 1 "." plan --object ${D}/huge_box.obj --max-steps 2000
 cli_test(plan_negative_steps 2 "--max-steps" plan --max-steps -5 --budget 100ms --out none.json)
 # README's plan → reach example, exactly as written there.
 add_test(NAME cli.readme_plan_then_reach COMMAND bash -c
-  "cd ${CMAKE_CURRENT_BINARY_DIR} && ${CLI} plan --hand human20 --object mug --max-grasps 20 --threads 1 --seed 1 --budget 60s --out readme_grasps.json > /dev/null && \
+  "cd ${CMAKE_CURRENT_BINARY_DIR} && ${CLI} plan --hand human20 --object mug --max-grasps 20 --seed 1 --budget 60s --out readme_grasps.json > /dev/null && \
    ${CLI} reach --scene ${PROJECT_SOURCE_DIR}/datasets/scenes/reach_mug.yaml --grasps readme_grasps.json --out readme_trajectory.json 2>&1")
-set_tests_properties(cli.readme_plan_then_reach PROPERTIES TIMEOUT 180 PASS_REGULAR_EXPRESSION "reached grasp 15 "
+set_tests_properties(cli.readme_plan_then_reach PROPERTIES TIMEOUT 180 PASS_REGULAR_EXPRESSION "reached grasp 2 "
                      ENVIRONMENT "EIGENGRASP_DATASETS=${PROJECT_SOURCE_DIR}/datasets")
 
 # eigengrasp online

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <numbers>
+
 #include <algorithm>
 #include <thread>
 
@@ -159,4 +161,33 @@ TEST(Termination, conditions_stop_and_compose) {
   flag->store(true);
   EXPECT_TRUE(either(P{5, 0}));
   EXPECT_THROW(TerminationCondition::timeBudget(-1.0), Error);
+}
+
+TEST(NeighborSampler, a_target_confines_the_search_to_its_trust_region) {
+  // reach = the half-width: every sample lies in [target − reach, target + reach] (a circular variable's
+  // region wrapping across ±π), and σ = 1 returns the target itself.
+  std::mt19937_64 rng(11);
+  SearchVariable v{"roll", -std::numbers::pi, std::numbers::pi, 0.0, true, false, 3.0, {}};
+  v.target = {true, 3.0, 0.6, 0.5};
+  ASSERT_TRUE(v.confined());
+  int across = 0;
+  for (int i = 0; i < 2000; ++i) {
+    const double T = 1.0 / (1.0 + i);
+    const double x = sampleNeighbor(v, T, rng);
+    EXPECT_GE(x, -std::numbers::pi);
+    EXPECT_LT(x, std::numbers::pi);
+    EXPECT_LE(std::abs(std::remainder(x - 3.0, 2.0 * std::numbers::pi)), 0.5 + 1e-9);
+    if (x < 0) ++across;
+    v.value = x;
+  }
+  EXPECT_GT(across, 0) << "the region wraps past +π, and the samples there must too";
+  SearchVariable a{"a1", -4.0, 4.0, 0.0, false, false, 0.0, {}};
+  a.target = {true, 3.9, 0.3, 0.7 * 4.0};
+  for (int i = 0; i < 2000; ++i) {
+    a.value = sampleNeighbor(a, 0.5, rng);
+    EXPECT_GE(a.value, 3.9 - 2.8 - 1e-12);
+    EXPECT_LE(a.value, 4.0);
+  }
+  a.target = {true, -1.0, 1.0, 0.0};
+  EXPECT_EQ(sampleNeighbor(a, 0.5, rng), -1.0);
 }

@@ -214,18 +214,18 @@ TEST(OnlinePlanner, a_concurrent_stream_of_intents_keeps_answers_in_order) {
 }
 
 TEST(OnlinePlanner, accept_and_support_planes_hold_for_every_grasp_it_emits) {
-  // With the table under the mug, only grasps whose palm is on the +x side of its centre of mass are
+  // With the table under the mug, only grasps whose palm is in the +x +y quarter about its centre of mass are
   // emitted, and none reaches below the table top; the filter saw more than it kept (so it was
   // exercised); a bad plane is refused.
-  const double cx = mug()->centerOfMass().x(), table = mug()->bounds().min.z();
+  const double cx = mug()->centerOfMass().x(), cy = mug()->centerOfMass().y(), table = mug()->bounds().min.z();
   std::atomic<int> asked{0}, dropped{0};
   OnlineOptions o = quick(10.0, 3);
   o.planner.support_planes.push_back({Vec3::UnitZ(), table});
   o.planner.accept = [&](const PlannedGrasp& g) {
     ++asked;
-    if (g.T_object_palm.translation().x() > cx) return std::string();
+    if (g.T_object_palm.translation().x() > cx && g.T_object_palm.translation().y() > cy) return std::string();
     ++dropped;
-    return std::string("palm on the -x side");
+    return std::string("palm outside the +x +y quarter");
   };
   Recorder rec;
   {
@@ -241,6 +241,7 @@ TEST(OnlinePlanner, accept_and_support_planes_hold_for_every_grasp_it_emits) {
     if (e.type == OnlineEvent::Type::Grasp) {
       ++grasps;
       EXPECT_GT(e.grasp.T_object_palm.translation().x(), cx);
+      EXPECT_GT(e.grasp.T_object_palm.translation().y(), cy);
       EXPECT_GE(e.grasp.T_object_palm.translation().z(), table);  // the palm at least (the planner test checks every vertex)
     }
   EXPECT_GE(grasps, 3);
@@ -262,4 +263,60 @@ TEST(OnlinePlanner, an_exception_in_a_chain_ends_the_intent_with_its_reason) {
   ASSERT_FALSE(events.empty());
   EXPECT_EQ(events.back().type, OnlineEvent::Type::GaveUp);
   EXPECT_NE(events.back().reason.find("refused on purpose"), std::string::npos) << events.back().reason;
+}
+
+TEST(OnlinePlanner, every_intent_of_a_fast_stream_ends_with_exactly_one_last_event) {
+  // 40 intents back to back (faster than any can be answered): each one but the last is superseded or
+  // done, the last is done or gives up, and nothing is reported for an intent after its last event.
+  Recorder rec;
+  const int n = 40;
+  {
+    OnlinePlanner planner(human(), mug(), quick(5.0, 2), rec.callback());
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> sigma(0.3, 0.9);
+    for (int i = 1; i <= n; ++i) planner.submit(intentFor(reference(), static_cast<std::uint64_t>(i), sigma(rng)));
+    ASSERT_TRUE(planner.waitIdle(30.0));
+  }
+  std::vector<int> last(n + 1, 0);
+  std::vector<bool> ended(n + 1, false);
+  for (const auto& e : rec.snapshot()) {
+    if (e.intent == 0) continue;
+    ASSERT_LE(e.intent, static_cast<std::uint64_t>(n));
+    EXPECT_FALSE(ended[e.intent]) << "an event for intent " << e.intent << " after its last one";
+    if (e.type != OnlineEvent::Type::Grasp) {
+      ended[e.intent] = true;
+      ++last[e.intent];
+    }
+    if (e.type == OnlineEvent::Type::Grasp) {
+      EXPECT_TRUE(e.grasp.intent.answers);
+    }
+    if (e.type == OnlineEvent::Type::Superseded) {
+      EXPECT_LT(e.intent, static_cast<std::uint64_t>(n));
+    }
+  }
+  for (int i = 1; i <= n; ++i) EXPECT_EQ(last[i], 1) << "intent " << i;
+}
+
+TEST(OnlinePlanner, a_new_intent_is_answered_at_once_by_an_earlier_grasp_inside_its_trust_regions) {
+  // Intent 1 gets a grasp; intent 2 asks for the same within the same regions. Before submit() returns,
+  // intent 2 already has that grasp (no chain had to find it again), and it answers intent 2.
+  Recorder rec;
+  OnlinePlanner planner(human(), mug(), quick(10.0, 1), rec.callback());
+  planner.submit(intentFor(reference(), 1, 0.6));
+  ASSERT_TRUE(planner.waitIdle(30.0));
+  planner.submit(intentFor(reference(), 2, 0.6));
+  const auto events = rec.snapshot();  // no wait: what submit() delivered itself
+  const PlannedGrasp* first = nullptr;
+  for (const auto& e : events)
+    if (e.intent == 1 && e.type == OnlineEvent::Type::Grasp) first = &e.grasp;
+  ASSERT_NE(first, nullptr);
+  bool answered = false;
+  for (const auto& e : events)
+    if (e.intent == 2 && e.type == OnlineEvent::Type::Grasp) {
+      answered = true;
+      EXPECT_TRUE(e.grasp.intent.answers);
+      EXPECT_LT((e.grasp.T_object_palm.translation() - first->T_object_palm.translation()).norm(), 1e-12);
+    }
+  EXPECT_TRUE(answered);
+  EXPECT_TRUE(planner.waitIdle(30.0));
 }

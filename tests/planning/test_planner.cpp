@@ -158,17 +158,66 @@ TEST(GraspPlanner, finds_distinct_force_closure_grasps_on_the_mug) {
   }
 }
 
-TEST(GraspPlanner, one_chain_with_a_step_limit_is_deterministic) {
+TEST(GraspPlanner, the_same_seed_gives_the_same_grasps_on_any_thread_count) {
+  // A step limit and a grasp count stop at the same place whatever the threads: the chains advance in
+  // rounds whose finds are merged in a fixed order.
+  auto run = [](int threads, const TerminationCondition& stop) {
+    PlannerOptions o;
+    o.threads = threads;
+    o.seed = 5;
+    o.max_grasps = 6;
+    return GraspPlanner(human(), mug(), o).plan({}, stop);
+  };
+  for (int which = 0; which < 2; ++which) {
+    auto stop = [&] { return which == 0 ? TerminationCondition::stepLimit(3000) : TerminationCondition::solutions(3) || TerminationCondition::stepLimit(test::kTestSteps); };
+    const PlanResult a = run(1, stop());
+    ASSERT_GE(a.grasps.size(), 1u) << a.reason;  // the comparison below must compare something
+    for (int threads : {2, 3}) {
+      const PlanResult b = run(threads, stop());
+      ASSERT_EQ(a.grasps.size(), b.grasps.size()) << threads << " threads";
+      EXPECT_EQ(a.steps, b.steps);
+      EXPECT_EQ(a.candidates, b.candidates);
+      for (std::size_t i = 0; i < a.grasps.size(); ++i) {
+        EXPECT_EQ(a.grasps[i].values, b.grasps[i].values) << threads << " threads, grasp " << i;
+        EXPECT_EQ(a.grasps[i].chain, b.grasps[i].chain);
+      }
+    }
+  }
+}
+
+TEST(GraspPlanner, targets_steer_the_grasps_closer_as_confidence_rises) {
+  // A reference grasp's variables as targets: at every σ each grasp lies in the trust regions, and the
+  // palms come closer to the reference's as σ rises (medians over three seeds, step-limited).
   PlannerOptions o;
-  o.threads = 1;
-  o.seed = 5;
-  const GraspPlanner planner(human(), mug(), o);
-  const PlanResult a = planner.plan({}, TerminationCondition::stepLimit(3000));
-  const PlanResult b = planner.plan({}, TerminationCondition::stepLimit(3000));
-  ASSERT_GE(a.grasps.size(), 1u) << a.reason;  // the comparison below must compare something
-  ASSERT_EQ(a.grasps.size(), b.grasps.size());
-  EXPECT_EQ(a.steps, b.steps);
-  for (std::size_t i = 0; i < a.grasps.size(); ++i) EXPECT_EQ(a.grasps[i].values, b.grasps[i].values);
+  o.max_grasps = 1;
+  o.seed = 31;
+  const GraspPlanner free_planner(human(), mug(), o);
+  const PlanResult ref = free_planner.plan({}, TerminationCondition::stepLimit(test::kTestSteps) || TerminationCondition::solutions(1));
+  ASSERT_EQ(ref.status, PlanStatus::Found) << ref.reason;
+  const auto& vars = free_planner.searchSpace().variables();
+  double previous = 1e9;
+  for (double sigma : {-1.0, 0.3, 0.9}) {
+    std::vector<PlannerTarget> targets;
+    if (sigma >= 0)
+      for (std::size_t i = 0; i < vars.size(); ++i) targets.push_back({vars[i].name, ref.grasps[0].values[i], sigma});
+    std::vector<double> angles;
+    for (std::uint64_t seed : {1, 2, 3}) {
+      o.seed = seed;
+      const PlanResult r = GraspPlanner(human(), mug(), o).plan(targets, TerminationCondition::stepLimit(test::kTestSteps) || TerminationCondition::solutions(1));
+      ASSERT_EQ(r.status, PlanStatus::Found) << "σ " << sigma << ": " << r.reason;
+      const PlannedGrasp& g = r.grasps[0];
+      EXPECT_TRUE(g.intent.answers);
+      if (sigma >= 0) {
+        const double reach = (1.0 - sigma) * TrustRegion{}.angle;
+        EXPECT_LE(g.intent.orientation, 3.0 * reach + 1e-9) << "σ " << sigma;  // three Euler angles, each within its region
+        for (std::size_t i = 0; i < vars.size(); ++i) EXPECT_LE(g.intent.variable[i] * vars[i].range(), (1.0 - sigma) * (i < 2 ? 0.5 * vars[i].range() : i < 5 ? TrustRegion{}.position : TrustRegion{}.angle) + 1e-9);
+      }
+      angles.push_back(Eigen::AngleAxisd(ref.grasps[0].T_object_palm.linear().transpose() * g.T_object_palm.linear()).angle());
+    }
+    std::sort(angles.begin(), angles.end());
+    EXPECT_LT(angles[1], previous) << "σ " << sigma;
+    previous = angles[1];
+  }
 }
 
 TEST(GraspPlanner, full_confidence_targets_reproduce_a_grasp) {

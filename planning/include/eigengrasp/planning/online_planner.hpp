@@ -1,8 +1,12 @@
 #pragma once
 /// \file online_planner.hpp
 /// Shared control on-line (paper section IV): an operator's partial, noisy intent streams in; the chains
-/// keep annealing, re-seeded around each new intent, and every new form-closure grasp is reported the
-/// moment it is found, tagged with the intent it answers.
+/// keep annealing, and each new intent refines their search (the values are held into its trust
+/// regions, the schedule goes on), so a stream at any rate keeps getting answers. Every new form-closure
+/// grasp that answers the current intent is reported the moment it is found, tagged with that intent;
+/// grasps found for earlier intents (the last 64) answer a new one at once when they lie in its trust
+/// regions, as GraspIt!'s on-line planner re-sorts its solutions by the operator's current hand. Every
+/// intent ends with exactly one of Done, GaveUp or Superseded.
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -40,6 +44,7 @@ struct OnlineEvent {
     Grasp,   ///< a new form-closure grasp for `intent`
     GaveUp,  ///< no grasp for `intent` within the budget
     Done,    ///< `intent` got its max_grasps, or its budget ran out after some grasps: the chains idle
+    Superseded,  ///< a newer intent replaced `intent` before it was done (its last event)
   };
   Type type = Type::Grasp;
   std::uint64_t intent = 0;
