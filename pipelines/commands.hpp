@@ -79,14 +79,12 @@ struct OnlineArgs {
 struct ExperimentArgs {
   std::string kind;          ///< monkey | human
   std::string out = "experiment";
-  int trials = 5;            ///< monkey: trials per object and σ
+  int trials = 5;            ///< monkey: generated inputs per object (each planned at every σ)
   double confidence = 0.5;   ///< human: σ of every target
   std::string budget;        ///< per trial; empty: 2 s (monkey), 10 s (human)
   std::uint64_t seed = 1;
   int threads = 2;
-  double noise_amplitude = 0.05;  ///< σ of the amplitude noise, as a fraction of each amplitude's range
-  double noise_position = 0.005;  ///< σ of the palm position noise per axis, m
-  double noise_angle = 0.0873;    ///< σ of the palm orientation noise, rad (5°)
+  std::string op = "glove";  ///< the operator's noise: glove (CyberGlove + Flock of Birds) or cortical
 };
 
 struct LocalizeArgs {

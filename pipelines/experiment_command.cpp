@@ -1,8 +1,12 @@
-// eigengrasp experiment monkey|human: the paper's two experiments (section IV) with honest stand-ins for
-// the recorded data, which is not public. A "recorded" grasp is a form-closure grasp planned without
-// input; it becomes an input by projecting its closed posture onto the eigengrasp subspace and adding
-// measurement noise of a stated size. Every trial goes to trials.csv; gnuplot draws the plots; a few
-// grasps are rendered (input and planned); index.html ties them together.
+// eigengrasp experiment monkey|human: the paper's two experiments (section IV) with operators the
+// planner did not make. The recorded data are not public; the inputs come from a generative model of a
+// person approaching the object (docs/ONLINE.md, "Operators"): an approach direction over the object's
+// graspable sides, the palm facing the surface at a standoff, a random roll, a preshape from the hand's
+// amplitude ranges, and the noise of a data glove and a magnetic tracker, or of a decoded cortical
+// signal. A trial succeeds as the paper counts it: a form-closure grasp that answers the input within
+// the budget, "answers" being GraspIt!'s on-line acceptance (distanceOutsideApproach ≤ 1: within 45° and
+// 50 mm across the approach); any form closure is reported beside it. Every trial goes to trials.csv;
+// gnuplot draws the plots; a few grasps are rendered (input and planned); index.html ties them together.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -51,22 +55,102 @@ std::vector<NamedObject> iros08Objects(double scale) {
           mk("largeCone10", cone(20, 52), "cone r 20 mm, h 52 mm" + s)};
 }
 
-// The input a recorded grasp becomes: its closed posture projected onto the subspace, its palm pose, and
-// Gaussian noise on both.
-struct Input {
-  Eigen::VectorXd amplitudes;
-  Transform T_object_palm{Transform::Identity()};
-  std::vector<double> values;  // the search variables
+// What an operator's measurement adds, with its source.
+struct NoiseModel {
+  const char* name;
+  double joint = 0.0;     // rad per posture joint (σ of a Gaussian)
+  double position = 0.0;  // m per axis
+  double angle = 0.0;     // rad, a rotation about a random axis
+  const char* source;
 };
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+// A CyberGlove's joint angles: about 5° per joint (the errors glove surveys report, e.g. Dipietro, Sabatini
+// and Dario, "A survey of glove-based systems", IEEE Trans. SMC-C 38(4), 2008). The wrist from a Flock of
+// Birds: Ascension's specification, 1.8 mm RMS and 0.5° RMS static accuracy.
+constexpr NoiseModel kGlove{"CyberGlove data glove + Flock of Birds magnetic tracker", 5.0 * kDeg, 0.0018, 0.5 * kDeg,
+                            "glove ≈ 5° per joint (glove surveys, e.g. Dipietro et al. 2008); tracker 1.8 mm and 0.5° RMS (Ascension's Flock of Birds specification)"};
+// A decoded cortical signal: larger, and an assumption of this project, not a measured figure.
+constexpr NoiseModel kCortical{"decoded cortical signal", 15.0 * kDeg, 0.02, 10.0 * kDeg,
+                               "15° per joint, 20 mm, 10°: an assumption of this project (decoded intent is much noisier than a glove), not a measurement"};
+
+// An operator's input: the palm pose and preshape the person meant, and what the sensors report.
+struct Input {
+  Transform T_object_palm{Transform::Identity()};  // as measured (noisy)
+  Eigen::VectorXd amplitudes;                       // the measured posture projected onto the subspace
+  std::vector<double> values;                       // the search variables of that input
+  Vec3 approach{Vec3::UnitZ()};                     // the approach direction drawn (object frame)
+};
+
+// The generative model (docs/ONLINE.md, "Operators"). Draws until the approach ray meets the object
+// (bounded; the object is closed, so a ray through its centre of mass meets it).
+Input makeInput(const HandModel& hand, const GraspSearchSpace& space, const Mesh& mesh, const Scene& scene, int body,
+                const NoiseModel& noise, std::mt19937_64& rng) {
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  const Vec3 c = mesh.centerOfMass();
+  const double far = 2.0 * mesh.maxRadius() + 1.0;
+  Input in;
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    // An approach direction over the graspable sides: uniform on the sphere, but not within 60° of
+    // straight up (from beneath the support the object stands on).
+    Vec3 d(gauss(rng), gauss(rng), gauss(rng));
+    if (d.norm() < 1e-9) continue;
+    d.normalize();
+    if (d.z() > 0.5) continue;
+    const RayHit hit = scene.castRay({c - far * d, d, 0.0, 2.0 * far}, body);
+    if (!hit.hit) continue;
+    Vec3 n = hit.normal.normalized();
+    if (n.dot(d) > 0.0) n = -n;  // outward, facing the hand
+    // The palm faces the surface (its approach axis along −n) at a standoff of 1–3 cm, at a random roll.
+    const Vec3 z = -n;
+    const Vec3 helper = std::abs(z.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
+    const Vec3 x = (helper - helper.dot(z) * z).normalized();
+    Transform A = Transform::Identity();
+    A.linear().col(0) = x;
+    A.linear().col(1) = z.cross(x);
+    A.linear().col(2) = z;
+    A.linear() = A.linear() * Eigen::AngleAxisd(std::numbers::pi * (2.0 * u01(rng) - 1.0), Vec3::UnitZ()).toRotationMatrix();
+    A.translation() = hit.point + (0.01 + 0.02 * u01(rng)) * n;
+    const Transform T_true = A * hand.T_palm_approach().inverse(Eigen::Isometry);
+    // A preshape from the hand's amplitude ranges: the central half of each (a person's preshape is
+    // seldom at a limit), as joint angles.
+    const EigengraspSubspace& eg = hand.eigengrasps();
+    Eigen::VectorXd a(eg.dimension());
+    for (int k = 0; k < eg.dimension(); ++k) {
+      const double lo = eg.amplitudeMin()[k], hi = eg.amplitudeMax()[k];
+      a[k] = lo + (0.25 + 0.5 * u01(rng)) * (hi - lo);
+    }
+    Eigen::VectorXd posture = hand.postureFromAmplitudes(a);
+    // What the sensors report: glove (or decoder) noise per joint, tracker noise on the palm.
+    for (Eigen::Index k = 0; k < posture.size(); ++k) posture[k] += noise.joint * gauss(rng);
+    in.amplitudes = eg.project(posture);
+    const auto& vars = space.variables();
+    for (int k = 0; k < eg.dimension(); ++k)
+      in.amplitudes[k] = std::clamp(in.amplitudes[k], vars[static_cast<std::size_t>(k)].min, vars[static_cast<std::size_t>(k)].max);
+    in.T_object_palm = T_true;
+    in.T_object_palm.translation() += noise.position * Vec3(gauss(rng), gauss(rng), gauss(rng));
+    const Vec3 axis = Vec3(gauss(rng), gauss(rng), gauss(rng)).normalized();
+    in.T_object_palm.linear() = Eigen::AngleAxisd(noise.angle * gauss(rng), axis).toRotationMatrix() * T_true.linear();
+    const std::vector<double> w = space.wristValues(in.T_object_palm, hand.T_palm_approach());
+    in.values.assign(in.amplitudes.data(), in.amplitudes.data() + eg.dimension());
+    in.values.insert(in.values.end(), w.begin(), w.end());
+    for (std::size_t k = 0; k < in.values.size(); ++k) in.values[k] = std::clamp(in.values[k], vars[k].min, vars[k].max);
+    in.approach = d;
+    return in;
+  }
+  throw Error(ErrorCode::InvalidArgument, "experiment", "no approach ray met the object in 100 draws");
+}
 
 struct Trial {
   std::string object;
-  int recorded = 0;
+  int input = 0;
   double sigma = -1.0;  // −1: no target
   std::uint64_t seed = 0;
-  bool success = false;
-  double time = 0.0;
-  double a1_input = 0, a1_searched = 0, a1_planned = 0, a1_distance = 0, orientation = 0, position = 0, epsilon = 0;
+  bool closure = false;   // a form-closure grasp within the budget
+  bool answers = false;   // … that answers the input (distanceOutsideApproach ≤ 1)
+  double time = 0.0;      // to the first answering grasp (or the first form closure, if none answered); budget if none
+  double a1_input = 0, a1_searched = 0, a1_planned = 0, a1_distance = 0, orientation = 0, position = 0, outside = 0, epsilon = 0;
 };
 
 double angleBetween(const Transform& a, const Transform& b) { return Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle(); }
@@ -84,8 +168,8 @@ int experimentCommand(const ExperimentArgs& args) {
   const bool monkey = args.kind == "monkey";
   if (!monkey && args.kind != "human") throw Error(ErrorCode::InvalidArgument, "experiment", "unknown experiment '" + args.kind + "' (monkey, human)");
   if (args.trials < 1 || args.trials > 1000) throw Error(ErrorCode::InvalidArgument, "--trials", "must be in [1, 1000]");
-  if (!(args.noise_amplitude >= 0.0) || !(args.noise_position >= 0.0) || !(args.noise_angle >= 0.0))
-    throw Error(ErrorCode::InvalidArgument, "experiment", "noise sizes must be ≥ 0");
+  if (args.op != "glove" && args.op != "cortical") throw Error(ErrorCode::InvalidArgument, "--operator", "unknown operator '" + args.op + "' (glove, cortical)");
+  const NoiseModel& noise = args.op == "glove" ? kGlove : kCortical;
   const double budget = parseBudget(args.budget.empty() ? (monkey ? "2s" : "10s") : args.budget);
   const fs::path out = args.out;
   std::error_code ec;
@@ -105,11 +189,12 @@ int experimentCommand(const ExperimentArgs& args) {
   const int b = hand.eigengrasps().dimension();
   const std::vector<double> sigmas = monkey ? std::vector<double>{-1, 0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0}
                                             : std::vector<double>{args.confidence};
-  const int recorded_per_object = monkey ? 1 : 8;  // human: 8 objects × 8 = 64 target poses
-  const int trials_per = monkey ? args.trials : 1;
-  Progress progress{static_cast<int>(objects.size()) * recorded_per_object * (1 + static_cast<int>(sigmas.size()) * trials_per)};
-  std::mt19937_64 noise_rng(args.seed * 7919ULL + 17);
-  std::normal_distribution<double> gauss(0.0, 1.0);
+  // monkey: --trials inputs per object, each planned at every σ (9 × 5 × 12 = 540 by default);
+  // human: the paper's 64 targets, 8 per object, each a new approach (after a failure the operator picks
+  // a new one, and every target here is one).
+  const int inputs_per_object = monkey ? args.trials : 8;
+  Progress progress{static_cast<int>(objects.size()) * inputs_per_object * static_cast<int>(sigmas.size())};
+  std::mt19937_64 operator_rng(args.seed * 7919ULL + 17);
 
   std::vector<Trial> trials;
   struct Example {
@@ -124,147 +209,147 @@ int experimentCommand(const ExperimentArgs& args) {
     PlannerOptions o;
     o.max_grasps = 1;
     o.threads = args.threads;
-    const GraspPlanner planner(hand, obj.mesh, o);
-    const GraspSearchSpace& space = planner.searchSpace();
-    for (int rec = 0; rec < recorded_per_object; ++rec) {
-      // The "recorded" grasp: planned without input, with a seed of its own.
-      PlannerOptions ro = o;
-      ro.seed = 100000 + args.seed * 1000 + static_cast<std::uint64_t>(rec);
-      const PlanResult recorded = GraspPlanner(hand, obj.mesh, ro).plan({}, TerminationCondition::timeBudget(10.0) || TerminationCondition::solutions(1));
-      progress.tick(obj.name + " recorded grasp " + std::to_string(rec + 1));
-      if (recorded.grasps.empty()) {
-        std::fprintf(stderr, "\nexperiment: no recorded grasp for %s (%s); skipped\n", obj.name.c_str(), recorded.reason.c_str());
-        progress.done += static_cast<int>(sigmas.size()) * trials_per;
-        continue;
-      }
-      const PlannedGrasp& g = recorded.grasps[0];
-      // Project the closed posture onto the subspace (the low-dimensional approximation), add noise.
-      Input in;
-      in.amplitudes = hand.eigengrasps().project(g.posture);
-      const auto& vars = space.variables();
-      for (int k = 0; k < b; ++k) {
-        const double range = vars[static_cast<std::size_t>(k)].range();
-        in.amplitudes[k] = std::clamp(in.amplitudes[k] + args.noise_amplitude * range * gauss(noise_rng), vars[static_cast<std::size_t>(k)].min,
-                                      vars[static_cast<std::size_t>(k)].max);
-      }
-      const Vec3 axis = Vec3(gauss(noise_rng), gauss(noise_rng), gauss(noise_rng)).normalized();
-      in.T_object_palm = g.T_object_palm;
-      in.T_object_palm.translation() += args.noise_position * Vec3(gauss(noise_rng), gauss(noise_rng), gauss(noise_rng));
-      in.T_object_palm.linear() = Eigen::AngleAxisd(args.noise_angle * gauss(noise_rng), axis).toRotationMatrix() * g.T_object_palm.linear();
-      const std::vector<double> w = space.wristValues(in.T_object_palm, hand.T_palm_approach());
-      in.values.assign(in.amplitudes.data(), in.amplitudes.data() + b);
-      in.values.insert(in.values.end(), w.begin(), w.end());
-      for (std::size_t k = 0; k < in.values.size(); ++k) in.values[k] = std::clamp(in.values[k], vars[k].min, vars[k].max);
+    const GraspSearchSpace space(hand, obj.mesh->bounds());
+    const auto& vars = space.variables();
+    Scene scene;
+    const int body = scene.addBody(obj.mesh);
+    scene.commit();
+    for (int k = 0; k < inputs_per_object; ++k) {
+      const Input in = makeInput(hand, space, *obj.mesh, scene, body, noise, operator_rng);
       for (double sigma : sigmas) {
-        for (int t = 0; t < trials_per; ++t) {
-          std::vector<PlannerTarget> targets;
-          if (sigma >= 0.0)
-            for (std::size_t k = 0; k < in.values.size(); ++k) targets.push_back({vars[k].name, in.values[k], sigma});
-          PlannerOptions po = o;
-          po.seed = args.seed * 1000003ULL + static_cast<std::uint64_t>(trials.size()) + 1;
-          const PlanResult r = GraspPlanner(hand, obj.mesh, po).plan(targets, TerminationCondition::timeBudget(budget) || TerminationCondition::solutions(1));
-          Trial tr;
-          tr.object = obj.name;
-          tr.recorded = rec;
-          tr.sigma = sigma;
-          tr.seed = po.seed;
-          tr.success = !r.grasps.empty();
-          tr.a1_input = in.amplitudes[0];
-          if (tr.success) {
-            const PlannedGrasp& p = r.grasps[0];
-            tr.time = p.time_found;
-            // The planned grasp as executed: its closed posture projected onto the subspace, as the input was
-            // (the searched pre-grasp amplitude is kept too).
-            tr.a1_searched = p.amplitudes[0];
-            tr.a1_planned = hand.eigengrasps().project(p.posture)[0];
-            tr.a1_distance = std::abs(tr.a1_planned - in.amplitudes[0]) / vars[0].range();
-            tr.orientation = angleBetween(p.T_object_palm, in.T_object_palm);
-            tr.position = (p.T_object_palm.translation() - in.T_object_palm.translation()).norm();
-            tr.epsilon = p.quality.epsilon;
-            const bool wanted = (monkey && rec == 0 && t == 0 && (sigma == -1.0 || sigma == 0.5 || sigma == 1.0) && examples.size() < 9 &&
-                                 (obj.name == "LargeCylinder03" || obj.name == "ThickBox05" || obj.name == "largeCone10")) ||
-                                (!monkey && t == 0 && rec == 0 && examples.size() < 4);
-            if (wanted) examples.push_back({obj.name, obj.mesh, in, p, sigma});
-          } else {
-            tr.time = budget;
-          }
-          trials.push_back(tr);
-          progress.tick(obj.name + (sigma < 0 ? " no target" : " σ " + fmt(sigma, 2)));
+        std::vector<PlannerTarget> targets;
+        if (sigma >= 0.0)
+          for (std::size_t v = 0; v < in.values.size(); ++v) targets.push_back({vars[v].name, in.values[v], sigma});
+        PlannerOptions po = o;
+        po.seed = args.seed * 1000003ULL + static_cast<std::uint64_t>(trials.size()) + 1;
+        po.max_grasps = 1000;  // go on until one answers the input (or the budget ends)
+        const GraspPlanner planner(hand, obj.mesh, po);
+        // Stop at the first grasp that answers the input (GraspIt!'s on-line acceptance), or the budget.
+        const Transform A_input = in.T_object_palm * hand.T_palm_approach();
+        auto answers = [&](const PlannedGrasp& g) { return distanceOutsideApproach(A_input, g.T_object_palm * hand.T_palm_approach()) <= 1.0; };
+        auto answered = std::make_shared<std::atomic<bool>>(false);
+        const PlanResult r = planner.plan(targets, TerminationCondition::timeBudget(budget) || TerminationCondition::cancelled(answered),
+                                          [&](const PlannedGrasp& g) {
+                                            if (answers(g)) answered->store(true);
+                                          });
+        Trial tr;
+        tr.object = obj.name;
+        tr.input = k;
+        tr.sigma = sigma;
+        tr.seed = po.seed;
+        tr.closure = !r.grasps.empty();
+        tr.a1_input = in.amplitudes[0];
+        tr.time = budget;
+        // Time: to the first grasp that answers. Distances: of the first form-closure grasp the planner
+        // returned (Fig. 3 averages over planned form-closure grasps, not over those it accepted).
+        const PlannedGrasp* answering = nullptr;
+        for (const auto& g : r.grasps)
+          if (answers(g) && (!answering || g.time_found < answering->time_found)) answering = &g;
+        tr.answers = answering != nullptr;
+        if (answering) tr.time = answering->time_found;
+        if (tr.closure) {
+          const PlannedGrasp* p = &*std::min_element(r.grasps.begin(), r.grasps.end(), [](const auto& x, const auto& y) { return x.time_found < y.time_found; });
+          // The planned grasp as executed: its closed posture projected onto the subspace, as the input was
+          // (the searched pre-grasp amplitude is kept too).
+          tr.a1_searched = p->amplitudes[0];
+          tr.a1_planned = hand.eigengrasps().project(p->posture)[0];
+          tr.a1_distance = std::abs(tr.a1_planned - in.amplitudes[0]) / vars[0].range();
+          tr.orientation = angleBetween(p->T_object_palm, in.T_object_palm);
+          tr.position = (p->T_object_palm.translation() - in.T_object_palm.translation()).norm();
+          tr.outside = distanceOutsideApproach(A_input, p->T_object_palm * hand.T_palm_approach());
+          tr.epsilon = p->quality.epsilon;
+          const bool wanted = (monkey && k == 0 && (sigma == -1.0 || sigma == 0.5 || sigma == 0.9) && examples.size() < 9 &&
+                               (obj.name == "LargeCylinder03" || obj.name == "ThickBox05" || obj.name == "largeCone10")) ||
+                              (!monkey && k == 0 && examples.size() < 4);
+          if (wanted) examples.push_back({obj.name, obj.mesh, in, *p, sigma});
         }
+        trials.push_back(tr);
+        progress.tick(obj.name + (sigma < 0 ? " no target" : " σ " + fmt(sigma, 2)));
       }
     }
   }
 
   // trials.csv
   std::ostringstream csv;
-  csv << "experiment,object,recorded,sigma,seed,success,time_s,a1_input,a1_searched,a1_planned,a1_distance,orientation_rad,"
-         "orientation_distance,position_m,epsilon\n";
-  for (const auto& t : trials)
-    csv << args.kind << ',' << t.object << ',' << t.recorded << ',' << (t.sigma < 0 ? std::string("none") : fmt(t.sigma, 2)) << ','
-        << t.seed << ',' << t.success << ',' << fmt(t.time, 6) << ',' << fmt(t.a1_input, 6) << ',' << (t.success ? fmt(t.a1_searched, 6) : "") << ',' << (t.success ? fmt(t.a1_planned, 6) : "")
-        << ',' << (t.success ? fmt(t.a1_distance, 6) : "") << ',' << (t.success ? fmt(t.orientation, 6) : "") << ','
-        << (t.success ? fmt(t.orientation / std::numbers::pi, 6) : "") << ',' << (t.success ? fmt(t.position, 6) : "") << ','
-        << (t.success ? fmt(t.epsilon, 6) : "") << '\n';
+  csv << "experiment,operator,object,input,sigma,seed,form_closure,answers,time_s,a1_input,a1_searched,a1_planned,a1_distance,orientation_rad,"
+         "orientation_distance,position_m,outside_approach,epsilon\n";
+  for (const auto& t : trials) {
+    auto f = [&](double v) { return t.closure ? fmt(v, 6) : std::string(); };
+    csv << args.kind << ',' << args.op << ',' << t.object << ',' << t.input << ',' << (t.sigma < 0 ? std::string("none") : fmt(t.sigma, 2)) << ','
+        << t.seed << ',' << t.closure << ',' << t.answers << ',' << fmt(t.time, 6) << ',' << fmt(t.a1_input, 6) << ',' << f(t.a1_searched) << ','
+        << f(t.a1_planned) << ',' << f(t.a1_distance) << ',' << f(t.orientation) << ',' << f(t.orientation / std::numbers::pi) << ','
+        << f(t.position) << ',' << f(t.outside) << ',' << f(t.epsilon) << '\n';
+  }
   writeFile(out / "trials.csv", csv.str());
 
-  // Statistics per σ: mean and standard deviation over the successful trials.
+  // Statistics per σ: success both ways; distances (mean ± sd) over the trials with a form-closure grasp,
+  // as the paper averages over form-closure grasps.
   struct Stat {
     double sigma;
-    int n = 0, ok = 0, within1 = 0;
-    double a_mean = 0, a_sd = 0, o_mean = 0, o_sd = 0, t_mean = 0, t_sd = 0;
-    std::vector<double> times;
+    int n = 0, closure = 0, answers = 0, answers_within1 = 0;
+    double a_mean = 0, a_sd = 0, s_mean = 0, s_sd = 0, o_mean = 0, o_sd = 0, t_mean = 0, t_sd = 0;
+  };
+  auto meanSd = [](const std::vector<double>& v, double& m, double& sd) {
+    m = sd = 0.0;
+    if (v.empty()) return;
+    for (double x : v) m += x;
+    m /= static_cast<double>(v.size());
+    for (double x : v) sd += (x - m) * (x - m);
+    sd = v.size() > 1 ? std::sqrt(sd / static_cast<double>(v.size() - 1)) : 0.0;
   };
   std::vector<Stat> stats;
   for (double sigma : sigmas) {
     Stat s;
     s.sigma = sigma;
-    std::vector<double> a, o;
+    std::vector<double> a, searched, o, times;
+    const double a_range = hand.eigengrasps().amplitudeMax()[0] - hand.eigengrasps().amplitudeMin()[0];
     for (const auto& t : trials) {
       if (t.sigma != sigma) continue;
       ++s.n;
-      if (!t.success) continue;
-      ++s.ok;
-      if (t.time <= 1.0) ++s.within1;
+      if (!t.closure) continue;
+      ++s.closure;
       a.push_back(t.a1_distance);
+      searched.push_back(std::abs(t.a1_searched - t.a1_input) / a_range);
       o.push_back(t.orientation / std::numbers::pi);
-      s.times.push_back(t.time);
+      if (!t.answers) continue;
+      ++s.answers;
+      if (t.time <= 1.0) ++s.answers_within1;
+      times.push_back(t.time);
     }
-    auto meanSd = [](const std::vector<double>& v, double& m, double& sd) {
-      m = sd = 0.0;
-      if (v.empty()) return;
-      for (double x : v) m += x;
-      m /= static_cast<double>(v.size());
-      for (double x : v) sd += (x - m) * (x - m);
-      sd = v.size() > 1 ? std::sqrt(sd / static_cast<double>(v.size() - 1)) : 0.0;
-    };
     meanSd(a, s.a_mean, s.a_sd);
+    meanSd(searched, s.s_mean, s.s_sd);
     meanSd(o, s.o_mean, s.o_sd);
-    meanSd(s.times, s.t_mean, s.t_sd);
+    meanSd(times, s.t_mean, s.t_sd);
     stats.push_back(s);
   }
-  int total_ok = 0, total_within1 = 0;
+  int total_closure = 0, total_answers = 0;
   double total_time = 0.0;
-  for (const auto& s : stats) total_ok += s.ok, total_within1 += s.within1;
+  for (const auto& s : stats) total_closure += s.closure, total_answers += s.answers;
   for (const auto& t : trials)
-    if (t.success) total_time += t.time;
-  const double mean_time = total_ok ? total_time / total_ok : std::nan("");
+    if (t.answers) total_time += t.time;
+  const double mean_time = total_answers ? total_time / total_answers : std::nan("");
 
-  // Plots (gnuplot): the paper's Fig. 3 for the monkey, times for both.
+  // Plots (gnuplot): the paper's Fig. 3 for the monkey (−0.2 stands for no input), times for both.
   std::vector<std::string> plots;
   if (monkey) {
     std::ostringstream dat;
-    dat << "# sigma a1_mean a1_sd orientation_mean orientation_sd  (sigma -0.1 stands for no target)\n";
+    dat << "# sigma a1_mean a1_sd orientation_mean orientation_sd answering_fraction closure_fraction a1_searched_mean a1_searched_sd  (sigma -0.2: no input)\n";
     for (const auto& s : stats)
-      dat << (s.sigma < 0 ? -0.1 : s.sigma) << ' ' << s.a_mean << ' ' << s.a_sd << ' ' << s.o_mean << ' ' << s.o_sd << '\n';
+      dat << (s.sigma < 0 ? -0.2 : s.sigma) << ' ' << s.a_mean << ' ' << s.a_sd << ' ' << s.o_mean << ' ' << s.o_sd << ' '
+          << static_cast<double>(s.answers) / std::max(s.n, 1) << ' ' << static_cast<double>(s.closure) / std::max(s.n, 1) << ' ' << s.s_mean
+          << ' ' << s.s_sd << '\n';
     writeFile(out / "fig3.dat", dat.str());
     writeFile(out / "fig3.gp",
               "set terminal pngcairo size 1100,450 font 'Sans,11'\nset output '" + (out / "fig3.png").string() +
-                  "'\nset multiplot layout 1,2 title 'Planned vs input grasp, against confidence (" + std::to_string(trials.size()) +
-                  " trials)'\nset xrange [-0.2:1.05]\nset yrange [0:*]\nset xlabel 'confidence σ (-0.1: no target)'\nset grid\n"
-                  "set ylabel 'normalised distance'\nset title 'first eigengrasp amplitude (closed grasp) |Δa1| / range'\n"
-                  "plot '" + (out / "fig3.dat").string() + "' using 1:2:3 with yerrorlines lw 2 pt 7 title 'mean ± sd'\n"
-                  "set title 'wrist orientation: angle / π'\n"
-                  "plot '" + (out / "fig3.dat").string() + "' using 1:4:5 with yerrorlines lw 2 pt 7 lc 2 title 'mean ± sd'\n"
+                  "'\nset multiplot layout 1,2 title 'Planned vs input grasp against the input confidence (" + std::to_string(trials.size()) +
+                  " trials, " + noise.name + ")'\nset xrange [-0.3:1.05]\nset grid\nset xlabel 'input confidence σ (-0.2: no input)'\n"
+                  "set yrange [0:1]\nset ylabel 'normalised distance'\nset title 'Difference from the input (form-closure grasps, mean ± sd)'\n"
+                  "plot '" + (out / "fig3.dat").string() + "' using 1:2:3 with yerrorlines lw 2 pt 7 lc rgb '#1f4fbf' title 'first eigengrasp |Δa1| / range (closed grasp)', "
+                  "'' using 1:8 with linespoints lw 1 pt 6 lc rgb '#7f9fdf' title '… of the searched pre-grasp', "
+                  "'' using 1:4:5 with yerrorlines lw 2 pt 5 dt 2 lc rgb '#d62728' title 'wrist orientation, angle / π'\n"
+                  "set title 'Trials with a form-closure grasp'\nset ylabel 'fraction of trials'\n"
+                  "plot '" + (out / "fig3.dat").string() + "' using 1:7 with linespoints lw 2 pt 7 lc rgb '#777777' title 'any form closure', "
+                  "'' using 1:6 with linespoints lw 2 pt 7 lc rgb '#2ca02c' title 'answering the input (≤ 45°, ≤ 50 mm)'\n"
                   "unset multiplot\n");
     runGnuplot(out / "fig3.gp");
     plots.push_back("fig3.png");
@@ -272,12 +357,12 @@ int experimentCommand(const ExperimentArgs& args) {
   {
     std::ostringstream dat;
     for (const auto& t : trials)
-      if (t.success) dat << (t.sigma < 0 ? -0.1 : t.sigma) << ' ' << 1e3 * t.time << '\n';
+      if (t.answers) dat << (t.sigma < 0 ? -0.2 : t.sigma) << ' ' << 1e3 * t.time << '\n';
     writeFile(out / "times.dat", dat.str());
     writeFile(out / "times.gp",
               "set terminal pngcairo size 700,450 font 'Sans,11'\nset output '" + (out / "times.png").string() +
-                  "'\nset title 'Time to the first form-closure grasp (successful trials)'\nset logscale y\nset grid\n"
-                  "set xlabel 'confidence σ (-0.1: no target)'\nset ylabel 'ms'\nset xrange [-0.2:1.05]\n"
+                  "'\nset title 'Time to the first answering form-closure grasp'\nset logscale y\nset grid\n"
+                  "set xlabel 'input confidence σ (-0.2: no input)'\nset ylabel 'ms'\nset xrange [-0.3:1.05]\n"
                   "plot '" + (out / "times.dat").string() + "' using ($1+0.02*(rand(0)-0.5)):2 with points pt 7 ps 0.5 title 'trial'\n");
     runGnuplot(out / "times.gp");
     plots.push_back("times.png");
@@ -302,44 +387,50 @@ int experimentCommand(const ExperimentArgs& args) {
   html << "<!doctype html><html><head><meta charset='utf-8'><title>eigengrasp experiment " << args.kind
        << "</title><style>body{font-family:sans-serif;max-width:1150px;margin:2em auto}table{border-collapse:collapse}"
           "td,th{border:1px solid #bbb;padding:3px 8px;text-align:right}img{max-width:100%}</style></head><body>\n";
-  html << "<h1>The paper's " << (monkey ? "monkey" : "human") << " experiment, with stand-ins</h1>\n";
-  html << "<p>Hand <b>" << hand.name() << "</b> with " << b << " eigengrasps; " << objects.size() << " objects; "
-       << trials.size() << " planned trials, budget " << budget << " s each, 2 annealing chains.</p>\n";
-  html << "<h2>How the inputs were made</h2><p>The recorded grasps of the paper are not public. Here a <i>recorded</i> grasp is a "
-          "force-closure grasp the planner found <b>without input</b> (its own seed) on each object. It becomes an input by "
-          "projecting its closed posture onto the "
-       << b << "-D eigengrasp subspace (least squares, held to the amplitude ranges) and adding Gaussian noise: amplitudes σ = "
-       << args.noise_amplitude << " × range, palm position σ = " << 1e3 * args.noise_position << " mm per axis, palm orientation a "
-       << "rotation about a random axis by N(0, " << fmt(args.noise_angle * 180.0 / std::numbers::pi, 3)
-       << "°). Every variable (amplitudes and the wrist's x, y, z, θ, φ, roll) then gets that input as its target, with the "
-          "confidence σ of the trial. The distances compare the planned grasp as closed (its posture projected onto the subspace, "
-          "its palm orientation) with the input.</p>\n";
-  html << "<h2>Results</h2><table><tr><th>σ</th><th>trials</th><th>force closure</th><th>within 1 s</th><th>mean time (ms)</th>"
-          "<th>|Δa1| / range</th><th>orientation / π</th></tr>\n";
+  html << "<h1>The paper's " << (monkey ? "monkey" : "human") << " experiment, with generated operators</h1>\n";
+  html << "<p>Hand <b>" << hand.name() << "</b> with " << b << " eigengrasps; " << objects.size() << " objects; " << trials.size()
+       << " planned trials, budget " << budget << " s each, " << args.threads << " threads.</p>\n";
+  html << "<h2>How the inputs were made</h2><p>The recorded grasps of the paper are not public, and inputs the planner made itself "
+          "would test nothing. Each input comes from a generative model of a person approaching the object: an approach direction "
+          "drawn uniformly over the object's graspable sides (any direction but within 60° of straight up, from beneath its support); "
+          "the palm facing the surface where the approach ray through the centre of mass meets it, its approach axis along the inward "
+          "normal, at a standoff of 1–3 cm and a random roll; a preshape drawn from the central half of each eigengrasp amplitude's "
+          "range. Then the operator's sensors add their noise (<b>"
+       << noise.name << "</b>): " << fmt(noise.joint / kDeg, 3) << "° per joint (the posture then projected onto the subspace), "
+       << fmt(1e3 * noise.position, 3) << " mm per axis and " << fmt(noise.angle / kDeg, 3) << "° on the palm. Sources: " << noise.source
+       << ". Every variable (amplitudes and the wrist's x, y, z, θ, φ, roll) gets the measured input as its target, with the "
+          "confidence σ of the trial.</p>\n";
+  html << "<p>A trial <b>answers</b> the input as GraspIt!'s on-line planner accepts a solution: the closed grasp's palm within 45° of the "
+          "input's and within 50 mm of it across the approach direction (distanceOutsideApproach ≤ 1). The planner goes on until one "
+          "answers or the budget ends; <b>any form closure</b> counts every trial that found a form-closure grasp at all. The distances "
+          "compare the first planned form-closure grasp as closed (its posture projected onto the subspace, as the paper does) with the "
+          "input; the searched pre-grasp's amplitude is plotted too.</p>\n";
+  html << "<h2>Results</h2><table><tr><th>σ</th><th>trials</th><th>any form closure</th><th>answering</th><th>answering within 1 s</th>"
+          "<th>mean time to answer (ms)</th><th>|Δa1| / range</th><th>orientation / π</th></tr>\n";
   for (const auto& s : stats)
-    html << "<tr><td>" << (s.sigma < 0 ? std::string("none") : fmt(s.sigma, 2)) << "</td><td>" << s.n << "</td><td>" << s.ok << "</td><td>"
-         << s.within1 << "</td><td>" << (s.ok ? fmt(1e3 * s.t_mean, 4) : "–") << "</td><td>" << fmt(s.a_mean, 3) << " ± " << fmt(s.a_sd, 2)
-         << "</td><td>" << fmt(s.o_mean, 3) << " ± " << fmt(s.o_sd, 2) << "</td></tr>\n";
-  html << "</table><p>All trials: " << total_ok << " / " << trials.size() << " found a form-closure grasp within " << budget << " s, "
-       << total_within1 << " within 1 s; mean time to a form-closure grasp " << fmt(1e3 * mean_time, 4) << " ms (successful trials). "
+    html << "<tr><td>" << (s.sigma < 0 ? std::string("none") : fmt(s.sigma, 2)) << "</td><td>" << s.n << "</td><td>" << s.closure << "</td><td>"
+         << s.answers << "</td><td>" << s.answers_within1 << "</td><td>" << (s.answers ? fmt(1e3 * s.t_mean, 4) : "–") << "</td><td>"
+         << fmt(s.a_mean, 3) << " ± " << fmt(s.a_sd, 2) << "</td><td>" << fmt(s.o_mean, 3) << " ± " << fmt(s.o_sd, 2) << "</td></tr>\n";
+  html << "</table><p>All trials: " << total_answers << " / " << trials.size() << " answered the input within " << budget << " s ("
+       << total_closure << " found some form-closure grasp); mean time to the answering grasp " << fmt(1e3 * mean_time, 4) << " ms. "
        << (monkey ? "The paper reports the orientation distance falling towards 0 as σ → 1, and the amplitude distance falling but staying above 0."
                   : "The paper got 86 % (55/64) within 10 s and 3.9 s on average.")
        << " Every trial is in <a href='trials.csv'>trials.csv</a>.</p>\n";
   for (const auto& p : plots) html << "<p><img src='" << p << "'></p>\n";
   html << "<h2>Input and planned grasps</h2>\n";
   for (const auto& [in_png, pl_png] : renders)
-    html << "<p>" << in_png.substr(4, in_png.size() - 14) << "<br>input (open, as given):<br><img src='" << in_png
+    html << "<p>" << in_png.substr(4, in_png.size() - 14) << "<br>input (open, as measured):<br><img src='" << in_png
          << "'><br>planned (closed, contacts in red):<br><img src='" << pl_png << "'></p>\n";
   html << "<h2>Objects</h2><ul>\n";
   for (const auto& o : objects) html << "<li>" << o.name << ": " << o.description << "</li>\n";
   html << "</ul></body></html>\n";
   writeFile(out / "index.html", html.str());
 
-  std::printf("experiment %s: %zu trials, %d with a form-closure grasp within %.3g s, %d within 1 s; mean time %.1f ms\n", args.kind.c_str(),
-              trials.size(), total_ok, budget, total_within1, 1e3 * mean_time);
+  std::printf("experiment %s (%s): %zu trials, %d answered the input within %.3g s (%d with any form closure); mean time to answer %.1f ms\n",
+              args.kind.c_str(), args.op.c_str(), trials.size(), total_answers, budget, total_closure, 1e3 * mean_time);
   for (const auto& s : stats)
-    std::printf("  sigma %-5s  %3d/%3d  |da1|/range %.3f ± %.3f  orientation/pi %.3f ± %.3f  mean %.1f ms\n",
-                s.sigma < 0 ? "none" : fmt(s.sigma, 2).c_str(), s.ok, s.n, s.a_mean, s.a_sd, s.o_mean, s.o_sd, 1e3 * s.t_mean);
+    std::printf("  sigma %-5s  answering %3d/%3d  any %3d  |da1|/range %.3f ± %.3f  orientation/pi %.3f ± %.3f  mean %.1f ms\n",
+                s.sigma < 0 ? "none" : fmt(s.sigma, 2).c_str(), s.answers, s.n, s.closure, s.a_mean, s.a_sd, s.o_mean, s.o_sd, 1e3 * s.t_mean);
   std::printf("wrote %s (trials.csv, plots, renders)\n", (out / "index.html").c_str());
   return 0;
 }

@@ -7,6 +7,13 @@
 
 namespace eigengrasp {
 
+double distanceOutsideApproach(const Transform& A_target, const Transform& A) {
+  Vec3 delta = A_target.linear().transpose() * (A.translation() - A_target.translation());
+  delta.z() = 0.0;  // motion along the approach is ignored
+  const double angle = Eigen::AngleAxisd(A_target.linear().transpose() * A.linear()).angle();
+  return std::max(angle / (std::numbers::pi / 4.0), delta.norm() / 0.050);
+}
+
 GraspSearchSpace::GraspSearchSpace(const HandModel& hand, const Bounds& b, double margin) {
   const EigengraspSubspace& eg = hand.eigengrasps();
   amplitudes_ = eg.dimension();
@@ -121,11 +128,7 @@ IntentDistance GraspSearchSpace::distanceToIntent(const std::vector<double>& sea
     if (all_angle) d.orientation = Eigen::AngleAxisd(target.linear().transpose() * pre.linear()).angle();
     if (all_position && all_angle) {
       d.position = (target.translation() - pre.translation()).norm();
-      const Transform A_target = target * T_palm_approach, A_closed = T_object_palm_closed * T_palm_approach;
-      Vec3 delta = A_target.linear().transpose() * (A_closed.translation() - A_target.translation());
-      delta.z() = 0.0;  // motion along the approach is ignored
-      const double angle = Eigen::AngleAxisd(A_target.linear().transpose() * A_closed.linear()).angle();
-      d.outside_approach = std::max(angle / (std::numbers::pi / 4.0), delta.norm() / 0.050);
+      d.outside_approach = distanceOutsideApproach(target * T_palm_approach, T_object_palm_closed * T_palm_approach);
     } else if (all_position) {
       Vec3 t, v;
       for (std::size_t k = 0; k < 3; ++k) t[static_cast<Eigen::Index>(k)] = variables_[w + k].target.value, v[static_cast<Eigen::Index>(k)] = searched[w + k];

@@ -86,12 +86,12 @@ add_test(NAME cli.experiment_monkey COMMAND bash -c
    grep -q 'fig3.png' ${EXP}_m/index.html && ls ${EXP}_m/img/*_planned.png > /dev/null && echo ok")
 add_test(NAME cli.experiment_human COMMAND bash -c
   "rm -rf ${EXP}_h && ${CLI} experiment human --budget 1s --out ${EXP}_h > /dev/null 2>&1 && \
-   test $(wc -l < ${EXP}_h/trials.csv) -eq 65 && test -s ${EXP}_h/times.png && grep -q '64 planned trials' ${EXP}_h/index.html && echo ok")
+   test $(wc -l < ${EXP}_h/trials.csv) -eq 65 && test -s ${EXP}_h/times.png && grep -q '64 planned trials' ${EXP}_h/index.html && grep -q 'answers' ${EXP}_h/trials.csv && echo ok")
 set_tests_properties(cli.experiment_monkey cli.experiment_human PROPERTIES TIMEOUT 240 PASS_REGULAR_EXPRESSION "^ok"
                      ENVIRONMENT "EIGENGRASP_DATASETS=${PROJECT_SOURCE_DIR}/datasets")
 cli_test(experiment_unknown 2 "bogus" experiment bogus)
 cli_test(experiment_bad_trials 2 "--trials" experiment monkey --trials 0 --out ${EXP}_bad)
-cli_test(experiment_bad_noise 2 "noise" experiment monkey --noise-angle -1 --out ${EXP}_bad)
+cli_test(experiment_bad_operator 2 "--operator" experiment monkey --operator telepathy --out ${EXP}_bad)
 
 # eigengrasp localize (images): the bundled tabletop render (two tag36h11 tags of 0.05 m)
 set(TT ${PROJECT_SOURCE_DIR}/datasets/scenes/tabletop)

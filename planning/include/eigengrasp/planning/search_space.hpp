@@ -47,6 +47,11 @@ struct IntentDistance {
   bool answers = true;  ///< worst ≤ 1: every targeted variable within its trust region
 };
 
+/// GraspIt!'s OnLinePlanner::distanceOutsideApproach between two approach frames (palm pose ·
+/// T_palm_approach): max(angle / 45°, |Δ across `target`'s approach direction| / 50 mm); motion along
+/// the approach is ignored. ≤ 1 is what its on-line planner offers the operator.
+double distanceOutsideApproach(const Transform& T_object_approach_target, const Transform& T_object_approach);
+
 class GraspSearchSpace {
 public:
   /// \param object_bounds the object's bounds in its frame; the approach point ranges over them grown by
