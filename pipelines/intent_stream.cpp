@@ -126,9 +126,9 @@ nlohmann::ordered_json eventJson(const OnlineEvent& e, const HandModel& hand, co
     j["variables"][name] = g.values[i];
     if (!std::isnan(g.intent.variable[i])) j["target_distance"][name] = g.intent.variable[i];
   }
-  j["intent"] = {{"answers", g.intent.answers}, {"worst", g.intent.worst}};
-  if (std::isfinite(g.intent.orientation)) j["intent"]["orientation_rad"] = g.intent.orientation;
-  if (std::isfinite(g.intent.position)) j["intent"]["position_m"] = g.intent.position;
+  j["intent_distance"] = {{"answers", g.intent.answers}, {"worst", g.intent.worst}};
+  if (std::isfinite(g.intent.orientation)) j["intent_distance"]["orientation_rad"] = g.intent.orientation;
+  if (std::isfinite(g.intent.position)) j["intent_distance"]["position_m"] = g.intent.position;
   return j;
 }
 

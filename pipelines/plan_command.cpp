@@ -92,9 +92,9 @@ json graspJson(const HandModel& hand, const GraspSearchSpace& space, const Plann
     j["variables"][name] = g.values[i];
     if (!std::isnan(g.intent.variable[i])) j["target_distance"][name] = g.intent.variable[i];
   }
-  j["intent"] = {{"answers", g.intent.answers}, {"worst", g.intent.worst}};
-  if (std::isfinite(g.intent.orientation)) j["intent"]["orientation_rad"] = g.intent.orientation;
-  if (std::isfinite(g.intent.position)) j["intent"]["position_m"] = g.intent.position;
+  j["intent_distance"] = {{"answers", g.intent.answers}, {"worst", g.intent.worst}};
+  if (std::isfinite(g.intent.orientation)) j["intent_distance"]["orientation_rad"] = g.intent.orientation;
+  if (std::isfinite(g.intent.position)) j["intent_distance"]["position_m"] = g.intent.position;
   j["contacts"] = json::array();
   for (const auto& c : g.contacts)
     j["contacts"].push_back({{"link", hand.tree().links()[c.link].name}, {"point", vec(c.point)}, {"normal", vec(c.normal)}, {"mu", c.mu}});

@@ -289,7 +289,7 @@ PlannedGrasps loadPlannedGrasps(const fs::path& path, const HandModel& hand) {
       const std::string key = "grasps[" + std::to_string(k) + "]";
       if (!e.is_object()) throw Error(ErrorCode::ParseError, file, key + ": expected an object");
       requireKnownJsonKeys(e, file, key, {"T_object_palm", "amplitudes", "pre_grasp", "posture", "epsilon", "volume", "energy", "time_found_s",
-                                          "time_evaluated_s", "chain", "variables", "target_distance", "intent", "contacts"});
+                                          "time_evaluated_s", "chain", "variables", "target_distance", "intent_distance", "contacts"});
       const auto& p = e.at("T_object_palm");
       if (!p.is_object()) throw Error(ErrorCode::ParseError, file, key + ".T_object_palm: expected {translation, quaternion_wxyz}");
       requireKnownJsonKeys(p, file, key + ".T_object_palm", {"translation", "quaternion_wxyz"});

@@ -228,7 +228,14 @@ struct OnlinePlanner::Impl {
     const int b = next.amplitudeCount();
     if (in.T_object_palm) {
       if (!in.T_object_palm->matrix().allFinite()) refuse(seq, "wrist pose is not finite");
-      const std::vector<double> w = next.wristValues(*in.T_object_palm, hand.T_palm_approach());
+      Transform palm = *in.T_object_palm;
+      if (options.slide_along_approach) {  // the approach ray to just before the surface
+        const Transform A = palm * hand.T_palm_approach();
+        const Vec3 z = A.linear().col(2);
+        const RayHit hit = hand_scene.scene.castRay({A.translation(), z, 0.0, 2.0 * max_radius + 1.0}, hand_scene.object);
+        if (hit.hit && hit.t > options.approach_standoff) palm.translation() += (hit.t - options.approach_standoff) * z;
+      }
+      const std::vector<double> w = next.wristValues(palm, hand.T_palm_approach());
       for (int k = 0; k < 6; ++k) values[vars[static_cast<std::size_t>(b + k)].name] = w[static_cast<std::size_t>(k)];
     }
     if (in.amplitudes && in.posture) refuse(seq, "give amplitudes or a posture, not both");

@@ -36,6 +36,12 @@ struct OperatorIntent {
 struct OnlineOptions {
   PlannerOptions planner;           ///< threads, energy, annealing, closing …; max_grasps is per intent
   double intent_budget = 10.0;      ///< s: give up on an intent with no grasp after this (the paper's 10 s)
+  /// A wrist pose is read as an approach, as GraspIt!'s on-line planner searches the approach distance
+  /// freely: when the palm's approach ray meets the object farther than `approach_standoff` ahead, the
+  /// position target slides along it to that standoff before the surface (orientation unchanged). An
+  /// operator still reaching then gets grasps at the end of the reach. Off: the position as given.
+  bool slide_along_approach = true;
+  double approach_standoff = 0.01;  ///< m
 };
 
 /// What the planner reports.
