@@ -2,8 +2,10 @@
 // objects, with no target and with targets at σ ∈ {0.5, 0.9}. The targets are a reference grasp's
 // variables, found beforehand with another seed, as the paper feeds recorded grasps to the planner.
 //
-// Run: build/bench/first_grasp [--runs N] [--budget S] [--ycb DIR] [--energy guided|contact] [--window STEPS] [object ...]
+// Run: build/bench/first_grasp [--runs N] [--budget S] [--ycb DIR] [--energy guided|contact] [--window STEPS]
+//                              [--hand NAME] [--contact-distance M] [object ...]
 //   --window: PlannerOptions::best_candidate_steps (0: only closed potential quality goes to auto-grasp)
+//   --contact-distance: AutoGraspOptions::contact_distance, m (a link touches below this gap)
 // Prints one line per (object, σ) with median, p95 and success within the budget, then a total.
 #include <algorithm>
 #include <cstdio>
@@ -36,19 +38,24 @@ int main(int argc, char** argv) {
   std::vector<std::string> objects;
   EnergyType energy = PlannerOptions{}.energy;
   long window = PlannerOptions{}.best_candidate_steps;
+  double contact_distance = AutoGraspOptions{}.contact_distance;
+  std::string hand_name = "human20";
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--runs") && i + 1 < argc) runs = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--budget") && i + 1 < argc) budget = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--ycb") && i + 1 < argc) ycb = argv[++i];
     else if (!std::strcmp(argv[i], "--energy") && i + 1 < argc) energy = energyTypeFromString(argv[++i]);
     else if (!std::strcmp(argv[i], "--window") && i + 1 < argc) window = std::atol(argv[++i]);
+    else if (!std::strcmp(argv[i], "--contact-distance") && i + 1 < argc) contact_distance = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--hand") && i + 1 < argc) hand_name = argv[++i];
     else objects.emplace_back(argv[i]);
   }
   if (objects.empty())
     for (const auto& e : fs::directory_iterator(ycb))
       if (fs::exists(e.path() / "google_16k/textured.obj")) objects.push_back(e.path().filename().string());
   std::sort(objects.begin(), objects.end());
-  const HandModel hand = HandModel::load(std::string(EIGENGRASP_DATASETS_DIR) + "/hands/human20/hand.yaml");
+  const HandModel hand = HandModel::load(std::string(EIGENGRASP_DATASETS_DIR) + "/hands/" + hand_name + "/hand.yaml");
+  std::vector<double> epsilons;
   // steps and tried: medians over the runs of the annealing steps (both chains) and of the pre-grasps
   // closed (auto-grasp) until the run stopped.
   std::printf("%-24s %-6s %5s %9s %9s %9s %7s %6s\n", "object", "sigma", "runs", "median_ms", "p95_ms", "success", "steps", "tried");
@@ -61,6 +68,7 @@ int main(int argc, char** argv) {
     o.seed = 999;
     o.energy = energy;
     o.best_candidate_steps = window;
+    o.auto_grasp.contact_distance = contact_distance;
     const GraspPlanner planner(hand, mesh, o);
     // The reference grasp that supplies the targets (not timed).
     const PlanResult ref = planner.plan({}, TerminationCondition::timeBudget(5.0) || TerminationCondition::solutions(1));
@@ -79,7 +87,7 @@ int main(int argc, char** argv) {
         const PlanResult res = p.plan(targets, TerminationCondition::timeBudget(budget) || TerminationCondition::solutions(1));
         const double t = res.grasps.empty() ? budget : res.grasps[0].time_found;
         all_evaluated.push_back(1e3 * (res.grasps.empty() ? budget : res.grasps[0].time_evaluated));
-        if (!res.grasps.empty()) ++ok;
+        if (!res.grasps.empty()) ++ok, epsilons.push_back(res.grasps[0].quality.epsilon);
         steps.push_back(static_cast<double>(res.steps));
         tried.push_back(static_cast<double>(res.candidates));
         times.push_back(1e3 * t);  // failures count as the budget
@@ -101,6 +109,7 @@ int main(int argc, char** argv) {
                 percentile(by_sigma[si], 0.95), 100.0 * ok_sigma[si] / std::max<std::size_t>(by_sigma[si].size(), 1));
   std::printf("%-24s %-6s %5d %9.1f %9.1f %8.1f%%\n", "ALL", "all", all_runs, percentile(all, 0.5), percentile(all, 0.95),
               100.0 * all_ok / std::max(all_runs, 1));
+  std::printf("%-24s %-6s %5zu  median ε %.4f\n", "ALL", "all", epsilons.size(), percentile(epsilons, 0.5));
   // The same grasps, timed when their ε and volume were known (the hull after the closure test).
   std::printf("%-24s %-6s %5zu %9.1f %9.1f   (with ε)\n", "ALL", "all", all_evaluated.size(), percentile(all_evaluated, 0.5),
               percentile(all_evaluated, 0.95));

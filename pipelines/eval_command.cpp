@@ -306,7 +306,7 @@ int evalCommand(const EvalArgs& a) {
         const PlanResult r = p.plan(targets, stop);
         std::string reach_cells = ",,";  // reached, reach_s, reach_status: empty without reach
         if (world) {
-          if (r.grasps.empty()) {
+          if (r.answering == 0) {
             reach_cells = "0,0," + std::string(r.rejected > 0 ? "no_approach" : "no_grasp");
           } else {
             const PlannedGrasp& g = r.grasps[0];
@@ -320,7 +320,7 @@ int evalCommand(const EvalArgs& a) {
         std::ostringstream row;
         row.precision(9);
         row << t.id() << "," << t.hand << "," << t.object << "," << (t.sigma < 0 ? std::string("none") : std::to_string(t.sigma)) << "," << t.seed << ",";
-        if (r.grasps.empty()) {
+        if (r.answering == 0) {  // a grasp outside the targets' trust regions does not answer the trial
           row << "0," << d.budget << "," << d.budget << ",0,0," << r.steps << "," << r.candidates << ",,,";
         } else {
           const PlannedGrasp& g = r.grasps[0];

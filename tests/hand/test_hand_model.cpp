@@ -169,6 +169,7 @@ TEST(HandModel, bad_files_get_one_line_naming_file_and_problem) {
       {replace("closing: [1, 1]\n", ""), "closing: missing"},
       {m + "virtual_contacts:\n  - {link: nose, position: [0, 0, 0], normal: [0, 1, 0]}\n", "unknown link 'nose'"},
       {m + "virtual_contacts:\n  - {link: palm, position: [0, 0], normal: [0, 1, 0]}\n", "expected [x, y, z]"},
+      {m + "virtual_contacts:\n  - {link: palm, position: [0, 0, 0], normal: [0, 1, 0], edges: 2}\n", "edges"},
   };
   for (const auto& c : cases) {
     const std::string what = errorOf(c.yaml);
@@ -177,6 +178,22 @@ TEST(HandModel, bad_files_get_one_line_naming_file_and_problem) {
     EXPECT_EQ(what.find('\n'), std::string::npos) << what;
   }
   EXPECT_THROW(HandModel::load("/nonexistent/hand.yaml"), Error);
+}
+
+TEST(HandModel, virtual_contacts_carry_their_cone_edges_and_unit_ranges_stay_as_written) {
+  const auto dir = test::tempDir("hand_edges");
+  fs::copy_file(test::datasets() / "hands/human20/human20.urdf", dir / "human20.urdf", fs::copy_options::overwrite_existing);
+  std::string yaml = kMinimal;
+  yaml.replace(yaml.find("  origin: [0.1, 0.2]"), 0, "  normalize: true\n");
+  yaml.replace(yaml.find("values: [1, 1]"), 14, "values: [3, 4]");
+  yaml += "virtual_contacts:\n  - {link: palm, position: [0, 0, 0], normal: [0, 1, 0], edges: 20}\n  - {link: palm, position: [0, 0, 0], normal: [0, 1, 0]}\n";
+  test::writeFile(dir / "hand.yaml", yaml);
+  const HandModel hand = HandModel::load(dir / "hand.yaml");
+  ASSERT_EQ(hand.contacts().size(), 2u);
+  EXPECT_EQ(hand.contacts()[0].cone_edges, 20);
+  EXPECT_EQ(hand.contacts()[1].cone_edges, 8);  // GraspIt!'s PointContact
+  EXPECT_NEAR(hand.eigengrasps().basis().row(0).norm(), 1.0, 1e-12);
+  EXPECT_EQ(hand.eigengrasps().amplitudeMax()[0], 1.0);  // ±1 on the unit vector (0.6, 0.8), not ±5
 }
 
 TEST(HandModel, nan_amplitudes_and_wrong_sizes_are_rejected) {
