@@ -82,7 +82,7 @@ endif()
 if(EIGENGRASP_TSAN_TEST)
   get_target_property(eigengrasp_planning_sources eigengrasp_planning SOURCES)
   list(TRANSFORM eigengrasp_planning_sources PREPEND "${PROJECT_SOURCE_DIR}/")
-  add_executable(test_online_tsan planning/test_online.cpp ${eigengrasp_planning_sources})
+  add_executable(test_online_tsan planning/test_online.cpp planning/test_planner.cpp ${eigengrasp_planning_sources})
   target_include_directories(test_online_tsan PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/planning/include
                              ${PROJECT_SOURCE_DIR}/planning/src)
   target_compile_options(test_online_tsan PRIVATE -fsanitize=thread -O1 -g)
@@ -91,7 +91,7 @@ if(EIGENGRASP_TSAN_TEST)
   target_compile_definitions(test_online_tsan PRIVATE EIGENGRASP_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets"
                              EIGENGRASP_SHARED_DATA="${EIGENGRASP_SHARED_DATA}" EIGENGRASP_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
   add_test(NAME OnlinePlanner.tsan_concurrent_stream
-           COMMAND test_online_tsan --gtest_filter=OnlinePlanner.a_concurrent_stream_of_intents_keeps_answers_in_order:OnlinePlanner.answers_an_intent_with_grasps_tagged_by_it)
+           COMMAND test_online_tsan --gtest_filter=OnlinePlanner.a_concurrent_stream_of_intents_keeps_answers_in_order:OnlinePlanner.answers_an_intent_with_grasps_tagged_by_it:OnlinePlanner.every_intent_of_a_fast_stream_ends_with_exactly_one_last_event:GraspPlanner.the_same_seed_gives_the_same_grasps_on_any_thread_count:GraspPlanner.an_exception_in_a_chain_reaches_the_caller_after_every_chain_stopped)
   set_tests_properties(OnlinePlanner.tsan_concurrent_stream PROPERTIES TIMEOUT 300
                        ENVIRONMENT "TSAN_OPTIONS=halt_on_error=1 second_deadlock_stack=1")
 endif()
