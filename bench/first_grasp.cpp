@@ -3,7 +3,7 @@
 // variables, found beforehand with another seed, as the paper feeds recorded grasps to the planner.
 //
 // Run: build/bench/first_grasp [--runs N] [--budget S] [--ycb DIR] [--energy guided|contact] [--window STEPS]
-//                              [--hand NAME] [--contact-distance M] [object ...]
+//                              [--hand NAME] [--contact-distance M] [--chains N] [--no-self-collision] [object ...]
 //   --window: PlannerOptions::best_candidate_steps (0: only closed potential quality goes to auto-grasp)
 //   --contact-distance: AutoGraspOptions::contact_distance, m (a link touches below this gap)
 // Prints one line per (object, σ) with median, p95 and success within the budget, then a total.
@@ -40,6 +40,8 @@ int main(int argc, char** argv) {
   long window = PlannerOptions{}.best_candidate_steps;
   double contact_distance = AutoGraspOptions{}.contact_distance;
   std::string hand_name = "human20";
+  int chains = PlannerOptions{}.chains;
+  bool self_collision = true;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--runs") && i + 1 < argc) runs = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--budget") && i + 1 < argc) budget = std::atof(argv[++i]);
@@ -48,6 +50,8 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--window") && i + 1 < argc) window = std::atol(argv[++i]);
     else if (!std::strcmp(argv[i], "--contact-distance") && i + 1 < argc) contact_distance = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--hand") && i + 1 < argc) hand_name = argv[++i];
+    else if (!std::strcmp(argv[i], "--chains") && i + 1 < argc) chains = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--no-self-collision")) self_collision = false;
     else objects.emplace_back(argv[i]);
   }
   if (objects.empty())
@@ -69,6 +73,8 @@ int main(int argc, char** argv) {
     o.energy = energy;
     o.best_candidate_steps = window;
     o.auto_grasp.contact_distance = contact_distance;
+    o.chains = chains;
+    o.self_collision = self_collision;
     const GraspPlanner planner(hand, mesh, o);
     // The reference grasp that supplies the targets (not timed).
     const PlanResult ref = planner.plan({}, TerminationCondition::timeBudget(5.0) || TerminationCondition::solutions(1));

@@ -195,9 +195,16 @@ std::optional<ClosedGrasp> GraspChain::tryCandidate(ChainCounters& counters, con
     counters.colliding.fetch_add(1, std::memory_order_relaxed);
     return std::nullopt;
   }
-  if (ctx_.self_collision.collides(grasp, hs)) {  // a finger closed through another
-    counters.self_colliding.fetch_add(1, std::memory_order_relaxed);
-    return std::nullopt;
+  // Closing stops at the object, not at the hand: a finger that closed into another (or into the palm)
+  // opens back along its closing motion until free, and its object contacts are dropped.
+  if (ctx_.self_collision.collides(grasp, hs)) {
+    std::vector<int> opened;
+    const Eigen::VectorXd q_pre = hand.treeConfiguration(pre);
+    if (!ctx_.self_collision.openApart(grasp, q_pre, hs, &opened)) {
+      counters.self_colliding.fetch_add(1, std::memory_order_relaxed);
+      return std::nullopt;
+    }
+    std::erase_if(closed.contacts, [&](const GraspContact& c) { return std::find(opened.begin(), opened.end(), c.link) != opened.end(); });
   }
   if (closed.status != AutoGraspStatus::Closed || closed.contacts.size() < 2) {
     counters.open.fetch_add(1, std::memory_order_relaxed);
