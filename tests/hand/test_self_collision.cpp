@@ -75,3 +75,31 @@ TEST(SelfCollision, fingers_closed_to_their_limits_cross_and_an_independent_test
   }
   EXPECT_GE(found, 1) << "no hand self-collides with every finger at its limit: the test checks nothing";
 }
+
+TEST(SelfCollision, fingers_that_closed_into_each_other_open_back_until_free) {
+  // From every finger at its closing limit, openApart moves only closing DOFs, only back towards the
+  // open posture, and ends with no tested pair colliding.
+  int resolved = 0;
+  for (const char* name : {"human20", "shadow", "barrett"}) {
+    const HandModel hand = load(name);
+    const HandScene hs = HandScene::build(hand, nullptr, Transform::Identity(), false);
+    const SelfCollision sc = SelfCollision::build(hand, hs);
+    HandState s(hand);
+    s.setPosture(hand.openPosture());
+    const Eigen::VectorXd q_open = s.configuration();
+    s.setPosture(closedToTheLimits(hand));
+    if (!sc.collides(s, hs)) continue;
+    const Eigen::VectorXd q_closed = s.configuration();
+    std::vector<int> opened;
+    ASSERT_TRUE(sc.openApart(s, q_open, hs, &opened, 32)) << name;
+    EXPECT_FALSE(sc.collides(s, hs)) << name;
+    EXPECT_FALSE(opened.empty()) << name;
+    for (Eigen::Index k = 0; k < q_closed.size(); ++k) {
+      const double lo = std::min(q_open[k], q_closed[k]), hi = std::max(q_open[k], q_closed[k]);
+      EXPECT_GE(s.configuration()[k], lo - 1e-12) << name << " dof " << k;
+      EXPECT_LE(s.configuration()[k], hi + 1e-12) << name << " dof " << k;
+    }
+    ++resolved;
+  }
+  EXPECT_GE(resolved, 1);
+}
