@@ -86,6 +86,7 @@ int main(int argc, char** argv) {
   exp_cmd->add_option("--budget", exp.budget, "time budget per trial (default 2s monkey, 10s human)");
   exp_cmd->add_option("--seed", exp.seed, "random seed (recorded grasps, noise, trials)")->capture_default_str();
   exp_cmd->add_option("--threads", exp.threads, "annealing chains per trial")->capture_default_str()->check(CLI::Range(1, 64));
+  exp_cmd->add_option("--max-steps", exp.max_steps, "annealing steps per trial besides the budget (0: none); with it, the same trials on any --threads")->capture_default_str();
   exp_cmd->add_option("--operator", exp.op, "the operator's noise: glove (CyberGlove 5° per joint, Flock of Birds 1.8 mm / 0.5°) or cortical (15°, 20 mm, 10°)")->capture_default_str();
   LocalizeArgs loc;
   auto* loc_cmd = app.add_subcommand("localize", "Find objects: AprilTags in an image (--image --camera [--registry | --tag-size]) or a tabletop point cloud (--cloud); JSON and an annotated picture");

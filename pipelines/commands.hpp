@@ -85,6 +85,7 @@ struct ExperimentArgs {
   std::uint64_t seed = 1;
   int threads = 2;
   std::string op = "glove";  ///< the operator's noise: glove (CyberGlove + Flock of Birds) or cortical
+  long max_steps = 0;        ///< per trial, besides the budget (0: none): the same trials on any thread count
 };
 
 struct LocalizeArgs {

@@ -168,6 +168,7 @@ int experimentCommand(const ExperimentArgs& args) {
   const bool monkey = args.kind == "monkey";
   if (!monkey && args.kind != "human") throw Error(ErrorCode::InvalidArgument, "experiment", "unknown experiment '" + args.kind + "' (monkey, human)");
   if (args.trials < 1 || args.trials > 1000) throw Error(ErrorCode::InvalidArgument, "--trials", "must be in [1, 1000]");
+  if (args.max_steps < 0) throw Error(ErrorCode::InvalidArgument, "--max-steps", "must be ≥ 0 (0: no step limit)");
   if (args.op != "glove" && args.op != "cortical") throw Error(ErrorCode::InvalidArgument, "--operator", "unknown operator '" + args.op + "' (glove, cortical)");
   const NoiseModel& noise = args.op == "glove" ? kGlove : kCortical;
   const double budget = parseBudget(args.budget.empty() ? (monkey ? "2s" : "10s") : args.budget);
@@ -228,7 +229,9 @@ int experimentCommand(const ExperimentArgs& args) {
         const Transform A_input = in.T_object_palm * hand.T_palm_approach();
         auto answers = [&](const PlannedGrasp& g) { return distanceOutsideApproach(A_input, g.T_object_palm * hand.T_palm_approach()) <= 1.0; };
         auto answered = std::make_shared<std::atomic<bool>>(false);
-        const PlanResult r = planner.plan(targets, TerminationCondition::timeBudget(budget) || TerminationCondition::cancelled(answered),
+        TerminationCondition stop = TerminationCondition::timeBudget(budget) || TerminationCondition::cancelled(answered);
+        if (args.max_steps > 0) stop = stop || TerminationCondition::stepLimit(args.max_steps);
+        const PlanResult r = planner.plan(targets, stop,
                                           [&](const PlannedGrasp& g) {
                                             if (answers(g)) answered->store(true);
                                           });
@@ -243,12 +246,13 @@ int experimentCommand(const ExperimentArgs& args) {
         // Time: to the first grasp that answers. Distances: of the first form-closure grasp the planner
         // returned (Fig. 3 averages over planned form-closure grasps, not over those it accepted).
         const PlannedGrasp* answering = nullptr;
+        auto earlier = [](const PlannedGrasp& x, const PlannedGrasp& y) { return x.step != y.step ? x.step < y.step : x.chain < y.chain; };
         for (const auto& g : r.grasps)
-          if (answers(g) && (!answering || g.time_found < answering->time_found)) answering = &g;
+          if (answers(g) && (!answering || earlier(g, *answering))) answering = &g;
         tr.answers = answering != nullptr;
         if (answering) tr.time = answering->time_found;
         if (tr.closure) {
-          const PlannedGrasp* p = &*std::min_element(r.grasps.begin(), r.grasps.end(), [](const auto& x, const auto& y) { return x.time_found < y.time_found; });
+          const PlannedGrasp* p = &*std::min_element(r.grasps.begin(), r.grasps.end(), earlier);
           // The planned grasp as executed: its closed posture projected onto the subspace, as the input was
           // (the searched pre-grasp amplitude is kept too).
           tr.a1_searched = p->amplitudes[0];

@@ -178,6 +178,7 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
               }
             }
             closed->grasp.time_evaluated = seconds();
+            closed->grasp.step = base + k;
             finds[static_cast<std::size_t>(c)].push_back({base + k, c, std::move(closed->grasp)});
           }
         }

@@ -89,6 +89,13 @@ add_test(NAME cli.experiment_human COMMAND bash -c
    test $(wc -l < ${EXP}_h/trials.csv) -eq 65 && test -s ${EXP}_h/times.png && grep -q '64 planned trials' ${EXP}_h/index.html && grep -q 'answers' ${EXP}_h/trials.csv && echo ok")
 set_tests_properties(cli.experiment_monkey cli.experiment_human PROPERTIES TIMEOUT 240 PASS_REGULAR_EXPRESSION "^ok"
                      ENVIRONMENT "EIGENGRASP_DATASETS=${PROJECT_SOURCE_DIR}/datasets")
+# The same seed and a step limit: the same trials (every column but the time) on 1 and 3 threads.
+add_test(NAME cli.experiment_is_deterministic_across_threads COMMAND bash -c
+  "rm -rf ${EXP}_d1 ${EXP}_d3 && ${CLI} experiment monkey --trials 1 --max-steps 1500 --budget 60s --threads 1 --out ${EXP}_d1 > /dev/null 2>&1 && \
+   ${CLI} experiment monkey --trials 1 --max-steps 1500 --budget 60s --threads 3 --out ${EXP}_d3 > /dev/null 2>&1 && \
+   diff <(cut -d, -f1-8,10- ${EXP}_d1/trials.csv) <(cut -d, -f1-8,10- ${EXP}_d3/trials.csv) && test $(wc -l < ${EXP}_d1/trials.csv) -eq 109 && echo ok")
+set_tests_properties(cli.experiment_is_deterministic_across_threads PROPERTIES TIMEOUT 300 PASS_REGULAR_EXPRESSION "^ok"
+                     ENVIRONMENT "EIGENGRASP_DATASETS=${PROJECT_SOURCE_DIR}/datasets")
 cli_test(experiment_unknown 2 "bogus" experiment bogus)
 cli_test(experiment_bad_trials 2 "--trials" experiment monkey --trials 0 --out ${EXP}_bad)
 cli_test(experiment_bad_operator 2 "--operator" experiment monkey --operator telepathy --out ${EXP}_bad)

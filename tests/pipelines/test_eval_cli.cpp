@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -23,6 +24,38 @@ std::vector<std::string> trialIds(const fs::path& csv) {
   return ids;
 }
 }  // namespace
+
+namespace {
+// Every trial's row without its times (the columns a clock changes): trial → the rest.
+std::map<std::string, std::string> rowsWithoutTimes(const fs::path& csv) {
+  std::map<std::string, std::string> out;
+  std::ifstream f(csv);
+  std::string line;
+  std::getline(f, line);
+  while (std::getline(f, line)) {
+    std::vector<std::string> cells;
+    std::stringstream in(line);
+    for (std::string c; std::getline(in, c, ',');) cells.push_back(c);
+    if (cells.size() < 14) continue;
+    out[cells[0]] = cells[5] + "|" + cells[8] + "|" + cells[9] + "|" + cells[10] + "|" + cells[11] + "|" + cells[12] + "|" + cells[13];
+  }
+  return out;
+}
+}  // namespace
+
+TEST(EvalCli, a_step_limited_dataset_gives_the_same_trials_on_any_number_of_workers) {
+  const fs::path dir = test::tempDir("eval_determinism");
+  std::ofstream(dir / "d.yaml") << "objects: [soup_can, mug]\nhands: [human20]\nsigmas: [none, 0.6]\nbudget: 300\nmax_steps: 200000\nseeds: 2\n";
+  cli::EvalArgs one, two;
+  one.dataset = two.dataset = (dir / "d.yaml").string();
+  one.out = (dir / "one").string(), one.workers = 1, one.no_report = true;
+  two.out = (dir / "two").string(), two.workers = 2, two.no_report = true;
+  ASSERT_EQ(cli::evalCommand(one), 0);
+  ASSERT_EQ(cli::evalCommand(two), 0);
+  const auto a = rowsWithoutTimes(dir / "one/trials.csv"), b = rowsWithoutTimes(dir / "two/trials.csv");
+  ASSERT_EQ(a.size(), 8u);
+  EXPECT_EQ(a, b);
+}
 
 TEST(EvalCli, trials_are_resumed_split_into_shards_and_merged_into_one_report) {
   const fs::path dir = test::tempDir("eval");

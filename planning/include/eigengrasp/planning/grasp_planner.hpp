@@ -83,6 +83,9 @@ struct PlannedGrasp {
   std::vector<double> values;                      ///< the search variables
   IntentDistance intent;                           ///< how far it is from the targets (answers = true without any)
   int chain = 0;
+  /// The step of its chain (round × round_steps + step in the round) when it was found: with `chain`,
+  /// the order of discovery, the same on any thread count (time_found is a clock's).
+  long step = 0;
 };
 
 enum class PlanStatus {
