@@ -153,7 +153,7 @@ install(TARGETS eigengrasp_eigengrasp EXPORT eigengraspTargets)
 # The CLI's jobs as a library of their own (not installed), so the tests can call them; the executable is
 # argument parsing only (CLI11 is slow to compile: one translation unit).
 add_library(eigengrasp_cli STATIC pipelines/hand_commands.cpp pipelines/plan_command.cpp pipelines/cli_support.cpp
-            pipelines/intent_stream.cpp pipelines/online_command.cpp pipelines/experiment_command.cpp
+            pipelines/intent_stream.cpp pipelines/online_command.cpp pipelines/experiment_command.cpp pipelines/operator_model.cpp
             pipelines/localize_command.cpp pipelines/localize_cloud_command.cpp pipelines/reach_command.cpp
             pipelines/reach_scene.cpp pipelines/run_scene.cpp pipelines/run_command.cpp pipelines/eval_dataset.cpp pipelines/eval_command.cpp)
 target_include_directories(eigengrasp_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/pipelines)

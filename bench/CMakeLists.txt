@@ -25,6 +25,6 @@ eigengrasp_bench(run_stats LIBS eigengrasp_cli)                   # eigengrasp r
 target_compile_definitions(run_stats PRIVATE EIGENGRASP_CLI="$<TARGET_FILE:eigengrasp>")
 add_dependencies(run_stats eigengrasp)
 eigengrasp_bench(steering LIBS eigengrasp::eigengrasp)            # does the operator steer: distances to the intent against σ
-eigengrasp_bench(live_loop LIBS eigengrasp::eigengrasp nlohmann_json::nlohmann_json)  # online --replay of an operator's reach at 30–200 Hz
+eigengrasp_bench(live_loop LIBS eigengrasp_cli)  # online --replay of an operator's reach at 30–200 Hz
 target_compile_definitions(live_loop PRIVATE EIGENGRASP_CLI="$<TARGET_FILE:eigengrasp>")
 add_dependencies(live_loop eigengrasp)

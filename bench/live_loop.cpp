@@ -32,22 +32,18 @@
 #include <string>
 #include <vector>
 
+#include "bench_support.hpp"
 #include "eigengrasp/core/mesh_io.hpp"
 #include "eigengrasp/core/scene.hpp"
 #include "eigengrasp/planning/search_space.hpp"
+#include "operator_model.hpp"
 
 using namespace eigengrasp;
+using eigengrasp::bench::percentile;
 namespace fs = std::filesystem;
 
 namespace {
 
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  const double idx = p * static_cast<double>(v.size() - 1);
-  const std::size_t lo = static_cast<std::size_t>(idx), hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (idx - static_cast<double>(lo)) * (v[hi] - v[lo]);
-}
 
 Transform poseOf(const nlohmann::json& j) {
   const auto& t = j["translation"];
@@ -65,34 +61,18 @@ int writeTrace(const fs::path& path, double rate, int reaches, const HandModel& 
   scene.commit();
   const GraspSearchSpace space(hand, mesh.bounds());
   std::mt19937_64 rng(2026);
-  std::normal_distribution<double> gauss(0.0, 1.0);
   std::uniform_real_distribution<double> u01(0.0, 1.0);
-  const Vec3 c = mesh.centerOfMass();
-  const double far = 2.0 * mesh.maxRadius() + 1.0;
   const EigengraspSubspace& eg = hand.eigengrasps();
+  const cli::NoiseModel& noise = cli::noiseModel("glove");
   std::ofstream out(path);
   int seq = 0;
   double t = 0.0;
   const double dt = 1.0 / rate, reach_s = 3.0;
   for (int r = 0; r < reaches; ++r) {
-    Transform A = Transform::Identity();
-    for (int attempt = 0; attempt < 100; ++attempt) {
-      Vec3 d(gauss(rng), gauss(rng), gauss(rng));
-      d.normalize();
-      if (d.z() > 0.5) continue;
-      const RayHit hit = scene.castRay({c - far * d, d, 0.0, 2.0 * far}, body);
-      if (!hit.hit) continue;
-      Vec3 n = hit.normal.normalized();
-      if (n.dot(d) > 0.0) n = -n;
-      const Vec3 z = -n, helper = std::abs(z.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
-      const Vec3 x = (helper - helper.dot(z) * z).normalized();
-      A.linear().col(0) = x;
-      A.linear().col(1) = z.cross(x);
-      A.linear().col(2) = z;
-      A.linear() = A.linear() * Eigen::AngleAxisd(std::numbers::pi * (2.0 * u01(rng) - 1.0), Vec3::UnitZ()).toRotationMatrix();
-      A.translation() = hit.point + 0.01 * n;
-      break;
-    }
+    // Where the reach ends (the experiments' generative model, 1 cm before the surface), and a preshape
+    // that closes from open to a grasp on the way.
+    const Transform end_palm = cli::approachPalm(hand, mesh, scene, body, 0.01, 0.01, rng);
+    const Vec3 approach = (end_palm * hand.T_palm_approach()).linear().col(2);
     Eigen::VectorXd open(eg.dimension()), closed(eg.dimension());
     for (int k = 0; k < eg.dimension(); ++k) {
       const double lo = eg.amplitudeMin()[k], hi = eg.amplitudeMax()[k];
@@ -102,22 +82,16 @@ int writeTrace(const fs::path& path, double rate, int reaches, const HandModel& 
     const int n = static_cast<int>(reach_s * rate);
     for (int i = 0; i < n; ++i, t += dt) {
       const double s = static_cast<double>(i) / (n - 1);  // 0 → 1 along the reach
-      Transform T = A;
-      T.translation() -= (0.15 * (1.0 - s)) * A.linear().col(2);  // 15 cm back along the approach, closing in
-      T.translation() += 0.0018 * Vec3(gauss(rng), gauss(rng), gauss(rng));
-      const Vec3 axis = Vec3(gauss(rng), gauss(rng), gauss(rng)).normalized();
-      T.linear() = Eigen::AngleAxisd(0.5 * std::numbers::pi / 180.0 * gauss(rng), axis).toRotationMatrix() * T.linear();
-      const Transform palm = T * hand.T_palm_approach().inverse(Eigen::Isometry);
-      Eigen::VectorXd posture = hand.postureFromAmplitudes(open + s * (closed - open));
-      for (Eigen::Index k = 0; k < posture.size(); ++k) posture[k] += 5.0 * std::numbers::pi / 180.0 * gauss(rng);
-      Eigen::VectorXd a = eg.project(posture);
-      for (int k = 0; k < eg.dimension(); ++k) a[k] = std::clamp(a[k], eg.amplitudeMin()[k], eg.amplitudeMax()[k]);
-      const Eigen::Quaterniond q(palm.linear());
+      Transform palm = end_palm;
+      palm.translation() -= (0.15 * (1.0 - s)) * approach;  // 15 cm back along the approach, closing in
+      const cli::OperatorInput in = cli::measure(hand, space, palm, open + s * (closed - open), noise, rng);
+      const Eigen::Quaterniond q(in.T_object_palm.linear());
       nlohmann::json j;
       j["seq"] = ++seq;
       j["t"] = t;
-      j["wrist"] = {{"translation", {palm.translation().x(), palm.translation().y(), palm.translation().z()}}, {"quaternion_wxyz", {q.w(), q.x(), q.y(), q.z()}}};
-      j["amplitudes"] = std::vector<double>(a.data(), a.data() + a.size());
+      j["wrist"] = {{"translation", {in.T_object_palm.translation().x(), in.T_object_palm.translation().y(), in.T_object_palm.translation().z()}},
+                    {"quaternion_wxyz", {q.w(), q.x(), q.y(), q.z()}}};
+      j["amplitudes"] = std::vector<double>(in.amplitudes.data(), in.amplitudes.data() + in.amplitudes.size());
       j["confidence"] = 0.3 + 0.6 * s;
       out << j.dump() << '\n';
     }

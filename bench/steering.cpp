@@ -26,21 +26,16 @@
 #include <string>
 #include <vector>
 
+#include "bench_support.hpp"
 #include "eigengrasp/core/mesh_io.hpp"
 #include "eigengrasp/planning/grasp_planner.hpp"
 
 using namespace eigengrasp;
+using eigengrasp::bench::percentile;
 namespace fs = std::filesystem;
 
 namespace {
 
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  const double idx = p * static_cast<double>(v.size() - 1);
-  const std::size_t lo = static_cast<std::size_t>(idx), hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (idx - static_cast<double>(lo)) * (v[hi] - v[lo]);
-}
 
 std::vector<std::string> split(const std::string& s) {
   std::vector<std::string> out;

@@ -19,6 +19,7 @@
 
 #include "cli_support.hpp"
 #include "commands.hpp"
+#include "operator_model.hpp"
 #include "eigengrasp/core/data_paths.hpp"
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/mesh_io.hpp"
@@ -55,93 +56,6 @@ std::vector<NamedObject> iros08Objects(double scale) {
           mk("largeCone10", cone(20, 52), "cone r 20 mm, h 52 mm" + s)};
 }
 
-// What an operator's measurement adds, with its source.
-struct NoiseModel {
-  const char* name;
-  double joint = 0.0;     // rad per posture joint (σ of a Gaussian)
-  double position = 0.0;  // m per axis
-  double angle = 0.0;     // rad, a rotation about a random axis
-  const char* source;
-};
-
-constexpr double kDeg = std::numbers::pi / 180.0;
-// A CyberGlove's joint angles: about 5° per joint (the errors glove surveys report, e.g. Dipietro, Sabatini
-// and Dario, "A survey of glove-based systems", IEEE Trans. SMC-C 38(4), 2008). The wrist from a Flock of
-// Birds: Ascension's specification, 1.8 mm RMS and 0.5° RMS static accuracy.
-constexpr NoiseModel kGlove{"CyberGlove data glove + Flock of Birds magnetic tracker", 5.0 * kDeg, 0.0018, 0.5 * kDeg,
-                            "glove ≈ 5° per joint (glove surveys, e.g. Dipietro et al. 2008); tracker 1.8 mm and 0.5° RMS (Ascension's Flock of Birds specification)"};
-// A decoded cortical signal: larger, and an assumption of this project, not a measured figure.
-constexpr NoiseModel kCortical{"decoded cortical signal", 15.0 * kDeg, 0.02, 10.0 * kDeg,
-                               "15° per joint, 20 mm, 10°: an assumption of this project (decoded intent is much noisier than a glove), not a measurement"};
-
-// An operator's input: the palm pose and preshape the person meant, and what the sensors report.
-struct Input {
-  Transform T_object_palm{Transform::Identity()};  // as measured (noisy)
-  Eigen::VectorXd amplitudes;                       // the measured posture projected onto the subspace
-  std::vector<double> values;                       // the search variables of that input
-  Vec3 approach{Vec3::UnitZ()};                     // the approach direction drawn (object frame)
-};
-
-// The generative model (docs/ONLINE.md, "Operators"). Draws until the approach ray meets the object
-// (bounded; the object is closed, so a ray through its centre of mass meets it).
-Input makeInput(const HandModel& hand, const GraspSearchSpace& space, const Mesh& mesh, const Scene& scene, int body,
-                const NoiseModel& noise, std::mt19937_64& rng) {
-  std::normal_distribution<double> gauss(0.0, 1.0);
-  std::uniform_real_distribution<double> u01(0.0, 1.0);
-  const Vec3 c = mesh.centerOfMass();
-  const double far = 2.0 * mesh.maxRadius() + 1.0;
-  Input in;
-  for (int attempt = 0; attempt < 100; ++attempt) {
-    // An approach direction over the graspable sides: uniform on the sphere, but not within 60° of
-    // straight up (from beneath the support the object stands on).
-    Vec3 d(gauss(rng), gauss(rng), gauss(rng));
-    if (d.norm() < 1e-9) continue;
-    d.normalize();
-    if (d.z() > 0.5) continue;
-    const RayHit hit = scene.castRay({c - far * d, d, 0.0, 2.0 * far}, body);
-    if (!hit.hit) continue;
-    Vec3 n = hit.normal.normalized();
-    if (n.dot(d) > 0.0) n = -n;  // outward, facing the hand
-    // The palm faces the surface (its approach axis along −n) at a standoff of 1–3 cm, at a random roll.
-    const Vec3 z = -n;
-    const Vec3 helper = std::abs(z.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
-    const Vec3 x = (helper - helper.dot(z) * z).normalized();
-    Transform A = Transform::Identity();
-    A.linear().col(0) = x;
-    A.linear().col(1) = z.cross(x);
-    A.linear().col(2) = z;
-    A.linear() = A.linear() * Eigen::AngleAxisd(std::numbers::pi * (2.0 * u01(rng) - 1.0), Vec3::UnitZ()).toRotationMatrix();
-    A.translation() = hit.point + (0.01 + 0.02 * u01(rng)) * n;
-    const Transform T_true = A * hand.T_palm_approach().inverse(Eigen::Isometry);
-    // A preshape from the hand's amplitude ranges: the central half of each (a person's preshape is
-    // seldom at a limit), as joint angles.
-    const EigengraspSubspace& eg = hand.eigengrasps();
-    Eigen::VectorXd a(eg.dimension());
-    for (int k = 0; k < eg.dimension(); ++k) {
-      const double lo = eg.amplitudeMin()[k], hi = eg.amplitudeMax()[k];
-      a[k] = lo + (0.25 + 0.5 * u01(rng)) * (hi - lo);
-    }
-    Eigen::VectorXd posture = hand.postureFromAmplitudes(a);
-    // What the sensors report: glove (or decoder) noise per joint, tracker noise on the palm.
-    for (Eigen::Index k = 0; k < posture.size(); ++k) posture[k] += noise.joint * gauss(rng);
-    in.amplitudes = eg.project(posture);
-    const auto& vars = space.variables();
-    for (int k = 0; k < eg.dimension(); ++k)
-      in.amplitudes[k] = std::clamp(in.amplitudes[k], vars[static_cast<std::size_t>(k)].min, vars[static_cast<std::size_t>(k)].max);
-    in.T_object_palm = T_true;
-    in.T_object_palm.translation() += noise.position * Vec3(gauss(rng), gauss(rng), gauss(rng));
-    const Vec3 axis = Vec3(gauss(rng), gauss(rng), gauss(rng)).normalized();
-    in.T_object_palm.linear() = Eigen::AngleAxisd(noise.angle * gauss(rng), axis).toRotationMatrix() * T_true.linear();
-    const std::vector<double> w = space.wristValues(in.T_object_palm, hand.T_palm_approach());
-    in.values.assign(in.amplitudes.data(), in.amplitudes.data() + eg.dimension());
-    in.values.insert(in.values.end(), w.begin(), w.end());
-    for (std::size_t k = 0; k < in.values.size(); ++k) in.values[k] = std::clamp(in.values[k], vars[k].min, vars[k].max);
-    in.approach = d;
-    return in;
-  }
-  throw Error(ErrorCode::InvalidArgument, "experiment", "no approach ray met the object in 100 draws");
-}
-
 struct Trial {
   std::string object;
   int input = 0;
@@ -169,8 +83,7 @@ int experimentCommand(const ExperimentArgs& args) {
   if (!monkey && args.kind != "human") throw Error(ErrorCode::InvalidArgument, "experiment", "unknown experiment '" + args.kind + "' (monkey, human)");
   if (args.trials < 1 || args.trials > 1000) throw Error(ErrorCode::InvalidArgument, "--trials", "must be in [1, 1000]");
   if (args.max_steps < 0) throw Error(ErrorCode::InvalidArgument, "--max-steps", "must be ≥ 0 (0: no step limit)");
-  if (args.op != "glove" && args.op != "cortical") throw Error(ErrorCode::InvalidArgument, "--operator", "unknown operator '" + args.op + "' (glove, cortical)");
-  const NoiseModel& noise = args.op == "glove" ? kGlove : kCortical;
+  const NoiseModel& noise = noiseModel(args.op);
   const double budget = parseBudget(args.budget.empty() ? (monkey ? "2s" : "10s") : args.budget);
   const fs::path out = args.out;
   std::error_code ec;
@@ -201,7 +114,7 @@ int experimentCommand(const ExperimentArgs& args) {
   struct Example {
     std::string object;
     std::shared_ptr<const Mesh> mesh;
-    Input input;
+    OperatorInput input;
     PlannedGrasp planned;
     double sigma;
   };
@@ -216,7 +129,7 @@ int experimentCommand(const ExperimentArgs& args) {
     const int body = scene.addBody(obj.mesh);
     scene.commit();
     for (int k = 0; k < inputs_per_object; ++k) {
-      const Input in = makeInput(hand, space, *obj.mesh, scene, body, noise, operator_rng);
+      const OperatorInput in = measure(hand, space, approachPalm(hand, *obj.mesh, scene, body, 0.01, 0.03, operator_rng), preshape(hand, operator_rng), noise, operator_rng);
       for (double sigma : sigmas) {
         std::vector<PlannerTarget> targets;
         if (sigma >= 0.0)
@@ -400,8 +313,8 @@ int experimentCommand(const ExperimentArgs& args) {
           "the palm facing the surface where the approach ray through the centre of mass meets it, its approach axis along the inward "
           "normal, at a standoff of 1–3 cm and a random roll; a preshape drawn from the central half of each eigengrasp amplitude's "
           "range. Then the operator's sensors add their noise (<b>"
-       << noise.name << "</b>): " << fmt(noise.joint / kDeg, 3) << "° per joint (the posture then projected onto the subspace), "
-       << fmt(1e3 * noise.position, 3) << " mm per axis and " << fmt(noise.angle / kDeg, 3) << "° on the palm. Sources: " << noise.source
+       << noise.name << "</b>): " << fmt(noise.joint * 180.0 / std::numbers::pi, 3) << "° per joint (the posture then projected onto the subspace), "
+       << fmt(1e3 * noise.position, 3) << " mm per axis and " << fmt(noise.angle * 180.0 / std::numbers::pi, 3) << "° on the palm. Sources: " << noise.source
        << ". Every variable (amplitudes and the wrist's x, y, z, θ, φ, roll) gets the measured input as its target, with the "
           "confidence σ of the trial.</p>\n";
   html << "<p>A trial <b>answers</b> the input as GraspIt!'s on-line planner accepts a solution: the closed grasp's palm within 45° of the "
