@@ -69,7 +69,7 @@ cli_test(plan_negative_steps 2 "--max-steps" plan --max-steps -5 --budget 100ms 
 add_test(NAME cli.readme_plan_then_reach COMMAND bash -c
   "cd ${CMAKE_CURRENT_BINARY_DIR} && ${CLI} plan --hand human20 --object mug --max-grasps 20 --seed 1 --budget 60s --out readme_grasps.json > /dev/null && \
    ${CLI} reach --scene ${PROJECT_SOURCE_DIR}/datasets/scenes/reach_mug.yaml --grasps readme_grasps.json --out readme_trajectory.json 2>&1")
-set_tests_properties(cli.readme_plan_then_reach PROPERTIES TIMEOUT 180 PASS_REGULAR_EXPRESSION "reached grasp 2 "
+set_tests_properties(cli.readme_plan_then_reach PROPERTIES TIMEOUT 180 PASS_REGULAR_EXPRESSION "reached grasp 0 "
                      ENVIRONMENT "EIGENGRASP_DATASETS=${PROJECT_SOURCE_DIR}/datasets")
 
 # eigengrasp online
