@@ -195,8 +195,24 @@ std::optional<ClosedGrasp> GraspChain::tryCandidate(ChainCounters& counters, con
     counters.colliding.fetch_add(1, std::memory_order_relaxed);
     return std::nullopt;
   }
+  if (closed.status != AutoGraspStatus::Closed || closed.contacts.size() < 2) {
+    counters.open.fetch_add(1, std::memory_order_relaxed);
+    return std::nullopt;
+  }
+  ClosedGrasp out;
+  auto closes = [&] {  // the fast LP test; the ε hull only for grasps that pass it
+    std::vector<WrenchContact> wc;
+    for (const auto& c : closed.contacts) wc.push_back({c.point, c.normal, c.mu});
+    out.wrenches = contactWrenches(wc, options.cone_edges, ctx_.center, ctx_.max_radius);
+    return formClosure(out.wrenches);
+  };
+  if (!closes()) {
+    counters.open.fetch_add(1, std::memory_order_relaxed);
+    return std::nullopt;
+  }
   // Closing stops at the object, not at the hand: a finger that closed into another (or into the palm)
-  // opens back along its closing motion until free, and its object contacts are dropped.
+  // opens back along its closing motion until free, and its object contacts are dropped. Tested only
+  // now: dropping contacts never makes a grasp close that did not, so the others need no test.
   if (ctx_.self_collision.collides(grasp, hs)) {
     std::vector<int> opened;
     const Eigen::VectorXd q_pre = hand.treeConfiguration(pre);
@@ -205,18 +221,10 @@ std::optional<ClosedGrasp> GraspChain::tryCandidate(ChainCounters& counters, con
       return std::nullopt;
     }
     std::erase_if(closed.contacts, [&](const GraspContact& c) { return std::find(opened.begin(), opened.end(), c.link) != opened.end(); });
-  }
-  if (closed.status != AutoGraspStatus::Closed || closed.contacts.size() < 2) {
-    counters.open.fetch_add(1, std::memory_order_relaxed);
-    return std::nullopt;
-  }
-  std::vector<WrenchContact> wc;
-  for (const auto& c : closed.contacts) wc.push_back({c.point, c.normal, c.mu});
-  ClosedGrasp out;
-  out.wrenches = contactWrenches(wc, options.cone_edges, ctx_.center, ctx_.max_radius);
-  if (!formClosure(out.wrenches)) {  // the fast LP test; the ε hull only for grasps that pass it
-    counters.open.fetch_add(1, std::memory_order_relaxed);
-    return std::nullopt;
+    if (closed.contacts.size() < 2 || !closes()) {
+      counters.self_colliding.fetch_add(1, std::memory_order_relaxed);
+      return std::nullopt;
+    }
   }
   PlannedGrasp& g = out.grasp;
   g.T_object_palm = T_closed;
