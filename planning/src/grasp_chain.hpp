@@ -2,8 +2,9 @@
 #include <limits>
 /// \file grasp_chain.hpp (private to the planning module)
 /// One annealing chain of the eigengrasp planner and what it does with a low-energy state: back off,
-/// approach to contact, close (auto-grasp) and test form closure. GraspPlanner runs one per thread for
-/// one set of targets; OnlinePlanner keeps them running and retargets them as intents arrive.
+/// approach to contact, close (auto-grasp), open fingers that closed into each other, and test form
+/// closure. GraspPlanner runs `chains` of them in rounds for one set of targets; OnlinePlanner keeps one
+/// per thread running and retargets them as intents arrive.
 #include <atomic>
 #include <optional>
 #include <random>
