@@ -47,8 +47,7 @@ double drawU(const SearchVariable& v, double from, double T, std::mt19937_64& rn
   std::uniform_real_distribution<double> uniform(-1.0, 1.0);
   if (!v.target.active) return uniform(rng);
   const double mean = generatingFunctionInverse(targetJump(v, from), T);  // eq. 8
-  const double sd = std::sqrt(std::max(0.0, 1.0 - v.target.confidence));  // variance 1 − σ
-  if (sd == 0.0) return mean;  // σ = 1: exactly the target jump
+  const double sd = std::sqrt(std::max(0.0, 1.0 - v.target.confidence));  // variance 1 − σ (> 0: sampleNeighbor returns σ = 1's target itself)
   std::normal_distribution<double> normal(mean, sd);
   for (int i = 0; i < kNormalRejections; ++i) {
     const double u = normal(rng);
@@ -78,9 +77,16 @@ double SearchVariable::upper() const {
 
 bool SearchVariable::inBounds(double x) const {
   if (circular && !confined()) return true;
-  const double u = circular ? target.value + std::remainder(x - target.value, range()) : x;
+  const double u = unwrapped(*this, x);
   const double eps = 1e-12 * range();
   return u >= lower() - eps && u <= upper() + eps;
+}
+
+double SearchVariable::held(double x) const {
+  if (target.active && target.confidence >= 1.0) return target.value;
+  if (!circular) return inBounds(x) ? x : std::clamp(x, lower(), upper());
+  const double u = std::clamp(target.value + std::remainder(x - target.value, range()), lower(), upper());
+  return min + std::fmod(std::fmod(u - min, range()) + range(), range());
 }
 
 double sampleNeighbor(const SearchVariable& v, double T, std::mt19937_64& rng) {

@@ -67,23 +67,13 @@ GraspChain::GraspChain(const ChainContext& context, const GraspSearchSpace& spac
   evaluateCurrent();
 }
 
-namespace {
-// A value held into a variable's search bounds (its trust region when confined; onto the target at σ = 1).
-double heldIn(const SearchVariable& v, double x) {
-  if (v.target.active && v.target.confidence >= 1.0) return v.target.value;
-  if (!v.circular) return v.inBounds(x) ? x : std::clamp(x, v.lower(), v.upper());
-  const double u = std::clamp(v.target.value + std::remainder(x - v.target.value, v.range()), v.lower(), v.upper());
-  return v.min + std::fmod(std::fmod(u - v.min, v.range()) + v.range(), v.range());
-}
-}  // namespace
-
 void GraspChain::retarget(const GraspSearchSpace& space) {
   space_ = space;
   const std::vector<SearchVariable>& fresh = space.variables();
   for (std::size_t i = 0; i < vars_.size(); ++i) {
     const double keep = vars_[i].value;
     vars_[i] = fresh[i];
-    vars_[i].value = heldIn(vars_[i], keep);
+    vars_[i].value = vars_[i].held(keep);
   }
   evaluateCurrent();
   window_best_ = std::numeric_limits<double>::infinity();
@@ -95,7 +85,7 @@ void GraspChain::seed() {
   // direction (through the centre of mass), so the chain begins near a grasp instead of in empty space.
   // Re-annealing does it again.
   std::uniform_real_distribution<double> u01(0.0, 1.0);
-  for (auto& v : vars_) v.value = heldIn(v, v.lower() + u01(sa_.rng()) * (v.upper() - v.lower()));
+  for (auto& v : vars_) v.value = v.held(v.lower() + u01(sa_.rng()) * (v.upper() - v.lower()));
   const int wx = space_.amplitudeCount();
   if (vars_[wx].target.active || vars_[wx + 1].target.active || vars_[wx + 2].target.active) return;
   const double th = vars_[wx + 3].value, ph = vars_[wx + 4].value;

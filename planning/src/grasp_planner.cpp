@@ -6,8 +6,8 @@
 #include <cmath>
 #include <exception>
 #include <limits>
-#include <mutex>
 #include <barrier>
+#include <mutex>
 #include <thread>
 
 #include "eigengrasp/core/error.hpp"
@@ -90,13 +90,8 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
   for (int c = 0; c < n_chains; ++c)
     chains.push_back(std::make_unique<detail::GraspChain>(context, space, options_.seed * 1000003ULL + static_cast<std::uint64_t>(c), c));
 
-  // A find: the chain's step within the run, the chain, and the grasp with ε known and accepted.
-  struct Find {
-    long step;
-    int chain;
-    PlannedGrasp grasp;
-  };
-  std::vector<std::vector<Find>> finds(static_cast<std::size_t>(n_chains));
+  // Each chain's finds of the round: grasps with ε known and accepted, stamped with their step and chain.
+  std::vector<std::vector<PlannedGrasp>> finds(static_cast<std::size_t>(n_chains));
   std::vector<PlannedGrasp> answering, far;
   long round = 0;         // rounds merged
   long done_steps = 0;    // steps of the merged rounds
@@ -119,20 +114,20 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
   // thread count.
   auto merge = [&]() noexcept {
     try {
-      std::vector<Find> all;
+      std::vector<PlannedGrasp> all;
       for (auto& f : finds) {
         for (auto& x : f) all.push_back(std::move(x));
         f.clear();
       }
-      std::sort(all.begin(), all.end(), [](const Find& a, const Find& b) { return a.step != b.step ? a.step < b.step : a.chain < b.chain; });
-      for (Find& f : all) {
+      std::sort(all.begin(), all.end(), [](const PlannedGrasp& a, const PlannedGrasp& b) { return a.step != b.step ? a.step < b.step : a.chain < b.chain; });
+      for (PlannedGrasp& g : all) {
         if (static_cast<int>(answering.size()) >= capacity) break;
-        if (f.grasp.intent.answers) {
-          if (!distinctFrom(answering, f.grasp)) continue;
-          answering.push_back(std::move(f.grasp));
+        if (g.intent.answers) {
+          if (!distinctFrom(answering, g)) continue;
+          answering.push_back(std::move(g));
           if (on_found) on_found(answering.back());
-        } else if (static_cast<int>(far.size()) < capacity && distinctFrom(far, f.grasp)) {
-          far.push_back(std::move(f.grasp));
+        } else if (static_cast<int>(far.size()) < capacity && distinctFrom(far, g)) {
+          far.push_back(std::move(g));
         }
       }
       ++round;
@@ -178,8 +173,8 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
               }
             }
             closed->grasp.time_evaluated = seconds();
-            closed->grasp.step = base + k;
-            finds[static_cast<std::size_t>(c)].push_back({base + k, c, std::move(closed->grasp)});
+            closed->grasp.step = base + k;  // the chain set grasp.chain
+            finds[static_cast<std::size_t>(c)].push_back(std::move(closed->grasp));
           }
         }
       } catch (...) {

@@ -54,7 +54,8 @@ int GraspSearchSpace::index(const std::string& name) const {
 }
 
 void GraspSearchSpace::setTarget(const std::string& name, double value, double confidence) {
-  SearchVariable& v = variables_[static_cast<std::size_t>(index(name))];
+  const auto i = static_cast<std::size_t>(index(name));
+  SearchVariable& v = variables_[i];
   requireFinite(value, "target " + name, "value");
   requireFinite(confidence, "target " + name, "confidence");
   if (confidence < 0.0 || confidence > 1.0)
@@ -63,7 +64,7 @@ void GraspSearchSpace::setTarget(const std::string& name, double value, double c
   if (value < v.min || value > v.max)
     throw Error(ErrorCode::InvalidArgument, "target " + name,
                 "value " + std::to_string(value) + " is outside [" + std::to_string(v.min) + ", " + std::to_string(v.max) + "]");
-  v.target = {true, value, confidence, reachOf(static_cast<std::size_t>(index(name)), confidence)};
+  v.target = {true, value, confidence, reachOf(i, confidence)};
 }
 
 double GraspSearchSpace::reachOf(std::size_t i, double confidence) const {

@@ -52,6 +52,9 @@ struct SearchVariable {
   double jumpScale() const { return confined() ? upper() - lower() : jump > 0.0 ? jump : max - min; }
   /// Whether a value lies in the search bounds (circular: after unwrapping about the target).
   bool inBounds(double x) const;
+  /// A value held into the search bounds (the trust region when confined; the target at σ = 1); a
+  /// circular variable's comes back wrapped into [min, max).
+  double held(double x) const;
 };
 
 /// Draws α' for one variable at neighbour temperature T (eqs. 6–8). Without a target u ~ U[−1, 1];
