@@ -1,6 +1,7 @@
 #pragma once
 // Pieces the CLI's commands share: JSON of vectors and the picture of a grasp.
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -33,6 +34,23 @@ Transform cameraPoseFrom(const std::vector<double>& v);
 void addWorldPoses(nlohmann::ordered_json& out, const std::vector<double>& pose);
 /// {"translation": [x, y, z], "quaternion_wxyz": [w, x, y, z]}, metres.
 nlohmann::ordered_json poseJson(const Transform& T);
+
+/// A grasp's search variables and its distance to the targets, as the grasps JSON and the on-line events
+/// write them: `variables` {name: value}, `target_distance` {name: |value − target| / range} for the
+/// targeted ones, `intent_distance` {answers, worst[, orientation_rad][, position_m]} (docs/FORMATS.md).
+template <class Json>
+void writeIntent(Json& j, const GraspSearchSpace& space, const PlannedGrasp& g) {
+  j["variables"] = Json::object();
+  j["target_distance"] = Json::object();
+  for (std::size_t i = 0; i < g.values.size(); ++i) {
+    const std::string& name = space.variables()[i].name;
+    j["variables"][name] = g.values[i];
+    if (!std::isnan(g.intent.variable[i])) j["target_distance"][name] = g.intent.variable[i];
+  }
+  j["intent_distance"] = {{"answers", g.intent.answers}, {"worst", g.intent.worst}};
+  if (std::isfinite(g.intent.orientation)) j["intent_distance"]["orientation_rad"] = g.intent.orientation;
+  if (std::isfinite(g.intent.position)) j["intent_distance"]["position_m"] = g.intent.position;
+}
 
 /// A number from the command line; throws InvalidArgument naming `what` if it is not one, or not finite.
 double parseNumber(const std::string& text, const std::string& what);

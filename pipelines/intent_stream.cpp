@@ -119,16 +119,7 @@ nlohmann::ordered_json eventJson(const OnlineEvent& e, const HandModel& hand, co
   j["epsilon"] = g.quality.epsilon;
   j["volume"] = g.quality.volume;
   j["contacts"] = g.contacts.size();
-  j["variables"] = nlohmann::ordered_json::object();
-  j["target_distance"] = nlohmann::ordered_json::object();
-  for (std::size_t i = 0; i < g.values.size(); ++i) {
-    const std::string& name = space.variables()[i].name;
-    j["variables"][name] = g.values[i];
-    if (!std::isnan(g.intent.variable[i])) j["target_distance"][name] = g.intent.variable[i];
-  }
-  j["intent_distance"] = {{"answers", g.intent.answers}, {"worst", g.intent.worst}};
-  if (std::isfinite(g.intent.orientation)) j["intent_distance"]["orientation_rad"] = g.intent.orientation;
-  if (std::isfinite(g.intent.position)) j["intent_distance"]["position_m"] = g.intent.position;
+  writeIntent(j, space, g);
   return j;
 }
 

@@ -85,16 +85,7 @@ json graspJson(const HandModel& hand, const GraspSearchSpace& space, const Plann
   j["time_found_s"] = g.time_found;
   j["time_evaluated_s"] = g.time_evaluated;
   j["chain"] = g.chain;
-  j["variables"] = json::object();
-  j["target_distance"] = json::object();
-  for (std::size_t i = 0; i < g.values.size(); ++i) {
-    const std::string& name = space.variables()[i].name;
-    j["variables"][name] = g.values[i];
-    if (!std::isnan(g.intent.variable[i])) j["target_distance"][name] = g.intent.variable[i];
-  }
-  j["intent_distance"] = {{"answers", g.intent.answers}, {"worst", g.intent.worst}};
-  if (std::isfinite(g.intent.orientation)) j["intent_distance"]["orientation_rad"] = g.intent.orientation;
-  if (std::isfinite(g.intent.position)) j["intent_distance"]["position_m"] = g.intent.position;
+  writeIntent(j, space, g);
   j["contacts"] = json::array();
   for (const auto& c : g.contacts)
     j["contacts"].push_back({{"link", hand.tree().links()[c.link].name}, {"point", vec(c.point)}, {"normal", vec(c.normal)}, {"mu", c.mu}});
