@@ -83,53 +83,90 @@ target_link_libraries(eigengrasp_yaml INTERFACE yaml-cpp)
 set(EIGENGRASP_SOURCE_DATASETS "${CMAKE_CURRENT_SOURCE_DIR}/datasets")
 set(EIGENGRASP_INSTALL_DATASETS "${CMAKE_INSTALL_FULL_DATADIR}/eigengrasp/datasets")
 
+# Every module is built once (an object library) and linked both ways: a shared library, installed and
+# exported as eigengrasp::<name> (a consumer needs only the dependencies of the components it asks for),
+# and a static one for the command-line tool, the tests and the benchmarks (the CLI keeps loading only
+# the system's libraries; docs/PERFORMANCE.md). In the build tree eigengrasp::<name> is the static one.
+set(EIGENGRASP_COMPONENTS "" CACHE INTERNAL "")
 function(eigengrasp_module name)
-  # eigengrasp_module(<name> SOURCES ... PUBLIC_DEPS ... PRIVATE_DEPS ...)
-  cmake_parse_arguments(M "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
-  add_library(eigengrasp_${name} ${M_SOURCES})
-  add_library(eigengrasp::${name} ALIAS eigengrasp_${name})
+  # eigengrasp_module(<name> SOURCES ... PUBLIC_DEPS ... PRIVATE_DEPS ... [COMPONENT_DEPS ...] [FIND_DEPS ...])
+  # COMPONENT_DEPS: the eigengrasp modules it uses publicly; FIND_DEPS: the find_dependency() lines a
+  # consumer of the shared library needs (its public third-party dependencies).
+  cmake_parse_arguments(M "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS;COMPONENT_DEPS;FIND_DEPS" ${ARGN})
+  set(obj eigengrasp_${name}_objects)
+  add_library(${obj} OBJECT ${M_SOURCES})
+  target_include_directories(${obj} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/${name}/include>)
+  set(static_deps "")
+  foreach(d ${M_COMPONENT_DEPS})
+    list(APPEND static_deps eigengrasp_${d}_static)
+  endforeach()
+  target_link_libraries(${obj} PUBLIC ${static_deps} ${M_PUBLIC_DEPS} PRIVATE ${M_PRIVATE_DEPS} eigengrasp_warnings)
+
+  add_library(eigengrasp_${name}_static STATIC $<TARGET_OBJECTS:${obj}>)
+  target_include_directories(eigengrasp_${name}_static PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/${name}/include>)
+  target_link_libraries(eigengrasp_${name}_static PUBLIC ${static_deps} ${M_PUBLIC_DEPS} PRIVATE ${M_PRIVATE_DEPS})
+  add_library(eigengrasp::${name} ALIAS eigengrasp_${name}_static)
+
+  set(shared_deps "")
+  foreach(d ${M_COMPONENT_DEPS})
+    list(APPEND shared_deps eigengrasp_${d})
+  endforeach()
+  add_library(eigengrasp_${name} SHARED $<TARGET_OBJECTS:${obj}>)
   target_include_directories(eigengrasp_${name} PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/${name}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-  target_link_libraries(eigengrasp_${name} PUBLIC ${M_PUBLIC_DEPS}
-                        PRIVATE ${M_PRIVATE_DEPS} $<BUILD_INTERFACE:eigengrasp_warnings>)
-  set_target_properties(eigengrasp_${name} PROPERTIES EXPORT_NAME ${name})
-  install(TARGETS eigengrasp_${name} EXPORT eigengraspTargets
+  target_link_libraries(eigengrasp_${name} PUBLIC ${shared_deps} ${M_PUBLIC_DEPS} PRIVATE ${M_PRIVATE_DEPS})
+  set_target_properties(eigengrasp_${name} PROPERTIES EXPORT_NAME ${name} OUTPUT_NAME eigengrasp_${name}
+                        VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
+                        INSTALL_RPATH "$ORIGIN")
+  install(TARGETS eigengrasp_${name} EXPORT eigengrasp_${name}_targets
           LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(EXPORT eigengrasp_${name}_targets NAMESPACE eigengrasp:: FILE eigengrasp_${name}Targets.cmake
+          DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/eigengrasp)
   install(DIRECTORY ${name}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  # What the package config needs to know of the component.
+  string(REPLACE ";" " " comp_deps "${M_COMPONENT_DEPS}")
+  set(find "")
+  foreach(f ${M_FIND_DEPS})
+    string(APPEND find "    find_dependency(${f})\n")
+  endforeach()
+  set(EIGENGRASP_COMPONENT_BLOCKS "${EIGENGRASP_COMPONENT_BLOCKS}set(_eigengrasp_deps_${name} \"${comp_deps}\")\nmacro(_eigengrasp_find_${name})\n${find}endmacro()\n" PARENT_SCOPE)
+  set(EIGENGRASP_COMPONENTS ${EIGENGRASP_COMPONENTS} ${name} CACHE INTERNAL "")
 endfunction()
 
+set(EIGENGRASP_COMPONENT_BLOCKS "")
+set(EIGENGRASP_COMPONENTS "" CACHE INTERNAL "")
 eigengrasp_module(core
   SOURCES core/src/error.cpp core/src/transform.cpp core/src/mesh.cpp core/src/mesh_io.cpp
           core/src/primitives.cpp core/src/scene.cpp core/src/kinematic_tree.cpp
           core/src/urdf_loader.cpp core/src/mjcf_loader.cpp core/src/renderer.cpp
-          core/src/data_paths.cpp core/src/gltf.cpp core/src/mesh_simplify.cpp core/src/image_io.cpp core/src/ply.cpp
+          core/src/data_paths.cpp core/src/termination.cpp core/src/gltf.cpp core/src/mesh_simplify.cpp core/src/image_io.cpp core/src/ply.cpp
   PUBLIC_DEPS Eigen3::Eigen
+  FIND_DEPS "Eigen3 3.3 NO_MODULE"
   PRIVATE_DEPS embree assimp::assimp urdfdom::urdfdom_model mujoco::mujoco PNG::PNG JPEG::JPEG meshoptimizer::meshoptimizer ${TINYXML_LIBRARY})
-target_compile_definitions(eigengrasp_core PRIVATE
+target_compile_definitions(eigengrasp_core_objects PRIVATE
   EIGENGRASP_SOURCE_DATASETS="${EIGENGRASP_SOURCE_DATASETS}"
   EIGENGRASP_INSTALL_DATASETS="${EIGENGRASP_INSTALL_DATASETS}")
 
 eigengrasp_module(hand
   SOURCES hand/src/eigengrasp_subspace.cpp hand/src/pca.cpp hand/src/hand_model.cpp
           hand/src/hand_state.cpp hand/src/auto_grasp.cpp hand/src/posture_csv.cpp hand/src/self_collision.cpp
-  PUBLIC_DEPS eigengrasp_core
-  PRIVATE_DEPS yaml-cpp $<BUILD_INTERFACE:eigengrasp_yaml>)
+  COMPONENT_DEPS core
+  PRIVATE_DEPS yaml-cpp eigengrasp_yaml)
 
 eigengrasp_module(planning
-  SOURCES planning/src/annealing.cpp planning/src/termination.cpp planning/src/grasp_wrench_space.cpp
+  SOURCES planning/src/annealing.cpp planning/src/grasp_wrench_space.cpp
           planning/src/search_space.cpp planning/src/energy.cpp planning/src/simulated_annealing.cpp
           planning/src/grasp_chain.cpp planning/src/grasp_planner.cpp planning/src/online_planner.cpp
-  PUBLIC_DEPS eigengrasp_hand
+  COMPONENT_DEPS hand
   PRIVATE_DEPS Qhull::qhull_r)
 
-# The umbrella target: everything a user of the library needs.
 eigengrasp_module(perception
   SOURCES perception/src/camera.cpp perception/src/apriltag.cpp perception/src/objects.cpp perception/src/annotate.cpp
           perception/src/point_cloud.cpp perception/src/registration.cpp perception/src/cloud_image.cpp
           perception/src/cloud_io.cpp
-  PUBLIC_DEPS eigengrasp_core
-  PRIVATE_DEPS opencv_core opencv_imgproc opencv_calib3d apriltag::apriltag yaml-cpp $<BUILD_INTERFACE:eigengrasp_yaml> Qhull::qhull_r
+  COMPONENT_DEPS core
+  PRIVATE_DEPS opencv_core opencv_imgproc opencv_calib3d apriltag::apriltag yaml-cpp eigengrasp_yaml Qhull::qhull_r
                pcl_common pcl_filters pcl_segmentation pcl_search pcl_kdtree pcl_features pcl_registration
                pcl_sample_consensus)
 # The two PCL translation units: GCC 12 gives false -Warray-bounds/-Wstringop-overflow inside PCL's and
@@ -138,33 +175,41 @@ set_source_files_properties(perception/src/point_cloud.cpp perception/src/regist
   COMPILE_OPTIONS "-Wno-error;-Wno-array-bounds;-Wno-stringop-overflow")
 
 eigengrasp_module(reach
-  SOURCES reach/src/arm_model.cpp reach/src/ik.cpp reach/src/collision_world.cpp reach/src/reach_planner.cpp
-  PUBLIC_DEPS eigengrasp_hand
-  PRIVATE_DEPS fcl yaml-cpp $<BUILD_INTERFACE:eigengrasp_yaml> ${TINYXML_LIBRARY} ${OMPL_LIBRARIES})
-target_include_directories(eigengrasp_reach SYSTEM PRIVATE ${OMPL_INCLUDE_DIR})
+  SOURCES reach/src/arm_model.cpp reach/src/ik.cpp reach/src/collision_world.cpp reach/src/reach_planner.cpp reach/src/trajectory.cpp
+  COMPONENT_DEPS hand
+  PRIVATE_DEPS fcl yaml-cpp eigengrasp_yaml ${TINYXML_LIBRARY} ${OMPL_LIBRARIES})
+target_include_directories(eigengrasp_reach_objects SYSTEM PRIVATE ${OMPL_INCLUDE_DIR})
 
+
+# The pipeline as a library (run, eval, cloud localization, the experiments, grasps and trajectories in
+# and out): installed, with the command-line tool a thin layer on top of it.
+eigengrasp_module(pipelines
+  SOURCES pipelines/src/support.cpp pipelines/src/reach_scene.cpp pipelines/src/grasp_io.cpp pipelines/src/run_scene.cpp pipelines/src/run.cpp
+          pipelines/src/localize_cloud.cpp pipelines/src/eval_dataset.cpp pipelines/src/eval.cpp pipelines/src/operator_model.cpp
+          pipelines/src/experiment.cpp
+  COMPONENT_DEPS planning perception reach
+  PRIVATE_DEPS nlohmann_json::nlohmann_json yaml-cpp eigengrasp_yaml)
+
+# The umbrella target: everything a user of the library needs.
 add_library(eigengrasp_eigengrasp INTERFACE)
 add_library(eigengrasp::eigengrasp ALIAS eigengrasp_eigengrasp)
-target_link_libraries(eigengrasp_eigengrasp INTERFACE eigengrasp_core eigengrasp_hand eigengrasp_planning eigengrasp_perception eigengrasp_reach)
-set_target_properties(eigengrasp_eigengrasp PROPERTIES EXPORT_NAME eigengrasp)
-install(TARGETS eigengrasp_eigengrasp EXPORT eigengraspTargets)
+target_link_libraries(eigengrasp_eigengrasp INTERFACE eigengrasp_core_static eigengrasp_hand_static eigengrasp_planning_static eigengrasp_perception_static
+                      eigengrasp_reach_static eigengrasp_pipelines_static)
 
-# The command-line tool: CLI11 is expensive to compile, so it lives in one TU (cli_main.cpp).
-# The CLI's jobs as a library of their own (not installed), so the tests can call them; the executable is
-# argument parsing only (CLI11 is slow to compile: one translation unit).
-add_library(eigengrasp_cli STATIC pipelines/hand_commands.cpp pipelines/plan_command.cpp pipelines/cli_support.cpp
-            pipelines/intent_stream.cpp pipelines/online_command.cpp pipelines/experiment_command.cpp pipelines/operator_model.cpp
-            pipelines/localize_command.cpp pipelines/localize_cloud_command.cpp pipelines/reach_command.cpp
-            pipelines/reach_scene.cpp pipelines/run_scene.cpp pipelines/run_command.cpp pipelines/eval_dataset.cpp pipelines/eval_command.cpp)
-target_include_directories(eigengrasp_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/pipelines)
-target_link_libraries(eigengrasp_cli PUBLIC eigengrasp::eigengrasp nlohmann_json::nlohmann_json PRIVATE eigengrasp_yaml eigengrasp_warnings)
-add_executable(eigengrasp pipelines/cli_main.cpp)
+# The command-line tool: it parses, calls the library and writes. Its commands are a static library of
+# their own (not installed) so the tests can call them; CLI11 is slow to compile, so it is one TU.
+add_library(eigengrasp_cli STATIC cli/hand_commands.cpp cli/plan_command.cpp cli/cli_support.cpp cli/intent_stream.cpp cli/online_command.cpp
+            cli/experiment_command.cpp cli/localize_command.cpp cli/localize_cloud_command.cpp cli/reach_command.cpp cli/run_command.cpp cli/eval_command.cpp)
+target_include_directories(eigengrasp_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli ${CMAKE_CURRENT_SOURCE_DIR}/pipelines/src)
+target_link_libraries(eigengrasp_cli PUBLIC eigengrasp_pipelines_static nlohmann_json::nlohmann_json PRIVATE eigengrasp_yaml eigengrasp_warnings)
+add_executable(eigengrasp cli/cli_main.cpp)
 target_link_libraries(eigengrasp PRIVATE eigengrasp_cli CLI11::CLI11 eigengrasp_warnings)
 install(TARGETS eigengrasp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY datasets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/eigengrasp/datasets)
 
-# Package config so find_package(eigengrasp) works from another project.
-install(EXPORT eigengraspTargets NAMESPACE eigengrasp:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/eigengrasp)
+# Package config: find_package(eigengrasp [COMPONENTS core hand planning perception reach pipelines]) loads
+# the components asked for (all without COMPONENTS), those they use, and only their public dependencies.
+string(REPLACE ";" " " EIGENGRASP_ALL_COMPONENTS "${EIGENGRASP_COMPONENTS}")
 configure_package_config_file(cmake/eigengraspConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/eigengraspConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/eigengrasp)
@@ -173,6 +218,31 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/eigengraspConfigVer
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/eigengraspConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/eigengraspConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/eigengrasp)
+
+# The Python module `eigengrasp` (pybind11; Debian's python3, where python3-numpy, -pytest and -distributed
+# are): build/python/eigengrasp in the build tree, lib/python3/dist-packages/eigengrasp when installed. It
+# links the static libraries, so it is one self-contained extension.
+option(EIGENGRASP_BUILD_PYTHON "Build the Python module" ON)
+if(EIGENGRASP_BUILD_PYTHON AND NOT EIGENGRASP_SANITIZE)
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)  # not a pyenv's on PATH: Debian's packages are Debian's Python's
+  endif()
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(Python 3 COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG)
+endif()
+if(EIGENGRASP_BUILD_PYTHON AND pybind11_FOUND AND NOT EIGENGRASP_SANITIZE)
+  pybind11_add_module(eigengrasp_python python/eigengrasp_module.cpp)
+  target_link_libraries(eigengrasp_python PRIVATE eigengrasp_pipelines_static eigengrasp_warnings)
+  set_target_properties(eigengrasp_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/eigengrasp)
+  configure_file(python/eigengrasp/__init__.py ${CMAKE_BINARY_DIR}/python/eigengrasp/__init__.py COPYONLY)
+  set(EIGENGRASP_PYTHON_DIR "lib/python3/dist-packages" CACHE STRING "Where the Python package is installed, under the prefix")
+  install(TARGETS eigengrasp_python LIBRARY DESTINATION ${EIGENGRASP_PYTHON_DIR}/eigengrasp)
+  install(FILES python/eigengrasp/__init__.py DESTINATION ${EIGENGRASP_PYTHON_DIR}/eigengrasp)
+  set(EIGENGRASP_HAVE_PYTHON ON)
+else()
+  set(EIGENGRASP_HAVE_PYTHON OFF)
+endif()
 
 if(EIGENGRASP_BUILD_TESTS)
   enable_testing()

@@ -36,7 +36,7 @@
 #include "eigengrasp/core/mesh_io.hpp"
 #include "eigengrasp/core/scene.hpp"
 #include "eigengrasp/planning/search_space.hpp"
-#include "operator_model.hpp"
+#include "eigengrasp/pipelines/operator_model.hpp"
 
 using namespace eigengrasp;
 using eigengrasp::bench::percentile;
@@ -63,7 +63,7 @@ int writeTrace(const fs::path& path, double rate, int reaches, const HandModel& 
   std::mt19937_64 rng(2026);
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   const EigengraspSubspace& eg = hand.eigengrasps();
-  const cli::NoiseModel& noise = cli::noiseModel("glove");
+  const NoiseModel& noise = noiseModel("glove");
   std::ofstream out(path);
   int seq = 0;
   double t = 0.0;
@@ -71,7 +71,7 @@ int writeTrace(const fs::path& path, double rate, int reaches, const HandModel& 
   for (int r = 0; r < reaches; ++r) {
     // Where the reach ends (the experiments' generative model, 1 cm before the surface), and a preshape
     // that closes from open to a grasp on the way.
-    const Transform end_palm = cli::approachPalm(hand, mesh, scene, body, 0.01, 0.01, rng);
+    const Transform end_palm = approachPalm(hand, mesh, scene, body, 0.01, 0.01, rng);
     const Vec3 approach = (end_palm * hand.T_palm_approach()).linear().col(2);
     Eigen::VectorXd open(eg.dimension()), closed(eg.dimension());
     for (int k = 0; k < eg.dimension(); ++k) {
@@ -84,7 +84,7 @@ int writeTrace(const fs::path& path, double rate, int reaches, const HandModel& 
       const double s = static_cast<double>(i) / (n - 1);  // 0 → 1 along the reach
       Transform palm = end_palm;
       palm.translation() -= (0.15 * (1.0 - s)) * approach;  // 15 cm back along the approach, closing in
-      const cli::OperatorInput in = cli::measure(hand, space, palm, open + s * (closed - open), noise, rng);
+      const OperatorInput in = measure(hand, space, palm, open + s * (closed - open), noise, rng);
       const Eigen::Quaterniond q(in.T_object_palm.linear());
       nlohmann::json j;
       j["seq"] = ++seq;

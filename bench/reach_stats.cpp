@@ -81,7 +81,6 @@ int main(int argc, char** argv) {
   ReachOptions generous;
   generous.plan_time = 10.0;
   generous.ik.max_restarts = 500;
-  generous.ik.time_budget = 1.0;
   for (int t = 0; t < trials; ++t) {
     const Vec3 at(0.35 + 0.3 * u(rng), -0.15 + 0.3 * u(rng), 0.05);
     const double yaw = (u(rng) - 0.5) * M_PI;

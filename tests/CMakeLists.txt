@@ -53,7 +53,8 @@ target_compile_options(test_grid_search PRIVATE -Wno-error $<$<CXX_COMPILER_ID:G
 eigengrasp_test(test_reach SOURCES reach/test_reach.cpp LIBS eigengrasp::reach)
 
 if(NOT EIGENGRASP_SANITIZE)
-eigengrasp_test(test_pipelines SOURCES pipelines/test_intent_stream.cpp pipelines/test_reach_cli.cpp pipelines/test_run_cli.cpp pipelines/test_eval_cli.cpp LIBS eigengrasp_cli yaml-cpp)
+eigengrasp_test(test_pipelines SOURCES pipelines/test_intent_stream.cpp pipelines/test_reach_cli.cpp pipelines/test_run_cli.cpp pipelines/test_eval_cli.cpp
+                               pipelines/test_pipelines_api.cpp LIBS eigengrasp_cli yaml-cpp)
 target_compile_definitions(test_pipelines PRIVATE EIGENGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(test_pipelines PRIVATE ${PROJECT_SOURCE_DIR}/pipelines)
 
@@ -80,7 +81,7 @@ if(EIGENGRASP_SANITIZE)  # TSan cannot share a build with ASan
   set(EIGENGRASP_TSAN_TEST OFF)
 endif()
 if(EIGENGRASP_TSAN_TEST)
-  get_target_property(eigengrasp_planning_sources eigengrasp_planning SOURCES)
+  get_target_property(eigengrasp_planning_sources eigengrasp_planning_objects SOURCES)
   list(TRANSFORM eigengrasp_planning_sources PREPEND "${PROJECT_SOURCE_DIR}/")
   add_executable(test_online_tsan planning/test_online.cpp planning/test_planner.cpp ${eigengrasp_planning_sources})
   target_include_directories(test_online_tsan PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/planning/include

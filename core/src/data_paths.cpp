@@ -1,5 +1,7 @@
 #include "eigengrasp/core/data_paths.hpp"
 
+#include <dlfcn.h>
+
 #include <cstdlib>
 
 #include "eigengrasp/core/error.hpp"
@@ -7,12 +9,33 @@
 namespace eigengrasp {
 namespace fs = std::filesystem;
 
+namespace {
+// share/eigengrasp/datasets beside an installed file: from its folder up to 4 levels (lib/, bin/,
+// lib/python3/dist-packages/eigengrasp/), so a prefix found where it was installed, or moved, works.
+fs::path installedBeside(const fs::path& file) {
+  std::error_code ec;
+  fs::path dir = fs::weakly_canonical(file, ec).parent_path();
+  for (int up = 0; up < 5 && !dir.empty(); ++up, dir = dir.parent_path()) {
+    const fs::path candidate = dir / "share" / "eigengrasp" / "datasets";
+    if (fs::is_directory(candidate, ec)) return candidate;
+    if (dir == dir.parent_path()) break;
+  }
+  return {};
+}
+}  // namespace
+
 fs::path datasetsDir() {
   std::error_code ec;
   if (const char* env = std::getenv("EIGENGRASP_DATASETS"); env != nullptr && *env != '\0') {
     if (fs::is_directory(env, ec)) return env;
     throw Error(ErrorCode::FileNotFound, env, "EIGENGRASP_DATASETS is not a directory");
   }
+  // Where this code is (the shared library, or the program or Python module it is linked into), then
+  // the running program: an install prefix's own datasets first, wherever the prefix now is.
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<void*>(&installedBeside), &info) != 0 && info.dli_fname != nullptr)
+    if (fs::path p = installedBeside(info.dli_fname); !p.empty()) return p;
+  if (fs::path p = installedBeside(fs::read_symlink("/proc/self/exe", ec)); !ec && !p.empty()) return p;
   for (const char* candidate : {EIGENGRASP_SOURCE_DATASETS, EIGENGRASP_INSTALL_DATASETS}) {
     if (fs::is_directory(candidate, ec)) return candidate;
   }

@@ -21,6 +21,8 @@ const char* toString(PlanStatus status) {
     case PlanStatus::FarFromIntent: return "far_from_intent";
     case PlanStatus::Timeout: return "timeout";
     case PlanStatus::NoLegalStart: return "no_legal_start";
+    case PlanStatus::AllRejected: return "all_rejected";
+    case PlanStatus::Cancelled: return "cancelled";
   }
   return "?";
 }
@@ -99,6 +101,7 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
   // thread reads the same value; a worker that must stop early raises `aborted` and still arrives.
   bool finished = false;
   std::atomic<bool> aborted{false};
+  std::atomic<StopReason> stop_reason{StopReason::None};
   std::exception_ptr failure;
   std::mutex failure_mutex;
   auto fail = [&] {
@@ -132,8 +135,12 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
       }
       ++round;
       done_steps = counters.steps.load();
-      if (aborted.load() || static_cast<int>(answering.size()) >= capacity || termination({done_steps, static_cast<int>(answering.size())}))
+      if (aborted.load() || static_cast<int>(answering.size()) >= capacity) {
         finished = true;
+      } else if (const StopReason why = termination.why({done_steps, static_cast<int>(answering.size())}); why != StopReason::None) {
+        stop_reason.store(why);
+        finished = true;
+      }
     } catch (...) {
       fail();
       finished = true;
@@ -150,7 +157,8 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
           detail::GraspChain& walker = *chains[static_cast<std::size_t>(c)];
           for (long k = 0; k < R; ++k) {
             // Between merges the counts are frozen: only a clock (or a caller's flag) can end a round early.
-            if (termination(frozen)) {
+            if (const StopReason why = termination.why(frozen); why != StopReason::None) {
+              stop_reason.store(why);
               aborted.store(true);
               break;
             }
@@ -165,12 +173,14 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
             closed->grasp.quality = q;
             closed->grasp.time_found = seconds();
             if (options_.accept) {
-              if (std::string why = options_.accept(closed->grasp); !why.empty()) {
+              GraspVerdict verdict = options_.accept(closed->grasp);
+              if (!verdict.keep) {
                 counters.rejected.fetch_add(1, std::memory_order_relaxed);
                 const std::lock_guard<std::mutex> lock(rejection_mutex);
-                last_rejection = std::move(why);
+                last_rejection = std::move(verdict.reason);
                 continue;
               }
+              closed->grasp.accepted = std::move(verdict.detail);
             }
             closed->grasp.time_evaluated = seconds();
             closed->grasp.step = base + k;  // the chain set grasp.chain
@@ -198,6 +208,7 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
   result.candidates_open = counters.open.load();
   result.rejected = counters.rejected.load();
   result.last_rejection = last_rejection;
+  result.stopped = stop_reason.load();
   auto by_epsilon = [](const PlannedGrasp& a, const PlannedGrasp& b) { return a.quality.epsilon > b.quality.epsilon; };
   std::sort(answering.begin(), answering.end(), by_epsilon);
   std::sort(far.begin(), far.end(), [](const PlannedGrasp& a, const PlannedGrasp& b) { return a.intent.worst < b.intent.worst; });
@@ -215,6 +226,12 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
                     std::to_string(std::min_element(result.grasps.begin(), result.grasps.end(), [](const auto& a, const auto& b) {
                                      return a.time_found < b.time_found;
                                    })->time_found) + " s";
+  } else if (result.stopped == StopReason::Cancelled) {
+    result.status = PlanStatus::Cancelled;
+    result.reason = "cancelled after " + std::to_string(result.steps) + " steps, before any grasp";
+  } else if (result.rejected > 0) {
+    result.status = PlanStatus::AllRejected;
+    result.reason = "all " + std::to_string(result.rejected) + " force-closure grasps were dropped by the accept filter; the last: " + result.last_rejection;
   } else if (result.legal_steps == 0) {
     result.status = PlanStatus::NoLegalStart;
     result.reason = "no legal state in " + std::to_string(result.steps) + " steps: the hand penetrated the object (or went below a support plane) everywhere it was tried";

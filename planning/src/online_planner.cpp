@@ -151,7 +151,11 @@ struct OnlinePlanner::Impl {
     const GraspQuality q = epsilonQuality(closed.wrenches);  // outside the lock: the hull is the slow part
     if (!q.force_closure) return;
     closed.grasp.quality = q;
-    if (options.planner.accept && !options.planner.accept(closed.grasp).empty()) return;  // outside the lock too: a reach check takes ms
+    if (options.planner.accept) {  // outside the lock too: a reach check takes ms
+      GraspVerdict verdict = options.planner.accept(closed.grasp);
+      if (!verdict.keep) return;
+      closed.grasp.accepted = std::move(verdict.detail);
+    }
     std::unique_lock<std::mutex> lk(m);
     pool.push_back(closed.grasp);
     if (pool.size() > kPool) pool.pop_front();

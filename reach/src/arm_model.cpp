@@ -83,7 +83,7 @@ ArmModel ArmModel::loadChecked(const fs::path& arm_yaml, const std::string& hand
   if (!fs::is_regular_file(arm_yaml, ec)) throw Error(ErrorCode::FileNotFound, file, "no such arm file");
   const YAML::Node root = internal::loadYaml(arm_yaml, "arm");
   if (!root.IsMap()) throw Error(ErrorCode::ParseError, file, "expected a map (name, description, base_link, flange_link, home, hand, mounts)");
-  internal::requireKnownKeys(root, file, "", {"name", "description", "srdf", "base_link", "flange_link", "home", "hand", "mounts"});
+  internal::requireKnownKeys(root, file, "", {"name", "description", "srdf", "base_link", "flange_link", "home", "hand", "mounts", "velocity_limits", "acceleration_limits"});
   if (root["mounts"] && !root["mounts"].IsMap()) throw Error(ErrorCode::ParseError, file, "mounts: expected a map {hand: pose}");
   auto text = [&](const char* key) {
     const YAML::Node n = root[key];
@@ -193,6 +193,22 @@ ArmModel ArmModel::loadChecked(const fs::path& arm_yaml, const std::string& hand
   for (int d = 0; d < m.tree_.numDofs(); ++d) {
     const double v = m.tree_.joints()[static_cast<std::size_t>(m.tree_.dofJoint(d))].velocity;
     if (v > 0) m.velocity_[d] = v;
+  }
+  // The maker's speed limits, where the file gives them, over the URDF's (one per arm joint).
+  if (const YAML::Node v = root["velocity_limits"]) {
+    if (!v.IsSequence() || static_cast<int>(v.size()) != m.arm_dofs_)
+      throw Error(ErrorCode::ParseError, file, "velocity_limits: expected " + std::to_string(m.arm_dofs_) + " values, one per arm joint (rad/s)");
+    for (int i = 0; i < m.arm_dofs_; ++i)
+      m.velocity_[i] = internal::numberIn(v[static_cast<std::size_t>(i)], file, "velocity_limits[" + std::to_string(i) + "]", 1e-3, 100.0, "rad/s");
+  }
+  // Accelerations: URDF has none. The arm's from the file (one per arm joint), else 5 × its speed limit
+  // per second (full speed in 0.2 s); the hand's DOFs always so.
+  m.acceleration_ = 5.0 * m.velocity_;
+  if (const YAML::Node a = root["acceleration_limits"]) {
+    if (!a.IsSequence() || static_cast<int>(a.size()) != m.arm_dofs_)
+      throw Error(ErrorCode::ParseError, file, "acceleration_limits: expected " + std::to_string(m.arm_dofs_) + " values, one per arm joint (rad/s²)");
+    for (int i = 0; i < m.arm_dofs_; ++i)
+      m.acceleration_[i] = internal::numberIn(a[static_cast<std::size_t>(i)], file, "acceleration_limits[" + std::to_string(i) + "]", 1e-3, 1e4, "rad/s²");
   }
   // Home.
   Eigen::VectorXd home_arm = Eigen::VectorXd::Zero(m.arm_dofs_);

@@ -15,7 +15,7 @@ const char* toString(IkResult::Status s) {
   switch (s) {
     case IkResult::Status::Solved: return "solved";
     case IkResult::Status::NotSolved: return "not_solved";
-    case IkResult::Status::Timeout: return "timeout";
+    case IkResult::Status::Stopped: return "stopped";
   }
   return "?";
 }
@@ -39,22 +39,27 @@ std::pair<double, double> palmError(const ArmModel& arm, const Eigen::VectorXd& 
   return {e.head<3>().norm(), e.tail<3>().norm()};
 }
 
-IkResult solveIk(const ArmModel& arm, const Transform& target, const Eigen::VectorXd& seed, const IkOptions& o) {
+IkResult solveIk(const ArmModel& arm, const Transform& target, const Eigen::VectorXd& seed, const IkOptions& o, const TerminationCondition& stop) {
   const auto t0 = std::chrono::steady_clock::now();
   const KinematicTree& tree = arm.tree();
   const int n = arm.armDofs();
   if (seed.size() != tree.numDofs() || !seed.allFinite())
     throw Error(ErrorCode::InvalidArgument, "ik", "the seed must have " + std::to_string(tree.numDofs()) + " finite values");
   if (!target.matrix().allFinite()) throw Error(ErrorCode::InvalidArgument, "ik", "the target pose is not finite");
-  if (!(o.position_tolerance > 0) || !(o.angle_tolerance > 0) || o.max_iterations < 1 || o.max_restarts < 0 || !(o.time_budget > 0) || o.solutions < 1 ||
+  if (!(o.position_tolerance > 0) || !(o.angle_tolerance > 0) || o.max_iterations < 1 || o.max_restarts < 0 || o.solutions < 1 ||
       !(o.distinct >= 0))
-    throw Error(ErrorCode::InvalidArgument, "ik", "tolerances, iterations, budget and solutions must be positive, restarts not negative");
+    throw Error(ErrorCode::InvalidArgument, "ik", "tolerances, iterations and solutions must be positive, restarts not negative");
   const Eigen::VectorXd lo = tree.lowerLimits().head(n), hi = tree.upperLimits().head(n);
   KinematicData data = tree.makeData();
   std::mt19937 rng(o.seed);
   IkResult r;
   r.position_error = r.angle_error = std::numeric_limits<double>::infinity();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  StopReason stopped = StopReason::None;
+  auto stopNow = [&] {
+    if (stopped == StopReason::None) stopped = stop.why({r.iterations, static_cast<int>(r.solutions.size())});
+    return stopped != StopReason::None;
+  };
   auto errorAt = [&](const Eigen::VectorXd& q) {
     tree.forwardKinematics(q, data);
     return poseError(data.T_root_link[static_cast<std::size_t>(arm.palmLink())], target);
@@ -85,7 +90,7 @@ IkResult solveIk(const ArmModel& arm, const Transform& target, const Eigen::Vect
         tree.forwardKinematics(q, data);  // the Jacobian is taken at q's data
         if (lambda > 1e3) break;          // stuck (a limit, a singularity): restart
       }
-      if (elapsed() > o.time_budget) break;
+      if (stopNow()) break;
     }
     if (e.head<3>().norm() < r.position_error) r.position_error = e.head<3>().norm(), r.angle_error = e.tail<3>().norm();
     return {e.head<3>().norm() < o.position_tolerance && e.tail<3>().norm() < o.angle_tolerance, q};
@@ -95,7 +100,7 @@ IkResult solveIk(const ArmModel& arm, const Transform& target, const Eigen::Vect
   bool timed_out = false;
   for (int attempt = 0; attempt <= o.max_restarts; ++attempt) {
     if (attempt > 0) {
-      if (elapsed() > o.time_budget) {
+      if (stopNow()) {
         timed_out = true;
         break;
       }
@@ -121,8 +126,8 @@ IkResult solveIk(const ArmModel& arm, const Transform& target, const Eigen::Vect
     r.position_error = e.head<3>().norm(), r.angle_error = e.tail<3>().norm();
     r.reason = std::to_string(r.solutions.size()) + " solution(s) after " + std::to_string(r.attempts) + " attempt(s)";
   } else {
-    r.status = timed_out ? IkResult::Status::Timeout : IkResult::Status::NotSolved;
-    r.reason = std::string(timed_out ? "time budget spent" : "no solution") + " after " + std::to_string(r.attempts) + " attempt(s); best position error " +
+    r.status = timed_out ? IkResult::Status::Stopped : IkResult::Status::NotSolved;
+    r.reason = std::string(timed_out ? std::string("stopped (") + toString(stopped) + ")" : std::string("no solution")) + " after " + std::to_string(r.attempts) + " attempt(s); best position error " +
                std::to_string(r.position_error) + " m, angle " + std::to_string(r.angle_error) + " rad";
   }
   return r;

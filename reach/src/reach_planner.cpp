@@ -44,39 +44,53 @@ const char* toString(ReachResult::Status s) {
     case ReachResult::Status::NoPath: return "no_path";
     case ReachResult::Status::Timeout: return "timeout";
     case ReachResult::Status::StartInCollision: return "start_in_collision";
+    case ReachResult::Status::Stopped: return "stopped";
   }
   return "?";
 }
 
 namespace {
-using Factory = std::function<ob::PlannerPtr(const ob::SpaceInformationPtr&)>;
+// Generators seeded per call (OMPL seeds each RNG from a process-wide sequence, so a call's samples would
+// depend on every OMPL object made before it): the state sampler, RRTConnect's own generator and the
+// path simplifier's.
+class SeededSampler : public ob::RealVectorStateSampler {
+public:
+  SeededSampler(const ob::StateSpace* space, unsigned seed) : ob::RealVectorStateSampler(space) { rng_.setLocalSeed(seed); }
+};
+class SeededRRTConnect : public og::RRTConnect {
+public:
+  SeededRRTConnect(const ob::SpaceInformationPtr& si, unsigned seed) : og::RRTConnect(si) { rng_.setLocalSeed(seed + 1); }
+};
+class SeededSimplifier : public og::PathSimplifier {
+public:
+  SeededSimplifier(const ob::SpaceInformationPtr& si, unsigned seed) : og::PathSimplifier(si) { rng_.setLocalSeed(seed + 2); }
+};
+
+using Factory = std::function<ob::PlannerPtr(const ob::SpaceInformationPtr&, unsigned)>;
 const std::map<std::string, Factory>& planners() {
   static const std::map<std::string, Factory> m = {
-      {"RRTConnect", [](const auto& si) { return std::make_shared<og::RRTConnect>(si); }},
-      {"RRT", [](const auto& si) { return std::make_shared<og::RRT>(si); }},
-      {"RRTstar", [](const auto& si) { return std::make_shared<og::RRTstar>(si); }},
-      {"LazyRRT", [](const auto& si) { return std::make_shared<og::LazyRRT>(si); }},
-      {"TRRT", [](const auto& si) { return std::make_shared<og::TRRT>(si); }},
-      {"BiTRRT", [](const auto& si) { return std::make_shared<og::BiTRRT>(si); }},
-      {"PRM", [](const auto& si) { return std::make_shared<og::PRM>(si); }},
-      {"PRMstar", [](const auto& si) { return std::make_shared<og::PRMstar>(si); }},
-      {"LazyPRM", [](const auto& si) { return std::make_shared<og::LazyPRM>(si); }},
-      {"KPIECE1", [](const auto& si) { return std::make_shared<og::KPIECE1>(si); }},
-      {"BKPIECE1", [](const auto& si) { return std::make_shared<og::BKPIECE1>(si); }},
-      {"LBKPIECE1", [](const auto& si) { return std::make_shared<og::LBKPIECE1>(si); }},
-      {"EST", [](const auto& si) { return std::make_shared<og::EST>(si); }},
-      {"BiEST", [](const auto& si) { return std::make_shared<og::BiEST>(si); }},
-      {"SBL", [](const auto& si) { return std::make_shared<og::SBL>(si); }},
+      {"RRTConnect", [](const auto& si, unsigned seed) -> ob::PlannerPtr { return std::make_shared<SeededRRTConnect>(si, seed); }},
+      {"RRT", [](const auto& si, unsigned) -> ob::PlannerPtr { return std::make_shared<og::RRT>(si); }},
+      {"RRTstar", [](const auto& si, unsigned) -> ob::PlannerPtr { return std::make_shared<og::RRTstar>(si); }},
+      {"LazyRRT", [](const auto& si, unsigned) -> ob::PlannerPtr { return std::make_shared<og::LazyRRT>(si); }},
+      {"TRRT", [](const auto& si, unsigned) -> ob::PlannerPtr { return std::make_shared<og::TRRT>(si); }},
+      {"BiTRRT", [](const auto& si, unsigned) -> ob::PlannerPtr { return std::make_shared<og::BiTRRT>(si); }},
+      {"PRM", [](const auto& si, unsigned) -> ob::PlannerPtr { return std::make_shared<og::PRM>(si); }},
+      {"PRMstar", [](const auto& si, unsigned) -> ob::PlannerPtr { return std::make_shared<og::PRMstar>(si); }},
+      {"LazyPRM", [](const auto& si, unsigned) -> ob::PlannerPtr { return std::make_shared<og::LazyPRM>(si); }},
+      {"KPIECE1", [](const auto& si, unsigned) -> ob::PlannerPtr { return std::make_shared<og::KPIECE1>(si); }},
+      {"BKPIECE1", [](const auto& si, unsigned) -> ob::PlannerPtr { return std::make_shared<og::BKPIECE1>(si); }},
+      {"LBKPIECE1", [](const auto& si, unsigned) -> ob::PlannerPtr { return std::make_shared<og::LBKPIECE1>(si); }},
+      {"EST", [](const auto& si, unsigned) -> ob::PlannerPtr { return std::make_shared<og::EST>(si); }},
+      {"BiEST", [](const auto& si, unsigned) -> ob::PlannerPtr { return std::make_shared<og::BiEST>(si); }},
+      {"SBL", [](const auto& si, unsigned) -> ob::PlannerPtr { return std::make_shared<og::SBL>(si); }},
   };
   return m;
 }
 
-void initOmpl(unsigned seed) {
+void initOmpl() {
   static std::once_flag once;
-  std::call_once(once, [seed] {
-    ompl::msg::setLogLevel(ompl::msg::LOG_NONE);  // statuses carry the reasons
-    ompl::RNG::setSeed(seed == 0 ? 1 : seed);
-  });
+  std::call_once(once, [] { ompl::msg::setLogLevel(ompl::msg::LOG_NONE); });  // statuses carry the reasons
 }
 
 double since(std::chrono::steady_clock::time_point t0) { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); }
@@ -88,7 +102,8 @@ std::vector<std::string> plannerNames() {
   return names;
 }
 
-ReachResult planApproach(const CollisionWorld& world, const Eigen::VectorXd& q_start, const ReachGoal& goal, int target, const ReachOptions& o) {
+ReachResult planApproach(const CollisionWorld& world, const Eigen::VectorXd& q_start, const ReachGoal& goal, int target, const ReachOptions& o,
+                         const TerminationCondition& stop) {
   const auto t0 = std::chrono::steady_clock::now();
   const ArmModel& arm = world.arm();
   const KinematicTree& tree = arm.tree();
@@ -121,9 +136,11 @@ ReachResult planApproach(const CollisionWorld& world, const Eigen::VectorXd& q_s
   const Eigen::VectorXd seed = arm.configuration(arm.armPart(q_start), goal.pre_grasp);
   IkOptions ik = o.ik;
   ik.solutions = o.ik_solutions;
+  ik.seed = o.seed;
   const auto ik0 = std::chrono::steady_clock::now();
-  const IkResult pre = solveIk(arm, palmAt(o.standoff), seed, ik);
+  const IkResult pre = solveIk(arm, palmAt(o.standoff), seed, ik, stop);
   r.ik_seconds += since(ik0);
+  if (pre.status == IkResult::Status::Stopped) return finish(ReachResult::Status::Stopped, "stopped during the pre-grasp's IK: " + pre.reason);
   if (!pre.ok()) return finish(ReachResult::Status::NoIk, "no IK for the pre-grasp: " + pre.reason);
 
   // For each pre-grasp solution: free of collision, then the straight approach and the closing.
@@ -144,7 +161,7 @@ ReachResult planApproach(const CollisionWorld& world, const Eigen::VectorXd& q_s
     for (int k = 1; k <= steps && !blocked; ++k) {
       const double back = o.standoff * (1.0 - static_cast<double>(k) / steps);
       const auto t_ik = std::chrono::steady_clock::now();
-      const IkResult s = solveIk(arm, palmAt(back), approach.back().q, step_ik);
+      const IkResult s = solveIk(arm, palmAt(back), approach.back().q, step_ik, stop);
       r.ik_seconds += since(t_ik);
       if (!s.ok()) {
         blocked = true, last_status = ReachResult::Status::ApproachBlocked;
@@ -192,11 +209,21 @@ ReachResult planApproach(const CollisionWorld& world, const Eigen::VectorXd& q_s
                                                   " approach steps over " + std::to_string(o.standoff) + " m");
 }
 
-ReachResult planReach(const CollisionWorld& world, const Eigen::VectorXd& q_start, const ReachGoal& goal, int target, const ReachOptions& o) {
+ReachResult planReach(const CollisionWorld& world, const Eigen::VectorXd& q_start, const ReachGoal& goal, int target, const ReachOptions& o,
+                      const TerminationCondition& stop) {
   const auto t0 = std::chrono::steady_clock::now();
-  ReachResult r = planApproach(world, q_start, goal, target, o);
+  ReachResult r;
+  if (goal.approach && goal.approach->ok()) {  // found before (the planner's accept filter): go on from it
+    validateReachOptions(o, "reach");
+    if (goal.approach->q_pre_grasp.size() != world.arm().tree().numDofs() || goal.approach->trajectory.empty())
+      throw Error(ErrorCode::InvalidArgument, "reach", "the goal's approach does not belong to this arm");
+    r = *goal.approach;
+    r.seconds = 0.0;
+  } else {
+    r = planApproach(world, q_start, goal, target, o, stop);
+  }
   if (!r.ok()) return r;
-  initOmpl(o.seed);
+  initOmpl();
   const ArmModel& arm = world.arm();
   const KinematicTree& tree = arm.tree();
   const int n = arm.armDofs();
@@ -226,6 +253,8 @@ ReachResult planReach(const CollisionWorld& world, const Eigen::VectorXd& q_star
   ob::RealVectorBounds bounds(static_cast<unsigned>(n));
   for (int i = 0; i < n; ++i) bounds.setLow(static_cast<unsigned>(i), tree.lowerLimits()[i]), bounds.setHigh(static_cast<unsigned>(i), tree.upperLimits()[i]);
   space->setBounds(bounds);
+  const unsigned seed = o.seed;
+  space->setStateSamplerAllocator([seed](const ob::StateSpace* sp) -> ob::StateSamplerPtr { return std::make_shared<SeededSampler>(sp, seed); });
   og::SimpleSetup ss(space);
   Eigen::VectorXd q_check = q_shaped;
   KinematicData check_data = tree.makeData();
@@ -238,19 +267,28 @@ ReachResult planReach(const CollisionWorld& world, const Eigen::VectorXd& q_star
   ob::ScopedState<> start(space), goal_state(space);
   for (int i = 0; i < n; ++i) start[static_cast<unsigned>(i)] = q_shaped[i], goal_state[static_cast<unsigned>(i)] = r.q_pre_grasp[i];
   ss.setStartAndGoalStates(start, goal_state);
-  ss.setPlanner(planners().at(o.planner)(ss.getSpaceInformation()));
+  ss.setPlanner(planners().at(o.planner)(ss.getSpaceInformation(), seed));
   const auto tp = std::chrono::steady_clock::now();
-  const ob::PlannerStatus status = ss.solve(ob::timedPlannerTerminationCondition(o.plan_time));
+  // OMPL asks its condition once per iteration: those are the steps the caller's condition sees.
+  long checks = 0;
+  StopReason stopped = StopReason::None;
+  const ob::PlannerTerminationCondition ptc = ob::plannerOrTerminationCondition(
+      ob::timedPlannerTerminationCondition(o.plan_time), ob::PlannerTerminationCondition([&] {
+        if (stopped == StopReason::None) stopped = stop.why({checks++, 0});
+        return stopped != StopReason::None;
+      }));
+  const ob::PlannerStatus status = ss.solve(ptc);
   if (status == ob::PlannerStatus::EXACT_SOLUTION && o.shortcut_steps > 0) {
     // Bounded simplification: drop needless vertices, then a fixed number of shortcut attempts. (OMPL's
     // simplify(path, time) makes at least one full pass, 20–30 ms here, whatever the time given.)
-    og::PathSimplifier simplifier(ss.getSpaceInformation());
+    SeededSimplifier simplifier(ss.getSpaceInformation(), seed);
     og::PathGeometric& p = ss.getSolutionPath();
     simplifier.reduceVertices(p, static_cast<unsigned>(o.shortcut_steps));
     simplifier.shortcutPath(p, static_cast<unsigned>(o.shortcut_steps));
   }
   r.plan_seconds = since(tp);
   if (status != ob::PlannerStatus::EXACT_SOLUTION) {
+    if (stopped != StopReason::None) return finish(ReachResult::Status::Stopped, o.planner + " stopped (" + std::string(toString(stopped)) + ") before a path");
     if (status == ob::PlannerStatus::TIMEOUT || status == ob::PlannerStatus::APPROXIMATE_SOLUTION)
       return finish(ReachResult::Status::Timeout, o.planner + " found no path to the pre-grasp within " + std::to_string(o.plan_time) + " s");
     return finish(ReachResult::Status::NoPath, o.planner + ": " + status.asString());
@@ -265,15 +303,11 @@ ReachResult planReach(const CollisionWorld& world, const Eigen::VectorXd& q_star
   traj.back().q = r.q_pre_grasp;  // exactly the IK solution
   for (std::size_t k = 1; k < approach.size(); ++k) traj.push_back(approach[k]);
   for (const auto& w : closing) traj.push_back(w);
-  if (o.time_parameterize) {
-    // Each segment at the speed of its slowest joint under velocity_scale × the URDF limits.
-    const Eigen::VectorXd vmax = arm.velocityLimits() * o.velocity_scale;
-    for (std::size_t k = 1; k < traj.size(); ++k) {
-      const double dt = ((traj[k].q - traj[k - 1].q).cwiseAbs().array() / vmax.array()).maxCoeff();
-      traj[k].t = traj[k - 1].t + dt;
-    }
-  }
   r.trajectory = std::move(traj);
+  if (o.time_parameterize) {
+    r.timed = timeParameterize(arm, r.trajectory, o.timing);
+    for (std::size_t k = 0; k < r.trajectory.size(); ++k) r.trajectory[k].t = r.timed.waypoint_times[k];
+  }
   return finish(ReachResult::Status::Reached, "reached: " + std::to_string(r.trajectory.size()) + " waypoints, " + std::to_string(approach.size() - 1) +
                                                   " approach steps over " + std::to_string(o.standoff) + " m");
 }
@@ -296,29 +330,29 @@ void validateReachOptions(const ReachOptions& o, const std::string& where) {
   if (o.standoff / o.approach_step > 2000) throw Error(ErrorCode::InvalidArgument, where, "the standoff over the approach step makes more than 2000 approach steps");
   in(o.contact_allowance, 0.0, 0.1, false, "contact allowance", "m");
   in(o.close_steps, 1, 1000, false, "close steps", "");
-  in(o.velocity_scale, 0.0, 1.0, true, "velocity scale", "");
+  in(o.timing.velocity_scale, 0.0, 1.0, true, "velocity scale", "");
+  in(o.timing.acceleration_scale, 0.0, 1.0, true, "acceleration scale", "");
+  in(o.timing.max_deviation, 0.0, 0.5, true, "trajectory deviation", "rad");
   in(o.ik_solutions, 1, 100, false, "IK solutions", "");
   in(o.shortcut_steps, 0, 10000, false, "shortcut steps", "");
-  in(o.rank_budget, 0.0, 86400.0, true, "rank budget", "s");
   in(o.ik.position_tolerance, 0.0, 0.1, true, "IK position tolerance", "m");
   in(o.ik.angle_tolerance, 0.0, 0.5, true, "IK angle tolerance", "rad");
   in(o.ik.max_iterations, 1, 10000, false, "IK iterations", "");
   in(o.ik.max_restarts, 0, 10000, false, "IK restarts", "");
-  in(o.ik.time_budget, 0.0, 60.0, true, "IK time budget", "s");
 }
 
 Ranking rankByReachability(const CollisionWorld& world, const Eigen::VectorXd& q_start, const std::vector<ReachGoal>& goals, int target, int n,
-                           const ReachOptions& options) {
+                           const ReachOptions& options, const TerminationCondition& stop) {
   if (n < 1) throw Error(ErrorCode::InvalidArgument, "reach", "ask for at least one reachable grasp");
   validateReachOptions(options, "reach");
   Ranking out;
-  const auto t0 = std::chrono::steady_clock::now();
   for (std::size_t i = 0; i < goals.size() && static_cast<int>(out.reachable.size()) < n; ++i) {
-    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > options.rank_budget) {
+    if (const StopReason why = stop.why({static_cast<long>(i), static_cast<int>(out.reachable.size())}); why != StopReason::None) {
       out.untried = static_cast<int>(goals.size() - i);
+      out.stopped = why;
       break;
     }
-    RankedGrasp g{static_cast<int>(i), planReach(world, q_start, goals[i], target, options)};
+    RankedGrasp g{static_cast<int>(i), planReach(world, q_start, goals[i], target, options, stop)};
     (g.result.ok() ? out.reachable : out.failed).push_back(std::move(g));
     if (!out.failed.empty() && out.failed.back().result.status == ReachResult::Status::StartInCollision) break;  // no grasp can do better
   }

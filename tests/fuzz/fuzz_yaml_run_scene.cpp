@@ -1,10 +1,10 @@
 // libFuzzer harness: run scenes through loadRunScene (every value read and checked; no other file loaded,
 // but a mesh table).
 #include "fuzz_support.hpp"
-#include "run_scene.hpp"
+#include "eigengrasp/pipelines/run.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const auto path = eigengrasp::fuzz::inputFile(data, size, "run.yaml");
-  eigengrasp::fuzz::read([&] { eigengrasp::cli::loadRunScene(path); });
+  eigengrasp::fuzz::read([&] { eigengrasp::loadRunScene(path); });
   return 0;
 }

@@ -5,7 +5,8 @@
 
 #include "commands.hpp"
 #include "eigengrasp/perception/point_cloud.hpp"
-#include "reach_scene.hpp"
+#include "eigengrasp/pipelines/grasp_io.hpp"
+#include "eigengrasp/pipelines/reach_scene.hpp"
 #include "eigengrasp/core/error.hpp"
 #include "test_support.hpp"
 
@@ -27,7 +28,7 @@ TEST(ReachCli, the_first_reachable_grasp_gets_a_trajectory_and_the_unreachable_o
   ASSERT_EQ(cli::reachCommand(a), 0);
   std::ifstream f(a.out);
   const auto j = nlohmann::json::parse(f);
-  EXPECT_EQ(j["format"], "eigengrasp.trajectory/1");
+  EXPECT_EQ(j["format"], "eigengrasp.reach/1");
   EXPECT_EQ(j["status"], "reached");
   ASSERT_EQ(j["tried"].size(), 2u);
   EXPECT_EQ(j["tried"][0]["status"], "no_ik");  // 0.9 m beyond the box
@@ -35,10 +36,28 @@ TEST(ReachCli, the_first_reachable_grasp_gets_a_trajectory_and_the_unreachable_o
   ASSERT_EQ(j["reachable"].size(), 1u);
   const auto& t = j["reachable"][0];
   EXPECT_EQ(t["grasp"], 1);
-  EXPECT_EQ(j["joint_names"].size(), t["waypoints"][0]["q"].size());
-  EXPECT_EQ(t["waypoints"].front()["segment"], "preshape");
-  EXPECT_EQ(t["waypoints"].back()["segment"], "close");
+  const auto& traj = t["trajectory"];
+  EXPECT_EQ(traj["format"], "eigengrasp.trajectory/2");
+  EXPECT_EQ(j["joint_names"].size(), traj["waypoints"][0]["q"].size());
+  EXPECT_EQ(traj["waypoints"].front()["segment"], "preshape");
+  EXPECT_EQ(traj["waypoints"].back()["segment"], "close");
   EXPECT_GT(t["duration_s"].get<double>(), 0.0);
+  // JointTrajectory groups: the arm's 7 joints and the gripper's, with positions, velocities and
+  // accelerations at every point, on one clock.
+  EXPECT_EQ(traj["arm"]["joint_names"].size(), 7u);
+  EXPECT_EQ(traj["hand"]["joint_names"].size(), j["joint_names"].size() - 7);
+  ASSERT_GE(traj["arm"]["points"].size(), 2u);
+  for (const auto& p : traj["arm"]["points"]) {
+    EXPECT_EQ(p["positions"].size(), 7u);
+    EXPECT_EQ(p["velocities"].size(), 7u);
+    EXPECT_EQ(p["accelerations"].size(), 7u);
+  }
+  EXPECT_DOUBLE_EQ(traj["arm"]["points"].back()["time_from_start"].get<double>(), t["duration_s"].get<double>());
+  // It reads back through the public API.
+  std::ofstream(dir / "one.json") << traj.dump();
+  const TimedTrajectory back = loadTrajectory(dir / "one.json");
+  EXPECT_EQ(back.arm.points.size(), traj["arm"]["points"].size());
+  EXPECT_EQ(back.hand.joint_names, traj["hand"]["joint_names"].get<std::vector<std::string>>());
   // The grasp palm is where the file put it, in the base frame (box at x = 0.5, z = 0.05).
   const auto& p = t["grasp_pose"]["T_base_palm"]["translation"];
   EXPECT_NEAR(p[0].get<double>(), 0.5, 1e-3);
@@ -95,7 +114,7 @@ TEST(ReachScene, the_table_box_comes_from_the_segmented_plane_of_a_kinect_frame)
   std::vector<Vec3> pts;
   for (int i : seg.sample) pts.push_back(cloud.points[static_cast<std::size_t>(i)]);
   const Transform T_base_cloud = makeTransform(Vec3(0.2, -0.1, 0.9), Eigen::AngleAxisd(2.0, Vec3(1, 0, 0)).toRotationMatrix());
-  const cli::SceneObject t = cli::tableFromPlane(seg.plane.normal, seg.plane.d, pts, T_base_cloud);
+  const SceneObject t = tableFromPlane(seg.plane.normal, seg.plane.d, pts, T_base_cloud);
   EXPECT_TRUE(t.box);
   EXPECT_NEAR(t.size.z(), 0.02, 1e-12);
   EXPECT_GT(t.size.x(), 0.3);  // the frame sees a table more than 30 cm across
@@ -113,5 +132,5 @@ TEST(ReachScene, the_table_box_comes_from_the_segmented_plane_of_a_kinect_frame)
     inside += std::abs(q.x()) <= 0.5 * t.size.x() + 1e-9 && std::abs(q.y()) <= 0.5 * t.size.y() + 1e-9;
   }
   EXPECT_EQ(inside, on);
-  EXPECT_THROW(cli::tableFromPlane(Vec3::UnitZ(), 0.0, {Vec3(0, 0, 5)}, Transform::Identity()), Error);
+  EXPECT_THROW(tableFromPlane(Vec3::UnitZ(), 0.0, {Vec3(0, 0, 5)}, Transform::Identity()), Error);
 }

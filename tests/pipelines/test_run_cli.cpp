@@ -6,6 +6,8 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "eigengrasp/pipelines/grasp_io.hpp"
+#include "eigengrasp/pipelines/run.hpp"
 #include "test_support.hpp"
 
 using namespace eigengrasp;
@@ -64,12 +66,40 @@ TEST(RunCli, the_bundled_tabletop_runs_every_stage_to_a_reached_grasp) {
     EXPECT_LT(qg.angularDistance(qw) * 180 / M_PI, 2.0) << o["name"];
   }
   EXPECT_GT(j["grasp"]["epsilon"].get<double>(), 0.0);
-  EXPECT_EQ(j["trajectory"]["waypoints"].back()["segment"], "close");
-  EXPECT_EQ(j["trajectory"]["joint_names"].size(), j["trajectory"]["waypoints"][0]["q"].size());
+  EXPECT_EQ(j["outcome"], "ok");
+  const auto& tr = j["trajectory"];
+  EXPECT_EQ(tr["waypoints"].back()["segment"], "close");
+  EXPECT_EQ(tr["arm"]["joint_names"].size() + tr["hand"]["joint_names"].size(), tr["waypoints"][0]["q"].size());
+  EXPECT_EQ(tr["arm"]["points"].size(), tr["hand"]["points"].size());
   EXPECT_GT(fs::file_size(fs::path(a.out) / "reach.png"), 1000u);
+  // trajectory.json is the same trajectory, alone.
+  const TimedTrajectory back = loadTrajectory(fs::path(a.out) / "trajectory.json");
+  EXPECT_EQ(back.arm.points.size(), tr["arm"]["points"].size());
+  EXPECT_NEAR(back.duration, tr["duration_s"].get<double>(), 1e-9);
+  // The MoveIt grasp: the palm in the arm's base frame, where result.json puts it, with its postures.
+  std::ifstream mf(fs::path(a.out) / "grasp.moveit.json");
+  const auto mg = nlohmann::json::parse(mf)["grasps"][0];
+  EXPECT_EQ(mg["grasp_pose"]["header"]["frame_id"], "panda_link0");
+  for (int k = 0; k < 3; ++k)
+    EXPECT_NEAR(mg["grasp_pose"]["pose"]["position"][std::string(1, "xyz"[k])].get<double>(), j["grasp"]["T_world_palm"]["translation"][k].get<double>(), 1e-9);
+  EXPECT_EQ(mg["grasp_posture"]["joint_names"].size(), mg["grasp_posture"]["points"][0]["positions"].size());
+  EXPECT_NEAR(mg["grasp_quality"].get<double>(), j["grasp"]["epsilon"].get<double>(), 1e-12);
+  EXPECT_GT(mg["pre_grasp_approach"]["desired_distance"].get<double>(), 0.0);
+  // The glTF: Y-up root, the arm nested as its tree, the reach animated.
   std::ifstream g(fs::path(a.out) / "scene.gltf");
   const auto gltf = nlohmann::json::parse(g);
   EXPECT_GT(gltf["nodes"].size(), 10u);  // table, 2 objects, arm and hand links
+  EXPECT_EQ(gltf["nodes"][0]["name"], "z_up_to_y_up");
+  int depth = 0;  // how deep the tree goes: the arm's chain nests, not flat
+  std::function<void(int, int)> walk = [&](int n, int d) {
+    depth = std::max(depth, d);
+    if (gltf["nodes"][n].contains("children"))
+      for (const auto& c : gltf["nodes"][n]["children"]) walk(c.get<int>(), d + 1);
+  };
+  walk(0, 0);
+  EXPECT_GE(depth, 9) << "the Panda's 8 links and its hand nest below the root";
+  ASSERT_EQ(gltf["animations"].size(), 1u);
+  EXPECT_GE(gltf["animations"][0]["channels"].size(), 14u);  // 7 arm joints (+ the hand's), translation and rotation
 }
 
 TEST(RunCli, each_stage_that_fails_says_so_with_its_exit_code) {

@@ -160,6 +160,15 @@ TEST(Termination, conditions_stop_and_compose) {
   EXPECT_FALSE(either(P{5, 0}));
   flag->store(true);
   EXPECT_TRUE(either(P{5, 0}));
+  // Each says why it fired; a composition gives the first that does.
+  EXPECT_EQ(either.why(P{5, 0}), StopReason::Cancelled);
+  EXPECT_EQ(either.why(P{200, 0}), StopReason::Cancelled);
+  EXPECT_EQ((TerminationCondition::stepLimit(100) || TerminationCondition::cancelled(flag)).why(P{200, 0}), StopReason::Steps);
+  EXPECT_EQ(TerminationCondition::solutions(2).why(P{0, 1}), StopReason::None);
+  EXPECT_EQ(TerminationCondition::solutions(2).why(P{0, 2}), StopReason::Solutions);
+  EXPECT_EQ(budget.why(P{}), StopReason::Time);
+  EXPECT_FALSE(TerminationCondition::never()(P{1L << 40, 1 << 30}));
+  EXPECT_EQ(TerminationCondition::when([](const P& p) { return p.steps > 3; }).why(P{4, 0}), StopReason::Other);
   EXPECT_THROW(TerminationCondition::timeBudget(-1.0), Error);
 }
 

@@ -223,9 +223,9 @@ TEST(OnlinePlanner, accept_and_support_planes_hold_for_every_grasp_it_emits) {
   o.planner.support_planes.push_back({Vec3::UnitZ(), table});
   o.planner.accept = [&](const PlannedGrasp& g) {
     ++asked;
-    if (g.T_object_palm.translation().x() > cx && g.T_object_palm.translation().y() > cy) return std::string();
+    if (g.T_object_palm.translation().x() > cx && g.T_object_palm.translation().y() > cy) return GraspVerdict::kept();
     ++dropped;
-    return std::string("palm outside the +x +y quarter");
+    return GraspVerdict::dropped("palm outside the +x +y quarter");
   };
   Recorder rec;
   {
@@ -255,7 +255,7 @@ TEST(OnlinePlanner, accept_and_support_planes_hold_for_every_grasp_it_emits) {
 TEST(OnlinePlanner, an_exception_in_a_chain_ends_the_intent_with_its_reason) {
   Recorder rec;
   OnlineOptions o = quick(30.0, 1);
-  o.planner.accept = [](const PlannedGrasp&) -> std::string { throw Error(ErrorCode::InvalidArgument, "filter", "refused on purpose"); };
+  o.planner.accept = [](const PlannedGrasp&) -> GraspVerdict { throw Error(ErrorCode::InvalidArgument, "filter", "refused on purpose"); };
   OnlinePlanner planner(human(), mug(), o, rec.callback());
   planner.submit(intentFor(reference(), 1, 0.5));
   ASSERT_TRUE(planner.waitIdle(60.0));

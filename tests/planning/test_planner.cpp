@@ -329,15 +329,42 @@ TEST(GraspPlanner, accept_drops_grasps_and_they_do_not_count) {
   o.accept = [&](const PlannedGrasp& g) {
     ++asked;
     EXPECT_GT(g.quality.epsilon, 0.0);  // it sees the evaluated grasp
-    return g.T_object_palm.translation().z() > cz ? std::string() : "palm below the centre";
+    return g.T_object_palm.translation().z() > cz ? GraspVerdict::kept(g.T_object_palm.translation().z()) : GraspVerdict::dropped("palm below the centre");
   };
   const PlanResult r = GraspPlanner(human(), mug(), o).plan({}, TerminationCondition::stepLimit(test::kTestSteps) || TerminationCondition::solutions(3));
   ASSERT_EQ(r.status, PlanStatus::Found) << r.reason;
   EXPECT_GE(r.grasps.size(), 1u);
-  for (const auto& g : r.grasps) EXPECT_GT(g.T_object_palm.translation().z(), cz);
+  for (const auto& g : r.grasps) {
+    EXPECT_GT(g.T_object_palm.translation().z(), cz);
+    // What the filter found travels with the grasp (the pipelines keep the reach's approach so).
+    ASSERT_TRUE(g.accepted.has_value());
+    EXPECT_EQ(std::any_cast<double>(g.accepted), g.T_object_palm.translation().z());
+  }
   EXPECT_GT(r.rejected, 0) << "nothing was dropped: the filter was not exercised";
   EXPECT_EQ(r.last_rejection, "palm below the centre");
   EXPECT_GE(asked.load(), static_cast<int>(r.grasps.size() + r.rejected));
+}
+
+TEST(GraspPlanner, a_filter_that_drops_every_grasp_is_all_rejected_not_a_timeout) {
+  PlannerOptions o;
+  o.accept = [](const PlannedGrasp&) { return GraspVerdict::dropped("never"); };
+  const PlanResult r = GraspPlanner(human(), mug(), o).plan({}, TerminationCondition::stepLimit(test::kTestSteps / 8));
+  ASSERT_GT(r.rejected, 0) << r.reason;
+  EXPECT_EQ(r.status, PlanStatus::AllRejected) << r.reason;
+  EXPECT_EQ(r.stopped, StopReason::Steps);
+  EXPECT_TRUE(r.grasps.empty());
+}
+
+TEST(GraspPlanner, a_cancel_before_any_grasp_is_cancelled_and_a_step_limit_is_not) {
+  auto flag = std::make_shared<std::atomic<bool>>(true);
+  PlannerOptions o;
+  const GraspPlanner planner(human(), mug(), o);
+  const PlanResult c = planner.plan({}, TerminationCondition::cancelled(flag) || TerminationCondition::stepLimit(test::kTestSteps));
+  EXPECT_EQ(c.status, PlanStatus::Cancelled) << c.reason;
+  EXPECT_EQ(c.stopped, StopReason::Cancelled);
+  const PlanResult s = planner.plan({}, TerminationCondition::stepLimit(1));
+  EXPECT_NE(s.status, PlanStatus::Cancelled) << s.reason;
+  EXPECT_EQ(s.stopped, StopReason::Steps);
 }
 
 TEST(GraspPlanner, an_exception_in_a_chain_reaches_the_caller_after_every_chain_stopped) {
@@ -345,7 +372,7 @@ TEST(GraspPlanner, an_exception_in_a_chain_reaches_the_caller_after_every_chain_
   // ended the process with "terminate called without an active exception").
   PlannerOptions o;
   o.threads = 2;
-  o.accept = [](const PlannedGrasp&) -> std::string { throw Error(ErrorCode::InvalidArgument, "filter", "refused on purpose"); };
+  o.accept = [](const PlannedGrasp&) -> GraspVerdict { throw Error(ErrorCode::InvalidArgument, "filter", "refused on purpose"); };
   const GraspPlanner planner(human(), mug(), o);
   try {
     planner.plan({}, TerminationCondition::stepLimit(test::kTestSteps) || TerminationCondition::solutions(1));

@@ -35,7 +35,6 @@ Eigen::VectorXd randomArm(const ArmModel& arm, std::mt19937& rng) {
 // IK bounded by its restarts (and so the same on a slow machine), not by its 50 ms default clock.
 IkOptions iterationBoundIk() {
   IkOptions o;
-  o.time_budget = 60.0;
   o.max_restarts = 20;
   return o;
 }
@@ -68,8 +67,11 @@ TEST(ArmModel, the_panda_loads_with_its_hand_limits_srdf_and_home) {
   EXPECT_EQ(arm->tree().numDofs(), 7 + arm->hand().tree().numDofs());
   EXPECT_EQ(arm->hand().name(), "panda_gripper");
   EXPECT_EQ(arm->armJointNames().front(), "panda_joint1");
-  EXPECT_NEAR(arm->velocityLimits()[0], 2.3925, 1e-9);  // the URDF's <limit velocity>
-  EXPECT_NEAR(arm->velocityLimits()[6], 2.871, 1e-9);
+  EXPECT_NEAR(arm->velocityLimits()[0], 2.175, 1e-9);  // arm.yaml's (Franka's documented), not the URDF's 2.3925
+  EXPECT_NEAR(arm->velocityLimits()[6], 2.61, 1e-9);
+  EXPECT_NEAR(arm->velocityLimits()[7], arm->tree().joints()[static_cast<std::size_t>(arm->tree().dofJoint(7))].velocity, 1e-12);  // the hand's: its URDF
+  EXPECT_NEAR(arm->accelerationLimits()[1], 7.5, 1e-12);
+  EXPECT_NEAR(arm->accelerationLimits()[7], 5.0 * arm->velocityLimits()[7], 1e-12);
   EXPECT_TRUE(arm->pairDisabled(arm->tree().linkIndex("panda_link0"), arm->tree().linkIndex("panda_link2")));  // SRDF "Never"
   EXPECT_FALSE(arm->pairDisabled(arm->tree().linkIndex("panda_link0"), arm->tree().linkIndex("panda_link5")));
   EXPECT_TRUE(arm->pairDisabled(arm->palmLink(), arm->tree().linkIndex("panda_link7")));
@@ -152,7 +154,6 @@ TEST(Ik, forward_kinematics_round_trips_are_solved_within_1_mm_and_half_a_degree
     const Eigen::VectorXd q = arm->configuration(randomArm(*arm, rng), Eigen::VectorXd::Constant(1, 0.04));
     const Transform target = arm->T_base_palm(q, d);
     IkOptions o;
-    o.time_budget = 60.0;  // the default 50 restarts bound it, not the clock (an instrumented build is 3× slower)
     const IkResult r = solveIk(*arm, target, arm->home(), o);
     if (!r.ok()) continue;
     const auto [pe, ae] = palmError(*arm, r.solutions.front(), target);
@@ -174,7 +175,6 @@ TEST(Ik, several_distinct_solutions_and_an_unreachable_pose_within_the_budget) {
   const Transform target = arm->T_base_palm(arm->configuration(randomArm(*arm, rng), Eigen::VectorXd::Constant(1, 0.02)), d);
   IkOptions o;
   o.solutions = 3;
-  o.time_budget = 60.0;  // bounded by restarts, not by the clock
   const IkResult r = solveIk(*arm, target, arm->home(), o);
   ASSERT_TRUE(r.ok()) << r.reason;
   ASSERT_GE(r.solutions.size(), 2u);
@@ -246,7 +246,7 @@ TEST(Reach, a_top_grasp_among_three_objects_is_reached_by_a_checked_timed_trajec
   // Every segment, sampled finer than the planner's resolution, is free of collision (the target may
   // touch the hand at the end of the approach and while closing); time grows and no joint is too fast.
   KinematicData d = arm->tree().makeData();
-  const Eigen::VectorXd vmax = arm->velocityLimits() * ReachOptions{}.velocity_scale;
+  const Eigen::VectorXd vmax = arm->velocityLimits() * ReachOptions{}.timing.velocity_scale;
   for (std::size_t k = 1; k < r.trajectory.size(); ++k) {
     const auto &a = r.trajectory[k - 1], &b = r.trajectory[k];
     EXPECT_GT(b.t, a.t);
@@ -370,4 +370,141 @@ TEST(Reach, ranking_keeps_the_first_reachable_grasps_and_says_why_others_fail) {
   const Ranking two = rankByReachability(w, arm->home(), goals, w.objectIndex("target"), 2, o);
   EXPECT_EQ(two.reachable.size(), 2u);
   EXPECT_THROW(rankByReachability(w, arm->home(), goals, 0, 0, o), Error);
+}
+
+TEST(Reach, a_known_approach_is_passed_on_not_recomputed_and_gives_the_same_reach) {
+  const auto arm = panda();
+  const CollisionWorld w = tabletop(arm);
+  const int target = w.objectIndex("target");
+  ReachOptions o;
+  o.ik = iterationBoundIk();
+  ReachGoal g = topGrasp(*arm, Vec3(0.5, 0, 0.10));
+  const ReachResult fresh = planReach(w, arm->home(), g, target, o);
+  ASSERT_TRUE(fresh.ok()) << fresh.reason;
+  // A goal carrying its approach: the reach goes on from it (no IK at all), to the same trajectory.
+  auto approach = std::make_shared<ReachResult>(planApproach(w, arm->home(), g, target, o));
+  ASSERT_TRUE(approach->ok());
+  approach->ik_seconds = 1234.0;  // a marker: kept, so no IK ran again
+  g.approach = approach;
+  const ReachResult reused = planReach(w, arm->home(), g, target, o);
+  ASSERT_TRUE(reused.ok()) << reused.reason;
+  EXPECT_EQ(reused.ik_seconds, 1234.0);
+  EXPECT_EQ(reused.q_pre_grasp, fresh.q_pre_grasp);
+  ASSERT_EQ(reused.trajectory.size(), fresh.trajectory.size());
+  for (std::size_t k = 0; k < fresh.trajectory.size(); ++k) EXPECT_EQ(reused.trajectory[k].q, fresh.trajectory[k].q) << k;
+}
+
+TEST(Reach, each_call_seeds_its_own_generators_so_a_seed_gives_the_same_path_whatever_ran_before) {
+  // OMPL seeds every generator from one process-wide sequence; planReach seeds its sampler, RRTConnect
+  // and the simplifier per call, so a trial's reach does not depend on what other trials planned.
+  const auto arm = panda();
+  const CollisionWorld w = tabletop(arm);
+  const int target = w.objectIndex("target");
+  ReachOptions o;
+  o.ik = iterationBoundIk();
+  o.seed = 7;
+  const ReachGoal g = topGrasp(*arm, Vec3(0.5, 0, 0.10));
+  const ReachResult first = planReach(w, arm->home(), g, target, o);
+  ReachOptions other = o;
+  other.seed = 8;
+  for (int k = 0; k < 3; ++k) planReach(w, arm->home(), g, target, other);  // other calls in between
+  const ReachResult again = planReach(w, arm->home(), g, target, o);
+  ASSERT_TRUE(first.ok() && again.ok()) << first.reason << " / " << again.reason;
+  ASSERT_EQ(first.trajectory.size(), again.trajectory.size());
+  for (std::size_t k = 0; k < first.trajectory.size(); ++k) EXPECT_EQ(first.trajectory[k].q, again.trajectory[k].q) << k;
+}
+
+TEST(Reach, termination_conditions_stop_ik_the_reach_and_the_ranking_with_their_reason) {
+  const auto arm = panda();
+  const CollisionWorld w = tabletop(arm);
+  const int target = w.objectIndex("target");
+  ReachOptions o;
+  o.ik = iterationBoundIk();
+  const ReachGoal g = topGrasp(*arm, Vec3(0.5, 0, 0.10));
+  // IK: a step limit of 3 iterations stops a far pose's search (the steps are iterations).
+  KinematicData d = arm->tree().makeData();
+  const IkResult ik = solveIk(*arm, topGrasp(*arm, Vec3(1.5, 0, 0.1)).T_base_palm, arm->home(), o.ik, TerminationCondition::stepLimit(3));
+  EXPECT_EQ(ik.status, IkResult::Status::Stopped) << ik.reason;
+  EXPECT_LE(ik.iterations, 4);
+  // A cancelled reach is Stopped, not a failure of the goal.
+  auto flag = std::make_shared<std::atomic<bool>>(true);
+  const ReachResult r = planReach(w, arm->home(), g, target, o, TerminationCondition::cancelled(flag));
+  EXPECT_EQ(r.status, ReachResult::Status::Stopped) << r.reason;
+  // The ranking asks before each goal: after one goal tried, the rest are untried.
+  const std::vector<ReachGoal> goals = {topGrasp(*arm, Vec3(1.5, 0, 0.1)), g, g};
+  const Ranking k = rankByReachability(w, arm->home(), goals, target, 1, o, TerminationCondition::stepLimit(1));
+  EXPECT_EQ(k.failed.size(), 1u);
+  EXPECT_TRUE(k.reachable.empty());
+  EXPECT_EQ(k.untried, 2);
+  EXPECT_EQ(k.stopped, StopReason::Steps);
+}
+
+TEST(Trajectory, the_timed_reach_keeps_the_limits_passes_every_waypoint_and_is_continuous) {
+  const auto arm = panda();
+  const CollisionWorld w = tabletop(arm);
+  ReachOptions o;
+  o.ik = iterationBoundIk();
+  const ReachResult r = planReach(w, arm->home(), topGrasp(*arm, Vec3(0.5, 0, 0.10)), w.objectIndex("target"), o);
+  ASSERT_TRUE(r.ok()) << r.reason;
+  const TimedTrajectory& t = r.timed;
+  // Two groups, the arm's 7 joints and the hand's, on one clock.
+  ASSERT_EQ(t.arm.joint_names.size(), 7u);
+  EXPECT_EQ(t.arm.joint_names[0], "panda_joint1");
+  ASSERT_EQ(t.hand.joint_names.size(), static_cast<std::size_t>(arm->tree().numDofs() - 7));
+  ASSERT_EQ(t.arm.points.size(), t.hand.points.size());
+  ASSERT_GE(t.arm.points.size(), r.trajectory.size() - 1);
+  // The Panda's documented limits (arm.yaml) × the scales hold everywhere on the spline, and are used:
+  // the trajectory is no slower than 3× what the tighter limit needs.
+  const auto [rv, ra] = limitRatios(*arm, t, o.timing);
+  EXPECT_LE(rv, 1.0 + 1e-6);
+  EXPECT_LE(ra, 1.0 + 1e-6);
+  EXPECT_GT(std::max(rv, ra), 0.33) << "the limits are far from used";
+  EXPECT_DOUBLE_EQ(arm->velocityLimits()[0], 2.175);
+  EXPECT_DOUBLE_EQ(arm->accelerationLimits()[1], 7.5);
+  // Times increase; it starts and ends at rest; every waypoint is passed at its time.
+  for (std::size_t k = 1; k < t.arm.points.size(); ++k) EXPECT_GT(t.arm.points[k].time_from_start, t.arm.points[k - 1].time_from_start);
+  EXPECT_EQ(t.arm.points.front().velocities.norm(), 0.0);
+  EXPECT_EQ(t.hand.points.back().velocities.norm(), 0.0);
+  EXPECT_NEAR(t.duration, t.arm.points.back().time_from_start, 1e-12);
+  for (std::size_t k = 0; k < r.trajectory.size(); ++k) {
+    const auto& wp = r.trajectory[k];
+    const auto it = std::find_if(t.arm.points.begin(), t.arm.points.end(), [&](const TrajectoryPoint& p) { return std::abs(p.time_from_start - wp.t) < 1e-12; });
+    ASSERT_NE(it, t.arm.points.end()) << "waypoint " << k << " has no knot";
+    EXPECT_LT((it->positions - wp.q.head(7)).cwiseAbs().maxCoeff(), 1e-9) << k;
+  }
+  // Continuity: the cubic of each interval meets the next at the knot (positions and velocities are the
+  // knots' own, so a sampled Hermite reproduces them; check the acceleration limit holds across a knot).
+  EXPECT_LE(t.max_deviation, o.timing.max_deviation + 1e-12);
+  // Bad input is refused.
+  EXPECT_THROW(timeParameterize(*arm, {}, o.timing), Error);
+  TimingOptions bad;
+  bad.acceleration_scale = 0.0;
+  EXPECT_THROW(timeParameterize(*arm, r.trajectory, bad), Error);
+}
+
+TEST(Trajectory, a_cubic_through_collinear_knots_stays_on_the_line_and_a_corner_gets_knots) {
+  const auto arm = panda();
+  const Eigen::VectorXd a = arm->home();
+  Eigen::VectorXd b = a, c = a;
+  b[0] += 1.0;
+  c[0] += 1.0, c[1] += 0.8;  // a right-angle corner at b
+  std::vector<Waypoint> path{{0, a, "reach"}, {0, b, "reach"}, {0, c, "reach"}};
+  TimingOptions o;
+  o.max_deviation = 0.005;
+  const TimedTrajectory t = timeParameterize(*arm, path, o);
+  EXPECT_LE(t.max_deviation, 0.005 + 1e-12);
+  EXPECT_GT(t.arm.points.size(), 3u) << "the corner needs extra knots to stay within 5 mrad of the segments";
+  ASSERT_EQ(t.waypoint_times.size(), 3u);
+  EXPECT_EQ(t.waypoint_times[0], 0.0);
+  EXPECT_GT(t.waypoint_times[1], 0.0);
+  EXPECT_NEAR(t.waypoint_times[2], t.duration, 1e-12);
+  const auto [rv, ra] = limitRatios(*arm, t, o);
+  EXPECT_LE(rv, 1.0 + 1e-6);
+  EXPECT_LE(ra, 1.0 + 1e-6);
+  // Velocities are continuous: between knots the cubic is C², and at a knot the left and right
+  // intervals share its velocity; here the corner knot b is passed moving (not at rest).
+  bool moving_at_b = false;
+  for (std::size_t k = 0; k < t.arm.points.size(); ++k)
+    if (std::abs(t.arm.points[k].time_from_start - t.waypoint_times[1]) < 1e-12) moving_at_b = t.arm.points[k].velocities.norm() > 1e-6;
+  EXPECT_TRUE(moving_at_b);
 }

@@ -6,7 +6,10 @@
 
 namespace eigengrasp {
 
-/// The datasets/ directory in use. Throws FileNotFound if none of the candidates exists.
+/// The datasets/ directory in use: $EIGENGRASP_DATASETS; else share/eigengrasp/datasets beside the file
+/// this code was loaded from (the shared library, the program, the Python module; up to 4 folders up),
+/// so an install prefix finds its own datasets wherever it is; else the source tree's; else the
+/// configured install path. Throws FileNotFound if none exists.
 std::filesystem::path datasetsDir();
 
 /// Resolves a hand given by name ("human20") or by a path to a hand.yaml.

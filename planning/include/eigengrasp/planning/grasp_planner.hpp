@@ -3,6 +3,7 @@
 /// The eigengrasp planner (paper section III): annealing chains over eigengrasp amplitudes and the
 /// wrist's approach, biased towards operator targets; low-energy states are closed to contact
 /// (auto-grasp), and those whose contacts reach force closure are kept.
+#include <any>
 #include <functional>
 #include <memory>
 #include <string>
@@ -25,6 +26,16 @@ struct SupportPlane {
 };
 
 struct PlannedGrasp;
+
+/// PlannerOptions::accept's answer about one grasp.
+struct GraspVerdict {
+  bool keep = true;
+  std::string reason;  ///< why it was dropped
+  std::any detail;     ///< what the filter found, for a kept grasp (PlannedGrasp::accepted)
+  static GraspVerdict kept(std::any detail = {}) { return {true, {}, std::move(detail)}; }
+  static GraspVerdict dropped(std::string why) { return {false, std::move(why), {}}; }
+};
+
 
 struct PlannerOptions {
   /// Annealing chains. The work is split into this many chains whatever the thread count, and they
@@ -54,10 +65,12 @@ struct PlannerOptions {
   /// The hand stays above these planes in the searched pre-grasps (a state below one is illegal) and in
   /// the closed grasps (exact: every vertex of every link's collision mesh).
   std::vector<SupportPlane> support_planes;
-  /// Asked about each new force-closure grasp, from the finding thread (so concurrently):
-  /// an empty string keeps it, anything else is the reason it is dropped (the arm cannot reach it, say). OnlinePlanner asks it too.
-  /// Dropped grasps do not count towards max_grasps.
-  std::function<std::string(const PlannedGrasp&)> accept;
+  /// Asked about each new force-closure grasp, from the finding thread (so concurrently): keep it, with
+  /// what the filter found (kept on the grasp as PlannedGrasp::accepted, so a caller never computes it
+  /// again: the reach's approach, say), or drop it with the reason (the arm cannot reach it). The
+  /// function must own what it uses (it is stored in the options). OnlinePlanner asks it too. Dropped
+  /// grasps do not count towards max_grasps.
+  std::function<GraspVerdict(const PlannedGrasp&)> accept;
 };
 
 /// A target for one search variable, by name (see GraspSearchSpace::index).
@@ -86,6 +99,9 @@ struct PlannedGrasp {
   /// The step of its chain (round × round_steps + step in the round) when it was found: with `chain`,
   /// the order of discovery, the same on any thread count (time_found is a clock's).
   long step = 0;
+  /// What PlannerOptions::accept found when it kept the grasp (empty without a filter): for the
+  /// pipelines' approach test, the reach's approach (a ReachResult), passed on to the reach.
+  std::any accepted;
 };
 
 enum class PlanStatus {
@@ -93,6 +109,8 @@ enum class PlanStatus {
   FarFromIntent,  ///< form-closure grasps were found, but none within the targets' trust regions
   Timeout,        ///< the termination condition fired before any grasp was found
   NoLegalStart,   ///< the search never reached a legal state (the hand always penetrated the object)
+  AllRejected,    ///< form-closure grasps were found, but PlannerOptions::accept dropped every one
+  Cancelled,      ///< a cancel (TerminationCondition::cancelled) stopped the search before any grasp
 };
 const char* toString(PlanStatus status);
 
@@ -111,6 +129,7 @@ struct PlanResult {
   long candidates_self_colliding = 0;  ///< … of which closed with links through each other
   long rejected = 0;              ///< force-closure grasps PlannerOptions::accept dropped
   std::string last_rejection;     ///< the reason it gave for the last of them
+  StopReason stopped = StopReason::None;  ///< why the termination condition fired (None: max_grasps reached, or a failure)
   double seconds = 0.0;
 };
 

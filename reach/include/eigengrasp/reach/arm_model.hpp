@@ -49,8 +49,12 @@ public:
 
   /// Names of the arm's joints, in DOF order.
   std::vector<std::string> armJointNames() const;
-  /// Speed limit per tree DOF (URDF velocity; 1 rad/s where none is given), rad/s or m/s.
+  /// Speed limit per tree DOF: arm.yaml's `velocity_limits` for the arm where given (the maker's), else
+  /// the URDF's velocity, 1 rad/s where none is given; rad/s or m/s.
   const Eigen::VectorXd& velocityLimits() const { return velocity_; }
+  /// Acceleration limit per tree DOF: arm.yaml's `acceleration_limits` for the arm (the maker's figures),
+  /// 5 × the speed limit per second elsewhere; rad/s² or m/s².
+  const Eigen::VectorXd& accelerationLimits() const { return acceleration_; }
   /// Home: the arm at its home state, the hand at its open posture (full tree configuration).
   const Eigen::VectorXd& home() const { return home_; }
   /// The SRDF's named arm states (group_state), arm DOFs only.
@@ -79,7 +83,7 @@ private:
   Transform T_flange_palm_{Transform::Identity()};
   std::vector<int> hand_links_;
   std::vector<std::pair<int, int>> disabled_;
-  Eigen::VectorXd velocity_, home_;
+  Eigen::VectorXd velocity_, acceleration_, home_;
   std::vector<std::pair<std::string, Eigen::VectorXd>> named_;
 };
 

@@ -1,4 +1,4 @@
-#include "eval_dataset.hpp"
+#include "eigengrasp/pipelines/eval.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -7,9 +7,9 @@
 #include "eigengrasp/core/data_paths.hpp"
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/internal/yaml_strict.hpp"
-#include "reach_scene.hpp"
+#include "yaml_io.hpp"
 
-namespace eigengrasp::cli {
+namespace eigengrasp {
 namespace fs = std::filesystem;
 
 // A list at `key`: absent → empty; a scalar is an error (`sigmas: 0.5` must not run as "none").
@@ -31,7 +31,7 @@ EvalDataset loadEvalDataset(const fs::path& path) {
   YAML::Node root = loadYamlFile(path, "dataset");
   if (!root.IsMap()) throw Error(ErrorCode::ParseError, file, "expected a map (objects, ycb, hands, sigmas, budget, seeds, report_budgets, reach)");
   requireKnownKeys(root, file, "", {"objects", "ycb", "hands", "sigmas", "budget", "max_steps", "seeds", "report_budgets", "reach"});
-  requireKnownKeys(root["reach"], file, "reach", {"arm", "place", "yaw", "planner", "plan_time"});
+  requireKnownKeys(root["reach"], file, "reach", {"arm", "place", "yaw", "table", "planner", "plan_time"});
   EvalDataset d;
   try {
     if (const YAML::Node ycb = root["ycb"]) {  // every <dir>/<name>/google_16k/textured.obj
@@ -73,6 +73,11 @@ EvalDataset loadEvalDataset(const fs::path& path) {
         d.place = Vec3(v[0], v[1], v[2]);
       }
       if (r["yaw"]) d.yaw = number(r["yaw"], file, "reach.yaw");
+      if (r["table"]) {
+        const auto v = numbers(r["table"], 3, file, "reach.table");
+        d.table = Vec3(v[0], v[1], v[2]);
+        if (!(d.table.array() > 0).all() || !(d.table.array() < 100).all()) throw Error(ErrorCode::ParseError, file, "reach.table: extents must be in (0, 100) m");
+      }
       if (r["planner"]) d.reach_options.planner = text(r["planner"], file, "reach.planner");
       if (r["plan_time"]) d.reach_options.plan_time = numberIn(r["plan_time"], file, "reach.plan_time", 1e-3, 60.0, "s");
       validateReachOptions(d.reach_options, file + ": reach");
@@ -86,4 +91,4 @@ EvalDataset loadEvalDataset(const fs::path& path) {
   return d;
 }
 
-}  // namespace eigengrasp::cli
+}  // namespace eigengrasp

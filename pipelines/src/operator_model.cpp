@@ -1,4 +1,4 @@
-#include "operator_model.hpp"
+#include "eigengrasp/pipelines/operator_model.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 
 #include "eigengrasp/core/error.hpp"
 
-namespace eigengrasp::cli {
+namespace eigengrasp {
 
 namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
@@ -88,4 +88,4 @@ OperatorInput measure(const HandModel& hand, const GraspSearchSpace& space, cons
   return in;
 }
 
-}  // namespace eigengrasp::cli
+}  // namespace eigengrasp

@@ -1,12 +1,12 @@
-#include "reach_scene.hpp"
+#include "eigengrasp/pipelines/reach_scene.hpp"
 
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <fstream>
-#include <nlohmann/json.hpp>
 
 #include "eigengrasp/core/data_paths.hpp"
 #include "eigengrasp/core/error.hpp"
@@ -14,8 +14,9 @@
 #include "eigengrasp/core/primitives.hpp"
 #include "eigengrasp/core/renderer.hpp"
 #include "eigengrasp/internal/yaml_strict.hpp"
+#include "yaml_io.hpp"
 
-namespace eigengrasp::cli {
+namespace eigengrasp {
 namespace fs = std::filesystem;
 
 YAML::Node loadYamlFile(const fs::path& path, const std::string& what) { return internal::loadYaml(path, what); }
@@ -53,7 +54,7 @@ namespace {
 ReachScene loadReachSceneChecked(const fs::path& path, const std::string& hand_hint);
 }
 
-ReachScene loadReachScene(const fs::path& path, const std::string& hand_hint) {
+ReachScene ReachScene::load(const fs::path& path, const std::string& hand_hint) {
   return internal::guarded(path, [&] { return loadReachSceneChecked(path, hand_hint); });
 }
 
@@ -171,6 +172,106 @@ Scene sceneWithArm(const ReachScene& s, const Eigen::VectorXd& q) {
 }
 
 namespace {
+// The arm's links as glTF nodes, parents first (from the root down), each link's shapes as child nodes.
+struct ArmNodes {
+  std::vector<int> link_node;  // per link, its node
+};
+ArmNodes addArm(GltfDocument& doc, const ArmModel& arm, const KinematicData& d) {
+  const KinematicTree& tree = arm.tree();
+  const std::size_t L = tree.links().size();
+  ArmNodes out{std::vector<int>(L, -1)};
+  std::vector<std::vector<int>> kids(L);
+  std::vector<int> roots;
+  for (std::size_t l = 0; l < L; ++l) {
+    const int j = tree.links()[l].parent_joint;
+    if (j < 0) roots.push_back(static_cast<int>(l));
+    else kids[static_cast<std::size_t>(tree.joints()[static_cast<std::size_t>(j)].parent_link)].push_back(static_cast<int>(l));
+  }
+  std::vector<std::pair<int, int>> queue;  // (link, parent link)
+  for (int r : roots) queue.emplace_back(r, -1);
+  for (std::size_t k = 0; k < queue.size(); ++k) {
+    const auto [l, parent] = queue[k];
+    const Link& link = tree.links()[static_cast<std::size_t>(l)];
+    const Transform T = parent < 0 ? d.T_root_link[static_cast<std::size_t>(l)]
+                                   : Transform(d.T_root_link[static_cast<std::size_t>(parent)].inverse() * d.T_root_link[static_cast<std::size_t>(l)]);
+    doc.nodes.push_back({link.name, parent < 0 ? -1 : out.link_node[static_cast<std::size_t>(parent)], T, nullptr, {}});
+    out.link_node[static_cast<std::size_t>(l)] = static_cast<int>(doc.nodes.size()) - 1;
+    const auto& shapes = link.visuals.empty() ? link.collisions : link.visuals;
+    const Vec3 color = arm.isHandLink(l) ? Vec3(0.85, 0.7, 0.6) : Vec3(0.82, 0.82, 0.85);
+    for (std::size_t g = 0; g < shapes.size(); ++g)
+      if (shapes[g].mesh)
+        doc.nodes.push_back({link.name + "_shape" + std::to_string(g), out.link_node[static_cast<std::size_t>(l)], shapes[g].T_link_geometry, shapes[g].mesh, color});
+    for (int c : kids[static_cast<std::size_t>(l)]) queue.emplace_back(c, l);
+  }
+  return out;
+}
+void addObjects(GltfDocument& doc, const ReachScene& s) {
+  for (const auto& o : s.objects)
+    doc.nodes.push_back({o.name, -1, o.T_base_object, o.mesh,
+                         o.name == s.target ? Vec3(0.95, 0.55, 0.15) : o.name == "table" ? Vec3(0.6, 0.45, 0.3) : Vec3(0.45, 0.6, 0.8)});
+}
+Eigen::VectorXd configurationAt(const TimedTrajectory& t, double time) {
+  // The cubic between the knots' positions and velocities: the spline itself (trajectory.hpp).
+  const auto& A = t.arm.points;
+  const auto& H = t.hand.points;
+  std::size_t i = 0;
+  while (i + 2 < A.size() && A[i + 1].time_from_start < time) ++i;
+  const double h = A[i + 1].time_from_start - A[i].time_from_start;
+  const double u = std::clamp((time - A[i].time_from_start) / h, 0.0, 1.0);
+  auto full = [&](std::size_t k, auto member) {
+    Eigen::VectorXd x(A[k].positions.size() + H[k].positions.size());
+    x << A[k].*member, H[k].*member;
+    return x;
+  };
+  const double h00 = 2 * u * u * u - 3 * u * u + 1, h10 = u * u * u - 2 * u * u + u, h01 = -2 * u * u * u + 3 * u * u, h11 = u * u * u - u * u;
+  return full(i, &TrajectoryPoint::positions) * h00 + full(i, &TrajectoryPoint::velocities) * (h10 * h) + full(i + 1, &TrajectoryPoint::positions) * h01 +
+         full(i + 1, &TrajectoryPoint::velocities) * (h11 * h);
+}
+}  // namespace
+
+GltfDocument reachGltf(const ReachScene& s, const Eigen::VectorXd& q) {
+  GltfDocument doc;
+  addObjects(doc, s);
+  KinematicData d = s.arm->tree().makeData();
+  s.arm->tree().forwardKinematics(q, d);
+  addArm(doc, *s.arm, d);
+  return doc;
+}
+
+GltfDocument reachGltf(const ReachScene& s, const ReachResult& r, double fps) {
+  if (r.timed.arm.points.size() < 2) return reachGltf(s, r.q_grasp.size() ? r.q_grasp : s.start);
+  if (!(fps > 0 && fps <= 1000)) throw Error(ErrorCode::InvalidArgument, "gltf", "fps must be in (0, 1000]");
+  GltfDocument doc;
+  addObjects(doc, s);
+  const KinematicTree& tree = s.arm->tree();
+  KinematicData d = tree.makeData();
+  tree.forwardKinematics(configurationAt(r.timed, 0.0), d);
+  const ArmNodes nodes = addArm(doc, *s.arm, d);
+  GltfAnimation a{"reach", {}, {}};
+  std::vector<double> times;
+  for (const auto& p : r.timed.arm.points) times.push_back(p.time_from_start);
+  for (double t = 0.0; t < r.timed.duration; t += 1.0 / fps) times.push_back(t);
+  std::sort(times.begin(), times.end());
+  for (double t : times)
+    if (a.times.empty() || static_cast<float>(t) > static_cast<float>(a.times.back()) + 1e-4f) a.times.push_back(t);
+  for (std::size_t l = 0; l < tree.links().size(); ++l)
+    if (tree.links()[l].parent_joint >= 0 && tree.joints()[static_cast<std::size_t>(tree.links()[l].parent_joint)].type != JointType::Fixed)
+      a.channels.push_back({nodes.link_node[l], {}});
+  for (double t : a.times) {
+    tree.forwardKinematics(configurationAt(r.timed, t), d);
+    std::size_t c = 0;
+    for (std::size_t l = 0; l < tree.links().size(); ++l) {
+      const int j = tree.links()[l].parent_joint;
+      if (j < 0 || tree.joints()[static_cast<std::size_t>(j)].type == JointType::Fixed) continue;
+      const int parent = tree.joints()[static_cast<std::size_t>(j)].parent_link;
+      a.channels[c++].T_parent_node.push_back(Transform(d.T_root_link[static_cast<std::size_t>(parent)].inverse() * d.T_root_link[l]));
+    }
+  }
+  doc.animations.push_back(std::move(a));
+  return doc;
+}
+
+namespace {
 Image hstack(const std::vector<Image>& tiles) {
   Image out;
   out.height = tiles.front().height;
@@ -215,11 +316,6 @@ std::vector<std::string> dofNames(const ArmModel& arm) {
   return names;
 }
 
-nlohmann::ordered_json waypointsJson(const std::vector<Waypoint>& trajectory) {
-  nlohmann::ordered_json w = nlohmann::ordered_json::array();
-  for (const auto& p : trajectory) w.push_back({{"t", p.t}, {"segment", p.segment}, {"q", std::vector<double>(p.q.data(), p.q.data() + p.q.size())}});
-  return w;
-}
 
 CollisionWorld ReachScene::world() const {
   CollisionWorld w(arm);
@@ -236,109 +332,74 @@ const SceneObject& ReachScene::targetObject() const {
   throw Error(ErrorCode::InvalidArgument, "scene", "no target '" + target + "'");
 }
 
-namespace {
-nlohmann::json readJson(const fs::path& path) {
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) throw Error(ErrorCode::FileNotFound, path.string(), "no such grasps file");
-  std::ifstream f(path);
-  try {
-    return nlohmann::json::parse(f);
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(ErrorCode::ParseError, path.string(), std::string("malformed JSON: ") + e.what());
-  }
-}
-
-// The keys `plan --out` writes; any other is a typo or another format, and an error.
-void requireKnownJsonKeys(const nlohmann::json& j, const std::string& file, const std::string& path, std::initializer_list<std::string_view> allowed) {
-  for (const auto& [key, value] : j.items())
-    if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
-      std::string list;
-      for (std::string_view a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-      throw Error(ErrorCode::ParseError, file, internal::keyPath(path, key) + ": unknown key (allowed here: " + list + ")");
-    }
-}
-
-double finiteJson(const nlohmann::json& v, const std::string& file, const std::string& key) {
-  if (!v.is_number()) throw Error(ErrorCode::ParseError, file, key + ": expected a number");
-  const double d = v.get<double>();
-  if (!std::isfinite(d)) throw Error(ErrorCode::ParseError, file, key + ": not finite");
-  return d;
-}
-}  // namespace
-
-std::string plannedGraspsHand(const fs::path& path) {
-  const nlohmann::json j = readJson(path);
-  return j.contains("hand") && j["hand"].is_string() ? j["hand"].get<std::string>() : "";
-}
-
-PlannedGrasps loadPlannedGrasps(const fs::path& path, const HandModel& hand) {
-  const std::string file = path.string();
-  const nlohmann::json j = readJson(path);
-  if (!j.is_object() || !j.contains("grasps") || !j["grasps"].is_array()) throw Error(ErrorCode::ParseError, file, "no \"grasps\" list (the output of eigengrasp plan --out)");
-  requireKnownJsonKeys(j, file, "", {"format", "frame", "hand", "object", "status", "reason", "steps", "seconds", "answering", "candidates", "targets", "grasps"});
-  if (j.contains("format") && j["format"] != "eigengrasp.grasps/1") throw Error(ErrorCode::ParseError, file, "format: expected \"eigengrasp.grasps/1\"");
-  for (const char* key : {"hand", "object"})
-    if (j.contains(key) && !j[key].is_string()) throw Error(ErrorCode::ParseError, file, std::string(key) + ": expected a string");
-  PlannedGrasps g;
-  g.hand = j.value("hand", "");
-  g.object = j.value("object", "");
-  if (!g.hand.empty() && g.hand != hand.name()) throw Error(ErrorCode::InvalidArgument, file, "the grasps are for hand '" + g.hand + "', the arm carries '" + hand.name() + "'");
-  try {
-    for (std::size_t k = 0; k < j["grasps"].size(); ++k) {
-      const auto& e = j["grasps"][k];
-      const std::string key = "grasps[" + std::to_string(k) + "]";
-      if (!e.is_object()) throw Error(ErrorCode::ParseError, file, key + ": expected an object");
-      requireKnownJsonKeys(e, file, key, {"T_object_palm", "amplitudes", "pre_grasp", "posture", "epsilon", "volume", "energy", "time_found_s",
-                                          "time_evaluated_s", "chain", "variables", "target_distance", "intent_distance", "contacts"});
-      const auto& p = e.at("T_object_palm");
-      if (!p.is_object()) throw Error(ErrorCode::ParseError, file, key + ".T_object_palm: expected {translation, quaternion_wxyz}");
-      requireKnownJsonKeys(p, file, key + ".T_object_palm", {"translation", "quaternion_wxyz"});
-      const auto& tj = p.at("translation");
-      const auto& qj = p.at("quaternion_wxyz");
-      if (!tj.is_array() || tj.size() != 3 || !qj.is_array() || qj.size() != 4)
-        throw Error(ErrorCode::ParseError, file, key + ".T_object_palm: translation [3] and quaternion_wxyz [4]");
-      std::vector<double> t, q;
-      for (std::size_t i = 0; i < 3; ++i) t.push_back(finiteJson(tj[i], file, key + ".T_object_palm.translation"));
-      for (std::size_t i = 0; i < 4; ++i) q.push_back(finiteJson(qj[i], file, key + ".T_object_palm.quaternion_wxyz"));
-      internal::requireUnitQuaternion(q, file, key + ".T_object_palm.quaternion_wxyz");
-      const Eigen::Quaterniond quat(q[0], q[1], q[2], q[3]);
-      g.T_object_palm.push_back(makeTransform(Vec3(t[0], t[1], t[2]), quat.normalized().toRotationMatrix()));
-      auto posture = [&](const char* name) {
-        Eigen::VectorXd v(hand.postureSize());
-        const auto& m = e.at(name);
-        if (!m.is_object()) throw Error(ErrorCode::ParseError, file, key + "." + name + ": expected {joint: value}");
-        for (const auto& [joint, value] : m.items())
-          if (std::find(hand.postureJoints().begin(), hand.postureJoints().end(), joint) == hand.postureJoints().end())
-            throw Error(ErrorCode::ParseError, file, key + "." + name + "." + joint + ": not a posture joint of hand '" + hand.name() + "'");
-        for (int i = 0; i < hand.postureSize(); ++i) {
-          const std::string& joint = hand.postureJoints()[static_cast<std::size_t>(i)];
-          if (!m.contains(joint)) throw Error(ErrorCode::ParseError, file, key + "." + name + ": no value for joint '" + joint + "'");
-          v[i] = finiteJson(m.at(joint), file, key + "." + name + "." + joint);
-        }
-        return v;
-      };
-      g.pre_grasp.push_back(posture("pre_grasp"));
-      g.grasp.push_back(posture("posture"));
-      g.epsilon.push_back(e.contains("epsilon") ? finiteJson(e["epsilon"], file, key + ".epsilon") : 0.0);
-    }
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(ErrorCode::ParseError, file, std::string("a grasp is malformed: ") + e.what());
-  }
-  return g;
-}
-
 SupportPlane supportPlane(const Transform& T_world_object, const Vec3& up, const Vec3& point) {
   const Transform T_object_world = T_world_object.inverse();
   const Vec3 n = T_object_world.linear() * up;
   return {n, n.dot(T_object_world * point)};
 }
 
-std::function<std::string(const PlannedGrasp&)> approachTest(const CollisionWorld& world, const Eigen::VectorXd& start, const Transform& T_world_object,
-                                                             int target, const ReachOptions& options) {
-  return [&world, start, T_world_object, target, options](const PlannedGrasp& g) {
-    const ReachResult r = planApproach(world, start, {T_world_object * g.T_object_palm, g.pre_grasp, g.posture}, target, options);
-    return r.ok() ? std::string() : r.reason;
+std::optional<SupportPlane> tableSupport(const ReachScene& scene) {
+  const SceneObject* t = scene.table();
+  if (!t || !t->box) return std::nullopt;  // a mesh table is left to the reach's collision checks
+  return supportPlane(scene.T_world_target(), t->T_base_object.linear().col(2), t->T_base_object * Vec3(0.0, 0.0, 0.5 * t->size.z()));
+}
+
+std::function<GraspVerdict(const PlannedGrasp&)> approachTest(std::shared_ptr<const CollisionWorld> world, const ReachScene& scene,
+                                                             const ReachOptions& options) {
+  if (!world) throw Error(ErrorCode::InvalidArgument, "approach test", "no collision world");
+  validateReachOptions(options, "reach");
+  const int target = world->objectIndex(scene.target);
+  return [world = std::move(world), start = scene.start, T = scene.T_world_target(), target, options](const PlannedGrasp& g) {
+    auto r = std::make_shared<const ReachResult>(planApproach(*world, start, {T * g.T_object_palm, g.pre_grasp, g.posture, nullptr}, target, options));
+    return r->ok() ? GraspVerdict::kept(std::shared_ptr<const ReachResult>(r)) : GraspVerdict::dropped(r->reason);
   };
 }
 
-}  // namespace eigengrasp::cli
+ReachGoal reachGoal(const ReachScene& scene, const PlannedGrasp& g) {
+  ReachGoal goal{scene.T_world_target() * g.T_object_palm, g.pre_grasp, g.posture, nullptr};
+  if (const auto* a = std::any_cast<std::shared_ptr<const ReachResult>>(&g.accepted)) goal.approach = *a;
+  return goal;
+}
+
+ReachScene ReachScene::fromLocalized(std::shared_ptr<const ArmModel> arm, const std::vector<LocalizedObject>& objects, const Transform& T_world_camera,
+                                     const std::optional<SceneObject>& table, const std::string& target) {
+  if (!arm) throw Error(ErrorCode::InvalidArgument, "reach scene", "no arm");
+  ReachScene s;
+  s.arm = std::move(arm);
+  if (table) s.objects.push_back(*table);
+  for (const auto& o : objects) {
+    if (!o.mesh) throw Error(ErrorCode::InvalidArgument, "reach scene", "object '" + o.name + "' has no mesh");
+    s.objects.push_back({o.name, o.mesh, false, Vec3::Zero(), T_world_camera * o.T_camera_object});
+  }
+  s.target = target;
+  s.targetObject();  // throws for an unknown target
+  s.start = s.arm->home();
+  return s;
+}
+
+ReachScene ReachScene::objectOnTable(std::shared_ptr<const ArmModel> arm, const std::string& name, std::shared_ptr<const Mesh> mesh, const Vec3& place,
+                                     double yaw, const Vec3& table_size, const Vec3& table_offset) {
+  if (!arm || !mesh || mesh->vertices().empty()) throw Error(ErrorCode::InvalidArgument, "reach scene", "an arm and a non-empty mesh are needed");
+  if (!place.allFinite() || !std::isfinite(yaw) || !(table_size.array() > 0).all() || !table_offset.allFinite())
+    throw Error(ErrorCode::InvalidArgument, "reach scene", "the place, yaw and table must be finite (the table's size positive)");
+  const Mat3 R = Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix();
+  double low = std::numeric_limits<double>::infinity();
+  for (const Vec3& v : mesh->vertices()) low = std::min(low, (R * v).z());
+  ReachScene s;
+  s.arm = std::move(arm);
+  SceneObject t{"table", std::make_shared<const Mesh>(makeBox(table_size)), true, table_size,
+                makeTransform(place + table_offset - Vec3(0, 0, 0.5 * table_size.z() + 0.001), Mat3::Identity())};
+  s.objects.push_back(std::move(t));
+  s.objects.push_back({name, std::move(mesh), false, Vec3::Zero(), makeTransform(place - Vec3(0, 0, low), R)});
+  s.target = name;
+  s.start = s.arm->home();
+  return s;
+}
+
+const SceneObject* ReachScene::table() const {
+  for (const auto& o : objects)
+    if (o.name == "table") return &o;
+  return nullptr;
+}
+
+}  // namespace eigengrasp

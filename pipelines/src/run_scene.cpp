@@ -1,4 +1,4 @@
-#include "run_scene.hpp"
+#include "eigengrasp/pipelines/run.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -6,8 +6,9 @@
 
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/internal/yaml_strict.hpp"
+#include "yaml_io.hpp"
 
-namespace eigengrasp::cli {
+namespace eigengrasp {
 namespace fs = std::filesystem;
 
 namespace {
@@ -97,4 +98,4 @@ RunScene parse(const fs::path& path) {
 
 RunScene loadRunScene(const fs::path& path) { return internal::guarded(path, [&] { return parse(path); }); }
 
-}  // namespace eigengrasp::cli
+}  // namespace eigengrasp

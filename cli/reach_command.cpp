@@ -5,7 +5,8 @@
 #include "cli_support.hpp"
 #include "commands.hpp"
 #include "eigengrasp/core/error.hpp"
-#include "reach_scene.hpp"
+#include "eigengrasp/pipelines/grasp_io.hpp"
+#include "eigengrasp/pipelines/reach_scene.hpp"
 
 namespace eigengrasp::cli {
 
@@ -17,13 +18,11 @@ int reachCommand(const ReachArgs& a) {
   o.plan_time = a.plan_time;
   o.standoff = a.standoff;
   o.resolution = a.resolution;
-  o.rank_budget = a.budget;
   o.time_parameterize = !a.no_timing;
   o.seed = static_cast<unsigned>(a.seed);
   o.ik.seed = static_cast<unsigned>(a.seed);
-  o.ik.time_budget = 2.0;  // IK ends on its restarts (50), not the clock: the same grasps are reached on a slow machine
   validateReachOptions(o, "reach options");  // bad input before any file is read
-  const ReachScene scene = loadReachScene(a.scene, hand_hint);
+  const ReachScene scene = ReachScene::load(a.scene, hand_hint);
   const ArmModel& arm = *scene.arm;
   const PlannedGrasps planned = loadPlannedGrasps(a.grasps, arm.hand());
   if (planned.T_object_palm.empty()) throw Error(ErrorCode::InvalidArgument, a.grasps, "the file holds no grasp");
@@ -31,13 +30,15 @@ int reachCommand(const ReachArgs& a) {
   const int target = world.objectIndex(scene.target);
   const Transform T_base_object = scene.targetObject().T_base_object;
   std::vector<ReachGoal> goals;
-  for (std::size_t k = 0; k < planned.T_object_palm.size(); ++k) goals.push_back({T_base_object * planned.T_object_palm[k], planned.pre_grasp[k], planned.grasp[k]});
+  for (std::size_t k = 0; k < planned.T_object_palm.size(); ++k) goals.push_back({T_base_object * planned.T_object_palm[k], planned.pre_grasp[k], planned.grasp[k], nullptr});
   std::fprintf(stderr, "reach: %zu grasps of %s for %s on %s, target %s\n", goals.size(), arm.hand().name().c_str(), planned.object.c_str(), arm.name().c_str(),
                scene.target.c_str());
-  const Ranking ranking = rankByReachability(world, scene.start, goals, target, a.count, o);
+  // IK ends on its restarts (50), not the clock: the same grasps are reached on a slow machine; only
+  // --budget bounds the ranking by time.
+  const Ranking ranking = rankByReachability(world, scene.start, goals, target, a.count, o, TerminationCondition::timeBudget(a.budget));
 
   nlohmann::ordered_json out;
-  out["format"] = "eigengrasp.trajectory/1";
+  out["format"] = "eigengrasp.reach/1";
   out["frame"] = "arm base (metres, radians, seconds)";
   out["arm"] = arm.name();
   out["hand"] = arm.hand().name();
@@ -64,7 +65,7 @@ int reachCommand(const ReachArgs& a) {
     t["duration_s"] = g.result.trajectory.back().t;
     t["pre_grasp"] = {{"q", vec(g.result.q_pre_grasp)}, {"T_base_palm", poseJson(arm.T_base_palm(g.result.q_pre_grasp, d))}};
     t["grasp_pose"] = {{"q", vec(g.result.q_grasp)}, {"T_base_palm", poseJson(arm.T_base_palm(g.result.q_grasp, d))}};
-    t["waypoints"] = waypointsJson(g.result.trajectory);
+    t["trajectory"] = nlohmann::ordered_json::parse(trajectoryJson(arm, g.result));
     out["reachable"].push_back(std::move(t));
   }
   writeJsonFile(out, a.out);

@@ -17,25 +17,22 @@
 #include <random>
 #include <sstream>
 
-#include "cli_support.hpp"
-#include "commands.hpp"
-#include "operator_model.hpp"
+#include "eigengrasp/pipelines/experiment.hpp"
+#include "eigengrasp/pipelines/pictures.hpp"
+#include "support.hpp"
 #include "eigengrasp/core/data_paths.hpp"
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/mesh_io.hpp"
 #include "eigengrasp/core/primitives.hpp"
 #include "eigengrasp/planning/grasp_planner.hpp"
 
-namespace eigengrasp::cli {
+namespace eigengrasp {
+using namespace io;
 namespace fs = std::filesystem;
 
 namespace {
 
-struct NamedObject {
-  std::string name;
-  std::shared_ptr<const Mesh> mesh;
-  std::string description;
-};
+using NamedObject = ExperimentObject;
 
 // The IROS08 primitives by their sizes (mm, from the GraspIt! object descriptions), built here.
 std::vector<NamedObject> iros08Objects(double scale) {
@@ -56,16 +53,7 @@ std::vector<NamedObject> iros08Objects(double scale) {
           mk("largeCone10", cone(20, 52), "cone r 20 mm, h 52 mm" + s)};
 }
 
-struct Trial {
-  std::string object;
-  int input = 0;
-  double sigma = -1.0;  // −1: no target
-  std::uint64_t seed = 0;
-  bool closure = false;   // a form-closure grasp within the budget
-  bool answers = false;   // … that answers the input (distanceOutsideApproach ≤ 1)
-  double time = 0.0;      // to the first answering grasp (or the first form closure, if none answered); budget if none
-  double a1_input = 0, a1_searched = 0, a1_planned = 0, a1_distance = 0, orientation = 0, position = 0, outside = 0, epsilon = 0;
-};
+using Trial = ExperimentTrial;
 
 double angleBetween(const Transform& a, const Transform& b) { return Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle(); }
 
@@ -78,20 +66,24 @@ std::string fmt(double v, int digits = 4) {
 
 }  // namespace
 
-int experimentCommand(const ExperimentArgs& args) {
+ExperimentResult runExperiment(const ExperimentOptions& args, const TerminationCondition& stop_all) {
   const bool monkey = args.kind == "monkey";
   if (!monkey && args.kind != "human") throw Error(ErrorCode::InvalidArgument, "experiment", "unknown experiment '" + args.kind + "' (monkey, human)");
   if (args.trials < 1 || args.trials > 1000) throw Error(ErrorCode::InvalidArgument, "--trials", "must be in [1, 1000]");
   if (args.max_steps < 0) throw Error(ErrorCode::InvalidArgument, "--max-steps", "must be ≥ 0 (0: no step limit)");
   const NoiseModel& noise = noiseModel(args.op);
-  const double budget = parseBudget(args.budget.empty() ? (monkey ? "2s" : "10s") : args.budget);
-  const fs::path out = args.out;
-  std::error_code ec;
-  fs::create_directories(out / "img", ec);
-  if (ec) throw Error(ErrorCode::InvalidArgument, out.string(), "cannot create the output folder: " + ec.message());
+  if (!(args.budget >= 0.0 && args.budget <= 86400.0)) throw Error(ErrorCode::InvalidArgument, "budget", "must be in (0, 86400] s (0: the default)");
+  if (!(args.confidence >= 0.0 && args.confidence <= 1.0)) throw Error(ErrorCode::InvalidArgument, "confidence", "σ must be in [0, 1]");
+  if (args.threads < 1 || args.threads > 256) throw Error(ErrorCode::InvalidArgument, "threads", "must be in [1, 256]");
+  const double budget = args.budget > 0.0 ? args.budget : monkey ? 2.0 : 10.0;
+  ExperimentResult res;
+  res.options = args;
+  res.options.budget = budget;
+  res.noise = &noise;
 
-  const HandModel hand = HandModel::load(resolveHandFile(monkey ? "monkey20" : "human20"));
-  std::vector<NamedObject> objects;
+  res.hand = std::make_shared<const HandModel>(HandModel::load(resolveHandFile(monkey ? "monkey20" : "human20")));
+  const HandModel& hand = *res.hand;
+  std::vector<NamedObject>& objects = res.objects;
   if (monkey) {
     objects = iros08Objects(1.0);
   } else {  // human scale: the bundled YCB mug and can, and six primitives at twice the monkey's size
@@ -100,25 +92,18 @@ int experimentCommand(const ExperimentArgs& args) {
     for (auto& o : iros08Objects(2.0))
       if (o.name != "SmallPrecision07" && o.name != "smallCone09" && o.name != "ThinBox04") objects.push_back(o);
   }
-  const int b = hand.eigengrasps().dimension();
-  const std::vector<double> sigmas = monkey ? std::vector<double>{-1, 0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0}
+  res.sigmas = monkey ? std::vector<double>{-1, 0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0}
                                             : std::vector<double>{args.confidence};
+  const std::vector<double>& sigmas = res.sigmas;
   // monkey: --trials inputs per object, each planned at every σ (9 × 5 × 12 = 540 by default);
   // human: the paper's 64 targets, 8 per object, each a new approach (after a failure the operator picks
   // a new one, and every target here is one).
   const int inputs_per_object = monkey ? args.trials : 8;
-  Progress progress{static_cast<int>(objects.size()) * inputs_per_object * static_cast<int>(sigmas.size())};
+  const int total = static_cast<int>(objects.size()) * inputs_per_object * static_cast<int>(sigmas.size());
   std::mt19937_64 operator_rng(args.seed * 7919ULL + 17);
 
-  std::vector<Trial> trials;
-  struct Example {
-    std::string object;
-    std::shared_ptr<const Mesh> mesh;
-    OperatorInput input;
-    PlannedGrasp planned;
-    double sigma;
-  };
-  std::vector<Example> examples;
+  std::vector<Trial>& trials = res.trials;
+  std::vector<ExperimentExample>& examples = res.examples;
   for (const auto& obj : objects) {
     PlannerOptions o;
     o.max_grasps = 1;
@@ -131,6 +116,8 @@ int experimentCommand(const ExperimentArgs& args) {
     for (int k = 0; k < inputs_per_object; ++k) {
       const OperatorInput in = measure(hand, space, approachPalm(hand, *obj.mesh, scene, body, 0.01, 0.03, operator_rng), preshape(hand, operator_rng), noise, operator_rng);
       for (double sigma : sigmas) {
+        if (res.stopped == StopReason::None) res.stopped = stop_all.why({static_cast<long>(trials.size()), 0});
+        if (res.stopped != StopReason::None) break;
         std::vector<PlannerTarget> targets;
         if (sigma >= 0.0)
           for (std::size_t v = 0; v < in.values.size(); ++v) targets.push_back({vars[v].name, in.values[v], sigma});
@@ -142,7 +129,7 @@ int experimentCommand(const ExperimentArgs& args) {
         const Transform A_input = in.T_object_palm * hand.T_palm_approach();
         auto answers = [&](const PlannedGrasp& g) { return distanceOutsideApproach(A_input, g.T_object_palm * hand.T_palm_approach()) <= 1.0; };
         auto answered = std::make_shared<std::atomic<bool>>(false);
-        TerminationCondition stop = TerminationCondition::timeBudget(budget) || TerminationCondition::cancelled(answered);
+        TerminationCondition stop = TerminationCondition::timeBudget(budget) || TerminationCondition::cancelled(answered) || stop_all;
         if (args.max_steps > 0) stop = stop || TerminationCondition::stepLimit(args.max_steps);
         const PlanResult r = planner.plan(targets, stop,
                                           [&](const PlannedGrasp& g) {
@@ -181,31 +168,14 @@ int experimentCommand(const ExperimentArgs& args) {
           if (wanted) examples.push_back({obj.name, obj.mesh, in, *p, sigma});
         }
         trials.push_back(tr);
-        progress.tick(obj.name + (sigma < 0 ? " no target" : " σ " + fmt(sigma, 2)));
+        if (args.progress) args.progress(static_cast<int>(trials.size()), total, obj.name + (sigma < 0 ? " no target" : " σ " + fmt(sigma, 2)));
       }
     }
   }
 
-  // trials.csv
-  std::ostringstream csv;
-  csv << "experiment,operator,object,input,sigma,seed,form_closure,answers,time_s,a1_input,a1_searched,a1_planned,a1_distance,orientation_rad,"
-         "orientation_distance,position_m,outside_approach,epsilon\n";
-  for (const auto& t : trials) {
-    auto f = [&](double v) { return t.closure ? fmt(v, 6) : std::string(); };
-    csv << args.kind << ',' << args.op << ',' << t.object << ',' << t.input << ',' << (t.sigma < 0 ? std::string("none") : fmt(t.sigma, 2)) << ','
-        << t.seed << ',' << t.closure << ',' << t.answers << ',' << fmt(t.time, 6) << ',' << fmt(t.a1_input, 6) << ',' << f(t.a1_searched) << ','
-        << f(t.a1_planned) << ',' << f(t.a1_distance) << ',' << f(t.orientation) << ',' << f(t.orientation / std::numbers::pi) << ','
-        << f(t.position) << ',' << f(t.outside) << ',' << f(t.epsilon) << '\n';
-  }
-  writeFile(out / "trials.csv", csv.str());
-
   // Statistics per σ: success both ways; distances (mean ± sd) over the trials with a form-closure grasp,
   // as the paper averages over form-closure grasps.
-  struct Stat {
-    double sigma;
-    int n = 0, closure = 0, answers = 0, answers_within1 = 0;
-    double a_mean = 0, a_sd = 0, s_mean = 0, s_sd = 0, o_mean = 0, o_sd = 0, t_mean = 0, t_sd = 0;
-  };
+  using Stat = ExperimentStat;
   auto meanSd = [](const std::vector<double>& v, double& m, double& sd) {
     m = sd = 0.0;
     if (v.empty()) return;
@@ -214,7 +184,7 @@ int experimentCommand(const ExperimentArgs& args) {
     for (double x : v) sd += (x - m) * (x - m);
     sd = v.size() > 1 ? std::sqrt(sd / static_cast<double>(v.size() - 1)) : 0.0;
   };
-  std::vector<Stat> stats;
+  std::vector<Stat>& stats = res.stats;
   for (double sigma : sigmas) {
     Stat s;
     s.sigma = sigma;
@@ -239,12 +209,45 @@ int experimentCommand(const ExperimentArgs& args) {
     meanSd(times, s.t_mean, s.t_sd);
     stats.push_back(s);
   }
-  int total_closure = 0, total_answers = 0;
+  int& total_closure = res.total_closure;
+  int& total_answers = res.total_answers;
   double total_time = 0.0;
   for (const auto& s : stats) total_closure += s.closure, total_answers += s.answers;
   for (const auto& t : trials)
     if (t.answers) total_time += t.time;
-  const double mean_time = total_answers ? total_time / total_answers : std::nan("");
+  res.mean_time = total_answers ? total_time / total_answers : std::nan("");
+  return res;
+}
+
+
+void writeExperimentReport(const ExperimentResult& res, const fs::path& out) {
+  const ExperimentOptions& args = res.options;
+  const bool monkey = args.kind == "monkey";
+  const HandModel& hand = *res.hand;
+  const NoiseModel& noise = *res.noise;
+  const auto& trials = res.trials;
+  const auto& stats = res.stats;
+  const auto& examples = res.examples;
+  const auto& objects = res.objects;
+  const double budget = args.budget;
+  const int b = hand.eigengrasps().dimension();
+  const int total_closure = res.total_closure, total_answers = res.total_answers;
+  const double mean_time = res.mean_time;
+  std::error_code ec;
+  fs::create_directories(out / "img", ec);
+  if (ec) throw Error(ErrorCode::InvalidArgument, out.string(), "cannot create the output folder: " + ec.message());
+  // trials.csv
+  std::ostringstream csv;
+  csv << "experiment,operator,object,input,sigma,seed,form_closure,answers,time_s,a1_input,a1_searched,a1_planned,a1_distance,orientation_rad,"
+         "orientation_distance,position_m,outside_approach,epsilon\n";
+  for (const auto& t : trials) {
+    auto f = [&](double v) { return t.closure ? fmt(v, 6) : std::string(); };
+    csv << args.kind << ',' << args.op << ',' << t.object << ',' << t.input << ',' << (t.sigma < 0 ? std::string("none") : fmt(t.sigma, 2)) << ','
+        << t.seed << ',' << t.closure << ',' << t.answers << ',' << fmt(t.time, 6) << ',' << fmt(t.a1_input, 6) << ',' << f(t.a1_searched) << ','
+        << f(t.a1_planned) << ',' << f(t.a1_distance) << ',' << f(t.orientation) << ',' << f(t.orientation / std::numbers::pi) << ','
+        << f(t.position) << ',' << f(t.outside) << ',' << f(t.epsilon) << '\n';
+  }
+  writeFile(out / "trials.csv", csv.str());
 
   // Plots (gnuplot): the paper's Fig. 3 for the monkey (−0.2 stands for no input), times for both.
   std::vector<std::string> plots;
@@ -287,7 +290,7 @@ int experimentCommand(const ExperimentArgs& args) {
   // Renders: input (the hand at the input amplitudes and palm pose, open) and planned (closed) grasps.
   std::vector<std::pair<std::string, std::string>> renders;
   for (std::size_t i = 0; i < examples.size(); ++i) {
-    const Example& e = examples[i];
+    const ExperimentExample& e = examples[i];
     HandState input(hand);
     input.setAmplitudesAndPalmPose(e.input.amplitudes, e.input.T_object_palm);
     HandState planned(hand);
@@ -343,13 +346,7 @@ int experimentCommand(const ExperimentArgs& args) {
   html << "</ul></body></html>\n";
   writeFile(out / "index.html", html.str());
 
-  std::printf("experiment %s (%s): %zu trials, %d answered the input within %.3g s (%d with any form closure); mean time to answer %.1f ms\n",
-              args.kind.c_str(), args.op.c_str(), trials.size(), total_answers, budget, total_closure, 1e3 * mean_time);
-  for (const auto& s : stats)
-    std::printf("  sigma %-5s  answering %3d/%3d  any %3d  |da1|/range %.3f ± %.3f  orientation/pi %.3f ± %.3f  mean %.1f ms\n",
-                s.sigma < 0 ? "none" : fmt(s.sigma, 2).c_str(), s.answers, s.n, s.closure, s.a_mean, s.a_sd, s.o_mean, s.o_sd, 1e3 * s.t_mean);
-  std::printf("wrote %s (trials.csv, plots, renders)\n", (out / "index.html").c_str());
-  return 0;
 }
 
-}  // namespace eigengrasp::cli
+
+}  // namespace eigengrasp

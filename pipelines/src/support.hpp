@@ -1,20 +1,21 @@
 #pragma once
-// Pieces the CLI's commands share: JSON of vectors and the picture of a grasp.
+// The pipelines' own helpers (not installed): files, gnuplot, progress, and the JSON pieces the file
+// writers share. The CLI uses them too.
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
-#include "eigengrasp/hand/auto_grasp.hpp"
 #include "eigengrasp/planning/grasp_planner.hpp"
 
-namespace eigengrasp::cli {
+namespace eigengrasp::io {
 
 /// Writes a text file; throws InvalidArgument if it cannot.
 void writeFile(const std::filesystem::path& p, const std::string& text);
-/// Runs gnuplot on a script; throws Internal if it fails.
+/// Runs gnuplot on a script (paths in it absolute, or relative to the process's folder); throws if it fails.
 void runGnuplot(const std::filesystem::path& script);
 /// A progress line on stderr: done/total, what, elapsed and ETA.
 struct Progress {
@@ -26,12 +27,6 @@ struct Progress {
 
 nlohmann::json vec(const Eigen::VectorXd& v);
 nlohmann::json vec(const Vec3& v);
-/// Writes `j` (indented) to `path`, unless empty, and says so; throws InvalidArgument if it cannot.
-void writeJsonFile(const nlohmann::ordered_json& j, const std::string& path);
-/// T_world_camera from "--camera-pose x,y,z,qw,qx,qy,qz" (7 numbers; the quaternion is normalised).
-Transform cameraPoseFrom(const std::vector<double>& v);
-/// Adds "T_world_object" to every object of `out["objects"]` and names the world frame, if `pose` is given.
-void addWorldPoses(nlohmann::ordered_json& out, const std::vector<double>& pose);
 /// {"translation": [x, y, z], "quaternion_wxyz": [w, x, y, z]}, metres.
 nlohmann::ordered_json poseJson(const Transform& T);
 
@@ -52,16 +47,7 @@ void writeIntent(Json& j, const GraspSearchSpace& space, const PlannedGrasp& g) 
   if (std::isfinite(g.intent.position)) j["intent_distance"]["position_m"] = g.intent.position;
 }
 
-/// A number from the command line; throws InvalidArgument naming `what` if it is not one, or not finite.
-double parseNumber(const std::string& text, const std::string& what);
-/// A time budget: "1s", "250ms", "2.5" (seconds), in (0, 86400] s.
-double parseBudget(std::string text);
-
 /// One planned grasp as in `eigengrasp plan --out` (docs/FORMATS.md, planned grasps).
 nlohmann::json graspJson(const HandModel& hand, const GraspSearchSpace& space, const PlannedGrasp& g);
 
-/// Renders the hand (visual meshes) in `state` on the object, contacts as red dots, four views to a PNG.
-void renderGrasp(const HandModel& hand, const HandState& state, std::shared_ptr<const Mesh> object,
-                 const std::vector<GraspContact>& contacts, const std::string& path, int tile_size);
-
-}  // namespace eigengrasp::cli
+}  // namespace eigengrasp::io

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_support.hpp"
+#include "eigengrasp/pipelines/grasp_io.hpp"
 #include "commands.hpp"
 #include "eigengrasp/core/data_paths.hpp"
 #include "eigengrasp/core/error.hpp"
@@ -68,29 +69,6 @@ std::vector<PlannerTarget> postureTargetsChecked(const HandModel& hand, const st
 
 }  // namespace
 
-json graspJson(const HandModel& hand, const GraspSearchSpace& space, const PlannedGrasp& g) {
-  const Eigen::Quaterniond q(g.T_object_palm.linear());
-  json j;
-  j["T_object_palm"] = {{"translation", vec(Vec3(g.T_object_palm.translation()))}, {"quaternion_wxyz", {q.w(), q.x(), q.y(), q.z()}}};
-  j["amplitudes"] = vec(g.amplitudes);
-  j["posture"] = json::object();
-  j["pre_grasp"] = json::object();
-  for (int i = 0; i < hand.postureSize(); ++i) {
-    j["posture"][hand.postureJoints()[i]] = g.posture[i];
-    j["pre_grasp"][hand.postureJoints()[i]] = g.pre_grasp[i];
-  }
-  j["epsilon"] = g.quality.epsilon;
-  j["volume"] = g.quality.volume;
-  j["energy"] = g.energy;
-  j["time_found_s"] = g.time_found;
-  j["time_evaluated_s"] = g.time_evaluated;
-  j["chain"] = g.chain;
-  writeIntent(j, space, g);
-  j["contacts"] = json::array();
-  for (const auto& c : g.contacts)
-    j["contacts"].push_back({{"link", hand.tree().links()[c.link].name}, {"point", vec(c.point)}, {"normal", vec(c.normal)}, {"mu", c.mu}});
-  return j;
-}
 
 int planCommand(const PlanArgs& args) {
   const HandModel hand = HandModel::load(resolveHandFile(args.hand));
@@ -138,25 +116,7 @@ int planCommand(const PlanArgs& args) {
               toString(result.status), result.reason.c_str(), result.steps, result.steps / std::max(result.seconds, 1e-9),
               result.legal_steps, result.candidates, result.candidates_colliding, result.candidates_open, result.seconds);
 
-  json out;
-  out["format"] = "eigengrasp.grasps/1";
-  out["frame"] = "object (metres, radians)";
-  out["hand"] = hand.name();
-  out["object"] = args.object;
-  out["status"] = toString(result.status);
-  out["reason"] = result.reason;
-  out["steps"] = result.steps;
-  out["seconds"] = result.seconds;
-  out["answering"] = result.answering;
-  out["candidates"] = {{"tried", result.candidates}, {"started_in_collision", result.candidates_colliding},
-                       {"not_closed", result.candidates_open}, {"self_colliding", result.candidates_self_colliding}};
-  out["targets"] = json::array();
-  for (const auto& t : targets) out["targets"].push_back({{"variable", t.variable}, {"value", t.value}, {"confidence", t.confidence}});
-  out["grasps"] = json::array();
-  for (const auto& g : result.grasps) out["grasps"].push_back(graspJson(hand, planner.searchSpace(), g));
-  std::ofstream f(args.out);
-  if (!f) throw Error(ErrorCode::FileNotFound, args.out, "cannot write");
-  f << out.dump(2) << "\n";
+  saveGrasps(args.out, hand, planner.searchSpace(), result, {hand.name(), args.object, targets});
   std::printf("wrote %s\n", args.out.c_str());
 
   if (!args.render.empty() && !result.grasps.empty()) {

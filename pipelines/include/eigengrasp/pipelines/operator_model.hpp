@@ -11,7 +11,7 @@
 #include "eigengrasp/core/scene.hpp"
 #include "eigengrasp/planning/search_space.hpp"
 
-namespace eigengrasp::cli {
+namespace eigengrasp {
 
 /// What an operator's measurement adds, with its source.
 struct NoiseModel {
@@ -46,4 +46,4 @@ struct OperatorInput {
 OperatorInput measure(const HandModel& hand, const GraspSearchSpace& space, const Transform& T_object_palm, const Eigen::VectorXd& amplitudes,
                       const NoiseModel& noise, std::mt19937_64& rng);
 
-}  // namespace eigengrasp::cli
+}  // namespace eigengrasp

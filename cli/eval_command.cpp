@@ -1,0 +1,51 @@
+// eigengrasp eval: parses, calls runEval / mergeTrials (eigengrasp/pipelines/eval.hpp), says what it did.
+#include <cstdio>
+
+#include "cli_support.hpp"
+#include "commands.hpp"
+#include "eigengrasp/core/error.hpp"
+#include "eigengrasp/pipelines/eval.hpp"
+
+namespace eigengrasp::cli {
+namespace fs = std::filesystem;
+
+int evalCommand(const EvalArgs& a) {
+  const fs::path out = a.out;
+  if (a.merge) {
+    std::vector<fs::path> dirs(a.inputs.begin(), a.inputs.end());
+    const EvalDataset d = a.dataset.empty() ? EvalDataset{} : loadEvalDataset(a.dataset);  // bad input before any work
+    const std::size_t n = mergeTrials(dirs, out);
+    writeEvalReport(out, readTrials(out / "trials.csv"), a.dataset.empty() ? nullptr : &d);
+    std::printf("merged %zu trials into %s; report %s\n", n, (out / "trials.csv").c_str(), (out / "index.html").c_str());
+    return 0;
+  }
+  int shard = 0, shards = 1;
+  if (!a.shard.empty()) {
+    const auto slash = a.shard.find('/');
+    if (slash == std::string::npos) throw Error(ErrorCode::InvalidArgument, "--shard", "'" + a.shard + "' is not i/n");
+    shard = static_cast<int>(parseNumber(a.shard.substr(0, slash), "--shard"));
+    shards = static_cast<int>(parseNumber(a.shard.substr(slash + 1), "--shard"));
+    if (shards < 1 || shard < 0 || shard >= shards) throw Error(ErrorCode::InvalidArgument, "--shard", "'" + a.shard + "': need 0 ≤ i < n");
+  }
+  const EvalDataset d = loadEvalDataset(a.dataset);
+  EvalOptions o;
+  o.out = out;
+  o.shard = shard, o.shards = shards;
+  o.workers = a.workers;
+  o.report = !a.no_report;
+  const int total = static_cast<int>(evalTrials(d, shard, shards).size());
+  Progress progress{0};
+  o.progress = [&](int done, int n, const std::string& what) {
+    progress.total = n;
+    progress.done = done - 1;
+    progress.tick(what);
+  };
+  std::fprintf(stderr, "eval: %d trials in this shard (%d/%d), %d workers\n", total, shard, shards, a.workers);
+  const EvalSummary s = runEval(d, o);
+  if (s.already_done > 0) std::fprintf(stderr, "eval: %d already done (resumed)\n", s.already_done);
+  if (s.ran > 0) std::printf("eval: %d trials in %.1f s (%.1f trials/s)\n", s.ran, s.seconds, static_cast<double>(s.ran) / s.seconds);
+  if (o.report) std::printf("wrote %s (trials.csv, plots, renders)\n", (out / "index.html").c_str());
+  return 0;
+}
+
+}  // namespace eigengrasp::cli

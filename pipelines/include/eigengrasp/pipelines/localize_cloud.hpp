@@ -1,0 +1,53 @@
+#pragma once
+/// \file localize_cloud.hpp
+/// Objects from a tabletop point cloud: segmentation, registration of known models, convex hulls of the
+/// rest. What `eigengrasp localize --cloud` and `eigengrasp run` call.
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "eigengrasp/perception/objects.hpp"
+#include "eigengrasp/core/termination.hpp"
+#include "eigengrasp/perception/point_cloud.hpp"
+
+namespace eigengrasp {
+
+struct CloudModel {
+  std::string name;
+  std::filesystem::path file;
+  PointCloud cloud;                  ///< what is registered
+  std::shared_ptr<const Mesh> mesh;  ///< what the planner grasps: the mesh, or a cloud model's convex hull
+  double diagonal = 0.0;             ///< of its bounding box, m
+};
+/// Every PCD, PLY, OBJ or STL in a folder (none for an empty name). Throws for a missing or empty folder.
+std::vector<CloudModel> loadCloudModels(const std::string& folder);
+
+/// One model tried on one cluster.
+struct RegistrationAttempt {
+  std::string model;
+  bool ok = false;
+  bool size_mismatch = false;  ///< not registered: the cluster's extent does not fit the model's
+  double fitness = 0.0, coverage = 0.0, inlier_rmse = 0.0, seconds = 0.0;
+  std::string reason;
+};
+struct ClusterReport {
+  int index = 0;
+  std::size_t points = 0;
+  Vec3 centroid{Vec3::Zero()};
+  std::vector<RegistrationAttempt> registration;  ///< every model tried, in the models' order
+};
+struct CloudObjects {
+  TabletopResult seg;
+  double segmentation_seconds = 0.0;
+  std::vector<LocalizedObject> objects;  ///< camera (cloud) frame; `cluster` set
+  std::vector<ClusterReport> clusters;   ///< per cluster: points, centroid, each registration tried
+  StopReason stopped = StopReason::None; ///< the condition fired before every cluster was tried
+};
+/// Registers every model to every cluster of a plausible size and keeps the best accepted fit; clusters
+/// no model fits become convex hulls when `unknown_as_hull` is set. `stop` is asked before each cluster
+/// (steps: the clusters done).
+CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel>& models, bool unknown_as_hull, const TabletopOptions& options = {},
+                           const TerminationCondition& stop = TerminationCondition::never());
+
+}  // namespace eigengrasp

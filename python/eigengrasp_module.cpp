@@ -1,0 +1,356 @@
+// The Python module `eigengrasp` (its native part, eigengrasp._core): hands and meshes, planning with
+// targets (numpy in and out, the GIL released while planning), the on-line planner with a Python
+// callback, running a scene, eval (one trial at a time for a distributed run, or the whole run), and
+// grasps in and out. docs/PYTHON.md has the tour; python/eigengrasp/__init__.py adds the Dask runner.
+#include <pybind11/eigen.h>
+#include <pybind11/functional.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
+
+#include <atomic>
+#include <map>
+#include <mutex>
+
+#include "eigengrasp/core/data_paths.hpp"
+#include "eigengrasp/core/error.hpp"
+#include "eigengrasp/core/mesh_io.hpp"
+#include "eigengrasp/pipelines/eval.hpp"
+#include "eigengrasp/pipelines/grasp_io.hpp"
+#include "eigengrasp/pipelines/run.hpp"
+#include "eigengrasp/planning/grasp_planner.hpp"
+#include "eigengrasp/planning/online_planner.hpp"
+
+namespace py = pybind11;
+using namespace eigengrasp;
+
+namespace {
+
+Eigen::Matrix4d matrix(const Transform& T) { return T.matrix(); }
+Transform transform(const Eigen::Matrix4d& M) {
+  if (!M.allFinite()) throw Error(ErrorCode::InvalidArgument, "pose", "the 4×4 matrix is not finite");
+  Transform T = Transform::Identity();
+  const Eigen::Matrix3d R = M.topLeftCorner<3, 3>();
+  if ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-6 || R.determinant() < 0)
+    throw Error(ErrorCode::InvalidArgument, "pose", "the 4×4 matrix's rotation is not a rotation");
+  T.linear() = R;
+  T.translation() = M.topRightCorner<3, 1>();
+  return T;
+}
+
+// Targets from Python: {name: (value, confidence)} or [(name, value, confidence)].
+std::vector<PlannerTarget> targetsFrom(const py::object& o) {
+  std::vector<PlannerTarget> out;
+  if (o.is_none()) return out;
+  if (py::isinstance<py::dict>(o)) {
+    for (auto kv : o.cast<py::dict>()) {
+      const auto vc = kv.second.cast<std::pair<double, double>>();
+      out.push_back({kv.first.cast<std::string>(), vc.first, vc.second});
+    }
+    return out;
+  }
+  for (auto item : o) {
+    const auto t = item.cast<std::tuple<std::string, double, double>>();
+    out.push_back({std::get<0>(t), std::get<1>(t), std::get<2>(t)});
+  }
+  return out;
+}
+
+TerminationCondition until(double budget, long max_steps, int max_grasps) {
+  if (!(budget > 0 && budget <= 86400)) throw Error(ErrorCode::InvalidArgument, "budget", "must be in (0, 86400] s");
+  if (max_steps < 0) throw Error(ErrorCode::InvalidArgument, "max_steps", "must be ≥ 0 (0: none)");
+  TerminationCondition stop = TerminationCondition::timeBudget(budget) || TerminationCondition::solutions(max_grasps);
+  if (max_steps > 0) stop = stop || TerminationCondition::stepLimit(max_steps);
+  return stop;
+}
+
+// A planner with its hand and mesh kept alive.
+struct Planner {
+  std::shared_ptr<const HandModel> hand;
+  std::shared_ptr<const Mesh> mesh;
+  PlannerOptions options;
+  std::unique_ptr<GraspPlanner> planner;
+  Planner(std::shared_ptr<const HandModel> h, std::shared_ptr<const Mesh> m, int threads, int chains, std::uint64_t seed, int max_grasps,
+          const std::string& energy)
+      : hand(std::move(h)), mesh(std::move(m)) {
+    options.threads = threads, options.chains = chains, options.seed = seed, options.max_grasps = max_grasps;
+    options.energy = energyTypeFromString(energy);
+    planner = std::make_unique<GraspPlanner>(*hand, mesh, options);
+  }
+  PlanResult plan(const py::object& targets, double budget, long max_steps) {
+    const std::vector<PlannerTarget> t = targetsFrom(targets);
+    const TerminationCondition stop = until(budget, max_steps, options.max_grasps);
+    py::gil_scoped_release release;
+    return planner->plan(t, stop);
+  }
+  std::vector<std::string> variables() const {
+    std::vector<std::string> v;
+    for (const auto& x : planner->searchSpace().variables()) v.push_back(x.name);
+    return v;
+  }
+};
+
+// The on-line planner: its callback runs on the planner's threads, with the GIL taken there; an
+// exception in it is kept and raised by the next call from Python (it never leaves the thread).
+struct Online {
+  std::shared_ptr<const HandModel> hand;
+  std::shared_ptr<const Mesh> mesh;
+  py::function callback;
+  std::mutex error_mutex;
+  std::string error;
+  std::unique_ptr<OnlinePlanner> planner;
+  Online(std::shared_ptr<const HandModel> h, std::shared_ptr<const Mesh> m, py::function cb, double budget, int max_grasps, int threads, std::uint64_t seed)
+      : hand(std::move(h)), mesh(std::move(m)), callback(std::move(cb)) {
+    OnlineOptions o;
+    o.intent_budget = budget;
+    o.planner.max_grasps = max_grasps;
+    o.planner.threads = threads;
+    o.planner.seed = seed;
+    planner = std::make_unique<OnlinePlanner>(*hand, mesh, o, [this](const OnlineEvent& e) {
+      py::gil_scoped_acquire gil;
+      try {
+        callback(e);
+      } catch (py::error_already_set& err) {
+        const std::lock_guard<std::mutex> lock(error_mutex);
+        if (error.empty()) error = err.what();
+      }
+    });
+  }
+  ~Online() { close(); }
+  void raiseKept() {
+    std::string e;
+    {
+      const std::lock_guard<std::mutex> lock(error_mutex);
+      e.swap(error);
+    }
+    if (!e.empty()) throw std::runtime_error("the on-line callback raised: " + e);
+  }
+  void submit(std::uint64_t sequence, const std::optional<Eigen::Matrix4d>& palm, const std::optional<Eigen::VectorXd>& amplitudes,
+              const py::object& confidence, bool clear) {
+    raiseKept();
+    OperatorIntent in;
+    in.sequence = sequence;
+    if (palm) in.T_object_palm = transform(*palm);
+    in.amplitudes = amplitudes;
+    in.clear = clear;
+    if (py::isinstance<py::dict>(confidence)) in.confidence = confidence.cast<std::map<std::string, double>>();
+    else in.confidence_all = confidence.cast<double>();
+    py::gil_scoped_release release;  // the pool may answer inside submit, on this thread (the callback takes the GIL)
+    planner->submit(in);
+  }
+  bool waitIdle(double timeout) {
+    bool idle;
+    {
+      py::gil_scoped_release release;
+      idle = planner->waitIdle(timeout);
+    }
+    raiseKept();
+    return idle;
+  }
+  void close() {
+    if (!planner) return;
+    py::gil_scoped_release release;  // the threads may be waiting for the GIL in a callback
+    planner->stop();
+    planner.reset();
+  }
+};
+
+// Evaluators per dataset file, kept for the process (a distributed worker runs many trials of one).
+std::shared_ptr<const Evaluator> evaluatorFor(const std::filesystem::path& dataset) {
+  static std::mutex m;
+  static std::map<std::string, std::shared_ptr<const Evaluator>> cache;
+  const std::string key = std::filesystem::absolute(dataset).string();
+  const std::lock_guard<std::mutex> lock(m);
+  auto& e = cache[key];
+  if (!e) e = std::make_shared<const Evaluator>(loadEvalDataset(dataset));
+  return e;
+}
+
+py::dict trialDict(const EvalTrial& t, int index) {
+  py::dict d;
+  d["index"] = index, d["id"] = t.id(), d["hand"] = t.hand, d["object"] = t.object, d["sigma"] = t.sigma, d["seed"] = t.seed;
+  return d;
+}
+
+py::dict rowDict(const TrialRow& r) {
+  py::dict d;
+  d["trial"] = r.trial, d["hand"] = r.hand, d["object"] = r.object, d["sigma"] = r.sigma, d["seed"] = r.seed, d["found"] = r.found;
+  d["time_found"] = r.time_found, d["epsilon"] = r.epsilon, d["steps"] = r.steps;
+  d["T_object_palm"] = matrix(r.T_object_palm);
+  d["posture"] = r.posture;
+  d["reached"] = r.reached ? py::cast(*r.reached) : py::none();
+  d["csv"] = r.csvLine();
+  return d;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "eigengrasp: eigengrasp planning with operator targets and confidence (the native part)";
+  // Errors: an eigengrasp::Error becomes ValueError (bad input) or FileNotFoundError, with its one line.
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const Error& e) {
+      if (e.code() == ErrorCode::FileNotFound) PyErr_SetString(PyExc_FileNotFoundError, e.what());
+      else PyErr_SetString(PyExc_ValueError, e.what());
+    }
+  });
+
+  py::class_<HandModel, std::shared_ptr<HandModel>>(m, "Hand", "A hand model (datasets/hands or a hand.yaml)")
+      .def_property_readonly("name", &HandModel::name)
+      .def_property_readonly("posture_joints", &HandModel::postureJoints)
+      .def_property_readonly("eigengrasps", [](const HandModel& h) { return h.eigengrasps().dimension(); })
+      .def_property_readonly("amplitude_min", [](const HandModel& h) { return Eigen::VectorXd(h.eigengrasps().amplitudeMin()); })
+      .def_property_readonly("amplitude_max", [](const HandModel& h) { return Eigen::VectorXd(h.eigengrasps().amplitudeMax()); })
+      .def_property_readonly("open_posture", [](const HandModel& h) { return Eigen::VectorXd(h.openPosture()); })
+      .def("__repr__", [](const HandModel& h) { return "<eigengrasp.Hand " + h.name() + ">"; });
+  m.def("load_hand", [](const std::string& name) { return std::make_shared<HandModel>(HandModel::load(resolveHandFile(name))); }, py::arg("name_or_path"),
+        "A hand by name (datasets/hands/<name>) or hand.yaml path");
+
+  py::class_<Mesh, std::shared_ptr<Mesh>>(m, "Mesh", "A triangle mesh, metres")
+      .def_property_readonly("vertices",
+                             [](const Mesh& x) {
+                               Eigen::MatrixX3d v(static_cast<Eigen::Index>(x.vertices().size()), 3);
+                               for (std::size_t i = 0; i < x.vertices().size(); ++i) v.row(static_cast<Eigen::Index>(i)) = x.vertices()[i].transpose();
+                               return v;
+                             })
+      .def_property_readonly("faces",
+                             [](const Mesh& x) {
+                               Eigen::Matrix<int, Eigen::Dynamic, 3> f(static_cast<Eigen::Index>(x.faces().size()), 3);
+                               for (std::size_t i = 0; i < x.faces().size(); ++i)
+                                 for (int k = 0; k < 3; ++k) f(static_cast<Eigen::Index>(i), k) = x.faces()[i][static_cast<std::size_t>(k)];
+                               return f;
+                             })
+      .def("__repr__", [](const Mesh& x) { return "<eigengrasp.Mesh " + std::to_string(x.vertices().size()) + " vertices>"; });
+  m.def("load_mesh", [](const std::string& name) { return std::make_shared<Mesh>(loadMesh(resolveObjectFile(name)).mesh); }, py::arg("name_or_path"),
+        "An object mesh by name (datasets/objects/<name>) or a mesh file (OBJ, STL, PLY, ...)");
+
+  py::class_<PlannedGrasp>(m, "Grasp", "A form-closure grasp, in the object's frame")
+      .def_property_readonly("T_object_palm", [](const PlannedGrasp& g) { return matrix(g.T_object_palm); })
+      .def_readonly("amplitudes", &PlannedGrasp::amplitudes)
+      .def_readonly("pre_grasp", &PlannedGrasp::pre_grasp)
+      .def_readonly("posture", &PlannedGrasp::posture)
+      .def_property_readonly("values", [](const PlannedGrasp& g) { return Eigen::Map<const Eigen::VectorXd>(g.values.data(), static_cast<Eigen::Index>(g.values.size())); })
+      .def_property_readonly("epsilon", [](const PlannedGrasp& g) { return g.quality.epsilon; })
+      .def_property_readonly("volume", [](const PlannedGrasp& g) { return g.quality.volume; })
+      .def_property_readonly("contacts", [](const PlannedGrasp& g) { return g.contacts.size(); })
+      .def_readonly("time_found", &PlannedGrasp::time_found)
+      .def_property_readonly("answers", [](const PlannedGrasp& g) { return g.intent.answers; })
+      .def_property_readonly("orientation_to_intent", [](const PlannedGrasp& g) { return g.intent.orientation; })
+      .def_property_readonly("position_to_intent", [](const PlannedGrasp& g) { return g.intent.position; })
+      .def("__repr__", [](const PlannedGrasp& g) { return "<eigengrasp.Grasp ε " + std::to_string(g.quality.epsilon) + ">"; });
+
+  py::class_<PlanResult>(m, "PlanResult")
+      .def_property_readonly("status", [](const PlanResult& r) { return std::string(toString(r.status)); })
+      .def_readonly("reason", &PlanResult::reason)
+      .def_readonly("grasps", &PlanResult::grasps)
+      .def_readonly("answering", &PlanResult::answering)
+      .def_readonly("steps", &PlanResult::steps)
+      .def_readonly("seconds", &PlanResult::seconds)
+      .def("__repr__", [](const PlanResult& r) { return "<eigengrasp.PlanResult " + std::string(toString(r.status)) + ", " + std::to_string(r.grasps.size()) + " grasps>"; });
+
+  py::class_<Planner>(m, "Planner", "The grasp planner for one hand and object (the GIL is released while it plans)")
+      .def(py::init<std::shared_ptr<const HandModel>, std::shared_ptr<const Mesh>, int, int, std::uint64_t, int, const std::string&>(), py::arg("hand"),
+           py::arg("mesh"), py::arg("threads") = 2, py::arg("chains") = 4, py::arg("seed") = 1, py::arg("max_grasps") = 10, py::arg("energy") = "guided")
+      .def("plan", &Planner::plan, py::arg("targets") = py::none(), py::arg("budget") = 1.0, py::arg("max_steps") = 0,
+           "Plans: targets {variable: (value, σ)} or [(variable, value, σ)]; stops at the budget (s), max_steps (0: none) or max_grasps")
+      .def_property_readonly("variables", &Planner::variables, "The search variables' names (a1..ab, x, y, z, theta, phi, roll)")
+      .def("save", [](const Planner& p, const std::filesystem::path& path, const PlanResult& r, const std::string& object) {
+             saveGrasps(path, *p.hand, p.planner->searchSpace(), r, {p.hand->name(), object, {}});
+           }, py::arg("path"), py::arg("result"), py::arg("object") = "", "Writes the grasps file (eigengrasp.grasps/1)");
+
+  m.def("load_grasps", [](const std::filesystem::path& path, const HandModel& hand) {
+        const PlannedGrasps g = loadPlannedGrasps(path, hand);
+        py::list out;
+        for (std::size_t k = 0; k < g.size(); ++k) {
+          py::dict d;
+          d["T_object_palm"] = matrix(g.T_object_palm[k]);
+          d["pre_grasp"] = g.pre_grasp[k];
+          d["posture"] = g.grasp[k];
+          d["epsilon"] = g.epsilon[k];
+          out.append(d);
+        }
+        return out;
+      }, py::arg("path"), py::arg("hand"), "Reads a grasps file: [{T_object_palm, pre_grasp, posture, epsilon}]");
+
+  py::class_<OnlineEvent>(m, "OnlineEvent")
+      .def_property_readonly("type", [](const OnlineEvent& e) { return std::string(toString(e.type)); })
+      .def_readonly("intent", &OnlineEvent::intent)
+      .def_readonly("latency", &OnlineEvent::latency)
+      .def_readonly("grasp", &OnlineEvent::grasp)
+      .def_readonly("grasps", &OnlineEvent::grasps)
+      .def_readonly("reason", &OnlineEvent::reason);
+  py::class_<Online>(m, "OnlinePlanner", "The on-line planner: submit intents, get events in `callback` (called on the planner's threads)")
+      .def(py::init<std::shared_ptr<const HandModel>, std::shared_ptr<const Mesh>, py::function, double, int, int, std::uint64_t>(), py::arg("hand"),
+           py::arg("mesh"), py::arg("callback"), py::arg("budget") = 10.0, py::arg("max_grasps") = 5, py::arg("threads") = 2, py::arg("seed") = 1)
+      .def("submit", &Online::submit, py::arg("sequence"), py::arg("palm") = std::nullopt, py::arg("amplitudes") = std::nullopt, py::arg("confidence") = 0.5,
+           py::arg("clear") = false, "An operator intent: a 4×4 palm pose (object frame), amplitudes, σ for all or {variable: σ}")
+      .def("wait_idle", &Online::waitIdle, py::arg("timeout") = 10.0)
+      .def("close", &Online::close)
+      .def("__enter__", [](Online& o) -> Online& { return o; })
+      .def("__exit__", [](Online& o, py::args) { o.close(); });
+
+  m.def("run_scene", [](const std::filesystem::path& scene, const std::optional<std::filesystem::path>& out, int picture_size) {
+        RunScene sc;
+        RunResult r;
+        {
+          py::gil_scoped_release release;
+          r = runScene(scene, sc);
+          if (out) saveRunOutputs(r, sc, *out, picture_size);
+        }
+        return py::module_::import("json").attr("loads")(runResultJson(r, sc));
+      }, py::arg("scene"), py::arg("out") = std::nullopt, py::arg("picture_size") = 0,
+      "Runs a scene (run.yaml); returns result.json as a dict, and writes the outputs to `out` when given");
+
+  m.def("eval_trials", [](const std::filesystem::path& dataset, int shard, int shards) {
+        const auto trials = evalTrials(evaluatorFor(dataset)->dataset(), shard, shards);
+        py::list out;
+        for (std::size_t i = 0; i < trials.size(); ++i) out.append(trialDict(trials[i], static_cast<int>(i)));
+        return out;
+      }, py::arg("dataset"), py::arg("shard") = 0, py::arg("shards") = 1, "The dataset's trials, in their fixed order");
+  m.def("run_trial", [](const std::filesystem::path& dataset, int index) {
+        const auto ev = evaluatorFor(dataset);
+        const auto trials = evalTrials(ev->dataset());
+        if (index < 0 || index >= static_cast<int>(trials.size())) throw Error(ErrorCode::InvalidArgument, "run_trial", "no trial " + std::to_string(index));
+        TrialRow row;
+        {
+          py::gil_scoped_release release;
+          row = runTrial(*ev, trials[static_cast<std::size_t>(index)]);
+        }
+        return rowDict(row);
+      }, py::arg("dataset"), py::arg("index"), "Runs trial `index` of the dataset; returns its row (with 'csv', its trials.csv line)");
+  m.def("run_eval", [](const std::filesystem::path& dataset, const std::filesystem::path& out, int workers, int shard, int shards, bool report) {
+        EvalOptions o;
+        o.out = out, o.workers = workers, o.shard = shard, o.shards = shards, o.report = report;
+        EvalSummary s;
+        {
+          py::gil_scoped_release release;
+          s = runEval(loadEvalDataset(dataset), o);
+        }
+        py::dict d;
+        d["trials"] = s.trials, d["already_done"] = s.already_done, d["ran"] = s.ran, d["seconds"] = s.seconds;
+        return d;
+      }, py::arg("dataset"), py::arg("out"), py::arg("workers") = 2, py::arg("shard") = 0, py::arg("shards") = 1, py::arg("report") = true,
+      "eval in this process: trials.csv (resumable) and the report in `out`");
+  m.def("write_trials", [](const std::filesystem::path& csv, const std::vector<std::string>& lines) {
+        std::vector<TrialRow> rows;
+        for (std::size_t i = 0; i < lines.size(); ++i) rows.push_back(TrialRow::fromCsv(TrialRow::columns(), lines[i], "row " + std::to_string(i)));
+        writeTrials(csv, rows);
+      }, py::arg("csv"), py::arg("lines"), "Writes trials.csv from rows' 'csv' lines (each checked)");
+  m.def("read_trials", [](const std::filesystem::path& csv) {
+        py::list out;
+        for (const auto& r : readTrials(csv)) out.append(rowDict(r));
+        return out;
+      }, py::arg("csv"));
+  m.def("write_eval_report", [](const std::filesystem::path& out, const std::filesystem::path& dataset) {
+        const EvalDataset d = loadEvalDataset(dataset);
+        const auto rows = readTrials(out / "trials.csv");
+        py::gil_scoped_release release;
+        writeEvalReport(out, rows, &d);
+      }, py::arg("out"), py::arg("dataset"), "The report (index.html, plots) from out/trials.csv");
+  m.def("merge_trials", [](const std::vector<std::filesystem::path>& dirs, const std::filesystem::path& out) { return mergeTrials(dirs, out); },
+        py::arg("shard_dirs"), py::arg("out"));
+  m.def("datasets_dir", &datasetsDir, "The datasets folder in use");
+}

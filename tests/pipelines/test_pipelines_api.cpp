@@ -1,0 +1,177 @@
+// The pipeline as a library: typed outcomes, values returned, files through the public API.
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "eigengrasp/core/data_paths.hpp"
+#include "eigengrasp/core/error.hpp"
+#include "eigengrasp/core/mesh_io.hpp"
+#include "eigengrasp/pipelines/eval.hpp"
+#include "eigengrasp/pipelines/grasp_io.hpp"
+#include "eigengrasp/pipelines/reach_scene.hpp"
+#include "eigengrasp/pipelines/run.hpp"
+#include "test_support.hpp"
+
+using namespace eigengrasp;
+namespace fs = std::filesystem;
+
+namespace {
+const fs::path kScene = fs::path(EIGENGRASP_SOURCE_DIR) / "datasets/scenes/tabletop/run.yaml";
+}
+
+TEST(RunScene, the_bundled_scene_returns_its_values_and_a_typed_outcome) {
+  const RunScene sc = loadRunScene(kScene);
+  const RunResult r = runScene(sc);
+  ASSERT_EQ(r.outcome, RunOutcome::Reached) << r.reason;
+  for (const auto& s : r.stages) EXPECT_EQ(s.status, StageStatus::Ok) << toString(s.stage) << ": " << s.reason;
+  EXPECT_EQ(r.target, "mug");
+  ASSERT_NE(r.chosenGrasp(), nullptr);
+  EXPECT_TRUE(r.reach.ok());
+  ASSERT_TRUE(r.scene.has_value());
+  // The chosen grasp's approach was found while planning and passed on (the accept filter's result).
+  EXPECT_TRUE(std::any_cast<std::shared_ptr<const ReachResult>>(&r.chosenGrasp()->accepted) != nullptr);
+  // The reach ends at the chosen grasp's palm, in the world.
+  KinematicData d = r.scene->arm->tree().makeData();
+  const Transform T = r.scene->arm->T_base_palm(r.reach.q_grasp, d);
+  EXPECT_LT((T.translation() - (r.scene->T_world_target() * r.chosenGrasp()->T_object_palm).translation()).norm(), 2e-3);
+}
+
+TEST(RunScene, outcomes_are_enums_not_texts_and_a_cancel_is_stopped) {
+  RunScene sc = loadRunScene(kScene);
+  sc.target_name = "banana";
+  EXPECT_EQ(runScene(sc).outcome, RunOutcome::TargetNotInView);
+  sc = loadRunScene(kScene);
+  auto flag = std::make_shared<std::atomic<bool>>(true);
+  const RunResult stopped = runScene(sc, {}, TerminationCondition::cancelled(flag));
+  EXPECT_EQ(stopped.outcome, RunOutcome::Stopped) << stopped.reason;
+  RunScene bad;
+  const RunResult missing = runScene(fs::path("/no/such/run.yaml"), bad);
+  EXPECT_EQ(missing.outcome, RunOutcome::BadInput);
+  EXPECT_EQ(missing.stage(RunStage::Load).status, StageStatus::BadInput);
+  EXPECT_NE(missing.reason.find("/no/such/run.yaml"), std::string::npos) << missing.reason;
+}
+
+TEST(ReachScene, an_object_on_a_table_stands_on_its_top_and_the_approach_travels_with_the_grasp) {
+  const auto arm = std::make_shared<const ArmModel>(ArmModel::load(resolveArmFile("panda"), "panda_gripper"));
+  const auto mesh = std::make_shared<const Mesh>(loadMesh(resolveObjectFile("soup_can")).mesh);
+  const ReachScene s = ReachScene::objectOnTable(arm, "can", mesh, Vec3(0.5, 0.1, 0.0), 0.3);
+  ASSERT_NE(s.table(), nullptr);
+  double low = 1e9;
+  for (const Vec3& v : mesh->vertices()) low = std::min(low, (s.T_world_target() * v).z());
+  EXPECT_NEAR(low, 0.0, 1e-9);
+  const SceneObject& t = *s.table();
+  EXPECT_NEAR((t.T_base_object * Vec3(0, 0, 0.5 * t.size.z())).z(), -0.001, 1e-12);  // its top 1 mm under the object
+  const auto plane = tableSupport(s);
+  ASSERT_TRUE(plane.has_value());
+  // The approach test keeps the approach on a kept grasp; reachGoal passes it on.
+  const auto world = std::make_shared<const CollisionWorld>(s.world());
+  PlannerOptions o;
+  o.threads = 1, o.max_grasps = 1;
+  o.support_planes.push_back(*plane);
+  o.accept = approachTest(world, s, ReachOptions{});
+  const PlanResult r = GraspPlanner(arm->hand(), mesh, o).plan({}, TerminationCondition::stepLimit(test::kTestSteps) || TerminationCondition::solutions(1));
+  ASSERT_FALSE(r.grasps.empty()) << r.reason;
+  const ReachGoal g = reachGoal(s, r.grasps[0]);
+  ASSERT_NE(g.approach, nullptr);
+  EXPECT_TRUE(g.approach->ok());
+  EXPECT_THROW(ReachScene::objectOnTable(arm, "x", nullptr, Vec3::Zero()), Error);
+}
+
+TEST(EvalRow, a_row_reads_back_by_column_name_in_any_order) {
+  TrialRow r;
+  r.trial = "human20/mug/0.50/3", r.hand = "human20", r.object = "mug", r.sigma = 0.5, r.seed = 3;
+  r.found = true, r.time_found = 0.0125, r.time_evaluated = 0.0131, r.epsilon = 0.21, r.volume = 0.003, r.steps = 812, r.candidates = 40;
+  r.T_object_palm = makeTransform(Vec3(0.01, -0.02, 0.15), Eigen::AngleAxisd(0.4, Vec3(0, 1, 0)).toRotationMatrix());
+  r.posture = Eigen::VectorXd::LinSpaced(5, 0.1, 0.5);
+  r.reached = true, r.reach_seconds = 0.4, r.reach_status = "reached";
+  const std::vector<std::string> header = TrialRow::columns();
+  const TrialRow same = TrialRow::fromCsv(header, r.csvLine(), "test");
+  EXPECT_EQ(same.trial, r.trial);
+  EXPECT_DOUBLE_EQ(same.sigma, 0.5);
+  EXPECT_NEAR(same.time_found, r.time_found, 1e-12);
+  EXPECT_TRUE(same.T_object_palm.isApprox(r.T_object_palm, 1e-8));
+  EXPECT_TRUE(same.posture.isApprox(r.posture, 1e-9));
+  ASSERT_TRUE(same.reached.has_value());
+  EXPECT_TRUE(*same.reached);
+  // Shuffle the columns and add one: the same row.
+  std::vector<std::size_t> order(header.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = order.size() - 1 - i;
+  std::vector<std::string> cells;
+  {
+    std::string line = r.csvLine(), x;
+    std::stringstream ss(line);
+    while (std::getline(ss, x, ',')) cells.push_back(x);
+    while (cells.size() < header.size()) cells.emplace_back();
+  }
+  std::vector<std::string> h2{"note"};
+  std::string l2 = "hello";
+  for (std::size_t i : order) h2.push_back(header[i]), l2 += "," + cells[i];
+  const TrialRow shuffled = TrialRow::fromCsv(h2, l2, "test");
+  EXPECT_EQ(shuffled.csvLine(), r.csvLine());
+  // A missing column, or a malformed number, names itself.
+  try {
+    TrialRow::fromCsv({"trial", "hand"}, "a,b", "f.csv:2");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("f.csv:2"), std::string::npos) << e.what();
+  }
+  std::string broken = r.csvLine();
+  broken.replace(broken.find("812"), 3, "8x2");
+  EXPECT_THROW(TrialRow::fromCsv(header, broken, "f.csv:3"), Error);
+  // No reach: empty cells, read back as none.
+  TrialRow n = r;
+  n.reached.reset();
+  EXPECT_FALSE(TrialRow::fromCsv(header, n.csvLine(), "t").reached.has_value());
+}
+
+TEST(Eval, trials_reproduce_and_the_report_leaves_the_working_directory_alone) {
+  const fs::path dir = test::tempDir("eval_api");
+  std::ofstream(dir / "d.yaml") << "objects: [soup_can]\nhands: [human20]\nsigmas: [none, 0.5]\nseeds: 2\nmax_steps: 3000\nbudget: 60\n";
+  const EvalDataset d = loadEvalDataset(dir / "d.yaml");
+  const auto trials = evalTrials(d);
+  ASSERT_EQ(trials.size(), 4u);
+  EXPECT_EQ(evalTrials(d, 1, 2).size(), 2u);
+  EXPECT_EQ(evalTrials(d, 1, 2)[0].id(), trials[1].id());
+  EXPECT_THROW(evalTrials(d, 2, 2), Error);
+  const Evaluator a(d), b(d);
+  for (const auto& t : trials) {
+    const TrialRow x = runTrial(a, t), y = runTrial(b, t);
+    EXPECT_EQ(x.found, y.found) << t.id();
+    EXPECT_EQ(x.steps, y.steps) << t.id();
+    EXPECT_TRUE(x.T_object_palm.isApprox(y.T_object_palm, 1e-12)) << t.id();
+  }
+  const fs::path cwd = fs::current_path();
+  EvalOptions o;
+  o.out = dir / "out";
+  o.workers = 2;
+  const EvalSummary s = runEval(d, o);
+  EXPECT_EQ(s.ran, 4);
+  EXPECT_EQ(fs::current_path(), cwd);
+  EXPECT_TRUE(fs::exists(dir / "out" / "success.png"));
+  EXPECT_EQ(readTrials(dir / "out" / "trials.csv").size(), 4u);
+  // A rerun resumes: nothing left to do.
+  EXPECT_EQ(runEval(d, o).ran, 0);
+}
+
+TEST(MoveItGrasps, each_grasp_has_the_fields_of_moveit_msgs_grasp) {
+  const HandModel hand = HandModel::load(resolveHandFile("panda_gripper"));
+  const Transform T = makeTransform(Vec3(0.1, 0.0, 0.2), Eigen::AngleAxisd(M_PI, Vec3::UnitX()).toRotationMatrix());
+  MoveItGraspOptions o;
+  o.frame_id = "panda_link0";
+  o.T_frame_object = makeTransform(Vec3(0.5, 0, 0), Mat3::Identity());
+  const auto j = nlohmann::json::parse(moveItGraspsJson(hand, {T}, {hand.openPosture()}, {hand.openPosture() * 0.5}, {0.12}, "can", o));
+  const auto& g = j["grasps"][0];
+  for (const char* key : {"id", "pre_grasp_posture", "grasp_posture", "grasp_pose", "grasp_quality", "pre_grasp_approach", "post_grasp_retreat",
+                          "post_place_retreat", "max_contact_force", "allowed_touch_objects"})
+    EXPECT_TRUE(g.contains(key)) << key;
+  EXPECT_NEAR(g["grasp_pose"]["pose"]["position"]["x"].get<double>(), 0.6, 1e-12);
+  // The approach is the hand's approach axis in the frame; unit length.
+  const auto& v = g["pre_grasp_approach"]["direction"]["vector"];
+  const Vec3 dir(v["x"], v["y"], v["z"]);
+  EXPECT_NEAR(dir.norm(), 1.0, 1e-12);
+  EXPECT_NEAR((dir - (o.T_frame_object * T).linear() * hand.T_palm_approach().linear().col(2)).norm(), 0.0, 1e-12);
+  EXPECT_EQ(g["grasp_posture"]["joint_names"], nlohmann::json(hand.postureJoints()));
+  EXPECT_THROW(moveItGraspsJson(hand, {T}, {}, {}, {}, "can", o), Error);
+}
