@@ -12,6 +12,7 @@ PACKAGES=(
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libgtest-dev libbenchmark-dev
   libqhull-dev libpng-dev gnuplot-nox libopencv-dev libapriltag-dev libpcl-dev
   libompl-dev libfcl-dev libtinyxml-dev libmeshoptimizer-dev libjpeg-dev
+  pybind11-dev python3-dev python3-pybind11 python3-numpy python3-pytest python3-distributed openmpi-bin
 )
 
 packages_only=false
@@ -33,6 +34,13 @@ if [ ${#missing[@]} -gt 0 ]; then
 fi
 
 $packages_only && exit 0
+
+# Test tools from the npm registry (never part of the product): the Khronos glTF validator. Pinned in
+# tests/tools/gltf/package-lock.json; without npm or the registry its test skips.
+if command -v npm > /dev/null && [ ! -d tests/tools/gltf/node_modules/gltf-validator ]; then
+  (cd tests/tools/gltf && npm ci --no-audit --no-fund --loglevel=error > /dev/null 2>&1) \
+    || echo "setup: could not install the glTF validator with npm (its test will skip)"
+fi
 
 # ccache keys on absolute paths unless told the tree's root: a second clone then hits the cache too.
 export CCACHE_BASEDIR="$PWD"

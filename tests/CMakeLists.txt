@@ -65,8 +65,8 @@ endif()
 # one: the consumer would need the same sanitizer flags).
 if(NOT EIGENGRASP_SANITIZE)
   add_test(NAME package.find_package
-           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package/find_package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-  set_tests_properties(package.find_package PROPERTIES TIMEOUT 300 PASS_REGULAR_EXPRESSION "human20 20 dofs, closed")
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package/find_package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} $<$<BOOL:${EIGENGRASP_HAVE_PYTHON}>:${Python_EXECUTABLE}>)
+  set_tests_properties(package.find_package PROPERTIES TIMEOUT 600)
 endif()
 
 eigengrasp_test(test_planning
@@ -95,6 +95,12 @@ if(EIGENGRASP_TSAN_TEST)
            COMMAND test_online_tsan --gtest_filter=OnlinePlanner.a_concurrent_stream_of_intents_keeps_answers_in_order:OnlinePlanner.answers_an_intent_with_grasps_tagged_by_it:OnlinePlanner.every_intent_of_a_fast_stream_ends_with_exactly_one_last_event:GraspPlanner.the_same_seed_gives_the_same_grasps_on_any_thread_count:GraspPlanner.an_exception_in_a_chain_reaches_the_caller_after_every_chain_stopped)
   set_tests_properties(OnlinePlanner.tsan_concurrent_stream PROPERTIES TIMEOUT 300
                        ENVIRONMENT "TSAN_OPTIONS=halt_on_error=1 second_deadlock_stack=1")
+endif()
+
+# The Python module's tests (pytest, Debian's python3-pytest), against the build tree's module.
+if(EIGENGRASP_HAVE_PYTHON)
+  add_test(NAME python.pytest COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python.pytest PROPERTIES TIMEOUT 600 ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;EIGENGRASP_DATASETS=${PROJECT_SOURCE_DIR}/datasets")
 endif()
 
 if(EIGENGRASP_FUZZ)

@@ -196,3 +196,13 @@ cli_test(bad_eval_empty_hands 2 "eval_empty_hands.yaml: hands: an empty list" ev
 cli_test(bad_eval_report_budgets 2 "eval_bad_report_budgets.yaml: report_budgets\\[1\\]: 'banana' is not a number" eval --dataset ${BAD}/eval_bad_report_budgets.yaml --out ${CMAKE_CURRENT_BINARY_DIR}/bad_eval)
 cli_test(bad_eval_misspelled_key 2 "eval_misspelled_key.yaml: seed: unknown key \\(did you mean 'seeds'" eval --dataset ${BAD}/eval_misspelled_key.yaml --out ${CMAKE_CURRENT_BINARY_DIR}/bad_eval)
 cli_test(bad_plan_threads 2 "--threads" plan --threads 65 --budget 100ms --out none.json)
+
+# Scale-out: mpirun -n 2 over eval --shard, then eval merge, equals one whole run.
+add_test(NAME scaleout.mpirun_eval_shards COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi_eval_test.sh ${CLI})
+set_tests_properties(scaleout.mpirun_eval_shards PROPERTIES TIMEOUT 300 PASS_REGULAR_EXPRESSION "merged trials equal the whole run|SKIP"
+                     ENVIRONMENT "EIGENGRASP_DATASETS=${PROJECT_SOURCE_DIR}/datasets")
+# The run's glTF through the Khronos validator (an npm test tool): 0 errors.
+add_test(NAME gltf.khronos_validator COMMAND ${PROJECT_SOURCE_DIR}/tests/tools/gltf/gltf_validator_test.sh ${CLI}
+         ${PROJECT_SOURCE_DIR}/datasets/scenes/tabletop/run.yaml)
+set_tests_properties(gltf.khronos_validator PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77 PASS_REGULAR_EXPRESSION ": 0 errors"
+                     ENVIRONMENT "EIGENGRASP_DATASETS=${PROJECT_SOURCE_DIR}/datasets")

@@ -54,7 +54,8 @@ TEST(RunScene, outcomes_are_enums_not_texts_and_a_cancel_is_stopped) {
 }
 
 TEST(ReachScene, an_object_on_a_table_stands_on_its_top_and_the_approach_travels_with_the_grasp) {
-  const auto arm = std::make_shared<const ArmModel>(ArmModel::load(resolveArmFile("panda"), "panda_gripper"));
+  // (the human hand on the Panda: the parallel gripper's two point contacts cannot close on a can, issue 17)
+  const auto arm = std::make_shared<const ArmModel>(ArmModel::load(resolveArmFile("panda"), "human20"));
   const auto mesh = std::make_shared<const Mesh>(loadMesh(resolveObjectFile("soup_can")).mesh);
   const ReachScene s = ReachScene::objectOnTable(arm, "can", mesh, Vec3(0.5, 0.1, 0.0), 0.3);
   ASSERT_NE(s.table(), nullptr);

@@ -1,0 +1,132 @@
+"""The Python module: hands and meshes, planning with targets (numpy), the on-line planner's callback,
+a scene run, eval in one process and on a Dask LocalCluster of 2 workers, grasps in and out."""
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import eigengrasp as eg
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="module")
+def human():
+    return eg.load_hand("human20")
+
+
+@pytest.fixture(scope="module")
+def mug():
+    return eg.load_mesh("mug")
+
+
+def test_hands_and_meshes_load_with_numpy_views(human, mug):
+    assert human.name == "human20"
+    assert human.eigengrasps == 2
+    assert len(human.posture_joints) == human.open_posture.shape[0]
+    assert mug.vertices.shape[1] == 3 and mug.faces.shape[1] == 3
+    assert mug.faces.max() < mug.vertices.shape[0]
+    with pytest.raises(FileNotFoundError, match="tentacle"):
+        eg.load_hand("tentacle")
+
+
+def test_targets_steer_the_plan_and_the_grasps_come_back_as_numpy(human, mug):
+    planner = eg.Planner(human, mug, threads=1, chains=1, seed=3, max_grasps=1)
+    assert planner.variables[:2] == ["a1", "a2"]
+    free = planner.plan(budget=60.0, max_steps=30000)
+    assert free.status == "found", free.reason
+    g = free.grasps[0]
+    assert g.T_object_palm.shape == (4, 4)
+    assert np.allclose(g.T_object_palm[3], [0, 0, 0, 1])
+    assert g.posture.shape == (len(human.posture_joints),)
+    assert g.epsilon > 0
+    # σ = 1 on the wrist's x: the grasp is planned there exactly (the target is the value itself).
+    x = float(g.values[planner.variables.index("x")])
+    pinned = planner.plan({"x": (x, 1.0)}, budget=60.0, max_steps=30000)
+    assert pinned.grasps, pinned.reason
+    assert abs(pinned.grasps[0].values[planner.variables.index("x")] - x) < 1e-12
+    # The same seed and step limit: the same grasp (the call is deterministic through Python too).
+    again = planner.plan(budget=60.0, max_steps=30000)
+    assert np.array_equal(again.grasps[0].T_object_palm, g.T_object_palm)
+    with pytest.raises(ValueError, match="budget"):
+        planner.plan(budget=-1)
+
+
+def test_grasps_are_written_and_read_back(human, mug, tmp_path):
+    planner = eg.Planner(human, mug, threads=1, chains=1, seed=1, max_grasps=2)
+    r = planner.plan(budget=60.0, max_steps=20000)
+    planner.save(str(tmp_path / "g.json"), r, "mug")
+    back = eg.load_grasps(str(tmp_path / "g.json"), human)
+    assert len(back) == len(r.grasps)
+    assert np.allclose(back[0]["T_object_palm"], r.grasps[0].T_object_palm, atol=1e-12)
+    assert np.allclose(back[0]["posture"], r.grasps[0].posture)
+    (tmp_path / "bad.json").write_text('{"grasps": [{"T_object_palm": 3}]}')
+    with pytest.raises(ValueError, match="bad.json"):
+        eg.load_grasps(str(tmp_path / "bad.json"), human)
+
+
+def test_the_online_planner_calls_back_with_grasps_for_the_intent(human, mug):
+    events = []
+    with eg.OnlinePlanner(human, mug, lambda e: events.append((e.type, e.intent, e.grasp.epsilon)), budget=30.0, max_grasps=2, threads=2) as online:
+        online.submit(1, amplitudes=np.array([0.3, 0.0]), confidence=0.5)
+        assert online.wait_idle(60.0)
+    mine = [e for e in events if e[1] == 1]
+    assert any(t == "grasp" for t, _, _ in mine), events
+    assert mine[-1][0] in ("done", "gave_up")
+    assert all(eps > 0 for t, _, eps in mine if t == "grasp")
+
+
+def test_an_exception_in_the_callback_is_raised_in_python_not_lost(human, mug):
+    def boom(e):
+        raise RuntimeError("callback refused")
+    online = eg.OnlinePlanner(human, mug, boom, budget=30.0, max_grasps=1)
+    online.submit(1, confidence=0.0)
+    with pytest.raises(RuntimeError, match="callback refused"):
+        online.wait_idle(60.0)
+    online.close()
+
+
+def test_a_scene_runs_to_a_reached_grasp(tmp_path):
+    r = eg.run_scene(str(ROOT / "datasets/scenes/tabletop/run.yaml"), out=str(tmp_path))
+    assert r["outcome"] == "ok", r["reason"]
+    assert [s["status"] for s in r["stages"]] == ["ok"] * 5
+    assert (tmp_path / "trajectory.json").exists() and (tmp_path / "scene.gltf").exists()
+    bad = eg.run_scene("/no/such/run.yaml")
+    assert bad["outcome"] == "bad_input" and bad["exit_code"] == 2
+
+
+def _dataset(tmp_path):
+    d = tmp_path / "d.yaml"
+    d.write_text("objects: [soup_can, mug]\nhands: [human20]\nsigmas: [none, 0.5]\nseeds: 2\nmax_steps: 2000\nbudget: 60\n")
+    return d
+
+
+def test_eval_in_process_and_one_trial_at_a_time_agree(tmp_path):
+    d = _dataset(tmp_path)
+    trials = eg.eval_trials(str(d))
+    assert len(trials) == 8
+    s = eg.run_eval(str(d), str(tmp_path / "whole"), workers=2, report=False)
+    assert s["ran"] == 8
+    whole = {r["trial"]: r for r in eg.read_trials(str(tmp_path / "whole/trials.csv"))}
+    one = eg.run_trial(str(d), 3)
+    ref = whole[one["trial"]]
+    assert one["found"] == ref["found"] and one["steps"] == ref["steps"]
+    assert np.allclose(one["T_object_palm"], ref["T_object_palm"], atol=1e-8)
+
+
+def test_eval_on_a_dask_local_cluster_of_two_workers_equals_one_whole_run(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    d = _dataset(tmp_path)
+    eg.run_eval(str(d), str(tmp_path / "whole"), workers=1, report=False)
+    env = {"PYTHONPATH": os.environ.get("PYTHONPATH", "")}
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None, env=env) as cluster, \
+            distributed.Client(cluster) as client:
+        assert len(client.scheduler_info()["workers"]) == 2
+        n = eg.eval_dask(str(d), str(tmp_path / "dask"), client, report=False)
+        ran_on = client.run(lambda: os.getpid())
+    assert n == 8
+    assert len(set(ran_on.values())) == 2  # two worker processes
+    strip = lambda rows: sorted((r["trial"], r["found"], r["steps"], round(r["epsilon"], 9)) for r in rows)
+    assert strip(eg.read_trials(str(tmp_path / "dask/trials.csv"))) == strip(eg.read_trials(str(tmp_path / "whole/trials.csv")))
