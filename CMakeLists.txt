@@ -186,7 +186,7 @@ target_include_directories(eigengrasp_reach_objects SYSTEM PRIVATE ${OMPL_INCLUD
 eigengrasp_module(pipelines
   SOURCES pipelines/src/support.cpp pipelines/src/reach_scene.cpp pipelines/src/grasp_io.cpp pipelines/src/run_scene.cpp pipelines/src/run.cpp
           pipelines/src/localize_cloud.cpp pipelines/src/eval_dataset.cpp pipelines/src/eval.cpp pipelines/src/operator_model.cpp
-          pipelines/src/experiment.cpp
+          pipelines/src/experiment.cpp pipelines/src/targets.cpp
   COMPONENT_DEPS planning perception reach
   PRIVATE_DEPS nlohmann_json::nlohmann_json yaml-cpp eigengrasp_yaml)
 

@@ -22,6 +22,7 @@ eigengrasp_bench(online_latency LIBS eigengrasp::eigengrasp)      # intent-to-an
 eigengrasp_bench(mosd_segmentation LIBS eigengrasp::eigengrasp)   # segmentation precision and recall on mOSD
 eigengrasp_bench(reach_stats LIBS eigengrasp::eigengrasp)         # IK, collision checks, reach and its success
 eigengrasp_bench(run_stats LIBS eigengrasp_cli)                   # eigengrasp run's stage times on the bundled scenes
+eigengrasp_bench(plan_call LIBS eigengrasp::planning)            # one plan call from C++, beside bench/python_overhead.py
 target_compile_definitions(run_stats PRIVATE EIGENGRASP_CLI="$<TARGET_FILE:eigengrasp>")
 add_dependencies(run_stats eigengrasp)
 eigengrasp_bench(steering LIBS eigengrasp::eigengrasp)            # does the operator steer: distances to the intent against σ

@@ -63,6 +63,7 @@ int main(int argc, char** argv) {
   plan_cmd->add_option("--param", plan.param, "override an annealing parameter NAME=VALUE (YC, HC, YDIMS, HDIMS, NBR_ADJ, ERR_ADJ, T0, K0)");
   plan_cmd->add_option("--out,-o", plan.out, "grasps JSON")->capture_default_str();
   plan_cmd->add_option("--render", plan.render, "PNG of the best grasp");
+  plan_cmd->add_option("--moveit", plan.moveit, "also write the grasps as moveit_msgs/Grasp JSON (object frame; docs/FORMATS.md)");
 
   OnlineArgs online;
   auto* online_cmd = app.add_subcommand("online", "Shared control: plan on-line from a stream of operator intents (JSON lines, docs/ONLINE.md); grasps out as JSON lines");

@@ -48,16 +48,9 @@ void writeJsonFile(const nlohmann::ordered_json& j, const std::string& path) {
 
 
 double parseNumber(const std::string& text, const std::string& what) {
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != text.size() || text.empty()) throw Error(ErrorCode::InvalidArgument, what, "'" + text + "' is not a number");
-  requireFinite(v, what, "'" + text + "'");
-  return v;
+  const std::optional<double> v = finiteNumber(text);
+  if (!v) throw Error(ErrorCode::InvalidArgument, what, "'" + text + "' is not a finite number");
+  return *v;
 }
 
 // "1s", "250ms", "2.5" (seconds).

@@ -59,6 +59,7 @@ struct PlanArgs {
   std::string params = "online";
   std::vector<std::string> param;    ///< NAME=VALUE overrides of the annealing parameters
   std::string out = "grasps.json";
+  std::string moveit;                ///< also write the grasps as moveit_msgs/Grasp JSON (object frame)
   std::string render;
 };
 

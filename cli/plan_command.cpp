@@ -1,5 +1,3 @@
-#include <yaml-cpp/yaml.h>
-
 #include <cmath>
 #include <fstream>
 #include <iostream>
@@ -9,10 +7,10 @@
 
 #include "cli_support.hpp"
 #include "eigengrasp/pipelines/grasp_io.hpp"
+#include "eigengrasp/pipelines/targets.hpp"
 #include "commands.hpp"
 #include "eigengrasp/core/data_paths.hpp"
 #include "eigengrasp/core/error.hpp"
-#include "eigengrasp/internal/yaml_strict.hpp"
 #include "eigengrasp/core/mesh_io.hpp"
 #include "eigengrasp/planning/grasp_planner.hpp"
 
@@ -28,43 +26,6 @@ PlannerTarget parseTarget(const std::string& text) {
     throw Error(ErrorCode::InvalidArgument, "--target", "'" + text + "' is not name=value:confidence");
   return {text.substr(0, eq), parseNumber(text.substr(eq + 1, colon - eq - 1), "--target " + text),
           parseNumber(text.substr(colon + 1), "--target " + text)};
-}
-
-// A recorded posture {joint: rad} (and optionally wrist: {x, y, z, theta, phi, roll}) projected onto the
-// eigengrasps, as the paper feeds recorded grasps to the planner.
-std::vector<PlannerTarget> postureTargetsChecked(const HandModel& hand, const std::string& path, double confidence);
-std::vector<PlannerTarget> postureTargets(const HandModel& hand, const std::string& path, double confidence) {
-  return internal::guarded(path, [&] { return postureTargetsChecked(hand, path, confidence); });
-}
-
-std::vector<PlannerTarget> postureTargetsChecked(const HandModel& hand, const std::string& path, double confidence) {
-  const YAML::Node root = internal::loadYaml(path, "posture");
-  if (!root.IsMap()) throw Error(ErrorCode::ParseError, path, "expected a map {joint: angle} or {joints: {...}, wrist: {...}}");
-  if (root["joints"]) internal::requireKnownKeys(root, path, "", {"joints", "wrist"});
-  internal::requireKnownKeys(root["wrist"], path, "wrist", {"x", "y", "z", "theta", "phi", "roll"});
-  const YAML::Node joints = root["joints"] ? root["joints"] : root;
-  if (!joints.IsMap()) throw Error(ErrorCode::ParseError, path, "expected a map {joint: angle}");
-  Eigen::VectorXd p = hand.eigengrasps().origin();
-  for (const auto& kv : joints) {
-    const std::string name = kv.first.Scalar();
-    if (name == "wrist") continue;
-    const auto& pj = hand.postureJoints();
-    const auto it = std::find(pj.begin(), pj.end(), name);
-    if (it == pj.end()) throw Error(ErrorCode::InvalidArgument, path, "unknown joint '" + name + "' for hand " + hand.name());
-    p[it - pj.begin()] = internal::number(kv.second, path, name);
-  }
-  const Eigen::VectorXd a = hand.eigengrasps().project(p);
-  std::vector<PlannerTarget> out;
-  for (int i = 0; i < a.size(); ++i) {
-    const double lo = hand.eigengrasps().amplitudeMin()[i], hi = hand.eigengrasps().amplitudeMax()[i];
-    out.push_back({"a" + std::to_string(i + 1), std::clamp(a[i], lo, hi), confidence});
-  }
-  if (root["wrist"]) {
-    if (!root["wrist"].IsMap()) throw Error(ErrorCode::ParseError, path, "wrist: expected {x, y, z, theta, phi, roll}");
-    for (const auto& kv : root["wrist"])
-      out.push_back({kv.first.Scalar(), internal::number(kv.second, path, "wrist." + kv.first.Scalar()), confidence});
-  }
-  return out;
 }
 
 }  // namespace
@@ -118,6 +79,16 @@ int planCommand(const PlanArgs& args) {
 
   saveGrasps(args.out, hand, planner.searchSpace(), result, {hand.name(), args.object, targets});
   std::printf("wrote %s\n", args.out.c_str());
+  if (!args.moveit.empty()) {
+    std::vector<Transform> palms;
+    std::vector<Eigen::VectorXd> pre, post;
+    std::vector<double> eps;
+    for (const auto& g : result.grasps) palms.push_back(g.T_object_palm), pre.push_back(g.pre_grasp), post.push_back(g.posture), eps.push_back(g.quality.epsilon);
+    MoveItGraspOptions mo;
+    mo.frame_id = args.object;  // the object's frame
+    saveMoveItGrasps(args.moveit, moveItGraspsJson(hand, palms, pre, post, eps, args.object, mo));
+    std::printf("wrote %s (moveit_msgs/Grasp)\n", args.moveit.c_str());
+  }
 
   if (!args.render.empty() && !result.grasps.empty()) {
     const PlannedGrasp& best = result.grasps.front();

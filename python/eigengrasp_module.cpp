@@ -19,6 +19,7 @@
 #include "eigengrasp/pipelines/eval.hpp"
 #include "eigengrasp/pipelines/grasp_io.hpp"
 #include "eigengrasp/pipelines/run.hpp"
+#include "eigengrasp/pipelines/targets.hpp"
 #include "eigengrasp/planning/grasp_planner.hpp"
 #include "eigengrasp/planning/online_planner.hpp"
 
@@ -261,6 +262,12 @@ PYBIND11_MODULE(_core, m) {
              saveGrasps(path, *p.hand, p.planner->searchSpace(), r, {p.hand->name(), object, {}});
            }, py::arg("path"), py::arg("result"), py::arg("object") = "", "Writes the grasps file (eigengrasp.grasps/1)");
 
+  m.def("posture_targets", [](const HandModel& hand, const std::filesystem::path& file, double confidence) {
+        py::list out;
+        for (const auto& t : postureTargets(hand, file, confidence)) out.append(py::make_tuple(t.variable, t.value, t.confidence));
+        return out;
+      }, py::arg("hand"), py::arg("file"), py::arg("confidence"),
+      "Targets [(variable, value, σ)] from a recorded posture YAML {joint: rad} projected onto the eigengrasps");
   m.def("load_grasps", [](const std::filesystem::path& path, const HandModel& hand) {
         const PlannedGrasps g = loadPlannedGrasps(path, hand);
         py::list out;

@@ -82,15 +82,9 @@ std::vector<std::string> splitCsv(const std::string& line) {
   return c;
 }
 double numberCell(const std::string& s, const std::string& where, const std::string& column) {
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(s, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != s.size() || s.empty() || !std::isfinite(v)) throw Error(ErrorCode::ParseError, where, column + ": '" + s + "' is not a finite number");
-  return v;
+  const std::optional<double> v = io::finiteNumber(s);
+  if (!v) throw Error(ErrorCode::ParseError, where, column + ": '" + s + "' is not a finite number");
+  return *v;
 }
 std::vector<double> numbersCell(const std::string& s, const std::string& where, const std::string& column) {
   std::vector<double> v;

@@ -1,6 +1,7 @@
 #include "support.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -12,6 +13,18 @@
 
 namespace eigengrasp {
 namespace io {
+
+std::optional<double> finiteNumber(const std::string& text) {
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+  if (used != text.size() || text.empty() || !std::isfinite(v)) return std::nullopt;
+  return v;
+}
 
 void writeFile(const std::filesystem::path& p, const std::string& text) {
   std::ofstream f(p);

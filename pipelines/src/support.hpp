@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -13,6 +14,8 @@
 
 namespace eigengrasp::io {
 
+/// The number `text` is, all of it, when finite; none otherwise (empty, trailing characters, NaN, ±inf).
+std::optional<double> finiteNumber(const std::string& text);
 /// Writes a text file; throws InvalidArgument if it cannot.
 void writeFile(const std::filesystem::path& p, const std::string& text);
 /// Runs gnuplot on a script (paths in it absolute, or relative to the process's folder); throws if it fails.

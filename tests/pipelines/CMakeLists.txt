@@ -50,7 +50,7 @@ cli_test(unwritable_png 2 "/no/dir/x.png" hand render human20 --out /no/dir/x.pn
 # eigengrasp plan
 # Searches that must succeed run one seeded chain under a step limit: the same verdict on a slow machine.
 cli_test(plan 0 "." plan --hand human20 --object mug --threads 1 --seed 1 --max-steps 200000 --budget 300s --max-grasps 2 --target a1=0:0.5 --target roll=1.2:0.5
-         --out ${CMAKE_CURRENT_BINARY_DIR}/grasps.json --render ${CMAKE_CURRENT_BINARY_DIR}/plan.png)
+         --out ${CMAKE_CURRENT_BINARY_DIR}/grasps.json --render ${CMAKE_CURRENT_BINARY_DIR}/plan.png --moveit ${CMAKE_CURRENT_BINARY_DIR}/grasps.moveit.json)
 cli_test(plan_target_posture 0 "." plan --hand human20 --object soup_can --threads 1 --seed 1 --max-steps 200000 --budget 300s --max-grasps 1
          --target-posture ${D}/posture.yaml --confidence 0.8 --out ${CMAKE_CURRENT_BINARY_DIR}/grasps_posture.json)
 cli_test(plan_unknown_variable 2 "unknown variable 'wrist'" plan --target wrist=0:0.5 --budget 100ms --out none.json)

@@ -54,6 +54,16 @@ def test_targets_steer_the_plan_and_the_grasps_come_back_as_numpy(human, mug):
         planner.plan(budget=-1)
 
 
+def test_a_recorded_posture_becomes_targets_on_the_amplitudes(human, tmp_path):
+    joint = human.posture_joints[0]
+    (tmp_path / "p.yaml").write_text(f"{joint}: 0.4\n")
+    t = eg.posture_targets(human, str(tmp_path / "p.yaml"), 0.7)
+    assert [v for v, _, _ in t] == ["a1", "a2"] and all(s == 0.7 for _, _, s in t)
+    (tmp_path / "q.yaml").write_text("no_such_joint: 0.4\n")
+    with pytest.raises(ValueError, match="no_such_joint"):
+        eg.posture_targets(human, str(tmp_path / "q.yaml"), 0.7)
+
+
 def test_grasps_are_written_and_read_back(human, mug, tmp_path):
     planner = eg.Planner(human, mug, threads=1, chains=1, seed=1, max_grasps=2)
     r = planner.plan(budget=60.0, max_steps=20000)

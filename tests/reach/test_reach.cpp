@@ -372,13 +372,29 @@ TEST(Reach, ranking_keeps_the_first_reachable_grasps_and_says_why_others_fail) {
   EXPECT_THROW(rankByReachability(w, arm->home(), goals, 0, 0, o), Error);
 }
 
+// The two reaches pass through the same waypoints.
+void expectSameWaypoints(const ReachResult& a, const ReachResult& b) {
+  ASSERT_EQ(a.trajectory.size(), b.trajectory.size());
+  for (std::size_t k = 0; k < a.trajectory.size(); ++k) EXPECT_EQ(a.trajectory[k].q, b.trajectory[k].q) << k;
+}
+
+// The tabletop world with the Panda and its gripper, the target's index, and IK bounded by restarts.
+struct TabletopReach {
+  std::shared_ptr<const ArmModel> arm = panda();
+  CollisionWorld w = tabletop(arm);
+  int target = w.objectIndex("target");
+  ReachOptions o = [] {
+    ReachOptions r;
+    r.ik = iterationBoundIk();
+    return r;
+  }();
+  ReachGoal top = topGrasp(*arm, Vec3(0.5, 0, 0.10));
+};
+
 TEST(Reach, a_known_approach_is_passed_on_not_recomputed_and_gives_the_same_reach) {
-  const auto arm = panda();
-  const CollisionWorld w = tabletop(arm);
-  const int target = w.objectIndex("target");
-  ReachOptions o;
-  o.ik = iterationBoundIk();
-  ReachGoal g = topGrasp(*arm, Vec3(0.5, 0, 0.10));
+  const TabletopReach t;
+  const auto& [arm, w, target, o, top] = t;
+  ReachGoal g = top;
   const ReachResult fresh = planReach(w, arm->home(), g, target, o);
   ASSERT_TRUE(fresh.ok()) << fresh.reason;
   // A goal carrying its approach: the reach goes on from it (no IK at all), to the same trajectory.
@@ -390,39 +406,29 @@ TEST(Reach, a_known_approach_is_passed_on_not_recomputed_and_gives_the_same_reac
   ASSERT_TRUE(reused.ok()) << reused.reason;
   EXPECT_EQ(reused.ik_seconds, 1234.0);
   EXPECT_EQ(reused.q_pre_grasp, fresh.q_pre_grasp);
-  ASSERT_EQ(reused.trajectory.size(), fresh.trajectory.size());
-  for (std::size_t k = 0; k < fresh.trajectory.size(); ++k) EXPECT_EQ(reused.trajectory[k].q, fresh.trajectory[k].q) << k;
+  expectSameWaypoints(reused, fresh);
 }
 
 TEST(Reach, each_call_seeds_its_own_generators_so_a_seed_gives_the_same_path_whatever_ran_before) {
   // OMPL seeds every generator from one process-wide sequence; planReach seeds its sampler, RRTConnect
   // and the simplifier per call, so a trial's reach does not depend on what other trials planned.
-  const auto arm = panda();
-  const CollisionWorld w = tabletop(arm);
-  const int target = w.objectIndex("target");
-  ReachOptions o;
-  o.ik = iterationBoundIk();
+  const TabletopReach t;
+  const auto& [arm, w, target, base, g] = t;
+  ReachOptions o = base;
   o.seed = 7;
-  const ReachGoal g = topGrasp(*arm, Vec3(0.5, 0, 0.10));
   const ReachResult first = planReach(w, arm->home(), g, target, o);
   ReachOptions other = o;
   other.seed = 8;
   for (int k = 0; k < 3; ++k) planReach(w, arm->home(), g, target, other);  // other calls in between
   const ReachResult again = planReach(w, arm->home(), g, target, o);
   ASSERT_TRUE(first.ok() && again.ok()) << first.reason << " / " << again.reason;
-  ASSERT_EQ(first.trajectory.size(), again.trajectory.size());
-  for (std::size_t k = 0; k < first.trajectory.size(); ++k) EXPECT_EQ(first.trajectory[k].q, again.trajectory[k].q) << k;
+  expectSameWaypoints(first, again);
 }
 
 TEST(Reach, termination_conditions_stop_ik_the_reach_and_the_ranking_with_their_reason) {
-  const auto arm = panda();
-  const CollisionWorld w = tabletop(arm);
-  const int target = w.objectIndex("target");
-  ReachOptions o;
-  o.ik = iterationBoundIk();
-  const ReachGoal g = topGrasp(*arm, Vec3(0.5, 0, 0.10));
+  const TabletopReach t;
+  const auto& [arm, w, target, o, g] = t;
   // IK: a step limit of 3 iterations stops a far pose's search (the steps are iterations).
-  KinematicData d = arm->tree().makeData();
   const IkResult ik = solveIk(*arm, topGrasp(*arm, Vec3(1.5, 0, 0.1)).T_base_palm, arm->home(), o.ik, TerminationCondition::stepLimit(3));
   EXPECT_EQ(ik.status, IkResult::Status::Stopped) << ik.reason;
   EXPECT_LE(ik.iterations, 4);
@@ -440,11 +446,9 @@ TEST(Reach, termination_conditions_stop_ik_the_reach_and_the_ranking_with_their_
 }
 
 TEST(Trajectory, the_timed_reach_keeps_the_limits_passes_every_waypoint_and_is_continuous) {
-  const auto arm = panda();
-  const CollisionWorld w = tabletop(arm);
-  ReachOptions o;
-  o.ik = iterationBoundIk();
-  const ReachResult r = planReach(w, arm->home(), topGrasp(*arm, Vec3(0.5, 0, 0.10)), w.objectIndex("target"), o);
+  const TabletopReach setup;
+  const auto& [arm, w, target, o, top] = setup;
+  const ReachResult r = planReach(w, arm->home(), top, target, o);
   ASSERT_TRUE(r.ok()) << r.reason;
   const TimedTrajectory& t = r.timed;
   // Two groups, the arm's 7 joints and the hand's, on one clock.
