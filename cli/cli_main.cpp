@@ -125,7 +125,7 @@ int main(int argc, char** argv) {
   reach_cmd->add_option("--seed", reach.seed, "random seed (IK restarts, OMPL)")->capture_default_str();
   reach_cmd->add_option("--size", reach.size, "render tile size, px")->capture_default_str()->check(CLI::Range(64, 4096));
   RunArgs run;
-  auto* run_cmd = app.add_subcommand("run", "One scene end to end: localize the objects (tags or a point cloud), pick the target, plan grasps, rank them by reachability, plan the reach; result.json, pictures, glTF");
+  auto* run_cmd = app.add_subcommand("run", "One scene end to end: localize the objects (tags or a point cloud), pick the target, plan grasps, rank them by reachability, plan the reach; result.json, trajectory.json (arm and hand JointTrajectory groups), grasp.moveit.json, reach.png, scene.gltf (Y-up, animated)");
   run_cmd->add_option("--scene", run.scene, "run scene YAML: camera, image and tag registry, arm, hand, table, target, intent (docs/FORMATS.md)")->required();
   run_cmd->add_option("--out,-o", run.out, "output folder")->capture_default_str();
   run_cmd->add_flag("--no-render", run.no_render, "no PNG (the glTF scene is still written)");

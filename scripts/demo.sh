@@ -14,5 +14,6 @@ mkdir -p demo
   --out demo/grasps.json --render demo/plan.png
 echo "demo: demo/run/reach.png shows the arm at the pre-grasp, at the grasp and the grasp close up;"
 echo "      demo/run/result.json holds the objects, the grasp, the trajectory and each stage's time;"
-echo "      demo/run/scene.gltf opens in any glTF viewer or Blender (z up);"
+echo "      demo/run/trajectory.json is the arm's and the hand's JointTrajectory, demo/run/grasp.moveit.json the grasp for MoveIt;"
+echo "      demo/run/scene.gltf opens in any glTF viewer or Blender (y up, the reach animated);"
 echo "      demo/grasp.png is the hand closed on the mug, demo/plan.png the best planned grasp"
