@@ -1,7 +1,8 @@
 // The cost of one GraspPlanner::plan call from C++, for bench/python_overhead.py to set the Python
 // module's call beside: human20 on the mug, one chain on one thread, targets on a1 and x (σ 0.5), a
 // fixed step limit (the same work on every call, and the same grasps through Python). Prints one line:
-// "plan_call steps=S reps=N median_us=M p10_us=A p90_us=B grasps=G".
+// "plan_call steps=S reps=N median_us=M p10_us=A p90_us=B outside_us=O grasps=G", O the median time of
+// the call outside the planner's own clock (PlanResult::seconds): what a binding adds is measured on it.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -24,7 +25,7 @@ int main(int argc, char** argv) {
   o.threads = 1, o.chains = 1, o.seed = 1, o.max_grasps = 10;
   const GraspPlanner planner(hand, mug, o);
   const std::vector<PlannerTarget> targets = {{"a1", 0.5, 0.5}, {"x", 0.0, 0.5}};
-  std::vector<double> us;
+  std::vector<double> us, outside;  // the call, and what of it lies outside the planner's own clock (PlanResult::seconds)
   std::size_t grasps = 0;
   for (int r = 0; r < reps; ++r) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -32,10 +33,14 @@ int main(int argc, char** argv) {
     const PlanResult res = planner.plan(targets, TerminationCondition::timeBudget(60.0) || TerminationCondition::solutions(o.max_grasps) ||
                                                      TerminationCondition::stepLimit(steps));
     us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+    outside.push_back(us.back() - 1e6 * res.seconds);
     grasps = res.grasps.size();
   }
-  std::sort(us.begin(), us.end());
-  auto q = [&](double f) { return us[std::min(us.size() - 1, static_cast<std::size_t>(f * static_cast<double>(us.size())))]; };
-  std::printf("plan_call steps=%ld reps=%d median_us=%.1f p10_us=%.1f p90_us=%.1f grasps=%zu\n", steps, reps, q(0.5), q(0.1), q(0.9), grasps);
+  auto q = [](std::vector<double> v, double f) {
+    std::sort(v.begin(), v.end());
+    return v[std::min(v.size() - 1, static_cast<std::size_t>(f * static_cast<double>(v.size())))];
+  };
+  std::printf("plan_call steps=%ld reps=%d median_us=%.1f p10_us=%.1f p90_us=%.1f outside_us=%.2f grasps=%zu\n", steps, reps, q(us, 0.5), q(us, 0.1),
+              q(us, 0.9), q(outside, 0.5), grasps);
   return 0;
 }
