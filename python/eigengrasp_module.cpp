@@ -17,6 +17,10 @@
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/mesh_io.hpp"
 #include "eigengrasp/pipelines/eval.hpp"
+#include "eigengrasp/pipelines/experiment.hpp"
+#include "eigengrasp/pipelines/localize_cloud.hpp"
+#include "eigengrasp/pipelines/pictures.hpp"
+#include "eigengrasp/pipelines/reach_scene.hpp"
 #include "eigengrasp/pipelines/grasp_io.hpp"
 #include "eigengrasp/pipelines/run.hpp"
 #include "eigengrasp/pipelines/targets.hpp"
@@ -359,5 +363,73 @@ PYBIND11_MODULE(_core, m) {
       }, py::arg("out"), py::arg("dataset"), "The report (index.html, plots) from out/trials.csv");
   m.def("merge_trials", [](const std::vector<std::filesystem::path>& dirs, const std::filesystem::path& out) { return mergeTrials(dirs, out); },
         py::arg("shard_dirs"), py::arg("out"));
+  m.def("localize_cloud", [](const std::filesystem::path& cloud, const std::optional<std::filesystem::path>& models, bool unknown_as_hull) {
+        CloudObjects found;
+        {
+          py::gil_scoped_release release;
+          const PointCloud pc = loadPointCloud(cloud);
+          found = localizeCloud(pc, loadCloudModels(models ? models->string() : ""), unknown_as_hull);
+        }
+        py::dict out;
+        out["segmentation"] = std::string(toString(found.seg.status));
+        out["reason"] = found.seg.reason;
+        py::list objects;
+        for (const auto& o : found.objects) {
+          py::dict d;
+          d["name"] = o.name, d["source"] = o.source, d["cluster"] = o.cluster, d["T_camera_object"] = matrix(o.T_camera_object);
+          d["fitness"] = o.fitness, d["inlier_rmse"] = o.inlier_rmse;
+          d["mesh"] = std::const_pointer_cast<Mesh>(o.mesh);
+          objects.append(d);
+        }
+        out["objects"] = objects;
+        return out;
+      }, py::arg("cloud"), py::arg("models") = std::nullopt, py::arg("unknown_as_hull") = false,
+      "Tabletop segmentation of a PCD/PLY cloud, the models (a folder) registered to its clusters, hulls of the rest");
+  m.def("reach", [](const std::filesystem::path& scene_file, const std::filesystem::path& grasps_file, int count, double budget, unsigned seed) {
+        const ReachScene scene = ReachScene::load(scene_file, plannedGraspsHand(grasps_file));
+        const PlannedGrasps planned = loadPlannedGrasps(grasps_file, scene.arm->hand());
+        std::vector<ReachGoal> goals;
+        for (std::size_t k = 0; k < planned.size(); ++k)
+          goals.push_back({scene.T_world_target() * planned.T_object_palm[k], planned.pre_grasp[k], planned.grasp[k], nullptr});
+        ReachOptions o;
+        o.seed = seed;
+        Ranking ranking;
+        {
+          py::gil_scoped_release release;
+          const CollisionWorld world = scene.world();
+          ranking = rankByReachability(world, scene.start, goals, world.objectIndex(scene.target), count, o, TerminationCondition::timeBudget(budget));
+        }
+        py::list reached, failed;
+        for (const auto& g : ranking.reachable)
+          reached.append(py::dict(py::arg("grasp") = g.index, py::arg("trajectory") = py::module_::import("json").attr("loads")(trajectoryJson(*scene.arm, g.result))));
+        for (const auto& g : ranking.failed)
+          failed.append(py::dict(py::arg("grasp") = g.index, py::arg("status") = std::string(toString(g.result.status)), py::arg("reason") = g.result.reason));
+        return py::dict(py::arg("reachable") = reached, py::arg("failed") = failed, py::arg("untried") = ranking.untried);
+      }, py::arg("scene"), py::arg("grasps"), py::arg("count") = 1, py::arg("budget") = 30.0, py::arg("seed") = 1,
+      "The first `count` reachable grasps of a grasps file in a reach scene, each with its timed trajectory (as `eigengrasp reach`)");
+  m.def("run_experiment", [](const std::string& kind, const std::string& op, int trials, double budget, std::uint64_t seed, long max_steps,
+                             const std::optional<std::filesystem::path>& out) {
+        ExperimentOptions o;
+        o.kind = kind, o.op = op, o.trials = trials, o.budget = budget, o.seed = seed, o.max_steps = max_steps, o.threads = 2;
+        ExperimentResult r;
+        {
+          py::gil_scoped_release release;
+          r = runExperiment(o);
+          if (out) writeExperimentReport(r, *out);
+        }
+        py::list stats;
+        for (const auto& st : r.stats)
+          stats.append(py::dict(py::arg("sigma") = st.sigma, py::arg("trials") = st.n, py::arg("closure") = st.closure, py::arg("answers") = st.answers,
+                                py::arg("a1_distance") = st.a_mean, py::arg("orientation") = st.o_mean, py::arg("mean_time") = st.t_mean));
+        return py::dict(py::arg("trials") = r.trials.size(), py::arg("answers") = r.total_answers, py::arg("closure") = r.total_closure, py::arg("stats") = stats);
+      }, py::arg("kind") = "monkey", py::arg("operator") = "glove", py::arg("trials") = 5, py::arg("budget") = 0.0, py::arg("seed") = 1,
+      py::arg("max_steps") = 0, py::arg("out") = std::nullopt, "The paper's monkey or human experiment (as `eigengrasp experiment`); per-σ statistics");
+  m.def("render_grasp", [](const HandModel& hand, std::shared_ptr<const Mesh> mesh, const PlannedGrasp& g, const std::string& path, int size) {
+        HandState state(hand);
+        state.setPosture(g.posture);
+        state.setPalmPose(g.T_object_palm);
+        py::gil_scoped_release release;
+        renderGrasp(hand, state, std::move(mesh), g.contacts, path, size);
+      }, py::arg("hand"), py::arg("mesh"), py::arg("grasp"), py::arg("path"), py::arg("size") = 320, "Four views of the grasp on the object, contacts in red (PNG)");
   m.def("datasets_dir", &datasetsDir, "The datasets folder in use");
 }

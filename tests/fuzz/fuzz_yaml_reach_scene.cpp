@@ -1,4 +1,4 @@
-// libFuzzer harness: reach scenes through loadReachScene (the arm and hand by name from the shipped
+// libFuzzer harness: reach scenes through ReachScene::load (the arm and hand by name from the shipped
 // datasets, boxes and meshes), and then the collision world built from it.
 #include "fuzz_support.hpp"
 #include "eigengrasp/pipelines/grasp_io.hpp"

@@ -140,3 +140,21 @@ def test_eval_on_a_dask_local_cluster_of_two_workers_equals_one_whole_run(tmp_pa
     assert len(set(ran_on.values())) == 2  # two worker processes
     strip = lambda rows: sorted((r["trial"], r["found"], r["steps"], round(r["epsilon"], 9)) for r in rows)
     assert strip(eg.read_trials(str(tmp_path / "dask/trials.csv"))) == strip(eg.read_trials(str(tmp_path / "whole/trials.csv")))
+
+
+def test_the_other_commands_are_calls_too(human, mug, tmp_path):
+    # localize --cloud, reach, experiment and the grasp picture, as the CLI does them.
+    cloud = ROOT / "datasets/scenes/kinect_milk/scan.pcd"
+    if cloud.exists():
+        found = eg.localize_cloud(str(cloud), str(ROOT / "datasets/scenes/kinect_milk/models"))
+        assert found["segmentation"] == "ok", found["reason"]
+        assert any(o["name"] == "milk" and o["source"] == "registration" for o in found["objects"])
+    r = eg.reach(str(ROOT / "tests/pipelines/data/reach_box.yaml"), str(ROOT / "tests/pipelines/data/reach_box_grasps.json"))
+    assert [g["grasp"] for g in r["reachable"]] == [1]
+    assert r["failed"][0]["status"] == "no_ik"
+    assert r["reachable"][0]["trajectory"]["arm"]["joint_names"][0] == "panda_joint1"
+    e = eg.run_experiment("human", trials=1, budget=10.0, max_steps=3000)
+    assert e["trials"] == 64 and len(e["stats"]) == 1
+    g = eg.Planner(human, mug, threads=1, chains=1).plan(budget=60, max_steps=30000).grasps[0]
+    eg.render_grasp(human, mug, g, str(tmp_path / "g.png"), 64)
+    assert (tmp_path / "g.png").stat().st_size > 1000
