@@ -476,8 +476,26 @@ TEST(Trajectory, the_timed_reach_keeps_the_limits_passes_every_waypoint_and_is_c
     ASSERT_NE(it, t.arm.points.end()) << "waypoint " << k << " has no knot";
     EXPECT_LT((it->positions - wp.q.head(7)).cwiseAbs().maxCoeff(), 1e-9) << k;
   }
-  // Continuity: the cubic of each interval meets the next at the knot (positions and velocities are the
-  // knots' own, so a sampled Hermite reproduces them; check the acceleration limit holds across a knot).
+  // Continuity: each interval's motion is the cubic through its knots' positions and velocities, so
+  // positions and velocities are continuous by construction; the acceleration is too inside a segment
+  // (the spline is C²): at every knot passed moving, the left cubic's end acceleration equals the right
+  // cubic's start acceleration and the knot's written one.
+  auto hermiteAcc = [](const TrajectoryPoint& a, const TrajectoryPoint& b, double u) {
+    const double h = b.time_from_start - a.time_from_start;
+    return Eigen::VectorXd(a.positions * ((12 * u - 6) / (h * h)) + a.velocities * ((6 * u - 4) / h) + b.positions * ((-12 * u + 6) / (h * h)) +
+                           b.velocities * ((6 * u - 2) / h));
+  };
+  int moving = 0;
+  for (std::size_t k = 1; k + 1 < t.arm.points.size(); ++k) {
+    const auto &prev = t.arm.points[k - 1], &p = t.arm.points[k], &next = t.arm.points[k + 1];
+    if (p.velocities.norm() < 1e-9) continue;  // a rest point between segments: the acceleration steps there
+    ++moving;
+    const Eigen::VectorXd left = hermiteAcc(prev, p, 1.0), right = hermiteAcc(p, next, 0.0);
+    const double scale = 1.0 + left.cwiseAbs().maxCoeff();
+    EXPECT_LT((left - right).cwiseAbs().maxCoeff(), 1e-6 * scale) << "knot " << k;
+    EXPECT_LT((left - p.accelerations).cwiseAbs().maxCoeff(), 1e-6 * scale) << "knot " << k;
+  }
+  EXPECT_GT(moving, 5);
   EXPECT_LE(t.max_deviation, o.timing.max_deviation + 1e-12);
   // Bad input is refused.
   EXPECT_THROW(timeParameterize(*arm, {}, o.timing), Error);
