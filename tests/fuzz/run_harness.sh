@@ -6,6 +6,9 @@
 set -uo pipefail
 harness="$1"; work="$2"; seeds="$3"; seconds="$4"; shift 4
 name=$(basename "$harness")
+# FUZZ_FRESH=1 (CI's smoke runs): start the work corpus empty, so a run replays only the seeds, not every
+# input earlier runs kept (libFuzzer replays the whole corpus before its time limit starts counting).
+[ "${FUZZ_FRESH:-0}" = 1 ] && rm -rf "$work"
 mkdir -p "$work"
 log=$(mktemp)
 "$harness" -max_total_time="$seconds" -max_len=65536 -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
