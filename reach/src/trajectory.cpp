@@ -61,10 +61,72 @@ struct Piece {  // one interval of the spline
   }
 };
 
-std::vector<Piece> pieces(const Eigen::MatrixXd& P, const std::vector<double>& h) {
-  const Eigen::MatrixXd M = secondDerivatives(P, h);
-  std::vector<Piece> out;
-  for (std::size_t i = 0; i < h.size(); ++i) out.push_back({h[i], P.col(i), P.col(i + 1), M.col(i), M.col(i + 1)});
+// One interval between two knots of the run as the spline runs it: one cubic piece, or two where a
+// free knot was added inside it (the first and the last interval).
+struct Segment {
+  std::vector<Piece> parts;
+  double velocityRatio(const Eigen::VectorXd& vlim) const {
+    double r = 0.0;
+    for (const Piece& p : parts) r = std::max(r, p.velocityRatio(vlim));
+    return r;
+  }
+  double accelerationRatio(const Eigen::VectorXd& alim) const {
+    double r = 0.0;
+    for (const Piece& p : parts) r = std::max(r, p.accelerationRatio(alim));
+    return r;
+  }
+};
+
+// The spline through knots P (columns) at interval lengths h, at rest at both ends with zero
+// acceleration there too (so a run starts and ends without a step in acceleration): one free knot is
+// added inside the first interval and one inside the last (at a third and two thirds of a lone
+// interval), their positions chosen, per joint, so that the end accelerations vanish. The conditions are
+// linear in the knots, so the free knots follow by superposition from three solves; on a straight run
+// they lie on its line. Falls back to the plain clamped spline if the 2 × 2 system is singular.
+std::vector<Segment> segments(const Eigen::MatrixXd& P, const std::vector<double>& h) {
+  const int m = static_cast<int>(h.size());
+  const Eigen::Index n = P.rows();
+  std::vector<double> hh;
+  std::vector<int> owner;  // per refined interval: the interval of h it belongs to
+  Eigen::MatrixXd Y;
+  int ia = 0, ib = 0;  // the free knots' columns in Y
+  if (m == 1) {
+    hh = {h[0] / 3, h[0] / 3, h[0] / 3}, owner = {0, 0, 0};
+    Y = Eigen::MatrixXd::Zero(n, 4);
+    Y.col(0) = P.col(0), Y.col(3) = P.col(1);
+    ia = 1, ib = 2;
+  } else {
+    hh.push_back(0.5 * h[0]), hh.push_back(0.5 * h[0]), owner = {0, 0};
+    for (int i = 1; i + 1 < m; ++i) hh.push_back(h[static_cast<std::size_t>(i)]), owner.push_back(i);
+    hh.push_back(0.5 * h[static_cast<std::size_t>(m - 1)]), hh.push_back(0.5 * h[static_cast<std::size_t>(m - 1)]), owner.push_back(m - 1), owner.push_back(m - 1);
+    Y = Eigen::MatrixXd::Zero(n, m + 3);
+    Y.col(0) = P.col(0);
+    for (int k = 1; k < m; ++k) Y.col(k + 1) = P.col(k);
+    Y.col(m + 2) = P.col(m);
+    ia = 1, ib = m + 1;
+  }
+  const Eigen::Index last = Y.cols() - 1;
+  const Eigen::MatrixXd M0 = secondDerivatives(Y, hh);  // the free knots at 0
+  Eigen::MatrixXd Ea = Eigen::MatrixXd::Zero(n, Y.cols()), Eb = Ea;
+  Ea.col(ia).setOnes(), Eb.col(ib).setOnes();
+  const Eigen::MatrixXd Ma = secondDerivatives(Ea, hh), Mb = secondDerivatives(Eb, hh);  // every row the same
+  Eigen::Matrix2d A;
+  A << Ma(0, 0), Mb(0, 0), Ma(0, last), Mb(0, last);
+  if (std::abs(A.determinant()) > 1e-12 * A.cwiseAbs().maxCoeff() * A.cwiseAbs().maxCoeff()) {
+    const Eigen::Matrix2d Ai = A.inverse();
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const Eigen::Vector2d y = -Ai * Eigen::Vector2d(M0(j, 0), M0(j, last));
+      Y(j, ia) = y[0], Y(j, ib) = y[1];
+    }
+  } else {  // the plain clamped spline: the free knots on the straight segments
+    Y.col(ia) = m == 1 ? Eigen::VectorXd(P.col(0) + (P.col(1) - P.col(0)) / 3.0) : Eigen::VectorXd(0.5 * (P.col(0) + P.col(1)));
+    Y.col(ib) = m == 1 ? Eigen::VectorXd(P.col(0) + 2.0 * (P.col(1) - P.col(0)) / 3.0) : Eigen::VectorXd(0.5 * (P.col(m - 1) + P.col(m)));
+  }
+  const Eigen::MatrixXd M = secondDerivatives(Y, hh);
+  std::vector<Segment> out(static_cast<std::size_t>(m));
+  for (std::size_t i = 0; i < hh.size(); ++i)
+    out[static_cast<std::size_t>(owner[i])].parts.push_back({hh[i], Y.col(static_cast<Eigen::Index>(i)), Y.col(static_cast<Eigen::Index>(i) + 1),
+                                                             M.col(static_cast<Eigen::Index>(i)), M.col(static_cast<Eigen::Index>(i) + 1)});
   return out;
 }
 
@@ -87,9 +149,9 @@ TimedRun timeRun(Eigen::MatrixXd P, const Eigen::VectorXd& vlim, const Eigen::Ve
       const Eigen::ArrayXd dq = (P.col(i + 1) - P.col(i)).cwiseAbs().array();
       h[static_cast<std::size_t>(i)] = std::max((dq / vlim.array()).maxCoeff(), 1e-3);
     }
-    std::vector<Piece> sp;
+    std::vector<Segment> sp;
     for (int it = 0; it < o.max_iterations; ++it) {  // stretch the intervals that break a limit
-      sp = pieces(P, h);
+      sp = segments(P, h);
       bool ok = true;
       for (int i = 0; i < m; ++i) {
         const double k = std::max(sp[static_cast<std::size_t>(i)].velocityRatio(vlim), std::sqrt(sp[static_cast<std::size_t>(i)].accelerationRatio(alim)));
@@ -98,27 +160,28 @@ TimedRun timeRun(Eigen::MatrixXd P, const Eigen::VectorXd& vlim, const Eigen::Ve
       if (ok) break;
     }
     // Whatever is left, a uniform stretch removes exactly: speeds scale by 1/k, accelerations by 1/k².
-    sp = pieces(P, h);
+    sp = segments(P, h);
     double k = 1.0;
-    for (const Piece& p : sp) k = std::max({k, p.velocityRatio(vlim), std::sqrt(p.accelerationRatio(alim))});
+    for (const Segment& p : sp) k = std::max({k, p.velocityRatio(vlim), std::sqrt(p.accelerationRatio(alim))});
     if (k > 1.0) {
       for (double& x : h) x *= k * (1.0 + 1e-9);
-      sp = pieces(P, h);
+      sp = segments(P, h);
     }
     // How far the spline strays from the straight segments; where too far, a knot halfway along.
     std::vector<int> split;
     run.deviation = 0.0;
     for (int i = 0; i < m; ++i) {
-      const Piece& p = sp[static_cast<std::size_t>(i)];
       double dev = 0.0;
-      // The distance from the straight segment (not from a point moving along it at constant speed).
-      const Eigen::VectorXd d = p.y1 - p.y0;
+      // The distance from the straight segment between the run's knots (not from a point moving along
+      // it at constant speed), over each part of the interval.
+      const Eigen::VectorXd y0 = P.col(i), d = P.col(i + 1) - P.col(i);
       const double dd = d.squaredNorm();
-      for (int s = 1; s < 16; ++s) {
-        const Eigen::VectorXd x = p.position(s / 16.0 * p.h);
-        const double lambda = dd > 0 ? std::clamp((x - p.y0).dot(d) / dd, 0.0, 1.0) : 0.0;
-        dev = std::max(dev, (x - (p.y0 + lambda * d)).cwiseAbs().maxCoeff());
-      }
+      for (const Piece& p : sp[static_cast<std::size_t>(i)].parts)
+        for (int s = 0; s <= 16; ++s) {
+          const Eigen::VectorXd x = p.position(s / 16.0 * p.h);
+          const double lambda = dd > 0 ? std::clamp((x - y0).dot(d) / dd, 0.0, 1.0) : 0.0;
+          dev = std::max(dev, (x - (y0 + lambda * d)).cwiseAbs().maxCoeff());
+        }
       run.deviation = std::max(run.deviation, dev);
       if (dev > o.max_deviation) split.push_back(i);
     }
@@ -183,13 +246,16 @@ TimedTrajectory timeParameterize(const ArmModel& arm, const std::vector<Waypoint
     for (std::size_t i = 0; i < knots.size(); ++i) P.col(static_cast<Eigen::Index>(i)) = knots[i];
     const TimedRun run = timeRun(std::move(P), vlim, alim, o);
     out.max_deviation = std::max(out.max_deviation, run.deviation);
-    const std::vector<Piece> sp = pieces(run.P, run.h);
+    const std::vector<Segment> sp = segments(run.P, run.h);
     std::vector<double> given_times{t};  // the run's given knots' times, in order
     for (std::size_t i = 0; i < sp.size(); ++i) {
-      t += sp[i].h;
+      for (std::size_t k = 0; k < sp[i].parts.size(); ++k) {
+        const Piece& p = sp[i].parts[k];
+        t += p.h;
+        const bool end = i + 1 == sp.size() && k + 1 == sp[i].parts.size();  // at rest, with zero acceleration
+        emit(p.y1, end ? zero : p.velocity(p.h), end ? zero : p.acceleration(p.h), t, segment);
+      }
       if (run.given[i + 1]) given_times.push_back(t);
-      const bool end = i + 1 == sp.size();  // at rest: its acceleration steps to the next run's, reported as 0
-      emit(sp[i].y1, end ? zero : sp[i].velocity(sp[i].h), end ? zero : sp[i].acceleration(sp[i].h), t, segment);
     }
     for (std::size_t i = first; i < k; ++i) out.waypoint_times[i] = given_times[knot_of[i - first]];
     last = run.P.col(run.P.cols() - 1);

@@ -477,25 +477,28 @@ TEST(Trajectory, the_timed_reach_keeps_the_limits_passes_every_waypoint_and_is_c
     EXPECT_LT((it->positions - wp.q.head(7)).cwiseAbs().maxCoeff(), 1e-9) << k;
   }
   // Continuity: each interval's motion is the cubic through its knots' positions and velocities, so
-  // positions and velocities are continuous by construction; the acceleration is too inside a segment
-  // (the spline is C²): at every knot passed moving, the left cubic's end acceleration equals the right
-  // cubic's start acceleration and the knot's written one.
+  // positions and velocities are continuous by construction; the acceleration is too (the spline is C²,
+  // and at rest points between segments and at both ends it is zero): at every knot, the left cubic's
+  // end acceleration equals the right cubic's start acceleration and the knot's written one.
   auto hermiteAcc = [](const TrajectoryPoint& a, const TrajectoryPoint& b, double u) {
     const double h = b.time_from_start - a.time_from_start;
     return Eigen::VectorXd(a.positions * ((12 * u - 6) / (h * h)) + a.velocities * ((6 * u - 4) / h) + b.positions * ((-12 * u + 6) / (h * h)) +
                            b.velocities * ((6 * u - 2) / h));
   };
-  int moving = 0;
+  int moving = 0, resting = 0;
   for (std::size_t k = 1; k + 1 < t.arm.points.size(); ++k) {
     const auto &prev = t.arm.points[k - 1], &p = t.arm.points[k], &next = t.arm.points[k + 1];
-    if (p.velocities.norm() < 1e-9) continue;  // a rest point between segments: the acceleration steps there
-    ++moving;
+    (p.velocities.norm() < 1e-9 ? resting : moving) += 1;
     const Eigen::VectorXd left = hermiteAcc(prev, p, 1.0), right = hermiteAcc(p, next, 0.0);
     const double scale = 1.0 + left.cwiseAbs().maxCoeff();
     EXPECT_LT((left - right).cwiseAbs().maxCoeff(), 1e-6 * scale) << "knot " << k;
     EXPECT_LT((left - p.accelerations).cwiseAbs().maxCoeff(), 1e-6 * scale) << "knot " << k;
   }
   EXPECT_GT(moving, 5);
+  EXPECT_GE(resting, 2) << "the segments meet at rest";
+  const std::size_t last = t.arm.points.size() - 1;
+  EXPECT_LT(hermiteAcc(t.arm.points[0], t.arm.points[1], 0.0).cwiseAbs().maxCoeff(), 1e-6) << "it starts with zero acceleration";
+  EXPECT_LT(hermiteAcc(t.arm.points[last - 1], t.arm.points[last], 1.0).cwiseAbs().maxCoeff(), 1e-6) << "and ends so";
   EXPECT_LE(t.max_deviation, o.timing.max_deviation + 1e-12);
   // Bad input is refused.
   EXPECT_THROW(timeParameterize(*arm, {}, o.timing), Error);
@@ -523,6 +526,10 @@ TEST(Trajectory, a_cubic_through_collinear_knots_stays_on_the_line_and_a_corner_
   const auto [rv, ra] = limitRatios(*arm, t, o);
   EXPECT_LE(rv, 1.0 + 1e-6);
   EXPECT_LE(ra, 1.0 + 1e-6);
+  // A straight run (a to b alone) stays on its line: the free knots that zero the end accelerations lie on it.
+  const TimedTrajectory straight = timeParameterize(*arm, {{0, a, "reach"}, {0, b, "reach"}}, o);
+  EXPECT_LT(straight.max_deviation, 1e-9);
+  EXPECT_EQ(straight.arm.points.size(), 4u);  // the two free knots at a third and two thirds
   // Velocities are continuous: between knots the cubic is C², and at a knot the left and right
   // intervals share its velocity; here the corner knot b is passed moving (not at rest).
   bool moving_at_b = false;

@@ -1,7 +1,9 @@
 #pragma once
 /// \file trajectory.hpp
-/// Timing a reach's waypoints for a real controller: a clamped cubic spline through every waypoint of
-/// each segment (preshape, reach, approach, close), at rest where segments meet and at both ends, its knot
+/// Timing a reach's waypoints for a real controller: a cubic spline through every waypoint of each
+/// segment (preshape, reach, approach, close), at rest and with zero acceleration where segments meet and
+/// at both ends (a free knot inside the first and the last interval of each segment makes the end
+/// accelerations vanish), so the acceleration is continuous everywhere and the jerk bounded; its knot
 /// times stretched until every joint keeps its velocity and acceleration limits. Between waypoints the
 /// spline stays within `max_deviation` of the straight (collision-checked) segments: where it would not,
 /// the segment gets extra knots on the straight line. The result is a JointTrajectory per group (arm and
