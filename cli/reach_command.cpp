@@ -65,7 +65,7 @@ int reachCommand(const ReachArgs& a) {
     t["duration_s"] = g.result.trajectory.back().t;
     t["pre_grasp"] = {{"q", vec(g.result.q_pre_grasp)}, {"T_base_palm", poseJson(arm.T_base_palm(g.result.q_pre_grasp, d))}};
     t["grasp_pose"] = {{"q", vec(g.result.q_grasp)}, {"T_base_palm", poseJson(arm.T_base_palm(g.result.q_grasp, d))}};
-    t["trajectory"] = nlohmann::ordered_json::parse(trajectoryJson(arm, g.result));
+    t["trajectory"] = trajectoryValue(arm, g.result);
     out["reachable"].push_back(std::move(t));
   }
   writeJsonFile(out, a.out);

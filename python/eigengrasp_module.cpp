@@ -161,14 +161,20 @@ struct Online {
   }
 };
 
-// Evaluators per dataset file, kept for the process (a distributed worker runs many trials of one).
-std::shared_ptr<const Evaluator> evaluatorFor(const std::filesystem::path& dataset) {
+// An evaluator and its dataset's trials per dataset file, kept for the process (a distributed worker
+// runs many trials of one: neither the models nor the cross product are made again per trial).
+struct LoadedDataset {
+  explicit LoadedDataset(EvalDataset d) : trials(evalTrials(d)), evaluator(std::move(d)) {}
+  std::vector<EvalTrial> trials;
+  Evaluator evaluator;
+};
+std::shared_ptr<const LoadedDataset> evaluatorFor(const std::filesystem::path& dataset) {
   static std::mutex m;
-  static std::map<std::string, std::shared_ptr<const Evaluator>> cache;
+  static std::map<std::string, std::shared_ptr<const LoadedDataset>> cache;
   const std::string key = std::filesystem::absolute(dataset).string();
   const std::lock_guard<std::mutex> lock(m);
   auto& e = cache[key];
-  if (!e) e = std::make_shared<const Evaluator>(loadEvalDataset(dataset));
+  if (!e) e = std::make_shared<const LoadedDataset>(loadEvalDataset(dataset));
   return e;
 }
 
@@ -316,19 +322,19 @@ PYBIND11_MODULE(_core, m) {
       "Runs a scene (run.yaml); returns result.json as a dict, and writes the outputs to `out` when given");
 
   m.def("eval_trials", [](const std::filesystem::path& dataset, int shard, int shards) {
-        const auto trials = evalTrials(evaluatorFor(dataset)->dataset(), shard, shards);
+        const auto trials = evalTrials(evaluatorFor(dataset)->evaluator.dataset(), shard, shards);
         py::list out;
         for (std::size_t i = 0; i < trials.size(); ++i) out.append(trialDict(trials[i], static_cast<int>(i)));
         return out;
       }, py::arg("dataset"), py::arg("shard") = 0, py::arg("shards") = 1, "The dataset's trials, in their fixed order");
   m.def("run_trial", [](const std::filesystem::path& dataset, int index) {
-        const auto ev = evaluatorFor(dataset);
-        const auto trials = evalTrials(ev->dataset());
+        const auto loaded = evaluatorFor(dataset);
+        const auto& trials = loaded->trials;
         if (index < 0 || index >= static_cast<int>(trials.size())) throw Error(ErrorCode::InvalidArgument, "run_trial", "no trial " + std::to_string(index));
         TrialRow row;
         {
           py::gil_scoped_release release;
-          row = runTrial(*ev, trials[static_cast<std::size_t>(index)]);
+          row = runTrial(loaded->evaluator, trials[static_cast<std::size_t>(index)]);
         }
         return rowDict(row);
       }, py::arg("dataset"), py::arg("index"), "Runs trial `index` of the dataset; returns its row (with 'csv', its trials.csv line)");

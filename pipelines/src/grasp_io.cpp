@@ -217,7 +217,8 @@ ojson groupJson(const JointTrajectory& t) {
 }
 }  // namespace
 
-std::string trajectoryJson(const ArmModel& arm, const ReachResult& r) {
+namespace io {
+ojson trajectoryValue(const ArmModel& arm, const ReachResult& r) {
   ojson t;
   t["format"] = "eigengrasp.trajectory/2";
   t["frame"] = "arm base (metres, radians, seconds)";
@@ -233,8 +234,11 @@ std::string trajectoryJson(const ArmModel& arm, const ReachResult& r) {
   t["segments"] = r.timed.segments;
   t["waypoints"] = ojson::array();
   for (const auto& p : r.trajectory) t["waypoints"].push_back({{"t", p.t}, {"segment", p.segment}, {"q", std::vector<double>(p.q.data(), p.q.data() + p.q.size())}});
-  return t.dump(2) + "\n";
+  return t;
 }
+}  // namespace io
+
+std::string trajectoryJson(const ArmModel& arm, const ReachResult& r) { return io::trajectoryValue(arm, r).dump(2) + "\n"; }
 
 void saveTrajectory(const fs::path& path, const ArmModel& arm, const ReachResult& reach) { io::writeFile(path, trajectoryJson(arm, reach)); }
 

@@ -83,7 +83,7 @@ struct Runner {
 };
 }  // namespace
 
-RunResult runScene(const RunScene& sc, const RunOptions& options, const TerminationCondition& stop) {
+RunResult runScene(const RunScene& sc, const RunOptions&, const TerminationCondition& stop) {
   Runner run;
   RunResult& r = run.r;
   r.T_world_camera = sc.T_world_camera;
@@ -125,6 +125,7 @@ RunResult runScene(const RunScene& sc, const RunOptions& options, const Terminat
   // box under its segmented plane.
   bool no_plane = false;
   std::string no_plane_reason;
+  StopReason localize_stopped = StopReason::None;
   try {
     run.timed(RunStage::Localize, [&] {
       if (use_cloud) {
@@ -133,6 +134,7 @@ RunResult runScene(const RunScene& sc, const RunOptions& options, const Terminat
           no_plane = true, no_plane_reason = found.seg.reason;
           return;
         }
+        localize_stopped = found.stopped;  // some clusters untried: no object list to plan among
         r.objects = std::move(found.objects);
         for (auto& o : r.objects)
           if (o.reconstructed) o.name = "unknown_" + std::to_string(o.cluster);
@@ -152,6 +154,8 @@ RunResult runScene(const RunScene& sc, const RunOptions& options, const Terminat
     return run.end(RunStage::Localize, RunOutcome::BadInput, e.what());
   }
   if (no_plane) return run.end(RunStage::Localize, RunOutcome::NoTable, "no table: " + no_plane_reason);
+  if (localize_stopped != StopReason::None)
+    return run.end(RunStage::Localize, RunOutcome::Stopped, std::string("stopped (") + toString(localize_stopped) + ") before every cluster was tried");
   if (r.objects.empty())
     return run.end(RunStage::Localize, RunOutcome::NothingInView,
                    use_cloud ? "no object on the table (no cluster, or none registered)" : "no object of the registry in view (no tag of it detected)");
@@ -274,11 +278,6 @@ RunResult runScene(const RunScene& sc, const RunOptions& options, const Terminat
   RankedGrasp& best = ranking.reachable.front();
   r.chosen = best.index;
   r.reach = std::move(best.result);
-  if (!options.keep_all_grasps) {
-    r.grasps = {r.grasps[static_cast<std::size_t>(r.chosen)]};
-    for (auto& t : r.tried) t.grasp = t.grasp == r.chosen ? 0 : -1;
-    r.chosen = 0;
-  }
   run.stage(RunStage::Reach).status = StageStatus::Ok;
   run.stage(RunStage::Reach).reason = "grasp " + std::to_string(best.index) + " reached: " + r.reach.reason;
   r.outcome = RunOutcome::Reached;
@@ -338,7 +337,7 @@ std::string runResultJson(const RunResult& r, const RunScene& sc) {
     chosen["index"] = r.chosen;
     chosen["T_world_palm"] = poseJson(r.scene->T_world_target() * g.T_object_palm);
     out["grasp"] = std::move(chosen);
-    out["trajectory"] = ojson::parse(trajectoryJson(arm, r.reach));
+    out["trajectory"] = io::trajectoryValue(arm, r.reach);
   }
   out["status"] = r.ok() ? "ok" : r.outcome == RunOutcome::BadInput ? "bad_input" : "no_grasp";
   out["outcome"] = toString(r.outcome);

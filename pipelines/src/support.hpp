@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "eigengrasp/planning/grasp_planner.hpp"
+#include "eigengrasp/reach/reach_planner.hpp"
 
 namespace eigengrasp::io {
 
@@ -50,6 +51,8 @@ void writeIntent(Json& j, const GraspSearchSpace& space, const PlannedGrasp& g) 
   if (std::isfinite(g.intent.position)) j["intent_distance"]["position_m"] = g.intent.position;
 }
 
+/// A reach's trajectory as `trajectoryJson` writes it, as a JSON value (for the files that embed it).
+nlohmann::ordered_json trajectoryValue(const ArmModel& arm, const ReachResult& reach);
 /// One planned grasp as in `eigengrasp plan --out` (docs/FORMATS.md, planned grasps).
 nlohmann::json graspJson(const HandModel& hand, const GraspSearchSpace& space, const PlannedGrasp& g);
 

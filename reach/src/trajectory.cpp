@@ -107,9 +107,9 @@ std::vector<Segment> segments(const Eigen::MatrixXd& P, const std::vector<double
   }
   const Eigen::Index last = Y.cols() - 1;
   const Eigen::MatrixXd M0 = secondDerivatives(Y, hh);  // the free knots at 0
-  Eigen::MatrixXd Ea = Eigen::MatrixXd::Zero(n, Y.cols()), Eb = Ea;
-  Ea.col(ia).setOnes(), Eb.col(ib).setOnes();
-  const Eigen::MatrixXd Ma = secondDerivatives(Ea, hh), Mb = secondDerivatives(Eb, hh);  // every row the same
+  Eigen::MatrixXd Ea = Eigen::MatrixXd::Zero(1, Y.cols()), Eb = Ea;  // a unit free knot: the same for every joint
+  Ea(0, ia) = 1.0, Eb(0, ib) = 1.0;
+  const Eigen::MatrixXd Ma = secondDerivatives(Ea, hh), Mb = secondDerivatives(Eb, hh);
   Eigen::Matrix2d A;
   A << Ma(0, 0), Mb(0, 0), Ma(0, last), Mb(0, last);
   if (std::abs(A.determinant()) > 1e-12 * A.cwiseAbs().maxCoeff() * A.cwiseAbs().maxCoeff()) {
@@ -266,7 +266,7 @@ TimedTrajectory timeParameterize(const ArmModel& arm, const std::vector<Waypoint
 
 std::pair<double, double> limitRatios(const ArmModel& arm, const TimedTrajectory& tr, const TimingOptions& o, int samples) {
   const Eigen::VectorXd vlim = arm.velocityLimits() * o.velocity_scale, alim = arm.accelerationLimits() * o.acceleration_scale;
-  const int na = arm.armDofs(), n = arm.tree().numDofs();
+  const int n = arm.tree().numDofs();
   double rv = 0.0, ra = 0.0;
   auto full = [&](std::size_t i, auto member) {
     Eigen::VectorXd x(n);
@@ -287,7 +287,6 @@ std::pair<double, double> limitRatios(const ArmModel& arm, const TimedTrajectory
       ra = std::max(ra, (a.cwiseAbs().array() / alim.array()).maxCoeff());
     }
   }
-  (void)na;
   return {rv, ra};
 }
 

@@ -22,7 +22,8 @@ const fs::path kScene = fs::path(EIGENGRASP_SOURCE_DIR) / "datasets/scenes/table
 }
 
 TEST(RunScene, the_bundled_scene_returns_its_values_and_a_typed_outcome) {
-  const RunScene sc = loadRunScene(kScene);
+  RunScene sc = loadRunScene(kScene);
+  sc.budget = 60.0, sc.max_steps = 200000;  // each plan round bounded by steps, not the clock
   const RunResult r = runScene(sc);
   ASSERT_EQ(r.outcome, RunOutcome::Reached) << r.reason;
   for (const auto& s : r.stages) EXPECT_EQ(s.status, StageStatus::Ok) << toString(s.stage) << ": " << s.reason;
@@ -46,6 +47,12 @@ TEST(RunScene, outcomes_are_enums_not_texts_and_a_cancel_is_stopped) {
   auto flag = std::make_shared<std::atomic<bool>>(true);
   const RunResult stopped = runScene(sc, {}, TerminationCondition::cancelled(flag));
   EXPECT_EQ(stopped.outcome, RunOutcome::Stopped) << stopped.reason;
+  // From a cloud, a cancel stops the localization between clusters: a partial object list is never
+  // planned among (an object left out would be no obstacle to the reach).
+  const RunResult cloud = runScene(loadRunScene(fs::path(EIGENGRASP_SOURCE_DIR) / "datasets/scenes/kinect_milk/run.yaml"), {},
+                                   TerminationCondition::cancelled(flag));
+  EXPECT_EQ(cloud.outcome, RunOutcome::Stopped) << cloud.reason;
+  EXPECT_EQ(cloud.stage(RunStage::Localize).status, StageStatus::Stopped);
   RunScene bad;
   const RunResult missing = runScene(fs::path("/no/such/run.yaml"), bad);
   EXPECT_EQ(missing.outcome, RunOutcome::BadInput);

@@ -54,9 +54,9 @@ struct RunScene {
 /// allowed there), a value of the wrong type or out of its range, a missing part.
 RunScene loadRunScene(const std::filesystem::path& path);
 
-struct RunOptions {
-  bool keep_all_grasps = true;  ///< RunResult::grasps holds every round's grasps (else only the chosen one)
-};
+/// What a caller may set beyond the scene file (nothing yet: the scene file holds every setting, and the
+/// stop condition is an argument); kept so that options can come without changing the signature.
+struct RunOptions {};
 
 enum class RunStage { Load, Localize, Select, Plan, Reach };
 const char* toString(RunStage stage);
