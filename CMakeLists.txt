@@ -181,25 +181,31 @@ eigengrasp_module(reach
 target_include_directories(eigengrasp_reach_objects SYSTEM PRIVATE ${OMPL_INCLUDE_DIR})
 
 
+# Physics validation (MuJoCo): grasps tested on DexGraspBench's protocol, objects as convex decompositions.
+eigengrasp_module(simulation
+  SOURCES simulation/src/convex_decomposition.cpp simulation/src/grasp_simulation.cpp simulation/src/validate.cpp
+  COMPONENT_DEPS planning
+  PRIVATE_DEPS mujoco::mujoco Qhull::qhull_r)
+
 # The pipeline as a library (run, eval, cloud localization, the experiments, grasps and trajectories in
 # and out): installed, with the command-line tool a thin layer on top of it.
 eigengrasp_module(pipelines
   SOURCES pipelines/src/support.cpp pipelines/src/reach_scene.cpp pipelines/src/reach_pictures.cpp pipelines/src/yaml_io.cpp pipelines/src/grasp_io.cpp pipelines/src/run_scene.cpp pipelines/src/run.cpp
           pipelines/src/localize_cloud.cpp pipelines/src/eval_dataset.cpp pipelines/src/eval.cpp pipelines/src/operator_model.cpp
-          pipelines/src/experiment.cpp pipelines/src/targets.cpp
-  COMPONENT_DEPS planning perception reach
+          pipelines/src/experiment.cpp pipelines/src/targets.cpp pipelines/src/simulate.cpp
+  COMPONENT_DEPS planning simulation perception reach
   PRIVATE_DEPS nlohmann_json::nlohmann_json yaml-cpp eigengrasp_yaml)
 
 # The umbrella target: everything a user of the library needs.
 add_library(eigengrasp_eigengrasp INTERFACE)
 add_library(eigengrasp::eigengrasp ALIAS eigengrasp_eigengrasp)
-target_link_libraries(eigengrasp_eigengrasp INTERFACE eigengrasp_core_static eigengrasp_hand_static eigengrasp_planning_static eigengrasp_perception_static
+target_link_libraries(eigengrasp_eigengrasp INTERFACE eigengrasp_core_static eigengrasp_hand_static eigengrasp_planning_static eigengrasp_simulation_static eigengrasp_perception_static
                       eigengrasp_reach_static eigengrasp_pipelines_static)
 
 # The command-line tool: it parses, calls the library and writes. Its commands are a static library of
 # their own (not installed) so the tests can call them; CLI11 is slow to compile, so it is one TU.
 add_library(eigengrasp_cli STATIC cli/hand_commands.cpp cli/plan_command.cpp cli/cli_support.cpp cli/intent_stream.cpp cli/online_command.cpp
-            cli/experiment_command.cpp cli/localize_command.cpp cli/localize_cloud_command.cpp cli/reach_command.cpp cli/run_command.cpp cli/eval_command.cpp)
+            cli/experiment_command.cpp cli/localize_command.cpp cli/localize_cloud_command.cpp cli/reach_command.cpp cli/run_command.cpp cli/eval_command.cpp cli/simulate_command.cpp)
 target_include_directories(eigengrasp_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli ${CMAKE_CURRENT_SOURCE_DIR}/pipelines/src)
 target_link_libraries(eigengrasp_cli PUBLIC eigengrasp_pipelines_static nlohmann_json::nlohmann_json PRIVATE eigengrasp_yaml eigengrasp_warnings)
 add_executable(eigengrasp cli/cli_main.cpp)

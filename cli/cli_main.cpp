@@ -141,6 +141,21 @@ int main(int argc, char** argv) {
   merge_cmd->add_option("inputs", ev.inputs, "the shards' output folders")->required();
   merge_cmd->add_option("--out,-o", ev.out, "output folder")->capture_default_str();
   merge_cmd->add_option("--dataset", ev.dataset, "the dataset (for the renders of the best grasps)");
+  SimulateArgs sim;
+  auto* sim_cmd = app.add_subcommand("simulate", "Test grasps in physics (MuJoCo, DexGraspBench's protocol: docs/SIMULATION.md): held or not, and why");
+  sim_cmd->add_option("--grasps,-g", sim.grasps, "grasps JSON (eigengrasp plan --out)")->required();
+  sim_cmd->add_option("--hand", sim.hand, "hand name or hand.yaml (default: the grasps file's; another hand is an error)");
+  sim_cmd->add_option("--object", sim.object, "object name or mesh file (default: the grasps file's)");
+  sim_cmd->add_option("--protocol", sim.protocol, "force: six 1 N pushes, no gravity; tabletop: gravity, lift 10 cm")->capture_default_str();
+  sim_cmd->add_option("--out,-o", sim.out, "report JSON (eigengrasp.simulation/1)")->capture_default_str();
+  sim_cmd->add_option("--render", sim.render, "PNG: the first held grasp (else the first) after the test");
+  sim_cmd->add_option("--export-mjcf", sim.export_mjcf, "write the MuJoCo model, one keyframe per grasp (opens in MuJoCo's simulate)");
+  sim_cmd->add_option("--max", sim.max, "only the first N grasps (0: all)")->capture_default_str()->check(CLI::Range(0, 100000));
+  sim_cmd->add_option("--threads", sim.threads, "grasps simulated in parallel")->capture_default_str()->check(CLI::Range(1, 64));
+  sim_cmd->add_option("--squeeze", sim.squeeze, "how far the squeeze closes past the grasp, rad at the fastest joint")->capture_default_str()->check(CLI::Range(0.0, 2.0));
+  sim_cmd->add_option("--friction", sim.friction, "sliding friction of every contact")->capture_default_str()->check(CLI::Range(0.0, 5.0));
+  sim_cmd->add_flag("--full-pushes", sim.full_pushes, "run every push its full 2 s (no stop once the object is at rest)");
+
   MeshInfoArgs mesh;
   auto* mesh_cmd = app.add_subcommand("mesh", "Load a mesh and print what was found (triangles, closed, volume)");
   mesh_cmd->add_option("file", mesh.file, "OBJ, STL, PLY, ... file")->required();
@@ -170,6 +185,7 @@ int main(int argc, char** argv) {
     if (*loc_cmd) return localizeCommand(loc);
     if (*reach_cmd) return reachCommand(reach);
     if (*run_cmd) return runCommand(run);
+    if (*sim_cmd) return simulateCommand(sim);
     if (*eval_cmd) {
       ev.merge = static_cast<bool>(*merge_cmd);
       if (!ev.merge && ev.dataset.empty()) throw eigengrasp::Error(eigengrasp::ErrorCode::InvalidArgument, "eval", "--dataset is required");

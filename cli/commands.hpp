@@ -142,6 +142,22 @@ struct EvalArgs {
 };
 
 int handInfo(const HandInfoArgs& args);
+struct SimulateArgs {
+  std::string hand;                 ///< empty: the grasps file's
+  std::string object;               ///< empty: the grasps file's
+  std::string grasps;               ///< eigengrasp.grasps/1 file (eigengrasp plan --out)
+  std::string protocol = "force";
+  std::string out = "sim.json";
+  std::string render;               ///< PNG of the first held grasp (else the first) after the test
+  std::string export_mjcf;          ///< the model with a keyframe per grasp
+  int max = 0;                      ///< simulate only the first N grasps (0: all)
+  int threads = 2;
+  double squeeze = 0.3;
+  double friction = 0.6;
+  bool full_pushes = false;         ///< no early stop at rest: every push its full 2 s
+};
+int simulateCommand(const SimulateArgs& args);
+
 int localizeCommand(const LocalizeArgs& args);
 int localizeCloudCommand(const LocalizeArgs& args);
 int reachCommand(const ReachArgs& args);

@@ -111,7 +111,7 @@ PlannedGrasps loadPlannedGrasps(const fs::path& path, const HandModel& hand) {
   PlannedGrasps g;
   g.hand = j.value("hand", "");
   g.object = j.value("object", "");
-  if (!g.hand.empty() && g.hand != hand.name()) throw Error(ErrorCode::InvalidArgument, file, "the grasps are for hand '" + g.hand + "', the arm carries '" + hand.name() + "'");
+  if (!g.hand.empty() && g.hand != hand.name()) throw Error(ErrorCode::InvalidArgument, file, "the grasps are for hand '" + g.hand + "', not '" + hand.name() + "'");
   try {
     for (std::size_t k = 0; k < j["grasps"].size(); ++k) {
       const auto& e = j["grasps"][k];

@@ -89,7 +89,7 @@ TEST(ReachCli, no_reachable_grasp_is_exit_1_and_bad_input_an_error) {
   };
   cli::ReachArgs b = a;
   b.grasps = write("hand.json", R"({"hand": "human20", "grasps": []})");
-  expectError(b, "the grasps are for hand 'human20', the arm carries 'panda_gripper'");
+  expectError(b, "the grasps are for hand 'human20', not 'panda_gripper'");
   b.grasps = write("posture.json", R"({"hand": "panda_gripper", "grasps": [{"T_object_palm": {"translation": [0, 0, 0.2], "quaternion_wxyz": [0, 1, 0, 0]},
       "pre_grasp": {}, "posture": {}}]})");
   expectError(b, "no value for joint 'panda_finger_joint1'");

@@ -1,0 +1,47 @@
+#pragma once
+/// \file simulate.hpp
+/// `eigengrasp simulate` as a library: a grasps file's grasps tested in MuJoCo on DexGraspBench's
+/// protocol (eigengrasp/simulation), the report as JSON (eigengrasp.simulation/1, docs/FORMATS.md).
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "eigengrasp/core/termination.hpp"
+#include "eigengrasp/simulation/grasp_simulation.hpp"
+
+namespace eigengrasp {
+
+struct SimulateOptions {
+  SimSettings settings;
+  DecompositionOptions decomposition;
+  std::filesystem::path cache_dir;  ///< decompositions (empty: defaultDecompositionCache())
+  int threads = 2;                  ///< grasps simulated in parallel
+};
+
+struct SimulateReport {
+  std::string hand, object;
+  SimSettings settings;
+  ConvexDecomposition decomposition;
+  std::vector<SimResult> results;  ///< one per grasp, in the file's order
+  std::vector<bool> simulated;     ///< per grasp: false when the stop fired before it
+  std::vector<double> seconds;     ///< each grasp's simulation time, s
+  int held = 0;
+  int run = 0;                     ///< grasps simulated (all, unless the stop fired)
+  double model_seconds = 0.0;      ///< decomposition (or its cache) and MuJoCo's compile
+  StopReason stopped = StopReason::None;
+};
+
+/// The model for a hand and an object mesh: the decomposition (cached) and MuJoCo's compile.
+std::shared_ptr<const SimulationModel> makeSimulationModel(const HandModel& hand, const Mesh& object, const std::string& object_name,
+                                                           const SimulateOptions& options, ConvexDecomposition* decomposition = nullptr);
+
+/// Simulates every grasp (threads in parallel), checked against `stop` between grasps (steps: grasps done).
+SimulateReport simulateGrasps(const HandModel& hand, const Mesh& object, const std::string& object_name, const std::vector<SimGrasp>& grasps,
+                              const SimulateOptions& options, const TerminationCondition& stop = TerminationCondition::never());
+
+/// The report as eigengrasp.simulation/1 JSON.
+std::string simulationJson(const SimulateReport& report);
+void saveSimulation(const std::filesystem::path& path, const SimulateReport& report);
+
+}  // namespace eigengrasp

@@ -1,0 +1,154 @@
+#include "eigengrasp/pipelines/simulate.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <mutex>
+#include <thread>
+
+#include "eigengrasp/core/error.hpp"
+#include "eigengrasp/simulation/validate.hpp"
+#include "support.hpp"
+
+namespace eigengrasp {
+
+std::shared_ptr<const SimulationModel> makeSimulationModel(const HandModel& hand, const Mesh& object, const std::string& object_name,
+                                                           const SimulateOptions& options, ConvexDecomposition* decomposition) {
+  ConvexDecomposition d = decomposeConvexCached(object, options.decomposition, options.cache_dir);
+  auto model = std::make_shared<const SimulationModel>(hand, d, options.settings, object_name);
+  if (decomposition) *decomposition = std::move(d);
+  return model;
+}
+
+SimulateReport simulateGrasps(const HandModel& hand, const Mesh& object, const std::string& object_name, const std::vector<SimGrasp>& grasps,
+                              const SimulateOptions& options, const TerminationCondition& stop) {
+  SimulateReport r;
+  r.hand = hand.name();
+  r.object = object_name;
+  r.settings = options.settings;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto model = makeSimulationModel(hand, object, object_name, options, &r.decomposition);
+  r.model_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  for (const SimGrasp& g : grasps)  // bad postures are bad input: found before any thread starts
+    if (g.grasp.size() != hand.postureSize() || (g.pre_grasp.size() && g.pre_grasp.size() != hand.postureSize()))
+      throw Error(ErrorCode::InvalidArgument, object_name, "a grasp's posture does not fit " + hand.name());
+  r.results.assign(grasps.size(), SimResult{});
+  std::vector<char> ran(grasps.size(), 0);  // written by the threads (vector<bool> packs bits: not per element)
+  r.seconds.assign(grasps.size(), 0.0);
+  SimulationDataPool pool(model);
+  std::atomic<std::size_t> next{0};
+  std::atomic<int> done{0};
+  std::atomic<bool> halt{false};
+  std::mutex error_mutex;
+  std::string error;
+  auto work = [&] {
+    try {
+      for (;;) {
+        if (halt.load()) return;
+        if (stop.why({done.load(), 0}) != StopReason::None) {
+          halt = true;
+          return;
+        }
+        const std::size_t i = next++;
+        if (i >= grasps.size()) return;
+        const auto a = std::chrono::steady_clock::now();
+        r.results[i] = pool.simulate(grasps[i]);
+        r.seconds[i] = std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
+        ran[i] = 1;
+        ++done;
+      }
+    } catch (const std::exception& e) {  // never out of a thread
+      std::lock_guard<std::mutex> lock(error_mutex);
+      error = e.what();
+      halt = true;
+    }
+  };
+  const int n = std::max(1, std::min<int>(options.threads, static_cast<int>(grasps.size())));
+  std::vector<std::thread> threads;
+  for (int t = 1; t < n; ++t) threads.emplace_back(work);
+  work();
+  for (auto& t : threads) t.join();
+  if (!error.empty()) throw Error(ErrorCode::Internal, "simulation", error);
+  r.run = done.load();
+  r.simulated.assign(ran.begin(), ran.end());
+  r.stopped = stop.why({r.run, 0});
+  if (r.run == static_cast<int>(grasps.size())) r.stopped = StopReason::None;
+  for (const auto& res : r.results) r.held += res.held();
+  return r;
+}
+
+std::string simulationJson(const SimulateReport& r) {
+  using nlohmann::ordered_json;
+  const double deg = 180.0 / M_PI;
+  ordered_json j;
+  j["format"] = "eigengrasp.simulation/1";
+  j["hand"] = r.hand;
+  j["object"] = r.object;
+  const SimSettings& s = r.settings;
+  j["protocol"] = toString(s.protocol);
+  j["settings"] = {{"timestep_s", s.timestep},
+                   {"friction", {s.friction, s.torsional_friction}},
+                   {"cone", "elliptic"},
+                   {"condim", 4},
+                   {"impratio", s.impratio},
+                   {"noslip_iterations", s.noslip_iterations},
+                   {"kp", s.kp},
+                   {"joint_armature", s.joint_armature},
+                   {"joint_damping", s.joint_damping},
+                   {"object_mass_kg", s.object_mass},
+                   {"force_n", s.force_per_mass * s.object_mass},
+                   {"push_s", s.test_steps * s.timestep},
+                   {"pre_open_rad", s.pre_open},
+                   {"squeeze_rad", s.squeeze},
+                   {"max_translation_m", s.max_translation},
+                   {"max_rotation_deg", s.max_rotation * deg},
+                   {"max_penetration_m", s.max_penetration},
+                   {"stop_at_rest", s.rest_checks > 0}};
+  if (s.protocol == SimProtocol::Tabletop) j["settings"]["lift_m"] = s.lift_height;
+  const auto& d = r.decomposition;
+  j["object_model"] = {{"pieces", d.pieces.size()},
+                       {"convex", d.convex},
+                       {"deviation_m", {{"max", d.deviation.max}, {"p95", d.deviation.p95}, {"mean", d.deviation.mean}, {"single_hull_max", d.deviation.single_hull_max}}},
+                       {"model_seconds", r.model_seconds}};
+  std::vector<double> ms;
+  for (int i = 0; i < static_cast<int>(r.results.size()); ++i)
+    if (r.simulated[static_cast<std::size_t>(i)]) ms.push_back(1e3 * r.seconds[static_cast<std::size_t>(i)]);
+  double median = 0.0;
+  if (!ms.empty()) {
+    std::sort(ms.begin(), ms.end());
+    median = ms[ms.size() / 2];
+  }
+  j["summary"] = {{"grasps", r.results.size()}, {"simulated", r.run}, {"held", r.held},
+                  {"held_rate", r.run ? static_cast<double>(r.held) / r.run : 0.0}, {"median_ms", median}, {"stopped", toString(r.stopped)}};
+  ordered_json grasps = ordered_json::array();
+  for (std::size_t i = 0; i < r.results.size(); ++i) {
+    const SimResult& x = r.results[i];
+    ordered_json g;
+    g["index"] = i;
+    g["held"] = x.held();
+    g["outcome"] = r.simulated[i] ? toString(x.outcome) : "not_run";
+    g["reason"] = r.simulated[i] ? x.reason : std::string("the stop fired first");
+    if (x.failed_direction >= 0) g["failed_direction"] = pushDirectionName(x.failed_direction);
+    else g["failed_direction"] = nullptr;
+    g["translation_m"] = x.translation;
+    g["rotation_deg"] = x.rotation * deg;
+    g["penetration_m"] = x.penetration;
+    g["contacts"] = x.contacts;
+    g["steps"] = x.steps;
+    g["seconds"] = r.seconds[i];
+    ordered_json pushes = ordered_json::array();
+    for (const PushResult& p : x.pushes)
+      pushes.push_back({{"direction", pushDirectionName(p.direction)}, {"held", p.held}, {"translation_m", p.translation},
+                        {"rotation_deg", p.rotation * deg}, {"steps", p.steps}});
+    g["pushes"] = pushes;
+    grasps.push_back(g);
+  }
+  j["grasps"] = grasps;
+  return j.dump(2) + "\n";
+}
+
+void saveSimulation(const std::filesystem::path& path, const SimulateReport& report) { io::writeFile(path, simulationJson(report)); }
+
+}  // namespace eigengrasp

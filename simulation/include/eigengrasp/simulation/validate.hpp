@@ -1,0 +1,39 @@
+#pragma once
+/// \file validate.hpp
+/// Physics in the planner: a PlannerOptions::accept filter that keeps only grasps that hold in
+/// simulation (validate while planning), and the planner's grasp as a simulation's grasp.
+#include <functional>
+#include <memory>
+
+#include "eigengrasp/planning/grasp_planner.hpp"
+#include "eigengrasp/simulation/grasp_simulation.hpp"
+
+namespace eigengrasp {
+
+/// The planner's grasp for simulateGrasp: its palm and closed posture (the test's pre-grasp is the grasp
+/// opened by SimSettings::pre_open: the planner's pre-grasp is where its search stood, often wide open).
+SimGrasp simGrasp(const PlannedGrasp& grasp);
+
+/// A filter for PlannerOptions::accept: simulates each form-closure grasp (on the finding thread, with
+/// a workspace of its own from a pool) and drops those that do not hold, with the outcome as the reason.
+/// A grasp that holds goes on to `then` when given (the pipelines' approach test), whose verdict is
+/// returned; otherwise it is kept with its SimResult as the verdict's detail.
+std::function<GraspVerdict(const PlannedGrasp&)> heldInSimulation(std::shared_ptr<const SimulationModel> model,
+                                                                  std::function<GraspVerdict(const PlannedGrasp&)> then = {});
+
+/// Workspaces for one model, handed out to whichever thread asks (no thread keeps one).
+class SimulationDataPool {
+public:
+  explicit SimulationDataPool(std::shared_ptr<const SimulationModel> model);
+  ~SimulationDataPool();
+  /// Simulates on a free workspace (made when none is free).
+  SimResult simulate(const SimGrasp& grasp);
+  const SimulationModel& model() const { return *model_; }
+
+private:
+  std::shared_ptr<const SimulationModel> model_;
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace eigengrasp
