@@ -137,6 +137,8 @@ int main(int argc, char** argv) {
   eval_cmd->add_option("--shard", ev.shard, "i/n: run the i-th of n deterministic slices (0-based); join them with `eval merge`");
   eval_cmd->add_option("--workers", ev.workers, "trials in parallel")->capture_default_str()->check(CLI::Range(1, 64));
   eval_cmd->add_flag("--no-report", ev.no_report, "trials only");
+  eval_cmd->add_option("--simulate", ev.simulate, "test each trial's grasp in MuJoCo: force or tabletop (the sim_held column; docs/SIMULATION.md)");
+  eval_cmd->add_flag("--validate-in-simulation", ev.validate_in_simulation, "keep only grasps that hold in simulation while planning (implies --simulate force)");
   auto* merge_cmd = eval_cmd->add_subcommand("merge", "Join shards: eigengrasp eval merge --out DIR [--dataset D] SHARD_DIR...");
   merge_cmd->add_option("inputs", ev.inputs, "the shards' output folders")->required();
   merge_cmd->add_option("--out,-o", ev.out, "output folder")->capture_default_str();

@@ -138,6 +138,8 @@ struct EvalArgs {
   int workers = 2;                  ///< trials in parallel, one planner chain each
   bool no_report = false;
   bool merge = false;               ///< join the shards' trials.csv in `inputs` into `out`
+  std::string simulate;             ///< force | tabletop: test each trial's grasp in MuJoCo (overrides the dataset)
+  bool validate_in_simulation = false;  ///< keep only grasps that hold while planning
   std::vector<std::string> inputs;
 };
 
@@ -152,7 +154,7 @@ struct SimulateArgs {
   std::string export_mjcf;          ///< the model with a keyframe per grasp
   int max = 0;                      ///< simulate only the first N grasps (0: all)
   int threads = 2;
-  double squeeze = 0.3;
+  double squeeze = 0.1;
   double friction = 0.6;
   bool full_pushes = false;         ///< no early stop at rest: every push its full 2 s
 };

@@ -27,7 +27,15 @@ int evalCommand(const EvalArgs& a) {
     shards = static_cast<int>(parseNumber(a.shard.substr(slash + 1), "--shard"));
     if (shards < 1 || shard < 0 || shard >= shards) throw Error(ErrorCode::InvalidArgument, "--shard", "'" + a.shard + "': need 0 ≤ i < n");
   }
-  const EvalDataset d = loadEvalDataset(a.dataset);
+  EvalDataset d = loadEvalDataset(a.dataset);
+  if (!a.simulate.empty()) {
+    d.simulate = parseSimProtocol(a.simulate);
+    if (!d.simulate) throw Error(ErrorCode::InvalidArgument, "--simulate", "'" + a.simulate + "' is not force or tabletop");
+  }
+  if (a.validate_in_simulation) {
+    d.validate_in_simulation = true;
+    if (!d.simulate) d.simulate = SimProtocol::Force;
+  }
   EvalOptions o;
   o.out = out;
   o.shard = shard, o.shards = shards;

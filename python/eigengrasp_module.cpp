@@ -23,6 +23,8 @@
 #include "eigengrasp/pipelines/reach_scene.hpp"
 #include "eigengrasp/pipelines/grasp_io.hpp"
 #include "eigengrasp/pipelines/run.hpp"
+#include "eigengrasp/pipelines/simulate.hpp"
+#include "eigengrasp/simulation/validate.hpp"
 #include "eigengrasp/pipelines/targets.hpp"
 #include "eigengrasp/planning/grasp_planner.hpp"
 #include "eigengrasp/planning/online_planner.hpp"
@@ -77,10 +79,17 @@ struct Planner {
   PlannerOptions options;
   std::unique_ptr<GraspPlanner> planner;
   Planner(std::shared_ptr<const HandModel> h, std::shared_ptr<const Mesh> m, int threads, int chains, std::uint64_t seed, int max_grasps,
-          const std::string& energy)
+          const std::string& energy, const std::optional<std::string>& validate)
       : hand(std::move(h)), mesh(std::move(m)) {
     options.threads = threads, options.chains = chains, options.seed = seed, options.max_grasps = max_grasps;
     options.energy = energyTypeFromString(energy);
+    if (validate) {  // keep only grasps that hold in MuJoCo
+      SimSettings ss;
+      const auto protocol = parseSimProtocol(*validate);
+      if (!protocol) throw Error(ErrorCode::InvalidArgument, "validate_in_simulation", "'" + *validate + "' is not force or tabletop");
+      ss.protocol = *protocol;
+      options.accept = heldInSimulation(std::make_shared<const SimulationModel>(*hand, decomposeConvexCached(*mesh), ss, "object"));
+    }
     planner = std::make_unique<GraspPlanner>(*hand, mesh, options);
   }
   PlanResult plan(const py::object& targets, double budget, long max_steps) {
@@ -93,6 +102,44 @@ struct Planner {
     std::vector<std::string> v;
     for (const auto& x : planner->searchSpace().variables()) v.push_back(x.name);
     return v;
+  }
+};
+
+// MuJoCo for one hand and object: a model and one workspace (a Python object is used from one thread at a time).
+struct Simulator {
+  std::shared_ptr<const HandModel> hand;
+  std::shared_ptr<const SimulationModel> model;
+  std::unique_ptr<SimulationData> data;
+  Simulator(std::shared_ptr<const HandModel> h, std::shared_ptr<const Mesh> mesh, const std::string& protocol, double friction, double squeeze)
+      : hand(std::move(h)) {
+    const auto p = parseSimProtocol(protocol);
+    if (!p) throw Error(ErrorCode::InvalidArgument, "protocol", "'" + protocol + "' is not force or tabletop");
+    SimSettings s;
+    s.protocol = *p, s.friction = friction, s.squeeze = squeeze;
+    model = std::make_shared<const SimulationModel>(*hand, decomposeConvexCached(*mesh), s, "object");
+    data = std::make_unique<SimulationData>(*model);
+  }
+  py::dict simulate(const Eigen::Matrix4d& T, const Eigen::VectorXd& posture) {
+    if (!T.allFinite() || orthonormalityError(T.topLeftCorner<3, 3>()) > 1e-6 || !T.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1)))
+      throw Error(ErrorCode::InvalidArgument, "T_object_palm", "not a rigid transform (a finite 4×4 with an orthonormal rotation)");
+    Transform palm = Transform::Identity();
+    palm.matrix() = T;
+    SimResult r;
+    {
+      py::gil_scoped_release release;
+      r = simulateGrasp(*model, *data, {palm, Eigen::VectorXd(), posture});
+    }
+    py::dict d;
+    d["held"] = r.held();
+    d["outcome"] = toString(r.outcome);
+    d["reason"] = r.reason;
+    d["failed_direction"] = r.failed_direction >= 0 ? py::object(py::str(pushDirectionName(r.failed_direction))) : py::object(py::none());
+    d["translation_m"] = r.translation;
+    d["rotation_deg"] = r.rotation * 180.0 / M_PI;
+    d["penetration_m"] = r.penetration;
+    d["contacts"] = r.contacts;
+    d["steps"] = r.steps;
+    return d;
   }
 };
 
@@ -263,8 +310,11 @@ PYBIND11_MODULE(_core, m) {
       .def("__repr__", [](const PlanResult& r) { return "<eigengrasp.PlanResult " + std::string(toString(r.status)) + ", " + std::to_string(r.grasps.size()) + " grasps>"; });
 
   py::class_<Planner>(m, "Planner", "The grasp planner for one hand and object (the GIL is released while it plans)")
-      .def(py::init<std::shared_ptr<const HandModel>, std::shared_ptr<const Mesh>, int, int, std::uint64_t, int, const std::string&>(), py::arg("hand"),
-           py::arg("mesh"), py::arg("threads") = 2, py::arg("chains") = 4, py::arg("seed") = 1, py::arg("max_grasps") = 10, py::arg("energy") = "guided")
+      .def(py::init<std::shared_ptr<const HandModel>, std::shared_ptr<const Mesh>, int, int, std::uint64_t, int, const std::string&,
+                    const std::optional<std::string>&>(),
+           py::arg("hand"), py::arg("mesh"), py::arg("threads") = 2, py::arg("chains") = 4, py::arg("seed") = 1, py::arg("max_grasps") = 10,
+           py::arg("energy") = "guided", py::arg("validate_in_simulation") = std::nullopt,
+           "validate_in_simulation: 'force' or 'tabletop' keeps only grasps that hold in MuJoCo (docs/SIMULATION.md)")
       .def("plan", &Planner::plan, py::arg("targets") = py::none(), py::arg("budget") = 1.0, py::arg("max_steps") = 0,
            "Plans: targets {variable: (value, σ)} or [(variable, value, σ)]; stops at the budget (s), max_steps (0: none) or max_grasps")
       .def_property_readonly("variables", &Planner::variables, "The search variables' names (a1..ab, x, y, z, theta, phi, roll)")
@@ -437,5 +487,37 @@ PYBIND11_MODULE(_core, m) {
         py::gil_scoped_release release;
         renderGrasp(hand, state, std::move(mesh), g.contacts, path, size);
       }, py::arg("hand"), py::arg("mesh"), py::arg("grasp"), py::arg("path"), py::arg("size") = 320, "Four views of the grasp on the object, contacts in red (PNG)");
+  py::class_<Simulator>(m, "Simulator", "MuJoCo on DexGraspBench's protocol for one hand and object (the GIL is released while it runs)")
+      .def(py::init<std::shared_ptr<const HandModel>, std::shared_ptr<const Mesh>, const std::string&, double, double>(), py::arg("hand"), py::arg("mesh"),
+           py::arg("protocol") = "force", py::arg("friction") = 0.6, py::arg("squeeze") = 0.1)
+      .def("simulate", &Simulator::simulate, py::arg("T_object_palm"), py::arg("posture"),
+           "One grasp: {held, outcome, reason, failed_direction, translation_m, rotation_deg, penetration_m, contacts, steps}")
+      .def("simulate_grasp", [](Simulator& s, const PlannedGrasp& g) { return s.simulate(matrix(g.T_object_palm), g.posture); }, py::arg("grasp"),
+           "The same for a planner's Grasp")
+      .def_property_readonly("mjcf", [](const Simulator& s) { return s.model->mjcf(); }, "The model's MJCF")
+      .def_property_readonly("pieces", [](const Simulator& s) { return s.model->objectPieces(); }, "The object's convex pieces");
+  m.def("simulate", [](const std::filesystem::path& grasps, const std::optional<std::string>& hand_name, const std::optional<std::string>& object_name,
+                       const std::string& protocol, int threads) {
+        const auto p = parseSimProtocol(protocol);
+        if (!p) throw Error(ErrorCode::InvalidArgument, "protocol", "'" + protocol + "' is not force or tabletop");
+        const std::string hn = hand_name ? *hand_name : plannedGraspsHand(grasps);
+        const HandModel hand = HandModel::load(resolveHandFile(hn));
+        const PlannedGrasps g = loadPlannedGrasps(grasps, hand);
+        const std::string on = object_name ? *object_name : g.object;
+        const Mesh mesh = loadMesh(resolveObjectFile(on)).mesh;
+        std::vector<SimGrasp> sg;
+        for (std::size_t k = 0; k < g.size(); ++k) sg.push_back({g.T_object_palm[k], Eigen::VectorXd(), g.grasp[k]});
+        SimulateOptions o;
+        o.settings.protocol = *p;
+        o.threads = threads;
+        std::string json;
+        {
+          py::gil_scoped_release release;
+          json = simulationJson(simulateGrasps(hand, mesh, on, sg, o));
+        }
+        return py::module_::import("json").attr("loads")(json);
+      }, py::arg("grasps"), py::arg("hand") = std::nullopt, py::arg("object") = std::nullopt, py::arg("protocol") = "force", py::arg("threads") = 2,
+      "eigengrasp simulate: a grasps file tested in MuJoCo; returns the report (eigengrasp.simulation/1) as a dict");
+
   m.def("datasets_dir", &datasetsDir, "The datasets folder in use");
 }

@@ -15,6 +15,7 @@
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/mesh_io.hpp"
 #include "eigengrasp/pipelines/eval.hpp"
+#include "eigengrasp/simulation/validate.hpp"
 #include "eigengrasp/pipelines/pictures.hpp"
 #include "support.hpp"
 
@@ -43,7 +44,8 @@ std::vector<EvalTrial> evalTrials(const EvalDataset& d, int shard, int shards) {
 
 const std::vector<std::string>& TrialRow::columns() {
   static const std::vector<std::string> c = {"trial", "hand", "object", "sigma", "seed", "found", "time_found_s", "time_evaluated_s", "epsilon", "volume",
-                                             "steps", "candidates", "palm", "posture", "reached", "reach_s", "reach_status"};
+                                             "steps", "candidates", "palm", "posture", "reached", "reach_s", "reach_status",
+                                             "sim_held", "sim_outcome", "sim_failed", "sim_s"};
   return c;
 }
 
@@ -69,6 +71,9 @@ std::string TrialRow::csvLine() const {
   row << ",";
   if (reached) row << (*reached ? 1 : 0) << "," << reach_seconds << "," << reach_status;
   else row << ",,";
+  row << ",";
+  if (sim_held) row << (*sim_held ? 1 : 0) << "," << sim_outcome << "," << sim_failed << "," << sim_seconds;
+  else row << ",,,";
   return row.str();
 }
 
@@ -126,6 +131,13 @@ TrialRow TrialRow::fromCsv(const std::vector<std::string>& header, const std::st
     r.reach_seconds = numberCell(at("reach_s"), where, "reach_s");
     r.reach_status = at("reach_status");
   }
+  // The simulation's columns came later: a file without them reads as not simulated.
+  if (std::find(header.begin(), header.end(), "sim_held") != header.end() && !at("sim_held").empty()) {
+    r.sim_held = at("sim_held") == "1";
+    r.sim_outcome = at("sim_outcome");
+    r.sim_failed = at("sim_failed");
+    r.sim_seconds = numberCell(at("sim_s"), where, "sim_s");
+  }
   return r;
 }
 
@@ -161,6 +173,7 @@ struct Evaluator::Cache {
   std::map<std::string, std::unique_ptr<Once<std::shared_ptr<const ArmModel>>>> arms;
   std::map<std::string, std::unique_ptr<Once<std::vector<PlannerTarget>>>> references;
   std::map<std::string, std::unique_ptr<Once<std::shared_ptr<const ReachScene>>>> scenes;
+  std::map<std::string, std::unique_ptr<Once<std::shared_ptr<SimulationDataPool>>>> simulations;
   template <class T, class F>
   const T& get(std::map<std::string, std::unique_ptr<Once<T>>>& map, const std::string& key, F&& make) {
     Once<T>* slot;
@@ -205,6 +218,16 @@ std::shared_ptr<const ReachScene> Evaluator::reachScene(const EvalTrial& t) cons
   });
 }
 
+std::shared_ptr<SimulationDataPool> Evaluator::simulation(const EvalTrial& t) const {
+  if (!dataset_.simulate) return nullptr;
+  return cache_->get(cache_->simulations, t.hand + "/" + t.object, [&] {
+    SimSettings s;
+    s.protocol = *dataset_.simulate;
+    const ConvexDecomposition d = decomposeConvexCached(*mesh(t));
+    return std::make_shared<SimulationDataPool>(std::make_shared<const SimulationModel>(*hand(t.hand), d, s, t.object));
+  });
+}
+
 TrialRow runTrial(const Evaluator& ev, const EvalTrial& t, const TerminationCondition& stop) {
   const EvalDataset& d = ev.dataset();
   const auto hand = ev.hand(t.hand);
@@ -223,6 +246,8 @@ TrialRow runTrial(const Evaluator& ev, const EvalTrial& t, const TerminationCond
     if (const auto plane = tableSupport(*scene)) o.support_planes.push_back(*plane);
     o.accept = approachTest(world, *scene, d.reach_options);
   }
+  const std::shared_ptr<SimulationDataPool> sim = ev.simulation(t);
+  if (sim && d.validate_in_simulation) o.accept = heldInSimulation(sim, std::move(o.accept));
   const GraspPlanner p(*hand, mesh, o);
   TerminationCondition until = TerminationCondition::timeBudget(d.budget) || TerminationCondition::solutions(1) || stop;
   if (d.max_steps > 0) until = until || TerminationCondition::stepLimit(d.max_steps);
@@ -239,6 +264,19 @@ TrialRow runTrial(const Evaluator& ev, const EvalTrial& t, const TerminationCond
     row.epsilon = g.quality.epsilon, row.volume = g.quality.volume;
     row.T_object_palm = g.T_object_palm;
     row.posture = g.posture;
+  }
+  if (sim && r.answering > 0) {
+    if (d.validate_in_simulation) {  // it held while the planner chose it: not simulated twice
+      row.sim_held = true;
+      row.sim_outcome = toString(SimOutcome::Held);
+    } else {
+      const auto a = std::chrono::steady_clock::now();
+      const SimResult sr = sim->simulate(simGrasp(r.grasps[0]));
+      row.sim_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
+      row.sim_held = sr.held();
+      row.sim_outcome = toString(sr.outcome);
+      row.sim_failed = pushDirectionName(sr.failed_direction);
+    }
   }
   if (scene) {
     if (r.answering == 0) {
@@ -362,8 +400,11 @@ void writeEvalReport(const fs::path& out, const std::vector<TrialRow>& rows, con
   int k = 0;
   std::ostringstream table;
   const bool with_reach = std::any_of(rows.begin(), rows.end(), [](const TrialRow& r) { return r.reached.has_value(); });
+  const bool with_sim = std::any_of(rows.begin(), rows.end(), [](const TrialRow& r) { return r.sim_held.has_value(); });
   table << "<table><tr><th>hand / object</th><th>trials</th><th>success</th><th>median time to the first grasp</th><th>p95</th><th>median ε</th>"
-        << (with_reach ? "<th>reached by the arm</th>" : "") << "</tr>\n";
+        << (with_reach ? "<th>reached by the arm</th>" : "")
+        << (with_sim ? "<th>held in simulation (of the trials)</th><th>held (of the grasps found)</th>" : "") << "</tr>\n";
+  std::ostringstream held;
   for (const auto& [name, rs] : by_object) {
     std::vector<double> t, e;
     int ok = 0;
@@ -382,6 +423,15 @@ void writeEvalReport(const fs::path& out, const std::vector<TrialRow>& rows, con
       std::snprintf(buf, sizeof buf, "<td>%.1f %%</td>", 100.0 * static_cast<double>(reached) / static_cast<double>(rs.size()));
       table << buf;
     }
+    if (with_sim) {
+      const long h = std::count_if(rs.begin(), rs.end(), [](const TrialRow* r) { return r->sim_held.value_or(false); });
+      const long sims = std::count_if(rs.begin(), rs.end(), [](const TrialRow* r) { return r->sim_held.has_value(); });
+      const double of_trials = 100.0 * static_cast<double>(h) / static_cast<double>(rs.size());
+      const double of_found = sims ? 100.0 * static_cast<double>(h) / static_cast<double>(sims) : 0.0;
+      std::snprintf(buf, sizeof buf, "<td>%.1f %%</td><td>%.1f %%</td>", of_trials, of_found);
+      table << buf;
+      held << k << " \"" << name << "\" " << of_trials << " " << of_found << "\n";
+    }
     table << "</tr>\n";
     ++k;
   }
@@ -389,6 +439,7 @@ void writeEvalReport(const fs::path& out, const std::vector<TrialRow>& rows, con
   io::writeFile(out / "success.dat", success.str());
   io::writeFile(out / "times.dat", times.str());
   io::writeFile(out / "epsilon.dat", eps.str());
+  if (with_sim) io::writeFile(out / "held.dat", held.str());
   // Every path in the script is absolute: gnuplot runs wherever the process is, and the process's
   // working directory is not touched.
   const std::string o = fs::absolute(out).string() + "/";
@@ -400,7 +451,10 @@ void writeEvalReport(const fs::path& out, const std::vector<TrialRow>& rows, con
                 "set output '" + o + "times.png'\nunset xlabel\nset xrange [-0.5:" + std::to_string(by_object.size()) + "-0.5]\nset boxwidth 0.6\n"
                 "set xtics rotate by -30 font ',8'\nset ylabel 'time to the first grasp (ms)'\nset yrange [0:*]\nset style fill solid 0.5\n"
                 "plot '" + o + "times.dat' using 1:3:xtic(2) with boxes title 'median', '' using 1:4 with points pt 7 title 'p95'\n"
-                "set output '" + o + "epsilon.png'\nset ylabel 'ε'\nplot '" + o + "epsilon.dat' using 1:3:xtic(2) with boxes title 'median ε', '' using 1:4 with points pt 7 title 'p95'\n");
+                "set output '" + o + "epsilon.png'\nset ylabel 'ε'\nplot '" + o + "epsilon.dat' using 1:3:xtic(2) with boxes title 'median ε', '' using 1:4 with points pt 7 title 'p95'\n" +
+                (with_sim ? "set output '" + o + "held.png'\nset ylabel 'held in simulation (%)'\nset yrange [0:105]\n"
+                            "plot '" + o + "held.dat' using 1:3:xtic(2) with boxes title 'of the trials', '' using 1:4 with points pt 7 title 'of the grasps found'\n"
+                          : std::string()));
   io::runGnuplot(out / "plots.gp");
   // The best grasp of each object, drawn.
   std::ostringstream imgs;
@@ -426,7 +480,9 @@ void writeEvalReport(const fs::path& out, const std::vector<TrialRow>& rows, con
   io::writeFile(out / "index.html", "<!doctype html><html><head><meta charset=\"utf-8\"><title>eigengrasp eval</title></head><body>\n<h1>eigengrasp eval</h1>\n<p>" +
                                         std::to_string(rows.size()) + " trials (trials.csv)</p>\n" + table.str() +
                                         "<h2>Success against budget</h2><img src=\"success.png\">\n<h2>Time to the first form-closure grasp</h2><img src=\"times.png\">\n"
-                                        "<h2>ε of the best grasp of each trial</h2><img src=\"epsilon.png\">\n<h2>Best grasps</h2>\n" +
+                                        "<h2>ε of the best grasp of each trial</h2><img src=\"epsilon.png\">\n" +
+                                        (with_sim ? std::string("<h2>Held in simulation (MuJoCo, docs/SIMULATION.md)</h2><img src=\"held.png\">\n") : std::string()) +
+                                        "<h2>Best grasps</h2>\n" +
                                         imgs.str() + "</body></html>\n");
 }
 

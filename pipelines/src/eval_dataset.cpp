@@ -29,8 +29,8 @@ EvalDataset loadEvalDataset(const fs::path& path) {
   const std::string file = path.string();
   std::error_code ec;
   YAML::Node root = loadYamlFile(path, "dataset");
-  if (!root.IsMap()) throw Error(ErrorCode::ParseError, file, "expected a map (objects, ycb, hands, sigmas, budget, seeds, report_budgets, reach)");
-  requireKnownKeys(root, file, "", {"objects", "ycb", "hands", "sigmas", "budget", "max_steps", "seeds", "report_budgets", "reach"});
+  if (!root.IsMap()) throw Error(ErrorCode::ParseError, file, "expected a map (objects, ycb, hands, sigmas, budget, seeds, report_budgets, reach, simulate, validate_in_simulation)");
+  requireKnownKeys(root, file, "", {"objects", "ycb", "hands", "sigmas", "budget", "max_steps", "seeds", "report_budgets", "reach", "simulate", "validate_in_simulation"});
   requireKnownKeys(root["reach"], file, "reach", {"arm", "place", "yaw", "table", "planner", "plan_time"});
   EvalDataset d;
   try {
@@ -64,6 +64,18 @@ EvalDataset loadEvalDataset(const fs::path& path) {
       d.report_budgets.clear();
       for (std::size_t i = 0; i < rb.size(); ++i) d.report_budgets.push_back(numberIn(rb[i], file, "report_budgets[" + std::to_string(i) + "]", 1e-6, 3600.0, "s"));
       if (!std::is_sorted(d.report_budgets.begin(), d.report_budgets.end())) throw Error(ErrorCode::ParseError, file, "report_budgets: must be increasing");
+    }
+    if (root["simulate"]) {
+      const std::string t = text(root["simulate"], file, "simulate");
+      d.simulate = parseSimProtocol(t);
+      if (!d.simulate) throw Error(ErrorCode::ParseError, file, "simulate: '" + t + "' is not force or tabletop");
+    }
+    if (root["validate_in_simulation"]) {
+      const YAML::Node v = root["validate_in_simulation"];
+      if (!v.IsScalar() || (v.Scalar() != "true" && v.Scalar() != "false"))
+        throw Error(ErrorCode::ParseError, file, "validate_in_simulation: expected true or false");
+      d.validate_in_simulation = v.Scalar() == "true";
+      if (d.validate_in_simulation && !d.simulate) d.simulate = SimProtocol::Force;
     }
     if (const YAML::Node r = root["reach"]) {
       d.reach = true;

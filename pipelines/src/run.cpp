@@ -1,5 +1,6 @@
 // runScene: one scene from what the camera sees to an executable grasp (run.hpp).
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -12,6 +13,7 @@
 #include "eigengrasp/pipelines/grasp_io.hpp"
 #include "eigengrasp/pipelines/localize_cloud.hpp"
 #include "eigengrasp/pipelines/run.hpp"
+#include "eigengrasp/simulation/validate.hpp"
 #include "support.hpp"
 
 namespace eigengrasp {
@@ -48,6 +50,7 @@ const char* toString(RunOutcome o) {
     case RunOutcome::OutOfReach: return "out_of_reach";
     case RunOutcome::NoGrasp: return "no_grasp";
     case RunOutcome::NoneApproachable: return "none_approachable";
+    case RunOutcome::NoneHeld: return "none_held";
     case RunOutcome::NoneReachable: return "none_reachable";
     case RunOutcome::Stopped: return "stopped";
   }
@@ -220,6 +223,24 @@ RunResult runScene(const RunScene& sc, const RunOptions&, const TerminationCondi
   PlannerOptions popt = sc.planner;
   if (const auto plane = tableSupport(rs)) popt.support_planes.push_back(*plane);
   if (sc.prefilter) popt.accept = approachTest(world, rs, sc.reach);
+  std::shared_ptr<std::atomic<long>> not_held;
+  if (sc.simulate) {  // physics first (it is the cheaper test), then the approach
+    try {
+      SimSettings ss;
+      ss.protocol = *sc.simulate;
+      auto pool = std::make_shared<SimulationDataPool>(
+          std::make_shared<const SimulationModel>(arm->hand(), decomposeConvexCached(*tgt.mesh), ss, tgt.name));
+      not_held = std::make_shared<std::atomic<long>>(0);
+      auto held = heldInSimulation(pool, popt.accept);
+      popt.accept = [held, not_held](const PlannedGrasp& g) {
+        GraspVerdict v = held(g);
+        if (!v.keep && v.detail.type() == typeid(SimResult)) ++*not_held;
+        return v;
+      };
+    } catch (const Error& e) {
+      return run.end(RunStage::Plan, RunOutcome::BadInput, e.what());
+    }
+  }
   Ranking ranking;
   int round = 0;
   long rejected = 0;  // force-closure grasps the approach test dropped
@@ -263,7 +284,12 @@ RunResult runScene(const RunScene& sc, const RunOptions&, const TerminationCondi
       }
     stopped = stopped || ranking.stopped != StopReason::None;
   }
+  if (not_held) r.not_held = not_held->load();
   if (r.grasps.empty() && stopped) return run.end(RunStage::Plan, RunOutcome::Stopped, "stopped after " + std::to_string(round) + " round(s), before any grasp");
+  if (r.grasps.empty() && rejected > 0 && r.not_held == rejected)
+    return run.end(RunStage::Plan, RunOutcome::NoneHeld,
+                   "none of the " + std::to_string(rejected) + " force-closure grasps found in " + std::to_string(round) +
+                       " round(s) held in simulation; the last: " + last_rejection);
   if (r.grasps.empty() && rejected > 0)
     return run.end(RunStage::Reach, RunOutcome::NoneApproachable,
                    "none of the " + std::to_string(rejected) + " force-closure grasps found in " + std::to_string(round) +
@@ -330,6 +356,9 @@ std::string runResultJson(const RunResult& r, const RunScene& sc) {
       out["planned"].push_back({{"round", p.round}, {"seed", p.seed}, {"status", toString(p.status)}, {"reason", p.reason}, {"grasps", p.grasps},
                                 {"steps", p.steps}, {"dropped_unreachable", p.dropped_unreachable}});
   }
+  if (sc.simulate)
+    out["simulation"] = {{"protocol", toString(*sc.simulate)}, {"not_held", r.not_held},
+                         {"chosen_held", r.ok()}};  // a reached grasp passed the simulation while planning
   if (r.ok() && r.scene) {
     const ArmModel& arm = *r.scene->arm;
     const PlannedGrasp& g = *r.chosenGrasp();

@@ -74,7 +74,12 @@ RunScene parse(const fs::path& path) {
     }
   }
   if (const YAML::Node p = root["plan"]) {
-    requireKnownKeys(p, file, "plan", {"budget", "max_grasps", "max_steps", "seed", "threads"});
+    requireKnownKeys(p, file, "plan", {"budget", "max_grasps", "max_steps", "seed", "threads", "simulate"});
+    if (p["simulate"]) {
+      const std::string t = text(p["simulate"], file, "plan.simulate");
+      s.simulate = parseSimProtocol(t);
+      if (!s.simulate) throw Error(ErrorCode::ParseError, file, "plan.simulate: '" + t + "' is not force or tabletop");
+    }
     if (p["budget"]) s.budget = numberIn(p["budget"], file, "plan.budget", 1e-3, 3600.0, "s");
     if (p["max_steps"]) s.max_steps = integerIn(p["max_steps"], file, "plan.max_steps", 1, 1000000000);
     if (p["max_grasps"]) s.planner.max_grasps = static_cast<int>(integerIn(p["max_grasps"], file, "plan.max_grasps", 1, 10000));

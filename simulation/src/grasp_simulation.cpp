@@ -28,6 +28,7 @@ const char* toString(SimOutcome o) {
   switch (o) {
     case SimOutcome::Held: return "held";
     case SimOutcome::Slipped: return "slipped";
+    case SimOutcome::Ejected: return "ejected";
     case SimOutcome::Dropped: return "dropped";
     case SimOutcome::Penetrating: return "penetrating";
     case SimOutcome::Unstable: return "unstable";
@@ -229,15 +230,19 @@ SimulationModel::SimulationModel(const HandModel& hand, const ConvexDecompositio
     }
     // Explicit inertia (MuJoCo would reject the massless links of generated hands): a solid box of
     // half the density of water over the link's hulls; tiny for links without geometry.
+    // The root (palm and wrist) carries the arm's end at least: 0.5 kg, 5e-4 kg·m², or the fingers'
+    // reactions spin a palm of a few grams against its weld faster than a 4 ms step can follow.
+    const bool is_root = link == tree.root();
     if (all.empty()) {
-      body << pad << "  <inertial pos=\"0 0 0\" mass=\"0.001\" diaginertia=\"1e-7 1e-7 1e-7\"/>\n";
+      body << pad << "  <inertial pos=\"0 0 0\" mass=\"" << (is_root ? "0.5" : "0.005") << "\" diaginertia=\""
+           << (is_root ? "5e-4 5e-4 5e-4" : "1e-6 1e-6 1e-6") << "\"/>\n";
     } else {
       Vec3 lo = all[0], hi = all[0];
       for (const Vec3& v : all) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
       const Vec3 e = (hi - lo).cwiseMax(Vec3::Constant(1e-3));
-      const double mass = std::clamp(500.0 * e.prod(), 0.002, 2.0);
-      const Vec3 I3(mass / 12 * (e.y() * e.y() + e.z() * e.z()), mass / 12 * (e.x() * e.x() + e.z() * e.z()),
-                    mass / 12 * (e.x() * e.x() + e.y() * e.y()));
+      const double mass = is_root ? std::max(0.5, 500.0 * e.prod()) : std::clamp(500.0 * e.prod(), 0.01, 2.0);
+      const Vec3 I3 = Vec3(mass / 12 * (e.y() * e.y() + e.z() * e.z()), mass / 12 * (e.x() * e.x() + e.z() * e.z()),
+                           mass / 12 * (e.x() * e.x() + e.y() * e.y())).cwiseMax(Vec3::Constant(is_root ? 5e-4 : 1e-6));
       body << pad << "  <inertial pos=\"" << vec(0.5 * (lo + hi)) << "\" mass=\"" << num(mass) << "\" diaginertia=\"" << vec(I3) << "\"/>\n";
     }
     for (int j : child_joints[static_cast<std::size_t>(link)]) {
@@ -494,8 +499,9 @@ SimResult simulateGrasp(const SimulationModel& model, SimulationData& data, cons
     return std::pair<double, double>(D.translation().norm(), Eigen::AngleAxisd(D.linear()).angle());
   };
   auto drive = [&](const Eigen::VectorXd& from, const Eigen::VectorXd& to, int steps) {
+    const int stages = std::min(10, std::max(1, steps));  // the targets move in 10 stages, held for steps/10 each
     for (int k = 1; k <= steps; ++k) {
-      const double t = static_cast<double>(k) / steps;
+      const double t = std::ceil(static_cast<double>(k) * stages / steps) / stages;
       for (std::size_t i = 0; i < I.joints.size(); ++i)
         d->ctrl[I.joints[i].actuator] = (1 - t) * from[static_cast<Eigen::Index>(i)] + t * to[static_cast<Eigen::Index>(i)];
       mj_step(m, d);
@@ -506,13 +512,21 @@ SimResult simulateGrasp(const SimulationModel& model, SimulationData& data, cons
 
   placeHand(I, d, T_world_root, pre);
   mj_forward(m, d);
-  if (!drive(pre, mid, s.approach_steps) || !drive(mid, sq, s.squeeze_steps) || !drive(sq, sq, s.settle_steps))
+  if (!drive(pre, mid, s.approach_steps) || !drive(mid, sq, s.squeeze_steps) || (s.settle_steps > 0 && !drive(sq, sq, s.settle_steps)))
     return finish(SimOutcome::Unstable, "the simulation diverged while the hand closed");
   for (int c = 0; c < d->ncon; ++c) {
     const mjContact& con = d->contact[c];
     if ((isObjectGeom(I, con.geom1) && isHandGeom(I, m, con.geom2)) || (isObjectGeom(I, con.geom2) && isHandGeom(I, m, con.geom1))) ++r.contacts;
   }
   const Transform T_start = Transform::Identity();
+  if (const auto dr = displacement(T_start); dr.first >= s.max_translation || dr.second >= s.max_rotation) {
+    r.translation = dr.first;
+    r.rotation = dr.second;
+    char b[160];
+    std::snprintf(b, sizeof b, "the closing pushed the object %.1f mm and %.1f° away before any push (limits %.0f mm, %.0f°)", 1e3 * dr.first,
+                  dr.second * 180 / M_PI, 1e3 * s.max_translation, s.max_rotation * 180 / M_PI);
+    return finish(SimOutcome::Ejected, b);
+  }
 
   auto outOfBounds = [&](std::pair<double, double> dr) { return dr.first >= s.max_translation || dr.second >= s.max_rotation; };
   auto describe = [&](const char* what, std::pair<double, double> dr) {

@@ -33,10 +33,17 @@ SimResult SimulationDataPool::simulate(const SimGrasp& grasp) {
 
 std::function<GraspVerdict(const PlannedGrasp&)> heldInSimulation(std::shared_ptr<const SimulationModel> model,
                                                                   std::function<GraspVerdict(const PlannedGrasp&)> then) {
-  auto pool = std::make_shared<SimulationDataPool>(std::move(model));
+  return heldInSimulation(std::make_shared<SimulationDataPool>(std::move(model)), std::move(then));
+}
+
+std::function<GraspVerdict(const PlannedGrasp&)> heldInSimulation(std::shared_ptr<SimulationDataPool> pool,
+                                                                  std::function<GraspVerdict(const PlannedGrasp&)> then) {
   return [pool, then = std::move(then)](const PlannedGrasp& g) -> GraspVerdict {
     SimResult r = pool->simulate(simGrasp(g));
-    if (!r.held()) return GraspVerdict::dropped(std::string("not held in simulation (") + toString(r.outcome) + "): " + r.reason);
+    if (!r.held()) {  // dropped with what the simulation found: a caller tells this drop from others by its type
+      std::string why = std::string("not held in simulation (") + toString(r.outcome) + "): " + r.reason;
+      return GraspVerdict{false, std::move(why), std::move(r)};
+    }
     if (then) return then(g);
     return GraspVerdict::kept(std::move(r));
   };

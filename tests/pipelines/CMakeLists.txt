@@ -206,3 +206,12 @@ add_test(NAME gltf.khronos_validator COMMAND ${PROJECT_SOURCE_DIR}/tests/tools/g
          ${PROJECT_SOURCE_DIR}/datasets/scenes/tabletop/run.yaml)
 set_tests_properties(gltf.khronos_validator PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77 PASS_REGULAR_EXPRESSION ": 0 errors"
                      ENVIRONMENT "EIGENGRASP_DATASETS=${PROJECT_SOURCE_DIR}/datasets")
+
+# eigengrasp simulate (docs/SIMULATION.md): a grasps file in MuJoCo; bad input exits 2 with the problem named.
+cli_test(simulate 0 "of 4 held" simulate --grasps ${D}/barrett_can_grasps.json --out ${CMAKE_CURRENT_BINARY_DIR}/sim.json
+         --render ${CMAKE_CURRENT_BINARY_DIR}/held.png --export-mjcf ${CMAKE_CURRENT_BINARY_DIR}/sim.xml)
+cli_test(simulate_missing_grasps 2 "nosuch.json.*no such grasps file" simulate --grasps ${D}/nosuch.json)
+cli_test(simulate_unknown_protocol 2 "--protocol.*'sideways' is not force or tabletop" simulate --grasps ${D}/barrett_can_grasps.json --protocol sideways)
+cli_test(simulate_grasps_for_another_hand 2 "the grasps are for hand 'barrett', not 'human20'" simulate --grasps ${D}/barrett_can_grasps.json --hand human20)
+cli_test(simulate_bad_object 2 "nosuchobject" simulate --grasps ${D}/barrett_can_grasps.json --object nosuchobject)
+cli_test(eval_unknown_simulate 2 "--simulate.*'wobble' is not force or tabletop" eval --dataset ${PROJECT_SOURCE_DIR}/datasets/eval/ycb.yaml --simulate wobble --out ${CMAKE_CURRENT_BINARY_DIR}/ev_bad)

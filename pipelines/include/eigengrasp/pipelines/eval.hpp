@@ -23,6 +23,7 @@
 #include "eigengrasp/planning/grasp_planner.hpp"
 #include "eigengrasp/pipelines/reach_scene.hpp"
 #include "eigengrasp/reach/reach_planner.hpp"
+#include "eigengrasp/simulation/validate.hpp"
 
 namespace eigengrasp {
 
@@ -42,6 +43,10 @@ struct EvalDataset {
   double yaw = 0.0;            // its turn about the vertical, rad
   Vec3 table{1.6, 1.2, 0.04};  // the table box's extents, m; its top centred 0.2 m behind the place (towards the arm)
   ReachOptions reach_options;
+  // Optional physics (eigengrasp/simulation): each trial's grasp tested in MuJoCo (`simulate: force`),
+  // or only grasps that hold kept while planning (`validate_in_simulation: true`, implies simulate).
+  std::optional<SimProtocol> simulate;
+  bool validate_in_simulation = false;
 };
 
 /// Reads and checks a dataset. Throws Error naming the file and the key: an unknown key (with the keys
@@ -77,6 +82,10 @@ struct TrialRow {
   std::optional<bool> reached;   ///< the arm reached it (none: reach not run)
   double reach_seconds = 0.0;
   std::string reach_status;      ///< ReachResult's status, or no_grasp / no_approach
+  std::optional<bool> sim_held;  ///< the grasp held in simulation (none: not simulated, or no grasp)
+  std::string sim_outcome;       ///< SimOutcome's name
+  std::string sim_failed;        ///< the push that failed (+x, …), or empty
+  double sim_seconds = 0.0;      ///< the simulation's time (0 when validated while planning: counted in time_found)
 
   static const std::vector<std::string>& columns();
   static std::string csvHeader();
@@ -104,6 +113,8 @@ public:
   std::vector<PlannerTarget> referenceTargets(const EvalTrial& trial) const;
   /// The object on the table before the arm (dataset.reach only).
   std::shared_ptr<const ReachScene> reachScene(const EvalTrial& trial) const;
+  /// The MuJoCo model of the trial's hand and object (dataset.simulate only), and workspaces for it.
+  std::shared_ptr<SimulationDataPool> simulation(const EvalTrial& trial) const;
 
 private:
   struct Cache;
@@ -112,7 +123,8 @@ private:
 };
 
 /// Runs one trial: plans (one chain, the trial's seed, max_grasps 1) under the dataset's budget and step
-/// limit and `stop`; with reach, the grasp must pass the approach test while planning and is then reached.
+/// limit and `stop`; with reach, the grasp must pass the approach test while planning and is then reached;
+/// with simulate, the grasp is tested in MuJoCo (or, validating, only grasps that hold are kept).
 TrialRow runTrial(const Evaluator& evaluator, const EvalTrial& trial, const TerminationCondition& stop = TerminationCondition::never());
 
 struct EvalOptions {

@@ -20,6 +20,7 @@
 #include "eigengrasp/reach/reach_planner.hpp"
 #include "eigengrasp/core/termination.hpp"
 #include "eigengrasp/pipelines/reach_scene.hpp"
+#include "eigengrasp/simulation/grasp_simulation.hpp"
 
 namespace eigengrasp {
 
@@ -42,6 +43,10 @@ struct RunScene {
   double budget = 1.0;                  ///< s
   long max_steps = 0;                   ///< 0: none
   PlannerOptions planner;
+  /// Keep only grasps that hold in MuJoCo (plan.simulate: force | tabletop; docs/SIMULATION.md): each
+  /// force-closure grasp is simulated while planning, before the approach test, so the reach goes to
+  /// the first reachable grasp that holds.
+  std::optional<SimProtocol> simulate;
   // Reach.
   ReachOptions reach;
   int count = 1, rounds = 3;
@@ -73,6 +78,7 @@ enum class RunOutcome {
   OutOfReach,        ///< the target is farther than the arm with its hand can reach
   NoGrasp,           ///< no form-closure grasp in the rounds
   NoneApproachable,  ///< grasps were found, but the arm could approach none of them
+  NoneHeld,          ///< grasps were found, but none held in simulation (plan.simulate)
   NoneReachable,     ///< approachable grasps, but no path reached any
   Stopped,           ///< the termination condition fired first
 };
@@ -115,6 +121,7 @@ struct RunResult {
   bool table_from_plane = false;
   std::string target;
   std::vector<PlanRound> rounds;
+  long not_held = 0;                     ///< force-closure grasps dropped because they did not hold in simulation
   std::vector<PlannedGrasp> grasps;      ///< every round's, in the order tried (target frame)
   std::vector<TriedGrasp> tried;
   int chosen = -1;                       ///< index into grasps of the reached one

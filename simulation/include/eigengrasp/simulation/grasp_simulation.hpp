@@ -50,12 +50,12 @@ struct SimSettings {
   double object_mass = 0.1;            ///< kg (the decomposition's density is scaled to it)
   double force_per_mass = 10.0;        ///< N/kg: the push is force_per_mass × object_mass
   int test_steps = 500;                ///< per direction (2 s at 4 ms)
-  int approach_steps = 25;             ///< pre-grasp → grasp
-  int squeeze_steps = 25;              ///< grasp → squeeze
-  int settle_steps = 25;               ///< at the squeeze, before the test
+  int approach_steps = 100;            ///< pre-grasp → grasp (DexGraspBench: 10 targets × 10 steps)
+  int squeeze_steps = 100;             ///< grasp → squeeze
+  int settle_steps = 0;                ///< at the squeeze, before the test
   /// How far the squeeze closes beyond the grasp: the joint that closes fastest moves this much (rad;
   /// the others in proportion to the closing direction), clamped to the joint limits.
-  double squeeze = 0.3;
+  double squeeze = 0.1;
   /// The pre-grasp, unless the grasp gives its own: the grasp opened this much along the closing motion
   /// (rad at the fastest joint), so the fingers meet the object together, as DexGraspBench's pre-grasps
   /// are the grasp backed off a little, not a search's start.
@@ -88,6 +88,7 @@ struct SimGrasp {
 enum class SimOutcome {
   Held,         ///< every direction (force) or the lift (tabletop) kept the object within the bounds
   Slipped,      ///< a push moved the object beyond the bounds (failed_direction says which)
+  Ejected,      ///< the closing itself (pre-grasp → grasp → squeeze) pushed the object beyond the bounds
   Dropped,      ///< tabletop: the object did not come up with the hand
   Penetrating,  ///< the hand starts deeper than max_penetration inside the object
   Unstable,     ///< the simulation diverged (MuJoCo's warnings, non-finite state)

@@ -15,10 +15,16 @@ namespace eigengrasp {
 SimGrasp simGrasp(const PlannedGrasp& grasp);
 
 /// A filter for PlannerOptions::accept: simulates each form-closure grasp (on the finding thread, with
-/// a workspace of its own from a pool) and drops those that do not hold, with the outcome as the reason.
+/// a workspace of its own from a pool) and drops those that do not hold, with the outcome as the reason
+/// and the SimResult as the dropped verdict's detail.
 /// A grasp that holds goes on to `then` when given (the pipelines' approach test), whose verdict is
 /// returned; otherwise it is kept with its SimResult as the verdict's detail.
 std::function<GraspVerdict(const PlannedGrasp&)> heldInSimulation(std::shared_ptr<const SimulationModel> model,
+                                                                  std::function<GraspVerdict(const PlannedGrasp&)> then = {});
+
+class SimulationDataPool;
+/// The same over a pool the caller shares (one pool per model serves every planner that uses it).
+std::function<GraspVerdict(const PlannedGrasp&)> heldInSimulation(std::shared_ptr<SimulationDataPool> pool,
                                                                   std::function<GraspVerdict(const PlannedGrasp&)> then = {});
 
 /// Workspaces for one model, handed out to whichever thread asks (no thread keeps one).

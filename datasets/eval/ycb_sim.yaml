@@ -1,0 +1,10 @@
+# Every shipped hand over the YCB set, each trial's first form-closure grasp tested in MuJoCo on
+# DexGraspBench's force protocol (docs/SIMULATION.md; the held-rate table in docs/PERFORMANCE.md):
+# build/eigengrasp eval --dataset datasets/eval/ycb_sim.yaml --out /tmp/ev_sim
+ycb: ../../../shared/data/ycb-elpis/ycb
+hands: [human20, monkey20, shadow, barrett, panda_gripper]
+sigmas: [none]
+budget: 1.0
+seeds: 5
+report_budgets: [0.01, 0.03, 0.1, 0.3, 1.0]
+simulate: force

@@ -1,0 +1,172 @@
+// eigengrasp simulate, eval's sim_held column and run's plan.simulate, through the library and the CLI's
+// commands: what each writes must agree with the simulation itself.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "eigengrasp/core/error.hpp"
+#include "eigengrasp/core/mesh_io.hpp"
+#include "eigengrasp/pipelines/eval.hpp"
+#include "eigengrasp/pipelines/grasp_io.hpp"
+#include "eigengrasp/pipelines/run.hpp"
+#include "eigengrasp/pipelines/simulate.hpp"
+#include "eigengrasp/simulation/validate.hpp"
+#include "test_support.hpp"
+
+using namespace eigengrasp;
+namespace fs = std::filesystem;
+
+namespace {
+const fs::path kData = fs::path(EIGENGRASP_SOURCE_DIR) / "tests/pipelines/data";
+}
+
+TEST(SimulateCli, reports_each_grasp_as_the_simulation_finds_it) {
+  const fs::path dir = test::tempDir("simulate_cli");
+  cli::SimulateArgs a;
+  a.grasps = (kData / "barrett_can_grasps.json").string();
+  a.out = (dir / "sim.json").string();
+  a.render = (dir / "held.png").string();
+  a.export_mjcf = (dir / "sim.xml").string();
+  const int code = cli::simulateCommand(a);
+  std::ifstream f(a.out);
+  const auto j = nlohmann::json::parse(f);
+  EXPECT_EQ(j["format"], "eigengrasp.simulation/1");
+  EXPECT_EQ(j["hand"], "barrett");
+  EXPECT_EQ(j["protocol"], "force");
+  EXPECT_DOUBLE_EQ(j["settings"]["force_n"].get<double>(), 1.0);
+  ASSERT_EQ(j["grasps"].size(), 4u);
+  // The same grasps through the library, one at a time: the file says what the simulation says.
+  const HandModel hand = HandModel::load(test::datasets() / "hands/barrett/hand.yaml");
+  const PlannedGrasps g = loadPlannedGrasps(a.grasps, hand);
+  const Mesh can = loadMesh(test::datasets() / "objects/soup_can/mesh.obj").mesh;
+  const auto model = makeSimulationModel(hand, can, "soup_can", {});
+  SimulationData data(*model);
+  int held = 0;
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    const SimResult r = simulateGrasp(*model, data, {g.T_object_palm[i], Eigen::VectorXd(), g.grasp[i]});
+    EXPECT_EQ(j["grasps"][i]["held"].get<bool>(), r.held()) << i;
+    EXPECT_EQ(j["grasps"][i]["outcome"], toString(r.outcome)) << i;
+    EXPECT_NEAR(j["grasps"][i]["translation_m"].get<double>(), r.translation, 1e-12) << i;
+    if (!r.held() && r.failed_direction >= 0) {
+      EXPECT_EQ(j["grasps"][i]["failed_direction"], pushDirectionName(r.failed_direction));
+    }
+    held += r.held();
+  }
+  EXPECT_EQ(j["summary"]["held"].get<int>(), held);
+  EXPECT_EQ(code, held > 0 ? 0 : 1);
+  EXPECT_GT(fs::file_size(dir / "held.png"), 1000u);
+  std::ifstream x(dir / "sim.xml");
+  const std::string xml((std::istreambuf_iterator<char>(x)), std::istreambuf_iterator<char>());
+  EXPECT_NE(xml.find("<keyframe>"), std::string::npos);
+  EXPECT_NE(xml.find("noslip_iterations=\"2\""), std::string::npos);
+}
+
+TEST(SimulateCli, a_stop_leaves_the_rest_unsimulated_and_says_so) {
+  const HandModel hand = HandModel::load(test::datasets() / "hands/barrett/hand.yaml");
+  const PlannedGrasps g = loadPlannedGrasps(kData / "barrett_can_grasps.json", hand);
+  std::vector<SimGrasp> grasps;
+  for (std::size_t i = 0; i < g.size(); ++i) grasps.push_back({g.T_object_palm[i], Eigen::VectorXd(), g.grasp[i]});
+  SimulateOptions o;
+  o.threads = 1;
+  const Mesh can = loadMesh(test::datasets() / "objects/soup_can/mesh.obj").mesh;
+  const SimulateReport r = simulateGrasps(hand, can, "soup_can", grasps, o, TerminationCondition::stepLimit(2));
+  EXPECT_EQ(r.run, 2);
+  EXPECT_EQ(r.stopped, StopReason::Steps);
+  const auto j = nlohmann::json::parse(simulationJson(r));
+  EXPECT_EQ(j["grasps"][3]["outcome"], "not_run");
+  EXPECT_EQ(j["summary"]["simulated"], 2);
+}
+
+TEST(SimulateCli, eval_writes_sim_held_and_reads_it_back) {
+  const fs::path dir = test::tempDir("eval_sim");
+  std::ofstream(dir / "d.yaml") << "objects: [soup_can]\nhands: [barrett]\nsigmas: [none]\nbudget: 60\nmax_steps: 20000\nseeds: 2\nsimulate: force\n";
+  const EvalDataset d = loadEvalDataset(dir / "d.yaml");
+  ASSERT_TRUE(d.simulate.has_value());
+  EvalOptions o;
+  o.out = dir / "out";
+  o.workers = 1;
+  o.report = false;
+  runEval(d, o);
+  const auto rows = readTrials(dir / "out/trials.csv");
+  ASSERT_EQ(rows.size(), 2u);
+  const HandModel hand = HandModel::load(test::datasets() / "hands/barrett/hand.yaml");
+  const Mesh can = loadMesh(test::datasets() / "objects/soup_can/mesh.obj").mesh;
+  const auto model = makeSimulationModel(hand, can, "soup_can", {});
+  SimulationData data(*model);
+  for (const auto& r : rows) {
+    ASSERT_TRUE(r.found) << r.trial;
+    ASSERT_TRUE(r.sim_held.has_value()) << r.trial;
+    const SimResult s = simulateGrasp(*model, data, {r.T_object_palm, Eigen::VectorXd(), r.posture});
+    EXPECT_EQ(*r.sim_held, s.held()) << r.trial;  // (the row's palm and posture are written to 9 digits)
+    EXPECT_EQ(r.sim_outcome, toString(s.outcome));
+  }
+  // The report has the column and the plot's data.
+  writeEvalReport(dir / "out", rows, &d);
+  std::ifstream html(dir / "out/index.html");
+  const std::string h((std::istreambuf_iterator<char>(html)), std::istreambuf_iterator<char>());
+  EXPECT_NE(h.find("held in simulation"), std::string::npos);
+  EXPECT_TRUE(fs::exists(dir / "out/held.dat"));
+  // A trials.csv from before the simulation's columns reads as not simulated.
+  std::ofstream(dir / "old.csv") << "trial,hand,object,sigma,seed,found,time_found_s,time_evaluated_s,epsilon,volume,steps,candidates,palm,posture,reached,reach_s,reach_status\n"
+                                 << "barrett/soup_can/none/1,barrett,soup_can,none,1,0,1,1,0,0,10,1,,,,,\n";
+  const auto old = readTrials(dir / "old.csv");
+  ASSERT_EQ(old.size(), 1u);
+  EXPECT_FALSE(old[0].sim_held.has_value());
+}
+
+TEST(SimulateCli, eval_validating_in_simulation_keeps_only_grasps_that_hold) {
+  const fs::path dir = test::tempDir("eval_val");
+  std::ofstream(dir / "d.yaml") << "objects: [soup_can]\nhands: [barrett]\nsigmas: [none]\nbudget: 60\nmax_steps: 40000\nseeds: 2\nvalidate_in_simulation: true\n";
+  const EvalDataset d = loadEvalDataset(dir / "d.yaml");
+  EXPECT_EQ(d.simulate, SimProtocol::Force);
+  const Evaluator ev(d);
+  const HandModel hand = HandModel::load(test::datasets() / "hands/barrett/hand.yaml");
+  const Mesh can = loadMesh(test::datasets() / "objects/soup_can/mesh.obj").mesh;
+  const auto model = makeSimulationModel(hand, can, "soup_can", {});
+  SimulationData data(*model);
+  for (const EvalTrial& t : evalTrials(d)) {
+    const TrialRow r = runTrial(ev, t);
+    ASSERT_TRUE(r.found) << r.trial;
+    EXPECT_EQ(r.sim_held, true);
+    EXPECT_TRUE(simulateGrasp(*model, data, {r.T_object_palm, Eigen::VectorXd(), r.posture}).held()) << r.trial;
+  }
+  std::ofstream(dir / "bad.yaml") << "objects: [soup_can]\nhands: [barrett]\nsimulate: sideways\n";
+  EXPECT_THROW(loadEvalDataset(dir / "bad.yaml"), Error);
+}
+
+TEST(SimulateCli, run_with_plan_simulate_reaches_a_grasp_that_holds_or_says_none_held) {
+  const fs::path dir = test::tempDir("run_sim");
+  const fs::path src = test::datasets() / "scenes/tabletop";
+  {  // the shipped scene with plan.simulate, its files by absolute path
+    std::ifstream in(src / "run.yaml");
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const auto at = text.find("plan: {budget: 1.0");
+    ASSERT_NE(at, std::string::npos);
+    text.replace(at, std::string("plan: {budget: 1.0").size(), "plan: {simulate: force, budget: 60, max_steps: 6000");
+    for (const std::string key : {"camera: ", "image: ", "registry: "}) {
+      const auto k = text.find("\n" + key);
+      ASSERT_NE(k, std::string::npos) << key;
+      text.insert(k + 1 + key.size(), (src / "").string());
+    }
+    std::ofstream(dir / "run.yaml") << text;
+  }
+  RunScene sc;
+  const RunResult r = runScene(dir / "run.yaml", sc);
+  ASSERT_EQ(sc.simulate, SimProtocol::Force);
+  ASSERT_TRUE(r.ok() || r.outcome == RunOutcome::NoneHeld || r.outcome == RunOutcome::NoneApproachable || r.outcome == RunOutcome::NoneReachable)
+      << toString(r.outcome) << ": " << r.reason;
+  const auto j = nlohmann::json::parse(runResultJson(r, sc));
+  EXPECT_EQ(j["simulation"]["protocol"], "force");
+  if (r.outcome == RunOutcome::NoneHeld) {
+    EXPECT_GT(r.not_held, 0);
+  }
+  if (r.ok()) {  // the reached grasp holds when simulated again, from scratch
+    const HandModel& hand = r.scene->arm->hand();
+    const auto mesh = loadMesh(test::datasets() / "objects/mug/mesh.obj").mesh;
+    const auto model = makeSimulationModel(hand, mesh, "mug", {});
+    SimulationData data(*model);
+    EXPECT_TRUE(simulateGrasp(*model, data, simGrasp(*r.chosenGrasp())).held());
+  }
+}

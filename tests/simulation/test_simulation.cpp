@@ -1,0 +1,356 @@
+// The simulation module: DexGraspBench's protocol in MuJoCo must tell a grasp that holds from one that
+// does not (a firm power grasp; the same hand 2 cm away; no friction; one finger), every shipped hand's
+// model must compile with the hand's joint limits, and the convex decomposition must stay near its mesh.
+#include <gtest/gtest.h>
+#include <mujoco/mujoco.h>
+
+#include <fstream>
+
+#include "eigengrasp/core/error.hpp"
+#include "eigengrasp/core/mesh_io.hpp"
+#include "eigengrasp/core/scene.hpp"
+#include "eigengrasp/hand/auto_grasp.hpp"
+#include "eigengrasp/hand/hand_scene.hpp"
+#include "eigengrasp/simulation/validate.hpp"
+#include "test_support.hpp"
+
+namespace eigengrasp {
+namespace {
+
+const HandModel& barrett() {
+  static const HandModel h = HandModel::load(test::datasets() / "hands/barrett/hand.yaml");
+  return h;
+}
+const Mesh& can() {
+  static const Mesh m = loadMesh(test::datasets() / "objects/soup_can/mesh.obj").mesh;
+  return m;
+}
+const Mesh& mugMesh() {
+  static const Mesh m = loadMesh(test::datasets() / "objects/mug/mesh.obj").mesh;
+  return m;
+}
+const ConvexDecomposition& canPieces() {
+  static const ConvexDecomposition d = decomposeConvex(can());
+  return d;
+}
+
+// A power grasp of the can from the side: the open Barrett hand, fingers opposite the thumb (spread 0),
+// moved in along its approach until it touches, then closed to contact (GraspIt!'s auto-grasp).
+constexpr double kRoll = 1.5707963267948966;  // the fingers close around the can, not over its ends
+SimGrasp powerGrasp() {
+  const HandModel& hand = barrett();
+  HandState state(hand);
+  Eigen::VectorXd open = Eigen::VectorXd::Zero(hand.postureSize());
+  state.setPosture(open);
+  HandScene hs = HandScene::build(hand, std::make_shared<const Mesh>(can()), Transform::Identity(), false);
+  const Vec3 com = can().centerOfMass();
+  const Vec3 z = Vec3::UnitX();
+  Transform T_world_approach = frameFromZAxis(com - 0.15 * z, z);
+  T_world_approach.rotate(Eigen::AngleAxisd(kRoll, Vec3::UnitZ()));
+  state.setPalmPose(T_world_approach * hand.T_palm_approach().inverse(Eigen::Isometry));
+  hs.update(state);
+  const ApproachResult a = approachToContact(state, hs, 0.2);
+  EXPECT_TRUE(a.touched);
+  hs.update(state);
+  const AutoGraspResult r = autoGrasp(state, hs);
+  EXPECT_EQ(r.status, AutoGraspStatus::Closed) << r.reason;
+  EXPECT_GE(r.contacts.size(), 3u);
+  return {state.T_world_palm(), Eigen::VectorXd(), hand.postureOf(state.configuration())};
+}
+
+SimResult simulate(const SimGrasp& g, const SimSettings& s = {}) {
+  const SimulationModel model(barrett(), canPieces(), s, "soup_can");
+  SimulationData data(model);
+  return simulateGrasp(model, data, g);
+}
+
+TEST(Simulation, a_firm_power_grasp_of_a_can_holds_against_every_push) {
+  const SimResult r = simulate(powerGrasp());
+  EXPECT_EQ(r.outcome, SimOutcome::Held) << r.reason;
+  if (std::getenv("EG_TEST_PICTURES")) saveSimulationPicture(barrett(), can(), r, "/tmp/power.png");
+  EXPECT_EQ(r.failed_direction, -1);
+  ASSERT_EQ(r.pushes.size(), 6u);
+  for (const PushResult& p : r.pushes) {
+    EXPECT_TRUE(p.held) << pushDirectionName(p.direction);
+    EXPECT_LT(p.translation, 0.05);
+  }
+  EXPECT_GE(r.contacts, 3);
+  EXPECT_LT(r.penetration, 0.01);
+}
+
+TEST(Simulation, every_push_runs_its_full_two_seconds_without_the_rest_stop_and_agrees) {
+  SimSettings full;
+  full.rest_checks = 0;
+  const SimResult r = simulate(powerGrasp(), full);
+  EXPECT_EQ(r.outcome, SimOutcome::Held) << r.reason;
+  long steps = 0;
+  for (const PushResult& p : r.pushes) steps += p.steps;
+  EXPECT_EQ(steps, 6L * full.test_steps);
+}
+
+TEST(Simulation, the_same_grasp_with_the_hand_two_centimetres_away_fails) {
+  SimGrasp g = powerGrasp();
+  const Vec3 approach = (g.T_object_palm.linear() * barrett().T_palm_approach().linear()).col(2);
+  g.T_object_palm.pretranslate(-0.02 * approach);
+  const SimResult r = simulate(g);
+  EXPECT_FALSE(r.held()) << r.reason;
+  // The fingers wrapped the can: backed off, their tips start inside its far side.
+  EXPECT_TRUE(r.outcome == SimOutcome::Penetrating || r.outcome == SimOutcome::Slipped) << toString(r.outcome);
+}
+
+TEST(Simulation, without_friction_the_power_grasp_fails) {
+  SimSettings s;
+  s.friction = 0.0;
+  s.torsional_friction = 0.0;
+  const SimResult r = simulate(powerGrasp(), s);
+  EXPECT_FALSE(r.held()) << r.reason;
+}
+
+TEST(Simulation, a_one_finger_poke_fails) {
+  // The power grasp's palm 3 cm further back, fingers 2 and 3 open, finger 1 flexed until it touches.
+  const HandModel& hand = barrett();
+  SimGrasp g = powerGrasp();
+  const Vec3 approach = (g.T_object_palm.linear() * hand.T_palm_approach().linear()).col(2);
+  g.T_object_palm.pretranslate(-0.03 * approach);
+  g.grasp[2] = g.grasp[3] = 0.0;
+  HandState state(hand);
+  HandScene hs = HandScene::build(hand, std::make_shared<const Mesh>(can()), Transform::Identity(), false);
+  state.setPalmPose(g.T_object_palm);
+  double touch = -1;
+  const int dof = 1;
+  for (double t = 0.0; t <= hand.tree().upperLimits()[hand.postureDofs()[dof]]; t += 0.005) {
+    Eigen::VectorXd p = g.grasp;
+    p[dof] = t;
+    state.setPosture(p);
+    hs.update(state);
+    if (penetratingLink(state, hs) >= 0) break;
+    touch = t;
+  }
+  ASSERT_GT(touch, 0.0) << "finger 1 never reaches the can";
+  g.grasp[dof] = touch;
+  const SimResult r = simulate(g);
+  EXPECT_FALSE(r.held()) << r.reason;
+}
+
+TEST(Simulation, a_hand_deep_inside_the_object_fails_before_the_test) {
+  SimGrasp g = powerGrasp();
+  const Vec3 approach = (g.T_object_palm.linear() * barrett().T_palm_approach().linear()).col(2);
+  g.T_object_palm.pretranslate(0.03 * approach);
+  const SimResult r = simulate(g);
+  EXPECT_EQ(r.outcome, SimOutcome::Penetrating) << r.reason;
+  EXPECT_GT(r.penetration, 0.01);
+  EXPECT_TRUE(r.pushes.empty());
+}
+
+TEST(Simulation, is_deterministic) {
+  const SimGrasp g = powerGrasp();
+  const SimulationModel model(barrett(), canPieces(), {}, "soup_can");
+  SimulationData data(model);
+  const SimResult a = simulateGrasp(model, data, g);
+  const SimResult b = simulateGrasp(model, data, g);
+  EXPECT_EQ(a.steps, b.steps);
+  EXPECT_DOUBLE_EQ(a.translation, b.translation);
+  EXPECT_DOUBLE_EQ(a.rotation, b.rotation);
+}
+
+TEST(Simulation, tabletop_the_power_grasp_lifts_the_can_and_neither_the_hand_two_centimetres_away_nor_without_friction) {
+  SimSettings s;
+  s.protocol = SimProtocol::Tabletop;
+  const SimGrasp g = powerGrasp();
+  const SimResult r = simulate(g, s);
+  EXPECT_EQ(r.outcome, SimOutcome::Held) << r.reason;
+  EXPECT_GT(r.T_world_object.translation().z(), 0.5 * s.lift_height);
+  SimGrasp away = g;
+  const Vec3 approach = (g.T_object_palm.linear() * barrett().T_palm_approach().linear()).col(2);
+  away.T_object_palm.pretranslate(-0.02 * approach);
+  const SimResult f = simulate(away, s);
+  EXPECT_FALSE(f.held()) << f.reason;
+  SimSettings slippery = s;
+  slippery.friction = slippery.torsional_friction = 0.0;
+  const SimResult z = simulate(g, slippery);
+  EXPECT_EQ(z.outcome, SimOutcome::Dropped) << z.reason;
+  EXPECT_LT(z.T_world_object.translation().z(), 0.5 * s.lift_height);
+}
+
+TEST(Simulation, rejects_a_posture_of_the_wrong_size_and_non_finite_values) {
+  const SimulationModel model(barrett(), canPieces(), {}, "soup_can");
+  SimulationData data(model);
+  SimGrasp g{Transform::Identity(), Eigen::VectorXd(), Eigen::VectorXd::Zero(3)};
+  EXPECT_THROW(simulateGrasp(model, data, g), Error);
+  g.grasp = Eigen::VectorXd::Zero(4);
+  g.grasp[1] = std::nan("");
+  EXPECT_THROW(simulateGrasp(model, data, g), Error);
+}
+
+TEST(Simulation, every_shipped_hand_compiles_with_its_joint_limits) {
+  for (const char* name : {"barrett", "human20", "monkey20", "shadow", "panda_gripper"}) {
+    const HandModel hand = HandModel::load(test::datasets() / "hands" / name / "hand.yaml");
+    const SimulationModel model(hand, canPieces(), {}, "soup_can");
+    int actuated = 0;
+    for (const auto& j : model.joints()) {
+      const int ti = hand.tree().jointIndex(j.name);
+      ASSERT_GE(ti, 0) << name << ": " << j.name;
+      const Joint& tj = hand.tree().joints()[static_cast<std::size_t>(ti)];
+      EXPECT_DOUBLE_EQ(j.lower, tj.lower) << name << ": " << j.name;
+      EXPECT_DOUBLE_EQ(j.upper, tj.upper) << name << ": " << j.name;
+      actuated += j.actuated;
+    }
+    // Every posture joint is simulated and driven (its mimics too).
+    EXPECT_GE(actuated, hand.postureSize()) << name;
+    for (const std::string& pj : hand.postureJoints()) {
+      bool found = false;
+      for (const auto& j : model.joints()) found = found || (j.name == pj && j.actuated);
+      EXPECT_TRUE(found) << name << ": posture joint " << pj << " not driven";
+    }
+    EXPECT_GT(model.numGeoms(), 2) << name;
+  }
+}
+
+TEST(Simulation, the_exported_mjcf_loads_in_mujoco_with_a_keyframe_per_grasp) {
+  const SimulationModel model(barrett(), canPieces(), {}, "soup_can");
+  const SimGrasp g = powerGrasp();
+  const std::string xml = model.mjcfWithKeyframes({g, g});
+  const auto path = std::filesystem::temp_directory_path() / ("eg_sim_" + std::to_string(::getpid()) + ".xml");
+  std::ofstream(path) << xml;
+  char err[1000] = "";
+  mjModel* m = mj_loadXML(path.c_str(), nullptr, err, sizeof err);
+  ASSERT_NE(m, nullptr) << err;
+  EXPECT_EQ(m->nkey, 2);
+  EXPECT_EQ(m->nmocap, 1);
+  EXPECT_EQ(m->opt.cone, mjCONE_ELLIPTIC);
+  EXPECT_DOUBLE_EQ(m->opt.timestep, 0.004);
+  EXPECT_DOUBLE_EQ(m->opt.impratio, 10.0);
+  EXPECT_EQ(m->opt.noslip_iterations, 2);
+  mj_deleteModel(m);
+  std::filesystem::remove(path);
+}
+
+TEST(Simulation, a_model_mujoco_refuses_names_the_hand_file_and_gives_mujocos_text) {
+  // Hull vertices MuJoCo cannot hull (all on a line): the object piece is refused.
+  ConvexDecomposition bad = canPieces();
+  bad.pieces[0] = Mesh({{0, 0, 0}, {1e-9, 0, 0}, {0, 1e-9, 0}, {0, 0, 1e-9}}, {{{0, 2, 1}}, {{0, 1, 3}}, {{0, 3, 2}}, {{1, 2, 3}}});
+  try {
+    const SimulationModel model(barrett(), bad, {}, "tiny");
+    FAIL() << "compiled";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("hand.yaml"), std::string::npos) << what;
+    EXPECT_NE(what.find("MuJoCo"), std::string::npos) << what;
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+  }
+}
+
+TEST(Simulation, the_planner_filter_keeps_only_grasps_that_hold) {
+  auto object = std::make_shared<const Mesh>(can());
+  PlannerOptions po;
+  po.seed = 3;
+  po.threads = 2;
+  po.max_grasps = 3;
+  auto model = std::make_shared<const SimulationModel>(barrett(), canPieces(), SimSettings{}, "soup_can");
+  po.accept = heldInSimulation(model);
+  const GraspPlanner planner(barrett(), object, po);
+  const PlanResult r = planner.plan({}, TerminationCondition::solutions(3) || TerminationCondition::stepLimit(test::kTestSteps));
+  ASSERT_EQ(r.status, PlanStatus::Found) << r.reason;
+  SimulationData data(*model);
+  for (const PlannedGrasp& g : r.grasps) {
+    ASSERT_TRUE(g.accepted.has_value());
+    EXPECT_TRUE(std::any_cast<SimResult>(g.accepted).held());
+    EXPECT_TRUE(simulateGrasp(*model, data, simGrasp(g)).held());  // and again, from scratch
+  }
+  // Without friction nothing holds: every form-closure grasp is dropped, with the outcome as the reason.
+  SimSettings slippery;
+  slippery.friction = slippery.torsional_friction = 0.0;
+  po.accept = heldInSimulation(std::make_shared<const SimulationModel>(barrett(), canPieces(), slippery, "soup_can"));
+  const GraspPlanner p2(barrett(), object, po);
+  const PlanResult r2 = p2.plan({}, TerminationCondition::stepLimit(3000));
+  EXPECT_TRUE(r2.grasps.empty());
+  EXPECT_GT(r2.rejected, 0);
+  EXPECT_NE(r2.last_rejection.find("not held in simulation"), std::string::npos) << r2.last_rejection;
+}
+
+// --- the convex decomposition ---
+
+// Distances from the mesh's surface of points on the pieces' surfaces that are outside the mesh,
+// measured here independently of the decomposition's own report.
+double outsideDistance(const Mesh& mesh, const ConvexDecomposition& d) {
+  Scene scene;
+  const int b = scene.addBody(std::make_shared<const Mesh>(mesh));
+  scene.commit();
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0, 1);
+  double worst = 0;
+  for (const Mesh& p : d.pieces)
+    for (const auto& f : p.faces())
+      for (int k = 0; k < 6; ++k) {
+        double a = u(rng), c = u(rng);
+        if (a + c > 1) a = 1 - a, c = 1 - c;
+        const Vec3 x = p.vertices()[f[0]] + a * (p.vertices()[f[1]] - p.vertices()[f[0]]) + c * (p.vertices()[f[2]] - p.vertices()[f[0]]);
+        if (!scene.contains(b, x)) worst = std::max(worst, scene.closestPoint(x, b).distance);
+      }
+  return worst;
+}
+
+TEST(ConvexDecomposition, the_mug_is_cut_into_pieces_within_12_mm_of_its_mesh_where_one_hull_strays_3_cm) {
+  const Mesh& mug = mugMesh();
+  const ConvexDecomposition d = decomposeConvex(mug);
+  EXPECT_FALSE(d.convex);
+  EXPECT_GT(d.pieces.size(), 2u);
+  EXPECT_LE(static_cast<int>(d.pieces.size()), DecompositionOptions{}.max_pieces);
+  // The stated bounds (docs/SIMULATION.md): no point of the pieces lies more than 12 mm outside the mesh,
+  // 95 % within 8 mm, on average within 2 mm (the hull of the whole mug strays 3 cm and more, over the
+  // cavity and inside the handle).
+  EXPECT_LT(d.deviation.max, 0.012);
+  EXPECT_LT(d.deviation.p95, 0.008);
+  EXPECT_LT(d.deviation.mean, 0.002);
+  EXPECT_LT(outsideDistance(mug, d), 0.0125);
+  EXPECT_GT(d.deviation.single_hull_max, 0.03);
+  for (const Mesh& p : d.pieces) {
+    EXPECT_TRUE(p.closed());
+    EXPECT_GT(p.volume(), 0.0);
+    EXPECT_LE(static_cast<int>(p.numVertices()), DecompositionOptions{}.max_hull_vertices);
+  }
+  // The union covers the mesh: every vertex is inside a piece or within 3 mm of one.
+  Scene pieces;
+  for (const Mesh& p : d.pieces) pieces.addBody(std::make_shared<const Mesh>(p));
+  pieces.commit();
+  int uncovered = 0;
+  for (std::size_t i = 0; i < mug.numVertices(); i += 7) {
+    const Vec3& v = mug.vertices()[i];
+    bool in = false;
+    for (int b = 0; b < pieces.numBodies() && !in; ++b) in = pieces.contains(b, v) || pieces.closestPoint(v, b).distance < 0.003;
+    uncovered += !in;
+  }
+  EXPECT_EQ(uncovered, 0);
+}
+
+TEST(ConvexDecomposition, a_convex_object_stays_one_hull) {
+  const ConvexDecomposition d = decomposeConvex(makeBox(Vec3(0.05, 0.03, 0.02)));
+  EXPECT_TRUE(d.convex);
+  EXPECT_EQ(d.pieces.size(), 1u);
+  EXPECT_LT(d.deviation.max, 1e-6);
+}
+
+TEST(ConvexDecomposition, the_cache_returns_what_was_computed_and_survives_a_corrupt_file) {
+  const auto dir = std::filesystem::temp_directory_path() / ("eg_decomp_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  const ConvexDecomposition a = decomposeConvexCached(mugMesh(), {}, dir);
+  ASSERT_EQ(std::distance(std::filesystem::directory_iterator(dir), std::filesystem::directory_iterator()), 1);
+  const ConvexDecomposition b = decomposeConvexCached(mugMesh(), {}, dir);
+  ASSERT_EQ(a.pieces.size(), b.pieces.size());
+  for (std::size_t i = 0; i < a.pieces.size(); ++i) EXPECT_EQ(a.pieces[i].vertices(), b.pieces[i].vertices());
+  EXPECT_DOUBLE_EQ(a.deviation.max, b.deviation.max);
+  for (const auto& e : std::filesystem::directory_iterator(dir)) std::ofstream(e.path(), std::ios::trunc) << "garbage";
+  const ConvexDecomposition c = decomposeConvexCached(mugMesh(), {}, dir);
+  EXPECT_EQ(c.pieces.size(), a.pieces.size());
+  // Other options are another entry.
+  DecompositionOptions o;
+  o.tolerance = 0.02;
+  decomposeConvexCached(mugMesh(), o, dir);
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), std::filesystem::directory_iterator()), 2);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ConvexDecomposition, rejects_an_empty_mesh) { EXPECT_THROW(decomposeConvex(Mesh()), Error); }
+
+}  // namespace
+}  // namespace eigengrasp
