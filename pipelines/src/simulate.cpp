@@ -26,6 +26,7 @@ SimulateReport simulateGrasps(const HandModel& hand, const Mesh& object, const s
                               const SimulateOptions& options, const TerminationCondition& stop) {
   SimulateReport r;
   r.hand = hand.name();
+  for (const Link& l : hand.tree().links()) r.link_names.push_back(l.name);
   r.object = object_name;
   r.settings = options.settings;
   const auto t0 = std::chrono::steady_clock::now();
@@ -136,6 +137,9 @@ std::string simulationJson(const SimulateReport& r) {
     g["rotation_deg"] = x.rotation * deg;
     g["penetration_m"] = x.penetration;
     g["contacts"] = x.contacts;
+    g["contact_links"] = ordered_json::array();
+    for (int l : x.contact_links)
+      if (l >= 0 && l < static_cast<int>(r.link_names.size())) g["contact_links"].push_back(r.link_names[static_cast<std::size_t>(l)]);
     g["steps"] = x.steps;
     g["seconds"] = r.seconds[i];
     ordered_json pushes = ordered_json::array();

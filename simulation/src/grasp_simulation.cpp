@@ -92,7 +92,12 @@ std::mutex& compilerMutex() {
   return m;
 }
 
+// MuJoCo prints its warnings to the console; the simulation reads them from mjData instead (finiteState).
+void quietWarnings(const char*) {}
+
 mjModel* compileXml(const std::string& xml, std::string& error) {
+  static std::once_flag quiet;
+  std::call_once(quiet, [] { mju_user_warning = quietWarnings; });
   auto vfs = std::make_unique<mjVFS>();
   mj_defaultVFS(vfs.get());
   const char* name = "eigengrasp_simulation.xml";
@@ -438,7 +443,10 @@ bool isHandGeom(const SimulationModel::Impl& I, const mjModel* m, int g) {
 bool finiteState(const mjModel* m, const mjData* d) {
   for (int i = 0; i < m->nq; ++i)
     if (!std::isfinite(d->qpos[i])) return false;
-  return d->warning[mjWARN_BADQACC].number == 0 && d->warning[mjWARN_BADQVEL].number == 0 && d->warning[mjWARN_BADQPOS].number == 0;
+  // A full contact or constraint list drops contacts silently: that answer would be wrong, not unstable
+  // physics, but it is reported the same way (never as held).
+  return d->warning[mjWARN_BADQACC].number == 0 && d->warning[mjWARN_BADQVEL].number == 0 && d->warning[mjWARN_BADQPOS].number == 0 &&
+         d->warning[mjWARN_CONTACTFULL].number == 0 && d->warning[mjWARN_CNSTRFULL].number == 0;
 }
 
 }  // namespace
@@ -516,8 +524,15 @@ SimResult simulateGrasp(const SimulationModel& model, SimulationData& data, cons
     return finish(SimOutcome::Unstable, "the simulation diverged while the hand closed");
   for (int c = 0; c < d->ncon; ++c) {
     const mjContact& con = d->contact[c];
-    if ((isObjectGeom(I, con.geom1) && isHandGeom(I, m, con.geom2)) || (isObjectGeom(I, con.geom2) && isHandGeom(I, m, con.geom1))) ++r.contacts;
+    const bool a = isObjectGeom(I, con.geom1) && isHandGeom(I, m, con.geom2), b = isObjectGeom(I, con.geom2) && isHandGeom(I, m, con.geom1);
+    if (!a && !b) continue;
+    ++r.contacts;
+    const int body = m->geom_bodyid[a ? con.geom2 : con.geom1];
+    for (std::size_t l = 0; l < I.link_body.size(); ++l)
+      if (I.link_body[l] == body) r.contact_links.push_back(static_cast<int>(l));
   }
+  std::sort(r.contact_links.begin(), r.contact_links.end());
+  r.contact_links.erase(std::unique(r.contact_links.begin(), r.contact_links.end()), r.contact_links.end());
   const Transform T_start = Transform::Identity();
   if (const auto dr = displacement(T_start); dr.first >= s.max_translation || dr.second >= s.max_rotation) {
     r.translation = dr.first;
@@ -610,6 +625,20 @@ SimResult simulateGrasp(const SimulationModel& model, SimulationData& data, cons
   const double rise = bodyPose(d, I.object_body).translation().z();
   if (rise < 0.5 * s.lift_height || outOfBounds(dr)) return finish(SimOutcome::Dropped, describe("lifted", dr));
   return finish(SimOutcome::Held, "lifted and held");
+}
+
+std::vector<Transform> simulatedLinkPoses(const SimulationModel& model, SimulationData& data, const Transform& T_object_palm,
+                                          const Eigen::VectorXd& posture) {
+  const SimulationModel::Impl& I = *model.impl_;
+  if (posture.size() != I.hand->postureSize() || !posture.allFinite() || !T_object_palm.matrix().allFinite())
+    throw Error(ErrorCode::InvalidArgument, "simulation", "a posture that does not fit " + I.hand->name() + ", or a non-finite value");
+  mjData* d = data.impl_->d.get();
+  placeHand(I, d, T_object_palm * I.T_root_palm, jointTargets(I, posture));
+  mj_kinematics(I.m.get(), d);
+  std::vector<Transform> out(I.link_body.size(), Transform::Identity());
+  for (std::size_t l = 0; l < I.link_body.size(); ++l)
+    if (I.link_body[l] >= 0) out[l] = bodyPose(d, I.link_body[l]);
+  return out;
 }
 
 std::string SimulationModel::mjcfWithKeyframes(const std::vector<SimGrasp>& grasps) const {

@@ -135,7 +135,7 @@ TEST(EvalCli, with_reach_each_grasp_is_approached_then_reached_by_the_arm) {
   const auto near = rows(dir / "near/trials.csv");
   EXPECT_EQ(near.size(), 3u);
   for (const auto& c : near) {
-    ASSERT_EQ(c.size(), 17u);
+    ASSERT_GE(c.size(), 17u);  // (the simulation's columns follow, empty here)
     EXPECT_EQ(c[5], "1") << c[0];
     EXPECT_EQ(c[14], "1") << c[0];
     EXPECT_EQ(c[16], "reached") << c[0];

@@ -158,3 +158,28 @@ def test_the_other_commands_are_calls_too(human, mug, tmp_path):
     g = eg.Planner(human, mug, threads=1, chains=1).plan(budget=60, max_steps=30000).grasps[0]
     eg.render_grasp(human, mug, g, str(tmp_path / "g.png"), 64)
     assert (tmp_path / "g.png").stat().st_size > 1000
+
+
+def test_grasps_in_physics_simulator_planner_filter_and_the_command(tmp_path):
+    # eigengrasp.Simulator, Planner(validate_in_simulation=) and simulate(): the same MuJoCo verdicts.
+    barrett = eg.load_hand("barrett")
+    can = eg.load_mesh("soup_can")
+    planner = eg.Planner(barrett, can, threads=1, chains=1, seed=2, max_grasps=2, validate_in_simulation="force")
+    r = planner.plan(budget=60, max_steps=40000)
+    assert r.status == "found", r.reason
+    sim = eg.Simulator(barrett, can)
+    for g in r.grasps:
+        out = sim.simulate_grasp(g)
+        assert out["held"] and out["outcome"] == "held" and out["failed_direction"] is None
+    # Without friction the same grasps do not hold.
+    slippery = eg.Simulator(barrett, can, friction=0.0)
+    g = r.grasps[0]
+    assert not slippery.simulate(g.T_object_palm, g.posture)["held"]
+    # The command's report over the fixture grasps file.
+    rep = eg.simulate(str(ROOT / "tests/pipelines/data/barrett_can_grasps.json"))
+    assert rep["format"] == "eigengrasp.simulation/1" and rep["summary"]["grasps"] == 4
+    assert rep["summary"]["held"] == sum(x["held"] for x in rep["grasps"])
+    with pytest.raises(ValueError):
+        eg.Simulator(barrett, can, protocol="sideways")
+    with pytest.raises(ValueError):
+        sim.simulate(np.eye(4) * 2.0, g.posture)

@@ -206,6 +206,32 @@ TEST(Simulation, every_shipped_hand_compiles_with_its_joint_limits) {
   }
 }
 
+TEST(Simulation, every_shipped_hand_stands_in_mujoco_where_the_planner_puts_it) {
+  std::mt19937 rng(4);
+  for (const char* name : {"barrett", "human20", "monkey20", "shadow", "panda_gripper"}) {
+    const HandModel hand = HandModel::load(test::datasets() / "hands" / name / "hand.yaml");
+    const SimulationModel model(hand, canPieces(), {}, "soup_can");
+    SimulationData data(model);
+    HandState state(hand);
+    for (int trial = 0; trial < 3; ++trial) {
+      std::uniform_real_distribution<double> u(0, 1);
+      Eigen::VectorXd p(hand.postureSize());
+      for (int i = 0; i < p.size(); ++i) {
+        const int dof = hand.postureDofs()[static_cast<std::size_t>(i)];
+        p[i] = hand.tree().lowerLimits()[dof] + u(rng) * (hand.tree().upperLimits()[dof] - hand.tree().lowerLimits()[dof]);
+      }
+      const Transform T = test::randomPose(rng, 0.2);
+      state.setPosture(p);
+      state.setPalmPose(T);
+      const std::vector<Transform> sim = simulatedLinkPoses(model, data, T, p);
+      for (std::size_t l = 0; l < sim.size(); ++l) {
+        EXPECT_LT((sim[l].translation() - state.T_world_link(static_cast<int>(l)).translation()).norm(), 1e-6) << name << " " << hand.tree().links()[l].name;
+        EXPECT_LT((sim[l].linear() - state.T_world_link(static_cast<int>(l)).linear()).norm(), 1e-6) << name << " " << hand.tree().links()[l].name;
+      }
+    }
+  }
+}
+
 TEST(Simulation, the_exported_mjcf_loads_in_mujoco_with_a_keyframe_per_grasp) {
   const SimulationModel model(barrett(), canPieces(), {}, "soup_can");
   const SimGrasp g = powerGrasp();

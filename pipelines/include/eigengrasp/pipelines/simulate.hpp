@@ -21,6 +21,7 @@ struct SimulateOptions {
 
 struct SimulateReport {
   std::string hand, object;
+  std::vector<std::string> link_names;  ///< the hand's links (SimResult::contact_links index them)
   SimSettings settings;
   ConvexDecomposition decomposition;
   std::vector<SimResult> results;  ///< one per grasp, in the file's order

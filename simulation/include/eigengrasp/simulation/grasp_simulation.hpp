@@ -64,11 +64,11 @@ struct SimSettings {
   double max_rotation = 0.2617993877991494;  ///< rad (15°)
   double max_penetration = 0.01;       ///< m: deeper at the grasp posture fails before the test
   int check_every = 10;                ///< steps between displacement checks (a direction stops at its first failure)
-  /// A push also ends, held, once the object has settled: for this many checks running its speeds are
+  /// A push also ends, held, once the object has settled: for this many checks running (5: 0.2 s) its speeds are
   /// below rest_speed (m/s) and rest_angular_speed (rad/s) and, doubled for the rest of the push, would
   /// leave it within half the bounds (soft contacts creep by a few mm/s under a steady push). 0: every
   /// push runs its full test_steps (bench/sim_held measures how often the two disagree).
-  int rest_checks = 10;
+  int rest_checks = 5;
   double rest_speed = 0.01;
   double rest_angular_speed = 0.05;
   // The tabletop protocol.
@@ -117,6 +117,7 @@ struct SimResult {
   double rotation = 0.0;          ///< rad: likewise
   double penetration = 0.0;       ///< m: deepest hand–object penetration at the grasp posture (0: none)
   int contacts = 0;               ///< hand–object contacts after the squeeze
+  std::vector<int> contact_links; ///< the hand links (tree indices) touching the object after the squeeze, sorted
   std::vector<PushResult> pushes; ///< those run (a failure stops the rest)
   long steps = 0;                 ///< simulation steps taken
   /// Where the bodies ended (for pictures): the object and every hand link, world = object's start frame.
@@ -159,6 +160,7 @@ public:
 private:
   friend class SimulationData;
   friend SimResult simulateGrasp(const SimulationModel&, SimulationData&, const SimGrasp&);
+  friend std::vector<Transform> simulatedLinkPoses(const SimulationModel&, SimulationData&, const Transform&, const Eigen::VectorXd&);
   std::unique_ptr<Impl> impl_;
 };
 
@@ -172,6 +174,7 @@ public:
 
 private:
   friend SimResult simulateGrasp(const SimulationModel&, SimulationData&, const SimGrasp&);
+  friend std::vector<Transform> simulatedLinkPoses(const SimulationModel&, SimulationData&, const Transform&, const Eigen::VectorXd&);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
@@ -179,6 +182,11 @@ private:
 /// Runs the protocol on one grasp. Bounded: at most approach + squeeze + settle + 6 × test steps
 /// (tabletop: + lift + hold). Throws InvalidArgument for postures of the wrong size or non-finite values.
 SimResult simulateGrasp(const SimulationModel& model, SimulationData& data, const SimGrasp& grasp);
+
+/// Where MuJoCo puts every hand link (object frame) for a palm pose and posture, before any step: the
+/// model's kinematics, to compare with the planner's (HandState). Throws as simulateGrasp for bad input.
+std::vector<Transform> simulatedLinkPoses(const SimulationModel& model, SimulationData& data, const Transform& T_object_palm,
+                                          const Eigen::VectorXd& posture);
 
 /// The hand holding the object where the simulation left them, four views, to a PNG.
 void saveSimulationPicture(const HandModel& hand, const Mesh& object, const SimResult& result, const std::filesystem::path& path,

@@ -1,0 +1,230 @@
+// Physics validation benchmarks (docs/PERFORMANCE.md, "Held in simulation"):
+//   sim_bench held [SEEDS] [HANDS...]   the planner's first form-closure grasp (no validation, one chain, the
+//                                       trial's seed, 1 s) simulated on the force protocol, per hand and object;
+//                                       the simulation's time per grasp; the early rest stop checked against
+//                                       full 2 s pushes on every grasp
+//   sim_bench throughput [SECONDS] [HANDS...]  planning with validation on 2 threads: grasps verified in
+//                                       physics per second, per hand over the objects
+//   sim_bench decomposition            the convex decompositions of the objects: pieces, deviation, time
+// Objects: the 24 YCB objects in ../shared/data when present, else the shipped mug and soup can.
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "bench_support.hpp"
+#include "eigengrasp/core/data_paths.hpp"
+#include "eigengrasp/core/mesh_io.hpp"
+#include "eigengrasp/simulation/validate.hpp"
+
+using namespace eigengrasp;
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+std::vector<std::pair<std::string, fs::path>> objects() {
+  std::vector<std::pair<std::string, fs::path>> out;
+  const fs::path ycb = fs::path(EIGENGRASP_SHARED_DATA) / "ycb-elpis/ycb";
+  std::error_code ec;
+  if (fs::is_directory(ycb, ec)) {
+    for (const auto& e : fs::directory_iterator(ycb))
+      if (fs::exists(e.path() / "google_16k/textured.obj")) out.emplace_back(e.path().filename().string(), e.path() / "google_16k/textured.obj");
+    std::sort(out.begin(), out.end());
+  }
+  if (out.empty()) out = {{"mug", resolveObjectFile("mug")}, {"soup_can", resolveObjectFile("soup_can")}};
+  return out;
+}
+
+std::vector<std::string> handsFrom(int argc, char** argv, int first) {
+  std::vector<std::string> h;
+  for (int i = first; i < argc; ++i) h.push_back(argv[i]);
+  if (h.empty()) h = {"human20", "monkey20", "shadow", "barrett", "panda_gripper"};
+  return h;
+}
+
+struct Trial {
+  std::string hand, object;
+  int seed;
+};
+struct Row {
+  bool found = false, held = false, held_full = false;
+  SimOutcome outcome = SimOutcome::Unstable;
+  int failed = -1;
+  double plan_s = 0, sim_s = 0, sim_full_s = 0;
+};
+
+int held(int seeds, const std::vector<std::string>& hands) {
+  const auto objs = objects();
+  std::map<std::string, std::shared_ptr<const HandModel>> hm;
+  for (const auto& h : hands) hm[h] = std::make_shared<const HandModel>(HandModel::load(resolveHandFile(h)));
+  std::map<std::string, std::shared_ptr<const Mesh>> meshes;
+  std::map<std::string, ConvexDecomposition> pieces;
+  for (const auto& [name, path] : objs) {
+    meshes[name] = std::make_shared<const Mesh>(loadMesh(path).mesh);
+    pieces[name] = decomposeConvexCached(*meshes[name]);
+  }
+  std::vector<Trial> trials;
+  for (const auto& h : hands)
+    for (const auto& o : objs)
+      for (int s = 1; s <= seeds; ++s) trials.push_back({h, o.first, s});
+  std::vector<Row> rows(trials.size());
+  std::map<std::string, std::shared_ptr<const SimulationModel>> models, full_models;
+  std::mutex mm;
+  auto model = [&](const Trial& t, bool full) {
+    std::lock_guard<std::mutex> lock(mm);
+    auto& slot = (full ? full_models : models)[t.hand + "/" + t.object];
+    if (!slot) {
+      SimSettings s;
+      if (full) s.rest_checks = 0;
+      slot = std::make_shared<const SimulationModel>(*hm[t.hand], pieces[t.object], s, t.object);
+    }
+    return slot;
+  };
+  std::atomic<std::size_t> next{0};
+  std::atomic<int> done{0};
+  auto worker = [&] {
+    for (std::size_t k; (k = next++) < trials.size();) {
+      const Trial& t = trials[k];
+      Row& r = rows[k];
+      PlannerOptions po;
+      po.threads = 1, po.chains = 1, po.max_grasps = 1, po.seed = static_cast<std::uint64_t>(t.seed);
+      const GraspPlanner planner(*hm[t.hand], meshes[t.object], po);
+      const auto a = Clock::now();
+      const PlanResult pr = planner.plan({}, TerminationCondition::timeBudget(1.0) || TerminationCondition::solutions(1));
+      r.plan_s = since(a);
+      if (pr.grasps.empty()) continue;
+      r.found = true;
+      const SimGrasp g = simGrasp(pr.grasps[0]);
+      {
+        const auto m = model(t, false);
+        SimulationData d(*m);
+        const auto b = Clock::now();
+        const SimResult s = simulateGrasp(*m, d, g);
+        r.sim_s = since(b);
+        r.held = s.held(), r.outcome = s.outcome, r.failed = s.failed_direction;
+      }
+      {
+        const auto m = model(t, true);
+        SimulationData d(*m);
+        const auto b = Clock::now();
+        r.held_full = simulateGrasp(*m, d, g).held();
+        r.sim_full_s = since(b);
+      }
+      const int n = ++done;
+      if (n % 20 == 0) std::fprintf(stderr, "\r%d/%zu trials", n, trials.size());
+    }
+  };
+  const auto t0 = Clock::now();
+  std::thread other(worker);
+  worker();
+  other.join();
+  std::fprintf(stderr, "\r%zu trials in %.0f s\n", trials.size(), since(t0));
+
+  // Per hand.
+  std::printf("| hand | trials | first grasp found | held in simulation | of the grasps found | median sim time | p95 | full 2 s pushes agree |\n|---|---|---|---|---|---|---|---|\n");
+  std::vector<double> all_ms;
+  for (const auto& h : hands) {
+    int n = 0, found = 0, ok = 0, agree = 0;
+    std::vector<double> ms;
+    for (std::size_t k = 0; k < trials.size(); ++k) {
+      if (trials[k].hand != h) continue;
+      ++n;
+      if (!rows[k].found) continue;
+      ++found, ok += rows[k].held, agree += rows[k].held == rows[k].held_full;
+      ms.push_back(1e3 * rows[k].sim_s);
+      all_ms.push_back(1e3 * rows[k].sim_s);
+    }
+    std::printf("| %s | %d | %d | %.1f %% | %.1f %% | %.1f ms | %.1f ms | %d / %d |\n", h.c_str(), n, found, 100.0 * ok / n, found ? 100.0 * ok / found : 0.0,
+                bench::percentile(ms, 0.5), bench::percentile(ms, 0.95), agree, found);
+  }
+  std::printf("\nall grasps: median simulation %.1f ms, p95 %.1f ms\n\n", bench::percentile(all_ms, 0.5), bench::percentile(all_ms, 0.95));
+  // Per object (held % per hand).
+  std::printf("| object |");
+  for (const auto& h : hands) std::printf(" %s |", h.c_str());
+  std::printf("\n|---|");
+  for (std::size_t i = 0; i < hands.size(); ++i) std::printf("---|");
+  std::printf("\n");
+  for (const auto& o : objs) {
+    std::printf("| %s |", o.first.c_str());
+    for (const auto& h : hands) {
+      int n = 0, ok = 0;
+      for (std::size_t k = 0; k < trials.size(); ++k)
+        if (trials[k].hand == h && trials[k].object == o.first) ++n, ok += rows[k].held;
+      std::printf(" %d/%d |", ok, n);
+    }
+    std::printf("\n");
+  }
+  // Outcomes.
+  std::printf("\n| hand | held | slipped | ejected | penetrating | unstable | no grasp |\n|---|---|---|---|---|---|---|\n");
+  for (const auto& h : hands) {
+    std::map<std::string, int> c;
+    for (std::size_t k = 0; k < trials.size(); ++k)
+      if (trials[k].hand == h) ++c[rows[k].found ? toString(rows[k].outcome) : "none"];
+    std::printf("| %s | %d | %d | %d | %d | %d | %d |\n", h.c_str(), c["held"], c["slipped"], c["ejected"], c["penetrating"], c["unstable"], c["none"]);
+  }
+  return 0;
+}
+
+int throughput(double seconds, const std::vector<std::string>& hands) {
+  const auto objs = objects();
+  std::printf("| hand | objects | grasps verified in physics | per second (2 threads) | form-closure grasps simulated | held of those |\n|---|---|---|---|---|---|\n");
+  for (const auto& h : hands) {
+    const HandModel hand = HandModel::load(resolveHandFile(h));
+    long verified = 0, rejected = 0;
+    double spent = 0;
+    for (const auto& [name, path] : objs) {
+      auto mesh = std::make_shared<const Mesh>(loadMesh(path).mesh);
+      const auto t0 = Clock::now();  // the model's build counts: a user pays it
+      PlannerOptions po;
+      po.threads = 2, po.chains = 4, po.max_grasps = 100000, po.seed = 1;
+      po.accept = heldInSimulation(std::make_shared<const SimulationModel>(hand, decomposeConvexCached(*mesh), SimSettings{}, name));
+      const GraspPlanner planner(hand, mesh, po);
+      const PlanResult r = planner.plan({}, TerminationCondition::timeBudget(seconds));
+      spent += since(t0);
+      verified += static_cast<long>(r.grasps.size());
+      rejected += r.rejected;
+    }
+    std::printf("| %s | %zu | %ld | %.1f | %ld | %.1f %% |\n", h.c_str(), objs.size(), verified, verified / spent, verified + rejected,
+                verified + rejected ? 100.0 * verified / (verified + rejected) : 0.0);
+    std::fflush(stdout);
+  }
+  return 0;
+}
+
+int decomposition() {
+  std::printf("| object | pieces | max outside the mesh | p95 | mean | one hull's max | time |\n|---|---|---|---|---|---|---|\n");
+  for (const auto& [name, path] : objects()) {
+    const Mesh mesh = loadMesh(path).mesh;
+    const auto t0 = Clock::now();
+    const ConvexDecomposition d = decomposeConvex(mesh);  // uncached
+    std::printf("| %s | %zu | %.1f mm | %.1f mm | %.1f mm | %.1f mm | %.0f ms |\n", name.c_str(), d.pieces.size(), 1e3 * d.deviation.max, 1e3 * d.deviation.p95,
+                1e3 * d.deviation.mean, 1e3 * d.deviation.single_hull_max, 1e3 * since(t0));
+    std::fflush(stdout);
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string mode = argc > 1 ? argv[1] : "held";
+  try {
+    if (mode == "held") return held(argc > 2 ? std::atoi(argv[2]) : 5, handsFrom(argc, argv, 3));
+    if (mode == "throughput") return throughput(argc > 2 ? std::atof(argv[2]) : 2.0, handsFrom(argc, argv, 3));
+    if (mode == "decomposition") return decomposition();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "sim_bench: %s\n", e.what());
+    return 2;
+  }
+  std::fprintf(stderr, "usage: sim_bench held [SEEDS] [HANDS...] | throughput [SECONDS] [HANDS...] | decomposition\n");
+  return 2;
+}
