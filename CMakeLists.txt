@@ -140,10 +140,10 @@ eigengrasp_module(core
   SOURCES core/src/error.cpp core/src/transform.cpp core/src/mesh.cpp core/src/mesh_io.cpp
           core/src/primitives.cpp core/src/scene.cpp core/src/kinematic_tree.cpp
           core/src/urdf_loader.cpp core/src/mjcf_loader.cpp core/src/renderer.cpp
-          core/src/data_paths.cpp core/src/termination.cpp core/src/gltf.cpp core/src/mesh_simplify.cpp core/src/image_io.cpp core/src/ply.cpp
+          core/src/data_paths.cpp core/src/termination.cpp core/src/gltf.cpp core/src/mesh_simplify.cpp core/src/image_io.cpp core/src/ply.cpp core/src/convex_hull.cpp
   PUBLIC_DEPS Eigen3::Eigen
   FIND_DEPS "Eigen3 3.3 NO_MODULE"
-  PRIVATE_DEPS embree assimp::assimp urdfdom::urdfdom_model mujoco::mujoco PNG::PNG JPEG::JPEG meshoptimizer::meshoptimizer ${TINYXML_LIBRARY})
+  PRIVATE_DEPS embree assimp::assimp urdfdom::urdfdom_model mujoco::mujoco PNG::PNG JPEG::JPEG meshoptimizer::meshoptimizer Qhull::qhull_r ${TINYXML_LIBRARY})
 target_compile_definitions(eigengrasp_core_objects PRIVATE
   EIGENGRASP_SOURCE_DATASETS="${EIGENGRASP_SOURCE_DATASETS}"
   EIGENGRASP_INSTALL_DATASETS="${EIGENGRASP_INSTALL_DATASETS}")
@@ -185,7 +185,7 @@ target_include_directories(eigengrasp_reach_objects SYSTEM PRIVATE ${OMPL_INCLUD
 eigengrasp_module(simulation
   SOURCES simulation/src/convex_decomposition.cpp simulation/src/grasp_simulation.cpp simulation/src/validate.cpp
   COMPONENT_DEPS planning
-  PRIVATE_DEPS mujoco::mujoco Qhull::qhull_r)
+  PRIVATE_DEPS mujoco::mujoco)
 
 # The pipeline as a library (run, eval, cloud localization, the experiments, grasps and trajectories in
 # and out): installed, with the command-line tool a thin layer on top of it.

@@ -50,9 +50,8 @@ int simulateCommand(const SimulateArgs& args) {
   saveSimulation(args.out, report);
   std::printf("wrote %s\n", args.out.c_str());
   if (!args.export_mjcf.empty()) {
-    const auto model = makeSimulationModel(hand, object, object_name, options);
-    io::writeFile(args.export_mjcf, model->mjcfWithKeyframes(grasps));
-    std::printf("wrote %s (MuJoCo MJCF, a keyframe per grasp: simulate %s)\n", args.export_mjcf.c_str(), args.export_mjcf.c_str());
+    io::writeFile(args.export_mjcf, report.model->mjcfWithKeyframes(grasps));
+    std::printf("wrote %s (MuJoCo MJCF, a keyframe per grasp: mujoco-simulate %s)\n", args.export_mjcf.c_str(), args.export_mjcf.c_str());
   }
   if (!args.render.empty() && !report.results.empty()) {
     std::size_t pick = 0;

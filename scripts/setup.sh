@@ -8,7 +8,7 @@ cd "$(dirname "$0")/.."
 
 PACKAGES=(
   cmake g++ ninja-build pkg-config ccache
-  libembree-dev libtbb-dev libeigen3-dev libassimp-dev liburdfdom-dev libmujoco-dev
+  libembree-dev libtbb-dev libeigen3-dev libassimp-dev liburdfdom-dev libmujoco-dev libmujoco-samples
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libgtest-dev libbenchmark-dev
   libqhull-dev libpng-dev gnuplot-nox libopencv-dev libapriltag-dev libpcl-dev
   libompl-dev libfcl-dev libtinyxml-dev libmeshoptimizer-dev libjpeg-dev

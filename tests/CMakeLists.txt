@@ -20,7 +20,8 @@ function(eigengrasp_test name)
     EIGENGRASP_SHARED_DATA="${EIGENGRASP_SHARED_DATA}"
     EIGENGRASP_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets"
     EIGENGRASP_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
-  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 300 LABELS ${name})
+  # Decompositions are cached in the build tree, not in the user's ~/.cache.
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 300 LABELS ${name} ENVIRONMENT "EIGENGRASP_CACHE=${CMAKE_BINARY_DIR}/test_cache")
 endfunction()
 
 eigengrasp_test(test_core
@@ -102,7 +103,7 @@ endif()
 # The Python module's tests (pytest, Debian's python3-pytest), against the build tree's module.
 if(EIGENGRASP_HAVE_PYTHON)
   add_test(NAME python.pytest COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
-  set_tests_properties(python.pytest PROPERTIES TIMEOUT 600 ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;EIGENGRASP_DATASETS=${PROJECT_SOURCE_DIR}/datasets")
+  set_tests_properties(python.pytest PROPERTIES TIMEOUT 600 ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;EIGENGRASP_DATASETS=${PROJECT_SOURCE_DIR}/datasets;EIGENGRASP_CACHE=${PROJECT_BINARY_DIR}/test_cache")
 endif()
 
 if(EIGENGRASP_FUZZ)

@@ -1,6 +1,8 @@
 // Voxels, the tabletop plane and clusters (PCL), hulls (qhull). One of the two PCL TUs.
 #include "eigengrasp/perception/point_cloud.hpp"
 
+#include "eigengrasp/core/convex_hull.hpp"
+
 #include <pcl/point_types.h>
 #include <pcl/sample_consensus/method_types.h>
 #include <pcl/sample_consensus/model_types.h>
@@ -10,7 +12,6 @@
 #include <pcl/segmentation/sac_segmentation.h>
 
 extern "C" {
-#include <libqhull_r/qhull_ra.h>
 }
 
 #include <algorithm>
@@ -389,52 +390,7 @@ TabletopResult segmentTabletop(const PointCloud& cloud, const TabletopOptions& o
   return r;
 }
 
-Mesh convexHullMesh(const std::vector<Vec3>& points) {
-  if (points.size() < 4) throw Error(ErrorCode::InvalidArgument, "convex hull", "fewer than 4 points");
-  std::vector<coordT> coords;
-  coords.reserve(points.size() * 3);
-  for (const auto& p : points) coords.insert(coords.end(), {p.x(), p.y(), p.z()});
-  qhT qh_storage;
-  qhT* qh = &qh_storage;
-  FILE* null_file = std::fopen("/dev/null", "w");
-  qh_zero(qh, null_file);
-  char flags[] = "qhull Qt";  // triangulated facets
-  const int code = qh_new_qhull(qh, 3, static_cast<int>(points.size()), coords.data(), False, flags, nullptr, null_file);
-  Mesh out;
-  if (code == 0) {
-    std::vector<Vec3> vertices;
-    std::unordered_map<int, int> index;  // qhull point id → our vertex
-    std::vector<std::array<int, 3>> faces;
-    Vec3 centre = Vec3::Zero();
-    for (const auto& p : points) centre += p;
-    centre /= static_cast<double>(points.size());
-    facetT* facet;
-    FORALLfacets {
-      std::array<int, 3> f{};
-      int k = 0;
-      vertexT *vertex, **vertexp;
-      FOREACHvertex_(facet->vertices) {
-        const int id = qh_pointid(qh, vertex->point);
-        auto [it, fresh] = index.try_emplace(id, static_cast<int>(vertices.size()));
-        if (fresh) vertices.push_back(points[static_cast<std::size_t>(id)]);
-        if (k < 3) f[static_cast<std::size_t>(k)] = it->second;
-        ++k;
-      }
-      if (k != 3) continue;
-      // Outward: the normal points away from the centre.
-      const Vec3 nrm = (vertices[static_cast<std::size_t>(f[1])] - vertices[static_cast<std::size_t>(f[0])]).cross(vertices[static_cast<std::size_t>(f[2])] - vertices[static_cast<std::size_t>(f[0])]);
-      if (nrm.dot(vertices[static_cast<std::size_t>(f[0])] - centre) < 0) std::swap(f[1], f[2]);
-      faces.push_back(f);
-    }
-    out = Mesh(std::move(vertices), std::move(faces));
-  }
-  qh_freeqhull(qh, !qh_ALL);
-  int curlong = 0, totlong = 0;
-  qh_memfreeshort(qh, &curlong, &totlong);
-  std::fclose(null_file);
-  if (code != 0 || out.empty()) throw Error(ErrorCode::InvalidArgument, "convex hull", "the points are flat or degenerate (qhull found no hull)");
-  return out;
-}
+Mesh convexHullMesh(const std::vector<Vec3>& points) { return convexHull(points); }
 
 PointCloud sampleSurface(const Mesh& mesh, double spacing, unsigned seed) {
   if (mesh.empty() || !(spacing > 0.0)) throw Error(ErrorCode::InvalidArgument, "sample", "empty mesh or spacing ≤ 0");

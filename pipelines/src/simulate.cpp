@@ -31,6 +31,7 @@ SimulateReport simulateGrasps(const HandModel& hand, const Mesh& object, const s
   r.settings = options.settings;
   const auto t0 = std::chrono::steady_clock::now();
   auto model = makeSimulationModel(hand, object, object_name, options, &r.decomposition);
+  r.model = model;
   r.model_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   for (const SimGrasp& g : grasps)  // bad postures are bad input: found before any thread starts
     if (g.grasp.size() != hand.postureSize() || (g.pre_grasp.size() && g.pre_grasp.size() != hand.postureSize()))

@@ -359,6 +359,9 @@ SimulationModel::SimulationModel(const HandModel& hand, const ConvexDecompositio
     const double k = s.object_mass / m->body_mass[I.object_body];
     m->body_mass[I.object_body] *= k;
     for (int a = 0; a < 3; ++a) m->body_inertia[3 * I.object_body + a] *= k;
+    // The exported text says the same: the object's density as MuJoCo's own volumes need it.
+    const std::string from = "density=\"" + num(density) + "\"", to = "density=\"" + num(density * k) + "\"";
+    for (std::size_t at = I.xml.find(from); at != std::string::npos; at = I.xml.find(from, at + to.size())) I.xml.replace(at, from.size(), to);
   }
   // The palm relative to the root at rest.
   KinematicData kd = tree.makeData();

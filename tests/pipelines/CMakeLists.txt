@@ -5,14 +5,14 @@ set(CLI $<TARGET_FILE:eigengrasp>)
 
 function(cli_test name code regex)
   add_test(NAME cli.${name} COMMAND ${EXPECT} ${code} ${regex} -- ${CLI} ${ARGN})
-  set_tests_properties(cli.${name} PROPERTIES TIMEOUT 90 ENVIRONMENT "EIGENGRASP_DATASETS=${PROJECT_SOURCE_DIR}/datasets")
+  set_tests_properties(cli.${name} PROPERTIES TIMEOUT 90 ENVIRONMENT "EIGENGRASP_DATASETS=${PROJECT_SOURCE_DIR}/datasets;EIGENGRASP_CACHE=${CMAKE_BINARY_DIR}/test_cache")
 endfunction()
 
 # cli_test_needs(name path code regex args...): the same, skipped (one line) when `path` (third-party data
 # outside the repository) is missing.
 function(cli_test_needs name needs code regex)
   add_test(NAME cli.${name} COMMAND ${EXPECT} ${code} ${regex} --needs ${needs} -- ${CLI} ${ARGN})
-  set_tests_properties(cli.${name} PROPERTIES TIMEOUT 90 SKIP_RETURN_CODE 77 ENVIRONMENT "EIGENGRASP_DATASETS=${PROJECT_SOURCE_DIR}/datasets")
+  set_tests_properties(cli.${name} PROPERTIES TIMEOUT 90 SKIP_RETURN_CODE 77 ENVIRONMENT "EIGENGRASP_DATASETS=${PROJECT_SOURCE_DIR}/datasets;EIGENGRASP_CACHE=${CMAKE_BINARY_DIR}/test_cache")
 endfunction()
 
 cli_test(help 0 "." --help)
@@ -215,3 +215,7 @@ cli_test(simulate_unknown_protocol 2 "--protocol.*'sideways' is not force or tab
 cli_test(simulate_grasps_for_another_hand 2 "the grasps are for hand 'barrett', not 'human20'" simulate --grasps ${D}/barrett_can_grasps.json --hand human20)
 cli_test(simulate_bad_object 2 "nosuchobject" simulate --grasps ${D}/barrett_can_grasps.json --object nosuchobject)
 cli_test(eval_unknown_simulate 2 "--simulate.*'wobble' is not force or tabletop" eval --dataset ${PROJECT_SOURCE_DIR}/datasets/eval/ycb.yaml --simulate wobble --out ${CMAKE_CURRENT_BINARY_DIR}/ev_bad)
+add_test(NAME cli.simulate_export_opens_in_mujocos_tools
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mujoco_tools_test.sh ${CLI} ${D}/barrett_can_grasps.json ${CMAKE_CURRENT_BINARY_DIR}/mujoco_tools)
+set_tests_properties(cli.simulate_export_opens_in_mujocos_tools PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77
+                     ENVIRONMENT "EIGENGRASP_DATASETS=${PROJECT_SOURCE_DIR}/datasets;EIGENGRASP_CACHE=${CMAKE_BINARY_DIR}/test_cache")

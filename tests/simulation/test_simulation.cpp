@@ -247,6 +247,10 @@ TEST(Simulation, the_exported_mjcf_loads_in_mujoco_with_a_keyframe_per_grasp) {
   EXPECT_DOUBLE_EQ(m->opt.timestep, 0.004);
   EXPECT_DOUBLE_EQ(m->opt.impratio, 10.0);
   EXPECT_EQ(m->opt.noslip_iterations, 2);
+  const int ob = mj_name2id(m, mjOBJ_BODY, "eg_object");
+  ASSERT_GE(ob, 0);
+  EXPECT_NEAR(m->body_mass[ob], 0.1, 1e-6);  // the file's density gives MuJoCo's own volumes 0.1 kg
+  EXPECT_DOUBLE_EQ(m->opt.gravity[2], 0.0);
   mj_deleteModel(m);
   std::filesystem::remove(path);
 }

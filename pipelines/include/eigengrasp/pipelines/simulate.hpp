@@ -31,6 +31,7 @@ struct SimulateReport {
   int run = 0;                     ///< grasps simulated (all, unless the stop fired)
   double model_seconds = 0.0;      ///< decomposition (or its cache) and MuJoCo's compile
   StopReason stopped = StopReason::None;
+  std::shared_ptr<const SimulationModel> model;  ///< the compiled model (its MJCF, for the export)
 };
 
 /// The model for a hand and an object mesh: the decomposition (cached) and MuJoCo's compile.

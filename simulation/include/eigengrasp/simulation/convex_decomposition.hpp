@@ -13,6 +13,7 @@
 #include <memory>
 #include <vector>
 
+#include "eigengrasp/core/convex_hull.hpp"
 #include "eigengrasp/core/mesh.hpp"
 
 namespace eigengrasp {
@@ -54,11 +55,5 @@ ConvexDecomposition decomposeConvexCached(const Mesh& mesh, const DecompositionO
                                           const std::filesystem::path& cache_dir = {});
 /// $EIGENGRASP_CACHE, else $XDG_CACHE_HOME/eigengrasp, else ~/.cache/eigengrasp; its `decompositions`.
 std::filesystem::path defaultDecompositionCache();
-
-/// The convex hull of points (qhull), outward faces. Throws InvalidArgument when they are flat.
-Mesh convexHull(const std::vector<Vec3>& points);
-/// The hull of at most `max_vertices` of the points' hull vertices, chosen by farthest-point sampling
-/// (it lies inside the full hull; the cost of a physics engine's convex collisions grows with the count).
-Mesh convexHullLimited(const std::vector<Vec3>& points, int max_vertices);
 
 }  // namespace eigengrasp
