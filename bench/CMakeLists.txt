@@ -30,4 +30,3 @@ eigengrasp_bench(live_loop LIBS eigengrasp_cli)  # online --replay of an operato
 target_compile_definitions(live_loop PRIVATE EIGENGRASP_CLI="$<TARGET_FILE:eigengrasp>")
 add_dependencies(live_loop eigengrasp)
 eigengrasp_bench(sim_bench LIBS eigengrasp::simulation)            # held in simulation, its cost, verified grasps/s, the decompositions
-

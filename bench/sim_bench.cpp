@@ -3,6 +3,7 @@
 //                                       trial's seed, 1 s) simulated on the force protocol, per hand and object;
 //                                       the simulation's time per grasp; the early rest stop checked against
 //                                       full 2 s pushes on every grasp
+//   sim_bench held-normals [SEEDS] [HANDS...]  the same with the squeeze along the contacts' normals (2 cm)
 //   sim_bench throughput [SECONDS] [HANDS...]  planning with validation on 2 threads: grasps verified in
 //                                       physics per second, per hand over the objects
 //   sim_bench decomposition            the convex decompositions of the objects: pieces, deviation, time
@@ -62,7 +63,7 @@ struct Row {
   double plan_s = 0, sim_s = 0, sim_full_s = 0;
 };
 
-int held(int seeds, const std::vector<std::string>& hands) {
+int held(int seeds, const std::vector<std::string>& hands, SimSettings::SqueezeAlong along) {
   const auto objs = objects();
   std::map<std::string, std::shared_ptr<const HandModel>> hm;
   for (const auto& h : hands) hm[h] = std::make_shared<const HandModel>(HandModel::load(resolveHandFile(h)));
@@ -84,6 +85,7 @@ int held(int seeds, const std::vector<std::string>& hands) {
     auto& slot = (full ? full_models : models)[t.hand + "/" + t.object];
     if (!slot) {
       SimSettings s;
+      s.squeeze_along = along;
       if (full) s.rest_checks = 0;
       slot = std::make_shared<const SimulationModel>(*hm[t.hand], pieces[t.object], s, t.object);
     }
@@ -218,13 +220,14 @@ int decomposition() {
 int main(int argc, char** argv) {
   const std::string mode = argc > 1 ? argv[1] : "held";
   try {
-    if (mode == "held") return held(argc > 2 ? std::atoi(argv[2]) : 5, handsFrom(argc, argv, 3));
+    if (mode == "held") return held(argc > 2 ? std::atoi(argv[2]) : 5, handsFrom(argc, argv, 3), SimSettings::SqueezeAlong::Closing);
+    if (mode == "held-normals") return held(argc > 2 ? std::atoi(argv[2]) : 5, handsFrom(argc, argv, 3), SimSettings::SqueezeAlong::Normals);
     if (mode == "throughput") return throughput(argc > 2 ? std::atof(argv[2]) : 2.0, handsFrom(argc, argv, 3));
     if (mode == "decomposition") return decomposition();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "sim_bench: %s\n", e.what());
     return 2;
   }
-  std::fprintf(stderr, "usage: sim_bench held [SEEDS] [HANDS...] | throughput [SECONDS] [HANDS...] | decomposition\n");
+  std::fprintf(stderr, "usage: sim_bench held|held-normals [SEEDS] [HANDS...] | throughput [SECONDS] [HANDS...] | decomposition\n");
   return 2;
 }

@@ -155,6 +155,8 @@ int main(int argc, char** argv) {
   sim_cmd->add_option("--max", sim.max, "only the first N grasps (0: all)")->capture_default_str()->check(CLI::Range(0, 100000));
   sim_cmd->add_option("--threads", sim.threads, "grasps simulated in parallel")->capture_default_str()->check(CLI::Range(1, 64));
   sim_cmd->add_option("--squeeze", sim.squeeze, "how far the squeeze closes past the grasp, rad at the fastest joint")->capture_default_str()->check(CLI::Range(0.0, 2.0));
+  sim_cmd->add_option("--squeeze-along", sim.squeeze_along, "closing: along the hand's closing direction (the protocol's); normals: each contact pushed --squeeze-depth into the object, as BODex's squeezes")->capture_default_str();
+  sim_cmd->add_option("--squeeze-depth", sim.squeeze_depth, "with --squeeze-along normals, m")->capture_default_str()->check(CLI::Range(0.0, 0.1));
   sim_cmd->add_option("--friction", sim.friction, "sliding friction of every contact")->capture_default_str()->check(CLI::Range(0.0, 5.0));
   sim_cmd->add_flag("--full-pushes", sim.full_pushes, "run every push its full 2 s (no stop once the object is at rest)");
 

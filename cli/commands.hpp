@@ -155,6 +155,8 @@ struct SimulateArgs {
   int max = 0;                      ///< simulate only the first N grasps (0: all)
   int threads = 2;
   double squeeze = 0.1;
+  std::string squeeze_along = "closing";  ///< closing | normals
+  double squeeze_depth = 0.02;      ///< m, with normals
   double friction = 0.6;
   bool full_pushes = false;         ///< no early stop at rest: every push its full 2 s
 };

@@ -110,16 +110,21 @@ struct Simulator {
   std::shared_ptr<const HandModel> hand;
   std::shared_ptr<const SimulationModel> model;
   std::unique_ptr<SimulationData> data;
-  Simulator(std::shared_ptr<const HandModel> h, std::shared_ptr<const Mesh> mesh, const std::string& protocol, double friction, double squeeze)
+  Simulator(std::shared_ptr<const HandModel> h, std::shared_ptr<const Mesh> mesh, const std::string& protocol, double friction, double squeeze,
+            const std::string& squeeze_along)
       : hand(std::move(h)) {
     const auto p = parseSimProtocol(protocol);
     if (!p) throw Error(ErrorCode::InvalidArgument, "protocol", "'" + protocol + "' is not force or tabletop");
     SimSettings s;
     s.protocol = *p, s.friction = friction, s.squeeze = squeeze;
+    if (squeeze_along != "closing" && squeeze_along != "normals")
+      throw Error(ErrorCode::InvalidArgument, "squeeze_along", "'" + squeeze_along + "' is not closing or normals");
+    s.squeeze_along = squeeze_along == "normals" ? SimSettings::SqueezeAlong::Normals : SimSettings::SqueezeAlong::Closing;
     model = std::make_shared<const SimulationModel>(*hand, decomposeConvexCached(*mesh), s, "object");
     data = std::make_unique<SimulationData>(*model);
   }
-  py::dict simulate(const Eigen::Matrix4d& T, const Eigen::VectorXd& posture) {
+  py::dict simulate(const Eigen::Matrix4d& T, const Eigen::VectorXd& posture) { return run(T, posture, {}); }
+  py::dict run(const Eigen::Matrix4d& T, const Eigen::VectorXd& posture, std::vector<SimContact> contacts) {
     if (!T.allFinite() || orthonormalityError(T.topLeftCorner<3, 3>()) > 1e-6 || !T.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1)))
       throw Error(ErrorCode::InvalidArgument, "T_object_palm", "not a rigid transform (a finite 4×4 with an orthonormal rotation)");
     Transform palm = Transform::Identity();
@@ -127,7 +132,7 @@ struct Simulator {
     SimResult r;
     {
       py::gil_scoped_release release;
-      r = simulateGrasp(*model, *data, {palm, Eigen::VectorXd(), posture});
+      r = simulateGrasp(*model, *data, {palm, Eigen::VectorXd(), posture, std::move(contacts)});
     }
     py::dict d;
     d["held"] = r.held();
@@ -488,12 +493,13 @@ PYBIND11_MODULE(_core, m) {
         renderGrasp(hand, state, std::move(mesh), g.contacts, path, size);
       }, py::arg("hand"), py::arg("mesh"), py::arg("grasp"), py::arg("path"), py::arg("size") = 320, "Four views of the grasp on the object, contacts in red (PNG)");
   py::class_<Simulator>(m, "Simulator", "MuJoCo on DexGraspBench's protocol for one hand and object (the GIL is released while it runs)")
-      .def(py::init<std::shared_ptr<const HandModel>, std::shared_ptr<const Mesh>, const std::string&, double, double>(), py::arg("hand"), py::arg("mesh"),
-           py::arg("protocol") = "force", py::arg("friction") = 0.6, py::arg("squeeze") = 0.1)
+      .def(py::init<std::shared_ptr<const HandModel>, std::shared_ptr<const Mesh>, const std::string&, double, double, const std::string&>(),
+           py::arg("hand"), py::arg("mesh"), py::arg("protocol") = "force", py::arg("friction") = 0.6, py::arg("squeeze") = 0.1,
+           py::arg("squeeze_along") = "closing")
       .def("simulate", &Simulator::simulate, py::arg("T_object_palm"), py::arg("posture"),
            "One grasp: {held, outcome, reason, failed_direction, translation_m, rotation_deg, penetration_m, contacts, steps}")
-      .def("simulate_grasp", [](Simulator& s, const PlannedGrasp& g) { return s.simulate(matrix(g.T_object_palm), g.posture); }, py::arg("grasp"),
-           "The same for a planner's Grasp")
+      .def("simulate_grasp", [](Simulator& s, const PlannedGrasp& g) { return s.run(matrix(g.T_object_palm), g.posture, simGrasp(g).contacts); },
+           py::arg("grasp"), "The same for a planner's Grasp (its contacts too, for squeeze_along='normals')")
       .def_property_readonly("mjcf", [](const Simulator& s) { return s.model->mjcf(); }, "The model's MJCF")
       .def_property_readonly("pieces", [](const Simulator& s) { return s.model->objectPieces(); }, "The object's convex pieces");
   m.def("simulate", [](const std::filesystem::path& grasps, const std::optional<std::string>& hand_name, const std::optional<std::string>& object_name,
@@ -506,7 +512,7 @@ PYBIND11_MODULE(_core, m) {
         const std::string on = object_name ? *object_name : g.object;
         const Mesh mesh = loadMesh(resolveObjectFile(on)).mesh;
         std::vector<SimGrasp> sg;
-        for (std::size_t k = 0; k < g.size(); ++k) sg.push_back({g.T_object_palm[k], Eigen::VectorXd(), g.grasp[k]});
+        for (std::size_t k = 0; k < g.size(); ++k) sg.push_back({g.T_object_palm[k], Eigen::VectorXd(), g.grasp[k], {}});
         SimulateOptions o;
         o.settings.protocol = *p;
         o.threads = threads;

@@ -149,6 +149,32 @@ PlannedGrasps loadPlannedGrasps(const fs::path& path, const HandModel& hand) {
       g.pre_grasp.push_back(posture("pre_grasp"));
       g.grasp.push_back(posture("posture"));
       g.epsilon.push_back(e.contains("epsilon") ? finiteJson(e["epsilon"], file, key + ".epsilon") : 0.0);
+      std::vector<GraspContact> contacts;
+      if (e.contains("contacts")) {
+        const auto& cs = e["contacts"];
+        if (!cs.is_array()) throw Error(ErrorCode::ParseError, file, key + ".contacts: expected a list");
+        for (std::size_t ci = 0; ci < cs.size(); ++ci) {
+          const std::string ck = key + ".contacts[" + std::to_string(ci) + "]";
+          const auto& c = cs[ci];
+          if (!c.is_object()) throw Error(ErrorCode::ParseError, file, ck + ": expected {link, point, normal, mu}");
+          requireKnownJsonKeys(c, file, ck, {"link", "point", "normal", "mu", "distance"});
+          if (!c.contains("link") || !c["link"].is_string()) throw Error(ErrorCode::ParseError, file, ck + ".link: expected a link name");
+          GraspContact gc;
+          gc.link = hand.tree().linkIndex(c["link"].get<std::string>());
+          if (gc.link < 0) throw Error(ErrorCode::ParseError, file, ck + ".link: '" + c["link"].get<std::string>() + "' is not a link of hand '" + hand.name() + "'");
+          auto v3 = [&](const char* name) {
+            const auto& a = c.at(name);
+            if (!a.is_array() || a.size() != 3) throw Error(ErrorCode::ParseError, file, ck + "." + name + ": expected [x, y, z]");
+            return Vec3(finiteJson(a[0], file, ck + "." + name), finiteJson(a[1], file, ck + "." + name), finiteJson(a[2], file, ck + "." + name));
+          };
+          gc.point = v3("point");
+          gc.normal = v3("normal");
+          if (std::abs(gc.normal.norm() - 1.0) > 0.01) throw Error(ErrorCode::ParseError, file, ck + ".normal: not of unit length");
+          if (c.contains("mu")) gc.mu = finiteJson(c["mu"], file, ck + ".mu");
+          contacts.push_back(gc);
+        }
+      }
+      g.contacts.push_back(std::move(contacts));
     }
   } catch (const nlohmann::json::exception& e) {
     throw Error(ErrorCode::ParseError, file, std::string("a grasp is malformed: ") + e.what());

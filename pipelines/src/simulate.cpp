@@ -104,6 +104,8 @@ std::string simulationJson(const SimulateReport& r) {
                    {"push_s", s.test_steps * s.timestep},
                    {"pre_open_rad", s.pre_open},
                    {"squeeze_rad", s.squeeze},
+                   {"squeeze_along", s.squeeze_along == SimSettings::SqueezeAlong::Normals ? "normals" : "closing"},
+                   {"squeeze_depth_m", s.squeeze_depth},
                    {"max_translation_m", s.max_translation},
                    {"max_rotation_deg", s.max_rotation * deg},
                    {"max_penetration_m", s.max_penetration},

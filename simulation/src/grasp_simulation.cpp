@@ -438,6 +438,35 @@ void placeHand(const SimulationModel::Impl& I, mjData* d, const Transform& T_wor
   }
 }
 
+// The squeeze posture: along the closing direction, or each contact pushed into the object along its
+// normal (damped least squares over the posture joints through the contact points' Jacobians).
+Eigen::VectorXd squeezePosture(const SimulationModel::Impl& I, const SimGrasp& g) {
+  const SimSettings& s = I.settings;
+  if (s.squeeze_along == SimSettings::SqueezeAlong::Closing || g.contacts.empty()) return g.grasp + s.squeeze * I.closing_unit;
+  const HandModel& hand = *I.hand;
+  const KinematicTree& tree = hand.tree();
+  const Eigen::VectorXd q = hand.treeConfiguration(g.grasp);
+  KinematicData kd = tree.makeData();
+  tree.forwardKinematics(q, kd);
+  const Transform T_object_root = g.T_object_palm * I.T_root_palm;
+  const int n = hand.postureSize();
+  Eigen::MatrixXd A(3 * static_cast<Eigen::Index>(g.contacts.size()), n);
+  Eigen::VectorXd b(A.rows());
+  for (std::size_t i = 0; i < g.contacts.size(); ++i) {
+    const SimContact& c = g.contacts[i];
+    if (c.link < 0 || c.link >= static_cast<int>(tree.links().size())) throw Error(ErrorCode::InvalidArgument, "simulation", "a contact on no link of " + hand.name());
+    const Transform T_root_link = kd.T_root_link[static_cast<std::size_t>(c.link)];
+    const Vec3 p_link = (T_object_root * T_root_link).inverse(Eigen::Isometry) * c.point;
+    const auto J = tree.pointJacobian(q, kd, c.link, p_link);  // root frame
+    const auto r = static_cast<Eigen::Index>(3 * i);
+    for (int k = 0; k < n; ++k) A.block<3, 1>(r, k) = J.block<3, 1>(0, hand.postureDofs()[static_cast<std::size_t>(k)]);
+    b.segment<3>(r) = T_object_root.linear().transpose() * (-s.squeeze_depth * c.normal.normalized());
+  }
+  const double lambda = 1e-4;
+  const Eigen::VectorXd dq = (A.transpose() * A + lambda * Eigen::MatrixXd::Identity(n, n)).ldlt().solve(A.transpose() * b);
+  return g.grasp + dq;
+}
+
 bool isObjectGeom(const SimulationModel::Impl& I, int g) { return g >= I.first_object_geom && g < I.end_object_geom; }
 bool isHandGeom(const SimulationModel::Impl& I, const mjModel* m, int g) {
   return !isObjectGeom(I, g) && m->geom_bodyid[g] != 0;
@@ -479,7 +508,7 @@ SimResult simulateGrasp(const SimulationModel& model, SimulationData& data, cons
   const Transform T_world_root = grasp.T_object_palm * I.T_root_palm;
   const Eigen::VectorXd pre = jointTargets(I, grasp.pre_grasp.size() ? grasp.pre_grasp : Eigen::VectorXd(grasp.grasp - s.pre_open * I.closing_unit));
   const Eigen::VectorXd mid = jointTargets(I, grasp.grasp);
-  const Eigen::VectorXd sq = jointTargets(I, grasp.grasp + s.squeeze * I.closing_unit);
+  const Eigen::VectorXd sq = jointTargets(I, squeezePosture(I, grasp));
 
   // Penetration at the grasp posture (before anything moves).
   placeHand(I, d, T_world_root, mid);
@@ -659,7 +688,7 @@ std::string SimulationModel::mjcfWithKeyframes(const std::vector<SimGrasp>& gras
     for (int i = 0; i < I.m->nq; ++i) k << (i ? " " : "") << num(d->qpos[i]);
     k << "\" mpos=\"" << num(d->mocap_pos[0]) << ' ' << num(d->mocap_pos[1]) << ' ' << num(d->mocap_pos[2]) << "\" mquat=\""
       << num(d->mocap_quat[0]) << ' ' << num(d->mocap_quat[1]) << ' ' << num(d->mocap_quat[2]) << ' ' << num(d->mocap_quat[3]) << "\" ctrl=\"";
-    const Eigen::VectorXd c = jointTargets(I, gr.grasp + I.settings.squeeze * I.closing_unit);
+    const Eigen::VectorXd c = jointTargets(I, squeezePosture(I, gr));
     for (int a = 0; a < I.m->nu; ++a) {
       double v = 0;
       for (std::size_t i = 0; i < I.joints.size(); ++i)

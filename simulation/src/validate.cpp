@@ -5,7 +5,11 @@
 
 namespace eigengrasp {
 
-SimGrasp simGrasp(const PlannedGrasp& g) { return {g.T_object_palm, Eigen::VectorXd(), g.posture}; }
+SimGrasp simGrasp(const PlannedGrasp& g) {
+  SimGrasp s{g.T_object_palm, Eigen::VectorXd(), g.posture, {}};
+  for (const GraspContact& c : g.contacts) s.contacts.push_back({c.link, c.point, c.normal});
+  return s;
+}
 
 struct SimulationDataPool::Impl {
   std::mutex mutex;

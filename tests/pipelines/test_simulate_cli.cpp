@@ -40,12 +40,17 @@ TEST(SimulateCli, reports_each_grasp_as_the_simulation_finds_it) {
   // The same grasps through the library, one at a time: the file says what the simulation says.
   const HandModel hand = HandModel::load(test::datasets() / "hands/barrett/hand.yaml");
   const PlannedGrasps g = loadPlannedGrasps(a.grasps, hand);
+  ASSERT_EQ(g.contacts.size(), g.size());  // the file's contacts, by link name
+  for (const auto& cs : g.contacts) {
+    EXPECT_FALSE(cs.empty());
+    for (const auto& c : cs) EXPECT_NEAR(c.normal.norm(), 1.0, 0.01);
+  }
   const Mesh can = loadMesh(test::datasets() / "objects/soup_can/mesh.obj").mesh;
   const auto model = makeSimulationModel(hand, can, "soup_can", {});
   SimulationData data(*model);
   int held = 0;
   for (std::size_t i = 0; i < g.size(); ++i) {
-    const SimResult r = simulateGrasp(*model, data, {g.T_object_palm[i], Eigen::VectorXd(), g.grasp[i]});
+    const SimResult r = simulateGrasp(*model, data, {g.T_object_palm[i], Eigen::VectorXd(), g.grasp[i], {}});
     EXPECT_EQ(j["grasps"][i]["held"].get<bool>(), r.held()) << i;
     EXPECT_EQ(j["grasps"][i]["outcome"], toString(r.outcome)) << i;
     EXPECT_NEAR(j["grasps"][i]["translation_m"].get<double>(), r.translation, 1e-12) << i;
@@ -67,7 +72,7 @@ TEST(SimulateCli, a_stop_leaves_the_rest_unsimulated_and_says_so) {
   const HandModel hand = HandModel::load(test::datasets() / "hands/barrett/hand.yaml");
   const PlannedGrasps g = loadPlannedGrasps(kData / "barrett_can_grasps.json", hand);
   std::vector<SimGrasp> grasps;
-  for (std::size_t i = 0; i < g.size(); ++i) grasps.push_back({g.T_object_palm[i], Eigen::VectorXd(), g.grasp[i]});
+  for (std::size_t i = 0; i < g.size(); ++i) grasps.push_back({g.T_object_palm[i], Eigen::VectorXd(), g.grasp[i], {}});
   SimulateOptions o;
   o.threads = 1;
   const Mesh can = loadMesh(test::datasets() / "objects/soup_can/mesh.obj").mesh;
@@ -98,7 +103,7 @@ TEST(SimulateCli, eval_writes_sim_held_and_reads_it_back) {
   for (const auto& r : rows) {
     ASSERT_TRUE(r.found) << r.trial;
     ASSERT_TRUE(r.sim_held.has_value()) << r.trial;
-    const SimResult s = simulateGrasp(*model, data, {r.T_object_palm, Eigen::VectorXd(), r.posture});
+    const SimResult s = simulateGrasp(*model, data, {r.T_object_palm, Eigen::VectorXd(), r.posture, {}});
     EXPECT_EQ(*r.sim_held, s.held()) << r.trial;  // (the row's palm and posture are written to 9 digits)
     EXPECT_EQ(r.sim_outcome, toString(s.outcome));
   }
@@ -130,7 +135,7 @@ TEST(SimulateCli, eval_validating_in_simulation_keeps_only_grasps_that_hold) {
     const TrialRow r = runTrial(ev, t);
     ASSERT_TRUE(r.found) << r.trial;
     EXPECT_EQ(r.sim_held, true);
-    EXPECT_TRUE(simulateGrasp(*model, data, {r.T_object_palm, Eigen::VectorXd(), r.posture}).held()) << r.trial;
+    EXPECT_TRUE(simulateGrasp(*model, data, {r.T_object_palm, Eigen::VectorXd(), r.posture, {}}).held()) << r.trial;
   }
   std::ofstream(dir / "bad.yaml") << "objects: [soup_can]\nhands: [barrett]\nsimulate: sideways\n";
   EXPECT_THROW(loadEvalDataset(dir / "bad.yaml"), Error);

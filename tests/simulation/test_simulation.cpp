@@ -55,7 +55,9 @@ SimGrasp powerGrasp() {
   const AutoGraspResult r = autoGrasp(state, hs);
   EXPECT_EQ(r.status, AutoGraspStatus::Closed) << r.reason;
   EXPECT_GE(r.contacts.size(), 3u);
-  return {state.T_world_palm(), Eigen::VectorXd(), hand.postureOf(state.configuration())};
+  SimGrasp g{state.T_world_palm(), Eigen::VectorXd(), hand.postureOf(state.configuration()), {}};
+  for (const GraspContact& c : r.contacts) g.contacts.push_back({c.link, c.point, c.normal});
+  return g;
 }
 
 SimResult simulate(const SimGrasp& g, const SimSettings& s = {}) {
@@ -86,6 +88,21 @@ TEST(Simulation, every_push_runs_its_full_two_seconds_without_the_rest_stop_and_
   long steps = 0;
   for (const PushResult& p : r.pushes) steps += p.steps;
   EXPECT_EQ(steps, 6L * full.test_steps);
+}
+
+TEST(Simulation, squeezing_along_the_contact_normals_holds_the_power_grasp_and_not_without_friction) {
+  SimSettings s;
+  s.squeeze_along = SimSettings::SqueezeAlong::Normals;
+  const SimGrasp g = powerGrasp();
+  ASSERT_FALSE(g.contacts.empty());
+  EXPECT_EQ(simulate(g, s).outcome, SimOutcome::Held);
+  s.friction = s.torsional_friction = 0.0;
+  EXPECT_FALSE(simulate(g, s).held());
+  // A contact on no link is bad input.
+  SimGrasp bad = g;
+  bad.contacts[0].link = 999;
+  s.friction = 0.6;
+  EXPECT_THROW(simulate(bad, s), Error);
 }
 
 TEST(Simulation, the_same_grasp_with_the_hand_two_centimetres_away_fails) {
@@ -175,7 +192,7 @@ TEST(Simulation, tabletop_the_power_grasp_lifts_the_can_and_neither_the_hand_two
 TEST(Simulation, rejects_a_posture_of_the_wrong_size_and_non_finite_values) {
   const SimulationModel model(barrett(), canPieces(), {}, "soup_can");
   SimulationData data(model);
-  SimGrasp g{Transform::Identity(), Eigen::VectorXd(), Eigen::VectorXd::Zero(3)};
+  SimGrasp g{Transform::Identity(), Eigen::VectorXd(), Eigen::VectorXd::Zero(3), {}};
   EXPECT_THROW(simulateGrasp(model, data, g), Error);
   g.grasp = Eigen::VectorXd::Zero(4);
   g.grasp[1] = std::nan("");

@@ -31,6 +31,7 @@ struct PlannedGrasps {
   std::vector<Transform> T_object_palm;
   std::vector<Eigen::VectorXd> pre_grasp, grasp;  ///< hand postures, in the hand's posture-joint order
   std::vector<double> epsilon;
+  std::vector<std::vector<GraspContact>> contacts;  ///< per grasp (empty when the file has none)
   std::size_t size() const { return T_object_palm.size(); }
 };
 /// Reads a grasps file. Throws for a malformed file (an unknown key, a non-finite value, a quaternion

@@ -56,6 +56,11 @@ struct SimSettings {
   /// How far the squeeze closes beyond the grasp: the joint that closes fastest moves this much (rad;
   /// the others in proportion to the closing direction), clamped to the joint limits.
   double squeeze = 0.1;
+  /// Closing: the squeeze moves along the hand's closing direction by `squeeze`. Normals: it moves each
+  /// of the grasp's contacts `squeeze_depth` into the object along its normal (least squares over the
+  /// posture joints), as BODex builds its squeeze postures.
+  enum class SqueezeAlong { Closing, Normals } squeeze_along = SqueezeAlong::Closing;
+  double squeeze_depth = 0.02;         ///< m (Normals; Barrett held best at 1–3 cm, docs/PERFORMANCE.md)
   /// The pre-grasp, unless the grasp gives its own: the grasp opened this much along the closing motion
   /// (rad at the fastest joint), so the fingers meet the object together, as DexGraspBench's pre-grasps
   /// are the grasp backed off a little, not a search's start.
@@ -78,11 +83,20 @@ struct SimSettings {
   int hold_steps = 250;
 };
 
+/// A contact the planner found: on which link, where on the object and the object's outward normal
+/// there (object frame). The squeeze along the normals pushes each one into the object.
+struct SimContact {
+  int link = -1;
+  Vec3 point{Vec3::Zero()};
+  Vec3 normal{Vec3::UnitZ()};
+};
+
 /// A grasp to test: the palm in the object's frame and the postures (the hand's posture joints).
 struct SimGrasp {
   Transform T_object_palm{Transform::Identity()};
   Eigen::VectorXd pre_grasp;  ///< empty: the grasp opened by SimSettings::pre_open
   Eigen::VectorXd grasp;
+  std::vector<SimContact> contacts;  ///< for SqueezeAlong::Normals (empty: the closing direction is used)
 };
 
 enum class SimOutcome {
