@@ -141,6 +141,7 @@ struct SimulationModel::Impl {
   int object_qpos = -1, root_qpos = -1, object_dof = -1;
   int first_object_geom = 0, end_object_geom = 0;  // object geoms are [first, end)
   int pieces = 0;
+  int table_geom = -1;  // tabletop only
   double table_z = 0.0;
   Transform T_root_palm{Transform::Identity()};  // the tree root in the palm frame at rest
   Eigen::VectorXd closing_unit;                  // the closing direction scaled so its largest |component| is 1
@@ -354,6 +355,7 @@ SimulationModel::SimulationModel(const HandModel& hand, const ConvexDecompositio
   I.first_object_geom = m->body_geomadr[I.object_body];
   I.end_object_geom = I.first_object_geom + m->body_geomnum[I.object_body];
   I.pieces = static_cast<int>(object.pieces.size());
+  I.table_geom = mj_name2id(m, mjOBJ_GEOM, "eg_table");
   // Exact mass whatever MuJoCo's hull volumes came to.
   if (m->body_mass[I.object_body] > 0) {
     const double k = s.object_mass / m->body_mass[I.object_body];
@@ -510,13 +512,17 @@ SimResult simulateGrasp(const SimulationModel& model, SimulationData& data, cons
   const Eigen::VectorXd mid = jointTargets(I, grasp.grasp);
   const Eigen::VectorXd sq = jointTargets(I, squeezePosture(I, grasp));
 
-  // Penetration at the grasp posture (before anything moves).
+  // Penetration at the grasp posture (before anything moves): of the object, and of the table (tabletop:
+  // a grasp planned through the table cannot close, and lifting it drags the table's contacts).
+  double table_penetration = 0.0;
   placeHand(I, d, T_world_root, mid);
   mj_forward(m, d);
   for (int c = 0; c < d->ncon; ++c) {
     const mjContact& con = d->contact[c];
     const bool ho = (isObjectGeom(I, con.geom1) && isHandGeom(I, m, con.geom2)) || (isObjectGeom(I, con.geom2) && isHandGeom(I, m, con.geom1));
     if (ho) r.penetration = std::max(r.penetration, -con.dist);
+    const bool ht = I.table_geom >= 0 && ((con.geom1 == I.table_geom && isHandGeom(I, m, con.geom2)) || (con.geom2 == I.table_geom && isHandGeom(I, m, con.geom1)));
+    if (ht) table_penetration = std::max(table_penetration, -con.dist);
   }
   auto finish = [&](SimOutcome o, std::string why) {
     r.outcome = o;
@@ -529,6 +535,11 @@ SimResult simulateGrasp(const SimulationModel& model, SimulationData& data, cons
   if (r.penetration > s.max_penetration) {
     char b[96];
     std::snprintf(b, sizeof b, "the hand starts %.1f mm inside the object (limit %.1f mm)", 1e3 * r.penetration, 1e3 * s.max_penetration);
+    return finish(SimOutcome::Penetrating, b);
+  }
+  if (table_penetration > s.max_penetration) {
+    char b[96];
+    std::snprintf(b, sizeof b, "the hand starts %.1f mm inside the table (limit %.1f mm)", 1e3 * table_penetration, 1e3 * s.max_penetration);
     return finish(SimOutcome::Penetrating, b);
   }
 
