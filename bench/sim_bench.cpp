@@ -4,6 +4,7 @@
 //                                       the simulation's time per grasp; the early rest stop checked against
 //                                       full 2 s pushes on every grasp
 //   sim_bench held-normals [SEEDS] [HANDS...]  the same with the squeeze along the contacts' normals (2 cm)
+//     (either takes --energy NAME, --squeeze RAD, --squeeze-depth M, --kp K, --friction MU: what was tried)
 //   sim_bench throughput [SECONDS] [HANDS...]  planning with validation on 2 threads: grasps verified in
 //                                       physics per second, per hand over the objects
 //   sim_bench decomposition            the convex decompositions of the objects: pieces, deviation, time
@@ -45,9 +46,29 @@ std::vector<std::pair<std::string, fs::path>> objects() {
   return out;
 }
 
-std::vector<std::string> handsFrom(int argc, char** argv, int first) {
+// The settings a held run varies (flags anywhere after the mode): --energy NAME (the planner's),
+// --squeeze RAD, --squeeze-depth M (with held-normals), --kp K, --friction MU (the simulation's).
+struct Variation {
+  std::string energy;
+  SimSettings settings;
+};
+
+std::vector<std::string> handsFrom(int argc, char** argv, int first, Variation* v = nullptr) {
   std::vector<std::string> h;
-  for (int i = first; i < argc; ++i) h.push_back(argv[i]);
+  for (int i = first; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a.rfind("--", 0) == 0 && i + 1 < argc && v) {
+      const std::string val = argv[++i];
+      if (a == "--energy") v->energy = val;
+      else if (a == "--squeeze") v->settings.squeeze = std::stod(val);
+      else if (a == "--squeeze-depth") v->settings.squeeze_depth = std::stod(val);
+      else if (a == "--kp") v->settings.kp = std::stod(val);
+      else if (a == "--friction") v->settings.friction = std::stod(val);
+      else throw std::invalid_argument("unknown flag " + a);
+      continue;
+    }
+    h.push_back(a);
+  }
   if (h.empty()) h = {"human20", "monkey20", "shadow", "barrett", "panda_gripper"};
   return h;
 }
@@ -63,7 +84,7 @@ struct Row {
   double plan_s = 0, sim_s = 0, sim_full_s = 0;
 };
 
-int held(int seeds, const std::vector<std::string>& hands, SimSettings::SqueezeAlong along) {
+int held(int seeds, const std::vector<std::string>& hands, SimSettings::SqueezeAlong along, const Variation& var) {
   const auto objs = objects();
   std::map<std::string, std::shared_ptr<const HandModel>> hm;
   for (const auto& h : hands) hm[h] = std::make_shared<const HandModel>(HandModel::load(resolveHandFile(h)));
@@ -84,7 +105,7 @@ int held(int seeds, const std::vector<std::string>& hands, SimSettings::SqueezeA
     std::lock_guard<std::mutex> lock(mm);
     auto& slot = (full ? full_models : models)[t.hand + "/" + t.object];
     if (!slot) {
-      SimSettings s;
+      SimSettings s = var.settings;
       s.squeeze_along = along;
       if (full) s.rest_checks = 0;
       slot = std::make_shared<const SimulationModel>(*hm[t.hand], pieces[t.object], s, t.object);
@@ -99,6 +120,7 @@ int held(int seeds, const std::vector<std::string>& hands, SimSettings::SqueezeA
       Row& r = rows[k];
       PlannerOptions po;
       po.threads = 1, po.chains = 1, po.max_grasps = 1, po.seed = static_cast<std::uint64_t>(t.seed);
+      if (!var.energy.empty()) po.energy = energyTypeFromString(var.energy);
       const GraspPlanner planner(*hm[t.hand], meshes[t.object], po);
       const auto a = Clock::now();
       const PlanResult pr = planner.plan({}, TerminationCondition::timeBudget(1.0) || TerminationCondition::solutions(1));
@@ -220,14 +242,17 @@ int decomposition() {
 int main(int argc, char** argv) {
   const std::string mode = argc > 1 ? argv[1] : "held";
   try {
-    if (mode == "held") return held(argc > 2 ? std::atoi(argv[2]) : 5, handsFrom(argc, argv, 3), SimSettings::SqueezeAlong::Closing);
-    if (mode == "held-normals") return held(argc > 2 ? std::atoi(argv[2]) : 5, handsFrom(argc, argv, 3), SimSettings::SqueezeAlong::Normals);
+    Variation var;
+    if (mode == "held" || mode == "held-normals") {
+      const auto hands = handsFrom(argc, argv, 3, &var);
+      return held(argc > 2 ? std::atoi(argv[2]) : 5, hands, mode == "held" ? SimSettings::SqueezeAlong::Closing : SimSettings::SqueezeAlong::Normals, var);
+    }
     if (mode == "throughput") return throughput(argc > 2 ? std::atof(argv[2]) : 2.0, handsFrom(argc, argv, 3));
     if (mode == "decomposition") return decomposition();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "sim_bench: %s\n", e.what());
     return 2;
   }
-  std::fprintf(stderr, "usage: sim_bench held|held-normals [SEEDS] [HANDS...] | throughput [SECONDS] [HANDS...] | decomposition\n");
+  std::fprintf(stderr, "usage: sim_bench held|held-normals [SEEDS] [HANDS...] [--energy E --squeeze R --squeeze-depth M --kp K --friction MU] | throughput [SECONDS] [HANDS...] | decomposition\n");
   return 2;
 }

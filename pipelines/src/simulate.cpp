@@ -97,7 +97,6 @@ std::string simulationJson(const SimulateReport& r) {
                    {"impratio", s.impratio},
                    {"noslip_iterations", s.noslip_iterations},
                    {"kp", s.kp},
-                   {"joint_armature", s.joint_armature},
                    {"joint_damping", s.joint_damping},
                    {"object_mass_kg", s.object_mass},
                    {"force_n", s.force_per_mass * s.object_mass},

@@ -131,18 +131,16 @@ struct SimulationModel::Impl {
   // Per simulated joint: the tree joint, its MuJoCo joint id, qpos address, actuator id (-1: fixed at rest).
   struct SimJoint {
     int tree_joint = -1;
-    int mj_joint = -1;
     int qpos = -1;
     int actuator = -1;
   };
   std::vector<SimJoint> joints;
   std::vector<int> link_body;  // per tree link, its MuJoCo body
   int object_body = -1, root_body = -1, mocap = -1;
-  int object_qpos = -1, root_qpos = -1, object_dof = -1;
+  int root_qpos = -1, object_dof = -1;
   int first_object_geom = 0, end_object_geom = 0;  // object geoms are [first, end)
   int pieces = 0;
   int table_geom = -1;  // tabletop only
-  double table_z = 0.0;
   Transform T_root_palm{Transform::Identity()};  // the tree root in the palm frame at rest
   Eigen::VectorXd closing_unit;                  // the closing direction scaled so its largest |component| is 1
 };
@@ -295,7 +293,6 @@ SimulationModel::SimulationModel(const HandModel& hand, const ConvexDecompositio
     obj << "      <geom class=\"eg_object\" type=\"mesh\" mesh=\"" << mname << "\" density=\"" << num(density) << "\"/>\n";
   }
   obj << "    </body>\n";
-  I.table_z = zmin;
 
   const bool tabletop = s.protocol == SimProtocol::Tabletop;
   const std::string fr = num(s.friction) + " " + num(s.torsional_friction) + " 0.0001";
@@ -340,16 +337,15 @@ SimulationModel::SimulationModel(const HandModel& hand, const ConvexDecompositio
     Impl::SimJoint sj;
     sj.tree_joint = j;
     const std::string& n = tree.joints()[static_cast<std::size_t>(j)].name;
-    sj.mj_joint = mj_name2id(m, mjOBJ_JOINT, n.c_str());
+    const int mj_joint = mj_name2id(m, mjOBJ_JOINT, n.c_str());
     sj.actuator = mj_name2id(m, mjOBJ_ACTUATOR, ("eg_a_" + n).c_str());
-    if (sj.mj_joint < 0 || sj.actuator < 0) throw Error(ErrorCode::Internal, where, "simulation model lost joint '" + n + "'");
-    sj.qpos = m->jnt_qposadr[sj.mj_joint];
+    if (mj_joint < 0 || sj.actuator < 0) throw Error(ErrorCode::Internal, where, "simulation model lost joint '" + n + "'");
+    sj.qpos = m->jnt_qposadr[mj_joint];
     I.joints.push_back(sj);
   }
   I.object_body = mj_name2id(m, mjOBJ_BODY, "eg_object");
   I.root_body = I.link_body[static_cast<std::size_t>(tree.root())];
   I.mocap = m->body_mocapid[mj_name2id(m, mjOBJ_BODY, "eg_hand_mocap")];
-  I.object_qpos = m->jnt_qposadr[mj_name2id(m, mjOBJ_JOINT, "eg_object_root")];
   I.object_dof = m->jnt_dofadr[mj_name2id(m, mjOBJ_JOINT, "eg_object_root")];
   I.root_qpos = m->jnt_qposadr[mj_name2id(m, mjOBJ_JOINT, "eg_hand_root")];
   I.first_object_geom = m->body_geomadr[I.object_body];
@@ -440,6 +436,11 @@ void placeHand(const SimulationModel::Impl& I, mjData* d, const Transform& T_wor
   }
 }
 
+// The pre-grasp posture: the grasp's own, or the grasp opened by pre_open along the closing direction.
+Eigen::VectorXd preGraspPosture(const SimulationModel::Impl& I, const SimGrasp& g) {
+  return g.pre_grasp.size() ? g.pre_grasp : Eigen::VectorXd(g.grasp - I.settings.pre_open * I.closing_unit);
+}
+
 // The squeeze posture: along the closing direction, or each contact pushed into the object along its
 // normal (damped least squares over the posture joints through the contact points' Jacobians).
 Eigen::VectorXd squeezePosture(const SimulationModel::Impl& I, const SimGrasp& g) {
@@ -508,7 +509,7 @@ SimResult simulateGrasp(const SimulationModel& model, SimulationData& data, cons
   SimResult r;
 
   const Transform T_world_root = grasp.T_object_palm * I.T_root_palm;
-  const Eigen::VectorXd pre = jointTargets(I, grasp.pre_grasp.size() ? grasp.pre_grasp : Eigen::VectorXd(grasp.grasp - s.pre_open * I.closing_unit));
+  const Eigen::VectorXd pre = jointTargets(I, preGraspPosture(I, grasp));
   const Eigen::VectorXd mid = jointTargets(I, grasp.grasp);
   const Eigen::VectorXd sq = jointTargets(I, squeezePosture(I, grasp));
 
@@ -543,11 +544,10 @@ SimResult simulateGrasp(const SimulationModel& model, SimulationData& data, cons
     return finish(SimOutcome::Penetrating, b);
   }
 
-  // Object displacement from its start (identity).
-  auto displacement = [&](const Transform& T_ref) {
+  // The object's displacement from its start (the object frame: identity).
+  auto displacement = [&] {
     const Transform T = bodyPose(d, I.object_body);
-    const Transform D = T_ref.inverse(Eigen::Isometry) * T;
-    return std::pair<double, double>(D.translation().norm(), Eigen::AngleAxisd(D.linear()).angle());
+    return std::pair<double, double>(T.translation().norm(), Eigen::AngleAxisd(T.linear()).angle());
   };
   auto drive = [&](const Eigen::VectorXd& from, const Eigen::VectorXd& to, int steps) {
     const int stages = std::min(10, std::max(1, steps));  // the targets move in 10 stages, held for steps/10 each
@@ -576,8 +576,7 @@ SimResult simulateGrasp(const SimulationModel& model, SimulationData& data, cons
   }
   std::sort(r.contact_links.begin(), r.contact_links.end());
   r.contact_links.erase(std::unique(r.contact_links.begin(), r.contact_links.end()), r.contact_links.end());
-  const Transform T_start = Transform::Identity();
-  if (const auto dr = displacement(T_start); dr.first >= s.max_translation || dr.second >= s.max_rotation) {
+  if (const auto dr = displacement(); dr.first >= s.max_translation || dr.second >= s.max_rotation) {
     r.translation = dr.first;
     r.rotation = dr.second;
     char b[160];
@@ -615,7 +614,7 @@ SimResult simulateGrasp(const SimulationModel& model, SimulationData& data, cons
             diverged = true;
             break;
           }
-          const auto dr = displacement(T_start);
+          const auto dr = displacement();
           if (outOfBounds(dr)) {
             p.held = false;
             break;
@@ -633,7 +632,7 @@ SimResult simulateGrasp(const SimulationModel& model, SimulationData& data, cons
           }
         }
       }
-      const auto dr = displacement(T_start);
+      const auto dr = displacement();
       p.translation = dr.first;
       p.rotation = dr.second;
       r.pushes.push_back(p);
@@ -644,7 +643,7 @@ SimResult simulateGrasp(const SimulationModel& model, SimulationData& data, cons
         r.rotation = p.rotation;
         return finish(SimOutcome::Slipped, describe((std::string("pushed along ") + pushDirectionName(dir)).c_str(), dr));
       }
-      if (p.translation >= r.translation) r.translation = p.translation, r.rotation = std::max(r.rotation, p.rotation);
+      r.translation = std::max(r.translation, p.translation);
       r.rotation = std::max(r.rotation, p.rotation);
     }
     return finish(SimOutcome::Held, "held against all six pushes");
@@ -693,7 +692,7 @@ std::string SimulationModel::mjcfWithKeyframes(const std::vector<SimGrasp>& gras
   for (std::size_t g = 0; g < grasps.size(); ++g) {
     const SimGrasp& gr = grasps[g];
     if (gr.grasp.size() != I.hand->postureSize()) continue;
-    const Eigen::VectorXd t = jointTargets(I, gr.pre_grasp.size() ? gr.pre_grasp : Eigen::VectorXd(gr.grasp - I.settings.pre_open * I.closing_unit));
+    const Eigen::VectorXd t = jointTargets(I, preGraspPosture(I, gr));
     placeHand(I, d.get(), gr.T_object_palm * I.T_root_palm, t);
     k << "    <key name=\"grasp " << g << "\" qpos=\"";
     for (int i = 0; i < I.m->nq; ++i) k << (i ? " " : "") << num(d->qpos[i]);

@@ -41,10 +41,8 @@ struct SimSettings {
   int solver_iterations = 100;         ///< MuJoCo's defaults
   double solver_tolerance = 1e-8;
   double kp = 5.0;                     ///< position servo gain, N·m/rad (N/m for prismatic joints)
-  /// Every hand joint's armature (a motor's reflected inertia, as Menagerie's hands carry), kg·m² (kg for
-  /// prismatic joints), and damping, N·m·s/rad: without them a kp = 5 servo on a finger link of a few
-  /// grams rings faster than the 4 ms step can follow, and the fingers strike the object.
-  double joint_armature = 0.001;
+  /// Every hand joint's damping, N·m·s/rad (with the link masses' floors in the model, it keeps the
+  /// kp = 5 servos on finger links of a few grams from ringing faster than the 4 ms step can follow).
   double joint_damping = 0.1;
   int max_hull_vertices = 64;          ///< per hand collision hull (convexHullLimited)
   double object_mass = 0.1;            ///< kg (the decomposition's density is scaled to it)
