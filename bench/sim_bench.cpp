@@ -1,12 +1,13 @@
 // Physics validation benchmarks (docs/PERFORMANCE.md, "Held in simulation"):
-//   sim_bench held [SEEDS] [HANDS...]   the planner's first form-closure grasp (no validation, one chain, the
-//                                       trial's seed, 1 s) simulated on the force protocol, per hand and object;
-//                                       the simulation's time per grasp; the early rest stop checked against
-//                                       full 2 s pushes on every grasp
-//   sim_bench held-normals [SEEDS] [HANDS...]  the same with the squeeze along the contacts' normals (2 cm)
-//     (either takes --energy NAME, --squeeze RAD, --squeeze-depth M, --kp K, --friction MU: what was tried)
+//   sim_bench held [SEEDS] [HANDS...]   the planner's first form-closure grasp (no validation; the default
+//                                       4 chains on 2 threads, the trial's seed, 1 s; one trial at a time)
+//                                       simulated on the force protocol, per hand and object; the time to
+//                                       it and the simulation's per grasp; the early rest stop checked
+//                                       against full 2 s pushes on every grasp
 //   sim_bench throughput [SECONDS] [HANDS...]  planning with validation on 2 threads: grasps verified in
 //                                       physics per second, per hand over the objects
+//     (both take the planner's --closure-friction MU --min-epsilon E --energy NAME and the simulation's
+//      --squeeze RAD --squeeze-along closing|normals|balanced --squeeze-depth M --kp K --friction MU)
 //   sim_bench decomposition            the convex decompositions of the objects: pieces, deviation, time
 // Objects: the 24 YCB objects in ../shared/data when present, else the shipped mug and soup can.
 #include <atomic>
@@ -46,10 +47,12 @@ std::vector<std::pair<std::string, fs::path>> objects() {
   return out;
 }
 
-// The settings a held run varies (flags anywhere after the mode): --energy NAME (the planner's),
-// --squeeze RAD, --squeeze-depth M (with held-normals), --kp K, --friction MU (the simulation's).
+// The settings a run varies (flags anywhere after the mode): --energy NAME, --closure-friction MU,
+// --min-epsilon E (the planner's); --squeeze RAD, --squeeze-along A, --squeeze-depth M, --kp K,
+// --friction MU (the simulation's).
 struct Variation {
   std::string energy;
+  double closure_friction = 0.0, min_epsilon = 0.0;
   SimSettings settings;
 };
 
@@ -64,6 +67,13 @@ std::vector<std::string> handsFrom(int argc, char** argv, int first, Variation* 
       else if (a == "--squeeze-depth") v->settings.squeeze_depth = std::stod(val);
       else if (a == "--kp") v->settings.kp = std::stod(val);
       else if (a == "--friction") v->settings.friction = std::stod(val);
+      else if (a == "--squeeze-along") {
+        const auto along = parseSqueezeAlong(val);
+        if (!along) throw std::invalid_argument("--squeeze-along takes closing, normals or balanced");
+        v->settings.squeeze_along = *along;
+      }
+      else if (a == "--closure-friction") v->closure_friction = std::stod(val);
+      else if (a == "--min-epsilon") v->min_epsilon = std::stod(val);
       else throw std::invalid_argument("unknown flag " + a);
       continue;
     }
@@ -84,7 +94,7 @@ struct Row {
   double plan_s = 0, sim_s = 0, sim_full_s = 0;
 };
 
-int held(int seeds, const std::vector<std::string>& hands, SimSettings::SqueezeAlong along, const Variation& var) {
+int held(int seeds, const std::vector<std::string>& hands, const Variation& var) {
   const auto objs = objects();
   std::map<std::string, std::shared_ptr<const HandModel>> hm;
   for (const auto& h : hands) hm[h] = std::make_shared<const HandModel>(HandModel::load(resolveHandFile(h)));
@@ -106,7 +116,6 @@ int held(int seeds, const std::vector<std::string>& hands, SimSettings::SqueezeA
     auto& slot = (full ? full_models : models)[t.hand + "/" + t.object];
     if (!slot) {
       SimSettings s = var.settings;
-      s.squeeze_along = along;
       if (full) s.rest_checks = 0;
       slot = std::make_shared<const SimulationModel>(*hm[t.hand], pieces[t.object], s, t.object);
     }
@@ -119,8 +128,9 @@ int held(int seeds, const std::vector<std::string>& hands, SimSettings::SqueezeA
       const Trial& t = trials[k];
       Row& r = rows[k];
       PlannerOptions po;
-      po.threads = 1, po.chains = 1, po.max_grasps = 1, po.seed = static_cast<std::uint64_t>(t.seed);
+      po.max_grasps = 1, po.seed = static_cast<std::uint64_t>(t.seed);  // the default chains (4) on 2 threads
       if (!var.energy.empty()) po.energy = energyTypeFromString(var.energy);
+      po.closure_friction = var.closure_friction, po.min_epsilon = var.min_epsilon;
       const GraspPlanner planner(*hm[t.hand], meshes[t.object], po);
       const auto a = Clock::now();
       const PlanResult pr = planner.plan({}, TerminationCondition::timeBudget(1.0) || TerminationCondition::solutions(1));
@@ -148,26 +158,25 @@ int held(int seeds, const std::vector<std::string>& hands, SimSettings::SqueezeA
     }
   };
   const auto t0 = Clock::now();
-  std::thread other(worker);
-  worker();
-  other.join();
+  worker();  // one trial at a time: the planner has both cores, as a user's call would
   std::fprintf(stderr, "\r%zu trials in %.0f s\n", trials.size(), since(t0));
 
   // Per hand.
-  std::printf("| hand | trials | first grasp found | held in simulation | of the grasps found | median sim time | p95 | full 2 s pushes agree |\n|---|---|---|---|---|---|---|---|\n");
+  std::printf("| hand | trials | first grasp found | median first grasp | held in simulation | of the grasps found | median sim time | p95 | full 2 s pushes agree |\n|---|---|---|---|---|---|---|---|---|\n");
   std::vector<double> all_ms;
   for (const auto& h : hands) {
     int n = 0, found = 0, ok = 0, agree = 0;
-    std::vector<double> ms;
+    std::vector<double> ms, first_ms;
     for (std::size_t k = 0; k < trials.size(); ++k) {
       if (trials[k].hand != h) continue;
       ++n;
       if (!rows[k].found) continue;
+      first_ms.push_back(1e3 * rows[k].plan_s);
       ++found, ok += rows[k].held, agree += rows[k].held == rows[k].held_full;
       ms.push_back(1e3 * rows[k].sim_s);
       all_ms.push_back(1e3 * rows[k].sim_s);
     }
-    std::printf("| %s | %d | %d | %.1f %% | %.1f %% | %.1f ms | %.1f ms | %d / %d |\n", h.c_str(), n, found, 100.0 * ok / n, found ? 100.0 * ok / found : 0.0,
+    std::printf("| %s | %d | %d | %.0f ms | %.1f %% | %.1f %% | %.1f ms | %.1f ms | %d / %d |\n", h.c_str(), n, found, bench::percentile(first_ms, 0.5), 100.0 * ok / n, found ? 100.0 * ok / found : 0.0,
                 bench::percentile(ms, 0.5), bench::percentile(ms, 0.95), agree, found);
   }
   std::printf("\nall grasps: median simulation %.1f ms, p95 %.1f ms\n\n", bench::percentile(all_ms, 0.5), bench::percentile(all_ms, 0.95));
@@ -198,7 +207,7 @@ int held(int seeds, const std::vector<std::string>& hands, SimSettings::SqueezeA
   return 0;
 }
 
-int throughput(double seconds, const std::vector<std::string>& hands) {
+int throughput(double seconds, const std::vector<std::string>& hands, const Variation& var) {
   const auto objs = objects();
   std::printf("| hand | objects | grasps verified in physics | per second (2 threads) | form-closure grasps simulated | held of those |\n|---|---|---|---|---|---|\n");
   for (const auto& h : hands) {
@@ -210,7 +219,8 @@ int throughput(double seconds, const std::vector<std::string>& hands) {
       const auto t0 = Clock::now();  // the model's build counts: a user pays it
       PlannerOptions po;
       po.threads = 2, po.chains = 4, po.max_grasps = 100000, po.seed = 1;
-      po.accept = heldInSimulation(std::make_shared<const SimulationModel>(hand, decomposeConvexCached(*mesh), SimSettings{}, name));
+      po.closure_friction = var.closure_friction, po.min_epsilon = var.min_epsilon;
+      po.accept = heldInSimulation(std::make_shared<const SimulationModel>(hand, decomposeConvexCached(*mesh), var.settings, name));
       const GraspPlanner planner(hand, mesh, po);
       const PlanResult r = planner.plan({}, TerminationCondition::timeBudget(seconds));
       spent += since(t0);
@@ -237,22 +247,26 @@ int decomposition() {
   return 0;
 }
 
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const std::string mode = argc > 1 ? argv[1] : "held";
   try {
     Variation var;
-    if (mode == "held" || mode == "held-normals") {
+    if (mode == "held") {
       const auto hands = handsFrom(argc, argv, 3, &var);
-      return held(argc > 2 ? std::atoi(argv[2]) : 5, hands, mode == "held" ? SimSettings::SqueezeAlong::Closing : SimSettings::SqueezeAlong::Normals, var);
+      return held(argc > 2 ? std::atoi(argv[2]) : 5, hands, var);
     }
-    if (mode == "throughput") return throughput(argc > 2 ? std::atof(argv[2]) : 2.0, handsFrom(argc, argv, 3));
+    if (mode == "throughput") {
+      const auto hands = handsFrom(argc, argv, 3, &var);
+      return throughput(argc > 2 ? std::atof(argv[2]) : 2.0, hands, var);
+    }
     if (mode == "decomposition") return decomposition();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "sim_bench: %s\n", e.what());
     return 2;
   }
-  std::fprintf(stderr, "usage: sim_bench held|held-normals [SEEDS] [HANDS...] [--energy E --squeeze R --squeeze-depth M --kp K --friction MU] | throughput [SECONDS] [HANDS...] | decomposition\n");
+  std::fprintf(stderr, "usage: sim_bench held [SEEDS] [HANDS...] | throughput [SECONDS] [HANDS...] | decomposition; held and throughput take --closure-friction MU --min-epsilon E --energy E --squeeze R --squeeze-along A --squeeze-depth M --kp K --friction MU\n");
   return 2;
 }

@@ -61,6 +61,8 @@ int main(int argc, char** argv) {
   plan_cmd->add_option("--energy", plan.energy, "search energy: guided, contact, potential_quality")->capture_default_str();
   plan_cmd->add_option("--params", plan.params, "GraspIt! annealing set: online, default, loop, strict, modified")->capture_default_str();
   plan_cmd->add_option("--param", plan.param, "override an annealing parameter NAME=VALUE (YC, HC, YDIMS, HDIMS, NBR_ADJ, ERR_ADJ, T0, K0)");
+  plan_cmd->add_option("--closure-friction", plan.closure_friction, "μ every contact must close with (0: the hand file's materials; 0.6: the simulation's, docs/SIMULATION.md)")->capture_default_str()->check(CLI::Range(0.0, 10.0));
+  plan_cmd->add_option("--min-epsilon", plan.min_epsilon, "keep only grasps whose ε is at least this")->capture_default_str()->check(CLI::Range(0.0, 0.99));
   plan_cmd->add_option("--out,-o", plan.out, "grasps JSON")->capture_default_str();
   plan_cmd->add_option("--render", plan.render, "PNG of the best grasp");
   plan_cmd->add_option("--moveit", plan.moveit, "also write the grasps as moveit_msgs/Grasp JSON (object frame; docs/FORMATS.md)");
@@ -139,6 +141,8 @@ int main(int argc, char** argv) {
   eval_cmd->add_flag("--no-report", ev.no_report, "trials only");
   eval_cmd->add_option("--simulate", ev.simulate, "test each trial's grasp in MuJoCo: force or tabletop (the sim_held column; docs/SIMULATION.md)");
   eval_cmd->add_flag("--validate-in-simulation", ev.validate_in_simulation, "keep only grasps that hold in simulation while planning (implies --simulate force)");
+  eval_cmd->add_option("--closure-friction", ev.closure_friction, "μ every contact must close with (overrides the dataset's closure_friction; 0.6: the simulation's)")->check(CLI::Range(0.0, 10.0));
+  eval_cmd->add_option("--min-epsilon", ev.min_epsilon, "keep only grasps whose ε is at least this (overrides the dataset's min_epsilon)")->check(CLI::Range(0.0, 0.99));
   auto* merge_cmd = eval_cmd->add_subcommand("merge", "Join shards: eigengrasp eval merge --out DIR [--dataset D] SHARD_DIR...");
   merge_cmd->add_option("inputs", ev.inputs, "the shards' output folders")->required();
   merge_cmd->add_option("--out,-o", ev.out, "output folder")->capture_default_str();
@@ -154,8 +158,8 @@ int main(int argc, char** argv) {
   sim_cmd->add_option("--export-mjcf", sim.export_mjcf, "write the MuJoCo model, one keyframe per grasp (opens in MuJoCo's simulate)");
   sim_cmd->add_option("--max", sim.max, "only the first N grasps (0: all)")->capture_default_str()->check(CLI::Range(0, 100000));
   sim_cmd->add_option("--threads", sim.threads, "grasps simulated in parallel")->capture_default_str()->check(CLI::Range(1, 64));
-  sim_cmd->add_option("--squeeze", sim.squeeze, "how far the squeeze closes past the grasp, rad at the fastest joint")->capture_default_str()->check(CLI::Range(0.0, 2.0));
-  sim_cmd->add_option("--squeeze-along", sim.squeeze_along, "closing: along the hand's closing direction (the protocol's); normals: each contact pushed --squeeze-depth into the object, as BODex's squeezes")->capture_default_str();
+  sim_cmd->add_option("--squeeze", sim.squeeze, "how far the squeeze presses past the grasp, rad at the joint that moves most")->capture_default_str()->check(CLI::Range(0.0, 2.0));
+  sim_cmd->add_option("--squeeze-along", sim.squeeze_along, "closing: along the hand's closing direction; normals: each contact pushed --squeeze-depth into the object, as BODex's squeezes; balanced: the joint torques of the contacts' balanced internal forces (docs/SIMULATION.md)")->capture_default_str();
   sim_cmd->add_option("--squeeze-depth", sim.squeeze_depth, "with --squeeze-along normals, m")->capture_default_str()->check(CLI::Range(0.0, 0.1));
   sim_cmd->add_option("--friction", sim.friction, "sliding friction of every contact")->capture_default_str()->check(CLI::Range(0.0, 5.0));
   sim_cmd->add_flag("--full-pushes", sim.full_pushes, "run every push its full 2 s (no stop once the object is at rest)");

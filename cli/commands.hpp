@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "eigengrasp/simulation/grasp_simulation.hpp"
+
 namespace eigengrasp::cli {
 
 struct HandInfoArgs {
@@ -58,6 +60,8 @@ struct PlanArgs {
   std::string energy = "guided";
   std::string params = "online";
   std::vector<std::string> param;    ///< NAME=VALUE overrides of the annealing parameters
+  double closure_friction = 0.0;     ///< PlannerOptions::closure_friction
+  double min_epsilon = 0.0;          ///< PlannerOptions::min_epsilon
   std::string out = "grasps.json";
   std::string moveit;                ///< also write the grasps as moveit_msgs/Grasp JSON (object frame)
   std::string render;
@@ -140,6 +144,8 @@ struct EvalArgs {
   bool merge = false;               ///< join the shards' trials.csv in `inputs` into `out`
   std::string simulate;             ///< force | tabletop: test each trial's grasp in MuJoCo (overrides the dataset)
   bool validate_in_simulation = false;  ///< keep only grasps that hold while planning
+  double closure_friction = -1.0;   ///< ≥ 0: overrides the dataset's closure_friction
+  double min_epsilon = -1.0;        ///< ≥ 0: overrides the dataset's min_epsilon
   std::vector<std::string> inputs;
 };
 
@@ -154,8 +160,8 @@ struct SimulateArgs {
   std::string export_mjcf;          ///< the model with a keyframe per grasp
   int max = 0;                      ///< simulate only the first N grasps (0: all)
   int threads = 2;
-  double squeeze = 0.1;
-  std::string squeeze_along = "closing";  ///< closing | normals
+  double squeeze = SimSettings{}.squeeze;  ///< rad at the joint that moves most
+  std::string squeeze_along = toString(SimSettings{}.squeeze_along);  ///< balanced | closing | normals
   double squeeze_depth = 0.02;      ///< m, with normals
   double friction = 0.6;
   bool full_pushes = false;         ///< no early stop at rest: every push its full 2 s

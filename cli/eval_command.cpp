@@ -36,6 +36,8 @@ int evalCommand(const EvalArgs& a) {
     d.validate_in_simulation = true;
     if (!d.simulate) d.simulate = SimProtocol::Force;
   }
+  if (a.closure_friction >= 0.0) d.closure_friction = a.closure_friction;
+  if (a.min_epsilon >= 0.0) d.min_epsilon = a.min_epsilon;
   EvalOptions o;
   o.out = out;
   o.shard = shard, o.shards = shards;

@@ -40,6 +40,8 @@ int planCommand(const PlanArgs& args) {
   options.seed = args.seed;
   options.max_grasps = args.max_grasps;
   options.energy = energyTypeFromString(args.energy);
+  options.closure_friction = args.closure_friction;
+  options.min_epsilon = args.min_epsilon;
   options.annealing = AnnealingParams::named(args.params);
   for (const auto& p : args.param) {
     const auto eq = p.find('=');

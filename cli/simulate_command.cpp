@@ -29,8 +29,8 @@ int simulateCommand(const SimulateArgs& args) {
 
   std::vector<SimGrasp> grasps;
   const std::size_t n = args.max > 0 ? std::min<std::size_t>(planned.size(), static_cast<std::size_t>(args.max)) : planned.size();
-  if (args.squeeze_along != "closing" && args.squeeze_along != "normals")
-    throw Error(ErrorCode::InvalidArgument, "--squeeze-along", "'" + args.squeeze_along + "' is not closing or normals");
+  const std::optional<SimSettings::SqueezeAlong> along = parseSqueezeAlong(args.squeeze_along);
+  if (!along) throw Error(ErrorCode::InvalidArgument, "--squeeze-along", "'" + args.squeeze_along + "' is not closing, normals or balanced");
   for (std::size_t i = 0; i < n; ++i) {
     SimGrasp g{planned.T_object_palm[i], Eigen::VectorXd(), planned.grasp[i], {}};
     for (const GraspContact& c : planned.contacts[i]) g.contacts.push_back({c.link, c.point, c.normal});
@@ -40,7 +40,7 @@ int simulateCommand(const SimulateArgs& args) {
   SimulateOptions options;
   options.settings.protocol = *protocol;
   options.settings.squeeze = args.squeeze;
-  options.settings.squeeze_along = args.squeeze_along == "normals" ? SimSettings::SqueezeAlong::Normals : SimSettings::SqueezeAlong::Closing;
+  options.settings.squeeze_along = *along;
   options.settings.squeeze_depth = args.squeeze_depth;
   options.settings.friction = args.friction;
   if (args.full_pushes) options.settings.rest_checks = 0;

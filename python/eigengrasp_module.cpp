@@ -79,9 +79,10 @@ struct Planner {
   PlannerOptions options;
   std::unique_ptr<GraspPlanner> planner;
   Planner(std::shared_ptr<const HandModel> h, std::shared_ptr<const Mesh> m, int threads, int chains, std::uint64_t seed, int max_grasps,
-          const std::string& energy, const std::optional<std::string>& validate)
+          const std::string& energy, const std::optional<std::string>& validate, double closure_friction, double min_epsilon)
       : hand(std::move(h)), mesh(std::move(m)) {
     options.threads = threads, options.chains = chains, options.seed = seed, options.max_grasps = max_grasps;
+    options.closure_friction = closure_friction, options.min_epsilon = min_epsilon;
     options.energy = energyTypeFromString(energy);
     if (validate) {  // keep only grasps that hold in MuJoCo
       SimSettings ss;
@@ -117,9 +118,9 @@ struct Simulator {
     if (!p) throw Error(ErrorCode::InvalidArgument, "protocol", "'" + protocol + "' is not force or tabletop");
     SimSettings s;
     s.protocol = *p, s.friction = friction, s.squeeze = squeeze;
-    if (squeeze_along != "closing" && squeeze_along != "normals")
-      throw Error(ErrorCode::InvalidArgument, "squeeze_along", "'" + squeeze_along + "' is not closing or normals");
-    s.squeeze_along = squeeze_along == "normals" ? SimSettings::SqueezeAlong::Normals : SimSettings::SqueezeAlong::Closing;
+    const std::optional<SimSettings::SqueezeAlong> along = parseSqueezeAlong(squeeze_along);
+    if (!along) throw Error(ErrorCode::InvalidArgument, "squeeze_along", "'" + squeeze_along + "' is not closing, normals or balanced");
+    s.squeeze_along = *along;
     model = std::make_shared<const SimulationModel>(*hand, decomposeConvexCached(*mesh), s, "object");
     data = std::make_unique<SimulationData>(*model);
   }
@@ -316,10 +317,12 @@ PYBIND11_MODULE(_core, m) {
 
   py::class_<Planner>(m, "Planner", "The grasp planner for one hand and object (the GIL is released while it plans)")
       .def(py::init<std::shared_ptr<const HandModel>, std::shared_ptr<const Mesh>, int, int, std::uint64_t, int, const std::string&,
-                    const std::optional<std::string>&>(),
+                    const std::optional<std::string>&, double, double>(),
            py::arg("hand"), py::arg("mesh"), py::arg("threads") = 2, py::arg("chains") = 4, py::arg("seed") = 1, py::arg("max_grasps") = 10,
-           py::arg("energy") = "guided", py::arg("validate_in_simulation") = std::nullopt,
-           "validate_in_simulation: 'force' or 'tabletop' keeps only grasps that hold in MuJoCo (docs/SIMULATION.md)")
+           py::arg("energy") = "guided", py::arg("validate_in_simulation") = std::nullopt, py::arg("closure_friction") = 0.0,
+           py::arg("min_epsilon") = 0.0,
+           "validate_in_simulation: 'force' or 'tabletop' keeps only grasps that hold in MuJoCo (docs/SIMULATION.md); closure_friction: "
+           "the μ every contact must close with (0: the hand file's; 0.6: the simulation's); min_epsilon: the least ε kept")
       .def("plan", &Planner::plan, py::arg("targets") = py::none(), py::arg("budget") = 1.0, py::arg("max_steps") = 0,
            "Plans: targets {variable: (value, σ)} or [(variable, value, σ)]; stops at the budget (s), max_steps (0: none) or max_grasps")
       .def_property_readonly("variables", &Planner::variables, "The search variables' names (a1..ab, x, y, z, theta, phi, roll)")
@@ -494,12 +497,12 @@ PYBIND11_MODULE(_core, m) {
       }, py::arg("hand"), py::arg("mesh"), py::arg("grasp"), py::arg("path"), py::arg("size") = 320, "Four views of the grasp on the object, contacts in red (PNG)");
   py::class_<Simulator>(m, "Simulator", "MuJoCo on DexGraspBench's protocol for one hand and object (the GIL is released while it runs)")
       .def(py::init<std::shared_ptr<const HandModel>, std::shared_ptr<const Mesh>, const std::string&, double, double, const std::string&>(),
-           py::arg("hand"), py::arg("mesh"), py::arg("protocol") = "force", py::arg("friction") = 0.6, py::arg("squeeze") = 0.1,
-           py::arg("squeeze_along") = "closing")
+           py::arg("hand"), py::arg("mesh"), py::arg("protocol") = "force", py::arg("friction") = SimSettings{}.friction,
+           py::arg("squeeze") = SimSettings{}.squeeze, py::arg("squeeze_along") = std::string(toString(SimSettings{}.squeeze_along)))
       .def("simulate", &Simulator::simulate, py::arg("T_object_palm"), py::arg("posture"),
            "One grasp: {held, outcome, reason, failed_direction, translation_m, rotation_deg, penetration_m, contacts, steps}")
       .def("simulate_grasp", [](Simulator& s, const PlannedGrasp& g) { return s.run(matrix(g.T_object_palm), g.posture, simGrasp(g).contacts); },
-           py::arg("grasp"), "The same for a planner's Grasp (its contacts too, for squeeze_along='normals')")
+           py::arg("grasp"), "The same for a planner's Grasp, its contacts too (the balanced squeeze needs them; simulate() squeezes along the closing direction)")
       .def_property_readonly("mjcf", [](const Simulator& s) { return s.model->mjcf(); }, "The model's MJCF")
       .def_property_readonly("pieces", [](const Simulator& s) { return s.model->objectPieces(); }, "The object's convex pieces");
   m.def("simulate", [](const std::filesystem::path& grasps, const std::optional<std::string>& hand_name, const std::optional<std::string>& object_name,

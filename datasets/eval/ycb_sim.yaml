@@ -8,3 +8,7 @@ budget: 1.0
 seeds: 5
 report_budgets: [0.01, 0.03, 0.1, 0.3, 1.0]
 simulate: force
+# Plan for the simulation's friction: every contact closes with μ = 0.6 (not the hand files' rubber
+# μ = 1), and ε ≥ 0.05 (a grasp just inside closure resists the 1 N push only with a crushing squeeze).
+closure_friction: 0.6
+min_epsilon: 0.05

@@ -239,6 +239,7 @@ TrialRow runTrial(const Evaluator& ev, const EvalTrial& t, const TerminationCond
   o.threads = 1;
   o.seed = static_cast<std::uint64_t>(t.seed);
   o.max_grasps = 1;
+  o.closure_friction = d.closure_friction, o.min_epsilon = d.min_epsilon;
   const std::shared_ptr<const ReachScene> scene = ev.reachScene(t);
   std::shared_ptr<const CollisionWorld> world;
   if (scene) {  // the table top in the object's frame, and the approach test on each force-closure grasp

@@ -30,7 +30,7 @@ EvalDataset loadEvalDataset(const fs::path& path) {
   std::error_code ec;
   YAML::Node root = loadYamlFile(path, "dataset");
   if (!root.IsMap()) throw Error(ErrorCode::ParseError, file, "expected a map (objects, ycb, hands, sigmas, budget, seeds, report_budgets, reach, simulate, validate_in_simulation)");
-  requireKnownKeys(root, file, "", {"objects", "ycb", "hands", "sigmas", "budget", "max_steps", "seeds", "report_budgets", "reach", "simulate", "validate_in_simulation"});
+  requireKnownKeys(root, file, "", {"objects", "ycb", "hands", "sigmas", "budget", "max_steps", "seeds", "report_budgets", "reach", "simulate", "validate_in_simulation", "closure_friction", "min_epsilon"});
   requireKnownKeys(root["reach"], file, "reach", {"arm", "place", "yaw", "table", "planner", "plan_time"});
   EvalDataset d;
   try {
@@ -77,6 +77,8 @@ EvalDataset loadEvalDataset(const fs::path& path) {
       d.validate_in_simulation = v.Scalar() == "true";
       if (d.validate_in_simulation && !d.simulate) d.simulate = SimProtocol::Force;
     }
+    if (root["closure_friction"]) d.closure_friction = numberIn(root["closure_friction"], file, "closure_friction", 0.0, 10.0);
+    if (root["min_epsilon"]) d.min_epsilon = numberIn(root["min_epsilon"], file, "min_epsilon", 0.0, 0.99);
     if (const YAML::Node r = root["reach"]) {
       d.reach = true;
       if (r["arm"]) d.arm = text(r["arm"], file, "reach.arm");

@@ -103,7 +103,7 @@ std::string simulationJson(const SimulateReport& r) {
                    {"push_s", s.test_steps * s.timestep},
                    {"pre_open_rad", s.pre_open},
                    {"squeeze_rad", s.squeeze},
-                   {"squeeze_along", s.squeeze_along == SimSettings::SqueezeAlong::Normals ? "normals" : "closing"},
+                   {"squeeze_along", toString(s.squeeze_along)},
                    {"squeeze_depth_m", s.squeeze_depth},
                    {"max_translation_m", s.max_translation},
                    {"max_rotation_deg", s.max_rotation * deg},
@@ -139,6 +139,7 @@ std::string simulationJson(const SimulateReport& r) {
     g["rotation_deg"] = x.rotation * deg;
     g["penetration_m"] = x.penetration;
     g["contacts"] = x.contacts;
+    g["squeezed_along"] = toString(x.squeezed_along);
     g["contact_links"] = ordered_json::array();
     for (int l : x.contact_links)
       if (l >= 0 && l < static_cast<int>(r.link_names.size())) g["contact_links"].push_back(r.link_names[static_cast<std::size_t>(l)]);

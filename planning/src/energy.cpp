@@ -29,13 +29,14 @@ EnergyType energyTypeFromString(const std::string& name) {
 }
 
 GraspEnergy::GraspEnergy(const HandModel& hand, const Scene& scene, int object_body, const Vec3& object_center,
-                         double object_max_radius, EnergyType type)
+                         double object_max_radius, EnergyType type, double friction)
     : hand_(&hand),
       scene_(&scene),
       object_(object_body),
       center_world_(scene.pose(object_body) * object_center),
       radius_(object_max_radius),
-      type_(type) {
+      type_(type),
+      friction_(friction) {
   if (hand.contacts().empty()) throw Error(ErrorCode::InvalidArgument, hand.name(), "the hand has no virtual contacts");
 }
 
@@ -90,7 +91,7 @@ double GraspEnergy::potentialQualityEnergy(const HandState& state, const Contact
     if (f <= 0.25) continue;
     ++counted;
     const std::size_t first = forces.size();
-    frictionConeEdges(normal, vcs[i].mu, vcs[i].cone_edges, forces);  // the hand file's count
+    frictionConeEdges(normal, friction_ > 0.0 ? friction_ : vcs[i].mu, vcs[i].cone_edges, forces);  // the hand file's count
     for (std::size_t k = first; k < forces.size(); ++k) forces[k] *= f;
   }
   if (counted < 3 || !forceClosure(forces)) return 1.0;  // the LP first: the hull only for closed sets

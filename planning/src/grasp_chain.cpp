@@ -189,6 +189,8 @@ std::optional<ClosedGrasp> GraspChain::tryCandidate(ChainCounters& counters, con
     counters.open.fetch_add(1, std::memory_order_relaxed);
     return std::nullopt;
   }
+  if (options.closure_friction > 0.0)
+    for (GraspContact& c : closed.contacts) c.mu = options.closure_friction;
   ClosedGrasp out;
   auto closes = [&] {  // the fast LP test; the ε hull only for grasps that pass it
     std::vector<WrenchContact> wc;

@@ -33,7 +33,7 @@ struct ChainContext {
 
 /// Counters all chains of one run add to.
 struct ChainCounters {
-  std::atomic<long> steps{0}, legal_steps{0}, candidates{0}, colliding{0}, self_colliding{0}, open{0}, rejected{0};
+  std::atomic<long> steps{0}, legal_steps{0}, candidates{0}, colliding{0}, self_colliding{0}, open{0}, rejected{0}, weak{0}, duplicates{0};
 };
 
 /// A pre-grasp closed into form closure (the LP test passed); ε is not computed yet.

@@ -53,6 +53,8 @@ GraspPlanner::GraspPlanner(const HandModel& hand, std::shared_ptr<const Mesh> ob
   if (options_.chains < 1 || options_.chains > 256) throw Error(ErrorCode::InvalidArgument, "plan", "chains must be in [1, 256]");
   if (options_.round_steps < 1 || options_.round_steps > 100000) throw Error(ErrorCode::InvalidArgument, "plan", "round_steps must be in [1, 100000]");
   if (options_.max_grasps < 1) throw Error(ErrorCode::InvalidArgument, "plan", "max_grasps must be ≥ 1");
+  if (!(options_.closure_friction >= 0.0 && options_.closure_friction <= 10.0) || !(options_.min_epsilon >= 0.0 && options_.min_epsilon < 1.0))
+    throw Error(ErrorCode::InvalidArgument, "plan", "closure_friction must be in [0, 10] and min_epsilon in [0, 1)");
   if (options_.best_candidate_steps < 0 || options_.restart_steps < 1)
     throw Error(ErrorCode::InvalidArgument, "plan", "best_candidate_steps must be ≥ 0 and restart_steps ≥ 1");
   detail::normalizeSupports(options_.support_planes, "plan");
@@ -75,7 +77,7 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
   for (const auto& t : targets) space.setTarget(t.variable, t.value, t.confidence);
   const HandModel& hand = impl_->hand;
   const HandScene& hs = impl_->hand_scene;
-  const GraspEnergy energy(hand, hs.scene, hs.object, impl_->center, impl_->max_radius, options_.energy);
+  const GraspEnergy energy(hand, hs.scene, hs.object, impl_->center, impl_->max_radius, options_.energy, options_.closure_friction);
   const detail::ChainContext context{hand, hs, energy, impl_->center, impl_->max_radius, options_, impl_->self_collision};
 
   const auto start = std::chrono::steady_clock::now();
@@ -170,8 +172,19 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
               counters.open.fetch_add(1, std::memory_order_relaxed);
               continue;
             }
+            if (q.epsilon < options_.min_epsilon) {
+              counters.weak.fetch_add(1, std::memory_order_relaxed);
+              continue;
+            }
             closed->grasp.quality = q;
             closed->grasp.time_found = seconds();
+            // A grasp the merge would drop as a duplicate of one kept in an earlier round is not asked
+            // about (the lists change only in the merge, while every worker waits): the same result, without
+            // a filter's cost (a simulation's tens of ms) for it.
+            if (!distinctFrom(closed->grasp.intent.answers ? answering : far, closed->grasp)) {
+              counters.duplicates.fetch_add(1, std::memory_order_relaxed);
+              continue;
+            }
             if (options_.accept) {
               GraspVerdict verdict = options_.accept(closed->grasp);
               if (!verdict.keep) {
@@ -207,6 +220,7 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
   result.candidates_colliding = counters.colliding.load();
   result.candidates_open = counters.open.load();
   result.rejected = counters.rejected.load();
+  result.duplicates = counters.duplicates.load();
   result.last_rejection = last_rejection;
   result.stopped = stop_reason.load();
   auto by_epsilon = [](const PlannedGrasp& a, const PlannedGrasp& b) { return a.quality.epsilon > b.quality.epsilon; };
@@ -216,6 +230,7 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
   result.grasps = std::move(answering);
   for (auto& g : far) result.grasps.push_back(std::move(g));
   result.candidates_self_colliding = counters.self_colliding.load();
+  result.candidates_weak = counters.weak.load();
   if (result.answering == 0 && !result.grasps.empty()) {
     result.status = PlanStatus::FarFromIntent;
     result.reason = std::to_string(result.grasps.size()) + " form-closure grasps, none within the targets' trust regions (the nearest is " +
@@ -240,6 +255,7 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
     result.reason = "stopped after " + std::to_string(result.steps) + " steps (" + std::to_string(result.seconds) + " s, " +
                     std::to_string(result.candidates) + " pre-grasps tried: " + std::to_string(result.candidates_colliding) +
                     " started in collision, " + std::to_string(result.candidates_open) + " closed without force closure" +
+                    (result.candidates_weak > 0 ? ", " + std::to_string(result.candidates_weak) + " closed with ε below " + std::to_string(options_.min_epsilon) : std::string()) +
                     (result.rejected > 0 ? ", " + std::to_string(result.rejected) + " force-closure grasps dropped; the last: " + result.last_rejection : std::string()) + ")";
   }
   return result;

@@ -5,7 +5,10 @@ extern "C" {
 }
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <array>
+#include <limits>
+#include <vector>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -311,6 +314,95 @@ GraspQuality evaluateGrasp(const std::vector<WrenchContact>& contacts, int cone_
     return q;
   }
   return epsilonQuality(w);
+}
+
+Eigen::VectorXd nonNegativeLeastSquares(const Eigen::MatrixXd& A, const Eigen::VectorXd& b) {
+  const Eigen::Index n = A.cols();
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+  std::vector<char> passive(static_cast<std::size_t>(n), 0);
+  const double tol = 1e-12 * std::max(1.0, A.cwiseAbs().maxCoeff()) * std::max<Eigen::Index>(1, n);
+  auto solvePassive = [&](Eigen::VectorXd& s) {
+    std::vector<Eigen::Index> idx;
+    for (Eigen::Index j = 0; j < n; ++j)
+      if (passive[static_cast<std::size_t>(j)]) idx.push_back(j);
+    Eigen::MatrixXd Ap(A.rows(), static_cast<Eigen::Index>(idx.size()));
+    for (std::size_t k = 0; k < idx.size(); ++k) Ap.col(static_cast<Eigen::Index>(k)) = A.col(idx[k]);
+    const Eigen::VectorXd sp = Ap.colPivHouseholderQr().solve(b);
+    s.setZero(n);
+    for (std::size_t k = 0; k < idx.size(); ++k) s[idx[k]] = sp[static_cast<Eigen::Index>(k)];
+  };
+  Eigen::VectorXd s(n);
+  for (Eigen::Index outer = 0; outer < 3 * n; ++outer) {
+    const Eigen::VectorXd w = A.transpose() * (b - A * x);
+    Eigen::Index enter = -1;
+    double best = tol;
+    for (Eigen::Index j = 0; j < n; ++j)
+      if (!passive[static_cast<std::size_t>(j)] && w[j] > best) best = w[j], enter = j;
+    if (enter < 0) break;
+    passive[static_cast<std::size_t>(enter)] = 1;
+    for (Eigen::Index inner = 0; inner < 3 * n; ++inner) {
+      solvePassive(s);
+      double alpha = 1.0;
+      bool feasible_step = true;
+      for (Eigen::Index j = 0; j < n; ++j)
+        if (passive[static_cast<std::size_t>(j)] && s[j] <= 0.0) {
+          feasible_step = false;
+          const double denom = x[j] - s[j];
+          if (denom > 0) alpha = std::min(alpha, x[j] / denom);
+        }
+      if (feasible_step) break;
+      x += alpha * (s - x);
+      for (Eigen::Index j = 0; j < n; ++j)
+        if (passive[static_cast<std::size_t>(j)] && x[j] <= tol) passive[static_cast<std::size_t>(j)] = 0, x[j] = 0.0;
+    }
+    for (Eigen::Index j = 0; j < n; ++j) x[j] = passive[static_cast<std::size_t>(j)] ? std::max(0.0, s[j]) : 0.0;
+  }
+  return x;
+}
+
+BalancedForces balancedContactForces(const std::vector<WrenchContact>& contacts, int m, const Vec3& center, double scale) {
+  BalancedForces out;
+  if (contacts.empty()) {
+    out.residual = std::numeric_limits<double>::infinity();
+    return out;
+  }
+  const std::vector<Wrench> w = contactWrenches(contacts, m, center, scale);
+  // Each contact's edges (frictionless: one) in order; every edge has unit normal force.
+  std::vector<int> per(contacts.size());
+  for (std::size_t i = 0; i < contacts.size(); ++i) per[i] = contacts[i].mu == 0.0 ? 1 : m;
+  const auto N = static_cast<Eigen::Index>(w.size());
+  const double rho = 1.0, spread = 1e-3;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(7 + N, N);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(7 + N);
+  for (Eigen::Index j = 0; j < N; ++j) {
+    A.block<6, 1>(0, j) = w[static_cast<std::size_t>(j)];
+    A(6, j) = rho;
+    A(7 + j, j) = spread;
+  }
+  b[6] = rho;
+  const Eigen::VectorXd x = nonNegativeLeastSquares(A, b);
+  const double total = x.sum();
+  if (!(total > 1e-12)) {
+    out.residual = std::numeric_limits<double>::infinity();
+    out.forces.assign(contacts.size(), Vec3::Zero());
+    return out;
+  }
+  Wrench net = Wrench::Zero();
+  out.min_share = std::numeric_limits<double>::infinity();
+  Eigen::Index j = 0;
+  for (std::size_t i = 0; i < contacts.size(); ++i) {
+    Vec3 f = Vec3::Zero();
+    double normal = 0.0;
+    for (int k = 0; k < per[i]; ++k, ++j) {
+      f += x[j] / total * w[static_cast<std::size_t>(j)].head<3>();
+      net += x[j] / total * w[static_cast<std::size_t>(j)];
+      normal += x[j] / total;
+    }
+    out.forces.push_back(f);
+    out.min_share = std::min(out.min_share, normal);
+  }
+  out.residual = net.norm();
+  return out;
 }
 
 }  // namespace eigengrasp

@@ -74,7 +74,7 @@ struct OnlinePlanner::Impl {
         max_radius(object->maxRadius()),
         base_space(h, object->bounds()),
         self_collision(options.planner.self_collision ? SelfCollision::build(h, hand_scene) : SelfCollision()),
-        energy(h, hand_scene.scene, hand_scene.object, center, max_radius, options.planner.energy),
+        energy(h, hand_scene.scene, hand_scene.object, center, max_radius, options.planner.energy, options.planner.closure_friction),
         context{h, hand_scene, energy, center, max_radius, options.planner, self_collision},
         space(base_space) {
     base_space.setTrustRegion(options.planner.trust_region);
@@ -149,7 +149,7 @@ struct OnlinePlanner::Impl {
 
   void publish(std::uint64_t seen, detail::ClosedGrasp& closed) {
     const GraspQuality q = epsilonQuality(closed.wrenches);  // outside the lock: the hull is the slow part
-    if (!q.force_closure) return;
+    if (!q.force_closure || q.epsilon < options.planner.min_epsilon) return;
     closed.grasp.quality = q;
     if (options.planner.accept) {  // outside the lock too: a reach check takes ms
       GraspVerdict verdict = options.planner.accept(closed.grasp);

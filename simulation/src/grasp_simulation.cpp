@@ -14,6 +14,7 @@
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/renderer.hpp"
 #include "eigengrasp/core/scene.hpp"
+#include "eigengrasp/planning/grasp_wrench_space.hpp"
 
 namespace eigengrasp {
 
@@ -21,6 +22,21 @@ const char* toString(SimProtocol p) { return p == SimProtocol::Force ? "force" :
 std::optional<SimProtocol> parseSimProtocol(const std::string& t) {
   if (t == "force") return SimProtocol::Force;
   if (t == "tabletop") return SimProtocol::Tabletop;
+  return std::nullopt;
+}
+
+const char* toString(SimSettings::SqueezeAlong along) {
+  switch (along) {
+    case SimSettings::SqueezeAlong::Closing: return "closing";
+    case SimSettings::SqueezeAlong::Normals: return "normals";
+    case SimSettings::SqueezeAlong::Balanced: return "balanced";
+  }
+  return "?";
+}
+
+std::optional<SimSettings::SqueezeAlong> parseSqueezeAlong(const std::string& text) {
+  for (const auto a : {SimSettings::SqueezeAlong::Closing, SimSettings::SqueezeAlong::Normals, SimSettings::SqueezeAlong::Balanced})
+    if (text == toString(a)) return a;
   return std::nullopt;
 }
 
@@ -143,6 +159,8 @@ struct SimulationModel::Impl {
   int table_geom = -1;  // tabletop only
   Transform T_root_palm{Transform::Identity()};  // the tree root in the palm frame at rest
   Eigen::VectorXd closing_unit;                  // the closing direction scaled so its largest |component| is 1
+  Vec3 center{Vec3::Zero()};                     // the object's centre of mass (object frame)
+  double max_radius = 1.0;                       // the farthest piece vertex from it, m
 };
 
 struct SimulationData::Impl {
@@ -351,6 +369,10 @@ SimulationModel::SimulationModel(const HandModel& hand, const ConvexDecompositio
   I.first_object_geom = m->body_geomadr[I.object_body];
   I.end_object_geom = I.first_object_geom + m->body_geomnum[I.object_body];
   I.pieces = static_cast<int>(object.pieces.size());
+  I.center = Vec3(m->body_ipos[3 * I.object_body], m->body_ipos[3 * I.object_body + 1], m->body_ipos[3 * I.object_body + 2]);
+  I.max_radius = 1e-3;
+  for (const Mesh& piece : object.pieces)
+    for (const Vec3& v : piece.vertices()) I.max_radius = std::max(I.max_radius, (v - I.center).norm());
   I.table_geom = mj_name2id(m, mjOBJ_GEOM, "eg_table");
   // Exact mass whatever MuJoCo's hull volumes came to.
   if (m->body_mass[I.object_body] > 0) {
@@ -441,33 +463,64 @@ Eigen::VectorXd preGraspPosture(const SimulationModel::Impl& I, const SimGrasp& 
   return g.pre_grasp.size() ? g.pre_grasp : Eigen::VectorXd(g.grasp - I.settings.pre_open * I.closing_unit);
 }
 
-// The squeeze posture: along the closing direction, or each contact pushed into the object along its
-// normal (damped least squares over the posture joints through the contact points' Jacobians).
-Eigen::VectorXd squeezePosture(const SimulationModel::Impl& I, const SimGrasp& g) {
+// The squeeze posture, and how it was made (SimResult::squeezed_along):
+// - closing: the grasp moved `squeeze` further along the closing direction;
+// - normals: each contact pushed squeeze_depth into the object along its normal (damped least squares
+//   over the posture joints through the contact points' Jacobians);
+// - balanced: the contacts' balanced internal forces (balancedContactForces, at 80 % of the friction)
+//   mapped to the posture joints' torques through the same Jacobians (τ = Jᵀf), each joint offset by
+//   its torque over its servo's stiffness, scaled so the largest offset is `squeeze`: the servos then
+//   press with forces that cancel on the object instead of pushing it out.
+// Without contacts (or when the balanced forces move no joint) the squeeze is along the closing direction.
+std::pair<Eigen::VectorXd, SimSettings::SqueezeAlong> squeezePosture(const SimulationModel::Impl& I, const SimGrasp& g) {
+  using Along = SimSettings::SqueezeAlong;
   const SimSettings& s = I.settings;
-  if (s.squeeze_along == SimSettings::SqueezeAlong::Closing || g.contacts.empty()) return g.grasp + s.squeeze * I.closing_unit;
+  const auto closing = [&] { return std::pair<Eigen::VectorXd, Along>(g.grasp + s.squeeze * I.closing_unit, Along::Closing); };
+  if (s.squeeze_along == Along::Closing || g.contacts.empty()) return closing();
   const HandModel& hand = *I.hand;
   const KinematicTree& tree = hand.tree();
   const Eigen::VectorXd q = hand.treeConfiguration(g.grasp);
   KinematicData kd = tree.makeData();
   tree.forwardKinematics(q, kd);
   const Transform T_object_root = g.T_object_palm * I.T_root_palm;
+  const Mat3 R_root_object = T_object_root.linear().transpose();
   const int n = hand.postureSize();
+  // Each contact's point Jacobian over the posture dofs, root frame.
   Eigen::MatrixXd A(3 * static_cast<Eigen::Index>(g.contacts.size()), n);
-  Eigen::VectorXd b(A.rows());
   for (std::size_t i = 0; i < g.contacts.size(); ++i) {
     const SimContact& c = g.contacts[i];
     if (c.link < 0 || c.link >= static_cast<int>(tree.links().size())) throw Error(ErrorCode::InvalidArgument, "simulation", "a contact on no link of " + hand.name());
     const Transform T_root_link = kd.T_root_link[static_cast<std::size_t>(c.link)];
     const Vec3 p_link = (T_object_root * T_root_link).inverse(Eigen::Isometry) * c.point;
-    const auto J = tree.pointJacobian(q, kd, c.link, p_link);  // root frame
-    const auto r = static_cast<Eigen::Index>(3 * i);
-    for (int k = 0; k < n; ++k) A.block<3, 1>(r, k) = J.block<3, 1>(0, hand.postureDofs()[static_cast<std::size_t>(k)]);
-    b.segment<3>(r) = T_object_root.linear().transpose() * (-s.squeeze_depth * c.normal.normalized());
+    const auto J = tree.pointJacobian(q, kd, c.link, p_link);
+    for (int k = 0; k < n; ++k) A.block<3, 1>(static_cast<Eigen::Index>(3 * i), k) = J.block<3, 1>(0, hand.postureDofs()[static_cast<std::size_t>(k)]);
   }
-  const double lambda = 1e-4;
-  const Eigen::VectorXd dq = (A.transpose() * A + lambda * Eigen::MatrixXd::Identity(n, n)).ldlt().solve(A.transpose() * b);
-  return g.grasp + dq;
+  if (s.squeeze_along == Along::Normals) {
+    Eigen::VectorXd b(A.rows());
+    for (std::size_t i = 0; i < g.contacts.size(); ++i)
+      b.segment<3>(static_cast<Eigen::Index>(3 * i)) = R_root_object * (-s.squeeze_depth * g.contacts[i].normal.normalized());
+    const double lambda = 1e-4;
+    const Eigen::VectorXd dq = (A.transpose() * A + lambda * Eigen::MatrixXd::Identity(n, n)).ldlt().solve(A.transpose() * b);
+    return {g.grasp + dq, Along::Normals};
+  }
+  std::vector<WrenchContact> wc;
+  for (const SimContact& c : g.contacts) wc.push_back({c.point, c.normal.normalized(), 0.8 * s.friction});
+  const BalancedForces bf = balancedContactForces(wc, 8, I.center, I.max_radius);
+  Eigen::VectorXd tau = Eigen::VectorXd::Zero(n);
+  for (std::size_t i = 0; i < g.contacts.size(); ++i) tau += A.middleRows(static_cast<Eigen::Index>(3 * i), 3).transpose() * (R_root_object * bf.forces[i]);
+  // A posture dof's servo stiffness: kp × Σ multiplier² over the simulated joints it drives.
+  Eigen::VectorXd dq = Eigen::VectorXd::Zero(n);
+  for (int k = 0; k < n; ++k) {
+    double stiffness = 0.0;
+    for (const auto& sj : I.joints) {
+      const JointDrive& dr = tree.drive(sj.tree_joint);
+      if (sj.actuator >= 0 && dr.dof == hand.postureDofs()[static_cast<std::size_t>(k)]) stiffness += s.kp * dr.multiplier * dr.multiplier;
+    }
+    if (stiffness > 0.0) dq[k] = tau[k] / stiffness;
+  }
+  const double largest = dq.cwiseAbs().maxCoeff();
+  if (!(largest > 1e-12) || !dq.allFinite()) return closing();
+  return {g.grasp + dq * (s.squeeze / largest), Along::Balanced};
 }
 
 bool isObjectGeom(const SimulationModel::Impl& I, int g) { return g >= I.first_object_geom && g < I.end_object_geom; }
@@ -511,7 +564,9 @@ SimResult simulateGrasp(const SimulationModel& model, SimulationData& data, cons
   const Transform T_world_root = grasp.T_object_palm * I.T_root_palm;
   const Eigen::VectorXd pre = jointTargets(I, preGraspPosture(I, grasp));
   const Eigen::VectorXd mid = jointTargets(I, grasp.grasp);
-  const Eigen::VectorXd sq = jointTargets(I, squeezePosture(I, grasp));
+  const auto [squeeze_posture, squeezed_along] = squeezePosture(I, grasp);
+  const Eigen::VectorXd sq = jointTargets(I, squeeze_posture);
+  r.squeezed_along = squeezed_along;
 
   // Penetration at the grasp posture (before anything moves): of the object, and of the table (tabletop:
   // a grasp planned through the table cannot close, and lifting it drags the table's contacts).
@@ -698,7 +753,7 @@ std::string SimulationModel::mjcfWithKeyframes(const std::vector<SimGrasp>& gras
     for (int i = 0; i < I.m->nq; ++i) k << (i ? " " : "") << num(d->qpos[i]);
     k << "\" mpos=\"" << num(d->mocap_pos[0]) << ' ' << num(d->mocap_pos[1]) << ' ' << num(d->mocap_pos[2]) << "\" mquat=\""
       << num(d->mocap_quat[0]) << ' ' << num(d->mocap_quat[1]) << ' ' << num(d->mocap_quat[2]) << ' ' << num(d->mocap_quat[3]) << "\" ctrl=\"";
-    const Eigen::VectorXd c = jointTargets(I, squeezePosture(I, gr));
+    const Eigen::VectorXd c = jointTargets(I, squeezePosture(I, gr).first);
     for (int a = 0; a < I.m->nu; ++a) {
       double v = 0;
       for (std::size_t i = 0; i < I.joints.size(); ++i)

@@ -245,3 +245,65 @@ TEST(ForceEpsilon, flat_and_tiny_sets_are_reported_not_closed) {
   EXPECT_NEAR(oct.volume, 4.0 / 3.0, 1e-12);
   EXPECT_EQ(oct.facets, 8);
 }
+
+TEST(NonNegativeLeastSquares, meets_its_optimality_conditions_and_recovers_a_sparse_non_negative_solution) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n(0.0, 1.0);
+  for (int trial = 0; trial < 50; ++trial) {
+    const int rows = 4 + trial % 9, cols = 3 + (trial * 7) % 11;
+    Eigen::MatrixXd A(rows, cols);
+    for (int i = 0; i < rows; ++i)
+      for (int j = 0; j < cols; ++j) A(i, j) = n(rng);
+    Eigen::VectorXd b(rows);
+    for (int i = 0; i < rows; ++i) b[i] = n(rng);
+    const Eigen::VectorXd x = nonNegativeLeastSquares(A, b);
+    ASSERT_EQ(x.size(), cols);
+    // Karush–Kuhn–Tucker: x ≥ 0, the gradient of ½|Ax − b|² is ≥ 0 everywhere and 0 where x > 0.
+    const Eigen::VectorXd g = A.transpose() * (A * x - b);
+    for (int j = 0; j < cols; ++j) {
+      EXPECT_GE(x[j], 0.0) << "trial " << trial;
+      EXPECT_GE(g[j], -1e-8) << "trial " << trial;
+      if (x[j] > 1e-9) {
+        EXPECT_NEAR(g[j], 0.0, 1e-8) << "trial " << trial;
+      }
+    }
+    // A consistent system with a non-negative solution (full column rank): found exactly.
+    if (rows >= cols) {
+      Eigen::VectorXd truth(cols);
+      for (int j = 0; j < cols; ++j) truth[j] = j % 3 == 0 ? 0.0 : std::abs(n(rng));
+      EXPECT_LT((nonNegativeLeastSquares(A, A * truth) - truth).norm(), 1e-8) << "trial " << trial;
+    }
+  }
+}
+
+TEST(BalancedForces, antipodal_contacts_balance_equally_and_contacts_on_one_side_cannot) {
+  // Two fingers pinching a sphere through its centre: equal and opposite, half the load each.
+  const std::vector<WrenchContact> pinch{{Vec3(0.05, 0, 0), Vec3(1, 0, 0), 0.6}, {Vec3(-0.05, 0, 0), Vec3(-1, 0, 0), 0.6}};
+  const BalancedForces p = balancedContactForces(pinch, 8, Vec3::Zero(), 0.05);
+  ASSERT_EQ(p.forces.size(), 2u);
+  EXPECT_LT(p.residual, 1e-6);
+  EXPECT_NEAR(p.min_share, 0.5, 1e-3);
+  EXPECT_LT((p.forces[0] + p.forces[1]).norm(), 1e-6);
+  EXPECT_LT(p.forces[0].x(), 0.0);  // the hand pushes into the object
+  // Three contacts on the top face of a box all push down: the net vertical force is the whole unit
+  // normal load whatever the friction does, so the residual is at least 1.
+  const std::vector<WrenchContact> top{{Vec3(0.01, 0, 0.03), Vec3::UnitZ(), 0.6}, {Vec3(-0.01, 0.01, 0.03), Vec3::UnitZ(), 0.6},
+                                       {Vec3(0, -0.01, 0.03), Vec3::UnitZ(), 0.6}};
+  EXPECT_GE(balancedContactForces(top, 8, Vec3::Zero(), 0.05).residual, 1.0 - 1e-9);
+  // A form-closure grasp balances with every contact pressing (the six on a sphere, and the squeezed box).
+  for (const auto& contacts : {sphereContacts(0.05, 0.5), squeezedBox(0.03, 0.5)}) {
+    const BalancedForces b = balancedContactForces(contacts, 8, Vec3::Zero(), 0.05);
+    EXPECT_LT(b.residual, 1e-6);
+    EXPECT_GT(b.min_share, 0.01);
+    double normal = 0.0;
+    for (std::size_t i = 0; i < contacts.size(); ++i) {
+      const double fn = -b.forces[i].dot(contacts[i].normal);
+      EXPECT_GE(fn, -1e-12);
+      // Inside the contact's cone: the tangential part at most μ × the normal part.
+      EXPECT_LE((b.forces[i] + fn * contacts[i].normal).norm(), contacts[i].mu * fn + 1e-9);
+      normal += fn;
+    }
+    EXPECT_NEAR(normal, 1.0, 1e-6);
+  }
+  EXPECT_TRUE(std::isinf(balancedContactForces({}, 8, Vec3::Zero(), 0.05).residual));
+}

@@ -381,3 +381,65 @@ TEST(GraspPlanner, an_exception_in_a_chain_reaches_the_caller_after_every_chain_
     EXPECT_NE(std::string(e.what()).find("refused on purpose"), std::string::npos) << e.what();
   }
 }
+
+TEST(GraspPlanner, kept_grasps_close_with_the_closure_friction_and_reach_the_least_epsilon) {
+  // The hand file gives GraspIt!'s rubber fingertips μ = 1; with closure_friction 0.6 every kept
+  // contact carries 0.6 and the grasp closes with it, its ε at least min_epsilon; weaker closed grasps
+  // are counted, not kept.
+  PlannerOptions o;
+  o.max_grasps = 3;
+  o.closure_friction = 0.6;
+  o.min_epsilon = 0.08;
+  const PlanResult r = GraspPlanner(human(), mug(), o).plan({}, TerminationCondition::stepLimit(4 * test::kTestSteps) || TerminationCondition::solutions(3));
+  ASSERT_EQ(r.status, PlanStatus::Found) << r.reason;
+  EXPECT_GT(r.candidates_weak, 0) << "no grasp fell below min_epsilon: the threshold was not exercised";
+  for (const PlannedGrasp& g : r.grasps) {
+    std::vector<WrenchContact> wc;
+    for (const auto& c : g.contacts) {
+      EXPECT_EQ(c.mu, 0.6);
+      wc.push_back({c.point, c.normal, c.mu});
+    }
+    const GraspQuality q = evaluateGrasp(wc, o.cone_edges, mug()->centerOfMass(), mug()->maxRadius());
+    EXPECT_TRUE(q.force_closure);
+    EXPECT_GE(q.epsilon, o.min_epsilon);
+    EXPECT_NEAR(q.epsilon, g.quality.epsilon, 1e-12);
+  }
+  // Without them the same seed keeps grasps with contacts at the hand file's μ.
+  PlannerOptions plain;
+  plain.max_grasps = 1;
+  const PlanResult p = GraspPlanner(human(), mug(), plain).plan({}, TerminationCondition::stepLimit(test::kTestSteps) || TerminationCondition::solutions(1));
+  ASSERT_FALSE(p.grasps.empty()) << p.reason;
+  EXPECT_TRUE(std::any_of(p.grasps[0].contacts.begin(), p.grasps[0].contacts.end(), [](const GraspContact& c) { return c.mu != 0.6; }));
+  EXPECT_EQ(p.candidates_weak, 0);
+  // Out-of-range settings are bad input.
+  PlannerOptions bad;
+  bad.min_epsilon = 1.5;
+  EXPECT_THROW(GraspPlanner(human(), mug(), bad), Error);
+  bad.min_epsilon = 0.0;
+  bad.closure_friction = -1.0;
+  EXPECT_THROW(GraspPlanner(human(), mug(), bad), Error);
+}
+
+TEST(GraspPlanner, duplicates_of_kept_grasps_are_never_asked_about) {
+  // The accept filter sees each grasp once; a grasp within `distinct` of one kept in an earlier round
+  // is counted as a duplicate and never reaches it, and the result is the same as asking.
+  PlannerOptions o;
+  o.max_grasps = 50;
+  o.distinct = 0.6;  // coarse: most finds are duplicates
+  std::atomic<int> asked{0};
+  o.accept = [&](const PlannedGrasp&) {
+    ++asked;
+    return GraspVerdict::kept();
+  };
+  const PlanResult r = GraspPlanner(human(), mug(), o).plan({}, TerminationCondition::stepLimit(2 * test::kTestSteps));
+  ASSERT_EQ(r.status, PlanStatus::Found) << r.reason;
+  EXPECT_GT(r.duplicates, 0);
+  EXPECT_GE(asked.load(), static_cast<int>(r.grasps.size()));
+  // Skipping them changes nothing: the same grasps as without a filter.
+  PlannerOptions unfiltered = o;
+  unfiltered.accept = nullptr;
+  const PlanResult u = GraspPlanner(human(), mug(), unfiltered).plan({}, TerminationCondition::stepLimit(2 * test::kTestSteps));
+  ASSERT_EQ(u.grasps.size(), r.grasps.size());
+  for (std::size_t i = 0; i < u.grasps.size(); ++i) EXPECT_EQ(u.grasps[i].values, r.grasps[i].values);
+  EXPECT_EQ(u.duplicates, r.duplicates);
+}

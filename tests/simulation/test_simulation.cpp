@@ -105,6 +105,25 @@ TEST(Simulation, squeezing_along_the_contact_normals_holds_the_power_grasp_and_n
   EXPECT_THROW(simulate(bad, s), Error);
 }
 
+TEST(Simulation, the_balanced_squeeze_is_the_default_and_a_grasp_without_contacts_squeezes_along_the_closing) {
+  const SimGrasp g = powerGrasp();
+  const SimResult balanced = simulate(g);
+  EXPECT_EQ(balanced.squeezed_along, SimSettings::SqueezeAlong::Balanced);
+  EXPECT_EQ(balanced.outcome, SimOutcome::Held) << balanced.reason;
+  SimSettings closing;
+  closing.squeeze_along = SimSettings::SqueezeAlong::Closing;
+  const SimResult along = simulate(g, closing);
+  EXPECT_EQ(along.squeezed_along, SimSettings::SqueezeAlong::Closing);
+  EXPECT_NE(along.translation, balanced.translation);  // another squeeze: another end
+  // Without contacts there is nothing to balance: the closing direction, exactly as if asked for.
+  SimGrasp bare = g;
+  bare.contacts.clear();
+  const SimResult fallback = simulate(bare);
+  EXPECT_EQ(fallback.squeezed_along, SimSettings::SqueezeAlong::Closing);
+  EXPECT_EQ(fallback.translation, along.translation);
+  EXPECT_EQ(fallback.steps, along.steps);
+}
+
 TEST(Simulation, the_same_grasp_with_the_hand_two_centimetres_away_fails) {
   SimGrasp g = powerGrasp();
   const Vec3 approach = (g.T_object_palm.linear() * barrett().T_palm_approach().linear()).col(2);

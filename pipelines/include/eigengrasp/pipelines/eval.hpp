@@ -47,6 +47,10 @@ struct EvalDataset {
   // or only grasps that hold kept while planning (`validate_in_simulation: true`, implies simulate).
   std::optional<SimProtocol> simulate;
   bool validate_in_simulation = false;
+  // The planner's closure requirements (PlannerOptions::closure_friction, min_epsilon): 0.6 and 0.05 plan
+  // for the simulation's friction (datasets/eval/ycb_sim.yaml).
+  double closure_friction = 0.0;
+  double min_epsilon = 0.0;
 };
 
 /// Reads and checks a dataset. Throws Error naming the file and the key: an unknown key (with the keys

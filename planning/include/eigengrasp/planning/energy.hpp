@@ -39,8 +39,10 @@ class GraspEnergy {
 public:
   /// \param object_body the object's body in `scene` (its pose is the object frame)
   /// \param object_center, object_max_radius the object's centre of mass and max radius (object frame)
+  /// \param friction when > 0, every virtual contact's μ in the potential-quality energies (else the hand
+  ///        file's): PlannerOptions::closure_friction, so the search seeks what the closure test keeps
   GraspEnergy(const HandModel& hand, const Scene& scene, int object_body, const Vec3& object_center,
-              double object_max_radius, EnergyType type);
+              double object_max_radius, EnergyType type, double friction = 0.0);
 
   EnergyResult evaluate(const HandState& state) const;
   /// The search energy alone (no legality test). `data`, if given, speeds up the distance queries of a
@@ -69,6 +71,7 @@ private:
   Vec3 center_world_;
   double radius_;
   EnergyType type_;
+  double friction_ = 0.0;
 };
 
 }  // namespace eigengrasp

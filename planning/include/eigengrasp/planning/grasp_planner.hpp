@@ -56,6 +56,14 @@ struct PlannerOptions {
   double distinct = 0.2;                ///< GraspIt!'s state distance below which two grasps are the same
   double approach_distance = 0.03;      ///< before closing, the hand moves in along its approach until it touches, up to this, m
   int cone_edges = 8;                   ///< friction cone edges in the wrench space
+  /// The friction the kept grasps must close with: when > 0, every contact's μ is this in the closure
+  /// test and ε (and on the kept contacts), instead of the hand file's materials (GraspIt!'s rubber
+  /// fingertips carry μ = 1). The simulation's protocol has 0.6: a grasp that closes only with more
+  /// friction than the world has slips there (docs/SIMULATION.md).
+  double closure_friction = 0.0;
+  /// Grasps whose ε (with those frictions) is below this are not kept (PlanResult::candidates_weak):
+  /// a grasp just inside closure resists a push only with a large squeeze.
+  double min_epsilon = 0.0;
   /// How far from their targets targeted variables are searched (GraspSearchSpace::setTrustRegion).
   TrustRegion trust_region;
   /// Reject closed grasps whose links interpenetrate (SelfCollision).
@@ -127,6 +135,8 @@ struct PlanResult {
   long candidates_colliding = 0;  ///< … of which started in collision (auto-grasp refused them)
   long candidates_open = 0;       ///< … of which closed but not into force closure
   long candidates_self_colliding = 0;  ///< … of which closed with links through each other
+  long candidates_weak = 0;       ///< … of which closed, with ε below PlannerOptions::min_epsilon
+  long duplicates = 0;            ///< force-closure grasps within `distinct` of one kept in an earlier round (never asked about)
   long rejected = 0;              ///< force-closure grasps PlannerOptions::accept dropped
   std::string last_rejection;     ///< the reason it gave for the last of them
   StopReason stopped = StopReason::None;  ///< why the termination condition fired (None: max_grasps reached, or a failure)

@@ -53,6 +53,24 @@ GraspQuality forceEpsilonQuality(const std::vector<Vec3>& forces);
 /// The same from qhull: the reference the tests hold forceEpsilonQuality to.
 GraspQuality forceEpsilonQualityQhull(const std::vector<Vec3>& forces);
 
+/// Contact forces that balance each other: the internal forces a grasp can hold without any load.
+struct BalancedForces {
+  std::vector<Vec3> forces;  ///< per contact, the force the hand applies (object frame), N per unit total normal force
+  double residual = 0.0;     ///< |net wrench| (torques divided by the torque scale) per unit total normal force
+  double min_share = 0.0;    ///< the smallest contact's share of the total normal force
+};
+
+/// The forces inside each contact's linearised cone (`cone_edges` edges), of total normal force 1, whose
+/// net wrench about `center` is least (non-negative least squares over the cone edges' weights, with a
+/// small penalty that spreads the load over the contacts). A form-closure grasp balances (residual ≈ 0)
+/// with every contact pressing; contacts all on one side of the object leave a residual of the order of 1.
+BalancedForces balancedContactForces(const std::vector<WrenchContact>& contacts, int cone_edges, const Vec3& center,
+                                     double torque_scale);
+
+/// Lawson and Hanson's non-negative least squares: argmin |A x − b|, x ≥ 0. Bounded (3 × columns outer
+/// iterations).
+Eigen::VectorXd nonNegativeLeastSquares(const Eigen::MatrixXd& A, const Eigen::VectorXd& b);
+
 /// Convenience: wrenches, the fast test, and the hull only when the test passes.
 GraspQuality evaluateGrasp(const std::vector<WrenchContact>& contacts, int cone_edges, const Vec3& center,
                            double torque_scale);

@@ -5,8 +5,9 @@
 ///   posture drives is position-controlled (kp = 5); joints outside the posture are fixed at rest;
 /// - the object is free, 0.1 kg, its collision shape a convex decomposition of its mesh;
 /// - friction [0.6, 0.02], elliptic cones, condim 4, impratio 10, two no-slip iterations, 4 ms steps;
-/// - the hand goes pre-grasp → grasp → squeeze (the grasp closed `squeeze` further along the hand's
-///   closing motion), each by linear interpolation of the servo targets;
+/// - the hand goes pre-grasp → grasp → squeeze (the grasp pressed further into the object by the joint
+///   torques of its contacts' balanced forces, SimSettings::squeeze_along), each by linear interpolation
+///   of the servo targets;
 /// - force protocol: no gravity; 10 × mass N pushes the object along ±x, ±y, ±z in turn, each from the
 ///   state after the squeeze, for 2 s; it holds if the object stays within 5 cm and 15° of where it began;
 /// - tabletop protocol: gravity on, the object on a table; after the squeeze the hand lifts 10 cm.
@@ -51,13 +52,17 @@ struct SimSettings {
   int approach_steps = 100;            ///< pre-grasp → grasp (DexGraspBench: 10 targets × 10 steps)
   int squeeze_steps = 100;             ///< grasp → squeeze
   int settle_steps = 0;                ///< at the squeeze, before the test
-  /// How far the squeeze closes beyond the grasp: the joint that closes fastest moves this much (rad;
-  /// the others in proportion to the closing direction), clamped to the joint limits.
-  double squeeze = 0.1;
-  /// Closing: the squeeze moves along the hand's closing direction by `squeeze`. Normals: it moves each
-  /// of the grasp's contacts `squeeze_depth` into the object along its normal (least squares over the
-  /// posture joints), as BODex builds its squeeze postures.
-  enum class SqueezeAlong { Closing, Normals } squeeze_along = SqueezeAlong::Closing;
+  /// How far the squeeze closes beyond the grasp: the joint that moves most moves this much (rad; the
+  /// others in proportion), clamped to the joint limits.
+  double squeeze = 0.2;
+  /// Balanced (the default): each posture joint is offset by the torque it needs to apply the contacts'
+  /// balanced internal forces (balancedContactForces, at 80 % of `friction`) over its servo's stiffness,
+  /// so the squeeze presses the object without pushing it out (DexGraspBench takes the squeeze posture
+  /// from the grasp's synthesis method; this is how ours are made). Closing: along the
+  /// hand's closing direction. Normals: each of the grasp's contacts moved `squeeze_depth` into the
+  /// object along its normal (least squares over the posture joints). A grasp without contacts is
+  /// squeezed along the closing direction (SimResult::squeezed_along says which was used).
+  enum class SqueezeAlong { Closing, Normals, Balanced } squeeze_along = SqueezeAlong::Balanced;
   double squeeze_depth = 0.02;         ///< m (Normals; Barrett held best at 1–3 cm, docs/PERFORMANCE.md)
   /// The pre-grasp, unless the grasp gives its own: the grasp opened this much along the closing motion
   /// (rad at the fastest joint), so the fingers meet the object together, as DexGraspBench's pre-grasps
@@ -80,6 +85,11 @@ struct SimSettings {
   int lift_steps = 250;
   int hold_steps = 250;
 };
+
+/// "closing", "normals" or "balanced".
+const char* toString(SimSettings::SqueezeAlong along);
+/// The inverse of toString; nullopt for any other text.
+std::optional<SimSettings::SqueezeAlong> parseSqueezeAlong(const std::string& text);
 
 /// A contact the planner found: on which link, where on the object and the object's outward normal
 /// there (object frame). The squeeze along the normals pushes each one into the object.
@@ -131,6 +141,8 @@ struct SimResult {
   int contacts = 0;               ///< hand–object contacts after the squeeze
   std::vector<int> contact_links; ///< the hand links (tree indices) touching the object after the squeeze, sorted
   std::vector<PushResult> pushes; ///< those run (a failure stops the rest)
+  /// How the squeeze was made: the settings' way, or Closing when the grasp has no contacts to balance.
+  SimSettings::SqueezeAlong squeezed_along = SimSettings::SqueezeAlong::Closing;
   long steps = 0;                 ///< simulation steps taken
   /// Where the bodies ended (for pictures): the object and every hand link, world = object's start frame.
   Transform T_world_object{Transform::Identity()};
