@@ -6,11 +6,13 @@
 //                                       against full 2 s pushes on every grasp
 //   sim_bench throughput [SECONDS] [HANDS...]  planning with validation on 2 threads: grasps verified in
 //                                       physics per second, per hand over the objects
-//     (both take the planner's --closure-friction MU --min-epsilon E --energy NAME and the simulation's
+//     (both take the planner's --closure-friction MU --min-epsilon E --plan-on mesh|hulls --budget S (held)
+//      --energy NAME and the simulation's
 //      --squeeze RAD --squeeze-along closing|normals|balanced --squeeze-depth M --kp K --friction MU)
 //   sim_bench decomposition            the convex decompositions of the objects: pieces, deviation, time
 // Objects: the 24 YCB objects in ../shared/data when present, else the shipped mug and soup can.
 #include <atomic>
+#include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -52,7 +54,8 @@ std::vector<std::pair<std::string, fs::path>> objects() {
 // --friction MU (the simulation's).
 struct Variation {
   std::string energy;
-  double closure_friction = 0.0, min_epsilon = 0.0;
+  double closure_friction = 0.0, min_epsilon = 0.0, budget = 1.0;
+  PlanOn plan_on = PlanOn::Mesh;
   SimSettings settings;
 };
 
@@ -74,6 +77,12 @@ std::vector<std::string> handsFrom(int argc, char** argv, int first, Variation* 
       }
       else if (a == "--closure-friction") v->closure_friction = std::stod(val);
       else if (a == "--min-epsilon") v->min_epsilon = std::stod(val);
+      else if (a == "--budget") v->budget = std::stod(val);
+      else if (a == "--plan-on") {
+        const auto on = parsePlanOn(val);
+        if (!on) throw std::invalid_argument("--plan-on takes mesh or hulls");
+        v->plan_on = *on;
+      }
       else throw std::invalid_argument("unknown flag " + a);
       continue;
     }
@@ -100,9 +109,11 @@ int held(int seeds, const std::vector<std::string>& hands, const Variation& var)
   for (const auto& h : hands) hm[h] = std::make_shared<const HandModel>(HandModel::load(resolveHandFile(h)));
   std::map<std::string, std::shared_ptr<const Mesh>> meshes;
   std::map<std::string, ConvexDecomposition> pieces;
+  std::map<std::string, std::shared_ptr<const Mesh>> shapes;  // the simulation's, to plan on with --plan-on hulls
   for (const auto& [name, path] : objs) {
     meshes[name] = std::make_shared<const Mesh>(loadMesh(path).mesh);
     pieces[name] = decomposeConvexCached(*meshes[name]);
+    shapes[name] = std::make_shared<const Mesh>(simulatedShape(pieces[name]));
   }
   std::vector<Trial> trials;
   for (const auto& h : hands)
@@ -131,9 +142,9 @@ int held(int seeds, const std::vector<std::string>& hands, const Variation& var)
       po.max_grasps = 1, po.seed = static_cast<std::uint64_t>(t.seed);  // the default chains (4) on 2 threads
       if (!var.energy.empty()) po.energy = energyTypeFromString(var.energy);
       po.closure_friction = var.closure_friction, po.min_epsilon = var.min_epsilon;
-      const GraspPlanner planner(*hm[t.hand], meshes[t.object], po);
+      const GraspPlanner planner(*hm[t.hand], var.plan_on == PlanOn::Hulls ? shapes[t.object] : meshes[t.object], po);
       const auto a = Clock::now();
-      const PlanResult pr = planner.plan({}, TerminationCondition::timeBudget(1.0) || TerminationCondition::solutions(1));
+      const PlanResult pr = planner.plan({}, TerminationCondition::timeBudget(var.budget) || TerminationCondition::solutions(1));
       r.plan_s = since(a);
       if (pr.grasps.empty()) continue;
       r.found = true;
@@ -176,8 +187,9 @@ int held(int seeds, const std::vector<std::string>& hands, const Variation& var)
       ms.push_back(1e3 * rows[k].sim_s);
       all_ms.push_back(1e3 * rows[k].sim_s);
     }
-    std::printf("| %s | %d | %d | %.0f ms | %.1f %% | %.1f %% | %.1f ms | %.1f ms | %d / %d |\n", h.c_str(), n, found, bench::percentile(first_ms, 0.5), 100.0 * ok / n, found ? 100.0 * ok / found : 0.0,
-                bench::percentile(ms, 0.5), bench::percentile(ms, 0.95), agree, found);
+    auto ms_or_dash = [](const std::vector<double>& v, double p) { return v.empty() ? std::string("–") : std::to_string(static_cast<int>(std::lround(bench::percentile(v, p)))) + " ms"; };
+    std::printf("| %s | %d | %d | %s | %.1f %% | %.1f %% | %s | %s | %d / %d |\n", h.c_str(), n, found, ms_or_dash(first_ms, 0.5).c_str(), 100.0 * ok / n,
+                found ? 100.0 * ok / found : 0.0, ms_or_dash(ms, 0.5).c_str(), ms_or_dash(ms, 0.95).c_str(), agree, found);
   }
   std::printf("\nall grasps: median simulation %.1f ms, p95 %.1f ms\n\n", bench::percentile(all_ms, 0.5), bench::percentile(all_ms, 0.95));
   // Per object (held % per hand).
@@ -220,8 +232,9 @@ int throughput(double seconds, const std::vector<std::string>& hands, const Vari
       PlannerOptions po;
       po.threads = 2, po.chains = 4, po.max_grasps = 100000, po.seed = 1;
       po.closure_friction = var.closure_friction, po.min_epsilon = var.min_epsilon;
-      po.accept = heldInSimulation(std::make_shared<const SimulationModel>(hand, decomposeConvexCached(*mesh), var.settings, name));
-      const GraspPlanner planner(hand, mesh, po);
+      const ConvexDecomposition pieces = decomposeConvexCached(*mesh);
+      po.accept = heldInSimulation(std::make_shared<const SimulationModel>(hand, pieces, var.settings, name));
+      const GraspPlanner planner(hand, var.plan_on == PlanOn::Hulls ? std::make_shared<const Mesh>(simulatedShape(pieces)) : mesh, po);
       const PlanResult r = planner.plan({}, TerminationCondition::timeBudget(seconds));
       spent += since(t0);
       verified += static_cast<long>(r.grasps.size());

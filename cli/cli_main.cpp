@@ -63,6 +63,7 @@ int main(int argc, char** argv) {
   plan_cmd->add_option("--param", plan.param, "override an annealing parameter NAME=VALUE (YC, HC, YDIMS, HDIMS, NBR_ADJ, ERR_ADJ, T0, K0)");
   plan_cmd->add_option("--closure-friction", plan.closure_friction, "μ every contact must close with (0: the hand file's materials; 0.6: the simulation's, docs/SIMULATION.md)")->capture_default_str()->check(CLI::Range(0.0, 10.0));
   plan_cmd->add_option("--min-epsilon", plan.min_epsilon, "keep only grasps whose ε is at least this")->capture_default_str()->check(CLI::Range(0.0, 0.99));
+  plan_cmd->add_option("--plan-on", plan.plan_on, "mesh, or hulls: the object's convex decomposition, the shape `simulate` tests")->capture_default_str();
   plan_cmd->add_option("--out,-o", plan.out, "grasps JSON")->capture_default_str();
   plan_cmd->add_option("--render", plan.render, "PNG of the best grasp");
   plan_cmd->add_option("--moveit", plan.moveit, "also write the grasps as moveit_msgs/Grasp JSON (object frame; docs/FORMATS.md)");
@@ -142,6 +143,7 @@ int main(int argc, char** argv) {
   eval_cmd->add_option("--simulate", ev.simulate, "test each trial's grasp in MuJoCo: force or tabletop (the sim_held column; docs/SIMULATION.md)");
   eval_cmd->add_flag("--validate-in-simulation", ev.validate_in_simulation, "keep only grasps that hold in simulation while planning (implies --simulate force)");
   eval_cmd->add_option("--closure-friction", ev.closure_friction, "μ every contact must close with (overrides the dataset's closure_friction; 0.6: the simulation's)")->check(CLI::Range(0.0, 10.0));
+  eval_cmd->add_option("--plan-on", ev.plan_on, "mesh or hulls (overrides the dataset's plan_on)");
   eval_cmd->add_option("--min-epsilon", ev.min_epsilon, "keep only grasps whose ε is at least this (overrides the dataset's min_epsilon)")->check(CLI::Range(0.0, 0.99));
   auto* merge_cmd = eval_cmd->add_subcommand("merge", "Join shards: eigengrasp eval merge --out DIR [--dataset D] SHARD_DIR...");
   merge_cmd->add_option("inputs", ev.inputs, "the shards' output folders")->required();

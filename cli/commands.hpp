@@ -62,6 +62,7 @@ struct PlanArgs {
   std::vector<std::string> param;    ///< NAME=VALUE overrides of the annealing parameters
   double closure_friction = 0.0;     ///< PlannerOptions::closure_friction
   double min_epsilon = 0.0;          ///< PlannerOptions::min_epsilon
+  std::string plan_on = "mesh";      ///< mesh | hulls (the simulation's shape, simulatedShape)
   std::string out = "grasps.json";
   std::string moveit;                ///< also write the grasps as moveit_msgs/Grasp JSON (object frame)
   std::string render;
@@ -144,6 +145,7 @@ struct EvalArgs {
   bool merge = false;               ///< join the shards' trials.csv in `inputs` into `out`
   std::string simulate;             ///< force | tabletop: test each trial's grasp in MuJoCo (overrides the dataset)
   bool validate_in_simulation = false;  ///< keep only grasps that hold while planning
+  std::string plan_on;              ///< mesh | hulls: overrides the dataset's plan_on
   double closure_friction = -1.0;   ///< ≥ 0: overrides the dataset's closure_friction
   double min_epsilon = -1.0;        ///< ≥ 0: overrides the dataset's min_epsilon
   std::vector<std::string> inputs;

@@ -36,6 +36,11 @@ int evalCommand(const EvalArgs& a) {
     d.validate_in_simulation = true;
     if (!d.simulate) d.simulate = SimProtocol::Force;
   }
+  if (!a.plan_on.empty()) {
+    const std::optional<PlanOn> on = parsePlanOn(a.plan_on);
+    if (!on) throw Error(ErrorCode::InvalidArgument, "--plan-on", "'" + a.plan_on + "' is not mesh or hulls");
+    d.plan_on = *on;
+  }
   if (a.closure_friction >= 0.0) d.closure_friction = a.closure_friction;
   if (a.min_epsilon >= 0.0) d.min_epsilon = a.min_epsilon;
   EvalOptions o;

@@ -5,6 +5,7 @@
 #include <numbers>
 #include <nlohmann/json.hpp>
 
+#include "eigengrasp/simulation/convex_decomposition.hpp"
 #include "cli_support.hpp"
 #include "eigengrasp/pipelines/grasp_io.hpp"
 #include "eigengrasp/pipelines/targets.hpp"
@@ -33,7 +34,10 @@ PlannerTarget parseTarget(const std::string& text) {
 
 int planCommand(const PlanArgs& args) {
   const HandModel hand = HandModel::load(resolveHandFile(args.hand));
-  const auto object = std::make_shared<const Mesh>(loadMesh(resolveObjectFile(args.object)).mesh);
+  const std::optional<PlanOn> plan_on = parsePlanOn(args.plan_on);
+  if (!plan_on) throw Error(ErrorCode::InvalidArgument, "--plan-on", "'" + args.plan_on + "' is not mesh or hulls");
+  std::shared_ptr<const Mesh> object = std::make_shared<const Mesh>(loadMesh(resolveObjectFile(args.object)).mesh);
+  if (*plan_on == PlanOn::Hulls) object = std::make_shared<const Mesh>(simulatedShape(decomposeConvexCached(*object)));
   PlannerOptions options;
   options.threads = args.threads;
   options.chains = args.chains;

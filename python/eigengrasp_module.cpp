@@ -290,6 +290,10 @@ PYBIND11_MODULE(_core, m) {
       .def("__repr__", [](const Mesh& x) { return "<eigengrasp.Mesh " + std::to_string(x.vertices().size()) + " vertices>"; });
   m.def("load_mesh", [](const std::string& name) { return std::make_shared<Mesh>(loadMesh(resolveObjectFile(name)).mesh); }, py::arg("name_or_path"),
         "An object mesh by name (datasets/objects/<name>) or a mesh file (OBJ, STL, PLY, ...)");
+  m.def("simulated_shape", [](const Mesh& mesh) {
+        py::gil_scoped_release release;
+        return std::make_shared<Mesh>(simulatedShape(decomposeConvexCached(mesh)));
+      }, py::arg("mesh"), "The object as the simulation sees it: its convex decomposition (cached) as one mesh, to plan grasps that are simulated");
 
   py::class_<PlannedGrasp>(m, "Grasp", "A form-closure grasp, in the object's frame")
       .def_property_readonly("T_object_palm", [](const PlannedGrasp& g) { return matrix(g.T_object_palm); })

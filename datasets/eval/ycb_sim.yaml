@@ -12,3 +12,6 @@ simulate: force
 # μ = 1), and ε ≥ 0.05 (a grasp just inside closure resists the 1 N push only with a crushing squeeze).
 closure_friction: 0.6
 min_epsilon: 0.05
+# Plan on the shape the simulation tests (the convex decomposition): a finger 1 mm from the mesh can be
+# inside a hull that bridges a concavity, and the closing then throws the object out.
+plan_on: hulls

@@ -174,6 +174,8 @@ struct Evaluator::Cache {
   std::map<std::string, std::unique_ptr<Once<std::vector<PlannerTarget>>>> references;
   std::map<std::string, std::unique_ptr<Once<std::shared_ptr<const ReachScene>>>> scenes;
   std::map<std::string, std::unique_ptr<Once<std::shared_ptr<SimulationDataPool>>>> simulations;
+  std::map<std::string, std::unique_ptr<Once<std::shared_ptr<const ConvexDecomposition>>>> decompositions;
+  std::map<std::string, std::unique_ptr<Once<std::shared_ptr<const Mesh>>>> shapes;
   template <class T, class F>
   const T& get(std::map<std::string, std::unique_ptr<Once<T>>>& map, const std::string& key, F&& make) {
     Once<T>* slot;
@@ -197,12 +199,19 @@ std::shared_ptr<const HandModel> Evaluator::hand(const std::string& name) const 
 std::shared_ptr<const Mesh> Evaluator::mesh(const EvalTrial& t) const {
   return cache_->get(cache_->meshes, t.object, [&] { return std::make_shared<const Mesh>(loadMesh(t.mesh).mesh); });
 }
+std::shared_ptr<const ConvexDecomposition> Evaluator::decomposition(const EvalTrial& t) const {
+  return cache_->get(cache_->decompositions, t.object, [&] { return std::make_shared<const ConvexDecomposition>(decomposeConvexCached(*mesh(t))); });
+}
+std::shared_ptr<const Mesh> Evaluator::plannedShape(const EvalTrial& t) const {
+  if (dataset_.plan_on == PlanOn::Mesh) return mesh(t);
+  return cache_->get(cache_->shapes, t.object, [&] { return std::make_shared<const Mesh>(simulatedShape(*decomposition(t))); });
+}
 std::vector<PlannerTarget> Evaluator::referenceTargets(const EvalTrial& t) const {
   constexpr long kReferenceSteps = 200000;
   return cache_->get(cache_->references, t.hand + "/" + t.object, [&] {
     PlannerOptions o;
     o.threads = 1, o.max_grasps = 1, o.seed = 999;
-    const GraspPlanner p(*hand(t.hand), mesh(t), o);
+    const GraspPlanner p(*hand(t.hand), plannedShape(t), o);
     const PlanResult r = p.plan({}, TerminationCondition::stepLimit(kReferenceSteps) || TerminationCondition::solutions(1));
     std::vector<PlannerTarget> targets;
     if (!r.grasps.empty())
@@ -223,15 +232,14 @@ std::shared_ptr<SimulationDataPool> Evaluator::simulation(const EvalTrial& t) co
   return cache_->get(cache_->simulations, t.hand + "/" + t.object, [&] {
     SimSettings s;
     s.protocol = *dataset_.simulate;
-    const ConvexDecomposition d = decomposeConvexCached(*mesh(t));
-    return std::make_shared<SimulationDataPool>(std::make_shared<const SimulationModel>(*hand(t.hand), d, s, t.object));
+    return std::make_shared<SimulationDataPool>(std::make_shared<const SimulationModel>(*hand(t.hand), *decomposition(t), s, t.object));
   });
 }
 
 TrialRow runTrial(const Evaluator& ev, const EvalTrial& t, const TerminationCondition& stop) {
   const EvalDataset& d = ev.dataset();
   const auto hand = ev.hand(t.hand);
-  const auto mesh = ev.mesh(t);
+  const auto mesh = ev.plannedShape(t);
   std::vector<PlannerTarget> targets;
   if (t.sigma >= 0) targets = ev.referenceTargets(t);
   for (auto& x : targets) x.confidence = t.sigma;

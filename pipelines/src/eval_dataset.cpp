@@ -30,7 +30,7 @@ EvalDataset loadEvalDataset(const fs::path& path) {
   std::error_code ec;
   YAML::Node root = loadYamlFile(path, "dataset");
   if (!root.IsMap()) throw Error(ErrorCode::ParseError, file, "expected a map (objects, ycb, hands, sigmas, budget, seeds, report_budgets, reach, simulate, validate_in_simulation)");
-  requireKnownKeys(root, file, "", {"objects", "ycb", "hands", "sigmas", "budget", "max_steps", "seeds", "report_budgets", "reach", "simulate", "validate_in_simulation", "closure_friction", "min_epsilon"});
+  requireKnownKeys(root, file, "", {"objects", "ycb", "hands", "sigmas", "budget", "max_steps", "seeds", "report_budgets", "reach", "simulate", "validate_in_simulation", "closure_friction", "min_epsilon", "plan_on"});
   requireKnownKeys(root["reach"], file, "reach", {"arm", "place", "yaw", "table", "planner", "plan_time"});
   EvalDataset d;
   try {
@@ -78,6 +78,12 @@ EvalDataset loadEvalDataset(const fs::path& path) {
       if (d.validate_in_simulation && !d.simulate) d.simulate = SimProtocol::Force;
     }
     if (root["closure_friction"]) d.closure_friction = numberIn(root["closure_friction"], file, "closure_friction", 0.0, 10.0);
+    if (root["plan_on"]) {
+      const std::string t = text(root["plan_on"], file, "plan_on");
+      const std::optional<PlanOn> on = parsePlanOn(t);
+      if (!on) throw Error(ErrorCode::ParseError, file, "plan_on: '" + t + "' is not mesh or hulls");
+      d.plan_on = *on;
+    }
     if (root["min_epsilon"]) d.min_epsilon = numberIn(root["min_epsilon"], file, "min_epsilon", 0.0, 0.99);
     if (const YAML::Node r = root["reach"]) {
       d.reach = true;

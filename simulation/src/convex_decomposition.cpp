@@ -262,4 +262,19 @@ ConvexDecomposition decomposeConvexCached(const Mesh& mesh, const DecompositionO
   return d;
 }
 
+Mesh simulatedShape(const ConvexDecomposition& decomposition) {
+  if (decomposition.pieces.empty()) throw Error(ErrorCode::InvalidArgument, "simulation", "a decomposition without pieces");
+  Mesh out;
+  for (const Mesh& piece : decomposition.pieces) out.append(piece);
+  return out;
+}
+
+const char* toString(PlanOn on) { return on == PlanOn::Hulls ? "hulls" : "mesh"; }
+
+std::optional<PlanOn> parsePlanOn(const std::string& text) {
+  for (const PlanOn on : {PlanOn::Mesh, PlanOn::Hulls})
+    if (text == toString(on)) return on;
+  return std::nullopt;
+}
+
 }  // namespace eigengrasp

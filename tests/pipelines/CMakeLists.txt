@@ -216,6 +216,9 @@ cli_test(simulate_missing_grasps 2 "nosuch.json.*no such grasps file" simulate -
 cli_test(simulate_unknown_protocol 2 "--protocol.*'sideways' is not force or tabletop" simulate --grasps ${D}/barrett_can_grasps.json --protocol sideways)
 cli_test(simulate_grasps_for_another_hand 2 "the grasps are for hand 'barrett', not 'human20'" simulate --grasps ${D}/barrett_can_grasps.json --hand human20)
 cli_test(simulate_bad_object 2 "nosuchobject" simulate --grasps ${D}/barrett_can_grasps.json --object nosuchobject)
+cli_test(eval_unknown_plan_on 2 "--plan-on.*'voxels' is not mesh or hulls" eval --dataset ${PROJECT_SOURCE_DIR}/datasets/eval/ycb.yaml --plan-on voxels --out ${CMAKE_CURRENT_BINARY_DIR}/ev_bad)
+cli_test(plan_unknown_plan_on 2 "--plan-on.*'voxels' is not mesh or hulls" plan --plan-on voxels --out ${CMAKE_CURRENT_BINARY_DIR}/bad_plan_on.json)
+cli_test(plan_min_epsilon_out_of_range 2 "min-epsilon" plan --min-epsilon 1.5 --out ${CMAKE_CURRENT_BINARY_DIR}/bad_eps.json)
 cli_test(eval_unknown_simulate 2 "--simulate.*'wobble' is not force or tabletop" eval --dataset ${PROJECT_SOURCE_DIR}/datasets/eval/ycb.yaml --simulate wobble --out ${CMAKE_CURRENT_BINARY_DIR}/ev_bad)
 add_test(NAME cli.simulate_export_opens_in_mujocos_tools
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mujoco_tools_test.sh ${CLI} ${D}/barrett_can_grasps.json ${CMAKE_CURRENT_BINARY_DIR}/mujoco_tools)

@@ -87,6 +87,21 @@ TEST(SimulateCli, a_stop_leaves_the_rest_unsimulated_and_says_so) {
   EXPECT_EQ(j["summary"]["simulated"], 2);
 }
 
+// A trial's grasp planned again as runTrial plans it (one thread, the trial's seed, one grasp, the
+// dataset's step limit, planner settings and shape), with its contacts: a trials file keeps the palm and
+// posture only, and the balanced squeeze needs the contacts.
+PlannedGrasp replanned(const Evaluator& ev, const EvalTrial& t, std::function<GraspVerdict(const PlannedGrasp&)> accept = {}) {
+  const EvalDataset& d = ev.dataset();
+  PlannerOptions o;
+  o.threads = 1, o.seed = static_cast<std::uint64_t>(t.seed), o.max_grasps = 1;
+  o.closure_friction = d.closure_friction, o.min_epsilon = d.min_epsilon;
+  o.accept = std::move(accept);
+  const PlanResult r = GraspPlanner(*ev.hand(t.hand), ev.plannedShape(t), o)
+                           .plan({}, TerminationCondition::stepLimit(d.max_steps) || TerminationCondition::solutions(1));
+  EXPECT_FALSE(r.grasps.empty()) << r.reason;
+  return r.grasps.empty() ? PlannedGrasp{} : r.grasps[0];
+}
+
 TEST(SimulateCli, eval_writes_sim_held_and_reads_it_back) {
   const fs::path dir = test::tempDir("eval_sim");
   std::ofstream(dir / "d.yaml") << "objects: [soup_can]\nhands: [barrett]\nsigmas: [none]\nbudget: 60\nmax_steps: 20000\nseeds: 2\nsimulate: force\n";
@@ -103,11 +118,17 @@ TEST(SimulateCli, eval_writes_sim_held_and_reads_it_back) {
   const Mesh can = loadMesh(test::datasets() / "objects/soup_can/mesh.obj").mesh;
   const auto model = makeSimulationModel(hand, can, "soup_can", {});
   SimulationData data(*model);
+  const Evaluator ev(d);
+  const auto trials = evalTrials(d);
   for (const auto& r : rows) {
     ASSERT_TRUE(r.found) << r.trial;
     ASSERT_TRUE(r.sim_held.has_value()) << r.trial;
-    const SimResult s = simulateGrasp(*model, data, {r.T_object_palm, Eigen::VectorXd(), r.posture, {}});
-    EXPECT_EQ(*r.sim_held, s.held()) << r.trial;  // (the row's palm and posture are written to 9 digits)
+    const auto t = std::find_if(trials.begin(), trials.end(), [&](const EvalTrial& x) { return x.id() == r.trial; });
+    ASSERT_NE(t, trials.end()) << r.trial;
+    const PlannedGrasp g = replanned(ev, *t);
+    EXPECT_LT((g.T_object_palm.translation() - r.T_object_palm.translation()).norm(), 1e-6) << r.trial;  // the row's grasp (9 digits)
+    const SimResult s = simulateGrasp(*model, data, simGrasp(g));
+    EXPECT_EQ(*r.sim_held, s.held()) << r.trial;
     EXPECT_EQ(r.sim_outcome, toString(s.outcome));
   }
   // The report has the column and the plot's data.
@@ -138,10 +159,26 @@ TEST(SimulateCli, eval_validating_in_simulation_keeps_only_grasps_that_hold) {
     const TrialRow r = runTrial(ev, t);
     ASSERT_TRUE(r.found) << r.trial;
     EXPECT_EQ(r.sim_held, true);
-    EXPECT_TRUE(simulateGrasp(*model, data, {r.T_object_palm, Eigen::VectorXd(), r.posture, {}}).held()) << r.trial;
+    // The same grasp planned again, filtered by an independent model, holds when simulated from scratch.
+    const PlannedGrasp g = replanned(ev, t, heldInSimulation(model));
+    EXPECT_LT((g.T_object_palm.translation() - r.T_object_palm.translation()).norm(), 1e-9) << r.trial;
+    EXPECT_TRUE(simulateGrasp(*model, data, simGrasp(g)).held()) << r.trial;
   }
   std::ofstream(dir / "bad.yaml") << "objects: [soup_can]\nhands: [barrett]\nsimulate: sideways\n";
   EXPECT_THROW(loadEvalDataset(dir / "bad.yaml"), Error);
+  std::ofstream(dir / "bad_on.yaml") << "objects: [soup_can]\nhands: [barrett]\nplan_on: voxels\n";
+  EXPECT_THROW(loadEvalDataset(dir / "bad_on.yaml"), Error);
+  std::ofstream(dir / "bad_mu.yaml") << "objects: [soup_can]\nhands: [barrett]\nclosure_friction: -1\n";
+  EXPECT_THROW(loadEvalDataset(dir / "bad_mu.yaml"), Error);
+  std::ofstream(dir / "hulls.yaml") << "objects: [soup_can]\nhands: [barrett]\nplan_on: hulls\nclosure_friction: 0.6\nmin_epsilon: 0.05\n";
+  const EvalDataset h = loadEvalDataset(dir / "hulls.yaml");
+  EXPECT_EQ(h.plan_on, PlanOn::Hulls);
+  EXPECT_EQ(h.closure_friction, 0.6);
+  EXPECT_EQ(h.min_epsilon, 0.05);
+  const Evaluator eh(h);
+  const EvalTrial t0 = evalTrials(h)[0];
+  EXPECT_EQ(eh.plannedShape(t0)->numVertices(), simulatedShape(*eh.decomposition(t0)).numVertices());
+  EXPECT_EQ(eh.plannedShape(t0).get(), eh.plannedShape(t0).get());  // made once
 }
 
 TEST(SimulateCli, run_with_plan_simulate_reaches_a_grasp_that_holds_or_says_none_held) {

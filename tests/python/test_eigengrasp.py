@@ -183,3 +183,21 @@ def test_grasps_in_physics_simulator_planner_filter_and_the_command(tmp_path):
         eg.Simulator(barrett, can, protocol="sideways")
     with pytest.raises(ValueError):
         sim.simulate(np.eye(4) * 2.0, g.posture)
+
+
+def test_planning_for_physics_on_the_simulated_shape(tmp_path):
+    # simulated_shape(): the decomposition as one mesh; Planner(closure_friction=, min_epsilon=) keeps
+    # only grasps that close with μ = 0.6 at ε ≥ 0.05, and the simulation tests them on that shape.
+    barrett = eg.load_hand("barrett")
+    can = eg.load_mesh("soup_can")
+    shape = eg.simulated_shape(can)
+    assert shape.vertices.shape[1] == 3 and shape.vertices.shape[0] >= 4
+    r = eg.Planner(barrett, shape, threads=1, chains=1, seed=2, max_grasps=1, closure_friction=0.6,
+                   min_epsilon=0.05).plan(budget=60, max_steps=40000)
+    assert r.status == "found", r.reason
+    assert r.grasps[0].epsilon >= 0.05
+    out = eg.Simulator(barrett, can).simulate_grasp(r.grasps[0])
+    assert out["outcome"] in ("held", "slipped", "ejected", "penetrating")
+    assert out["penetration_m"] < 0.002
+    with pytest.raises(ValueError):
+        eg.Planner(barrett, shape, min_epsilon=2.0)

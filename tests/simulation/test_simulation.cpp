@@ -5,6 +5,7 @@
 #include <mujoco/mujoco.h>
 
 #include <fstream>
+#include <limits>
 
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/mesh_io.hpp"
@@ -387,6 +388,48 @@ TEST(ConvexDecomposition, the_mug_is_cut_into_pieces_within_12_mm_of_its_mesh_wh
     uncovered += !in;
   }
   EXPECT_EQ(uncovered, 0);
+}
+
+TEST(ConvexDecomposition, the_simulated_shape_is_every_piece_in_one_closed_mesh_and_grasps_planned_on_it_touch_the_hulls) {
+  const ConvexDecomposition d = decomposeConvexCached(mugMesh());
+  const Mesh shape = simulatedShape(d);
+  std::size_t vertices = 0;
+  double volume = 0.0;
+  for (const Mesh& p : d.pieces) vertices += p.numVertices(), volume += p.volume();
+  EXPECT_EQ(shape.numVertices(), vertices);
+  EXPECT_TRUE(shape.closed());
+  EXPECT_NEAR(shape.volume(), volume, 1e-12);
+  EXPECT_THROW(simulatedShape(ConvexDecomposition{}), Error);
+  EXPECT_EQ(parsePlanOn("hulls"), PlanOn::Hulls);
+  EXPECT_EQ(parsePlanOn(toString(PlanOn::Mesh)), PlanOn::Mesh);
+  EXPECT_FALSE(parsePlanOn("voxels").has_value());
+  // Barrett's grasps planned on it touch the hulls the simulation collides: every contact lies on the
+  // surface of a piece and inside none (the pieces overlap, so the mesh has faces within other pieces).
+  PlannerOptions o;
+  o.threads = 1, o.max_grasps = 3, o.seed = 3;
+  const PlanResult r = GraspPlanner(barrett(), std::make_shared<const Mesh>(shape), o)
+                           .plan({}, TerminationCondition::stepLimit(30000) || TerminationCondition::solutions(3));
+  ASSERT_FALSE(r.grasps.empty()) << r.reason;
+  auto signedDistance = [](const Mesh& piece, const Vec3& p) {  // convex: the farthest face plane
+    double s = -std::numeric_limits<double>::infinity();
+    for (std::size_t f = 0; f < piece.faces().size(); ++f)
+      s = std::max(s, piece.faceNormals()[f].dot(p - piece.vertices()[static_cast<std::size_t>(piece.faces()[f][0])]));
+    return s;
+  };
+  int contacts = 0;
+  for (const PlannedGrasp& g : r.grasps)
+    for (const GraspContact& c : g.contacts) {
+      double nearest = std::numeric_limits<double>::infinity(), deepest = std::numeric_limits<double>::infinity();
+      for (const Mesh& piece : d.pieces) {
+        const double sd = signedDistance(piece, c.point);
+        nearest = std::min(nearest, std::abs(sd));
+        deepest = std::min(deepest, sd);
+      }
+      EXPECT_LT(nearest, 1e-4);    // on a piece's surface
+      EXPECT_GT(deepest, -0.001);  // and not within another piece
+      ++contacts;
+    }
+  EXPECT_GE(contacts, 2);
 }
 
 TEST(ConvexDecomposition, a_convex_object_stays_one_hull) {

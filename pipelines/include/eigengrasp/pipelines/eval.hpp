@@ -51,6 +51,8 @@ struct EvalDataset {
   // for the simulation's friction (datasets/eval/ycb_sim.yaml).
   double closure_friction = 0.0;
   double min_epsilon = 0.0;
+  // What the planner plans on: the mesh, or the convex decomposition the simulation tests (`plan_on: hulls`).
+  PlanOn plan_on = PlanOn::Mesh;
 };
 
 /// Reads and checks a dataset. Throws Error naming the file and the key: an unknown key (with the keys
@@ -113,6 +115,10 @@ public:
   const EvalDataset& dataset() const { return dataset_; }
   std::shared_ptr<const HandModel> hand(const std::string& name) const;
   std::shared_ptr<const Mesh> mesh(const EvalTrial& trial) const;
+  /// What the trial plans on: the mesh, or (plan_on: hulls) its convex decomposition as one mesh.
+  std::shared_ptr<const Mesh> plannedShape(const EvalTrial& trial) const;
+  /// The object's convex decomposition (through the cache on disk), made once per object.
+  std::shared_ptr<const ConvexDecomposition> decomposition(const EvalTrial& trial) const;
   /// The reference grasp's variables as targets (confidence 0; a fixed seed, at most 200 000 steps).
   std::vector<PlannerTarget> referenceTargets(const EvalTrial& trial) const;
   /// The object on the table before the arm (dataset.reach only).

@@ -10,6 +10,8 @@
 /// mesh (the hulls' excess, e.g. a lid over a mug's opening) are measured to the mesh's surface.
 #include <cstdint>
 #include <filesystem>
+#include <optional>
+#include <string>
 #include <memory>
 #include <vector>
 
@@ -53,6 +55,17 @@ ConvexDecomposition decomposeConvex(const Mesh& mesh, const DecompositionOptions
 /// uses defaultDecompositionCache().
 ConvexDecomposition decomposeConvexCached(const Mesh& mesh, const DecompositionOptions& options = {},
                                           const std::filesystem::path& cache_dir = {});
+/// The pieces as one closed mesh (overlapping where the pieces overlap, so its volume counts the
+/// overlaps twice): the object as the simulation sees it. Grasps planned on it touch what the
+/// simulation will touch: a finger 1 mm from the mesh can be 4 mm inside a hull that bridges a
+/// concavity (PlanOn::Hulls, docs/SIMULATION.md).
+Mesh simulatedShape(const ConvexDecomposition& decomposition);
+
+/// What the planner plans on: the object's mesh, or its convex decomposition (simulatedShape).
+enum class PlanOn { Mesh, Hulls };
+const char* toString(PlanOn on);
+std::optional<PlanOn> parsePlanOn(const std::string& text);  ///< "mesh" or "hulls"; nullopt otherwise
+
 /// $EIGENGRASP_CACHE, else $XDG_CACHE_HOME/eigengrasp, else ~/.cache/eigengrasp; its `decompositions`.
 std::filesystem::path defaultDecompositionCache();
 
