@@ -29,7 +29,7 @@ EvalDataset loadEvalDataset(const fs::path& path) {
   const std::string file = path.string();
   std::error_code ec;
   YAML::Node root = loadYamlFile(path, "dataset");
-  if (!root.IsMap()) throw Error(ErrorCode::ParseError, file, "expected a map (objects, ycb, hands, sigmas, budget, seeds, report_budgets, reach, simulate, validate_in_simulation)");
+  if (!root.IsMap()) throw Error(ErrorCode::ParseError, file, "expected a map (objects, ycb, hands, sigmas, budget, seeds, report_budgets, reach, simulate, validate_in_simulation, closure_friction, min_epsilon, plan_on)");
   requireKnownKeys(root, file, "", {"objects", "ycb", "hands", "sigmas", "budget", "max_steps", "seeds", "report_budgets", "reach", "simulate", "validate_in_simulation", "closure_friction", "min_epsilon", "plan_on"});
   requireKnownKeys(root["reach"], file, "reach", {"arm", "place", "yaw", "table", "planner", "plan_time"});
   EvalDataset d;
