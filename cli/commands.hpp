@@ -164,8 +164,8 @@ struct SimulateArgs {
   int threads = 2;
   double squeeze = SimSettings{}.squeeze;  ///< rad at the joint that moves most
   std::string squeeze_along = toString(SimSettings{}.squeeze_along);  ///< balanced | closing | normals
-  double squeeze_depth = 0.02;      ///< m, with normals
-  double friction = 0.6;
+  double squeeze_depth = SimSettings{}.squeeze_depth;  ///< m, with normals
+  double friction = SimSettings{}.friction;
   bool full_pushes = false;         ///< no early stop at rest: every push its full 2 s
 };
 int simulateCommand(const SimulateArgs& args);

@@ -27,15 +27,9 @@ int simulateCommand(const SimulateArgs& args) {
   if (object_name.empty()) throw Error(ErrorCode::InvalidArgument, args.grasps, "the file names no object: give --object");
   const Mesh object = loadMesh(resolveObjectFile(object_name)).mesh;
 
-  std::vector<SimGrasp> grasps;
-  const std::size_t n = args.max > 0 ? std::min<std::size_t>(planned.size(), static_cast<std::size_t>(args.max)) : planned.size();
   const std::optional<SimSettings::SqueezeAlong> along = parseSqueezeAlong(args.squeeze_along);
   if (!along) throw Error(ErrorCode::InvalidArgument, "--squeeze-along", "'" + args.squeeze_along + "' is not closing, normals or balanced");
-  for (std::size_t i = 0; i < n; ++i) {
-    SimGrasp g{planned.T_object_palm[i], Eigen::VectorXd(), planned.grasp[i], {}};
-    for (const GraspContact& c : planned.contacts[i]) g.contacts.push_back({c.link, c.point, c.normal});
-    grasps.push_back(std::move(g));
-  }
+  const std::vector<SimGrasp> grasps = simGrasps(planned, static_cast<std::size_t>(std::max(0, args.max)));
 
   SimulateOptions options;
   options.settings.protocol = *protocol;

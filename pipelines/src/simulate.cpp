@@ -22,6 +22,14 @@ std::shared_ptr<const SimulationModel> makeSimulationModel(const HandModel& hand
   return model;
 }
 
+std::vector<SimGrasp> simGrasps(const PlannedGrasps& planned, std::size_t max) {
+  const std::size_t n = max > 0 ? std::min(planned.size(), max) : planned.size();
+  std::vector<SimGrasp> out;
+  out.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) out.push_back(simGrasp(planned.T_object_palm[i], planned.grasp[i], planned.contacts[i]));
+  return out;
+}
+
 SimulateReport simulateGrasps(const HandModel& hand, const Mesh& object, const std::string& object_name, const std::vector<SimGrasp>& grasps,
                               const SimulateOptions& options, const TerminationCondition& stop) {
   SimulateReport r;

@@ -159,6 +159,7 @@ struct SimulationModel::Impl {
   int table_geom = -1;  // tabletop only
   Transform T_root_palm{Transform::Identity()};  // the tree root in the palm frame at rest
   Eigen::VectorXd closing_unit;                  // the closing direction scaled so its largest |component| is 1
+  Eigen::VectorXd posture_stiffness;             // per posture dof: kp × Σ multiplier² over the joints it drives
   Vec3 center{Vec3::Zero()};                     // the object's centre of mass (object frame)
   double max_radius = 1.0;                       // the farthest piece vertex from it, m
 };
@@ -374,6 +375,14 @@ SimulationModel::SimulationModel(const HandModel& hand, const ConvexDecompositio
   for (const Mesh& piece : object.pieces)
     for (const Vec3& v : piece.vertices()) I.max_radius = std::max(I.max_radius, (v - I.center).norm());
   I.table_geom = mj_name2id(m, mjOBJ_GEOM, "eg_table");
+  // A posture dof's servo stiffness: kp × Σ multiplier² over the simulated joints it drives (every one
+  // of them has a servo).
+  I.posture_stiffness = Eigen::VectorXd::Zero(hand.postureSize());
+  for (const auto& sj : I.joints) {
+    const JointDrive& dr = tree.drive(sj.tree_joint);
+    for (int k = 0; k < hand.postureSize(); ++k)
+      if (dr.dof == hand.postureDofs()[static_cast<std::size_t>(k)]) I.posture_stiffness[k] += s.kp * dr.multiplier * dr.multiplier;
+  }
   // Exact mass whatever MuJoCo's hull volumes came to.
   if (m->body_mass[I.object_body] > 0) {
     const double k = s.object_mass / m->body_mass[I.object_body];
@@ -508,16 +517,9 @@ std::pair<Eigen::VectorXd, SimSettings::SqueezeAlong> squeezePosture(const Simul
   const BalancedForces bf = balancedContactForces(wc, 8, I.center, I.max_radius);
   Eigen::VectorXd tau = Eigen::VectorXd::Zero(n);
   for (std::size_t i = 0; i < g.contacts.size(); ++i) tau += A.middleRows(static_cast<Eigen::Index>(3 * i), 3).transpose() * (R_root_object * bf.forces[i]);
-  // A posture dof's servo stiffness: kp × Σ multiplier² over the simulated joints it drives.
   Eigen::VectorXd dq = Eigen::VectorXd::Zero(n);
-  for (int k = 0; k < n; ++k) {
-    double stiffness = 0.0;
-    for (const auto& sj : I.joints) {
-      const JointDrive& dr = tree.drive(sj.tree_joint);
-      if (sj.actuator >= 0 && dr.dof == hand.postureDofs()[static_cast<std::size_t>(k)]) stiffness += s.kp * dr.multiplier * dr.multiplier;
-    }
-    if (stiffness > 0.0) dq[k] = tau[k] / stiffness;
-  }
+  for (int k = 0; k < n; ++k)
+    if (I.posture_stiffness[k] > 0.0) dq[k] = tau[k] / I.posture_stiffness[k];
   const double largest = dq.cwiseAbs().maxCoeff();
   if (!(largest > 1e-12) || !dq.allFinite()) return closing();
   return {g.grasp + dq * (s.squeeze / largest), Along::Balanced};

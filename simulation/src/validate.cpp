@@ -5,11 +5,13 @@
 
 namespace eigengrasp {
 
-SimGrasp simGrasp(const PlannedGrasp& g) {
-  SimGrasp s{g.T_object_palm, Eigen::VectorXd(), g.posture, {}};
-  for (const GraspContact& c : g.contacts) s.contacts.push_back({c.link, c.point, c.normal});
+SimGrasp simGrasp(const Transform& T_object_palm, const Eigen::VectorXd& posture, const std::vector<GraspContact>& contacts) {
+  SimGrasp s{T_object_palm, Eigen::VectorXd(), posture, {}};
+  for (const GraspContact& c : contacts) s.contacts.push_back({c.link, c.point, c.normal});
   return s;
 }
+
+SimGrasp simGrasp(const PlannedGrasp& g) { return simGrasp(g.T_object_palm, g.posture, g.contacts); }
 
 struct SimulationDataPool::Impl {
   std::mutex mutex;

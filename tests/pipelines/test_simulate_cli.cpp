@@ -50,9 +50,7 @@ TEST(SimulateCli, reports_each_grasp_as_the_simulation_finds_it) {
   SimulationData data(*model);
   int held = 0;
   for (std::size_t i = 0; i < g.size(); ++i) {
-    SimGrasp sg{g.T_object_palm[i], Eigen::VectorXd(), g.grasp[i], {}};
-    for (const GraspContact& c : g.contacts[i]) sg.contacts.push_back({c.link, c.point, c.normal});  // the balanced squeeze's
-    const SimResult r = simulateGrasp(*model, data, sg);
+    const SimResult r = simulateGrasp(*model, data, simGrasp(g.T_object_palm[i], g.grasp[i], g.contacts[i]));  // the balanced squeeze's contacts
     EXPECT_EQ(j["grasps"][i]["squeezed_along"], "balanced") << i;
     EXPECT_EQ(j["grasps"][i]["held"].get<bool>(), r.held()) << i;
     EXPECT_EQ(j["grasps"][i]["outcome"], toString(r.outcome)) << i;

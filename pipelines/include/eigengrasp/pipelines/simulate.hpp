@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "eigengrasp/core/termination.hpp"
+#include "eigengrasp/pipelines/grasp_io.hpp"
 #include "eigengrasp/simulation/grasp_simulation.hpp"
 
 namespace eigengrasp {
@@ -33,6 +34,9 @@ struct SimulateReport {
   StopReason stopped = StopReason::None;
   std::shared_ptr<const SimulationModel> model;  ///< the compiled model (its MJCF, for the export)
 };
+
+/// A grasps file's grasps (the first `max`; 0: all) as the simulation's: palm, posture and contacts.
+std::vector<SimGrasp> simGrasps(const PlannedGrasps& planned, std::size_t max = 0);
 
 /// The model for a hand and an object mesh: the decomposition (cached) and MuJoCo's compile.
 std::shared_ptr<const SimulationModel> makeSimulationModel(const HandModel& hand, const Mesh& object, const std::string& object_name,

@@ -13,6 +13,8 @@ namespace eigengrasp {
 /// The planner's grasp for simulateGrasp: its palm and closed posture (the test's pre-grasp is the grasp
 /// opened by SimSettings::pre_open: the planner's pre-grasp is where its search stood, often wide open).
 SimGrasp simGrasp(const PlannedGrasp& grasp);
+/// The same from a grasp's parts (a grasps file's): palm, closed posture and the planner's contacts.
+SimGrasp simGrasp(const Transform& T_object_palm, const Eigen::VectorXd& posture, const std::vector<GraspContact>& contacts);
 
 /// A filter for PlannerOptions::accept: simulates each form-closure grasp (on the finding thread, with
 /// a workspace of its own from a pool) and drops those that do not hold, with the outcome as the reason
