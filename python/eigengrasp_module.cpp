@@ -518,8 +518,7 @@ PYBIND11_MODULE(_core, m) {
         const PlannedGrasps g = loadPlannedGrasps(grasps, hand);
         const std::string on = object_name ? *object_name : g.object;
         const Mesh mesh = loadMesh(resolveObjectFile(on)).mesh;
-        std::vector<SimGrasp> sg;
-        for (std::size_t k = 0; k < g.size(); ++k) sg.push_back({g.T_object_palm[k], Eigen::VectorXd(), g.grasp[k], {}});
+        const std::vector<SimGrasp> sg = simGrasps(g);  // with the file's contacts, as the command
         SimulateOptions o;
         o.settings.protocol = *p;
         o.threads = threads;

@@ -178,6 +178,8 @@ def test_grasps_in_physics_simulator_planner_filter_and_the_command(tmp_path):
     # The command's report over the fixture grasps file.
     rep = eg.simulate(str(ROOT / "tests/pipelines/data/barrett_can_grasps.json"))
     assert rep["format"] == "eigengrasp.simulation/1" and rep["summary"]["grasps"] == 4
+    # With the file's contacts, as the command: every grasp squeezed with its balanced forces.
+    assert [x["squeezed_along"] for x in rep["grasps"]] == ["balanced"] * 4
     assert rep["summary"]["held"] == sum(x["held"] for x in rep["grasps"])
     with pytest.raises(ValueError):
         eg.Simulator(barrett, can, protocol="sideways")
