@@ -103,7 +103,7 @@ static void BM_Epsilon_PlannedGrasps(benchmark::State& st) {
   std::vector<std::vector<WrenchContact>> sets;
   for (const auto& g : planned.grasps) {
     std::vector<WrenchContact> wc;
-    for (const auto& c : g.contacts) wc.push_back({c.point, c.normal, c.mu});
+    for (const auto& c : g.contacts) wc.push_back({c.point, c.normal, c.mu, c.torsion});
     sets.push_back(wc);
   }
   std::size_t i = 0;

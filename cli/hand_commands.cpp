@@ -66,7 +66,7 @@ int handInfo(const HandInfoArgs& args) {
   j["closing"] = vec(hand.closingDirection());
   j["virtual_contacts"] = json::array();
   for (const auto& vc : hand.contacts())
-    j["virtual_contacts"].push_back({{"link", tree.links()[vc.link].name}, {"position", vec(vc.position)}, {"normal", vec(vc.normal)}, {"mu", vc.mu}});
+    j["virtual_contacts"].push_back({{"link", tree.links()[vc.link].name}, {"position", vec(vc.position)}, {"normal", vec(vc.normal)}, {"mu", vc.mu}, {"torsion", vc.torsion}});
   if (args.json) {
     std::cout << j.dump(2) << "\n";
     return 0;
@@ -85,9 +85,12 @@ int handInfo(const HandInfoArgs& args) {
     std::cout << "    " << e["name"].get<std::string>() << ": eigenvalue " << e["eigenvalue"].get<double>() << ", amplitude ["
               << e["min"].get<double>() << ", " << e["max"].get<double>() << "]\n";
   std::cout << "  virtual contacts: " << hand.contacts().size() << "\n";
-  for (const auto& c : j["virtual_contacts"])
+  for (const auto& c : j["virtual_contacts"]) {
     std::cout << "    " << c["link"].get<std::string>() << "  p=" << c["position"].dump() << "  n=" << c["normal"].dump()
-              << "  mu=" << c["mu"].get<double>() << "\n";
+              << "  mu=" << c["mu"].get<double>();
+    if (c["torsion"].get<double>() > 0.0) std::cout << "  soft, torsion=" << c["torsion"].get<double>() << " m";
+    std::cout << "\n";
+  }
   return 0;
 }
 
@@ -170,7 +173,7 @@ int autoGraspCommand(const AutoGraspArgs& args) {
   j["contacts"] = json::array();
   for (const auto& c : r.contacts)
     j["contacts"].push_back({{"link", hand.tree().links()[c.link].name}, {"point", vec(c.point)}, {"normal", vec(c.normal)},
-                             {"gap", c.distance}, {"mu", c.mu}});
+                             {"gap", c.distance}, {"mu", c.mu}, {"torsion", c.torsion}});
   // With --json - the JSON owns stdout and the human summary moves to stderr.
   std::ostream& log = args.json == "-" ? std::cerr : std::cout;
   log << hand.name() << " on " << args.object << ": " << toString(r.status) << " (" << r.reason << ") in " << r.iterations

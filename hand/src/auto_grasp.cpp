@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include "eigengrasp/core/error.hpp"
 
@@ -72,6 +73,13 @@ LinkDistance linkGap(const LinkGeometry& g, const Transform& T_world_link, const
   return out;
 }
 
+// μ of a link's contacts: its first virtual contact's, else the options'.
+double linkFriction(const HandModel& hand, int l, const AutoGraspOptions& opt) {
+  for (const auto& vc : hand.contacts())
+    if (vc.link == l) return vc.mu;
+  return opt.friction;
+}
+
 // The contacts of a link that touches: its samples within `within` of the object, each taken to its
 // closest object point, merged when closer than `merge` (the nearest sample of a group speaks for it), at
 // most kMaxContactsPerLink of them, nearest first. GraspIt! likewise reports a contact per touching
@@ -79,7 +87,7 @@ LinkDistance linkGap(const LinkGeometry& g, const Transform& T_world_link, const
 constexpr std::size_t kMaxContactsPerLink = 4;
 
 std::vector<GraspContact> linkContacts(const LinkGeometry& g, const Transform& T_world_link, const Scene& scene, int object,
-                                       double within, double merge, int link, double mu, int& queries) {
+                                       double within, double merge, int link, double mu, double torsion, int& queries) {
   std::vector<std::pair<double, ClosestPoint>> found;
   for (std::size_t k = 0; k + 1 < g.cluster_begin.size(); ++k) {
     ++queries;
@@ -103,6 +111,7 @@ std::vector<GraspContact> linkContacts(const LinkGeometry& g, const Transform& T
     c.normal = cp.normal;
     c.distance = std::max(entry.first, 0.0);
     c.mu = mu;
+    c.torsion = torsion;
     out.push_back(c);
     if (out.size() == kMaxContactsPerLink) break;
   }
@@ -240,11 +249,7 @@ AutoGraspResult autoGrasp(HandState& state, const HandScene& hand_scene, const A
   // bound on its speed). Only links whose time has run out are queried again, so an iteration costs
   // about one link's distance query, not every link's. Stopping DOFs only slows links: times stay valid.
   std::vector<double> safe_time(static_cast<std::size_t>(nl), 0.0);
-  auto friction = [&](int l) {
-    for (const auto& vc : hand.contacts())
-      if (vc.link == l) return vc.mu;
-    return opt.friction;
-  };
+  auto friction = [&](int l) { return linkFriction(hand, l, opt); };
   // Bound on the speed of any point of link l per unit closing time: Σ |rate_j| · reach_j, where reach_j
   // runs from joint j through the joint origins down to the link's bounding sphere. Each term is a
   // distance between two points of one rigid link, so the bound holds for the whole motion, not only here.
@@ -290,7 +295,7 @@ AutoGraspResult autoGrasp(HandState& state, const HandScene& hand_scene, const A
         if (ld.gap <= opt.contact_distance) {
           touching[l] = true;
           std::vector<GraspContact> cs = linkContacts(g, state.T_world_link(l), scene, object, opt.contact_distance,
-                                                      opt.contact_merge_distance, l, friction(l), result.distance_queries);
+                                                      opt.contact_merge_distance, l, friction(l), hand.linkTorsion(l), result.distance_queries);
           if (cs.empty()) {  // the closest sample sat exactly on the band's edge: it alone
             GraspContact contact;
             contact.link = l;
@@ -298,6 +303,7 @@ AutoGraspResult autoGrasp(HandState& state, const HandScene& hand_scene, const A
             contact.normal = ld.closest.normal;
             contact.distance = std::max(ld.gap, 0.0);
             contact.mu = friction(l);
+            contact.torsion = hand.linkTorsion(l);
             cs.push_back(contact);
           }
           result.contacts.insert(result.contacts.end(), cs.begin(), cs.end());
@@ -327,6 +333,99 @@ AutoGraspResult autoGrasp(HandState& state, const HandScene& hand_scene, const A
   result.status = AutoGraspStatus::IterationLimit;
   result.reason = "no rest after " + std::to_string(opt.max_iterations) + " iterations";
   return result;
+}
+
+namespace {
+
+// Links with a virtual contact that a DOF stopped at a touch moves, on a branch apart from every touching
+// link (neither is the other's ancestor): a parallel jaw's free finger. Empty for fingers of their own.
+std::vector<int> freeCoupledFingers(const HandModel& hand, const AutoGraspResult& closed) {
+  const KinematicTree& tree = hand.tree();
+  std::vector<int> touching;
+  for (const GraspContact& c : closed.contacts) touching.push_back(c.link);
+  std::sort(touching.begin(), touching.end());
+  touching.erase(std::unique(touching.begin(), touching.end()), touching.end());
+  auto ancestor = [&](int a, int l) {  // is a an ancestor of l (or l itself)?
+    for (int x = l; x >= 0;) {
+      if (x == a) return true;
+      const int j = tree.links()[static_cast<std::size_t>(x)].parent_joint;
+      x = j < 0 ? -1 : tree.joints()[static_cast<std::size_t>(j)].parent_link;
+    }
+    return false;
+  };
+  std::vector<int> out;
+  for (const VirtualContact& vc : hand.contacts()) {
+    const int l = vc.link;
+    if (std::find(touching.begin(), touching.end(), l) != touching.end() || std::find(out.begin(), out.end(), l) != out.end()) continue;
+    for (int t : touching) {
+      if (ancestor(t, l) || ancestor(l, t)) continue;
+      const auto& dl = tree.dofsMovingLink(l);
+      const auto& dt = tree.dofsMovingLink(t);
+      const bool shared = std::any_of(dl.begin(), dl.end(), [&](int d) {
+        return hand.treeClosingDirection()[d] != 0.0 && !closed.dof_at_limit[static_cast<std::size_t>(d)] &&
+               std::find(dt.begin(), dt.end(), d) != dt.end();
+      });
+      if (shared) {
+        out.push_back(l);
+        break;
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+AutoGraspResult centerOnObject(HandState& state, const HandScene& hand_scene, AutoGraspResult closed, const AutoGraspOptions& opt, int max_rounds) {
+  if (closed.status != AutoGraspStatus::Closed || closed.contacts.empty()) return closed;
+  const HandModel& hand = state.model();
+  const Scene& scene = hand_scene.scene;
+  const int object = hand_scene.object;
+  AutoGraspOptions again = opt;
+  again.check_start = true;
+  auto gapOf = [&](int l) {
+    return linkGap(hand.linkGeometry()[static_cast<std::size_t>(l)], state.T_world_link(l), scene, object, 0.2, 0.2, closed.distance_queries).gap;
+  };
+  for (int round = 0;; ++round) {
+    std::vector<int> free = freeCoupledFingers(hand, closed);
+    // A free finger within the contact distance already touches (the closing stopped its DOF before it
+    // was asked): it joins the grasp.
+    std::erase_if(free, [&](int l) {
+      if (gapOf(l) > opt.contact_distance) return false;
+      const auto cs = linkContacts(hand.linkGeometry()[static_cast<std::size_t>(l)], state.T_world_link(l), scene, object, opt.contact_distance,
+                                   opt.contact_merge_distance, l, linkFriction(hand, l, opt), hand.linkTorsion(l), closed.distance_queries);
+      closed.contacts.insert(closed.contacts.end(), cs.begin(), cs.end());
+      return !cs.empty();
+    });
+    if (free.empty() || round == max_rounds) return closed;
+    double free_gap = std::numeric_limits<double>::infinity();
+    for (int l : free) free_gap = std::min(free_gap, gapOf(l));
+    const int touching = closed.contacts.front().link;
+    const double touch_gap = std::max(0.0, gapOf(touching));
+    const double slide = 0.5 * (free_gap - touch_gap);  // both fingers then stand equally far from the object
+    if (!(free_gap < 0.2) || !(slide > 0.0)) return closed;  // the free finger is nowhere near the object
+    // The touching finger's motion per unit of closing, from a small closing step.
+    const Eigen::VectorXd q = state.configuration();
+    const Vec3 before = state.T_world_link(touching).translation();
+    const double eps = 1e-4;
+    state.setConfiguration(q + eps * hand.treeClosingDirection());
+    const Vec3 velocity = (state.T_world_link(touching).translation() - before) / eps;
+    state.setConfiguration(q);
+    if (velocity.norm() < 1e-9) return closed;
+    const Transform T_before = state.T_world_palm();
+    state.setPalmPose(Transform(Eigen::Translation3d(-slide * velocity.normalized())) * T_before);
+    const int queries = closed.distance_queries;
+    AutoGraspResult next = autoGrasp(state, hand_scene, again);
+    next.distance_queries += queries;
+    if (next.status == AutoGraspStatus::StartsInCollision) {  // the slide ran the hand into the object
+      state.setPalmPose(T_before);
+      state.setConfiguration(q);
+      closed.distance_queries = next.distance_queries;
+      return closed;
+    }
+    closed = std::move(next);
+    if (closed.status != AutoGraspStatus::Closed || closed.contacts.empty()) return closed;
+  }
 }
 
 }  // namespace eigengrasp

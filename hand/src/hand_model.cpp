@@ -224,7 +224,7 @@ HandModel HandModel::loadChecked(const fs::path& yaml_path) {
   }
   const YamlReader y{file};
   if (!root.IsMap()) y.fail("(root)", "expected a map");
-  requireKnownKeys(root, file, "", {"name", "description", "palm_link", "approach", "posture_joints", "eigengrasps", "closing", "virtual_contacts"});
+  requireKnownKeys(root, file, "", {"name", "description", "palm_link", "approach", "posture_joints", "eigengrasps", "closing", "virtual_contacts", "soft_contacts"});
 
   HandModel h;
   h.source_ = yaml_path;
@@ -309,6 +309,27 @@ HandModel HandModel::loadChecked(const fs::path& yaml_path) {
   h.closing_ = y.jointVector(y.require(root, "closing", ""), h.posture_joints_, "closing");
   if (h.closing_.isZero()) throw Error(ErrorCode::InvalidArgument, file, "closing: every joint velocity is zero");
 
+  // Soft contacts: {torsional_friction: γ (m), links: [...] (default: every link)}.
+  h.link_torsion_.assign(h.tree_.links().size(), 0.0);
+  if (const YAML::Node sc = root["soft_contacts"]) {
+    if (!sc.IsMap()) y.fail("soft_contacts", "expected a map {torsional_friction, links}");
+    requireKnownKeys(sc, file, "soft_contacts", {"torsional_friction", "links"});
+    const double gamma = y.number(y.require(sc, "torsional_friction", "soft_contacts"), "soft_contacts.torsional_friction");
+    if (!(gamma >= 0.0) || gamma > 0.1)
+      throw Error(ErrorCode::InvalidArgument, file, "soft_contacts.torsional_friction: expected a length in [0, 0.1] m");
+    if (const YAML::Node ls = sc["links"]) {
+      if (!ls.IsSequence()) y.fail("soft_contacts.links", "expected a list of link names");
+      for (std::size_t i = 0; i < ls.size(); ++i) {
+        const std::string name = y.text(ls[i], "soft_contacts.links[" + std::to_string(i) + "]");
+        const int l = h.tree_.linkIndex(name);
+        if (l < 0) throw Error(ErrorCode::InvalidArgument, file, "soft_contacts.links[" + std::to_string(i) + "]: unknown link '" + name + "'");
+        h.link_torsion_[static_cast<std::size_t>(l)] = gamma;
+      }
+    } else {
+      std::fill(h.link_torsion_.begin(), h.link_torsion_.end(), gamma);
+    }
+  }
+
   if (root["virtual_contacts"]) {
     const YAML::Node vcs = root["virtual_contacts"];
     if (!vcs.IsSequence()) y.fail("virtual_contacts", "expected a list");
@@ -326,6 +347,7 @@ HandModel HandModel::loadChecked(const fs::path& yaml_path) {
       vc.mu = vcs[i]["mu"] ? y.number(vcs[i]["mu"], path + ".mu") : 0.5;
       if (vc.mu < 0.0) throw Error(ErrorCode::InvalidArgument, file, path + ".mu: friction must be ≥ 0");
       if (vcs[i]["edges"]) vc.cone_edges = static_cast<int>(internal::integerIn(vcs[i]["edges"], file, path + ".edges", 3, 64));
+      vc.torsion = h.link_torsion_[static_cast<std::size_t>(vc.link)];
       h.contacts_.push_back(vc);
     }
   }
@@ -348,6 +370,14 @@ HandModel HandModel::loadChecked(const fs::path& yaml_path) {
   for (const auto& e : failed)
     if (e) std::rethrow_exception(e);
   return h;
+}
+
+double HandModel::linkTorsion(int link) const {
+  return link >= 0 && link < static_cast<int>(link_torsion_.size()) ? link_torsion_[static_cast<std::size_t>(link)] : 0.0;
+}
+
+bool HandModel::hasSoftContacts() const {
+  return std::any_of(link_torsion_.begin(), link_torsion_.end(), [](double g) { return g > 0.0; });
 }
 
 Eigen::VectorXd HandModel::treeConfiguration(const Eigen::VectorXd& posture) const {

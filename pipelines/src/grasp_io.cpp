@@ -35,8 +35,11 @@ json graspJson(const HandModel& hand, const GraspSearchSpace& space, const Plann
   j["chain"] = g.chain;
   writeIntent(j, space, g);
   j["contacts"] = json::array();
-  for (const auto& c : g.contacts)
-    j["contacts"].push_back({{"link", hand.tree().links()[c.link].name}, {"point", vec(c.point)}, {"normal", vec(c.normal)}, {"mu", c.mu}});
+  for (const auto& c : g.contacts) {
+    json cj = {{"link", hand.tree().links()[c.link].name}, {"point", vec(c.point)}, {"normal", vec(c.normal)}, {"mu", c.mu}};
+    if (c.torsion > 0.0) cj["torsion"] = c.torsion;  // a soft contact's γ, m
+    j["contacts"].push_back(cj);
+  }
   return j;
 }
 }  // namespace io
@@ -157,7 +160,7 @@ PlannedGrasps loadPlannedGrasps(const fs::path& path, const HandModel& hand) {
           const std::string ck = key + ".contacts[" + std::to_string(ci) + "]";
           const auto& c = cs[ci];
           if (!c.is_object()) throw Error(ErrorCode::ParseError, file, ck + ": expected {link, point, normal, mu}");
-          requireKnownJsonKeys(c, file, ck, {"link", "point", "normal", "mu", "distance"});
+          requireKnownJsonKeys(c, file, ck, {"link", "point", "normal", "mu", "torsion", "distance"});
           if (!c.contains("link") || !c["link"].is_string()) throw Error(ErrorCode::ParseError, file, ck + ".link: expected a link name");
           GraspContact gc;
           gc.link = hand.tree().linkIndex(c["link"].get<std::string>());
@@ -171,6 +174,8 @@ PlannedGrasps loadPlannedGrasps(const fs::path& path, const HandModel& hand) {
           gc.normal = v3("normal");
           if (std::abs(gc.normal.norm() - 1.0) > 0.01) throw Error(ErrorCode::ParseError, file, ck + ".normal: not of unit length");
           if (c.contains("mu")) gc.mu = finiteJson(c["mu"], file, ck + ".mu");
+          if (c.contains("torsion")) gc.torsion = finiteJson(c["torsion"], file, ck + ".torsion");
+          if (gc.mu < 0.0 || gc.torsion < 0.0) throw Error(ErrorCode::ParseError, file, ck + ": mu and torsion must be ≥ 0");
           contacts.push_back(gc);
         }
       }

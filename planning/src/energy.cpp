@@ -36,7 +36,8 @@ GraspEnergy::GraspEnergy(const HandModel& hand, const Scene& scene, int object_b
       center_world_(scene.pose(object_body) * object_center),
       radius_(object_max_radius),
       type_(type),
-      friction_(friction) {
+      friction_(friction),
+      soft_(hand.hasSoftContacts()) {
   if (hand.contacts().empty()) throw Error(ErrorCode::InvalidArgument, hand.name(), "the hand has no virtual contacts");
 }
 
@@ -79,6 +80,7 @@ double GraspEnergy::contactEnergy(const HandState& state, const ContactDistance*
 double GraspEnergy::potentialQualityEnergy(const HandState& state, const ContactDistance* d, std::size_t n) const {
   // GraspIt!: each virtual contact's friction cone, weighted by f(d, cosθ) = cos(3.14·d/50) + 1 when
   // cosθ ≥ 0.7 and d ≤ 50 mm; at least three weighted contacts build a 3-D force hull; E = −ε.
+  if (soft_) return softPotentialQualityEnergy(state, d, n);
   const auto& vcs = hand_->contacts();
   thread_local std::vector<Vec3> forces;  // reused: this runs every annealing step
   forces.clear();
@@ -96,6 +98,35 @@ double GraspEnergy::potentialQualityEnergy(const HandState& state, const Contact
   }
   if (counted < 3 || !forceClosure(forces)) return 1.0;  // the LP first: the hull only for closed sets
   const GraspQuality q = forceEpsilonQuality(forces);
+  return q.force_closure ? -q.epsilon : 1.0;
+}
+
+double GraspEnergy::softPotentialQualityEnergy(const HandState& state, const ContactDistance* d, std::size_t n) const {
+  // As potentialQualityEnergy, with the same weights, but in the 6-D wrench space: a force-only hull
+  // cannot credit the moment a soft patch resists about its normal, and two soft fingers (a parallel
+  // jaw) close where two point fingers cannot. At least two weighted contacts.
+  const auto& vcs = hand_->contacts();
+  thread_local std::vector<WrenchContact> contacts;
+  thread_local std::vector<double> weights;
+  contacts.clear();
+  weights.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 normal = state.contactNormal(static_cast<int>(i));
+    const double cos_theta = normal.dot(d[i].direction);
+    if (cos_theta < 0.7 || d[i].distance_mm > 50.0) continue;
+    const double f = std::cos(3.14 * d[i].distance_mm / 50.0) + 1.0;
+    if (f <= 0.25) continue;
+    // The hand pushes along the virtual contact's normal: the object's outward normal is its opposite.
+    contacts.push_back({state.contactPosition(static_cast<int>(i)), -normal, friction_ > 0.0 ? friction_ : vcs[i].mu, vcs[i].torsion});
+    weights.push_back(f);
+  }
+  if (contacts.size() < 2) return 1.0;
+  std::vector<Wrench> w = contactWrenches(contacts, 8, center_world_, radius_);
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < contacts.size(); ++i)
+    for (int e = 0; e < contactEdgeCount(contacts[i], 8); ++e) w[k++] *= weights[i];
+  if (!formClosure(w)) return 1.0;
+  const GraspQuality q = epsilonQuality(w);
   return q.force_closure ? -q.epsilon : 1.0;
 }
 

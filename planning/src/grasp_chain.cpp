@@ -180,7 +180,8 @@ std::optional<ClosedGrasp> GraspChain::tryCandidate(ChainCounters& counters, con
   }
   AutoGraspOptions close_options = options.auto_grasp;
   close_options.check_start = false;  // checked above; the approach keeps it clear
-  AutoGraspResult closed = autoGrasp(grasp, hs, close_options);
+  AutoGraspResult closed = centerOnObject(grasp, hs, autoGrasp(grasp, hs, close_options), close_options);
+  T_closed = grasp.T_world_palm();  // a gripper slides to centre its jaws on the object
   if (!aboveSupports(grasp, options.support_planes)) {  // moved in, or closed, through the table
     counters.colliding.fetch_add(1, std::memory_order_relaxed);
     return std::nullopt;
@@ -194,7 +195,7 @@ std::optional<ClosedGrasp> GraspChain::tryCandidate(ChainCounters& counters, con
   ClosedGrasp out;
   auto closes = [&] {  // the fast LP test; the ε hull only for grasps that pass it
     std::vector<WrenchContact> wc;
-    for (const auto& c : closed.contacts) wc.push_back({c.point, c.normal, c.mu});
+    for (const auto& c : closed.contacts) wc.push_back({c.point, c.normal, c.mu, c.torsion});
     out.wrenches = contactWrenches(wc, options.cone_edges, ctx_.center, ctx_.max_radius);
     return formClosure(out.wrenches);
   };

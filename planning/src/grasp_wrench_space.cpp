@@ -26,22 +26,51 @@ void frictionConeEdges(const Vec3& n, double mu, int m, std::vector<Vec3>& out) 
   }
 }
 
+void softContactEdges(const Vec3& n, double mu, double torsion, std::vector<Vec3>& forces, std::vector<double>& moments) {
+  const Vec3 t1 = (std::abs(n.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY()).cross(n).normalized();
+  const Vec3 t2 = n.cross(t1);
+  constexpr std::array<int, 5> count{1, 5, 8, 5, 1};
+  constexpr std::array<double, 5> latitude{90.0, 45.0, 0.0, -45.0, -90.0};
+  for (std::size_t l = 0; l < count.size(); ++l) {
+    const double phi = latitude[l] * std::numbers::pi / 180.0;
+    for (int k = 0; k < count[l]; ++k) {
+      const double theta = 2.0 * std::numbers::pi * k / count[l];
+      const double dx = std::cos(theta) * std::cos(phi), dy = std::sin(theta) * std::cos(phi), dm = std::sin(phi);
+      // The direction scaled onto the ellipsoid's surface.
+      const double s = 1.0 / std::sqrt((dx * dx + dy * dy) / (mu * mu) + dm * dm / (torsion * torsion));
+      forces.push_back(n + s * (dx * t1 + dy * t2));
+      moments.push_back(s * dm);
+    }
+  }
+}
+
+int contactEdgeCount(const WrenchContact& c, int m) {
+  if (c.mu == 0.0) return 1;
+  return c.torsion > 0.0 ? kSoftContactEdges : m;
+}
+
 std::vector<Wrench> contactWrenches(const std::vector<WrenchContact>& contacts, int m, const Vec3& center, double scale) {
   if (m < 3) throw Error(ErrorCode::InvalidArgument, "wrench space", "a friction cone needs at least 3 edges");
   if (!(scale > 0.0)) throw Error(ErrorCode::InvalidArgument, "wrench space", "torque scale must be positive");
   std::vector<Wrench> out;
-  out.reserve(contacts.size() * static_cast<std::size_t>(m));
+  out.reserve(contacts.size() * static_cast<std::size_t>(std::max(m, kSoftContactEdges)));
   std::vector<Vec3> edges;
+  std::vector<double> moments;
   for (const auto& c : contacts) {
-    if (!c.point.allFinite() || !c.normal.allFinite() || !std::isfinite(c.mu) || c.mu < 0.0 || c.normal.norm() < 1e-12)
-      throw Error(ErrorCode::InvalidArgument, "wrench space", "a contact has a non-finite point, a zero normal or μ < 0");
+    if (!c.point.allFinite() || !c.normal.allFinite() || !std::isfinite(c.mu) || c.mu < 0.0 || c.normal.norm() < 1e-12 ||
+        !std::isfinite(c.torsion) || c.torsion < 0.0)
+      throw Error(ErrorCode::InvalidArgument, "wrench space", "a contact has a non-finite point, a zero normal, μ < 0 or torsion < 0");
     edges.clear();
+    moments.clear();
     // The force the hand applies points into the object; frictionless: the normal force only.
-    frictionConeEdges(-c.normal.normalized(), c.mu, c.mu == 0.0 ? 1 : m, edges);
-    for (const Vec3& f : edges) {
+    const Vec3 n = -c.normal.normalized();
+    const int count = contactEdgeCount(c, m);
+    if (count == kSoftContactEdges && c.torsion > 0.0) softContactEdges(n, c.mu, c.torsion, edges, moments);
+    else frictionConeEdges(n, c.mu, count, edges);
+    for (std::size_t k = 0; k < edges.size(); ++k) {
       Wrench w;
-      w.head<3>() = f;
-      w.tail<3>() = (c.point - center).cross(f) / scale;
+      w.head<3>() = edges[k];
+      w.tail<3>() = ((c.point - center).cross(edges[k]) + (moments.empty() ? 0.0 : moments[k]) * n) / scale;
       out.push_back(w);
     }
   }
@@ -369,7 +398,7 @@ BalancedForces balancedContactForces(const std::vector<WrenchContact>& contacts,
   const std::vector<Wrench> w = contactWrenches(contacts, m, center, scale);
   // Each contact's edges (frictionless: one) in order; every edge has unit normal force.
   std::vector<int> per(contacts.size());
-  for (std::size_t i = 0; i < contacts.size(); ++i) per[i] = contacts[i].mu == 0.0 ? 1 : m;
+  for (std::size_t i = 0; i < contacts.size(); ++i) per[i] = contactEdgeCount(contacts[i], m);
   const auto N = static_cast<Eigen::Index>(w.size());
   const double rho = 1.0, spread = 1e-3;
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(7 + N, N);

@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
+#include <algorithm>
 
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/mesh_io.hpp"
+#include "eigengrasp/core/primitives.hpp"
 #include "eigengrasp/hand/auto_grasp.hpp"
 #include "eigengrasp/hand/hand_scene.hpp"
 #include "test_support.hpp"
@@ -198,4 +200,55 @@ TEST(PenetratingLink, agrees_with_exact_collision_along_an_approach) {
   }
   EXPECT_GT(colliding, 10);
   EXPECT_LT(colliding, 60);
+}
+
+TEST(CenterOnObject, a_parallel_jaw_slides_until_both_pads_touch_an_off_centre_box) {
+  // The Panda gripper open, a 3 cm cube between its jaws 12 mm towards the left finger: closing stops at
+  // the left pad (GraspIt!'s rule), the right one still 2 cm away; centring brings both onto the box.
+  const HandModel hand = HandModel::load(test::datasets() / "hands/panda_gripper/hand.yaml");
+  const Vec3 centre(0.0, 0.012, 0.1034);
+  auto box = std::make_shared<const Mesh>(makeBox(Vec3(0.03, 0.03, 0.03)).transformed(Transform(Eigen::Translation3d(centre))));
+  const HandScene hs = HandScene::build(hand, box, Transform::Identity(), false);
+  HandState state(hand);
+  state.setPosture(hand.openPosture());
+  state.setPalmPose(Transform::Identity());
+  const AutoGraspResult first = autoGrasp(state, hs);
+  ASSERT_EQ(first.status, AutoGraspStatus::Closed) << first.reason;
+  const int left = hand.tree().linkIndex("panda_leftfinger"), right = hand.tree().linkIndex("panda_rightfinger");
+  auto touches = [](const AutoGraspResult& r, int link) {
+    return std::any_of(r.contacts.begin(), r.contacts.end(), [&](const GraspContact& c) { return c.link == link; });
+  };
+  ASSERT_TRUE(touches(first, left));
+  ASSERT_FALSE(touches(first, right));
+  const AutoGraspResult centred = centerOnObject(state, hs, first);
+  ASSERT_EQ(centred.status, AutoGraspStatus::Closed) << centred.reason;
+  EXPECT_TRUE(touches(centred, left));
+  EXPECT_TRUE(touches(centred, right));
+  // The palm moved towards the box's side, along the jaw axis, by about the offset; the pads stand where
+  // the box's faces are and carry their soft-contact γ.
+  EXPECT_NEAR(state.T_world_palm().translation().y(), centre.y(), 0.003);
+  EXPECT_NEAR(state.T_world_palm().translation().x(), 0.0, 1e-9);
+  EXPECT_NEAR(state.T_world_palm().translation().z(), 0.0, 1e-9);
+  AutoGraspOptions defaults;
+  for (const GraspContact& c : centred.contacts) {
+    EXPECT_LE(c.distance, defaults.contact_distance);
+    EXPECT_NEAR(std::abs(c.point.y() - centre.y()), 0.015, 1e-6);
+    EXPECT_EQ(c.torsion, hand.linkTorsion(c.link));
+    EXPECT_GT(c.torsion, 0.0);
+  }
+  EXPECT_LT(penetratingLink(state, hs), 0);
+}
+
+TEST(CenterOnObject, leaves_hands_with_fingers_of_their_own_as_they_are) {
+  HandBeforeObject s("human20");
+  s.state.setAmplitudes(Eigen::Vector2d(-2.0, 0.0));
+  s.placeBefore(0.01);
+  const AutoGraspResult r = autoGrasp(s.state, s.hs);
+  ASSERT_EQ(r.status, AutoGraspStatus::Closed);
+  const Transform T = s.state.T_world_palm();
+  const Eigen::VectorXd q = s.state.configuration();
+  const AutoGraspResult c = centerOnObject(s.state, s.hs, r);
+  EXPECT_EQ(c.contacts.size(), r.contacts.size());
+  EXPECT_TRUE(s.state.T_world_palm().isApprox(T));
+  EXPECT_TRUE(s.state.configuration() == q);
 }

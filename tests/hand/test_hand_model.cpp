@@ -170,6 +170,11 @@ TEST(HandModel, bad_files_get_one_line_naming_file_and_problem) {
       {m + "virtual_contacts:\n  - {link: nose, position: [0, 0, 0], normal: [0, 1, 0]}\n", "unknown link 'nose'"},
       {m + "virtual_contacts:\n  - {link: palm, position: [0, 0], normal: [0, 1, 0]}\n", "expected [x, y, z]"},
       {m + "virtual_contacts:\n  - {link: palm, position: [0, 0, 0], normal: [0, 1, 0], edges: 2}\n", "edges"},
+      {m + "soft_contacts: 0.005\n", "soft_contacts: expected a map"},
+      {m + "soft_contacts: {links: [palm]}\n", "torsional_friction: missing"},
+      {m + "soft_contacts: {torsional_friction: -0.001}\n", "torsional_friction: expected a length"},
+      {m + "soft_contacts: {torsional_friction: 0.005, links: [nose]}\n", "unknown link 'nose'"},
+      {m + "soft_contacts: {torsional_friction: 0.005, radius: 1}\n", "radius"},
   };
   for (const auto& c : cases) {
     const std::string what = errorOf(c.yaml);
@@ -234,4 +239,33 @@ TEST(LinkGeometry, every_surface_point_lies_within_the_cover_radius_of_a_sample)
       EXPECT_LT(g.cover_radius, 0.5 * g.sphere_radius + 0.01) << name << " link " << hand.tree().links()[l].name;
     }
   }
+}
+
+TEST(HandModel, soft_contacts_are_selected_per_hand_or_per_link) {
+  const auto dir = test::tempDir("hand_soft");
+  fs::copy_file(test::datasets() / "hands/human20/human20.urdf", dir / "human20.urdf", fs::copy_options::overwrite_existing);
+  const std::string contacts = "virtual_contacts:\n  - {link: index3, position: [0, 0, 0], normal: [0, 1, 0]}\n  - {link: palm, position: [0, 0, 0], normal: [0, 1, 0]}\n";
+  test::writeFile(dir / "point.yaml", std::string(kMinimal) + contacts);
+  const HandModel point = HandModel::load(dir / "point.yaml");
+  EXPECT_FALSE(point.hasSoftContacts());
+  for (const auto& vc : point.contacts()) EXPECT_EQ(vc.torsion, 0.0);
+  // Per link: only the listed link is soft, and its virtual contacts carry its γ.
+  test::writeFile(dir / "link.yaml", std::string(kMinimal) + contacts + "soft_contacts: {torsional_friction: 0.004, links: [index3]}\n");
+  const HandModel link = HandModel::load(dir / "link.yaml");
+  EXPECT_TRUE(link.hasSoftContacts());
+  const int distal = link.tree().linkIndex("index3"), palm = link.tree().linkIndex("palm");
+  EXPECT_EQ(link.linkTorsion(distal), 0.004);
+  EXPECT_EQ(link.linkTorsion(palm), 0.0);
+  EXPECT_EQ(link.contacts()[0].torsion, 0.004);
+  EXPECT_EQ(link.contacts()[1].torsion, 0.0);
+  EXPECT_EQ(link.linkTorsion(-1), 0.0);
+  // Per hand: every link.
+  test::writeFile(dir / "hand.yaml", std::string(kMinimal) + contacts + "soft_contacts: {torsional_friction: 0.002}\n");
+  const HandModel all = HandModel::load(dir / "hand.yaml");
+  for (std::size_t l = 0; l < all.tree().links().size(); ++l) EXPECT_EQ(all.linkTorsion(static_cast<int>(l)), 0.002);
+  // The shipped parallel jaw presses soft pads.
+  const HandModel panda = HandModel::load(handFile("panda_gripper"));
+  EXPECT_GT(panda.linkTorsion(panda.tree().linkIndex("panda_leftfinger")), 0.0);
+  EXPECT_GT(panda.linkTorsion(panda.tree().linkIndex("panda_rightfinger")), 0.0);
+  EXPECT_EQ(panda.linkTorsion(panda.palmLink()), 0.0);
 }

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <limits>
 #include <random>
 
 #include "eigengrasp/core/error.hpp"
@@ -306,4 +307,71 @@ TEST(BalancedForces, antipodal_contacts_balance_equally_and_contacts_on_one_side
     EXPECT_NEAR(normal, 1.0, 1e-6);
   }
   EXPECT_TRUE(std::isinf(balancedContactForces({}, 8, Vec3::Zero(), 0.05).residual));
+}
+
+TEST(SoftContact, edges_lie_on_the_friction_ellipsoid_and_its_equator_is_the_point_cone) {
+  const Vec3 n = Vec3(0.3, -0.5, 0.8).normalized();
+  const double mu = 0.6, gamma = 0.004;
+  std::vector<Vec3> forces;
+  std::vector<double> moments;
+  softContactEdges(n, mu, gamma, forces, moments);
+  ASSERT_EQ(forces.size(), static_cast<std::size_t>(kSoftContactEdges));
+  ASSERT_EQ(moments.size(), forces.size());
+  int poles = 0;
+  for (std::size_t k = 0; k < forces.size(); ++k) {
+    EXPECT_NEAR(forces[k].dot(n), 1.0, 1e-12);  // unit normal force
+    const Vec3 t = forces[k] - n;
+    EXPECT_NEAR(t.squaredNorm() / (mu * mu) + moments[k] * moments[k] / (gamma * gamma), 1.0, 1e-12);
+    if (t.norm() < 1e-12) {
+      ++poles;
+      EXPECT_NEAR(std::abs(moments[k]), gamma, 1e-15);
+    }
+  }
+  EXPECT_EQ(poles, 2);
+  // The 8 edges on the equator are the point contact's 8-edge cone.
+  std::vector<Vec3> cone;
+  frictionConeEdges(n, mu, 8, cone);
+  for (std::size_t k = 6; k < 14; ++k) {
+    EXPECT_EQ(moments[k], 0.0);
+    EXPECT_LT((forces[k] - cone[k - 6]).norm(), 1e-12);
+  }
+  // In the wrench space: a soft contact gives its 20 edges, the moment about its normal included.
+  const WrenchContact soft{Vec3(0.02, 0, 0), Vec3::UnitX(), mu, gamma};
+  EXPECT_EQ(contactEdgeCount(soft, 8), kSoftContactEdges);
+  EXPECT_EQ(contactEdgeCount({Vec3::Zero(), Vec3::UnitX(), mu, 0.0}, 8), 8);
+  EXPECT_EQ(contactEdgeCount({Vec3::Zero(), Vec3::UnitX(), 0.0, gamma}, 8), 1);  // frictionless: no torsion either
+  const auto w = contactWrenches({soft}, 8, Vec3::Zero(), 0.05);
+  ASSERT_EQ(w.size(), static_cast<std::size_t>(kSoftContactEdges));
+  EXPECT_LT((w[0] - (Wrench() << -1, 0, 0, -gamma / 0.05, 0, 0).finished()).norm(), 1e-12);  // the pole: −x force, moment about −x
+  EXPECT_THROW(contactWrenches({{Vec3::Zero(), Vec3::UnitX(), mu, -0.001}}, 8, Vec3::Zero(), 0.05), Error);
+}
+
+TEST(SoftContact, two_soft_fingers_pinching_a_box_close_two_point_fingers_do_not) {
+  // Two fingers on opposite faces of a 6 cm box, through its centre. Point contacts cannot resist a
+  // moment about the line between them; soft patches can, up to 2γ per unit squeeze.
+  const double rho = 0.05, mu = 0.5;
+  auto pinch = [&](double gamma) {
+    return std::vector<WrenchContact>{{Vec3(0.03, 0, 0), Vec3::UnitX(), mu, gamma}, {Vec3(-0.03, 0, 0), -Vec3::UnitX(), mu, gamma}};
+  };
+  const auto point = contactWrenches(pinch(0.0), 8, Vec3::Zero(), rho);
+  EXPECT_FALSE(formClosure(point));
+  EXPECT_FALSE(epsilonQuality(point).force_closure);
+  const GraspQuality soft = evaluateGrasp(pinch(0.005), 8, Vec3::Zero(), rho);
+  EXPECT_TRUE(soft.force_closure);
+  EXPECT_GT(soft.epsilon, 0.0);
+  EXPECT_TRUE(originInHullLp(contactWrenches(pinch(0.005), 8, Vec3::Zero(), rho)));  // the independent LP agrees
+  // ε falls with the torsional coefficient, and never exceeds the moment the patches can resist about
+  // the pinch axis (γ/ρ per unit normal force: the hull reaches no farther along that moment).
+  double previous = std::numeric_limits<double>::infinity();
+  for (double gamma : {0.02, 0.01, 0.005, 0.0025, 0.001}) {
+    const GraspQuality q = evaluateGrasp(pinch(gamma), 8, Vec3::Zero(), rho);
+    ASSERT_TRUE(q.force_closure) << gamma;
+    EXPECT_LT(q.epsilon, previous) << gamma;
+    EXPECT_LE(q.epsilon, gamma / rho + 1e-12) << gamma;
+    previous = q.epsilon;
+  }
+  // The balanced forces of the soft pinch: equal and opposite, half the load each.
+  const BalancedForces b = balancedContactForces(pinch(0.005), 8, Vec3::Zero(), rho);
+  EXPECT_LT(b.residual, 1e-6);
+  EXPECT_NEAR(b.min_share, 0.5, 1e-3);
 }

@@ -19,3 +19,8 @@ closing: [-1]
 virtual_contacts:
   - {link: panda_leftfinger, position: [0, 0.008, 0.045], normal: [0, -1, 0], mu: 0.8}
   - {link: panda_rightfinger, position: [0, -0.008, 0.045], normal: [0, 1, 0], mu: 0.8}
+# The finger pads press patches, not points: soft-finger contacts resist a moment about the pad normal
+# of up to γ × normal force. γ = (2/3)·μ·a for a uniformly pressed disc of radius a ≈ 1 cm at μ = 0.8.
+soft_contacts:
+  torsional_friction: 0.005
+  links: [panda_leftfinger, panda_rightfinger]

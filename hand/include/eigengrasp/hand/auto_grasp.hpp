@@ -15,6 +15,7 @@ struct GraspContact {
   Vec3 normal{Vec3::Zero()};  ///< object's outward surface normal there, world frame
   double distance = 0.0;      ///< link-to-object gap at rest, m (≤ contact_distance)
   double mu = 0.5;
+  double torsion = 0.0;       ///< soft-finger torsional friction γ of the link, m (0: a point contact)
 };
 
 enum class AutoGraspStatus {
@@ -77,5 +78,17 @@ ApproachResult approachToContact(HandState& state, const HandScene& scene, doubl
 /// hand's collision meshes (HandScene::build with visual = false); it is only read (the link poses come
 /// from `state`), so threads can share it. On return `state` holds the closed configuration.
 AutoGraspResult autoGrasp(HandState& state, const HandScene& scene, const AutoGraspOptions& options = {});
+
+/// Centres a gripper on the object. GraspIt!'s rule stops a closing DOF at its first touching link, so a
+/// parallel jaw (one DOF driving fingers on separate branches) stops with one pad on the object and the
+/// other in the air, unless the object sat exactly in the middle. A real gripper's wrist or object gives
+/// way instead: this slides the palm against the touching pad's closing motion (so that pad keeps its
+/// place as the jaws close further) by half the free pad's gap, and closes again, until every link with
+/// a virtual contact that a stopped DOF moves touches, or `max_rounds` rounds. `closed` is autoGrasp's
+/// result for `state`; it is returned as it is when no such free finger exists (every hand but a
+/// gripper), else the last closing's result (if a slide would put the hand into the object, the last
+/// clear closing's, with `state` back there). Bounded: max_rounds closings.
+AutoGraspResult centerOnObject(HandState& state, const HandScene& scene, AutoGraspResult closed, const AutoGraspOptions& options = {},
+                               int max_rounds = 6);
 
 }  // namespace eigengrasp

@@ -23,6 +23,8 @@ struct VirtualContact {
   /// Edges of the linearised friction cone in the potential-quality energy (GraspIt!'s virtual-contact
   /// files give each contact its own; 8 is its PointContact's count). hand.yaml `edges`.
   int cone_edges = 8;
+  /// Soft-finger torsional friction γ of its link, m (HandModel::linkTorsion; 0: a point contact).
+  double torsion = 0.0;
 };
 
 /// Points and a bounding sphere of one link's collision geometry, in the link frame.
@@ -64,6 +66,11 @@ public:
   /// Auto-grasp closing direction in posture space (rad per unit step), size postureSize().
   const Eigen::VectorXd& closingDirection() const { return closing_; }
   const std::vector<LinkGeometry>& linkGeometry() const { return link_geometry_; }
+  /// A link's soft-finger torsional friction γ, m: its contacts resist a moment about their normal of up
+  /// to γ × normal force (hand.yaml `soft_contacts`; 0: point contacts, GraspIt!'s PointContact).
+  double linkTorsion(int link) const;
+  /// Whether any link makes soft contacts (the potential-quality energy then works in the 6-D wrench space).
+  bool hasSoftContacts() const;
 
   /// Tree configuration (all DOFs) for a posture; joints outside the posture keep their rest value.
   /// Clamped to joint limits.
@@ -92,6 +99,7 @@ private:
   Eigen::VectorXd rest_q_;
   Eigen::VectorXd closing_;
   std::vector<LinkGeometry> link_geometry_;
+  std::vector<double> link_torsion_;  // per tree link
 };
 
 }  // namespace eigengrasp

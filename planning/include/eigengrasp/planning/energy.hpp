@@ -12,7 +12,8 @@ namespace eigengrasp {
 
 enum class EnergyType {
   Contact,                 ///< (1/N) Σ |pᵢ| + 50·(1 − ĉᵢ·p̂ᵢ): virtual contacts onto the surface (§3.2)
-  PotentialQuality,        ///< −ε of the force-only hull of distance-weighted contacts; +1 if none (§3.3)
+  PotentialQuality,        ///< −ε of the force-only hull of distance-weighted contacts; +1 if none (§3.3);
+                           ///< a hand with soft contacts: of the 6-D wrench hull, from two contacts on
   GuidedPotentialQuality,  ///< contact energy until the potential quality closes, then −ε (§3.4)
 };
 const char* toString(EnergyType type);
@@ -64,6 +65,7 @@ private:
   std::size_t contactDistances(const HandState& state, ContactDistance* out, GraspEnergyData* data = nullptr) const;
   double contactEnergy(const HandState& state, const ContactDistance* d, std::size_t n) const;
   double potentialQualityEnergy(const HandState& state, const ContactDistance* d, std::size_t n) const;
+  double softPotentialQualityEnergy(const HandState& state, const ContactDistance* d, std::size_t n) const;
 
   const HandModel* hand_;
   const Scene* scene_;
@@ -72,6 +74,7 @@ private:
   double radius_;
   EnergyType type_;
   double friction_ = 0.0;
+  bool soft_ = false;  ///< the hand has soft contacts: the potential quality is −ε of the 6-D wrench hull
 };
 
 }  // namespace eigengrasp

@@ -1,7 +1,8 @@
 #pragma once
 /// \file grasp_wrench_space.hpp
-/// The grasp wrench space of a set of frictional point contacts, its ε (L1) and volume quality, and a
-/// fast form-closure test (Ferrari & Canny; GraspIt!'s QualEpsilon/QualVolume with "L1 Norm").
+/// The grasp wrench space of a set of frictional point and soft-finger contacts, its ε (L1) and volume
+/// quality, and a fast form-closure test (Ferrari & Canny; GraspIt!'s QualEpsilon/QualVolume with "L1
+/// Norm", its PointContact and SoftContact).
 #include <Eigen/Core>
 #include <string>
 #include <vector>
@@ -15,7 +16,17 @@ struct WrenchContact {
   Vec3 point{Vec3::Zero()};   ///< object frame, m
   Vec3 normal{Vec3::UnitZ()}; ///< object's outward surface normal at the point (the hand pushes along −normal)
   double mu = 0.5;            ///< Coulomb friction coefficient, ≥ 0
+  /// Soft-finger torsional friction γ, m: the contact patch resists a moment about its normal of up to
+  /// γ × its normal force (MuJoCo's torsional coefficient, condim 4). 0: a point contact. A soft contact
+  /// (γ > 0 and μ > 0) is linearised as GraspIt!'s SoftContact: kSoftContactEdges edges on 5 latitudes
+  /// of the friction ellipsoid with semi-axes (μ, μ, γ) over (tangential force, tangential force, moment).
+  double torsion = 0.0;
 };
+
+/// A soft contact's edges: 1 + 5 + 8 + 5 + 1 on the latitudes 90°, 45°, 0°, −45°, −90°.
+constexpr int kSoftContactEdges = 20;
+/// The edges contactWrenches gives a contact: 1 frictionless, kSoftContactEdges soft, else cone_edges.
+int contactEdgeCount(const WrenchContact& contact, int cone_edges);
 
 using Wrench = Eigen::Matrix<double, 6, 1>;
 
@@ -28,12 +39,18 @@ struct GraspQuality {
   std::string note;            ///< why the hull was not built (too few wrenches, flat input), if so
 };
 
+/// The kSoftContactEdges edges of a soft contact with unit normal force along `n`: (force, moment about
+/// n) pairs on the boundary of {(f_t/μ)² + (m_n/γ)² ≤ 1}, each GraspIt!'s latitude direction scaled onto
+/// it (SoftContact's ellipsoid). Appends to `forces` and `moments`.
+void softContactEdges(const Vec3& n, double mu, double torsion, std::vector<Vec3>& forces, std::vector<double>& moments);
+
 /// The m edges of a linearised Coulomb cone around the unit force direction `n`: n + μ(cos aₖ t₁ + sin aₖ t₂),
 /// aₖ = 2πk/m, with (t₁, t₂) a fixed tangent basis of n. Appends to `out`.
 void frictionConeEdges(const Vec3& n, double mu, int m, std::vector<Vec3>& out);
 
-/// Builds the primitive wrenches: each contact's friction cone with `cone_edges` edges, unit normal force,
-/// torques about `center` divided by `torque_scale` (GraspIt!: the object's max radius).
+/// Builds the primitive wrenches: each contact's friction cone with `cone_edges` edges (a soft contact's
+/// ellipsoid with kSoftContactEdges), unit normal force, torques about `center` divided by
+/// `torque_scale` (GraspIt!: the object's max radius); contactEdgeCount(c) consecutive wrenches a contact.
 std::vector<Wrench> contactWrenches(const std::vector<WrenchContact>& contacts, int cone_edges, const Vec3& center,
                                     double torque_scale);
 
