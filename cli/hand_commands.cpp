@@ -147,7 +147,7 @@ int autoGraspCommand(const AutoGraspArgs& args) {
   const auto t0 = std::chrono::steady_clock::now();
   AutoGraspOptions options;
   options.measure_penetration = true;
-  const AutoGraspResult r = autoGrasp(state, hs, options);
+  const AutoGraspResult r = centerOnObject(state, hs, autoGrasp(state, hs, options), options);  // a gripper centres its jaws
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 
   json j;

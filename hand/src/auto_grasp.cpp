@@ -83,7 +83,9 @@ double linkFriction(const HandModel& hand, int l, const AutoGraspOptions& opt) {
 // The contacts of a link that touches: its samples within `within` of the object, each taken to its
 // closest object point, merged when closer than `merge` (the nearest sample of a group speaks for it), at
 // most kMaxContactsPerLink of them, nearest first. GraspIt! likewise reports a contact per touching
-// triangle pair, so a phalanx lying along a surface resists torques about it.
+// triangle pair, so a phalanx lying along a surface resists torques about it. A soft link reports one,
+// the nearest: a soft contact is the whole patch (its torsion stands for the patch's extent), and four
+// of them would count one pad's moment four times (and cost the 6-D hull four times the wrenches).
 constexpr std::size_t kMaxContactsPerLink = 4;
 
 std::vector<GraspContact> linkContacts(const LinkGeometry& g, const Transform& T_world_link, const Scene& scene, int object,
@@ -113,7 +115,7 @@ std::vector<GraspContact> linkContacts(const LinkGeometry& g, const Transform& T
     c.mu = mu;
     c.torsion = torsion;
     out.push_back(c);
-    if (out.size() == kMaxContactsPerLink) break;
+    if (out.size() == (torsion > 0.0 ? std::size_t{1} : kMaxContactsPerLink)) break;
   }
   return out;
 }
@@ -337,39 +339,19 @@ AutoGraspResult autoGrasp(HandState& state, const HandScene& hand_scene, const A
 
 namespace {
 
-// Links with a virtual contact that a DOF stopped at a touch moves, on a branch apart from every touching
-// link (neither is the other's ancestor): a parallel jaw's free finger. Empty for fingers of their own.
-std::vector<int> freeCoupledFingers(const HandModel& hand, const AutoGraspResult& closed) {
-  const KinematicTree& tree = hand.tree();
-  std::vector<int> touching;
-  for (const GraspContact& c : closed.contacts) touching.push_back(c.link);
-  std::sort(touching.begin(), touching.end());
-  touching.erase(std::unique(touching.begin(), touching.end()), touching.end());
-  auto ancestor = [&](int a, int l) {  // is a an ancestor of l (or l itself)?
-    for (int x = l; x >= 0;) {
-      if (x == a) return true;
-      const int j = tree.links()[static_cast<std::size_t>(x)].parent_joint;
-      x = j < 0 ? -1 : tree.joints()[static_cast<std::size_t>(j)].parent_link;
-    }
-    return false;
+// The free fingers of parallel jaws (HandModel::jawPairs) whose other finger touches: links the closing
+// stopped (their shared DOF is not at its limit) before they reached the object, each with its touching
+// partner.
+std::vector<std::pair<int, int>> freeCoupledFingers(const HandModel& hand, const AutoGraspResult& closed) {
+  auto touches = [&](int link) {
+    return std::any_of(closed.contacts.begin(), closed.contacts.end(), [&](const GraspContact& c) { return c.link == link; });
   };
-  std::vector<int> out;
-  for (const VirtualContact& vc : hand.contacts()) {
-    const int l = vc.link;
-    if (std::find(touching.begin(), touching.end(), l) != touching.end() || std::find(out.begin(), out.end(), l) != out.end()) continue;
-    for (int t : touching) {
-      if (ancestor(t, l) || ancestor(l, t)) continue;
-      const auto& dl = tree.dofsMovingLink(l);
-      const auto& dt = tree.dofsMovingLink(t);
-      const bool shared = std::any_of(dl.begin(), dl.end(), [&](int d) {
-        return hand.treeClosingDirection()[d] != 0.0 && !closed.dof_at_limit[static_cast<std::size_t>(d)] &&
-               std::find(dt.begin(), dt.end(), d) != dt.end();
-      });
-      if (shared) {
-        out.push_back(l);
-        break;
-      }
-    }
+  std::vector<std::pair<int, int>> out;
+  for (const JawPair& jp : hand.jawPairs()) {
+    if (closed.dof_at_limit[static_cast<std::size_t>(jp.dof)]) continue;
+    const int a = hand.contacts()[static_cast<std::size_t>(jp.contact_a)].link, b = hand.contacts()[static_cast<std::size_t>(jp.contact_b)].link;
+    const bool ta = touches(a), tb = touches(b);
+    if (ta != tb) out.emplace_back(ta ? b : a, ta ? a : b);
   }
   return out;
 }
@@ -387,10 +369,12 @@ AutoGraspResult centerOnObject(HandState& state, const HandScene& hand_scene, Au
     return linkGap(hand.linkGeometry()[static_cast<std::size_t>(l)], state.T_world_link(l), scene, object, 0.2, 0.2, closed.distance_queries).gap;
   };
   for (int round = 0;; ++round) {
-    std::vector<int> free = freeCoupledFingers(hand, closed);
+    std::vector<std::pair<int, int>> free = freeCoupledFingers(hand, closed);
     // A free finger within the contact distance already touches (the closing stopped its DOF before it
     // was asked): it joins the grasp.
-    std::erase_if(free, [&](int l) {
+    std::erase_if(free, [&](const std::pair<int, int>& f) {
+      const int l = f.first;
+      if (std::any_of(closed.contacts.begin(), closed.contacts.end(), [&](const GraspContact& c) { return c.link == l; })) return true;  // joined already
       if (gapOf(l) > opt.contact_distance) return false;
       const auto cs = linkContacts(hand.linkGeometry()[static_cast<std::size_t>(l)], state.T_world_link(l), scene, object, opt.contact_distance,
                                    opt.contact_merge_distance, l, linkFriction(hand, l, opt), hand.linkTorsion(l), closed.distance_queries);
@@ -399,8 +383,9 @@ AutoGraspResult centerOnObject(HandState& state, const HandScene& hand_scene, Au
     });
     if (free.empty() || round == max_rounds) return closed;
     double free_gap = std::numeric_limits<double>::infinity();
-    for (int l : free) free_gap = std::min(free_gap, gapOf(l));
-    const int touching = closed.contacts.front().link;
+    int touching = -1;
+    for (const auto& [l, partner] : free)
+      if (const double g = gapOf(l); g < free_gap) free_gap = g, touching = partner;
     const double touch_gap = std::max(0.0, gapOf(touching));
     const double slide = 0.5 * (free_gap - touch_gap);  // both fingers then stand equally far from the object
     if (!(free_gap < 0.2) || !(slide > 0.0)) return closed;  // the free finger is nowhere near the object

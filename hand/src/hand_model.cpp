@@ -369,7 +369,51 @@ HandModel HandModel::loadChecked(const fs::path& yaml_path) {
   helper.join();
   for (const auto& e : failed)
     if (e) std::rethrow_exception(e);
+  h.findJawPairs();
   return h;
+}
+
+void HandModel::findJawPairs() {
+  jaw_pairs_.clear();
+  auto ancestor = [&](int a, int l) {  // a is l or one of its ancestors
+    for (int x = l; x >= 0;) {
+      if (x == a) return true;
+      const int j = tree_.links()[static_cast<std::size_t>(x)].parent_joint;
+      x = j < 0 ? -1 : tree_.joints()[static_cast<std::size_t>(j)].parent_link;
+    }
+    return false;
+  };
+  const Eigen::VectorXd v = treeClosingDirection();
+  KinematicData kd = tree_.makeData();
+  tree_.forwardKinematics(treeConfiguration(openPosture()), kd);
+  const Transform T_palm_root = kd.T_root_link[static_cast<std::size_t>(palm_link_)].inverse(Eigen::Isometry);
+  auto inPalm = [&](const VirtualContact& vc, Vec3& p, Vec3& n) {
+    const Transform T = T_palm_root * kd.T_root_link[static_cast<std::size_t>(vc.link)];
+    p = T * vc.position;
+    n = T.linear() * vc.normal;
+  };
+  for (std::size_t a = 0; a < contacts_.size(); ++a)
+    for (std::size_t b = a + 1; b < contacts_.size(); ++b) {
+      const int la = contacts_[a].link, lb = contacts_[b].link;
+      if (ancestor(la, lb) || ancestor(lb, la)) continue;
+      const auto& da = tree_.dofsMovingLink(la);
+      const auto& db = tree_.dofsMovingLink(lb);
+      int dof = -1;
+      for (int d : da)
+        if (v[d] != 0.0 && std::find(db.begin(), db.end(), d) != db.end()) dof = d;
+      if (dof < 0) continue;
+      Vec3 pa, na, pb, nb;
+      inPalm(contacts_[a], pa, na);
+      inPalm(contacts_[b], pb, nb);
+      if (na.dot(nb) > -0.7 || (pb - pa).norm() < 1e-6) continue;
+      JawPair jp;
+      jp.contact_a = static_cast<int>(a);
+      jp.contact_b = static_cast<int>(b);
+      jp.dof = dof;
+      jp.axis = (pb - pa).normalized();
+      jp.opening = (pb - pa).norm();
+      jaw_pairs_.push_back(jp);
+    }
 }
 
 double HandModel::linkTorsion(int link) const {

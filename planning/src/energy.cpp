@@ -102,9 +102,11 @@ double GraspEnergy::potentialQualityEnergy(const HandState& state, const Contact
 }
 
 double GraspEnergy::softPotentialQualityEnergy(const HandState& state, const ContactDistance* d, std::size_t n) const {
-  // As potentialQualityEnergy, with the same weights, but in the 6-D wrench space: a force-only hull
-  // cannot credit the moment a soft patch resists about its normal, and two soft fingers (a parallel
-  // jaw) close where two point fingers cannot. At least two weighted contacts.
+  // As potentialQualityEnergy, with the same weights, but closed in the 6-D wrench space: a force-only
+  // test cannot credit the moment a soft patch resists about its normal, and two soft fingers (a parallel
+  // jaw) close where two point fingers cannot. At least two weighted contacts. The closure is the fast LP
+  // test; the value is −ε of the weighted forces' own 3-D hull, as for point contacts (a 6-D qhull every
+  // step would cost a millisecond: ten times the rest of the step).
   const auto& vcs = hand_->contacts();
   thread_local std::vector<WrenchContact> contacts;
   thread_local std::vector<double> weights;
@@ -126,7 +128,10 @@ double GraspEnergy::softPotentialQualityEnergy(const HandState& state, const Con
   for (std::size_t i = 0; i < contacts.size(); ++i)
     for (int e = 0; e < contactEdgeCount(contacts[i], 8); ++e) w[k++] *= weights[i];
   if (!formClosure(w)) return 1.0;
-  const GraspQuality q = epsilonQuality(w);
+  thread_local std::vector<Vec3> forces;
+  forces.clear();
+  for (const Wrench& x : w) forces.push_back(x.head<3>());
+  const GraspQuality q = forceEpsilonQuality(forces);
   return q.force_closure ? -q.epsilon : 1.0;
 }
 

@@ -93,8 +93,49 @@ void GraspChain::seed() {
   const double far = 2.0 * ctx_.max_radius + 1.0;
   const RayHit hit = ctx_.scene.scene.castRay({ctx_.center - far * d, d, 0.0, 2.0 * far}, ctx_.scene.object);
   if (!hit.hit) return;
-  const Vec3 p = hit.point - (0.005 + 0.02 * u01(sa_.rng())) * d;
+  Vec3 p = hit.point - (0.005 + 0.02 * u01(sa_.rng())) * d;
+  if (!ctx_.hand.jawPairs().empty() && !vars_[wx + 5].target.active) p = seedJaws(hit.point, d, p);
   for (int k = 0; k < 3; ++k) vars_[wx + k].value = std::clamp(p[k], vars_[wx + k].min, vars_[wx + k].max);
+}
+
+Vec3 GraspChain::seedJaws(const Vec3& surface, const Vec3& d, const Vec3& p) {
+  // A parallel jaw closes across the object: of 12 rolls, the one whose jaw axis meets the narrowest
+  // part of the object that fits between the open jaws (the vertices in a slab 2 cm deep and ±2 cm about
+  // the approach line), the approach point moved to that part's middle and 1–2 cm into it, so the pads
+  // straddle it. No roll fits: the seed stays as it was.
+  const JawPair& jaw = ctx_.hand.jawPairs().front();
+  const Mat3 R_approach_palm = ctx_.hand.T_palm_approach().linear().transpose();
+  const Vec3 axis_approach = R_approach_palm * jaw.axis;
+  const int wx = space_.amplitudeCount();
+  const double th = vars_[wx + 3].value, ph = vars_[wx + 4].value;
+  const Mat3 R_tilt = (Eigen::AngleAxisd(ph, Vec3::UnitZ()) * Eigen::AngleAxisd(th, Vec3::UnitY())).toRotationMatrix();
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  const double psi0 = 2.0 * std::numbers::pi * u01(sa_.rng()), depth = 0.01 + 0.01 * u01(sa_.rng());
+  double best_width = jaw.opening - 0.004, best_psi = 0.0, best_mid = 0.0;
+  bool found = false;
+  for (int k = 0; k < 12; ++k) {
+    const double psi = psi0 + 2.0 * std::numbers::pi * k / 12.0;
+    const Vec3 j = R_tilt * Eigen::AngleAxisd(psi, Vec3::UnitZ()) * axis_approach;
+    const Vec3 side = d.cross(j);
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const Vec3& v : ctx_.object.vertices()) {
+      const Vec3 r = v - surface;
+      const double along = r.dot(d);
+      if (along < -0.002 || along > 0.02 || std::abs(r.dot(side)) > 0.02) continue;
+      const double x = r.dot(j);
+      lo = std::min(lo, x), hi = std::max(hi, x);
+    }
+    if (hi < lo) continue;  // no vertex in the slab (a coarse mesh): nothing measured
+    if (hi - lo < best_width) best_width = hi - lo, best_psi = psi, best_mid = 0.5 * (lo + hi), found = true;
+  }
+  if (!found) return p;
+  vars_[wx + 5].value = vars_[wx + 5].held(std::remainder(best_psi, 2.0 * std::numbers::pi));
+  // The jaws open: the open posture's amplitudes, for those the operator leaves free.
+  const Eigen::VectorXd open = ctx_.hand.eigengrasps().project(ctx_.hand.openPosture());
+  for (int i = 0; i < wx; ++i)
+    if (!vars_[i].target.active) vars_[i].value = vars_[i].held(open[i]);
+  const Vec3 j = R_tilt * Eigen::AngleAxisd(best_psi, Vec3::UnitZ()) * axis_approach;
+  return surface + best_mid * j + depth * d;
 }
 
 void GraspChain::evaluateCurrent() {
@@ -112,6 +153,23 @@ std::optional<ClosedGrasp> GraspChain::step(ChainCounters& counters) {
     evaluateCurrent();
     window_best_ = std::numeric_limits<double>::infinity();
     return std::nullopt;
+  }
+  // A parallel jaw also tries a fresh seed every kJawProposalSteps steps (open jaws across the narrow
+  // side of the object, centred on it, within the operator's trust regions), as grasp samplers for
+  // grippers do: the annealing alone seldom puts both pads about the object with the jaws open.
+  constexpr long kJawProposalSteps = 8;
+  if (!ctx_.hand.jawPairs().empty() && static_cast<long>(sa_.step()) % kJawProposalSteps == 0) {
+    const std::vector<SearchVariable> keep = vars_;
+    seed();
+    std::vector<double> v(vars_.size());
+    for (std::size_t i = 0; i < vars_.size(); ++i) v[i] = vars_[i].value;
+    vars_ = keep;
+    const double e = energy_of_(v);
+    std::optional<ClosedGrasp> g;
+    if (legal_now_(v)) g = tryCandidate(counters, v, e);
+    for (std::size_t i = 0; i < vars_.size(); ++i) values_[i] = vars_[i].value;
+    energy_of_(values_);
+    if (g) return g;
   }
   const long window = ctx_.options.best_candidate_steps;
   if (window > 0 && static_cast<long>(sa_.step()) % window == 0 && window_best_ < std::numeric_limits<double>::infinity()) {

@@ -29,6 +29,7 @@ struct ChainContext {
   double max_radius;  ///< the object's max radius: torque scale and state distance
   const PlannerOptions& options;
   const SelfCollision& self_collision;
+  const Mesh& object;  ///< object frame (the jaw seed measures its width)
 };
 
 /// Counters all chains of one run add to.
@@ -76,6 +77,7 @@ public:
 
 private:
   void seed();
+  Vec3 seedJaws(const Vec3& surface, const Vec3& approach, const Vec3& seeded);
   void evaluateCurrent();
   /// Closes the pre-grasp at `values` (state_ must be at them) and tests it for form closure.
   std::optional<ClosedGrasp> tryCandidate(ChainCounters& counters, const std::vector<double>& values, double energy);

@@ -78,7 +78,7 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
   const HandModel& hand = impl_->hand;
   const HandScene& hs = impl_->hand_scene;
   const GraspEnergy energy(hand, hs.scene, hs.object, impl_->center, impl_->max_radius, options_.energy, options_.closure_friction);
-  const detail::ChainContext context{hand, hs, energy, impl_->center, impl_->max_radius, options_, impl_->self_collision};
+  const detail::ChainContext context{hand, hs, energy, impl_->center, impl_->max_radius, options_, impl_->self_collision, *impl_->object};
 
   const auto start = std::chrono::steady_clock::now();
   auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };

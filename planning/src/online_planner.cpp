@@ -75,7 +75,7 @@ struct OnlinePlanner::Impl {
         base_space(h, object->bounds()),
         self_collision(options.planner.self_collision ? SelfCollision::build(h, hand_scene) : SelfCollision()),
         energy(h, hand_scene.scene, hand_scene.object, center, max_radius, options.planner.energy, options.planner.closure_friction),
-        context{h, hand_scene, energy, center, max_radius, options.planner, self_collision},
+        context{h, hand_scene, energy, center, max_radius, options.planner, self_collision, *object},
         space(base_space) {
     base_space.setTrustRegion(options.planner.trust_region);
     space = base_space;

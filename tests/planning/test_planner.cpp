@@ -9,6 +9,7 @@
 #include "eigengrasp/core/mesh_io.hpp"
 #include "eigengrasp/hand/hand_state.hpp"
 #include "eigengrasp/planning/grasp_planner.hpp"
+#include "eigengrasp/planning/grasp_wrench_space.hpp"
 #include "eigengrasp/planning/simulated_annealing.hpp"
 #include "hand_fixtures.hpp"
 
@@ -442,4 +443,53 @@ TEST(GraspPlanner, duplicates_of_kept_grasps_are_never_asked_about) {
   ASSERT_EQ(u.grasps.size(), r.grasps.size());
   for (std::size_t i = 0; i < u.grasps.size(); ++i) EXPECT_EQ(u.grasps[i].values, r.grasps[i].values);
   EXPECT_EQ(u.duplicates, r.duplicates);
+}
+
+TEST(GraspPlanner, a_parallel_jaw_pinches_with_both_soft_pads_and_follows_its_targets) {
+  // The Panda gripper on the soup can: every grasp holds the can between both pads, soft contacts (one
+  // patch per pad), closed only because the patches resist a moment about the line between them.
+  const HandModel gripper = HandModel::load(test::datasets() / "hands/panda_gripper/hand.yaml");
+  const auto can = std::make_shared<const Mesh>(loadMesh(test::datasets() / "objects/soup_can/mesh.obj").mesh);
+  ASSERT_EQ(gripper.jawPairs().size(), 1u);
+  EXPECT_NEAR(gripper.jawPairs()[0].opening, 0.096, 0.002);  // 2 × (0.04 + 0.008) at the open posture
+  PlannerOptions o;
+  o.max_grasps = 3;
+  o.seed = 5;
+  const GraspPlanner planner(gripper, can, o);
+  const PlanResult r = planner.plan({}, TerminationCondition::stepLimit(test::kTestSteps) || TerminationCondition::solutions(3));
+  ASSERT_EQ(r.status, PlanStatus::Found) << r.reason;
+  const int left = gripper.tree().linkIndex("panda_leftfinger"), right = gripper.tree().linkIndex("panda_rightfinger");
+  const Vec3 centre = can->centerOfMass();
+  for (const PlannedGrasp& g : r.grasps) {
+    std::vector<WrenchContact> soft, point;
+    bool on_left = false, on_right = false;
+    for (const GraspContact& c : g.contacts) {
+      on_left |= c.link == left, on_right |= c.link == right;
+      EXPECT_GT(c.torsion, 0.0);
+      soft.push_back({c.point, c.normal, c.mu, c.torsion});
+      point.push_back({c.point, c.normal, c.mu, 0.0});
+    }
+    EXPECT_TRUE(on_left && on_right);
+    EXPECT_EQ(g.contacts.size(), 2u);  // one patch a pad
+    EXPECT_TRUE(evaluateGrasp(soft, 8, centre, can->maxRadius()).force_closure);
+    EXPECT_FALSE(evaluateGrasp(point, 8, centre, can->maxRadius()).force_closure);
+    EXPECT_GT(g.quality.epsilon, 0.0);
+  }
+  // The operator steers the gripper too: σ = 0.9 on every variable of the first grasp keeps each within
+  // its trust region, and σ = 1 lands on it.
+  const auto& vars = planner.searchSpace().variables();
+  for (double sigma : {0.9, 1.0}) {
+    std::vector<PlannerTarget> targets;
+    for (std::size_t i = 0; i < vars.size(); ++i) targets.push_back({vars[i].name, r.grasps[0].values[i], sigma});
+    o.seed = 6;
+    o.max_grasps = 1;
+    const PlanResult s = GraspPlanner(gripper, can, o).plan(targets, TerminationCondition::stepLimit(test::kTestSteps) || TerminationCondition::solutions(1));
+    ASSERT_EQ(s.status, PlanStatus::Found) << "σ " << sigma << ": " << s.reason;
+    const PlannedGrasp& g = s.grasps[0];
+    EXPECT_TRUE(g.intent.answers) << "σ " << sigma;
+    for (std::size_t i = 0; i < vars.size(); ++i) {
+      const double half = i < 1 ? 0.5 * vars[i].range() : i < 4 ? TrustRegion{}.position : TrustRegion{}.angle;
+      EXPECT_LE(g.intent.variable[i] * vars[i].range(), (1.0 - sigma) * half + 1e-9) << "σ " << sigma << " " << vars[i].name;
+    }
+  }
 }

@@ -44,7 +44,7 @@ struct AutoGraspOptions {
 struct AutoGraspResult {
   AutoGraspStatus status = AutoGraspStatus::Closed;
   std::string reason;
-  std::vector<GraspContact> contacts;  ///< 1–4 per touching link (its samples within the contact distance)
+  std::vector<GraspContact> contacts;  ///< 1–4 per touching link (its samples within the contact distance); 1 per soft link
   std::vector<bool> dof_at_limit;      ///< per tree DOF: stopped by its limit
   int iterations = 0;
   int distance_queries = 0;

@@ -45,6 +45,15 @@ struct LinkGeometry {
   double cover_radius = 0.0;
 };
 
+/// Two virtual contacts that face each other across a parallel jaw: on links of separate branches (neither
+/// is the other's ancestor), moved by one closing DOF, their normals opposed (cos < −0.7) at the open posture.
+struct JawPair {
+  int contact_a = -1, contact_b = -1;  ///< indices into HandModel::contacts()
+  int dof = -1;                        ///< the closing tree DOF that moves both
+  Vec3 axis{Vec3::UnitY()};            ///< unit, palm frame, from a's contact to b's at the open posture
+  double opening = 0.0;                ///< m: the contacts' distance at the open posture
+};
+
 class HandModel {
 public:
   /// Loads a hand.yaml. Throws Error naming the file and the problem.
@@ -71,6 +80,9 @@ public:
   double linkTorsion(int link) const;
   /// Whether any link makes soft contacts (the potential-quality energy then works in the 6-D wrench space).
   bool hasSoftContacts() const;
+  /// The parallel jaws (empty for hands whose fingers have DOFs of their own): the closing centres such a
+  /// gripper on the object, and the planner seeds its roll across the object's narrow side.
+  const std::vector<JawPair>& jawPairs() const { return jaw_pairs_; }
 
   /// Tree configuration (all DOFs) for a posture; joints outside the posture keep their rest value.
   /// Clamped to joint limits.
@@ -87,6 +99,7 @@ public:
 
 private:
   static HandModel loadChecked(const std::filesystem::path& yaml_path);
+  void findJawPairs();
   std::string name_;
   std::filesystem::path source_;
   KinematicTree tree_;
@@ -100,6 +113,7 @@ private:
   Eigen::VectorXd closing_;
   std::vector<LinkGeometry> link_geometry_;
   std::vector<double> link_torsion_;  // per tree link
+  std::vector<JawPair> jaw_pairs_;
 };
 
 }  // namespace eigengrasp

@@ -13,7 +13,7 @@ namespace eigengrasp {
 enum class EnergyType {
   Contact,                 ///< (1/N) Σ |pᵢ| + 50·(1 − ĉᵢ·p̂ᵢ): virtual contacts onto the surface (§3.2)
   PotentialQuality,        ///< −ε of the force-only hull of distance-weighted contacts; +1 if none (§3.3);
-                           ///< a hand with soft contacts: of the 6-D wrench hull, from two contacts on
+                           ///< a hand with soft contacts: closed in the 6-D wrench space (LP), from two contacts on
   GuidedPotentialQuality,  ///< contact energy until the potential quality closes, then −ε (§3.4)
 };
 const char* toString(EnergyType type);
