@@ -67,6 +67,9 @@ int handInfo(const HandInfoArgs& args) {
   j["virtual_contacts"] = json::array();
   for (const auto& vc : hand.contacts())
     j["virtual_contacts"].push_back({{"link", tree.links()[vc.link].name}, {"position", vec(vc.position)}, {"normal", vec(vc.normal)}, {"mu", vc.mu}, {"torsion", vc.torsion}});
+  j["parallel_jaws"] = json::array();
+  for (const JawPair& jp : hand.jawPairs())
+    j["parallel_jaws"].push_back({{"contacts", {jp.contact_a, jp.contact_b}}, {"dof", tree.dofName(jp.dof)}, {"axis", vec(jp.axis)}, {"opening", jp.opening}});
   if (args.json) {
     std::cout << j.dump(2) << "\n";
     return 0;
@@ -85,6 +88,9 @@ int handInfo(const HandInfoArgs& args) {
     std::cout << "    " << e["name"].get<std::string>() << ": eigenvalue " << e["eigenvalue"].get<double>() << ", amplitude ["
               << e["min"].get<double>() << ", " << e["max"].get<double>() << "]\n";
   std::cout << "  virtual contacts: " << hand.contacts().size() << "\n";
+  for (const auto& jp : j["parallel_jaws"])
+    std::cout << "  parallel jaw: contacts " << jp["contacts"].dump() << " on " << jp["dof"].get<std::string>() << ", open "
+              << jp["opening"].get<double>() << " m\n";
   for (const auto& c : j["virtual_contacts"]) {
     std::cout << "    " << c["link"].get<std::string>() << "  p=" << c["position"].dump() << "  n=" << c["normal"].dump()
               << "  mu=" << c["mu"].get<double>();

@@ -158,7 +158,8 @@ struct SimulationModel::Impl {
   int pieces = 0;
   int table_geom = -1;  // tabletop only
   Transform T_root_palm{Transform::Identity()};  // the tree root in the palm frame at rest
-  Eigen::VectorXd closing_unit;                  // the closing direction scaled so its largest |component| is 1
+  Eigen::VectorXd posture_unit;                  // per posture dof: 1 (rad), or prismatic_scale (m per rad)
+  Eigen::VectorXd closing_unit;                  // the closing direction scaled so its largest |component| is 1 unit
   Eigen::VectorXd posture_stiffness;             // per posture dof: kp × Σ multiplier² over the joints it drives
   Vec3 center{Vec3::Zero()};                     // the object's centre of mass (object frame)
   double max_radius = 1.0;                       // the farthest piece vertex from it, m
@@ -204,7 +205,7 @@ SimulationModel::SimulationModel(const HandModel& hand, const ConvexDecompositio
   const KinematicTree& tree = hand.tree();
   const std::string where = hand.source().string();
   if (object.pieces.empty()) throw Error(ErrorCode::InvalidArgument, object_name, "the object has no convex pieces");
-  if (!(s.timestep > 0) || s.test_steps < 1 || !(s.kp > 0) || !(s.object_mass > 0) || s.check_every < 1)
+  if (!(s.timestep > 0) || s.test_steps < 1 || !(s.kp > 0) || !(s.prismatic_kp > 0) || !(s.prismatic_scale > 0) || !(s.object_mass > 0) || s.check_every < 1)
     throw Error(ErrorCode::InvalidArgument, "simulation settings", "timestep, kp, object mass, test and check steps must be > 0");
 
   // The posture's DOFs are simulated; the rest stay at rest (the planner never moves them).
@@ -277,8 +278,9 @@ SimulationModel::SimulationModel(const HandModel& hand, const ConvexDecompositio
         body << pad << "  <body name=\"h_" << xmlEscape(C.name) << "\" pos=\"" << vec(B.translation()) << "\" quat=\"" << quat(B.linear()) << "\">\n";
         body << pad << "    <joint name=\"" << xmlEscape(J.name) << "\" type=\"" << (J.type == JointType::Revolute ? "hinge" : "slide")
              << "\" pos=\"" << vec(Cj.translation()) << "\" axis=\"" << vec(Cj.linear() * J.axis.normalized()) << "\" range=\"" << num(J.lower)
-             << " " << num(J.upper) << "\"/>\n";
-        actuators << "    <position name=\"eg_a_" << xmlEscape(J.name) << "\" joint=\"" << xmlEscape(J.name) << "\" kp=\"" << num(s.kp)
+             << " " << num(J.upper) << "\"" << (J.type == JointType::Prismatic ? " damping=\"" + num(s.prismatic_damping) + "\"" : std::string()) << "/>\n";
+        const bool slide = J.type == JointType::Prismatic;
+        actuators << "    <position name=\"eg_a_" << xmlEscape(J.name) << "\" joint=\"" << xmlEscape(J.name) << "\" kp=\"" << num(slide ? s.prismatic_kp : s.kp)
                   << "\" ctrllimited=\"true\" ctrlrange=\"" << num(J.lower) << " " << num(J.upper) << "\"/>\n";
       } else {
         const Transform B = J.T_parent_joint * jointMotion(J, valueAtRest(j)) * J.T_joint_child;
@@ -381,7 +383,10 @@ SimulationModel::SimulationModel(const HandModel& hand, const ConvexDecompositio
   for (const auto& sj : I.joints) {
     const JointDrive& dr = tree.drive(sj.tree_joint);
     for (int k = 0; k < hand.postureSize(); ++k)
-      if (dr.dof == hand.postureDofs()[static_cast<std::size_t>(k)]) I.posture_stiffness[k] += s.kp * dr.multiplier * dr.multiplier;
+      if (dr.dof == hand.postureDofs()[static_cast<std::size_t>(k)]) {
+        const bool slide = tree.joints()[static_cast<std::size_t>(sj.tree_joint)].type == JointType::Prismatic;
+        I.posture_stiffness[k] += (slide ? s.prismatic_kp : s.kp) * dr.multiplier * dr.multiplier;
+      }
   }
   // Exact mass whatever MuJoCo's hull volumes came to.
   if (m->body_mass[I.object_body] > 0) {
@@ -396,8 +401,13 @@ SimulationModel::SimulationModel(const HandModel& hand, const ConvexDecompositio
   KinematicData kd = tree.makeData();
   tree.forwardKinematics(rest_q, kd);
   I.T_root_palm = kd.T_root_link[static_cast<std::size_t>(hand.palmLink())].inverse(Eigen::Isometry);
+  // A posture dof's unit: 1 rad, or prismatic_scale m for a prismatic one (squeeze and pre_open are in it).
+  I.posture_unit = Eigen::VectorXd::Ones(hand.postureSize());
+  for (int k = 0; k < hand.postureSize(); ++k)
+    if (tree.joints()[static_cast<std::size_t>(tree.dofJoint(hand.postureDofs()[static_cast<std::size_t>(k)]))].type == JointType::Prismatic)
+      I.posture_unit[k] = s.prismatic_scale;
   I.closing_unit = hand.closingDirection();
-  const double cmax = I.closing_unit.cwiseAbs().maxCoeff();
+  const double cmax = I.closing_unit.cwiseQuotient(I.posture_unit).cwiseAbs().maxCoeff();
   if (cmax > 0) I.closing_unit /= cmax;
 }
 
@@ -520,7 +530,7 @@ std::pair<Eigen::VectorXd, SimSettings::SqueezeAlong> squeezePosture(const Simul
   Eigen::VectorXd dq = Eigen::VectorXd::Zero(n);
   for (int k = 0; k < n; ++k)
     if (I.posture_stiffness[k] > 0.0) dq[k] = tau[k] / I.posture_stiffness[k];
-  const double largest = dq.cwiseAbs().maxCoeff();
+  const double largest = dq.cwiseQuotient(I.posture_unit).cwiseAbs().maxCoeff();
   if (!(largest > 1e-12) || !dq.allFinite()) return closing();
   return {g.grasp + dq * (s.squeeze / largest), Along::Balanced};
 }

@@ -307,6 +307,34 @@ TEST(Simulation, a_model_mujoco_refuses_names_the_hand_file_and_gives_mujocos_te
   }
 }
 
+TEST(Simulation, a_parallel_jaw_pinch_holds_with_the_prismatic_servo_and_slips_with_the_revolute_gain) {
+  // The Panda gripper's planned pinches of the can (planned on the simulated hulls, closing with the
+  // protocol's μ): some hold with the prismatic servo (500 N/m: 5 N a pad 1 cm past contact); none holds
+  // when its fingers get the protocol's revolute gain (5 N/m: 0.05 N against the 1 N push).
+  const HandModel gripper = HandModel::load(test::datasets() / "hands/panda_gripper/hand.yaml");
+  PlannerOptions po;
+  po.seed = 2;
+  po.max_grasps = 5;
+  po.closure_friction = 0.6;
+  const GraspPlanner planner(gripper, std::make_shared<const Mesh>(simulatedShape(canPieces())), po);
+  const PlanResult r = planner.plan({}, TerminationCondition::solutions(5) || TerminationCondition::stepLimit(test::kTestSteps));
+  ASSERT_EQ(r.status, PlanStatus::Found) << r.reason;
+  const SimulationModel firm(gripper, canPieces(), SimSettings{}, "soup_can");
+  SimSettings weak_settings;
+  weak_settings.prismatic_kp = weak_settings.kp;
+  const SimulationModel weak(gripper, canPieces(), weak_settings, "soup_can");
+  SimulationData firm_data(firm), weak_data(weak);
+  int held = 0;
+  for (const PlannedGrasp& g : r.grasps) {
+    const SimResult f = simulateGrasp(firm, firm_data, simGrasp(g));
+    held += f.held();
+    EXPECT_EQ(f.squeezed_along, SimSettings::SqueezeAlong::Balanced);
+    EXPECT_FALSE(simulateGrasp(weak, weak_data, simGrasp(g)).held());
+  }
+  EXPECT_GE(held, 1) << "of " << r.grasps.size();
+  EXPECT_NE(firm.mjcf().find("kp=\"500\""), std::string::npos);
+}
+
 TEST(Simulation, the_planner_filter_keeps_only_grasps_that_hold) {
   auto object = std::make_shared<const Mesh>(can());
   PlannerOptions po;

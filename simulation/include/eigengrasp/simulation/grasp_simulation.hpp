@@ -45,6 +45,15 @@ struct SimSettings {
   /// Every hand joint's damping, N·m·s/rad (with the link masses' floors in the model, it keeps the
   /// kp = 5 servos on finger links of a few grams from ringing faster than the 4 ms step can follow).
   double joint_damping = 0.1;
+  /// A prismatic joint's servo gain (N/m) and damping (N·s/m): a gripper's finger. The protocol's kp = 5
+  /// is DexGraspBench's for the revolute joints of dexterous hands; 5 N/m would squeeze a parallel jaw's
+  /// pads with 0.05 N. 500 N/m presses a pad 1 cm past contact with 5 N (Franka's hand grips with up to
+  /// 70 N), critically damped on a finger of ~10 g.
+  double prismatic_kp = 500.0;
+  double prismatic_damping = 5.0;
+  /// How far a prismatic posture joint moves for one radian of `squeeze` and `pre_open`, m/rad: 0.2 rad of
+  /// squeeze moves a gripper's finger 1 cm.
+  double prismatic_scale = 0.05;
   int max_hull_vertices = 64;          ///< per hand collision hull (convexHullLimited)
   double object_mass = 0.1;            ///< kg (the decomposition's density is scaled to it)
   double force_per_mass = 10.0;        ///< N/kg: the push is force_per_mass × object_mass
