@@ -150,7 +150,7 @@ target_compile_definitions(eigengrasp_core_objects PRIVATE
 
 eigengrasp_module(hand
   SOURCES hand/src/eigengrasp_subspace.cpp hand/src/pca.cpp hand/src/hand_model.cpp
-          hand/src/hand_state.cpp hand/src/auto_grasp.cpp hand/src/posture_csv.cpp hand/src/self_collision.cpp
+          hand/src/hand_state.cpp hand/src/auto_grasp.cpp hand/src/posture_csv.cpp hand/src/self_collision.cpp hand/src/hand_draft.cpp
   COMPONENT_DEPS core
   PRIVATE_DEPS yaml-cpp eigengrasp_yaml)
 
@@ -192,7 +192,7 @@ eigengrasp_module(simulation
 eigengrasp_module(pipelines
   SOURCES pipelines/src/support.cpp pipelines/src/reach_scene.cpp pipelines/src/reach_pictures.cpp pipelines/src/yaml_io.cpp pipelines/src/grasp_io.cpp pipelines/src/run_scene.cpp pipelines/src/run.cpp
           pipelines/src/localize_cloud.cpp pipelines/src/eval_dataset.cpp pipelines/src/eval.cpp pipelines/src/operator_model.cpp
-          pipelines/src/experiment.cpp pipelines/src/targets.cpp pipelines/src/simulate.cpp
+          pipelines/src/experiment.cpp pipelines/src/targets.cpp pipelines/src/simulate.cpp pipelines/src/hand_new.cpp
   COMPONENT_DEPS planning simulation perception reach
   PRIVATE_DEPS nlohmann_json::nlohmann_json yaml-cpp eigengrasp_yaml)
 

@@ -25,6 +25,16 @@ int main(int argc, char** argv) {
   render_cmd->add_option("--amplitudes,-a", render.amplitudes, "eigengrasp amplitudes a1,a2,... (default: origin)")->delimiter(',');
   render_cmd->add_option("--out,-o", render.out, "output PNG")->capture_default_str();
   render_cmd->add_option("--size", render.size, "tile size in pixels")->capture_default_str()->check(CLI::Range(16, 4096));
+  HandNewArgs hand_new;
+  auto* new_cmd = hand->add_subcommand("new", "Draft a working hand.yaml from a URDF or MJCF: palm, approach, closing, eigengrasps, virtual contacts guessed (docs/ADD_A_HAND.md); a render and a planning check");
+  new_cmd->add_option("--from", hand_new.from, "the robot description: model.urdf or model.xml (MJCF)")->required();
+  new_cmd->add_option("--out,-o", hand_new.out, "folder to write hand.yaml and hand.png into")->required();
+  new_cmd->add_option("--name", hand_new.name, "the hand's name (default: the description's file name)");
+  new_cmd->add_option("--palm", hand_new.palm, "the palm link (default: the deepest link every fingertip hangs from)");
+  new_cmd->add_option("--approach", hand_new.approach, "approach direction x,y,z in the palm frame (default: the side the fingers curl to)")->delimiter(',')->expected(3);
+  new_cmd->add_option("--check", hand_new.check, "objects to plan on as a check (names or meshes; 'none': no check)")->capture_default_str()->delimiter(',');
+  new_cmd->add_option("--check-steps", hand_new.check_steps, "annealing steps per check object")->capture_default_str()->check(CLI::Range(100L, 10000000L));
+  new_cmd->add_option("--json", hand_new.json, "write the report as JSON to this file ('-': stdout)");
 
   PcaArgs pca_args;
   auto* pca_cmd = app.add_subcommand("pca", "Fit eigengrasps to recorded postures (CSV: header of joint names, rows in rad)");
@@ -186,6 +196,7 @@ int main(int argc, char** argv) {
   try {
     if (*info_cmd) return handInfo(info);
     if (*render_cmd) return handRender(render);
+    if (*new_cmd) return handNew(hand_new);
     if (*pca_cmd) return pca(pca_args);
     if (*ag_cmd) return autoGraspCommand(ag);
     if (*mesh_cmd) return meshInfo(mesh);

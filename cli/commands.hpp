@@ -21,6 +21,13 @@ struct HandRenderArgs {
   int size = 400;
 };
 
+struct HandNewArgs {
+  std::string from, out, name, palm, json;
+  std::vector<double> approach;
+  std::vector<std::string> check{"mug", "soup_can"};
+  long check_steps = 40000;
+};
+
 struct PcaArgs {
   std::string csv;
   int components = 2;
@@ -179,6 +186,9 @@ int experimentCommand(const ExperimentArgs& args);
 int onlineCommand(const OnlineArgs& args);
 int planCommand(const PlanArgs& args);
 int handRender(const HandRenderArgs& args);
+/// Exit 0 when the drafted hand plans on every check object, 1 when it loads but does not (its files are
+/// written all the same), 2 for bad input.
+int handNew(const HandNewArgs& args);
 int pca(const PcaArgs& args);
 int autoGraspCommand(const AutoGraspArgs& args);
 int meshInfo(const MeshInfoArgs& args);

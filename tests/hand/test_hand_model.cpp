@@ -13,7 +13,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const char* kHands[] = {"human20", "monkey20", "shadow", "barrett", "panda_gripper"};
+const char* kHands[] = {"human20", "monkey20", "shadow", "barrett", "panda_gripper", "allegro"};
 
 fs::path handFile(const std::string& name) { return test::datasets() / "hands" / name / "hand.yaml"; }
 
@@ -214,7 +214,7 @@ TEST(LinkGeometry, every_surface_point_lies_within_the_cover_radius_of_a_sample)
   // must be within cover_radius of a sample, the bound the legality and closing tests rely on.
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(0.0, 1.0);
-  for (const char* name : {"human20", "monkey20", "shadow", "barrett", "panda_gripper"}) {
+  for (const char* name : {"human20", "monkey20", "shadow", "barrett", "panda_gripper", "allegro"}) {
     const HandModel hand = HandModel::load(handFile(name));
     for (std::size_t l = 0; l < hand.linkGeometry().size(); ++l) {
       const LinkGeometry& g = hand.linkGeometry()[l];

@@ -39,7 +39,7 @@ bool edgesCross(const HandModel& hand, const HandState& s, int a, int b) {
 }  // namespace
 
 TEST(SelfCollision, reference_postures_are_free_and_adjacent_links_are_not_tested) {
-  for (const char* name : {"human20", "shadow", "barrett", "monkey20", "panda_gripper"}) {
+  for (const char* name : {"human20", "shadow", "barrett", "monkey20", "panda_gripper", "allegro"}) {
     const HandModel hand = load(name);
     const HandScene hs = HandScene::build(hand, nullptr, Transform::Identity(), false);
     const SelfCollision sc = SelfCollision::build(hand, hs);

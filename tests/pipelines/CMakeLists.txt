@@ -224,3 +224,11 @@ add_test(NAME cli.simulate_export_opens_in_mujocos_tools
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mujoco_tools_test.sh ${CLI} ${D}/barrett_can_grasps.json ${CMAKE_CURRENT_BINARY_DIR}/mujoco_tools)
 set_tests_properties(cli.simulate_export_opens_in_mujocos_tools PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77
                      ENVIRONMENT "EIGENGRASP_DATASETS=${PROJECT_SOURCE_DIR}/datasets;EIGENGRASP_CACHE=${CMAKE_BINARY_DIR}/test_cache")
+
+# hand new (issue 17): a hand drafted from a shipped URDF plans; bad input exits 2 naming the file.
+cli_test(hand_new_human20 0 "check soup_can: form-closure grasp" hand new --from ${PROJECT_SOURCE_DIR}/datasets/hands/human20/human20.urdf
+         --out ${CMAKE_CURRENT_BINARY_DIR}/hand_new_human20 --json ${CMAKE_CURRENT_BINARY_DIR}/hand_new_human20/report.json)
+cli_test(hand_new_missing_file 2 "nosuch.urdf.*no such file" hand new --from ${CMAKE_CURRENT_BINARY_DIR}/nosuch.urdf --out ${CMAKE_CURRENT_BINARY_DIR}/hand_new_bad)
+cli_test(hand_new_unknown_palm 2 "palm.*no link 'wrist'" hand new --from ${PROJECT_SOURCE_DIR}/datasets/hands/human20/human20.urdf --palm wrist
+         --out ${CMAKE_CURRENT_BINARY_DIR}/hand_new_bad)
+cli_test(hand_info_allegro 0 "allegro" hand info allegro)
