@@ -27,7 +27,7 @@ endfunction()
 eigengrasp_test(test_core
   SOURCES core/test_mesh.cpp core/test_mesh_io.cpp core/test_scene.cpp core/test_kinematics.cpp
           core/test_robot_description.cpp core/test_renderer.cpp core/test_gltf.cpp
-  LIBS eigengrasp::core nlohmann_json::nlohmann_json)
+  LIBS eigengrasp::core nlohmann_json::nlohmann_json mujoco::mujoco)
 
 eigengrasp_test(test_hand
   SOURCES hand/test_eigengrasp_subspace.cpp hand/test_hand_model.cpp hand/test_auto_grasp.cpp hand/test_self_collision.cpp

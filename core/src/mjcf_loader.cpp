@@ -1,5 +1,8 @@
 #include <mujoco/mujoco.h>
 
+#include <algorithm>
+#include <cmath>
+#include <memory>
 #include <numbers>
 
 #include "eigengrasp/core/error.hpp"
@@ -53,6 +56,122 @@ std::shared_ptr<const Mesh> geomMesh(const mjModel* m, int g, std::vector<std::s
   }
 }
 
+struct Coupling {
+  int leader = -1;
+  double multiplier = 1.0;
+  double offset = 0.0;
+};
+
+// The root of a joint's chain of leaders.
+int independentOf(const std::vector<Coupling>& coupling, int j) {
+  while (coupling[j].leader >= 0) j = coupling[j].leader;
+  return j;
+}
+
+// Closed chains: each active `connect` equality closes a loop (a four-bar linkage). The loop's joints that
+// no actuator drives and no coupling ties (the passive ones) follow the actuated joint of the loop; how is
+// MuJoCo's own answer: for 11 values over the driver's range the driver (and whatever follows it) is held
+// while the model settles without gravity or contacts under its springs, limits and constraints, and each
+// passive joint gets the least-squares line through its settled values. Returns the largest residual of
+// those lines (rad or m); 0 when there is no loop.
+double fitClosedChains(mjModel* m, const std::string& where, std::vector<Coupling>& coupling) {
+  std::vector<bool> actuated(static_cast<std::size_t>(m->njnt), false);
+  for (int a = 0; a < m->nu; ++a) {
+    const int id = m->actuator_trnid[2 * a];
+    if (m->actuator_trntype[a] == mjTRN_JOINT && id >= 0) actuated[id] = true;
+    if (m->actuator_trntype[a] == mjTRN_TENDON && id >= 0)
+      for (int w = m->tendon_adr[id]; w < m->tendon_adr[id] + m->tendon_num[id]; ++w)
+        if (m->wrap_type[w] == mjWRAP_JOINT) actuated[m->wrap_objid[w]] = true;
+  }
+  std::vector<int> passive, drivers;
+  for (int e = 0; e < m->neq; ++e) {
+    if (m->eq_type[e] != mjEQ_CONNECT || !m->eq_active[e]) continue;
+    // The joints on the two paths from the bodies up to their common ancestor.
+    std::vector<int> up1, up2;
+    for (int b = m->eq_obj1id[e]; b > 0; b = m->body_parentid[b]) up1.push_back(b);
+    for (int b = m->eq_obj2id[e]; b > 0; b = m->body_parentid[b]) up2.push_back(b);
+    std::vector<int> loop_bodies;
+    for (int b : up1)
+      if (std::find(up2.begin(), up2.end(), b) == up2.end()) loop_bodies.push_back(b);
+    for (int b : up2)
+      if (std::find(up1.begin(), up1.end(), b) == up1.end()) loop_bodies.push_back(b);
+    int driver = -1;
+    std::vector<int> loop_passive;
+    for (int b : loop_bodies)
+      for (int j = m->body_jntadr[b]; j >= 0 && j < m->body_jntadr[b] + m->body_jntnum[b]; ++j) {
+        if (m->jnt_type[j] != mjJNT_HINGE && m->jnt_type[j] != mjJNT_SLIDE) continue;
+        if (actuated[j] || coupling[j].leader >= 0) driver = independentOf(coupling, j);
+        else loop_passive.push_back(j);
+      }
+    if (driver < 0)
+      throw Error(ErrorCode::Unsupported, where, "a closed chain (connect constraint " + std::to_string(e) + ") with no actuated joint to follow");
+    for (int j : loop_passive)
+      if (std::find(passive.begin(), passive.end(), j) == passive.end()) passive.push_back(j), drivers.push_back(driver);
+  }
+  if (passive.empty()) return 0.0;
+  // Settle the linkage at each sample of each driver.
+  m->opt.gravity[0] = m->opt.gravity[1] = m->opt.gravity[2] = 0.0;
+  m->opt.disableflags |= mjDSBL_CONTACT;
+  std::unique_ptr<mjData, void (*)(mjData*)> d(mj_makeData(m), mj_deleteData);
+  auto follows = [&](int j, int root) { return independentOf(coupling, j) == root; };
+  double worst = 0.0;
+  std::vector<int> done;
+  for (std::size_t p = 0; p < passive.size(); ++p) {
+    const int root = drivers[p];
+    if (std::find(done.begin(), done.end(), root) != done.end()) continue;
+    done.push_back(root);
+    const double lo = m->jnt_limited[root] ? m->jnt_range[2 * root] : -1.0, hi = m->jnt_limited[root] ? m->jnt_range[2 * root + 1] : 1.0;
+    constexpr int kSamples = 11;
+    std::vector<double> xs;
+    std::vector<std::vector<double>> ys(passive.size());
+    for (int s = 0; s < kSamples; ++s) {
+      const double v = lo + (hi - lo) * s / (kSamples - 1);
+      mj_resetData(m, d.get());
+      auto pin = [&] {  // the driver and its followers at v
+        for (int j = 0; j < m->njnt; ++j) {
+          if (j != root && !(coupling[j].leader >= 0 && follows(j, root))) continue;
+          double value = v;
+          std::vector<int> chain;
+          for (int x = j; x != root; x = coupling[x].leader) chain.push_back(x);
+          for (auto it = chain.rbegin(); it != chain.rend(); ++it) value = coupling[*it].multiplier * value + coupling[*it].offset;
+          d->qpos[m->jnt_qposadr[j]] = value;
+          d->qvel[m->jnt_dofadr[j]] = 0.0;
+        }
+      };
+      pin();
+      for (int k = 0; k < 3000; ++k) {
+        mj_step(m, d.get());
+        pin();
+      }
+      mj_forward(m, d.get());
+      xs.push_back(v);
+      for (std::size_t q = 0; q < passive.size(); ++q) ys[q].push_back(d->qpos[m->jnt_qposadr[passive[q]]]);
+    }
+    for (std::size_t q = 0; q < passive.size(); ++q) {
+      if (drivers[q] != root) continue;
+      // Least squares y = a x + b.
+      double sx = 0, sy = 0, sxx = 0, sxy = 0;
+      const double n = static_cast<double>(xs.size());
+      for (std::size_t i = 0; i < xs.size(); ++i) sx += xs[i], sy += ys[q][i], sxx += xs[i] * xs[i], sxy += xs[i] * ys[q][i];
+      const double den = n * sxx - sx * sx;
+      const double a = den != 0.0 ? (n * sxy - sx * sy) / den : 0.0, b = (sy - a * sx) / n;
+      double b_in = b;
+      // The line stays within the follower's limits over the driver's range (the settled values do; the
+      // fit could stray a hair past a limit the joint rests on).
+      const int j = passive[q];
+      if (m->jnt_limited[j]) {
+        const double y_lo = a * lo + b, y_hi = a * hi + b;
+        const double top = std::max(y_lo, y_hi), bottom = std::min(y_lo, y_hi);
+        if (top > m->jnt_range[2 * j + 1]) b_in -= top - m->jnt_range[2 * j + 1];
+        else if (bottom < m->jnt_range[2 * j]) b_in += m->jnt_range[2 * j] - bottom;
+      }
+      for (std::size_t i = 0; i < xs.size(); ++i) worst = std::max(worst, std::abs(a * xs[i] + b_in - ys[q][i]));
+      coupling[j] = {root, a, b_in};
+    }
+  }
+  return worst;
+}
+
 }  // namespace
 
 KinematicTree loadMjcf(const fs::path& path) {
@@ -67,7 +186,7 @@ KinematicTree loadMjcf(const fs::path& path) {
       if (c == '\n') c = ' ';
     throw Error(ErrorCode::ParseError, where, "MuJoCo could not load it: " + why);
   }
-  const mjModel* m = model.get();
+  mjModel* m = model.get();
   KinematicTree tree;
   std::vector<std::shared_ptr<const Mesh>> mesh_cache(static_cast<std::size_t>(m->nmesh));
   std::vector<int> body_link(static_cast<std::size_t>(m->nbody), -1);
@@ -75,16 +194,19 @@ KinematicTree loadMjcf(const fs::path& path) {
   for (int j = 0; j < m->njnt; ++j) joint_names[j] = nameOf(m, m->name_jntadr, j, "joint");
 
   // Couplings: joint equality constraints (q1 = c0 + c1·q2) and two-joint fixed tendons (c1·q1 = c2·q2).
-  struct Coupling {
-    int leader = -1;
-    double multiplier = 1.0;
-    double offset = 0.0;
-  };
   std::vector<Coupling> coupling(static_cast<std::size_t>(m->njnt));
+  // A coupling that would close a cycle of followers restates one already read (a linkage's tendon that
+  // splits the actuator between two joints an equality already ties): it is skipped.
+  auto couple = [&](int follower, int leader, double multiplier, double offset) {
+    if (follower < 0 || leader < 0 || follower == leader || coupling[follower].leader >= 0) return;
+    for (int x = leader; x >= 0; x = coupling[x].leader)
+      if (x == follower) return;
+    coupling[follower] = {leader, multiplier, offset};
+  };
   for (int e = 0; e < m->neq; ++e) {
     if (m->eq_type[e] != mjEQ_JOINT || !m->eq_active[e] || m->eq_obj2id[e] < 0) continue;
     const mjtNum* c = m->eq_data + mjNEQDATA * e;
-    if (coupling[m->eq_obj1id[e]].leader < 0) coupling[m->eq_obj1id[e]] = {m->eq_obj2id[e], c[1], c[0]};
+    couple(m->eq_obj1id[e], m->eq_obj2id[e], c[1], c[0]);
   }
   for (int t = 0; t < m->ntendon; ++t) {
     if (m->tendon_num[t] != 2) continue;
@@ -92,8 +214,9 @@ KinematicTree loadMjcf(const fs::path& path) {
     if (m->wrap_type[a] != mjWRAP_JOINT || m->wrap_type[a + 1] != mjWRAP_JOINT) continue;
     const double c1 = m->wrap_prm[a], c2 = m->wrap_prm[a + 1];
     // The second joint follows the first: an actuated sum tendon splits its travel by the coefficients.
-    if (c2 != 0.0 && coupling[m->wrap_objid[a + 1]].leader < 0) coupling[m->wrap_objid[a + 1]] = {m->wrap_objid[a], c1 / c2, 0.0};
+    if (c2 != 0.0) couple(m->wrap_objid[a + 1], m->wrap_objid[a], c1 / c2, 0.0);
   }
+  fitClosedChains(model.get(), where, coupling);
 
   for (int b = 0; b < m->nbody; ++b) {
     const std::string body_name = b == 0 ? "world" : nameOf(m, m->name_bodyadr, b, "body");

@@ -1,7 +1,7 @@
 # Every shipped hand over the YCB set in ../shared/data (the table in docs/PERFORMANCE.md, issue 7):
 # build/eigengrasp eval --dataset datasets/eval/ycb_all_hands.yaml --out /tmp/ev_ycb   (about 5 minutes)
 ycb: ../../../shared/data/ycb-elpis/ycb
-hands: [human20, monkey20, shadow, barrett, panda_gripper, allegro]
+hands: [human20, monkey20, shadow, barrett, panda_gripper, allegro, robotiq_2f85]
 sigmas: [none, 0.5, 0.9]
 budget: 1.0
 seeds: 5

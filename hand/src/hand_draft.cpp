@@ -100,6 +100,20 @@ HandDraft draftHand(const fs::path& description, const fs::path& out_dir, const 
       }
   }
   std::erase_if(tips, [&](int t) { const auto a = ancestors(t); return t == palm || std::find(a.begin(), a.end(), palm) == a.end(); });
+  // A linkage's inner bar (a closed chain's coupler, a leaf once the loop is cut) moves with the same DOFs
+  // as a fingertip well beyond it: not a finger.
+  {
+    KinematicData rest = tree.makeData();
+    tree.forwardKinematics(tree.clamp(Eigen::VectorXd::Zero(tree.numDofs())), rest);
+    auto at = [&](int l) { return Vec3(rest.T_root_link[static_cast<std::size_t>(l)] * centroid(linkPoints(links[static_cast<std::size_t>(l)]))); };
+    const Vec3 p0 = rest.T_root_link[static_cast<std::size_t>(palm)].translation();
+    const std::vector<int> all = tips;
+    std::erase_if(tips, [&](int t) {
+      return std::any_of(all.begin(), all.end(), [&](int u) {
+        return u != t && tree.dofsMovingLink(u) == tree.dofsMovingLink(t) && (at(u) - p0).norm() > 1.3 * (at(t) - p0).norm();
+      });
+    });
+  }
   if (tips.size() < 2) throw Error(ErrorCode::InvalidArgument, file, "fewer than two fingertips below the palm '" + links[static_cast<std::size_t>(palm)].name + "'");
   d.palm = links[static_cast<std::size_t>(palm)].name;
 
@@ -153,6 +167,7 @@ HandDraft draftHand(const fs::path& description, const fs::path& out_dir, const 
 
   // The approach: the palm's inner normal.
   Vec3 n;
+  bool jaws_meet = false;  // the fingers close towards each other: the grasp centre is between them
   if (o.approach) {
     if (!(o.approach->norm() > 1e-9) || !o.approach->allFinite()) throw Error(ErrorCode::InvalidArgument, file, "--approach: a finite, non-zero direction");
     n = o.approach->normalized();
@@ -180,7 +195,7 @@ HandDraft draftHand(const fs::path& description, const fs::path& out_dir, const 
     n = curl - curl.dot(f) * f;
     if (!(n.norm() > 1e-6)) n = curl;
     // Fingers that close towards each other (a gripper's jaws) curl to no side: it approaches along them.
-    if (curl.norm() < 0.3 * static_cast<double>(tips.size())) n = f;
+    if (curl.norm() < 0.3 * static_cast<double>(tips.size())) n = f, jaws_meet = true;
     if (!(n.norm() > 1e-6)) throw Error(ErrorCode::InvalidArgument, file, "cannot tell the palm's inner side: give --approach");
     n.normalize();
     d.notes.push_back("approach: the side the fingers curl to, " + vec3(n) + " in the palm frame (override with --approach)");
@@ -188,11 +203,13 @@ HandDraft draftHand(const fs::path& description, const fs::path& out_dir, const 
   double front = 0.0;  // the palm's surface along n
   for (const Vec3& p : palm_pts) front = std::max(front, (p - palm_c).dot(n));
   d.approach = n;
-  d.approach_origin = palm_c + front * n;
+  // A gripper's approach point is between its pads (so "into the object" means the pads straddle it);
+  // a hand's is on its palm.
+  d.approach_origin = jaws_meet ? Vec3(palm_c + (tips_c - palm_c).dot(n) * n) : Vec3(palm_c + front * n);
   // The grasp centre: in front of the palm, halfway out along the fingers.
   const Vec3 along = tips_c - palm_c - (tips_c - palm_c).dot(n) * n;
   const double reach = std::max(0.02, (tips_c - palm_c).norm());
-  const Vec3 centre = d.approach_origin + 0.5 * along + 0.3 * reach * n;
+  const Vec3 centre = jaws_meet ? tips_c : Vec3(d.approach_origin + 0.5 * along + 0.3 * reach * n);
 
   // Closing: a revolute joint whose axis (at rest, palm frame) lies along the approach is a spread joint
   // (abduction turns a finger about the palm's normal); the others flex, closing the way that moves their
@@ -268,7 +285,7 @@ HandDraft draftHand(const fs::path& description, const fs::path& out_dir, const 
   Eigen::VectorXd half = q0;
   for (std::size_t i = 0; i < dofs.size(); ++i)
     if (flex[i]) half[dofs[i]] = 0.5 * (open[i] + shut[i]);
-  const auto T_half = fk(half);
+  const auto T_half = fk(jaws_meet ? q0 : half);  // jaws: at rest, level with the centre between them
   const Vec3 centre_half = centre;
   struct Contact {
     std::string link;

@@ -76,6 +76,11 @@ std::string num(double v) {
   std::snprintf(b, sizeof b, "%.9g", v);
   return b;
 }
+std::string exact(double v) {  // every digit: joint limits compile to the hand's own
+  char b[32];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
 std::string vec(const Vec3& v) { return num(v.x()) + " " + num(v.y()) + " " + num(v.z()); }
 std::string quat(const Mat3& R) {
   const Eigen::Quaterniond q(R);
@@ -277,11 +282,11 @@ SimulationModel::SimulationModel(const HandModel& hand, const ConvexDecompositio
         const Transform Cj = J.T_joint_child.inverse(Eigen::Isometry);
         body << pad << "  <body name=\"h_" << xmlEscape(C.name) << "\" pos=\"" << vec(B.translation()) << "\" quat=\"" << quat(B.linear()) << "\">\n";
         body << pad << "    <joint name=\"" << xmlEscape(J.name) << "\" type=\"" << (J.type == JointType::Revolute ? "hinge" : "slide")
-             << "\" pos=\"" << vec(Cj.translation()) << "\" axis=\"" << vec(Cj.linear() * J.axis.normalized()) << "\" range=\"" << num(J.lower)
-             << " " << num(J.upper) << "\"" << (J.type == JointType::Prismatic ? " damping=\"" + num(s.prismatic_damping) + "\"" : std::string()) << "/>\n";
+             << "\" pos=\"" << vec(Cj.translation()) << "\" axis=\"" << vec(Cj.linear() * J.axis.normalized()) << "\" range=\"" << exact(J.lower)
+             << " " << exact(J.upper) << "\"" << (J.type == JointType::Prismatic ? " damping=\"" + num(s.prismatic_damping) + "\"" : std::string()) << "/>\n";
         const bool slide = J.type == JointType::Prismatic;
         actuators << "    <position name=\"eg_a_" << xmlEscape(J.name) << "\" joint=\"" << xmlEscape(J.name) << "\" kp=\"" << num(slide ? s.prismatic_kp : s.kp)
-                  << "\" ctrllimited=\"true\" ctrlrange=\"" << num(J.lower) << " " << num(J.upper) << "\"/>\n";
+                  << "\" ctrllimited=\"true\" ctrlrange=\"" << exact(J.lower) << " " << exact(J.upper) << "\"/>\n";
       } else {
         const Transform B = J.T_parent_joint * jointMotion(J, valueAtRest(j)) * J.T_joint_child;
         body << pad << "  <body name=\"h_" << xmlEscape(C.name) << "\" pos=\"" << vec(B.translation()) << "\" quat=\"" << quat(B.linear()) << "\">\n";

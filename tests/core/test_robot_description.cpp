@@ -2,6 +2,11 @@
 
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/robot_description.hpp"
+
+#include <mujoco/mujoco.h>
+
+#include <algorithm>
+#include <utility>
 #include "test_support.hpp"
 
 using namespace eigengrasp;
@@ -109,4 +114,46 @@ TEST(RobotDescription, picks_the_loader_from_the_file) {
   EXPECT_EQ(loadRobotDescription(test::datasets() / "hands/shadow/right_hand.xml").numDofs(), 20);
   EXPECT_EQ(loadRobotDescription(test::datasets() / "hands/barrett/bh282.urdf").numDofs(), 4);
   EXPECT_EQ(codeOf([&] { loadRobotDescription("hand.step"); }), ErrorCode::InvalidArgument);
+}
+
+TEST(Mjcf, the_robotiq_2f85_linkage_loads_unchanged_and_its_pads_follow_mujocos_own_solution_within_1mm) {
+  // Menagerie's 2F-85 (shipped unchanged): a tendon splits the actuator between the two drivers, a joint
+  // equality ties them (a cycle, once refused), and a connect constraint closes each four-bar. Read as one
+  // driven DOF whose followers fit MuJoCo's settled linkage; checked here against MuJoCo driving the model
+  // itself with its own actuator and constraints (gravity and contacts off), at nine openings.
+  const auto path = test::datasets() / "hands/robotiq_2f85/2f85.xml";
+  const KinematicTree tree = loadRobotDescription(path);
+  ASSERT_EQ(tree.numDofs(), 1);
+  EXPECT_EQ(tree.dofName(0), "left_driver_joint");
+  const int right_pad = tree.linkIndex("right_pad"), left_pad = tree.linkIndex("left_pad");
+  ASSERT_GE(right_pad, 0);
+  ASSERT_GE(left_pad, 0);
+
+  char err[1000] = "";
+  mjModel* m = mj_loadXML(path.c_str(), nullptr, err, sizeof err);
+  ASSERT_NE(m, nullptr) << err;
+  m->opt.gravity[0] = m->opt.gravity[1] = m->opt.gravity[2] = 0.0;
+  m->opt.disableflags |= mjDSBL_CONTACT;
+  mjData* d = mj_makeData(m);
+  const int jl = mj_name2id(m, mjOBJ_JOINT, "left_driver_joint");
+  const int br = mj_name2id(m, mjOBJ_BODY, "right_pad"), bl = mj_name2id(m, mjOBJ_BODY, "left_pad");
+  KinematicData kd = tree.makeData();
+  double worst = 0.0;
+  for (int s = 0; s <= 8; ++s) {
+    mj_resetData(m, d);
+    d->ctrl[0] = 255.0 * s / 8.0;  // the actuator's range: 0 (open) to 255 (closed)
+    for (int k = 0; k < 3000; ++k) mj_step(m, d);
+    const double driver = d->qpos[m->jnt_qposadr[jl]];
+    tree.forwardKinematics((Eigen::VectorXd(1) << driver).finished(), kd);
+    for (const auto& [link, body] : {std::pair{right_pad, br}, std::pair{left_pad, bl}}) {
+      const Vec3 mujoco(d->xpos[3 * body], d->xpos[3 * body + 1], d->xpos[3 * body + 2]);
+      worst = std::max(worst, (kd.T_root_link[static_cast<std::size_t>(link)].translation() - mujoco).norm());
+    }
+    if (s == 8) {
+      EXPECT_GT(driver, 0.6);  // it did close
+    }
+  }
+  mj_deleteData(d);
+  mj_deleteModel(m);
+  EXPECT_LT(worst, 1e-3) << "pads off by " << worst * 1e3 << " mm";
 }

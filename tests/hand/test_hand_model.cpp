@@ -13,7 +13,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const char* kHands[] = {"human20", "monkey20", "shadow", "barrett", "panda_gripper", "allegro"};
+const char* kHands[] = {"human20", "monkey20", "shadow", "barrett", "panda_gripper", "allegro", "robotiq_2f85"};
 
 fs::path handFile(const std::string& name) { return test::datasets() / "hands" / name / "hand.yaml"; }
 

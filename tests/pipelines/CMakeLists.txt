@@ -232,3 +232,4 @@ cli_test(hand_new_missing_file 2 "nosuch.urdf.*no such file" hand new --from ${C
 cli_test(hand_new_unknown_palm 2 "palm.*no link 'wrist'" hand new --from ${PROJECT_SOURCE_DIR}/datasets/hands/human20/human20.urdf --palm wrist
          --out ${CMAKE_CURRENT_BINARY_DIR}/hand_new_bad)
 cli_test(hand_info_allegro 0 "allegro" hand info allegro)
+cli_test(hand_info_robotiq 0 "parallel jaw" hand info robotiq_2f85)

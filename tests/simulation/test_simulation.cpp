@@ -220,7 +220,7 @@ TEST(Simulation, rejects_a_posture_of_the_wrong_size_and_non_finite_values) {
 }
 
 TEST(Simulation, every_shipped_hand_compiles_with_its_joint_limits) {
-  for (const char* name : {"barrett", "human20", "monkey20", "shadow", "panda_gripper", "allegro"}) {
+  for (const char* name : {"barrett", "human20", "monkey20", "shadow", "panda_gripper", "allegro", "robotiq_2f85"}) {
     const HandModel hand = HandModel::load(test::datasets() / "hands" / name / "hand.yaml");
     const SimulationModel model(hand, canPieces(), {}, "soup_can");
     int actuated = 0;
@@ -245,7 +245,7 @@ TEST(Simulation, every_shipped_hand_compiles_with_its_joint_limits) {
 
 TEST(Simulation, every_shipped_hand_stands_in_mujoco_where_the_planner_puts_it) {
   std::mt19937 rng(4);
-  for (const char* name : {"barrett", "human20", "monkey20", "shadow", "panda_gripper", "allegro"}) {
+  for (const char* name : {"barrett", "human20", "monkey20", "shadow", "panda_gripper", "allegro", "robotiq_2f85"}) {
     const HandModel hand = HandModel::load(test::datasets() / "hands" / name / "hand.yaml");
     const SimulationModel model(hand, canPieces(), {}, "soup_can");
     SimulationData data(model);
