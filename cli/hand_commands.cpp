@@ -120,25 +120,6 @@ int handNew(const HandNewArgs& args) {
   o.check_steps = args.check_steps;
   if (!std::filesystem::exists(args.from)) throw Error(ErrorCode::FileNotFound, args.from, "no such file");
   const NewHandReport r = newHand(args.from, args.out, o);
-  json j;
-  j["format"] = "eigengrasp.hand_new/1";
-  j["hand"] = r.draft.name;
-  j["yaml"] = r.yaml.string();
-  j["picture"] = r.picture.string();
-  j["palm"] = r.draft.palm;
-  j["approach"] = {{"origin", vec(r.draft.approach_origin)}, {"direction", vec(r.draft.approach)}};
-  j["posture_joints"] = r.draft.posture_joints;
-  j["flexion"] = r.draft.flexion;
-  j["spread"] = r.draft.spread;
-  j["fingers"] = json::array();
-  for (const DraftFinger& f : r.draft.fingers) j["fingers"].push_back({{"distal", f.distal}, {"middle", f.middle}, {"joints", f.joints}});
-  j["virtual_contacts"] = r.draft.contacts;
-  j["parallel_jaw"] = r.draft.parallel_jaw;
-  j["notes"] = r.draft.notes;
-  j["checks"] = json::array();
-  for (const HandCheckResult& c : r.checks)
-    j["checks"].push_back({{"object", c.object}, {"found", c.found}, {"seconds", c.seconds}, {"epsilon", c.epsilon}, {"steps", c.steps}, {"reason", c.reason}});
-  j["plans"] = r.plans();
   std::cout << "drafted " << r.draft.name << ": palm " << r.draft.palm << ", " << r.draft.fingers.size() << " fingers, "
             << r.draft.posture_joints.size() << " posture joints (" << r.draft.flexion.size() << " flexion, " << r.draft.spread.size()
             << " spread), " << r.draft.contacts << " virtual contacts\n";
@@ -147,8 +128,8 @@ int handNew(const HandNewArgs& args) {
     std::cout << "  check " << c.object << ": " << (c.found ? "form-closure grasp" : "no grasp") << " (" << c.reason << ")\n";
   std::cout << "wrote " << r.yaml.string() << (r.picture.empty() ? "" : " and " + r.picture.string()) << "\n";
   if (!args.json.empty()) {
-    if (args.json == "-") std::cout << j.dump(2) << "\n";
-    else io::writeFile(args.json, j.dump(2) + "\n");
+    if (args.json == "-") std::cout << newHandJson(r);
+    else io::writeFile(args.json, newHandJson(r));
   }
   if (!r.plans()) std::cerr << "eigengrasp: the drafted hand found no form-closure grasp on every check object: edit " << r.yaml.string() << "\n";
   return r.plans() ? 0 : 1;

@@ -24,6 +24,7 @@
 #include "eigengrasp/pipelines/grasp_io.hpp"
 #include "eigengrasp/pipelines/run.hpp"
 #include "eigengrasp/pipelines/simulate.hpp"
+#include "eigengrasp/pipelines/hand_new.hpp"
 #include "eigengrasp/simulation/validate.hpp"
 #include "eigengrasp/pipelines/targets.hpp"
 #include "eigengrasp/planning/grasp_planner.hpp"
@@ -530,6 +531,23 @@ PYBIND11_MODULE(_core, m) {
         return py::module_::import("json").attr("loads")(json);
       }, py::arg("grasps"), py::arg("hand") = std::nullopt, py::arg("object") = std::nullopt, py::arg("protocol") = "force", py::arg("threads") = 2,
       "eigengrasp simulate: a grasps file tested in MuJoCo; returns the report (eigengrasp.simulation/1) as a dict");
+
+  m.def("new_hand", [](const std::filesystem::path& description, const std::filesystem::path& out, const std::string& name,
+                       const std::string& palm, const std::vector<std::string>& check, long check_steps) {
+        NewHandOptions o;
+        o.draft.name = name;
+        o.draft.palm = palm;
+        o.check_objects = check;
+        o.check_steps = check_steps;
+        std::string json;
+        {
+          py::gil_scoped_release release;
+          json = newHandJson(newHand(description, out, o));
+        }
+        return py::module_::import("json").attr("loads")(json);
+      }, py::arg("description"), py::arg("out"), py::arg("name") = "", py::arg("palm") = "",
+      py::arg("check") = std::vector<std::string>{"mug", "soup_can"}, py::arg("check_steps") = 40000L,
+      "eigengrasp hand new: draft DIR/hand.yaml (and hand.png) from a URDF or MJCF and check that it plans; returns the report (eigengrasp.hand_new/1) as a dict");
 
   m.def("datasets_dir", &datasetsDir, "The datasets folder in use");
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "eigengrasp/core/data_paths.hpp"
 #include "eigengrasp/core/error.hpp"
@@ -12,6 +13,31 @@
 #include "eigengrasp/planning/grasp_planner.hpp"
 
 namespace eigengrasp {
+
+std::string newHandJson(const NewHandReport& r) {
+  using nlohmann::ordered_json;
+  auto v3 = [](const Vec3& v) { return std::vector<double>{v.x(), v.y(), v.z()}; };
+  ordered_json j;
+  j["format"] = "eigengrasp.hand_new/1";
+  j["hand"] = r.draft.name;
+  j["yaml"] = r.yaml.string();
+  j["picture"] = r.picture.string();
+  j["palm"] = r.draft.palm;
+  j["approach"] = {{"origin", v3(r.draft.approach_origin)}, {"direction", v3(r.draft.approach)}};
+  j["posture_joints"] = r.draft.posture_joints;
+  j["flexion"] = r.draft.flexion;
+  j["spread"] = r.draft.spread;
+  j["fingers"] = ordered_json::array();
+  for (const DraftFinger& f : r.draft.fingers) j["fingers"].push_back({{"distal", f.distal}, {"middle", f.middle}, {"joints", f.joints}});
+  j["virtual_contacts"] = r.draft.contacts;
+  j["parallel_jaw"] = r.draft.parallel_jaw;
+  j["notes"] = r.draft.notes;
+  j["checks"] = ordered_json::array();
+  for (const HandCheckResult& c : r.checks)
+    j["checks"].push_back({{"object", c.object}, {"found", c.found}, {"seconds", c.seconds}, {"epsilon", c.epsilon}, {"steps", c.steps}, {"reason", c.reason}});
+  j["plans"] = r.plans();
+  return j.dump(2) + "\n";
+}
 
 bool NewHandReport::plans() const {
   return std::all_of(checks.begin(), checks.end(), [](const HandCheckResult& c) { return c.found; });

@@ -203,3 +203,15 @@ def test_planning_for_physics_on_the_simulated_shape(tmp_path):
     assert out["penetration_m"] < 0.002
     with pytest.raises(ValueError):
         eg.Planner(barrett, shape, min_epsilon=2.0)
+
+
+def test_new_hand_drafts_a_hand_that_loads_and_plans(tmp_path):
+    # new_hand(): eigengrasp hand new from Python; the drafted file is an ordinary hand.
+    rep = eg.new_hand(str(ROOT / "datasets/hands/panda_gripper/panda_gripper.urdf"), str(tmp_path / "jaw"), name="jaw")
+    assert rep["format"] == "eigengrasp.hand_new/1" and rep["hand"] == "jaw"
+    assert rep["parallel_jaw"] and rep["palm"] == "panda_hand"
+    assert rep["plans"] and all(c["found"] for c in rep["checks"])
+    hand = eg.load_hand(rep["yaml"])
+    assert hand.posture_joints == ["panda_finger_joint1"]
+    with pytest.raises(ValueError):
+        eg.new_hand(str(ROOT / "datasets/hands/human20/human20.urdf"), str(tmp_path / "bad"), palm="wrist")

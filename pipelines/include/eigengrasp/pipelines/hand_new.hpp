@@ -39,4 +39,7 @@ struct NewHandReport {
 /// hand) and runs the check. Throws Error for an unreadable description or a draft that does not load.
 NewHandReport newHand(const std::filesystem::path& description, const std::filesystem::path& out_dir, const NewHandOptions& options = {});
 
+/// The report as JSON (`eigengrasp.hand_new/1`, docs/FORMATS.md), newline-terminated.
+std::string newHandJson(const NewHandReport& report);
+
 }  // namespace eigengrasp
