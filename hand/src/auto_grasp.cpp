@@ -343,8 +343,20 @@ namespace {
 // stopped (their shared DOF is not at its limit) before they reached the object, each with its touching
 // partner.
 std::vector<std::pair<int, int>> freeCoupledFingers(const HandModel& hand, const AutoGraspResult& closed) {
+  // A contact on a link fixed to the finger's (a pad's silicone skin, a separate body in Menagerie's
+  // 2F-85) is the finger's.
+  const KinematicTree& tree = hand.tree();
+  auto fixedTo = [&](int c, int link) {
+    for (int x = c; x >= 0;) {
+      if (x == link) return true;
+      const int j = tree.links()[static_cast<std::size_t>(x)].parent_joint;
+      if (j < 0 || tree.joints()[static_cast<std::size_t>(j)].type != JointType::Fixed) return false;
+      x = tree.joints()[static_cast<std::size_t>(j)].parent_link;
+    }
+    return false;
+  };
   auto touches = [&](int link) {
-    return std::any_of(closed.contacts.begin(), closed.contacts.end(), [&](const GraspContact& c) { return c.link == link; });
+    return std::any_of(closed.contacts.begin(), closed.contacts.end(), [&](const GraspContact& c) { return fixedTo(c.link, link); });
   };
   std::vector<std::pair<int, int>> out;
   for (const JawPair& jp : hand.jawPairs()) {

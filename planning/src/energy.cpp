@@ -77,6 +77,13 @@ double GraspEnergy::contactEnergy(const HandState& state, const ContactDistance*
   return sum / static_cast<double>(n);
 }
 
+double GraspEnergy::potentialWeight(const Vec3& normal, const ContactDistance& d) {
+  // GraspIt!'s f(d, cosθ) = cos(3.14·d/50) + 1 when cosθ ≥ 0.7 and d ≤ 50 mm; 0 when it does not count.
+  if (normal.dot(d.direction) < 0.7 || d.distance_mm > 50.0) return 0.0;
+  const double f = std::cos(3.14 * d.distance_mm / 50.0) + 1.0;
+  return f <= 0.25 ? 0.0 : f;
+}
+
 double GraspEnergy::potentialQualityEnergy(const HandState& state, const ContactDistance* d, std::size_t n) const {
   // GraspIt!: each virtual contact's friction cone, weighted by f(d, cosθ) = cos(3.14·d/50) + 1 when
   // cosθ ≥ 0.7 and d ≤ 50 mm; at least three weighted contacts build a 3-D force hull; E = −ε.
@@ -87,10 +94,8 @@ double GraspEnergy::potentialQualityEnergy(const HandState& state, const Contact
   int counted = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3 normal = state.contactNormal(static_cast<int>(i));
-    const double cos_theta = normal.dot(d[i].direction);
-    if (cos_theta < 0.7 || d[i].distance_mm > 50.0) continue;
-    const double f = std::cos(3.14 * d[i].distance_mm / 50.0) + 1.0;
-    if (f <= 0.25) continue;
+    const double f = potentialWeight(normal, d[i]);
+    if (f == 0.0) continue;
     ++counted;
     const std::size_t first = forces.size();
     frictionConeEdges(normal, friction_ > 0.0 ? friction_ : vcs[i].mu, vcs[i].cone_edges, forces);  // the hand file's count
@@ -114,10 +119,8 @@ double GraspEnergy::softPotentialQualityEnergy(const HandState& state, const Con
   weights.clear();
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3 normal = state.contactNormal(static_cast<int>(i));
-    const double cos_theta = normal.dot(d[i].direction);
-    if (cos_theta < 0.7 || d[i].distance_mm > 50.0) continue;
-    const double f = std::cos(3.14 * d[i].distance_mm / 50.0) + 1.0;
-    if (f <= 0.25) continue;
+    const double f = potentialWeight(normal, d[i]);
+    if (f == 0.0) continue;
     // The hand pushes along the virtual contact's normal: the object's outward normal is its opposite.
     contacts.push_back({state.contactPosition(static_cast<int>(i)), -normal, friction_ > 0.0 ? friction_ : vcs[i].mu, vcs[i].torsion});
     weights.push_back(f);

@@ -66,6 +66,8 @@ private:
   double contactEnergy(const HandState& state, const ContactDistance* d, std::size_t n) const;
   double potentialQualityEnergy(const HandState& state, const ContactDistance* d, std::size_t n) const;
   double softPotentialQualityEnergy(const HandState& state, const ContactDistance* d, std::size_t n) const;
+  /// A virtual contact's weight in the potential-quality energies (0: it does not count).
+  static double potentialWeight(const Vec3& normal, const ContactDistance& d);
 
   const HandModel* hand_;
   const Scene* scene_;
