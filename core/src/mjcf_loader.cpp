@@ -72,9 +72,8 @@ int independentOf(const std::vector<Coupling>& coupling, int j) {
 // no actuator drives and no coupling ties (the passive ones) follow the actuated joint of the loop; how is
 // MuJoCo's own answer: for 11 values over the driver's range the driver (and whatever follows it) is held
 // while the model settles without gravity or contacts under its springs, limits and constraints, and each
-// passive joint gets the least-squares line through its settled values. Returns the largest residual of
-// those lines (rad or m); 0 when there is no loop.
-double fitClosedChains(mjModel* m, const std::string& where, std::vector<Coupling>& coupling) {
+// passive joint gets the least-squares line through its settled values (kept within its limits).
+void fitClosedChains(mjModel* m, const std::string& where, std::vector<Coupling>& coupling) {
   std::vector<bool> actuated(static_cast<std::size_t>(m->njnt), false);
   for (int a = 0; a < m->nu; ++a) {
     const int id = m->actuator_trnid[2 * a];
@@ -108,13 +107,12 @@ double fitClosedChains(mjModel* m, const std::string& where, std::vector<Couplin
     for (int j : loop_passive)
       if (std::find(passive.begin(), passive.end(), j) == passive.end()) passive.push_back(j), drivers.push_back(driver);
   }
-  if (passive.empty()) return 0.0;
+  if (passive.empty()) return;
   // Settle the linkage at each sample of each driver.
   m->opt.gravity[0] = m->opt.gravity[1] = m->opt.gravity[2] = 0.0;
   m->opt.disableflags |= mjDSBL_CONTACT;
   std::unique_ptr<mjData, void (*)(mjData*)> d(mj_makeData(m), mj_deleteData);
   auto follows = [&](int j, int root) { return independentOf(coupling, j) == root; };
-  double worst = 0.0;
   std::vector<int> done;
   for (std::size_t p = 0; p < passive.size(); ++p) {
     const int root = drivers[p];
@@ -165,11 +163,9 @@ double fitClosedChains(mjModel* m, const std::string& where, std::vector<Couplin
         if (top > m->jnt_range[2 * j + 1]) b_in -= top - m->jnt_range[2 * j + 1];
         else if (bottom < m->jnt_range[2 * j]) b_in += m->jnt_range[2 * j] - bottom;
       }
-      for (std::size_t i = 0; i < xs.size(); ++i) worst = std::max(worst, std::abs(a * xs[i] + b_in - ys[q][i]));
       coupling[j] = {root, a, b_in};
     }
   }
-  return worst;
 }
 
 }  // namespace

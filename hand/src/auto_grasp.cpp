@@ -347,11 +347,10 @@ std::vector<std::pair<int, int>> freeCoupledFingers(const HandModel& hand, const
   // 2F-85) is the finger's.
   const KinematicTree& tree = hand.tree();
   auto fixedTo = [&](int c, int link) {
-    for (int x = c; x >= 0;) {
+    for (int x = c; x >= 0; x = tree.parentLink(x)) {
       if (x == link) return true;
       const int j = tree.links()[static_cast<std::size_t>(x)].parent_joint;
       if (j < 0 || tree.joints()[static_cast<std::size_t>(j)].type != JointType::Fixed) return false;
-      x = tree.joints()[static_cast<std::size_t>(j)].parent_link;
     }
     return false;
   };

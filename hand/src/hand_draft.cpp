@@ -4,9 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <functional>
 #include <limits>
-#include <set>
 #include <sstream>
 
 #include "eigengrasp/core/error.hpp"
@@ -56,10 +54,7 @@ HandDraft draftHand(const fs::path& description, const fs::path& out_dir, const 
   HandDraft d;
   d.name = o.name.empty() ? description.stem().string() : o.name;
 
-  auto parentLink = [&](int l) {
-    const int j = links[static_cast<std::size_t>(l)].parent_joint;
-    return j < 0 ? -1 : joints[static_cast<std::size_t>(j)].parent_link;
-  };
+  auto parentLink = [&](int l) { return tree.parentLink(l); };
   auto ancestors = [&](int l) {  // l, its parent, … the root
     std::vector<int> a;
     for (int x = l; x >= 0; x = parentLink(x)) a.push_back(x);
@@ -99,7 +94,7 @@ HandDraft draftHand(const fs::path& description, const fs::path& out_dir, const 
         break;
       }
   }
-  std::erase_if(tips, [&](int t) { const auto a = ancestors(t); return t == palm || std::find(a.begin(), a.end(), palm) == a.end(); });
+  std::erase_if(tips, [&](int t) { return t == palm || !tree.isAncestor(palm, t); });
   // A linkage's inner bar (a closed chain's coupler, a leaf once the loop is cut) moves with the same DOFs
   // as a fingertip well beyond it: not a finger.
   {
@@ -286,7 +281,6 @@ HandDraft draftHand(const fs::path& description, const fs::path& out_dir, const 
   for (std::size_t i = 0; i < dofs.size(); ++i)
     if (flex[i]) half[dofs[i]] = 0.5 * (open[i] + shut[i]);
   const auto T_half = fk(jaws_meet ? q0 : half);  // jaws: at rest, level with the centre between them
-  const Vec3 centre_half = centre;
   struct Contact {
     std::string link;
     Vec3 p, n;
@@ -298,7 +292,7 @@ HandDraft draftHand(const fs::path& description, const fs::path& out_dir, const 
     if (pts.empty()) return;
     const Transform& T = T_half[static_cast<std::size_t>(l)];
     const Vec3 c_local = centroid(pts);
-    Vec3 u = T.inverse(Eigen::Isometry) * centre_half - c_local;
+    Vec3 u = T.inverse(Eigen::Isometry) * centre - c_local;
     if (!(u.norm() > 1e-9)) return;
     u.normalize();
     double top = -std::numeric_limits<double>::infinity();

@@ -375,14 +375,6 @@ HandModel HandModel::loadChecked(const fs::path& yaml_path) {
 
 void HandModel::findJawPairs() {
   jaw_pairs_.clear();
-  auto ancestor = [&](int a, int l) {  // a is l or one of its ancestors
-    for (int x = l; x >= 0;) {
-      if (x == a) return true;
-      const int j = tree_.links()[static_cast<std::size_t>(x)].parent_joint;
-      x = j < 0 ? -1 : tree_.joints()[static_cast<std::size_t>(j)].parent_link;
-    }
-    return false;
-  };
   const Eigen::VectorXd v = treeClosingDirection();
   KinematicData kd = tree_.makeData();
   tree_.forwardKinematics(treeConfiguration(openPosture()), kd);
@@ -395,7 +387,7 @@ void HandModel::findJawPairs() {
   for (std::size_t a = 0; a < contacts_.size(); ++a)
     for (std::size_t b = a + 1; b < contacts_.size(); ++b) {
       const int la = contacts_[a].link, lb = contacts_[b].link;
-      if (ancestor(la, lb) || ancestor(lb, la)) continue;
+      if (tree_.isAncestor(la, lb) || tree_.isAncestor(lb, la)) continue;
       const auto& da = tree_.dofsMovingLink(la);
       const auto& db = tree_.dofsMovingLink(lb);
       int dof = -1;

@@ -63,6 +63,7 @@ GraspChain::GraspChain(const ChainContext& context, const GraspSearchSpace& spac
     return aboveSupports(state_, ctx_.options.support_planes) && ctx_.energy.legal(state_);
   };
   values_.resize(vars_.size());
+  if (!ctx_.hand.jawPairs().empty()) open_amplitudes_ = ctx_.hand.eigengrasps().project(ctx_.hand.openPosture());
   this->seed();
   evaluateCurrent();
 }
@@ -113,15 +114,20 @@ Vec3 GraspChain::seedJaws(const Vec3& surface, const Vec3& d, const Vec3& p) {
   const double psi0 = 2.0 * std::numbers::pi * u01(sa_.rng()), depth = 0.01 + 0.01 * u01(sa_.rng());
   double best_width = jaw.opening - 0.004, best_psi = 0.0, best_mid = 0.0;
   bool found = false;
+  // The slab along the approach is the same for every roll: its vertices once, relative to the surface.
+  slab_.clear();
+  for (const Vec3& v : ctx_.object.vertices()) {
+    const Vec3 r = v - surface;
+    const double along = r.dot(d);
+    if (along >= -0.002 && along <= 0.02) slab_.push_back(r);
+  }
   for (int k = 0; k < 12; ++k) {
     const double psi = psi0 + 2.0 * std::numbers::pi * k / 12.0;
     const Vec3 j = R_tilt * Eigen::AngleAxisd(psi, Vec3::UnitZ()) * axis_approach;
     const Vec3 side = d.cross(j);
     double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-    for (const Vec3& v : ctx_.object.vertices()) {
-      const Vec3 r = v - surface;
-      const double along = r.dot(d);
-      if (along < -0.002 || along > 0.02 || std::abs(r.dot(side)) > 0.02) continue;
+    for (const Vec3& r : slab_) {
+      if (std::abs(r.dot(side)) > 0.02) continue;
       const double x = r.dot(j);
       lo = std::min(lo, x), hi = std::max(hi, x);
     }
@@ -131,9 +137,8 @@ Vec3 GraspChain::seedJaws(const Vec3& surface, const Vec3& d, const Vec3& p) {
   if (!found) return p;
   vars_[wx + 5].value = vars_[wx + 5].held(std::remainder(best_psi, 2.0 * std::numbers::pi));
   // The jaws open: the open posture's amplitudes, for those the operator leaves free.
-  const Eigen::VectorXd open = ctx_.hand.eigengrasps().project(ctx_.hand.openPosture());
   for (int i = 0; i < wx; ++i)
-    if (!vars_[i].target.active) vars_[i].value = vars_[i].held(open[i]);
+    if (!vars_[i].target.active) vars_[i].value = vars_[i].held(open_amplitudes_[i]);
   const Vec3 j = R_tilt * Eigen::AngleAxisd(best_psi, Vec3::UnitZ()) * axis_approach;
   return surface + best_mid * j + depth * d;
 }
@@ -159,14 +164,15 @@ std::optional<ClosedGrasp> GraspChain::step(ChainCounters& counters) {
   // grippers do: the annealing alone seldom puts both pads about the object with the jaws open.
   constexpr long kJawProposalSteps = 8;
   if (!ctx_.hand.jawPairs().empty() && static_cast<long>(sa_.step()) % kJawProposalSteps == 0) {
-    const std::vector<SearchVariable> keep = vars_;
+    // seed() sets the variables' values only: keep them, seed, take the proposal, restore.
+    kept_values_.resize(vars_.size());
+    proposal_.resize(vars_.size());
+    for (std::size_t i = 0; i < vars_.size(); ++i) kept_values_[i] = vars_[i].value;
     seed();
-    std::vector<double> v(vars_.size());
-    for (std::size_t i = 0; i < vars_.size(); ++i) v[i] = vars_[i].value;
-    vars_ = keep;
-    const double e = energy_of_(v);
+    for (std::size_t i = 0; i < vars_.size(); ++i) proposal_[i] = vars_[i].value, vars_[i].value = kept_values_[i];
+    const double e = energy_of_(proposal_);
     std::optional<ClosedGrasp> g;
-    if (legal_now_(v)) g = tryCandidate(counters, v, e);
+    if (legal_now_(proposal_)) g = tryCandidate(counters, proposal_, e);
     for (std::size_t i = 0; i < vars_.size(); ++i) values_[i] = vars_[i].value;
     energy_of_(values_);
     if (g) return g;

@@ -94,6 +94,11 @@ private:
   /// accepted state of each window of steps goes to auto-grasp at the window's end.
   double window_best_ = std::numeric_limits<double>::infinity();
   std::vector<double> window_values_;
+  /// A parallel jaw's proposals: the amplitudes of the open posture (once), the chain's values kept
+  /// while a proposal is seeded, the proposal, and the object's vertices in the seed's slab (reused).
+  Eigen::VectorXd open_amplitudes_;
+  std::vector<double> kept_values_, proposal_;
+  std::vector<Vec3> slab_;
   int id_ = 0;
   /// Pre-grasps this chain already closed (GraspIt!'s avoid list): a wrist pose and the amplitudes.
   std::vector<std::pair<Transform, Eigen::VectorXd>> tested_;

@@ -7,6 +7,7 @@
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/mesh_io.hpp"
 #include "eigengrasp/hand/hand_model.hpp"
+#include "eigengrasp/hand/hand_state.hpp"
 #include "eigengrasp/pipelines/hand_new.hpp"
 #include "eigengrasp/planning/grasp_planner.hpp"
 #include "test_support.hpp"
@@ -44,8 +45,19 @@ TEST(HandNew, the_human_hand_and_the_barrett_from_their_urdf_alone_load_and_plan
     EXPECT_GE(r.draft.fingers.size(), 3u) << urdf;
     EXPECT_EQ(static_cast<int>(hand.contacts().size()), r.draft.contacts);
     EXPECT_FALSE(r.draft.flexion.empty());
-    // Closing moves every fingertip towards the palm's front, not away from it.
     EXPECT_GT(hand.closingDirection().cwiseAbs().sum(), 0.0);
+    // Closing moves every fingertip towards the palm's front (the approach side), not away from it.
+    HandState state(hand);
+    const Eigen::VectorXd origin = hand.eigengrasps().origin();
+    state.setPosture(origin);
+    const Vec3 front = state.T_world_palm().linear() * hand.T_palm_approach().linear().col(2);
+    std::vector<Vec3> before;
+    for (const DraftFinger& f : r.draft.fingers) before.push_back(state.T_world_link(hand.tree().linkIndex(f.distal)).translation());
+    state.setPosture(origin + 0.2 * hand.closingDirection());
+    for (std::size_t i = 0; i < r.draft.fingers.size(); ++i) {
+      const Vec3 moved = state.T_world_link(hand.tree().linkIndex(r.draft.fingers[i].distal)).translation() - before[i];
+      EXPECT_GT(moved.dot(front), 0.0) << urdf << ": " << r.draft.fingers[i].distal;
+    }
   }
   // The human hand's palm is found as its own file names it.
   const NewHandReport h = newHand(test::datasets() / "hands/human20/human20.urdf", test::tempDir("hand_new_h"), {{}, {}, 100, false});

@@ -85,6 +85,17 @@ public:
   const Eigen::VectorXd& upperLimits() const { return upper_; }
   /// q clamped into the joint limits.
   Eigen::VectorXd clamp(const Eigen::VectorXd& q) const;
+  /// The link a link hangs from (-1 for the root).
+  int parentLink(int link) const {
+    const int j = links_[static_cast<std::size_t>(link)].parent_joint;
+    return j < 0 ? -1 : joints_[static_cast<std::size_t>(j)].parent_link;
+  }
+  /// Whether `ancestor` is `link` or one of the links it hangs from.
+  bool isAncestor(int ancestor, int link) const {
+    for (int x = link; x >= 0; x = parentLink(x))
+      if (x == ancestor) return true;
+    return false;
+  }
   /// The DOFs whose motion moves a link (its ancestors' drives), sorted.
   const std::vector<int>& dofsMovingLink(int link) const { return link_dofs_[link]; }
 
