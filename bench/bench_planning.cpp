@@ -112,4 +112,14 @@ static void BM_Epsilon_PlannedGrasps(benchmark::State& st) {
 }
 BENCHMARK(BM_Epsilon_PlannedGrasps)->Arg(8)->Arg(6)->Arg(4)->Unit(benchmark::kMicrosecond);
 
+// ε and volume of a parallel jaw's grasp: two soft pads (20 edges each) pinching a 5 cm box, slightly
+// askew, as the Robotiq 2F-85 and Panda gripper close. Arg: γ in mm.
+static void BM_Epsilon_SoftPinch(benchmark::State& st) {
+  const double gamma = 1e-3 * static_cast<double>(st.range(0));
+  const std::vector<WrenchContact> pinch = {{Vec3(-0.025, 0.004, 0.01), Vec3(-1, 0.05, 0.02).normalized(), 1.0, gamma},
+                                            {Vec3(0.025, -0.003, -0.005), Vec3(1, -0.03, 0.04).normalized(), 1.0, gamma}};
+  for (auto _ : st) benchmark::DoNotOptimize(evaluateGrasp(pinch, 8, Vec3::Zero(), 0.09));
+}
+BENCHMARK(BM_Epsilon_SoftPinch)->Arg(5)->Arg(1)->Unit(benchmark::kMicrosecond);
+
 BENCHMARK_MAIN();

@@ -12,6 +12,7 @@
 #include "eigengrasp/hand/hand_scene.hpp"
 #include "eigengrasp/hand/posture_csv.hpp"
 #include "eigengrasp/pipelines/hand_new.hpp"
+#include "eigengrasp/planning/grasp_wrench_space.hpp"
 
 namespace eigengrasp::cli {
 using nlohmann::json;
@@ -196,6 +197,13 @@ int autoGraspCommand(const AutoGraspArgs& args) {
   j["distance_queries"] = r.distance_queries;
   j["time_ms"] = ms;
   j["max_penetration"] = r.max_penetration;
+  // The closed grasp's quality, as the planner measures it (8-edge cones, torques over the object's radius).
+  std::vector<WrenchContact> wc;
+  for (const auto& c : r.contacts) wc.push_back({c.point, c.normal, c.mu, c.torsion});
+  const GraspQuality quality = evaluateGrasp(wc, 8, com, object.mesh.maxRadius());
+  j["force_closure"] = quality.force_closure;
+  j["epsilon"] = quality.epsilon;
+  j["volume"] = quality.volume;
   const Eigen::Quaterniond q_palm(state.T_world_palm().linear());
   j["T_world_palm"] = {{"translation", vec(Vec3(state.T_world_palm().translation()))},
                        {"quaternion_wxyz", {q_palm.w(), q_palm.x(), q_palm.y(), q_palm.z()}}};
@@ -209,7 +217,8 @@ int autoGraspCommand(const AutoGraspArgs& args) {
   // With --json - the JSON owns stdout and the human summary moves to stderr.
   std::ostream& log = args.json == "-" ? std::cerr : std::cout;
   log << hand.name() << " on " << args.object << ": " << toString(r.status) << " (" << r.reason << ") in " << r.iterations
-            << " iterations, " << ms << " ms\n";
+            << " iterations, " << ms << " ms; " << (quality.force_closure ? "form closure, eps " + std::to_string(quality.epsilon) : "no form closure")
+            << "\n";
   for (const auto& c : j["contacts"]) log << "  contact on " << c["link"].get<std::string>() << " at " << c["point"].dump() << "\n";
   if (!args.json.empty()) {
     if (args.json == "-") {

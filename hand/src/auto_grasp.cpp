@@ -73,10 +73,14 @@ LinkDistance linkGap(const LinkGeometry& g, const Transform& T_world_link, const
   return out;
 }
 
-// μ of a link's contacts: its first virtual contact's, else the options'.
+// μ of a link's contacts: its first virtual contact's, else that of the first on a link it is rigidly
+// fixed to (a pad's skin), else the options'.
 double linkFriction(const HandModel& hand, int l, const AutoGraspOptions& opt) {
   for (const auto& vc : hand.contacts())
     if (vc.link == l) return vc.mu;
+  const KinematicTree& tree = hand.tree();
+  for (const auto& vc : hand.contacts())
+    if (tree.fixedTo(l, vc.link) || tree.fixedTo(vc.link, l)) return vc.mu;
   return opt.friction;
 }
 
@@ -346,16 +350,8 @@ std::vector<std::pair<int, int>> freeCoupledFingers(const HandModel& hand, const
   // A contact on a link fixed to the finger's (a pad's silicone skin, a separate body in Menagerie's
   // 2F-85) is the finger's.
   const KinematicTree& tree = hand.tree();
-  auto fixedTo = [&](int c, int link) {
-    for (int x = c; x >= 0; x = tree.parentLink(x)) {
-      if (x == link) return true;
-      const int j = tree.links()[static_cast<std::size_t>(x)].parent_joint;
-      if (j < 0 || tree.joints()[static_cast<std::size_t>(j)].type != JointType::Fixed) return false;
-    }
-    return false;
-  };
   auto touches = [&](int link) {
-    return std::any_of(closed.contacts.begin(), closed.contacts.end(), [&](const GraspContact& c) { return fixedTo(c.link, link); });
+    return std::any_of(closed.contacts.begin(), closed.contacts.end(), [&](const GraspContact& c) { return tree.fixedTo(c.link, link); });
   };
   std::vector<std::pair<int, int>> out;
   for (const JawPair& jp : hand.jawPairs()) {
@@ -376,21 +372,35 @@ AutoGraspResult centerOnObject(HandState& state, const HandScene& hand_scene, Au
   const int object = hand_scene.object;
   AutoGraspOptions again = opt;
   again.check_start = true;
-  auto gapOf = [&](int l) {
-    return linkGap(hand.linkGeometry()[static_cast<std::size_t>(l)], state.T_world_link(l), scene, object, 0.2, 0.2, closed.distance_queries).gap;
+  // A finger is its pad and the links fixed to it (a silicone skin): its gap is theirs, its contacts theirs.
+  const KinematicTree& tree = hand.tree();
+  const int n_links = static_cast<int>(tree.links().size());
+  auto gapOf = [&](int finger) {
+    double gap = std::numeric_limits<double>::infinity();
+    for (int l = 0; l < n_links; ++l)
+      if (tree.fixedTo(l, finger) && !hand.linkGeometry()[static_cast<std::size_t>(l)].samples.empty())
+        gap = std::min(gap, linkGap(hand.linkGeometry()[static_cast<std::size_t>(l)], state.T_world_link(l), scene, object, 0.2, 0.2,
+                                    closed.distance_queries).gap);
+    return gap;
   };
   for (int round = 0;; ++round) {
     std::vector<std::pair<int, int>> free = freeCoupledFingers(hand, closed);
     // A free finger within the contact distance already touches (the closing stopped its DOF before it
     // was asked): it joins the grasp.
     std::erase_if(free, [&](const std::pair<int, int>& f) {
-      const int l = f.first;
-      if (std::any_of(closed.contacts.begin(), closed.contacts.end(), [&](const GraspContact& c) { return c.link == l; })) return true;  // joined already
-      if (gapOf(l) > opt.contact_distance) return false;
-      const auto cs = linkContacts(hand.linkGeometry()[static_cast<std::size_t>(l)], state.T_world_link(l), scene, object, opt.contact_distance,
-                                   opt.contact_merge_distance, l, linkFriction(hand, l, opt), hand.linkTorsion(l), closed.distance_queries);
-      closed.contacts.insert(closed.contacts.end(), cs.begin(), cs.end());
-      return !cs.empty();
+      const int finger = f.first;
+      if (std::any_of(closed.contacts.begin(), closed.contacts.end(), [&](const GraspContact& c) { return tree.fixedTo(c.link, finger); }))
+        return true;  // joined already
+      if (gapOf(finger) > opt.contact_distance) return false;
+      bool joined = false;
+      for (int l = 0; l < n_links; ++l) {
+        if (!tree.fixedTo(l, finger) || hand.linkGeometry()[static_cast<std::size_t>(l)].samples.empty()) continue;
+        const auto cs = linkContacts(hand.linkGeometry()[static_cast<std::size_t>(l)], state.T_world_link(l), scene, object, opt.contact_distance,
+                                     opt.contact_merge_distance, l, linkFriction(hand, l, opt), hand.linkTorsion(l), closed.distance_queries);
+        closed.contacts.insert(closed.contacts.end(), cs.begin(), cs.end());
+        joined = joined || !cs.empty();
+      }
+      return joined;
     });
     if (free.empty() || round == max_rounds) return closed;
     double free_gap = std::numeric_limits<double>::infinity();

@@ -362,7 +362,15 @@ HandDraft draftHand(const fs::path& description, const fs::path& out_dir, const 
   for (const Contact& c : contacts)
     y << "  - {link: " << c.link << ", position: " << vec3(c.p) << ", normal: " << vec3(c.n) << ", mu: " << num(c.mu) << "}\n";
   if (d.parallel_jaw && o.jaw_torsion > 0) {
-    y << "soft_contacts:\n  torsional_friction: " << num(o.jaw_torsion) << "\n  links: [" << d.fingers[0].distal << ", " << d.fingers[1].distal << "]\n";
+    // Each pad with the links fixed to it (a silicone skin modelled as its own body): one rigid pad.
+    std::string links;
+    for (const auto& f : {d.fingers[0].distal, d.fingers[1].distal}) {
+      const int pad = tree.linkIndex(f);
+      for (int l = 0; l < static_cast<int>(tree.links().size()); ++l) {
+        if (tree.fixedTo(l, pad)) links += (links.empty() ? "" : ", ") + tree.links()[static_cast<std::size_t>(l)].name;
+      }
+    }
+    y << "soft_contacts:\n  torsional_friction: " << num(o.jaw_torsion) << "\n  links: [" << links << "]\n";
     d.notes.push_back("a parallel jaw: soft pads (γ " + num(o.jaw_torsion) + " m) on both fingers");
   }
   d.yaml = y.str();

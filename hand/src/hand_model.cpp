@@ -404,6 +404,7 @@ void HandModel::findJawPairs() {
       jp.dof = dof;
       jp.axis = (pb - pa).normalized();
       jp.opening = (pb - pa).norm();
+      jp.center = 0.5 * (pa + pb);
       jaw_pairs_.push_back(jp);
     }
 }

@@ -63,7 +63,44 @@ GraspChain::GraspChain(const ChainContext& context, const GraspSearchSpace& spac
     return aboveSupports(state_, ctx_.options.support_planes) && ctx_.energy.legal(state_);
   };
   values_.resize(vars_.size());
-  if (!ctx_.hand.jawPairs().empty()) open_amplitudes_ = ctx_.hand.eigengrasps().project(ctx_.hand.openPosture());
+  if (!ctx_.hand.jawPairs().empty()) {
+    open_amplitudes_ = ctx_.hand.eigengrasps().project(ctx_.hand.openPosture());
+    // The pad's reach along the approach, in front of and behind its contact, at the open posture.
+    HandState open(ctx_.hand);
+    open.setPosture(ctx_.hand.openPosture());
+    open.setPalmPose(Transform::Identity());
+    const JawPair& jaw = ctx_.hand.jawPairs().front();
+    const int pad = ctx_.hand.contacts()[static_cast<std::size_t>(jaw.contact_a)].link;
+    const Transform T_approach_pad = ctx_.hand.T_palm_approach().inverse(Eigen::Isometry) * open.T_world_link(pad);
+    const double mid = (ctx_.hand.T_palm_approach().inverse(Eigen::Isometry) * jaw.center).z();
+    for (const Vec3& v : ctx_.hand.linkGeometry()[static_cast<std::size_t>(pad)].samples)
+      pad_behind_ = std::max(pad_behind_, mid - (T_approach_pad * v).z());
+    // The jaw's openings along its closing, from open to the amplitudes' bound: a seed opens the jaws to
+    // just wider than the object there (a wide-open jaw about a mug's wall has its inner pad in the far
+    // wall), with the pads' midpoint as it is at that opening (a linkage moves it along the approach).
+    const EigengraspSubspace& eg = ctx_.hand.eigengrasps();
+    const Eigen::VectorXd da = eg.project(ctx_.hand.openPosture() + ctx_.hand.closingDirection()) - open_amplitudes_;
+    double s_max = std::numeric_limits<double>::infinity();
+    for (Eigen::Index i = 0; i < da.size(); ++i) {
+      if (da[i] > 1e-12) s_max = std::min(s_max, (eg.amplitudeMax()[i] - open_amplitudes_[i]) / da[i]);
+      if (da[i] < -1e-12) s_max = std::min(s_max, (eg.amplitudeMin()[i] - open_amplitudes_[i]) / da[i]);
+    }
+    if (!std::isfinite(s_max) || !(s_max > 0.0)) s_max = 0.0;
+    const VirtualContact& ca = ctx_.hand.contacts()[static_cast<std::size_t>(jaw.contact_a)];
+    const VirtualContact& cb = ctx_.hand.contacts()[static_cast<std::size_t>(jaw.contact_b)];
+    const Transform T_approach_palm = ctx_.hand.T_palm_approach().inverse(Eigen::Isometry);
+    constexpr int kOpenings = 24;
+    for (int k = 0; k <= kOpenings; ++k) {
+      JawOpening o;
+      o.amplitudes = open_amplitudes_ + (s_max * k / kOpenings) * da;
+      open.setAmplitudes(o.amplitudes);
+      const Vec3 pa = open.T_world_link(ca.link) * ca.position, pb = open.T_world_link(cb.link) * cb.position;
+      o.opening = (pb - pa).norm();
+      o.mid = T_approach_palm * (0.5 * (pa + pb));
+      if (!jaw_openings_.empty() && o.opening >= jaw_openings_.back().opening) break;  // closed as far as it goes
+      jaw_openings_.push_back(std::move(o));
+    }
+  }
   this->seed();
   evaluateCurrent();
 }
@@ -80,6 +117,115 @@ void GraspChain::retarget(const GraspSearchSpace& space) {
   window_best_ = std::numeric_limits<double>::infinity();
 }
 
+SurfaceSampler::SurfaceSampler(const Mesh& mesh) : mesh_(&mesh) {
+  cumulative_.reserve(mesh.numFaces());
+  double sum = 0.0;
+  for (const auto& f : mesh.faces()) {
+    const Vec3& a = mesh.vertices()[static_cast<std::size_t>(f[0])];
+    sum += 0.5 * (mesh.vertices()[static_cast<std::size_t>(f[1])] - a).cross(mesh.vertices()[static_cast<std::size_t>(f[2])] - a).norm();
+    cumulative_.push_back(sum);
+  }
+  if (!(sum > 0.0)) cumulative_.clear();
+}
+
+std::pair<Vec3, int> SurfaceSampler::sample(std::mt19937_64& rng) const {
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  const double at = u01(rng) * cumulative_.back();
+  const auto it = std::upper_bound(cumulative_.begin(), cumulative_.end(), at);
+  const int f = static_cast<int>(std::min<std::ptrdiff_t>(it - cumulative_.begin(), static_cast<std::ptrdiff_t>(cumulative_.size()) - 1));
+  const auto& face = mesh_->faces()[static_cast<std::size_t>(f)];
+  double r1 = u01(rng), r2 = u01(rng);
+  if (r1 + r2 > 1.0) r1 = 1.0 - r1, r2 = 1.0 - r2;
+  const Vec3& a = mesh_->vertices()[static_cast<std::size_t>(face[0])];
+  return {a + r1 * (mesh_->vertices()[static_cast<std::size_t>(face[1])] - a) + r2 * (mesh_->vertices()[static_cast<std::size_t>(face[2])] - a), f};
+}
+
+bool GraspChain::seedAntipodal() {
+  if (ctx_.surface.empty()) return false;
+  const int wx = space_.amplitudeCount();
+  bool targeted = false;
+  for (int k = 0; k < 6; ++k) targeted = targeted || vars_[wx + k].target.active;
+  const HandModel& hand = ctx_.hand;
+  const JawPair& jaw = hand.jawPairs().front();
+  const Scene& scene = ctx_.scene.scene;
+  const int object = ctx_.scene.object;
+  const double mu = ctx_.options.closure_friction > 0.0 ? ctx_.options.closure_friction : hand.contacts()[static_cast<std::size_t>(jaw.contact_a)].mu;
+  const double cos_cone = std::cos(std::atan(mu));
+  // The jaw in the approach frame: its axis (across the approach) and the pads' midpoint.
+  const Transform T_approach_palm = hand.T_palm_approach().inverse(Eigen::Isometry);
+  Vec3 a = T_approach_palm.linear() * jaw.axis;
+  a.z() = 0.0;
+  if (a.norm() < 1e-6) return false;  // the jaw closes along its approach: no side to come from
+  a.normalize();
+  Mat3 B_approach;
+  B_approach << a, Vec3::UnitZ().cross(a), Vec3::UnitZ();
+  // With targets, only seeds inside every targeted variable's trust region count; the pads' midpoint
+  // then lies near the targeted approach point, so surface points far from it are not tried.
+  const bool position_targeted = vars_[wx].target.active && vars_[wx + 1].target.active && vars_[wx + 2].target.active;
+  const Vec3 target_point = position_targeted ? Vec3(vars_[wx].target.value, vars_[wx + 1].target.value, vars_[wx + 2].target.value) : Vec3::Zero();
+  double position_reach = 0.0;
+  for (int k = 0; k < 3; ++k) position_reach = std::max(position_reach, 0.5 * (vars_[wx + k].upper() - vars_[wx + k].lower()));
+  position_reach += (T_approach_palm * jaw.center).norm() + jaw.opening;
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  const double far = 2.0 * ctx_.max_radius + 1.0;
+  std::vector<double> trial(vars_.size()), best;
+  for (std::size_t i = 0; i < vars_.size(); ++i) trial[i] = vars_[i].value;
+  for (int attempt = 0; attempt < (targeted ? 32 : 8); ++attempt) {
+    const auto [p, face] = ctx_.surface.sample(sa_.rng());
+    if (position_targeted && (p - target_point).cwiseAbs().maxCoeff() > position_reach) continue;
+    const Vec3 n = ctx_.object.faceNormals()[static_cast<std::size_t>(face)];
+    // The far side: where the inward line through p leaves the object.
+    const RayHit q = scene.castRay({p - 1e-5 * n, -n, 0.0, jaw.opening}, object);
+    if (!q.hit || q.t < 0.002 || q.t > jaw.opening - 0.004 || q.normal.dot(-n) < cos_cone) continue;
+    const Vec3 j = (q.point - p).normalized();
+    const Vec3 c = 0.5 * (p + q.point);
+    // The narrowest opening that clears the object by 3 cm (the widest when none does); a tighter one
+    // meets the object where it is wider than along the sampled line (Panda gripper: 9 → 16 ms median).
+    std::size_t at = 0;
+    while (at + 1 < jaw_openings_.size() && jaw_openings_[at + 1].opening >= q.t + 0.03) ++at;
+    const Vec3 mid = jaw_openings_.empty() ? Vec3(T_approach_palm * jaw.center) : jaw_openings_[at].mid;
+    const Eigen::VectorXd& amplitudes = jaw_openings_.empty() ? open_amplitudes_ : jaw_openings_[at].amplitudes;
+    // Across the line, from the shallowest of a few sides (where the fingers reach c soonest), never
+    // from under a support plane.
+    const Vec3 u = j.unitOrthogonal(), w = j.cross(u);
+    const double alpha0 = 2.0 * std::numbers::pi * u01(sa_.rng()), jitter = 0.005 * u01(sa_.rng());
+    double best_depth = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < 6; ++k) {
+      const double alpha = alpha0 + 2.0 * std::numbers::pi * k / 6.0;
+      const Vec3 d = std::cos(alpha) * u + std::sin(alpha) * w;
+      if (std::any_of(ctx_.options.support_planes.begin(), ctx_.options.support_planes.end(),
+                      [&](const SupportPlane& s) { return d.dot(s.normal) > 0.3; }))
+        continue;
+      const RayHit exit = scene.castRay({c, -d, 0.0, far}, object);
+      const double depth = exit.hit ? exit.t : 0.0;
+      if (depth >= best_depth) continue;
+      // Where the object reaches farther towards the palm than the pads do, the jaw's other links would
+      // meet it first: the pads move out until the object's palm side is level with their inner ends.
+      const double retreat = std::max(0.0, depth - 0.8 * pad_behind_);
+      Mat3 B_object;
+      B_object << j, d.cross(j), d;
+      Transform T_object_approach = Transform::Identity();
+      T_object_approach.linear() = B_object * B_approach.transpose();
+      T_object_approach.translation() = c - T_object_approach.linear() * mid - (retreat + jitter) * d;
+      const std::vector<double> v = space_.wristValues(T_object_approach * T_approach_palm, hand.T_palm_approach());
+      bool inside = true;
+      for (int i = 0; i < 6 && inside; ++i) inside = !vars_[wx + i].target.active || vars_[wx + i].inBounds(v[static_cast<std::size_t>(i)]);
+      if (!inside) continue;
+      // The whole hand clear of the object there (the palm may sit in a mug whose handle the pads hold).
+      for (int i = 0; i < wx; ++i) trial[static_cast<std::size_t>(i)] = vars_[i].target.active ? vars_[i].value : vars_[i].held(amplitudes[i]);
+      for (int i = 0; i < 6; ++i) trial[static_cast<std::size_t>(wx + i)] = vars_[wx + i].held(v[static_cast<std::size_t>(i)]);
+      energy_of_(trial);
+      if (!legal_now_(trial)) continue;
+      best_depth = depth;
+      best = trial;
+    }
+    if (!std::isfinite(best_depth)) continue;
+    for (std::size_t i = 0; i < vars_.size(); ++i) vars_[i].value = best[i];
+    return true;
+  }
+  return false;
+}
+
 void GraspChain::seed() {
   // Every variable is drawn at random over its search bounds (a targeted one within its trust region, onto
   // the target at σ = 1); an untargeted approach point goes just before the surface along the approach
@@ -87,6 +233,7 @@ void GraspChain::seed() {
   // Re-annealing does it again.
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   for (auto& v : vars_) v.value = v.held(v.lower() + u01(sa_.rng()) * (v.upper() - v.lower()));
+  if (!ctx_.hand.jawPairs().empty() && seedAntipodal()) return;
   const int wx = space_.amplitudeCount();
   if (vars_[wx].target.active || vars_[wx + 1].target.active || vars_[wx + 2].target.active) return;
   const double th = vars_[wx + 3].value, ph = vars_[wx + 4].value;
@@ -238,7 +385,10 @@ std::optional<ClosedGrasp> GraspChain::tryCandidate(ChainCounters& counters, con
     return std::nullopt;
   }
   // Then move it in until it touches (GraspIt!'s approachToContact), so the palm joins the grasp, and close.
-  if (options.approach_distance > 0.0) {
+  // Not a parallel jaw: its seeds put the pads about the object, and moving in until a link touches
+  // would drive its palm, or its linkage (the 2F-85's spring links), onto the object, which then stops
+  // the closing at that link (Panda gripper 99.2 → 100 % and Robotiq 2F-85 92.5 → 99.2 % of YCB trials).
+  if (options.approach_distance > 0.0 && hand.jawPairs().empty()) {
     approachToContact(grasp, hs, back + options.approach_distance, options.auto_grasp.contact_distance);
     T_closed = grasp.T_world_palm();
   }

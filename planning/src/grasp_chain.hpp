@@ -20,6 +20,21 @@
 
 namespace eigengrasp::detail {
 
+/// Points on the object's surface drawn uniformly by area (the antipodal jaw seed's contacts).
+class SurfaceSampler {
+public:
+  SurfaceSampler() = default;
+  /// Keeps a reference to `mesh`, which must outlive the sampler.
+  explicit SurfaceSampler(const Mesh& mesh);
+  bool empty() const { return cumulative_.empty(); }
+  /// A uniform point of the surface and its face.
+  std::pair<Vec3, int> sample(std::mt19937_64& rng) const;
+
+private:
+  const Mesh* mesh_ = nullptr;
+  std::vector<double> cumulative_;  ///< running sum of the face areas
+};
+
 /// What the chains share, read-only.
 struct ChainContext {
   const HandModel& hand;
@@ -30,6 +45,7 @@ struct ChainContext {
   const PlannerOptions& options;
   const SelfCollision& self_collision;
   const Mesh& object;  ///< object frame (the jaw seed measures its width)
+  const SurfaceSampler& surface;  ///< over `object`; empty unless the hand has parallel jaws
 };
 
 /// Counters all chains of one run add to.
@@ -78,6 +94,11 @@ public:
 private:
   void seed();
   Vec3 seedJaws(const Vec3& surface, const Vec3& approach, const Vec3& seeded);
+  /// A parallel jaw's antipodal seed (Dex-Net's sampler): two surface points facing each other within
+  /// the friction cone, no farther apart than the open jaws, the pads' midpoint on theirs and the
+  /// approach across the line between them, from the side where the object is shallowest. False (and
+  /// nothing changed) when a wrist variable is targeted or no pair was found in a few draws.
+  bool seedAntipodal();
   void evaluateCurrent();
   /// Closes the pre-grasp at `values` (state_ must be at them) and tests it for form closure.
   std::optional<ClosedGrasp> tryCandidate(ChainCounters& counters, const std::vector<double>& values, double energy);
@@ -99,6 +120,15 @@ private:
   Eigen::VectorXd open_amplitudes_;
   std::vector<double> kept_values_, proposal_;
   std::vector<Vec3> slab_;
+  double pad_behind_ = 0.0;  ///< m: how far the first pad reaches behind its contact, towards the palm
+  /// A parallel jaw's pre-shapes from open to closed: amplitudes, the pads' distance and midpoint
+  /// (approach frame), the openings decreasing.
+  struct JawOpening {
+    Eigen::VectorXd amplitudes;
+    double opening = 0.0;
+    Vec3 mid{Vec3::Zero()};
+  };
+  std::vector<JawOpening> jaw_openings_;
   int id_ = 0;
   /// Pre-grasps this chain already closed (GraspIt!'s avoid list): a wrist pose and the amplitudes.
   std::vector<std::pair<Transform, Eigen::VectorXd>> tested_;

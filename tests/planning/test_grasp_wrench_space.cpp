@@ -79,8 +79,9 @@ std::vector<WrenchContact> sphereContacts(double r, double mu) {
 TEST(EpsilonQuality, cross_polytope_and_cube_have_their_closed_forms) {
   const GraspQuality cross = epsilonQuality(crossPolytope(1.0));
   EXPECT_TRUE(cross.force_closure);
-  EXPECT_NEAR(cross.epsilon, 1.0 / std::sqrt(6.0), 1e-12);  // facet Σxᵢ = 1
-  EXPECT_NEAR(cross.volume, 64.0 / 720.0, 1e-12);           // 2⁶/6!
+  // epsilonQuality perturbs the wrenches by at most 5e-10 of the largest coordinate (general position).
+  EXPECT_NEAR(cross.epsilon, 1.0 / std::sqrt(6.0), 1e-9);  // facet Σxᵢ = 1
+  EXPECT_NEAR(cross.volume, 64.0 / 720.0, 1e-9);           // 2⁶/6!
   std::vector<Wrench> cube;
   for (int k = 0; k < 64; ++k) {
     Wrench w;
@@ -88,8 +89,8 @@ TEST(EpsilonQuality, cross_polytope_and_cube_have_their_closed_forms) {
     cube.push_back(w);
   }
   const GraspQuality q = epsilonQuality(cube);
-  EXPECT_NEAR(q.epsilon, 1.0, 1e-12);
-  EXPECT_NEAR(q.volume, 64.0, 1e-9);
+  EXPECT_NEAR(q.epsilon, 1.0, 1e-9);
+  EXPECT_NEAR(q.volume, 64.0, 1e-6);
   // Shifting the cross-polytope off the origin by its inradius and more leaves the origin outside.
   std::vector<Wrench> shifted = crossPolytope(1.0);
   for (auto& w : shifted) w[0] += 1.5;

@@ -21,4 +21,4 @@ virtual_contacts:
   - {link: left_pad, position: [0, -0.00660564, 0.01875], normal: [0, -1, -0.000300773], mu: 1}
 soft_contacts:
   torsional_friction: 0.005
-  links: [right_pad, left_pad]
+  links: [right_pad, right_silicone_pad, left_pad, left_silicone_pad]

@@ -96,6 +96,15 @@ public:
       if (x == ancestor) return true;
     return false;
   }
+  /// Whether `link` is `to` or hangs from it through fixed joints only (one rigid body with it).
+  bool fixedTo(int link, int to) const {
+    for (int x = link; x >= 0; x = parentLink(x)) {
+      if (x == to) return true;
+      const int j = links_[static_cast<std::size_t>(x)].parent_joint;
+      if (j < 0 || joints_[static_cast<std::size_t>(j)].type != JointType::Fixed) return false;
+    }
+    return false;
+  }
   /// The DOFs whose motion moves a link (its ancestors' drives), sorted.
   const std::vector<int>& dofsMovingLink(int link) const { return link_dofs_[link]; }
 

@@ -52,6 +52,7 @@ struct JawPair {
   int dof = -1;                        ///< the closing tree DOF that moves both
   Vec3 axis{Vec3::UnitY()};            ///< unit, palm frame, from a's contact to b's at the open posture
   double opening = 0.0;                ///< m: the contacts' distance at the open posture
+  Vec3 center{Vec3::Zero()};           ///< palm frame, m: the contacts' midpoint at the open posture
 };
 
 class HandModel {

@@ -58,7 +58,10 @@ std::vector<Wrench> contactWrenches(const std::vector<WrenchContact>& contacts, 
 /// linear program (a positive combination of all wrenches that sums to zero), no hull.
 bool formClosure(const std::vector<Wrench>& wrenches);
 
-/// ε and volume from the convex hull (qhull, reentrant libqhull_r: no global lock, thread-safe).
+/// ε and volume from the convex hull (qhull, reentrant libqhull_r: no global lock, thread-safe). The
+/// wrenches are first moved, the same way every call, by at most 5e-10 of their largest coordinate into
+/// general position (twice as fast for soft contacts); ε and volume are exact to that, and an ε within
+/// 1e-8 of that coordinate counts as no closure (the edge of closure stays outside).
 GraspQuality epsilonQuality(const std::vector<Wrench>& wrenches);
 
 /// The same test in the 3-D force space (GraspIt!'s potential-quality energy).
