@@ -239,6 +239,45 @@ TEST(CenterOnObject, a_parallel_jaw_slides_until_both_pads_touch_an_off_centre_b
   EXPECT_LT(penetratingLink(state, hs), 0);
 }
 
+TEST(CenterOnObject, a_pads_skin_fixed_to_it_is_the_pad_soft_with_its_friction) {
+  // Menagerie's Robotiq 2F-85 models each pad's silicone skin as a body of its own, fixed to the pad: it
+  // is one rigid body with the pad (KinematicTree::fixedTo), drafted soft like the pad, and its contacts
+  // carry the pad's μ, not the options' default.
+  const HandModel hand = HandModel::load(test::datasets() / "hands/robotiq_2f85/hand.yaml");
+  const KinematicTree& tree = hand.tree();
+  const int pad = tree.linkIndex("left_pad"), skin = tree.linkIndex("left_silicone_pad"), driver = tree.linkIndex("left_driver");
+  ASSERT_GE(pad, 0);
+  ASSERT_GE(skin, 0);
+  EXPECT_TRUE(tree.fixedTo(skin, pad));
+  EXPECT_TRUE(tree.fixedTo(pad, pad));
+  EXPECT_FALSE(tree.fixedTo(pad, skin));      // the pad does not hang from its skin
+  EXPECT_FALSE(tree.fixedTo(pad, driver));    // revolute joints between them
+  EXPECT_GT(hand.linkTorsion(skin), 0.0);
+  // A 4 cm box between the open jaws, at the pads' midpoint: both fingers close onto it, every contact
+  // on a pad or its skin, soft, with the pads' μ = 1 (AutoGraspOptions::friction is 0.5).
+  ASSERT_EQ(hand.jawPairs().size(), 1u);
+  const JawPair& jaw = hand.jawPairs()[0];
+  Vec3 size;
+  for (int k = 0; k < 3; ++k) size[k] = std::abs(jaw.axis[k]) > 0.9 ? 0.04 : 0.012;
+  ASSERT_NEAR(size.maxCoeff(), 0.04, 1e-12);  // the jaw closes along one of the palm's axes
+  auto box = std::make_shared<const Mesh>(makeBox(size).transformed(Transform(Eigen::Translation3d(jaw.center))));
+  const HandScene hs = HandScene::build(hand, box, Transform::Identity(), false);
+  HandState state(hand);
+  state.setPosture(hand.openPosture());
+  state.setPalmPose(Transform::Identity());
+  const AutoGraspResult r = centerOnObject(state, hs, autoGrasp(state, hs));
+  ASSERT_EQ(r.status, AutoGraspStatus::Closed) << r.reason;
+  const int right = tree.linkIndex("right_pad");
+  bool on_left = false, on_right = false;
+  for (const GraspContact& c : r.contacts) {
+    on_left |= tree.fixedTo(c.link, pad), on_right |= tree.fixedTo(c.link, right);
+    EXPECT_TRUE(tree.fixedTo(c.link, pad) || tree.fixedTo(c.link, right)) << tree.links()[c.link].name;
+    EXPECT_DOUBLE_EQ(c.mu, 1.0) << tree.links()[c.link].name;
+    EXPECT_DOUBLE_EQ(c.torsion, 0.005) << tree.links()[c.link].name;
+  }
+  EXPECT_TRUE(on_left && on_right);
+}
+
 TEST(CenterOnObject, leaves_hands_with_fingers_of_their_own_as_they_are) {
   HandBeforeObject s("human20");
   s.state.setAmplitudes(Eigen::Vector2d(-2.0, 0.0));

@@ -80,6 +80,19 @@ TEST(HandNew, the_panda_gripper_is_drafted_as_a_parallel_jaw_with_soft_pads_that
   EXPECT_TRUE(r.plans());
 }
 
+TEST(HandNew, a_jaws_pads_are_soft_with_the_skins_fixed_to_them) {
+  // Menagerie's 2F-85 (shipped): its silicone skins are bodies fixed to the pads, and are drafted soft.
+  NewHandOptions o;
+  o.render = false;
+  o.check_objects.clear();
+  const NewHandReport r = newHand(test::datasets() / "hands/robotiq_2f85/2f85.xml", test::tempDir("hand_new_2f85"), o);
+  ASSERT_TRUE(r.draft.parallel_jaw);
+  const HandModel hand = HandModel::load(r.yaml);
+  for (const char* link : {"left_pad", "left_silicone_pad", "right_pad", "right_silicone_pad"})
+    EXPECT_GT(hand.linkTorsion(hand.tree().linkIndex(link)), 0.0) << link;
+  EXPECT_EQ(hand.linkTorsion(hand.tree().linkIndex("left_spring_link")), 0.0);
+}
+
 TEST(HandNew, bad_descriptions_are_refused_with_the_file_named) {
   const fs::path dir = test::tempDir("hand_new_bad");
   EXPECT_THROW(newHand(dir / "nosuch.urdf", dir), Error);

@@ -89,6 +89,7 @@ TEST(EpsilonQuality, cross_polytope_and_cube_have_their_closed_forms) {
     cube.push_back(w);
   }
   const GraspQuality q = epsilonQuality(cube);
+  EXPECT_EQ(q.epsilon, epsilonQuality(cube).epsilon);  // the perturbation is the same every call
   EXPECT_NEAR(q.epsilon, 1.0, 1e-9);
   EXPECT_NEAR(q.volume, 64.0, 1e-6);
   // Shifting the cross-polytope off the origin by its inradius and more leaves the origin outside.

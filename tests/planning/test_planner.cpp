@@ -493,3 +493,40 @@ TEST(GraspPlanner, a_parallel_jaw_pinches_with_both_soft_pads_and_follows_its_ta
     }
   }
 }
+
+TEST(GraspPlanner, the_robotiq_2f85_grasps_from_antipodal_seeds_with_its_pads_alone) {
+  // The 2F-85's four-bar puts its spring links and couplers between the pads and the palm. Its seeds
+  // straddle an antipodal pair of the object with the pads, pre-shaped and from a side where the whole
+  // hand is clear, and it closes without moving in first: on the soup can and the mug (handle and all)
+  // one chain finds a form-closure grasp within four jaw proposals, touching with the pads and their
+  // skins only. σ = 0.5 on every variable of the first grasp keeps the next one inside its trust regions.
+  const HandModel gripper = HandModel::load(test::datasets() / "hands/robotiq_2f85/hand.yaml");
+  const KinematicTree& tree = gripper.tree();
+  const int left = tree.linkIndex("left_pad"), right = tree.linkIndex("right_pad");
+  for (const char* object : {"soup_can", "mug"}) {
+    const auto mesh = std::make_shared<const Mesh>(loadMesh(test::datasets() / "objects" / object / "mesh.obj").mesh);
+    PlannerOptions o;
+    o.chains = 1;
+    o.threads = 1;
+    o.max_grasps = 1;
+    o.seed = 3;
+    const GraspPlanner planner(gripper, mesh, o);
+    const PlanResult r = planner.plan({}, TerminationCondition::stepLimit(64) || TerminationCondition::solutions(1));
+    ASSERT_EQ(r.status, PlanStatus::Found) << object << ": " << r.reason;
+    const PlannedGrasp& g = r.grasps[0];
+    bool on_left = false, on_right = false;
+    for (const GraspContact& c : g.contacts) {
+      EXPECT_TRUE(tree.fixedTo(c.link, left) || tree.fixedTo(c.link, right)) << object << ": " << tree.links()[c.link].name;
+      on_left |= tree.fixedTo(c.link, left), on_right |= tree.fixedTo(c.link, right);
+    }
+    EXPECT_TRUE(on_left && on_right) << object;
+    EXPECT_GT(g.quality.epsilon, 0.0) << object;
+    const auto& vars = planner.searchSpace().variables();
+    std::vector<PlannerTarget> targets;
+    for (std::size_t i = 0; i < vars.size(); ++i) targets.push_back({vars[i].name, g.values[i], 0.5});
+    o.seed = 4;
+    const PlanResult s = GraspPlanner(gripper, mesh, o).plan(targets, TerminationCondition::stepLimit(test::kTestSteps) || TerminationCondition::solutions(1));
+    ASSERT_EQ(s.status, PlanStatus::Found) << object << " σ 0.5: " << s.reason;
+    EXPECT_TRUE(s.grasps[0].intent.answers) << object;
+  }
+}
