@@ -43,7 +43,13 @@ int localizeCloudCommand(const LocalizeArgs& args) {
       cj["registration"] = json::array();
       for (const auto& t : cl.registration) {
         if (t.size_mismatch) cj["registration"].push_back({{"model", t.model}, {"ok", false}, {"reason", t.reason}});
-        else cj["registration"].push_back({{"model", t.model}, {"ok", t.ok}, {"fitness", t.fitness}, {"coverage", t.coverage}, {"inlier_rmse_m", t.inlier_rmse}, {"seconds", t.seconds}, {"reason", t.reason}});
+        else {
+          json a{{"model", t.model}, {"ok", t.ok}, {"fitness", t.fitness}, {"coverage", t.coverage}, {"inlier_rmse_m", t.inlier_rmse}, {"seconds", t.seconds}, {"reason", t.reason}};
+          if (t.checked)
+            a["view_check"] = {{"status", toString(t.check.status)}, {"confidence", t.check.confidence}, {"rays", t.check.rays}, {"supported", t.check.supported},
+                               {"violating", t.check.violating}, {"occluded", t.check.occluded}, {"unobserved", t.check.unobserved}, {"reason", t.check.reason}};
+          cj["registration"].push_back(std::move(a));
+        }
       }
     }
     out["clusters"].push_back(std::move(cj));
@@ -53,7 +59,7 @@ int localizeCloudCommand(const LocalizeArgs& args) {
   for (const auto& o : found_objects.objects) {
     if (!o.reconstructed) {
       out["objects"].push_back({{"id", o.id}, {"name", o.name}, {"mesh", o.mesh_path.string()}, {"source", o.source}, {"reconstructed", false}, {"cluster", o.cluster},
-                                {"T_camera_object", poseJson(o.T_camera_object)}, {"fitness", o.fitness}, {"inlier_rmse_m", o.inlier_rmse}});
+                                {"T_camera_object", poseJson(o.T_camera_object)}, {"fitness", o.fitness}, {"inlier_rmse_m", o.inlier_rmse}, {"confidence", o.confidence}});
     } else {
       const fs::path mesh_path = (args.out.empty() ? fs::path("cluster") : fs::path(args.out).replace_extension("")).string() + "_cluster" + std::to_string(o.cluster) + ".ply";
       saveMesh(*o.mesh, mesh_path);

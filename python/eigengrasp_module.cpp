@@ -446,11 +446,22 @@ PYBIND11_MODULE(_core, m) {
         for (const auto& o : found.objects) {
           py::dict d;
           d["name"] = o.name, d["source"] = o.source, d["cluster"] = o.cluster, d["T_camera_object"] = matrix(o.T_camera_object);
-          d["fitness"] = o.fitness, d["inlier_rmse"] = o.inlier_rmse;
+          d["fitness"] = o.fitness, d["inlier_rmse"] = o.inlier_rmse, d["confidence"] = o.confidence;
           d["mesh"] = std::const_pointer_cast<Mesh>(o.mesh);
           objects.append(d);
         }
         out["objects"] = objects;
+        // Every model tried on every cluster, the refuted and rejected ones with their reasons.
+        py::list rejected;
+        for (const auto& cl : found.clusters)
+          for (const auto& t : cl.registration)
+            if (!t.ok) {
+              py::dict r;
+              r["cluster"] = cl.index, r["model"] = t.model, r["reason"] = t.reason, r["fitness"] = t.fitness;
+              if (t.checked) r["view_check"] = std::string(toString(t.check.status)), r["confidence"] = t.check.confidence;
+              rejected.append(r);
+            }
+        out["rejected"] = rejected;
         return out;
       }, py::arg("cloud"), py::arg("models") = std::nullopt, py::arg("unknown_as_hull") = false,
       "Tabletop segmentation of a PCD/PLY cloud, the models (a folder) registered to its clusters, hulls of the rest");

@@ -26,7 +26,7 @@ std::vector<CloudModel> loadCloudModels(const std::string& folder) {
   for (const auto& e : fs::directory_iterator(folder)) {
     std::string ext = e.path().extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    CloudModel m{e.path().stem().string(), e.path(), {}, nullptr, 0.0};
+    CloudModel m{e.path().stem().string(), e.path(), {}, nullptr, 0.0, nullptr};
     if (ext == ".pcd" || ext == ".ply") {
       m.cloud = loadPointCloud(e.path());
       m.mesh = std::make_shared<const Mesh>(convexHullMesh(m.cloud.points));  // a cloud model's hull, its frame
@@ -37,6 +37,8 @@ std::vector<CloudModel> loadCloudModels(const std::string& folder) {
       continue;
     }
     m.diagonal = diagonal(m.cloud);
+    // A mesh is rendered by rays; a scanned model by its own points (its hull would bulge).
+    m.verifier = ext == ".pcd" || ext == ".ply" ? std::make_shared<const PoseVerifier>(m.cloud) : std::make_shared<const PoseVerifier>(m.mesh);
     models.push_back(std::move(m));
   }
   std::sort(models.begin(), models.end(), [](const CloudModel& a, const CloudModel& b) { return a.name < b.name; });
@@ -50,6 +52,7 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
   const auto t0 = std::chrono::steady_clock::now();
   r.seg = segmentTabletop(cloud, options);
   r.segmentation_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const RangeImage view(cloud);  // what the sensor saw, for the pose checks
   for (std::size_t k = 0; k < r.seg.clusters.size(); ++k) {
     if (const StopReason why = stop.why({static_cast<long>(k), static_cast<int>(r.objects.size())}); why != StopReason::None) {
       r.stopped = why;
@@ -63,6 +66,7 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
     ClusterReport cj{static_cast<int>(k), part.points.size(), c, {}};
     // Known models first: the best accepted fit.
     RegistrationResult best;
+    PoseCheck best_check;
     const CloudModel* best_model = nullptr;
     std::vector<RegistrationAttempt>& tried = cj.registration;
     const double part_diagonal = diagonal(part);
@@ -70,12 +74,20 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
       // A cluster far smaller or larger than the model is not it (a view shows at least a third of it).
       const double ratio = part_diagonal / std::max(m.diagonal, 1e-9);
       if (ratio < 0.3 || ratio > 1.5) {
-        tried.push_back({m.name, false, true, 0.0, 0.0, 0.0, 0.0, "size does not match (cluster / model extent " + std::to_string(ratio) + ")"});
+        tried.push_back({m.name, false, true, 0.0, 0.0, 0.0, 0.0, "size does not match (cluster / model extent " + std::to_string(ratio) + ")", false, {}});
         continue;
       }
       const RegistrationResult reg = registerModel(m.cloud, part);
-      tried.push_back({m.name, reg.ok, false, reg.fitness, reg.coverage, reg.inlier_rmse, reg.seconds, reg.reason});
-      if (reg.ok && (!best_model || reg.fitness > best.fitness)) best = reg, best_model = &m;
+      RegistrationAttempt a{m.name, reg.ok, false, reg.fitness, reg.coverage, reg.inlier_rmse, reg.seconds, reg.reason, false, {}};
+      if (reg.ok) {
+        // A fit is only a hypothesis: the placed model must also be what the sensor saw.
+        a.checked = true;
+        a.check = m.verifier ? m.verifier->check(view, reg.T_scene_model) : PoseVerifier(m.cloud).check(view, reg.T_scene_model);
+        a.ok = a.check.ok();
+        if (!a.ok) a.reason = a.check.reason;
+      }
+      if (a.ok && (!best_model || reg.fitness > best.fitness)) best = reg, best_check = a.check, best_model = &m;
+      tried.push_back(std::move(a));
     }
     LocalizedObject o;
     o.cluster = static_cast<int>(k);
@@ -87,6 +99,7 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
       o.source = "registration";
       o.fitness = best.fitness;
       o.inlier_rmse = best.inlier_rmse;
+      o.confidence = best_check.confidence;
       r.objects.push_back(std::move(o));
     } else if (unknown_as_hull) {
       // Reconstructed: the cluster's convex hull, in a frame at its centroid.

@@ -148,7 +148,9 @@ def test_the_other_commands_are_calls_too(human, mug, tmp_path):
     if cloud.exists():
         found = eg.localize_cloud(str(cloud), str(ROOT / "datasets/scenes/kinect_milk/models"))
         assert found["segmentation"] == "ok", found["reason"]
-        assert any(o["name"] == "milk" and o["source"] == "registration" for o in found["objects"])
+        milk = [o for o in found["objects"] if o["name"] == "milk" and o["source"] == "registration"]
+        assert milk and milk[0]["confidence"] > 0.9  # the view confirms the pose
+        assert all(r["reason"] for r in found["rejected"])
     r = eg.reach(str(ROOT / "tests/pipelines/data/reach_box.yaml"), str(ROOT / "tests/pipelines/data/reach_box_grasps.json"))
     assert [g["grasp"] for g in r["reachable"]] == [1]
     assert r["failed"][0]["status"] == "no_ik"

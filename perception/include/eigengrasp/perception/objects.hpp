@@ -27,6 +27,8 @@ struct LocalizedObject {
   double rotation_spread = std::nan("");     ///< rad, the same for the orientation
   double fitness = std::nan("");             ///< registration: share of model points with a scene point within the inlier distance
   double inlier_rmse = std::nan("");         ///< registration: m
+  /// registration: the share of the placed model's observable surface the view confirms (PoseCheck)
+  double confidence = std::nan("");
   std::vector<int> tags;                     ///< the tag ids it was seen by
   int cluster = -1;                          ///< the segmentation cluster it came from (point clouds)
 };

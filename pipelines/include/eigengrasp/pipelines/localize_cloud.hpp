@@ -10,6 +10,7 @@
 #include "eigengrasp/perception/objects.hpp"
 #include "eigengrasp/core/termination.hpp"
 #include "eigengrasp/perception/point_cloud.hpp"
+#include "eigengrasp/perception/verify.hpp"
 
 namespace eigengrasp {
 
@@ -19,6 +20,7 @@ struct CloudModel {
   PointCloud cloud;                  ///< what is registered
   std::shared_ptr<const Mesh> mesh;  ///< what the planner grasps: the mesh, or a cloud model's convex hull
   double diagonal = 0.0;             ///< of its bounding box, m
+  std::shared_ptr<const PoseVerifier> verifier;  ///< `mesh` in a ray-casting scene: checks a pose against the view
 };
 /// Every PCD, PLY, OBJ or STL in a folder (none for an empty name). Throws for a missing or empty folder.
 std::vector<CloudModel> loadCloudModels(const std::string& folder);
@@ -26,10 +28,12 @@ std::vector<CloudModel> loadCloudModels(const std::string& folder);
 /// One model tried on one cluster.
 struct RegistrationAttempt {
   std::string model;
-  bool ok = false;
+  bool ok = false;             ///< registered and confirmed by the view: a candidate for the cluster
   bool size_mismatch = false;  ///< not registered: the cluster's extent does not fit the model's
   double fitness = 0.0, coverage = 0.0, inlier_rmse = 0.0, seconds = 0.0;
-  std::string reason;
+  std::string reason;          ///< why it was rejected: the registration's, or the view check's
+  bool checked = false;        ///< the registration fitted, and its pose went to the view check
+  PoseCheck check;             ///< that check (when `checked`)
 };
 struct ClusterReport {
   int index = 0;
@@ -44,9 +48,11 @@ struct CloudObjects {
   std::vector<ClusterReport> clusters;   ///< per cluster: points, centroid, each registration tried
   StopReason stopped = StopReason::None; ///< the condition fired before every cluster was tried
 };
-/// Registers every model to every cluster of a plausible size and keeps the best accepted fit; clusters
-/// no model fits become convex hulls when `unknown_as_hull` is set. `stop` is asked before each cluster
-/// (steps: the clusters done).
+/// Registers every model to every cluster of a plausible size, checks each fitted pose against the view
+/// (the cloud seen from its viewpoint: PoseVerifier) and keeps the best fit the view confirms; a fit the
+/// view refutes is a rejected attempt with its reason, never an object. Clusters no model fits become
+/// convex hulls when `unknown_as_hull` is set. `stop` is asked before each cluster (steps: the clusters
+/// done).
 CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel>& models, bool unknown_as_hull, const TabletopOptions& options = {},
                            const TerminationCondition& stop = TerminationCondition::never());
 

@@ -1,0 +1,127 @@
+// The view check of registered poses (verify.hpp): a pose is confirmed only where the sensor saw the
+// placed model's surface, refuted where it saw through it.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "eigengrasp/core/error.hpp"
+#include "eigengrasp/core/primitives.hpp"
+#include "eigengrasp/core/scene.hpp"
+#include "eigengrasp/perception/point_cloud.hpp"
+#include "eigengrasp/perception/verify.hpp"
+#include "test_support.hpp"
+
+using namespace eigengrasp;
+namespace fs = std::filesystem;
+
+namespace {
+// A 20 × 6 × 4 cm box standing 0.8 m in front of a camera at the origin (z forward), before a wall at
+// 1.2 m: the cloud a pinhole camera (320 × 240, f = 262 px) sees, and the box's true pose.
+struct Shot {
+  std::shared_ptr<const Mesh> box = std::make_shared<const Mesh>(makeBox(Vec3(0.06, 0.2, 0.04)));
+  Transform T_camera_box = makeTransform(Vec3(0.02, -0.01, 0.8), rotationFromRpy(0.0, 0.3, 0.0));
+  PointCloud cloud;
+  Shot() {
+    Scene scene;
+    const int b = scene.addBody(box, T_camera_box, "box");
+    auto wall = std::make_shared<const Mesh>(makeBox(Vec3(3.0, 3.0, 0.01)));
+    const int w = scene.addBody(wall, makeTransform(Vec3(0, 0, 1.2), Mat3::Identity()), "wall");
+    scene.commit();
+    for (int v = 0; v < 240; ++v)
+      for (int u = 0; u < 320; ++u) {
+        const Vec3 d = Vec3((u - 160 + 0.5) / 262.0, (v - 120 + 0.5) / 262.0, 1.0).normalized();
+        RayHit h = scene.castRay({Vec3::Zero(), d, 0.0, 10.0}, b);
+        const RayHit hw = scene.castRay({Vec3::Zero(), d, 0.0, 10.0}, w);
+        if (!h.hit || (hw.hit && hw.t < h.t)) h = hw;
+        if (h.hit) cloud.points.push_back(h.t * d);
+      }
+  }
+};
+}  // namespace
+
+TEST(PoseVerifier, the_true_pose_is_confirmed_and_poses_that_fill_seen_free_space_are_refuted) {
+  const Shot s;
+  const RangeImage view(s.cloud);
+  const PoseVerifier mesh(s.box);
+  const PoseCheck truth = mesh.check(view, s.T_camera_box);
+  EXPECT_EQ(truth.status, PoseCheckStatus::Confirmed) << truth.reason;
+  EXPECT_GT(truth.confidence, 0.97);
+  EXPECT_GT(truth.supported, 500);
+  // 3 cm towards the camera: the model floats in front of the surface the sensor saw.
+  const PoseCheck nearer = mesh.check(view, makeTransform(Vec3(0, 0, -0.03), Mat3::Identity()) * s.T_camera_box);
+  EXPECT_EQ(nearer.status, PoseCheckStatus::FreeSpaceViolation) << nearer.reason;
+  EXPECT_LT(nearer.confidence, 0.1);
+  // Turned 90° about the optical axis: its long side crosses where the sensor saw the wall.
+  const PoseCheck turned = mesh.check(view, s.T_camera_box * makeTransform(Vec3::Zero(), rotationFromRpy(M_PI / 2, 0.0, 0.0)));
+  EXPECT_EQ(turned.status, PoseCheckStatus::FreeSpaceViolation) << turned.reason;
+  // 5 cm behind the seen surface: hidden by it, so nothing the view can confirm.
+  const PoseCheck hidden = mesh.check(view, makeTransform(Vec3(0, 0, 0.05), Mat3::Identity()) * s.T_camera_box);
+  EXPECT_EQ(hidden.status, PoseCheckStatus::Unsupported) << hidden.reason;
+  EXPECT_EQ(hidden.violating, 0);
+  EXPECT_GT(hidden.occluded, 500);
+  // Out of the view altogether.
+  const PoseCheck away = mesh.check(view, makeTransform(Vec3(0, 0, -5.0), Mat3::Identity()));
+  EXPECT_EQ(away.status, PoseCheckStatus::NotInView) << away.reason;
+  EXPECT_FALSE(away.ok());
+}
+
+TEST(PoseVerifier, a_point_model_is_splatted_its_hidden_side_counting_as_occluded) {
+  // The box sampled all round: at the true pose its far side is nearer-observed (occluded), its near
+  // side supported; 3 cm nearer, it is in seen free space.
+  const Shot s;
+  const RangeImage view(s.cloud);
+  const PoseVerifier points(sampleSurface(*s.box, 0.004));
+  const PoseCheck truth = points.check(view, s.T_camera_box);
+  EXPECT_EQ(truth.status, PoseCheckStatus::Confirmed) << truth.reason;
+  EXPECT_GT(truth.occluded, truth.supported / 2);  // the hidden half
+  const PoseCheck nearer = points.check(view, makeTransform(Vec3(0, 0, -0.03), Mat3::Identity()) * s.T_camera_box);
+  EXPECT_EQ(nearer.status, PoseCheckStatus::FreeSpaceViolation) << nearer.reason;
+}
+
+TEST(PoseVerifier, the_kinect_frames_milk_is_confirmed_and_a_flipped_milk_is_not) {
+  // PCL's real Kinect frame: the milk carton where registration put it is what the sensor saw; the same
+  // carton turned half round about its vertical axis and moved 4 cm sideways is not.
+  const fs::path dir = test::datasets() / "scenes/kinect_milk";
+  const PointCloud cloud = loadPointCloud(dir / "scan.pcd");
+  const PointCloud model = loadPointCloud(dir / "models/milk.pcd");
+  const TabletopResult seg = segmentTabletop(cloud);
+  ASSERT_EQ(seg.status, TabletopResult::Status::Ok);
+  const RangeImage view(cloud);
+  const PoseVerifier verifier(model);
+  bool confirmed = false;
+  for (const auto& cluster : seg.clusters) {
+    PointCloud part;
+    for (int i : cluster) part.points.push_back(cloud.points[static_cast<std::size_t>(i)]);
+    if (part.points.size() < 2000) continue;
+    const RegistrationResult reg = registerModel(model, part);
+    if (!reg.ok || reg.fitness < 0.9) continue;
+    const PoseCheck c = verifier.check(view, reg.T_scene_model);
+    EXPECT_EQ(c.status, PoseCheckStatus::Confirmed) << c.reason;
+    Vec3 centre = Vec3::Zero();
+    for (const Vec3& p : model.points) centre += p;
+    centre /= static_cast<double>(model.points.size());
+    // The table's normal in the model's frame is its up axis (the carton stands on the table).
+    const Vec3 up = reg.T_scene_model.linear().transpose() * seg.plane.normal;
+    const Transform flip = makeTransform(centre, Mat3::Identity()) * makeTransform(Vec3::Zero(), Eigen::AngleAxisd(M_PI, up).toRotationMatrix()) *
+                           makeTransform(-centre, Mat3::Identity());
+    const Transform wrong = makeTransform(Vec3(0.04, 0, 0), Mat3::Identity()) * reg.T_scene_model * flip;
+    const PoseCheck w = verifier.check(view, wrong);
+    EXPECT_FALSE(w.ok()) << w.reason;
+    EXPECT_LT(w.confidence, c.confidence - 0.2);
+    confirmed = true;
+  }
+  EXPECT_TRUE(confirmed) << "no cluster registered to the milk carton";
+}
+
+TEST(RangeImage, bad_input_is_refused) {
+  EXPECT_THROW(RangeImage(PointCloud{}), Error);
+  PointCloud one;
+  one.points.push_back(Vec3(0, 0, 1));
+  EXPECT_THROW(RangeImage(one, 0.0), Error);
+  EXPECT_THROW(RangeImage(one, 1.0), Error);
+  const RangeImage view(one);
+  EXPECT_NEAR(view.range(Vec3(0, 0, 1)), 1.0, 1e-6);
+  EXPECT_TRUE(std::isnan(view.range(Vec3(0.5, 0, 1))));
+  EXPECT_THROW(PoseVerifier(std::shared_ptr<const Mesh>()), Error);
+  EXPECT_THROW(PoseVerifier(PointCloud{}), Error);
+}
