@@ -20,6 +20,7 @@ eigengrasp_bench(bench_perception LIBS eigengrasp::eigengrasp benchmark::benchma
 eigengrasp_bench(first_grasp LIBS eigengrasp::eigengrasp)         # the time to the first form-closure grasp
 eigengrasp_bench(online_latency LIBS eigengrasp::eigengrasp)      # intent-to-answer latency of the on-line planner
 eigengrasp_bench(mosd_segmentation LIBS eigengrasp::eigengrasp)   # segmentation precision and recall on mOSD
+eigengrasp_bench(single_view LIBS eigengrasp::eigengrasp)         # single-view YCB localisation against the truth (issue 18)
 eigengrasp_bench(reach_stats LIBS eigengrasp::eigengrasp)         # IK, collision checks, reach and its success
 eigengrasp_bench(run_stats LIBS eigengrasp_cli)                   # eigengrasp run's stage times on the bundled scenes
 eigengrasp_bench(plan_call LIBS eigengrasp::planning)            # one plan call from C++, beside bench/python_overhead.py

@@ -6,9 +6,14 @@
 #include <pcl/point_types.h>
 #include <pcl/registration/icp.h>
 #include <pcl/registration/sample_consensus_prerejective.h>
+#include <pcl/console/print.h>
 
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/perception/point_cloud.hpp"
@@ -18,6 +23,16 @@ namespace eigengrasp {
 
 namespace {
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+
+// PCL's ICP warns on stderr when a hypothesis has too few correspondences; that hypothesis is scored
+// (and dropped) like any other, so the warning is noise in a command's output. Set once.
+void quietPcl() {
+  static const bool quiet = [] {
+    pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+    return true;
+  }();
+  (void)quiet;
+}
 
 Cloud::Ptr toPcl(const PointCloud& c, const std::vector<int>& idx) {
   Cloud::Ptr out(new Cloud);
@@ -71,6 +86,7 @@ std::pair<double, double> fitOf(const Cloud& source, const detail::GridSearch& t
 
 RegistrationResult registerModel(const PointCloud& model, const PointCloud& scene, const RegistrationOptions& o) {
   if (model.empty() || scene.empty()) throw Error(ErrorCode::InvalidArgument, "registration", "an empty model or scene cloud");
+  quietPcl();
   const auto t0 = std::chrono::steady_clock::now();
   RegistrationResult r;
   const Cloud::Ptr src = toPcl(model, voxelDownsample(model, o.voxel));
@@ -126,8 +142,16 @@ RegistrationResult registerModel(const PointCloud& model, const PointCloud& scen
     // T maps the scene onto the model. Fitness on the scene's side, for the same reason: the share of
     // the cluster's points that the placed model explains (ties: the smaller RMS).
     const auto [f, e] = fitOf(*dst, model_grid, Th, o.inlier_distance);
+    RegistrationCandidate cand;
+    cand.fitness = f, cand.inlier_rmse = e;
+    cand.coverage = fitOf(*src, scene_grid, Th.inverse(), o.inlier_distance).first;
+    cand.T_scene_model.matrix() = Th.inverse().cast<double>();
+    const Eigen::JacobiSVD<Mat3> svd_h(cand.T_scene_model.linear(), Eigen::ComputeFullU | Eigen::ComputeFullV);
+    cand.T_scene_model.linear() = svd_h.matrixU() * svd_h.matrixV().transpose();
+    r.candidates.push_back(cand);
     if (f > fitness + 1e-9 || (std::abs(f - fitness) <= 1e-9 && e < rmse)) fitness = f, rmse = e, T = Th;
   }
+  std::stable_sort(r.candidates.begin(), r.candidates.end(), [](const RegistrationCandidate& a, const RegistrationCandidate& b) { return a.fitness > b.fitness; });
   if (fitness < 0.0) fitness = 0.0;
   // The other side: how much of the model the scene shows. A small cluster is explained by any larger
   // model; a real view covers a fair part of it.
@@ -149,6 +173,90 @@ RegistrationResult registerModel(const PointCloud& model, const PointCloud& scen
                " mm of the placed model (at least " + std::to_string(static_cast<int>(100 * o.min_fitness)) + " % needed)" +
                (converged ? "" : "; the coarse alignment did not converge");
   return r;
+}
+
+namespace {
+// The principal axis of points projected on a plane (unit, in the plane) and how elongated they are
+// (the second eigenvalue over the first).
+Vec3 footprintAxis(const std::vector<Vec3>& pts, const Vec3& e1, const Vec3& e2, double& roundness) {
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const Vec3& p : pts) mean += Eigen::Vector2d(p.dot(e1), p.dot(e2));
+  mean /= static_cast<double>(pts.size());
+  Eigen::Matrix2d C = Eigen::Matrix2d::Zero();
+  for (const Vec3& p : pts) {
+    const Eigen::Vector2d q = Eigen::Vector2d(p.dot(e1), p.dot(e2)) - mean;
+    C += q * q.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(C);
+  roundness = es.eigenvalues()[1] > 0.0 ? es.eigenvalues()[0] / es.eigenvalues()[1] : 1.0;
+  const Eigen::Vector2d a = es.eigenvectors().col(1);
+  return (a.x() * e1 + a.y() * e2).normalized();
+}
+}  // namespace
+
+std::vector<RegistrationCandidate> registerOnPlane(const PointCloud& model, const PointCloud& scene, const Plane& plane, const RegistrationOptions& o) {
+  if (model.empty() || scene.empty()) throw Error(ErrorCode::InvalidArgument, "registration", "an empty model or scene cloud");
+  quietPcl();
+  std::vector<RegistrationCandidate> out;
+  const Cloud::Ptr src = toPcl(model, voxelDownsample(model, o.voxel));
+  const Cloud::Ptr dst = toPcl(scene, voxelDownsample(scene, o.voxel));
+  if (src->size() < 10 || dst->size() < 10) return out;
+  // The plane's frame: n up (towards the objects), e1, e2 across it.
+  Vec3 n = plane.normal.normalized();
+  Vec3 mean_scene = Vec3::Zero();
+  for (const Vec3& p : scene.points) mean_scene += p;
+  mean_scene /= static_cast<double>(scene.points.size());
+  if (plane.signedDistance(mean_scene) < 0.0) n = -n;
+  const Vec3 e1 = n.unitOrthogonal(), e2 = n.cross(e1);
+  // The model's own frame: z up, its footprint in x–y.
+  double model_low = std::numeric_limits<double>::infinity();
+  Vec3 model_mean = Vec3::Zero();
+  for (const Vec3& p : model.points) model_low = std::min(model_low, p.z()), model_mean += p;
+  model_mean /= static_cast<double>(model.points.size());
+  double round_model = 1.0, round_scene = 1.0;
+  const Vec3 a_model = footprintAxis(model.points, Vec3::UnitX(), Vec3::UnitY(), round_model);
+  const Vec3 a_scene = footprintAxis(scene.points, e1, e2, round_scene);
+  // The cluster's footprint centre on the plane.
+  const Vec3 on_plane = mean_scene - plane.signedDistance(mean_scene) / plane.normal.norm() * plane.normal.normalized();
+  std::vector<double> yaws;  // about n, turning the model's axis onto the scene's
+  const double base = std::atan2(a_scene.dot(e2), a_scene.dot(e1)) - std::atan2(a_model.y(), a_model.x());
+  const int turns = round_model > 0.6 || round_scene > 0.6 ? 8 : 2;
+  for (int k = 0; k < turns; ++k) yaws.push_back(base + 2.0 * M_PI * k / turns);
+  pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> icp;
+  icp.setInputSource(dst);
+  icp.setInputTarget(src);
+  icp.setMaxCorrespondenceDistance(3.0 * o.coarse_voxel);
+  icp.setSearchMethodTarget(pcl::search::KdTree<pcl::PointXYZ>::Ptr(new detail::GridSearch(3.0 * o.coarse_voxel)));
+  icp.setMaximumIterations(o.icp_iterations);
+  icp.setTransformationEpsilon(1e-9);
+  detail::GridSearch model_grid(o.inlier_distance), scene_grid(o.inlier_distance);
+  model_grid.setInputCloud(src);
+  scene_grid.setInputCloud(dst);
+  for (double yaw : yaws) {
+    // Model frame → scene: z onto n, turned by yaw, its footprint centre on the cluster's, its base on
+    // the plane.
+    Mat3 B;
+    B << e1, e2, n;
+    const Mat3 R = B * Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix();
+    const Vec3 centre_model(model_mean.x(), model_mean.y(), model_low);
+    Transform T = Transform::Identity();
+    T.linear() = R;
+    T.translation() = on_plane - R * centre_model;
+    const Eigen::Matrix4f guess = T.inverse(Eigen::Isometry).matrix().cast<float>();  // scene → model
+    Cloud fine;
+    icp.align(fine, guess);
+    const Eigen::Matrix4f Th = icp.hasConverged() ? icp.getFinalTransformation() : guess;
+    RegistrationCandidate c;
+    const auto [f, e] = fitOf(*dst, model_grid, Th, o.inlier_distance);
+    c.fitness = f, c.inlier_rmse = e;
+    c.coverage = fitOf(*src, scene_grid, Th.inverse(), o.inlier_distance).first;
+    c.T_scene_model.matrix() = Th.inverse().cast<double>();
+    const Eigen::JacobiSVD<Mat3> svd(c.T_scene_model.linear(), Eigen::ComputeFullU | Eigen::ComputeFullV);
+    c.T_scene_model.linear() = svd.matrixU() * svd.matrixV().transpose();
+    out.push_back(c);
+  }
+  std::stable_sort(out.begin(), out.end(), [](const RegistrationCandidate& a, const RegistrationCandidate& b) { return a.fitness > b.fitness; });
+  return out;
 }
 
 }  // namespace eigengrasp

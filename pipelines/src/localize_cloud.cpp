@@ -17,6 +17,28 @@ double diagonal(const PointCloud& pc) {
   for (const auto& p : pc.points) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
   return (hi - lo).norm();
 }
+// Could the cluster be the model standing upright (its +z up) on the plane? It cannot rise higher above
+// the plane than the model is tall, nor spread wider than the model's footprint (1 cm of slack for noise).
+bool fitsUpright(const CloudModel& m, const PointCloud& part, const Plane& plane) {
+  double lo = 1e9, hi = -1e9;
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  for (const Vec3& p : m.cloud.points) lo = std::min(lo, p.z()), hi = std::max(hi, p.z()), centre += p.head<2>();
+  centre /= static_cast<double>(m.cloud.points.size());
+  double radius = 0.0;  // of the model's footprint about its centre
+  for (const Vec3& p : m.cloud.points) radius = std::max(radius, (p.head<2>() - centre).norm());
+  // A footprint of that radius, turned any way, has an axis-aligned box of diagonal at most 2√2 r.
+  const double footprint = 2.0 * std::sqrt(2.0) * radius;
+  const Vec3 n = plane.normal.normalized();
+  const Vec3 e1 = n.unitOrthogonal(), e2 = n.cross(e1);
+  double height = 0.0;
+  Eigen::Vector2d flo(1e9, 1e9), fhi(-1e9, -1e9);
+  for (const Vec3& p : part.points) {
+    height = std::max(height, std::abs(plane.signedDistance(p)) / plane.normal.norm());
+    const Eigen::Vector2d q(p.dot(e1), p.dot(e2));
+    flo = flo.cwiseMin(q), fhi = fhi.cwiseMax(q);
+  }
+  return height <= (hi - lo) + 0.01 && (fhi - flo).norm() <= footprint + 0.01;
+}
 }  // namespace
 
 std::vector<CloudModel> loadCloudModels(const std::string& folder) {
@@ -53,6 +75,7 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
   r.seg = segmentTabletop(cloud, options);
   r.segmentation_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const RangeImage view(cloud);  // what the sensor saw, for the pose checks
+  const RegistrationOptions registration;
   for (std::size_t k = 0; k < r.seg.clusters.size(); ++k) {
     if (const StopReason why = stop.why({static_cast<long>(k), static_cast<int>(r.objects.size())}); why != StopReason::None) {
       r.stopped = why;
@@ -74,19 +97,52 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
       // A cluster far smaller or larger than the model is not it (a view shows at least a third of it).
       const double ratio = part_diagonal / std::max(m.diagonal, 1e-9);
       if (ratio < 0.3 || ratio > 1.5) {
-        tried.push_back({m.name, false, true, 0.0, 0.0, 0.0, 0.0, "size does not match (cluster / model extent " + std::to_string(ratio) + ")", false, {}});
+        tried.push_back({m.name, false, true, 0.0, 0.0, 0.0, 0.0, "size does not match (cluster / model extent " + std::to_string(ratio) + ")", false, {}, Transform::Identity()});
         continue;
       }
-      const RegistrationResult reg = registerModel(m.cloud, part);
-      RegistrationAttempt a{m.name, reg.ok, false, reg.fitness, reg.coverage, reg.inlier_rmse, reg.seconds, reg.reason, false, {}};
-      if (reg.ok) {
-        // A fit is only a hypothesis: the placed model must also be what the sensor saw.
-        a.checked = true;
-        a.check = m.verifier ? m.verifier->check(view, reg.T_scene_model) : PoseVerifier(m.cloud).check(view, reg.T_scene_model);
-        a.ok = a.check.ok();
-        if (!a.ok) a.reason = a.check.reason;
+      RegistrationResult reg = registerModel(m.cloud, part, registration);
+      RegistrationAttempt a{m.name, reg.ok, false, reg.fitness, reg.coverage, reg.inlier_rmse, reg.seconds, reg.reason, false, {}, reg.T_scene_model};
+      // A fit is only a hypothesis: the placed model must also be what the sensor saw. Every refined
+      // hypothesis that fits is checked against the view, best fit first; when none is confirmed, more
+      // coarse hypotheses are drawn once (a box's faces and a can's ends fit several ways).
+      const std::shared_ptr<const PoseVerifier> verifier = m.verifier ? m.verifier : std::make_shared<const PoseVerifier>(m.cloud);
+      auto confirm = [&](const RegistrationResult& rr) {
+        for (const RegistrationCandidate& h : rr.candidates) {
+          if (h.fitness < registration.min_fitness || h.coverage < registration.min_coverage) continue;
+          PoseCheck c = verifier->check(view, h.T_scene_model);
+          const bool first = !a.checked;
+          a.checked = true;
+          if (c.ok() || first || (!a.check.ok() && c.confidence > a.check.confidence)) {
+            a.check = c;
+            a.T_camera_object = h.T_scene_model, a.fitness = h.fitness, a.coverage = h.coverage, a.inlier_rmse = h.inlier_rmse;
+          }
+          if (c.ok()) return true;
+        }
+        return false;
+      };
+      bool confirmed = confirm(reg);
+      // More coarse hypotheses only where one fitted and the view refuted it (a fit of the wrong way round).
+      if (!confirmed && a.checked) {
+        RegistrationOptions more = registration;
+        more.hypotheses = 6;
+        more.seed = registration.seed + 101;
+        const RegistrationResult again = registerModel(m.cloud, part, more);
+        a.seconds += again.seconds;
+        confirmed = confirm(again);
       }
-      if (a.ok && (!best_model || reg.fitness > best.fitness)) best = reg, best_check = a.check, best_model = &m;
+      if (!confirmed && r.seg.status == TabletopResult::Status::Ok && fitsUpright(m, part, r.seg.plane)) {
+        // Resting on the table, upright: hypotheses features cannot give (flat faces, thin objects).
+        const auto t_plane = std::chrono::steady_clock::now();
+        RegistrationResult upright;
+        upright.candidates = registerOnPlane(m.cloud, part, r.seg.plane, registration);
+        a.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_plane).count();
+        confirmed = confirm(upright);
+      }
+      a.ok = confirmed;
+      if (a.checked && !a.ok) a.reason = a.check.reason;
+      if (a.ok) a.reason.clear();
+      if (a.ok && (!best_model || a.fitness > best.fitness))
+        best.T_scene_model = a.T_camera_object, best.fitness = a.fitness, best.inlier_rmse = a.inlier_rmse, best_check = a.check, best_model = &m;
       tried.push_back(std::move(a));
     }
     LocalizedObject o;

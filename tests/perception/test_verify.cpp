@@ -125,3 +125,37 @@ TEST(RangeImage, bad_input_is_refused) {
   EXPECT_THROW(PoseVerifier(std::shared_ptr<const Mesh>()), Error);
   EXPECT_THROW(PoseVerifier(PointCloud{}), Error);
 }
+
+TEST(RegisterOnPlane, an_upright_box_seen_from_above_is_aligned_by_its_footprint) {
+  // A 10 × 5 × 3 cm box standing on the plane z = 0, turned 0.7 rad, seen only from above and one side
+  // (the points whose faces look at a viewpoint up and to the side): features find little on its flat
+  // faces; the footprint's axis and ICP find it, up to its half-turn symmetry.
+  const Mesh box = makeBox(Vec3(0.10, 0.05, 0.03)).transformed(makeTransform(Vec3(0, 0, 0.015), Mat3::Identity()));
+  const PointCloud model = sampleSurface(box, 0.003);
+  const Transform truth = makeTransform(Vec3(0.3, -0.1, 0.0), Eigen::AngleAxisd(0.7, Vec3::UnitZ()).toRotationMatrix());
+  const Vec3 eye(0.0, -0.6, 0.5);
+  PointCloud scene;
+  const PointCloud dense = sampleSurface(box, 0.002, 7);
+  for (const Vec3& p : dense.points) {
+    const Vec3 q = truth * p;
+    // The box's outward normal at p: the face it lies on (axis of the largest relative coordinate).
+    const Vec3 rel = (p - Vec3(0, 0, 0.015)).cwiseQuotient(Vec3(0.05, 0.025, 0.015));
+    Eigen::Index k;
+    rel.cwiseAbs().maxCoeff(&k);
+    Vec3 n = Vec3::Zero();
+    n[k] = rel[k] > 0 ? 1.0 : -1.0;
+    if ((truth.linear() * n).dot(eye - q) > 0.0) scene.points.push_back(q);
+  }
+  Plane table;
+  table.normal = Vec3::UnitZ();
+  table.d = 0.0;
+  const std::vector<RegistrationCandidate> c = registerOnPlane(model, scene, table);
+  ASSERT_FALSE(c.empty());
+  const Transform& T = c.front().T_scene_model;
+  EXPECT_GT(c.front().fitness, 0.9);
+  EXPECT_LT((T * Vec3(0, 0, 0.015) - truth * Vec3(0, 0, 0.015)).norm(), 0.003);
+  // The long axis where the truth's is, either way round; up stays up.
+  EXPECT_GT(std::abs((T.linear() * Vec3::UnitX()).dot(truth.linear() * Vec3::UnitX())), std::cos(3.0 * M_PI / 180.0));
+  EXPECT_GT((T.linear() * Vec3::UnitZ()).z(), std::cos(3.0 * M_PI / 180.0));
+  EXPECT_THROW(registerOnPlane(PointCloud{}, scene, table), Error);
+}

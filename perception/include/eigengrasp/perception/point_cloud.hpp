@@ -91,7 +91,15 @@ struct RegistrationOptions {
   unsigned seed = 1;
 };
 
+/// One coarse hypothesis after ICP.
+struct RegistrationCandidate {
+  Transform T_scene_model{Transform::Identity()};
+  double fitness = 0.0, inlier_rmse = 0.0, coverage = 0.0;
+};
 struct RegistrationResult {
+  /// Every hypothesis that converged, refined, best fitness first (the result below is the first);
+  /// a caller that can test poses (PoseVerifier) picks among them.
+  std::vector<RegistrationCandidate> candidates;
   bool ok = false;
   std::string reason;  ///< why it was rejected, if so
   Transform T_scene_model{Transform::Identity()};
@@ -104,6 +112,13 @@ struct RegistrationResult {
 /// Coarse pose by FPFH features and SampleConsensusPrerejective, refined by ICP. Throws on an empty cloud.
 RegistrationResult registerModel(const PointCloud& model, const PointCloud& scene, const RegistrationOptions& options = {});
 
+/// Hypotheses for a model resting upright on the table (its +z up, as YCB's meshes are scanned): the
+/// model's base on the plane, its footprint's principal axis turned onto the cluster's (both ways, and
+/// every 45° when either footprint is nearly round), centred on the cluster, each refined by ICP. What
+/// features cannot align (a box's flat faces, a wrench lying flat); the candidates are hypotheses, to be
+/// checked against the view. Throws on an empty cloud.
+std::vector<RegistrationCandidate> registerOnPlane(const PointCloud& model, const PointCloud& scene, const Plane& plane,
+                                                   const RegistrationOptions& options = {});
 /// A closed mesh of the points' convex hull (qhull), outward normals. Throws InvalidArgument when the
 /// points are fewer than 4 or flat.
 Mesh convexHullMesh(const std::vector<Vec3>& points);

@@ -42,7 +42,7 @@ struct PoseCheckOptions {
   /// Two ranges agree within tolerance + tolerance_r2·r² (m; the Kinect's depth noise grows as r²).
   double tolerance = 0.006;
   double tolerance_r2 = 0.006;
-  double max_violation = 0.1;  ///< a pose whose model rays see through it in more than this share of its supported + violating rays fails
+  double max_violation = 0.05;  ///< a pose whose model rays see through it in more than this share of its supported + violating rays fails
   int min_supported = 25;      ///< … and one with fewer supported rays is not confirmed by the view
 };
 

@@ -34,6 +34,7 @@ struct RegistrationAttempt {
   std::string reason;          ///< why it was rejected: the registration's, or the view check's
   bool checked = false;        ///< the registration fitted, and its pose went to the view check
   PoseCheck check;             ///< that check (when `checked`)
+  Transform T_camera_object{Transform::Identity()};  ///< the registered pose (when `checked`), confirmed or not
 };
 struct ClusterReport {
   int index = 0;

@@ -1,0 +1,243 @@
+// Single-view localisation of YCB objects on a table (issue 18): a Kinect-like view rendered with
+// Embree, then `localizeCloud` with the scene's models, and every reported pose held against the truth.
+//
+// The generator: 1–3 YCB objects (google_16k meshes, standing as scanned, random yaw, apart) on a table;
+// a 640 × 480 pinhole camera (f = 525 px) 0.6–0.9 m away, 35–60° above the table, looking at its
+// centre. Depth noise σ(z) = k·z² with k drawn in 1–3 mm/m² per scene; dropouts where the ray grazes the
+// surface (over 78° from its normal), at depth edges (a neighbour 3 cm nearer or farther, or missing,
+// with probability 0.7) and in the projector's shadow (a projector 7.5 cm to the camera's right).
+//
+// A reported pose is correct when the model's centre of mass is within 5 mm of the truth's and either the
+// rotation is within 5° or the placed model's surface lies within 1 mm of the true one on average
+// (ADD-S: a symmetric object's pose up to its symmetry); any other reported pose is wrong.
+//
+// Run: build/bench/single_view [--seeds N] [--objects a,b,...] [--noise K_MM] [-v]
+//   (default: every YCB object in ../shared/data, 2 scenes each, the noise drawn per scene)
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "eigengrasp/core/mesh_io.hpp"
+#include "eigengrasp/core/primitives.hpp"
+#include "eigengrasp/core/scene.hpp"
+#include "eigengrasp/pipelines/localize_cloud.hpp"
+
+using namespace eigengrasp;
+namespace fs = std::filesystem;
+
+namespace {
+struct Model {
+  std::string name;
+  CloudModel cloud_model;
+  double base = 0.0;  // the mesh's lowest z: it stands on the table there
+};
+
+double diagonalOf(const PointCloud& pc) {
+  Vec3 lo = Vec3::Constant(1e9), hi = Vec3::Constant(-1e9);
+  for (const auto& p : pc.points) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  return (hi - lo).norm();
+}
+
+struct Placed {
+  int model;
+  Transform T_world_object;
+};
+
+// The view: camera frame (x right, y down, z forward), viewpoint at the origin.
+PointCloud render(const std::vector<Model>& models, const std::vector<Placed>& placed, const Transform& T_world_camera, double k_noise, std::mt19937_64& rng) {
+  Scene scene;
+  scene.addBody(std::make_shared<const Mesh>(makeBox(Vec3(1.5, 1.5, 0.02)).transformed(makeTransform(Vec3(0, 0, -0.01), Mat3::Identity()))), Transform::Identity(), "table");
+  for (const Placed& p : placed) scene.addBody(models[static_cast<std::size_t>(p.model)].cloud_model.mesh, p.T_world_object, models[static_cast<std::size_t>(p.model)].name);
+  scene.commit();
+  constexpr int W = 640, H = 480;
+  constexpr double f = 525.0, cx = 319.5, cy = 239.5;
+  std::vector<Ray> rays(W * H);
+  std::vector<Vec3> dirs(W * H);
+  const Vec3 origin = T_world_camera.translation();
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) {
+      const Vec3 d = Vec3((u - cx) / f, (v - cy) / f, 1.0).normalized();
+      dirs[static_cast<std::size_t>(v * W + u)] = d;
+      rays[static_cast<std::size_t>(v * W + u)] = {origin, T_world_camera.linear() * d, 0.0, 5.0};
+    }
+  std::vector<RayHit> hits(rays.size());
+  scene.castRays(rays, hits);
+  std::vector<double> z(rays.size(), std::nan(""));
+  for (std::size_t i = 0; i < hits.size(); ++i)
+    if (hits[i].hit && std::abs(rays[i].direction.dot(hits[i].normal)) >= std::cos(78.0 * M_PI / 180.0)) z[i] = hits[i].t * dirs[i].z();
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  const Vec3 projector = T_world_camera * Vec3(0.075, 0.0, 0.0);
+  PointCloud cloud;
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v * W + u);
+      if (std::isnan(z[i])) continue;
+      bool edge = false;
+      for (const auto& [du, dv] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+        const int uu = u + du, vv = v + dv;
+        if (uu < 0 || vv < 0 || uu >= W || vv >= H) continue;
+        const double zn = z[static_cast<std::size_t>(vv * W + uu)];
+        edge = edge || std::isnan(zn) || std::abs(zn - z[i]) > 0.03;
+      }
+      if (edge && u01(rng) < 0.7) continue;
+      const Vec3 point = origin + hits[i].t * rays[i].direction;
+      const Vec3 to = point - projector;
+      const RayHit shadow = scene.castRay({projector, to.normalized(), 0.0, to.norm() - 2e-3});
+      if (shadow.hit) continue;
+      const double sigma = 1e-3 * k_noise * z[i] * z[i];
+      const double zn = z[i] + sigma * n01(rng);
+      cloud.points.push_back(dirs[i] * (zn / dirs[i].z()));
+    }
+  return cloud;
+}
+
+// Mean distance of the model's samples, placed at T, to the model's surface at the truth (ADD-S).
+double adds(const Model& m, const Transform& T, const Transform& T_true) {
+  Scene s;
+  const int b = s.addBody(m.cloud_model.mesh, T_true, m.name);
+  s.commit();
+  double sum = 0.0;
+  int n = 0;
+  for (std::size_t i = 0; i < m.cloud_model.cloud.points.size(); i += 7, ++n) sum += s.closestPoint(T * m.cloud_model.cloud.points[i], b, 1.0).distance;
+  return n ? sum / n : 0.0;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  int seeds = 2;
+  double noise = -1.0;
+  bool verbose = false;
+  std::vector<std::string> names;
+  for (int a = 1; a < argc; ++a) {
+    const std::string s = argv[a];
+    if (s == "--seeds" && a + 1 < argc) seeds = std::atoi(argv[++a]);
+    else if (s == "--noise" && a + 1 < argc) noise = std::atof(argv[++a]);
+    else if (s == "-v") verbose = true;
+    else if (s == "--objects" && a + 1 < argc) {
+      std::stringstream ss(argv[++a]);
+      for (std::string n; std::getline(ss, n, ',');) names.push_back(n);
+    } else {
+      std::fprintf(stderr, "single_view: unknown argument '%s' (--seeds N --objects a,b --noise K_MM -v)\n", s.c_str());
+      return 2;
+    }
+  }
+  if (seeds < 1 || seeds > 1000) {
+    std::fprintf(stderr, "single_view: --seeds must be in [1, 1000]\n");
+    return 2;
+  }
+  const fs::path ycb = fs::path(EIGENGRASP_SHARED_DATA) / "ycb-elpis/ycb";
+  if (!fs::is_directory(ycb)) {
+    std::printf("single_view: skipped: no YCB set at %s\n", ycb.string().c_str());
+    return 0;
+  }
+  if (names.empty()) {
+    for (const auto& e : fs::directory_iterator(ycb))
+      if (fs::exists(e.path() / "google_16k/textured.obj")) names.push_back(e.path().filename().string());
+    std::sort(names.begin(), names.end());
+  }
+  std::vector<Model> models;
+  for (const std::string& n : names) {
+    Model m;
+    m.name = n;
+    const fs::path file = ycb / n / "google_16k/textured.obj";
+    auto mesh = std::make_shared<const Mesh>(loadMesh(file).mesh);
+    PointCloud samples = sampleSurface(*mesh, 0.003);
+    const double diag = diagonalOf(samples);
+    m.base = mesh->bounds().min.z();
+    m.cloud_model = CloudModel{n, file, std::move(samples), mesh, diag, std::make_shared<const PoseVerifier>(mesh)};
+    models.push_back(std::move(m));
+  }
+  std::map<std::string, std::array<int, 4>> per;  // trials, correct, wrong, missed
+  int trials = 0, correct = 0, wrong = 0, missed = 0;
+  double seconds = 0.0;
+  std::printf("%d objects, %d scenes each\n", static_cast<int>(models.size()), seeds);
+  for (std::size_t primary = 0; primary < models.size(); ++primary)
+    for (int seed = 0; seed < seeds; ++seed) {
+      std::mt19937_64 rng(1000003ULL * primary + static_cast<unsigned>(seed));
+      std::uniform_real_distribution<double> u01(0.0, 1.0);
+      // 1–3 objects, 22 cm apart along a line across the table, each at a random yaw.
+      std::vector<int> in_scene{static_cast<int>(primary)};
+      const int extra = seed % 3;
+      for (int k = 0; k < extra && models.size() > 1; ++k) {
+        int o;
+        do o = static_cast<int>(u01(rng) * models.size()) % static_cast<int>(models.size());
+        while (std::find(in_scene.begin(), in_scene.end(), o) != in_scene.end());
+        in_scene.push_back(o);
+      }
+      std::vector<Placed> placed;
+      for (std::size_t k = 0; k < in_scene.size(); ++k) {
+        const Model& m = models[static_cast<std::size_t>(in_scene[k])];
+        const double x = 0.22 * (static_cast<double>(k) - 0.5 * static_cast<double>(in_scene.size() - 1)) + 0.02 * (u01(rng) - 0.5);
+        const Vec3 com = m.cloud_model.mesh->centerOfMass();
+        const Mat3 R = Eigen::AngleAxisd(2 * M_PI * u01(rng), Vec3::UnitZ()).toRotationMatrix();
+        placed.push_back({in_scene[k], makeTransform(Vec3(x, 0.02 * (u01(rng) - 0.5), -m.base) - R * Vec3(com.x(), com.y(), 0.0), R)});
+      }
+      const double dist = 0.6 + 0.3 * u01(rng), elev = (35.0 + 25.0 * u01(rng)) * M_PI / 180.0, azim = 2 * M_PI * u01(rng);
+      const Vec3 eye(dist * std::cos(elev) * std::cos(azim), dist * std::cos(elev) * std::sin(azim), dist * std::sin(elev));
+      const Vec3 zc = (Vec3(0, 0, 0.05) - eye).normalized(), xc = zc.cross(Vec3::UnitZ()).normalized(), yc = zc.cross(xc);
+      Mat3 Rc;
+      Rc << xc, yc, zc;
+      const Transform T_world_camera = makeTransform(eye, Rc);
+      const double k = noise > 0.0 ? noise : 1.0 + 2.0 * u01(rng);
+      const PointCloud cloud = render(models, placed, T_world_camera, k, rng);
+      std::vector<CloudModel> scene_models;
+      for (int o : in_scene) scene_models.push_back(models[static_cast<std::size_t>(o)].cloud_model);
+      const auto t0 = std::chrono::steady_clock::now();
+      const CloudObjects found = localizeCloud(cloud, scene_models, false);
+      seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (verbose) {
+        std::printf("scene %zu/%d: %zu points, %s; %zu clusters\n", primary, seed, cloud.points.size(), found.seg.reason.c_str(), found.clusters.size());
+        for (const auto& c : found.clusters)
+          for (const auto& t : c.registration) {
+            std::printf("    cluster %d (%zu points): %s %s: %s\n", c.index, c.points, t.model.c_str(), t.ok ? "ok" : "rejected", t.reason.c_str());
+            for (const Placed& p : placed) {
+              const Model& m = models[static_cast<std::size_t>(p.model)];
+              if (m.name != t.model || !t.checked) continue;
+              const Transform truth = T_world_camera.inverse(Eigen::Isometry) * p.T_world_object;
+              const Vec3 com = m.cloud_model.mesh->centerOfMass();
+              std::printf("      against the truth: %.1f mm, %.1f°, ADD-S %.1f mm; check %d supported, %d violating, %d occluded\n",
+                          1e3 * (t.T_camera_object * com - truth * com).norm(),
+                          Eigen::AngleAxisd(t.T_camera_object.linear().transpose() * truth.linear()).angle() * 180 / M_PI, 1e3 * adds(m, t.T_camera_object, truth),
+                          t.check.supported, t.check.violating, t.check.occluded);
+            }
+          }
+      }
+      const Transform T_camera_world = T_world_camera.inverse(Eigen::Isometry);
+      for (const Placed& p : placed) {
+        const Model& m = models[static_cast<std::size_t>(p.model)];
+        auto& row = per[m.name];
+        ++row[0], ++trials;
+        const Transform truth = T_camera_world * p.T_world_object;
+        const LocalizedObject* got = nullptr;
+        for (const auto& o : found.objects)
+          if (o.name == m.name) got = &o;
+        if (!got) {
+          ++row[3], ++missed;
+          if (verbose) std::printf("  %s (scene %zu/%d, k %.1f): not found\n", m.name.c_str(), primary, seed, k);
+          continue;
+        }
+        const Vec3 com = m.cloud_model.mesh->centerOfMass();
+        const double dt = (got->T_camera_object * com - truth * com).norm();
+        const double dr = Eigen::AngleAxisd(got->T_camera_object.linear().transpose() * truth.linear()).angle();
+        const double surface = adds(m, got->T_camera_object, truth);
+        const bool ok = dt <= 0.005 && (dr <= 5.0 * M_PI / 180.0 || surface <= 0.001);
+        ++row[ok ? 1 : 2], ++(ok ? correct : wrong);
+        if (verbose || !ok)
+          std::printf("  %s (scene %zu/%d, k %.1f): %s, %.1f mm, %.1f°, ADD-S %.1f mm, confidence %.2f\n", m.name.c_str(), primary, seed, k, ok ? "correct" : "WRONG",
+                      1e3 * dt, dr * 180.0 / M_PI, 1e3 * surface, got->confidence);
+      }
+    }
+  std::printf("\n| object | objects placed | correct | wrong pose reported as found | not found |\n|---|---|---|---|---|\n");
+  for (const auto& [n, r] : per) std::printf("| %s | %d | %d | %d | %d |\n", n.c_str(), r[0], r[1], r[2], r[3]);
+  std::printf("| **all** | %d | %d (%.1f %%) | %d | %d |\n", trials, correct, 100.0 * correct / std::max(trials, 1), wrong, missed);
+  std::printf("\nlocalizeCloud: %.0f ms a scene (mean)\n", 1e3 * seconds / std::max(1, static_cast<int>(models.size()) * seeds));
+  return 0;
+}
