@@ -64,7 +64,7 @@ int localizeCloudCommand(const LocalizeArgs& args) {
       const fs::path mesh_path = (args.out.empty() ? fs::path("cluster") : fs::path(args.out).replace_extension("")).string() + "_cluster" + std::to_string(o.cluster) + ".ply";
       saveMesh(*o.mesh, mesh_path);
       out["objects"].push_back({{"id", o.id}, {"name", o.name}, {"mesh", mesh_path.string()}, {"source", o.source}, {"reconstructed", true}, {"cluster", o.cluster},
-                                {"T_camera_object", poseJson(o.T_camera_object)}, {"hull_volume_m3", o.mesh->volume()}});
+                                {"T_camera_object", poseJson(o.T_camera_object)}, {"hull_volume_m3", o.mesh->volume()}, {"completion", o.completion}});
     }
   }
   out["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

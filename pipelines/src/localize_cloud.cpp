@@ -159,8 +159,16 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
       r.objects.push_back(std::move(o));
     } else if (unknown_as_hull) {
       // Reconstructed: the cluster's convex hull, in a frame at its centroid.
+      // A single view shows one side: the hull of the seen points and their drop onto the table (the
+      // object stands on it, and nothing the sensor saw lies under it) completes the hidden side.
       std::vector<Vec3> local;
-      for (const auto& p : part.points) local.push_back(p - c);
+      const bool extrude = r.seg.status == TabletopResult::Status::Ok;
+      const Vec3 n = r.seg.plane.normal.normalized();
+      for (const auto& p : part.points) {
+        local.push_back(p - c);
+        if (extrude) local.push_back(p - r.seg.plane.signedDistance(p) / r.seg.plane.normal.norm() * n - c);
+      }
+      o.completion = extrude ? "extruded_to_table" : "";
       o.id = "cluster_" + std::to_string(k);
       o.name = "unknown";
       o.mesh = std::make_shared<const Mesh>(convexHullMesh(local));

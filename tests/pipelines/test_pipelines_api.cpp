@@ -10,6 +10,7 @@
 #include "eigengrasp/core/mesh_io.hpp"
 #include "eigengrasp/pipelines/eval.hpp"
 #include "eigengrasp/pipelines/grasp_io.hpp"
+#include "eigengrasp/pipelines/localize_cloud.hpp"
 #include "eigengrasp/pipelines/reach_scene.hpp"
 #include "eigengrasp/pipelines/run.hpp"
 #include "test_support.hpp"
@@ -85,6 +86,45 @@ TEST(ReachScene, an_object_on_a_table_stands_on_its_top_and_the_approach_travels
   ASSERT_NE(g.approach, nullptr);
   EXPECT_TRUE(g.approach->ok());
   EXPECT_THROW(ReachScene::objectOnTable(arm, "x", nullptr, Vec3::Zero()), Error);
+}
+
+TEST(LocalizeCloud, unknown_objects_are_completed_down_to_the_table_and_the_milk_is_confirmed_by_the_view) {
+  // The real Kinect frame: each cluster no model fits becomes the hull of its seen points and their drop
+  // onto the table (said so in `completion`): its lowest point on the table, its volume more than the
+  // seen points' hull alone. The milk's pose is confirmed by the view, and no refuted fit is an object.
+  const fs::path dir = fs::path(EIGENGRASP_SOURCE_DIR) / "datasets/scenes/kinect_milk";
+  const PointCloud cloud = loadPointCloud(dir / "scan.pcd");
+  const CloudObjects found = localizeCloud(cloud, loadCloudModels((dir / "models").string()), true);
+  ASSERT_EQ(found.seg.status, TabletopResult::Status::Ok);
+  const Plane& plane = found.seg.plane;
+  int hulls = 0, milk = 0;
+  for (const LocalizedObject& o : found.objects) {
+    if (o.reconstructed) {
+      ++hulls;
+      EXPECT_EQ(o.completion, "extruded_to_table");
+      double lowest = 1e9;
+      for (const Vec3& v : o.mesh->vertices()) lowest = std::min(lowest, std::abs(plane.signedDistance(o.T_camera_object * v)) / plane.normal.norm());
+      EXPECT_LT(lowest, 0.002) << o.id;
+      std::vector<Vec3> seen;
+      for (int i : found.seg.clusters[static_cast<std::size_t>(o.cluster)]) seen.push_back(cloud.points[static_cast<std::size_t>(i)]);
+      EXPECT_GT(o.mesh->volume(), convexHullMesh(seen).volume()) << o.id;
+    } else {
+      ++milk;
+      EXPECT_EQ(o.name, "milk");
+      EXPECT_GT(o.confidence, 0.9);
+    }
+  }
+  EXPECT_EQ(milk, 1);
+  EXPECT_GE(hulls, 5);
+  for (const ClusterReport& c : found.clusters)
+    for (const RegistrationAttempt& a : c.registration) {
+      if (a.checked && !a.check.ok()) {
+        EXPECT_FALSE(a.ok) << "cluster " << c.index;
+      }
+      if (!a.ok) {
+        EXPECT_FALSE(a.reason.empty()) << "cluster " << c.index;
+      }
+    }
 }
 
 TEST(EvalRow, a_row_reads_back_by_column_name_in_any_order) {

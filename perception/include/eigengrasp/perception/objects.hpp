@@ -21,6 +21,9 @@ struct LocalizedObject {
   Transform T_camera_object{Transform::Identity()};
   std::string source;  ///< "apriltag", "registration" or "reconstructed"
   bool reconstructed = false;
+  /// How a reconstructed object's unseen side was filled in: "extruded_to_table" (the hull of the seen
+  /// points and their drop onto the table), or "" (the seen points' hull alone).
+  std::string completion;
   // Error estimates (NaN when they do not apply):
   double reprojection_error = std::nan("");  ///< px, RMS over the tags' corners (apriltag)
   double translation_spread = std::nan("");  ///< m, largest distance of one tag's estimate from the fused one
