@@ -82,6 +82,43 @@ std::pair<double, double> fitOf(const Cloud& source, const detail::GridSearch& t
   }
   return {source.empty() ? 0.0 : static_cast<double>(inliers) / static_cast<double>(source.size()), inliers ? std::sqrt(sq / inliers) : 0.0};
 }
+
+// ICP of the scene onto the model (correspondences up to `reach`), and the fit of a result measured on
+// grids of both clouds built once.
+struct Refiner {
+  pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> icp;
+  detail::GridSearch model_grid, scene_grid;
+  const Cloud::Ptr src, dst;
+  double inlier_distance;
+  Refiner(const Cloud::Ptr& model, const Cloud::Ptr& scene, double reach, const RegistrationOptions& o)
+      : model_grid(o.inlier_distance), scene_grid(o.inlier_distance), src(model), dst(scene), inlier_distance(o.inlier_distance) {
+    icp.setInputSource(dst);
+    icp.setInputTarget(src);
+    icp.setMaxCorrespondenceDistance(reach);
+    icp.setSearchMethodTarget(pcl::search::KdTree<pcl::PointXYZ>::Ptr(new detail::GridSearch(reach)));
+    icp.setMaximumIterations(o.icp_iterations);
+    icp.setTransformationEpsilon(1e-9);
+    model_grid.setInputCloud(src);
+    scene_grid.setInputCloud(dst);
+  }
+  // Refined from a guess (scene → model); the guess itself when ICP does not converge.
+  Eigen::Matrix4f refine(const Eigen::Matrix4f& guess) {
+    Cloud fine;
+    icp.align(fine, guess);
+    return icp.hasConverged() ? icp.getFinalTransformation() : guess;
+  }
+  // A scene → model transform as a candidate: its fits both ways, the model placed in the scene.
+  RegistrationCandidate candidate(const Eigen::Matrix4f& T) const {
+    RegistrationCandidate c;
+    const auto [f, e] = fitOf(*dst, model_grid, T, inlier_distance);
+    c.fitness = f, c.inlier_rmse = e;
+    c.coverage = fitOf(*src, scene_grid, T.inverse(), inlier_distance).first;
+    c.T_scene_model.matrix() = T.inverse().cast<double>();
+    const Eigen::JacobiSVD<Mat3> svd(c.T_scene_model.linear(), Eigen::ComputeFullU | Eigen::ComputeFullV);  // float accumulation
+    c.T_scene_model.linear() = svd.matrixU() * svd.matrixV().transpose();
+    return c;
+  }
+};
 }  // namespace
 
 RegistrationResult registerModel(const PointCloud& model, const PointCloud& scene, const RegistrationOptions& o) {
@@ -116,18 +153,7 @@ RegistrationResult registerModel(const PointCloud& model, const PointCloud& scen
   align.setSearchMethodTarget(pcl::search::KdTree<pcl::PointXYZ>::Ptr(new detail::GridSearch(1.5 * o.coarse_voxel)));
   // A few coarse hypotheses (the consensus is random; near-symmetric objects have several plausible
   // ones), each refined by ICP; the one that explains most of the cluster wins.
-  pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> icp;
-  icp.setInputSource(dst);
-  icp.setInputTarget(src);
-  icp.setMaxCorrespondenceDistance(3.0 * o.voxel);
-  icp.setSearchMethodTarget(pcl::search::KdTree<pcl::PointXYZ>::Ptr(new detail::GridSearch(3.0 * o.voxel)));
-  icp.setMaximumIterations(o.icp_iterations);
-  icp.setTransformationEpsilon(1e-9);
-  // Grids of both fine clouds, built once for every fit measured below.
-  detail::GridSearch model_grid(o.inlier_distance), scene_grid(o.inlier_distance);
-  model_grid.setInputCloud(src);
-  scene_grid.setInputCloud(dst);
-  Eigen::Matrix4f T = Eigen::Matrix4f::Identity();
+  Refiner refiner(src, dst, 3.0 * o.voxel, o);
   double fitness = -1.0, rmse = 0.0;
   bool converged = false;
   for (int h = 0; h < std::max(1, o.hypotheses); ++h) {
@@ -136,33 +162,22 @@ RegistrationResult registerModel(const PointCloud& model, const PointCloud& scen
     align.align(coarse);
     if (!align.hasConverged()) continue;
     converged = true;
-    Cloud fine;
-    icp.align(fine, align.getFinalTransformation());
-    const Eigen::Matrix4f Th = icp.hasConverged() ? icp.getFinalTransformation() : align.getFinalTransformation();
-    // T maps the scene onto the model. Fitness on the scene's side, for the same reason: the share of
-    // the cluster's points that the placed model explains (ties: the smaller RMS).
-    const auto [f, e] = fitOf(*dst, model_grid, Th, o.inlier_distance);
-    RegistrationCandidate cand;
-    cand.fitness = f, cand.inlier_rmse = e;
-    cand.coverage = fitOf(*src, scene_grid, Th.inverse(), o.inlier_distance).first;
-    cand.T_scene_model.matrix() = Th.inverse().cast<double>();
-    const Eigen::JacobiSVD<Mat3> svd_h(cand.T_scene_model.linear(), Eigen::ComputeFullU | Eigen::ComputeFullV);
-    cand.T_scene_model.linear() = svd_h.matrixU() * svd_h.matrixV().transpose();
-    r.candidates.push_back(cand);
-    if (f > fitness + 1e-9 || (std::abs(f - fitness) <= 1e-9 && e < rmse)) fitness = f, rmse = e, T = Th;
+    // The refined transform maps the scene onto the model. Fitness on the scene's side, for the same
+    // reason: the share of the cluster's points that the placed model explains (ties: the smaller RMS).
+    // The other side, coverage: how much of the model the scene shows (a small cluster is explained by
+    // any larger model; a real view covers a fair part of it).
+    const RegistrationCandidate c = refiner.candidate(refiner.refine(align.getFinalTransformation()));
+    if (c.fitness > fitness + 1e-9 || (std::abs(c.fitness - fitness) <= 1e-9 && c.inlier_rmse < rmse)) {
+      fitness = c.fitness, rmse = c.inlier_rmse;
+      r.coverage = c.coverage;
+      r.T_scene_model = c.T_scene_model;
+    }
+    r.candidates.push_back(c);
   }
   std::stable_sort(r.candidates.begin(), r.candidates.end(), [](const RegistrationCandidate& a, const RegistrationCandidate& b) { return a.fitness > b.fitness; });
   if (fitness < 0.0) fitness = 0.0;
-  // The other side: how much of the model the scene shows. A small cluster is explained by any larger
-  // model; a real view covers a fair part of it.
-  r.coverage = fitOf(*src, scene_grid, T.inverse(), o.inlier_distance).first;
-  T = T.inverse().eval();
   r.fitness = fitness;
   r.inlier_rmse = rmse;
-  r.T_scene_model.matrix() = T.cast<double>();
-  // Re-orthonormalise (float accumulation).
-  const Eigen::JacobiSVD<Mat3> svd(r.T_scene_model.linear(), Eigen::ComputeFullU | Eigen::ComputeFullV);
-  r.T_scene_model.linear() = svd.matrixU() * svd.matrixV().transpose();
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.ok = fitness >= o.min_fitness && r.coverage >= o.min_coverage;
   if (!r.ok && fitness >= o.min_fitness)
@@ -222,16 +237,7 @@ std::vector<RegistrationCandidate> registerOnPlane(const PointCloud& model, cons
   const double base = std::atan2(a_scene.dot(e2), a_scene.dot(e1)) - std::atan2(a_model.y(), a_model.x());
   const int turns = round_model > 0.6 || round_scene > 0.6 ? 8 : 2;
   for (int k = 0; k < turns; ++k) yaws.push_back(base + 2.0 * M_PI * k / turns);
-  pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> icp;
-  icp.setInputSource(dst);
-  icp.setInputTarget(src);
-  icp.setMaxCorrespondenceDistance(3.0 * o.coarse_voxel);
-  icp.setSearchMethodTarget(pcl::search::KdTree<pcl::PointXYZ>::Ptr(new detail::GridSearch(3.0 * o.coarse_voxel)));
-  icp.setMaximumIterations(o.icp_iterations);
-  icp.setTransformationEpsilon(1e-9);
-  detail::GridSearch model_grid(o.inlier_distance), scene_grid(o.inlier_distance);
-  model_grid.setInputCloud(src);
-  scene_grid.setInputCloud(dst);
+  Refiner refiner(src, dst, 3.0 * o.coarse_voxel, o);
   for (double yaw : yaws) {
     // Model frame → scene: z onto n, turned by yaw, its footprint centre on the cluster's, its base on
     // the plane.
@@ -242,18 +248,7 @@ std::vector<RegistrationCandidate> registerOnPlane(const PointCloud& model, cons
     Transform T = Transform::Identity();
     T.linear() = R;
     T.translation() = on_plane - R * centre_model;
-    const Eigen::Matrix4f guess = T.inverse(Eigen::Isometry).matrix().cast<float>();  // scene → model
-    Cloud fine;
-    icp.align(fine, guess);
-    const Eigen::Matrix4f Th = icp.hasConverged() ? icp.getFinalTransformation() : guess;
-    RegistrationCandidate c;
-    const auto [f, e] = fitOf(*dst, model_grid, Th, o.inlier_distance);
-    c.fitness = f, c.inlier_rmse = e;
-    c.coverage = fitOf(*src, scene_grid, Th.inverse(), o.inlier_distance).first;
-    c.T_scene_model.matrix() = Th.inverse().cast<double>();
-    const Eigen::JacobiSVD<Mat3> svd(c.T_scene_model.linear(), Eigen::ComputeFullU | Eigen::ComputeFullV);
-    c.T_scene_model.linear() = svd.matrixU() * svd.matrixV().transpose();
-    out.push_back(c);
+    out.push_back(refiner.candidate(refiner.refine(T.inverse(Eigen::Isometry).matrix().cast<float>())));  // (scene → model)
   }
   std::stable_sort(out.begin(), out.end(), [](const RegistrationCandidate& a, const RegistrationCandidate& b) { return a.fitness > b.fitness; });
   return out;
