@@ -19,15 +19,25 @@ double diagonal(const PointCloud& pc) {
 }
 // Could the cluster be the model standing upright (its +z up) on the plane? It cannot rise higher above
 // the plane than the model is tall, nor spread wider than the model's footprint (1 cm of slack for noise).
-bool fitsUpright(const CloudModel& m, const PointCloud& part, const Plane& plane) {
-  double lo = 1e9, hi = -1e9;
-  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
-  for (const Vec3& p : m.cloud.points) lo = std::min(lo, p.z()), hi = std::max(hi, p.z()), centre += p.head<2>();
-  centre /= static_cast<double>(m.cloud.points.size());
-  double radius = 0.0;  // of the model's footprint about its centre
-  for (const Vec3& p : m.cloud.points) radius = std::max(radius, (p.head<2>() - centre).norm());
-  // A footprint of that radius, turned any way, has an axis-aligned box of diagonal at most 2√2 r.
-  const double footprint = 2.0 * std::sqrt(2.0) * radius;
+// A model standing upright (its +z up): how tall it is, and the largest axis-aligned box diagonal its
+// footprint can have turned any way (2√2 × its radius about its centre), m.
+struct UprightExtent {
+  double height = 0.0, footprint = 0.0;
+  explicit UprightExtent(const PointCloud& model) {
+    double lo = 1e9, hi = -1e9;
+    Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+    for (const Vec3& p : model.points) lo = std::min(lo, p.z()), hi = std::max(hi, p.z()), centre += p.head<2>();
+    centre /= static_cast<double>(model.points.size());
+    double radius = 0.0;
+    for (const Vec3& p : model.points) radius = std::max(radius, (p.head<2>() - centre).norm());
+    height = hi - lo;
+    footprint = 2.0 * std::sqrt(2.0) * radius;
+  }
+};
+
+// Could the cluster be the model standing upright on the plane? It cannot rise higher above the plane
+// than the model is tall, nor spread wider than the model's footprint (1 cm of slack for noise).
+bool fitsUpright(const UprightExtent& m, const PointCloud& part, const Plane& plane) {
   const Vec3 n = plane.normal.normalized();
   const Vec3 e1 = n.unitOrthogonal(), e2 = n.cross(e1);
   double height = 0.0;
@@ -37,7 +47,7 @@ bool fitsUpright(const CloudModel& m, const PointCloud& part, const Plane& plane
     const Eigen::Vector2d q(p.dot(e1), p.dot(e2));
     flo = flo.cwiseMin(q), fhi = fhi.cwiseMax(q);
   }
-  return height <= (hi - lo) + 0.01 && (fhi - flo).norm() <= footprint + 0.01;
+  return height <= m.height + 0.01 && (fhi - flo).norm() <= m.footprint + 0.01;
 }
 }  // namespace
 
@@ -76,6 +86,13 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
   r.segmentation_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const RangeImage view(cloud);  // what the sensor saw, for the pose checks
   const RegistrationOptions registration;
+  // Per model, once: its upright extent, and a view checker where the caller made the model without one.
+  std::vector<UprightExtent> upright;
+  std::vector<std::shared_ptr<const PoseVerifier>> verifiers;
+  for (const CloudModel& m : models) {
+    upright.emplace_back(m.cloud);
+    verifiers.push_back(m.verifier ? m.verifier : std::make_shared<const PoseVerifier>(m.cloud));
+  }
   for (std::size_t k = 0; k < r.seg.clusters.size(); ++k) {
     if (const StopReason why = stop.why({static_cast<long>(k), static_cast<int>(r.objects.size())}); why != StopReason::None) {
       r.stopped = why;
@@ -105,7 +122,8 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
       // A fit is only a hypothesis: the placed model must also be what the sensor saw. Every refined
       // hypothesis that fits is checked against the view, best fit first; when none is confirmed, more
       // coarse hypotheses are drawn once (a box's faces and a can's ends fit several ways).
-      const std::shared_ptr<const PoseVerifier> verifier = m.verifier ? m.verifier : std::make_shared<const PoseVerifier>(m.cloud);
+      const std::size_t mi = static_cast<std::size_t>(&m - models.data());
+      const PoseVerifier* verifier = verifiers[mi].get();
       auto confirm = [&](const RegistrationResult& rr) {
         for (const RegistrationCandidate& h : rr.candidates) {
           if (h.fitness < registration.min_fitness || h.coverage < registration.min_coverage) continue;
@@ -130,7 +148,7 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
         a.seconds += again.seconds;
         confirmed = confirm(again);
       }
-      if (!confirmed && r.seg.status == TabletopResult::Status::Ok && fitsUpright(m, part, r.seg.plane)) {
+      if (!confirmed && r.seg.status == TabletopResult::Status::Ok && fitsUpright(upright[mi], part, r.seg.plane)) {
         // Resting on the table, upright: hypotheses features cannot give (flat faces, thin objects).
         const auto t_plane = std::chrono::steady_clock::now();
         RegistrationResult upright;

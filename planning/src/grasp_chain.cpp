@@ -63,44 +63,6 @@ GraspChain::GraspChain(const ChainContext& context, const GraspSearchSpace& spac
     return aboveSupports(state_, ctx_.options.support_planes) && ctx_.energy.legal(state_);
   };
   values_.resize(vars_.size());
-  if (!ctx_.hand.jawPairs().empty()) {
-    open_amplitudes_ = ctx_.hand.eigengrasps().project(ctx_.hand.openPosture());
-    // The pad's reach along the approach, in front of and behind its contact, at the open posture.
-    HandState open(ctx_.hand);
-    open.setPosture(ctx_.hand.openPosture());
-    open.setPalmPose(Transform::Identity());
-    const JawPair& jaw = ctx_.hand.jawPairs().front();
-    const int pad = ctx_.hand.contacts()[static_cast<std::size_t>(jaw.contact_a)].link;
-    const Transform T_approach_pad = ctx_.hand.T_palm_approach().inverse(Eigen::Isometry) * open.T_world_link(pad);
-    const double mid = (ctx_.hand.T_palm_approach().inverse(Eigen::Isometry) * jaw.center).z();
-    for (const Vec3& v : ctx_.hand.linkGeometry()[static_cast<std::size_t>(pad)].samples)
-      pad_behind_ = std::max(pad_behind_, mid - (T_approach_pad * v).z());
-    // The jaw's openings along its closing, from open to the amplitudes' bound: a seed opens the jaws to
-    // just wider than the object there (a wide-open jaw about a mug's wall has its inner pad in the far
-    // wall), with the pads' midpoint as it is at that opening (a linkage moves it along the approach).
-    const EigengraspSubspace& eg = ctx_.hand.eigengrasps();
-    const Eigen::VectorXd da = eg.project(ctx_.hand.openPosture() + ctx_.hand.closingDirection()) - open_amplitudes_;
-    double s_max = std::numeric_limits<double>::infinity();
-    for (Eigen::Index i = 0; i < da.size(); ++i) {
-      if (da[i] > 1e-12) s_max = std::min(s_max, (eg.amplitudeMax()[i] - open_amplitudes_[i]) / da[i]);
-      if (da[i] < -1e-12) s_max = std::min(s_max, (eg.amplitudeMin()[i] - open_amplitudes_[i]) / da[i]);
-    }
-    if (!std::isfinite(s_max) || !(s_max > 0.0)) s_max = 0.0;
-    const VirtualContact& ca = ctx_.hand.contacts()[static_cast<std::size_t>(jaw.contact_a)];
-    const VirtualContact& cb = ctx_.hand.contacts()[static_cast<std::size_t>(jaw.contact_b)];
-    const Transform T_approach_palm = ctx_.hand.T_palm_approach().inverse(Eigen::Isometry);
-    constexpr int kOpenings = 24;
-    for (int k = 0; k <= kOpenings; ++k) {
-      JawOpening o;
-      o.amplitudes = open_amplitudes_ + (s_max * k / kOpenings) * da;
-      open.setAmplitudes(o.amplitudes);
-      const Vec3 pa = open.T_world_link(ca.link) * ca.position, pb = open.T_world_link(cb.link) * cb.position;
-      o.opening = (pb - pa).norm();
-      o.mid = T_approach_palm * (0.5 * (pa + pb));
-      if (!jaw_openings_.empty() && o.opening >= jaw_openings_.back().opening) break;  // closed as far as it goes
-      jaw_openings_.push_back(std::move(o));
-    }
-  }
   this->seed();
   evaluateCurrent();
 }
@@ -140,8 +102,47 @@ std::pair<Vec3, int> SurfaceSampler::sample(std::mt19937_64& rng) const {
   return {a + r1 * (mesh_->vertices()[static_cast<std::size_t>(face[1])] - a) + r2 * (mesh_->vertices()[static_cast<std::size_t>(face[2])] - a), f};
 }
 
+JawSeeding::JawSeeding(const HandModel& hand, const Mesh& object) : surface(object) {
+  open_amplitudes = hand.eigengrasps().project(hand.openPosture());
+  // The pad's reach along the approach behind its contact, at the open posture.
+  HandState open(hand);
+  open.setPosture(hand.openPosture());
+  open.setPalmPose(Transform::Identity());
+  const JawPair& jaw = hand.jawPairs().front();
+  const Transform T_approach_palm = hand.T_palm_approach().inverse(Eigen::Isometry);
+  const int pad = hand.contacts()[static_cast<std::size_t>(jaw.contact_a)].link;
+  const Transform T_approach_pad = T_approach_palm * open.T_world_link(pad);
+  const double mid = (T_approach_palm * jaw.center).z();
+  for (const Vec3& v : hand.linkGeometry()[static_cast<std::size_t>(pad)].samples) pad_behind = std::max(pad_behind, mid - (T_approach_pad * v).z());
+  // The jaw's openings along its closing, from open to the amplitudes' bound: a seed opens the jaws to
+  // just wider than the object there (a wide-open jaw about a mug's wall has its inner pad in the far
+  // wall), with the pads' midpoint as it is at that opening (a linkage moves it along the approach).
+  const EigengraspSubspace& eg = hand.eigengrasps();
+  const Eigen::VectorXd da = eg.project(hand.openPosture() + hand.closingDirection()) - open_amplitudes;
+  double s_max = std::numeric_limits<double>::infinity();
+  for (Eigen::Index i = 0; i < da.size(); ++i) {
+    if (da[i] > 1e-12) s_max = std::min(s_max, (eg.amplitudeMax()[i] - open_amplitudes[i]) / da[i]);
+    if (da[i] < -1e-12) s_max = std::min(s_max, (eg.amplitudeMin()[i] - open_amplitudes[i]) / da[i]);
+  }
+  if (!std::isfinite(s_max) || !(s_max > 0.0)) s_max = 0.0;
+  const VirtualContact& ca = hand.contacts()[static_cast<std::size_t>(jaw.contact_a)];
+  const VirtualContact& cb = hand.contacts()[static_cast<std::size_t>(jaw.contact_b)];
+  constexpr int kOpenings = 24;
+  for (int k = 0; k <= kOpenings; ++k) {
+    Opening o;
+    o.amplitudes = open_amplitudes + (s_max * k / kOpenings) * da;
+    open.setAmplitudes(o.amplitudes);
+    const Vec3 pa = open.T_world_link(ca.link) * ca.position, pb = open.T_world_link(cb.link) * cb.position;
+    o.opening = (pb - pa).norm();
+    o.mid = T_approach_palm * (0.5 * (pa + pb));
+    if (!openings.empty() && o.opening >= openings.back().opening) break;  // closed as far as it goes
+    openings.push_back(std::move(o));
+  }
+}
+
 bool GraspChain::seedAntipodal() {
-  if (ctx_.surface.empty()) return false;
+  if (ctx_.jaw.empty()) return false;
+  const JawSeeding& seeding = ctx_.jaw;
   const int wx = space_.amplitudeCount();
   bool targeted = false;
   for (int k = 0; k < 6; ++k) targeted = targeted || vars_[wx + k].target.active;
@@ -171,7 +172,7 @@ bool GraspChain::seedAntipodal() {
   std::vector<double> trial(vars_.size()), best;
   for (std::size_t i = 0; i < vars_.size(); ++i) trial[i] = vars_[i].value;
   for (int attempt = 0; attempt < (targeted ? 32 : 8); ++attempt) {
-    const auto [p, face] = ctx_.surface.sample(sa_.rng());
+    const auto [p, face] = seeding.surface.sample(sa_.rng());
     if (position_targeted && (p - target_point).cwiseAbs().maxCoeff() > position_reach) continue;
     const Vec3 n = ctx_.object.faceNormals()[static_cast<std::size_t>(face)];
     // The far side: where the inward line through p leaves the object.
@@ -182,9 +183,9 @@ bool GraspChain::seedAntipodal() {
     // The narrowest opening that clears the object by 3 cm (the widest when none does); a tighter one
     // meets the object where it is wider than along the sampled line (Panda gripper: 9 → 16 ms median).
     std::size_t at = 0;
-    while (at + 1 < jaw_openings_.size() && jaw_openings_[at + 1].opening >= q.t + 0.03) ++at;
-    const Vec3 mid = jaw_openings_.empty() ? Vec3(T_approach_palm * jaw.center) : jaw_openings_[at].mid;
-    const Eigen::VectorXd& amplitudes = jaw_openings_.empty() ? open_amplitudes_ : jaw_openings_[at].amplitudes;
+    while (at + 1 < seeding.openings.size() && seeding.openings[at + 1].opening >= q.t + 0.03) ++at;
+    const Vec3& mid = seeding.openings[at].mid;
+    const Eigen::VectorXd& amplitudes = seeding.openings[at].amplitudes;
     // Across the line, from the shallowest of a few sides (where the fingers reach c soonest), never
     // from under a support plane.
     const Vec3 u = j.unitOrthogonal(), w = j.cross(u);
@@ -201,7 +202,7 @@ bool GraspChain::seedAntipodal() {
       if (depth >= best_depth) continue;
       // Where the object reaches farther towards the palm than the pads do, the jaw's other links would
       // meet it first: the pads move out until the object's palm side is level with their inner ends.
-      const double retreat = std::max(0.0, depth - 0.8 * pad_behind_);
+      const double retreat = std::max(0.0, depth - 0.8 * seeding.pad_behind);
       Mat3 B_object;
       B_object << j, d.cross(j), d;
       Transform T_object_approach = Transform::Identity();
@@ -285,7 +286,7 @@ Vec3 GraspChain::seedJaws(const Vec3& surface, const Vec3& d, const Vec3& p) {
   vars_[wx + 5].value = vars_[wx + 5].held(std::remainder(best_psi, 2.0 * std::numbers::pi));
   // The jaws open: the open posture's amplitudes, for those the operator leaves free.
   for (int i = 0; i < wx; ++i)
-    if (!vars_[i].target.active) vars_[i].value = vars_[i].held(open_amplitudes_[i]);
+    if (!vars_[i].target.active) vars_[i].value = vars_[i].held(ctx_.jaw.open_amplitudes[i]);
   const Vec3 j = R_tilt * Eigen::AngleAxisd(best_psi, Vec3::UnitZ()) * axis_approach;
   return surface + best_mid * j + depth * d;
 }

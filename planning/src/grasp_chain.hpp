@@ -35,6 +35,26 @@ private:
   std::vector<double> cumulative_;  ///< running sum of the face areas
 };
 
+/// What a parallel jaw's seeds need, made once per planner (empty for other hands): points on the object
+/// drawn by area, the open posture's amplitudes, how far the first pad reaches behind its contact
+/// towards the palm (m, open), and the jaw's pre-shapes from open to closed (amplitudes, the contacts'
+/// distance and midpoint in the approach frame; the openings decreasing, the first one open).
+struct JawSeeding {
+  JawSeeding() = default;
+  /// Keeps a reference to `object`, which must outlive it. The hand must have parallel jaws.
+  JawSeeding(const HandModel& hand, const Mesh& object);
+  bool empty() const { return openings.empty(); }
+  struct Opening {
+    Eigen::VectorXd amplitudes;
+    double opening = 0.0;
+    Vec3 mid{Vec3::Zero()};
+  };
+  SurfaceSampler surface;
+  Eigen::VectorXd open_amplitudes;
+  double pad_behind = 0.0;
+  std::vector<Opening> openings;
+};
+
 /// What the chains share, read-only.
 struct ChainContext {
   const HandModel& hand;
@@ -45,7 +65,7 @@ struct ChainContext {
   const PlannerOptions& options;
   const SelfCollision& self_collision;
   const Mesh& object;  ///< object frame (the jaw seed measures its width)
-  const SurfaceSampler& surface;  ///< over `object`; empty unless the hand has parallel jaws
+  const JawSeeding& jaw;  ///< empty unless the hand has parallel jaws
 };
 
 /// Counters all chains of one run add to.
@@ -96,8 +116,9 @@ private:
   Vec3 seedJaws(const Vec3& surface, const Vec3& approach, const Vec3& seeded);
   /// A parallel jaw's antipodal seed (Dex-Net's sampler): two surface points facing each other within
   /// the friction cone, no farther apart than the open jaws, the pads' midpoint on theirs and the
-  /// approach across the line between them, from the side where the object is shallowest. False (and
-  /// nothing changed) when a wrist variable is targeted or no pair was found in a few draws.
+  /// approach across the line between them, from the shallowest side where the hand is clear, inside
+  /// every targeted variable's trust region. False, the values unchanged, when no pair was found in a
+  /// few draws. Either way state_ is left at the last side tried (the caller re-evaluates).
   bool seedAntipodal();
   void evaluateCurrent();
   /// Closes the pre-grasp at `values` (state_ must be at them) and tests it for form closure.
@@ -115,20 +136,10 @@ private:
   /// accepted state of each window of steps goes to auto-grasp at the window's end.
   double window_best_ = std::numeric_limits<double>::infinity();
   std::vector<double> window_values_;
-  /// A parallel jaw's proposals: the amplitudes of the open posture (once), the chain's values kept
-  /// while a proposal is seeded, the proposal, and the object's vertices in the seed's slab (reused).
-  Eigen::VectorXd open_amplitudes_;
+  /// A parallel jaw's proposals: the chain's values kept while a proposal is seeded, the proposal, and
+  /// the object's vertices in seedJaws' slab (reused).
   std::vector<double> kept_values_, proposal_;
   std::vector<Vec3> slab_;
-  double pad_behind_ = 0.0;  ///< m: how far the first pad reaches behind its contact, towards the palm
-  /// A parallel jaw's pre-shapes from open to closed: amplitudes, the pads' distance and midpoint
-  /// (approach frame), the openings decreasing.
-  struct JawOpening {
-    Eigen::VectorXd amplitudes;
-    double opening = 0.0;
-    Vec3 mid{Vec3::Zero()};
-  };
-  std::vector<JawOpening> jaw_openings_;
   int id_ = 0;
   /// Pre-grasps this chain already closed (GraspIt!'s avoid list): a wrist pose and the amplitudes.
   std::vector<std::pair<Transform, Eigen::VectorXd>> tested_;

@@ -35,7 +35,7 @@ struct GraspPlanner::Impl {
   double max_radius;
   GraspSearchSpace space;
   SelfCollision self_collision;
-  detail::SurfaceSampler surface;
+  detail::JawSeeding jaw_seeding;
 
   Impl(const HandModel& h, std::shared_ptr<const Mesh> o, bool self)
       : hand(h),
@@ -45,7 +45,7 @@ struct GraspPlanner::Impl {
         max_radius(object->maxRadius()),
         space(h, object->bounds()),
         self_collision(self ? SelfCollision::build(h, hand_scene) : SelfCollision()),
-        surface(h.jawPairs().empty() ? detail::SurfaceSampler() : detail::SurfaceSampler(*object)) {}
+        jaw_seeding(h.jawPairs().empty() ? detail::JawSeeding() : detail::JawSeeding(h, *object)) {}
 };
 
 GraspPlanner::GraspPlanner(const HandModel& hand, std::shared_ptr<const Mesh> object, PlannerOptions options)
@@ -80,7 +80,7 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
   const HandModel& hand = impl_->hand;
   const HandScene& hs = impl_->hand_scene;
   const GraspEnergy energy(hand, hs.scene, hs.object, impl_->center, impl_->max_radius, options_.energy, options_.closure_friction);
-  const detail::ChainContext context{hand, hs, energy, impl_->center, impl_->max_radius, options_, impl_->self_collision, *impl_->object, impl_->surface};
+  const detail::ChainContext context{hand, hs, energy, impl_->center, impl_->max_radius, options_, impl_->self_collision, *impl_->object, impl_->jaw_seeding};
 
   const auto start = std::chrono::steady_clock::now();
   auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };

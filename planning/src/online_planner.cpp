@@ -44,7 +44,7 @@ struct OnlinePlanner::Impl {
   GraspSearchSpace base_space;
   SelfCollision self_collision;
   GraspEnergy energy;
-  detail::SurfaceSampler surface;
+  detail::JawSeeding jaw_seeding;
   detail::ChainContext context;
   detail::ChainCounters counters;
 
@@ -76,8 +76,8 @@ struct OnlinePlanner::Impl {
         base_space(h, object->bounds()),
         self_collision(options.planner.self_collision ? SelfCollision::build(h, hand_scene) : SelfCollision()),
         energy(h, hand_scene.scene, hand_scene.object, center, max_radius, options.planner.energy, options.planner.closure_friction),
-        surface(h.jawPairs().empty() ? detail::SurfaceSampler() : detail::SurfaceSampler(*object)),
-        context{h, hand_scene, energy, center, max_radius, options.planner, self_collision, *object, surface},
+        jaw_seeding(h.jawPairs().empty() ? detail::JawSeeding() : detail::JawSeeding(h, *object)),
+        context{h, hand_scene, energy, center, max_radius, options.planner, self_collision, *object, jaw_seeding},
         space(base_space) {
     base_space.setTrustRegion(options.planner.trust_region);
     space = base_space;
