@@ -164,7 +164,7 @@ eigengrasp_module(planning
 eigengrasp_module(perception
   SOURCES perception/src/camera.cpp perception/src/apriltag.cpp perception/src/objects.cpp perception/src/annotate.cpp
           perception/src/point_cloud.cpp perception/src/registration.cpp perception/src/cloud_image.cpp
-          perception/src/cloud_io.cpp perception/src/verify.cpp
+          perception/src/cloud_io.cpp perception/src/verify.cpp perception/src/symmetry.cpp
   COMPONENT_DEPS core
   PRIVATE_DEPS opencv_core opencv_imgproc opencv_calib3d apriltag::apriltag yaml-cpp eigengrasp_yaml Qhull::qhull_r
                pcl_common pcl_filters pcl_segmentation pcl_search pcl_kdtree pcl_features pcl_registration

@@ -7,9 +7,10 @@
 // surface (over 78° from its normal), at depth edges (a neighbour 3 cm nearer or farther, or missing,
 // with probability 0.7) and in the projector's shadow (a projector 7.5 cm to the camera's right).
 //
-// A reported pose is correct when the model's centre of mass is within 5 mm of the truth's and either the
-// rotation is within 5° or the placed model's surface lies within 1 mm of the true one on average
-// (ADD-S: a symmetric object's pose up to its symmetry); any other reported pose is wrong.
+// A reported pose is correct when the model's centre of mass is within 5 mm of the truth's and the
+// rotation within 5° up to the symmetry the output reports, and the placed model's surface lies within
+// 2 mm of the true one on average (ADD-S, which holds the reported symmetry against the true surface: a
+// symmetry is a turn that moves the surface by no more than that); any other reported pose is wrong.
 //
 // Run: build/bench/single_view [--seeds N] [--objects a,b,...] [--noise K_MM] [-v]
 //   (default: every YCB object in ../shared/data, 2 scenes each, the noise drawn per scene)
@@ -28,6 +29,7 @@
 #include "eigengrasp/core/primitives.hpp"
 #include "eigengrasp/core/scene.hpp"
 #include "eigengrasp/pipelines/localize_cloud.hpp"
+#include "eigengrasp/perception/symmetry.hpp"
 
 using namespace eigengrasp;
 namespace fs = std::filesystem;
@@ -129,7 +131,7 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  if (seeds < 1 || seeds > 1000) {
+  if (seeds < 0 || seeds > 1000) {
     std::fprintf(stderr, "single_view: --seeds must be in [1, 1000]\n");
     return 2;
   }
@@ -152,7 +154,10 @@ int main(int argc, char** argv) {
     PointCloud samples = sampleSurface(*mesh, 0.003);
     const double diag = diagonalOf(samples);
     m.base = mesh->bounds().min.z();
-    m.cloud_model = CloudModel{n, file, std::move(samples), mesh, diag, std::make_shared<const PoseVerifier>(mesh)};
+    m.cloud_model = CloudModel{n, file, std::move(samples), mesh, diag, std::make_shared<const PoseVerifier>(mesh), false};
+    const auto ts = std::chrono::steady_clock::now();
+    const ModelSymmetry sym = detectSymmetry(*mesh);
+    if (verbose) std::printf("%s: symmetry %s (%zu rotations), %.0f ms\n", n.c_str(), sym.describe().c_str(), sym.rotations.size(), 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count());
     models.push_back(std::move(m));
   }
   std::map<std::string, std::array<int, 4>> per;  // trials, correct, wrong, missed
@@ -207,6 +212,8 @@ int main(int argc, char** argv) {
                           1e3 * (t.T_camera_object * com - truth * com).norm(),
                           Eigen::AngleAxisd(t.T_camera_object.linear().transpose() * truth.linear()).angle() * 180 / M_PI, 1e3 * adds(m, t.T_camera_object, truth),
                           t.check.supported, t.check.violating, t.check.occluded);
+              const PoseCheck at_truth = m.cloud_model.verifier->check(RangeImage(cloud), truth);
+              std::printf("      the truth's check: %d supported, %d violating, %d occluded\n", at_truth.supported, at_truth.violating, at_truth.occluded);
             }
           }
       }
@@ -226,13 +233,15 @@ int main(int argc, char** argv) {
         }
         const Vec3 com = m.cloud_model.mesh->centerOfMass();
         const double dt = (got->T_camera_object * com - truth * com).norm();
-        const double dr = Eigen::AngleAxisd(got->T_camera_object.linear().transpose() * truth.linear()).angle();
+        // Up to the symmetry the output reports; ADD-S holds that symmetry against the true surface.
+        const double dr = got->symmetry ? rotationErrorUpToSymmetry(*got->symmetry, got->T_camera_object.linear(), truth.linear())
+                                        : Eigen::AngleAxisd(got->T_camera_object.linear().transpose() * truth.linear()).angle();
         const double surface = adds(m, got->T_camera_object, truth);
-        const bool ok = dt <= 0.005 && (dr <= 5.0 * M_PI / 180.0 || surface <= 0.001);
+        const bool ok = dt <= 0.005 && dr <= 5.0 * M_PI / 180.0 && surface <= 0.002;
         ++row[ok ? 1 : 2], ++(ok ? correct : wrong);
         if (verbose || !ok)
-          std::printf("  %s (scene %zu/%d, k %.1f): %s, %.1f mm, %.1f°, ADD-S %.1f mm, confidence %.2f\n", m.name.c_str(), primary, seed, k, ok ? "correct" : "WRONG",
-                      1e3 * dt, dr * 180.0 / M_PI, 1e3 * surface, got->confidence);
+          std::printf("  %s (scene %zu/%d, k %.1f): %s, %.1f mm, %.1f° (symmetry %s), ADD-S %.1f mm, confidence %.2f\n", m.name.c_str(), primary, seed, k,
+                      ok ? "correct" : "WRONG", 1e3 * dt, dr * 180.0 / M_PI, got->symmetry ? toString(got->symmetry->kind()) : "-", 1e3 * surface, got->confidence);
       }
     }
   std::printf("\n| object | objects placed | correct | wrong pose reported as found | not found |\n|---|---|---|---|---|\n");

@@ -14,10 +14,22 @@
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/mesh_io.hpp"
 #include "eigengrasp/perception/point_cloud.hpp"
+#include "eigengrasp/perception/symmetry.hpp"
 
 namespace eigengrasp::cli {
 using json = nlohmann::ordered_json;
 namespace fs = std::filesystem;
+
+namespace {
+// A found model's symmetry (FORMATS: localize, symmetry): its kind, axes and the size of its finite group.
+json symmetryJson(const ModelSymmetry& s) {
+  json axes = json::array();
+  for (const SymmetryAxis& a : s.axes)
+    axes.push_back({{"axis", {a.axis.x(), a.axis.y(), a.axis.z()}}, {"point", {a.point.x(), a.point.y(), a.point.z()}}, {"order", a.order}});
+  return {{"kind", toString(s.kind())}, {"description", s.describe()}, {"axes", std::move(axes)},
+          {"rotations", s.rotations.size()}};
+}
+}  // namespace
 
 int localizeCloudCommand(const LocalizeArgs& args) {
   if (!args.camera_pose.empty()) cameraPoseFrom(args.camera_pose);  // bad input before any work
@@ -59,7 +71,8 @@ int localizeCloudCommand(const LocalizeArgs& args) {
   for (const auto& o : found_objects.objects) {
     if (!o.reconstructed) {
       out["objects"].push_back({{"id", o.id}, {"name", o.name}, {"mesh", o.mesh_path.string()}, {"source", o.source}, {"reconstructed", false}, {"cluster", o.cluster},
-                                {"T_camera_object", poseJson(o.T_camera_object)}, {"fitness", o.fitness}, {"inlier_rmse_m", o.inlier_rmse}, {"confidence", o.confidence}});
+                                {"T_camera_object", poseJson(o.T_camera_object)}, {"fitness", o.fitness}, {"inlier_rmse_m", o.inlier_rmse}, {"confidence", o.confidence},
+                                {"symmetry", o.symmetry ? symmetryJson(*o.symmetry) : json(nullptr)}});
     } else {
       const fs::path mesh_path = (args.out.empty() ? fs::path("cluster") : fs::path(args.out).replace_extension("")).string() + "_cluster" + std::to_string(o.cluster) + ".ply";
       saveMesh(*o.mesh, mesh_path);

@@ -19,6 +19,7 @@
 #include "eigengrasp/pipelines/eval.hpp"
 #include "eigengrasp/pipelines/experiment.hpp"
 #include "eigengrasp/pipelines/localize_cloud.hpp"
+#include "eigengrasp/perception/symmetry.hpp"
 #include "eigengrasp/pipelines/pictures.hpp"
 #include "eigengrasp/pipelines/reach_scene.hpp"
 #include "eigengrasp/pipelines/grasp_io.hpp"
@@ -447,6 +448,8 @@ PYBIND11_MODULE(_core, m) {
           py::dict d;
           d["name"] = o.name, d["source"] = o.source, d["cluster"] = o.cluster, d["T_camera_object"] = matrix(o.T_camera_object);
           d["fitness"] = o.fitness, d["inlier_rmse"] = o.inlier_rmse, d["confidence"] = o.confidence;
+          d["symmetry"] = o.symmetry ? py::object(py::str(toString(o.symmetry->kind()))) : py::object(py::none());
+          d["symmetry_description"] = o.symmetry ? py::object(py::str(o.symmetry->describe())) : py::object(py::none());
           d["mesh"] = std::const_pointer_cast<Mesh>(o.mesh);
           objects.append(d);
         }

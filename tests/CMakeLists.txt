@@ -38,7 +38,7 @@ eigengrasp_test(test_hand
 # instrumentation, most of the suite's time) and the CLI tests do not: their readers are fuzzed instead.
 if(NOT EIGENGRASP_SANITIZE)
 eigengrasp_test(test_perception
-  SOURCES perception/test_apriltag.cpp perception/test_point_cloud.cpp perception/test_verify.cpp
+  SOURCES perception/test_apriltag.cpp perception/test_point_cloud.cpp perception/test_verify.cpp perception/test_symmetry.cpp
   LIBS eigengrasp::perception opencv_imgproc opencv_imgcodecs)
 # (test_point_cloud renders with the core Scene; eigengrasp::perception brings core.)
 

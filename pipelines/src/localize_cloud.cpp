@@ -7,6 +7,7 @@
 
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/mesh_io.hpp"
+#include "eigengrasp/perception/symmetry.hpp"
 
 namespace eigengrasp {
 namespace fs = std::filesystem;
@@ -58,7 +59,7 @@ std::vector<CloudModel> loadCloudModels(const std::string& folder) {
   for (const auto& e : fs::directory_iterator(folder)) {
     std::string ext = e.path().extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    CloudModel m{e.path().stem().string(), e.path(), {}, nullptr, 0.0, nullptr};
+    CloudModel m{e.path().stem().string(), e.path(), {}, nullptr, 0.0, nullptr, ext == ".pcd" || ext == ".ply"};
     if (ext == ".pcd" || ext == ".ply") {
       m.cloud = loadPointCloud(e.path());
       m.mesh = std::make_shared<const Mesh>(convexHullMesh(m.cloud.points));  // a cloud model's hull, its frame
@@ -70,7 +71,7 @@ std::vector<CloudModel> loadCloudModels(const std::string& folder) {
     }
     m.diagonal = diagonal(m.cloud);
     // A mesh is rendered by rays; a scanned model by its own points (its hull would bulge).
-    m.verifier = ext == ".pcd" || ext == ".ply" ? std::make_shared<const PoseVerifier>(m.cloud) : std::make_shared<const PoseVerifier>(m.mesh);
+    m.verifier = m.scanned ? std::make_shared<const PoseVerifier>(m.cloud) : std::make_shared<const PoseVerifier>(m.mesh);
     models.push_back(std::move(m));
   }
   std::sort(models.begin(), models.end(), [](const CloudModel& a, const CloudModel& b) { return a.name < b.name; });
@@ -89,6 +90,13 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
   // Per model, once: its upright extent, and a view checker where the caller made the model without one.
   std::vector<UprightExtent> upright;
   std::vector<std::shared_ptr<const PoseVerifier>> verifiers;
+  // A found model's symmetry, made when it is first found (a mesh's from its triangles).
+  std::vector<std::shared_ptr<const ModelSymmetry>> symmetries(models.size());
+  auto symmetryOf = [&](const CloudModel& m) {
+    auto& s = symmetries[static_cast<std::size_t>(&m - models.data())];
+    if (!s) s = std::make_shared<const ModelSymmetry>(m.scanned ? detectSymmetry(m.cloud) : detectSymmetry(*m.mesh));
+    return s;
+  };
   for (const CloudModel& m : models) {
     upright.emplace_back(m.cloud);
     verifiers.push_back(m.verifier ? m.verifier : std::make_shared<const PoseVerifier>(m.cloud));
@@ -174,6 +182,7 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
       o.fitness = best.fitness;
       o.inlier_rmse = best.inlier_rmse;
       o.confidence = best_check.confidence;
+      o.symmetry = symmetryOf(*best_model);
       r.objects.push_back(std::move(o));
     } else if (unknown_as_hull) {
       // Reconstructed: the cluster's convex hull, in a frame at its centroid.

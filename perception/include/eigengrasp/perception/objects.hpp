@@ -13,6 +13,8 @@
 
 namespace eigengrasp {
 
+struct ModelSymmetry;
+
 struct LocalizedObject {
   std::string id;    ///< the registry's object name, or "cluster_<k>" for an unknown one
   std::string name;
@@ -32,6 +34,9 @@ struct LocalizedObject {
   double inlier_rmse = std::nan("");         ///< registration: m
   /// registration: the share of the placed model's observable surface the view confirms (PoseCheck)
   double confidence = std::nan("");
+  /// registration: the model's symmetry (perception/symmetry.hpp); the pose is one of T·S, S in its group,
+  /// all equally true. Null when not known (tags, hulls); a model without symmetry has an empty one.
+  std::shared_ptr<const ModelSymmetry> symmetry;
   std::vector<int> tags;                     ///< the tag ids it was seen by
   int cluster = -1;                          ///< the segmentation cluster it came from (point clouds)
 };

@@ -21,6 +21,7 @@ struct CloudModel {
   std::shared_ptr<const Mesh> mesh;  ///< what the planner grasps: the mesh, or a cloud model's convex hull
   double diagonal = 0.0;             ///< of its bounding box, m
   std::shared_ptr<const PoseVerifier> verifier;  ///< `mesh` in a ray-casting scene: checks a pose against the view
+  bool scanned = false;  ///< a point model (PCD, PLY): `mesh` is only its points' convex hull
 };
 /// Every PCD, PLY, OBJ or STL in a folder (none for an empty name). Throws for a missing or empty folder.
 std::vector<CloudModel> loadCloudModels(const std::string& folder);
