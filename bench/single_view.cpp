@@ -154,10 +154,11 @@ int main(int argc, char** argv) {
     PointCloud samples = sampleSurface(*mesh, 0.003);
     const double diag = diagonalOf(samples);
     m.base = mesh->bounds().min.z();
-    m.cloud_model = CloudModel{n, file, std::move(samples), mesh, diag, std::make_shared<const PoseVerifier>(mesh), false};
+    m.cloud_model = CloudModel{n, file, std::move(samples), mesh, diag, std::make_shared<const PoseVerifier>(mesh), false, nullptr};
     const auto ts = std::chrono::steady_clock::now();
-    const ModelSymmetry sym = detectSymmetry(*mesh);
-    if (verbose) std::printf("%s: symmetry %s (%zu rotations), %.0f ms\n", n.c_str(), sym.describe().c_str(), sym.rotations.size(), 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count());
+    m.cloud_model.symmetry = std::make_shared<const ModelSymmetry>(detectSymmetry(*mesh));
+    const ModelSymmetry& sym = *m.cloud_model.symmetry;
+    if (verbose) std::printf("%s: symmetry %s (%zu rotations)%s, %.0f ms\n", n.c_str(), sym.describe().c_str(), sym.rotations.size(), sym.near_axis ? ", nearly of revolution" : "", 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count());
     models.push_back(std::move(m));
   }
   std::map<std::string, std::array<int, 4>> per;  // trials, correct, wrong, missed

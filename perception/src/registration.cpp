@@ -254,4 +254,13 @@ std::vector<RegistrationCandidate> registerOnPlane(const PointCloud& model, cons
   return out;
 }
 
+RegistrationCandidate refinePose(const PointCloud& model, const PointCloud& scene, const Transform& T_scene_model, const RegistrationOptions& o) {
+  if (model.empty() || scene.empty()) throw Error(ErrorCode::InvalidArgument, "registration", "an empty model or scene cloud");
+  quietPcl();
+  const Cloud::Ptr src = toPcl(model, voxelDownsample(model, o.voxel));
+  const Cloud::Ptr dst = toPcl(scene, voxelDownsample(scene, o.voxel));
+  Refiner refiner(src, dst, 2.0 * o.voxel, o);
+  return refiner.candidate(refiner.refine(T_scene_model.inverse(Eigen::Isometry).matrix().cast<float>()));
+}
+
 }  // namespace eigengrasp

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <functional>
 #include <limits>
+#include <optional>
 #include <unordered_map>
 
 #include "eigengrasp/core/error.hpp"
@@ -118,12 +119,22 @@ ModelSymmetry detect(const std::vector<Vec3>& all, const SurfaceDistance& distan
   // then turns no order up to 6 has among its own must fit too.
   for (std::size_t i = 0; i < candidates.size(); ++i) {
     Vec3 a = candidates[i], q = c;
-    if (!t.test(q, a, 25.0 * M_PI / 180.0)) continue;
+    if (!t.test(q, a, 25.0 * M_PI / 180.0)) {
+      // Nearly a surface of revolution: its axis fitted, at least 85 % of the surface turns onto itself.
+      if (s.near_axis || t.mean(t.few, q, a, 25.0 * M_PI / 180.0) > 2.0 * o.mean_tolerance) continue;
+      t.fit(q, a, 110.0 * M_PI / 180.0, true);
+      const Mat3 R = turn(a, 110.0 * M_PI / 180.0);
+      std::size_t on = 0;
+      for (const Vec3& x : t.few) on += distance(q + R * (x - q)) <= o.outlier_distance;
+      if (on >= 0.85 * static_cast<double>(t.few.size())) s.near_axis = SymmetryAxis{a, q - (q - c).dot(a) * a, 0};
+      continue;
+    }
     t.fit(q, a, 110.0 * M_PI / 180.0, true);
     bool continuous = true;
     for (double deg : {65.0, 110.0, 160.0}) continuous = continuous && isSymmetry(t.samples, q, turn(a, deg * M_PI / 180.0), distance, o);
     if (!continuous) continue;
     s.axes.push_back({a, q - (q - c).dot(a) * a, 0});  // the axis's point nearest the centroid
+    s.near_axis.reset();
     // Across it, a second surface of revolution (a sphere), or a half turn that flips its axis (one is
     // enough: the others are it and a turn about the axis).
     for (std::size_t j = 0; j < candidates.size() && generators.empty(); ++j) {
@@ -177,6 +188,7 @@ ModelSymmetry detect(const std::vector<Vec3>& all, const SurfaceDistance& distan
     Vec3 p = s.axes.front().point;
     if (const int order = orderOf(across, p)) add(across, p, order);
   }
+  if (!s.axes.empty()) s.near_axis.reset();  // a symmetric shape's turns are known
   // The finite part of the group: what the generators make, closed under composition.
   auto known = [&](const Mat3& R) {
     for (const Mat3& Q : s.rotations)
@@ -253,7 +265,8 @@ std::string ModelSymmetry::describe() const {
   for (const SymmetryAxis& a : axes) {
     if (ca && a.order != 0) continue;
     if (a.order == 0)
-      std::snprintf(buf, sizeof buf, "continuous about (%.3f, %.3f, %.3f)%s", a.axis.x(), a.axis.y(), a.axis.z(), rotations.size() > 1 ? " and a half turn" : "");
+      std::snprintf(buf, sizeof buf, "continuous about (%.3f, %.3f, %.3f)%s%s", a.axis.x(), a.axis.y(), a.axis.z(), rotations.size() > 1 ? " and a half turn" : "",
+                    open_in_view ? " (in this view: the feature that breaks it is hidden)" : "");
     else
       std::snprintf(buf, sizeof buf, "order %d about (%.3f, %.3f, %.3f)", a.order, a.axis.x(), a.axis.y(), a.axis.z());
     out += (out.empty() ? "" : "; ") + std::string(buf);

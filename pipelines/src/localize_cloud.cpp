@@ -4,6 +4,7 @@
 #include <cctype>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/mesh_io.hpp"
@@ -50,6 +51,103 @@ bool fitsUpright(const UprightExtent& m, const PointCloud& part, const Plane& pl
   }
   return height <= m.height + 0.01 && (fhi - flo).norm() <= m.footprint + 0.01;
 }
+// How well the view supports a pose: its supported rays, less five for each violating one.
+int viewScore(const PoseCheck& c) { return c.supported - 5 * c.violating; }
+
+// A confirmed pose, moved to the best of the given moves (each a pose from the current one) that the view
+// supports better, then polished by ICP; the polished pose, or else the moved one, is taken when the view
+// confirms it and supports it better than the pose itself (ICP weighs every point alike and may pull back
+// to where the view faulted it). Bounded: the moves' checks, one ICP and two checks more.
+template <class Moves>
+void moveToView(const CloudModel& m, const PointCloud& part, const RangeImage& view, const PoseVerifier& verifier, const RegistrationOptions& options,
+                RegistrationCandidate& h, PoseCheck& check, const Moves& moves) {
+  int best = viewScore(check);
+  Transform best_pose = h.T_scene_model;
+  bool moved = false;
+  // A move tried: its score, and the best pose so far.
+  moves(h.T_scene_model, [&](const Transform& T) {
+    const int score = viewScore(verifier.check(view, T));
+    if (score > best) best = score, best_pose = T, moved = true;
+    return std::pair<int, Transform>{score, best_pose};
+  });
+  if (!moved) return;
+  RegistrationOptions measure = options;
+  measure.icp_iterations = 0;  // its fit as it stands
+  const RegistrationOptions* const both[] = {&options, &measure};
+  for (const RegistrationOptions* o : both) {
+    const RegistrationCandidate c = refinePose(m.cloud, part, best_pose, *o);
+    const PoseCheck again = verifier.check(view, c.T_scene_model);
+    if (again.ok() && viewScore(again) > viewScore(check) && c.fitness >= options.min_fitness) {
+      h = c, check = again;
+      return;
+    }
+  }
+}
+
+// A model nearly of revolution (a mug): a fit of the surface barely weighs the feature that breaks the
+// symmetry (the handle), so the turn about the axis is the view's: every 6°, then every 1° about the best.
+// 70 checks. Returns whether the view leaves the turn open: a turn 30° or more from the best that the view
+// supports nearly as well (within 1 % of the supported rays: the handle hidden either way).
+bool turnToView(const CloudModel& m, const SymmetryAxis& axis, const PointCloud& part, const RangeImage& view, const PoseVerifier& verifier,
+                const RegistrationOptions& options, RegistrationCandidate& h, PoseCheck& check) {
+  std::vector<std::pair<double, int>> scores{{0.0, viewScore(check)}};  // angle, score
+  const int supported = check.supported;
+  moveToView(m, part, view, verifier, options, h, check, [&](const Transform& T0, const auto& tryPose) {
+    auto turned = [&](double angle) {
+      Transform S = Transform::Identity();
+      S.linear() = Eigen::AngleAxisd(angle, axis.axis).toRotationMatrix();
+      S.translation() = axis.point - S.linear() * axis.point;
+      return T0 * S;
+    };
+    constexpr double deg = M_PI / 180.0;
+    double best_angle = 0.0;
+    Transform best = T0;
+    for (int k = 1; k < 60; ++k) {
+      const auto [score, b] = tryPose(turned(6.0 * k * deg));
+      scores.emplace_back(6.0 * k * deg, score);
+      if (!b.isApprox(best)) best = b, best_angle = 6.0 * k * deg;
+    }
+    for (int k = -5; k <= 5; ++k)
+      if (k != 0 && std::abs(best_angle + k * deg) > 1e-9) tryPose(turned(best_angle + k * deg));
+  });
+  int top = std::numeric_limits<int>::min();
+  double top_angle = 0.0;
+  for (const auto& [angle, score] : scores)
+    if (score > top) top = score, top_angle = angle;
+  for (const auto& [angle, score] : scores) {
+    const double apart = std::abs(std::remainder(angle - top_angle, 2.0 * M_PI));
+    if (apart >= 30.0 * M_PI / 180.0 && score >= top - std::max(10, supported / 100)) return true;
+  }
+  return false;
+}
+
+// Any other confirmed pose the view faults in places: a local search of small turns (about the model's
+// centre) and shifts, 4° and 3 mm then 2° and 1.5 mm, each step taken while the view supports it better.
+// At most 4 rounds of 12 checks a step.
+void nudgeToView(const CloudModel& m, const PointCloud& part, const RangeImage& view, const PoseVerifier& verifier, const RegistrationOptions& options,
+                 RegistrationCandidate& h, PoseCheck& check) {
+  const Vec3 centre = m.mesh->centerOfMass();
+  moveToView(m, part, view, verifier, options, h, check, [&](const Transform& T0, const auto& tryPose) {
+    Transform current = T0;
+    for (const auto& [angle, shift] : {std::pair{4.0 * M_PI / 180.0, 0.003}, std::pair{2.0 * M_PI / 180.0, 0.0015}})
+      for (int round = 0; round < 4; ++round) {
+        const Transform before = current;
+        for (int k = 0; k < 12; ++k) {
+          const double sign = k % 2 ? -1.0 : 1.0;
+          const Vec3 axis = Vec3::Unit((k / 2) % 3);
+          Transform S = Transform::Identity();
+          if (k < 6) {
+            S.linear() = Eigen::AngleAxisd(sign * angle, axis).toRotationMatrix();
+            S.translation() = centre - S.linear() * centre;
+          } else {
+            S.translation() = sign * shift * (before.linear().transpose() * axis);  // along the view's axes
+          }
+          current = tryPose(before * S).second;
+        }
+        if (current.isApprox(before)) break;
+      }
+  });
+}
 }  // namespace
 
 std::vector<CloudModel> loadCloudModels(const std::string& folder) {
@@ -59,7 +157,7 @@ std::vector<CloudModel> loadCloudModels(const std::string& folder) {
   for (const auto& e : fs::directory_iterator(folder)) {
     std::string ext = e.path().extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    CloudModel m{e.path().stem().string(), e.path(), {}, nullptr, 0.0, nullptr, ext == ".pcd" || ext == ".ply"};
+    CloudModel m{e.path().stem().string(), e.path(), {}, nullptr, 0.0, nullptr, ext == ".pcd" || ext == ".ply", nullptr};
     if (ext == ".pcd" || ext == ".ply") {
       m.cloud = loadPointCloud(e.path());
       m.mesh = std::make_shared<const Mesh>(convexHullMesh(m.cloud.points));  // a cloud model's hull, its frame
@@ -94,7 +192,7 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
   std::vector<std::shared_ptr<const ModelSymmetry>> symmetries(models.size());
   auto symmetryOf = [&](const CloudModel& m) {
     auto& s = symmetries[static_cast<std::size_t>(&m - models.data())];
-    if (!s) s = std::make_shared<const ModelSymmetry>(m.scanned ? detectSymmetry(m.cloud) : detectSymmetry(*m.mesh));
+    if (!s) s = m.symmetry ? m.symmetry : std::make_shared<const ModelSymmetry>(m.scanned ? detectSymmetry(m.cloud) : detectSymmetry(*m.mesh));
     return s;
   };
   for (const CloudModel& m : models) {
@@ -116,33 +214,44 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
     RegistrationResult best;
     PoseCheck best_check;
     const CloudModel* best_model = nullptr;
+    bool best_open = false;
     std::vector<RegistrationAttempt>& tried = cj.registration;
     const double part_diagonal = diagonal(part);
     for (const auto& m : models) {
       // A cluster far smaller or larger than the model is not it (a view shows at least a third of it).
       const double ratio = part_diagonal / std::max(m.diagonal, 1e-9);
       if (ratio < 0.3 || ratio > 1.5) {
-        tried.push_back({m.name, false, true, 0.0, 0.0, 0.0, 0.0, "size does not match (cluster / model extent " + std::to_string(ratio) + ")", false, {}, Transform::Identity()});
+        tried.push_back({m.name, false, true, 0.0, 0.0, 0.0, 0.0, "size does not match (cluster / model extent " + std::to_string(ratio) + ")", false, {}, Transform::Identity(), false});
         continue;
       }
       RegistrationResult reg = registerModel(m.cloud, part, registration);
-      RegistrationAttempt a{m.name, reg.ok, false, reg.fitness, reg.coverage, reg.inlier_rmse, reg.seconds, reg.reason, false, {}, reg.T_scene_model};
+      RegistrationAttempt a{m.name, reg.ok, false, reg.fitness, reg.coverage, reg.inlier_rmse, reg.seconds, reg.reason, false, {}, reg.T_scene_model, false};
       // A fit is only a hypothesis: the placed model must also be what the sensor saw. Every refined
       // hypothesis that fits is checked against the view, best fit first; when none is confirmed, more
       // coarse hypotheses are drawn once (a box's faces and a can's ends fit several ways).
       const std::size_t mi = static_cast<std::size_t>(&m - models.data());
       const PoseVerifier* verifier = verifiers[mi].get();
       auto confirm = [&](const RegistrationResult& rr) {
-        for (const RegistrationCandidate& h : rr.candidates) {
+        for (RegistrationCandidate h : rr.candidates) {
+          bool open_turn = false;
           if (h.fitness < registration.min_fitness || h.coverage < registration.min_coverage) continue;
           PoseCheck c = verifier->check(view, h.T_scene_model);
+          // A confirmed pose the view faults in places, of a model that is nearly a surface of revolution:
+          // the view decides the turn about that axis.
+          if (c.ok() && c.violating > 0.002 * (c.supported + c.violating)) {
+            if (const auto sym = symmetryOf(m); sym->near_axis) open_turn = turnToView(m, *sym->near_axis, part, view, *verifier, registration, h, c);
+            if (c.violating > 0.01 * (c.supported + c.violating)) nudgeToView(m, part, view, *verifier, registration, h, c);
+          }
           const bool first = !a.checked;
           a.checked = true;
           if (c.ok() || first || (!a.check.ok() && c.confidence > a.check.confidence)) {
             a.check = c;
             a.T_camera_object = h.T_scene_model, a.fitness = h.fitness, a.coverage = h.coverage, a.inlier_rmse = h.inlier_rmse;
           }
-          if (c.ok()) return true;
+          if (c.ok()) {
+            a.open_turn = open_turn;
+            return true;
+          }
         }
         return false;
       };
@@ -168,7 +277,7 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
       if (a.checked && !a.ok) a.reason = a.check.reason;
       if (a.ok) a.reason.clear();
       if (a.ok && (!best_model || a.fitness > best.fitness))
-        best.T_scene_model = a.T_camera_object, best.fitness = a.fitness, best.inlier_rmse = a.inlier_rmse, best_check = a.check, best_model = &m;
+        best.T_scene_model = a.T_camera_object, best.fitness = a.fitness, best.inlier_rmse = a.inlier_rmse, best_check = a.check, best_model = &m, best_open = a.open_turn;
       tried.push_back(std::move(a));
     }
     LocalizedObject o;
@@ -183,6 +292,14 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
       o.inlier_rmse = best.inlier_rmse;
       o.confidence = best_check.confidence;
       o.symmetry = symmetryOf(*best_model);
+      if (best_open) {
+        // The view leaves the turn about the near axis open: the pose is one up to turns about it.
+        ModelSymmetry open = *o.symmetry;
+        open.axes.insert(open.axes.begin(), *open.near_axis);
+        open.rotations = {Mat3::Identity()};
+        open.open_in_view = true;
+        o.symmetry = std::make_shared<const ModelSymmetry>(std::move(open));
+      }
       r.objects.push_back(std::move(o));
     } else if (unknown_as_hull) {
       // Reconstructed: the cluster's convex hull, in a frame at its centroid.

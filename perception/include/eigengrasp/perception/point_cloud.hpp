@@ -119,6 +119,10 @@ RegistrationResult registerModel(const PointCloud& model, const PointCloud& scen
 /// checked against the view. Throws on an empty cloud.
 std::vector<RegistrationCandidate> registerOnPlane(const PointCloud& model, const PointCloud& scene, const Plane& plane,
                                                    const RegistrationOptions& options = {});
+/// A pose polished by ICP from a guess (model frame → scene), correspondences up to 2 voxels, and its fit
+/// and coverage as registerModel measures them. Throws on an empty cloud.
+RegistrationCandidate refinePose(const PointCloud& model, const PointCloud& scene, const Transform& T_scene_model, const RegistrationOptions& options = {});
+
 /// A closed mesh of the points' convex hull (qhull), outward normals. Throws InvalidArgument when the
 /// points are fewer than 4 or flat.
 Mesh convexHullMesh(const std::vector<Vec3>& points);

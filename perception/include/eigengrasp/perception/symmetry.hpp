@@ -3,6 +3,7 @@
 /// A model's rotational symmetries: the rotations that carry its surface onto itself, within a tolerance.
 /// A view cannot tell apart poses that differ by one of them, so a pose of a symmetric object is a pose up
 /// to its symmetry: every pose T·S, S in the group, is as true as T (docs/FORMATS.md, `symmetry`).
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,13 @@ struct ModelSymmetry {
   /// it. At most 24.
   std::vector<Mat3> rotations{Mat3::Identity()};
   bool spherical = false;           ///< two or more continuous axes: every rotation
+  /// An axis about which the surface is nearly one of revolution, all but a feature (at most 15 % of the
+  /// surface: a mug's handle): the turn about it is decided by that feature alone, so a fit of the rest
+  /// says little about it. Only where no axis is continuous.
+  std::optional<SymmetryAxis> near_axis;
+  /// Not the model's own symmetry but a view's: the near axis taken as continuous (first in `axes`),
+  /// because the view did not show the feature that breaks it (localizeCloud).
+  bool open_in_view = false;
   /// The continuous axis, when there is one (nullptr otherwise).
   const SymmetryAxis* continuousAxis() const;
   bool none() const { return axes.empty(); }

@@ -10,6 +10,7 @@
 #include "eigengrasp/perception/objects.hpp"
 #include "eigengrasp/core/termination.hpp"
 #include "eigengrasp/perception/point_cloud.hpp"
+#include "eigengrasp/perception/symmetry.hpp"
 #include "eigengrasp/perception/verify.hpp"
 
 namespace eigengrasp {
@@ -22,6 +23,9 @@ struct CloudModel {
   double diagonal = 0.0;             ///< of its bounding box, m
   std::shared_ptr<const PoseVerifier> verifier;  ///< `mesh` in a ray-casting scene: checks a pose against the view
   bool scanned = false;  ///< a point model (PCD, PLY): `mesh` is only its points' convex hull
+  /// Its symmetry (detectSymmetry), when made beforehand; else localizeCloud makes it for each call that
+  /// needs it (a model found, or one nearly of revolution to be turned).
+  std::shared_ptr<const ModelSymmetry> symmetry;
 };
 /// Every PCD, PLY, OBJ or STL in a folder (none for an empty name). Throws for a missing or empty folder.
 std::vector<CloudModel> loadCloudModels(const std::string& folder);
@@ -36,6 +40,9 @@ struct RegistrationAttempt {
   bool checked = false;        ///< the registration fitted, and its pose went to the view check
   PoseCheck check;             ///< that check (when `checked`)
   Transform T_camera_object{Transform::Identity()};  ///< the registered pose (when `checked`), confirmed or not
+  /// Confirmed, but the view leaves the turn about the model's near axis (ModelSymmetry::near_axis) open:
+  /// the feature that decides it is hidden. The object's symmetry then says so.
+  bool open_turn = false;
 };
 struct ClusterReport {
   int index = 0;
