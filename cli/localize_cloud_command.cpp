@@ -57,6 +57,7 @@ int localizeCloudCommand(const LocalizeArgs& args) {
         if (t.size_mismatch) cj["registration"].push_back({{"model", t.model}, {"ok", false}, {"reason", t.reason}});
         else {
           json a{{"model", t.model}, {"ok", t.ok}, {"fitness", t.fitness}, {"coverage", t.coverage}, {"inlier_rmse_m", t.inlier_rmse}, {"seconds", t.seconds}, {"reason", t.reason}};
+          if (t.open_turn) a["open_turn"] = true;
           if (t.checked)
             a["view_check"] = {{"status", toString(t.check.status)}, {"confidence", t.check.confidence}, {"rays", t.check.rays}, {"supported", t.check.supported},
                                {"violating", t.check.violating}, {"occluded", t.check.occluded}, {"unobserved", t.check.unobserved}, {"reason", t.check.reason}};

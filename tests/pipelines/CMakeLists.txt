@@ -131,7 +131,7 @@ set(MILK ${KM}/scan.pcd)
 add_test(NAME cli.localize_cloud_milk COMMAND bash -c
   "${CLI} localize --cloud ${MILK} --models ${KM}/models --out ${CMAKE_CURRENT_BINARY_DIR}/cloud.json \
      --annotate ${CMAKE_CURRENT_BINARY_DIR}/cloud.png > /dev/null && \
-   grep -q '\"source\": \"registration\"' ${CMAKE_CURRENT_BINARY_DIR}/cloud.json && test -s ${CMAKE_CURRENT_BINARY_DIR}/cloud.png && echo ok")
+   grep -q '\"source\": \"registration\"' ${CMAKE_CURRENT_BINARY_DIR}/cloud.json && grep -A1 '\"symmetry\": {' ${CMAKE_CURRENT_BINARY_DIR}/cloud.json | grep -q '\"kind\"' && test -s ${CMAKE_CURRENT_BINARY_DIR}/cloud.png && echo ok")
 set_tests_properties(cli.localize_cloud_milk PROPERTIES TIMEOUT 120 PASS_REGULAR_EXPRESSION "^ok")
 cli_test(localize_cloud_hulls 0 "." localize --cloud ${MILK} --unknown-as-hull --out ${CMAKE_CURRENT_BINARY_DIR}/hulls.json)
 cli_test(localize_cloud_no_objects 1 "." localize --cloud ${MILK})

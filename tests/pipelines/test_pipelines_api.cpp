@@ -8,6 +8,8 @@
 #include "eigengrasp/core/data_paths.hpp"
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/mesh_io.hpp"
+#include "eigengrasp/core/primitives.hpp"
+#include "eigengrasp/core/scene.hpp"
 #include "eigengrasp/pipelines/eval.hpp"
 #include "eigengrasp/pipelines/grasp_io.hpp"
 #include "eigengrasp/pipelines/localize_cloud.hpp"
@@ -125,6 +127,65 @@ TEST(LocalizeCloud, unknown_objects_are_completed_down_to_the_table_and_the_milk
         EXPECT_FALSE(a.reason.empty()) << "cluster " << c.index;
       }
     }
+}
+
+namespace {
+// A mug-like model (a 4 × 10 cm cylinder under a 3 cm conical lid, a 1.5 × 2 × 5 cm handle) standing on a table at a yaw, seen by a
+// 640 × 480 pinhole camera (f = 525 px) 0.75 m away and 40° above the table; the cloud in the camera's
+// frame (noise-free), and the mug's true pose in it.
+struct MugShot {
+  std::shared_ptr<const Mesh> mug;
+  PointCloud cloud;
+  Transform T_camera_mug;
+  explicit MugShot(double yaw) {
+    Mesh m = makeCylinder(0.04, 0.1, 96).transformed(makeTransform(Vec3(0, 0, 0.05), Mat3::Identity()));
+    m.append(makeCone(0.04, 0.03, 96).transformed(makeTransform(Vec3(0, 0, 0.115), Mat3::Identity())));  // a lid: it does not flip
+    m.append(makeBox(Vec3(0.02, 0.015, 0.05)).transformed(makeTransform(Vec3(0.05, 0.0, 0.065), Mat3::Identity())));  // high: no flip carries it
+    mug = std::make_shared<const Mesh>(std::move(m));
+    const Transform T_world_mug = makeTransform(Vec3::Zero(), Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix());
+    const Vec3 eye(0.0, -0.75 * std::cos(0.7), 0.75 * std::sin(0.7));
+    const Vec3 zc = (Vec3(0, 0, 0.05) - eye).normalized(), xc = zc.cross(Vec3::UnitZ()).normalized(), yc = zc.cross(xc);
+    Mat3 Rc;
+    Rc << xc, yc, zc;
+    const Transform T_world_camera = makeTransform(eye, Rc);
+    T_camera_mug = T_world_camera.inverse(Eigen::Isometry) * T_world_mug;
+    Scene scene;
+    scene.addBody(std::make_shared<const Mesh>(makeBox(Vec3(1.0, 1.0, 0.02)).transformed(makeTransform(Vec3(0, 0, -0.01), Mat3::Identity()))));
+    scene.addBody(mug, T_world_mug);
+    scene.commit();
+    for (int v = 0; v < 480; ++v)
+      for (int u = 0; u < 640; ++u) {
+        const Vec3 d = Vec3((u - 319.5) / 525.0, (v - 239.5) / 525.0, 1.0).normalized();
+        const RayHit h = scene.castRay({eye, Rc * d, 0.0, 3.0});
+        if (h.hit) cloud.points.push_back(h.t * d);
+      }
+  }
+  CloudModel model() const {
+    PointCloud samples = sampleSurface(*mug, 0.003);
+    return CloudModel{"mug", "mug.obj", std::move(samples), mug, 0.16, std::make_shared<const PoseVerifier>(mug), false, nullptr};
+  }
+};
+}  // namespace
+
+TEST(LocalizeCloud, the_view_decides_a_mugs_turn_or_says_it_cannot) {
+  // The handle in view: the pose is the true one (a fit of the body alone would leave the turn to
+  // chance), and the model's symmetry is none. The handle hidden behind the body: the pose is either
+  // right or reported with the turn about the axis open, never a wrong turn passed as known.
+  const ModelSymmetry own = detectSymmetry(*MugShot(0.0).mug);
+  EXPECT_EQ(own.kind(), SymmetryKind::None) << own.describe();
+  ASSERT_TRUE(own.near_axis.has_value());
+  for (const double yaw : {-1.2, -2.0, 1.57}) {
+    const MugShot shot(yaw);
+    const CloudObjects found = localizeCloud(shot.cloud, {shot.model()}, false);
+    ASSERT_EQ(found.objects.size(), 1u) << "yaw " << yaw;
+    const LocalizedObject& o = found.objects[0];
+    ASSERT_NE(o.symmetry, nullptr);
+    const double turn = rotationErrorUpToSymmetry(*o.symmetry, o.T_camera_object.linear(), shot.T_camera_mug.linear());
+    EXPECT_LT(turn, 5.0 * M_PI / 180.0) << "yaw " << yaw << ": " << o.symmetry->describe();
+    EXPECT_LT((o.T_camera_object * Vec3(0, 0, 0.05) - shot.T_camera_mug * Vec3(0, 0, 0.05)).norm(), 0.005) << "yaw " << yaw;
+    if (yaw == 1.57) EXPECT_TRUE(o.symmetry->open_in_view || turn < 5.0 * M_PI / 180.0);  // hidden: open, or right
+    else EXPECT_FALSE(o.symmetry->open_in_view) << "yaw " << yaw << ": the handle is in view";
+  }
 }
 
 TEST(EvalRow, a_row_reads_back_by_column_name_in_any_order) {

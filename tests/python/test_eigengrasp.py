@@ -150,6 +150,7 @@ def test_the_other_commands_are_calls_too(human, mug, tmp_path):
         assert found["segmentation"] == "ok", found["reason"]
         milk = [o for o in found["objects"] if o["name"] == "milk" and o["source"] == "registration"]
         assert milk and milk[0]["confidence"] > 0.9  # the view confirms the pose
+        assert milk[0]["symmetry"] in ("none", "discrete", "continuous", "spherical") and milk[0]["symmetry_description"]
         assert all(r["reason"] for r in found["rejected"])
     r = eg.reach(str(ROOT / "tests/pipelines/data/reach_box.yaml"), str(ROOT / "tests/pipelines/data/reach_box_grasps.json"))
     assert [g["grasp"] for g in r["reachable"]] == [1]
