@@ -154,9 +154,10 @@ int main(int argc, char** argv) {
     PointCloud samples = sampleSurface(*mesh, 0.003);
     const double diag = diagonalOf(samples);
     m.base = mesh->bounds().min.z();
-    m.cloud_model = CloudModel{n, file, std::move(samples), mesh, diag, std::make_shared<const PoseVerifier>(mesh), false, nullptr};
+    m.cloud_model = CloudModel{n, file, std::move(samples), mesh, diag, std::make_shared<const PoseVerifier>(mesh), false, nullptr, nullptr};
     const auto ts = std::chrono::steady_clock::now();
     m.cloud_model.symmetry = std::make_shared<const ModelSymmetry>(detectSymmetry(*mesh));
+    m.cloud_model.registration = std::make_shared<const RegistrationModel>(m.cloud_model.cloud);
     const ModelSymmetry& sym = *m.cloud_model.symmetry;
     if (verbose) std::printf("%s: symmetry %s (%zu rotations)%s, %.0f ms\n", n.c_str(), sym.describe().c_str(), sym.rotations.size(), sym.near_axis ? ", nearly of revolution" : "", 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count());
     models.push_back(std::move(m));

@@ -5,15 +5,16 @@
 #include <pcl/features/normal_3d.h>
 #include <pcl/point_types.h>
 #include <pcl/registration/icp.h>
-#include <pcl/registration/sample_consensus_prerejective.h>
 #include <pcl/console/print.h>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <random>
 
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/perception/point_cloud.hpp"
@@ -49,6 +50,7 @@ pcl::PointCloud<pcl::FPFHSignature33>::Ptr features(const Cloud::Ptr& cloud, con
   pcl::PointCloud<pcl::Normal>::Ptr normals(new pcl::PointCloud<pcl::Normal>);
   pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
   ne.setInputCloud(cloud);
+  ne.setSearchMethod(pcl::search::KdTree<pcl::PointXYZ>::Ptr(new detail::GridSearch(o.normal_radius)));
   ne.setRadiusSearch(o.normal_radius);
   // Normals point out of the object, away from the cloud's centroid: the same rule for a model sampled
   // all round and for a scene cluster seen from one side (whose visible normals face the camera).
@@ -61,6 +63,7 @@ pcl::PointCloud<pcl::FPFHSignature33>::Ptr features(const Cloud::Ptr& cloud, con
   pcl::FPFHEstimation<pcl::PointXYZ, pcl::Normal, pcl::FPFHSignature33> fe;
   fe.setInputCloud(cloud);
   fe.setInputNormals(normals);
+  fe.setSearchMethod(pcl::search::KdTree<pcl::PointXYZ>::Ptr(new detail::GridSearch(o.feature_radius)));
   fe.setRadiusSearch(o.feature_radius);
   fe.compute(*f);
   return f;
@@ -121,52 +124,141 @@ struct Refiner {
 };
 }  // namespace
 
+struct RegistrationModel::Data {
+  PointCloud cloud;
+  Cloud::Ptr fine, coarse;
+  pcl::PointCloud<pcl::FPFHSignature33>::Ptr features;
+  std::shared_ptr<detail::GridSearch> coarse_grid;  // the consensus's inliers: within 1.5 coarse voxels
+};
+
+RegistrationModel::RegistrationModel(const PointCloud& model, const RegistrationOptions& o) {
+  if (model.empty()) throw Error(ErrorCode::InvalidArgument, "registration", "an empty model or scene cloud");
+  quietPcl();
+  auto d = std::make_shared<Data>();
+  d->cloud = model;
+  d->fine = toPcl(model, voxelDownsample(model, o.voxel));
+  d->coarse = toPcl(model, voxelDownsample(model, o.coarse_voxel));
+  d->features = features(d->coarse, o);
+  d->coarse_grid = std::make_shared<detail::GridSearch>(1.5 * o.coarse_voxel);
+  d->coarse_grid->setInputCloud(d->coarse);
+  data_ = std::move(d);
+}
+
+const PointCloud& RegistrationModel::cloud() const { return data_->cloud; }
+
+namespace {
+constexpr int kSimilar = 5;  // a scene point's correspondences: its most similar model features
+using Similar = std::array<int, kSimilar>;
+
+// Each scene feature's most similar model features (squared L2 over the 33 bins; a scan, as the
+// clouds are a few hundred points each).
+std::vector<Similar> similarFeatures(const pcl::PointCloud<pcl::FPFHSignature33>& scene, const pcl::PointCloud<pcl::FPFHSignature33>& model) {
+  std::vector<Similar> out(scene.size());
+  std::vector<std::pair<float, int>> d(model.size());
+  for (std::size_t i = 0; i < scene.size(); ++i) {
+    for (std::size_t j = 0; j < model.size(); ++j) {
+      float e = 0.0f;
+      for (int b = 0; b < 33; ++b) {
+        const float x = scene[i].histogram[b] - model[j].histogram[b];
+        e += x * x;
+      }
+      d[j] = {std::isfinite(e) ? e : std::numeric_limits<float>::max(), static_cast<int>(j)};
+    }
+    const std::size_t k = std::min<std::size_t>(kSimilar, d.size());
+    std::partial_sort(d.begin(), d.begin() + static_cast<long>(k), d.end());
+    for (std::size_t c = 0; c < kSimilar; ++c) out[i][c] = d[std::min(c, k - 1)].second;
+  }
+  return out;
+}
+
+// The prerejective consensus (scene → model): three scene points and, for each, one of its similar
+// model points, kept when every edge of the two triangles agrees within `similarity`; their rigid
+// transform (Umeyama) scored by the scene points it puts within 1.5 coarse voxels of the model. The
+// most inliers win (ties: the smaller error), at least inlier_fraction of the scene. A count that can no
+// longer win stops early. False when no pose reached the fraction.
+bool consensus(const Cloud& scene, const std::vector<Similar>& similar, const RegistrationModel::Data& m, const RegistrationOptions& o, std::mt19937& rng,
+               Eigen::Matrix4f& best_T) {
+  const std::size_t n = scene.size();
+  if (n < 3 || m.coarse->size() < 3) return false;
+  const float reach2 = static_cast<float>(2.25 * o.coarse_voxel * o.coarse_voxel);
+  const std::size_t need = static_cast<std::size_t>(std::ceil(o.inlier_fraction * static_cast<double>(n)));
+  std::uniform_int_distribution<std::size_t> point(0, n - 1);
+  std::uniform_int_distribution<int> pick(0, kSimilar - 1);
+  std::size_t best = 0;
+  double best_err = std::numeric_limits<double>::infinity();
+  pcl::Indices idx;
+  std::vector<float> d2;
+  for (int it = 0; it < o.ransac_iterations; ++it) {
+    std::size_t i[3] = {point(rng), point(rng), point(rng)};
+    const int j[3] = {similar[i[0]][static_cast<std::size_t>(pick(rng))], similar[i[1]][static_cast<std::size_t>(pick(rng))],
+                      similar[i[2]][static_cast<std::size_t>(pick(rng))]};
+    if (i[0] == i[1] || i[1] == i[2] || i[0] == i[2]) continue;
+    Eigen::Matrix3f S, M;
+    for (int a = 0; a < 3; ++a) {
+      S.col(a) = scene[i[a]].getVector3fMap();
+      M.col(a) = (*m.coarse)[static_cast<std::size_t>(j[a])].getVector3fMap();
+    }
+    bool alike = true;
+    for (int a = 0; a < 3 && alike; ++a) {
+      const int b = (a + 1) % 3;
+      const float ls = (S.col(a) - S.col(b)).norm(), lm = (M.col(a) - M.col(b)).norm();
+      alike = ls > 1e-6f && lm > 1e-6f && std::min(ls, lm) / std::max(ls, lm) >= static_cast<float>(o.similarity);
+    }
+    if (!alike) continue;
+    const Eigen::Matrix4f T = Eigen::umeyama(S, M, false);
+    if (!T.allFinite()) continue;
+    std::size_t count = 0;
+    double err = 0.0;
+    const std::size_t floor = std::max(need, best);
+    for (std::size_t p = 0; p < n; ++p) {
+      if (count + (n - p) < floor) break;  // cannot reach the fraction, nor beat the best
+      const Eigen::Vector3f q = T.topLeftCorner<3, 3>() * scene[p].getVector3fMap() + T.topRightCorner<3, 1>();
+      if (m.coarse_grid->nearestKSearch(pcl::PointXYZ(q.x(), q.y(), q.z()), 1, idx, d2) == 1 && d2[0] <= reach2) ++count, err += d2[0];
+    }
+    if (count < need) continue;
+    if (count > best || (count == best && err < best_err)) best = count, best_err = err, best_T = T;
+  }
+  return best > 0;
+}
+}  // namespace
+
 RegistrationResult registerModel(const PointCloud& model, const PointCloud& scene, const RegistrationOptions& o) {
   if (model.empty() || scene.empty()) throw Error(ErrorCode::InvalidArgument, "registration", "an empty model or scene cloud");
-  quietPcl();
+  return registerModel(RegistrationModel(model, o), scene, o);
+}
+
+RegistrationResult registerModel(const RegistrationModel& model, const PointCloud& scene, const RegistrationOptions& o) {
+  if (scene.empty()) throw Error(ErrorCode::InvalidArgument, "registration", "an empty model or scene cloud");
   const auto t0 = std::chrono::steady_clock::now();
+  const RegistrationModel::Data& m = model.data();
   RegistrationResult r;
-  const Cloud::Ptr src = toPcl(model, voxelDownsample(model, o.voxel));
+  const Cloud::Ptr src = m.fine;
   const Cloud::Ptr dst = toPcl(scene, voxelDownsample(scene, o.voxel));
   if (src->size() < 10 || dst->size() < 10) {
     r.reason = "fewer than 10 points after downsampling (model " + std::to_string(src->size()) + ", scene " + std::to_string(dst->size()) + ")";
     return r;
   }
   // The coarse pose on sparser clouds (features and the consensus cost grow with the points), ICP on the
-  // finer ones.
-  const Cloud::Ptr srcC = toPcl(model, voxelDownsample(model, o.coarse_voxel));
+  // finer ones. The scene cluster is aligned onto the model (not the other way): a cluster shows one side
+  // of the object, so most of its points have a model point near them, while most of a complete model's
+  // points have none.
   const Cloud::Ptr dstC = toPcl(scene, voxelDownsample(scene, o.coarse_voxel));
-  const auto fs = features(srcC, o), fd = features(dstC, o);
-  pcl::SampleConsensusPrerejective<pcl::PointXYZ, pcl::PointXYZ, pcl::FPFHSignature33> align;
-  // The scene cluster is aligned onto the model (not the other way): a cluster shows one side of the object,
-  // so most of its points have a model point near them, while most of a complete model's points have none.
-  align.setInputSource(dstC);
-  align.setSourceFeatures(fd);
-  align.setInputTarget(srcC);
-  align.setTargetFeatures(fs);
-  align.setMaximumIterations(o.ransac_iterations);
-  align.setNumberOfSamples(3);
-  align.setCorrespondenceRandomness(5);
-  align.setSimilarityThreshold(static_cast<float>(o.similarity));
-  align.setMaxCorrespondenceDistance(1.5 * o.coarse_voxel);
-  align.setInlierFraction(static_cast<float>(o.inlier_fraction));
-  align.setSearchMethodTarget(pcl::search::KdTree<pcl::PointXYZ>::Ptr(new detail::GridSearch(1.5 * o.coarse_voxel)));
+  const std::vector<Similar> similar = similarFeatures(*features(dstC, o), *m.features);
   // A few coarse hypotheses (the consensus is random; near-symmetric objects have several plausible
   // ones), each refined by ICP; the one that explains most of the cluster wins.
   Refiner refiner(src, dst, 3.0 * o.voxel, o);
   double fitness = -1.0, rmse = 0.0;
   bool converged = false;
   for (int h = 0; h < std::max(1, o.hypotheses); ++h) {
-    std::srand(o.seed + 7919u * static_cast<unsigned>(h));  // PCL's sample consensus draws with rand()
-    Cloud coarse;
-    align.align(coarse);
-    if (!align.hasConverged()) continue;
+    std::mt19937 rng(o.seed + 7919u * static_cast<unsigned>(h));
+    Eigen::Matrix4f coarse;
+    if (!consensus(*dstC, similar, m, o, rng, coarse)) continue;
     converged = true;
     // The refined transform maps the scene onto the model. Fitness on the scene's side, for the same
     // reason: the share of the cluster's points that the placed model explains (ties: the smaller RMS).
     // The other side, coverage: how much of the model the scene shows (a small cluster is explained by
     // any larger model; a real view covers a fair part of it).
-    const RegistrationCandidate c = refiner.candidate(refiner.refine(align.getFinalTransformation()));
+    const RegistrationCandidate c = refiner.candidate(refiner.refine(coarse));
     if (c.fitness > fitness + 1e-9 || (std::abs(c.fitness - fitness) <= 1e-9 && c.inlier_rmse < rmse)) {
       fitness = c.fitness, rmse = c.inlier_rmse;
       r.coverage = c.coverage;
@@ -211,9 +303,15 @@ Vec3 footprintAxis(const std::vector<Vec3>& pts, const Vec3& e1, const Vec3& e2,
 
 std::vector<RegistrationCandidate> registerOnPlane(const PointCloud& model, const PointCloud& scene, const Plane& plane, const RegistrationOptions& o) {
   if (model.empty() || scene.empty()) throw Error(ErrorCode::InvalidArgument, "registration", "an empty model or scene cloud");
-  quietPcl();
+  return registerOnPlane(RegistrationModel(model, o), scene, plane, o);
+}
+
+std::vector<RegistrationCandidate> registerOnPlane(const RegistrationModel& registration_model, const PointCloud& scene, const Plane& plane,
+                                                   const RegistrationOptions& o) {
+  if (scene.empty()) throw Error(ErrorCode::InvalidArgument, "registration", "an empty model or scene cloud");
+  const PointCloud& model = registration_model.cloud();
   std::vector<RegistrationCandidate> out;
-  const Cloud::Ptr src = toPcl(model, voxelDownsample(model, o.voxel));
+  const Cloud::Ptr src = registration_model.data().fine;
   const Cloud::Ptr dst = toPcl(scene, voxelDownsample(scene, o.voxel));
   if (src->size() < 10 || dst->size() < 10) return out;
   // The plane's frame: n up (towards the objects), e1, e2 across it.
@@ -254,10 +352,9 @@ std::vector<RegistrationCandidate> registerOnPlane(const PointCloud& model, cons
   return out;
 }
 
-RegistrationCandidate refinePose(const PointCloud& model, const PointCloud& scene, const Transform& T_scene_model, const RegistrationOptions& o) {
-  if (model.empty() || scene.empty()) throw Error(ErrorCode::InvalidArgument, "registration", "an empty model or scene cloud");
-  quietPcl();
-  const Cloud::Ptr src = toPcl(model, voxelDownsample(model, o.voxel));
+RegistrationCandidate refinePose(const RegistrationModel& model, const PointCloud& scene, const Transform& T_scene_model, const RegistrationOptions& o) {
+  if (scene.empty()) throw Error(ErrorCode::InvalidArgument, "registration", "an empty model or scene cloud");
+  const Cloud::Ptr src = model.data().fine;
   const Cloud::Ptr dst = toPcl(scene, voxelDownsample(scene, o.voxel));
   Refiner refiner(src, dst, 2.0 * o.voxel, o);
   return refiner.candidate(refiner.refine(T_scene_model.inverse(Eigen::Isometry).matrix().cast<float>()));

@@ -4,7 +4,12 @@
 #include <cctype>
 #include <chrono>
 #include <cmath>
+#include <atomic>
+#include <exception>
 #include <limits>
+#include <mutex>
+#include <optional>
+#include <thread>
 
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/mesh_io.hpp"
@@ -59,7 +64,7 @@ int viewScore(const PoseCheck& c) { return c.supported - 5 * c.violating; }
 // confirms it and supports it better than the pose itself (ICP weighs every point alike and may pull back
 // to where the view faulted it). Bounded: the moves' checks, one ICP and two checks more.
 template <class Moves>
-void moveToView(const CloudModel& m, const PointCloud& part, const RangeImage& view, const PoseVerifier& verifier, const RegistrationOptions& options,
+void moveToView(const RegistrationModel& m, const PointCloud& part, const RangeImage& view, const PoseVerifier& verifier, const RegistrationOptions& options,
                 RegistrationCandidate& h, PoseCheck& check, const Moves& moves) {
   int best = viewScore(check);
   Transform best_pose = h.T_scene_model;
@@ -75,7 +80,7 @@ void moveToView(const CloudModel& m, const PointCloud& part, const RangeImage& v
   measure.icp_iterations = 0;  // its fit as it stands
   const RegistrationOptions* const both[] = {&options, &measure};
   for (const RegistrationOptions* o : both) {
-    const RegistrationCandidate c = refinePose(m.cloud, part, best_pose, *o);
+    const RegistrationCandidate c = refinePose(m, part, best_pose, *o);
     const PoseCheck again = verifier.check(view, c.T_scene_model);
     if (again.ok() && viewScore(again) > viewScore(check) && c.fitness >= options.min_fitness) {
       h = c, check = again;
@@ -88,7 +93,7 @@ void moveToView(const CloudModel& m, const PointCloud& part, const RangeImage& v
 // symmetry (the handle), so the turn about the axis is the view's: every 6°, then every 1° about the best.
 // 70 checks. Returns whether the view leaves the turn open: a turn 30° or more from the best that the view
 // supports nearly as well (within 1 % of the supported rays: the handle hidden either way).
-bool turnToView(const CloudModel& m, const SymmetryAxis& axis, const PointCloud& part, const RangeImage& view, const PoseVerifier& verifier,
+bool turnToView(const RegistrationModel& m, const SymmetryAxis& axis, const PointCloud& part, const RangeImage& view, const PoseVerifier& verifier,
                 const RegistrationOptions& options, RegistrationCandidate& h, PoseCheck& check) {
   std::vector<std::pair<double, int>> scores{{0.0, viewScore(check)}};  // angle, score
   const int supported = check.supported;
@@ -124,9 +129,8 @@ bool turnToView(const CloudModel& m, const SymmetryAxis& axis, const PointCloud&
 // Any other confirmed pose the view faults in places: a local search of small turns (about the model's
 // centre) and shifts, 4° and 3 mm then 2° and 1.5 mm, each step taken while the view supports it better.
 // At most 4 rounds of 12 checks a step.
-void nudgeToView(const CloudModel& m, const PointCloud& part, const RangeImage& view, const PoseVerifier& verifier, const RegistrationOptions& options,
-                 RegistrationCandidate& h, PoseCheck& check) {
-  const Vec3 centre = m.mesh->centerOfMass();
+void nudgeToView(const RegistrationModel& m, const Vec3& centre, const PointCloud& part, const RangeImage& view, const PoseVerifier& verifier,
+                 const RegistrationOptions& options, RegistrationCandidate& h, PoseCheck& check) {
   moveToView(m, part, view, verifier, options, h, check, [&](const Transform& T0, const auto& tryPose) {
     Transform current = T0;
     for (const auto& [angle, shift] : {std::pair{4.0 * M_PI / 180.0, 0.003}, std::pair{2.0 * M_PI / 180.0, 0.0015}})
@@ -157,7 +161,7 @@ std::vector<CloudModel> loadCloudModels(const std::string& folder) {
   for (const auto& e : fs::directory_iterator(folder)) {
     std::string ext = e.path().extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    CloudModel m{e.path().stem().string(), e.path(), {}, nullptr, 0.0, nullptr, ext == ".pcd" || ext == ".ply", nullptr};
+    CloudModel m{e.path().stem().string(), e.path(), {}, nullptr, 0.0, nullptr, ext == ".pcd" || ext == ".ply", nullptr, nullptr};
     if (ext == ".pcd" || ext == ".ply") {
       m.cloud = loadPointCloud(e.path());
       m.mesh = std::make_shared<const Mesh>(convexHullMesh(m.cloud.points));  // a cloud model's hull, its frame
@@ -170,6 +174,7 @@ std::vector<CloudModel> loadCloudModels(const std::string& folder) {
     m.diagonal = diagonal(m.cloud);
     // A mesh is rendered by rays; a scanned model by its own points (its hull would bulge).
     m.verifier = m.scanned ? std::make_shared<const PoseVerifier>(m.cloud) : std::make_shared<const PoseVerifier>(m.mesh);
+    m.registration = std::make_shared<const RegistrationModel>(m.cloud);
     models.push_back(std::move(m));
   }
   std::sort(models.begin(), models.end(), [](const CloudModel& a, const CloudModel& b) { return a.name < b.name; });
@@ -178,7 +183,8 @@ std::vector<CloudModel> loadCloudModels(const std::string& folder) {
 }
 
 CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel>& models, bool unknown_as_hull, const TabletopOptions& options,
-                           const TerminationCondition& stop) {
+                           const TerminationCondition& stop, int threads) {
+  if (threads < 0 || threads > 256) throw Error(ErrorCode::InvalidArgument, "localize", "threads must be in [0, 256]");
   CloudObjects r;
   const auto t0 = std::chrono::steady_clock::now();
   r.seg = segmentTabletop(cloud, options);
@@ -188,9 +194,13 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
   // Per model, once: its upright extent, and a view checker where the caller made the model without one.
   std::vector<UprightExtent> upright;
   std::vector<std::shared_ptr<const PoseVerifier>> verifiers;
-  // A found model's symmetry, made when it is first found (a mesh's from its triangles).
+  std::vector<std::shared_ptr<const RegistrationModel>> prepared;
+  // A found model's symmetry, made when it is first found (a mesh's from its triangles), once: the
+  // workers share it.
   std::vector<std::shared_ptr<const ModelSymmetry>> symmetries(models.size());
+  std::mutex symmetry_lock;
   auto symmetryOf = [&](const CloudModel& m) {
+    const std::lock_guard<std::mutex> hold(symmetry_lock);
     auto& s = symmetries[static_cast<std::size_t>(&m - models.data())];
     if (!s) s = m.symmetry ? m.symmetry : std::make_shared<const ModelSymmetry>(m.scanned ? detectSymmetry(m.cloud) : detectSymmetry(*m.mesh));
     return s;
@@ -198,12 +208,19 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
   for (const CloudModel& m : models) {
     upright.emplace_back(m.cloud);
     verifiers.push_back(m.verifier ? m.verifier : std::make_shared<const PoseVerifier>(m.cloud));
+    prepared.push_back(m.registration ? m.registration : std::make_shared<const RegistrationModel>(m.cloud, registration));
   }
-  for (std::size_t k = 0; k < r.seg.clusters.size(); ++k) {
-    if (const StopReason why = stop.why({static_cast<long>(k), static_cast<int>(r.objects.size())}); why != StopReason::None) {
-      r.stopped = why;
-      break;
-    }
+  // One cluster's work: its report, and the object it makes (if any). Clusters are independent (each
+  // registration draws from its own seeded generator), so the workers' order changes nothing.
+  struct Outcome {
+    bool done = false;
+    ClusterReport report;
+    std::optional<LocalizedObject> object;
+  };
+  const std::size_t n = r.seg.clusters.size();
+  std::vector<Outcome> outcomes(n);
+  auto work = [&](std::size_t k) {
+    Outcome& out = outcomes[k];
     PointCloud part;
     for (int i : r.seg.clusters[k]) part.points.push_back(cloud.points[static_cast<std::size_t>(i)]);
     Vec3 c = Vec3::Zero();
@@ -224,12 +241,13 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
         tried.push_back({m.name, false, true, 0.0, 0.0, 0.0, 0.0, "size does not match (cluster / model extent " + std::to_string(ratio) + ")", false, {}, Transform::Identity(), false});
         continue;
       }
-      RegistrationResult reg = registerModel(m.cloud, part, registration);
+      const std::size_t mi = static_cast<std::size_t>(&m - models.data());
+      const RegistrationModel& rm = *prepared[mi];
+      RegistrationResult reg = registerModel(rm, part, registration);
       RegistrationAttempt a{m.name, reg.ok, false, reg.fitness, reg.coverage, reg.inlier_rmse, reg.seconds, reg.reason, false, {}, reg.T_scene_model, false};
       // A fit is only a hypothesis: the placed model must also be what the sensor saw. Every refined
       // hypothesis that fits is checked against the view, best fit first; when none is confirmed, more
       // coarse hypotheses are drawn once (a box's faces and a can's ends fit several ways).
-      const std::size_t mi = static_cast<std::size_t>(&m - models.data());
       const PoseVerifier* verifier = verifiers[mi].get();
       auto confirm = [&](const RegistrationResult& rr) {
         for (RegistrationCandidate h : rr.candidates) {
@@ -239,8 +257,8 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
           // A confirmed pose the view faults in places, of a model that is nearly a surface of revolution:
           // the view decides the turn about that axis.
           if (c.ok() && c.violating > 0.002 * (c.supported + c.violating)) {
-            if (const auto sym = symmetryOf(m); sym->near_axis) open_turn = turnToView(m, *sym->near_axis, part, view, *verifier, registration, h, c);
-            if (c.violating > 0.01 * (c.supported + c.violating)) nudgeToView(m, part, view, *verifier, registration, h, c);
+            if (const auto sym = symmetryOf(m); sym->near_axis) open_turn = turnToView(rm, *sym->near_axis, part, view, *verifier, registration, h, c);
+            if (c.violating > 0.01 * (c.supported + c.violating)) nudgeToView(rm, m.mesh->centerOfMass(), part, view, *verifier, registration, h, c);
           }
           const bool first = !a.checked;
           a.checked = true;
@@ -261,7 +279,7 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
         RegistrationOptions more = registration;
         more.hypotheses = 6;
         more.seed = registration.seed + 101;
-        const RegistrationResult again = registerModel(m.cloud, part, more);
+        const RegistrationResult again = registerModel(rm, part, more);
         a.seconds += again.seconds;
         confirmed = confirm(again);
       }
@@ -269,7 +287,7 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
         // Resting on the table, upright: hypotheses features cannot give (flat faces, thin objects).
         const auto t_plane = std::chrono::steady_clock::now();
         RegistrationResult upright;
-        upright.candidates = registerOnPlane(m.cloud, part, r.seg.plane, registration);
+        upright.candidates = registerOnPlane(rm, part, r.seg.plane, registration);
         a.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_plane).count();
         confirmed = confirm(upright);
       }
@@ -300,7 +318,7 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
         open.open_in_view = true;
         o.symmetry = std::make_shared<const ModelSymmetry>(std::move(open));
       }
-      r.objects.push_back(std::move(o));
+      out.object = std::move(o);
     } else if (unknown_as_hull) {
       // Reconstructed: the cluster's convex hull, in a frame at its centroid.
       // A single view shows one side: the hull of the seen points and their drop onto the table (the
@@ -319,9 +337,54 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
       o.T_camera_object = makeTransform(c, Mat3::Identity());
       o.source = "reconstructed";
       o.reconstructed = true;
-      r.objects.push_back(std::move(o));
+      out.object = std::move(o);
     }
-    r.clusters.push_back(std::move(cj));
+    out.report = std::move(cj);
+    out.done = true;
+  };
+  // Workers take the clusters in order; `stop` is asked before each (steps: the clusters started, and
+  // the objects found so far). An exception stops the other workers and is rethrown here, the first
+  // cluster's first.
+  const std::size_t workers = std::min<std::size_t>(n, threads > 0 ? static_cast<std::size_t>(threads) : std::max(1u, std::thread::hardware_concurrency()));
+  std::atomic<std::size_t> next{0};
+  std::atomic<int> found{0};
+  std::atomic<bool> halt{false};
+  std::mutex lock;
+  std::vector<std::exception_ptr> errors(n);
+  auto worker = [&] {
+    for (;;) {
+      const std::size_t k = next.fetch_add(1);
+      if (k >= n || halt) return;
+      {
+        const std::lock_guard<std::mutex> hold(lock);
+        if (const StopReason why = stop.why({static_cast<long>(k), found.load()}); why != StopReason::None) {
+          if (r.stopped == StopReason::None) r.stopped = why;
+          halt = true;
+          return;
+        }
+      }
+      try {
+        work(k);
+        if (outcomes[k].object) ++found;
+      } catch (...) {
+        errors[k] = std::current_exception();
+        halt = true;
+      }
+    }
+  };
+  if (workers <= 1) {
+    worker();
+  } else {
+    std::vector<std::thread> pool;
+    for (std::size_t t = 0; t < workers; ++t) pool.emplace_back(worker);
+    for (std::thread& t : pool) t.join();
+  }
+  for (const std::exception_ptr& e : errors)
+    if (e) std::rethrow_exception(e);
+  for (Outcome& o : outcomes) {
+    if (!o.done) continue;
+    r.clusters.push_back(std::move(o.report));
+    if (o.object) r.objects.push_back(std::move(*o.object));
   }
   return r;
 }

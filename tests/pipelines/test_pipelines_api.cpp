@@ -162,7 +162,7 @@ struct MugShot {
   }
   CloudModel model() const {
     PointCloud samples = sampleSurface(*mug, 0.003);
-    return CloudModel{"mug", "mug.obj", std::move(samples), mug, 0.16, std::make_shared<const PoseVerifier>(mug), false, nullptr};
+    return CloudModel{"mug", "mug.obj", std::move(samples), mug, 0.16, std::make_shared<const PoseVerifier>(mug), false, nullptr, nullptr};
   }
 };
 }  // namespace

@@ -4,6 +4,7 @@
 /// convex-hull reconstruction of unknown ones. PCL stays inside perception/src (its headers are slow to
 /// compile); this header has none. Units: metres, in the cloud's own frame (the camera's for a Kinect).
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -109,7 +110,27 @@ struct RegistrationResult {
   double seconds = 0.0;
 };
 
-/// Coarse pose by FPFH features and SampleConsensusPrerejective, refined by ICP. Throws on an empty cloud.
+/// A model made ready for registration, once for every scene it is registered to: its points at both
+/// voxel sizes and its coarse points' FPFH features (the options' voxel, coarse_voxel, normal_radius and
+/// feature_radius are the model's; the scene's side uses the same). Immutable: one may be shared by
+/// threads registering it at once. Throws InvalidArgument for an empty cloud.
+class RegistrationModel {
+public:
+  explicit RegistrationModel(const PointCloud& model, const RegistrationOptions& options = {});
+  const PointCloud& cloud() const;
+  struct Data;  ///< private to perception/src
+  const Data& data() const { return *data_; }
+
+private:
+  std::shared_ptr<const Data> data_;
+};
+
+/// Coarse pose by FPFH features and a prerejective RANSAC (as PCL's SampleConsensusPrerejective:
+/// three correspondences among each scene point's five most similar model features, kept only when
+/// their edge lengths agree, the pose that keeps most scene points within 1.5 coarse voxels of the
+/// model; its own generator, seeded from `seed`, so registrations may run in parallel and repeat), each
+/// hypothesis refined by ICP. Throws on an empty cloud.
+RegistrationResult registerModel(const RegistrationModel& model, const PointCloud& scene, const RegistrationOptions& options = {});
 RegistrationResult registerModel(const PointCloud& model, const PointCloud& scene, const RegistrationOptions& options = {});
 
 /// Hypotheses for a model resting upright on the table (its +z up, as YCB's meshes are scanned): the
@@ -117,11 +138,13 @@ RegistrationResult registerModel(const PointCloud& model, const PointCloud& scen
 /// every 45° when either footprint is nearly round), centred on the cluster, each refined by ICP. What
 /// features cannot align (a box's flat faces, a wrench lying flat); the candidates are hypotheses, to be
 /// checked against the view. Throws on an empty cloud.
+std::vector<RegistrationCandidate> registerOnPlane(const RegistrationModel& model, const PointCloud& scene, const Plane& plane,
+                                                   const RegistrationOptions& options = {});
 std::vector<RegistrationCandidate> registerOnPlane(const PointCloud& model, const PointCloud& scene, const Plane& plane,
                                                    const RegistrationOptions& options = {});
 /// A pose polished by ICP from a guess (model frame → scene), correspondences up to 2 voxels, and its fit
 /// and coverage as registerModel measures them. Throws on an empty cloud.
-RegistrationCandidate refinePose(const PointCloud& model, const PointCloud& scene, const Transform& T_scene_model, const RegistrationOptions& options = {});
+RegistrationCandidate refinePose(const RegistrationModel& model, const PointCloud& scene, const Transform& T_scene_model, const RegistrationOptions& options = {});
 
 /// A closed mesh of the points' convex hull (qhull), outward normals. Throws InvalidArgument when the
 /// points are fewer than 4 or flat.

@@ -26,6 +26,9 @@ struct CloudModel {
   /// Its symmetry (detectSymmetry), when made beforehand; else localizeCloud makes it for each call that
   /// needs it (a model found, or one nearly of revolution to be turned).
   std::shared_ptr<const ModelSymmetry> symmetry;
+  /// Its points and features made ready for registration (loadCloudModels makes it; else localizeCloud
+  /// makes it for each call).
+  std::shared_ptr<const RegistrationModel> registration;
 };
 /// Every PCD, PLY, OBJ or STL in a folder (none for an empty name). Throws for a missing or empty folder.
 std::vector<CloudModel> loadCloudModels(const std::string& folder);
@@ -60,9 +63,10 @@ struct CloudObjects {
 /// Registers every model to every cluster of a plausible size, checks each fitted pose against the view
 /// (the cloud seen from its viewpoint: PoseVerifier) and keeps the best fit the view confirms; a fit the
 /// view refutes is a rejected attempt with its reason, never an object. Clusters no model fits become
-/// convex hulls when `unknown_as_hull` is set. `stop` is asked before each cluster (steps: the clusters
-/// done).
+/// convex hulls when `unknown_as_hull` is set. Clusters are tried by `threads` workers (0: one a core),
+/// the result the same for any number; `stop` is asked before each cluster (steps: the clusters started).
+/// Throws InvalidArgument for threads outside [0, 256].
 CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel>& models, bool unknown_as_hull, const TabletopOptions& options = {},
-                           const TerminationCondition& stop = TerminationCondition::never());
+                           const TerminationCondition& stop = TerminationCondition::never(), int threads = 0);
 
 }  // namespace eigengrasp
