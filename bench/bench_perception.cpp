@@ -52,8 +52,9 @@ static void BM_Register_Milk(benchmark::State& st) {
   }
   RegistrationOptions o;
   o.hypotheses = static_cast<int>(st.range(0));
+  const RegistrationModel model(milk, o);  // made once, as localizeCloud's models are
   double fitness = 0.0;
-  for (auto _ : st) fitness = registerModel(milk, best, o).fitness;
+  for (auto _ : st) fitness = registerModel(model, best, o).fitness;
   st.counters["fitness"] = fitness;
 }
 BENCHMARK(BM_Register_Milk)->Arg(1)->Arg(2)->Arg(4)->Unit(benchmark::kMillisecond);

@@ -7,7 +7,8 @@
 // surface (over 78° from its normal), at depth edges (a neighbour 3 cm nearer or farther, or missing,
 // with probability 0.7) and in the projector's shadow (a projector 7.5 cm to the camera's right).
 //
-// A reported pose is correct when the model's centre of mass is within 5 mm of the truth's and the
+// A reported pose is correct when the model's centre (of mass; of a symmetric model, the point its
+// symmetry leaves in place) is within 5 mm of the truth's and the
 // rotation within 5° up to the symmetry the output reports, and the placed model's surface lies within
 // 2 mm of the true one on average (ADD-S, which holds the reported symmetry against the true surface: a
 // symmetry is a turn that moves the surface by no more than that); any other reported pose is wrong.
@@ -225,20 +226,33 @@ int main(int argc, char** argv) {
         auto& row = per[m.name];
         ++row[0], ++trials;
         const Transform truth = T_camera_world * p.T_world_object;
+        // Each object is placed once a scene: a second report of it (a cluster split in two) is wrong
+        // whatever its pose.
         const LocalizedObject* got = nullptr;
+        int reports = 0;
         for (const auto& o : found.objects)
-          if (o.name == m.name) got = &o;
+          if (o.name == m.name) got = got ? got : &o, ++reports;
+        if (reports > 1) {
+          row[2] += reports - 1, wrong += reports - 1;
+          std::printf("  %s (scene %zu/%d, k %.1f): WRONG, reported %d times\n", m.name.c_str(), primary, seed, k, reports);
+        }
         if (!got) {
           ++row[3], ++missed;
           if (verbose) std::printf("  %s (scene %zu/%d, k %.1f): not found\n", m.name.c_str(), primary, seed, k);
           continue;
         }
-        const Vec3 com = m.cloud_model.mesh->centerOfMass();
+        // The centre: a point the reported symmetry leaves in place (its axes' point), else the centre of
+        // mass (which a scan's open or uneven mesh may put off the axis).
+        const Vec3 com = got->symmetry && !got->symmetry->none() ? got->symmetry->axes.front().point : m.cloud_model.mesh->centerOfMass();
         const double dt = (got->T_camera_object * com - truth * com).norm();
         // Up to the symmetry the output reports; ADD-S holds that symmetry against the true surface.
         const double dr = got->symmetry ? rotationErrorUpToSymmetry(*got->symmetry, got->T_camera_object.linear(), truth.linear())
                                         : Eigen::AngleAxisd(got->T_camera_object.linear().transpose() * truth.linear()).angle();
         const double surface = adds(m, got->T_camera_object, truth);
+        if (verbose) {
+          const Vec3 dw = T_world_camera.linear() * (got->T_camera_object * com - truth * com);
+          std::printf("    centre off by (%.1f, %.1f, %.1f) mm in the table's frame (z up)\n", 1e3 * dw.x(), 1e3 * dw.y(), 1e3 * dw.z());
+        }
         const bool ok = dt <= 0.005 && dr <= 5.0 * M_PI / 180.0 && surface <= 0.002;
         ++row[ok ? 1 : 2], ++(ok ? correct : wrong);
         if (verbose || !ok)

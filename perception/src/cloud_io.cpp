@@ -68,7 +68,12 @@ bool lzfDecompress(const unsigned char* in, std::size_t n_in, unsigned char* out
       const std::size_t back = ((ctrl & 31u) << 8) + in[i++] + 1;
       len += 2;
       if (back > o || o + len > n_out) return false;
-      for (std::size_t k = 0; k < len; ++k, ++o) out[o] = out[o - back];  // may overlap: byte by byte
+      if (back >= len) {
+        std::memcpy(out + o, out + o - back, len);
+        o += len;
+      } else {
+        for (std::size_t k = 0; k < len; ++k, ++o) out[o] = out[o - back];  // overlaps: byte by byte
+      }
     }
   }
   return o == n_out;

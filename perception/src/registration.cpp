@@ -150,22 +150,25 @@ namespace {
 constexpr int kSimilar = 5;  // a scene point's correspondences: its most similar model features
 using Similar = std::array<int, kSimilar>;
 
-// Each scene feature's most similar model features (squared L2 over the 33 bins; a scan, as the
-// clouds are a few hundred points each).
+// Each scene feature's most similar model features (squared L2 over the 33 bins, as |a|² + |b|² − 2a·b
+// by one matrix product: the clouds are a few hundred points each).
 std::vector<Similar> similarFeatures(const pcl::PointCloud<pcl::FPFHSignature33>& scene, const pcl::PointCloud<pcl::FPFHSignature33>& model) {
+  using Rows = Eigen::Matrix<float, Eigen::Dynamic, 33, Eigen::RowMajor>;
+  auto rows = [](const pcl::PointCloud<pcl::FPFHSignature33>& f) {
+    Rows m(static_cast<Eigen::Index>(f.size()), 33);
+    for (std::size_t i = 0; i < f.size(); ++i)
+      for (int b = 0; b < 33; ++b) m(static_cast<Eigen::Index>(i), b) = std::isfinite(f[i].histogram[b]) ? f[i].histogram[b] : 0.0f;
+    return m;
+  };
+  const Rows S = rows(scene), M = rows(model);
+  const Eigen::VectorXf m2 = M.rowwise().squaredNorm();
+  const Eigen::MatrixXf dot = S * M.transpose();  // scene × model
   std::vector<Similar> out(scene.size());
   std::vector<std::pair<float, int>> d(model.size());
+  const std::size_t k = std::min<std::size_t>(kSimilar, d.size());
   for (std::size_t i = 0; i < scene.size(); ++i) {
-    for (std::size_t j = 0; j < model.size(); ++j) {
-      float e = 0.0f;
-      for (int b = 0; b < 33; ++b) {
-        const float x = scene[i].histogram[b] - model[j].histogram[b];
-        e += x * x;
-      }
-      d[j] = {std::isfinite(e) ? e : std::numeric_limits<float>::max(), static_cast<int>(j)};
-    }
-    const std::size_t k = std::min<std::size_t>(kSimilar, d.size());
-    std::partial_sort(d.begin(), d.begin() + static_cast<long>(k), d.end());
+    for (std::size_t j = 0; j < model.size(); ++j) d[j] = {m2(static_cast<Eigen::Index>(j)) - 2.0f * dot(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)), static_cast<int>(j)};
+    std::partial_sort(d.begin(), d.begin() + static_cast<long>(k), d.end());  // |a|² is the same for every j
     for (std::size_t c = 0; c < kSimilar; ++c) out[i][c] = d[std::min(c, k - 1)].second;
   }
   return out;
@@ -175,7 +178,8 @@ std::vector<Similar> similarFeatures(const pcl::PointCloud<pcl::FPFHSignature33>
 // model points, kept when every edge of the two triangles agrees within `similarity`; their rigid
 // transform (Umeyama) scored by the scene points it puts within 1.5 coarse voxels of the model. The
 // most inliers win (ties: the smaller error), at least inlier_fraction of the scene. A count that can no
-// longer win stops early. False when no pose reached the fraction.
+// longer win stops early, and so does one that fails a preliminary test on the first points of a random
+// order. False when no pose reached the fraction.
 bool consensus(const Cloud& scene, const std::vector<Similar>& similar, const RegistrationModel::Data& m, const RegistrationOptions& o, std::mt19937& rng,
                Eigen::Matrix4f& best_T) {
   const std::size_t n = scene.size();
@@ -186,6 +190,9 @@ bool consensus(const Cloud& scene, const std::vector<Similar>& similar, const Re
   std::uniform_int_distribution<int> pick(0, kSimilar - 1);
   std::size_t best = 0;
   double best_err = std::numeric_limits<double>::infinity();
+  std::vector<std::size_t> order(n);  // the scene points in a random order, for the preliminary test
+  for (std::size_t i = 0; i < n; ++i) order[i] = i;
+  std::shuffle(order.begin(), order.end(), rng);
   pcl::Indices idx;
   std::vector<float> d2;
   for (int it = 0; it < o.ransac_iterations; ++it) {
@@ -210,13 +217,18 @@ bool consensus(const Cloud& scene, const std::vector<Similar>& similar, const Re
     std::size_t count = 0;
     double err = 0.0;
     const std::size_t floor = std::max(need, best);
-    for (std::size_t p = 0; p < n; ++p) {
-      if (count + (n - p) < floor) break;  // cannot reach the fraction, nor beat the best
+    for (std::size_t t = 0; t < n; ++t) {
+      if (count + (n - t) < floor) break;  // cannot reach the fraction, nor beat the best
+      // A preliminary test on the first (random) points: a pose with fewer than half the fraction's
+      // inliers among the first 32, 64 or 128 is not worth the rest.
+      if ((t == 32 || t == 64 || t == 128) && static_cast<double>(count) < 0.5 * o.inlier_fraction * static_cast<double>(t)) break;
+      const std::size_t p = order[t];
       const Eigen::Vector3f q = T.topLeftCorner<3, 3>() * scene[p].getVector3fMap() + T.topRightCorner<3, 1>();
       if (m.coarse_grid->nearestKSearch(pcl::PointXYZ(q.x(), q.y(), q.z()), 1, idx, d2) == 1 && d2[0] <= reach2) ++count, err += d2[0];
     }
     if (count < need) continue;
     if (count > best || (count == best && err < best_err)) best = count, best_err = err, best_T = T;
+    // if (static_cast<double>(best) >= 0.95 * static_cast<double>(n)) break;  // nearly every point: no pose will explain more
   }
   return best > 0;
 }
@@ -243,7 +255,8 @@ RegistrationResult registerModel(const RegistrationModel& model, const PointClou
   // of the object, so most of its points have a model point near them, while most of a complete model's
   // points have none.
   const Cloud::Ptr dstC = toPcl(scene, voxelDownsample(scene, o.coarse_voxel));
-  const std::vector<Similar> similar = similarFeatures(*features(dstC, o), *m.features);
+  const auto fd = features(dstC, o);
+  const std::vector<Similar> similar = similarFeatures(*fd, *m.features);
   // A few coarse hypotheses (the consensus is random; near-symmetric objects have several plausible
   // ones), each refined by ICP; the one that explains most of the cluster wins.
   Refiner refiner(src, dst, 3.0 * o.voxel, o);
@@ -252,14 +265,16 @@ RegistrationResult registerModel(const RegistrationModel& model, const PointClou
   for (int h = 0; h < std::max(1, o.hypotheses); ++h) {
     std::mt19937 rng(o.seed + 7919u * static_cast<unsigned>(h));
     Eigen::Matrix4f coarse;
-    if (!consensus(*dstC, similar, m, o, rng, coarse)) continue;
+    const bool ok = consensus(*dstC, similar, m, o, rng, coarse);
+      if (!ok) continue;
     converged = true;
     // The refined transform maps the scene onto the model. Fitness on the scene's side, for the same
     // reason: the share of the cluster's points that the placed model explains (ties: the smaller RMS).
     // The other side, coverage: how much of the model the scene shows (a small cluster is explained by
     // any larger model; a real view covers a fair part of it).
-    const RegistrationCandidate c = refiner.candidate(refiner.refine(coarse));
-    if (c.fitness > fitness + 1e-9 || (std::abs(c.fitness - fitness) <= 1e-9 && c.inlier_rmse < rmse)) {
+    const Eigen::Matrix4f fine_T = refiner.refine(coarse);
+      const RegistrationCandidate c = refiner.candidate(fine_T);
+      if (c.fitness > fitness + 1e-9 || (std::abs(c.fitness - fitness) <= 1e-9 && c.inlier_rmse < rmse)) {
       fitness = c.fitness, rmse = c.inlier_rmse;
       r.coverage = c.coverage;
       r.T_scene_model = c.T_scene_model;
@@ -335,7 +350,11 @@ std::vector<RegistrationCandidate> registerOnPlane(const RegistrationModel& regi
   const double base = std::atan2(a_scene.dot(e2), a_scene.dot(e1)) - std::atan2(a_model.y(), a_model.x());
   const int turns = round_model > 0.6 || round_scene > 0.6 ? 8 : 2;
   for (int k = 0; k < turns; ++k) yaws.push_back(base + 2.0 * M_PI * k / turns);
-  Refiner refiner(src, dst, 3.0 * o.coarse_voxel, o);
+  // Coarse to fine: ICP on the coarse clouds with a wide reach (the guess is a footprint's), then on the
+  // fine ones with the reach registerModel's refinement has.
+  const Cloud::Ptr dstC = toPcl(scene, voxelDownsample(scene, o.coarse_voxel));
+  Refiner coarse(registration_model.data().coarse, dstC, 3.0 * o.coarse_voxel, o);
+  Refiner refiner(src, dst, 3.0 * o.voxel, o);
   for (double yaw : yaws) {
     // Model frame → scene: z onto n, turned by yaw, its footprint centre on the cluster's, its base on
     // the plane.
@@ -346,7 +365,7 @@ std::vector<RegistrationCandidate> registerOnPlane(const RegistrationModel& regi
     Transform T = Transform::Identity();
     T.linear() = R;
     T.translation() = on_plane - R * centre_model;
-    out.push_back(refiner.candidate(refiner.refine(T.inverse(Eigen::Isometry).matrix().cast<float>())));  // (scene → model)
+    out.push_back(refiner.candidate(refiner.refine(coarse.refine(T.inverse(Eigen::Isometry).matrix().cast<float>()))));  // (scene → model)
   }
   std::stable_sort(out.begin(), out.end(), [](const RegistrationCandidate& a, const RegistrationCandidate& b) { return a.fitness > b.fitness; });
   return out;

@@ -4,6 +4,8 @@
 #include <cctype>
 #include <chrono>
 #include <cmath>
+
+#include <Eigen/Eigenvalues>
 #include <atomic>
 #include <exception>
 #include <limits>
@@ -91,8 +93,9 @@ void moveToView(const RegistrationModel& m, const PointCloud& part, const RangeI
 
 // A model nearly of revolution (a mug): a fit of the surface barely weighs the feature that breaks the
 // symmetry (the handle), so the turn about the axis is the view's: every 6°, then every 1° about the best.
-// 70 checks. Returns whether the view leaves the turn open: a turn 30° or more from the best that the view
-// supports nearly as well (within 1 % of the supported rays: the handle hidden either way).
+// 70 checks. Returns whether the view leaves the turn open: a turn a scan step (6°) or more from the best
+// that the view
+// supports nearly as well (within 1 % of the supported rays: the handle hidden in both).
 bool turnToView(const RegistrationModel& m, const SymmetryAxis& axis, const PointCloud& part, const RangeImage& view, const PoseVerifier& verifier,
                 const RegistrationOptions& options, RegistrationCandidate& h, PoseCheck& check) {
   std::vector<std::pair<double, int>> scores{{0.0, viewScore(check)}};  // angle, score
@@ -121,18 +124,30 @@ bool turnToView(const RegistrationModel& m, const SymmetryAxis& axis, const Poin
     if (score > top) top = score, top_angle = angle;
   for (const auto& [angle, score] : scores) {
     const double apart = std::abs(std::remainder(angle - top_angle, 2.0 * M_PI));
-    if (apart >= 30.0 * M_PI / 180.0 && score >= top - std::max(10, supported / 100)) return true;
+    if (apart >= 5.9 * M_PI / 180.0 && score >= top - std::max(10, supported / 100)) return true;
   }
   return false;
 }
 
-// Any other confirmed pose the view faults in places: a local search of small turns (about the model's
-// centre) and shifts, 4° and 3 mm then 2° and 1.5 mm, each step taken while the view supports it better.
-// At most 4 rounds of 12 checks a step.
+// Any other confirmed pose the view faults in places: quarter and half turns about the model's principal
+// axes, then a local search of small turns (about the model's centre) and shifts, 4° and 3 mm then 2°
+// and 1.5 mm, each step taken while the view supports it better. At most 9 + 2 × 4 × 12 checks.
 void nudgeToView(const RegistrationModel& m, const Vec3& centre, const PointCloud& part, const RangeImage& view, const PoseVerifier& verifier,
                  const RegistrationOptions& options, RegistrationCandidate& h, PoseCheck& check) {
+  // The model's principal axes: a box or a brick nearly carried onto itself by a quarter or half turn
+  // about one fits its cluster either way, and the view tells which.
+  Mat3 C = Mat3::Zero();
+  for (const Vec3& p : m.cloud().points) C += (p - centre) * (p - centre).transpose();
+  const Mat3 axes = Eigen::SelfAdjointEigenSolver<Mat3>(C).eigenvectors();
   moveToView(m, part, view, verifier, options, h, check, [&](const Transform& T0, const auto& tryPose) {
     Transform current = T0;
+    for (int a = 0; a < 3; ++a)
+      for (const double turn : {0.5 * M_PI, M_PI, 1.5 * M_PI}) {
+        Transform S = Transform::Identity();
+        S.linear() = Eigen::AngleAxisd(turn, axes.col(a)).toRotationMatrix();
+        S.translation() = centre - S.linear() * centre;
+        current = tryPose(T0 * S).second;
+      }
     for (const auto& [angle, shift] : {std::pair{4.0 * M_PI / 180.0, 0.003}, std::pair{2.0 * M_PI / 180.0, 0.0015}})
       for (int round = 0; round < 4; ++round) {
         const Transform before = current;
@@ -151,6 +166,34 @@ void nudgeToView(const RegistrationModel& m, const Vec3& centre, const PointClou
         if (current.isApprox(before)) break;
       }
   });
+}
+// An object standing on the table touches it. A confirmed pose whose lowest point floats above the plane
+// or sinks into it by 1.5–10 mm is moved along the normal onto it (the table is fitted to tens of
+// thousands of points; a small cluster's fit slides along its axis with the depth noise), and kept when
+// the view still confirms it and supports it no worse than by 1 % of its rays. Farther off, the object
+// rests on something else (or the fit is wrong, which the view has judged): it is left.
+void restOnTable(const RegistrationModel& m, const Plane& plane, const PointCloud& part, const RangeImage& view, const PoseVerifier& verifier,
+                 const RegistrationOptions& options, RegistrationCandidate& h, PoseCheck& check) {
+  const double scale = plane.normal.norm();
+  Vec3 n = plane.normal / scale;
+  Vec3 mean = Vec3::Zero();
+  for (const Vec3& p : part.points) mean += p;
+  if (plane.signedDistance(mean / static_cast<double>(part.points.size())) < 0.0) n = -n;  // up, towards the objects
+  double low = std::numeric_limits<double>::infinity();
+  for (const Vec3& p : m.cloud().points) {
+    const Vec3 q = h.T_scene_model * p;
+    low = std::min(low, n.dot(q) + (n.dot(plane.normal) > 0 ? plane.d : -plane.d) / scale);
+  }
+  if (!(std::abs(low) >= 0.0015 && std::abs(low) <= 0.01)) return;
+  Transform T = h.T_scene_model;
+  T.translation() -= low * n;
+  const PoseCheck moved = verifier.check(view, T);
+  if (!moved.ok() || viewScore(moved) < viewScore(check) - check.supported / 100) return;
+  RegistrationOptions measure = options;
+  measure.icp_iterations = 0;  // its fit where it stands
+  const RegistrationCandidate c = refinePose(m, part, T, measure);
+  if (c.fitness < options.min_fitness) return;
+  h = c, check = moved;
 }
 }  // namespace
 
@@ -216,6 +259,7 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
     bool done = false;
     ClusterReport report;
     std::optional<LocalizedObject> object;
+    int model = -1;  // the registered object's model
   };
   const std::size_t n = r.seg.clusters.size();
   std::vector<Outcome> outcomes(n);
@@ -254,12 +298,12 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
           bool open_turn = false;
           if (h.fitness < registration.min_fitness || h.coverage < registration.min_coverage) continue;
           PoseCheck c = verifier->check(view, h.T_scene_model);
-          // A confirmed pose the view faults in places, of a model that is nearly a surface of revolution:
-          // the view decides the turn about that axis.
-          if (c.ok() && c.violating > 0.002 * (c.supported + c.violating)) {
+          // A confirmed pose of a model nearly of revolution: the view decides the turn about its axis, or
+          // says it cannot. Any confirmed pose the view faults in places is nudged to where it fits better.
+          if (c.ok())
             if (const auto sym = symmetryOf(m); sym->near_axis) open_turn = turnToView(rm, *sym->near_axis, part, view, *verifier, registration, h, c);
-            if (c.violating > 0.01 * (c.supported + c.violating)) nudgeToView(rm, m.mesh->centerOfMass(), part, view, *verifier, registration, h, c);
-          }
+          if (c.ok() && c.violating > 0.004 * (c.supported + c.violating)) nudgeToView(rm, m.mesh->centerOfMass(), part, view, *verifier, registration, h, c);
+          if (c.ok() && r.seg.status == TabletopResult::Status::Ok) restOnTable(rm, r.seg.plane, part, view, *verifier, registration, h, c);
           const bool first = !a.checked;
           a.checked = true;
           if (c.ok() || first || (!a.check.ok() && c.confidence > a.check.confidence)) {
@@ -319,6 +363,7 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
         o.symmetry = std::make_shared<const ModelSymmetry>(std::move(open));
       }
       out.object = std::move(o);
+      out.model = static_cast<int>(best_model - models.data());
     } else if (unknown_as_hull) {
       // Reconstructed: the cluster's convex hull, in a frame at its centroid.
       // A single view shows one side: the hull of the seen points and their drop onto the table (the
@@ -381,6 +426,45 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
   }
   for (const std::exception_ptr& e : errors)
     if (e) std::rethrow_exception(e);
+  // One object seen as two clusters (split where a depth edge cut it): two registrations of one model
+  // whose placed centres lie within a third of its extent are one object, reported once, for the earlier
+  // cluster. Its pose is refined on both clusters' points and checked again; when the view refutes that
+  // joint pose, it is the one of the two the view confirms better. The later cluster's attempt becomes a
+  // rejection that names the earlier one.
+  auto pointsOf = [&](std::size_t k) {
+    PointCloud p;
+    for (int i : r.seg.clusters[k]) p.points.push_back(cloud.points[static_cast<std::size_t>(i)]);
+    return p;
+  };
+  for (std::size_t a = 0; a < n; ++a)
+    for (std::size_t b = a + 1; b < n && outcomes[a].object && outcomes[a].model >= 0; ++b) {
+      Outcome &A = outcomes[a], &B = outcomes[b];
+      if (!B.object || B.model != A.model) continue;
+      const CloudModel& m = models[static_cast<std::size_t>(A.model)];
+      const Vec3 c = m.mesh->centerOfMass();
+      if ((A.object->T_camera_object * c - B.object->T_camera_object * c).norm() > m.diagonal / 3.0) continue;
+      PointCloud both = pointsOf(a);
+      for (const Vec3& p : pointsOf(b).points) both.points.push_back(p);
+      const RegistrationModel& rm = *prepared[static_cast<std::size_t>(A.model)];
+      const PoseVerifier& verifier = *verifiers[static_cast<std::size_t>(A.model)];
+      const Transform start = A.object->confidence >= B.object->confidence ? A.object->T_camera_object : B.object->T_camera_object;
+      const RegistrationCandidate joint = refinePose(rm, both, start, registration);
+      const PoseCheck check = verifier.check(view, joint.T_scene_model);
+      if (check.ok() && joint.fitness >= registration.min_fitness) {
+        A.object->T_camera_object = joint.T_scene_model, A.object->fitness = joint.fitness, A.object->inlier_rmse = joint.inlier_rmse;
+        A.object->confidence = check.confidence;
+        for (RegistrationAttempt& t : A.report.registration)
+          if (t.ok && t.model == m.name) t.T_camera_object = joint.T_scene_model, t.check = check, t.fitness = joint.fitness, t.coverage = joint.coverage;
+      } else if (B.object->confidence > A.object->confidence) {
+        // The joint pose refuted: the object is the pose the view confirms better.
+        A.object->T_camera_object = B.object->T_camera_object, A.object->fitness = B.object->fitness, A.object->inlier_rmse = B.object->inlier_rmse;
+        A.object->confidence = B.object->confidence;
+      }
+      for (RegistrationAttempt& t : B.report.registration)
+        if (t.ok && t.model == m.name) t.ok = false, t.reason = "the same object as cluster " + std::to_string(a) + " (its other part)";
+      B.object.reset();
+      B.model = -1;
+    }
   for (Outcome& o : outcomes) {
     if (!o.done) continue;
     r.clusters.push_back(std::move(o.report));
