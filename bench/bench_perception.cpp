@@ -2,8 +2,12 @@
 // photo of 12), by quad decimation, one thread; and the tabletop pipeline on a Kinect frame.
 #include <benchmark/benchmark.h>
 
+#include <filesystem>
+#include <system_error>
+
 #include "eigengrasp/perception/apriltag.hpp"
 #include "eigengrasp/perception/point_cloud.hpp"
+#include "eigengrasp/pipelines/localize_cloud.hpp"
 
 using namespace eigengrasp;
 
@@ -86,5 +90,29 @@ static void BM_TabletopAndRegister_Milk(benchmark::State& st) {
   st.counters["fitness"] = fitness;
 }
 BENCHMARK(BM_TabletopAndRegister_Milk)->Unit(benchmark::kMillisecond);
+
+// What `localize --cloud` does after reading its files, warm (the models loaded once, as a long-lived
+// process or the Python module holds them): the Kinect frame with the milk model alone (1), and with
+// nine YCB models besides (10: the cracker and sugar boxes, the soup, mustard, bleach, pitcher and
+// mug, the power drill and the wrench); the cluster workers on both cores (threads = 0) or one (1).
+static void BM_LocalizeCloud_Kinect(benchmark::State& st) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("eigengrasp_bench_models_" + std::to_string(st.range(0)));
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+  fs::create_directories(dir);
+  fs::create_symlink(std::string(EIGENGRASP_SHARED_DATA) + "/pcl/test/milk.pcd", dir / "milk.pcd");
+  if (st.range(0) > 1)
+    for (const char* n : {"003_cracker_box", "004_sugar_box", "005_tomato_soup_can", "006_mustard_bottle", "021_bleach_cleanser", "019_pitcher_base", "025_mug",
+                          "035_power_drill", "042_adjustable_wrench"})
+      fs::create_symlink(std::string(EIGENGRASP_SHARED_DATA) + "/ycb-elpis/ycb/" + n + "/google_16k/textured.obj", dir / (std::string(n) + ".obj"));
+  const std::vector<CloudModel> models = loadCloudModels(dir.string());
+  std::size_t found = 0;
+  for (auto _ : st) found = localizeCloud(milkScene(), models, true, {}, TerminationCondition::never(), static_cast<int>(st.range(1))).objects.size();
+  st.counters["models"] = static_cast<double>(models.size());
+  st.counters["objects"] = static_cast<double>(found);
+  fs::remove_all(dir, ec);
+}
+BENCHMARK(BM_LocalizeCloud_Kinect)->Args({1, 0})->Args({1, 1})->Args({10, 0})->Args({10, 1})->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

@@ -256,8 +256,9 @@ int main(int argc, char** argv) {
         const bool ok = dt <= 0.005 && dr <= 5.0 * M_PI / 180.0 && surface <= 0.002;
         ++row[ok ? 1 : 2], ++(ok ? correct : wrong);
         if (verbose || !ok)
-          std::printf("  %s (scene %zu/%d, k %.1f): %s, %.1f mm, %.1f° (symmetry %s), ADD-S %.1f mm, confidence %.2f\n", m.name.c_str(), primary, seed, k,
-                      ok ? "correct" : "WRONG", 1e3 * dt, dr * 180.0 / M_PI, got->symmetry ? toString(got->symmetry->kind()) : "-", 1e3 * surface, got->confidence);
+          std::printf("  %s (scene %zu/%d, k %.1f): %s, %.1f mm, %.1f° (symmetry %s), ADD-S %.1f mm, confidence %.2f, fitness %.2f\n", m.name.c_str(), primary, seed, k,
+                      ok ? "correct" : "WRONG", 1e3 * dt, dr * 180.0 / M_PI, got->symmetry ? toString(got->symmetry->kind()) : "-", 1e3 * surface, got->confidence,
+                      got->fitness);
       }
     }
   std::printf("\n| object | objects placed | correct | wrong pose reported as found | not found |\n|---|---|---|---|---|\n");

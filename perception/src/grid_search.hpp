@@ -60,15 +60,27 @@ public:
     const auto c = cell(p);
     float best = std::numeric_limits<float>::max();
     std::size_t best_i = 0;
+    // The point's own cell first; then a neighbour only when its nearest face is nearer than the best
+    // found (a dense cell's nearest point is usually closer than every face but one or two).
+    const float r = static_cast<float>(reach_);
+    const float f[3] = {p.x - static_cast<float>(c[0]) * r, p.y - static_cast<float>(c[1]) * r, p.z - static_cast<float>(c[2]) * r};
+    auto gap = [&](int axis, long d) { return d < 0 ? f[axis] : d > 0 ? r - f[axis] : 0.0f; };
+    auto scan = [&](long dx, long dy, long dz) {
+      const Slot* s = find({c[0] + dx, c[1] + dy, c[2] + dz});
+      if (!s) return;
+      for (std::uint32_t i = s->begin; i < s->end; ++i) {
+        const float e = sq(p, xyz_[i]);
+        if (e < best) best = e, best_i = i;
+      }
+    };
+    scan(0, 0, 0);
     for (long dx = -1; dx <= 1; ++dx)
       for (long dy = -1; dy <= 1; ++dy)
         for (long dz = -1; dz <= 1; ++dz) {
-          const Slot* s = find({c[0] + dx, c[1] + dy, c[2] + dz});
-          if (!s) continue;
-          for (std::uint32_t i = s->begin; i < s->end; ++i) {
-            const float e = sq(p, xyz_[i]);
-            if (e < best) best = e, best_i = i;
-          }
+          if (dx == 0 && dy == 0 && dz == 0) continue;
+          const float gx = gap(0, dx), gy = gap(1, dy), gz = gap(2, dz);
+          if (gx * gx + gy * gy + gz * gz >= best) continue;
+          scan(dx, dy, dz);
         }
     idx.assign(1, ids_.empty() ? 0 : ids_[best_i]);
     d2.assign(1, best);

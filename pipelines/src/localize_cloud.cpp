@@ -286,6 +286,15 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
         continue;
       }
       const std::size_t mi = static_cast<std::size_t>(&m - models.data());
+      // Nor can so few points cover the model's share: a scene point covers the model's points within the
+      // inlier distance, at most ~9 of its 3 mm samples.
+      if (static_cast<double>(part.points.size()) * 9.0 < registration.min_coverage * static_cast<double>(m.cloud.points.size())) {
+        tried.push_back({m.name, false, true, 0.0, 0.0, 0.0, 0.0,
+                         "too few points (" + std::to_string(part.points.size()) + ") to show " + std::to_string(static_cast<int>(100 * registration.min_coverage)) +
+                             " % of the model",
+                         false, {}, Transform::Identity(), false});
+        continue;
+      }
       const RegistrationModel& rm = *prepared[mi];
       RegistrationResult reg = registerModel(rm, part, registration);
       RegistrationAttempt a{m.name, reg.ok, false, reg.fitness, reg.coverage, reg.inlier_rmse, reg.seconds, reg.reason, false, {}, reg.T_scene_model, false};

@@ -87,7 +87,7 @@ struct RegistrationOptions {
   double inlier_fraction = 0.25;
   int icp_iterations = 50;
   double inlier_distance = 0.005;      ///< m: a scene point with a model point this close is an inlier
-  double min_fitness = 0.5;            ///< below this, the fit is rejected
+  double min_fitness = 0.8;            ///< below this, the fit is rejected (a true one explains nearly all of its cluster: ≥ 0.96 in bench/single_view)
   double min_coverage = 0.2;           ///< … and below this share of the model's points near the scene
   unsigned seed = 1;
 };
