@@ -81,10 +81,10 @@ struct RegistrationOptions {
   double coarse_voxel = 0.01;          ///< … and to this for the features and the coarse pose, m
   double normal_radius = 0.02;         ///< m
   double feature_radius = 0.04;        ///< FPFH support, m
-  int ransac_iterations = 1000;        ///< SampleConsensusPrerejective, per hypothesis
+  int ransac_iterations = 1000;        ///< the prerejective consensus, per hypothesis
   int hypotheses = 2;                  ///< coarse poses tried (each refined by ICP); the best fit wins
   double similarity = 0.9;             ///< edge-length similarity of the prerejective test
-  double inlier_fraction = 0.25;
+  double inlier_fraction = 0.5;        ///< a coarse pose keeps at least this share of the scene within 1.5 coarse voxels
   int icp_iterations = 50;
   double inlier_distance = 0.005;      ///< m: a scene point with a model point this close is an inlier
   double min_fitness = 0.8;            ///< below this, the fit is rejected (a true one explains nearly all of its cluster: ≥ 0.96 in bench/single_view)
