@@ -21,12 +21,17 @@
 #include <cstdlib>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <random>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "eigengrasp/core/data_paths.hpp"
 #include "eigengrasp/core/mesh_io.hpp"
+#include "eigengrasp/hand/auto_grasp.hpp"
+#include "eigengrasp/planning/grasp_planner.hpp"
+#include "eigengrasp/planning/grasp_wrench_space.hpp"
 #include "eigengrasp/core/primitives.hpp"
 #include "eigengrasp/core/scene.hpp"
 #include "eigengrasp/pipelines/localize_cloud.hpp"
@@ -112,23 +117,92 @@ double adds(const Model& m, const Transform& T, const Transform& T_true) {
   for (std::size_t i = 0; i < m.cloud_model.cloud.points.size(); i += 7, ++n) sum += s.closestPoint(T * m.cloud_model.cloud.points[i], b, 1.0).distance;
   return n ? sum / n : 0.0;
 }
+// Unknown objects (--hulls HAND): the scene's first object planned on its completed hull (the cluster's
+// points and their drop onto the table, localizeCloud's) and on its true mesh, 1 s each, the table a
+// support plane; the hull's first grasp then placed on the true object at its true pose, from its
+// pre-grasp, closed (autoGrasp) and its ε measured there.
+struct HullStudy {
+  int scenes = 0, no_hull = 0, on_hull = 0, on_mesh = 0, transferred = 0, transfer_collides = 0, transfer_closure = 0;
+  double hull_s = 0.0, mesh_s = 0.0;
+  static std::optional<PlannedGrasp> plan(const HandModel& hand, const std::shared_ptr<const Mesh>& mesh, const Transform& T_world_frame, double& seconds) {
+    PlannerOptions o;
+    o.max_grasps = 1;
+    o.support_planes.push_back({T_world_frame.linear().transpose() * Vec3::UnitZ(), -T_world_frame.translation().z()});
+    const auto t0 = std::chrono::steady_clock::now();
+    PlanResult r = GraspPlanner(hand, mesh, o).plan({}, TerminationCondition::timeBudget(1.0));
+    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (r.grasps.empty()) return std::nullopt;
+    return r.grasps.front();
+  }
+  void run(const HandModel& hand, const PointCloud& cloud, const std::string& name, const Mesh& truth_mesh, const Transform& T_world_object,
+           const Transform& T_world_camera, bool verbose) {
+    ++scenes;
+    const CloudObjects found = localizeCloud(cloud, {}, true);
+    const Vec3 centre = T_world_camera.inverse(Eigen::Isometry) * (T_world_object * truth_mesh.centerOfMass());
+    const LocalizedObject* hull = nullptr;
+    for (const LocalizedObject& o : found.objects)
+      if ((o.T_camera_object.translation() - centre).norm() < 0.05 && (!hull || (o.T_camera_object.translation() - centre).norm() < (hull->T_camera_object.translation() - centre).norm()))
+        hull = &o;
+    if (!hull) {
+      ++no_hull;
+      return;
+    }
+    const Transform T_world_hull = T_world_camera * hull->T_camera_object;
+    const std::optional<PlannedGrasp> g = plan(hand, hull->mesh, T_world_hull, hull_s);
+    const auto mesh = std::shared_ptr<const Mesh>(std::shared_ptr<const Mesh>{}, &truth_mesh);
+    const bool mesh_ok = plan(hand, mesh, T_world_object, mesh_s).has_value();
+    on_mesh += mesh_ok;
+    if (!g) {
+      if (verbose) std::printf("  %s: no grasp on the hull (the mesh: %s)\n", name.c_str(), mesh_ok ? "found" : "none");
+      return;
+    }
+    ++on_hull;
+    // The hull's grasp on the true object.
+    HandState state(hand);
+    state.setPosture(g->pre_grasp);
+    state.setPalmPose(T_world_object.inverse(Eigen::Isometry) * T_world_hull * g->T_object_palm);
+    const HandScene hs = HandScene::build(hand, mesh, Transform::Identity(), false);
+    ++transferred;
+    if (penetratingLink(state, hs) >= 0) {
+      ++transfer_collides;
+      if (verbose) std::printf("  %s: the hull's grasp collides with the true object\n", name.c_str());
+      return;
+    }
+    const AutoGraspResult r = centerOnObject(state, hs, autoGrasp(state, hs), {});
+    std::vector<WrenchContact> wc;
+    for (const auto& c : r.contacts) wc.push_back({c.point, c.normal, c.mu, c.torsion});
+    const GraspQuality q = evaluateGrasp(wc, 8, truth_mesh.centerOfMass(), truth_mesh.maxRadius());
+    transfer_closure += q.force_closure;
+    if (verbose) std::printf("  %s: hull ε %.3f; on the true object %s, ε %.3f\n", name.c_str(), g->quality.epsilon, q.force_closure ? "force closure" : "no closure", q.epsilon);
+  }
+  void print(const std::string& hand) const {
+    std::printf("\ncompleted hulls, %s, 1 s a plan, %d scenes (%d without a hull near the object):\n", hand.c_str(), scenes, no_hull);
+    std::printf("| planned on | grasp found | mean plan time |\n|---|---|---|\n");
+    std::printf("| the completed hull | %d / %d | %.0f ms |\n", on_hull, scenes - no_hull, 1e3 * hull_s / std::max(1, scenes - no_hull));
+    std::printf("| the true mesh | %d / %d | %.0f ms |\n", on_mesh, scenes - no_hull, 1e3 * mesh_s / std::max(1, scenes - no_hull));
+    std::printf("the hull's grasps on the true object: %d of %d in force closure after closing, %d collide with it at the pre-grasp\n", transfer_closure, transferred,
+                transfer_collides);
+  }
+};
 }  // namespace
 
 int main(int argc, char** argv) {
   int seeds = 2;
   double noise = -1.0;
   bool verbose = false;
+  std::string hulls_hand;  // --hulls HAND: plan on each scene's completed hull and on the true mesh
   std::vector<std::string> names;
   for (int a = 1; a < argc; ++a) {
     const std::string s = argv[a];
     if (s == "--seeds" && a + 1 < argc) seeds = std::atoi(argv[++a]);
     else if (s == "--noise" && a + 1 < argc) noise = std::atof(argv[++a]);
     else if (s == "-v") verbose = true;
+    else if (s == "--hulls" && a + 1 < argc) hulls_hand = argv[++a];
     else if (s == "--objects" && a + 1 < argc) {
       std::stringstream ss(argv[++a]);
       for (std::string n; std::getline(ss, n, ',');) names.push_back(n);
     } else {
-      std::fprintf(stderr, "single_view: unknown argument '%s' (--seeds N --objects a,b --noise K_MM -v)\n", s.c_str());
+      std::fprintf(stderr, "single_view: unknown argument '%s' (--seeds N --objects a,b --noise K_MM --hulls HAND -v)\n", s.c_str());
       return 2;
     }
   }
@@ -163,6 +237,9 @@ int main(int argc, char** argv) {
     if (verbose) std::printf("%s: symmetry %s (%zu rotations)%s, %.0f ms\n", n.c_str(), sym.describe().c_str(), sym.rotations.size(), sym.near_axis ? ", nearly of revolution" : "", 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count());
     models.push_back(std::move(m));
   }
+  std::optional<HandModel> hull_hand;
+  if (!hulls_hand.empty()) hull_hand = HandModel::load(resolveHandFile(hulls_hand));
+  HullStudy hulls;
   std::map<std::string, std::array<int, 4>> per;  // trials, correct, wrong, missed
   int trials = 0, correct = 0, wrong = 0, missed = 0;
   double seconds = 0.0;
@@ -196,6 +273,10 @@ int main(int argc, char** argv) {
       const Transform T_world_camera = makeTransform(eye, Rc);
       const double k = noise > 0.0 ? noise : 1.0 + 2.0 * u01(rng);
       const PointCloud cloud = render(models, placed, T_world_camera, k, rng);
+      if (!hulls_hand.empty()) {
+        hulls.run(*hull_hand, cloud, models[primary].name, *models[primary].cloud_model.mesh, placed.front().T_world_object, T_world_camera, verbose);
+        continue;
+      }
       std::vector<CloudModel> scene_models;
       for (int o : in_scene) scene_models.push_back(models[static_cast<std::size_t>(o)].cloud_model);
       const auto t0 = std::chrono::steady_clock::now();
@@ -261,6 +342,10 @@ int main(int argc, char** argv) {
                       got->fitness);
       }
     }
+  if (!hulls_hand.empty()) {
+    hulls.print(hulls_hand);
+    return 0;
+  }
   std::printf("\n| object | objects placed | correct | wrong pose reported as found | not found |\n|---|---|---|---|---|\n");
   for (const auto& [n, r] : per) std::printf("| %s | %d | %d | %d | %d |\n", n.c_str(), r[0], r[1], r[2], r[3]);
   std::printf("| **all** | %d | %d (%.1f %%) | %d | %d |\n", trials, correct, 100.0 * correct / std::max(trials, 1), wrong, missed);
