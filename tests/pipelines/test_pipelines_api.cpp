@@ -129,6 +129,36 @@ TEST(LocalizeCloud, unknown_objects_are_completed_down_to_the_table_and_the_milk
     }
 }
 
+TEST(LocalizeCloud, the_same_objects_and_reports_for_any_number_of_workers) {
+  // Each cluster's registration draws from its own seeded generator: one worker or three give the same
+  // objects, poses and per-cluster reports, in the clusters' order.
+  const fs::path dir = fs::path(EIGENGRASP_SOURCE_DIR) / "datasets/scenes/kinect_milk";
+  const PointCloud cloud = loadPointCloud(dir / "scan.pcd");
+  const std::vector<CloudModel> models = loadCloudModels((dir / "models").string());
+  const CloudObjects one = localizeCloud(cloud, models, true, {}, TerminationCondition::never(), 1);
+  const CloudObjects three = localizeCloud(cloud, models, true, {}, TerminationCondition::never(), 3);
+  ASSERT_EQ(one.objects.size(), three.objects.size());
+  for (std::size_t i = 0; i < one.objects.size(); ++i) {
+    EXPECT_EQ(one.objects[i].id, three.objects[i].id);
+    EXPECT_TRUE(one.objects[i].T_camera_object.isApprox(three.objects[i].T_camera_object, 1e-12)) << one.objects[i].id;
+  }
+  ASSERT_EQ(one.clusters.size(), three.clusters.size());
+  for (std::size_t k = 0; k < one.clusters.size(); ++k) {
+    EXPECT_EQ(one.clusters[k].index, static_cast<int>(k));
+    ASSERT_EQ(one.clusters[k].registration.size(), three.clusters[k].registration.size());
+    for (std::size_t a = 0; a < one.clusters[k].registration.size(); ++a) {
+      EXPECT_EQ(one.clusters[k].registration[a].ok, three.clusters[k].registration[a].ok);
+      EXPECT_EQ(one.clusters[k].registration[a].reason, three.clusters[k].registration[a].reason);
+      EXPECT_DOUBLE_EQ(one.clusters[k].registration[a].fitness, three.clusters[k].registration[a].fitness);
+    }
+  }
+  EXPECT_THROW(localizeCloud(cloud, models, true, {}, TerminationCondition::never(), -1), Error);
+  // A stop before the first cluster: none tried, and the reason typed.
+  const CloudObjects stopped = localizeCloud(cloud, models, true, {}, TerminationCondition::stepLimit(0), 2);
+  EXPECT_TRUE(stopped.clusters.empty());
+  EXPECT_EQ(stopped.stopped, StopReason::Steps);
+}
+
 namespace {
 // A mug-like model (a 4 × 10 cm cylinder under a 3 cm conical lid, a 1.5 × 2 × 5 cm handle) standing on a table at a yaw, seen by a
 // 640 × 480 pinhole camera (f = 525 px) 0.75 m away and 40° above the table; the cloud in the camera's
