@@ -241,11 +241,15 @@ RegistrationResult registerModel(const PointCloud& model, const PointCloud& scen
 
 RegistrationResult registerModel(const RegistrationModel& model, const PointCloud& scene, const RegistrationOptions& o) {
   if (scene.empty()) throw Error(ErrorCode::InvalidArgument, "registration", "an empty model or scene cloud");
+  return registerModel(model, RegistrationModel(scene, o), o);
+}
+
+RegistrationResult registerModel(const RegistrationModel& model, const RegistrationModel& scene, const RegistrationOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   const RegistrationModel::Data& m = model.data();
   RegistrationResult r;
   const Cloud::Ptr src = m.fine;
-  const Cloud::Ptr dst = toPcl(scene, voxelDownsample(scene, o.voxel));
+  const Cloud::Ptr dst = scene.data().fine;
   if (src->size() < 10 || dst->size() < 10) {
     r.reason = "fewer than 10 points after downsampling (model " + std::to_string(src->size()) + ", scene " + std::to_string(dst->size()) + ")";
     return r;
@@ -254,9 +258,8 @@ RegistrationResult registerModel(const RegistrationModel& model, const PointClou
   // finer ones. The scene cluster is aligned onto the model (not the other way): a cluster shows one side
   // of the object, so most of its points have a model point near them, while most of a complete model's
   // points have none.
-  const Cloud::Ptr dstC = toPcl(scene, voxelDownsample(scene, o.coarse_voxel));
-  const auto fd = features(dstC, o);
-  const std::vector<Similar> similar = similarFeatures(*fd, *m.features);
+  const Cloud::Ptr dstC = scene.data().coarse;
+  const std::vector<Similar> similar = similarFeatures(*scene.data().features, *m.features);
   // A few coarse hypotheses (the consensus is random; near-symmetric objects have several plausible
   // ones), each refined by ICP; the one that explains most of the cluster wins.
   Refiner refiner(src, dst, 3.0 * o.voxel, o);

@@ -278,6 +278,7 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
     bool best_open = false;
     std::vector<RegistrationAttempt>& tried = cj.registration;
     const double part_diagonal = diagonal(part);
+    std::optional<RegistrationModel> part_prepared;
     for (const auto& m : models) {
       // A cluster far smaller or larger than the model is not it (a view shows at least a third of it).
       const double ratio = part_diagonal / std::max(m.diagonal, 1e-9);
@@ -296,7 +297,8 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
         continue;
       }
       const RegistrationModel& rm = *prepared[mi];
-      RegistrationResult reg = registerModel(rm, part, registration);
+      if (!part_prepared) part_prepared.emplace(part, registration);  // the cluster's features, once for every model
+      RegistrationResult reg = registerModel(rm, *part_prepared, registration);
       RegistrationAttempt a{m.name, reg.ok, false, reg.fitness, reg.coverage, reg.inlier_rmse, reg.seconds, reg.reason, false, {}, reg.T_scene_model, false};
       // A fit is only a hypothesis: the placed model must also be what the sensor saw. Every refined
       // hypothesis that fits is checked against the view, best fit first; when none is confirmed, more
@@ -332,7 +334,7 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
         RegistrationOptions more = registration;
         more.hypotheses = 6;
         more.seed = registration.seed + 101;
-        const RegistrationResult again = registerModel(rm, part, more);
+        const RegistrationResult again = registerModel(rm, *part_prepared, more);
         a.seconds += again.seconds;
         confirmed = confirm(again);
       }

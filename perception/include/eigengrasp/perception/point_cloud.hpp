@@ -110,7 +110,8 @@ struct RegistrationResult {
   double seconds = 0.0;
 };
 
-/// A model made ready for registration, once for every scene it is registered to: its points at both
+/// A cloud made ready for registration, once for every registration it takes part in (a model's, for
+/// every scene it is registered to; a scene cluster's, for every model tried on it): its points at both
 /// voxel sizes and its coarse points' FPFH features (the options' voxel, coarse_voxel, normal_radius and
 /// feature_radius are the model's; the scene's side uses the same). Immutable: one may be shared by
 /// threads registering it at once. Throws InvalidArgument for an empty cloud.
@@ -130,6 +131,7 @@ private:
 /// their edge lengths agree, the pose that keeps most scene points within 1.5 coarse voxels of the
 /// model; its own generator, seeded from `seed`, so registrations may run in parallel and repeat), each
 /// hypothesis refined by ICP. Throws on an empty cloud.
+RegistrationResult registerModel(const RegistrationModel& model, const RegistrationModel& scene, const RegistrationOptions& options = {});
 RegistrationResult registerModel(const RegistrationModel& model, const PointCloud& scene, const RegistrationOptions& options = {});
 RegistrationResult registerModel(const PointCloud& model, const PointCloud& scene, const RegistrationOptions& options = {});
 
