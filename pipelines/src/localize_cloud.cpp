@@ -439,9 +439,9 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
     if (e) std::rethrow_exception(e);
   // One object seen as two clusters (split where a depth edge cut it): two registrations of one model
   // whose placed centres lie within a third of its extent are one object, reported once, for the earlier
-  // cluster. Its pose is refined on both clusters' points and checked again; when the view refutes that
-  // joint pose, it is the one of the two the view confirms better. The later cluster's attempt becomes a
-  // rejection that names the earlier one.
+  // cluster. Its pose is refined on both clusters' points and checked again (when the view refutes that
+  // joint pose, it starts from the one of the two the view confirms better), and nudged by the view on
+  // both. The later cluster's attempt becomes a rejection that names the earlier one.
   auto pointsOf = [&](std::size_t k) {
     PointCloud p;
     for (int i : r.seg.clusters[k]) p.points.push_back(cloud.points[static_cast<std::size_t>(i)]);
@@ -459,15 +459,23 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
       const RegistrationModel& rm = *prepared[static_cast<std::size_t>(A.model)];
       const PoseVerifier& verifier = *verifiers[static_cast<std::size_t>(A.model)];
       const Transform start = A.object->confidence >= B.object->confidence ? A.object->T_camera_object : B.object->T_camera_object;
-      const RegistrationCandidate joint = refinePose(rm, both, start, registration);
-      const PoseCheck check = verifier.check(view, joint.T_scene_model);
-      if (check.ok() && joint.fitness >= registration.min_fitness) {
-        A.object->T_camera_object = joint.T_scene_model, A.object->fitness = joint.fitness, A.object->inlier_rmse = joint.inlier_rmse;
+      RegistrationCandidate h = refinePose(rm, both, start, registration);
+      PoseCheck check = verifier.check(view, h.T_scene_model);
+      if (!check.ok() || h.fitness < registration.min_fitness) {
+        // The joint pose refuted: start from the pose of the two the view confirms better, measured on both.
+        RegistrationOptions measure = registration;
+        measure.icp_iterations = 0;
+        h = refinePose(rm, both, B.object->confidence > A.object->confidence ? B.object->T_camera_object : A.object->T_camera_object, measure);
+        check = verifier.check(view, h.T_scene_model);
+      }
+      // Seen whole at last: the view refines it on both parts, as each part's was.
+      if (check.ok() && check.violating > 0.004 * (check.supported + check.violating)) nudgeToView(rm, c, both, view, verifier, registration, h, check);
+      if (check.ok()) {
+        A.object->T_camera_object = h.T_scene_model, A.object->fitness = h.fitness, A.object->inlier_rmse = h.inlier_rmse;
         A.object->confidence = check.confidence;
         for (RegistrationAttempt& t : A.report.registration)
-          if (t.ok && t.model == m.name) t.T_camera_object = joint.T_scene_model, t.check = check, t.fitness = joint.fitness, t.coverage = joint.coverage;
+          if (t.ok && t.model == m.name) t.T_camera_object = h.T_scene_model, t.check = check, t.fitness = h.fitness, t.coverage = h.coverage;
       } else if (B.object->confidence > A.object->confidence) {
-        // The joint pose refuted: the object is the pose the view confirms better.
         A.object->T_camera_object = B.object->T_camera_object, A.object->fitness = B.object->fitness, A.object->inlier_rmse = B.object->inlier_rmse;
         A.object->confidence = B.object->confidence;
       }
