@@ -6,7 +6,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <cstdlib>
 #include <functional>
 #include <limits>
 #include <optional>
@@ -93,7 +92,6 @@ struct Tester {
 };
 
 ModelSymmetry detect(const std::vector<Vec3>& all, const SurfaceDistance& distance, const SymmetryOptions& o) {
-  validate(o);
   ModelSymmetry s;
   if (all.size() < 10) return s;
   // Evenly spread test points (the given ones are in no particular order: a stride over them).

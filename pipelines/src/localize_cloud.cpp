@@ -4,14 +4,14 @@
 #include <cctype>
 #include <chrono>
 #include <cmath>
-
-#include <Eigen/Eigenvalues>
 #include <atomic>
 #include <exception>
 #include <limits>
 #include <mutex>
 #include <optional>
 #include <thread>
+
+#include <Eigen/Eigenvalues>
 
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/mesh_io.hpp"
@@ -26,8 +26,6 @@ double diagonal(const PointCloud& pc) {
   for (const auto& p : pc.points) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
   return (hi - lo).norm();
 }
-// Could the cluster be the model standing upright (its +z up) on the plane? It cannot rise higher above
-// the plane than the model is tall, nor spread wider than the model's footprint (1 cm of slack for noise).
 // A model standing upright (its +z up): how tall it is, and the largest axis-aligned box diagonal its
 // footprint can have turned any way (2√2 × its radius about its centre), m.
 struct UprightExtent {
@@ -94,8 +92,7 @@ void moveToView(const RegistrationModel& m, const PointCloud& part, const RangeI
 // A model nearly of revolution (a mug): a fit of the surface barely weighs the feature that breaks the
 // symmetry (the handle), so the turn about the axis is the view's: every 6°, then every 1° about the best.
 // 70 checks. Returns whether the view leaves the turn open: a turn a scan step (6°) or more from the best
-// that the view
-// supports nearly as well (within 1 % of the supported rays: the handle hidden in both).
+// that the view supports nearly as well (within 1 % of the supported rays: the handle hidden in both).
 bool turnToView(const RegistrationModel& m, const SymmetryAxis& axis, const PointCloud& part, const RangeImage& view, const PoseVerifier& verifier,
                 const RegistrationOptions& options, RegistrationCandidate& h, PoseCheck& check) {
   std::vector<std::pair<double, int>> scores{{0.0, viewScore(check)}};  // angle, score
@@ -132,13 +129,16 @@ bool turnToView(const RegistrationModel& m, const SymmetryAxis& axis, const Poin
 // Any other confirmed pose the view faults in places: quarter and half turns about the model's principal
 // axes, then a local search of small turns (about the model's centre) and shifts, 4° and 3 mm then 2°
 // and 1.5 mm, each step taken while the view supports it better. At most 9 + 2 × 4 × 12 checks.
-void nudgeToView(const RegistrationModel& m, const Vec3& centre, const PointCloud& part, const RangeImage& view, const PoseVerifier& verifier,
-                 const RegistrationOptions& options, RegistrationCandidate& h, PoseCheck& check) {
-  // The model's principal axes: a box or a brick nearly carried onto itself by a quarter or half turn
-  // about one fits its cluster either way, and the view tells which.
+// The principal axes of a model's points about its centre (columns): a box or a brick nearly carried
+// onto itself by a quarter or half turn about one fits its cluster either way, and the view tells which.
+Mat3 principalAxes(const PointCloud& model, const Vec3& centre) {
   Mat3 C = Mat3::Zero();
-  for (const Vec3& p : m.cloud().points) C += (p - centre) * (p - centre).transpose();
-  const Mat3 axes = Eigen::SelfAdjointEigenSolver<Mat3>(C).eigenvectors();
+  for (const Vec3& p : model.points) C += (p - centre) * (p - centre).transpose();
+  return Eigen::SelfAdjointEigenSolver<Mat3>(C).eigenvectors();
+}
+
+void nudgeToView(const RegistrationModel& m, const Vec3& centre, const Mat3& axes, const PointCloud& part, const RangeImage& view, const PoseVerifier& verifier,
+                 const RegistrationOptions& options, RegistrationCandidate& h, PoseCheck& check) {
   moveToView(m, part, view, verifier, options, h, check, [&](const Transform& T0, const auto& tryPose) {
     Transform current = T0;
     for (int a = 0; a < 3; ++a)
@@ -174,19 +174,16 @@ void nudgeToView(const RegistrationModel& m, const Vec3& centre, const PointClou
 // rests on something else (or the fit is wrong, which the view has judged): it is left.
 void restOnTable(const RegistrationModel& m, const Plane& plane, const PointCloud& part, const RangeImage& view, const PoseVerifier& verifier,
                  const RegistrationOptions& options, RegistrationCandidate& h, PoseCheck& check) {
-  const double scale = plane.normal.norm();
-  Vec3 n = plane.normal / scale;
+  // Heights above the plane, on the objects' side of it (where the cluster's centroid is), m.
   Vec3 mean = Vec3::Zero();
   for (const Vec3& p : part.points) mean += p;
-  if (plane.signedDistance(mean / static_cast<double>(part.points.size())) < 0.0) n = -n;  // up, towards the objects
+  const double side = (plane.signedDistance(mean / static_cast<double>(part.points.size())) < 0.0 ? -1.0 : 1.0) / plane.normal.norm();
+  const Vec3 up = side * plane.normal;
   double low = std::numeric_limits<double>::infinity();
-  for (const Vec3& p : m.cloud().points) {
-    const Vec3 q = h.T_scene_model * p;
-    low = std::min(low, n.dot(q) + (n.dot(plane.normal) > 0 ? plane.d : -plane.d) / scale);
-  }
+  for (const Vec3& p : m.cloud().points) low = std::min(low, side * plane.signedDistance(h.T_scene_model * p));
   if (!(std::abs(low) >= 0.0015 && std::abs(low) <= 0.01)) return;
   Transform T = h.T_scene_model;
-  T.translation() -= low * n;
+  T.translation() -= low * up;
   const PoseCheck moved = verifier.check(view, T);
   if (!moved.ok() || viewScore(moved) < viewScore(check) - check.supported / 100) return;
   RegistrationOptions measure = options;
@@ -238,6 +235,7 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
   std::vector<UprightExtent> upright;
   std::vector<std::shared_ptr<const PoseVerifier>> verifiers;
   std::vector<std::shared_ptr<const RegistrationModel>> prepared;
+  std::vector<Mat3> axes;  // principal, about the centre of mass
   // A found model's symmetry, made when it is first found (a mesh's from its triangles), once: the
   // workers share it.
   std::vector<std::shared_ptr<const ModelSymmetry>> symmetries(models.size());
@@ -252,6 +250,7 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
     upright.emplace_back(m.cloud);
     verifiers.push_back(m.verifier ? m.verifier : std::make_shared<const PoseVerifier>(m.cloud));
     prepared.push_back(m.registration ? m.registration : std::make_shared<const RegistrationModel>(m.cloud, registration));
+    axes.push_back(principalAxes(m.cloud, m.mesh->centerOfMass()));
   }
   // One cluster's work: its report, and the object it makes (if any). Clusters are independent (each
   // registration draws from its own seeded generator), so the workers' order changes nothing.
@@ -313,7 +312,7 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
           // says it cannot. Any confirmed pose the view faults in places is nudged to where it fits better.
           if (c.ok())
             if (const auto sym = symmetryOf(m); sym->near_axis) open_turn = turnToView(rm, *sym->near_axis, part, view, *verifier, registration, h, c);
-          if (c.ok() && c.violating > 0.004 * (c.supported + c.violating)) nudgeToView(rm, m.mesh->centerOfMass(), part, view, *verifier, registration, h, c);
+          if (c.ok() && c.violating > 0.004 * (c.supported + c.violating)) nudgeToView(rm, m.mesh->centerOfMass(), axes[mi], part, view, *verifier, registration, h, c);
           if (c.ok() && r.seg.status == TabletopResult::Status::Ok) restOnTable(rm, r.seg.plane, part, view, *verifier, registration, h, c);
           const bool first = !a.checked;
           a.checked = true;
@@ -469,7 +468,7 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
         check = verifier.check(view, h.T_scene_model);
       }
       // Seen whole at last: the view refines it on both parts, as each part's was.
-      if (check.ok() && check.violating > 0.004 * (check.supported + check.violating)) nudgeToView(rm, c, both, view, verifier, registration, h, check);
+      if (check.ok() && check.violating > 0.004 * (check.supported + check.violating)) nudgeToView(rm, c, axes[static_cast<std::size_t>(A.model)], both, view, verifier, registration, h, check);
       if (check.ok()) {
         A.object->T_camera_object = h.T_scene_model, A.object->fitness = h.fitness, A.object->inlier_rmse = h.inlier_rmse;
         A.object->confidence = check.confidence;
