@@ -382,4 +382,10 @@ RegistrationCandidate refinePose(const RegistrationModel& model, const PointClou
   return refiner.candidate(refiner.refine(T_scene_model.inverse(Eigen::Isometry).matrix().cast<float>()));
 }
 
+RegistrationCandidate measurePose(const RegistrationModel& model, const PointCloud& scene, const Transform& T_scene_model, const RegistrationOptions& o) {
+  if (scene.empty()) throw Error(ErrorCode::InvalidArgument, "registration", "an empty model or scene cloud");
+  const Refiner refiner(model.data().fine, toPcl(scene, voxelDownsample(scene, o.voxel)), 2.0 * o.voxel, o);
+  return refiner.candidate(T_scene_model.inverse(Eigen::Isometry).matrix().cast<float>());
+}
+
 }  // namespace eigengrasp

@@ -76,11 +76,8 @@ void moveToView(const RegistrationModel& m, const PointCloud& part, const RangeI
     return std::pair<int, Transform>{score, best_pose};
   });
   if (!moved) return;
-  RegistrationOptions measure = options;
-  measure.icp_iterations = 0;  // its fit as it stands
-  const RegistrationOptions* const both[] = {&options, &measure};
-  for (const RegistrationOptions* o : both) {
-    const RegistrationCandidate c = refinePose(m, part, best_pose, *o);
+  for (const bool polish : {true, false}) {
+    const RegistrationCandidate c = polish ? refinePose(m, part, best_pose, options) : measurePose(m, part, best_pose, options);
     const PoseCheck again = verifier.check(view, c.T_scene_model);
     if (again.ok() && viewScore(again) > viewScore(check) && c.fitness >= options.min_fitness) {
       h = c, check = again;
@@ -186,9 +183,7 @@ void restOnTable(const RegistrationModel& m, const Plane& plane, const PointClou
   T.translation() -= low * up;
   const PoseCheck moved = verifier.check(view, T);
   if (!moved.ok() || viewScore(moved) < viewScore(check) - check.supported / 100) return;
-  RegistrationOptions measure = options;
-  measure.icp_iterations = 0;  // its fit where it stands
-  const RegistrationCandidate c = refinePose(m, part, T, measure);
+  const RegistrationCandidate c = measurePose(m, part, T, options);
   if (c.fitness < options.min_fitness) return;
   h = c, check = moved;
 }
@@ -462,9 +457,7 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
       PoseCheck check = verifier.check(view, h.T_scene_model);
       if (!check.ok() || h.fitness < registration.min_fitness) {
         // The joint pose refuted: start from the pose of the two the view confirms better, measured on both.
-        RegistrationOptions measure = registration;
-        measure.icp_iterations = 0;
-        h = refinePose(rm, both, B.object->confidence > A.object->confidence ? B.object->T_camera_object : A.object->T_camera_object, measure);
+        h = measurePose(rm, both, B.object->confidence > A.object->confidence ? B.object->T_camera_object : A.object->T_camera_object, registration);
         check = verifier.check(view, h.T_scene_model);
       }
       // Seen whole at last: the view refines it on both parts, as each part's was.

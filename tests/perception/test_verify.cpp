@@ -159,3 +159,26 @@ TEST(RegisterOnPlane, an_upright_box_seen_from_above_is_aligned_by_its_footprint
   EXPECT_GT((T.linear() * Vec3::UnitZ()).z(), std::cos(3.0 * M_PI / 180.0));
   EXPECT_THROW(registerOnPlane(PointCloud{}, scene, table), Error);
 }
+
+TEST(MeasurePose, a_pose_is_measured_where_it_stands_and_refinePose_moves_it) {
+  // A box's visible side, and the box model: measured at the truth, the fit is whole and the pose the
+  // same; measured 4 mm off, the pose stays off (no ICP step) and fits less; refined from there, ICP
+  // brings it back.
+  const Mesh box = makeBox(Vec3(0.1, 0.05, 0.03));
+  const PointCloud model = sampleSurface(box, 0.003);
+  PointCloud scene;
+  for (const Vec3& p : model.points)
+    if (p.z() > 0.014) scene.points.push_back(p);  // the top face
+  const RegistrationModel rm(model);
+  const RegistrationCandidate at = measurePose(rm, scene, Transform::Identity());
+  EXPECT_GT(at.fitness, 0.99);
+  EXPECT_LT(at.T_scene_model.translation().norm(), 1e-6);
+  const Transform off = makeTransform(Vec3(0.0, 0.0, 0.004), Mat3::Identity());
+  const RegistrationCandidate shifted = measurePose(rm, scene, off);
+  EXPECT_LT((shifted.T_scene_model.translation() - off.translation()).norm(), 1e-6);
+  EXPECT_LT(shifted.inlier_rmse, 0.005);
+  EXPECT_GT(shifted.inlier_rmse, at.inlier_rmse + 0.002);
+  const RegistrationCandidate refined = refinePose(rm, scene, off);
+  EXPECT_LT(std::abs(refined.T_scene_model.translation().z()), 0.001);
+  EXPECT_THROW(measurePose(rm, PointCloud{}, off), Error);
+}

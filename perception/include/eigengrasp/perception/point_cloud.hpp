@@ -147,6 +147,9 @@ std::vector<RegistrationCandidate> registerOnPlane(const PointCloud& model, cons
 /// A pose polished by ICP from a guess (model frame → scene), correspondences up to 2 voxels, and its fit
 /// and coverage as registerModel measures them. Throws on an empty cloud.
 RegistrationCandidate refinePose(const RegistrationModel& model, const PointCloud& scene, const Transform& T_scene_model, const RegistrationOptions& options = {});
+/// A pose's fit and coverage as registerModel measures them, the pose left as it is (no ICP: PCL's ICP
+/// takes one step even when allowed none). Throws on an empty cloud.
+RegistrationCandidate measurePose(const RegistrationModel& model, const PointCloud& scene, const Transform& T_scene_model, const RegistrationOptions& options = {});
 
 /// A closed mesh of the points' convex hull (qhull), outward normals. Throws InvalidArgument when the
 /// points are fewer than 4 or flat.
