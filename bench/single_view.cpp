@@ -13,7 +13,7 @@
 // 2 mm of the true one on average (ADD-S, which holds the reported symmetry against the true surface: a
 // symmetry is a turn that moves the surface by no more than that); any other reported pose is wrong.
 //
-// Run: build/bench/single_view [--seeds N] [--objects a,b,...] [--noise K_MM] [-v]
+// Run: build/bench/single_view [--seeds N] [--objects a,b,...] [--scene P/S] [--noise K_MM] [-v]
 //   (default: every YCB object in ../shared/data, 2 scenes each, the noise drawn per scene)
 #include <chrono>
 #include <cmath>
@@ -192,17 +192,19 @@ int main(int argc, char** argv) {
   bool verbose = false;
   std::string hulls_hand;  // --hulls HAND: plan on each scene's completed hull and on the true mesh
   std::vector<std::string> names;
+  int only_primary = -1, only_seed = -1;  // --scene P/S: just that scene (as numbered in -v)
   for (int a = 1; a < argc; ++a) {
     const std::string s = argv[a];
     if (s == "--seeds" && a + 1 < argc) seeds = std::atoi(argv[++a]);
     else if (s == "--noise" && a + 1 < argc) noise = std::atof(argv[++a]);
     else if (s == "-v") verbose = true;
+    else if (s == "--scene" && a + 1 < argc && std::sscanf(argv[a + 1], "%d/%d", &only_primary, &only_seed) == 2) ++a;
     else if (s == "--hulls" && a + 1 < argc) hulls_hand = argv[++a];
     else if (s == "--objects" && a + 1 < argc) {
       std::stringstream ss(argv[++a]);
       for (std::string n; std::getline(ss, n, ',');) names.push_back(n);
     } else {
-      std::fprintf(stderr, "single_view: unknown argument '%s' (--seeds N --objects a,b --noise K_MM --hulls HAND -v)\n", s.c_str());
+      std::fprintf(stderr, "single_view: unknown argument '%s' (--seeds N --objects a,b --scene P/S --noise K_MM --hulls HAND -v)\n", s.c_str());
       return 2;
     }
   }
@@ -243,6 +245,7 @@ int main(int argc, char** argv) {
   std::map<std::string, std::array<int, 4>> per;  // trials, correct, wrong, missed
   int trials = 0, correct = 0, wrong = 0, missed = 0;
   double seconds = 0.0;
+  int scenes = 0;
   std::printf("%d objects, %d scenes each\n", static_cast<int>(models.size()), seeds);
   for (std::size_t primary = 0; primary < models.size(); ++primary)
     for (int seed = 0; seed < seeds; ++seed) {
@@ -273,6 +276,7 @@ int main(int argc, char** argv) {
       const Transform T_world_camera = makeTransform(eye, Rc);
       const double k = noise > 0.0 ? noise : 1.0 + 2.0 * u01(rng);
       const PointCloud cloud = render(models, placed, T_world_camera, k, rng);
+      if (only_primary >= 0 && (static_cast<int>(primary) != only_primary || seed != only_seed)) continue;
       if (!hulls_hand.empty()) {
         hulls.run(*hull_hand, cloud, models[primary].name, *models[primary].cloud_model.mesh, placed.front().T_world_object, T_world_camera, verbose);
         continue;
@@ -282,6 +286,7 @@ int main(int argc, char** argv) {
       const auto t0 = std::chrono::steady_clock::now();
       const CloudObjects found = localizeCloud(cloud, scene_models, false);
       seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      ++scenes;
       if (verbose) {
         std::printf("scene %zu/%d: %zu points, %s; %zu clusters\n", primary, seed, cloud.points.size(), found.seg.reason.c_str(), found.clusters.size());
         for (const auto& c : found.clusters)
@@ -297,7 +302,11 @@ int main(int argc, char** argv) {
                           Eigen::AngleAxisd(t.T_camera_object.linear().transpose() * truth.linear()).angle() * 180 / M_PI, 1e3 * adds(m, t.T_camera_object, truth),
                           t.check.supported, t.check.violating, t.check.occluded);
               const PoseCheck at_truth = m.cloud_model.verifier->check(RangeImage(cloud), truth);
-              std::printf("      the truth's check: %d supported, %d violating, %d occluded\n", at_truth.supported, at_truth.violating, at_truth.occluded);
+              PointCloud part;
+              for (int i : found.seg.clusters[static_cast<std::size_t>(c.index)]) part.points.push_back(cloud.points[static_cast<std::size_t>(i)]);
+              const RegistrationCandidate fit = measurePose(*m.cloud_model.registration, part, truth);
+              std::printf("      the truth's check: %d supported, %d violating, %d occluded; fitness %.2f\n", at_truth.supported, at_truth.violating, at_truth.occluded,
+                          fit.fitness);
             }
           }
       }
@@ -349,6 +358,6 @@ int main(int argc, char** argv) {
   std::printf("\n| object | objects placed | correct | wrong pose reported as found | not found |\n|---|---|---|---|---|\n");
   for (const auto& [n, r] : per) std::printf("| %s | %d | %d | %d | %d |\n", n.c_str(), r[0], r[1], r[2], r[3]);
   std::printf("| **all** | %d | %d (%.1f %%) | %d | %d |\n", trials, correct, 100.0 * correct / std::max(trials, 1), wrong, missed);
-  std::printf("\nlocalizeCloud: %.0f ms a scene (mean)\n", 1e3 * seconds / std::max(1, static_cast<int>(models.size()) * seeds));
+  std::printf("\nlocalizeCloud: %.0f ms a scene (mean)\n", 1e3 * seconds / std::max(1, scenes));
   return 0;
 }

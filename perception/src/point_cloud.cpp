@@ -295,16 +295,74 @@ std::vector<std::vector<int>> concaveAwareClusters(const pcl::PointCloud<pcl::Po
     if (static_cast<int>(g.size()) >= o.min_cluster_points && static_cast<int>(g.size()) <= o.max_cluster_points) out.push_back(std::move(g));
   return out;
 }
+// The hysteresis of TabletopOptions::grow_height: breadth-first from the points of each cluster no
+// taller than grow_max_height through the low points (grow_height up to min_height, inside the table's
+// outline) whose neighbours within grow_radius have a median height of grow_height or more. A point joins
+// the first cluster to reach it, so growth never joins two clusters. The clusters hold indices into pts;
+// each point is visited once.
+void growDown(const pcl::PointCloud<pcl::PointXYZ>& pts, TabletopResult& r, const std::vector<Eigen::Vector2d>& outline, const Vec3& e1,
+              const Vec3& e2, const TabletopOptions& o) {
+  pcl::PointCloud<pcl::PointXYZ>::Ptr band(new pcl::PointCloud<pcl::PointXYZ>);  // the table's surface and the low points
+  std::vector<int> band_index;                                                    // into pts
+  std::vector<float> height;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const Vec3 p(pts[i].x, pts[i].y, pts[i].z);
+    const double s = r.plane.signedDistance(p);
+    if (s > -o.min_height && s <= o.min_height && insideConvex(outline, {e1.dot(p), e2.dot(p)})) {
+      band->points.push_back(pts[i]);
+      band_index.push_back(static_cast<int>(i));
+      height.push_back(static_cast<float>(s));
+    }
+  }
+  if (band->empty()) return;
+  band->width = static_cast<std::uint32_t>(band->size());
+  band->height = 1;
+  detail::GridSearch grid(o.grow_radius);
+  grid.setInputCloud(band);
+  pcl::Indices nb;
+  std::vector<float> d2, hs;
+  std::vector<char> state(band->size(), 0);  // 0 unseen, 1 joined, 2 refused
+  auto passes = [&](int k) {
+    if (height[static_cast<std::size_t>(k)] < o.grow_height) return false;
+    grid.radiusSearch(band->points[static_cast<std::size_t>(k)], o.grow_radius, nb, d2);
+    hs.clear();
+    for (int j : nb) hs.push_back(height[static_cast<std::size_t>(j)]);
+    std::nth_element(hs.begin(), hs.begin() + static_cast<std::ptrdiff_t>(hs.size() / 2), hs.end());
+    return hs[hs.size() / 2] >= o.grow_height;
+  };
+  pcl::Indices reach;
+  std::vector<float> reach_d2;
+  for (auto& c : r.clusters) {
+    double top = 0.0;
+    for (int k : c) top = std::max(top, r.plane.signedDistance(Vec3(pts[static_cast<std::size_t>(k)].x, pts[static_cast<std::size_t>(k)].y, pts[static_cast<std::size_t>(k)].z)));
+    if (top > o.grow_max_height) continue;
+    std::vector<pcl::PointXYZ> frontier;
+    for (int k : c) frontier.push_back(pts[static_cast<std::size_t>(k)]);
+    while (!frontier.empty()) {
+      const pcl::PointXYZ p = frontier.back();
+      frontier.pop_back();
+      grid.radiusSearch(p, o.grow_radius, reach, reach_d2);
+      for (int k : reach) {
+        char& st = state[static_cast<std::size_t>(k)];
+        if (st) continue;
+        st = passes(k) ? 1 : 2;
+        if (st == 2) continue;
+        c.push_back(band_index[static_cast<std::size_t>(k)]);
+        frontier.push_back(band->points[static_cast<std::size_t>(k)]);
+      }
+    }
+  }
+}
 }  // namespace
 
 TabletopResult segmentTabletop(const PointCloud& cloud, const TabletopOptions& o) {
   if (cloud.empty()) throw Error(ErrorCode::InvalidArgument, "tabletop", "the cloud is empty");
   if (!(o.voxel > 0) || !(o.plane_distance > 0) || o.plane_iterations < 1 || !(o.cluster_tolerance > 0) || !(o.max_height > o.min_height) ||
       o.min_cluster_points < 1 || !(o.normal_radius > 0) || !(o.concave_tolerance > 0 && o.concave_tolerance <= M_PI) || !(o.valley_depth > 0) ||
-      !(o.support_gap >= 0) || !(o.overhang_reach > 0))
+      !(o.support_gap >= 0) || !(o.overhang_reach > 0) || !(o.grow_height >= 0 && o.grow_height < o.min_height) || !(o.grow_radius > 0) || !(o.grow_max_height >= 0))
     throw Error(ErrorCode::InvalidArgument, "tabletop",
                 "voxel, plane distance, cluster tolerance, normal radius, valley depth, overhang reach and iterations must be positive, "
-                "support gap not negative, max height above min height, concave tolerance in (0, π]");
+                "support gap not negative, max height above min height, grow height in [0, min height), grow radius positive, grow max height not negative, concave tolerance in (0, π]");
   TabletopResult r;
   r.sample = voxelDownsample(cloud, o.voxel);
   pcl::PointCloud<pcl::PointXYZ>::Ptr pts(new pcl::PointCloud<pcl::PointXYZ>);
@@ -376,10 +434,13 @@ TabletopResult segmentTabletop(const PointCloud& cloud, const TabletopOptions& o
     return r;
   }
   for (const auto& c : concaveAwareClusters(*objects, cloud.viewpoint, r.plane, o)) {
-    std::vector<int> idx;
-    for (int k : c) idx.push_back(r.sample[static_cast<std::size_t>(object_index[static_cast<std::size_t>(k)])]);
+    std::vector<int> idx;  // into r.sample, until the growth below
+    for (int k : c) idx.push_back(object_index[static_cast<std::size_t>(k)]);
     r.clusters.push_back(std::move(idx));
   }
+  if (o.grow_height > 0 && !r.clusters.empty()) growDown(*pts, r, outline, e1, e2, o);
+  for (auto& c : r.clusters)
+    for (int& k : c) k = r.sample[static_cast<std::size_t>(k)];
   std::sort(r.clusters.begin(), r.clusters.end(), [](const auto& a, const auto& b) { return a.size() > b.size(); });
   if (r.clusters.empty()) {
     r.reason = std::to_string(objects->size()) + " points above the table, no cluster of " + std::to_string(o.min_cluster_points) + " or more";

@@ -62,7 +62,8 @@ int viewScore(const PoseCheck& c) { return c.supported - 5 * c.violating; }
 // A confirmed pose, moved to the best of the given moves (each a pose from the current one) that the view
 // supports better, then polished by ICP; the polished pose, or else the moved one, is taken when the view
 // confirms it and supports it better than the pose itself (ICP weighs every point alike and may pull back
-// to where the view faulted it). Bounded: the moves' checks, one ICP and two checks more.
+// to where the view faulted it), and it explains the cluster no worse than by 2 % of the points (the view
+// barely tells a flat object's fit slid along its face). Bounded: the moves' checks, one ICP and two checks more.
 template <class Moves>
 void moveToView(const RegistrationModel& m, const PointCloud& part, const RangeImage& view, const PoseVerifier& verifier, const RegistrationOptions& options,
                 RegistrationCandidate& h, PoseCheck& check, const Moves& moves) {
@@ -79,7 +80,7 @@ void moveToView(const RegistrationModel& m, const PointCloud& part, const RangeI
   for (const bool polish : {true, false}) {
     const RegistrationCandidate c = polish ? refinePose(m, part, best_pose, options) : measurePose(m, part, best_pose, options);
     const PoseCheck again = verifier.check(view, c.T_scene_model);
-    if (again.ok() && viewScore(again) > viewScore(check) && c.fitness >= options.min_fitness) {
+    if (again.ok() && viewScore(again) > viewScore(check) && c.fitness >= std::max(options.min_fitness, h.fitness - 0.02)) {
       h = c, check = again;
       return;
     }
@@ -167,7 +168,9 @@ void nudgeToView(const RegistrationModel& m, const Vec3& centre, const Mat3& axe
 // An object standing on the table touches it. A confirmed pose whose lowest point floats above the plane
 // or sinks into it by 1.5–10 mm is moved along the normal onto it (the table is fitted to tens of
 // thousands of points; a small cluster's fit slides along its axis with the depth noise), and kept when
-// the view still confirms it and supports it no worse than by 1 % of its rays. Farther off, the object
+// the view still confirms it and supports it no worse than by 1 % of its rays, and it explains its cluster
+// no worse than by 2 % of the points (a slightly tilted fit of a flat object touches the table at one
+// end, while its middle is where it was). Farther off, the object
 // rests on something else (or the fit is wrong, which the view has judged): it is left.
 void restOnTable(const RegistrationModel& m, const Plane& plane, const PointCloud& part, const RangeImage& view, const PoseVerifier& verifier,
                  const RegistrationOptions& options, RegistrationCandidate& h, PoseCheck& check) {
@@ -184,7 +187,7 @@ void restOnTable(const RegistrationModel& m, const Plane& plane, const PointClou
   const PoseCheck moved = verifier.check(view, T);
   if (!moved.ok() || viewScore(moved) < viewScore(check) - check.supported / 100) return;
   const RegistrationCandidate c = measurePose(m, part, T, options);
-  if (c.fitness < options.min_fitness) return;
+  if (c.fitness < std::max(options.min_fitness, h.fitness - 0.02)) return;  // nor may it explain the cluster worse
   h = c, check = moved;
 }
 }  // namespace

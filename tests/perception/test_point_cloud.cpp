@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <functional>
 #include <map>
 #include <random>
@@ -231,6 +232,52 @@ TEST(Tabletop, touching_and_stacked_objects_are_split_at_concave_creases) {
   const TabletopResult one = segmentTabletop(box);
   EXPECT_EQ(one.clusters.size(), 1u);
   EXPECT_EQ(matchClusters(box, one, byBody).objects_matched, 1);
+}
+
+TEST(Tabletop, a_flat_object_keeps_its_points_below_the_object_height) {
+  // A plate 8 mm thick lies flat (under the 1 cm object height) with a block on it that rises to 16 mm
+  // (a wrench's head), beside a tall box. The hysteresis takes the plate into the block's cluster, not
+  // the table's points; the tall box keeps its cut at min_height (the table's points by its foot would
+  // pull its fit down). Labels: 1 the plate, 2 the block, 3 the tall box.
+  const PointCloud cloud = renderTabletop({{makeBox(Vec3(0.18, 0.06, 0.008)), Vec3(-0.05, 0.0, 0.8 - 0.004)},
+                                           {makeBox(Vec3(0.04, 0.04, 0.008)), Vec3(-0.1, 0.0, 0.8 - 0.012)},
+                                           {makeBox(Vec3(0.08, 0.06, 0.1)), Vec3(0.15, 0.0, 0.75)}},
+                                          5);
+  auto segment = [&](double grow_height) {
+    TabletopOptions o;
+    o.grow_height = grow_height;
+    return segmentTabletop(cloud, o);
+  };
+  const TabletopResult seg = segment(TabletopOptions{}.grow_height);
+  int plate_points = 0;  // the plate's points in the downsampled cloud
+  for (int i : seg.sample) plate_points += cloud.labels[static_cast<std::size_t>(i)] == 1;
+  ASSERT_GT(plate_points, 200);
+  // The plate's and the table's points in the cluster that holds the block.
+  auto withBlock = [&](const TabletopResult& r, int& plate, int& table) {
+    plate = table = 0;
+    for (const auto& c : r.clusters) {
+      int count[4] = {0, 0, 0, 0};
+      for (int i : c) ++count[std::clamp(cloud.labels[static_cast<std::size_t>(i)], 0, 3)];
+      if (count[2] > 0) plate = count[1], table = count[0];
+    }
+  };
+  int plate = 0, table = 0;
+  withBlock(seg, plate, table);
+  EXPECT_GE(plate, 0.85 * plate_points) << plate_points;  // its rim, where the median meets the table, is lost
+  EXPECT_LE(table, 0.03 * plate) << "table points taken in";
+  int cut_plate = 0, cut_table = 0;
+  withBlock(segment(0.0), cut_plate, cut_table);
+  EXPECT_LT(cut_plate, 0.2 * plate_points) << "without the hysteresis the plate is cut away";
+  bool tall_seen = false;
+  for (const auto& c : seg.clusters) {
+    if (cloud.labels[static_cast<std::size_t>(c.front())] != 3) continue;
+    tall_seen = true;
+    for (int i : c) EXPECT_GT(seg.plane.signedDistance(cloud.points[static_cast<std::size_t>(i)]), TabletopOptions{}.min_height);
+  }
+  EXPECT_TRUE(tall_seen);
+  TabletopOptions bad;
+  bad.grow_height = bad.min_height;
+  EXPECT_THROW(segmentTabletop(cloud, bad), Error);
 }
 
 TEST(Tabletop, mug_stereo_and_lms400_scans_give_a_plane_and_objects) {

@@ -40,6 +40,14 @@ struct TabletopOptions {
   int plane_iterations = 1000;
   double min_height = 0.01;          ///< points this far above the plane and more belong to objects, m
   double max_height = 0.5;           ///< … and less
+  /// Hysteresis below min_height, for flat objects (a wrench lying down is mostly under 1 cm): a cluster
+  /// that rises no more than grow_max_height above the plane takes in the lower points next to it (within
+  /// grow_radius, and on from those) that stand at least this high and whose neighbourhood's median
+  /// height is as high; the table's noise does not pass a median. A taller object keeps its cut (the
+  /// table's points by its foot would pass and pull its fit down). 0: never, m.
+  double grow_height = 0.004;
+  double grow_max_height = 0.03;     ///< m
+  double grow_radius = 0.01;         ///< m
   double cluster_tolerance = 0.02;   ///< Euclidean clustering distance, m
   /// Two points within cluster_tolerance are not joined when they meet at a concave crease: their normals
   /// (towards the viewpoint) turn towards each other by more than this, rad. Touching and stacked objects
