@@ -167,8 +167,10 @@ eigengrasp_module(perception
           perception/src/cloud_io.cpp perception/src/verify.cpp perception/src/symmetry.cpp
   COMPONENT_DEPS core
   PRIVATE_DEPS opencv_core opencv_imgproc opencv_calib3d apriltag::apriltag yaml-cpp eigengrasp_yaml Qhull::qhull_r
-               pcl_common pcl_filters pcl_segmentation pcl_search pcl_kdtree pcl_features pcl_registration
-               pcl_sample_consensus)
+               pcl_common pcl_search pcl_kdtree)
+# (PCL's features, segmentation, sample-consensus and filters libraries are not linked: their symbol
+# relocations cost each process ~100 ms at start. The normals, FPFH and plane RANSAC are our own;
+# ICP is PCL's header templates.)
 # The two PCL translation units: GCC 12 gives false -Warray-bounds/-Wstringop-overflow inside PCL's and
 # Eigen's templates (build notes, pitfall 9); warnings stay on, not as errors there.
 set_source_files_properties(perception/src/point_cloud.cpp perception/src/registration.cpp PROPERTIES

@@ -47,6 +47,10 @@ endif()
 eigengrasp_test(test_cloud_io SOURCES perception/test_cloud_io.cpp LIBS eigengrasp::perception pcl_io pcl_common)
 target_compile_options(test_cloud_io PRIVATE -Wno-error $<$<CXX_COMPILER_ID:GNU>:-Wno-array-bounds -Wno-stringop-overflow>)
 
+# Our normals and FPFH against PCL's features library (which the product no longer links).
+eigengrasp_test(test_features SOURCES perception/test_features.cpp LIBS eigengrasp::perception pcl_features pcl_search pcl_kdtree pcl_common)
+target_compile_options(test_features PRIVATE -Wno-error $<$<CXX_COMPILER_ID:GNU>:-Wno-array-bounds -Wno-stringop-overflow>)
+
 eigengrasp_test(test_grid_search SOURCES perception/test_grid_search.cpp LIBS pcl_search pcl_kdtree pcl_common)
 # PCL's headers: no -Werror there (build notes, pitfall 9).
 target_compile_options(test_grid_search PRIVATE -Wno-error $<$<CXX_COMPILER_ID:GNU>:-Wno-array-bounds -Wno-stringop-overflow>)

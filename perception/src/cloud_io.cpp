@@ -28,11 +28,14 @@ constexpr double kMaxCloudPoints = 50e6;
 [[noreturn]] void bad(const fs::path& path, const std::string& why) { throw Error(ErrorCode::ParseError, path.string(), why); }
 
 std::string readAll(const fs::path& path) {
-  std::ifstream f(path, std::ios::binary);
+  std::ifstream f(path, std::ios::binary | std::ios::ate);
   if (!f) throw Error(ErrorCode::FileNotFound, path.string(), "cannot open");
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
+  const std::streamoff size = f.tellg();
+  if (size < 0) throw Error(ErrorCode::FileNotFound, path.string(), "cannot read");
+  std::string bytes(static_cast<std::size_t>(size), '\0');
+  f.seekg(0);
+  if (!f.read(bytes.data(), size)) throw Error(ErrorCode::FileNotFound, path.string(), "cannot read");
+  return bytes;
 }
 
 // One scalar field of a record: its byte offset, size and type ('F' float, 'I' signed, 'U' unsigned).
@@ -44,7 +47,14 @@ struct Field {
   std::size_t offset = 0;  // in a point-major record
 };
 
-double decode(const char* p, const Field& f, bool swap) { return decodeScalar(p, f.type, f.size, swap); }
+double decode(const char* p, const Field& f, bool swap) {
+  if (f.type == 'F' && f.size == 4 && !swap) {  // nearly every cloud's x, y, z: a fixed-size copy, inlined
+    float v;
+    std::memcpy(&v, p, 4);
+    return v;
+  }
+  return decodeScalar(p, f.type, f.size, swap);
+}
 
 // liblzf's format (what PCL's binary_compressed uses): a control byte < 32 starts a run of ctrl + 1
 // literals; otherwise a back reference of length (ctrl >> 5) + 2 (7: plus the next byte) at distance
@@ -56,7 +66,7 @@ bool lzfDecompress(const unsigned char* in, std::size_t n_in, unsigned char* out
     if (ctrl < 32) {
       const std::size_t len = ctrl + 1;
       if (i + len > n_in || o + len > n_out) return false;
-      std::memcpy(out + o, in + i, len);
+      for (std::size_t k = 0; k < len; ++k) out[o + k] = in[i + k];  // runs of ≤ 32 bytes: a loop beats a call
       i += len, o += len;
     } else {
       std::size_t len = ctrl >> 5;
@@ -68,12 +78,7 @@ bool lzfDecompress(const unsigned char* in, std::size_t n_in, unsigned char* out
       const std::size_t back = ((ctrl & 31u) << 8) + in[i++] + 1;
       len += 2;
       if (back > o || o + len > n_out) return false;
-      if (back >= len) {
-        std::memcpy(out + o, out + o - back, len);
-        o += len;
-      } else {
-        for (std::size_t k = 0; k < len; ++k, ++o) out[o] = out[o - back];  // overlaps: byte by byte
-      }
+      for (std::size_t k = 0; k < len; ++k, ++o) out[o] = out[o - back];  // short, and may overlap: byte by byte
     }
   }
   return o == n_out;

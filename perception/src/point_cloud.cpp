@@ -1,18 +1,12 @@
-// Voxels, the tabletop plane and clusters (PCL), hulls (qhull). One of the two PCL TUs.
+// Voxels, the tabletop plane and clusters (PCL's clouds, our grid search), hulls (qhull). One of the two PCL TUs.
 #include "eigengrasp/perception/point_cloud.hpp"
 
 #include "eigengrasp/core/convex_hull.hpp"
 
 #include <pcl/point_types.h>
-#include <pcl/sample_consensus/method_types.h>
-#include <pcl/sample_consensus/model_types.h>
 #include <pcl/search/kdtree.h>
 
 #include <Eigen/Eigenvalues>
-#include <pcl/segmentation/sac_segmentation.h>
-
-extern "C" {
-}
 
 #include <algorithm>
 #include <map>
@@ -295,6 +289,62 @@ std::vector<std::vector<int>> concaveAwareClusters(const pcl::PointCloud<pcl::Po
     if (static_cast<int>(g.size()) >= o.min_cluster_points && static_cast<int>(g.size()) <= o.max_cluster_points) out.push_back(std::move(g));
   return out;
 }
+// The dominant plane by RANSAC, as PCL's SACSegmentation (plane model, RANSAC, optimised coefficients)
+// finds it: planes through three random points, the one with the most points within `distance` wins,
+// the draws stopping once one all-inlier draw is 99 % sure (at most `iterations`); the winner is refitted
+// to its inliers by least squares (the least principal axis) and its inliers taken again. Its own
+// generator, seeded alike every call: the same cloud gives the same plane. Coefficients (n, d), |n| = 1.
+bool dominantPlane(const pcl::PointCloud<pcl::PointXYZ>& pts, double distance, int iterations, Eigen::Vector4d& coeff, std::vector<int>& inliers) {
+  const std::size_t n = pts.size();
+  inliers.clear();
+  if (n < 3) return false;
+  auto at = [&](std::size_t i) { return Vec3(pts[i].x, pts[i].y, pts[i].z); };
+  auto within = [&](const Eigen::Vector4d& c, std::vector<int>* out) {
+    std::size_t count = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      if (std::abs(c.head<3>().dot(at(i)) + c[3]) <= distance) {
+        ++count;
+        if (out) out->push_back(static_cast<int>(i));
+      }
+    return count;
+  };
+  std::mt19937 rng(12345);
+  std::uniform_int_distribution<std::size_t> pick(0, n - 1);
+  std::size_t best = 0;
+  Eigen::Vector4d best_c = Eigen::Vector4d::Zero();
+  double needed = static_cast<double>(iterations);
+  for (int it = 0, skipped = 0; it < iterations && static_cast<double>(it) < needed && skipped < 10 * iterations;) {
+    const Vec3 a = at(pick(rng)), b = at(pick(rng)), c = at(pick(rng));
+    Vec3 normal = (b - a).cross(c - a);
+    if (normal.norm() < 1e-12) {
+      ++skipped;  // collinear or repeated: not a draw
+      continue;
+    }
+    ++it;
+    normal.normalize();
+    const Eigen::Vector4d plane(normal.x(), normal.y(), normal.z(), -normal.dot(a));
+    const std::size_t count = within(plane, nullptr);
+    if (count > best) {
+      best = count, best_c = plane;
+      const double w = static_cast<double>(best) / static_cast<double>(n);
+      const double miss = 1.0 - w * w * w;
+      needed = miss <= 0.0 ? 0.0 : miss >= 1.0 ? static_cast<double>(iterations) : std::log(0.01) / std::log(miss);
+    }
+  }
+  if (best < 3) return false;
+  std::vector<int> first;
+  within(best_c, &first);
+  Vec3 mean = Vec3::Zero();
+  for (int i : first) mean += at(static_cast<std::size_t>(i));
+  mean /= static_cast<double>(first.size());
+  Mat3 C = Mat3::Zero();
+  for (int i : first) C += (at(static_cast<std::size_t>(i)) - mean) * (at(static_cast<std::size_t>(i)) - mean).transpose();
+  const Vec3 normal = Eigen::SelfAdjointEigenSolver<Mat3>(C).eigenvectors().col(0);
+  coeff << normal, -normal.dot(mean);
+  within(coeff, &inliers);
+  return true;
+}
+
 // The hysteresis of TabletopOptions::grow_height: breadth-first from the points of each cluster no
 // taller than grow_max_height through the low points (grow_height up to min_height, inside the table's
 // outline) whose neighbours within grow_radius have a median height of grow_height or more. A point joins
@@ -376,25 +426,18 @@ TabletopResult segmentTabletop(const PointCloud& cloud, const TabletopOptions& o
     r.reason = "too few points for a plane";
     return r;
   }
-  pcl::SACSegmentation<pcl::PointXYZ> seg;
-  seg.setOptimizeCoefficients(true);
-  seg.setModelType(pcl::SACMODEL_PLANE);
-  seg.setMethodType(pcl::SAC_RANSAC);
-  seg.setDistanceThreshold(o.plane_distance);
-  seg.setMaxIterations(o.plane_iterations);
-  seg.setInputCloud(pts);
-  pcl::PointIndices inliers;
-  pcl::ModelCoefficients coeff;
-  seg.segment(inliers, coeff);
-  r.plane_inliers = static_cast<int>(inliers.indices.size());
-  if (coeff.values.size() != 4 || r.plane_inliers < o.min_plane_fraction * static_cast<double>(pts->size())) {
+  std::vector<int> inliers;
+  Eigen::Vector4d coeff;
+  const bool found = dominantPlane(*pts, o.plane_distance, o.plane_iterations, coeff, inliers);
+  r.plane_inliers = static_cast<int>(inliers.size());
+  if (!found || r.plane_inliers < o.min_plane_fraction * static_cast<double>(pts->size())) {
     r.status = TabletopResult::Status::NoPlane;
     r.reason = "no plane holds " + std::to_string(static_cast<int>(100 * o.min_plane_fraction)) + " % of the points (best: " +
                std::to_string(r.plane_inliers) + " of " + std::to_string(pts->size()) + ")";
     return r;
   }
-  Vec3 n(coeff.values[0], coeff.values[1], coeff.values[2]);
-  double d = coeff.values[3];
+  Vec3 n = coeff.head<3>();
+  double d = coeff[3];
   const double len = n.norm();
   n /= len;
   d /= len;
@@ -411,7 +454,7 @@ TabletopResult segmentTabletop(const PointCloud& cloud, const TabletopOptions& o
   // convex hull of the plane's inliers), so walls and clutter beyond its edge are not objects.
   const Vec3 e1 = n.unitOrthogonal(), e2 = n.cross(e1);
   std::vector<Eigen::Vector2d> outline;
-  for (int k : inliers.indices) {
+  for (int k : inliers) {
     const auto& p = pts->points[static_cast<std::size_t>(k)];
     outline.emplace_back(e1.dot(Vec3(p.x, p.y, p.z)), e2.dot(Vec3(p.x, p.y, p.z)));
   }

@@ -1,8 +1,7 @@
-// Registration of a known model to a scene cluster: FPFH + SampleConsensusPrerejective, then ICP (PCL).
-// The other PCL TU; ICP's templates are the slowest headers to compile, so they live here alone.
-#include <pcl/features/fpfh.h>
-#include <pcl/common/centroid.h>
-#include <pcl/features/normal_3d.h>
+// Registration of a known model to a scene cluster: FPFH features, a prerejective consensus, then ICP
+// (PCL's). The other PCL TU; ICP's templates are the slowest headers to compile, so they live here alone.
+// The normals and features are our own, computed as PCL's NormalEstimation and FPFHEstimation compute
+// them: PCL's features library costs every process that links it ~90 ms of symbol relocation at start.
 #include <pcl/point_types.h>
 #include <pcl/registration/icp.h>
 #include <pcl/console/print.h>
@@ -18,12 +17,14 @@
 
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/perception/point_cloud.hpp"
+#include "features.hpp"
 #include "grid_search.hpp"
 
 namespace eigengrasp {
 
 namespace {
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+using detail::Features;
 
 // PCL's ICP warns on stderr when a hypothesis has too few correspondences; that hypothesis is scored
 // (and dropped) like any other, so the warning is noise in a command's output. Set once.
@@ -46,28 +47,7 @@ Cloud::Ptr toPcl(const PointCloud& c, const std::vector<int>& idx) {
   return out;
 }
 
-pcl::PointCloud<pcl::FPFHSignature33>::Ptr features(const Cloud::Ptr& cloud, const RegistrationOptions& o) {
-  pcl::PointCloud<pcl::Normal>::Ptr normals(new pcl::PointCloud<pcl::Normal>);
-  pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
-  ne.setInputCloud(cloud);
-  ne.setSearchMethod(pcl::search::KdTree<pcl::PointXYZ>::Ptr(new detail::GridSearch(o.normal_radius)));
-  ne.setRadiusSearch(o.normal_radius);
-  // Normals point out of the object, away from the cloud's centroid: the same rule for a model sampled
-  // all round and for a scene cluster seen from one side (whose visible normals face the camera).
-  Eigen::Vector4f c;
-  pcl::compute3DCentroid(*cloud, c);
-  ne.setViewPoint(c.x(), c.y(), c.z());
-  ne.compute(*normals);
-  for (auto& n : normals->points) n.normal_x = -n.normal_x, n.normal_y = -n.normal_y, n.normal_z = -n.normal_z;
-  pcl::PointCloud<pcl::FPFHSignature33>::Ptr f(new pcl::PointCloud<pcl::FPFHSignature33>);
-  pcl::FPFHEstimation<pcl::PointXYZ, pcl::Normal, pcl::FPFHSignature33> fe;
-  fe.setInputCloud(cloud);
-  fe.setInputNormals(normals);
-  fe.setSearchMethod(pcl::search::KdTree<pcl::PointXYZ>::Ptr(new detail::GridSearch(o.feature_radius)));
-  fe.setRadiusSearch(o.feature_radius);
-  fe.compute(*f);
-  return f;
-}
+Features features(const Cloud::Ptr& cloud, const RegistrationOptions& o) { return detail::fpfhOf(cloud, detail::normalsOf(cloud, o.normal_radius), o.feature_radius); }
 
 // Share of `source` points (moved by T) with a `target` point within the target grid's reach, and
 // their RMS distance.
@@ -127,7 +107,7 @@ struct Refiner {
 struct RegistrationModel::Data {
   PointCloud cloud;
   Cloud::Ptr fine, coarse;
-  pcl::PointCloud<pcl::FPFHSignature33>::Ptr features;
+  Features features;
   std::shared_ptr<detail::GridSearch> coarse_grid;  // the consensus's inliers: within 1.5 coarse voxels
 };
 
@@ -152,22 +132,14 @@ using Similar = std::array<int, kSimilar>;
 
 // Each scene feature's most similar model features (squared L2 over the 33 bins, as |a|² + |b|² − 2a·b
 // by one matrix product: the clouds are a few hundred points each).
-std::vector<Similar> similarFeatures(const pcl::PointCloud<pcl::FPFHSignature33>& scene, const pcl::PointCloud<pcl::FPFHSignature33>& model) {
-  using Rows = Eigen::Matrix<float, Eigen::Dynamic, 33, Eigen::RowMajor>;
-  auto rows = [](const pcl::PointCloud<pcl::FPFHSignature33>& f) {
-    Rows m(static_cast<Eigen::Index>(f.size()), 33);
-    for (std::size_t i = 0; i < f.size(); ++i)
-      for (int b = 0; b < 33; ++b) m(static_cast<Eigen::Index>(i), b) = std::isfinite(f[i].histogram[b]) ? f[i].histogram[b] : 0.0f;
-    return m;
-  };
-  const Rows S = rows(scene), M = rows(model);
+std::vector<Similar> similarFeatures(const Features& S, const Features& M) {
   const Eigen::VectorXf m2 = M.rowwise().squaredNorm();
   const Eigen::MatrixXf dot = S * M.transpose();  // scene × model
-  std::vector<Similar> out(scene.size());
-  std::vector<std::pair<float, int>> d(model.size());
+  std::vector<Similar> out(static_cast<std::size_t>(S.rows()));
+  std::vector<std::pair<float, int>> d(static_cast<std::size_t>(M.rows()));
   const std::size_t k = std::min<std::size_t>(kSimilar, d.size());
-  for (std::size_t i = 0; i < scene.size(); ++i) {
-    for (std::size_t j = 0; j < model.size(); ++j) d[j] = {m2(static_cast<Eigen::Index>(j)) - 2.0f * dot(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)), static_cast<int>(j)};
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    for (std::size_t j = 0; j < d.size(); ++j) d[j] = {m2(static_cast<Eigen::Index>(j)) - 2.0f * dot(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)), static_cast<int>(j)};
     std::partial_sort(d.begin(), d.begin() + static_cast<long>(k), d.end());  // |a|² is the same for every j
     for (std::size_t c = 0; c < kSimilar; ++c) out[i][c] = d[std::min(c, k - 1)].second;
   }
@@ -259,7 +231,7 @@ RegistrationResult registerModel(const RegistrationModel& model, const Registrat
   // of the object, so most of its points have a model point near them, while most of a complete model's
   // points have none.
   const Cloud::Ptr dstC = scene.data().coarse;
-  const std::vector<Similar> similar = similarFeatures(*scene.data().features, *m.features);
+  const std::vector<Similar> similar = similarFeatures(scene.data().features, m.features);
   // A few coarse hypotheses (the consensus is random; near-symmetric objects have several plausible
   // ones), each refined by ICP; the one that explains most of the cluster wins.
   Refiner refiner(src, dst, 3.0 * o.voxel, o);
