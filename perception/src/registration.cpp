@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <random>
 
 #include "eigengrasp/core/error.hpp"
@@ -102,6 +103,35 @@ struct Refiner {
     return c;
   }
 };
+
+// ICP coarse to fine: on the coarse clouds for 3/5 of icp_iterations (within `coarse_reach`), then on the
+// fine ones for all of them (within 3 fine voxels). A pose whose coarse fit leaves over
+// 40 % of the cluster's coarse points beyond 1.5 coarse voxels of the model is dropped there: a fit that
+// explains min_fitness (80 %) of the cluster within 5 mm at the fine level explains nearly all of it
+// within 15 mm at the coarse one. Fine ICP is most of a registration's time, and most of the (cluster,
+// model) pairs a scene tries are not the object.
+struct CoarseToFine {
+  static constexpr double kGate = 0.6;
+  static RegistrationOptions stage(const RegistrationOptions& o, bool coarse) {
+    RegistrationOptions s = o;
+    if (coarse) s.icp_iterations = std::max(1, o.icp_iterations * 3 / 5);
+    if (coarse) s.inlier_distance = 1.5 * o.coarse_voxel;
+    return s;
+  }
+  Refiner coarse, fine;
+  double best_coarse = 0.0;  // the best coarse fit seen, for the reason when every pose is dropped
+  CoarseToFine(const Cloud::Ptr& model_coarse, const Cloud::Ptr& scene_coarse, const Cloud::Ptr& model_fine, const Cloud::Ptr& scene_fine,
+               double coarse_reach, const RegistrationOptions& o)
+      : coarse(model_coarse, scene_coarse, coarse_reach, stage(o, true)), fine(model_fine, scene_fine, 3.0 * o.voxel, stage(o, false)) {}
+  // The refined candidate from a guess (scene → model), or none when the coarse fit drops it.
+  std::optional<RegistrationCandidate> operator()(const Eigen::Matrix4f& guess) {
+    const Eigen::Matrix4f T = coarse.refine(guess);
+    const double f = fitOf(*coarse.dst, coarse.model_grid, T, coarse.inlier_distance).first;
+    best_coarse = std::max(best_coarse, f);
+    if (f < kGate) return std::nullopt;
+    return fine.candidate(fine.refine(T));
+  }
+};
 }  // namespace
 
 struct RegistrationModel::Data {
@@ -150,7 +180,7 @@ std::vector<Similar> similarFeatures(const Features& S, const Features& M) {
 // model points, kept when every edge of the two triangles agrees within `similarity`; their rigid
 // transform (Umeyama) scored by the scene points it puts within 1.5 coarse voxels of the model. The
 // most inliers win (ties: the smaller error), at least inlier_fraction of the scene. A count that can no
-// longer win stops early, and so does one that fails a preliminary test on the first points of a random
+// longer win stops early, and so does one that fails a bail-out test on the first points of a random
 // order. False when no pose reached the fraction.
 bool consensus(const Cloud& scene, const std::vector<Similar>& similar, const RegistrationModel::Data& m, const RegistrationOptions& o, std::mt19937& rng,
                Eigen::Matrix4f& best_T) {
@@ -191,16 +221,20 @@ bool consensus(const Cloud& scene, const std::vector<Similar>& similar, const Re
     const std::size_t floor = std::max(need, best);
     for (std::size_t t = 0; t < n; ++t) {
       if (count + (n - t) < floor) break;  // cannot reach the fraction, nor beat the best
-      // A preliminary test on the first (random) points: a pose with fewer than half the fraction's
-      // inliers among the first 32, 64 or 128 is not worth the rest.
-      if ((t == 32 || t == 64 || t == 128) && static_cast<double>(count) < 0.5 * o.inlier_fraction * static_cast<double>(t)) break;
+      // A bail-out test (Capel, BMVC 2005) on the first points of the random order: at 32, 64, 128, 256
+      // and 512 points, a pose whose inliers fall 2.5 standard deviations short of the share it must
+      // reach (the fraction, or the best so far) is dropped. A pose that would reach it is dropped so
+      // with a chance under 1 % a test.
+      if (t >= 32 && (t & (t - 1)) == 0 && t <= 512) {
+        const double p = static_cast<double>(floor) / static_cast<double>(n), td = static_cast<double>(t);
+        if (static_cast<double>(count) < td * p - 2.5 * std::sqrt(td * p * (1.0 - p))) break;
+      }
       const std::size_t p = order[t];
       const Eigen::Vector3f q = T.topLeftCorner<3, 3>() * scene[p].getVector3fMap() + T.topRightCorner<3, 1>();
       if (m.coarse_grid->nearestKSearch(pcl::PointXYZ(q.x(), q.y(), q.z()), 1, idx, d2) == 1 && d2[0] <= reach2) ++count, err += d2[0];
     }
     if (count < need) continue;
     if (count > best || (count == best && err < best_err)) best = count, best_err = err, best_T = T;
-    // if (static_cast<double>(best) >= 0.95 * static_cast<double>(n)) break;  // nearly every point: no pose will explain more
   }
   return best > 0;
 }
@@ -234,22 +268,22 @@ RegistrationResult registerModel(const RegistrationModel& model, const Registrat
   const std::vector<Similar> similar = similarFeatures(scene.data().features, m.features);
   // A few coarse hypotheses (the consensus is random; near-symmetric objects have several plausible
   // ones), each refined by ICP; the one that explains most of the cluster wins.
-  Refiner refiner(src, dst, 3.0 * o.voxel, o);
+  CoarseToFine refiner(m.coarse, dstC, src, dst, 3.0 * o.voxel, o);
   double fitness = -1.0, rmse = 0.0;
   bool converged = false;
   for (int h = 0; h < std::max(1, o.hypotheses); ++h) {
     std::mt19937 rng(o.seed + 7919u * static_cast<unsigned>(h));
     Eigen::Matrix4f coarse;
-    const bool ok = consensus(*dstC, similar, m, o, rng, coarse);
-      if (!ok) continue;
+    if (!consensus(*dstC, similar, m, o, rng, coarse)) continue;
     converged = true;
     // The refined transform maps the scene onto the model. Fitness on the scene's side, for the same
     // reason: the share of the cluster's points that the placed model explains (ties: the smaller RMS).
     // The other side, coverage: how much of the model the scene shows (a small cluster is explained by
     // any larger model; a real view covers a fair part of it).
-    const Eigen::Matrix4f fine_T = refiner.refine(coarse);
-      const RegistrationCandidate c = refiner.candidate(fine_T);
-      if (c.fitness > fitness + 1e-9 || (std::abs(c.fitness - fitness) <= 1e-9 && c.inlier_rmse < rmse)) {
+    const std::optional<RegistrationCandidate> refined = refiner(coarse);
+    if (!refined) continue;
+    const RegistrationCandidate& c = *refined;
+    if (c.fitness > fitness + 1e-9 || (std::abs(c.fitness - fitness) <= 1e-9 && c.inlier_rmse < rmse)) {
       fitness = c.fitness, rmse = c.inlier_rmse;
       r.coverage = c.coverage;
       r.T_scene_model = c.T_scene_model;
@@ -265,6 +299,10 @@ RegistrationResult registerModel(const RegistrationModel& model, const Registrat
   if (!r.ok && fitness >= o.min_fitness)
     r.reason = "the scene shows only " + std::to_string(static_cast<int>(100 * r.coverage)) + " % of the model (at least " +
                std::to_string(static_cast<int>(100 * o.min_coverage)) + " % needed): the cluster is a smaller thing";
+  else if (!r.ok && converged && r.candidates.empty())
+    r.reason = "poor fit: at best " + std::to_string(static_cast<int>(100 * refiner.best_coarse)) + " % of the scene's coarse points within " +
+               std::to_string(1e3 * 1.5 * o.coarse_voxel) + " mm of the placed model (at least " + std::to_string(static_cast<int>(100 * CoarseToFine::kGate)) +
+               " % needed to refine it)";
   else if (!r.ok)
     r.reason = "poor fit: " + std::to_string(static_cast<int>(100 * fitness)) + " % of the scene points within " + std::to_string(1e3 * o.inlier_distance) +
                " mm of the placed model (at least " + std::to_string(static_cast<int>(100 * o.min_fitness)) + " % needed)" +
@@ -328,8 +366,7 @@ std::vector<RegistrationCandidate> registerOnPlane(const RegistrationModel& regi
   // Coarse to fine: ICP on the coarse clouds with a wide reach (the guess is a footprint's), then on the
   // fine ones with the reach registerModel's refinement has.
   const Cloud::Ptr dstC = toPcl(scene, voxelDownsample(scene, o.coarse_voxel));
-  Refiner coarse(registration_model.data().coarse, dstC, 3.0 * o.coarse_voxel, o);
-  Refiner refiner(src, dst, 3.0 * o.voxel, o);
+  CoarseToFine refiner(registration_model.data().coarse, dstC, src, dst, 3.0 * o.coarse_voxel, o);
   for (double yaw : yaws) {
     // Model frame → scene: z onto n, turned by yaw, its footprint centre on the cluster's, its base on
     // the plane.
@@ -340,7 +377,7 @@ std::vector<RegistrationCandidate> registerOnPlane(const RegistrationModel& regi
     Transform T = Transform::Identity();
     T.linear() = R;
     T.translation() = on_plane - R * centre_model;
-    out.push_back(refiner.candidate(refiner.refine(coarse.refine(T.inverse(Eigen::Isometry).matrix().cast<float>()))));  // (scene → model)
+    if (auto c = refiner(T.inverse(Eigen::Isometry).matrix().cast<float>())) out.push_back(*c);  // (scene → model)
   }
   std::stable_sort(out.begin(), out.end(), [](const RegistrationCandidate& a, const RegistrationCandidate& b) { return a.fitness > b.fitness; });
   return out;
