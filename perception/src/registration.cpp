@@ -67,8 +67,22 @@ std::pair<double, double> fitOf(const Cloud& source, const detail::GridSearch& t
   return {source.empty() ? 0.0 : static_cast<double>(inliers) / static_cast<double>(source.size()), inliers ? std::sqrt(sq / inliers) : 0.0};
 }
 
-// ICP of the scene onto the model (correspondences up to `reach`), and the fit of a result measured on
-// grids of both clouds built once.
+// The points ICP moves: a cloud's first `most`, spread over it (every k-th). ICP's correspondences are
+// nearly all of a registration's time, and a pose is as well pinned by 600 points as by 2 500; the fit
+// is still measured on every point.
+constexpr std::size_t kIcpPoints = 600;
+Cloud::Ptr spread(const Cloud::Ptr& cloud, std::size_t most) {
+  if (cloud->size() <= most) return cloud;
+  Cloud::Ptr out(new Cloud);
+  const std::size_t step = (cloud->size() + most - 1) / most;
+  for (std::size_t i = 0; i < cloud->size(); i += step) out->points.push_back((*cloud)[i]);
+  out->width = static_cast<std::uint32_t>(out->size());
+  out->height = 1;
+  return out;
+}
+
+// ICP of the scene onto the model (correspondences up to `reach`, for at most kIcpPoints of the scene),
+// and the fit of a result measured on grids of both clouds built once.
 struct Refiner {
   pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> icp;
   detail::GridSearch model_grid, scene_grid;
@@ -76,7 +90,7 @@ struct Refiner {
   double inlier_distance;
   Refiner(const Cloud::Ptr& model, const Cloud::Ptr& scene, double reach, const RegistrationOptions& o)
       : model_grid(o.inlier_distance), scene_grid(o.inlier_distance), src(model), dst(scene), inlier_distance(o.inlier_distance) {
-    icp.setInputSource(dst);
+    icp.setInputSource(spread(dst, kIcpPoints));
     icp.setInputTarget(src);
     icp.setMaxCorrespondenceDistance(reach);
     icp.setSearchMethodTarget(pcl::search::KdTree<pcl::PointXYZ>::Ptr(new detail::GridSearch(reach)));

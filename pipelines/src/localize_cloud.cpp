@@ -43,7 +43,9 @@ struct UprightExtent {
 };
 
 // Could the cluster be the model standing upright on the plane? It cannot rise higher above the plane
-// than the model is tall, nor spread wider than the model's footprint (1 cm of slack for noise).
+// than the model is tall, nor spread wider than the model's footprint (1 cm of slack for noise); nor
+// can it rise much less: a camera above the table sees an upright object's top, so the cluster's highest
+// point is the model's (a quarter and 1 cm of slack: a rim seen edge-on, a top lost to dropouts).
 bool fitsUpright(const UprightExtent& m, const PointCloud& part, const Plane& plane) {
   const Vec3 n = plane.normal.normalized();
   const Vec3 e1 = n.unitOrthogonal(), e2 = n.cross(e1);
@@ -54,7 +56,7 @@ bool fitsUpright(const UprightExtent& m, const PointCloud& part, const Plane& pl
     const Eigen::Vector2d q(p.dot(e1), p.dot(e2));
     flo = flo.cwiseMin(q), fhi = fhi.cwiseMax(q);
   }
-  return height <= m.height + 0.01 && (fhi - flo).norm() <= m.footprint + 0.01;
+  return height <= m.height + 0.01 && height >= 0.75 * m.height - 0.01 && (fhi - flo).norm() <= m.footprint + 0.01;
 }
 // How well the view supports a pose: its supported rays, less five for each violating one.
 int viewScore(const PoseCheck& c) { return c.supported - 5 * c.violating; }
