@@ -20,6 +20,7 @@
 
 #include "eigengrasp/core/error.hpp"
 #include "grid_search.hpp"
+#include "planar.hpp"
 
 namespace eigengrasp {
 
@@ -66,36 +67,6 @@ std::vector<int> voxelDownsample(const PointCloud& cloud, double leaf) {
 }
 
 namespace {
-// Andrew's monotone chain: the convex hull, counter-clockwise.
-std::vector<Eigen::Vector2d> convexHull2d(std::vector<Eigen::Vector2d> p) {
-  std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
-  if (p.size() < 3) return p;
-  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
-  };
-  std::vector<Eigen::Vector2d> h(2 * p.size());
-  std::size_t k = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
-    h[k++] = p[i];
-  }
-  for (std::size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
-    while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
-    h[k++] = p[i - 1];
-  }
-  h.resize(k - 1);
-  return h;
-}
-bool insideConvex(const std::vector<Eigen::Vector2d>& h, const Eigen::Vector2d& q) {
-  if (h.size() < 3) return true;  // a degenerate outline does not exclude anything
-  for (std::size_t i = 0; i < h.size(); ++i) {
-    const Eigen::Vector2d& a = h[i];
-    const Eigen::Vector2d& b = h[(i + 1) % h.size()];
-    if ((b.x() - a.x()) * (q.y() - a.y()) - (b.y() - a.y()) * (q.x() - a.x()) < 0) return false;
-  }
-  return true;
-}
-
 // Calls f(i, j, d²) once for every pair of points closer than `radius`: a grid of radius-wide cells, each
 // cell against itself and 13 of its 26 neighbours (the other 13 see it from their side).
 template <class F>
@@ -358,7 +329,7 @@ void growDown(const pcl::PointCloud<pcl::PointXYZ>& pts, TabletopResult& r, cons
   for (std::size_t i = 0; i < pts.size(); ++i) {
     const Vec3 p(pts[i].x, pts[i].y, pts[i].z);
     const double s = r.plane.signedDistance(p);
-    if (s > -o.min_height && s <= o.min_height && insideConvex(outline, {e1.dot(p), e2.dot(p)})) {
+    if (s > -o.min_height && s <= o.min_height && detail::insideConvex(outline, {e1.dot(p), e2.dot(p)})) {
       band->points.push_back(pts[i]);
       band_index.push_back(static_cast<int>(i));
       height.push_back(static_cast<float>(s));
@@ -458,13 +429,13 @@ TabletopResult segmentTabletop(const PointCloud& cloud, const TabletopOptions& o
     const auto& p = pts->points[static_cast<std::size_t>(k)];
     outline.emplace_back(e1.dot(Vec3(p.x, p.y, p.z)), e2.dot(Vec3(p.x, p.y, p.z)));
   }
-  outline = convexHull2d(std::move(outline));
+  outline = detail::convexHull2d(std::move(outline));
   pcl::PointCloud<pcl::PointXYZ>::Ptr objects(new pcl::PointCloud<pcl::PointXYZ>);
   std::vector<int> object_index;  // into r.sample
   for (std::size_t i = 0; i < pts->size(); ++i) {
     const auto& p = pts->points[i];
     const double s = r.plane.signedDistance(Vec3(p.x, p.y, p.z));
-    if (s > o.min_height && s < o.max_height && insideConvex(outline, {e1.dot(Vec3(p.x, p.y, p.z)), e2.dot(Vec3(p.x, p.y, p.z))})) {
+    if (s > o.min_height && s < o.max_height && detail::insideConvex(outline, {e1.dot(Vec3(p.x, p.y, p.z)), e2.dot(Vec3(p.x, p.y, p.z))})) {
       objects->points.push_back(p);
       object_index.push_back(static_cast<int>(i));
     }

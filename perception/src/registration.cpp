@@ -20,6 +20,7 @@
 #include "eigengrasp/perception/point_cloud.hpp"
 #include "features.hpp"
 #include "grid_search.hpp"
+#include "planar.hpp"
 
 namespace eigengrasp {
 
@@ -371,8 +372,18 @@ std::vector<RegistrationCandidate> registerOnPlane(const RegistrationModel& regi
   double round_model = 1.0, round_scene = 1.0;
   const Vec3 a_model = footprintAxis(model.points, Vec3::UnitX(), Vec3::UnitY(), round_model);
   const Vec3 a_scene = footprintAxis(scene.points, e1, e2, round_scene);
-  // The cluster's footprint centre on the plane.
+  // The cluster's footprint centre on the plane: its points' mean; and for a round model, also the
+  // centre of the circle through the footprint's outline (a bowl seen from one side shows its inside and
+  // its front wall, whose mean is off its axis; its rim's outline is still a circle about it).
   const Vec3 on_plane = mean_scene - plane.signedDistance(mean_scene) / plane.normal.norm() * plane.normal.normalized();
+  std::vector<Vec3> centres{on_plane};
+  if (round_model > 0.6) {
+    std::vector<Eigen::Vector2d> footprint;
+    for (const Vec3& p : scene.points) footprint.emplace_back(p.dot(e1), p.dot(e2));
+    const Eigen::Vector2d c = detail::circleCentre(detail::convexHull2d(std::move(footprint)));
+    const Vec3 circle = c.x() * e1 + c.y() * e2 + n * n.dot(on_plane);
+    if ((circle - on_plane).norm() > 0.5 * o.voxel) centres.push_back(circle);
+  }
   std::vector<double> yaws;  // about n, turning the model's axis onto the scene's
   const double base = std::atan2(a_scene.dot(e2), a_scene.dot(e1)) - std::atan2(a_model.y(), a_model.x());
   const int turns = round_model > 0.6 || round_scene > 0.6 ? 8 : 2;
@@ -381,18 +392,19 @@ std::vector<RegistrationCandidate> registerOnPlane(const RegistrationModel& regi
   // fine ones with the reach registerModel's refinement has.
   const Cloud::Ptr dstC = toPcl(scene, voxelDownsample(scene, o.coarse_voxel));
   CoarseToFine refiner(registration_model.data().coarse, dstC, src, dst, 3.0 * o.coarse_voxel, o);
-  for (double yaw : yaws) {
-    // Model frame → scene: z onto n, turned by yaw, its footprint centre on the cluster's, its base on
-    // the plane.
-    Mat3 B;
-    B << e1, e2, n;
-    const Mat3 R = B * Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix();
-    const Vec3 centre_model(model_mean.x(), model_mean.y(), model_low);
-    Transform T = Transform::Identity();
-    T.linear() = R;
-    T.translation() = on_plane - R * centre_model;
-    if (auto c = refiner(T.inverse(Eigen::Isometry).matrix().cast<float>())) out.push_back(*c);  // (scene → model)
-  }
+  for (const Vec3& centre : centres)
+    for (double yaw : yaws) {
+      // Model frame → scene: z onto n, turned by yaw, its footprint centre on the cluster's, its base on
+      // the plane.
+      Mat3 B;
+      B << e1, e2, n;
+      const Mat3 R = B * Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix();
+      const Vec3 centre_model(model_mean.x(), model_mean.y(), model_low);
+      Transform T = Transform::Identity();
+      T.linear() = R;
+      T.translation() = centre - R * centre_model;
+      if (auto c = refiner(T.inverse(Eigen::Isometry).matrix().cast<float>())) out.push_back(*c);  // (scene → model)
+    }
   std::stable_sort(out.begin(), out.end(), [](const RegistrationCandidate& a, const RegistrationCandidate& b) { return a.fitness > b.fitness; });
   return out;
 }

@@ -1,5 +1,6 @@
 // Our normals and FPFH features (perception/src/features.hpp) against PCL's NormalEstimation and
-// FPFHEstimation, on the milk carton's scan (shipped in datasets/) at the registration's coarse voxel.
+// FPFHEstimation, on the milk carton's scan (shipped in datasets/) at the registration's coarse voxel;
+// and the plane geometry the upright hypotheses use (perception/src/planar.hpp).
 #include <gtest/gtest.h>
 
 #include <pcl/common/centroid.h>
@@ -7,6 +8,7 @@
 #include <pcl/features/normal_3d.h>
 
 #include "../../perception/src/features.hpp"
+#include "../../perception/src/planar.hpp"
 #include "eigengrasp/perception/point_cloud.hpp"
 #include "test_support.hpp"
 
@@ -74,4 +76,31 @@ TEST(Features, normals_and_fpfh_match_pcl) {
   }
   EXPECT_LT(worst, 0.5) << "largest difference of a bin (of 100)";
   std::printf("largest bin difference %.4f of 100 over %zu points\n", worst, cloud->size());
+}
+
+TEST(Planar, a_bowls_one_sided_footprint_gives_its_centre) {
+  // A bowl seen from one side: its rim's whole circle (r = 8 cm about (0.3, −0.2)) and, inside, the
+  // points of its inner wall and front wall on the near side only. The points' mean is far off the axis;
+  // the circle through the footprint's outline is not.
+  const Eigen::Vector2d centre(0.3, -0.2);
+  std::vector<Eigen::Vector2d> footprint;
+  for (int k = 0; k < 90; ++k) {
+    const double a = 2.0 * M_PI * k / 90;
+    footprint.push_back(centre + 0.08 * Eigen::Vector2d(std::cos(a), std::sin(a)));
+  }
+  for (int k = 0; k < 400; ++k) {  // the near half, filled
+    const double a = M_PI * (k % 40) / 40.0 - M_PI, r = 0.08 * (k / 40 + 1) / 11.0;
+    footprint.push_back(centre + r * Eigen::Vector2d(std::cos(a), std::sin(a)));
+  }
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const auto& p : footprint) mean += p;
+  mean /= static_cast<double>(footprint.size());
+  EXPECT_GT((mean - centre).norm(), 0.02);
+  const std::vector<Eigen::Vector2d> hull = detail::convexHull2d(footprint);
+  EXPECT_LE(hull.size(), 90u);
+  for (const auto& p : footprint) EXPECT_TRUE(detail::insideConvex(hull, p + 1e-9 * (centre - p)));
+  EXPECT_LT((detail::circleCentre(hull) - centre).norm(), 1e-6);
+  // Too few or collinear points pin no circle: their mean.
+  const std::vector<Eigen::Vector2d> line{{0, 0}, {1, 0}, {2, 0}};
+  EXPECT_LT((detail::circleCentre(line) - Eigen::Vector2d(1, 0)).norm(), 1e-12);
 }
