@@ -13,13 +13,15 @@
 // 2 mm of the true one on average (ADD-S, which holds the reported symmetry against the true surface: a
 // symmetry is a turn that moves the surface by no more than that); any other reported pose is wrong.
 //
-// Run: build/bench/single_view [--seeds N] [--objects a,b,...] [--scene P/S] [--noise K_MM] [-v]
+// Run: build/bench/single_view [--seeds N] [--objects a,b,...] [--scene P/S] [--poses upright|stable] [--noise K_MM] [-v]
+//   (--poses stable: each object rests on a face of its convex hull drawn by area, centre of mass over it)
 //   (default: every YCB object in ../shared/data, 2 scenes each, the noise drawn per scene)
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <optional>
 #include <random>
@@ -36,6 +38,8 @@
 #include "eigengrasp/core/scene.hpp"
 #include "eigengrasp/pipelines/localize_cloud.hpp"
 #include "eigengrasp/perception/symmetry.hpp"
+#include "eigengrasp/core/convex_hull.hpp"
+#include "../perception/src/planar.hpp"  // the footprint hull (private to perception; in-tree)
 
 using namespace eigengrasp;
 namespace fs = std::filesystem;
@@ -45,7 +49,59 @@ struct Model {
   std::string name;
   CloudModel cloud_model;
   double base = 0.0;  // the mesh's lowest z: it stands on the table there
+  // --poses stable: the faces of its convex hull it can rest on (the centre of mass above the face) as
+  // the rotation that turns the face's outward normal down, each with its share of the hull's area.
+  std::vector<std::pair<Mat3, double>> rests;
 };
+
+// A mesh's stable resting orientations: its convex hull's facets (triangles with normals within 1°
+// merged) whose polygon holds the centre of mass's projection; each as the rotation turning its normal
+// to −z, weighted by its area.
+std::vector<std::pair<Mat3, double>> restingPoses(const Mesh& mesh) {
+  const Mesh hull = convexHull(mesh.vertices());
+  const Vec3 com = mesh.centerOfMass();
+  struct Facet {
+    Vec3 normal;
+    double area = 0.0;
+    std::vector<Vec3> points;
+  };
+  std::vector<Facet> facets;
+  const auto& v = hull.vertices();
+  for (const auto& f : hull.faces()) {
+    const Vec3 a = v[f[0]], b = v[f[1]], c = v[f[2]];
+    Vec3 n = (b - a).cross(c - a);
+    const double area = 0.5 * n.norm();
+    if (!(area > 0.0)) continue;
+    n.normalize();
+    if (n.dot(a - com) < 0.0) n = -n;  // outward
+    Facet* into = nullptr;
+    for (Facet& g : facets)
+      if (g.normal.dot(n) > std::cos(M_PI / 180.0)) into = &g;
+    if (!into) facets.push_back({n, 0.0, {}}), into = &facets.back();
+    into->area += area;
+    into->points.insert(into->points.end(), {a, b, c});
+  }
+  std::vector<std::pair<Mat3, double>> out;
+  double total = 0.0;
+  for (const Facet& g : facets) {
+    const Vec3 e1 = g.normal.unitOrthogonal(), e2 = g.normal.cross(e1);
+    std::vector<Eigen::Vector2d> q;
+    for (const Vec3& p : g.points) q.emplace_back(p.dot(e1), p.dot(e2));
+    const std::vector<Eigen::Vector2d> outline = detail::convexHull2d(std::move(q));
+    // Stable with a margin: the centre of mass over the facet's interior, 2 mm in from each edge.
+    const Eigen::Vector2d c(com.dot(e1), com.dot(e2));
+    bool inside = outline.size() >= 3;
+    for (std::size_t i = 0; i < outline.size() && inside; ++i) {
+      const Eigen::Vector2d d = outline[(i + 1) % outline.size()] - outline[i];
+      inside = (d.x() * (c.y() - outline[i].y()) - d.y() * (c.x() - outline[i].x())) / d.norm() > 0.002;
+    }
+    if (!inside) continue;
+    out.emplace_back(Eigen::Quaterniond::FromTwoVectors(g.normal, -Vec3::UnitZ()).toRotationMatrix(), g.area);
+    total += g.area;
+  }
+  for (auto& r : out) r.second /= total;
+  return out;
+}
 
 double diagonalOf(const PointCloud& pc) {
   Vec3 lo = Vec3::Constant(1e9), hi = Vec3::Constant(-1e9);
@@ -193,18 +249,20 @@ int main(int argc, char** argv) {
   std::string hulls_hand;  // --hulls HAND: plan on each scene's completed hull and on the true mesh
   std::vector<std::string> names;
   int only_primary = -1, only_seed = -1;  // --scene P/S: just that scene (as numbered in -v)
+  bool stable = false;                    // --poses stable: each object on a random stable face, not as scanned
   for (int a = 1; a < argc; ++a) {
     const std::string s = argv[a];
     if (s == "--seeds" && a + 1 < argc) seeds = std::atoi(argv[++a]);
     else if (s == "--noise" && a + 1 < argc) noise = std::atof(argv[++a]);
     else if (s == "-v") verbose = true;
+    else if (s == "--poses" && a + 1 < argc && (std::string(argv[a + 1]) == "stable" || std::string(argv[a + 1]) == "upright")) stable = std::string(argv[++a]) == "stable";
     else if (s == "--scene" && a + 1 < argc && std::sscanf(argv[a + 1], "%d/%d", &only_primary, &only_seed) == 2) ++a;
     else if (s == "--hulls" && a + 1 < argc) hulls_hand = argv[++a];
     else if (s == "--objects" && a + 1 < argc) {
       std::stringstream ss(argv[++a]);
       for (std::string n; std::getline(ss, n, ',');) names.push_back(n);
     } else {
-      std::fprintf(stderr, "single_view: unknown argument '%s' (--seeds N --objects a,b --scene P/S --noise K_MM --hulls HAND -v)\n", s.c_str());
+      std::fprintf(stderr, "single_view: unknown argument '%s' (--seeds N --objects a,b --scene P/S --poses upright|stable --noise K_MM --hulls HAND -v)\n", s.c_str());
       return 2;
     }
   }
@@ -231,6 +289,7 @@ int main(int argc, char** argv) {
     PointCloud samples = sampleSurface(*mesh, 0.003);
     const double diag = diagonalOf(samples);
     m.base = mesh->bounds().min.z();
+    if (stable) m.rests = restingPoses(*mesh);
     m.cloud_model = CloudModel{n, file, std::move(samples), mesh, diag, std::make_shared<const PoseVerifier>(mesh), false, nullptr, nullptr};
     const auto ts = std::chrono::steady_clock::now();
     m.cloud_model.symmetry = std::make_shared<const ModelSymmetry>(detectSymmetry(*mesh));
@@ -265,8 +324,21 @@ int main(int argc, char** argv) {
         const Model& m = models[static_cast<std::size_t>(in_scene[k])];
         const double x = 0.22 * (static_cast<double>(k) - 0.5 * static_cast<double>(in_scene.size() - 1)) + 0.02 * (u01(rng) - 0.5);
         const Vec3 com = m.cloud_model.mesh->centerOfMass();
-        const Mat3 R = Eigen::AngleAxisd(2 * M_PI * u01(rng), Vec3::UnitZ()).toRotationMatrix();
-        placed.push_back({in_scene[k], makeTransform(Vec3(x, 0.02 * (u01(rng) - 0.5), -m.base) - R * Vec3(com.x(), com.y(), 0.0), R)});
+        Mat3 R = Eigen::AngleAxisd(2 * M_PI * u01(rng), Vec3::UnitZ()).toRotationMatrix();
+        double base = m.base;
+        if (stable && !m.rests.empty()) {
+          // A stable face drawn by its area, then the random yaw; the lowest vertex on the table.
+          double pick = u01(rng);
+          std::size_t r = 0;
+          while (r + 1 < m.rests.size() && pick > m.rests[r].second) pick -= m.rests[r++].second;
+          R = R * m.rests[r].first;
+          base = std::numeric_limits<double>::infinity();
+          for (const Vec3& p : m.cloud_model.mesh->vertices()) base = std::min(base, (R * p).z());
+          const Vec3 c = R * com;
+          placed.push_back({in_scene[k], makeTransform(Vec3(x - c.x(), 0.02 * (u01(rng) - 0.5) - c.y(), -base), R)});
+          continue;
+        }
+        placed.push_back({in_scene[k], makeTransform(Vec3(x, 0.02 * (u01(rng) - 0.5), -base) - R * Vec3(com.x(), com.y(), 0.0), R)});
       }
       const double dist = 0.6 + 0.3 * u01(rng), elev = (35.0 + 25.0 * u01(rng)) * M_PI / 180.0, azim = 2 * M_PI * u01(rng);
       const Vec3 eye(dist * std::cos(elev) * std::cos(azim), dist * std::cos(elev) * std::sin(azim), dist * std::sin(elev));
