@@ -33,6 +33,14 @@ const PointCloud& milkScene() {
 }
 }  // namespace
 
+// Reading the Kinect frame (307 200 points, binary_compressed), as `localize --cloud` does first.
+static void BM_ReadPcd_KinectFrame(benchmark::State& st) {
+  std::size_t points = 0;
+  for (auto _ : st) points = loadPointCloud(std::string(EIGENGRASP_SHARED_DATA) + "/pcl/test/milk_cartoon_all_small_clorox.pcd").points.size();
+  st.counters["points"] = static_cast<double>(points);
+}
+BENCHMARK(BM_ReadPcd_KinectFrame)->Unit(benchmark::kMillisecond);
+
 static void BM_Tabletop_KinectFrame(benchmark::State& st) {
   std::size_t clusters = 0;
   for (auto _ : st) clusters = segmentTabletop(milkScene()).clusters.size();
@@ -91,26 +99,48 @@ static void BM_TabletopAndRegister_Milk(benchmark::State& st) {
 }
 BENCHMARK(BM_TabletopAndRegister_Milk)->Unit(benchmark::kMillisecond);
 
-// What `localize --cloud` does after reading its files, warm (the models loaded once, as a long-lived
-// process or the Python module holds them): the Kinect frame with the milk model alone (1), and with
-// nine YCB models besides (10: the cracker and sugar boxes, the soup, mustard, bleach, pitcher and
-// mug, the power drill and the wrench); the cluster workers on both cores (threads = 0) or one (1).
-static void BM_LocalizeCloud_Kinect(benchmark::State& st) {
-  namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / ("eigengrasp_bench_models_" + std::to_string(st.range(0)));
+namespace {
+namespace fs = std::filesystem;
+// A models folder of the milk (n = 1), or the milk and nine YCB meshes (the cracker and sugar boxes, the
+// soup, mustard, bleach, pitcher and mug, the power drill and the wrench), as symbolic links; removed by
+// the caller.
+fs::path modelFolder(long n) {
+  const fs::path dir = fs::temp_directory_path() / ("eigengrasp_bench_models_" + std::to_string(n));
   std::error_code ec;
   fs::remove_all(dir, ec);
   fs::create_directories(dir);
   fs::create_symlink(std::string(EIGENGRASP_SHARED_DATA) + "/pcl/test/milk.pcd", dir / "milk.pcd");
-  if (st.range(0) > 1)
-    for (const char* n : {"003_cracker_box", "004_sugar_box", "005_tomato_soup_can", "006_mustard_bottle", "021_bleach_cleanser", "019_pitcher_base", "025_mug",
-                          "035_power_drill", "042_adjustable_wrench"})
-      fs::create_symlink(std::string(EIGENGRASP_SHARED_DATA) + "/ycb-elpis/ycb/" + n + "/google_16k/textured.obj", dir / (std::string(n) + ".obj"));
+  if (n > 1)
+    for (const char* name : {"003_cracker_box", "004_sugar_box", "005_tomato_soup_can", "006_mustard_bottle", "021_bleach_cleanser", "019_pitcher_base", "025_mug",
+                             "035_power_drill", "042_adjustable_wrench"})
+      fs::create_symlink(std::string(EIGENGRASP_SHARED_DATA) + "/ycb-elpis/ycb/" + name + "/google_16k/textured.obj", dir / (std::string(name) + ".obj"));
+  return dir;
+}
+}  // namespace
+
+// Loading those models (`loadCloudModels`: meshes, their samples, features and Embree scenes), as
+// `localize --cloud --models` does before it localizes.
+static void BM_LoadCloudModels(benchmark::State& st) {
+  const fs::path dir = modelFolder(st.range(0));
+  std::size_t models = 0;
+  for (auto _ : st) models = loadCloudModels(dir.string()).size();
+  st.counters["models"] = static_cast<double>(models);
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+}
+BENCHMARK(BM_LoadCloudModels)->Arg(1)->Arg(10)->Unit(benchmark::kMillisecond);
+
+// What `localize --cloud` does after reading its files, warm (the models loaded once, as a long-lived
+// process or the Python module holds them): the Kinect frame with the milk model alone (1), and with the
+// nine YCB models besides (10); the cluster workers on both cores (threads = 0) or one (1).
+static void BM_LocalizeCloud_Kinect(benchmark::State& st) {
+  const fs::path dir = modelFolder(st.range(0));
   const std::vector<CloudModel> models = loadCloudModels(dir.string());
   std::size_t found = 0;
   for (auto _ : st) found = localizeCloud(milkScene(), models, true, {}, TerminationCondition::never(), static_cast<int>(st.range(1))).objects.size();
   st.counters["models"] = static_cast<double>(models.size());
   st.counters["objects"] = static_cast<double>(found);
+  std::error_code ec;
   fs::remove_all(dir, ec);
 }
 BENCHMARK(BM_LocalizeCloud_Kinect)->Args({1, 0})->Args({1, 1})->Args({10, 0})->Args({10, 1})->Unit(benchmark::kMillisecond);

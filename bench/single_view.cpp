@@ -87,15 +87,8 @@ std::vector<std::pair<Mat3, double>> restingPoses(const Mesh& mesh) {
     const Vec3 e1 = g.normal.unitOrthogonal(), e2 = g.normal.cross(e1);
     std::vector<Eigen::Vector2d> q;
     for (const Vec3& p : g.points) q.emplace_back(p.dot(e1), p.dot(e2));
-    const std::vector<Eigen::Vector2d> outline = detail::convexHull2d(std::move(q));
     // Stable with a margin: the centre of mass over the facet's interior, 2 mm in from each edge.
-    const Eigen::Vector2d c(com.dot(e1), com.dot(e2));
-    bool inside = outline.size() >= 3;
-    for (std::size_t i = 0; i < outline.size() && inside; ++i) {
-      const Eigen::Vector2d d = outline[(i + 1) % outline.size()] - outline[i];
-      inside = (d.x() * (c.y() - outline[i].y()) - d.y() * (c.x() - outline[i].x())) / d.norm() > 0.002;
-    }
-    if (!inside) continue;
+    if (!detail::insideBy(detail::convexHull2d(std::move(q)), {com.dot(e1), com.dot(e2)}, 0.002)) continue;
     out.emplace_back(Eigen::Quaterniond::FromTwoVectors(g.normal, -Vec3::UnitZ()).toRotationMatrix(), g.area);
     total += g.area;
   }
@@ -325,20 +318,18 @@ int main(int argc, char** argv) {
         const double x = 0.22 * (static_cast<double>(k) - 0.5 * static_cast<double>(in_scene.size() - 1)) + 0.02 * (u01(rng) - 0.5);
         const Vec3 com = m.cloud_model.mesh->centerOfMass();
         Mat3 R = Eigen::AngleAxisd(2 * M_PI * u01(rng), Vec3::UnitZ()).toRotationMatrix();
-        double base = m.base;
+        double base = m.base;  // the lowest point, set on the table
         if (stable && !m.rests.empty()) {
-          // A stable face drawn by its area, then the random yaw; the lowest vertex on the table.
+          // A stable face drawn by its area, then the random yaw.
           double pick = u01(rng);
           std::size_t r = 0;
           while (r + 1 < m.rests.size() && pick > m.rests[r].second) pick -= m.rests[r++].second;
           R = R * m.rests[r].first;
           base = std::numeric_limits<double>::infinity();
           for (const Vec3& p : m.cloud_model.mesh->vertices()) base = std::min(base, (R * p).z());
-          const Vec3 c = R * com;
-          placed.push_back({in_scene[k], makeTransform(Vec3(x - c.x(), 0.02 * (u01(rng) - 0.5) - c.y(), -base), R)});
-          continue;
         }
-        placed.push_back({in_scene[k], makeTransform(Vec3(x, 0.02 * (u01(rng) - 0.5), -base) - R * Vec3(com.x(), com.y(), 0.0), R)});
+        const Vec3 c = R * com;  // the centre of mass over (x, y)
+        placed.push_back({in_scene[k], makeTransform(Vec3(x - c.x(), 0.02 * (u01(rng) - 0.5) - c.y(), -base), R)});
       }
       const double dist = 0.6 + 0.3 * u01(rng), elev = (35.0 + 25.0 * u01(rng)) * M_PI / 180.0, azim = 2 * M_PI * u01(rng);
       const Vec3 eye(dist * std::cos(elev) * std::cos(azim), dist * std::cos(elev) * std::sin(azim), dist * std::sin(elev));

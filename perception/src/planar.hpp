@@ -39,6 +39,17 @@ inline bool insideConvex(const std::vector<Eigen::Vector2d>& h, const Eigen::Vec
   return true;
 }
 
+// Whether q lies inside a counter-clockwise convex outline at least `margin` in from each edge (false
+// for a degenerate outline).
+inline bool insideBy(const std::vector<Eigen::Vector2d>& h, const Eigen::Vector2d& q, double margin) {
+  if (h.size() < 3) return false;
+  for (std::size_t i = 0; i < h.size(); ++i) {
+    const Eigen::Vector2d d = h[(i + 1) % h.size()] - h[i];
+    if ((d.x() * (q.y() - h[i].y()) - d.y() * (q.x() - h[i].x())) / d.norm() <= margin) return false;
+  }
+  return true;
+}
+
 // The circle nearest the points in the algebraic sense (Kasa: x² + y² + D x + E y + F = 0 by least
 // squares): its centre, or the points' mean when they do not pin one (fewer than 3, or collinear).
 inline Eigen::Vector2d circleCentre(const std::vector<Eigen::Vector2d>& p) {

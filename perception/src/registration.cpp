@@ -129,8 +129,7 @@ struct CoarseToFine {
   static constexpr double kGate = 0.6;
   static RegistrationOptions stage(const RegistrationOptions& o, bool coarse) {
     RegistrationOptions s = o;
-    if (coarse) s.icp_iterations = std::max(1, o.icp_iterations * 3 / 5);
-    if (coarse) s.inlier_distance = 1.5 * o.coarse_voxel;
+    if (coarse) s.icp_iterations = std::max(1, o.icp_iterations * 3 / 5), s.inlier_distance = 1.5 * o.coarse_voxel;
     return s;
   }
   Refiner coarse, fine;
@@ -392,14 +391,14 @@ std::vector<RegistrationCandidate> registerOnPlane(const RegistrationModel& regi
   // fine ones with the reach registerModel's refinement has.
   const Cloud::Ptr dstC = toPcl(scene, voxelDownsample(scene, o.coarse_voxel));
   CoarseToFine refiner(registration_model.data().coarse, dstC, src, dst, 3.0 * o.coarse_voxel, o);
+  // Model frame → scene: z onto n, turned by a yaw, its footprint centre on one of the cluster's, its
+  // base on the plane.
+  Mat3 B;
+  B << e1, e2, n;
+  const Vec3 centre_model(model_mean.x(), model_mean.y(), model_low);
   for (const Vec3& centre : centres)
     for (double yaw : yaws) {
-      // Model frame → scene: z onto n, turned by yaw, its footprint centre on the cluster's, its base on
-      // the plane.
-      Mat3 B;
-      B << e1, e2, n;
       const Mat3 R = B * Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix();
-      const Vec3 centre_model(model_mean.x(), model_mean.y(), model_low);
       Transform T = Transform::Identity();
       T.linear() = R;
       T.translation() = centre - R * centre_model;

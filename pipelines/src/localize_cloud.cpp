@@ -60,6 +60,11 @@ bool fitsUpright(const UprightExtent& m, const PointCloud& part, const Plane& pl
 }
 // How well the view supports a pose: its supported rays, less five for each violating one.
 int viewScore(const PoseCheck& c) { return c.supported - 5 * c.violating; }
+// A confirmed pose the view faults in places (over 0.4 % of its rays see through it): worth a nudge.
+bool faulted(const PoseCheck& c) { return c.ok() && c.violating > 0.004 * (c.supported + c.violating); }
+// How much worse a moved pose may explain its cluster than the pose it moves (a share of the points): the
+// view barely tells a flat object's fit slid along its face, the fit does.
+constexpr double kFitSlack = 0.02;
 
 // A confirmed pose, moved to the best of the given moves (each a pose from the current one) that the view
 // supports better, then polished by ICP; the polished pose, or else the moved one, is taken when the view
@@ -82,7 +87,7 @@ void moveToView(const RegistrationModel& m, const PointCloud& part, const RangeI
   for (const bool polish : {true, false}) {
     const RegistrationCandidate c = polish ? refinePose(m, part, best_pose, options) : measurePose(m, part, best_pose, options);
     const PoseCheck again = verifier.check(view, c.T_scene_model);
-    if (again.ok() && viewScore(again) > viewScore(check) && c.fitness >= std::max(options.min_fitness, h.fitness - 0.02)) {
+    if (again.ok() && viewScore(again) > viewScore(check) && c.fitness >= std::max(options.min_fitness, h.fitness - kFitSlack)) {
       h = c, check = again;
       return;
     }
@@ -189,7 +194,7 @@ void restOnTable(const RegistrationModel& m, const Plane& plane, const PointClou
   const PoseCheck moved = verifier.check(view, T);
   if (!moved.ok() || viewScore(moved) < viewScore(check) - check.supported / 100) return;
   const RegistrationCandidate c = measurePose(m, part, T, options);
-  if (c.fitness < std::max(options.min_fitness, h.fitness - 0.02)) return;  // nor may it explain the cluster worse
+  if (c.fitness < std::max(options.min_fitness, h.fitness - kFitSlack)) return;  // nor may it explain the cluster worse
   h = c, check = moved;
 }
 }  // namespace
@@ -312,7 +317,7 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
           // says it cannot. Any confirmed pose the view faults in places is nudged to where it fits better.
           if (c.ok())
             if (const auto sym = symmetryOf(m); sym->near_axis) open_turn = turnToView(rm, *sym->near_axis, part, view, *verifier, registration, h, c);
-          if (c.ok() && c.violating > 0.004 * (c.supported + c.violating)) nudgeToView(rm, m.mesh->centerOfMass(), axes[mi], part, view, *verifier, registration, h, c);
+          if (faulted(c)) nudgeToView(rm, m.mesh->centerOfMass(), axes[mi], part, view, *verifier, registration, h, c);
           if (c.ok() && r.seg.status == TabletopResult::Status::Ok) restOnTable(rm, r.seg.plane, part, view, *verifier, registration, h, c);
           const bool first = !a.checked;
           a.checked = true;
@@ -466,7 +471,7 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
         check = verifier.check(view, h.T_scene_model);
       }
       // Seen whole at last: the view refines it on both parts, as each part's was.
-      if (check.ok() && check.violating > 0.004 * (check.supported + check.violating)) nudgeToView(rm, c, axes[static_cast<std::size_t>(A.model)], both, view, verifier, registration, h, check);
+      if (faulted(check)) nudgeToView(rm, c, axes[static_cast<std::size_t>(A.model)], both, view, verifier, registration, h, check);
       if (check.ok()) {
         A.object->T_camera_object = h.T_scene_model, A.object->fitness = h.fitness, A.object->inlier_rmse = h.inlier_rmse;
         A.object->confidence = check.confidence;
