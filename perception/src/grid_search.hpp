@@ -41,6 +41,33 @@ public:
       xyz_[i] = {q.x, q.y, q.z};
       cells += i == 0 || keyed[i].first != keyed[i - 1].first;
     }
+    // The cells' runs: by a dense index over the points' box of cells when it is small (a model's or a
+    // cluster's: one array read a cell), else by the hash table.
+    lo_ = {0, 0, 0};
+    dims_ = {0, 0, 0};
+    dense_.clear();
+    slots_.clear();
+    if (n > 0) {
+      std::array<long, 3> lo = cell((*cloud)[0]), hi = lo;
+      for (std::size_t i = 1; i < n; ++i) {
+        const auto c = cell((*cloud)[i]);
+        for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], c[a]), hi[a] = std::max(hi[a], c[a]);
+      }
+      const std::array<long, 3> dims = {hi[0] - lo[0] + 1, hi[1] - lo[1] + 1, hi[2] - lo[2] + 1};
+      if (static_cast<double>(dims[0]) * static_cast<double>(dims[1]) * static_cast<double>(dims[2]) <= static_cast<double>(kDenseCells)) {
+        lo_ = lo, dims_ = dims;
+        dense_.assign(static_cast<std::size_t>(dims[0] * dims[1] * dims[2]), Run{});
+        for (std::size_t i = 0; i < n;) {
+          std::size_t j = i;
+          while (j < n && keyed[j].first == keyed[i].first) ++j;
+          const auto c = cell((*cloud)[static_cast<std::size_t>(keyed[i].second)]);
+          dense_[static_cast<std::size_t>(((c[0] - lo[0]) * dims[1] + (c[1] - lo[1])) * dims[2] + (c[2] - lo[2]))] = {static_cast<std::uint32_t>(i),
+                                                                                                                    static_cast<std::uint32_t>(j)};
+          i = j;
+        }
+        return;
+      }
+    }
     std::size_t cap = 16;
     while (cap < 2 * cells) cap *= 2;
     mask_ = cap - 1;
@@ -58,7 +85,9 @@ public:
   int nearestKSearch(const pcl::PointXYZ& p, int k, pcl::Indices& idx, std::vector<float>& d2) const override {
     if (k != 1) return bruteForce(p, k, idx, d2);
     const auto c = cell(p);
-    float best = std::numeric_limits<float>::max();
+    // Only a point within reach is looked for: a cell whose nearest face is beyond it is not scanned.
+    const float none = std::nextafter(static_cast<float>(reach_ * reach_), std::numeric_limits<float>::max());
+    float best = none;
     std::size_t best_i = 0;
     // The point's own cell first; then a neighbour only when its nearest face is nearer than the best
     // found (a dense cell's nearest point is usually closer than every face but one or two).
@@ -66,9 +95,8 @@ public:
     const float f[3] = {p.x - static_cast<float>(c[0]) * r, p.y - static_cast<float>(c[1]) * r, p.z - static_cast<float>(c[2]) * r};
     auto gap = [&](int axis, long d) { return d < 0 ? f[axis] : d > 0 ? r - f[axis] : 0.0f; };
     auto scan = [&](long dx, long dy, long dz) {
-      const Slot* s = find({c[0] + dx, c[1] + dy, c[2] + dz});
-      if (!s) return;
-      for (std::uint32_t i = s->begin; i < s->end; ++i) {
+      const Run s = run({c[0] + dx, c[1] + dy, c[2] + dz});
+      for (std::uint32_t i = s.begin; i < s.end; ++i) {
         const float e = sq(p, xyz_[i]);
         if (e < best) best = e, best_i = i;
       }
@@ -82,8 +110,8 @@ public:
           if (gx * gx + gy * gy + gz * gz >= best) continue;
           scan(dx, dy, dz);
         }
-    idx.assign(1, ids_.empty() ? 0 : ids_[best_i]);
-    d2.assign(1, best);
+    idx.assign(1, best == none ? 0 : ids_[best_i]);
+    d2.assign(1, best == none ? std::numeric_limits<float>::max() : best);
     return 1;
   }
 
@@ -103,8 +131,7 @@ public:
       for (long dx = -span; dx <= span; ++dx)
         for (long dy = -span; dy <= span; ++dy)
           for (long dz = -span; dz <= span; ++dz)
-            if (const Slot* s = find({c[0] + dx, c[1] + dy, c[2] + dz}))
-              for (std::uint32_t i = s->begin; i < s->end; ++i) visit(i);
+            for (Run s = run({c[0] + dx, c[1] + dy, c[2] + dz}); s.begin < s.end; ++s.begin) visit(s.begin);
     }
     if (sorted_results_ || (max_nn && idx.size() > max_nn)) {  // nearest first, as PCL's trees return them
       std::vector<std::size_t> order(idx.size());
@@ -120,6 +147,10 @@ public:
   }
 
 private:
+  static constexpr std::size_t kDenseCells = std::size_t{1} << 20;  // 8 MB of runs at most
+  struct Run {
+    std::uint32_t begin = 0, end = 0;
+  };
   struct Slot {
     std::uint64_t key = 0;
     std::uint32_t begin = 0, end = 0;  // end == 0: empty (a filled slot holds at least one point)
@@ -139,6 +170,16 @@ private:
     return (b(c[0]) << 42) | (b(c[1]) << 21) | b(c[2]);
   }
   std::size_t hash(std::uint64_t k) const { return static_cast<std::size_t>((k * 0x9E3779B97F4A7C15ull) >> 20) & mask_; }
+  // A cell's run of points (empty when it holds none).
+  Run run(const std::array<long, 3>& c) const {
+    if (!dense_.empty()) {
+      const long x = c[0] - lo_[0], y = c[1] - lo_[1], z = c[2] - lo_[2];
+      if (x < 0 || y < 0 || z < 0 || x >= dims_[0] || y >= dims_[1] || z >= dims_[2]) return {};
+      return dense_[static_cast<std::size_t>((x * dims_[1] + y) * dims_[2] + z)];
+    }
+    const Slot* s = find(c);
+    return s ? Run{s->begin, s->end} : Run{};
+  }
   const Slot* find(const std::array<long, 3>& c) const {
     if (slots_.empty()) return nullptr;
     const std::uint64_t k = key(c);
@@ -162,7 +203,9 @@ private:
   double reach_;
   std::vector<int> ids_;                   // input index of each stored point, sorted by cell
   std::vector<std::array<float, 3>> xyz_;  // the points in that order
-  std::vector<Slot> slots_;
+  std::vector<Run> dense_;  // the dense index, x-major over the box of cells from lo_ (dims_ cells)
+  std::array<long, 3> lo_{}, dims_{};
+  std::vector<Slot> slots_;  // else the hash table
   std::size_t mask_ = 0;
 };
 

@@ -1,6 +1,7 @@
 #include "eigengrasp/perception/verify.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -30,10 +31,12 @@ const char* toString(PoseCheckStatus status) {
 RangeImage::RangeImage(const PointCloud& cloud, double bin) : viewpoint_(cloud.viewpoint) {
   if (cloud.empty()) throw Error(ErrorCode::InvalidArgument, "range image", "an empty cloud");
   if (!(bin >= 1e-4 && bin <= 0.1)) throw Error(ErrorCode::InvalidArgument, "range image", "bin must be in [1e-4, 0.1] rad");
+  // Each point's angles once (they are most of the image's cost), for its extent and then its bin.
+  std::vector<std::array<double, 2>> dir(cloud.points.size());
   double az_lo = std::numeric_limits<double>::infinity(), az_hi = -az_lo, el_lo = az_lo, el_hi = -az_lo;
-  for (const Vec3& p : cloud.points) {
-    double az, el;
-    angles(p - viewpoint_, az, el);
+  for (std::size_t i = 0; i < dir.size(); ++i) {
+    auto& [az, el] = dir[i];
+    angles(cloud.points[i] - viewpoint_, az, el);
     az_lo = std::min(az_lo, az), az_hi = std::max(az_hi, az), el_lo = std::min(el_lo, el), el_hi = std::max(el_hi, el);
   }
   bin_ = std::max({bin, (az_hi - az_lo) / kMaxBins, (el_hi - el_lo) / kMaxBins});
@@ -41,22 +44,25 @@ RangeImage::RangeImage(const PointCloud& cloud, double bin) : viewpoint_(cloud.v
   width_ = static_cast<int>(std::ceil((az_hi - az0_) / bin_)) + 2;
   height_ = static_cast<int>(std::ceil((el_hi - el0_) / bin_)) + 2;
   ranges_.assign(static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_), std::numeric_limits<float>::quiet_NaN());
-  for (const Vec3& p : cloud.points) {
-    const Vec3 d = p - viewpoint_;
+  for (std::size_t i = 0; i < dir.size(); ++i) {
     int u, v;
-    if (!binOf(d, u, v)) continue;
+    if (!binOfAngles(dir[i][0], dir[i][1], u, v)) continue;
     float& r = ranges_[static_cast<std::size_t>(v) * static_cast<std::size_t>(width_) + static_cast<std::size_t>(u)];
-    const float n = static_cast<float>(d.norm());
+    const float n = static_cast<float>((cloud.points[i] - viewpoint_).norm());
     if (!(r <= n)) r = n;  // NaN or farther: the nearest point wins
   }
+}
+
+bool RangeImage::binOfAngles(double az, double el, int& u, int& v) const {
+  u = static_cast<int>(std::floor((az - az0_) / bin_));
+  v = static_cast<int>(std::floor((el - el0_) / bin_));
+  return u >= 0 && v >= 0 && u < width_ && v < height_;
 }
 
 bool RangeImage::binOf(const Vec3& direction, int& u, int& v) const {
   double az, el;
   angles(direction, az, el);
-  u = static_cast<int>(std::floor((az - az0_) / bin_));
-  v = static_cast<int>(std::floor((el - el0_) / bin_));
-  return u >= 0 && v >= 0 && u < width_ && v < height_;
+  return binOfAngles(az, el, u, v);
 }
 
 Vec3 RangeImage::direction(int u, int v) const {

@@ -141,15 +141,31 @@ TrialRow TrialRow::fromCsv(const std::vector<std::string>& header, const std::st
   return r;
 }
 
-std::vector<TrialRow> readTrials(const fs::path& csv) {
+namespace {
+// Every row of a trials.csv, each with its line as this version writes it: the line itself when the file
+// has this version's columns (a row read and written again would not be the same to the last digit: the
+// palm's quaternion goes through a rotation matrix), else the row written anew.
+std::vector<std::pair<TrialRow, std::string>> readTrialLines(const fs::path& csv) {
   std::ifstream f(csv);
   if (!f) throw Error(ErrorCode::FileNotFound, csv.string(), "no trials file");
   std::string line;
   if (!std::getline(f, line)) return {};
   const std::vector<std::string> header = splitCsv(line);
-  std::vector<TrialRow> rows;
+  const bool current = line == TrialRow::csvHeader();
+  std::vector<std::pair<TrialRow, std::string>> rows;
   for (int n = 2; std::getline(f, line); ++n)
-    if (!line.empty()) rows.push_back(TrialRow::fromCsv(header, line, csv.string() + ":" + std::to_string(n)));
+    if (!line.empty()) {
+      TrialRow r = TrialRow::fromCsv(header, line, csv.string() + ":" + std::to_string(n));
+      std::string text = current ? line : r.csvLine();
+      rows.emplace_back(std::move(r), std::move(text));
+    }
+  return rows;
+}
+}  // namespace
+
+std::vector<TrialRow> readTrials(const fs::path& csv) {
+  std::vector<TrialRow> rows;
+  for (auto& [r, text] : readTrialLines(csv)) rows.push_back(std::move(r));
   return rows;
 }
 
@@ -373,14 +389,14 @@ std::size_t mergeTrials(const std::vector<fs::path>& dirs, const fs::path& out) 
   fs::create_directories(out, ec);
   if (ec) throw Error(ErrorCode::InvalidArgument, out.string(), "cannot create the output folder: " + ec.message());
   std::set<std::string> seen;
-  std::vector<TrialRow> rows;
+  std::string text = TrialRow::csvHeader() + "\n";
   for (const auto& dir : dirs) {
     if (!fs::is_regular_file(dir / "trials.csv", ec)) throw Error(ErrorCode::FileNotFound, (dir / "trials.csv").string(), "no trials to merge");
-    for (auto& r : readTrials(dir / "trials.csv"))
-      if (seen.insert(r.trial).second) rows.push_back(std::move(r));
+    for (auto& [r, line] : readTrialLines(dir / "trials.csv"))
+      if (seen.insert(r.trial).second) text += line + "\n";
   }
-  writeTrials(out / "trials.csv", rows);
-  return rows.size();
+  io::writeFile(out / "trials.csv", text);
+  return seen.size();
 }
 
 namespace {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <atomic>
 #include <exception>
+#include <future>
 #include <limits>
 #include <mutex>
 #include <optional>
@@ -231,10 +232,19 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
                            const TerminationCondition& stop, int threads) {
   if (threads < 0 || threads > 256) throw Error(ErrorCode::InvalidArgument, "localize", "threads must be in [0, 256]");
   CloudObjects r;
+  // What the sensor saw, for the pose checks: a range image of the whole cloud, made on a second thread
+  // while the first segments (they read the cloud and nothing else; the image's exception, if any, is
+  // rethrown here by get()).
+  std::future<RangeImage> view_later = std::async(threads == 1 ? std::launch::deferred : std::launch::async, [&cloud] { return RangeImage(cloud); });
   const auto t0 = std::chrono::steady_clock::now();
-  r.seg = segmentTabletop(cloud, options);
+  try {
+    r.seg = segmentTabletop(cloud, options);
+  } catch (...) {
+    if (view_later.valid()) view_later.wait();  // the thread reads `cloud`: it ends before the cloud may
+    throw;
+  }
   r.segmentation_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const RangeImage view(cloud);  // what the sensor saw, for the pose checks
+  const RangeImage view = view_later.get();
   const RegistrationOptions registration;
   // Per model, once: its upright extent, and a view checker where the caller made the model without one.
   std::vector<UprightExtent> upright;

@@ -8,11 +8,21 @@
 
 using eigengrasp::detail::GridSearch;
 
-TEST(GridSearch, nearest_within_reach_and_radius_queries_match_brute_force) {
+// A cloud 0.4 m across holds 20³ cells of 2 cm: the dense cell index. Spread 400 m across (10⁹ cells),
+// with each point's neighbours near it: the hash table.
+class GridSearchOf : public ::testing::TestWithParam<float> {};
+
+TEST_P(GridSearchOf, nearest_within_reach_and_radius_queries_match_brute_force) {
   std::mt19937 rng(4);
   std::uniform_real_distribution<float> u(-0.2f, 0.2f);
+  std::uniform_int_distribution<int> patch(-500, 500);
   pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
-  for (int i = 0; i < 3000; ++i) cloud->points.emplace_back(u(rng), u(rng), u(rng));
+  const float spread = GetParam();  // patches of points this far apart, m (0: one patch)
+  const pcl::PointXYZ centre(spread * static_cast<float>(patch(rng) / 500.0), 0.0f, 0.0f);
+  for (int i = 0; i < 3000; ++i) {
+    const float shift = i % 2 == 0 ? 0.0f : spread * static_cast<float>(patch(rng) / 500.0);
+    cloud->points.emplace_back(centre.x + u(rng) + shift, u(rng), u(rng));
+  }
   cloud->width = static_cast<std::uint32_t>(cloud->size());
   cloud->height = 1;
   const float reach = 0.02f;
@@ -22,7 +32,7 @@ TEST(GridSearch, nearest_within_reach_and_radius_queries_match_brute_force) {
     return (a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) + (a.z - b.z) * (a.z - b.z);
   };
   for (int q = 0; q < 500; ++q) {
-    const pcl::PointXYZ p(1.3f * u(rng), 1.3f * u(rng), 1.3f * u(rng));  // some outside the cloud
+    const pcl::PointXYZ p(centre.x + 1.3f * u(rng), 1.3f * u(rng), 1.3f * u(rng));  // some outside the cloud
     float best = std::numeric_limits<float>::max();
     for (const auto& c : cloud->points) best = std::min(best, sq(p, c));
     pcl::Indices idx;
@@ -44,3 +54,5 @@ TEST(GridSearch, nearest_within_reach_and_radius_queries_match_brute_force) {
     }
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(DenseAndHashed, GridSearchOf, ::testing::Values(0.0f, 400.0f));

@@ -32,6 +32,7 @@ public:
   double at(int u, int v) const { return ranges_[static_cast<std::size_t>(v) * static_cast<std::size_t>(width_) + static_cast<std::size_t>(u)]; }
 
 private:
+  bool binOfAngles(double az, double el, int& u, int& v) const;
   Vec3 viewpoint_;
   double bin_ = 0.002, az0_ = 0.0, el0_ = 0.0;
   int width_ = 0, height_ = 0;
