@@ -96,7 +96,10 @@ struct Refiner {
     icp.setMaxCorrespondenceDistance(reach);
     icp.setSearchMethodTarget(pcl::search::KdTree<pcl::PointXYZ>::Ptr(new detail::GridSearch(reach)));
     icp.setMaximumIterations(o.icp_iterations);
-    icp.setTransformationEpsilon(1e-9);
+    // Converged when a step moves the cluster by under 0.1 mm and turns it by under 0.03° (cosine):
+    // PCL's default (with 1e-9) ran nearly every ICP to its iteration limit.
+    icp.setTransformationEpsilon(1e-8);  // squared translation, m²
+    icp.setTransformationRotationEpsilon(1.0 - 1e-7);
     model_grid.setInputCloud(src);
     scene_grid.setInputCloud(dst);
   }
@@ -121,12 +124,14 @@ struct Refiner {
 
 // ICP coarse to fine: on the coarse clouds for 3/5 of icp_iterations (within `coarse_reach`), then on the
 // fine ones for all of them (within 3 fine voxels). A pose whose coarse fit leaves over
-// 40 % of the cluster's coarse points beyond 1.5 coarse voxels of the model is dropped there: a fit that
+// 20 % of the cluster's coarse points beyond 1.5 coarse voxels of the model is dropped there: a fit that
 // explains min_fitness (80 %) of the cluster within 5 mm at the fine level explains nearly all of it
-// within 15 mm at the coarse one. Fine ICP is most of a registration's time, and most of the (cluster,
-// model) pairs a scene tries are not the object.
+// within 15 mm at the coarse one (on the Kinect frame with 10 models, no pose with a coarse fit under 0.95
+// reached 0.8 fine; in bench/single_view, 4 of 391 did from 0.65–0.8, and the table is unchanged without
+// them). Fine ICP is most of a registration's time, and most of the (cluster, model) pairs a scene tries
+// are not the object.
 struct CoarseToFine {
-  static constexpr double kGate = 0.6;
+  static constexpr double kGate = 0.8;
   static RegistrationOptions stage(const RegistrationOptions& o, bool coarse) {
     RegistrationOptions s = o;
     if (coarse) s.icp_iterations = std::max(1, o.icp_iterations * 3 / 5), s.inlier_distance = 1.5 * o.coarse_voxel;
