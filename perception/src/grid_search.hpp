@@ -22,6 +22,7 @@ namespace eigengrasp::detail {
 class GridSearch : public pcl::search::KdTree<pcl::PointXYZ> {
 public:
   explicit GridSearch(double reach, bool sorted = false) : pcl::search::KdTree<pcl::PointXYZ>(sorted), reach_(reach) {}
+  double reach() const { return reach_; }
 
   // The points are stored sorted by cell, each cell a contiguous run found through an open-addressing
   // table keyed by the exact cell (no two cells share a run, so no point is visited twice).

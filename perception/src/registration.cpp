@@ -82,26 +82,53 @@ Cloud::Ptr spread(const Cloud::Ptr& cloud, std::size_t most) {
   return out;
 }
 
+// A cloud with its nearest-point grids, built once for the reaches registration asks of it (a model's
+// and a prepared cluster's serve every registration they take part in; the grids are only read).
+struct Gridded {
+  Cloud::Ptr cloud;
+  std::vector<std::shared_ptr<detail::GridSearch>> grids;
+  Gridded(Cloud::Ptr c, std::initializer_list<double> reaches) : cloud(std::move(c)) {
+    for (double r : reaches) grids.push_back(build(r));
+  }
+  // The grid of that reach: the one built, else a new one.
+  std::shared_ptr<detail::GridSearch> grid(double reach) const {
+    for (const auto& g : grids)
+      if (g->reach() == reach) return g;
+    return build(reach);
+  }
+
+private:
+  std::shared_ptr<detail::GridSearch> build(double reach) const {
+    auto g = std::make_shared<detail::GridSearch>(reach);
+    g->setInputCloud(cloud);
+    return g;
+  }
+};
+// The reaches asked of a registration cloud: the fit and ICP's correspondences on the fine cloud (and
+// refinePose's); the consensus and the coarse fit, and the coarse ICP of registerModel and of
+// registerOnPlane, on the coarse one.
+Gridded fineGridded(Cloud::Ptr c, const RegistrationOptions& o) { return Gridded(std::move(c), {o.inlier_distance, 3.0 * o.voxel, 2.0 * o.voxel}); }
+Gridded coarseGridded(Cloud::Ptr c, const RegistrationOptions& o) { return Gridded(std::move(c), {1.5 * o.coarse_voxel, 3.0 * o.voxel, 3.0 * o.coarse_voxel}); }
+
 // ICP of the scene onto the model (correspondences up to `reach`, for at most kIcpPoints of the scene),
-// and the fit of a result measured on grids of both clouds built once.
+// and the fit of a result measured on grids of both clouds.
 struct Refiner {
   pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> icp;
-  detail::GridSearch model_grid, scene_grid;
+  std::shared_ptr<const detail::GridSearch> model_grid, scene_grid;
   const Cloud::Ptr src, dst;
   double inlier_distance;
-  Refiner(const Cloud::Ptr& model, const Cloud::Ptr& scene, double reach, const RegistrationOptions& o)
-      : model_grid(o.inlier_distance), scene_grid(o.inlier_distance), src(model), dst(scene), inlier_distance(o.inlier_distance) {
+  Refiner(const Gridded& model, const Gridded& scene, double reach, const RegistrationOptions& o)
+      : model_grid(model.grid(o.inlier_distance)), scene_grid(scene.grid(o.inlier_distance)), src(model.cloud), dst(scene.cloud),
+        inlier_distance(o.inlier_distance) {
     icp.setInputSource(spread(dst, kIcpPoints));
     icp.setInputTarget(src);
     icp.setMaxCorrespondenceDistance(reach);
-    icp.setSearchMethodTarget(pcl::search::KdTree<pcl::PointXYZ>::Ptr(new detail::GridSearch(reach)));
+    icp.setSearchMethodTarget(model.grid(reach), true);  // built on the model already: not again at each align
     icp.setMaximumIterations(o.icp_iterations);
     // Converged when a step moves the cluster by under 0.1 mm and turns it by under 0.03° (cosine):
     // PCL's default (with 1e-9) ran nearly every ICP to its iteration limit.
     icp.setTransformationEpsilon(1e-8);  // squared translation, m²
     icp.setTransformationRotationEpsilon(1.0 - 1e-7);
-    model_grid.setInputCloud(src);
-    scene_grid.setInputCloud(dst);
   }
   // Refined from a guess (scene → model); the guess itself when ICP does not converge.
   Eigen::Matrix4f refine(const Eigen::Matrix4f& guess) {
@@ -112,9 +139,9 @@ struct Refiner {
   // A scene → model transform as a candidate: its fits both ways, the model placed in the scene.
   RegistrationCandidate candidate(const Eigen::Matrix4f& T) const {
     RegistrationCandidate c;
-    const auto [f, e] = fitOf(*dst, model_grid, T, inlier_distance);
+    const auto [f, e] = fitOf(*dst, *model_grid, T, inlier_distance);
     c.fitness = f, c.inlier_rmse = e;
-    c.coverage = fitOf(*src, scene_grid, T.inverse(), inlier_distance).first;
+    c.coverage = fitOf(*src, *scene_grid, T.inverse(), inlier_distance).first;
     c.T_scene_model.matrix() = T.inverse().cast<double>();
     const Eigen::JacobiSVD<Mat3> svd(c.T_scene_model.linear(), Eigen::ComputeFullU | Eigen::ComputeFullV);  // float accumulation
     c.T_scene_model.linear() = svd.matrixU() * svd.matrixV().transpose();
@@ -139,13 +166,13 @@ struct CoarseToFine {
   }
   Refiner coarse, fine;
   double best_coarse = 0.0;  // the best coarse fit seen, for the reason when every pose is dropped
-  CoarseToFine(const Cloud::Ptr& model_coarse, const Cloud::Ptr& scene_coarse, const Cloud::Ptr& model_fine, const Cloud::Ptr& scene_fine,
-               double coarse_reach, const RegistrationOptions& o)
+  CoarseToFine(const Gridded& model_coarse, const Gridded& scene_coarse, const Gridded& model_fine, const Gridded& scene_fine, double coarse_reach,
+               const RegistrationOptions& o)
       : coarse(model_coarse, scene_coarse, coarse_reach, stage(o, true)), fine(model_fine, scene_fine, 3.0 * o.voxel, stage(o, false)) {}
   // The refined candidate from a guess (scene → model), or none when the coarse fit drops it.
   std::optional<RegistrationCandidate> operator()(const Eigen::Matrix4f& guess) {
     const Eigen::Matrix4f T = coarse.refine(guess);
-    const double f = fitOf(*coarse.dst, coarse.model_grid, T, coarse.inlier_distance).first;
+    const double f = fitOf(*coarse.dst, *coarse.model_grid, T, coarse.inlier_distance).first;
     best_coarse = std::max(best_coarse, f);
     if (f < kGate) return std::nullopt;
     return fine.candidate(fine.refine(T));
@@ -155,22 +182,18 @@ struct CoarseToFine {
 
 struct RegistrationModel::Data {
   PointCloud cloud;
-  Cloud::Ptr fine, coarse;
+  Gridded fine, coarse;
   Features features;
-  std::shared_ptr<detail::GridSearch> coarse_grid;  // the consensus's inliers: within 1.5 coarse voxels
+  std::shared_ptr<detail::GridSearch> coarse_grid;  // the consensus's inliers: within 1.5 coarse voxels (one of coarse's)
 };
 
 RegistrationModel::RegistrationModel(const PointCloud& model, const RegistrationOptions& o) {
   if (model.empty()) throw Error(ErrorCode::InvalidArgument, "registration", "an empty model or scene cloud");
   quietPcl();
-  auto d = std::make_shared<Data>();
-  d->cloud = model;
-  d->fine = toPcl(model, voxelDownsample(model, o.voxel));
-  d->coarse = toPcl(model, voxelDownsample(model, o.coarse_voxel));
-  d->features = features(d->coarse, o);
-  d->coarse_grid = std::make_shared<detail::GridSearch>(1.5 * o.coarse_voxel);
-  d->coarse_grid->setInputCloud(d->coarse);
-  data_ = std::move(d);
+  Gridded coarse = coarseGridded(toPcl(model, voxelDownsample(model, o.coarse_voxel)), o);
+  Features f = features(coarse.cloud, o);
+  auto grid = coarse.grid(1.5 * o.coarse_voxel);
+  data_ = std::make_shared<const Data>(Data{model, fineGridded(toPcl(model, voxelDownsample(model, o.voxel)), o), std::move(coarse), std::move(f), std::move(grid)});
 }
 
 const PointCloud& RegistrationModel::cloud() const { return data_->cloud; }
@@ -204,7 +227,7 @@ std::vector<Similar> similarFeatures(const Features& S, const Features& M) {
 bool consensus(const Cloud& scene, const std::vector<Similar>& similar, const RegistrationModel::Data& m, const RegistrationOptions& o, std::mt19937& rng,
                Eigen::Matrix4f& best_T) {
   const std::size_t n = scene.size();
-  if (n < 3 || m.coarse->size() < 3) return false;
+  if (n < 3 || m.coarse.cloud->size() < 3) return false;
   const float reach2 = static_cast<float>(2.25 * o.coarse_voxel * o.coarse_voxel);
   const std::size_t need = static_cast<std::size_t>(std::ceil(o.inlier_fraction * static_cast<double>(n)));
   std::uniform_int_distribution<std::size_t> point(0, n - 1);
@@ -224,7 +247,7 @@ bool consensus(const Cloud& scene, const std::vector<Similar>& similar, const Re
     Eigen::Matrix3f S, M;
     for (int a = 0; a < 3; ++a) {
       S.col(a) = scene[i[a]].getVector3fMap();
-      M.col(a) = (*m.coarse)[static_cast<std::size_t>(j[a])].getVector3fMap();
+      M.col(a) = (*m.coarse.cloud)[static_cast<std::size_t>(j[a])].getVector3fMap();
     }
     bool alike = true;
     for (int a = 0; a < 3 && alike; ++a) {
@@ -273,8 +296,8 @@ RegistrationResult registerModel(const RegistrationModel& model, const Registrat
   const auto t0 = std::chrono::steady_clock::now();
   const RegistrationModel::Data& m = model.data();
   RegistrationResult r;
-  const Cloud::Ptr src = m.fine;
-  const Cloud::Ptr dst = scene.data().fine;
+  const Cloud::Ptr src = m.fine.cloud;
+  const Cloud::Ptr dst = scene.data().fine.cloud;
   if (src->size() < 10 || dst->size() < 10) {
     r.reason = "fewer than 10 points after downsampling (model " + std::to_string(src->size()) + ", scene " + std::to_string(dst->size()) + ")";
     return r;
@@ -283,11 +306,11 @@ RegistrationResult registerModel(const RegistrationModel& model, const Registrat
   // finer ones. The scene cluster is aligned onto the model (not the other way): a cluster shows one side
   // of the object, so most of its points have a model point near them, while most of a complete model's
   // points have none.
-  const Cloud::Ptr dstC = scene.data().coarse;
+  const Cloud::Ptr dstC = scene.data().coarse.cloud;
   const std::vector<Similar> similar = similarFeatures(scene.data().features, m.features);
   // A few coarse hypotheses (the consensus is random; near-symmetric objects have several plausible
   // ones), each refined by ICP; the one that explains most of the cluster wins.
-  CoarseToFine refiner(m.coarse, dstC, src, dst, 3.0 * o.voxel, o);
+  CoarseToFine refiner(m.coarse, scene.data().coarse, m.fine, scene.data().fine, 3.0 * o.voxel, o);
   double fitness = -1.0, rmse = 0.0;
   bool converged = false;
   for (int h = 0; h < std::max(1, o.hypotheses); ++h) {
@@ -358,7 +381,7 @@ std::vector<RegistrationCandidate> registerOnPlane(const RegistrationModel& regi
   if (scene.empty()) throw Error(ErrorCode::InvalidArgument, "registration", "an empty model or scene cloud");
   const PointCloud& model = registration_model.cloud();
   std::vector<RegistrationCandidate> out;
-  const Cloud::Ptr src = registration_model.data().fine;
+  const Cloud::Ptr src = registration_model.data().fine.cloud;
   const Cloud::Ptr dst = toPcl(scene, voxelDownsample(scene, o.voxel));
   if (src->size() < 10 || dst->size() < 10) return out;
   // The plane's frame: n up (towards the objects), e1, e2 across it.
@@ -394,8 +417,8 @@ std::vector<RegistrationCandidate> registerOnPlane(const RegistrationModel& regi
   for (int k = 0; k < turns; ++k) yaws.push_back(base + 2.0 * M_PI * k / turns);
   // Coarse to fine: ICP on the coarse clouds with a wide reach (the guess is a footprint's), then on the
   // fine ones with the reach registerModel's refinement has.
-  const Cloud::Ptr dstC = toPcl(scene, voxelDownsample(scene, o.coarse_voxel));
-  CoarseToFine refiner(registration_model.data().coarse, dstC, src, dst, 3.0 * o.coarse_voxel, o);
+  CoarseToFine refiner(registration_model.data().coarse, Gridded(toPcl(scene, voxelDownsample(scene, o.coarse_voxel)), {}), registration_model.data().fine,
+                       Gridded(dst, {}), 3.0 * o.coarse_voxel, o);
   // Model frame → scene: z onto n, turned by a yaw, its footprint centre on one of the cluster's, its
   // base on the plane.
   Mat3 B;
@@ -415,15 +438,13 @@ std::vector<RegistrationCandidate> registerOnPlane(const RegistrationModel& regi
 
 RegistrationCandidate refinePose(const RegistrationModel& model, const PointCloud& scene, const Transform& T_scene_model, const RegistrationOptions& o) {
   if (scene.empty()) throw Error(ErrorCode::InvalidArgument, "registration", "an empty model or scene cloud");
-  const Cloud::Ptr src = model.data().fine;
-  const Cloud::Ptr dst = toPcl(scene, voxelDownsample(scene, o.voxel));
-  Refiner refiner(src, dst, 2.0 * o.voxel, o);
+  Refiner refiner(model.data().fine, Gridded(toPcl(scene, voxelDownsample(scene, o.voxel)), {}), 2.0 * o.voxel, o);
   return refiner.candidate(refiner.refine(T_scene_model.inverse(Eigen::Isometry).matrix().cast<float>()));
 }
 
 RegistrationCandidate measurePose(const RegistrationModel& model, const PointCloud& scene, const Transform& T_scene_model, const RegistrationOptions& o) {
   if (scene.empty()) throw Error(ErrorCode::InvalidArgument, "registration", "an empty model or scene cloud");
-  const Refiner refiner(model.data().fine, toPcl(scene, voxelDownsample(scene, o.voxel)), 2.0 * o.voxel, o);
+  const Refiner refiner(model.data().fine, Gridded(toPcl(scene, voxelDownsample(scene, o.voxel)), {}), 2.0 * o.voxel, o);
   return refiner.candidate(T_scene_model.inverse(Eigen::Isometry).matrix().cast<float>());
 }
 
