@@ -21,6 +21,12 @@
 namespace eigengrasp {
 namespace fs = std::filesystem;
 
+class SymmetryCache {
+public:
+  std::once_flag once;
+  std::shared_ptr<const ModelSymmetry> value;
+};
+
 namespace {
 double diagonal(const PointCloud& pc) {
   Vec3 lo = Vec3::Constant(1e9), hi = Vec3::Constant(-1e9);
@@ -207,7 +213,7 @@ std::vector<CloudModel> loadCloudModels(const std::string& folder) {
   for (const auto& e : fs::directory_iterator(folder)) {
     std::string ext = e.path().extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    CloudModel m{e.path().stem().string(), e.path(), {}, nullptr, 0.0, nullptr, ext == ".pcd" || ext == ".ply", nullptr, nullptr};
+    CloudModel m{e.path().stem().string(), e.path(), {}, nullptr, 0.0, nullptr, ext == ".pcd" || ext == ".ply", nullptr, nullptr, std::make_shared<SymmetryCache>()};
     if (ext == ".pcd" || ext == ".ply") {
       m.cloud = loadPointCloud(e.path());
       m.mesh = std::make_shared<const Mesh>(convexHullMesh(m.cloud.points));  // a cloud model's hull, its frame
@@ -258,7 +264,16 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
   auto symmetryOf = [&](const CloudModel& m) {
     const std::lock_guard<std::mutex> hold(symmetry_lock);
     auto& s = symmetries[static_cast<std::size_t>(&m - models.data())];
-    if (!s) s = m.symmetry ? m.symmetry : std::make_shared<const ModelSymmetry>(m.scanned ? detectSymmetry(m.cloud) : detectSymmetry(*m.mesh));
+    if (s) return s;
+    auto make = [&m] { return std::make_shared<const ModelSymmetry>(m.scanned ? detectSymmetry(m.cloud) : detectSymmetry(*m.mesh)); };
+    if (m.symmetry) {
+      s = m.symmetry;
+    } else if (m.symmetry_cache) {
+      std::call_once(m.symmetry_cache->once, [&] { m.symmetry_cache->value = make(); });
+      s = m.symmetry_cache->value;
+    } else {
+      s = make();
+    }
     return s;
   };
   for (const CloudModel& m : models) {

@@ -152,6 +152,11 @@ TEST(LocalizeCloud, the_same_objects_and_reports_for_any_number_of_workers) {
       EXPECT_DOUBLE_EQ(one.clusters[k].registration[a].fitness, three.clusters[k].registration[a].fitness);
     }
   }
+  // The milk's symmetry is made by the first call and kept with the model: the second call's is the same.
+  for (std::size_t i = 0; i < one.objects.size(); ++i)
+    if (!one.objects[i].reconstructed && !one.objects[i].symmetry->open_in_view) {
+      EXPECT_EQ(one.objects[i].symmetry.get(), three.objects[i].symmetry.get()) << one.objects[i].id;
+    }
   EXPECT_THROW(localizeCloud(cloud, models, true, {}, TerminationCondition::never(), -1), Error);
   // A stop before the first cluster: none tried, and the reason typed.
   const CloudObjects stopped = localizeCloud(cloud, models, true, {}, TerminationCondition::stepLimit(0), 2);
@@ -192,7 +197,7 @@ struct MugShot {
   }
   CloudModel model() const {
     PointCloud samples = sampleSurface(*mug, 0.003);
-    return CloudModel{"mug", "mug.obj", std::move(samples), mug, 0.16, std::make_shared<const PoseVerifier>(mug), false, nullptr, nullptr};
+    return CloudModel{"mug", "mug.obj", std::move(samples), mug, 0.16, std::make_shared<const PoseVerifier>(mug), false, nullptr, nullptr, nullptr};
   }
 };
 }  // namespace

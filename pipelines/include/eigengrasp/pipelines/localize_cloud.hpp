@@ -15,6 +15,7 @@
 
 namespace eigengrasp {
 
+class SymmetryCache;  ///< private to localize_cloud.cpp
 struct CloudModel {
   std::string name;
   std::filesystem::path file;
@@ -29,6 +30,10 @@ struct CloudModel {
   /// Its points and features made ready for registration (loadCloudModels makes it; else localizeCloud
   /// makes it for each call).
   std::shared_ptr<const RegistrationModel> registration;
+  /// Where the symmetry localizeCloud makes (when `symmetry` is empty) is kept: made by the first call
+  /// that needs it, then shared by the later calls and their threads. loadCloudModels gives every model
+  /// one; without it, each call makes its own.
+  std::shared_ptr<SymmetryCache> symmetry_cache;
 };
 /// Every PCD, PLY, OBJ or STL in a folder (none for an empty name). Throws for a missing or empty folder.
 std::vector<CloudModel> loadCloudModels(const std::string& folder);
