@@ -210,27 +210,50 @@ std::vector<CloudModel> loadCloudModels(const std::string& folder) {
   std::vector<CloudModel> models;
   if (folder.empty()) return models;
   if (!fs::is_directory(folder)) throw Error(ErrorCode::FileNotFound, folder, "no such models folder");
+  std::vector<fs::path> files;
   for (const auto& e : fs::directory_iterator(folder)) {
     std::string ext = e.path().extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    CloudModel m{e.path().stem().string(), e.path(), {}, nullptr, 0.0, nullptr, ext == ".pcd" || ext == ".ply", nullptr, nullptr, std::make_shared<SymmetryCache>()};
-    if (ext == ".pcd" || ext == ".ply") {
-      m.cloud = loadPointCloud(e.path());
-      m.mesh = std::make_shared<const Mesh>(convexHullMesh(m.cloud.points));  // a cloud model's hull, its frame
-    } else if (ext == ".obj" || ext == ".stl") {
-      m.mesh = std::make_shared<const Mesh>(loadMesh(e.path()).mesh);
-      m.cloud = sampleSurface(*m.mesh, 0.003);
-    } else {
-      continue;
-    }
-    m.diagonal = diagonal(m.cloud);
-    // A mesh is rendered by rays; a scanned model by its own points (its hull would bulge).
-    m.verifier = m.scanned ? std::make_shared<const PoseVerifier>(m.cloud) : std::make_shared<const PoseVerifier>(m.mesh);
-    m.registration = std::make_shared<const RegistrationModel>(m.cloud);
-    models.push_back(std::move(m));
+    if (ext == ".pcd" || ext == ".ply" || ext == ".obj" || ext == ".stl") files.push_back(e.path());
   }
-  std::sort(models.begin(), models.end(), [](const CloudModel& a, const CloudModel& b) { return a.name < b.name; });
-  if (models.empty()) throw Error(ErrorCode::InvalidArgument, folder, "no model (PCD, PLY, OBJ, STL) in the folder");
+  std::sort(files.begin(), files.end(), [](const fs::path& a, const fs::path& b) { return a.stem().string() < b.stem().string(); });
+  if (files.empty()) throw Error(ErrorCode::InvalidArgument, folder, "no model (PCD, PLY, OBJ, STL) in the folder");
+  // Each model on its own (its mesh or cloud, samples, view checker and registration features), the files
+  // shared out to one worker a core; a file's error is rethrown here, the first file's first.
+  models.resize(files.size());
+  std::vector<std::exception_ptr> errors(files.size());
+  std::atomic<std::size_t> next{0};
+  auto load = [&] {
+    for (std::size_t k; (k = next.fetch_add(1)) < files.size();) {
+      try {
+        const fs::path& file = files[k];
+        std::string ext = file.extension().string();
+        std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+        CloudModel m{file.stem().string(), file, {}, nullptr, 0.0, nullptr, ext == ".pcd" || ext == ".ply", nullptr, nullptr, std::make_shared<SymmetryCache>()};
+        if (m.scanned) {
+          m.cloud = loadPointCloud(file);
+          m.mesh = std::make_shared<const Mesh>(convexHullMesh(m.cloud.points));  // a cloud model's hull, its frame
+        } else {
+          m.mesh = std::make_shared<const Mesh>(loadMesh(file).mesh);
+          m.cloud = sampleSurface(*m.mesh, 0.003);
+        }
+        m.diagonal = diagonal(m.cloud);
+        // A mesh is rendered by rays; a scanned model by its own points (its hull would bulge).
+        m.verifier = m.scanned ? std::make_shared<const PoseVerifier>(m.cloud) : std::make_shared<const PoseVerifier>(m.mesh);
+        m.registration = std::make_shared<const RegistrationModel>(m.cloud);
+        models[k] = std::move(m);
+      } catch (...) {
+        errors[k] = std::current_exception();
+      }
+    }
+  };
+  const std::size_t workers = std::min<std::size_t>(files.size(), std::max(1u, std::thread::hardware_concurrency()));
+  std::vector<std::thread> pool;
+  for (std::size_t t = 1; t < workers; ++t) pool.emplace_back(load);
+  load();
+  for (std::thread& t : pool) t.join();
+  for (const std::exception_ptr& e : errors)
+    if (e) std::rethrow_exception(e);
   return models;
 }
 
