@@ -38,8 +38,6 @@
 #include "eigengrasp/core/scene.hpp"
 #include "eigengrasp/pipelines/localize_cloud.hpp"
 #include "eigengrasp/perception/symmetry.hpp"
-#include "eigengrasp/core/convex_hull.hpp"
-#include "../perception/src/planar.hpp"  // the footprint hull (private to perception; in-tree)
 
 using namespace eigengrasp;
 namespace fs = std::filesystem;
@@ -51,50 +49,8 @@ struct Model {
   double base = 0.0;  // the mesh's lowest z: it stands on the table there
   // --poses stable: the faces of its convex hull it can rest on (the centre of mass above the face) as
   // the rotation that turns the face's outward normal down, each with its share of the hull's area.
-  std::vector<std::pair<Mat3, double>> rests;
+  std::vector<RestingPose> rests;
 };
-
-// A mesh's stable resting orientations: its convex hull's facets (triangles with normals within 1°
-// merged) whose polygon holds the centre of mass's projection; each as the rotation turning its normal
-// to −z, weighted by its area.
-std::vector<std::pair<Mat3, double>> restingPoses(const Mesh& mesh) {
-  const Mesh hull = convexHull(mesh.vertices());
-  const Vec3 com = mesh.centerOfMass();
-  struct Facet {
-    Vec3 normal;
-    double area = 0.0;
-    std::vector<Vec3> points;
-  };
-  std::vector<Facet> facets;
-  const auto& v = hull.vertices();
-  for (const auto& f : hull.faces()) {
-    const Vec3 a = v[f[0]], b = v[f[1]], c = v[f[2]];
-    Vec3 n = (b - a).cross(c - a);
-    const double area = 0.5 * n.norm();
-    if (!(area > 0.0)) continue;
-    n.normalize();
-    if (n.dot(a - com) < 0.0) n = -n;  // outward
-    Facet* into = nullptr;
-    for (Facet& g : facets)
-      if (g.normal.dot(n) > std::cos(M_PI / 180.0)) into = &g;
-    if (!into) facets.push_back({n, 0.0, {}}), into = &facets.back();
-    into->area += area;
-    into->points.insert(into->points.end(), {a, b, c});
-  }
-  std::vector<std::pair<Mat3, double>> out;
-  double total = 0.0;
-  for (const Facet& g : facets) {
-    const Vec3 e1 = g.normal.unitOrthogonal(), e2 = g.normal.cross(e1);
-    std::vector<Eigen::Vector2d> q;
-    for (const Vec3& p : g.points) q.emplace_back(p.dot(e1), p.dot(e2));
-    // Stable with a margin: the centre of mass over the facet's interior, 2 mm in from each edge.
-    if (!detail::insideBy(detail::convexHull2d(std::move(q)), {com.dot(e1), com.dot(e2)}, 0.002)) continue;
-    out.emplace_back(Eigen::Quaterniond::FromTwoVectors(g.normal, -Vec3::UnitZ()).toRotationMatrix(), g.area);
-    total += g.area;
-  }
-  for (auto& r : out) r.second /= total;
-  return out;
-}
 
 double diagonalOf(const PointCloud& pc) {
   Vec3 lo = Vec3::Constant(1e9), hi = Vec3::Constant(-1e9);
@@ -323,8 +279,8 @@ int main(int argc, char** argv) {
           // A stable face drawn by its area, then the random yaw.
           double pick = u01(rng);
           std::size_t r = 0;
-          while (r + 1 < m.rests.size() && pick > m.rests[r].second) pick -= m.rests[r++].second;
-          R = R * m.rests[r].first;
+          while (r + 1 < m.rests.size() && pick > m.rests[r].share) pick -= m.rests[r++].share;
+          R = R * m.rests[r].rotation;
           base = std::numeric_limits<double>::infinity();
           for (const Vec3& p : m.cloud_model.mesh->vertices()) base = std::min(base, (R * p).z());
         }

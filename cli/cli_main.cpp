@@ -116,6 +116,8 @@ int main(int argc, char** argv) {
   loc_cmd->add_option("--cloud", loc.cloud, "point cloud (PCD or PLY) of a tabletop scene");
   loc_cmd->add_option("--models", loc.models, "folder of known object models to register (PCD clouds or meshes)");
   loc_cmd->add_flag("--unknown-as-hull", loc.unknown_as_hull, "report unmatched clusters as objects with a convex-hull mesh");
+  loc_cmd->add_flag("--upright-only", loc.upright_only,
+                    "cloud: try the models standing as scanned only, not lying on their other faces (faster where objects stand upright)");
   loc_cmd->add_option("--voxel", loc.voxel, "cloud: downsampling voxel, m")->capture_default_str()->check(CLI::PositiveNumber);
   loc_cmd->add_option("--cluster-tolerance", loc.cluster_tolerance, "cloud: points this close join one object, m")->capture_default_str()->check(CLI::PositiveNumber);
   loc_cmd->add_flag("--euclidean", loc.euclidean, "cloud: plain Euclidean clusters (do not split touching objects at concave creases)");

@@ -112,6 +112,7 @@ struct LocalizeArgs {
   std::string cloud;                    ///< the point-cloud form
   std::string models;                   ///< folder of known models (PCD or meshes) to register
   bool unknown_as_hull = false;
+  bool upright_only = false;  ///< cloud: models standing as scanned only, not lying on their other faces
   double voxel = 0.005;                 ///< m, the segmentation's downsampling
   double cluster_tolerance = 0.02;      ///< m
   bool euclidean = false;               ///< plain Euclidean clusters: no split at concave creases, no overhang joins

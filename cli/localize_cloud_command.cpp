@@ -40,7 +40,7 @@ int localizeCloudCommand(const LocalizeArgs& args) {
   seg_options.voxel = args.voxel;
   seg_options.cluster_tolerance = args.cluster_tolerance;
   if (args.euclidean) seg_options.concave_tolerance = M_PI, seg_options.support_gap = 0.0;
-  const CloudObjects found_objects = localizeCloud(cloud, models, args.unknown_as_hull, seg_options);
+  const CloudObjects found_objects = localizeCloud(cloud, models, args.unknown_as_hull, seg_options, TerminationCondition::never(), 0, !args.upright_only);
   json out;
   out["format"] = "eigengrasp.localize/1";
   out["frame"] = "the cloud's (a Kinect's: camera, metres, x right, y down, z forward)";

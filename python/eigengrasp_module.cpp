@@ -433,12 +433,12 @@ PYBIND11_MODULE(_core, m) {
       }, py::arg("out"), py::arg("dataset"), "The report (index.html, plots) from out/trials.csv");
   m.def("merge_trials", [](const std::vector<std::filesystem::path>& dirs, const std::filesystem::path& out) { return mergeTrials(dirs, out); },
         py::arg("shard_dirs"), py::arg("out"));
-  m.def("localize_cloud", [](const std::filesystem::path& cloud, const std::optional<std::filesystem::path>& models, bool unknown_as_hull) {
+  m.def("localize_cloud", [](const std::filesystem::path& cloud, const std::optional<std::filesystem::path>& models, bool unknown_as_hull, bool upright_only) {
         CloudObjects found;
         {
           py::gil_scoped_release release;
           const PointCloud pc = loadPointCloud(cloud);
-          found = localizeCloud(pc, loadCloudModels(models ? models->string() : ""), unknown_as_hull);
+          found = localizeCloud(pc, loadCloudModels(models ? models->string() : ""), unknown_as_hull, {}, TerminationCondition::never(), 0, !upright_only);
         }
         py::dict out;
         out["segmentation"] = std::string(toString(found.seg.status));
@@ -466,8 +466,9 @@ PYBIND11_MODULE(_core, m) {
             }
         out["rejected"] = rejected;
         return out;
-      }, py::arg("cloud"), py::arg("models") = std::nullopt, py::arg("unknown_as_hull") = false,
-      "Tabletop segmentation of a PCD/PLY cloud, the models (a folder) registered to its clusters, hulls of the rest");
+      }, py::arg("cloud"), py::arg("models") = std::nullopt, py::arg("unknown_as_hull") = false, py::arg("upright_only") = false,
+      "Tabletop segmentation of a PCD/PLY cloud, the models (a folder) registered to its clusters (standing as scanned and, unless "
+      "upright_only, lying on their other stable faces), hulls of the rest");
   m.def("reach", [](const std::filesystem::path& scene_file, const std::filesystem::path& grasps_file, int count, double budget, unsigned seed) {
         const ReachScene scene = ReachScene::load(scene_file, plannedGraspsHand(grasps_file));
         const PlannedGrasps planned = loadPlannedGrasps(grasps_file, scene.arm->hand());

@@ -16,6 +16,7 @@
 #include <optional>
 #include <random>
 
+#include "eigengrasp/core/convex_hull.hpp"
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/perception/point_cloud.hpp"
 #include "features.hpp"
@@ -376,8 +377,47 @@ std::vector<RegistrationCandidate> registerOnPlane(const PointCloud& model, cons
   return registerOnPlane(RegistrationModel(model, o), scene, plane, o);
 }
 
+std::vector<RestingPose> restingPoses(const Mesh& mesh) {
+  if (mesh.empty()) throw Error(ErrorCode::InvalidArgument, "resting poses", "an empty mesh");
+  const Mesh hull = convexHull(mesh.vertices());
+  const Vec3 com = mesh.centerOfMass();
+  struct Facet {
+    Vec3 normal;
+    double area = 0.0;
+    std::vector<Vec3> points;
+  };
+  std::vector<Facet> facets;
+  const auto& v = hull.vertices();
+  for (const auto& f : hull.faces()) {
+    const Vec3 a = v[static_cast<std::size_t>(f[0])], b = v[static_cast<std::size_t>(f[1])], c = v[static_cast<std::size_t>(f[2])];
+    Vec3 n = (b - a).cross(c - a);
+    const double area = 0.5 * n.norm();
+    if (!(area > 0.0)) continue;
+    n.normalize();
+    if (n.dot(a - com) < 0.0) n = -n;  // outward
+    Facet* into = nullptr;
+    for (Facet& g : facets)
+      if (g.normal.dot(n) > std::cos(M_PI / 180.0)) into = &g;
+    if (!into) facets.push_back({n, 0.0, {}}), into = &facets.back();
+    into->area += area;
+    into->points.insert(into->points.end(), {a, b, c});
+  }
+  std::vector<RestingPose> out;
+  double total = 0.0;
+  for (const Facet& g : facets) {
+    const Vec3 e1 = g.normal.unitOrthogonal(), e2 = g.normal.cross(e1);
+    std::vector<Eigen::Vector2d> q;
+    for (const Vec3& p : g.points) q.emplace_back(p.dot(e1), p.dot(e2));
+    if (!detail::insideBy(detail::convexHull2d(std::move(q)), {com.dot(e1), com.dot(e2)}, 0.002)) continue;
+    out.push_back({Eigen::Quaterniond::FromTwoVectors(g.normal, -Vec3::UnitZ()).toRotationMatrix(), g.area});
+    total += g.area;
+  }
+  for (auto& r : out) r.share /= total;
+  return out;
+}
+
 std::vector<RegistrationCandidate> registerOnPlane(const RegistrationModel& registration_model, const PointCloud& scene, const Plane& plane,
-                                                   const RegistrationOptions& o) {
+                                                   const RegistrationOptions& o, const Mat3& rest, int refine) {
   if (scene.empty()) throw Error(ErrorCode::InvalidArgument, "registration", "an empty model or scene cloud");
   const PointCloud& model = registration_model.cloud();
   std::vector<RegistrationCandidate> out;
@@ -391,13 +431,16 @@ std::vector<RegistrationCandidate> registerOnPlane(const RegistrationModel& regi
   mean_scene /= static_cast<double>(scene.points.size());
   if (plane.signedDistance(mean_scene) < 0.0) n = -n;
   const Vec3 e1 = n.unitOrthogonal(), e2 = n.cross(e1);
-  // The model's own frame: z up, its footprint in x–y.
+  // The model's resting frame (its own, turned by `rest`): z up, its footprint in x–y.
+  std::vector<Vec3> rested;
+  rested.reserve(model.points.size());
+  for (const Vec3& p : model.points) rested.push_back(rest * p);
   double model_low = std::numeric_limits<double>::infinity();
   Vec3 model_mean = Vec3::Zero();
-  for (const Vec3& p : model.points) model_low = std::min(model_low, p.z()), model_mean += p;
-  model_mean /= static_cast<double>(model.points.size());
+  for (const Vec3& p : rested) model_low = std::min(model_low, p.z()), model_mean += p;
+  model_mean /= static_cast<double>(rested.size());
   double round_model = 1.0, round_scene = 1.0;
-  const Vec3 a_model = footprintAxis(model.points, Vec3::UnitX(), Vec3::UnitY(), round_model);
+  const Vec3 a_model = footprintAxis(rested, Vec3::UnitX(), Vec3::UnitY(), round_model);
   const Vec3 a_scene = footprintAxis(scene.points, e1, e2, round_scene);
   // The cluster's footprint centre on the plane: its points' mean; and for a round model, also the
   // centre of the circle through the footprint's outline (a bowl seen from one side shows its inside and
@@ -419,19 +462,29 @@ std::vector<RegistrationCandidate> registerOnPlane(const RegistrationModel& regi
   // fine ones with the reach registerModel's refinement has.
   CoarseToFine refiner(registration_model.data().coarse, Gridded(toPcl(scene, voxelDownsample(scene, o.coarse_voxel)), {}), registration_model.data().fine,
                        Gridded(dst, {}), 3.0 * o.coarse_voxel, o);
-  // Model frame → scene: z onto n, turned by a yaw, its footprint centre on one of the cluster's, its
-  // base on the plane.
+  // Resting frame → scene: z onto n, turned by a yaw, its footprint centre on one of the cluster's, its
+  // base on the plane (and the model frame → scene: that after `rest`).
   Mat3 B;
   B << e1, e2, n;
   const Vec3 centre_model(model_mean.x(), model_mean.y(), model_low);
+  std::vector<std::pair<double, Eigen::Matrix4f>> guesses;  // (fit as it stands, scene → model)
   for (const Vec3& centre : centres)
     for (double yaw : yaws) {
       const Mat3 R = B * Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix();
       Transform T = Transform::Identity();
-      T.linear() = R;
+      T.linear() = R * rest;
       T.translation() = centre - R * centre_model;
-      if (auto c = refiner(T.inverse(Eigen::Isometry).matrix().cast<float>())) out.push_back(*c);  // (scene → model)
+      guesses.emplace_back(0.0, T.inverse(Eigen::Isometry).matrix().cast<float>());
     }
+  // Only the `refine` guesses that fit best as they stand (the share of the cluster's coarse points near
+  // the placed model), when asked: ICP is nearly all of the cost.
+  if (refine > 0 && guesses.size() > static_cast<std::size_t>(refine)) {
+    for (auto& [fit, T] : guesses) fit = fitOf(*refiner.coarse.dst, *refiner.coarse.model_grid, T, refiner.coarse.inlier_distance).first;
+    std::stable_sort(guesses.begin(), guesses.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+    guesses.resize(static_cast<std::size_t>(refine));
+  }
+  for (const auto& [fit, T] : guesses)
+    if (auto c = refiner(T)) out.push_back(*c);
   std::stable_sort(out.begin(), out.end(), [](const RegistrationCandidate& a, const RegistrationCandidate& b) { return a.fitness > b.fitness; });
   return out;
 }

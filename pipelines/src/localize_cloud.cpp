@@ -21,10 +21,18 @@
 namespace eigengrasp {
 namespace fs = std::filesystem;
 
-class SymmetryCache {
+class ModelCache {
 public:
-  std::once_flag once;
-  std::shared_ptr<const ModelSymmetry> value;
+  // A way the model rests on the table other than upright: its rotation into the resting frame (+z up),
+  // and its height and footprint there (as UprightExtent's).
+  struct Rest {
+    Mat3 rotation;
+    double height;
+    std::array<double, 90> widths;  // as UprightExtent's
+  };
+  std::once_flag symmetry_once, rests_once;
+  std::shared_ptr<const ModelSymmetry> symmetry;
+  std::vector<Rest> rests;
 };
 
 namespace {
@@ -33,38 +41,96 @@ double diagonal(const PointCloud& pc) {
   for (const auto& p : pc.points) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
   return (hi - lo).norm();
 }
-// A model standing upright (its +z up): how tall it is, and the largest axis-aligned box diagonal its
-// footprint can have turned any way (2√2 × its radius about its centre), m.
+// A footprint's widths: its extent across each direction in the plane, every 2° over a half turn.
+using Widths = std::array<double, 90>;
+template <class Project>
+Widths widthsOf(std::size_t n, Project at) {
+  Widths lo, hi;
+  lo.fill(std::numeric_limits<double>::infinity()), hi.fill(-std::numeric_limits<double>::infinity());
+  std::array<Eigen::Vector2d, 90> dir;
+  for (std::size_t k = 0; k < dir.size(); ++k) dir[k] = {std::cos(M_PI * static_cast<double>(k) / 90.0), std::sin(M_PI * static_cast<double>(k) / 90.0)};
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d q = at(i);
+    for (std::size_t k = 0; k < dir.size(); ++k) {
+      const double d = dir[k].dot(q);
+      lo[k] = std::min(lo[k], d), hi[k] = std::max(hi[k], d);
+    }
+  }
+  Widths w;
+  for (std::size_t k = 0; k < w.size(); ++k) w[k] = n ? hi[k] - lo[k] : 0.0;
+  return w;
+}
+
+// A model resting on the table (turned by `rest`, then its +z up): how tall it is, and its footprint's
+// widths.
 struct UprightExtent {
-  double height = 0.0, footprint = 0.0;
-  explicit UprightExtent(const PointCloud& model) {
+  double height = 0.0;
+  Widths widths{};
+  UprightExtent(double h, const Widths& w) : height(h), widths(w) {}
+  explicit UprightExtent(const PointCloud& model, const Mat3& rest = Mat3::Identity()) {
     double lo = 1e9, hi = -1e9;
-    Eigen::Vector2d centre = Eigen::Vector2d::Zero();
-    for (const Vec3& p : model.points) lo = std::min(lo, p.z()), hi = std::max(hi, p.z()), centre += p.head<2>();
-    centre /= static_cast<double>(model.points.size());
-    double radius = 0.0;
-    for (const Vec3& p : model.points) radius = std::max(radius, (p.head<2>() - centre).norm());
+    for (const Vec3& p : model.points) lo = std::min(lo, (rest * p).z()), hi = std::max(hi, (rest * p).z());
     height = hi - lo;
-    footprint = 2.0 * std::sqrt(2.0) * radius;
+    widths = widthsOf(model.points.size(), [&](std::size_t i) { return Eigen::Vector2d((rest * model.points[i]).head<2>()); });
   }
 };
 
-// Could the cluster be the model standing upright on the plane? It cannot rise higher above the plane
-// than the model is tall, nor spread wider than the model's footprint (1 cm of slack for noise); nor
-// can it rise much less: a camera above the table sees an upright object's top, so the cluster's highest
-// point is the model's (a quarter and 1 cm of slack: a rim seen edge-on, a top lost to dropouts).
-bool fitsUpright(const UprightExtent& m, const PointCloud& part, const Plane& plane) {
-  const Vec3 n = plane.normal.normalized();
-  const Vec3 e1 = n.unitOrthogonal(), e2 = n.cross(e1);
+// A cluster seen on the plane: its highest point above it, and its footprint's widths.
+struct ClusterExtent {
   double height = 0.0;
-  Eigen::Vector2d flo(1e9, 1e9), fhi(-1e9, -1e9);
-  for (const Vec3& p : part.points) {
-    height = std::max(height, std::abs(plane.signedDistance(p)) / plane.normal.norm());
-    const Eigen::Vector2d q(p.dot(e1), p.dot(e2));
-    flo = flo.cwiseMin(q), fhi = fhi.cwiseMax(q);
+  Widths widths{};
+  ClusterExtent(const PointCloud& part, const Plane& plane) {
+    // The plane's frame with n up, towards the cluster (a footprint seen from below would be mirrored).
+    Vec3 mean = Vec3::Zero();
+    for (const Vec3& p : part.points) mean += p;
+    const Vec3 n = plane.signedDistance(mean / static_cast<double>(std::max<std::size_t>(1, part.points.size()))) < 0.0 ? Vec3(-plane.normal.normalized())
+                                                                                                                       : Vec3(plane.normal.normalized());
+    const Vec3 e1 = n.unitOrthogonal(), e2 = n.cross(e1);
+    for (const Vec3& p : part.points) height = std::max(height, std::abs(plane.signedDistance(p)) / plane.normal.norm());
+    widths = widthsOf(part.points.size(), [&](std::size_t i) { return Eigen::Vector2d(part.points[i].dot(e1), part.points[i].dot(e2)); });
   }
-  return height <= m.height + 0.01 && height >= 0.75 * m.height - 0.01 && (fhi - flo).norm() <= m.footprint + 0.01;
+};
+
+// Could the cluster be the model resting on the plane so? It cannot rise higher above the plane than the
+// model is tall there, nor can its footprint be wider than the model's across any direction, for some
+// turn of the model about the plane's normal (1 cm of slack for noise: the cluster is part of the model's
+// view); nor can it rise much less: a camera above the table sees a resting object's top, so the
+// cluster's highest point is the model's (a quarter and 1 cm of slack: a rim seen edge-on, a top lost to
+// dropouts).
+bool fitsResting(const UprightExtent& m, const ClusterExtent& c) {
+  if (c.height > m.height + 0.01 || c.height < 0.75 * m.height - 0.01) return false;
+  const std::size_t k = c.widths.size();
+  // The turns are tried every 2°: the nearest is within 1°, which narrows a width by up to the model's
+  // largest width × sin 1° (6 mm across a hammer's handle).
+  const double slack = 0.01 + *std::max_element(m.widths.begin(), m.widths.end()) * std::sin(M_PI / 180.0);
+  for (std::size_t turn = 0; turn < k; ++turn) {
+    bool fits = true;
+    for (std::size_t i = 0; i < k && fits; ++i) fits = c.widths[i] <= m.widths[(i + turn) % k] + slack;
+    if (fits) return true;
+  }
+  return false;
 }
+
+// The faces a model rests on other than its base (restingPoses; the upright hypotheses cover the base),
+// largest first, at most six, each with its extent there.
+std::vector<ModelCache::Rest> restsOf(const CloudModel& m) {
+  std::vector<RestingPose> poses = restingPoses(*m.mesh);
+  std::stable_sort(poses.begin(), poses.end(), [](const RestingPose& a, const RestingPose& b) { return a.share > b.share; });
+  std::vector<ModelCache::Rest> out;
+  // A face is told by the way it turns the model's z (the turns about the table's normal are searched):
+  // one within 20° of the base's or of a larger face's adds nothing ICP would not reach from there.
+  std::vector<Vec3> downs{-Vec3::UnitZ()};  // in the model's frame
+  for (const RestingPose& r : poses) {
+    const Vec3 down = r.rotation.transpose() * -Vec3::UnitZ();
+    if (std::any_of(downs.begin(), downs.end(), [&](const Vec3& d) { return d.dot(down) > std::cos(20.0 * M_PI / 180.0); })) continue;
+    downs.push_back(down);
+    const UprightExtent e(m.cloud, r.rotation);
+    out.push_back({r.rotation, e.height, e.widths});
+    if (out.size() == 6) break;
+  }
+  return out;
+}
+
 // How well the view supports a pose: its supported rays, less five for each violating one.
 int viewScore(const PoseCheck& c) { return c.supported - 5 * c.violating; }
 // A confirmed pose the view faults in places (over 0.4 % of its rays see through it): worth a nudge.
@@ -229,7 +295,7 @@ std::vector<CloudModel> loadCloudModels(const std::string& folder) {
         const fs::path& file = files[k];
         std::string ext = file.extension().string();
         std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-        CloudModel m{file.stem().string(), file, {}, nullptr, 0.0, nullptr, ext == ".pcd" || ext == ".ply", nullptr, nullptr, std::make_shared<SymmetryCache>()};
+        CloudModel m{file.stem().string(), file, {}, nullptr, 0.0, nullptr, ext == ".pcd" || ext == ".ply", nullptr, nullptr, std::make_shared<ModelCache>()};
         if (m.scanned) {
           m.cloud = loadPointCloud(file);
           m.mesh = std::make_shared<const Mesh>(convexHullMesh(m.cloud.points));  // a cloud model's hull, its frame
@@ -258,7 +324,7 @@ std::vector<CloudModel> loadCloudModels(const std::string& folder) {
 }
 
 CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel>& models, bool unknown_as_hull, const TabletopOptions& options,
-                           const TerminationCondition& stop, int threads) {
+                           const TerminationCondition& stop, int threads, bool resting_faces) {
   if (threads < 0 || threads > 256) throw Error(ErrorCode::InvalidArgument, "localize", "threads must be in [0, 256]");
   CloudObjects r;
   // What the sensor saw, for the pose checks: a range image of the whole cloud, made on a second thread
@@ -291,13 +357,26 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
     auto make = [&m] { return std::make_shared<const ModelSymmetry>(m.scanned ? detectSymmetry(m.cloud) : detectSymmetry(*m.mesh)); };
     if (m.symmetry) {
       s = m.symmetry;
-    } else if (m.symmetry_cache) {
-      std::call_once(m.symmetry_cache->once, [&] { m.symmetry_cache->value = make(); });
-      s = m.symmetry_cache->value;
+    } else if (m.cache) {
+      std::call_once(m.cache->symmetry_once, [&] { m.cache->symmetry = make(); });
+      s = m.cache->symmetry;
     } else {
       s = make();
     }
     return s;
+  };
+  // The faces a model rests on, when first asked for: kept with the model, or for this call.
+  std::vector<std::optional<std::vector<ModelCache::Rest>>> local_rests(models.size());
+  std::mutex rests_lock;
+  auto restsFor = [&](const CloudModel& m) -> const std::vector<ModelCache::Rest>& {
+    if (m.cache) {
+      std::call_once(m.cache->rests_once, [&] { m.cache->rests = restsOf(m); });
+      return m.cache->rests;
+    }
+    const std::lock_guard<std::mutex> hold(rests_lock);
+    auto& r = local_rests[static_cast<std::size_t>(&m - models.data())];
+    if (!r) r = restsOf(m);
+    return *r;
   };
   for (const CloudModel& m : models) {
     upright.emplace_back(m.cloud);
@@ -331,6 +410,7 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
     std::vector<RegistrationAttempt>& tried = cj.registration;
     const double part_diagonal = diagonal(part);
     std::optional<RegistrationModel> part_prepared;
+    std::optional<ClusterExtent> part_extent;  // on the table, once for every model tried on it
     for (const auto& m : models) {
       // A cluster far smaller or larger than the model is not it (a view shows at least a third of it).
       const double ratio = part_diagonal / std::max(m.diagonal, 1e-9);
@@ -390,7 +470,8 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
         a.seconds += again.seconds;
         confirmed = confirm(again);
       }
-      if (!confirmed && r.seg.status == TabletopResult::Status::Ok && fitsUpright(upright[mi], part, r.seg.plane)) {
+      if (!confirmed && r.seg.status == TabletopResult::Status::Ok && !part_extent) part_extent.emplace(part, r.seg.plane);
+      if (!confirmed && r.seg.status == TabletopResult::Status::Ok && fitsResting(upright[mi], *part_extent)) {
         // Resting on the table, upright: hypotheses features cannot give (flat faces, thin objects).
         const auto t_plane = std::chrono::steady_clock::now();
         RegistrationResult upright;
@@ -398,6 +479,18 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
         a.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_plane).count();
         confirmed = confirm(upright);
       }
+      // Resting on another face (a box on its side, a bottle lying down): the same, the model turned onto
+      // each face whose extent there the cluster fits, largest face first.
+      if (!confirmed && resting_faces && r.seg.status == TabletopResult::Status::Ok)
+        for (const ModelCache::Rest& rest : restsFor(m)) {
+          if (confirmed) break;
+          if (!fitsResting(UprightExtent(rest.height, rest.widths), *part_extent)) continue;
+          const auto t_rest = std::chrono::steady_clock::now();
+          RegistrationResult rested;
+          rested.candidates = registerOnPlane(rm, part, r.seg.plane, registration, rest.rotation, 1);
+          a.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_rest).count();
+          confirmed = confirm(rested);
+        }
       a.ok = confirmed;
       if (a.checked && !a.ok) a.reason = a.check.reason;
       if (a.ok) a.reason.clear();

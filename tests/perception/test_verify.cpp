@@ -160,6 +160,56 @@ TEST(RegisterOnPlane, an_upright_box_seen_from_above_is_aligned_by_its_footprint
   EXPECT_THROW(registerOnPlane(PointCloud{}, scene, table), Error);
 }
 
+TEST(RestingPoses, a_box_rests_on_its_six_faces_by_their_areas_and_is_found_lying_on_its_side) {
+  // A 10 × 5 × 3 cm box: six resting faces, each face's share of the area (the two 10 × 5 faces 26 %,
+  // the 10 × 3 ones 16 %, the 5 × 3 ones 8 %), each rotation turning that face's normal down.
+  const Mesh box = makeBox(Vec3(0.10, 0.05, 0.03)).transformed(makeTransform(Vec3(0, 0, 0.015), Mat3::Identity()));
+  const std::vector<RestingPose> rests = restingPoses(box);
+  ASSERT_EQ(rests.size(), 6u);
+  double total = 0.0;
+  int sides = 0;  // the rests that turn a 10 × 3 face (normal ±y) down
+  const RestingPose* side = nullptr;
+  for (const RestingPose& r : rests) {
+    total += r.share;
+    EXPECT_NEAR((r.rotation.transpose() * r.rotation - Mat3::Identity()).norm(), 0.0, 1e-9);
+    const Vec3 down = r.rotation.transpose() * -Vec3::UnitZ();  // the face's normal, in the box's frame
+    const double area = std::abs(down.x()) > 0.99 ? 0.05 * 0.03 : std::abs(down.y()) > 0.99 ? 0.10 * 0.03 : 0.10 * 0.05;
+    EXPECT_NEAR(r.share, area / (2 * (0.05 * 0.03 + 0.10 * 0.03 + 0.10 * 0.05)), 1e-6);
+    if (std::abs(down.y()) > 0.99) ++sides, side = &r;
+  }
+  EXPECT_NEAR(total, 1.0, 1e-9);
+  ASSERT_EQ(sides, 2);
+  // The box lying on a 10 × 3 face, turned 0.4 rad, seen from above and one side: registerOnPlane finds
+  // it with that rest, up to the box's symmetry (two guesses refined of its eight).
+  const PointCloud model = sampleSurface(box, 0.003);
+  const Mat3 lie = side->rotation;
+  double low = 1e9;
+  for (const Vec3& v : box.vertices()) low = std::min(low, (lie * v).z());
+  const Transform truth = makeTransform(Vec3(0.3, -0.1, -low), Eigen::AngleAxisd(0.4, Vec3::UnitZ()).toRotationMatrix() * lie);
+  const Vec3 eye(0.0, -0.6, 0.5);
+  PointCloud scene;
+  for (const Vec3& p : sampleSurface(box, 0.002, 7).points) {
+    const Vec3 rel = (p - Vec3(0, 0, 0.015)).cwiseQuotient(Vec3(0.05, 0.025, 0.015));
+    Eigen::Index k;
+    rel.cwiseAbs().maxCoeff(&k);
+    Vec3 n = Vec3::Zero();
+    n[k] = rel[k] > 0 ? 1.0 : -1.0;
+    if ((truth.linear() * n).dot(eye - truth * p) > 0.0 && (truth.linear() * n).z() > -0.5) scene.points.push_back(truth * p);
+  }
+  Plane table;
+  table.normal = Vec3::UnitZ();
+  table.d = 0.0;
+  const RegistrationModel prepared(model);
+  const std::vector<RegistrationCandidate> c = registerOnPlane(prepared, scene, table, {}, lie, 2);
+  ASSERT_FALSE(c.empty());
+  const Transform& T = c.front().T_scene_model;
+  EXPECT_GT(c.front().fitness, 0.9);
+  EXPECT_LT((T * Vec3(0, 0, 0.015) - truth * Vec3(0, 0, 0.015)).norm(), 0.003);
+  for (int i = 0; i < 3; ++i)  // each axis where the truth's is, either way round
+    EXPECT_GT(std::abs(T.linear().col(i).dot(truth.linear().col(i))), std::cos(3.0 * M_PI / 180.0)) << "axis " << i;
+  EXPECT_THROW(restingPoses(Mesh{}), Error);
+}
+
 TEST(MeasurePose, a_pose_is_measured_where_it_stands_and_refinePose_moves_it) {
   // A box's visible side, and the box model: measured at the truth, the fit is whole and the pose the
   // same; measured 4 mm off, the pose stays off (no ICP step) and fits less; refined from there, ICP

@@ -133,6 +133,11 @@ add_test(NAME cli.localize_cloud_milk COMMAND bash -c
      --annotate ${CMAKE_CURRENT_BINARY_DIR}/cloud.png > /dev/null && \
    grep -q '\"source\": \"registration\"' ${CMAKE_CURRENT_BINARY_DIR}/cloud.json && grep -A1 '\"symmetry\": {' ${CMAKE_CURRENT_BINARY_DIR}/cloud.json | grep -q '\"kind\"' && test -s ${CMAKE_CURRENT_BINARY_DIR}/cloud.png && echo ok")
 set_tests_properties(cli.localize_cloud_milk PROPERTIES TIMEOUT 120 PASS_REGULAR_EXPRESSION "^ok")
+# Standing as scanned only: the milk (standing) is still found.
+add_test(NAME cli.localize_cloud_upright_only COMMAND bash -c
+  "${CLI} localize --cloud ${MILK} --models ${KM}/models --upright-only --out ${CMAKE_CURRENT_BINARY_DIR}/upright.json > /dev/null && \
+   grep -q '\"source\": \"registration\"' ${CMAKE_CURRENT_BINARY_DIR}/upright.json && echo ok")
+set_tests_properties(cli.localize_cloud_upright_only PROPERTIES TIMEOUT 120 PASS_REGULAR_EXPRESSION "^ok")
 cli_test(localize_cloud_hulls 0 "." localize --cloud ${MILK} --unknown-as-hull --out ${CMAKE_CURRENT_BINARY_DIR}/hulls.json)
 cli_test(localize_cloud_no_objects 1 "." localize --cloud ${MILK})
 set(MUG_STEREO ${EIGENGRASP_SHARED_DATA}/pcl/test/table_scene_mug_stereo_textured.pcd)

@@ -147,11 +147,23 @@ RegistrationResult registerModel(const PointCloud& model, const PointCloud& scen
 /// model's base on the plane, its footprint's principal axis turned onto the cluster's (both ways, and
 /// every 45° when either footprint is nearly round), centred on the cluster, each refined by ICP. What
 /// features cannot align (a box's flat faces, a wrench lying flat); the candidates are hypotheses, to be
-/// checked against the view. Throws on an empty cloud.
+/// checked against the view. `rest` turns the model onto another resting face first (restingPoses): the
+/// same, with the turned model's +z up. With `refine` > 0, only that many of the guesses are refined:
+/// those that fit the cluster best as they stand. Throws on an empty cloud.
 std::vector<RegistrationCandidate> registerOnPlane(const RegistrationModel& model, const PointCloud& scene, const Plane& plane,
-                                                   const RegistrationOptions& options = {});
+                                                   const RegistrationOptions& options = {}, const Mat3& rest = Mat3::Identity(), int refine = 0);
 std::vector<RegistrationCandidate> registerOnPlane(const PointCloud& model, const PointCloud& scene, const Plane& plane,
                                                    const RegistrationOptions& options = {});
+
+/// A way a model can rest on a table: the rotation (model frame → resting frame, +z up) that turns a face
+/// of its convex hull down, and that face's share of the stable faces' area.
+struct RestingPose {
+  Mat3 rotation{Mat3::Identity()};
+  double share = 0.0;
+};
+/// The faces of a mesh's convex hull (its triangles with normals within 1° merged) it can rest on: the
+/// centre of mass over the face, 2 mm in from each edge. In the hull's order; the shares sum to 1.
+std::vector<RestingPose> restingPoses(const Mesh& mesh);
 /// A pose polished by ICP from a guess (model frame → scene), correspondences up to 2 voxels, and its fit
 /// and coverage as registerModel measures them. Throws on an empty cloud.
 RegistrationCandidate refinePose(const RegistrationModel& model, const PointCloud& scene, const Transform& T_scene_model, const RegistrationOptions& options = {});

@@ -15,7 +15,7 @@
 
 namespace eigengrasp {
 
-class SymmetryCache;  ///< private to localize_cloud.cpp
+class ModelCache;  ///< private to localize_cloud.cpp
 struct CloudModel {
   std::string name;
   std::filesystem::path file;
@@ -30,10 +30,11 @@ struct CloudModel {
   /// Its points and features made ready for registration (loadCloudModels makes it; else localizeCloud
   /// makes it for each call).
   std::shared_ptr<const RegistrationModel> registration;
-  /// Where the symmetry localizeCloud makes (when `symmetry` is empty) is kept: made by the first call
-  /// that needs it, then shared by the later calls and their threads. loadCloudModels gives every model
-  /// one; without it, each call makes its own.
-  std::shared_ptr<SymmetryCache> symmetry_cache;
+  /// Where what localizeCloud makes of a model only when it needs it is kept (its symmetry, when
+  /// `symmetry` is empty; the faces it can rest on): made by the first call that needs it, then shared by
+  /// the later calls and their threads. loadCloudModels gives every model one; without it, each call
+  /// makes its own.
+  std::shared_ptr<ModelCache> cache;
 };
 /// Every PCD, PLY, OBJ or STL in a folder (none for an empty name). Throws for a missing or empty folder.
 std::vector<CloudModel> loadCloudModels(const std::string& folder);
@@ -70,8 +71,10 @@ struct CloudObjects {
 /// view refutes is a rejected attempt with its reason, never an object. Clusters no model fits become
 /// convex hulls when `unknown_as_hull` is set. Clusters are tried by `threads` workers (0: one a core),
 /// the result the same for any number; `stop` is asked before each cluster (steps: the clusters started).
-/// Throws InvalidArgument for threads outside [0, 256].
+/// A model is tried standing as it was scanned (its +z up) and, with `resting_faces`, lying on each of
+/// its other stable faces whose extent the cluster fits (a box on its side; slower where many clusters
+/// fit some face). Throws InvalidArgument for threads outside [0, 256].
 CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel>& models, bool unknown_as_hull, const TabletopOptions& options = {},
-                           const TerminationCondition& stop = TerminationCondition::never(), int threads = 0);
+                           const TerminationCondition& stop = TerminationCondition::never(), int threads = 0, bool resting_faces = true);
 
 }  // namespace eigengrasp
