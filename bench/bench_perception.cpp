@@ -132,17 +132,26 @@ BENCHMARK(BM_LoadCloudModels)->Arg(1)->Arg(10)->Unit(benchmark::kMillisecond);
 
 // What `localize --cloud` does after reading its files, warm (the models loaded once, as a long-lived
 // process or the Python module holds them): the Kinect frame with the milk model alone (1), and with the
-// nine YCB models besides (10); the cluster workers on both cores (threads = 0) or one (1).
+// nine YCB models besides (10); the cluster workers on both cores (threads = 0) or one (1); the models
+// also tried lying on their other faces (1, the default) or standing as scanned only (0: --upright-only).
 static void BM_LocalizeCloud_Kinect(benchmark::State& st) {
   const fs::path dir = modelFolder(st.range(0));
   const std::vector<CloudModel> models = loadCloudModels(dir.string());
   std::size_t found = 0;
-  for (auto _ : st) found = localizeCloud(milkScene(), models, true, {}, TerminationCondition::never(), static_cast<int>(st.range(1))).objects.size();
+  for (auto _ : st)
+    found = localizeCloud(milkScene(), models, true, {}, TerminationCondition::never(), static_cast<int>(st.range(1)), st.range(2) != 0).objects.size();
   st.counters["models"] = static_cast<double>(models.size());
   st.counters["objects"] = static_cast<double>(found);
   std::error_code ec;
   fs::remove_all(dir, ec);
 }
-BENCHMARK(BM_LocalizeCloud_Kinect)->Args({1, 0})->Args({1, 1})->Args({10, 0})->Args({10, 1})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LocalizeCloud_Kinect)
+    ->Args({1, 0, 1})
+    ->Args({1, 1, 1})
+    ->Args({10, 0, 1})
+    ->Args({10, 1, 1})
+    ->Args({1, 0, 0})
+    ->Args({10, 0, 0})
+    ->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

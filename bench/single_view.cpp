@@ -239,7 +239,7 @@ int main(int argc, char** argv) {
     const double diag = diagonalOf(samples);
     m.base = mesh->bounds().min.z();
     if (stable) m.rests = restingPoses(*mesh);
-    m.cloud_model = CloudModel{n, file, std::move(samples), mesh, diag, std::make_shared<const PoseVerifier>(mesh), false, nullptr, nullptr, nullptr};
+    m.cloud_model = CloudModel{n, file, std::move(samples), mesh, diag, std::make_shared<const PoseVerifier>(mesh), false, nullptr, nullptr, makeModelCache()};
     const auto ts = std::chrono::steady_clock::now();
     m.cloud_model.symmetry = std::make_shared<const ModelSymmetry>(detectSymmetry(*mesh));
     m.cloud_model.registration = std::make_shared<const RegistrationModel>(m.cloud_model.cloud);

@@ -30,8 +30,8 @@ public:
     double height;
     std::array<double, 90> widths;  // as UprightExtent's
   };
-  std::once_flag symmetry_once, rests_once;
-  std::shared_ptr<const ModelSymmetry> symmetry;
+  std::once_flag symmetry_once, near_once, rests_once;
+  std::shared_ptr<const ModelSymmetry> symmetry, near;
   std::vector<Rest> rests;
 };
 
@@ -272,6 +272,8 @@ void restOnTable(const RegistrationModel& m, const Plane& plane, const PointClou
 }
 }  // namespace
 
+std::shared_ptr<ModelCache> makeModelCache() { return std::make_shared<ModelCache>(); }
+
 std::vector<CloudModel> loadCloudModels(const std::string& folder) {
   std::vector<CloudModel> models;
   if (folder.empty()) return models;
@@ -363,6 +365,25 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
     } else {
       s = make();
     }
+    return s;
+  };
+  // A found model's near-symmetries, when first asked for: its symmetries when a tenth of its surface may
+  // break them (the foam brick's quarter turns, broken by its hole; a mug's handle makes a near axis
+  // instead, and the view turns it). Kept with the model, or for this call.
+  std::vector<std::shared_ptr<const ModelSymmetry>> near_symmetries(models.size());
+  auto nearSymmetryOf = [&](const CloudModel& m) {
+    auto make = [&m] {
+      SymmetryOptions o;
+      o.outlier_share = 0.10;
+      return std::make_shared<const ModelSymmetry>(m.scanned ? detectSymmetry(m.cloud, o) : detectSymmetry(*m.mesh, o));
+    };
+    if (m.cache) {
+      std::call_once(m.cache->near_once, [&] { m.cache->near = make(); });
+      return m.cache->near;
+    }
+    const std::lock_guard<std::mutex> hold(symmetry_lock);
+    auto& s = near_symmetries[static_cast<std::size_t>(&m - models.data())];
+    if (!s) s = make();
     return s;
   };
   // The faces a model rests on, when first asked for: kept with the model, or for this call.
@@ -517,6 +538,40 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
         open.rotations = {Mat3::Identity()};
         open.open_in_view = true;
         o.symmetry = std::make_shared<const ModelSymmetry>(std::move(open));
+      } else if (o.symmetry->kind() == SymmetryKind::Discrete) {
+        // A turn by one of the model's near-symmetries that the view and the fit support about as well
+        // (the view's score within 2 % of the pose's supported rays, the fit within kFitSlack): the view
+        // cannot tell the two apart, and the pose is one up to the near-symmetries, said so. Only for a
+        // model with a discrete symmetry (a box, a brick): the near ones take another detection, and a
+        // model with none (the milk carton) would pay it at every first find.
+        const std::size_t bi = static_cast<std::size_t>(best_model - models.data());
+        const auto near = nearSymmetryOf(*best_model);
+        if (near->kind() == SymmetryKind::Discrete && near->rotations.size() > o.symmetry->rotations.size()) {
+          Vec3 pivot = Vec3::Zero();  // the point the near-symmetries leave in place: their axes' mean point
+          for (const SymmetryAxis& ax : near->axes) pivot += ax.point;
+          pivot /= static_cast<double>(near->axes.size());
+          const int floor = viewScore(best_check) - std::max(5, best_check.supported / 50);
+          bool ambiguous = false;
+          for (const Mat3& S : near->rotations) {
+            if (ambiguous) break;
+            if (std::any_of(o.symmetry->rotations.begin(), o.symmetry->rotations.end(),
+                            [&](const Mat3& R) { return Eigen::AngleAxisd(R.transpose() * S).angle() < 2.0 * M_PI / 180.0; }))
+              continue;  // a symmetry already
+            Transform turn = Transform::Identity();
+            turn.linear() = S;
+            turn.translation() = pivot - S * pivot;
+            // Polished by ICP first: the pivot is fitted, and a few millimetres off it the turned pose
+            // would fit worse than it can.
+            const RegistrationCandidate h = refinePose(*prepared[bi], part, best.T_scene_model * turn, registration);
+            const PoseCheck c = verifiers[bi]->check(view, h.T_scene_model);
+            ambiguous = c.ok() && viewScore(c) >= floor && h.fitness >= best.fitness - kFitSlack;
+          }
+          if (ambiguous) {
+            ModelSymmetry open = *near;
+            open.open_in_view = true;
+            o.symmetry = std::make_shared<const ModelSymmetry>(std::move(open));
+          }
+        }
       }
       out.object = std::move(o);
       out.model = static_cast<int>(best_model - models.data());

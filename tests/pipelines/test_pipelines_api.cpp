@@ -168,14 +168,17 @@ namespace {
 // A mug-like model (a 4 × 10 cm cylinder under a 3 cm conical lid, a 1.5 × 2 × 5 cm handle) standing on a table at a yaw, seen by a
 // 640 × 480 pinhole camera (f = 525 px) 0.75 m away and 40° above the table; the cloud in the camera's
 // frame (noise-free), and the mug's true pose in it.
+Mesh mugMesh() {
+  Mesh m = makeCylinder(0.04, 0.1, 96).transformed(makeTransform(Vec3(0, 0, 0.05), Mat3::Identity()));
+  m.append(makeCone(0.04, 0.03, 96).transformed(makeTransform(Vec3(0, 0, 0.115), Mat3::Identity())));  // a lid: it does not flip
+  m.append(makeBox(Vec3(0.02, 0.015, 0.05)).transformed(makeTransform(Vec3(0.05, 0.0, 0.065), Mat3::Identity())));  // high: no flip carries it
+  return m;
+}
 struct MugShot {
   std::shared_ptr<const Mesh> mug;
   PointCloud cloud;
   Transform T_camera_mug;
-  explicit MugShot(double yaw) {
-    Mesh m = makeCylinder(0.04, 0.1, 96).transformed(makeTransform(Vec3(0, 0, 0.05), Mat3::Identity()));
-    m.append(makeCone(0.04, 0.03, 96).transformed(makeTransform(Vec3(0, 0, 0.115), Mat3::Identity())));  // a lid: it does not flip
-    m.append(makeBox(Vec3(0.02, 0.015, 0.05)).transformed(makeTransform(Vec3(0.05, 0.0, 0.065), Mat3::Identity())));  // high: no flip carries it
+  explicit MugShot(double yaw, Mesh m = mugMesh()) {
     mug = std::make_shared<const Mesh>(std::move(m));
     const Transform T_world_mug = makeTransform(Vec3::Zero(), Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix());
     const Vec3 eye(0.0, -0.75 * std::cos(0.7), 0.75 * std::sin(0.7));
@@ -220,6 +223,34 @@ TEST(LocalizeCloud, the_view_decides_a_mugs_turn_or_says_it_cannot) {
     EXPECT_LT((o.T_camera_object * Vec3(0, 0, 0.05) - shot.T_camera_mug * Vec3(0, 0, 0.05)).norm(), 0.005) << "yaw " << yaw;
     if (yaw == 1.57) EXPECT_TRUE(o.symmetry->open_in_view || turn < 5.0 * M_PI / 180.0);  // hidden: open, or right
     else EXPECT_FALSE(o.symmetry->open_in_view) << "yaw " << yaw << ": the handle is in view";
+  }
+}
+
+TEST(LocalizeCloud, a_turn_by_a_near_symmetry_the_view_cannot_tell_is_reported_open) {
+  // A 6 × 6 × 8 cm block standing on the table with a 2 × 2 × 1 cm knob in the middle of one side: its
+  // own symmetry is the half turn about the knob's axis; its near-symmetries (a tenth of the surface may
+  // break them) are the square prism's 8 turns. The knob in view: the pose is the true one, not open.
+  // The knob hidden: the pose is right, or reported up to the near-symmetries (open in this view).
+  Mesh block = makeBox(Vec3(0.06, 0.06, 0.08)).transformed(makeTransform(Vec3(0, 0, 0.04), Mat3::Identity()));
+  block.append(makeBox(Vec3(0.01, 0.02, 0.02)).transformed(makeTransform(Vec3(0.035, 0.0, 0.04), Mat3::Identity())));
+  const ModelSymmetry own = detectSymmetry(block);
+  ASSERT_EQ(own.kind(), SymmetryKind::Discrete) << own.describe();
+  SymmetryOptions loose;
+  loose.outlier_share = 0.10;
+  ASSERT_GT(detectSymmetry(block, loose).rotations.size(), own.rotations.size());
+  for (const double yaw : {-1.57, 0.9, 1.2}) {  // the camera is on −y: the knob (+x) turned towards it, then away (wrong turns without the check)
+    const MugShot shot(yaw, block);
+    const CloudObjects found = localizeCloud(shot.cloud, {shot.model()}, false);
+    ASSERT_EQ(found.objects.size(), 1u) << "yaw " << yaw;
+    const LocalizedObject& o = found.objects[0];
+    ASSERT_NE(o.symmetry, nullptr);
+    const double turn = rotationErrorUpToSymmetry(*o.symmetry, o.T_camera_object.linear(), shot.T_camera_mug.linear());
+    EXPECT_LT(turn, 5.0 * M_PI / 180.0) << "yaw " << yaw << ": " << o.symmetry->describe();
+    if (yaw < 0) {
+      EXPECT_FALSE(o.symmetry->open_in_view) << "the knob is in view";
+    } else {
+      EXPECT_TRUE(o.symmetry->open_in_view || rotationErrorUpToSymmetry(own, o.T_camera_object.linear(), shot.T_camera_mug.linear()) < 5.0 * M_PI / 180.0);
+    }
   }
 }
 

@@ -36,6 +36,8 @@ struct CloudModel {
   /// makes its own.
   std::shared_ptr<ModelCache> cache;
 };
+/// An empty cache, for a CloudModel made by the caller.
+std::shared_ptr<ModelCache> makeModelCache();
 /// Every PCD, PLY, OBJ or STL in a folder (none for an empty name). Throws for a missing or empty folder.
 std::vector<CloudModel> loadCloudModels(const std::string& folder);
 
