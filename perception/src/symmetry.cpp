@@ -269,6 +269,8 @@ std::string ModelSymmetry::describe() const {
       std::snprintf(buf, sizeof buf, "order %d about (%.3f, %.3f, %.3f)", a.order, a.axis.x(), a.axis.y(), a.axis.z());
     out += (out.empty() ? "" : "; ") + std::string(buf);
   }
+  // Discrete axes the view left open: near-symmetries (localizeCloud), not the model's own.
+  if (open_in_view && !ca) out += " (in this view: near-symmetries, what breaks them is hidden)";
   return out;
 }
 

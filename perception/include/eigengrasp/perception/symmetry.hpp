@@ -37,7 +37,9 @@ struct ModelSymmetry {
   /// says little about it. Only where no axis is continuous.
   std::optional<SymmetryAxis> near_axis;
   /// Not the model's own symmetry but a view's: the near axis taken as continuous (first in `axes`),
-  /// because the view did not show the feature that breaks it (localizeCloud).
+  /// because the view did not show the feature that breaks it; or the model's near-symmetries (its
+  /// symmetries when a tenth of its surface may break them), because the view supports a turn by one
+  /// about as well as the pose (localizeCloud).
   bool open_in_view = false;
   /// The continuous axis, when there is one (nullptr otherwise).
   const SymmetryAxis* continuousAxis() const;
