@@ -202,6 +202,15 @@ struct MugShot {
     PointCloud samples = sampleSurface(*mug, 0.003);
     return CloudModel{"mug", "mug.obj", std::move(samples), mug, 0.16, std::make_shared<const PoseVerifier>(mug), false, nullptr, nullptr, nullptr};
   }
+  // The one object localizeCloud finds in the shot (a default one when it finds another number: a
+  // failure), and its turn from the truth up to the symmetry it reports.
+  std::pair<LocalizedObject, double> found() const {
+    const CloudObjects r = localizeCloud(cloud, {model()}, false);
+    EXPECT_EQ(r.objects.size(), 1u);
+    if (r.objects.size() != 1 || !r.objects[0].symmetry) return {LocalizedObject{}, M_PI};
+    const LocalizedObject& o = r.objects[0];
+    return {o, rotationErrorUpToSymmetry(*o.symmetry, o.T_camera_object.linear(), T_camera_mug.linear())};
+  }
 };
 }  // namespace
 
@@ -214,11 +223,8 @@ TEST(LocalizeCloud, the_view_decides_a_mugs_turn_or_says_it_cannot) {
   ASSERT_TRUE(own.near_axis.has_value());
   for (const double yaw : {-1.2, -2.0, 1.57}) {
     const MugShot shot(yaw);
-    const CloudObjects found = localizeCloud(shot.cloud, {shot.model()}, false);
-    ASSERT_EQ(found.objects.size(), 1u) << "yaw " << yaw;
-    const LocalizedObject& o = found.objects[0];
-    ASSERT_NE(o.symmetry, nullptr);
-    const double turn = rotationErrorUpToSymmetry(*o.symmetry, o.T_camera_object.linear(), shot.T_camera_mug.linear());
+    const auto [o, turn] = shot.found();
+    ASSERT_NE(o.symmetry, nullptr) << "yaw " << yaw;
     EXPECT_LT(turn, 5.0 * M_PI / 180.0) << "yaw " << yaw << ": " << o.symmetry->describe();
     EXPECT_LT((o.T_camera_object * Vec3(0, 0, 0.05) - shot.T_camera_mug * Vec3(0, 0, 0.05)).norm(), 0.005) << "yaw " << yaw;
     if (yaw == 1.57) EXPECT_TRUE(o.symmetry->open_in_view || turn < 5.0 * M_PI / 180.0);  // hidden: open, or right
@@ -240,11 +246,8 @@ TEST(LocalizeCloud, a_turn_by_a_near_symmetry_the_view_cannot_tell_is_reported_o
   ASSERT_GT(detectSymmetry(block, loose).rotations.size(), own.rotations.size());
   for (const double yaw : {-1.57, 0.9, 1.2}) {  // the camera is on −y: the knob (+x) turned towards it, then away (wrong turns without the check)
     const MugShot shot(yaw, block);
-    const CloudObjects found = localizeCloud(shot.cloud, {shot.model()}, false);
-    ASSERT_EQ(found.objects.size(), 1u) << "yaw " << yaw;
-    const LocalizedObject& o = found.objects[0];
-    ASSERT_NE(o.symmetry, nullptr);
-    const double turn = rotationErrorUpToSymmetry(*o.symmetry, o.T_camera_object.linear(), shot.T_camera_mug.linear());
+    const auto [o, turn] = shot.found();
+    ASSERT_NE(o.symmetry, nullptr) << "yaw " << yaw;
     EXPECT_LT(turn, 5.0 * M_PI / 180.0) << "yaw " << yaw << ": " << o.symmetry->describe();
     if (yaw < 0) {
       EXPECT_FALSE(o.symmetry->open_in_view) << "the knob is in view";
