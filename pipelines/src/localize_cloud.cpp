@@ -24,7 +24,7 @@ namespace fs = std::filesystem;
 class ModelCache {
 public:
   // A way the model rests on the table other than upright: its rotation into the resting frame (+z up),
-  // and its height and footprint there (as UprightExtent's).
+  // and its height and footprint's widths there (an UprightExtent's).
   struct Rest {
     Mat3 rotation;
     double height;
@@ -278,12 +278,14 @@ std::vector<CloudModel> loadCloudModels(const std::string& folder) {
   std::vector<CloudModel> models;
   if (folder.empty()) return models;
   if (!fs::is_directory(folder)) throw Error(ErrorCode::FileNotFound, folder, "no such models folder");
-  std::vector<fs::path> files;
-  for (const auto& e : fs::directory_iterator(folder)) {
-    std::string ext = e.path().extension().string();
+  auto extension = [](const fs::path& file) {  // lower case
+    std::string ext = file.extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    if (ext == ".pcd" || ext == ".ply" || ext == ".obj" || ext == ".stl") files.push_back(e.path());
-  }
+    return ext;
+  };
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(folder))
+    if (const std::string ext = extension(e.path()); ext == ".pcd" || ext == ".ply" || ext == ".obj" || ext == ".stl") files.push_back(e.path());
   std::sort(files.begin(), files.end(), [](const fs::path& a, const fs::path& b) { return a.stem().string() < b.stem().string(); });
   if (files.empty()) throw Error(ErrorCode::InvalidArgument, folder, "no model (PCD, PLY, OBJ, STL) in the folder");
   // Each model on its own (its mesh or cloud, samples, view checker and registration features), the files
@@ -295,8 +297,7 @@ std::vector<CloudModel> loadCloudModels(const std::string& folder) {
     for (std::size_t k; (k = next.fetch_add(1)) < files.size();) {
       try {
         const fs::path& file = files[k];
-        std::string ext = file.extension().string();
-        std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+        const std::string ext = extension(file);
         CloudModel m{file.stem().string(), file, {}, nullptr, 0.0, nullptr, ext == ".pcd" || ext == ".ply", nullptr, nullptr, std::make_shared<ModelCache>()};
         if (m.scanned) {
           m.cloud = loadPointCloud(file);
