@@ -149,7 +149,8 @@ RegistrationResult registerModel(const PointCloud& model, const PointCloud& scen
 /// features cannot align (a box's flat faces, a wrench lying flat); the candidates are hypotheses, to be
 /// checked against the view. `rest` turns the model onto another resting face first (restingPoses): the
 /// same, with the turned model's +z up. With `refine` > 0, only that many of the guesses are refined:
-/// those that fit the cluster best as they stand. Throws on an empty cloud.
+/// those that fit the cluster best as they stand, none that leaves half of its coarse points more than
+/// 1.5 coarse voxels from the placed model. Throws on an empty cloud.
 std::vector<RegistrationCandidate> registerOnPlane(const RegistrationModel& model, const PointCloud& scene, const Plane& plane,
                                                    const RegistrationOptions& options = {}, const Mat3& rest = Mat3::Identity(), int refine = 0);
 std::vector<RegistrationCandidate> registerOnPlane(const PointCloud& model, const PointCloud& scene, const Plane& plane,
