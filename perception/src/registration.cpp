@@ -479,7 +479,7 @@ std::vector<RegistrationCandidate> registerOnPlane(const RegistrationModel& regi
   // Only the `refine` guesses that fit best as they stand (the share of the cluster's coarse points within
   // 1.5 coarse voxels of the placed model), and none that leaves half of them beyond, when asked: ICP is
   // nearly all of the cost. (In bench/single_view every resting guess that refined to a fit explained
-  // ≥ 0.7 as it stood; on the Kinect frame 25 of 29 background clusters' best guesses explained ≤ 0.4.)
+  // ≥ 0.7 as it stood; on the Kinect frame 25 of 29 background clusters' best guesses explained under 0.5.)
   if (refine > 0) {
     for (auto& [fit, T] : guesses) fit = fitOf(*refiner.coarse.dst, *refiner.coarse.model_grid, T, refiner.coarse.inlier_distance).first;
     std::stable_sort(guesses.begin(), guesses.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
