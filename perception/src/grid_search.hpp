@@ -21,7 +21,8 @@ namespace eigengrasp::detail {
 
 class GridSearch : public pcl::search::KdTree<pcl::PointXYZ> {
 public:
-  explicit GridSearch(double reach, bool sorted = false) : pcl::search::KdTree<pcl::PointXYZ>(sorted), reach_(reach) {}
+  explicit GridSearch(double reach, bool sorted = false)
+      : pcl::search::KdTree<pcl::PointXYZ>(sorted), reach_(reach), none_(std::nextafter(static_cast<float>(reach * reach), std::numeric_limits<float>::max())) {}
   double reach() const { return reach_; }
 
   // The points are stored sorted by cell, each cell a contiguous run found through an open-addressing
@@ -87,8 +88,7 @@ public:
     if (k != 1) return bruteForce(p, k, idx, d2);
     const auto c = cell(p);
     // Only a point within reach is looked for: a cell whose nearest face is beyond it is not scanned.
-    const float none = std::nextafter(static_cast<float>(reach_ * reach_), std::numeric_limits<float>::max());
-    float best = none;
+    float best = none_;
     std::size_t best_i = 0;
     // The point's own cell first; then a neighbour only when its nearest face is nearer than the best
     // found (a dense cell's nearest point is usually closer than every face but one or two).
@@ -111,8 +111,8 @@ public:
           if (gx * gx + gy * gy + gz * gz >= best) continue;
           scan(dx, dy, dz);
         }
-    idx.assign(1, best == none ? 0 : ids_[best_i]);
-    d2.assign(1, best == none ? std::numeric_limits<float>::max() : best);
+    idx.assign(1, best == none_ ? 0 : ids_[best_i]);
+    d2.assign(1, best == none_ ? std::numeric_limits<float>::max() : best);
     return 1;
   }
 
@@ -202,6 +202,7 @@ private:
   }
 
   double reach_;
+  float none_;  // just past reach², squared (float): no point within reach
   std::vector<int> ids_;                   // input index of each stored point, sorted by cell
   std::vector<std::array<float, 3>> xyz_;  // the points in that order
   std::vector<Run> dense_;  // the dense index, x-major over the box of cells from lo_ (dims_ cells)

@@ -185,7 +185,6 @@ struct RegistrationModel::Data {
   PointCloud cloud;
   Gridded fine, coarse;
   Features features;
-  std::shared_ptr<detail::GridSearch> coarse_grid;  // the consensus's inliers: within 1.5 coarse voxels (one of coarse's)
 };
 
 RegistrationModel::RegistrationModel(const PointCloud& model, const RegistrationOptions& o) {
@@ -193,8 +192,7 @@ RegistrationModel::RegistrationModel(const PointCloud& model, const Registration
   quietPcl();
   Gridded coarse = coarseGridded(toPcl(model, voxelDownsample(model, o.coarse_voxel)), o);
   Features f = features(coarse.cloud, o);
-  auto grid = coarse.grid(1.5 * o.coarse_voxel);
-  data_ = std::make_shared<const Data>(Data{model, fineGridded(toPcl(model, voxelDownsample(model, o.voxel)), o), std::move(coarse), std::move(f), std::move(grid)});
+  data_ = std::make_shared<const Data>(Data{model, fineGridded(toPcl(model, voxelDownsample(model, o.voxel)), o), std::move(coarse), std::move(f)});
 }
 
 const PointCloud& RegistrationModel::cloud() const { return data_->cloud; }
@@ -230,6 +228,7 @@ bool consensus(const Cloud& scene, const std::vector<Similar>& similar, const Re
   const std::size_t n = scene.size();
   if (n < 3 || m.coarse.cloud->size() < 3) return false;
   const float reach2 = static_cast<float>(2.25 * o.coarse_voxel * o.coarse_voxel);
+  const std::shared_ptr<const detail::GridSearch> grid = m.coarse.grid(1.5 * o.coarse_voxel);  // the inliers' reach
   const std::size_t need = static_cast<std::size_t>(std::ceil(o.inlier_fraction * static_cast<double>(n)));
   std::uniform_int_distribution<std::size_t> point(0, n - 1);
   std::uniform_int_distribution<int> pick(0, kSimilar - 1);
@@ -274,7 +273,7 @@ bool consensus(const Cloud& scene, const std::vector<Similar>& similar, const Re
       }
       const std::size_t p = order[t];
       const Eigen::Vector3f q = T.topLeftCorner<3, 3>() * scene[p].getVector3fMap() + T.topRightCorner<3, 1>();
-      if (m.coarse_grid->nearestKSearch(pcl::PointXYZ(q.x(), q.y(), q.z()), 1, idx, d2) == 1 && d2[0] <= reach2) ++count, err += d2[0];
+      if (grid->nearestKSearch(pcl::PointXYZ(q.x(), q.y(), q.z()), 1, idx, d2) == 1 && d2[0] <= reach2) ++count, err += d2[0];
     }
     if (count < need) continue;
     if (count > best || (count == best && err < best_err)) best = count, best_err = err, best_T = T;

@@ -21,18 +21,30 @@
 namespace eigengrasp {
 namespace fs = std::filesystem;
 
+// What localizeCloud makes of a model when it first needs it, each made once (call_once: the workers
+// share it).
 class ModelCache {
 public:
-  // A way the model rests on the table other than upright: its rotation into the resting frame (+z up),
-  // and its height and footprint's widths there (an UprightExtent's).
+  // A way the model rests on the table: its rotation into the resting frame (+z up), how tall it is
+  // there, and its footprint's widths (every 2° over a half turn).
   struct Rest {
-    Mat3 rotation;
-    double height;
-    std::array<double, 90> widths;  // as UprightExtent's
+    Mat3 rotation{Mat3::Identity()};
+    double height = 0.0;
+    std::array<double, 90> widths{};
   };
-  std::once_flag symmetry_once, near_once, rests_once;
-  std::shared_ptr<const ModelSymmetry> symmetry, near;
-  std::vector<Rest> rests;
+  template <class T>
+  struct Once {
+    std::once_flag flag;
+    T value{};
+    template <class Make>
+    const T& get(Make make) {
+      std::call_once(flag, [&] { value = make(); });
+      return value;
+    }
+  };
+  Once<std::shared_ptr<const ModelSymmetry>> symmetry, near;  // its own (when the model has none given), its near ones
+  Once<Rest> upright;                                         // standing as scanned
+  Once<std::vector<Rest>> rests;                              // on its other stable faces
 };
 
 namespace {
@@ -42,7 +54,7 @@ double diagonal(const PointCloud& pc) {
   return (hi - lo).norm();
 }
 // A footprint's widths: its extent across each direction in the plane, every 2° over a half turn.
-using Widths = std::array<double, 90>;
+using Widths = decltype(ModelCache::Rest::widths);
 template <class Project>
 Widths widthsOf(std::size_t n, Project at) {
   Widths lo, hi;
@@ -61,19 +73,16 @@ Widths widthsOf(std::size_t n, Project at) {
   return w;
 }
 
-// A model resting on the table (turned by `rest`, then its +z up): how tall it is, and its footprint's
-// widths.
-struct UprightExtent {
-  double height = 0.0;
-  Widths widths{};
-  UprightExtent(double h, const Widths& w) : height(h), widths(w) {}
-  explicit UprightExtent(const PointCloud& model, const Mat3& rest = Mat3::Identity()) {
-    double lo = 1e9, hi = -1e9;
-    for (const Vec3& p : model.points) lo = std::min(lo, (rest * p).z()), hi = std::max(hi, (rest * p).z());
-    height = hi - lo;
-    widths = widthsOf(model.points.size(), [&](std::size_t i) { return Eigen::Vector2d((rest * model.points[i]).head<2>()); });
-  }
-};
+// A model resting on the table turned by `rest` (then its +z up).
+ModelCache::Rest restingOn(const PointCloud& model, const Mat3& rest) {
+  ModelCache::Rest r;
+  r.rotation = rest;
+  double lo = 1e9, hi = -1e9;
+  for (const Vec3& p : model.points) lo = std::min(lo, (rest * p).z()), hi = std::max(hi, (rest * p).z());
+  r.height = hi - lo;
+  r.widths = widthsOf(model.points.size(), [&](std::size_t i) { return Eigen::Vector2d((rest * model.points[i]).head<2>()); });
+  return r;
+}
 
 // A cluster seen on the plane: its highest point above it, and its footprint's widths.
 struct ClusterExtent {
@@ -97,7 +106,7 @@ struct ClusterExtent {
 // view); nor can it rise much less: a camera above the table sees a resting object's top, so the
 // cluster's highest point is the model's (a quarter and 1 cm of slack: a rim seen edge-on, a top lost to
 // dropouts).
-bool fitsResting(const UprightExtent& m, const ClusterExtent& c) {
+bool fitsResting(const ModelCache::Rest& m, const ClusterExtent& c) {
   if (c.height > m.height + 0.01 || c.height < 0.75 * m.height - 0.01) return false;
   const std::size_t k = c.widths.size();
   // The turns are tried every 2°: the nearest is within 1°, which narrows a width by up to the model's
@@ -124,8 +133,7 @@ std::vector<ModelCache::Rest> restsOf(const CloudModel& m) {
     const Vec3 down = r.rotation.transpose() * -Vec3::UnitZ();
     if (std::any_of(downs.begin(), downs.end(), [&](const Vec3& d) { return d.dot(down) > std::cos(20.0 * M_PI / 180.0); })) continue;
     downs.push_back(down);
-    const UprightExtent e(m.cloud, r.rotation);
-    out.push_back({r.rotation, e.height, e.widths});
+    out.push_back(restingOn(m.cloud, r.rotation));
     if (out.size() == 6) break;
   }
   return out;
@@ -344,68 +352,38 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
   r.segmentation_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const RangeImage view = view_later.get();
   const RegistrationOptions registration;
-  // Per model, once: its upright extent, and a view checker where the caller made the model without one.
-  std::vector<UprightExtent> upright;
+  // Per model, once: a view checker where the caller made the model without one.
   std::vector<std::shared_ptr<const PoseVerifier>> verifiers;
   std::vector<std::shared_ptr<const RegistrationModel>> prepared;
   std::vector<Mat3> axes;  // principal, about the centre of mass
-  // A found model's symmetry, made when it is first found (a mesh's from its triangles), once: the
-  // workers share it.
-  std::vector<std::shared_ptr<const ModelSymmetry>> symmetries(models.size());
-  std::mutex symmetry_lock;
-  auto symmetryOf = [&](const CloudModel& m) {
-    const std::lock_guard<std::mutex> hold(symmetry_lock);
-    auto& s = symmetries[static_cast<std::size_t>(&m - models.data())];
-    if (s) return s;
-    auto make = [&m] { return std::make_shared<const ModelSymmetry>(m.scanned ? detectSymmetry(m.cloud) : detectSymmetry(*m.mesh)); };
-    if (m.symmetry) {
-      s = m.symmetry;
-    } else if (m.cache) {
-      std::call_once(m.cache->symmetry_once, [&] { m.cache->symmetry = make(); });
-      s = m.cache->symmetry;
-    } else {
-      s = make();
-    }
-    return s;
-  };
-  // A found model's near-symmetries, when first asked for: its symmetries when a tenth of its surface may
-  // break them (the foam brick's quarter turns, broken by its hole; a mug's handle makes a near axis
-  // instead, and the view turns it). Kept with the model, or for this call.
-  std::vector<std::shared_ptr<const ModelSymmetry>> near_symmetries(models.size());
-  auto nearSymmetryOf = [&](const CloudModel& m) {
-    auto make = [&m] {
-      SymmetryOptions o;
-      o.outlier_share = 0.10;
-      return std::make_shared<const ModelSymmetry>(m.scanned ? detectSymmetry(m.cloud, o) : detectSymmetry(*m.mesh, o));
-    };
-    if (m.cache) {
-      std::call_once(m.cache->near_once, [&] { m.cache->near = make(); });
-      return m.cache->near;
-    }
-    const std::lock_guard<std::mutex> hold(symmetry_lock);
-    auto& s = near_symmetries[static_cast<std::size_t>(&m - models.data())];
-    if (!s) s = make();
-    return s;
-  };
-  // The faces a model rests on, when first asked for: kept with the model, or for this call.
-  std::vector<std::optional<std::vector<ModelCache::Rest>>> local_rests(models.size());
-  std::mutex rests_lock;
-  auto restsFor = [&](const CloudModel& m) -> const std::vector<ModelCache::Rest>& {
-    if (m.cache) {
-      std::call_once(m.cache->rests_once, [&] { m.cache->rests = restsOf(m); });
-      return m.cache->rests;
-    }
-    const std::lock_guard<std::mutex> hold(rests_lock);
-    auto& r = local_rests[static_cast<std::size_t>(&m - models.data())];
-    if (!r) r = restsOf(m);
-    return *r;
-  };
+  // What is made of a model when first needed: kept in its own cache (for later calls too), or in one for
+  // this call.
+  std::vector<std::shared_ptr<ModelCache>> caches;
   for (const CloudModel& m : models) {
-    upright.emplace_back(m.cloud);
     verifiers.push_back(m.verifier ? m.verifier : std::make_shared<const PoseVerifier>(m.cloud));
     prepared.push_back(m.registration ? m.registration : std::make_shared<const RegistrationModel>(m.cloud, registration));
     axes.push_back(principalAxes(m.cloud, m.mesh->centerOfMass()));
+    caches.push_back(m.cache ? m.cache : makeModelCache());
   }
+  auto cacheOf = [&](const CloudModel& m) -> ModelCache& { return *caches[static_cast<std::size_t>(&m - models.data())]; };
+  // A found model's symmetry (a mesh's from its triangles), unless the caller gave it.
+  auto symmetryOf = [&](const CloudModel& m) {
+    return m.symmetry ? m.symmetry : cacheOf(m).symmetry.get([&m] {
+      return std::make_shared<const ModelSymmetry>(m.scanned ? detectSymmetry(m.cloud) : detectSymmetry(*m.mesh));
+    });
+  };
+  // A found model's near-symmetries: its symmetries when a tenth of its surface may break them (the foam
+  // brick's quarter turns, broken by its hole; a mug's handle makes a near axis instead, and the view
+  // turns it).
+  auto nearSymmetryOf = [&](const CloudModel& m) {
+    return cacheOf(m).near.get([&m] {
+      SymmetryOptions o;
+      o.outlier_share = 0.10;
+      return std::make_shared<const ModelSymmetry>(m.scanned ? detectSymmetry(m.cloud, o) : detectSymmetry(*m.mesh, o));
+    });
+  };
+  auto uprightOf = [&](const CloudModel& m) -> const ModelCache::Rest& { return cacheOf(m).upright.get([&m] { return restingOn(m.cloud, Mat3::Identity()); }); };
+  auto restsFor = [&](const CloudModel& m) -> const std::vector<ModelCache::Rest>& { return cacheOf(m).rests.get([&m] { return restsOf(m); }); };
   // One cluster's work: its report, and the object it makes (if any). Clusters are independent (each
   // registration draws from its own seeded generator), so the workers' order changes nothing.
   struct Outcome {
@@ -493,7 +471,7 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
         confirmed = confirm(again);
       }
       if (!confirmed && r.seg.status == TabletopResult::Status::Ok && !part_extent) part_extent.emplace(part, r.seg.plane);
-      if (!confirmed && r.seg.status == TabletopResult::Status::Ok && fitsResting(upright[mi], *part_extent)) {
+      if (!confirmed && r.seg.status == TabletopResult::Status::Ok && fitsResting(uprightOf(m), *part_extent)) {
         // Resting on the table, upright: hypotheses features cannot give (flat faces, thin objects).
         const auto t_plane = std::chrono::steady_clock::now();
         RegistrationResult upright;
@@ -506,7 +484,7 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
       if (!confirmed && resting_faces && r.seg.status == TabletopResult::Status::Ok)
         for (const ModelCache::Rest& rest : restsFor(m)) {
           if (confirmed) break;
-          if (!fitsResting(UprightExtent(rest.height, rest.widths), *part_extent)) continue;
+          if (!fitsResting(rest, *part_extent)) continue;
           const auto t_rest = std::chrono::steady_clock::now();
           RegistrationResult rested;
           rested.candidates = registerOnPlane(rm, part, r.seg.plane, registration, rest.rotation, 1);

@@ -31,8 +31,8 @@ struct CloudModel {
   /// makes it for each call).
   std::shared_ptr<const RegistrationModel> registration;
   /// Where what localizeCloud makes of a model only when it needs it is kept (its symmetry, when
-  /// `symmetry` is empty; the faces it can rest on): made by the first call that needs it, then shared by
-  /// the later calls and their threads. loadCloudModels gives every model one; without it, each call
+  /// `symmetry` is empty, and its near-symmetries; its extent standing and the faces it can rest on):
+  /// made by the first call that needs it, then shared by the later calls and their threads. loadCloudModels gives every model one; without it, each call
   /// makes its own.
   std::shared_ptr<ModelCache> cache;
 };
