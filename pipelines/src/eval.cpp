@@ -189,6 +189,7 @@ struct Evaluator::Cache {
   std::map<std::string, std::unique_ptr<Once<std::shared_ptr<const ArmModel>>>> arms;
   std::map<std::string, std::unique_ptr<Once<std::vector<PlannerTarget>>>> references;
   std::map<std::string, std::unique_ptr<Once<std::shared_ptr<const ReachScene>>>> scenes;
+  std::map<std::string, std::unique_ptr<Once<std::shared_ptr<const CollisionWorld>>>> worlds;
   std::map<std::string, std::unique_ptr<Once<std::shared_ptr<SimulationDataPool>>>> simulations;
   std::map<std::string, std::unique_ptr<Once<std::shared_ptr<const ConvexDecomposition>>>> decompositions;
   std::map<std::string, std::unique_ptr<Once<std::shared_ptr<const Mesh>>>> shapes;
@@ -243,6 +244,12 @@ std::shared_ptr<const ReachScene> Evaluator::reachScene(const EvalTrial& t) cons
   });
 }
 
+std::shared_ptr<const CollisionWorld> Evaluator::collisionWorld(const EvalTrial& t) const {
+  const std::shared_ptr<const ReachScene> scene = reachScene(t);
+  if (!scene) return nullptr;
+  return cache_->get(cache_->worlds, t.hand + "/" + t.object, [&] { return std::make_shared<const CollisionWorld>(scene->world()); });
+}
+
 std::shared_ptr<SimulationDataPool> Evaluator::simulation(const EvalTrial& t) const {
   if (!dataset_.simulate) return nullptr;
   return cache_->get(cache_->simulations, t.hand + "/" + t.object, [&] {
@@ -265,9 +272,8 @@ TrialRow runTrial(const Evaluator& ev, const EvalTrial& t, const TerminationCond
   o.max_grasps = 1;
   o.closure_friction = d.closure_friction, o.min_epsilon = d.min_epsilon;
   const std::shared_ptr<const ReachScene> scene = ev.reachScene(t);
-  std::shared_ptr<const CollisionWorld> world;
+  const std::shared_ptr<const CollisionWorld> world = ev.collisionWorld(t);
   if (scene) {  // the table top in the object's frame, and the approach test on each force-closure grasp
-    world = std::make_shared<const CollisionWorld>(scene->world());
     if (const auto plane = tableSupport(*scene)) o.support_planes.push_back(*plane);
     o.accept = approachTest(world, *scene, d.reach_options);
   }

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/primitives.hpp"
@@ -57,8 +58,10 @@ std::vector<std::string> dofNames(const ArmModel& arm) {
 }
 
 
-CollisionWorld ReachScene::world() const {
-  CollisionWorld w(arm);
+CollisionWorld ReachScene::world() const { return world(CollisionWorld(arm)); }
+
+CollisionWorld ReachScene::world(CollisionWorld w) const {
+  if (w.armPtr() != arm) throw Error(ErrorCode::InvalidArgument, "reach scene", "the robot's world is of another arm");
   for (const auto& o : objects) {
     if (o.box) w.addBox(o.name, o.size, o.T_base_object);
     else w.addMesh(o.name, o.mesh, o.T_base_object);
@@ -82,6 +85,15 @@ std::optional<SupportPlane> tableSupport(const ReachScene& scene) {
   const SceneObject* t = scene.table();
   if (!t || !t->box) return std::nullopt;  // a mesh table is left to the reach's collision checks
   return supportPlane(scene.T_world_target(), t->T_base_object.linear().col(2), t->T_base_object * Vec3(0.0, 0.0, 0.5 * t->size.z()));
+}
+
+ApproachCone approachConeFrom(const ReachScene& scene, const double half_angle) {
+  if (!(half_angle > 0.0 && half_angle <= std::numbers::pi)) throw Error(ErrorCode::InvalidArgument, "approach cone", "the half angle must be in (0, π] rad");
+  const Transform T = scene.T_world_target();
+  const Vec3 line = T * scene.targetObject().mesh->centerOfMass() - scene.arm->shoulder();
+  // A target at the shoulder itself has no side: every direction.
+  if (!(line.norm() > 1e-6)) return {Vec3::UnitZ(), std::numbers::pi};
+  return {T.linear().transpose() * line.normalized(), half_angle};
 }
 
 std::function<GraspVerdict(const PlannedGrasp&)> approachTest(std::shared_ptr<const CollisionWorld> world, const ReachScene& scene,

@@ -4,6 +4,9 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <future>
+#include <numbers>
+#include <tuple>
 #include <nlohmann/json.hpp>
 
 #include "eigengrasp/core/data_paths.hpp"
@@ -92,13 +95,21 @@ RunResult runScene(const RunScene& sc, const RunOptions&, const TerminationCondi
   r.T_world_camera = sc.T_world_camera;
   const bool use_cloud = sc.fromCloud();
 
-  // 1. Load: the camera, the image or cloud, the arm and hand (the scene's values were checked by loadRunScene).
+  // 1. Load: the camera, the image or cloud, the arm and hand (the scene's values were checked by
+  // loadRunScene). The arm, its hand and the robot's collision trees load on a thread of their own while
+  // the image or cloud is read and localized; the run waits for them after localizing (the Load stage's
+  // time is its own reading and that wait).
   PinholeCamera camera;
-  std::shared_ptr<const ArmModel> arm;
   TagRegistry registry;
   GrayImage image;
   PointCloud cloud;
   std::vector<CloudModel> models;
+  std::future<std::pair<std::shared_ptr<const ArmModel>, std::shared_ptr<const CollisionWorld>>> robot = std::async(std::launch::async, [&sc] {
+    std::error_code ec;
+    const fs::path arm_rel = sc.file.parent_path() / sc.arm;
+    auto a = std::make_shared<const ArmModel>(ArmModel::load(fs::is_regular_file(arm_rel, ec) ? arm_rel : resolveArmFile(sc.arm), sc.hand));
+    return std::make_pair(a, std::make_shared<const CollisionWorld>(a));
+  });
   try {
     run.timed(RunStage::Load, [&] {
       r.table = sc.table;
@@ -111,17 +122,12 @@ RunResult runScene(const RunScene& sc, const RunOptions&, const TerminationCondi
         camera.requireImageSize(image.width, image.height, sc.image.string());
         registry = TagRegistry::load(sc.registry);
       }
-      std::error_code ec;
-      const fs::path arm_rel = sc.file.parent_path() / sc.arm;
-      arm = std::make_shared<const ArmModel>(ArmModel::load(fs::is_regular_file(arm_rel, ec) ? arm_rel : resolveArmFile(sc.arm), sc.hand));
     });
   } catch (const Error& e) {
     return run.end(RunStage::Load, RunOutcome::BadInput, e.what());
   }
   run.stage(RunStage::Load).status = StageStatus::Ok;
-  run.stage(RunStage::Load).reason = "arm " + arm->name() + " with hand " + arm->hand().name();
-  r.arm = arm->name();
-  r.hand = arm->hand().name();
+  run.stage(RunStage::Load).reason = use_cloud ? "the cloud and its models read (the arm still loading)" : "the camera, image and registry read (the arm still loading)";
 
   // 2. Localize: the registry's objects seen by their tags, or the cloud's clusters registered to the
   // known models (the rest as convex hulls). A cloud without a table in the scene gives the table as a
@@ -156,6 +162,16 @@ RunResult runScene(const RunScene& sc, const RunOptions&, const TerminationCondi
   } catch (const Error& e) {
     return run.end(RunStage::Localize, RunOutcome::BadInput, e.what());
   }
+  std::shared_ptr<const ArmModel> arm;
+  std::shared_ptr<const CollisionWorld> robot_world;
+  try {
+    run.timed(RunStage::Load, [&] { std::tie(arm, robot_world) = robot.get(); });
+  } catch (const Error& e) {
+    return run.end(RunStage::Load, RunOutcome::BadInput, e.what());
+  }
+  run.stage(RunStage::Load).reason = "arm " + arm->name() + " with hand " + arm->hand().name();
+  r.arm = arm->name();
+  r.hand = arm->hand().name();
   if (no_plane) return run.end(RunStage::Localize, RunOutcome::NoTable, "no table: " + no_plane_reason);
   if (localize_stopped != StopReason::None)
     return run.end(RunStage::Localize, RunOutcome::Stopped, std::string("stopped (") + toString(localize_stopped) + ") before every cluster was tried");
@@ -206,7 +222,7 @@ RunResult runScene(const RunScene& sc, const RunOptions&, const TerminationCondi
   try {
     run.timed(RunStage::Reach, [&] {
       rs = ReachScene::fromLocalized(arm, r.objects, sc.T_world_camera, r.table, tgt.name);
-      world = std::make_shared<const CollisionWorld>(rs.world());
+      world = std::make_shared<const CollisionWorld>(rs.world(*robot_world));
     });
   } catch (const Error& e) {
     return run.end(RunStage::Reach, RunOutcome::BadInput, e.what());
@@ -222,6 +238,10 @@ RunResult runScene(const RunScene& sc, const RunOptions&, const TerminationCondi
   }
   PlannerOptions popt = sc.planner;
   if (const auto plane = tableSupport(rs)) popt.support_planes.push_back(*plane);
+  // The arm's side stands in for an operator who does not aim the approach: with a target on θ or φ, the
+  // operator's trust region bounds the approach instead.
+  const bool aimed = std::any_of(sc.intent.begin(), sc.intent.end(), [](const PlannerTarget& t) { return t.variable == "theta" || t.variable == "phi"; });
+  if (sc.approach_cone < std::numbers::pi && !aimed) popt.approach_cone = approachConeFrom(rs, sc.approach_cone);
   if (sc.prefilter) popt.accept = approachTest(world, rs, sc.reach);
   std::shared_ptr<std::atomic<long>> not_held;
   if (sc.simulate) {  // physics first (it is the cheaper test), then the approach
@@ -255,6 +275,7 @@ RunResult runScene(const RunScene& sc, const RunOptions&, const TerminationCondi
         if (!r.space) r.space = planner.searchSpace();
         TerminationCondition until = TerminationCondition::timeBudget(sc.budget) || TerminationCondition::solutions(popt.max_grasps) || stop;
         if (sc.max_steps > 0) until = until || TerminationCondition::stepLimit(sc.max_steps);
+        if (sc.settle > 0.0) until = until || TerminationCondition::settle(sc.settle);
         planned = planner.plan(sc.intent, until);
       });
     } catch (const Error& e) {

@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <limits>
+#include <numbers>
 
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/internal/yaml_strict.hpp"
@@ -74,13 +75,16 @@ RunScene parse(const fs::path& path) {
     }
   }
   if (const YAML::Node p = root["plan"]) {
-    requireKnownKeys(p, file, "plan", {"budget", "max_grasps", "max_steps", "seed", "threads", "simulate", "closure_friction", "min_epsilon"});
+    requireKnownKeys(p, file, "plan", {"budget", "max_grasps", "max_steps", "seed", "threads", "simulate", "closure_friction", "min_epsilon",
+                                          "settle", "approach_cone"});
     if (p["simulate"]) {
       const std::string t = text(p["simulate"], file, "plan.simulate");
       s.simulate = parseSimProtocol(t);
       if (!s.simulate) throw Error(ErrorCode::ParseError, file, "plan.simulate: '" + t + "' is not force or tabletop");
     }
     if (p["budget"]) s.budget = numberIn(p["budget"], file, "plan.budget", 1e-3, 3600.0, "s");
+    if (p["settle"]) s.settle = numberIn(p["settle"], file, "plan.settle", 0.0, 3600.0, "s");
+    if (p["approach_cone"]) s.approach_cone = numberIn(p["approach_cone"], file, "plan.approach_cone", 1e-3, std::numbers::pi, "rad");
     if (p["max_steps"]) s.max_steps = integerIn(p["max_steps"], file, "plan.max_steps", 1, 1000000000);
     if (p["max_grasps"]) s.planner.max_grasps = static_cast<int>(integerIn(p["max_grasps"], file, "plan.max_grasps", 1, 10000));
     if (p["seed"]) s.planner.seed = static_cast<std::uint64_t>(integerIn(p["seed"], file, "plan.seed", 0, std::numeric_limits<long>::max()));

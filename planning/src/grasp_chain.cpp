@@ -23,13 +23,19 @@ void requirePlannableObject(const Mesh* object, const char* who) {
                                                      " m³): its faces must wind counter-clockwise seen from outside");
 }
 
-void normalizeSupports(std::vector<SupportPlane>& planes, const char* who) {
-  for (SupportPlane& p : planes) {
+void normalizeWorkspace(PlannerOptions& options, const char* who) {
+  for (SupportPlane& p : options.support_planes) {
     const double len = p.normal.norm();
     if (!(len > 1e-9) || !p.normal.allFinite() || !std::isfinite(p.offset))
       throw Error(ErrorCode::InvalidArgument, who, "a support plane needs a finite, non-zero normal and a finite offset");
     p.normal /= len;
     p.offset /= len;
+  }
+  if (auto& c = options.approach_cone) {
+    const double len = c->axis.norm();
+    if (!(len > 1e-9) || !c->axis.allFinite() || !(c->half_angle > 0.0 && c->half_angle <= std::numbers::pi))
+      throw Error(ErrorCode::InvalidArgument, who, "an approach cone needs a finite, non-zero axis and a half angle in (0, π]");
+    c->axis /= len;
   }
 }
 
@@ -59,12 +65,19 @@ GraspChain::GraspChain(const ChainContext& context, const GraspSearchSpace& spac
     state_.setAmplitudesAndPalmPose(space_.amplitudes(values), space_.T_object_palm(values, ctx_.hand.T_palm_approach()));
     return ctx_.energy.energy(state_, &energy_data_);
   };
-  legal_now_ = [this](const std::vector<double>&) {  // the state energy_of_ set
-    return aboveSupports(state_, ctx_.options.support_planes) && ctx_.energy.legal(state_);
+  legal_now_ = [this](const std::vector<double>& values) {  // the state energy_of_ set
+    return inCone(values) && aboveSupports(state_, ctx_.options.support_planes) && ctx_.energy.legal(state_);
   };
   values_.resize(vars_.size());
   this->seed();
   evaluateCurrent();
+}
+
+bool GraspChain::inCone(const std::vector<double>& values) const {
+  const auto& cone = ctx_.options.approach_cone;
+  if (!cone) return true;
+  const std::size_t wx = static_cast<std::size_t>(space_.amplitudeCount());
+  return approachDirection(values[wx + 3], values[wx + 4]).dot(cone->axis) >= std::cos(cone->half_angle) - 1e-12;
 }
 
 void GraspChain::retarget(const GraspSearchSpace& space) {
@@ -234,11 +247,19 @@ void GraspChain::seed() {
   // Re-annealing does it again.
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   for (auto& v : vars_) v.value = v.held(v.lower() + u01(sa_.rng()) * (v.upper() - v.lower()));
-  if (!ctx_.hand.jawPairs().empty() && seedAntipodal()) return;
   const int wx = space_.amplitudeCount();
+  if (const auto& cone = ctx_.options.approach_cone; cone && !vars_[wx + 3].target.active && !vars_[wx + 4].target.active) {
+    // The approach direction uniform over the cone (its cap's area is uniform in cos).
+    const double c = 1.0 - u01(sa_.rng()) * (1.0 - std::cos(cone->half_angle)), s = std::sqrt(std::max(0.0, 1.0 - c * c));
+    const double beta = 2.0 * std::numbers::pi * u01(sa_.rng());
+    const Vec3 u = cone->axis.unitOrthogonal(), w = cone->axis.cross(u);
+    const Vec3 d = c * cone->axis + s * (std::cos(beta) * u + std::sin(beta) * w);
+    vars_[wx + 3].value = vars_[wx + 3].held(std::acos(std::clamp(d.z(), -1.0, 1.0)));
+    vars_[wx + 4].value = vars_[wx + 4].held(std::atan2(d.y(), d.x()));
+  }
+  if (!ctx_.hand.jawPairs().empty() && seedAntipodal()) return;
   if (vars_[wx].target.active || vars_[wx + 1].target.active || vars_[wx + 2].target.active) return;
-  const double th = vars_[wx + 3].value, ph = vars_[wx + 4].value;
-  const Vec3 d(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
+  const Vec3 d = approachDirection(vars_[wx + 3].value, vars_[wx + 4].value);
   const double far = 2.0 * ctx_.max_radius + 1.0;
   const RayHit hit = ctx_.scene.scene.castRay({ctx_.center - far * d, d, 0.0, 2.0 * far}, ctx_.scene.object);
   if (!hit.hit) return;

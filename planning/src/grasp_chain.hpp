@@ -1,4 +1,5 @@
 #pragma once
+#include <cmath>
 #include <limits>
 /// \file grasp_chain.hpp (private to the planning module)
 /// One annealing chain of the eigengrasp planner and what it does with a low-energy state: back off,
@@ -82,9 +83,9 @@ struct ClosedGrasp {
 /// GraspIt!'s state distance between two palm poses: max(|Δt| / max radius, 0.5·|Δangle| / π).
 double stateDistance(const Transform& a, const Transform& b, double max_radius);
 
-/// Makes each plane's normal unit (scaling its offset); throws InvalidArgument, from `who`, for a zero or
-/// non-finite one.
-void normalizeSupports(std::vector<SupportPlane>& planes, const char* who);
+/// Makes each support plane's normal unit (scaling its offset) and the approach cone's axis unit; throws
+/// InvalidArgument, from `who`, for a zero or non-finite one, or a cone's half angle outside (0, π].
+void normalizeWorkspace(PlannerOptions& options, const char* who);
 /// Throws InvalidArgument unless the object is a closed mesh enclosing a positive volume (an inside-out
 /// mesh has its normals, and so every contact's friction cone, pointing into the object).
 void requirePlannableObject(const Mesh* object, const char* who);
@@ -92,6 +93,10 @@ void requirePlannableObject(const Mesh* object, const char* who);
 /// True if every link of the hand lies above every plane (exact: a link's bounding sphere first, then
 /// its collision mesh's vertices, since a plane's free side is convex).
 bool aboveSupports(const HandState& state, const std::vector<SupportPlane>& planes);
+/// The approach direction (object frame) of the wrist variables θ, φ.
+inline Vec3 approachDirection(double theta, double phi) {
+  return {std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta)};
+}
 
 class GraspChain {
 public:
@@ -113,6 +118,8 @@ public:
 
 private:
   void seed();
+  /// Whether the values' approach direction is inside the options' approach cone (true without one).
+  bool inCone(const std::vector<double>& values) const;
   Vec3 seedJaws(const Vec3& surface, const Vec3& approach, const Vec3& seeded);
   /// A parallel jaw's antipodal seed (Dex-Net's sampler): two surface points facing each other within
   /// the friction cone, no farther apart than the open jaws, the pads' midpoint on theirs and the

@@ -59,7 +59,7 @@ GraspPlanner::GraspPlanner(const HandModel& hand, std::shared_ptr<const Mesh> ob
     throw Error(ErrorCode::InvalidArgument, "plan", "closure_friction must be in [0, 10] and min_epsilon in [0, 1)");
   if (options_.best_candidate_steps < 0 || options_.restart_steps < 1)
     throw Error(ErrorCode::InvalidArgument, "plan", "best_candidate_steps must be ≥ 0 and restart_steps ≥ 1");
-  detail::normalizeSupports(options_.support_planes, "plan");
+  detail::normalizeWorkspace(options_, "plan");
   impl_ = std::make_unique<Impl>(hand, std::move(object), options_.self_collision);
   impl_->space.setTrustRegion(options_.trust_region);
 }

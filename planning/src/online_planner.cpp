@@ -298,7 +298,7 @@ OnlinePlanner::OnlinePlanner(const HandModel& hand, std::shared_ptr<const Mesh> 
     throw Error(ErrorCode::InvalidArgument, "online", "best_candidate_steps must be ≥ 0 and restart_steps ≥ 1");
   if (!(options.intent_budget > 0.0) || !std::isfinite(options.intent_budget))
     throw Error(ErrorCode::InvalidArgument, "online", "the intent budget must be a positive number of seconds");
-  detail::normalizeSupports(options.planner.support_planes, "online");
+  detail::normalizeWorkspace(options.planner, "online");
   impl_ = std::make_unique<Impl>(hand, std::move(object), std::move(options), std::move(on_event));
   for (int t = 0; t < impl_->options.planner.threads; ++t) impl_->threads.emplace_back([this, t] { impl_->worker(t); });
 }

@@ -234,6 +234,11 @@ ArmModel ArmModel::loadChecked(const fs::path& arm_yaml, const std::string& hand
     if (j->type == JointType::Prismatic) m.reach_ += std::max(std::abs(j->lower), std::abs(j->upper));
     l = j->parent_link;
   }
+  if (m.arm_dofs_ >= 2) {
+    KinematicData data = m.tree_.makeData();
+    m.tree_.forwardKinematics(m.home_, data);
+    m.shoulder_ = data.T_root_link[static_cast<std::size_t>(m.tree_.joints()[static_cast<std::size_t>(m.tree_.dofJoint(1))].child_link)].translation();
+  }
   HandState open(hand);
   open.setPosture(hand.openPosture());
   for (std::size_t l = 0; l < hand.linkGeometry().size(); ++l)

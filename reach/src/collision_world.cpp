@@ -60,6 +60,8 @@ struct CollisionWorld::Impl {
   std::vector<std::pair<int, int>> self_pairs;  // parts checked against each other
   std::vector<Object> objects;
   mutable std::atomic<long> checks{0};
+  Impl() = default;
+  Impl(const Impl& o) : parts(o.parts), self_pairs(o.self_pairs), objects(o.objects) {}  // a copy's checks start at 0
 };
 
 CollisionWorld::CollisionWorld(std::shared_ptr<const ArmModel> arm) : arm_(std::move(arm)), impl_(std::make_unique<Impl>()) {
@@ -79,6 +81,11 @@ CollisionWorld::CollisionWorld(std::shared_ptr<const ArmModel> arm) : arm_(std::
 }
 
 CollisionWorld::~CollisionWorld() = default;
+CollisionWorld::CollisionWorld(const CollisionWorld& o) : arm_(o.arm_), impl_(std::make_unique<Impl>(*o.impl_)) {}
+CollisionWorld& CollisionWorld::operator=(const CollisionWorld& o) {
+  if (this != &o) arm_ = o.arm_, impl_ = std::make_unique<Impl>(*o.impl_);
+  return *this;
+}
 CollisionWorld::CollisionWorld(CollisionWorld&&) noexcept = default;
 CollisionWorld& CollisionWorld::operator=(CollisionWorld&&) noexcept = default;
 

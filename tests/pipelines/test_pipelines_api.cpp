@@ -1,5 +1,7 @@
 // The pipeline as a library: typed outcomes, values returned, files through the public API.
 #include <gtest/gtest.h>
+
+#include <random>
 #include <yaml-cpp/yaml.h>
 
 #include <fstream>
@@ -88,6 +90,39 @@ TEST(ReachScene, an_object_on_a_table_stands_on_its_top_and_the_approach_travels
   ASSERT_NE(g.approach, nullptr);
   EXPECT_TRUE(g.approach->ok());
   EXPECT_THROW(ReachScene::objectOnTable(arm, "x", nullptr, Vec3::Zero()), Error);
+}
+
+TEST(ReachScene, the_approach_cone_points_from_the_shoulder_and_the_robot_world_is_built_once) {
+  const auto arm = std::make_shared<const ArmModel>(ArmModel::load(resolveArmFile("panda"), "human20"));
+  EXPECT_LT((arm->shoulder() - Vec3(0.0, 0.0, 0.333)).norm(), 1e-9);  // the Panda's second joint, at home
+  const auto mesh = std::make_shared<const Mesh>(loadMesh(resolveObjectFile("soup_can")).mesh);
+  const ReachScene s = ReachScene::objectOnTable(arm, "can", mesh, Vec3(0.5, 0.1, 0.0), 0.3);
+  const ApproachCone cone = approachConeFrom(s, 1.0);
+  const Vec3 line = (s.T_world_target() * mesh->centerOfMass() - arm->shoulder()).normalized();
+  EXPECT_LT((s.T_world_target().linear() * cone.axis - line).norm(), 1e-9);  // the cone is in the target's frame
+  EXPECT_EQ(cone.half_angle, 1.0);
+  EXPECT_THROW(approachConeFrom(s, 0.0), Error);
+  EXPECT_THROW(approachConeFrom(s, 3.5), Error);
+  // A world built on a copy of the robot's world answers as one built from scratch, and the copy leaves
+  // the robot's world without objects.
+  const CollisionWorld robot(arm);
+  const CollisionWorld shared = s.world(robot), fresh = s.world();
+  EXPECT_EQ(robot.numObjects(), 0);
+  ASSERT_EQ(shared.numObjects(), fresh.numObjects());
+  std::mt19937 rng(5);
+  KinematicData data = arm->tree().makeData();
+  int colliding = 0;
+  for (int i = 0; i < 200; ++i) {
+    Eigen::VectorXd q = arm->home();
+    for (int k = 0; k < arm->armDofs(); ++k)
+      q[k] = std::uniform_real_distribution<double>(arm->tree().lowerLimits()[k], arm->tree().upperLimits()[k])(rng);
+    const bool a = shared.isValid(q, data), b = fresh.isValid(q, data);
+    EXPECT_EQ(a, b);
+    colliding += !a;
+  }
+  EXPECT_GT(colliding, 0);  // some random configurations hit the table: the comparison sees collisions
+  const auto other = std::make_shared<const ArmModel>(ArmModel::load(resolveArmFile("panda"), "human20"));
+  EXPECT_THROW(s.world(CollisionWorld(other)), Error);
 }
 
 TEST(LocalizeCloud, unknown_objects_are_completed_down_to_the_table_and_the_milk_is_confirmed_by_the_view) {

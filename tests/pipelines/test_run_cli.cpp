@@ -127,6 +127,14 @@ TEST(RunCli, each_stage_that_fails_says_so_with_its_exit_code) {
     EXPECT_EQ(code, 2);
     EXPECT_NE(failed(j)["reason"].get<std::string>().find("no such hand"), std::string::npos);
   }
+  {  // planning values out of range, named by their keys
+    for (const auto& [key, value] : {std::pair<std::string, double>{"settle", -1.0}, {"approach_cone", 0.0}, {"approach_cone", 4.0}}) {
+      const auto [code, j] = run(variant("plan_" + key, [&](YAML::Node& r) { r["plan"][key] = value; }), "plan_" + key);
+      EXPECT_EQ(code, 2);
+      EXPECT_EQ(failed(j)["name"], "load");
+      EXPECT_NE(failed(j)["reason"].get<std::string>().find("plan." + key), std::string::npos) << failed(j)["reason"];
+    }
+  }
   {  // the target not in view: no grasp possible
     const auto [code, j] = run(variant("target", [](YAML::Node& r) { r["target"]["name"] = "banana"; }), "target");
     EXPECT_EQ(code, 1);

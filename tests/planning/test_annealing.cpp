@@ -170,6 +170,16 @@ TEST(Termination, conditions_stop_and_compose) {
   EXPECT_FALSE(TerminationCondition::never()(P{1L << 40, 1 << 30}));
   EXPECT_EQ(TerminationCondition::when([](const P& p) { return p.steps > 3; }).why(P{4, 0}), StopReason::Other);
   EXPECT_THROW(TerminationCondition::timeBudget(-1.0), Error);
+  // settle: its clock starts at the first solution, not when it is made (the same untimed checks).
+  const auto settle = TerminationCondition::settle(0.001);
+  std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  EXPECT_FALSE(settle(P{100, 0}));  // no solution yet: never fires, however long it waits
+  EXPECT_FALSE(TerminationCondition::settle(3600.0)(P{0, 1}));
+  EXPECT_FALSE(settle(P{0, 1}));    // the first solution starts its 1 ms
+  std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  EXPECT_EQ(settle.why(P{0, 1}), StopReason::Time);
+  EXPECT_TRUE(TerminationCondition::settle(0.0)(P{0, 1}));
+  EXPECT_THROW(TerminationCondition::settle(std::nan("")), Error);
 }
 
 TEST(NeighborSampler, a_target_confines_the_search_to_its_trust_region) {

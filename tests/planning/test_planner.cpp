@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 #include <atomic>
@@ -317,6 +318,34 @@ TEST(GraspPlanner, a_support_plane_keeps_every_grasp_above_the_table) {
   bad.support_planes.push_back({Vec3::Zero(), 0.0});
   EXPECT_THROW(GraspPlanner(human(), mug(), bad), Error);
   bad.support_planes[0] = {Vec3::UnitZ(), std::nan("")};
+  EXPECT_THROW(GraspPlanner(human(), mug(), bad), Error);
+}
+
+TEST(GraspPlanner, an_approach_cone_keeps_every_grasp_coming_from_its_side) {
+  // Without the cone some grasps of the mug come from outside it (so the test can fail); with it, every
+  // grasp's approach axis (the closed palm's: closing moves it only along that axis) lies within it.
+  PlannerOptions o;
+  o.threads = 1;
+  o.seed = 3;
+  o.max_grasps = 8;
+  const auto stop = TerminationCondition::stepLimit(test::kTestSteps) || TerminationCondition::solutions(8);
+  const Vec3 axis = Vec3(1.0, 0.0, -1.0).normalized();
+  const double half = 50.0 * std::numbers::pi / 180.0;
+  auto within = [&](const PlannedGrasp& g) { return (g.T_object_palm * human().T_palm_approach()).linear().col(2).dot(axis) >= std::cos(half) - 1e-9; };
+  const PlanResult free = GraspPlanner(human(), mug(), o).plan({}, stop);
+  ASSERT_GE(free.grasps.size(), 4u) << free.reason;
+  EXPECT_TRUE(std::any_of(free.grasps.begin(), free.grasps.end(), [&](const PlannedGrasp& g) { return !within(g); }))
+      << "every free grasp is inside the cone already: the check below would prove nothing";
+  o.approach_cone = ApproachCone{Vec3(2.0, 0.0, -2.0), half};  // not unit: the planner normalizes it
+  const PlanResult coned = GraspPlanner(human(), mug(), o).plan({}, stop);
+  ASSERT_GE(coned.grasps.size(), 4u) << coned.reason;
+  for (const auto& g : coned.grasps) EXPECT_TRUE(within(g));
+  PlannerOptions bad;
+  bad.approach_cone = ApproachCone{Vec3::Zero(), half};
+  EXPECT_THROW(GraspPlanner(human(), mug(), bad), Error);
+  bad.approach_cone = ApproachCone{Vec3::UnitZ(), 0.0};
+  EXPECT_THROW(GraspPlanner(human(), mug(), bad), Error);
+  bad.approach_cone = ApproachCone{Vec3::UnitZ(), 4.0};
   EXPECT_THROW(GraspPlanner(human(), mug(), bad), Error);
 }
 

@@ -39,6 +39,9 @@ public:
   static TerminationCondition timeBudget(double seconds);
   static TerminationCondition stepLimit(long steps);
   static TerminationCondition solutions(int count);  ///< stops after `count` solutions (1: the first)
+  /// Stops `seconds` after it first sees a solution (an anytime search's "a little more for a better
+  /// one"); its reason is Time. Throws on a negative or NaN time.
+  static TerminationCondition settle(double seconds);
   /// Stops when the flag becomes true (set from another thread).
   static TerminationCondition cancelled(std::shared_ptr<const std::atomic<bool>> flag);
 

@@ -123,6 +123,8 @@ public:
   std::vector<PlannerTarget> referenceTargets(const EvalTrial& trial) const;
   /// The object on the table before the arm (dataset.reach only).
   std::shared_ptr<const ReachScene> reachScene(const EvalTrial& trial) const;
+  /// That scene's collision world, built once per hand and object (dataset.reach only; null otherwise).
+  std::shared_ptr<const CollisionWorld> collisionWorld(const EvalTrial& trial) const;
   /// The MuJoCo model of the trial's hand and object (dataset.simulate only), and workspaces for it.
   std::shared_ptr<SimulationDataPool> simulation(const EvalTrial& trial) const;
 

@@ -55,6 +55,9 @@ struct ReachScene {
                                   double yaw = 0.0, const Vec3& table_size = Vec3(1.6, 1.2, 0.04), const Vec3& table_offset = Vec3(-0.2, 0.0, 0.0));
 
   CollisionWorld world() const;
+  /// The scene's objects added to `robot`, a world of this scene's arm (CollisionWorld(arm), built once
+  /// and copied: its trees are shared, not fitted again). Throws InvalidArgument for another arm's.
+  CollisionWorld world(CollisionWorld robot) const;
   const SceneObject& targetObject() const;
   const SceneObject* table() const;  ///< the object named "table", if any
   Transform T_world_target() const { return targetObject().T_base_object; }
@@ -80,6 +83,11 @@ SupportPlane supportPlane(const Transform& T_world_object, const Vec3& up, const
 /// The planner's support plane of the scene's table (a box's top face) in the target's frame; none
 /// without a box table.
 std::optional<SupportPlane> tableSupport(const ReachScene& scene);
+/// The planner's approach cone for the scene's target, in its frame: the directions within `half_angle`
+/// of the line from the arm's shoulder to the target's centre of mass (ArmModel::shoulder). An arm takes
+/// an object from its own side; approaching back towards the shoulder needs the wrist folded past the
+/// object. Throws InvalidArgument for a half angle outside (0, π].
+ApproachCone approachConeFrom(const ReachScene& scene, double half_angle);
 
 /// PlannerOptions::accept for grasps of the scene's target: the reach's approach test (planApproach) from
 /// the scene's start. A kept grasp carries the approach (PlannedGrasp::accepted, a

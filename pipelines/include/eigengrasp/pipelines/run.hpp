@@ -42,6 +42,15 @@ struct RunScene {
   // Planning, per round.
   double budget = 1.0;                  ///< s
   long max_steps = 0;                   ///< 0: none
+  /// Once a grasp is kept (it passed the approach test), planning goes on at most this long for better
+  /// ones, s (plan.settle; 0: until max_grasps or the budget). A clock: a run bounded by max_steps alone
+  /// gives the same grasps on any machine only without it.
+  double settle = 0.0;
+  /// The planner's approach cone (PlannerOptions::approach_cone): directions within this angle of the
+  /// line from the arm's shoulder to the target (approachConeFrom), rad (plan.approach_cone; π: every
+  /// direction). 75° admits a top grasp of an object up to ~0.7 m out on a Panda's table. Not applied
+  /// when the intent targets θ or φ: the operator aims the approach then.
+  double approach_cone = 75.0 * 3.14159265358979323846 / 180.0;
   PlannerOptions planner;
   /// Keep only grasps that hold in MuJoCo (plan.simulate: force | tabletop; docs/SIMULATION.md): each
   /// force-closure grasp is simulated while planning, before the approach test, so the reach goes to

@@ -6,6 +6,7 @@
 #include <any>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,15 @@ namespace eigengrasp {
 struct SupportPlane {
   Vec3 normal{Vec3::UnitZ()};  ///< unit, pointing to the free side
   double offset = 0.0;         ///< m
+};
+
+/// The directions the hand may come from, in the object frame: its approach axis (the direction it moves
+/// in along, search_space.hpp) within `half_angle` of `axis`. An arm reaches an object from its own side:
+/// `run` sets one from the arm's shoulder (approachConeFrom, reach_scene.hpp), so the search spends no
+/// steps on grasps the arm could not take. half_angle = π admits every direction.
+struct ApproachCone {
+  Vec3 axis{Vec3::UnitZ()};  ///< unit (normalized by the planner)
+  double half_angle = 0.0;   ///< rad, (0, π]
 };
 
 struct PlannedGrasp;
@@ -73,6 +83,9 @@ struct PlannerOptions {
   /// The hand stays above these planes in the searched pre-grasps (a state below one is illegal) and in
   /// the closed grasps (exact: every vertex of every link's collision mesh).
   std::vector<SupportPlane> support_planes;
+  /// The searched pre-grasps approach from within this cone (a state outside it is illegal; a chain's
+  /// seeds are drawn inside it unless the operator targets the approach direction).
+  std::optional<ApproachCone> approach_cone;
   /// Asked about each new force-closure grasp, from the finding thread (so concurrently): keep it, with
   /// what the filter found (kept on the grasp as PlannedGrasp::accepted, so a caller never computes it
   /// again: the reach's approach, say), or drop it with the reason (the arm cannot reach it). The

@@ -70,6 +70,9 @@ public:
   /// How far the open hand extends from its palm (its links' bounding spheres), m: an object farther
   /// than reach() + handExtent() from the base cannot be touched.
   double handExtent() const { return hand_extent_; }
+  /// The shoulder, base frame: the origin of the link the arm's second joint moves, at home (for a 6- or
+  /// 7-joint arm, the point its reach swings about; the base's origin for a one-joint arm), m.
+  const Vec3& shoulder() const { return shoulder_; }
   /// The palm in the base frame for a full configuration.
   Transform T_base_palm(const Eigen::VectorXd& q, KinematicData& data) const;
 
@@ -79,6 +82,7 @@ private:
   KinematicTree tree_;
   std::shared_ptr<const HandModel> hand_;
   double reach_ = 0.0, hand_extent_ = 0.0;
+  Vec3 shoulder_{Vec3::Zero()};
   int arm_dofs_ = 0, base_link_ = -1, flange_link_ = -1, palm_link_ = -1, first_hand_link_ = 0;
   Transform T_flange_palm_{Transform::Identity()};
   std::vector<int> hand_links_;

@@ -17,6 +17,10 @@ class CollisionWorld {
 public:
   explicit CollisionWorld(std::shared_ptr<const ArmModel> arm);
   ~CollisionWorld();
+  /// A copy shares the robot's and the objects' bounding-volume trees (immutable): it fits nothing again,
+  /// so a world of the arm alone, built once, is the start of every scene's world (ReachScene::world).
+  CollisionWorld(const CollisionWorld& other);
+  CollisionWorld& operator=(const CollisionWorld& other);
   CollisionWorld(CollisionWorld&&) noexcept;
   CollisionWorld& operator=(CollisionWorld&&) noexcept;
 
