@@ -3,7 +3,9 @@
 // processes of the CLI (what a user waits for: the dynamic loader, first mesh loads and all), timed
 // by their wall clock from fork to exit.
 //
-// Run: build/bench/run_stats [runs] [scene.yaml ...]   (default 5 runs of datasets/scenes/tabletop and kinect_milk)
+// Run: build/bench/run_stats [--seeds] [runs] [scene.yaml ...]   (default 5 runs of datasets/scenes/tabletop and kinect_milk)
+//   --seeds: run r plans with seed r + 1 (`run --seed`), in process and fresh, instead of the scene's plan.seed:
+//            the time to a grasp depends on the seed, and one scene's seed is one draw of it
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -13,6 +15,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <map>
+#include <string>
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
@@ -20,6 +23,8 @@
 namespace fs = std::filesystem;
 
 int main(int argc, char** argv) {
+  const bool seeds = argc > 1 && std::string(argv[1]) == "--seeds";
+  if (seeds) --argc, ++argv;
   int runs = argc > 1 ? std::atoi(argv[1]) : 5;
   if (runs < 1) return 2;
   std::vector<std::string> scenes(argv + std::min(argc, 2), argv + argc);
@@ -34,6 +39,7 @@ int main(int argc, char** argv) {
       a.scene = scene;
       a.out = out.string();
       a.no_render = true;
+      if (seeds) a.seed = r + 1;
       ok += eigengrasp::cli::runCommand(a) == 0;
       std::ifstream f(out / "result.json");
       const auto j = nlohmann::json::parse(f);
@@ -57,7 +63,9 @@ int main(int argc, char** argv) {
       if (pid == 0) {
         std::freopen("/dev/null", "w", stdout);
         std::freopen("/dev/null", "w", stderr);
-        execl(EIGENGRASP_CLI, EIGENGRASP_CLI, "run", "--scene", scene.c_str(), "--out", out.c_str(), "--no-render", static_cast<char*>(nullptr));
+        const std::string seed = std::to_string(r + 1);
+        if (seeds) execl(EIGENGRASP_CLI, EIGENGRASP_CLI, "run", "--scene", scene.c_str(), "--out", out.c_str(), "--no-render", "--seed", seed.c_str(), static_cast<char*>(nullptr));
+        else execl(EIGENGRASP_CLI, EIGENGRASP_CLI, "run", "--scene", scene.c_str(), "--out", out.c_str(), "--no-render", static_cast<char*>(nullptr));
         _exit(127);
       }
       int status = 0;

@@ -1,4 +1,5 @@
 // eigengrasp: the command-line tool. One subcommand per job; errors are one line on stderr, exit code 2.
+#include <limits>
 #include <CLI/CLI.hpp>
 
 #include <iostream>
@@ -145,6 +146,7 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--out,-o", run.out, "output folder")->capture_default_str();
   run_cmd->add_flag("--no-render", run.no_render, "no PNG (the glTF scene is still written)");
   run_cmd->add_option("--size", run.size, "render tile size, px")->capture_default_str()->check(CLI::Range(64, 4096));
+  run_cmd->add_option("--seed", run.seed, "the planner's seed, instead of the scene's plan.seed")->check(CLI::Range(0L, std::numeric_limits<long>::max()));
   EvalArgs ev;
   auto* eval_cmd = app.add_subcommand("eval", "The planner over a dataset (objects × hands × σ × seeds): trials.csv (resumable, shardable), an HTML report with plots");
   eval_cmd->add_option("--dataset", ev.dataset, "dataset YAML (docs/FORMATS.md)");

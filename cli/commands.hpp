@@ -142,6 +142,7 @@ struct RunArgs {
   std::string out = "run";   ///< folder: result.json, reach.png, scene.gltf
   bool no_render = false;
   int size = 480;
+  long seed = -1;            ///< ≥ 0: the planner's seed instead of the scene's plan.seed
 };
 
 struct EvalArgs {

@@ -11,7 +11,9 @@ namespace eigengrasp::cli {
 // reachable); 2 bad input.
 int runCommand(const RunArgs& args) {
   RunScene scene;
-  const RunResult result = runScene(args.scene, scene);
+  RunOptions options;
+  if (args.seed >= 0) options.seed = static_cast<std::uint64_t>(args.seed);
+  const RunResult result = runScene(args.scene, scene, options);
   const int code = result.ok() ? 0 : result.outcome == RunOutcome::BadInput ? 2 : 1;
   if (!result.ok()) {
     for (const auto& s : result.stages)

@@ -373,17 +373,19 @@ PYBIND11_MODULE(_core, m) {
       .def("__enter__", [](Online& o) -> Online& { return o; })
       .def("__exit__", [](Online& o, py::args) { o.close(); });
 
-  m.def("run_scene", [](const std::filesystem::path& scene, const std::optional<std::filesystem::path>& out, int picture_size) {
+  m.def("run_scene", [](const std::filesystem::path& scene, const std::optional<std::filesystem::path>& out, int picture_size, std::optional<std::uint64_t> seed) {
         RunScene sc;
         RunResult r;
         {
           py::gil_scoped_release release;
-          r = runScene(scene, sc);
+          RunOptions options;
+          options.seed = seed;
+          r = runScene(scene, sc, options);
           if (out) saveRunOutputs(r, sc, *out, picture_size);
         }
         return py::module_::import("json").attr("loads")(runResultJson(r, sc));
-      }, py::arg("scene"), py::arg("out") = std::nullopt, py::arg("picture_size") = 0,
-      "Runs a scene (run.yaml); returns result.json as a dict, and writes the outputs to `out` when given");
+      }, py::arg("scene"), py::arg("out") = std::nullopt, py::arg("picture_size") = 0, py::arg("seed") = std::nullopt,
+      "Runs a scene (run.yaml); returns result.json as a dict, and writes the outputs to `out` when given; `seed` replaces the scene's plan.seed");
 
   m.def("eval_trials", [](const std::filesystem::path& dataset, int shard, int shards) {
         const auto trials = evalTrials(evaluatorFor(dataset)->evaluator.dataset(), shard, shards);

@@ -89,7 +89,7 @@ struct Runner {
 };
 }  // namespace
 
-RunResult runScene(const RunScene& sc, const RunOptions&, const TerminationCondition& stop) {
+RunResult runScene(const RunScene& sc, const RunOptions& options, const TerminationCondition& stop) {
   Runner run;
   RunResult& r = run.r;
   r.T_world_camera = sc.T_world_camera;
@@ -237,6 +237,7 @@ RunResult runScene(const RunScene& sc, const RunOptions&, const TerminationCondi
     return run.end(RunStage::Reach, RunOutcome::OutOfReach, why);
   }
   PlannerOptions popt = sc.planner;
+  if (options.seed) popt.seed = *options.seed;
   if (const auto plane = tableSupport(rs)) popt.support_planes.push_back(*plane);
   // The arm's side stands in for an operator who does not aim the approach: with a target on θ or φ, the
   // operator's trust region bounds the approach instead.

@@ -178,8 +178,11 @@ TEST(RunCli, the_kinect_scene_registers_the_milk_and_reaches_it_over_the_segment
   a.scene = (fs::path(EIGENGRASP_SOURCE_DIR) / "datasets/scenes/kinect_milk/run.yaml").string();
   a.out = test::tempDir("run_kinect").string();
   a.no_render = true;
+  a.seed = 4;  // --seed replaces the scene's plan.seed (1)
   ASSERT_EQ(cli::runCommand(a), 0);
   const auto j = result(a.out);
+  EXPECT_EQ(j["planned"][0]["seed"], 4);
+  EXPECT_GE(j["grasp"]["epsilon"].get<double>(), 0.01);  // the scene's plan.min_epsilon
   for (const auto& s : j["stages"]) EXPECT_EQ(s["status"], "ok") << s["name"] << ": " << s["reason"];
   EXPECT_EQ(j["target"], "milk");
   EXPECT_TRUE(j.contains("table"));  // from the plane

@@ -10,5 +10,5 @@ T_world_camera: {translation: [-0.214922, -0.060623, 0.464291], quaternion_wxyz:
 arm: panda
 hand: human20
 target: {name: milk}
-plan: {budget: 1.0, max_grasps: 5, seed: 1, settle: 0.05}
+plan: {budget: 1.0, max_grasps: 5, seed: 1, settle: 0.05, min_epsilon: 0.01}
 reach: {count: 1, planner: RRTConnect, plan_time: 1.0, rounds: 3}

@@ -68,9 +68,11 @@ struct RunScene {
 /// allowed there), a value of the wrong type or out of its range, a missing part.
 RunScene loadRunScene(const std::filesystem::path& path);
 
-/// What a caller may set beyond the scene file (nothing yet: the scene file holds every setting, and the
-/// stop condition is an argument); kept so that options can come without changing the signature.
-struct RunOptions {};
+/// What a caller may set beyond the scene file (the stop condition is an argument).
+struct RunOptions {
+  /// The planner's seed of the first round, instead of the scene's plan.seed (a benchmark over seeds).
+  std::optional<std::uint64_t> seed;
+};
 
 enum class RunStage { Load, Localize, Select, Plan, Reach };
 const char* toString(RunStage stage);
