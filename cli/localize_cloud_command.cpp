@@ -26,8 +26,10 @@ json symmetryJson(const ModelSymmetry& s) {
   json axes = json::array();
   for (const SymmetryAxis& a : s.axes)
     axes.push_back({{"axis", {a.axis.x(), a.axis.y(), a.axis.z()}}, {"point", {a.point.x(), a.point.y(), a.point.z()}}, {"order", a.order}});
-  return {{"kind", toString(s.kind())}, {"description", s.describe()}, {"axes", std::move(axes)},
-          {"rotations", s.rotations.size()}};
+  json j = {{"kind", toString(s.kind())}, {"description", s.describe()}, {"axes", std::move(axes)},
+            {"rotations", s.rotations.size()}, {"open_in_view", s.open_in_view}};
+  if (s.axis_open > 0.0) j["axis_open_deg"] = s.axis_open * 180.0 / M_PI;
+  return j;
 }
 }  // namespace
 

@@ -271,6 +271,10 @@ std::string ModelSymmetry::describe() const {
   }
   // Discrete axes the view left open: near-symmetries (localizeCloud), not the model's own.
   if (open_in_view && !ca) out += " (in this view: near-symmetries, what breaks them is hidden)";
+  if (ca && axis_open > 0.0) {
+    std::snprintf(buf, sizeof buf, " (in this view: its axis within %.0f°)", axis_open * 180.0 / M_PI);
+    out += buf;
+  }
   return out;
 }
 
@@ -300,7 +304,7 @@ double rotationErrorUpToSymmetry(const ModelSymmetry& s, const Mat3& R_a, const 
     const double e = ca ? std::acos(std::clamp((R_a * ca->axis).dot(Rb * ca->axis), -1.0, 1.0)) : Eigen::AngleAxisd(R_a.transpose() * Rb).angle();
     best = std::min(best, e);
   }
-  return best;
+  return ca ? std::max(0.0, best - s.axis_open) : best;
 }
 
 }  // namespace eigengrasp

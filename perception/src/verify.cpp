@@ -24,6 +24,7 @@ const char* toString(PoseCheckStatus status) {
     case PoseCheckStatus::FreeSpaceViolation: return "free_space_violation";
     case PoseCheckStatus::Unsupported: return "unsupported";
     case PoseCheckStatus::NotInView: return "not_in_view";
+    case PoseCheckStatus::InsideSupport: return "inside_support";
   }
   return "?";
 }

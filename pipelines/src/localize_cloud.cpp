@@ -45,6 +45,7 @@ public:
   Once<std::shared_ptr<const ModelSymmetry>> symmetry, near;  // its own (when the model has none given), its near ones
   Once<Rest> upright;                                         // standing as scanned
   Once<std::vector<Rest>> rests;                              // on its other stable faces
+  Once<bool> compact;                                         // of revolution, about as long as wide
 };
 
 namespace {
@@ -147,60 +148,103 @@ bool faulted(const PoseCheck& c) { return c.ok() && c.violating > 0.004 * (c.sup
 // view barely tells a flat object's fit slid along its face, the fit does.
 constexpr double kFitSlack = 0.02;
 
+// The table under a cluster: its plane with the cluster's side up. A solid object stands on it: a pose
+// whose model reaches more than kMaxSink below its top is not one (a mug lying with its hidden handle
+// turned down into the table fits the view as well as the true one, the table occluding the handle).
+struct Table {
+  Plane plane;
+  Vec3 up;
+  double side = 1.0;  // the sign that makes signedDistance / |n| a height on the cluster's side
+  Table(const Plane& p, const PointCloud& part) : plane(p) {
+    Vec3 mean = Vec3::Zero();
+    for (const Vec3& q : part.points) mean += q;
+    side = (plane.signedDistance(mean / static_cast<double>(std::max<std::size_t>(1, part.points.size()))) < 0.0 ? -1.0 : 1.0) / plane.normal.norm();
+    up = side * plane.normal;
+  }
+  double height(const Vec3& q) const { return side * plane.signedDistance(q); }
+  /// The model's lowest point at a pose, above the top (m; < 0: sunk into the table).
+  double lowest(const RegistrationModel& m, const Transform& T) const {
+    double low = std::numeric_limits<double>::infinity();
+    for (const Vec3& q : m.cloud().points) low = std::min(low, height(T * q));
+    return low;
+  }
+};
+constexpr double kMaxSink = 0.01;  // m: restOnTable sets a pose sunk by up to this onto the table
+
 // A confirmed pose, moved to the best of the given moves (each a pose from the current one) that the view
 // supports better, then polished by ICP; the polished pose, or else the moved one, is taken when the view
 // confirms it and supports it better than the pose itself (ICP weighs every point alike and may pull back
 // to where the view faulted it), and it explains the cluster no worse than by 2 % of the points (the view
-// barely tells a flat object's fit slid along its face). Bounded: the moves' checks, one ICP and two checks more.
-template <class Moves>
+// barely tells a flat object's fit slid along its face). With `possible` (a pose the table allows), a
+// pose it rules out is never taken, and a start it rules out is no bar: the best possible move replaces
+// it if the view confirms that and it explains the cluster at all (min_fitness). Bounded: the moves'
+// checks, one ICP and two checks more.
+template <class Moves, class Possible>
 void moveToView(const RegistrationModel& m, const PointCloud& part, const RangeImage& view, const PoseVerifier& verifier, const RegistrationOptions& options,
-                RegistrationCandidate& h, PoseCheck& check, const Moves& moves) {
-  int best = viewScore(check);
+                RegistrationCandidate& h, PoseCheck& check, const Moves& moves, const Possible& possible) {
+  const bool start_possible = possible(h.T_scene_model);
+  const int start_score = start_possible ? viewScore(check) : std::numeric_limits<int>::min();
+  int best = start_score;
   Transform best_pose = h.T_scene_model;
   bool moved = false;
   // A move tried: its score, and the best pose so far.
   moves(h.T_scene_model, [&](const Transform& T) {
     const int score = viewScore(verifier.check(view, T));
-    if (score > best) best = score, best_pose = T, moved = true;
+    if (score > best && possible(T)) best = score, best_pose = T, moved = true;
     return std::pair<int, Transform>{score, best_pose};
   });
   if (!moved) return;
+  const double floor = start_possible ? std::max(options.min_fitness, h.fitness - kFitSlack) : options.min_fitness;
   for (const bool polish : {true, false}) {
     const RegistrationCandidate c = polish ? refinePose(m, part, best_pose, options) : measurePose(m, part, best_pose, options);
     const PoseCheck again = verifier.check(view, c.T_scene_model);
-    if (again.ok() && viewScore(again) > viewScore(check) && c.fitness >= std::max(options.min_fitness, h.fitness - kFitSlack)) {
+    if (again.ok() && viewScore(again) > start_score && c.fitness >= floor && possible(c.T_scene_model)) {
       h = c, check = again;
       return;
     }
   }
 }
+template <class Moves>
+void moveToView(const RegistrationModel& m, const PointCloud& part, const RangeImage& view, const PoseVerifier& verifier, const RegistrationOptions& options,
+                RegistrationCandidate& h, PoseCheck& check, const Moves& moves) {
+  moveToView(m, part, view, verifier, options, h, check, moves, [](const Transform&) { return true; });
+}
 
 // A model nearly of revolution (a mug): a fit of the surface barely weighs the feature that breaks the
 // symmetry (the handle), so the turn about the axis is the view's: every 6°, then every 1° about the best.
-// 70 checks. Returns whether the view leaves the turn open: a turn a scan step (6°) or more from the best
+// 70 checks (turns that sink the model into the table, when one is given, are not tried). Returns whether
+// the view leaves the turn open: a turn a scan step (6°) or more from the best
 // that the view supports nearly as well (within 1 % of the supported rays: the handle hidden in both).
 bool turnToView(const RegistrationModel& m, const SymmetryAxis& axis, const PointCloud& part, const RangeImage& view, const PoseVerifier& verifier,
-                const RegistrationOptions& options, RegistrationCandidate& h, PoseCheck& check) {
-  std::vector<std::pair<double, int>> scores{{0.0, viewScore(check)}};  // angle, score
+                const RegistrationOptions& options, const Table* table, RegistrationCandidate& h, PoseCheck& check) {
+  // A turn into the table is no pose (the table hides what sinks into it, so the view cannot refute it).
+  auto possible = [&](const Transform& T) { return !table || table->lowest(m, T) >= -kMaxSink; };
+  std::vector<std::pair<double, int>> scores;  // angle, score
+  if (possible(h.T_scene_model)) scores.emplace_back(0.0, viewScore(check));
   const int supported = check.supported;
-  moveToView(m, part, view, verifier, options, h, check, [&](const Transform& T0, const auto& tryPose) {
-    auto turned = [&](double angle) {
-      Transform S = Transform::Identity();
-      S.linear() = Eigen::AngleAxisd(angle, axis.axis).toRotationMatrix();
-      S.translation() = axis.point - S.linear() * axis.point;
-      return T0 * S;
-    };
-    constexpr double deg = M_PI / 180.0;
-    double best_angle = 0.0;
-    Transform best = T0;
-    for (int k = 1; k < 60; ++k) {
-      const auto [score, b] = tryPose(turned(6.0 * k * deg));
-      scores.emplace_back(6.0 * k * deg, score);
-      if (!b.isApprox(best)) best = b, best_angle = 6.0 * k * deg;
-    }
-    for (int k = -5; k <= 5; ++k)
-      if (k != 0 && std::abs(best_angle + k * deg) > 1e-9) tryPose(turned(best_angle + k * deg));
-  });
+  moveToView(
+      m, part, view, verifier, options, h, check,
+      [&](const Transform& T0, const auto& tryPose) {
+        auto turned = [&](double angle) {
+          Transform S = Transform::Identity();
+          S.linear() = Eigen::AngleAxisd(angle, axis.axis).toRotationMatrix();
+          S.translation() = axis.point - S.linear() * axis.point;
+          return T0 * S;
+        };
+        constexpr double deg = M_PI / 180.0;
+        double best_angle = 0.0;
+        Transform best = T0;
+        for (int k = 1; k < 60; ++k) {
+          const Transform T = turned(6.0 * k * deg);
+          if (!possible(T)) continue;
+          const auto [score, b] = tryPose(T);
+          scores.emplace_back(6.0 * k * deg, score);
+          if (!b.isApprox(best)) best = b, best_angle = 6.0 * k * deg;
+        }
+        for (int k = -5; k <= 5; ++k)
+          if (k != 0 && std::abs(best_angle + k * deg) > 1e-9 && possible(turned(best_angle + k * deg))) tryPose(turned(best_angle + k * deg));
+      },
+      possible);
   int top = std::numeric_limits<int>::min();
   double top_angle = 0.0;
   for (const auto& [angle, score] : scores)
@@ -258,20 +302,14 @@ void nudgeToView(const RegistrationModel& m, const Vec3& centre, const Mat3& axe
 // thousands of points; a small cluster's fit slides along its axis with the depth noise), and kept when
 // the view still confirms it and supports it no worse than by 1 % of its rays, and it explains its cluster
 // no worse than by 2 % of the points (a slightly tilted fit of a flat object touches the table at one
-// end, while its middle is where it was). Farther off, the object
-// rests on something else (or the fit is wrong, which the view has judged): it is left.
-void restOnTable(const RegistrationModel& m, const Plane& plane, const PointCloud& part, const RangeImage& view, const PoseVerifier& verifier,
+// end, while its middle is where it was). Farther above, the object rests on something else (or the fit is
+// wrong, which the view has judged): it is left; sunk deeper, the pose is refused (localizeCloud).
+void restOnTable(const RegistrationModel& m, const Table& table, const PointCloud& part, const RangeImage& view, const PoseVerifier& verifier,
                  const RegistrationOptions& options, RegistrationCandidate& h, PoseCheck& check) {
-  // Heights above the plane, on the objects' side of it (where the cluster's centroid is), m.
-  Vec3 mean = Vec3::Zero();
-  for (const Vec3& p : part.points) mean += p;
-  const double side = (plane.signedDistance(mean / static_cast<double>(part.points.size())) < 0.0 ? -1.0 : 1.0) / plane.normal.norm();
-  const Vec3 up = side * plane.normal;
-  double low = std::numeric_limits<double>::infinity();
-  for (const Vec3& p : m.cloud().points) low = std::min(low, side * plane.signedDistance(h.T_scene_model * p));
-  if (!(std::abs(low) >= 0.0015 && std::abs(low) <= 0.01)) return;
+  const double low = table.lowest(m, h.T_scene_model);
+  if (!(std::abs(low) >= 0.0015 && std::abs(low) <= kMaxSink)) return;
   Transform T = h.T_scene_model;
-  T.translation() -= low * up;
+  T.translation() -= low * table.up;
   const PoseCheck moved = verifier.check(view, T);
   if (!moved.ok() || viewScore(moved) < viewScore(check) - check.supported / 100) return;
   const RegistrationCandidate c = measurePose(m, part, T, options);
@@ -382,6 +420,23 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
       return std::make_shared<const ModelSymmetry>(m.scanned ? detectSymmetry(m.cloud, o) : detectSymmetry(*m.mesh, o));
     });
   };
+  // A model of revolution nearly as long as it is wide (within a third): an apple, not a can or a bowl.
+  // A tilt of its axis moves its surface by little, so the view may leave the axis open.
+  auto compactOf = [&](const CloudModel& m) {
+    return cacheOf(m).compact.get([&] {
+      const ModelSymmetry& sym = *symmetryOf(m);
+      const SymmetryAxis* ax = sym.continuousAxis();
+      if (!ax) return false;
+      double lo = std::numeric_limits<double>::infinity(), hi = -lo, across = 0.0;
+      for (const Vec3& p : m.cloud.points) {
+        const Vec3 r = p - ax->point;
+        const double along = r.dot(ax->axis);
+        lo = std::min(lo, along), hi = std::max(hi, along), across = std::max(across, (r - along * ax->axis).norm());
+      }
+      const double ratio = (hi - lo) / (2.0 * across);
+      return ratio > 0.75 && ratio < 1.0 / 0.75;
+    });
+  };
   auto uprightOf = [&](const CloudModel& m) -> const ModelCache::Rest& { return cacheOf(m).upright.get([&m] { return restingOn(m.cloud, Mat3::Identity()); }); };
   auto restsFor = [&](const CloudModel& m) -> const std::vector<ModelCache::Rest>& { return cacheOf(m).rests.get([&m] { return restsOf(m); }); };
   // One cluster's work: its report, and the object it makes (if any). Clusters are independent (each
@@ -411,6 +466,8 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
     const double part_diagonal = diagonal(part);
     std::optional<RegistrationModel> part_prepared;
     std::optional<ClusterExtent> part_extent;  // on the table, once for every model tried on it
+    std::optional<Table> table;                 // … and the table under it
+    if (r.seg.status == TabletopResult::Status::Ok) table.emplace(r.seg.plane, part);
     for (const auto& m : models) {
       // A cluster far smaller or larger than the model is not it (a view shows at least a third of it).
       const double ratio = part_diagonal / std::max(m.diagonal, 1e-9);
@@ -444,9 +501,16 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
           // A confirmed pose of a model nearly of revolution: the view decides the turn about its axis, or
           // says it cannot. Any confirmed pose the view faults in places is nudged to where it fits better.
           if (c.ok())
-            if (const auto sym = symmetryOf(m); sym->near_axis) open_turn = turnToView(rm, *sym->near_axis, part, view, *verifier, registration, h, c);
+            if (const auto sym = symmetryOf(m); sym->near_axis)
+              open_turn = turnToView(rm, *sym->near_axis, part, view, *verifier, registration, table ? &*table : nullptr, h, c);
           if (faulted(c)) nudgeToView(rm, m.mesh->centerOfMass(), axes[mi], part, view, *verifier, registration, h, c);
-          if (c.ok() && r.seg.status == TabletopResult::Status::Ok) restOnTable(rm, r.seg.plane, part, view, *verifier, registration, h, c);
+          if (c.ok() && table) restOnTable(rm, *table, part, view, *verifier, registration, h, c);
+          if (c.ok() && table) {
+            if (const double low = table->lowest(rm, h.T_scene_model); low < -kMaxSink) {
+              c.status = PoseCheckStatus::InsideSupport;
+              c.reason = "the model would sink " + std::to_string(static_cast<int>(std::lround(-1e3 * low))) + " mm into the table";
+            }
+          }
           const bool first = !a.checked;
           a.checked = true;
           if (c.ok() || first || (!a.check.ok() && c.confidence > a.check.confidence)) {
@@ -517,37 +581,69 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
         open.rotations = {Mat3::Identity()};
         open.open_in_view = true;
         o.symmetry = std::make_shared<const ModelSymmetry>(std::move(open));
-      } else if (o.symmetry->kind() == SymmetryKind::Discrete) {
-        // A turn by one of the model's near-symmetries that the view and the fit support about as well
-        // (the view's score within 2 % of the pose's supported rays, the fit within kFitSlack): the view
-        // cannot tell the two apart, and the pose is one up to the near-symmetries, said so. Only for a
-        // model with a discrete symmetry (a box, a brick): the near ones take another detection, and a
-        // model with none (the milk carton) would pay it at every first find.
+      } else if (const SymmetryKind kind = o.symmetry->kind(); kind == SymmetryKind::Discrete || (kind == SymmetryKind::Continuous && compactOf(*best_model))) {
+        // A turn the view and the fit support about as well as the pose (the view's score within 2 % of
+        // the pose's supported rays, the fit within kFitSlack): the view cannot tell the two apart, and
+        // the report says so.
+        // - A model with a discrete symmetry (a box, a brick): a turn by one of its near-symmetries (its
+        //   symmetries when a tenth of its surface may break them): the pose is one up to those.
+        // - A nearly round model of revolution (an apple, compactOf): its axis tilted 5°, 10°, 20° and 30°
+        //   four ways, each staying tilted by half that once polished: the largest such tilt is how far the
+        //   axis is open in this view (ModelSymmetry::axis_open).
+        // Only for models with a symmetry: the near ones take another detection, and a model with none
+        // (the milk carton) would pay it at every first find.
         const std::size_t bi = static_cast<std::size_t>(best_model - models.data());
-        const auto near = nearSymmetryOf(*best_model);
-        if (near->kind() == SymmetryKind::Discrete && near->rotations.size() > o.symmetry->rotations.size()) {
-          Vec3 pivot = Vec3::Zero();  // the point the near-symmetries leave in place: their axes' mean point
-          for (const SymmetryAxis& ax : near->axes) pivot += ax.point;
-          pivot /= static_cast<double>(near->axes.size());
-          const int floor = viewScore(best_check) - std::max(5, best_check.supported / 50);
+        const int floor = viewScore(best_check) - std::max(5, best_check.supported / 50);
+        // The turned pose polished by ICP first (the pivot is fitted, and a few millimetres off it the
+        // turned pose would fit worse than it can); nothing when the view or the fit tell it apart, or it
+        // sinks into the table; else how far it turned the given axis (0 without one), rad.
+        auto asWell = [&](const Mat3& S, const Vec3& pivot, const SymmetryAxis* axis, double min_tilt = 0.0) -> std::optional<double> {
+          Transform turn = Transform::Identity();
+          turn.linear() = S;
+          turn.translation() = pivot - S * pivot;
+          const RegistrationCandidate h = refinePose(*prepared[bi], part, best.T_scene_model * turn, registration);
+          if (table && table->lowest(*prepared[bi], h.T_scene_model) < -kMaxSink) return std::nullopt;
+          double tilted = 0.0;
+          if (axis) {
+            const Vec3 was = best.T_scene_model.linear() * axis->axis, now = h.T_scene_model.linear() * axis->axis;
+            tilted = std::acos(std::clamp(was.dot(now), -1.0, 1.0));
+            if (tilted < min_tilt) return std::nullopt;  // it came back
+          }
+          const PoseCheck c = verifiers[bi]->check(view, h.T_scene_model);
+          if (!(c.ok() && viewScore(c) >= floor && h.fitness >= best.fitness - kFitSlack)) return std::nullopt;
+          return tilted;
+        };
+        if (kind == SymmetryKind::Discrete) {
+          const auto near = nearSymmetryOf(*best_model);
           bool ambiguous = false;
-          for (const Mat3& S : near->rotations) {
-            if (ambiguous) break;
-            if (std::any_of(o.symmetry->rotations.begin(), o.symmetry->rotations.end(),
-                            [&](const Mat3& R) { return Eigen::AngleAxisd(R.transpose() * S).angle() < 2.0 * M_PI / 180.0; }))
-              continue;  // a symmetry already
-            Transform turn = Transform::Identity();
-            turn.linear() = S;
-            turn.translation() = pivot - S * pivot;
-            // Polished by ICP first: the pivot is fitted, and a few millimetres off it the turned pose
-            // would fit worse than it can.
-            const RegistrationCandidate h = refinePose(*prepared[bi], part, best.T_scene_model * turn, registration);
-            const PoseCheck c = verifiers[bi]->check(view, h.T_scene_model);
-            ambiguous = c.ok() && viewScore(c) >= floor && h.fitness >= best.fitness - kFitSlack;
+          if (near->kind() == SymmetryKind::Discrete && near->rotations.size() > o.symmetry->rotations.size()) {
+            Vec3 pivot = Vec3::Zero();  // the point the near-symmetries leave in place: their axes' mean point
+            for (const SymmetryAxis& ax : near->axes) pivot += ax.point;
+            pivot /= static_cast<double>(near->axes.size());
+            for (const Mat3& S : near->rotations) {
+              if (ambiguous) break;
+              if (std::any_of(o.symmetry->rotations.begin(), o.symmetry->rotations.end(),
+                              [&](const Mat3& R) { return Eigen::AngleAxisd(R.transpose() * S).angle() < 2.0 * M_PI / 180.0; }))
+                continue;  // a symmetry already
+              ambiguous = asWell(S, pivot, nullptr).has_value();
+            }
           }
           if (ambiguous) {
             ModelSymmetry open = *near;
             open.open_in_view = true;
+            o.symmetry = std::make_shared<const ModelSymmetry>(std::move(open));
+          }
+        } else {
+          const SymmetryAxis& ax = *o.symmetry->continuousAxis();
+          const Vec3 u = ax.axis.unitOrthogonal(), w = ax.axis.cross(u);
+          double open_tilt = 0.0;
+          for (const double tilt : {5.0 * M_PI / 180.0, 10.0 * M_PI / 180.0, 20.0 * M_PI / 180.0, 30.0 * M_PI / 180.0})
+            for (const Vec3& d : {u, w, Vec3(-u), Vec3(-w)})
+              if (const auto t = asWell(Eigen::AngleAxisd(tilt, d).toRotationMatrix(), ax.point, &ax, 0.5 * tilt)) open_tilt = std::max(open_tilt, *t);
+          if (open_tilt > 0.0) {
+            ModelSymmetry open = *o.symmetry;
+            open.open_in_view = true;
+            open.axis_open = open_tilt;
             o.symmetry = std::make_shared<const ModelSymmetry>(std::move(open));
           }
         }

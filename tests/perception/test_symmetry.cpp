@@ -92,6 +92,13 @@ TEST(Symmetry, TheErrorUpToSymmetry) {
   const Vec3 axis = can.continuousAxis()->axis;
   EXPECT_LT(rotationErrorUpToSymmetry(can, R * Eigen::AngleAxisd(1.3, axis).toRotationMatrix(), R), 1e-6);
   EXPECT_NEAR(rotationErrorUpToSymmetry(can, R * Eigen::AngleAxisd(0.1, axis.unitOrthogonal()).toRotationMatrix(), R), 0.1, 1e-3);
+  // An axis the view left open by 0.06 rad: a tilt counts only beyond that, and none below it.
+  ModelSymmetry open = can;
+  open.open_in_view = true;
+  open.axis_open = 0.06;
+  EXPECT_NEAR(rotationErrorUpToSymmetry(open, R * Eigen::AngleAxisd(0.1, axis.unitOrthogonal()).toRotationMatrix(), R), 0.04, 1e-3);
+  EXPECT_EQ(rotationErrorUpToSymmetry(open, R * Eigen::AngleAxisd(0.05, axis.unitOrthogonal()).toRotationMatrix(), R), 0.0);
+  EXPECT_NE(open.describe().find("its axis within 3°"), std::string::npos) << open.describe();
   // No symmetry: the plain angle.
   const ModelSymmetry none;
   EXPECT_NEAR(rotationErrorUpToSymmetry(none, R * Eigen::AngleAxisd(2.0, Vec3::UnitY()).toRotationMatrix(), R), 2.0, 1e-6);

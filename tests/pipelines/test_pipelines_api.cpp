@@ -213,9 +213,9 @@ struct MugShot {
   std::shared_ptr<const Mesh> mug;
   PointCloud cloud;
   Transform T_camera_mug;
-  explicit MugShot(double yaw, Mesh m = mugMesh()) {
+  explicit MugShot(double yaw, Mesh m = mugMesh()) : MugShot(makeTransform(Vec3::Zero(), Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix()), std::move(m)) {}
+  MugShot(const Transform& T_world_mug, Mesh m) {
     mug = std::make_shared<const Mesh>(std::move(m));
-    const Transform T_world_mug = makeTransform(Vec3::Zero(), Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix());
     const Vec3 eye(0.0, -0.75 * std::cos(0.7), 0.75 * std::sin(0.7));
     const Vec3 zc = (Vec3(0, 0, 0.05) - eye).normalized(), xc = zc.cross(Vec3::UnitZ()).normalized(), yc = zc.cross(xc);
     Mat3 Rc;
@@ -265,6 +265,27 @@ TEST(LocalizeCloud, the_view_decides_a_mugs_turn_or_says_it_cannot) {
     if (yaw == 1.57) EXPECT_TRUE(o.symmetry->open_in_view || turn < 5.0 * M_PI / 180.0);  // hidden: open, or right
     else EXPECT_FALSE(o.symmetry->open_in_view) << "yaw " << yaw << ": the handle is in view";
   }
+}
+
+TEST(LocalizeCloud, a_turn_that_would_sink_into_the_table_is_no_pose) {
+  // The mug lying on its side across the view, its handle away from the camera and 30° down: hidden
+  // behind the body. Turned about its axis until the handle points into the table, the model fits the
+  // cloud as well and the view cannot refute it (the table hides what sinks into it); a solid table rules
+  // it out. The pose is right or reported with the turn open, and the placed model stays on the table.
+  Mat3 R;
+  R.col(2) = Vec3::UnitX();                                                         // the axis across the view
+  R.col(0) = Vec3(0.0, std::cos(M_PI / 6.0), -std::sin(M_PI / 6.0));                // the handle: away, 30° down
+  R.col(1) = R.col(2).cross(R.col(0));
+  const MugShot shot(makeTransform(Vec3(-0.065, 0.0, 0.04), R), mugMesh());
+  const auto [o, turn] = shot.found();
+  ASSERT_NE(o.symmetry, nullptr);
+  EXPECT_TRUE(turn < 5.0 * M_PI / 180.0 || o.symmetry->open_in_view) << "turned " << turn * 180.0 / M_PI << "°: " << o.symmetry->describe();
+  EXPECT_LT((o.T_camera_object * Vec3(0, 0, 0.05) - shot.T_camera_mug * Vec3(0, 0, 0.05)).norm(), 0.005);
+  // The table's top in the camera frame is the world's z = 0: the placed mug reaches no more than 1 cm below.
+  const Transform T_world_camera = makeTransform(Vec3(-0.065, 0.0, 0.04), R) * shot.T_camera_mug.inverse(Eigen::Isometry);
+  double low = 1e9;
+  for (const Vec3& v : shot.mug->vertices()) low = std::min(low, (T_world_camera * o.T_camera_object * v).z());
+  EXPECT_GT(low, -0.01);
 }
 
 TEST(LocalizeCloud, a_turn_by_a_near_symmetry_the_view_cannot_tell_is_reported_open) {

@@ -41,6 +41,10 @@ struct ModelSymmetry {
   /// symmetries when a tenth of its surface may break them), because the view supports a turn by one
   /// about as well as the pose (localizeCloud).
   bool open_in_view = false;
+  /// Not the model's but a view's too: the continuous axis's direction is known only within this, rad
+  /// (localizeCloud: a nearly round model of revolution, an apple, whose axis the view supports tilted so
+  /// far about as well as where it is); 0: as well as the pose's check resolves it. Set with open_in_view.
+  double axis_open = 0.0;
   /// The continuous axis, when there is one (nullptr otherwise).
   const SymmetryAxis* continuousAxis() const;
   bool none() const { return axes.empty(); }
@@ -68,8 +72,8 @@ ModelSymmetry detectSymmetry(const Mesh& mesh, const SymmetryOptions& options = 
 ModelSymmetry detectSymmetry(const PointCloud& model, const SymmetryOptions& options = {});
 
 /// The rotation between two orientations of a model up to its symmetry: the least angle from R_a to any
-/// R_b·S (S in the group), rad. About a continuous axis only the axis's direction counts; a sphere's
-/// error is 0.
+/// R_b·S (S in the group), rad. About a continuous axis only the axis's direction counts, less the
+/// symmetry's axis_open; a sphere's error is 0.
 double rotationErrorUpToSymmetry(const ModelSymmetry& symmetry, const Mat3& R_a, const Mat3& R_b);
 
 }  // namespace eigengrasp

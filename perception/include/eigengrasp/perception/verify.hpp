@@ -48,7 +48,9 @@ struct PoseCheckOptions {
 };
 
 /// Why a pose passed or failed the check.
-enum class PoseCheckStatus { Confirmed, FreeSpaceViolation, Unsupported, NotInView };
+/// InsideSupport: the view may agree, but the placed model sinks into the table it stands on (set by
+/// localizeCloud, which knows the table; the check itself sees only the view).
+enum class PoseCheckStatus { Confirmed, FreeSpaceViolation, Unsupported, NotInView, InsideSupport };
 const char* toString(PoseCheckStatus status);
 
 struct PoseCheck {
