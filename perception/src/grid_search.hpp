@@ -22,7 +22,10 @@ namespace eigengrasp::detail {
 class GridSearch : public pcl::search::KdTree<pcl::PointXYZ> {
 public:
   explicit GridSearch(double reach, bool sorted = false)
-      : pcl::search::KdTree<pcl::PointXYZ>(sorted), reach_(reach), none_(std::nextafter(static_cast<float>(reach * reach), std::numeric_limits<float>::max())) {}
+      : pcl::search::KdTree<pcl::PointXYZ>(sorted),
+        reach_(reach),
+        inv_reach_(1.0 / reach),
+        none_(std::nextafter(static_cast<float>(reach * reach), std::numeric_limits<float>::max())) {}
   double reach() const { return reach_; }
 
   // The points are stored sorted by cell, each cell a contiguous run found through an open-addressing
@@ -111,8 +114,10 @@ public:
           if (gx * gx + gy * gy + gz * gz >= best) continue;
           scan(dx, dy, dz);
         }
-    idx.assign(1, best == none_ ? 0 : ids_[best_i]);
-    d2.assign(1, best == none_ ? std::numeric_limits<float>::max() : best);
+    idx.resize(1);
+    d2.resize(1);
+    idx[0] = best == none_ ? 0 : ids_[best_i];
+    d2[0] = best == none_ ? std::numeric_limits<float>::max() : best;
     return 1;
   }
 
@@ -162,8 +167,8 @@ private:
   static float sq(const pcl::PointXYZ& a, const pcl::PointXYZ& b) {
     return (a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) + (a.z - b.z) * (a.z - b.z);
   }
-  std::array<long, 3> cell(const pcl::PointXYZ& p) const {
-    return {static_cast<long>(std::floor(p.x / reach_)), static_cast<long>(std::floor(p.y / reach_)), static_cast<long>(std::floor(p.z / reach_))};
+  std::array<long, 3> cell(const pcl::PointXYZ& p) const {  // by one multiplication a coordinate, not a division
+    return {static_cast<long>(std::floor(p.x * inv_reach_)), static_cast<long>(std::floor(p.y * inv_reach_)), static_cast<long>(std::floor(p.z * inv_reach_))};
   }
   // 21 bits a coordinate, offset: exact for cells within ±2²⁰ of the origin (5 km at 5 mm cells).
   static std::uint64_t key(const std::array<long, 3>& c) {
@@ -201,7 +206,7 @@ private:
     return static_cast<int>(n);
   }
 
-  double reach_;
+  double reach_, inv_reach_;
   float none_;  // just past reach², squared (float): no point within reach
   std::vector<int> ids_;                   // input index of each stored point, sorted by cell
   std::vector<std::array<float, 3>> xyz_;  // the points in that order
