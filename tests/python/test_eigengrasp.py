@@ -103,6 +103,8 @@ def test_a_scene_runs_to_a_reached_grasp(tmp_path):
     assert r["outcome"] == "ok", r["reason"]
     assert [s["status"] for s in r["stages"]] == ["ok"] * 5
     assert (tmp_path / "trajectory.json").exists() and (tmp_path / "scene.gltf").exists()
+    assert r["planned"][0]["seed"] == 1  # the scene's plan.seed; `seed` replaces it
+    assert eg.run_scene(str(ROOT / "datasets/scenes/tabletop/run.yaml"), seed=3)["planned"][0]["seed"] == 3
     bad = eg.run_scene("/no/such/run.yaml")
     assert bad["outcome"] == "bad_input" and bad["exit_code"] == 2
 
