@@ -81,10 +81,12 @@ struct Planner {
   PlannerOptions options;
   std::unique_ptr<GraspPlanner> planner;
   Planner(std::shared_ptr<const HandModel> h, std::shared_ptr<const Mesh> m, int threads, int chains, std::uint64_t seed, int max_grasps,
-          const std::string& energy, const std::optional<std::string>& validate, double closure_friction, double min_epsilon)
+          const std::string& energy, const std::optional<std::string>& validate, double closure_friction, double min_epsilon,
+          const std::optional<std::pair<std::array<double, 3>, double>>& approach_cone)
       : hand(std::move(h)), mesh(std::move(m)) {
     options.threads = threads, options.chains = chains, options.seed = seed, options.max_grasps = max_grasps;
     options.closure_friction = closure_friction, options.min_epsilon = min_epsilon;
+    if (approach_cone) options.approach_cone = ApproachCone{Vec3(approach_cone->first[0], approach_cone->first[1], approach_cone->first[2]), approach_cone->second};
     options.energy = energyTypeFromString(energy);
     if (validate) {  // keep only grasps that hold in MuJoCo
       SimSettings ss;
@@ -323,12 +325,13 @@ PYBIND11_MODULE(_core, m) {
 
   py::class_<Planner>(m, "Planner", "The grasp planner for one hand and object (the GIL is released while it plans)")
       .def(py::init<std::shared_ptr<const HandModel>, std::shared_ptr<const Mesh>, int, int, std::uint64_t, int, const std::string&,
-                    const std::optional<std::string>&, double, double>(),
+                    const std::optional<std::string>&, double, double, const std::optional<std::pair<std::array<double, 3>, double>>&>(),
            py::arg("hand"), py::arg("mesh"), py::arg("threads") = 2, py::arg("chains") = 4, py::arg("seed") = 1, py::arg("max_grasps") = 10,
            py::arg("energy") = "guided", py::arg("validate_in_simulation") = std::nullopt, py::arg("closure_friction") = 0.0,
-           py::arg("min_epsilon") = 0.0,
+           py::arg("min_epsilon") = 0.0, py::arg("approach_cone") = std::nullopt,
            "validate_in_simulation: 'force' or 'tabletop' keeps only grasps that hold in MuJoCo (docs/SIMULATION.md); closure_friction: "
-           "the μ every contact must close with (0: the hand file's; 0.6: the simulation's); min_epsilon: the least ε kept")
+           "the μ every contact must close with (0: the hand file's; 0.6: the simulation's); min_epsilon: the least ε kept; "
+           "approach_cone: ((x, y, z), half angle rad), the directions the hand may approach from (object frame)")
       .def("plan", &Planner::plan, py::arg("targets") = py::none(), py::arg("budget") = 1.0, py::arg("max_steps") = 0,
            "Plans: targets {variable: (value, σ)} or [(variable, value, σ)]; stops at the budget (s), max_steps (0: none) or max_grasps")
       .def_property_readonly("variables", &Planner::variables, "The search variables' names (a1..ab, x, y, z, theta, phi, roll)")

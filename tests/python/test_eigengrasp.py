@@ -54,6 +54,20 @@ def test_targets_steer_the_plan_and_the_grasps_come_back_as_numpy(human, mug):
         planner.plan(budget=-1)
 
 
+def test_an_approach_cone_bounds_the_searched_approach(human, mug):
+    axis = np.array([1.0, 0.0, -1.0]) / np.sqrt(2.0)
+    planner = eg.Planner(human, mug, threads=1, chains=2, seed=2, max_grasps=3, approach_cone=((1.0, 0.0, -1.0), 0.9))
+    r = planner.plan(budget=60.0, max_steps=30000)
+    assert r.grasps, r.reason
+    th, ph = planner.variables.index("theta"), planner.variables.index("phi")
+    for g in r.grasps:
+        t, p = g.values[th], g.values[ph]
+        d = np.array([np.sin(t) * np.cos(p), np.sin(t) * np.sin(p), np.cos(t)])
+        assert d @ axis >= np.cos(0.9) - 1e-9
+    with pytest.raises(ValueError, match="approach cone"):
+        eg.Planner(human, mug, approach_cone=((0.0, 0.0, 0.0), 0.9))
+
+
 def test_a_recorded_posture_becomes_targets_on_the_amplitudes(human, tmp_path):
     joint = human.posture_joints[0]
     (tmp_path / "p.yaml").write_text(f"{joint}: 0.4\n")
