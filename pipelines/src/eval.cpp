@@ -7,6 +7,7 @@
 #include <limits>
 #include <map>
 #include <mutex>
+#include <numbers>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -275,6 +276,7 @@ TrialRow runTrial(const Evaluator& ev, const EvalTrial& t, const TerminationCond
   const std::shared_ptr<const CollisionWorld> world = ev.collisionWorld(t);
   if (scene) {  // the table top in the object's frame, and the approach test on each force-closure grasp
     if (const auto plane = tableSupport(*scene)) o.support_planes.push_back(*plane);
+    if (d.approach_cone < std::numbers::pi) o.approach_cone = approachConeFrom(*scene, d.approach_cone);
     o.accept = approachTest(world, *scene, d.reach_options);
   }
   const std::shared_ptr<SimulationDataPool> sim = ev.simulation(t);

@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <numbers>
 
 #include "eigengrasp/core/data_paths.hpp"
 #include "eigengrasp/core/error.hpp"
@@ -31,7 +32,7 @@ EvalDataset loadEvalDataset(const fs::path& path) {
   YAML::Node root = loadYamlFile(path, "dataset");
   if (!root.IsMap()) throw Error(ErrorCode::ParseError, file, "expected a map (objects, ycb, hands, sigmas, budget, seeds, report_budgets, reach, simulate, validate_in_simulation, closure_friction, min_epsilon, plan_on)");
   requireKnownKeys(root, file, "", {"objects", "ycb", "hands", "sigmas", "budget", "max_steps", "seeds", "report_budgets", "reach", "simulate", "validate_in_simulation", "closure_friction", "min_epsilon", "plan_on"});
-  requireKnownKeys(root["reach"], file, "reach", {"arm", "place", "yaw", "table", "planner", "plan_time"});
+  requireKnownKeys(root["reach"], file, "reach", {"arm", "place", "yaw", "table", "planner", "plan_time", "approach_cone"});
   EvalDataset d;
   try {
     if (const YAML::Node ycb = root["ycb"]) {  // every <dir>/<name>/google_16k/textured.obj
@@ -93,6 +94,7 @@ EvalDataset loadEvalDataset(const fs::path& path) {
         d.place = Vec3(v[0], v[1], v[2]);
       }
       if (r["yaw"]) d.yaw = number(r["yaw"], file, "reach.yaw");
+      if (r["approach_cone"]) d.approach_cone = numberIn(r["approach_cone"], file, "reach.approach_cone", 1e-3, std::numbers::pi, "rad");
       if (r["table"]) {
         const auto v = numbers(r["table"], 3, file, "reach.table");
         d.table = Vec3(v[0], v[1], v[2]);

@@ -7,6 +7,7 @@
 
 #include "commands.hpp"
 #include "eigengrasp/core/error.hpp"
+#include "eigengrasp/pipelines/eval.hpp"
 #include "test_support.hpp"
 
 using namespace eigengrasp;
@@ -155,4 +156,15 @@ TEST(EvalCli, with_reach_each_grasp_is_approached_then_reached_by_the_arm) {
   std::ofstream(dir / "bad.yaml") << "objects: [mug]\nreach: {place: [0.5, 0.0]}\n";
   a.dataset = (dir / "bad.yaml").string();
   EXPECT_THROW(cli::evalCommand(a), Error);
+  // reach.approach_cone: read in radians (every direction by default), named when out of range.
+  std::ofstream(dir / "cone.yaml") << "objects: [mug]\nreach: {arm: panda, approach_cone: 1.2}\n";
+  EXPECT_EQ(loadEvalDataset(dir / "cone.yaml").approach_cone, 1.2);
+  EXPECT_EQ(loadEvalDataset(dir / "near.yaml").approach_cone, M_PI);
+  std::ofstream(dir / "badcone.yaml") << "objects: [mug]\nreach: {arm: panda, approach_cone: 0}\n";
+  try {
+    loadEvalDataset(dir / "badcone.yaml");
+    ADD_FAILURE() << "a cone of 0 rad was read";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("reach.approach_cone"), std::string::npos) << e.what();
+  }
 }

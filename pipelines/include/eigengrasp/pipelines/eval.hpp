@@ -43,6 +43,9 @@ struct EvalDataset {
   double yaw = 0.0;            // its turn about the vertical, rad
   Vec3 table{1.6, 1.2, 0.04};  // the table box's extents, m; its top centred 0.2 m behind the place (towards the arm)
   ReachOptions reach_options;
+  // The planner's approach cone about the shoulder's line to the object (reach.approach_cone, rad; as
+  // run's plan.approach_cone); π, the default here: every direction, as before the cone.
+  double approach_cone = 3.14159265358979323846;
   // Optional physics (eigengrasp/simulation): each trial's grasp tested in MuJoCo (`simulate: force`),
   // or only grasps that hold kept while planning (`validate_in_simulation: true`, implies simulate).
   std::optional<SimProtocol> simulate;
