@@ -166,16 +166,24 @@ struct CoarseToFine {
     return s;
   }
   Refiner coarse, fine;
+  const std::function<bool(const Transform&)>& plausible;
   double best_coarse = 0.0;  // the best coarse fit seen, for the reason when every pose is dropped
+  int refuted = 0;           // coarse poses past the gate that `plausible` refused
   CoarseToFine(const Gridded& model_coarse, const Gridded& scene_coarse, const Gridded& model_fine, const Gridded& scene_fine, double coarse_reach,
                const RegistrationOptions& o)
-      : coarse(model_coarse, scene_coarse, coarse_reach, stage(o, true)), fine(model_fine, scene_fine, 3.0 * o.voxel, stage(o, false)) {}
-  // The refined candidate from a guess (scene → model), or none when the coarse fit drops it.
+      : coarse(model_coarse, scene_coarse, coarse_reach, stage(o, true)), fine(model_fine, scene_fine, 3.0 * o.voxel, stage(o, false)), plausible(o.plausible) {}
+  // The refined candidate from a guess (scene → model), or none when the coarse fit (or the caller's
+  // plausibility test) drops it.
   std::optional<RegistrationCandidate> operator()(const Eigen::Matrix4f& guess) {
     const Eigen::Matrix4f T = coarse.refine(guess);
     const double f = fitOf(*coarse.dst, *coarse.model_grid, T, coarse.inlier_distance).first;
     best_coarse = std::max(best_coarse, f);
     if (f < kGate) return std::nullopt;
+    if (plausible) {
+      Transform T_scene_model;
+      T_scene_model.matrix() = T.inverse().cast<double>();
+      if (!plausible(T_scene_model)) return ++refuted, std::nullopt;
+    }
     return fine.candidate(fine.refine(T));
   }
 };
@@ -341,6 +349,8 @@ RegistrationResult registerModel(const RegistrationModel& model, const Registrat
   if (!r.ok && fitness >= o.min_fitness)
     r.reason = "the scene shows only " + std::to_string(static_cast<int>(100 * r.coverage)) + " % of the model (at least " +
                std::to_string(static_cast<int>(100 * o.min_coverage)) + " % needed): the cluster is a smaller thing";
+  else if (!r.ok && converged && r.candidates.empty() && refiner.refuted > 0)
+    r.reason = "every coarse pose that fits the cluster fills space the view saw through (" + std::to_string(refiner.refuted) + " refused before refining)";
   else if (!r.ok && converged && r.candidates.empty())
     r.reason = "poor fit: at best " + std::to_string(static_cast<int>(100 * refiner.best_coarse)) + " % of the scene's coarse points within " +
                std::to_string(1e3 * 1.5 * o.coarse_voxel) + " mm of the placed model (at least " + std::to_string(static_cast<int>(100 * CoarseToFine::kGate)) +

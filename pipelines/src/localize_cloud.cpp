@@ -46,6 +46,7 @@ public:
   Once<Rest> upright;                                         // standing as scanned
   Once<std::vector<Rest>> rests;                              // on its other stable faces
   Once<bool> compact;                                         // of revolution, about as long as wide
+  Once<std::shared_ptr<const PoseVerifier>> coarse_view;      // its points every centimetre, for a quick view check
 };
 
 namespace {
@@ -437,6 +438,15 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
       return ratio > 0.75 && ratio < 1.0 / 0.75;
     });
   };
+  // The model's points every centimetre, splatted into the view: a check of a coarse pose costs
+  // microseconds (the full check renders up to 200 000 rays).
+  auto coarseViewOf = [&](const CloudModel& m) {
+    return cacheOf(m).coarse_view.get([&m] {
+      PointCloud sparse;
+      for (const int i : voxelDownsample(m.cloud, 0.01)) sparse.points.push_back(m.cloud.points[static_cast<std::size_t>(i)]);
+      return std::make_shared<const PoseVerifier>(sparse.empty() ? m.cloud : sparse);
+    });
+  };
   auto uprightOf = [&](const CloudModel& m) -> const ModelCache::Rest& { return cacheOf(m).upright.get([&m] { return restingOn(m.cloud, Mat3::Identity()); }); };
   auto restsFor = [&](const CloudModel& m) -> const std::vector<ModelCache::Rest>& { return cacheOf(m).rests.get([&m] { return restsOf(m); }); };
   // One cluster's work: its report, and the object it makes (if any). Clusters are independent (each
@@ -487,7 +497,17 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
       }
       const RegistrationModel& rm = *prepared[mi];
       if (!part_prepared) part_prepared.emplace(part, registration);  // the cluster's features, once for every model
-      RegistrationResult reg = registerModel(rm, *part_prepared, registration);
+      // Before the fine ICP, a coarse pose whose model points stand more than 2 cm in front of what the
+      // sensor saw on a quarter of their observable rays is refused: at the end a pose may do so on 5 % at
+      // 6 mm + 6 mm·r², and a coarse pose that will refine to a true one is within about a centimetre.
+      RegistrationOptions ro = registration;
+      ro.plausible = [&view, cv = coarseViewOf(m)](const Transform& T) {
+        PoseCheckOptions loose;
+        loose.tolerance = 0.02;
+        const PoseCheck c = cv->check(view, T, loose);
+        return !(c.violating >= 10 && c.violating > 0.25 * (c.supported + c.violating));
+      };
+      RegistrationResult reg = registerModel(rm, *part_prepared, ro);
       RegistrationAttempt a{m.name, reg.ok, false, reg.fitness, reg.coverage, reg.inlier_rmse, reg.seconds, reg.reason, false, {}, reg.T_scene_model, false};
       // A fit is only a hypothesis: the placed model must also be what the sensor saw. Every refined
       // hypothesis that fits is checked against the view, best fit first; when none is confirmed, more
@@ -527,7 +547,7 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
       bool confirmed = confirm(reg);
       // More coarse hypotheses only where one fitted and the view refuted it (a fit of the wrong way round).
       if (!confirmed && a.checked) {
-        RegistrationOptions more = registration;
+        RegistrationOptions more = ro;
         more.hypotheses = 6;
         more.seed = registration.seed + 101;
         const RegistrationResult again = registerModel(rm, *part_prepared, more);

@@ -104,6 +104,21 @@ TEST(Tabletop, milk_model_is_recovered_from_the_kinect_scene_under_known_transfo
     EXPECT_GT(r.fitness, 0.8);
     EXPECT_LT(r.inlier_rmse, 0.004);
   }
+  // The caller's plausibility test sees every coarse pose before its fine ICP: one that refuses them all
+  // leaves no candidate, with the reason; one that passes them all changes nothing.
+  RegistrationOptions o;
+  int asked = 0;
+  o.plausible = [&asked](const Transform& T) { return ++asked, !T.matrix().allFinite(); };
+  const RegistrationResult refused = registerModel(milk, cluster, o);
+  EXPECT_GT(asked, 0);
+  EXPECT_FALSE(refused.ok);
+  EXPECT_TRUE(refused.candidates.empty());
+  EXPECT_NE(refused.reason.find("fills space the view saw through"), std::string::npos) << refused.reason;
+  o.plausible = [](const Transform&) { return true; };
+  const RegistrationResult passed = registerModel(milk, cluster, o), plain = registerModel(milk, cluster);
+  ASSERT_TRUE(passed.ok) << passed.reason;
+  EXPECT_TRUE(passed.T_scene_model.isApprox(plain.T_scene_model));
+  EXPECT_EQ(passed.fitness, plain.fitness);
   // A model that is not there is rejected with a reason.
   const PointCloud can = sampleSurface(makeCylinder(0.1, 0.02, 48, 2), 0.004);
   const RegistrationResult wrong = registerModel(can, cluster);

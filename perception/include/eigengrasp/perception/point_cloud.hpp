@@ -4,6 +4,7 @@
 /// convex-hull reconstruction of unknown ones. PCL stays inside perception/src (its headers are slow to
 /// compile); this header has none. Units: metres, in the cloud's own frame (the camera's for a Kinect).
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -98,6 +99,10 @@ struct RegistrationOptions {
   double min_fitness = 0.8;            ///< below this, the fit is rejected (a true one explains nearly all of its cluster: ≥ 0.96 in bench/single_view)
   double min_coverage = 0.2;           ///< … and below this share of the model's points near the scene
   unsigned seed = 1;
+  /// When set: a coarse pose (after its ICP, and past the coarse fit's gate) this refuses is not refined
+  /// further (localizeCloud: the view's free space, checked on the model's coarse points before the fine
+  /// ICP, which is most of a registration's time). Called from the registering thread.
+  std::function<bool(const Transform& T_scene_model)> plausible;
 };
 
 /// One coarse hypothesis after ICP.
