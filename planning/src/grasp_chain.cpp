@@ -242,9 +242,9 @@ bool GraspChain::seedAntipodal() {
 
 void GraspChain::seed() {
   // Every variable is drawn at random over its search bounds (a targeted one within its trust region, onto
-  // the target at σ = 1); an untargeted approach point goes just before the surface along the approach
-  // direction (through the centre of mass), so the chain begins near a grasp instead of in empty space.
-  // Re-annealing does it again.
+  // the target at σ = 1; an untargeted approach direction within the approach cone, when there is one); an
+  // untargeted approach point goes just before the surface along the approach direction (through the
+  // centre of mass), so the chain begins near a grasp instead of in empty space. Re-annealing does it again.
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   for (auto& v : vars_) v.value = v.held(v.lower() + u01(sa_.rng()) * (v.upper() - v.lower()));
   const int wx = space_.amplitudeCount();
