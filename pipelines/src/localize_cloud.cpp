@@ -86,18 +86,37 @@ ModelCache::Rest restingOn(const PointCloud& model, const Mat3& rest) {
   return r;
 }
 
-// A cluster seen on the plane: its highest point above it, and its footprint's widths.
+// The table under a cluster: its plane with the cluster's side up. A solid object stands on it: a pose
+// whose model reaches more than kMaxSink below its top is not one (a mug lying with its hidden handle
+// turned down into the table fits the view as well as the true one, the table occluding the handle).
+struct Table {
+  Plane plane;
+  Vec3 up;
+  double side = 1.0;  // the sign that makes signedDistance / |n| a height on the cluster's side
+  Table(const Plane& p, const PointCloud& part) : plane(p) {
+    Vec3 mean = Vec3::Zero();
+    for (const Vec3& q : part.points) mean += q;
+    side = (plane.signedDistance(mean / static_cast<double>(std::max<std::size_t>(1, part.points.size()))) < 0.0 ? -1.0 : 1.0) / plane.normal.norm();
+    up = side * plane.normal;
+  }
+  double height(const Vec3& q) const { return side * plane.signedDistance(q); }
+  /// The model's lowest point at a pose, above the top (m; < 0: sunk into the table).
+  double lowest(const RegistrationModel& m, const Transform& T) const {
+    double low = std::numeric_limits<double>::infinity();
+    for (const Vec3& q : m.cloud().points) low = std::min(low, height(T * q));
+    return low;
+  }
+};
+constexpr double kMaxSink = 0.01;  // m: restOnTable sets a pose sunk by up to this onto the table
+
+// A cluster seen on the table: its highest point above it, and its footprint's widths (in the table's
+// frame with its up towards the cluster: a footprint seen from below would be mirrored).
 struct ClusterExtent {
   double height = 0.0;
   Widths widths{};
-  ClusterExtent(const PointCloud& part, const Plane& plane) {
-    // The plane's frame with n up, towards the cluster (a footprint seen from below would be mirrored).
-    Vec3 mean = Vec3::Zero();
-    for (const Vec3& p : part.points) mean += p;
-    const Vec3 n = plane.signedDistance(mean / static_cast<double>(std::max<std::size_t>(1, part.points.size()))) < 0.0 ? Vec3(-plane.normal.normalized())
-                                                                                                                       : Vec3(plane.normal.normalized());
-    const Vec3 e1 = n.unitOrthogonal(), e2 = n.cross(e1);
-    for (const Vec3& p : part.points) height = std::max(height, std::abs(plane.signedDistance(p)) / plane.normal.norm());
+  ClusterExtent(const PointCloud& part, const Table& table) {
+    const Vec3 e1 = table.up.unitOrthogonal(), e2 = table.up.cross(e1);
+    for (const Vec3& p : part.points) height = std::max(height, std::abs(table.height(p)));
     widths = widthsOf(part.points.size(), [&](std::size_t i) { return Eigen::Vector2d(part.points[i].dot(e1), part.points[i].dot(e2)); });
   }
 };
@@ -149,28 +168,6 @@ bool faulted(const PoseCheck& c) { return c.ok() && c.violating > 0.004 * (c.sup
 // view barely tells a flat object's fit slid along its face, the fit does.
 constexpr double kFitSlack = 0.02;
 
-// The table under a cluster: its plane with the cluster's side up. A solid object stands on it: a pose
-// whose model reaches more than kMaxSink below its top is not one (a mug lying with its hidden handle
-// turned down into the table fits the view as well as the true one, the table occluding the handle).
-struct Table {
-  Plane plane;
-  Vec3 up;
-  double side = 1.0;  // the sign that makes signedDistance / |n| a height on the cluster's side
-  Table(const Plane& p, const PointCloud& part) : plane(p) {
-    Vec3 mean = Vec3::Zero();
-    for (const Vec3& q : part.points) mean += q;
-    side = (plane.signedDistance(mean / static_cast<double>(std::max<std::size_t>(1, part.points.size()))) < 0.0 ? -1.0 : 1.0) / plane.normal.norm();
-    up = side * plane.normal;
-  }
-  double height(const Vec3& q) const { return side * plane.signedDistance(q); }
-  /// The model's lowest point at a pose, above the top (m; < 0: sunk into the table).
-  double lowest(const RegistrationModel& m, const Transform& T) const {
-    double low = std::numeric_limits<double>::infinity();
-    for (const Vec3& q : m.cloud().points) low = std::min(low, height(T * q));
-    return low;
-  }
-};
-constexpr double kMaxSink = 0.01;  // m: restOnTable sets a pose sunk by up to this onto the table
 
 // A confirmed pose, moved to the best of the given moves (each a pose from the current one) that the view
 // supports better, then polished by ICP; the polished pose, or else the moved one, is taken when the view
@@ -305,17 +302,19 @@ void nudgeToView(const RegistrationModel& m, const Vec3& centre, const Mat3& axe
 // no worse than by 2 % of the points (a slightly tilted fit of a flat object touches the table at one
 // end, while its middle is where it was). Farther above, the object rests on something else (or the fit is
 // wrong, which the view has judged): it is left; sunk deeper, the pose is refused (localizeCloud).
-void restOnTable(const RegistrationModel& m, const Table& table, const PointCloud& part, const RangeImage& view, const PoseVerifier& verifier,
-                 const RegistrationOptions& options, RegistrationCandidate& h, PoseCheck& check) {
+// Returns the model's lowest point above the table at the pose it leaves (m; 0 when it set it on it).
+double restOnTable(const RegistrationModel& m, const Table& table, const PointCloud& part, const RangeImage& view, const PoseVerifier& verifier,
+                   const RegistrationOptions& options, RegistrationCandidate& h, PoseCheck& check) {
   const double low = table.lowest(m, h.T_scene_model);
-  if (!(std::abs(low) >= 0.0015 && std::abs(low) <= kMaxSink)) return;
+  if (!(std::abs(low) >= 0.0015 && std::abs(low) <= kMaxSink)) return low;
   Transform T = h.T_scene_model;
   T.translation() -= low * table.up;
   const PoseCheck moved = verifier.check(view, T);
-  if (!moved.ok() || viewScore(moved) < viewScore(check) - check.supported / 100) return;
+  if (!moved.ok() || viewScore(moved) < viewScore(check) - check.supported / 100) return low;
   const RegistrationCandidate c = measurePose(m, part, T, options);
-  if (c.fitness < std::max(options.min_fitness, h.fitness - kFitSlack)) return;  // nor may it explain the cluster worse
+  if (c.fitness < std::max(options.min_fitness, h.fitness - kFitSlack)) return low;  // nor may it explain the cluster worse
   h = c, check = moved;
+  return 0.0;
 }
 }  // namespace
 
@@ -524,13 +523,11 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
             if (const auto sym = symmetryOf(m); sym->near_axis)
               open_turn = turnToView(rm, *sym->near_axis, part, view, *verifier, registration, table ? &*table : nullptr, h, c);
           if (faulted(c)) nudgeToView(rm, m.mesh->centerOfMass(), axes[mi], part, view, *verifier, registration, h, c);
-          if (c.ok() && table) restOnTable(rm, *table, part, view, *verifier, registration, h, c);
-          if (c.ok() && table) {
-            if (const double low = table->lowest(rm, h.T_scene_model); low < -kMaxSink) {
+          if (c.ok() && table)
+            if (const double low = restOnTable(rm, *table, part, view, *verifier, registration, h, c); low < -kMaxSink) {
               c.status = PoseCheckStatus::InsideSupport;
               c.reason = "the model would sink " + std::to_string(static_cast<int>(std::lround(-1e3 * low))) + " mm into the table";
             }
-          }
           const bool first = !a.checked;
           a.checked = true;
           if (c.ok() || first || (!a.check.ok() && c.confidence > a.check.confidence)) {
@@ -554,8 +551,8 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
         a.seconds += again.seconds;
         confirmed = confirm(again);
       }
-      if (!confirmed && r.seg.status == TabletopResult::Status::Ok && !part_extent) part_extent.emplace(part, r.seg.plane);
-      if (!confirmed && r.seg.status == TabletopResult::Status::Ok && fitsResting(uprightOf(m), *part_extent)) {
+      if (!confirmed && table && !part_extent) part_extent.emplace(part, *table);
+      if (!confirmed && table && fitsResting(uprightOf(m), *part_extent)) {
         // Resting on the table, upright: hypotheses features cannot give (flat faces, thin objects).
         const auto t_plane = std::chrono::steady_clock::now();
         RegistrationResult upright;
@@ -565,7 +562,7 @@ CloudObjects localizeCloud(const PointCloud& cloud, const std::vector<CloudModel
       }
       // Resting on another face (a box on its side, a bottle lying down): the same, the model turned onto
       // each face whose extent there the cluster fits, largest face first.
-      if (!confirmed && resting_faces && r.seg.status == TabletopResult::Status::Ok)
+      if (!confirmed && resting_faces && table)
         for (const ModelCache::Rest& rest : restsFor(m)) {
           if (confirmed) break;
           if (!fitsResting(rest, *part_extent)) continue;
