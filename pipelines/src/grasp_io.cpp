@@ -56,7 +56,7 @@ std::string graspsJson(const HandModel& hand, const GraspSearchSpace& space, con
   out["seconds"] = result.seconds;
   out["answering"] = result.answering;
   out["candidates"] = {{"tried", result.candidates}, {"started_in_collision", result.candidates_colliding},
-                       {"not_closed", result.candidates_open}, {"self_colliding", result.candidates_self_colliding}};
+                       {"not_closed", result.candidates_open}, {"self_colliding", result.candidates_self_colliding}, {"weak", result.candidates_weak}};
   out["targets"] = json::array();
   for (const auto& t : header.targets) out["targets"].push_back({{"variable", t.variable}, {"value", t.value}, {"confidence", t.confidence}});
   out["grasps"] = json::array();

@@ -282,7 +282,10 @@ RunResult runScene(const RunScene& sc, const RunOptions& options, const Terminat
     } catch (const Error& e) {
       return run.end(RunStage::Plan, RunOutcome::BadInput, e.what());
     }
-    r.rounds.push_back({round, popt.seed, planned.status, planned.reason, planned.grasps.size(), planned.steps, planned.rejected});
+    std::optional<double> first;
+    for (const auto& g : planned.grasps) first = std::min(first.value_or(g.time_found), g.time_found);
+    r.rounds.push_back({round, popt.seed, planned.status, planned.reason, planned.grasps.size(), planned.steps, planned.rejected, planned.candidates,
+                        planned.candidates_colliding, planned.candidates_open, planned.candidates_self_colliding, planned.candidates_weak, first});
     rejected += planned.rejected;
     if (planned.rejected > 0) last_rejection = planned.last_rejection;
     stopped = stop({0, 0});
@@ -376,7 +379,10 @@ std::string runResultJson(const RunResult& r, const RunScene& sc) {
     out["planned"] = ojson::array();
     for (const auto& p : r.rounds)
       out["planned"].push_back({{"round", p.round}, {"seed", p.seed}, {"status", toString(p.status)}, {"reason", p.reason}, {"grasps", p.grasps},
-                                {"steps", p.steps}, {"dropped_unreachable", p.dropped_unreachable}});
+                                {"steps", p.steps}, {"dropped_unreachable", p.dropped_unreachable},
+                                {"candidates", {{"tried", p.candidates}, {"started_in_collision", p.colliding}, {"not_closed", p.open},
+                                                {"self_colliding", p.self_colliding}, {"weak", p.weak}}},  // as in `plan --out`
+                                {"first_seconds", p.first_seconds ? ojson(*p.first_seconds) : ojson(nullptr)}});
   }
   if (sc.simulate)
     out["simulation"] = {{"protocol", toString(*sc.simulate)}, {"not_held", r.not_held},

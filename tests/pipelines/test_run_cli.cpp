@@ -166,6 +166,12 @@ TEST(RunCli, each_stage_that_fails_says_so_with_its_exit_code) {
     EXPECT_EQ(failed(j)["name"], "reach");
     EXPECT_NE(failed(j)["reason"].get<std::string>().find("can be approached"), std::string::npos) << failed(j)["reason"];
     EXPECT_GT(j["planned"][0]["dropped_unreachable"].get<int>(), 0);
+    // What became of the pre-grasps: every force-closure grasp the approach test dropped was one of them,
+    // and no grasp was kept, so the round has no first one.
+    const auto& c = j["planned"][0]["candidates"];
+    EXPECT_GE(c["tried"].get<long>(), c["started_in_collision"].get<long>() + c["not_closed"].get<long>() + c["self_colliding"].get<long>() + c["weak"].get<long>() +
+                                          j["planned"][0]["dropped_unreachable"].get<long>());
+    EXPECT_TRUE(j["planned"][0]["first_seconds"].is_null());
   }
   {  // a malformed target
     const auto [code, j] = run(variant("badtarget", [](YAML::Node& r) { r["target"] = "mug"; }), "badtarget");
@@ -184,6 +190,16 @@ TEST(RunCli, the_kinect_scene_registers_the_milk_and_reaches_it_over_the_segment
   EXPECT_EQ(j["planned"][0]["seed"], 4);
   EXPECT_GE(j["grasp"]["epsilon"].get<double>(), 0.01);  // the scene's plan.min_epsilon
   for (const auto& s : j["stages"]) EXPECT_EQ(s["status"], "ok") << s["name"] << ": " << s["reason"];
+  // The round's first kept grasp came within its search, and from one of the pre-grasps it closed.
+  const auto& round = j["planned"][0];
+  ASSERT_TRUE(round["first_seconds"].is_number());
+  EXPECT_GT(round["first_seconds"].get<double>(), 0.0);
+  for (const auto& s : j["stages"]) {
+    if (s["name"] == "plan") {
+      EXPECT_LE(round["first_seconds"].get<double>(), s["seconds"].get<double>());
+    }
+  }
+  EXPECT_GT(round["candidates"]["tried"].get<long>(), round["candidates"]["not_closed"].get<long>() + round["candidates"]["started_in_collision"].get<long>());
   EXPECT_EQ(j["target"], "milk");
   EXPECT_TRUE(j.contains("table"));  // from the plane
   bool milk = false;

@@ -110,6 +110,10 @@ struct PlanRound {
   std::string reason;
   std::size_t grasps = 0;
   long steps = 0, dropped_unreachable = 0;
+  /// What became of the pre-grasps sent to auto-grasp (PlanResult's counters): tried, of which started in
+  /// collision, closed without force closure, closed through the hand itself, closed with ε below min_epsilon.
+  long candidates = 0, colliding = 0, open = 0, self_colliding = 0, weak = 0;
+  std::optional<double> first_seconds;  ///< when the round's first kept grasp was found, s after its search began (none: no grasp)
 };
 /// A grasp the reach tried, by its index in RunResult::grasps.
 struct TriedGrasp {
