@@ -1,5 +1,6 @@
 // End-to-end `eigengrasp run` timings (a pipeline benchmark): the bundled scenes run N times in this
-// process, the median of each stage's time from result.json, and of the whole run; then N fresh
+// process, the median of each stage's time from result.json, of the first round's first kept grasp
+// (`planned[0].first_seconds`, "first grasp"), and of the whole run; then N fresh
 // processes of the CLI (what a user waits for: the dynamic loader, first mesh loads and all), timed
 // by their wall clock from fork to exit.
 //
@@ -44,10 +45,13 @@ int main(int argc, char** argv) {
       std::ifstream f(out / "result.json");
       const auto j = nlohmann::json::parse(f);
       for (const auto& s : j["stages"]) t[s["name"]].push_back(1e3 * s["seconds"].get<double>());
+      // The first kept grasp of the run's first planning round, ms into its search (the planner's share).
+      if (j.contains("planned") && !j["planned"].empty() && j["planned"][0]["first_seconds"].is_number())
+        t["first grasp"].push_back(1e3 * j["planned"][0]["first_seconds"].get<double>());
       t["all"].push_back(1e3 * j["seconds"].get<double>());
     }
     std::printf("%s: %d/%d reached; median ms:", scene.c_str(), ok, runs);
-    for (const char* k : {"load", "localize", "select", "plan", "reach", "all"}) {
+    for (const char* k : {"load", "localize", "select", "plan", "first grasp", "reach", "all"}) {
       auto v = t[k];
       std::sort(v.begin(), v.end());
       std::printf(" %s %.0f", k, v.empty() ? 0.0 : v[v.size() / 2]);
