@@ -148,21 +148,26 @@ SurfaceSamples sampleSurface(const Mesh& mesh) {
   }
 }
 
-// At most n of the points, spread evenly (farthest-point sampling from the first point; deterministic).
-std::vector<Vec3> farthestPointSubset(const std::vector<Vec3>& points, std::size_t n) {
+// At most n of the points, spread evenly (farthest-point sampling from the first point; deterministic),
+// and how far the farthest of the points lies from its nearest chosen one (the sampling's last distances
+// are every point's to the chosen set: measuring it again took as long as the sampling).
+std::vector<Vec3> farthestPointSubset(const std::vector<Vec3>& points, std::size_t n, double& farthest) {
+  farthest = 0.0;
   if (points.size() <= n) return points;
   std::vector<Vec3> out;
   std::vector<double> d(points.size(), std::numeric_limits<double>::infinity());
   std::size_t next = 0;
+  double best = 0.0;
   while (out.size() < n) {
     const Vec3 current = points[next];
     out.push_back(current);
-    double best = -1.0;
+    best = -1.0;
     for (std::size_t i = 0; i < points.size(); ++i) {
       d[i] = std::min(d[i], (points[i] - current).squaredNorm());
       if (d[i] > best) best = d[i], next = i;
     }
   }
+  farthest = std::sqrt(best);
   return out;
 }
 
@@ -174,7 +179,8 @@ LinkGeometry buildLinkGeometry(const Link& link) {
   if (!g.collision) return g;
   const auto& v = g.collision->vertices();
   const SurfaceSamples dense = sampleSurface(*g.collision);
-  g.samples = farthestPointSubset(dense.points, kMaxSamplesPerLink);
+  double farthest = 0.0;  // every dense point lies within this of a sample
+  g.samples = farthestPointSubset(dense.points, kMaxSamplesPerLink, farthest);
   const Bounds b = g.collision->bounds();
   g.sphere_center = b.center();
   for (const auto& p : v) g.sphere_radius = std::max(g.sphere_radius, (p - g.sphere_center).norm());
@@ -197,12 +203,6 @@ LinkGeometry buildLinkGeometry(const Link& link) {
   g.cluster_begin.push_back(static_cast<int>(g.samples.size()));
   // Every surface point lies within its piece's longest edge of a dense point, and every dense point
   // within `farthest` of a sample.
-  double farthest = 0.0;
-  for (const auto& p : dense.points) {
-    double nearest = std::numeric_limits<double>::infinity();
-    for (const auto& q : g.samples) nearest = std::min(nearest, (p - q).norm());
-    farthest = std::max(farthest, nearest);
-  }
   g.cover_radius = farthest + dense.piece_edge;
   return g;
 }
