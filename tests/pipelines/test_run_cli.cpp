@@ -180,8 +180,20 @@ TEST(RunCli, each_stage_that_fails_says_so_with_its_exit_code) {
 }
 
 TEST(RunCli, the_kinect_scene_registers_the_milk_and_reaches_it_over_the_segmented_table) {
+  // The scene as shipped, but its planning bounded by steps on one thread, not by its clock budget and
+  // settle: the same grasps on any machine, however slow.
+  const fs::path shipped = fs::path(EIGENGRASP_SOURCE_DIR) / "datasets/scenes/kinect_milk";
+  YAML::Node root = YAML::LoadFile((shipped / "run.yaml").string());
+  root["cloud"] = (shipped / root["cloud"].as<std::string>()).string();
+  root["models"] = (shipped / root["models"].as<std::string>()).string();
+  root["plan"].remove("settle");
+  root["plan"]["budget"] = 300;
+  root["plan"]["max_steps"] = 4000;
+  root["plan"]["threads"] = 1;
+  const fs::path dir = test::tempDir("run_kinect_scene");
+  std::ofstream(dir / "run.yaml") << root;
   cli::RunArgs a;
-  a.scene = (fs::path(EIGENGRASP_SOURCE_DIR) / "datasets/scenes/kinect_milk/run.yaml").string();
+  a.scene = (dir / "run.yaml").string();
   a.out = test::tempDir("run_kinect").string();
   a.no_render = true;
   a.seed = 4;  // --seed replaces the scene's plan.seed (1)
