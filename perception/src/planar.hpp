@@ -5,17 +5,46 @@
 #include <Eigen/Dense>
 
 #include <algorithm>
+#include <array>
+#include <limits>
 #include <vector>
 
 namespace eigengrasp::detail {
 
 // Andrew's monotone chain: the convex hull, counter-clockwise.
 inline std::vector<Eigen::Vector2d> convexHull2d(std::vector<Eigen::Vector2d> p) {
-  std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
-  if (p.size() < 3) return p;
   auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
     return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
   };
+  // Many points (a table's inliers): those well inside the octagon of the extreme points in eight
+  // directions cannot be hull vertices, and are dropped before the sort (Akl and Toussaint). A point
+  // within a hair of the octagon's edges stays, so rounding never drops a vertex.
+  if (p.size() > 64) {
+    std::array<std::size_t, 8> extreme{};
+    std::array<double, 8> best;
+    best.fill(-std::numeric_limits<double>::infinity());
+    constexpr double r = 0.70710678118654752;
+    const std::array<Eigen::Vector2d, 8> dir{Eigen::Vector2d(1, 0), Eigen::Vector2d(r, r),   Eigen::Vector2d(0, 1),  Eigen::Vector2d(-r, r),
+                                             Eigen::Vector2d(-1, 0), Eigen::Vector2d(-r, -r), Eigen::Vector2d(0, -1), Eigen::Vector2d(r, -r)};
+    for (std::size_t i = 0; i < p.size(); ++i)
+      for (std::size_t k = 0; k < 8; ++k)
+        if (const double v = p[i].dot(dir[k]); v > best[k]) best[k] = v, extreme[k] = i;
+    std::vector<Eigen::Vector2d> octagon;
+    for (std::size_t k = 0; k < 8; ++k)
+      if (octagon.empty() || p[extreme[k]] != octagon.back()) octagon.push_back(p[extreme[k]]);
+    while (octagon.size() > 1 && octagon.front() == octagon.back()) octagon.pop_back();
+    if (octagon.size() >= 3) {
+      const double span = std::max(best[0] + best[4], best[2] + best[6]);  // the points' extent in x or y
+      const double hair = 1e-9 * span * span;
+      std::erase_if(p, [&](const Eigen::Vector2d& q) {
+        for (std::size_t k = 0; k < octagon.size(); ++k)
+          if (cross(octagon[k], octagon[(k + 1) % octagon.size()], q) <= hair) return false;
+        return true;
+      });
+    }
+  }
+  std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
+  if (p.size() < 3) return p;
   std::vector<Eigen::Vector2d> h(2 * p.size());
   std::size_t k = 0;
   for (std::size_t i = 0; i < p.size(); ++i) {

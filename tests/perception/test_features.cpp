@@ -3,6 +3,9 @@
 // and the plane geometry the upright hypotheses use (perception/src/planar.hpp).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <random>
+
 #include <pcl/common/centroid.h>
 #include <pcl/features/fpfh.h>
 #include <pcl/features/normal_3d.h>
@@ -103,4 +106,45 @@ TEST(Planar, a_bowls_one_sided_footprint_gives_its_centre) {
   // Too few or collinear points pin no circle: their mean.
   const std::vector<Eigen::Vector2d> line{{0, 0}, {1, 0}, {2, 0}};
   EXPECT_LT((detail::circleCentre(line) - Eigen::Vector2d(1, 0)).norm(), 1e-12);
+}
+
+TEST(Planar, the_hull_of_many_points_is_the_strictly_convex_polygon_of_input_points_that_holds_them_all) {
+  // Enough points that the octagon filter drops most of them before the sort: a filled disc, a square's
+  // edges (collinear points, and points exactly on the octagon's edges), and a few far points. The hull
+  // is the convex hull if its vertices are input points, it turns left at every vertex (strictly: no
+  // collinear vertex), and every point lies inside or on it.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    std::vector<Eigen::Vector2d> points;
+    for (int k = 0; k < 5000; ++k) {
+      const Eigen::Vector2d q(u(rng), u(rng));
+      if (q.norm() < 1.0) points.push_back(0.3 * q + Eigen::Vector2d(0.5, -0.2));
+    }
+    for (int k = 0; k <= 100; ++k) {  // the edges of the square [−0.4, 0.4]², 101 points each
+      const double t = -0.4 + 0.8 * k / 100.0;
+      for (const Eigen::Vector2d& q : {Eigen::Vector2d(t, -0.4), Eigen::Vector2d(0.4, t), Eigen::Vector2d(-t, 0.4), Eigen::Vector2d(-0.4, -t)})
+        points.push_back(q);
+    }
+    for (int k = 0; k < trial % 4; ++k) points.emplace_back(3.0 * u(rng), 3.0 * u(rng));
+    std::shuffle(points.begin(), points.end(), rng);
+    const std::vector<Eigen::Vector2d> hull = detail::convexHull2d(points);
+    ASSERT_GE(hull.size(), 3u);
+    for (std::size_t k = 0; k < hull.size(); ++k) {
+      EXPECT_TRUE(std::find(points.begin(), points.end(), hull[k]) != points.end()) << "trial " << trial;
+      const Eigen::Vector2d a = hull[k], b = hull[(k + 1) % hull.size()], c = hull[(k + 2) % hull.size()];
+      EXPECT_GT((b - a).x() * (c - b).y() - (b - a).y() * (c - b).x(), 0.0) << "trial " << trial << ", vertex " << k;
+    }
+    int outside = 0;
+    for (const Eigen::Vector2d& q : points) {
+      for (std::size_t k = 0; k < hull.size(); ++k) {
+        const Eigen::Vector2d a = hull[k], b = hull[(k + 1) % hull.size()];
+        if ((b - a).x() * (q - a).y() - (b - a).y() * (q - a).x() < -1e-12) {
+          ++outside;
+          break;
+        }
+      }
+    }
+    EXPECT_EQ(outside, 0) << "trial " << trial;
+  }
 }
