@@ -364,15 +364,18 @@ int main(int argc, char** argv) {
         }
         const bool ok = dt <= 0.005 && dr <= 5.0 * M_PI / 180.0 && surface <= 0.002;
         ++row[ok ? 1 : 2], ++(ok ? correct : wrong);
-        if (verbose || !ok)
+        if (verbose || !ok) {
+          std::string open;  // an axis the view left open: by how much, and the error it forgives
+          if (got->symmetry && got->symmetry->axis_open > 0.0) {
+            ModelSymmetry own = *got->symmetry;
+            own.axis_open = 0.0;
+            open = ", axis open " + std::to_string(std::lround(got->symmetry->axis_open * 180.0 / M_PI)) + "°, " +
+                   std::to_string(std::lround(rotationErrorUpToSymmetry(own, got->T_camera_object.linear(), truth.linear()) * 180.0 / M_PI)) + "° off without";
+          }
           std::printf("  %s (scene %zu/%d, k %.1f): %s, %.1f mm, %.1f° (symmetry %s%s), ADD-S %.1f mm, confidence %.2f, fitness %.2f\n", m.name.c_str(), primary, seed, k,
-                      ok ? "correct" : "WRONG", 1e3 * dt, dr * 180.0 / M_PI, got->symmetry ? toString(got->symmetry->kind()) : "-",
-                      got->symmetry && got->symmetry->axis_open > 0.0
-                          ? (", axis open " + std::to_string(std::lround(got->symmetry->axis_open * 180.0 / M_PI)) + "°, " +
-                             std::to_string(std::lround(rotationErrorUpToSymmetry([&] { ModelSymmetry own = *got->symmetry; own.axis_open = 0.0; return own; }(),
-                                                                                  got->T_camera_object.linear(), truth.linear()) * 180.0 / M_PI)) + "° off without").c_str()
-                          : "",
-                      1e3 * surface, got->confidence, got->fitness);
+                      ok ? "correct" : "WRONG", 1e3 * dt, dr * 180.0 / M_PI, got->symmetry ? toString(got->symmetry->kind()) : "-", open.c_str(), 1e3 * surface,
+                      got->confidence, got->fitness);
+        }
       }
     }
   if (!hulls_hand.empty()) {

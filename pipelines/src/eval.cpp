@@ -190,7 +190,7 @@ struct Evaluator::Cache {
   std::map<std::string, std::unique_ptr<Once<std::shared_ptr<const ArmModel>>>> arms;
   std::map<std::string, std::unique_ptr<Once<std::vector<PlannerTarget>>>> references;
   std::map<std::string, std::unique_ptr<Once<std::shared_ptr<const ReachScene>>>> scenes;
-  std::map<std::string, std::unique_ptr<Once<std::shared_ptr<const CollisionWorld>>>> worlds;
+  std::map<std::string, std::unique_ptr<Once<std::shared_ptr<const CollisionWorld>>>> robots, worlds;  // per hand; per hand and object
   std::map<std::string, std::unique_ptr<Once<std::shared_ptr<SimulationDataPool>>>> simulations;
   std::map<std::string, std::unique_ptr<Once<std::shared_ptr<const ConvexDecomposition>>>> decompositions;
   std::map<std::string, std::unique_ptr<Once<std::shared_ptr<const Mesh>>>> shapes;
@@ -248,7 +248,9 @@ std::shared_ptr<const ReachScene> Evaluator::reachScene(const EvalTrial& t) cons
 std::shared_ptr<const CollisionWorld> Evaluator::collisionWorld(const EvalTrial& t) const {
   const std::shared_ptr<const ReachScene> scene = reachScene(t);
   if (!scene) return nullptr;
-  return cache_->get(cache_->worlds, t.hand + "/" + t.object, [&] { return std::make_shared<const CollisionWorld>(scene->world()); });
+  // The arm's and hand's trees are fitted once per hand; each object's world is a copy with the object added.
+  const auto robot = cache_->get(cache_->robots, t.hand, [&] { return std::make_shared<const CollisionWorld>(scene->arm); });
+  return cache_->get(cache_->worlds, t.hand + "/" + t.object, [&] { return std::make_shared<const CollisionWorld>(scene->world(*robot)); });
 }
 
 std::shared_ptr<SimulationDataPool> Evaluator::simulation(const EvalTrial& t) const {

@@ -239,8 +239,10 @@ bool turnToView(const RegistrationModel& m, const SymmetryAxis& axis, const Poin
           scores.emplace_back(6.0 * k * deg, score);
           if (!b.isApprox(best)) best = b, best_angle = 6.0 * k * deg;
         }
-        for (int k = -5; k <= 5; ++k)
-          if (k != 0 && std::abs(best_angle + k * deg) > 1e-9 && possible(turned(best_angle + k * deg))) tryPose(turned(best_angle + k * deg));
+        for (int k = -5; k <= 5; ++k) {
+          if (k == 0 || std::abs(best_angle + k * deg) <= 1e-9) continue;
+          if (const Transform T = turned(best_angle + k * deg); possible(T)) tryPose(T);
+        }
       },
       possible);
   int top = std::numeric_limits<int>::min();

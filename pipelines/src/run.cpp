@@ -282,10 +282,8 @@ RunResult runScene(const RunScene& sc, const RunOptions& options, const Terminat
     } catch (const Error& e) {
       return run.end(RunStage::Plan, RunOutcome::BadInput, e.what());
     }
-    std::optional<double> first;
-    for (const auto& g : planned.grasps) first = std::min(first.value_or(g.time_found), g.time_found);
     r.rounds.push_back({round, popt.seed, planned.status, planned.reason, planned.grasps.size(), planned.steps, planned.rejected, planned.candidates,
-                        planned.candidates_colliding, planned.candidates_open, planned.candidates_self_colliding, planned.candidates_weak, first});
+                        planned.candidates_colliding, planned.candidates_open, planned.candidates_self_colliding, planned.candidates_weak, planned.first_found});
     rejected += planned.rejected;
     if (planned.rejected > 0) last_rejection = planned.last_rejection;
     stopped = stop({0, 0});

@@ -231,6 +231,7 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
   result.answering = static_cast<int>(answering.size());
   result.grasps = std::move(answering);
   for (auto& g : far) result.grasps.push_back(std::move(g));
+  for (const auto& g : result.grasps) result.first_found = std::min(result.first_found.value_or(g.time_found), g.time_found);
   result.candidates_self_colliding = counters.self_colliding.load();
   result.candidates_weak = counters.weak.load();
   if (result.answering == 0 && !result.grasps.empty()) {
@@ -239,10 +240,7 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
                     std::to_string(result.grasps[0].intent.worst) + " × its region's half-width away)";
   } else if (!result.grasps.empty()) {
     result.status = PlanStatus::Found;
-    result.reason = std::to_string(result.grasps.size()) + " distinct force-closure grasps, the first after " +
-                    std::to_string(std::min_element(result.grasps.begin(), result.grasps.end(), [](const auto& a, const auto& b) {
-                                     return a.time_found < b.time_found;
-                                   })->time_found) + " s";
+    result.reason = std::to_string(result.grasps.size()) + " distinct force-closure grasps, the first after " + std::to_string(*result.first_found) + " s";
   } else if (result.stopped == StopReason::Cancelled) {
     result.status = PlanStatus::Cancelled;
     result.reason = "cancelled after " + std::to_string(result.steps) + " steps, before any grasp";

@@ -154,6 +154,8 @@ struct PlanResult {
   std::string last_rejection;     ///< the reason it gave for the last of them
   StopReason stopped = StopReason::None;  ///< why the termination condition fired (None: max_grasps reached, or a failure)
   double seconds = 0.0;
+  /// When the first of `grasps` was found, s after the search began (none: no grasp).
+  std::optional<double> first_found;
 };
 
 class GraspPlanner {
