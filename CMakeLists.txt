@@ -157,7 +157,7 @@ eigengrasp_module(hand
 eigengrasp_module(planning
   SOURCES planning/src/annealing.cpp planning/src/grasp_wrench_space.cpp
           planning/src/search_space.cpp planning/src/energy.cpp planning/src/simulated_annealing.cpp
-          planning/src/grasp_chain.cpp planning/src/grasp_planner.cpp planning/src/online_planner.cpp
+          planning/src/grasp_chain.cpp planning/src/grasp_planner.cpp planning/src/online_planner.cpp planning/src/squeeze.cpp
   COMPONENT_DEPS hand
   PRIVATE_DEPS Qhull::qhull_r)
 

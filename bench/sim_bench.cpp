@@ -70,11 +70,9 @@ std::vector<std::string> handsFrom(int argc, char** argv, int first, Variation* 
       else if (a == "--squeeze-depth") v->settings.squeeze_depth = std::stod(val);
       else if (a == "--kp") v->settings.kp = std::stod(val);
       else if (a == "--friction") v->settings.friction = std::stod(val);
-      else if (a == "--squeeze-along") {
-        const auto along = parseSqueezeAlong(val);
-        if (!along) throw std::invalid_argument("--squeeze-along takes closing, normals or balanced");
-        v->settings.squeeze_along = *along;
-      }
+      else if (a == "--squeeze-recipe") v->settings.squeeze_recipe = requireSqueezeRecipe(val, a);
+      else if (a == "--plan-friction") v->settings.plan_friction = std::stod(val);
+      else if (a == "--squeeze-safety") v->settings.squeeze_safety = std::stod(val);
       else if (a == "--closure-friction") v->closure_friction = std::stod(val);
       else if (a == "--min-epsilon") v->min_epsilon = std::stod(val);
       else if (a == "--budget") v->budget = std::stod(val);

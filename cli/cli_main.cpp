@@ -169,13 +169,13 @@ int main(int argc, char** argv) {
   sim_cmd->add_option("--hand", sim.hand, "hand name or hand.yaml (default: the grasps file's; another hand is an error)");
   sim_cmd->add_option("--object", sim.object, "object name or mesh file (default: the grasps file's)");
   sim_cmd->add_option("--protocol", sim.protocol, "force: six 1 N pushes, no gravity; tabletop: gravity, lift 10 cm")->capture_default_str();
-  sim_cmd->add_option("--out,-o", sim.out, "report JSON (eigengrasp.simulation/1)")->capture_default_str();
+  sim_cmd->add_option("--out,-o", sim.out, "report JSON (eigengrasp.simulation/2)")->capture_default_str();
   sim_cmd->add_option("--render", sim.render, "PNG: the first held grasp (else the first) after the test");
   sim_cmd->add_option("--export-mjcf", sim.export_mjcf, "write the MuJoCo model, one keyframe per grasp (opens in MuJoCo's simulate)");
   sim_cmd->add_option("--max", sim.max, "only the first N grasps (0: all)")->capture_default_str()->check(CLI::Range(0, 100000));
   sim_cmd->add_option("--threads", sim.threads, "grasps simulated in parallel")->capture_default_str()->check(CLI::Range(1, 64));
   sim_cmd->add_option("--squeeze", sim.squeeze, "how far the squeeze presses past the grasp, rad at the joint that moves most")->capture_default_str()->check(CLI::Range(0.0, 2.0));
-  sim_cmd->add_option("--squeeze-along", sim.squeeze_along, "closing: along the hand's closing direction; normals: each contact pushed --squeeze-depth into the object, as BODex's squeezes; balanced: the joint torques of the contacts' balanced internal forces (docs/SIMULATION.md)")->capture_default_str();
+  sim_cmd->add_option("--squeeze-recipe,--squeeze-along", sim.squeeze_recipe, "the squeeze of a grasp that gives none: forces (contact forces resisting the six pushes, dq = K^-1 J^T f); balanced (the contacts' balanced internal forces, --squeeze rad at most); closing (along the hand's closing direction); normals (each contact --squeeze-depth into the object); bodex (2 q_grasp - q_pregrasp); scaled (1.1 q). A grasp's own squeeze is always used (docs/SIMULATION.md)")->capture_default_str();
   sim_cmd->add_option("--squeeze-depth", sim.squeeze_depth, "with --squeeze-along normals, m")->capture_default_str()->check(CLI::Range(0.0, 0.1));
   sim_cmd->add_option("--friction", sim.friction, "sliding friction of every contact")->capture_default_str()->check(CLI::Range(0.0, 5.0));
   sim_cmd->add_flag("--full-pushes", sim.full_pushes, "run every push its full 2 s (no stop once the object is at rest)");

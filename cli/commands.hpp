@@ -172,7 +172,7 @@ struct SimulateArgs {
   int max = 0;                      ///< simulate only the first N grasps (0: all)
   int threads = 2;
   double squeeze = SimSettings{}.squeeze;  ///< rad at the joint that moves most
-  std::string squeeze_along = toString(SimSettings{}.squeeze_along);  ///< balanced | closing | normals
+  std::string squeeze_recipe = toString(SimSettings{}.squeeze_recipe);  ///< SqueezeRecipe's names
   double squeeze_depth = SimSettings{}.squeeze_depth;  ///< m, with normals
   double friction = SimSettings{}.friction;
   bool full_pushes = false;         ///< no early stop at rest: every push its full 2 s

@@ -27,14 +27,13 @@ int simulateCommand(const SimulateArgs& args) {
   if (object_name.empty()) throw Error(ErrorCode::InvalidArgument, args.grasps, "the file names no object: give --object");
   const Mesh object = loadMesh(resolveObjectFile(object_name)).mesh;
 
-  const std::optional<SimSettings::SqueezeAlong> along = parseSqueezeAlong(args.squeeze_along);
-  if (!along) throw Error(ErrorCode::InvalidArgument, "--squeeze-along", "'" + args.squeeze_along + "' is not closing, normals or balanced");
+  const SqueezeRecipe recipe = requireSqueezeRecipe(args.squeeze_recipe, "--squeeze-recipe");
   const std::vector<SimGrasp> grasps = simGrasps(planned, static_cast<std::size_t>(std::max(0, args.max)));
 
   SimulateOptions options;
   options.settings.protocol = *protocol;
   options.settings.squeeze = args.squeeze;
-  options.settings.squeeze_along = *along;
+  options.settings.squeeze_recipe = recipe;
   options.settings.squeeze_depth = args.squeeze_depth;
   options.settings.friction = args.friction;
   if (args.full_pushes) options.settings.rest_checks = 0;

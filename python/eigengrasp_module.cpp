@@ -116,20 +116,22 @@ struct Simulator {
   std::shared_ptr<const SimulationModel> model;
   std::unique_ptr<SimulationData> data;
   Simulator(std::shared_ptr<const HandModel> h, std::shared_ptr<const Mesh> mesh, const std::string& protocol, double friction, double squeeze,
-            const std::string& squeeze_along)
+            const std::string& squeeze_recipe)
       : hand(std::move(h)) {
     const auto p = parseSimProtocol(protocol);
     if (!p) throw Error(ErrorCode::InvalidArgument, "protocol", "'" + protocol + "' is not force or tabletop");
     SimSettings s;
     s.protocol = *p, s.friction = friction, s.squeeze = squeeze;
-    const std::optional<SimSettings::SqueezeAlong> along = parseSqueezeAlong(squeeze_along);
-    if (!along) throw Error(ErrorCode::InvalidArgument, "squeeze_along", "'" + squeeze_along + "' is not closing, normals or balanced");
-    s.squeeze_along = *along;
+    s.squeeze_recipe = requireSqueezeRecipe(squeeze_recipe, "squeeze_recipe");
     model = std::make_shared<const SimulationModel>(*hand, decomposeConvexCached(*mesh), s, "object");
     data = std::make_unique<SimulationData>(*model);
   }
-  py::dict simulate(const Eigen::Matrix4d& T, const Eigen::VectorXd& posture) { return run(T, posture, {}); }
-  py::dict run(const Eigen::Matrix4d& T, const Eigen::VectorXd& posture, std::vector<SimContact> contacts) {
+  py::dict simulate(const Eigen::Matrix4d& T, const Eigen::VectorXd& posture, const std::optional<Eigen::VectorXd>& pre_grasp,
+                    const std::optional<Eigen::VectorXd>& squeeze) {
+    return run(T, posture, {}, pre_grasp.value_or(Eigen::VectorXd()), squeeze.value_or(Eigen::VectorXd()));
+  }
+  py::dict run(const Eigen::Matrix4d& T, const Eigen::VectorXd& posture, std::vector<SimContact> contacts, Eigen::VectorXd pre_grasp = {},
+               Eigen::VectorXd squeeze = {}) {
     if (!T.allFinite() || orthonormalityError(T.topLeftCorner<3, 3>()) > 1e-6 || !T.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1)))
       throw Error(ErrorCode::InvalidArgument, "T_object_palm", "not a rigid transform (a finite 4×4 with an orthonormal rotation)");
     Transform palm = Transform::Identity();
@@ -137,7 +139,13 @@ struct Simulator {
     SimResult r;
     {
       py::gil_scoped_release release;
-      r = simulateGrasp(*model, *data, {palm, Eigen::VectorXd(), posture, std::move(contacts)});
+      SimGrasp g;
+      g.T_object_palm = palm;
+      g.pre_grasp = std::move(pre_grasp);
+      g.grasp = posture;
+      g.squeeze = std::move(squeeze);
+      g.contacts = std::move(contacts);
+      r = simulateGrasp(*model, *data, g);
     }
     py::dict d;
     d["held"] = r.held();
@@ -149,6 +157,8 @@ struct Simulator {
     d["penetration_m"] = r.penetration;
     d["contacts"] = r.contacts;
     d["steps"] = r.steps;
+    d["squeeze_recipe"] = toString(r.squeeze_recipe);
+    d["force_margin_n"] = r.force_margin;
     return d;
   }
 };
@@ -523,9 +533,11 @@ PYBIND11_MODULE(_core, m) {
   py::class_<Simulator>(m, "Simulator", "MuJoCo on DexGraspBench's protocol for one hand and object (the GIL is released while it runs)")
       .def(py::init<std::shared_ptr<const HandModel>, std::shared_ptr<const Mesh>, const std::string&, double, double, const std::string&>(),
            py::arg("hand"), py::arg("mesh"), py::arg("protocol") = "force", py::arg("friction") = SimSettings{}.friction,
-           py::arg("squeeze") = SimSettings{}.squeeze, py::arg("squeeze_along") = std::string(toString(SimSettings{}.squeeze_along)))
-      .def("simulate", &Simulator::simulate, py::arg("T_object_palm"), py::arg("posture"),
-           "One grasp: {held, outcome, reason, failed_direction, translation_m, rotation_deg, penetration_m, contacts, steps}")
+           py::arg("squeeze") = SimSettings{}.squeeze, py::arg("squeeze_recipe") = std::string(toString(SimSettings{}.squeeze_recipe)))
+      .def("simulate", &Simulator::simulate, py::arg("T_object_palm"), py::arg("posture"), py::arg("pre_grasp") = py::none(),
+           py::arg("squeeze") = py::none(),
+           "One grasp, with its own pre-grasp and squeeze when given: {held, outcome, reason, failed_direction, translation_m, rotation_deg, "
+           "penetration_m, contacts, steps, squeeze_recipe, force_margin_n}")
       .def("simulate_grasp", [](Simulator& s, const PlannedGrasp& g) { return s.run(matrix(g.T_object_palm), g.posture, simGrasp(g).contacts); },
            py::arg("grasp"), "The same for a planner's Grasp, its contacts too (the balanced squeeze needs them; simulate() squeezes along the closing direction)")
       .def_property_readonly("mjcf", [](const Simulator& s) { return s.model->mjcf(); }, "The model's MJCF")
@@ -550,7 +562,7 @@ PYBIND11_MODULE(_core, m) {
         }
         return py::module_::import("json").attr("loads")(json);
       }, py::arg("grasps"), py::arg("hand") = std::nullopt, py::arg("object") = std::nullopt, py::arg("protocol") = "force", py::arg("threads") = 2,
-      "eigengrasp simulate: a grasps file tested in MuJoCo; returns the report (eigengrasp.simulation/1) as a dict");
+      "eigengrasp simulate: a grasps file tested in MuJoCo; returns the report (eigengrasp.simulation/2) as a dict");
 
   m.def("new_hand", [](const std::filesystem::path& description, const std::filesystem::path& out, const std::string& name,
                        const std::string& palm, const std::vector<std::string>& check, long check_steps) {

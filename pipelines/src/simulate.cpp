@@ -42,7 +42,8 @@ SimulateReport simulateGrasps(const HandModel& hand, const Mesh& object, const s
   r.model = model;
   r.model_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   for (const SimGrasp& g : grasps)  // bad postures are bad input: found before any thread starts
-    if (g.grasp.size() != hand.postureSize() || (g.pre_grasp.size() && g.pre_grasp.size() != hand.postureSize()))
+    if (g.grasp.size() != hand.postureSize() || (g.pre_grasp.size() && g.pre_grasp.size() != hand.postureSize()) ||
+        (g.squeeze.size() && g.squeeze.size() != hand.postureSize()))
       throw Error(ErrorCode::InvalidArgument, object_name, "a grasp's posture does not fit " + hand.name());
   r.results.assign(grasps.size(), SimResult{});
   std::vector<char> ran(grasps.size(), 0);  // written by the threads (vector<bool> packs bits: not per element)
@@ -93,7 +94,7 @@ std::string simulationJson(const SimulateReport& r) {
   using nlohmann::ordered_json;
   const double deg = 180.0 / M_PI;
   ordered_json j;
-  j["format"] = "eigengrasp.simulation/1";
+  j["format"] = "eigengrasp.simulation/2";
   j["hand"] = r.hand;
   j["object"] = r.object;
   const SimSettings& s = r.settings;
@@ -114,7 +115,10 @@ std::string simulationJson(const SimulateReport& r) {
                    {"push_s", s.test_steps * s.timestep},
                    {"pre_open_rad", s.pre_open},
                    {"squeeze_rad", s.squeeze},
-                   {"squeeze_along", toString(s.squeeze_along)},
+                   {"squeeze_recipe", toString(s.squeeze_recipe)},
+                   {"plan_friction", s.plan_friction},
+                   {"squeeze_safety", s.squeeze_safety},
+                   {"max_squeeze_offset_rad", s.max_squeeze_offset},
                    {"squeeze_depth_m", s.squeeze_depth},
                    {"max_translation_m", s.max_translation},
                    {"max_rotation_deg", s.max_rotation * deg},
@@ -150,7 +154,7 @@ std::string simulationJson(const SimulateReport& r) {
     g["rotation_deg"] = x.rotation * deg;
     g["penetration_m"] = x.penetration;
     g["contacts"] = x.contacts;
-    g["squeezed_along"] = toString(x.squeezed_along);
+    g["squeeze"] = {{"recipe", toString(x.squeeze_recipe)}, {"force_plan", toString(x.force_plan)}, {"margin_n", x.force_margin}};
     g["contact_links"] = ordered_json::array();
     for (int l : x.contact_links)
       if (l >= 0 && l < static_cast<int>(r.link_names.size())) g["contact_links"].push_back(r.link_names[static_cast<std::size_t>(l)]);

@@ -25,19 +25,20 @@ std::optional<SimProtocol> parseSimProtocol(const std::string& t) {
   return std::nullopt;
 }
 
-const char* toString(SimSettings::SqueezeAlong along) {
-  switch (along) {
-    case SimSettings::SqueezeAlong::Closing: return "closing";
-    case SimSettings::SqueezeAlong::Normals: return "normals";
-    case SimSettings::SqueezeAlong::Balanced: return "balanced";
-  }
-  return "?";
-}
-
-std::optional<SimSettings::SqueezeAlong> parseSqueezeAlong(const std::string& text) {
-  for (const auto a : {SimSettings::SqueezeAlong::Closing, SimSettings::SqueezeAlong::Normals, SimSettings::SqueezeAlong::Balanced})
-    if (text == toString(a)) return a;
-  return std::nullopt;
+SqueezeOptions squeezeOptions(const SimSettings& s) {
+  SqueezeOptions o;
+  o.recipe = s.squeeze_recipe;
+  o.kp = s.kp;
+  o.prismatic_kp = s.prismatic_kp;
+  o.prismatic_scale = s.prismatic_scale;
+  o.test_friction = s.friction;
+  o.plan_friction = s.plan_friction;
+  o.push_force = s.force_per_mass * s.object_mass;
+  o.safety = s.squeeze_safety;
+  o.max_offset = s.max_squeeze_offset;
+  o.squeeze = s.squeeze;
+  o.squeeze_depth = s.squeeze_depth;
+  return o;
 }
 
 const char* toString(SimOutcome o) {
@@ -487,58 +488,39 @@ Eigen::VectorXd preGraspPosture(const SimulationModel::Impl& I, const SimGrasp& 
   return g.pre_grasp.size() ? g.pre_grasp : Eigen::VectorXd(g.grasp - I.settings.pre_open * I.closing_unit);
 }
 
-// The squeeze posture, and how it was made (SimResult::squeezed_along):
-// - closing: the grasp moved `squeeze` further along the closing direction;
-// - normals: each contact pushed squeeze_depth into the object along its normal (damped least squares
-//   over the posture joints through the contact points' Jacobians);
-// - balanced: the contacts' balanced internal forces (balancedContactForces, at 80 % of the friction)
-//   mapped to the posture joints' torques through the same Jacobians (τ = Jᵀf), each joint offset by
-//   its torque over its servo's stiffness, scaled so the largest offset is `squeeze`: the servos then
-//   press with forces that cancel on the object instead of pushing it out.
-// Without contacts (or when the balanced forces move no joint) the squeeze is along the closing direction.
-std::pair<Eigen::VectorXd, SimSettings::SqueezeAlong> squeezePosture(const SimulationModel::Impl& I, const SimGrasp& g) {
-  using Along = SimSettings::SqueezeAlong;
+}  // namespace
+
+SqueezePlan simulationSqueeze(const SimulationModel& model, const SimGrasp& g) {
+  const SimulationModel::Impl& I = *model.impl_;
   const SimSettings& s = I.settings;
-  const auto closing = [&] { return std::pair<Eigen::VectorXd, Along>(g.grasp + s.squeeze * I.closing_unit, Along::Closing); };
-  if (s.squeeze_along == Along::Closing || g.contacts.empty()) return closing();
-  const HandModel& hand = *I.hand;
-  const KinematicTree& tree = hand.tree();
-  const Eigen::VectorXd q = hand.treeConfiguration(g.grasp);
-  KinematicData kd = tree.makeData();
-  tree.forwardKinematics(q, kd);
-  const Transform T_object_root = g.T_object_palm * I.T_root_palm;
-  const Mat3 R_root_object = T_object_root.linear().transpose();
-  const int n = hand.postureSize();
-  // Each contact's point Jacobian over the posture dofs, root frame.
-  Eigen::MatrixXd A(3 * static_cast<Eigen::Index>(g.contacts.size()), n);
-  for (std::size_t i = 0; i < g.contacts.size(); ++i) {
-    const SimContact& c = g.contacts[i];
-    if (c.link < 0 || c.link >= static_cast<int>(tree.links().size())) throw Error(ErrorCode::InvalidArgument, "simulation", "a contact on no link of " + hand.name());
-    const Transform T_root_link = kd.T_root_link[static_cast<std::size_t>(c.link)];
-    const Vec3 p_link = (T_object_root * T_root_link).inverse(Eigen::Isometry) * c.point;
-    const auto J = tree.pointJacobian(q, kd, c.link, p_link);
-    for (int k = 0; k < n; ++k) A.block<3, 1>(static_cast<Eigen::Index>(3 * i), k) = J.block<3, 1>(0, hand.postureDofs()[static_cast<std::size_t>(k)]);
+  if (g.squeeze.size()) {
+    SqueezePlan p;
+    p.posture = g.squeeze;
+    p.recipe = SqueezeRecipe::Given;
+    p.torques = servoStiffness(*I.hand, s.kp, s.prismatic_kp).cwiseProduct(g.squeeze - g.grasp);
+    return p;
   }
-  if (s.squeeze_along == Along::Normals) {
-    Eigen::VectorXd b(A.rows());
-    for (std::size_t i = 0; i < g.contacts.size(); ++i)
-      b.segment<3>(static_cast<Eigen::Index>(3 * i)) = R_root_object * (-s.squeeze_depth * g.contacts[i].normal.normalized());
-    const double lambda = 1e-4;
-    const Eigen::VectorXd dq = (A.transpose() * A + lambda * Eigen::MatrixXd::Identity(n, n)).ldlt().solve(A.transpose() * b);
-    return {g.grasp + dq, Along::Normals};
+  SqueezeInput in;
+  in.T_object_palm = g.T_object_palm;
+  in.grasp = g.grasp;
+  in.pre_grasp = g.pre_grasp;
+  in.center = I.center;
+  in.radius = I.max_radius;
+  for (const SimContact& c : g.contacts) {
+    GraspContact gc;
+    gc.link = c.link;
+    gc.point = c.point;
+    gc.normal = c.normal.normalized();
+    in.contacts.push_back(gc);
   }
-  std::vector<WrenchContact> wc;
-  for (const SimContact& c : g.contacts) wc.push_back({c.point, c.normal.normalized(), 0.8 * s.friction});
-  const BalancedForces bf = balancedContactForces(wc, 8, I.center, I.max_radius);
-  Eigen::VectorXd tau = Eigen::VectorXd::Zero(n);
-  for (std::size_t i = 0; i < g.contacts.size(); ++i) tau += A.middleRows(static_cast<Eigen::Index>(3 * i), 3).transpose() * (R_root_object * bf.forces[i]);
-  Eigen::VectorXd dq = Eigen::VectorXd::Zero(n);
-  for (int k = 0; k < n; ++k)
-    if (I.posture_stiffness[k] > 0.0) dq[k] = tau[k] / I.posture_stiffness[k];
-  const double largest = dq.cwiseQuotient(I.posture_unit).cwiseAbs().maxCoeff();
-  if (!(largest > 1e-12) || !dq.allFinite()) return closing();
-  return {g.grasp + dq * (s.squeeze / largest), Along::Balanced};
+  try {
+    return planSqueeze(*I.hand, in, squeezeOptions(s));
+  } catch (const Error& e) {
+    throw Error(ErrorCode::InvalidArgument, "simulation", e.what());
+  }
 }
+
+namespace {
 
 bool isObjectGeom(const SimulationModel::Impl& I, int g) { return g >= I.first_object_geom && g < I.end_object_geom; }
 bool isHandGeom(const SimulationModel::Impl& I, const mjModel* m, int g) {
@@ -569,10 +551,10 @@ SimResult simulateGrasp(const SimulationModel& model, SimulationData& data, cons
   const HandModel& hand = *I.hand;
   const SimSettings& s = I.settings;
   const int n = hand.postureSize();
-  if (grasp.grasp.size() != n || (grasp.pre_grasp.size() != 0 && grasp.pre_grasp.size() != n))
+  if (grasp.grasp.size() != n || (grasp.pre_grasp.size() != 0 && grasp.pre_grasp.size() != n) || (grasp.squeeze.size() != 0 && grasp.squeeze.size() != n))
     throw Error(ErrorCode::InvalidArgument, "simulation", "a posture of " + std::to_string(grasp.grasp.size()) + " values for " + hand.name() +
                                                              "'s " + std::to_string(n) + " posture joints");
-  if (!grasp.grasp.allFinite() || !grasp.pre_grasp.allFinite() || !grasp.T_object_palm.matrix().allFinite())
+  if (!grasp.grasp.allFinite() || !grasp.pre_grasp.allFinite() || !grasp.squeeze.allFinite() || !grasp.T_object_palm.matrix().allFinite())
     throw Error(ErrorCode::InvalidArgument, "simulation", "a grasp with a non-finite value");
   const mjModel* m = I.m.get();
   mjData* d = data.impl_->d.get();
@@ -581,14 +563,17 @@ SimResult simulateGrasp(const SimulationModel& model, SimulationData& data, cons
   const Transform T_world_root = grasp.T_object_palm * I.T_root_palm;
   const Eigen::VectorXd pre = jointTargets(I, preGraspPosture(I, grasp));
   const Eigen::VectorXd mid = jointTargets(I, grasp.grasp);
-  const auto [squeeze_posture, squeezed_along] = squeezePosture(I, grasp);
-  const Eigen::VectorXd sq = jointTargets(I, squeeze_posture);
-  r.squeezed_along = squeezed_along;
+  const SqueezePlan squeeze = simulationSqueeze(model, grasp);
+  const Eigen::VectorXd sq = jointTargets(I, squeeze.posture);
+  r.squeeze_recipe = squeeze.recipe;
+  r.force_plan = squeeze.status;
+  r.force_margin = squeeze.margin;
 
-  // Penetration at the grasp posture (before anything moves): of the object, and of the table (tabletop:
-  // a grasp planned through the table cannot close, and lifting it drags the table's contacts).
+  // Penetration at the pre-grasp posture, where DexGraspBench checks it (before anything moves): of the
+  // object, and of the table (tabletop: a grasp planned through the table cannot close, and lifting it
+  // drags the table's contacts).
   double table_penetration = 0.0;
-  placeHand(I, d, T_world_root, mid);
+  placeHand(I, d, T_world_root, pre);
   mj_forward(m, d);
   for (int c = 0; c < d->ncon; ++c) {
     const mjContact& con = d->contact[c];
@@ -607,12 +592,12 @@ SimResult simulateGrasp(const SimulationModel& model, SimulationData& data, cons
   };
   if (r.penetration > s.max_penetration) {
     char b[96];
-    std::snprintf(b, sizeof b, "the hand starts %.1f mm inside the object (limit %.1f mm)", 1e3 * r.penetration, 1e3 * s.max_penetration);
+    std::snprintf(b, sizeof b, "the hand starts %.1f mm inside the object at its pre-grasp (limit %.1f mm)", 1e3 * r.penetration, 1e3 * s.max_penetration);
     return finish(SimOutcome::Penetrating, b);
   }
   if (table_penetration > s.max_penetration) {
     char b[96];
-    std::snprintf(b, sizeof b, "the hand starts %.1f mm inside the table (limit %.1f mm)", 1e3 * table_penetration, 1e3 * s.max_penetration);
+    std::snprintf(b, sizeof b, "the hand starts %.1f mm inside the table at its pre-grasp (limit %.1f mm)", 1e3 * table_penetration, 1e3 * s.max_penetration);
     return finish(SimOutcome::Penetrating, b);
   }
 
@@ -770,7 +755,7 @@ std::string SimulationModel::mjcfWithKeyframes(const std::vector<SimGrasp>& gras
     for (int i = 0; i < I.m->nq; ++i) k << (i ? " " : "") << num(d->qpos[i]);
     k << "\" mpos=\"" << num(d->mocap_pos[0]) << ' ' << num(d->mocap_pos[1]) << ' ' << num(d->mocap_pos[2]) << "\" mquat=\""
       << num(d->mocap_quat[0]) << ' ' << num(d->mocap_quat[1]) << ' ' << num(d->mocap_quat[2]) << ' ' << num(d->mocap_quat[3]) << "\" ctrl=\"";
-    const Eigen::VectorXd c = jointTargets(I, squeezePosture(I, gr).first);
+    const Eigen::VectorXd c = jointTargets(I, simulationSqueeze(*this, gr).posture);
     for (int a = 0; a < I.m->nu; ++a) {
       double v = 0;
       for (std::size_t i = 0; i < I.joints.size(); ++i)

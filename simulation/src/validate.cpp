@@ -6,7 +6,9 @@
 namespace eigengrasp {
 
 SimGrasp simGrasp(const Transform& T_object_palm, const Eigen::VectorXd& posture, const std::vector<GraspContact>& contacts) {
-  SimGrasp s{T_object_palm, Eigen::VectorXd(), posture, {}};
+  SimGrasp s;
+  s.T_object_palm = T_object_palm;
+  s.grasp = posture;
   for (const GraspContact& c : contacts) s.contacts.push_back({c.link, c.point, c.normal});
   return s;
 }

@@ -32,7 +32,7 @@ TEST(SimulateCli, reports_each_grasp_as_the_simulation_finds_it) {
   const int code = cli::simulateCommand(a);
   std::ifstream f(a.out);
   const auto j = nlohmann::json::parse(f);
-  EXPECT_EQ(j["format"], "eigengrasp.simulation/1");
+  EXPECT_EQ(j["format"], "eigengrasp.simulation/2");
   EXPECT_EQ(j["hand"], "barrett");
   EXPECT_EQ(j["protocol"], "force");
   EXPECT_DOUBLE_EQ(j["settings"]["force_n"].get<double>(), 1.0);
@@ -51,7 +51,7 @@ TEST(SimulateCli, reports_each_grasp_as_the_simulation_finds_it) {
   int held = 0;
   for (std::size_t i = 0; i < g.size(); ++i) {
     const SimResult r = simulateGrasp(*model, data, simGrasp(g.T_object_palm[i], g.grasp[i], g.contacts[i]));  // the balanced squeeze's contacts
-    EXPECT_EQ(j["grasps"][i]["squeezed_along"], "balanced") << i;
+    EXPECT_EQ(j["grasps"][i]["squeeze"]["recipe"], "balanced") << i;
     EXPECT_EQ(j["grasps"][i]["held"].get<bool>(), r.held()) << i;
     EXPECT_EQ(j["grasps"][i]["outcome"], toString(r.outcome)) << i;
     EXPECT_NEAR(j["grasps"][i]["translation_m"].get<double>(), r.translation, 1e-12) << i;
@@ -73,7 +73,7 @@ TEST(SimulateCli, a_stop_leaves_the_rest_unsimulated_and_says_so) {
   const HandModel hand = HandModel::load(test::datasets() / "hands/barrett/hand.yaml");
   const PlannedGrasps g = loadPlannedGrasps(kData / "barrett_can_grasps.json", hand);
   std::vector<SimGrasp> grasps;
-  for (std::size_t i = 0; i < g.size(); ++i) grasps.push_back({g.T_object_palm[i], Eigen::VectorXd(), g.grasp[i], {}});
+  for (std::size_t i = 0; i < g.size(); ++i) grasps.push_back(simGrasp(g.T_object_palm[i], g.grasp[i], {}));
   SimulateOptions o;
   o.threads = 1;
   const Mesh can = loadMesh(test::datasets() / "objects/soup_can/mesh.obj").mesh;

@@ -196,9 +196,9 @@ def test_grasps_in_physics_simulator_planner_filter_and_the_command(tmp_path):
     assert not slippery.simulate(g.T_object_palm, g.posture)["held"]
     # The command's report over the fixture grasps file.
     rep = eg.simulate(str(ROOT / "tests/pipelines/data/barrett_can_grasps.json"))
-    assert rep["format"] == "eigengrasp.simulation/1" and rep["summary"]["grasps"] == 4
+    assert rep["format"] == "eigengrasp.simulation/2" and rep["summary"]["grasps"] == 4
     # With the file's contacts, as the command: every grasp squeezed with its balanced forces.
-    assert [x["squeezed_along"] for x in rep["grasps"]] == ["balanced"] * 4
+    assert [x["squeeze"]["recipe"] for x in rep["grasps"]] == ["balanced"] * 4
     assert rep["summary"]["held"] == sum(x["held"] for x in rep["grasps"])
     with pytest.raises(ValueError):
         eg.Simulator(barrett, can, protocol="sideways")

@@ -56,7 +56,9 @@ SimGrasp powerGrasp() {
   const AutoGraspResult r = autoGrasp(state, hs);
   EXPECT_EQ(r.status, AutoGraspStatus::Closed) << r.reason;
   EXPECT_GE(r.contacts.size(), 3u);
-  SimGrasp g{state.T_world_palm(), Eigen::VectorXd(), hand.postureOf(state.configuration()), {}};
+  SimGrasp g;
+  g.T_object_palm = state.T_world_palm();
+  g.grasp = hand.postureOf(state.configuration());
   for (const GraspContact& c : r.contacts) g.contacts.push_back({c.link, c.point, c.normal});
   return g;
 }
@@ -93,7 +95,7 @@ TEST(Simulation, every_push_runs_its_full_two_seconds_without_the_rest_stop_and_
 
 TEST(Simulation, squeezing_along_the_contact_normals_holds_the_power_grasp_and_not_without_friction) {
   SimSettings s;
-  s.squeeze_along = SimSettings::SqueezeAlong::Normals;
+  s.squeeze_recipe = SqueezeRecipe::Normals;
   const SimGrasp g = powerGrasp();
   ASSERT_FALSE(g.contacts.empty());
   EXPECT_EQ(simulate(g, s).outcome, SimOutcome::Held);
@@ -109,18 +111,18 @@ TEST(Simulation, squeezing_along_the_contact_normals_holds_the_power_grasp_and_n
 TEST(Simulation, the_balanced_squeeze_is_the_default_and_a_grasp_without_contacts_squeezes_along_the_closing) {
   const SimGrasp g = powerGrasp();
   const SimResult balanced = simulate(g);
-  EXPECT_EQ(balanced.squeezed_along, SimSettings::SqueezeAlong::Balanced);
+  EXPECT_EQ(balanced.squeeze_recipe, SqueezeRecipe::Balanced);
   EXPECT_EQ(balanced.outcome, SimOutcome::Held) << balanced.reason;
   SimSettings closing;
-  closing.squeeze_along = SimSettings::SqueezeAlong::Closing;
+  closing.squeeze_recipe = SqueezeRecipe::Closing;
   const SimResult along = simulate(g, closing);
-  EXPECT_EQ(along.squeezed_along, SimSettings::SqueezeAlong::Closing);
+  EXPECT_EQ(along.squeeze_recipe, SqueezeRecipe::Closing);
   EXPECT_NE(along.translation, balanced.translation);  // another squeeze: another end
   // Without contacts there is nothing to balance: the closing direction, exactly as if asked for.
   SimGrasp bare = g;
   bare.contacts.clear();
   const SimResult fallback = simulate(bare);
-  EXPECT_EQ(fallback.squeezed_along, SimSettings::SqueezeAlong::Closing);
+  EXPECT_EQ(fallback.squeeze_recipe, SqueezeRecipe::Closing);
   EXPECT_EQ(fallback.translation, along.translation);
   EXPECT_EQ(fallback.steps, along.steps);
 }
@@ -212,7 +214,8 @@ TEST(Simulation, tabletop_the_power_grasp_lifts_the_can_and_neither_the_hand_two
 TEST(Simulation, rejects_a_posture_of_the_wrong_size_and_non_finite_values) {
   const SimulationModel model(barrett(), canPieces(), {}, "soup_can");
   SimulationData data(model);
-  SimGrasp g{Transform::Identity(), Eigen::VectorXd(), Eigen::VectorXd::Zero(3), {}};
+  SimGrasp g;
+  g.grasp = Eigen::VectorXd::Zero(3);
   EXPECT_THROW(simulateGrasp(model, data, g), Error);
   g.grasp = Eigen::VectorXd::Zero(4);
   g.grasp[1] = std::nan("");
@@ -328,7 +331,7 @@ TEST(Simulation, a_parallel_jaw_pinch_holds_with_the_prismatic_servo_and_slips_w
   for (const PlannedGrasp& g : r.grasps) {
     const SimResult f = simulateGrasp(firm, firm_data, simGrasp(g));
     held += f.held();
-    EXPECT_EQ(f.squeezed_along, SimSettings::SqueezeAlong::Balanced);
+    EXPECT_EQ(f.squeeze_recipe, SqueezeRecipe::Balanced);
     EXPECT_FALSE(simulateGrasp(weak, weak_data, simGrasp(g)).held());
   }
   EXPECT_GE(held, 1) << "of " << r.grasps.size();

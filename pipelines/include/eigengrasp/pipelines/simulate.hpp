@@ -1,7 +1,7 @@
 #pragma once
 /// \file simulate.hpp
 /// `eigengrasp simulate` as a library: a grasps file's grasps tested in MuJoCo on DexGraspBench's
-/// protocol (eigengrasp/simulation), the report as JSON (eigengrasp.simulation/1, docs/FORMATS.md).
+/// protocol (eigengrasp/simulation), the report as JSON (eigengrasp.simulation/2, docs/FORMATS.md).
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -46,7 +46,7 @@ std::shared_ptr<const SimulationModel> makeSimulationModel(const HandModel& hand
 SimulateReport simulateGrasps(const HandModel& hand, const Mesh& object, const std::string& object_name, const std::vector<SimGrasp>& grasps,
                               const SimulateOptions& options, const TerminationCondition& stop = TerminationCondition::never());
 
-/// The report as eigengrasp.simulation/1 JSON.
+/// The report as eigengrasp.simulation/2 JSON.
 std::string simulationJson(const SimulateReport& report);
 void saveSimulation(const std::filesystem::path& path, const SimulateReport& report);
 

@@ -6,8 +6,8 @@
 /// - the object is free, 0.1 kg, its collision shape a convex decomposition of its mesh;
 /// - friction [0.6, 0.02], elliptic cones, condim 4, impratio 10, two no-slip iterations, 4 ms steps;
 /// - the hand goes pre-grasp → grasp → squeeze (the grasp pressed further into the object by the joint
-///   torques of its contacts' balanced forces, SimSettings::squeeze_along), each by linear interpolation
-///   of the servo targets;
+///   grasp's own squeeze, or SimSettings::squeeze_recipe's: eigengrasp/planning/squeeze.hpp), as two
+///   stages, each by linear interpolation of the servo targets;
 /// - force protocol: no gravity; 10 × mass N pushes the object along ±x, ±y, ±z in turn, each from the
 ///   state after the squeeze, for 2 s; it holds if the object stays within 5 cm and 15° of where it began;
 /// - tabletop protocol: gravity on, the object on a table; after the squeeze the hand lifts 10 cm.
@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "eigengrasp/hand/hand_model.hpp"
+#include "eigengrasp/planning/squeeze.hpp"
 #include "eigengrasp/simulation/convex_decomposition.hpp"
 
 namespace eigengrasp {
@@ -61,17 +62,16 @@ struct SimSettings {
   int approach_steps = 100;            ///< pre-grasp → grasp (DexGraspBench: 10 targets × 10 steps)
   int squeeze_steps = 100;             ///< grasp → squeeze
   int settle_steps = 0;                ///< at the squeeze, before the test
-  /// How far the squeeze closes beyond the grasp: the joint that moves most moves this much (rad; the
-  /// others in proportion), clamped to the joint limits.
+  /// How far the Balanced and Closing squeezes close beyond the grasp: the joint that moves most moves
+  /// this much (rad; the others in proportion), clamped to the joint limits.
   double squeeze = 0.2;
-  /// Balanced (the default): each posture joint is offset by the torque it needs to apply the contacts'
-  /// balanced internal forces (balancedContactForces, at 80 % of `friction`) over its servo's stiffness,
-  /// so the squeeze presses the object without pushing it out (DexGraspBench takes the squeeze posture
-  /// from the grasp's synthesis method; this is how ours are made). Closing: along the
-  /// hand's closing direction. Normals: each of the grasp's contacts moved `squeeze_depth` into the
-  /// object along its normal (least squares over the posture joints). A grasp without contacts is
-  /// squeezed along the closing direction (SimResult::squeezed_along says which was used).
-  enum class SqueezeAlong { Closing, Normals, Balanced } squeeze_along = SqueezeAlong::Balanced;
+  /// How the squeeze is made for a grasp that gives none of its own (SimGrasp::squeeze): planSqueeze's
+  /// recipes (Given is refused). Forces and Balanced need the grasp's contacts; without them the squeeze
+  /// is along the closing direction (SimResult::squeeze_recipe says which was used).
+  SqueezeRecipe squeeze_recipe = SqueezeRecipe::Balanced;
+  double plan_friction = 0.3;          ///< Forces: the cones the forces are planned in
+  double squeeze_safety = 2.0;         ///< Forces: the grip over the least that resists every push
+  double max_squeeze_offset = 0.6;     ///< Forces: rad, no servo target further from the grasp
   double squeeze_depth = 0.02;         ///< m (Normals; Barrett held best at 1–3 cm, docs/PERFORMANCE.md)
   /// The pre-grasp, unless the grasp gives its own: the grasp opened this much along the closing motion
   /// (rad at the fastest joint), so the fingers meet the object together, as DexGraspBench's pre-grasps
@@ -95,10 +95,8 @@ struct SimSettings {
   int hold_steps = 250;
 };
 
-/// "closing", "normals" or "balanced".
-const char* toString(SimSettings::SqueezeAlong along);
-/// The inverse of toString; nullopt for any other text.
-std::optional<SimSettings::SqueezeAlong> parseSqueezeAlong(const std::string& text);
+/// The squeeze's options for these settings (the servos' stiffness, the test's friction and push).
+SqueezeOptions squeezeOptions(const SimSettings& settings);
 
 /// A contact the planner found: on which link, where on the object and the object's outward normal
 /// there (object frame). The squeeze along the normals pushes each one into the object.
@@ -108,12 +106,13 @@ struct SimContact {
   Vec3 normal{Vec3::UnitZ()};
 };
 
-/// A grasp to test: the palm in the object's frame and the postures (the hand's posture joints).
+/// A grasp to test: the palm in the object's frame and its three postures (the hand's posture joints).
 struct SimGrasp {
   Transform T_object_palm{Transform::Identity()};
-  Eigen::VectorXd pre_grasp;  ///< empty: the grasp opened by SimSettings::pre_open
-  Eigen::VectorXd grasp;
-  std::vector<SimContact> contacts;  ///< for SqueezeAlong::Normals (empty: the closing direction is used)
+  Eigen::VectorXd pre_grasp;  ///< where the fingers start; empty: the grasp opened by SimSettings::pre_open
+  Eigen::VectorXd grasp;      ///< touching
+  Eigen::VectorXd squeeze;    ///< the servo targets that press; empty: SimSettings::squeeze_recipe's
+  std::vector<SimContact> contacts;  ///< for the Forces, Balanced and Normals squeezes
 };
 
 enum class SimOutcome {
@@ -146,12 +145,15 @@ struct SimResult {
   int failed_direction = -1;      ///< the push that failed (force protocol), -1 if none
   double translation = 0.0;       ///< m: the object's at the end (the failed push's, else the largest)
   double rotation = 0.0;          ///< rad: likewise
-  double penetration = 0.0;       ///< m: deepest hand–object penetration at the grasp posture (0: none)
+  double penetration = 0.0;       ///< m: deepest hand–object penetration at the pre-grasp posture, as DexGraspBench checks (0: none)
   int contacts = 0;               ///< hand–object contacts after the squeeze
   std::vector<int> contact_links; ///< the hand links (tree indices) touching the object after the squeeze, sorted
   std::vector<PushResult> pushes; ///< those run (a failure stops the rest)
-  /// How the squeeze was made: the settings' way, or Closing when the grasp has no contacts to balance.
-  SimSettings::SqueezeAlong squeezed_along = SimSettings::SqueezeAlong::Closing;
+  /// How the squeeze was made: Given (the grasp's own), the settings' recipe, or Closing when the grasp
+  /// has no contacts for it; with its force plan's status and margin (N, 0 without forces).
+  SqueezeRecipe squeeze_recipe = SqueezeRecipe::Closing;
+  ForcePlanStatus force_plan = ForcePlanStatus::NotUsed;
+  double force_margin = 0.0;
   long steps = 0;                 ///< simulation steps taken
   /// Where the bodies ended (for pictures): the object and every hand link, world = object's start frame.
   Transform T_world_object{Transform::Identity()};
@@ -193,6 +195,7 @@ public:
 private:
   friend class SimulationData;
   friend SimResult simulateGrasp(const SimulationModel&, SimulationData&, const SimGrasp&);
+  friend SqueezePlan simulationSqueeze(const SimulationModel&, const SimGrasp&);
   friend std::vector<Transform> simulatedLinkPoses(const SimulationModel&, SimulationData&, const Transform&, const Eigen::VectorXd&);
   std::unique_ptr<Impl> impl_;
 };
@@ -211,6 +214,9 @@ private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// The squeeze the simulation uses for a grasp: its own (Given), or the settings' recipe.
+SqueezePlan simulationSqueeze(const SimulationModel& model, const SimGrasp& grasp);
 
 /// Runs the protocol on one grasp. Bounded: at most approach + squeeze + settle + 6 × test steps
 /// (tabletop: + lift + hold). Throws InvalidArgument for postures of the wrong size or non-finite values.
