@@ -192,7 +192,7 @@ eigengrasp_module(simulation
 # The pipeline as a library (run, eval, cloud localization, the experiments, grasps and trajectories in
 # and out): installed, with the command-line tool a thin layer on top of it.
 eigengrasp_module(pipelines
-  SOURCES pipelines/src/support.cpp pipelines/src/reach_scene.cpp pipelines/src/reach_pictures.cpp pipelines/src/yaml_io.cpp pipelines/src/grasp_io.cpp pipelines/src/run_scene.cpp pipelines/src/run.cpp
+  SOURCES pipelines/src/support.cpp pipelines/src/reach_scene.cpp pipelines/src/reach_pictures.cpp pipelines/src/yaml_io.cpp pipelines/src/grasp_io.cpp pipelines/src/dexgraspbench.cpp pipelines/src/run_scene.cpp pipelines/src/run.cpp
           pipelines/src/localize_cloud.cpp pipelines/src/eval_dataset.cpp pipelines/src/eval.cpp pipelines/src/operator_model.cpp
           pipelines/src/experiment.cpp pipelines/src/targets.cpp pipelines/src/simulate.cpp pipelines/src/hand_new.cpp
   COMPONENT_DEPS planning simulation perception reach

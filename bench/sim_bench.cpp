@@ -8,7 +8,12 @@
 //                                       physics per second, per hand over the objects
 //     (both take the planner's --closure-friction MU --min-epsilon E --plan-on mesh|hulls --budget S (held)
 //      --energy NAME and the simulation's
-//      --squeeze RAD --squeeze-along closing|normals|balanced --squeeze-depth M --kp K --friction MU)
+//      --squeeze RAD --squeeze-recipe forces|balanced|closing|normals|bodex|scaled --plan-friction MU
+//      --squeeze-safety K --squeeze-depth M --kp K --friction MU)
+//   sim_bench recipes [SEEDS] [HANDS...]  the planner's first form-closure grasp of each trial, simulated
+//                                       with every squeeze recipe, with the planner's own squeeze, with no
+//                                       squeeze (squeeze = grasp) and with the palm 3 cm back along its
+//                                       approach: held per hand and way
 //   sim_bench decomposition            the convex decompositions of the objects: pieces, deviation, time
 // Objects: the 24 YCB objects in ../shared/data when present, else the shipped mug and soup can.
 #include <atomic>
@@ -19,6 +24,7 @@
 #include <filesystem>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -245,6 +251,72 @@ int throughput(double seconds, const std::vector<std::string>& hands, const Vari
   return 0;
 }
 
+// The ways a grasp is tested in `recipes`: each squeeze recipe, then the two controls.
+struct Way {
+  std::string name;
+  std::optional<SqueezeRecipe> recipe;  // none: a control
+  bool no_squeeze = false, back = false;
+};
+
+int recipes(int seeds, const std::vector<std::string>& hands, const Variation& var) {
+  const auto objs = objects();
+  const std::vector<Way> ways = {{"forces", SqueezeRecipe::Forces},   {"balanced", SqueezeRecipe::Balanced}, {"closing", SqueezeRecipe::Closing},
+                                 {"normals", SqueezeRecipe::Normals}, {"bodex", SqueezeRecipe::Bodex},       {"scaled", SqueezeRecipe::Scaled},
+                                 {"the planner's own", std::nullopt},  {"no squeeze", std::nullopt, true},
+                                 {"balanced, 3 cm back", SqueezeRecipe::Balanced, false, true}};
+  std::printf("| hand | grasps |");
+  for (const Way& w : ways) std::printf(" %s |", w.name.c_str());
+  std::printf(" balanced: median margin |\n|---|---|");
+  for (std::size_t i = 0; i <= ways.size(); ++i) std::printf("---|");
+  std::printf("\n");
+  const auto t0 = Clock::now();
+  for (const auto& h : hands) {
+    const HandModel hand = HandModel::load(resolveHandFile(h));
+    std::vector<int> held(ways.size(), 0);
+    std::vector<double> margins;
+    int grasps = 0;
+    for (const auto& [name, path] : objs) {
+      auto mesh = std::make_shared<const Mesh>(loadMesh(path).mesh);
+      const ConvexDecomposition pieces = decomposeConvexCached(*mesh);
+      std::vector<std::shared_ptr<const SimulationModel>> models;
+      for (const Way& w : ways) {
+        SimSettings s = var.settings;
+        if (w.recipe) s.squeeze_recipe = *w.recipe;
+        models.push_back(std::make_shared<const SimulationModel>(hand, pieces, s, name));
+      }
+      const auto shape = var.plan_on == PlanOn::Hulls ? std::make_shared<const Mesh>(simulatedShape(pieces)) : mesh;
+      for (int seed = 1; seed <= seeds; ++seed) {
+        PlannerOptions po;
+        po.max_grasps = 1, po.seed = static_cast<std::uint64_t>(seed);
+        po.closure_friction = var.closure_friction, po.min_epsilon = var.min_epsilon;
+        const PlanResult pr = GraspPlanner(hand, shape, po).plan({}, TerminationCondition::timeBudget(var.budget) || TerminationCondition::solutions(1));
+        if (pr.grasps.empty()) continue;
+        ++grasps;
+        for (std::size_t w = 0; w < ways.size(); ++w) {
+          SimGrasp g = simGrasp(pr.grasps[0]);  // the planner's own pre-grasp and squeeze
+          if (ways[w].recipe) g.squeeze.resize(0), g.pre_grasp.resize(0);  // the simulation's recipe instead
+          if (ways[w].no_squeeze) g.squeeze = g.grasp;
+          if (ways[w].back) {
+            const Vec3 approach = (g.T_object_palm.linear() * hand.T_palm_approach().linear()).col(2);
+            g.T_object_palm.pretranslate(-0.03 * approach);
+          }
+          SimulationData d(*models[w]);
+          const SimResult r = simulateGrasp(*models[w], d, g);
+          held[w] += r.held();
+          if (w == 1) margins.push_back(r.force_margin);
+        }
+      }
+      std::fprintf(stderr, "\r%s %s (%.0f s)      ", h.c_str(), name.c_str(), since(t0));
+    }
+    std::printf("| %s | %d |", h.c_str(), grasps);
+    for (int k : held) std::printf(" %.1f %% |", grasps ? 100.0 * k / grasps : 0.0);
+    std::printf(" %.2f N |\n", margins.empty() ? 0.0 : bench::percentile(margins, 0.5));
+    std::fflush(stdout);
+  }
+  std::fprintf(stderr, "\n");
+  return 0;
+}
+
 int decomposition() {
   std::printf("| object | pieces | max outside the mesh | p95 | mean | one hull's max | time |\n|---|---|---|---|---|---|---|\n");
   for (const auto& [name, path] : objects()) {
@@ -273,11 +345,15 @@ int main(int argc, char** argv) {
       const auto hands = handsFrom(argc, argv, 3, &var);
       return throughput(argc > 2 ? std::atof(argv[2]) : 2.0, hands, var);
     }
+    if (mode == "recipes") {
+      const auto hands = handsFrom(argc, argv, 3, &var);
+      return recipes(argc > 2 ? std::atoi(argv[2]) : 2, hands, var);
+    }
     if (mode == "decomposition") return decomposition();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "sim_bench: %s\n", e.what());
     return 2;
   }
-  std::fprintf(stderr, "usage: sim_bench held [SEEDS] [HANDS...] | throughput [SECONDS] [HANDS...] | decomposition; held and throughput take --closure-friction MU --min-epsilon E --energy E --squeeze R --squeeze-along A --squeeze-depth M --kp K --friction MU\n");
+  std::fprintf(stderr, "usage: sim_bench held [SEEDS] [HANDS...] | throughput [SECONDS] [HANDS...] | recipes [SEEDS] [HANDS...] | decomposition; the first three take --closure-friction MU --min-epsilon E --plan-on mesh|hulls --budget S --energy E --squeeze R --squeeze-recipe R --plan-friction MU --squeeze-safety K --squeeze-depth M --kp K --friction MU\n");
   return 2;
 }

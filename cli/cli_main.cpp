@@ -78,6 +78,7 @@ int main(int argc, char** argv) {
   plan_cmd->add_option("--out,-o", plan.out, "grasps JSON")->capture_default_str();
   plan_cmd->add_option("--render", plan.render, "PNG of the best grasp");
   plan_cmd->add_option("--moveit", plan.moveit, "also write the grasps as moveit_msgs/Grasp JSON (object frame; docs/FORMATS.md)");
+  plan_cmd->add_option("--dexgraspbench", plan.dexgraspbench, "also write the grasps in DexGraspBench's layout: joint_names, and per grasp pregrasp_qpos, grasp_qpos, squeeze_qpos (docs/FORMATS.md)");
 
   OnlineArgs online;
   auto* online_cmd = app.add_subcommand("online", "Shared control: plan on-line from a stream of operator intents (JSON lines, docs/ONLINE.md); grasps out as JSON lines");
@@ -165,7 +166,10 @@ int main(int argc, char** argv) {
   merge_cmd->add_option("--dataset", ev.dataset, "the dataset (for the renders of the best grasps)");
   SimulateArgs sim;
   auto* sim_cmd = app.add_subcommand("simulate", "Test grasps in physics (MuJoCo, DexGraspBench's protocol: docs/SIMULATION.md): held or not, and why");
-  sim_cmd->add_option("--grasps,-g", sim.grasps, "grasps JSON (eigengrasp plan --out)")->required();
+  auto* sim_grasps = sim_cmd->add_option("--grasps,-g", sim.grasps, "grasps JSON (eigengrasp plan --out)");
+  auto* sim_dgb = sim_cmd->add_option("--dexgraspbench", sim.dexgraspbench, "or grasps in DexGraspBench's layout (JSON: joint_names, and per grasp pregrasp_qpos, grasp_qpos, squeeze_qpos, obj_scale, obj_pose; docs/FORMATS.md), each tested with its own three postures; needs --hand and --object");
+  sim_grasps->excludes(sim_dgb);
+  sim_dgb->excludes(sim_grasps);
   sim_cmd->add_option("--hand", sim.hand, "hand name or hand.yaml (default: the grasps file's; another hand is an error)");
   sim_cmd->add_option("--object", sim.object, "object name or mesh file (default: the grasps file's)");
   sim_cmd->add_option("--protocol", sim.protocol, "force: six 1 N pushes, no gravity; tabletop: gravity, lift 10 cm")->capture_default_str();

@@ -72,6 +72,7 @@ struct PlanArgs {
   std::string plan_on = "mesh";      ///< mesh | hulls (the simulation's shape, simulatedShape)
   std::string out = "grasps.json";
   std::string moveit;                ///< also write the grasps as moveit_msgs/Grasp JSON (object frame)
+  std::string dexgraspbench;         ///< also write them in DexGraspBench's layout (pre-grasp, grasp, squeeze)
   std::string render;
 };
 
@@ -165,6 +166,7 @@ struct SimulateArgs {
   std::string hand;                 ///< empty: the grasps file's
   std::string object;               ///< empty: the grasps file's
   std::string grasps;               ///< eigengrasp.grasps/1 file (eigengrasp plan --out)
+  std::string dexgraspbench;        ///< or DexGraspBench's layout (JSON), with --hand and --object
   std::string protocol = "force";
   std::string out = "sim.json";
   std::string render;               ///< PNG of the first held grasp (else the first) after the test

@@ -7,7 +7,9 @@
 
 #include "eigengrasp/simulation/convex_decomposition.hpp"
 #include "cli_support.hpp"
+#include "eigengrasp/pipelines/dexgraspbench.hpp"
 #include "eigengrasp/pipelines/grasp_io.hpp"
+#include "eigengrasp/simulation/validate.hpp"
 #include "eigengrasp/pipelines/targets.hpp"
 #include "commands.hpp"
 #include "eigengrasp/core/data_paths.hpp"
@@ -94,6 +96,13 @@ int planCommand(const PlanArgs& args) {
     mo.frame_id = args.object;  // the object's frame
     saveMoveItGrasps(args.moveit, moveItGraspsJson(hand, palms, pre, post, eps, args.object, mo));
     std::printf("wrote %s (moveit_msgs/Grasp)\n", args.moveit.c_str());
+  }
+
+  if (!args.dexgraspbench.empty()) {
+    std::vector<SimGrasp> sg;
+    for (const auto& g : result.grasps) sg.push_back(simGrasp(g));
+    saveDexGraspBench(args.dexgraspbench, dexGraspBenchJson(hand, sg));
+    std::printf("wrote %s (DexGraspBench's layout)\n", args.dexgraspbench.c_str());
   }
 
   if (!args.render.empty() && !result.grasps.empty()) {

@@ -61,7 +61,7 @@ eigengrasp_test(test_simulation SOURCES simulation/test_simulation.cpp LIBS eige
 
 if(NOT EIGENGRASP_SANITIZE)
 eigengrasp_test(test_pipelines SOURCES pipelines/test_intent_stream.cpp pipelines/test_reach_cli.cpp pipelines/test_run_cli.cpp pipelines/test_eval_cli.cpp
-                               pipelines/test_pipelines_api.cpp pipelines/test_simulate_cli.cpp pipelines/test_hand_new.cpp LIBS eigengrasp_cli yaml-cpp)
+                               pipelines/test_pipelines_api.cpp pipelines/test_simulate_cli.cpp pipelines/test_hand_new.cpp pipelines/test_dexgraspbench.cpp LIBS eigengrasp_cli yaml-cpp)
 target_compile_definitions(test_pipelines PRIVATE EIGENGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(test_pipelines PRIVATE ${PROJECT_SOURCE_DIR}/pipelines)
 

@@ -40,6 +40,26 @@ json graspJson(const HandModel& hand, const GraspSearchSpace& space, const Plann
     if (c.torsion > 0.0) cj["torsion"] = c.torsion;  // a soft contact's γ, m
     j["contacts"].push_back(cj);
   }
+  const SqueezePlan& s = g.squeeze;
+  if (s.posture.size() == hand.postureSize() && s.pre_grasp.size() == hand.postureSize()) {
+    json sq;
+    sq["recipe"] = toString(s.recipe);
+    sq["force_plan"] = toString(s.status);
+    sq["pre_grasp"] = json::object();
+    sq["posture"] = json::object();
+    sq["torques"] = json::object();
+    for (int i = 0; i < hand.postureSize(); ++i) {
+      sq["pre_grasp"][hand.postureJoints()[i]] = s.pre_grasp[i];
+      sq["posture"][hand.postureJoints()[i]] = s.posture[i];
+      sq["torques"][hand.postureJoints()[i]] = s.torques.size() == hand.postureSize() ? s.torques[i] : 0.0;
+    }
+    sq["forces_n"] = json::array();
+    for (const Vec3& f : s.forces) sq["forces_n"].push_back(vec(f));
+    sq["grip_n"] = s.grip;
+    sq["margin_n"] = s.margin;
+    sq["clamped"] = s.clamped;
+    j["squeeze"] = sq;
+  }
   return j;
 }
 }  // namespace io
@@ -68,8 +88,8 @@ void saveGrasps(const fs::path& path, const HandModel& hand, const GraspSearchSp
   io::writeFile(path, graspsJson(hand, space, result, header));
 }
 
-namespace {
-nlohmann::json readJson(const fs::path& path, const char* what = "grasps") {
+namespace io {
+nlohmann::json readJson(const fs::path& path, const char* what) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) throw Error(ErrorCode::FileNotFound, path.string(), std::string("no such ") + what + " file");
   std::ifstream f(path);
@@ -96,7 +116,10 @@ double finiteJson(const nlohmann::json& v, const std::string& file, const std::s
   if (!std::isfinite(d)) throw Error(ErrorCode::ParseError, file, key + ": not finite");
   return d;
 }
-}  // namespace
+}  // namespace io
+using io::finiteJson;
+using io::readJson;
+using io::requireKnownJsonKeys;
 
 std::string plannedGraspsHand(const fs::path& path) {
   const nlohmann::json j = readJson(path);
@@ -121,7 +144,7 @@ PlannedGrasps loadPlannedGrasps(const fs::path& path, const HandModel& hand) {
       const std::string key = "grasps[" + std::to_string(k) + "]";
       if (!e.is_object()) throw Error(ErrorCode::ParseError, file, key + ": expected an object");
       requireKnownJsonKeys(e, file, key, {"T_object_palm", "amplitudes", "pre_grasp", "posture", "epsilon", "volume", "energy", "time_found_s",
-                                          "time_evaluated_s", "chain", "variables", "target_distance", "intent_distance", "contacts"});
+                                          "time_evaluated_s", "chain", "variables", "target_distance", "intent_distance", "contacts", "squeeze"});
       const auto& p = e.at("T_object_palm");
       if (!p.is_object()) throw Error(ErrorCode::ParseError, file, key + ".T_object_palm: expected {translation, quaternion_wxyz}");
       requireKnownJsonKeys(p, file, key + ".T_object_palm", {"translation", "quaternion_wxyz"});
@@ -135,9 +158,11 @@ PlannedGrasps loadPlannedGrasps(const fs::path& path, const HandModel& hand) {
       internal::requireUnitQuaternion(q, file, key + ".T_object_palm.quaternion_wxyz");
       const Eigen::Quaterniond quat(q[0], q[1], q[2], q[3]);
       g.T_object_palm.push_back(makeTransform(Vec3(t[0], t[1], t[2]), quat.normalized().toRotationMatrix()));
-      auto posture = [&](const char* name) {
+      auto postureIn = [&](const nlohmann::json& from, const std::string& where, const char* name) {
         Eigen::VectorXd v(hand.postureSize());
-        const auto& m = e.at(name);
+        const std::string key = where;  // the key path the messages name
+        if (!from.contains(name)) throw Error(ErrorCode::ParseError, file, key + "." + name + ": missing");
+        const auto& m = from.at(name);
         if (!m.is_object()) throw Error(ErrorCode::ParseError, file, key + "." + name + ": expected {joint: value}");
         for (const auto& [joint, value] : m.items())
           if (std::find(hand.postureJoints().begin(), hand.postureJoints().end(), joint) == hand.postureJoints().end())
@@ -149,8 +174,21 @@ PlannedGrasps loadPlannedGrasps(const fs::path& path, const HandModel& hand) {
         }
         return v;
       };
+      auto posture = [&](const char* name) { return postureIn(e, key, name); };
       g.pre_grasp.push_back(posture("pre_grasp"));
       g.grasp.push_back(posture("posture"));
+      // The grasp's physics (written by plan --out since the squeeze was planned): its closing start and squeeze.
+      Eigen::VectorXd close_from, squeeze;
+      if (e.contains("squeeze")) {
+        const auto& sq = e["squeeze"];
+        const std::string sk = key + ".squeeze";
+        if (!sq.is_object()) throw Error(ErrorCode::ParseError, file, sk + ": expected {pre_grasp, posture, ...}");
+        requireKnownJsonKeys(sq, file, sk, {"recipe", "force_plan", "pre_grasp", "posture", "torques", "forces_n", "grip_n", "margin_n", "clamped"});
+        close_from = postureIn(sq, sk, "pre_grasp");
+        squeeze = postureIn(sq, sk, "posture");
+      }
+      g.closing_start.push_back(close_from);
+      g.squeeze.push_back(squeeze);
       g.epsilon.push_back(e.contains("epsilon") ? finiteJson(e["epsilon"], file, key + ".epsilon") : 0.0);
       std::vector<GraspContact> contacts;
       if (e.contains("contacts")) {

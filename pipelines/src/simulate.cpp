@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "eigengrasp/core/error.hpp"
+#include "eigengrasp/pipelines/dexgraspbench.hpp"
 #include "eigengrasp/simulation/validate.hpp"
 #include "support.hpp"
 
@@ -26,7 +27,11 @@ std::vector<SimGrasp> simGrasps(const PlannedGrasps& planned, std::size_t max) {
   const std::size_t n = max > 0 ? std::min(planned.size(), max) : planned.size();
   std::vector<SimGrasp> out;
   out.reserve(n);
-  for (std::size_t i = 0; i < n; ++i) out.push_back(simGrasp(planned.T_object_palm[i], planned.grasp[i], planned.contacts[i]));
+  for (std::size_t i = 0; i < n; ++i) {
+    SimGrasp g = simGrasp(planned.T_object_palm[i], planned.grasp[i], planned.contacts[i]);
+    if (i < planned.squeeze.size()) g.pre_grasp = planned.closing_start[i], g.squeeze = planned.squeeze[i];  // the grasp's own physics
+    out.push_back(std::move(g));
+  }
   return out;
 }
 
@@ -88,6 +93,56 @@ SimulateReport simulateGrasps(const HandModel& hand, const Mesh& object, const s
   if (r.run == static_cast<int>(grasps.size())) r.stopped = StopReason::None;
   for (const auto& res : r.results) r.held += res.held();
   return r;
+}
+
+Mesh scaledMesh(const Mesh& mesh, double scale) {
+  std::vector<Vec3> v = mesh.vertices();
+  for (Vec3& p : v) p *= scale;
+  return Mesh(std::move(v), mesh.faces());
+}
+
+SimulateReport simulateDexGraspBench(const HandModel& hand, const Mesh& object, const std::string& object_name, const DexGraspBenchGrasps& file,
+                                     const std::string& where, const SimulateOptions& options, const TerminationCondition& stop) {
+  const std::vector<SimGrasp> all = dexGraspBenchSimGrasps(file, hand, where);
+  std::vector<double> scales;
+  for (const auto& g : file.grasps)
+    if (std::find(scales.begin(), scales.end(), g.obj_scale) == scales.end()) scales.push_back(g.obj_scale);
+  SimulateReport out;
+  int done_before = 0;
+  for (std::size_t si = 0; si < scales.size(); ++si) {
+    std::vector<SimGrasp> group;
+    std::vector<std::size_t> index;
+    for (std::size_t k = 0; k < all.size(); ++k)
+      if (file.grasps[k].obj_scale == scales[si]) group.push_back(all[k]), index.push_back(k);
+    const Mesh scaled = scaledMesh(object, scales[si]);
+    // The stop counts grasps over the whole file.
+    const TerminationCondition group_stop([&stop, done_before](const TerminationCondition::Progress& p) { return stop.why({p.steps + done_before, p.solutions}); });
+    SimulateReport r = simulateGrasps(hand, scaled, object_name, group, options, group_stop);
+    if (si == 0) {
+      out = r;
+      out.results.assign(all.size(), SimResult{});
+      out.simulated.assign(all.size(), false);
+      out.seconds.assign(all.size(), 0.0);
+      out.object_scale.assign(all.size(), 1.0);
+      out.held = out.run = 0;
+      out.model_seconds = 0.0;
+    }
+    for (std::size_t k = 0; k < index.size(); ++k) {
+      out.results[index[k]] = r.results[k];
+      out.simulated[index[k]] = r.simulated[k];
+      out.seconds[index[k]] = r.seconds[k];
+      out.object_scale[index[k]] = scales[si];
+    }
+    out.held += r.held;
+    out.run += r.run;
+    done_before += r.run;
+    out.model_seconds += r.model_seconds;
+    if (r.stopped != StopReason::None) {
+      out.stopped = r.stopped;
+      break;
+    }
+  }
+  return out;
 }
 
 std::string simulationJson(const SimulateReport& r) {
@@ -153,6 +208,7 @@ std::string simulationJson(const SimulateReport& r) {
     g["translation_m"] = x.translation;
     g["rotation_deg"] = x.rotation * deg;
     g["penetration_m"] = x.penetration;
+    if (!r.object_scale.empty()) g["obj_scale"] = r.object_scale[i];
     g["contacts"] = x.contacts;
     g["squeeze"] = {{"recipe", toString(x.squeeze_recipe)}, {"force_plan", toString(x.force_plan)}, {"margin_n", x.force_margin}};
     g["contact_links"] = ordered_json::array();

@@ -7,7 +7,9 @@
 #include <functional>
 #include <optional>
 #include <nlohmann/json.hpp>
+#include <initializer_list>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "eigengrasp/planning/grasp_planner.hpp"
@@ -50,6 +52,13 @@ void writeIntent(Json& j, const GraspSearchSpace& space, const PlannedGrasp& g) 
   if (std::isfinite(g.intent.orientation)) j["intent_distance"]["orientation_rad"] = g.intent.orientation;
   if (std::isfinite(g.intent.position)) j["intent_distance"]["position_m"] = g.intent.position;
 }
+
+/// A JSON file, parsed; throws FileNotFound ("no such <what> file") or ParseError naming it.
+nlohmann::json readJson(const std::filesystem::path& path, const char* what = "grasps");
+/// Throws ParseError naming the file and `path`.key for a key of `j` not in `allowed` (a typo or another format).
+void requireKnownJsonKeys(const nlohmann::json& j, const std::string& file, const std::string& path, std::initializer_list<std::string_view> allowed);
+/// A finite number, or ParseError naming the file and the key.
+double finiteJson(const nlohmann::json& v, const std::string& file, const std::string& key);
 
 /// A reach's trajectory as `trajectoryJson` writes it, as a JSON value (for the files that embed it).
 nlohmann::ordered_json trajectoryValue(const ArmModel& arm, const ReachResult& reach);

@@ -461,6 +461,14 @@ std::optional<ClosedGrasp> GraspChain::tryCandidate(ChainCounters& counters, con
   g.pre_grasp = pre;
   g.posture = hand.postureOf(grasp.configuration());
   g.contacts = std::move(closed.contacts);
+  // The squeeze that presses the grasp, planned from its contacts' forces.
+  SqueezeInput squeeze_input;
+  squeeze_input.T_object_palm = T_closed;
+  squeeze_input.grasp = g.posture;
+  squeeze_input.contacts = g.contacts;
+  squeeze_input.center = ctx_.center;
+  squeeze_input.radius = ctx_.max_radius;
+  g.squeeze = planSqueeze(hand, squeeze_input, options.squeeze);
   g.energy = energy;
   g.values = values;
   g.chain = id_;

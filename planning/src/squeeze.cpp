@@ -175,7 +175,30 @@ Eigen::VectorXd postureUnits(const HandModel& hand, double prismatic_scale) {
   return u;
 }
 
+// The closing direction scaled so that its largest component is one unit (rad, or prismatic_scale m).
+Eigen::VectorXd unitClosing(const HandModel& hand, const Eigen::VectorXd& unit) {
+  Eigen::VectorXd closing = hand.closingDirection();
+  if (const double cmax = closing.cwiseQuotient(unit).cwiseAbs().maxCoeff(); cmax > 0) closing /= cmax;
+  return closing;
+}
+
+void postureLimits(const HandModel& hand, Eigen::VectorXd& lo, Eigen::VectorXd& hi) {
+  const KinematicTree& tree = hand.tree();
+  lo.resize(hand.postureSize()), hi.resize(hand.postureSize());
+  for (int p = 0; p < hand.postureSize(); ++p) {
+    const Joint& J = tree.joints()[static_cast<std::size_t>(tree.dofJoint(hand.postureDofs()[static_cast<std::size_t>(p)]))];
+    lo[p] = J.lower, hi[p] = J.upper;
+  }
+}
+
 }  // namespace
+
+Eigen::VectorXd openedPosture(const HandModel& hand, const Eigen::VectorXd& grasp, double pre_open, double prismatic_scale) {
+  if (grasp.size() != hand.postureSize()) throw Error(ErrorCode::InvalidArgument, "pre-grasp", "a posture that does not fit " + hand.name());
+  Eigen::VectorXd lo, hi;
+  postureLimits(hand, lo, hi);
+  return (grasp - pre_open * unitClosing(hand, postureUnits(hand, prismatic_scale))).cwiseMax(lo).cwiseMin(hi);
+}
 
 double forcePlanMargin(const std::vector<GraspContact>& contacts, const std::vector<Vec3>& forces, double mu, const Vec3& center, double radius) {
   if (contacts.empty() || forces.size() != contacts.size()) return 0.0;
@@ -194,18 +217,14 @@ SqueezePlan planSqueeze(const HandModel& hand, const SqueezeInput& g, const Sque
     throw Error(ErrorCode::InvalidArgument, "squeeze", "a posture that does not fit " + hand.name() + "'s " + std::to_string(n) + " posture joints");
   if (o.recipe == SqueezeRecipe::Given) throw Error(ErrorCode::InvalidArgument, "squeeze", "a given squeeze is the grasp's own, not planned");
   const Eigen::VectorXd unit = postureUnits(hand, o.prismatic_scale);
-  Eigen::VectorXd closing = hand.closingDirection();
-  if (const double cmax = closing.cwiseQuotient(unit).cwiseAbs().maxCoeff(); cmax > 0) closing /= cmax;
+  const Eigen::VectorXd closing = unitClosing(hand, unit);
   const Eigen::VectorXd K = servoStiffness(hand, o.kp, o.prismatic_kp);
-  const KinematicTree& tree = hand.tree();
-  Eigen::VectorXd lo(n), hi(n);
-  for (int p = 0; p < n; ++p) {
-    const Joint& J = tree.joints()[static_cast<std::size_t>(tree.dofJoint(hand.postureDofs()[static_cast<std::size_t>(p)]))];
-    lo[p] = J.lower, hi[p] = J.upper;
-  }
+  Eigen::VectorXd lo, hi;
+  postureLimits(hand, lo, hi);
 
   SqueezePlan plan;
   plan.recipe = o.recipe;
+  plan.pre_grasp = g.pre_grasp.size() ? g.pre_grasp : openedPosture(hand, g.grasp, o.pre_open, o.prismatic_scale);
   auto finish = [&](Eigen::VectorXd target) {
     const Eigen::VectorXd c = target.cwiseMax(lo).cwiseMin(hi);
     if ((c - target).cwiseAbs().maxCoeff() > 1e-12) plan.clamped = true;
@@ -220,8 +239,7 @@ SqueezePlan planSqueeze(const HandModel& hand, const SqueezeInput& g, const Sque
     return finish(g.grasp + o.squeeze * closing);
   }
   if (o.recipe == SqueezeRecipe::Bodex) {
-    const Eigen::VectorXd pre = g.pre_grasp.size() ? g.pre_grasp : Eigen::VectorXd(g.grasp - 0.1 * closing);
-    return finish(2.0 * g.grasp - pre);
+    return finish(2.0 * g.grasp - plan.pre_grasp);
   }
   if (o.recipe == SqueezeRecipe::Scaled) return finish(o.scale * g.grasp);
 

@@ -38,6 +38,7 @@ SqueezeOptions squeezeOptions(const SimSettings& s) {
   o.max_offset = s.max_squeeze_offset;
   o.squeeze = s.squeeze;
   o.squeeze_depth = s.squeeze_depth;
+  o.pre_open = s.pre_open;
   return o;
 }
 
@@ -164,9 +165,6 @@ struct SimulationModel::Impl {
   int pieces = 0;
   int table_geom = -1;  // tabletop only
   Transform T_root_palm{Transform::Identity()};  // the tree root in the palm frame at rest
-  Eigen::VectorXd posture_unit;                  // per posture dof: 1 (rad), or prismatic_scale (m per rad)
-  Eigen::VectorXd closing_unit;                  // the closing direction scaled so its largest |component| is 1 unit
-  Eigen::VectorXd posture_stiffness;             // per posture dof: kp × Σ multiplier² over the joints it drives
   Vec3 center{Vec3::Zero()};                     // the object's centre of mass (object frame)
   double max_radius = 1.0;                       // the farthest piece vertex from it, m
 };
@@ -383,17 +381,6 @@ SimulationModel::SimulationModel(const HandModel& hand, const ConvexDecompositio
   for (const Mesh& piece : object.pieces)
     for (const Vec3& v : piece.vertices()) I.max_radius = std::max(I.max_radius, (v - I.center).norm());
   I.table_geom = mj_name2id(m, mjOBJ_GEOM, "eg_table");
-  // A posture dof's servo stiffness: kp × Σ multiplier² over the simulated joints it drives (every one
-  // of them has a servo).
-  I.posture_stiffness = Eigen::VectorXd::Zero(hand.postureSize());
-  for (const auto& sj : I.joints) {
-    const JointDrive& dr = tree.drive(sj.tree_joint);
-    for (int k = 0; k < hand.postureSize(); ++k)
-      if (dr.dof == hand.postureDofs()[static_cast<std::size_t>(k)]) {
-        const bool slide = tree.joints()[static_cast<std::size_t>(sj.tree_joint)].type == JointType::Prismatic;
-        I.posture_stiffness[k] += (slide ? s.prismatic_kp : s.kp) * dr.multiplier * dr.multiplier;
-      }
-  }
   // Exact mass whatever MuJoCo's hull volumes came to.
   if (m->body_mass[I.object_body] > 0) {
     const double k = s.object_mass / m->body_mass[I.object_body];
@@ -407,14 +394,6 @@ SimulationModel::SimulationModel(const HandModel& hand, const ConvexDecompositio
   KinematicData kd = tree.makeData();
   tree.forwardKinematics(rest_q, kd);
   I.T_root_palm = kd.T_root_link[static_cast<std::size_t>(hand.palmLink())].inverse(Eigen::Isometry);
-  // A posture dof's unit: 1 rad, or prismatic_scale m for a prismatic one (squeeze and pre_open are in it).
-  I.posture_unit = Eigen::VectorXd::Ones(hand.postureSize());
-  for (int k = 0; k < hand.postureSize(); ++k)
-    if (tree.joints()[static_cast<std::size_t>(tree.dofJoint(hand.postureDofs()[static_cast<std::size_t>(k)]))].type == JointType::Prismatic)
-      I.posture_unit[k] = s.prismatic_scale;
-  I.closing_unit = hand.closingDirection();
-  const double cmax = I.closing_unit.cwiseQuotient(I.posture_unit).cwiseAbs().maxCoeff();
-  if (cmax > 0) I.closing_unit /= cmax;
 }
 
 SimulationModel::~SimulationModel() = default;
@@ -483,10 +462,6 @@ void placeHand(const SimulationModel::Impl& I, mjData* d, const Transform& T_wor
   }
 }
 
-// The pre-grasp posture: the grasp's own, or the grasp opened by pre_open along the closing direction.
-Eigen::VectorXd preGraspPosture(const SimulationModel::Impl& I, const SimGrasp& g) {
-  return g.pre_grasp.size() ? g.pre_grasp : Eigen::VectorXd(g.grasp - I.settings.pre_open * I.closing_unit);
-}
 
 }  // namespace
 
@@ -497,6 +472,7 @@ SqueezePlan simulationSqueeze(const SimulationModel& model, const SimGrasp& g) {
     SqueezePlan p;
     p.posture = g.squeeze;
     p.recipe = SqueezeRecipe::Given;
+    p.pre_grasp = g.pre_grasp.size() ? g.pre_grasp : openedPosture(*I.hand, g.grasp, s.pre_open, s.prismatic_scale);
     p.torques = servoStiffness(*I.hand, s.kp, s.prismatic_kp).cwiseProduct(g.squeeze - g.grasp);
     return p;
   }
@@ -561,9 +537,9 @@ SimResult simulateGrasp(const SimulationModel& model, SimulationData& data, cons
   SimResult r;
 
   const Transform T_world_root = grasp.T_object_palm * I.T_root_palm;
-  const Eigen::VectorXd pre = jointTargets(I, preGraspPosture(I, grasp));
-  const Eigen::VectorXd mid = jointTargets(I, grasp.grasp);
   const SqueezePlan squeeze = simulationSqueeze(model, grasp);
+  const Eigen::VectorXd pre = jointTargets(I, squeeze.pre_grasp);
+  const Eigen::VectorXd mid = jointTargets(I, grasp.grasp);
   const Eigen::VectorXd sq = jointTargets(I, squeeze.posture);
   r.squeeze_recipe = squeeze.recipe;
   r.force_plan = squeeze.status;
@@ -749,13 +725,14 @@ std::string SimulationModel::mjcfWithKeyframes(const std::vector<SimGrasp>& gras
   for (std::size_t g = 0; g < grasps.size(); ++g) {
     const SimGrasp& gr = grasps[g];
     if (gr.grasp.size() != I.hand->postureSize()) continue;
-    const Eigen::VectorXd t = jointTargets(I, preGraspPosture(I, gr));
+    const SqueezePlan sq = simulationSqueeze(*this, gr);
+    const Eigen::VectorXd t = jointTargets(I, sq.pre_grasp);
     placeHand(I, d.get(), gr.T_object_palm * I.T_root_palm, t);
     k << "    <key name=\"grasp " << g << "\" qpos=\"";
     for (int i = 0; i < I.m->nq; ++i) k << (i ? " " : "") << num(d->qpos[i]);
     k << "\" mpos=\"" << num(d->mocap_pos[0]) << ' ' << num(d->mocap_pos[1]) << ' ' << num(d->mocap_pos[2]) << "\" mquat=\""
       << num(d->mocap_quat[0]) << ' ' << num(d->mocap_quat[1]) << ' ' << num(d->mocap_quat[2]) << ' ' << num(d->mocap_quat[3]) << "\" ctrl=\"";
-    const Eigen::VectorXd c = jointTargets(I, simulationSqueeze(*this, gr).posture);
+    const Eigen::VectorXd c = jointTargets(I, sq.posture);
     for (int a = 0; a < I.m->nu; ++a) {
       double v = 0;
       for (std::size_t i = 0; i < I.joints.size(); ++i)

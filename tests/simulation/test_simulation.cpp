@@ -366,6 +366,29 @@ TEST(Simulation, the_planner_filter_keeps_only_grasps_that_hold) {
   EXPECT_NE(r2.last_rejection.find("not held in simulation"), std::string::npos) << r2.last_rejection;
 }
 
+TEST(Simulation, the_planners_squeeze_is_the_simulations_own_recipe_for_the_same_grasp) {
+  // Planned on the simulation's shape: the same centre and size for the force plan.
+  auto shape = std::make_shared<const Mesh>(simulatedShape(canPieces()));
+  PlannerOptions po;
+  po.seed = 2;
+  po.max_grasps = 2;
+  const PlanResult r = GraspPlanner(barrett(), shape, po).plan({}, TerminationCondition::solutions(2) || TerminationCondition::stepLimit(test::kTestSteps));
+  ASSERT_FALSE(r.grasps.empty()) << r.reason;
+  const SimulationModel model(barrett(), canPieces(), SimSettings{}, "soup_can");
+  for (const PlannedGrasp& g : r.grasps) {
+    ASSERT_EQ(g.squeeze.posture.size(), barrett().postureSize());
+    EXPECT_EQ(g.squeeze.recipe, SqueezeRecipe::Balanced);
+    SimGrasp own = simGrasp(g);
+    EXPECT_EQ(simulationSqueeze(model, own).recipe, SqueezeRecipe::Given);
+    own.squeeze.resize(0);
+    own.pre_grasp.resize(0);
+    const SqueezePlan s = simulationSqueeze(model, own);
+    EXPECT_EQ(s.recipe, SqueezeRecipe::Balanced);
+    EXPECT_LT((s.posture - g.squeeze.posture).cwiseAbs().maxCoeff(), 1e-3) << s.posture.transpose() << " / " << g.squeeze.posture.transpose();
+    EXPECT_LT((s.pre_grasp - g.squeeze.pre_grasp).cwiseAbs().maxCoeff(), 1e-9);
+  }
+}
+
 // --- the convex decomposition ---
 
 // Distances from the mesh's surface of points on the pieces' surfaces that are outside the mesh,

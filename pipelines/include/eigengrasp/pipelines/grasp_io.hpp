@@ -30,6 +30,9 @@ struct PlannedGrasps {
   std::string hand, object;
   std::vector<Transform> T_object_palm;
   std::vector<Eigen::VectorXd> pre_grasp, grasp;  ///< hand postures, in the hand's posture-joint order
+  /// Per grasp, its physics when the file gives them (its "squeeze" block; empty otherwise): where the
+  /// closing starts and the squeeze's servo targets.
+  std::vector<Eigen::VectorXd> closing_start, squeeze;
   std::vector<double> epsilon;
   std::vector<std::vector<GraspContact>> contacts;  ///< per grasp (empty when the file has none)
   std::size_t size() const { return T_object_palm.size(); }

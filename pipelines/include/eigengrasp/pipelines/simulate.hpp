@@ -28,6 +28,7 @@ struct SimulateReport {
   std::vector<SimResult> results;  ///< one per grasp, in the file's order
   std::vector<bool> simulated;     ///< per grasp: false when the stop fired before it
   std::vector<double> seconds;     ///< each grasp's simulation time, s
+  std::vector<double> object_scale;  ///< per grasp, the object's scale (DexGraspBench's obj_scale); empty: 1 for all
   int held = 0;
   int run = 0;                     ///< grasps simulated (all, unless the stop fired)
   double model_seconds = 0.0;      ///< decomposition (or its cache) and MuJoCo's compile
@@ -45,6 +46,17 @@ std::shared_ptr<const SimulationModel> makeSimulationModel(const HandModel& hand
 /// Simulates every grasp (threads in parallel), checked against `stop` between grasps (steps: grasps done).
 SimulateReport simulateGrasps(const HandModel& hand, const Mesh& object, const std::string& object_name, const std::vector<SimGrasp>& grasps,
                               const SimulateOptions& options, const TerminationCondition& stop = TerminationCondition::never());
+
+/// DexGraspBench's grasps (eigengrasp/pipelines/dexgraspbench.hpp) with their own pre-grasps, grasps
+/// and squeezes, each on `object` scaled by its obj_scale (one model per scale; the report's model and
+/// decomposition are those of the first grasp's scale). Throws InvalidArgument naming `where` for grasps
+/// that do not fit the hand (dexGraspBenchSimGrasps).
+struct DexGraspBenchGrasps;
+SimulateReport simulateDexGraspBench(const HandModel& hand, const Mesh& object, const std::string& object_name, const DexGraspBenchGrasps& grasps,
+                                     const std::string& where, const SimulateOptions& options,
+                                     const TerminationCondition& stop = TerminationCondition::never());
+/// The object at a scale about its frame's origin (DexGraspBench's obj_scale).
+Mesh scaledMesh(const Mesh& mesh, double scale);
 
 /// The report as eigengrasp.simulation/2 JSON.
 std::string simulationJson(const SimulateReport& report);

@@ -14,6 +14,7 @@
 #include "eigengrasp/planning/energy.hpp"
 #include "eigengrasp/planning/grasp_wrench_space.hpp"
 #include "eigengrasp/planning/search_space.hpp"
+#include "eigengrasp/planning/squeeze.hpp"
 #include "eigengrasp/planning/termination.hpp"
 
 namespace eigengrasp {
@@ -86,6 +87,9 @@ struct PlannerOptions {
   /// The searched pre-grasps approach from within this cone (a state outside it is illegal; a chain's
   /// seeds are drawn inside it unless the operator targets the approach direction).
   std::optional<ApproachCone> approach_cone;
+  /// How each kept grasp's squeeze is made (PlannedGrasp::squeeze): the force plan by default, with the
+  /// simulation's servos and friction (docs/SIMULATION.md). Given is not a planner's recipe.
+  SqueezeOptions squeeze;
   /// Asked about each new force-closure grasp, from the finding thread (so concurrently): keep it, with
   /// what the filter found (kept on the grasp as PlannedGrasp::accepted, so a caller never computes it
   /// again: the reach's approach, say), or drop it with the reason (the arm cannot reach it). The
@@ -110,6 +114,11 @@ struct PlannedGrasp {
   Eigen::VectorXd pre_grasp;                       ///< pre-grasp posture (posture joints, rad / m)
   Eigen::VectorXd posture;                         ///< closed posture after auto-grasp
   std::vector<GraspContact> contacts;
+  /// The physics of the grasp (PlannerOptions::squeeze): where the fingers start the closing
+  /// (squeeze.pre_grasp, DexGraspBench's pre-grasp; `pre_grasp` above is where the search stood, the
+  /// arm's approach posture), the servo targets that press the object, the contact forces they were
+  /// planned from and the margin.
+  SqueezePlan squeeze;
   GraspQuality quality;                            ///< ε and volume of the contacts' wrench space
   double energy = 0.0;                             ///< search energy of the pre-grasp
   double time_found = 0.0;                         ///< s since plan() started, when form closure was established

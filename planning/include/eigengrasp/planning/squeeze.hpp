@@ -50,7 +50,8 @@ enum class ForcePlanStatus {
 const char* toString(ForcePlanStatus status);
 
 struct SqueezeOptions {
-  SqueezeRecipe recipe = SqueezeRecipe::Forces;
+  /// Balanced by default: over YCB it holds the most (docs/PERFORMANCE.md, "Squeeze recipes").
+  SqueezeRecipe recipe = SqueezeRecipe::Balanced;
   double kp = 5.0;               ///< a revolute servo's stiffness, N·m/rad (DexGraspBench)
   double prismatic_kp = 500.0;   ///< a prismatic servo's, N/m
   double prismatic_scale = 0.05; ///< m of a prismatic joint per rad of `squeeze` and `max_offset`
@@ -67,10 +68,14 @@ struct SqueezeOptions {
   double squeeze = 0.2;          ///< rad: Balanced's and Closing's largest offset
   double squeeze_depth = 0.02;   ///< m: Normals
   double scale = 1.1;            ///< Scaled
+  /// The pre-grasp: the grasp opened this much along the closing direction (rad at the joint that
+  /// closes fastest), so the fingers meet the object together.
+  double pre_open = 0.1;
 };
 
 /// A grasp's squeeze, and the forces behind it.
 struct SqueezePlan {
+  Eigen::VectorXd pre_grasp;        ///< where the closing starts: the input's, else the grasp opened by pre_open
   Eigen::VectorXd posture;          ///< the squeeze's servo targets (posture joints), within the joint limits
   SqueezeRecipe recipe = SqueezeRecipe::Closing;  ///< how it was made (Closing when the recipe had no contacts to use)
   ForcePlanStatus status = ForcePlanStatus::NotUsed;
@@ -87,7 +92,7 @@ struct SqueezePlan {
 struct SqueezeInput {
   Transform T_object_palm{Transform::Identity()};
   Eigen::VectorXd grasp;
-  Eigen::VectorXd pre_grasp;        ///< Bodex only (empty: the grasp opened by 0.1 rad along the closing)
+  Eigen::VectorXd pre_grasp;        ///< where the closing starts (empty: the grasp opened by pre_open)
   std::vector<GraspContact> contacts;  ///< object frame
   Vec3 center{Vec3::Zero()};        ///< the object's centre of mass (object frame): where the pushes act
   double radius = 0.05;             ///< m: the torque scale (the object's size)
@@ -95,6 +100,10 @@ struct SqueezeInput {
 
 /// Each posture joint's servo stiffness: kp (prismatic_kp) × Σ multiplier² over the joints it drives.
 Eigen::VectorXd servoStiffness(const HandModel& hand, double kp, double prismatic_kp);
+
+/// The grasp opened `pre_open` along the hand's closing direction (rad at the joint that closes
+/// fastest; a prismatic joint's metres count at prismatic_scale m per rad), within the joint limits.
+Eigen::VectorXd openedPosture(const HandModel& hand, const Eigen::VectorXd& grasp, double pre_open, double prismatic_scale);
 
 /// The squeeze of a grasp by `options.recipe` (Given is not planned: it throws InvalidArgument).
 /// Throws InvalidArgument for a posture that does not fit the hand or a contact on no link.

@@ -10,8 +10,9 @@
 
 namespace eigengrasp {
 
-/// The planner's grasp for simulateGrasp: its palm and closed posture (the test's pre-grasp is the grasp
-/// opened by SimSettings::pre_open: the planner's pre-grasp is where its search stood, often wide open).
+/// The planner's grasp for simulateGrasp: its palm, its closed posture and contacts, and its physics
+/// (PlannedGrasp::squeeze: the closing's start and the squeeze; the planner's `pre_grasp` is where its
+/// search stood, often wide open, and is not used).
 SimGrasp simGrasp(const PlannedGrasp& grasp);
 /// The same from a grasp's parts (a grasps file's): palm, closed posture and the planner's contacts.
 SimGrasp simGrasp(const Transform& T_object_palm, const Eigen::VectorXd& posture, const std::vector<GraspContact>& contacts);
