@@ -22,6 +22,7 @@
 #include "eigengrasp/perception/symmetry.hpp"
 #include "eigengrasp/pipelines/pictures.hpp"
 #include "eigengrasp/pipelines/reach_scene.hpp"
+#include "eigengrasp/pipelines/dexgraspbench.hpp"
 #include "eigengrasp/pipelines/grasp_io.hpp"
 #include "eigengrasp/pipelines/run.hpp"
 #include "eigengrasp/pipelines/simulate.hpp"
@@ -314,6 +315,17 @@ PYBIND11_MODULE(_core, m) {
       .def_readonly("amplitudes", &PlannedGrasp::amplitudes)
       .def_readonly("pre_grasp", &PlannedGrasp::pre_grasp)
       .def_readonly("posture", &PlannedGrasp::posture)
+      .def_property_readonly("closing_start", [](const PlannedGrasp& g) { return g.squeeze.pre_grasp; },
+                             "Where the fingers start the closing (DexGraspBench's pre-grasp): the grasp opened 0.1 rad")
+      .def_property_readonly("squeeze", [](const PlannedGrasp& g) { return g.squeeze.posture; }, "The servo targets that press the object")
+      .def_property_readonly("squeeze_recipe", [](const PlannedGrasp& g) { return std::string(toString(g.squeeze.recipe)); })
+      .def_property_readonly("contact_forces", [](const PlannedGrasp& g) {
+        Eigen::MatrixXd f(static_cast<Eigen::Index>(g.squeeze.forces.size()), 3);
+        for (std::size_t i = 0; i < g.squeeze.forces.size(); ++i) f.row(static_cast<Eigen::Index>(i)) = g.squeeze.forces[i].transpose();
+        return f;
+      }, "Per contact, the force the squeeze was planned from (object frame), N: an n × 3 array")
+      .def_property_readonly("force_margin", [](const PlannedGrasp& g) { return g.squeeze.margin; },
+                             "N: the largest push along ±x, ±y, ±z the planned forces resist at μ 0.6")
       .def_property_readonly("values", [](const PlannedGrasp& g) { return Eigen::Map<const Eigen::VectorXd>(g.values.data(), static_cast<Eigen::Index>(g.values.size())); })
       .def_property_readonly("epsilon", [](const PlannedGrasp& g) { return g.quality.epsilon; })
       .def_property_readonly("volume", [](const PlannedGrasp& g) { return g.quality.volume; })
@@ -538,8 +550,11 @@ PYBIND11_MODULE(_core, m) {
            py::arg("squeeze") = py::none(),
            "One grasp, with its own pre-grasp and squeeze when given: {held, outcome, reason, failed_direction, translation_m, rotation_deg, "
            "penetration_m, contacts, steps, squeeze_recipe, force_margin_n}")
-      .def("simulate_grasp", [](Simulator& s, const PlannedGrasp& g) { return s.run(matrix(g.T_object_palm), g.posture, simGrasp(g).contacts); },
-           py::arg("grasp"), "The same for a planner's Grasp, its contacts too (the balanced squeeze needs them; simulate() squeezes along the closing direction)")
+      .def("simulate_grasp", [](Simulator& s, const PlannedGrasp& g) {
+             SimGrasp sg = simGrasp(g);
+             return s.run(matrix(g.T_object_palm), g.posture, std::move(sg.contacts), std::move(sg.pre_grasp), std::move(sg.squeeze));
+           },
+           py::arg("grasp"), "The same for a planner's Grasp, with its own closing start and squeeze (its physics: Grasp.squeeze)")
       .def_property_readonly("mjcf", [](const Simulator& s) { return s.model->mjcf(); }, "The model's MJCF")
       .def_property_readonly("pieces", [](const Simulator& s) { return s.model->objectPieces(); }, "The object's convex pieces");
   m.def("simulate", [](const std::filesystem::path& grasps, const std::optional<std::string>& hand_name, const std::optional<std::string>& object_name,
@@ -563,6 +578,32 @@ PYBIND11_MODULE(_core, m) {
         return py::module_::import("json").attr("loads")(json);
       }, py::arg("grasps"), py::arg("hand") = std::nullopt, py::arg("object") = std::nullopt, py::arg("protocol") = "force", py::arg("threads") = 2,
       "eigengrasp simulate: a grasps file tested in MuJoCo; returns the report (eigengrasp.simulation/2) as a dict");
+  m.def("simulate_dexgraspbench", [](const std::string& grasps_json, const std::string& hand_name, const std::string& object_name,
+                                     const std::string& protocol, int threads) {
+        const auto p = parseSimProtocol(protocol);
+        if (!p) throw Error(ErrorCode::InvalidArgument, "protocol", "'" + protocol + "' is not force or tabletop");
+        const HandModel hand = HandModel::load(resolveHandFile(hand_name));
+        const Mesh mesh = loadMesh(resolveObjectFile(object_name)).mesh;
+        const DexGraspBenchGrasps file = parseDexGraspBench(grasps_json, "grasps");
+        SimulateOptions o;
+        o.settings.protocol = *p;
+        o.threads = threads;
+        std::string json;
+        {
+          py::gil_scoped_release release;
+          json = simulationJson(simulateDexGraspBench(hand, mesh, object_name, file, "grasps", o));
+        }
+        return py::module_::import("json").attr("loads")(json);
+      }, py::arg("grasps_json"), py::arg("hand"), py::arg("object"), py::arg("protocol") = "force", py::arg("threads") = 2,
+      "simulate --dexgraspbench: grasps in DexGraspBench's layout (JSON text: docs/FORMATS.md), each with its own pre-grasp, grasp and squeeze; "
+      "the report as a dict. eigengrasp.simulate_dexgraspbench_npy takes their .npy");
+  m.def("dexgraspbench_json", [](std::shared_ptr<const HandModel> hand, const std::vector<PlannedGrasp>& grasps, double obj_scale) {
+        if (!hand) throw Error(ErrorCode::InvalidArgument, "hand", "None is not a hand");
+        std::vector<SimGrasp> sg;
+        for (const PlannedGrasp& g : grasps) sg.push_back(simGrasp(g));
+        return dexGraspBenchJson(*hand, sg, obj_scale);
+      }, py::arg("hand"), py::arg("grasps"), py::arg("obj_scale") = 1.0,
+      "plan --dexgraspbench: planned grasps in DexGraspBench's layout, as JSON text");
 
   m.def("new_hand", [](const std::filesystem::path& description, const std::filesystem::path& out, const std::string& name,
                        const std::string& palm, const std::vector<std::string>& check, long check_steps) {

@@ -185,6 +185,10 @@ std::string simulationJson(const SimulateReport& r) {
                        {"convex", d.convex},
                        {"deviation_m", {{"max", d.deviation.max}, {"p95", d.deviation.p95}, {"mean", d.deviation.mean}, {"single_hull_max", d.deviation.single_hull_max}}},
                        {"model_seconds", r.model_seconds}};
+  if (r.model) {
+    j["object_model"]["dropped_pieces"] = r.model->droppedPieces();  // slivers MuJoCo refused
+    j["object_model"]["dropped_volume_fraction"] = r.model->droppedVolumeFraction();
+  }
   std::vector<double> ms;
   for (int i = 0; i < static_cast<int>(r.results.size()); ++i)
     if (r.simulated[static_cast<std::size_t>(i)]) ms.push_back(1e3 * r.seconds[static_cast<std::size_t>(i)]);

@@ -14,6 +14,41 @@ from pathlib import Path
 from ._core import *  # noqa: F401,F403
 from ._core import eval_trials, run_trial, write_trials, write_eval_report
 
+
+def load_dexgraspbench_npy(path, joint_names):
+    """DexGraspBench's grasp file (a NumPy .npy of a pickled dict: pregrasp_qpos, grasp_qpos, squeeze_qpos,
+    obj_scale, obj_pose) as the JSON text `simulate_dexgraspbench` reads (docs/FORMATS.md).
+
+    The file is a pickle: loading it runs whatever it holds, so load only files you trust. `joint_names`
+    are the hand's joints in the order of the qpos after its 7 root values (the hand's MJCF order).
+    """
+    import json
+    import numpy as np
+    data = np.load(path, allow_pickle=True)
+    if data.dtype == object and data.shape == ():
+        data = data.item()
+    if not isinstance(data, dict):
+        raise ValueError(f"{path}: not a dict of DexGraspBench's fields")
+    keep = ("pregrasp_qpos", "grasp_qpos", "squeeze_qpos", "obj_scale", "obj_pose")
+    out = {"joint_names": list(joint_names)}
+    for k in keep:
+        if k in data:
+            out[k] = np.asarray(data[k], dtype=float).tolist()
+    return json.dumps(out)
+
+
+def save_dexgraspbench_npy(path, grasps_json):
+    """Our grasps in DexGraspBench's layout (`dexgraspbench_json`) as their .npy dict, batched: each qpos an
+    N × (7 + joints) array, obj_scale and obj_pose per grasp, joint_names alongside."""
+    import json
+    import numpy as np
+    j = json.loads(grasps_json)
+    rows = j["grasps"]
+    data = {k: np.array([g[k] for g in rows], dtype=float) for k in ("pregrasp_qpos", "grasp_qpos", "squeeze_qpos", "obj_scale", "obj_pose")}
+    data["joint_names"] = list(j["joint_names"])
+    np.save(path, data, allow_pickle=True)
+
+
 __all__ = [n for n in dir() if not n.startswith("_")]
 
 

@@ -164,6 +164,10 @@ struct SimulationModel::Impl {
   int first_object_geom = 0, end_object_geom = 0;  // object geoms are [first, end)
   int pieces = 0;
   int table_geom = -1;  // tabletop only
+  std::vector<bool> dropped;   // per object piece: left out because MuJoCo refused it
+  int dropped_pieces = 0;
+  double dropped_volume = 0.0; // m³
+  double dropped_fraction = 0.0;
   Transform T_root_palm{Transform::Identity()};  // the tree root in the palm frame at rest
   Vec3 center{Vec3::Zero()};                     // the object's centre of mass (object frame)
   double max_radius = 1.0;                       // the farthest piece vertex from it, m
@@ -299,60 +303,86 @@ SimulationModel::SimulationModel(const HandModel& hand, const ConvexDecompositio
   emitLink(tree.root(), 0);
   body << "    </body>\n";
 
-  // The object: one free body of convex pieces, density scaled to the mass.
-  double volume = 0.0;
-  for (const Mesh& p : object.pieces) volume += std::max(0.0, p.volume());
-  if (!(volume > 0)) throw Error(ErrorCode::InvalidArgument, object_name, "the object's convex pieces have no volume");
-  const double density = s.object_mass / volume;
-  std::ostringstream obj;
-  obj << "    <body name=\"eg_object\">\n      <freejoint name=\"eg_object_root\"/>\n";
-  double zmin = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i < object.pieces.size(); ++i) {
-    const std::string mname = "eg_om" + std::to_string(i);
-    assets << "    <mesh name=\"" << mname << "\" vertex=\"";
-    for (const Vec3& v : object.pieces[i].vertices()) {
-      assets << vec(v) << ' ';
-      zmin = std::min(zmin, v.z());
-    }
-    assets << "\"/>\n";
-    obj << "      <geom class=\"eg_object\" type=\"mesh\" mesh=\"" << mname << "\" density=\"" << num(density) << "\"/>\n";
-  }
-  obj << "    </body>\n";
-
-  const bool tabletop = s.protocol == SimProtocol::Tabletop;
-  const std::string fr = num(s.friction) + " " + num(s.torsional_friction) + " 0.0001";
-  std::ostringstream x;
-  x << "<mujoco model=\"eigengrasp " << xmlEscape(hand.name()) << " + " << xmlEscape(object_name) << " (" << toString(s.protocol) << ")\">\n"
-    << "  <!-- Written by eigengrasp (docs/SIMULATION.md): DexGraspBench's force-closure protocol. -->\n"
-    << "  <compiler angle=\"radian\" inertiafromgeom=\"auto\"/>\n"
-    << "  <option timestep=\"" << num(s.timestep) << "\" gravity=\"0 0 " << (tabletop ? num(-s.gravity) : std::string("0"))
-    << "\" cone=\"elliptic\" impratio=\"" << num(s.impratio) << "\" noslip_iterations=\"" << s.noslip_iterations << "\" iterations=\"" << s.solver_iterations << "\" tolerance=\"" << num(s.solver_tolerance) << "\"/>\n"
-    << "  <size njmax=\"600\" nconmax=\"150\"/>\n"
-    << "  <default>\n"
-    << "    <default class=\"" << hand_class << "\">\n"
-    << "      <geom contype=\"0\" conaffinity=\"1\" condim=\"4\" friction=\"" << fr << "\" solimp=\"0.5 0.99 0.0001\" solref=\"0.005 1\" rgba=\"0.8 0.7 0.6 1\"/>\n"
-    << "      <joint damping=\"" << num(s.joint_damping) << "\" limited=\"true\"/>\n"
-    << "    </default>\n"
-    << "    <default class=\"eg_object\">\n"
-    << "      <geom contype=\"1\" conaffinity=\"1\" condim=\"4\" friction=\"" << fr << "\" rgba=\"0.3 0.5 0.8 1\"/>\n"
-    << "    </default>\n"
-    << "  </default>\n"
-    << "  <asset>\n" << assets.str() << "  </asset>\n"
-    << "  <worldbody>\n"
-    << "    <light pos=\"0 0 1\" dir=\"0 0 -1\" directional=\"true\"/>\n"
-    << "    <body name=\"eg_hand_mocap\" mocap=\"true\"/>\n";
-  if (tabletop)
-    x << "    <geom name=\"eg_table\" type=\"box\" size=\"0.5 0.5 0.01\" pos=\"0 0 " << num(zmin - 0.01)
-      << "\" contype=\"1\" conaffinity=\"1\" condim=\"4\" friction=\"" << fr << "\" rgba=\"0.6 0.6 0.6 1\"/>\n";
-  x << body.str() << obj.str() << "  </worldbody>\n"
-    << "  <equality>\n    <weld name=\"eg_wrist\" body1=\"eg_hand_mocap\" body2=\"h_" << xmlEscape(root.name) << "\" solimp=\"0.9 0.95 0.001 0.5 2\"/>\n  </equality>\n"
-    << "  <actuator>\n" << actuators.str() << "  </actuator>\n"
-    << "</mujoco>\n";
-  I.xml = x.str();
-
+  const std::string hand_assets = assets.str();
+  I.dropped.assign(object.pieces.size(), false);
   std::string error;
-  I.m.reset(compileXml(I.xml, error));
-  if (!I.m) throw Error(ErrorCode::InvalidArgument, where, "MuJoCo refused the simulation model: " + error);
+  double density = 0.0, zmin = 0.0;
+  for (;;) {
+    // The object: one free body of convex pieces, density scaled to the mass.
+    double volume = 0.0;
+    for (std::size_t i = 0; i < object.pieces.size(); ++i)
+      if (!I.dropped[i]) volume += std::max(0.0, object.pieces[i].volume());
+    if (!(volume > 0)) throw Error(ErrorCode::InvalidArgument, object_name, "the object's convex pieces have no volume");
+    density = s.object_mass / volume;
+    std::ostringstream obj;
+    obj << "    <body name=\"eg_object\">\n      <freejoint name=\"eg_object_root\"/>\n";
+    zmin = std::numeric_limits<double>::infinity();
+    std::ostringstream assets;
+    assets << hand_assets;
+    for (std::size_t i = 0; i < object.pieces.size(); ++i) {
+      if (I.dropped[i]) continue;
+      const std::string mname = "eg_om" + std::to_string(i);
+      assets << "    <mesh name=\"" << mname << "\" vertex=\"";
+      for (const Vec3& v : object.pieces[i].vertices()) {
+        assets << vec(v) << ' ';
+        zmin = std::min(zmin, v.z());
+      }
+      assets << "\"/>\n";
+      obj << "      <geom class=\"eg_object\" type=\"mesh\" mesh=\"" << mname << "\" density=\"" << num(density) << "\"/>\n";
+    }
+    obj << "    </body>\n";
+
+    const bool tabletop = s.protocol == SimProtocol::Tabletop;
+    const std::string fr = num(s.friction) + " " + num(s.torsional_friction) + " 0.0001";
+    std::ostringstream x;
+    x << "<mujoco model=\"eigengrasp " << xmlEscape(hand.name()) << " + " << xmlEscape(object_name) << " (" << toString(s.protocol) << ")\">\n"
+      << "  <!-- Written by eigengrasp (docs/SIMULATION.md): DexGraspBench's force-closure protocol. -->\n"
+      << "  <compiler angle=\"radian\" inertiafromgeom=\"auto\"/>\n"
+      << "  <option timestep=\"" << num(s.timestep) << "\" gravity=\"0 0 " << (tabletop ? num(-s.gravity) : std::string("0"))
+      << "\" cone=\"elliptic\" impratio=\"" << num(s.impratio) << "\" noslip_iterations=\"" << s.noslip_iterations << "\" iterations=\"" << s.solver_iterations << "\" tolerance=\"" << num(s.solver_tolerance) << "\"/>\n"
+      << "  <size njmax=\"600\" nconmax=\"150\"/>\n"
+      << "  <default>\n"
+      << "    <default class=\"" << hand_class << "\">\n"
+      << "      <geom contype=\"0\" conaffinity=\"1\" condim=\"4\" friction=\"" << fr << "\" solimp=\"0.5 0.99 0.0001\" solref=\"0.005 1\" rgba=\"0.8 0.7 0.6 1\"/>\n"
+      << "      <joint damping=\"" << num(s.joint_damping) << "\" limited=\"true\"/>\n"
+      << "    </default>\n"
+      << "    <default class=\"eg_object\">\n"
+      << "      <geom contype=\"1\" conaffinity=\"1\" condim=\"4\" friction=\"" << fr << "\" rgba=\"0.3 0.5 0.8 1\"/>\n"
+      << "    </default>\n"
+      << "  </default>\n"
+      << "  <asset>\n" << assets.str() << "  </asset>\n"
+      << "  <worldbody>\n"
+      << "    <light pos=\"0 0 1\" dir=\"0 0 -1\" directional=\"true\"/>\n"
+      << "    <body name=\"eg_hand_mocap\" mocap=\"true\"/>\n";
+    if (tabletop)
+      x << "    <geom name=\"eg_table\" type=\"box\" size=\"0.5 0.5 0.01\" pos=\"0 0 " << num(zmin - 0.01)
+        << "\" contype=\"1\" conaffinity=\"1\" condim=\"4\" friction=\"" << fr << "\" rgba=\"0.6 0.6 0.6 1\"/>\n";
+    x << body.str() << obj.str() << "  </worldbody>\n"
+      << "  <equality>\n    <weld name=\"eg_wrist\" body1=\"eg_hand_mocap\" body2=\"h_" << xmlEscape(root.name) << "\" solimp=\"0.9 0.95 0.001 0.5 2\"/>\n  </equality>\n"
+      << "  <actuator>\n" << actuators.str() << "  </actuator>\n"
+      << "</mujoco>\n";
+    I.xml = x.str();
+
+    error.clear();
+    I.m.reset(compileXml(I.xml, error));
+    if (I.m) break;
+    // A piece MuJoCo refuses (a sliver whose inertia it cannot take: "... mesh inertia ...: eg_om8") is
+    // dropped and the model compiled again; the report says how much of the object went with it. Any
+    // other refusal names the file it comes from: the object's pieces, or the hand.
+    const auto at = error.rfind("eg_om");
+    if (at != std::string::npos) {
+      const std::size_t piece = std::strtoul(error.c_str() + at + 5, nullptr, 10);
+      if (piece < object.pieces.size() && !I.dropped[piece] && I.dropped_pieces + 1 < static_cast<int>(object.pieces.size())) {
+        I.dropped[piece] = true;
+        ++I.dropped_pieces;
+        I.dropped_volume += std::max(0.0, object.pieces[piece].volume());
+        continue;
+      }
+      throw Error(ErrorCode::InvalidArgument, object_name, "MuJoCo refused the object's convex pieces: " + error);
+    }
+    if (error.find("eg_object") != std::string::npos) throw Error(ErrorCode::InvalidArgument, object_name, "MuJoCo refused the object: " + error);
+    throw Error(ErrorCode::InvalidArgument, where, "MuJoCo refused the hand's simulation model: " + error);
+  }
   mjModel* m = I.m.get();
 
   I.link_body.assign(tree.links().size(), -1);
@@ -375,11 +405,14 @@ SimulationModel::SimulationModel(const HandModel& hand, const ConvexDecompositio
   I.root_qpos = m->jnt_qposadr[mj_name2id(m, mjOBJ_JOINT, "eg_hand_root")];
   I.first_object_geom = m->body_geomadr[I.object_body];
   I.end_object_geom = I.first_object_geom + m->body_geomnum[I.object_body];
-  I.pieces = static_cast<int>(object.pieces.size());
+  I.pieces = static_cast<int>(object.pieces.size()) - I.dropped_pieces;
+  double all_volume = 0.0;
+  for (const Mesh& piece : object.pieces) all_volume += std::max(0.0, piece.volume());
+  I.dropped_fraction = all_volume > 0 ? I.dropped_volume / all_volume : 0.0;
   I.center = Vec3(m->body_ipos[3 * I.object_body], m->body_ipos[3 * I.object_body + 1], m->body_ipos[3 * I.object_body + 2]);
   I.max_radius = 1e-3;
-  for (const Mesh& piece : object.pieces)
-    for (const Vec3& v : piece.vertices()) I.max_radius = std::max(I.max_radius, (v - I.center).norm());
+  for (std::size_t i = 0; i < object.pieces.size(); ++i)
+    for (const Vec3& v : object.pieces[i].vertices()) I.max_radius = std::max(I.max_radius, (v - I.center).norm());
   I.table_geom = mj_name2id(m, mjOBJ_GEOM, "eg_table");
   // Exact mass whatever MuJoCo's hull volumes came to.
   if (m->body_mass[I.object_body] > 0) {
@@ -405,6 +438,8 @@ const SimSettings& SimulationModel::settings() const { return impl_->settings; }
 const std::string& SimulationModel::mjcf() const { return impl_->xml; }
 int SimulationModel::numGeoms() const { return impl_->m->ngeom; }
 int SimulationModel::objectPieces() const { return impl_->pieces; }
+int SimulationModel::droppedPieces() const { return impl_->dropped_pieces; }
+double SimulationModel::droppedVolumeFraction() const { return impl_->dropped_fraction; }
 
 std::vector<SimulationModel::JointInfo> SimulationModel::joints() const {
   std::vector<JointInfo> out;

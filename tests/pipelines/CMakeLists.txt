@@ -216,7 +216,9 @@ set_tests_properties(gltf.khronos_validator PROPERTIES TIMEOUT 120 SKIP_RETURN_C
 cli_test(simulate 0 "of 4 held" simulate --grasps ${D}/barrett_can_grasps.json --out ${CMAKE_CURRENT_BINARY_DIR}/sim.json
          --render ${CMAKE_CURRENT_BINARY_DIR}/held.png --export-mjcf ${CMAKE_CURRENT_BINARY_DIR}/sim.xml)
 cli_test(simulate_normals 0 "." simulate --grasps ${D}/barrett_can_grasps.json --squeeze-along normals --out ${CMAKE_CURRENT_BINARY_DIR}/sim_normals.json)
-cli_test(simulate_unknown_squeeze 2 "--squeeze-along.*'sideways' is not closing, normals or balanced" simulate --grasps ${D}/barrett_can_grasps.json --squeeze-along sideways)
+cli_test(simulate_unknown_squeeze 2 "--squeeze-recipe.*'sideways' is not forces, balanced, closing, normals, bodex or scaled" simulate --grasps ${D}/barrett_can_grasps.json --squeeze-recipe sideways)
+cli_test(simulate_dexgraspbench_needs_hand_and_object 2 "give --hand and --object" simulate --dexgraspbench ${D}/barrett_can_grasps.json)
+cli_test(simulate_dexgraspbench_bad_file 2 "barrett_can_grasps.json: .*unknown key" simulate --dexgraspbench ${D}/barrett_can_grasps.json --hand barrett --object soup_can)
 cli_test(simulate_missing_grasps 2 "nosuch.json.*no such grasps file" simulate --grasps ${D}/nosuch.json)
 cli_test(simulate_unknown_protocol 2 "--protocol.*'sideways' is not force or tabletop" simulate --grasps ${D}/barrett_can_grasps.json --protocol sideways)
 cli_test(simulate_grasps_for_another_hand 2 "the grasps are for hand 'barrett', not 'human20'" simulate --grasps ${D}/barrett_can_grasps.json --hand human20)

@@ -234,3 +234,24 @@ def test_new_hand_drafts_a_hand_that_loads_and_plans(tmp_path):
     assert hand.posture_joints == ["panda_finger_joint1"]
     with pytest.raises(ValueError):
         eg.new_hand(str(ROOT / "datasets/hands/human20/human20.urdf"), str(tmp_path / "bad"), palm="wrist")
+
+
+def test_dexgraspbench_grasps_out_and_in_through_their_npy(tmp_path):
+    allegro, can = eg.load_hand("allegro"), eg.load_mesh("soup_can")
+    planner = eg.Planner(allegro, eg.simulated_shape(can), threads=1, chains=1, seed=1, max_grasps=2, closure_friction=0.6, min_epsilon=0.05)
+    r = planner.plan(budget=60, max_steps=40000)
+    assert r.status == "found", r.reason
+    g = r.grasps[0]
+    assert g.squeeze.shape == g.posture.shape == g.closing_start.shape
+    assert g.contact_forces.shape == (g.contacts, 3) and g.squeeze_recipe == "balanced"
+    text = eg.dexgraspbench_json(allegro, r.grasps)
+    eg.save_dexgraspbench_npy(tmp_path / "grasps.npy", text)
+    back = eg.load_dexgraspbench_npy(tmp_path / "grasps.npy", json.loads(text)["joint_names"])
+    rep = eg.simulate_dexgraspbench(back, "allegro", "soup_can", threads=1)
+    assert rep["summary"]["grasps"] == len(r.grasps)
+    assert all(x["squeeze"]["recipe"] == "given" for x in rep["grasps"])
+    # The same grasps through the Simulator, with their own squeeze: the same verdicts.
+    sim = eg.Simulator(allegro, can)
+    assert [sim.simulate_grasp(x)["held"] for x in r.grasps] == [x["held"] for x in rep["grasps"]]
+    with pytest.raises(ValueError):
+        eg.simulate_dexgraspbench('{"joint_names": ["nope"], "grasp_qpos": [0]}', "allegro", "soup_can")

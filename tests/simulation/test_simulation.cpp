@@ -295,8 +295,9 @@ TEST(Simulation, the_exported_mjcf_loads_in_mujoco_with_a_keyframe_per_grasp) {
   std::filesystem::remove(path);
 }
 
-TEST(Simulation, a_model_mujoco_refuses_names_the_hand_file_and_gives_mujocos_text) {
-  // Hull vertices MuJoCo cannot hull (all on a line): the object piece is refused.
+TEST(Simulation, an_object_mujoco_refuses_names_the_object_and_gives_mujocos_text) {
+  // Hull vertices MuJoCo cannot take (a surface too small): the object's only piece is refused, and the
+  // message blames the object, not the hand file.
   ConvexDecomposition bad = canPieces();
   bad.pieces[0] = Mesh({{0, 0, 0}, {1e-9, 0, 0}, {0, 1e-9, 0}, {0, 0, 1e-9}}, {{{0, 2, 1}}, {{0, 1, 3}}, {{0, 3, 2}}, {{1, 2, 3}}});
   try {
@@ -304,7 +305,8 @@ TEST(Simulation, a_model_mujoco_refuses_names_the_hand_file_and_gives_mujocos_te
     FAIL() << "compiled";
   } catch (const Error& e) {
     const std::string what = e.what();
-    EXPECT_NE(what.find("hand.yaml"), std::string::npos) << what;
+    EXPECT_EQ(what.rfind("tiny: ", 0), 0u) << what;
+    EXPECT_EQ(what.find("hand.yaml"), std::string::npos) << what;
     EXPECT_NE(what.find("MuJoCo"), std::string::npos) << what;
     EXPECT_EQ(what.find('\n'), std::string::npos) << what;
   }
@@ -331,7 +333,7 @@ TEST(Simulation, a_parallel_jaw_pinch_holds_with_the_prismatic_servo_and_slips_w
   for (const PlannedGrasp& g : r.grasps) {
     const SimResult f = simulateGrasp(firm, firm_data, simGrasp(g));
     held += f.held();
-    EXPECT_EQ(f.squeeze_recipe, SqueezeRecipe::Balanced);
+    EXPECT_EQ(f.squeeze_recipe, SqueezeRecipe::Given);  // the planner's own squeeze
     EXPECT_FALSE(simulateGrasp(weak, weak_data, simGrasp(g)).held());
   }
   EXPECT_GE(held, 1) << "of " << r.grasps.size();
@@ -386,6 +388,34 @@ TEST(Simulation, the_planners_squeeze_is_the_simulations_own_recipe_for_the_same
     EXPECT_EQ(s.recipe, SqueezeRecipe::Balanced);
     EXPECT_LT((s.posture - g.squeeze.posture).cwiseAbs().maxCoeff(), 1e-3) << s.posture.transpose() << " / " << g.squeeze.posture.transpose();
     EXPECT_LT((s.pre_grasp - g.squeeze.pre_grasp).cwiseAbs().maxCoeff(), 1e-9);
+  }
+}
+
+TEST(Simulation, a_sliver_piece_mujoco_refuses_is_dropped_and_reported_and_other_refusals_name_the_object) {
+  ConvexDecomposition d = canPieces();
+  // A needle-thin sliver (its inertia's eigenvalues break A + B >= C in MuJoCo's compiler).
+  const Vec3 c = can().centerOfMass();
+  std::vector<Vec3> v = {c, c + Vec3(0.02, 0, 0), c + Vec3(0, 1e-7, 0), c + Vec3(0, 0, 1e-7)};
+  d.pieces.push_back(Mesh(v, {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}}));
+  const SimulationModel model(barrett(), d, {}, "soup_can");
+  EXPECT_EQ(model.droppedPieces(), 1);
+  EXPECT_EQ(model.objectPieces(), static_cast<int>(canPieces().pieces.size()));
+  EXPECT_GE(model.droppedVolumeFraction(), 0.0);
+  EXPECT_LT(model.droppedVolumeFraction(), 1e-6);
+  SimulationData data(model);
+  EXPECT_EQ(simulateGrasp(model, data, powerGrasp()).outcome, SimOutcome::Held);
+  // An object of 1e-7 m: MuJoCo's refusal names the object, not the hand file.
+  ConvexDecomposition tiny;
+  for (const Mesh& p : canPieces().pieces) {
+    std::vector<Vec3> s = p.vertices();
+    for (Vec3& x : s) x *= 1e-6;
+    tiny.pieces.push_back(Mesh(s, p.faces()));
+  }
+  try {
+    const SimulationModel m(barrett(), tiny, {}, "tiny_can.obj");
+    SUCCEED() << "MuJoCo took it";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("tiny_can.obj: ", 0), 0u) << e.what();
   }
 }
 

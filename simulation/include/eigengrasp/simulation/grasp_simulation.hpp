@@ -188,7 +188,11 @@ public:
   };
   std::vector<JointInfo> joints() const;
   int numGeoms() const;
-  int objectPieces() const;
+  int objectPieces() const;  ///< the pieces simulated
+  /// Pieces MuJoCo refused (slivers whose inertia it cannot take) and left out, and their share of the
+  /// pieces' volume: the deviation from the decomposition.
+  int droppedPieces() const;
+  double droppedVolumeFraction() const;
 
   struct Impl;  // opaque (MuJoCo's model and the index maps)
 
