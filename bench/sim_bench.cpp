@@ -278,11 +278,15 @@ int recipes(int seeds, const std::vector<std::string>& hands, const Variation& v
     for (const auto& [name, path] : objs) {
       auto mesh = std::make_shared<const Mesh>(loadMesh(path).mesh);
       const ConvexDecomposition pieces = decomposeConvexCached(*mesh);
+      // One model per recipe (a control's grasp carries its own squeeze: the settings' model serves it).
+      std::map<SqueezeRecipe, std::shared_ptr<const SimulationModel>> by_recipe;
       std::vector<std::shared_ptr<const SimulationModel>> models;
       for (const Way& w : ways) {
         SimSettings s = var.settings;
         if (w.recipe) s.squeeze_recipe = *w.recipe;
-        models.push_back(std::make_shared<const SimulationModel>(hand, pieces, s, name));
+        auto& m = by_recipe[s.squeeze_recipe];
+        if (!m) m = std::make_shared<const SimulationModel>(hand, pieces, s, name);
+        models.push_back(m);
       }
       const auto shape = var.plan_on == PlanOn::Hulls ? std::make_shared<const Mesh>(simulatedShape(pieces)) : mesh;
       for (int seed = 1; seed <= seeds; ++seed) {
@@ -295,7 +299,7 @@ int recipes(int seeds, const std::vector<std::string>& hands, const Variation& v
         for (std::size_t w = 0; w < ways.size(); ++w) {
           SimGrasp g = simGrasp(pr.grasps[0]);  // the planner's own pre-grasp and squeeze
           if (ways[w].recipe) g.squeeze.resize(0), g.pre_grasp.resize(0);  // the simulation's recipe instead
-          if (ways[w].no_squeeze) g.squeeze = g.grasp;
+          if (ways[w].no_squeeze) g.pre_grasp = g.squeeze = g.grasp;  // DexGraspBench's control: pre-grasp = squeeze = grasp
           if (ways[w].back) {
             const Vec3 approach = (g.T_object_palm.linear() * hand.T_palm_approach().linear()).col(2);
             g.T_object_palm.pretranslate(-0.03 * approach);
@@ -303,7 +307,7 @@ int recipes(int seeds, const std::vector<std::string>& hands, const Variation& v
           SimulationData d(*models[w]);
           const SimResult r = simulateGrasp(*models[w], d, g);
           held[w] += r.held();
-          if (w == 1) margins.push_back(r.force_margin);
+          if (ways[w].recipe == SqueezeRecipe::Balanced && !ways[w].back) margins.push_back(r.force_margin);
         }
       }
       std::fprintf(stderr, "\r%s %s (%.0f s)      ", h.c_str(), name.c_str(), since(t0));

@@ -47,7 +47,9 @@ int simulateCommand(const SimulateArgs& args) {
   if (args.full_pushes) options.settings.rest_checks = 0;
   options.threads = args.threads;
   std::fprintf(stderr, "simulate: %zu grasps of %s on %s, %s protocol\n", grasps.size(), hand.name().c_str(), object_name.c_str(), toString(*protocol));
-  const SimulateReport report = dgb ? simulateDexGraspBench(hand, object, object_name, bench, file, options)
+  std::vector<double> scales;
+  for (const auto& g : bench.grasps) scales.push_back(g.obj_scale);
+  const SimulateReport report = dgb ? simulateAtScales(hand, object, object_name, grasps, scales, options)
                                     : simulateGrasps(hand, object, object_name, grasps, options);
   for (std::size_t i = 0; i < report.results.size(); ++i) {
     const SimResult& r = report.results[i];

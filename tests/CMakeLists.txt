@@ -78,7 +78,7 @@ endif()
 
 eigengrasp_test(test_planning
   SOURCES planning/test_annealing.cpp planning/test_grasp_wrench_space.cpp planning/test_planner.cpp
-          planning/test_online.cpp
+          planning/test_online.cpp planning/test_squeeze.cpp
   LIBS eigengrasp::planning)
 
 # The on-line planner's threads under ThreadSanitizer: the planning sources are compiled again with the

@@ -417,6 +417,12 @@ bool HandModel::hasSoftContacts() const {
   return std::any_of(link_torsion_.begin(), link_torsion_.end(), [](double g) { return g > 0.0; });
 }
 
+Transform HandModel::T_palm_root(const Eigen::VectorXd& tree_configuration) const {
+  KinematicData kd = tree_.makeData();
+  tree_.forwardKinematics(tree_configuration, kd);
+  return kd.T_root_link[static_cast<std::size_t>(palm_link_)].inverse(Eigen::Isometry);
+}
+
 Eigen::VectorXd HandModel::treeConfiguration(const Eigen::VectorXd& posture) const {
   if (posture.size() != postureSize())
     throw Error(ErrorCode::InvalidArgument, name_, "expected a posture of " + std::to_string(postureSize()) + " joints, got " + std::to_string(posture.size()));

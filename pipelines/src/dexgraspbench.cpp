@@ -29,18 +29,8 @@ Transform pose7(const Eigen::VectorXd& v, const std::string& file, const std::st
   return makeTransform(Vec3(v[0], v[1], v[2]), Eigen::Quaterniond(v[3], v[4], v[5], v[6]).normalized().toRotationMatrix());
 }
 
-// The tree root's pose relative to the palm's, at rest (the simulation's: SimulationModel).
-Transform rootInPalm(const HandModel& hand) {
-  const KinematicTree& tree = hand.tree();
-  KinematicData kd = tree.makeData();
-  tree.forwardKinematics(hand.treeConfiguration(hand.eigengrasps().origin()), kd);
-  return kd.T_root_link[static_cast<std::size_t>(hand.palmLink())].inverse(Eigen::Isometry);
-}
-
-double jointValue(const KinematicTree& tree, int j, const Eigen::VectorXd& q) {
-  const JointDrive& dr = tree.drive(j);
-  return dr.dof < 0 ? dr.offset : dr.multiplier * q[dr.dof] + dr.offset;
-}
+// The tree root in the palm's frame at rest, as the simulation places the hand (SimulationModel).
+Transform restRootInPalm(const HandModel& hand) { return hand.T_palm_root(hand.treeConfiguration(hand.eigengrasps().origin())); }
 
 }  // namespace
 
@@ -162,7 +152,7 @@ std::vector<SimGrasp> dexGraspBenchSimGrasps(const DexGraspBenchGrasps& in, cons
   const Eigen::VectorXd rest_q = hand.treeConfiguration(hand.eigengrasps().origin());
   std::vector<bool> simulated(static_cast<std::size_t>(tree.numDofs()), false);
   for (int d : hand.postureDofs()) simulated[static_cast<std::size_t>(d)] = true;
-  const Transform T_root_palm = rootInPalm(hand).inverse(Eigen::Isometry);
+  const Transform T_root_palm = restRootInPalm(hand).inverse(Eigen::Isometry);
 
   std::vector<SimGrasp> out;
   for (std::size_t k = 0; k < in.grasps.size(); ++k) {
@@ -192,7 +182,7 @@ std::vector<SimGrasp> dexGraspBenchSimGrasps(const DexGraspBenchGrasps& in, cons
       for (std::size_t i = 0; i < listed.size(); ++i) {
         const JointDrive& dr = tree.drive(listed[i]);
         if (dr.dof >= 0 && simulated[static_cast<std::size_t>(dr.dof)]) continue;
-        const double rest = jointValue(tree, listed[i], rest_q);
+        const double rest = tree.jointValue(listed[i], rest_q);
         if (std::abs(q[static_cast<Eigen::Index>(7 + i)] - rest) > 1e-3) {
           char b[200];
           std::snprintf(b, sizeof b, ": joint '%s' is held at %.4g by %s's simulation (not a posture joint); the grasp sets it to %.4g",
@@ -227,7 +217,7 @@ std::string dexGraspBenchJson(const HandModel& hand, const std::vector<SimGrasp>
       moving.push_back(k);
       j["joint_names"].push_back(tree.joints()[static_cast<std::size_t>(k)].name);
     }
-  const Transform T_palm_root = rootInPalm(hand);
+  const Transform T_palm_root = restRootInPalm(hand);
   j["grasps"] = nlohmann::ordered_json::array();
   for (std::size_t g = 0; g < grasps.size(); ++g) {
     const SimGrasp& s = grasps[g];
@@ -239,7 +229,7 @@ std::string dexGraspBenchJson(const HandModel& hand, const std::vector<SimGrasp>
     auto qpos = [&](const Eigen::VectorXd& posture) {
       const Eigen::VectorXd tq = hand.treeConfiguration(posture);
       nlohmann::ordered_json a = {T.translation().x(), T.translation().y(), T.translation().z(), q.w(), q.x(), q.y(), q.z()};
-      for (int k : moving) a.push_back(jointValue(tree, k, tq));
+      for (int k : moving) a.push_back(tree.jointValue(k, tq));
       return a;
     };
     j["grasps"].push_back({{"pregrasp_qpos", qpos(s.pre_grasp)}, {"grasp_qpos", qpos(s.grasp)}, {"squeeze_qpos", qpos(s.squeeze)},

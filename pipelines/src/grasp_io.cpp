@@ -41,7 +41,7 @@ json graspJson(const HandModel& hand, const GraspSearchSpace& space, const Plann
     j["contacts"].push_back(cj);
   }
   const SqueezePlan& s = g.squeeze;
-  if (s.posture.size() == hand.postureSize() && s.pre_grasp.size() == hand.postureSize()) {
+  if (s.posture.size() == hand.postureSize() && s.pre_grasp.size() == hand.postureSize() && s.torques.size() == hand.postureSize()) {
     json sq;
     sq["recipe"] = toString(s.recipe);
     sq["force_plan"] = toString(s.status);
@@ -51,7 +51,7 @@ json graspJson(const HandModel& hand, const GraspSearchSpace& space, const Plann
     for (int i = 0; i < hand.postureSize(); ++i) {
       sq["pre_grasp"][hand.postureJoints()[i]] = s.pre_grasp[i];
       sq["posture"][hand.postureJoints()[i]] = s.posture[i];
-      sq["torques"][hand.postureJoints()[i]] = s.torques.size() == hand.postureSize() ? s.torques[i] : 0.0;
+      sq["torques"][hand.postureJoints()[i]] = s.torques[i];
     }
     sq["forces_n"] = json::array();
     for (const Vec3& f : s.forces) sq["forces_n"].push_back(vec(f));
@@ -158,9 +158,8 @@ PlannedGrasps loadPlannedGrasps(const fs::path& path, const HandModel& hand) {
       internal::requireUnitQuaternion(q, file, key + ".T_object_palm.quaternion_wxyz");
       const Eigen::Quaterniond quat(q[0], q[1], q[2], q[3]);
       g.T_object_palm.push_back(makeTransform(Vec3(t[0], t[1], t[2]), quat.normalized().toRotationMatrix()));
-      auto postureIn = [&](const nlohmann::json& from, const std::string& where, const char* name) {
+      auto postureIn = [&](const nlohmann::json& from, const std::string& key, const char* name) {
         Eigen::VectorXd v(hand.postureSize());
-        const std::string key = where;  // the key path the messages name
         if (!from.contains(name)) throw Error(ErrorCode::ParseError, file, key + "." + name + ": missing");
         const auto& m = from.at(name);
         if (!m.is_object()) throw Error(ErrorCode::ParseError, file, key + "." + name + ": expected {joint: value}");

@@ -103,17 +103,24 @@ Mesh scaledMesh(const Mesh& mesh, double scale) {
 
 SimulateReport simulateDexGraspBench(const HandModel& hand, const Mesh& object, const std::string& object_name, const DexGraspBenchGrasps& file,
                                      const std::string& where, const SimulateOptions& options, const TerminationCondition& stop) {
-  const std::vector<SimGrasp> all = dexGraspBenchSimGrasps(file, hand, where);
-  std::vector<double> scales;
-  for (const auto& g : file.grasps)
-    if (std::find(scales.begin(), scales.end(), g.obj_scale) == scales.end()) scales.push_back(g.obj_scale);
+  std::vector<double> scale;
+  for (const auto& g : file.grasps) scale.push_back(g.obj_scale);
+  return simulateAtScales(hand, object, object_name, dexGraspBenchSimGrasps(file, hand, where), scale, options, stop);
+}
+
+SimulateReport simulateAtScales(const HandModel& hand, const Mesh& object, const std::string& object_name, const std::vector<SimGrasp>& all,
+                                const std::vector<double>& scale, const SimulateOptions& options, const TerminationCondition& stop) {
+  if (scale.size() != all.size()) throw Error(ErrorCode::InvalidArgument, object_name, "a scale for every grasp");
+  std::vector<double> scales;  // the distinct ones, in the grasps' order: one model each
+  for (double s : scale)
+    if (std::find(scales.begin(), scales.end(), s) == scales.end()) scales.push_back(s);
   SimulateReport out;
   int done_before = 0;
   for (std::size_t si = 0; si < scales.size(); ++si) {
     std::vector<SimGrasp> group;
     std::vector<std::size_t> index;
     for (std::size_t k = 0; k < all.size(); ++k)
-      if (file.grasps[k].obj_scale == scales[si]) group.push_back(all[k]), index.push_back(k);
+      if (scale[k] == scales[si]) group.push_back(all[k]), index.push_back(k);
     const Mesh scaled = scaledMesh(object, scales[si]);
     // The stop counts grasps over the whole file.
     const TerminationCondition group_stop([&stop, done_before](const TerminationCondition::Progress& p) { return stop.why({p.steps + done_before, p.solutions}); });

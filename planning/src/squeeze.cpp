@@ -40,6 +40,7 @@ const char* toString(ForcePlanStatus s) {
   switch (s) {
     case ForcePlanStatus::Planned: return "planned";
     case ForcePlanStatus::Unresisted: return "unresisted";
+    case ForcePlanStatus::Unbalanced: return "unbalanced";
     case ForcePlanStatus::NoContacts: return "no_contacts";
     case ForcePlanStatus::NotUsed: return "not_used";
   }
@@ -149,8 +150,7 @@ Kinematics contactJacobians(const HandModel& hand, const SqueezeInput& g) {
   const Eigen::VectorXd q = hand.treeConfiguration(g.grasp);
   KinematicData kd = tree.makeData();
   tree.forwardKinematics(q, kd);
-  const Transform T_root_palm = kd.T_root_link[static_cast<std::size_t>(hand.palmLink())];
-  const Transform T_object_root = g.T_object_palm * T_root_palm.inverse(Eigen::Isometry);
+  const Transform T_object_root = g.T_object_palm * hand.T_palm_root(q);
   Kinematics k;
   k.R_root_object = T_object_root.linear().transpose();
   const int n = hand.postureSize();
@@ -200,15 +200,21 @@ Eigen::VectorXd openedPosture(const HandModel& hand, const Eigen::VectorXd& gras
   return (grasp - pre_open * unitClosing(hand, postureUnits(hand, prismatic_scale))).cwiseMax(lo).cwiseMin(hi);
 }
 
-double forcePlanMargin(const std::vector<GraspContact>& contacts, const std::vector<Vec3>& forces, double mu, const Vec3& center, double radius) {
-  if (contacts.empty() || forces.size() != contacts.size()) return 0.0;
-  const LoadShare ls = loadShare(contacts, forces, center, radius);
+namespace {
+// The margin for a load share already found (it depends on which contacts press, not on how hard).
+double marginFor(const LoadShare& ls, const std::vector<GraspContact>& contacts, const std::vector<Vec3>& forces, double mu) {
   if (!ls.resisted) return 0.0;
   double margin = 1e4;
   for (int d = 0; d < 6; ++d)
     for (std::size_t i = 0; i < contacts.size(); ++i)
       margin = std::min(margin, largestAlong(forces[i], ls.share[static_cast<std::size_t>(d)][i], contacts[i].normal.normalized(), mu, margin));
   return margin;
+}
+}  // namespace
+
+double forcePlanMargin(const std::vector<GraspContact>& contacts, const std::vector<Vec3>& forces, double mu, const Vec3& center, double radius) {
+  if (contacts.empty() || forces.size() != contacts.size()) return 0.0;
+  return marginFor(loadShare(contacts, forces, center, radius), contacts, forces, mu);
 }
 
 SqueezePlan planSqueeze(const HandModel& hand, const SqueezeInput& g, const SqueezeOptions& o) {
@@ -271,13 +277,14 @@ SqueezePlan planSqueeze(const HandModel& hand, const SqueezeInput& g, const Sque
     plan.recipe = SqueezeRecipe::Closing;
     return finish(g.grasp + o.squeeze * closing);
   }
+  // Which contacts press, and their share of each push: the same at any grip.
+  const LoadShare ls = loadShare(g.contacts, bf.forces, g.center, g.radius);
   double grip = 0.0;
   if (o.recipe == SqueezeRecipe::Balanced) {
     grip = o.squeeze / largest1;
     plan.status = ForcePlanStatus::NotUsed;
   } else {
     // The least grip for which every push's load share stays inside every cone at the plan's μ.
-    const LoadShare ls = loadShare(g.contacts, bf.forces, g.center, g.radius);
     const double cap = o.max_offset / largest1;  // the grip the offsets allow
     double need = 0.0;
     bool resisted = ls.resisted;
@@ -287,7 +294,7 @@ SqueezePlan planSqueeze(const HandModel& hand, const SqueezeInput& g, const Sque
         if (!std::isfinite(s)) resisted = false;
         need = std::max(need, s);
       }
-    plan.status = resisted ? ForcePlanStatus::Planned : ForcePlanStatus::Unresisted;
+    plan.status = !resisted ? ForcePlanStatus::Unresisted : bf.residual > 0.05 ? ForcePlanStatus::Unbalanced : ForcePlanStatus::Planned;
     grip = resisted ? std::max(o.min_grip, o.safety * need) : cap;
     if (grip > cap) {
       grip = cap;
@@ -296,7 +303,7 @@ SqueezePlan planSqueeze(const HandModel& hand, const SqueezeInput& g, const Sque
   }
   plan.grip = grip;
   for (const Vec3& f : bf.forces) plan.forces.push_back(grip * f);
-  plan.margin = forcePlanMargin(g.contacts, plan.forces, o.test_friction, g.center, g.radius);
+  plan.margin = marginFor(ls, g.contacts, plan.forces, o.test_friction);
   return finish(g.grasp + grip * dq1);
 }
 

@@ -224,10 +224,7 @@ SimulationModel::SimulationModel(const HandModel& hand, const ConvexDecompositio
     const JointDrive& dr = tree.drive(j);
     return tree.joints()[static_cast<std::size_t>(j)].type != JointType::Fixed && dr.dof >= 0 && posture_dof[static_cast<std::size_t>(dr.dof)];
   };
-  auto valueAtRest = [&](int j) {
-    const JointDrive& dr = tree.drive(j);
-    return dr.dof < 0 ? dr.offset : dr.multiplier * rest_q[dr.dof] + dr.offset;
-  };
+  auto valueAtRest = [&](int j) { return tree.jointValue(j, rest_q); };
 
   std::vector<std::vector<int>> child_joints(tree.links().size());
   for (int j = 0; j < static_cast<int>(tree.joints().size()); ++j)
@@ -423,10 +420,8 @@ SimulationModel::SimulationModel(const HandModel& hand, const ConvexDecompositio
     const std::string from = "density=\"" + num(density) + "\"", to = "density=\"" + num(density * k) + "\"";
     for (std::size_t at = I.xml.find(from); at != std::string::npos; at = I.xml.find(from, at + to.size())) I.xml.replace(at, from.size(), to);
   }
-  // The palm relative to the root at rest.
-  KinematicData kd = tree.makeData();
-  tree.forwardKinematics(rest_q, kd);
-  I.T_root_palm = kd.T_root_link[static_cast<std::size_t>(hand.palmLink())].inverse(Eigen::Isometry);
+  // The tree root in the palm's frame at rest.
+  I.T_root_palm = hand.T_palm_root(rest_q);
 }
 
 SimulationModel::~SimulationModel() = default;

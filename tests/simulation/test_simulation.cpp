@@ -413,7 +413,7 @@ TEST(Simulation, a_sliver_piece_mujoco_refuses_is_dropped_and_reported_and_other
   }
   try {
     const SimulationModel m(barrett(), tiny, {}, "tiny_can.obj");
-    SUCCEED() << "MuJoCo took it";
+    ADD_FAILURE() << "MuJoCo compiled an object of 1e-7 m";
   } catch (const Error& e) {
     EXPECT_EQ(std::string(e.what()).rfind("tiny_can.obj: ", 0), 0u) << e.what();
   }

@@ -108,6 +108,12 @@ public:
   /// The DOFs whose motion moves a link (its ancestors' drives), sorted.
   const std::vector<int>& dofsMovingLink(int link) const { return link_dofs_[link]; }
 
+  /// A joint's value (rad / m) for the independent DOFs q: multiplier × q[dof] + offset (a joint
+  /// without a DOF: its offset).
+  double jointValue(int joint, const Eigen::VectorXd& q) const {
+    const JointDrive& d = drives_[static_cast<std::size_t>(joint)];
+    return d.dof < 0 ? d.offset : d.multiplier * q[d.dof] + d.offset;
+  }
   KinematicData makeData() const;
   /// Fills data.T_root_link. \param q independent DOFs (size numDofs()), rad / m.
   void forwardKinematics(const Eigen::VectorXd& q, KinematicData& data) const;

@@ -88,6 +88,9 @@ public:
   /// Tree configuration (all DOFs) for a posture; joints outside the posture keep their rest value.
   /// Clamped to joint limits.
   Eigen::VectorXd treeConfiguration(const Eigen::VectorXd& posture) const;
+  /// The tree's root in the palm's frame at a tree configuration (where the hand description's frame
+  /// stands when the palm is placed).
+  Transform T_palm_root(const Eigen::VectorXd& tree_configuration) const;
   /// Posture for amplitudes (eq. 2), clamped to joint limits. Throws on a wrong size or NaN.
   Eigen::VectorXd postureFromAmplitudes(const Eigen::VectorXd& amplitudes) const;
   /// Posture part of a tree configuration.

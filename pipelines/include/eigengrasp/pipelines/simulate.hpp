@@ -52,6 +52,10 @@ SimulateReport simulateGrasps(const HandModel& hand, const Mesh& object, const s
 /// decomposition are those of the first grasp's scale). Throws InvalidArgument naming `where` for grasps
 /// that do not fit the hand (dexGraspBenchSimGrasps).
 struct DexGraspBenchGrasps;
+/// The same for grasps already mapped onto the hand (dexGraspBenchSimGrasps), each with its object scale.
+SimulateReport simulateAtScales(const HandModel& hand, const Mesh& object, const std::string& object_name, const std::vector<SimGrasp>& grasps,
+                                const std::vector<double>& scales, const SimulateOptions& options,
+                                const TerminationCondition& stop = TerminationCondition::never());
 SimulateReport simulateDexGraspBench(const HandModel& hand, const Mesh& object, const std::string& object_name, const DexGraspBenchGrasps& grasps,
                                      const std::string& where, const SimulateOptions& options,
                                      const TerminationCondition& stop = TerminationCondition::never());

@@ -44,6 +44,9 @@ SqueezeRecipe requireSqueezeRecipe(const std::string& text, const std::string& w
 enum class ForcePlanStatus {
   Planned,      ///< the forces resist every push inside every cone at the plan's μ
   Unresisted,   ///< no grip resists some push inside the cones (the contacts cannot oppose it): the grip is the cap's
+  /// The contacts have no forces inside the plan's cones that cancel each other (a net wrench above 5 %
+  /// of the grip): the grip itself pushes the object, whatever it resists.
+  Unbalanced,
   NoContacts,   ///< the grasp has no contacts: the squeeze is along the closing direction
   NotUsed,      ///< the recipe plans no forces (closing, bodex, scaled, given)
 };
