@@ -17,8 +17,8 @@
 //   sim_bench decomposition            the convex decompositions of the objects: pieces, deviation, time
 // Objects: the 24 YCB objects in ../shared/data when present, else the shipped mug and soup can.
 #include <atomic>
-#include <cmath>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -76,9 +76,12 @@ std::vector<std::string> handsFrom(int argc, char** argv, int first, Variation* 
       else if (a == "--squeeze-depth") v->settings.squeeze_depth = std::stod(val);
       else if (a == "--kp") v->settings.kp = std::stod(val);
       else if (a == "--friction") v->settings.friction = std::stod(val);
-      else if (a == "--squeeze-recipe") v->settings.squeeze_recipe = requireSqueezeRecipe(val, a);
-      else if (a == "--plan-friction") v->settings.plan_friction = std::stod(val);
-      else if (a == "--squeeze-safety") v->settings.squeeze_safety = std::stod(val);
+      else if (a == "--squeeze-recipe")
+        v->settings.squeeze_recipe = requireSqueezeRecipe(val, a);
+      else if (a == "--plan-friction")
+        v->settings.plan_friction = std::stod(val);
+      else if (a == "--squeeze-safety")
+        v->settings.squeeze_safety = std::stod(val);
       else if (a == "--closure-friction") v->closure_friction = std::stod(val);
       else if (a == "--min-epsilon") v->min_epsilon = std::stod(val);
       else if (a == "--budget") v->budget = std::stod(val);
@@ -260,9 +263,14 @@ struct Way {
 
 int recipes(int seeds, const std::vector<std::string>& hands, const Variation& var) {
   const auto objs = objects();
-  const std::vector<Way> ways = {{"forces", SqueezeRecipe::Forces},   {"balanced", SqueezeRecipe::Balanced}, {"closing", SqueezeRecipe::Closing},
-                                 {"normals", SqueezeRecipe::Normals}, {"bodex", SqueezeRecipe::Bodex},       {"scaled", SqueezeRecipe::Scaled},
-                                 {"the planner's own", std::nullopt},  {"no squeeze", std::nullopt, true},
+  const std::vector<Way> ways = {{"forces", SqueezeRecipe::Forces},
+                                 {"balanced", SqueezeRecipe::Balanced},
+                                 {"closing", SqueezeRecipe::Closing},
+                                 {"normals", SqueezeRecipe::Normals},
+                                 {"bodex", SqueezeRecipe::Bodex},
+                                 {"scaled", SqueezeRecipe::Scaled},
+                                 {"the planner's own", std::nullopt},
+                                 {"no squeeze", std::nullopt, true},
                                  {"balanced, 3 cm back", SqueezeRecipe::Balanced, false, true}};
   std::printf("| hand | grasps |");
   for (const Way& w : ways) std::printf(" %s |", w.name.c_str());
@@ -293,13 +301,16 @@ int recipes(int seeds, const std::vector<std::string>& hands, const Variation& v
         PlannerOptions po;
         po.max_grasps = 1, po.seed = static_cast<std::uint64_t>(seed);
         po.closure_friction = var.closure_friction, po.min_epsilon = var.min_epsilon;
-        const PlanResult pr = GraspPlanner(hand, shape, po).plan({}, TerminationCondition::timeBudget(var.budget) || TerminationCondition::solutions(1));
+        const PlanResult pr =
+            GraspPlanner(hand, shape, po)
+                .plan({}, TerminationCondition::timeBudget(var.budget) || TerminationCondition::solutions(1));
         if (pr.grasps.empty()) continue;
         ++grasps;
         for (std::size_t w = 0; w < ways.size(); ++w) {
-          SimGrasp g = simGrasp(pr.grasps[0]);  // the planner's own pre-grasp and squeeze
+          SimGrasp g = simGrasp(pr.grasps[0]);                             // the planner's own pre-grasp and squeeze
           if (ways[w].recipe) g.squeeze.resize(0), g.pre_grasp.resize(0);  // the simulation's recipe instead
-          if (ways[w].no_squeeze) g.pre_grasp = g.squeeze = g.grasp;  // DexGraspBench's control: pre-grasp = squeeze = grasp
+          if (ways[w].no_squeeze)
+            g.pre_grasp = g.squeeze = g.grasp;  // DexGraspBench's control: pre-grasp = squeeze = grasp
           if (ways[w].back) {
             const Vec3 approach = (g.T_object_palm.linear() * hand.T_palm_approach().linear()).col(2);
             g.T_object_palm.pretranslate(-0.03 * approach);
@@ -358,6 +369,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "sim_bench: %s\n", e.what());
     return 2;
   }
-  std::fprintf(stderr, "usage: sim_bench held [SEEDS] [HANDS...] | throughput [SECONDS] [HANDS...] | recipes [SEEDS] [HANDS...] | decomposition; the first three take --closure-friction MU --min-epsilon E --plan-on mesh|hulls --budget S --energy E --squeeze R --squeeze-recipe R --plan-friction MU --squeeze-safety K --squeeze-depth M --kp K --friction MU\n");
+  std::fprintf(stderr,
+               "usage: sim_bench held [SEEDS] [HANDS...] | throughput [SECONDS] [HANDS...] | recipes [SEEDS] "
+               "[HANDS...] | decomposition; the first three take --closure-friction MU --min-epsilon E --plan-on "
+               "mesh|hulls --budget S --energy E --squeeze R --squeeze-recipe R --plan-friction MU --squeeze-safety K "
+               "--squeeze-depth M --kp K --friction MU\n");
   return 2;
 }

@@ -78,7 +78,9 @@ int main(int argc, char** argv) {
   plan_cmd->add_option("--out,-o", plan.out, "grasps JSON")->capture_default_str();
   plan_cmd->add_option("--render", plan.render, "PNG of the best grasp");
   plan_cmd->add_option("--moveit", plan.moveit, "also write the grasps as moveit_msgs/Grasp JSON (object frame; docs/FORMATS.md)");
-  plan_cmd->add_option("--dexgraspbench", plan.dexgraspbench, "also write the grasps in DexGraspBench's layout: joint_names, and per grasp pregrasp_qpos, grasp_qpos, squeeze_qpos (docs/FORMATS.md)");
+  plan_cmd->add_option("--dexgraspbench", plan.dexgraspbench,
+                       "also write the grasps in DexGraspBench's layout: joint_names, and per grasp pregrasp_qpos, "
+                       "grasp_qpos, squeeze_qpos (docs/FORMATS.md)");
 
   OnlineArgs online;
   auto* online_cmd = app.add_subcommand("online", "Shared control: plan on-line from a stream of operator intents (JSON lines, docs/ONLINE.md); grasps out as JSON lines");
@@ -167,7 +169,10 @@ int main(int argc, char** argv) {
   SimulateArgs sim;
   auto* sim_cmd = app.add_subcommand("simulate", "Test grasps in physics (MuJoCo, DexGraspBench's protocol: docs/SIMULATION.md): held or not, and why");
   auto* sim_grasps = sim_cmd->add_option("--grasps,-g", sim.grasps, "grasps JSON (eigengrasp plan --out)");
-  auto* sim_dgb = sim_cmd->add_option("--dexgraspbench", sim.dexgraspbench, "or grasps in DexGraspBench's layout (JSON: joint_names, and per grasp pregrasp_qpos, grasp_qpos, squeeze_qpos, obj_scale, obj_pose; docs/FORMATS.md), each tested with its own three postures; needs --hand and --object");
+  auto* sim_dgb = sim_cmd->add_option(
+      "--dexgraspbench", sim.dexgraspbench,
+      "or grasps in DexGraspBench's layout (JSON: joint_names, and per grasp pregrasp_qpos, grasp_qpos, squeeze_qpos, "
+      "obj_scale, obj_pose; docs/FORMATS.md), each tested with its own three postures; needs --hand and --object");
   sim_grasps->excludes(sim_dgb);
   sim_dgb->excludes(sim_grasps);
   sim_cmd->add_option("--hand", sim.hand, "hand name or hand.yaml (default: the grasps file's; another hand is an error)");
@@ -179,7 +184,13 @@ int main(int argc, char** argv) {
   sim_cmd->add_option("--max", sim.max, "only the first N grasps (0: all)")->capture_default_str()->check(CLI::Range(0, 100000));
   sim_cmd->add_option("--threads", sim.threads, "grasps simulated in parallel")->capture_default_str()->check(CLI::Range(1, 64));
   sim_cmd->add_option("--squeeze", sim.squeeze, "how far the squeeze presses past the grasp, rad at the joint that moves most")->capture_default_str()->check(CLI::Range(0.0, 2.0));
-  sim_cmd->add_option("--squeeze-recipe,--squeeze-along", sim.squeeze_recipe, "the squeeze of a grasp that gives none: forces (contact forces resisting the six pushes, dq = K^-1 J^T f); balanced (the contacts' balanced internal forces, --squeeze rad at most); closing (along the hand's closing direction); normals (each contact --squeeze-depth into the object); bodex (2 q_grasp - q_pregrasp); scaled (1.1 q). A grasp's own squeeze is always used (docs/SIMULATION.md)")->capture_default_str();
+  sim_cmd
+      ->add_option("--squeeze-recipe,--squeeze-along", sim.squeeze_recipe,
+                   "the squeeze of a grasp that gives none: forces (contact forces resisting the six pushes, dq = K^-1 "
+                   "J^T f); balanced (the contacts' balanced internal forces, --squeeze rad at most); closing (along "
+                   "the hand's closing direction); normals (each contact --squeeze-depth into the object); bodex (2 "
+                   "q_grasp - q_pregrasp); scaled (1.1 q). A grasp's own squeeze is always used (docs/SIMULATION.md)")
+      ->capture_default_str();
   sim_cmd->add_option("--squeeze-depth", sim.squeeze_depth, "with --squeeze-along normals, m")->capture_default_str()->check(CLI::Range(0.0, 0.1));
   sim_cmd->add_option("--friction", sim.friction, "sliding friction of every contact")->capture_default_str()->check(CLI::Range(0.0, 5.0));
   sim_cmd->add_flag("--full-pushes", sim.full_pushes, "run every push its full 2 s (no stop once the object is at rest)");

@@ -2,20 +2,20 @@
 #include <fstream>
 #include <iostream>
 #include <mutex>
-#include <numbers>
 #include <nlohmann/json.hpp>
+#include <numbers>
 
-#include "eigengrasp/simulation/convex_decomposition.hpp"
 #include "cli_support.hpp"
-#include "eigengrasp/pipelines/dexgraspbench.hpp"
-#include "eigengrasp/pipelines/grasp_io.hpp"
-#include "eigengrasp/simulation/validate.hpp"
-#include "eigengrasp/pipelines/targets.hpp"
 #include "commands.hpp"
 #include "eigengrasp/core/data_paths.hpp"
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/mesh_io.hpp"
+#include "eigengrasp/pipelines/dexgraspbench.hpp"
+#include "eigengrasp/pipelines/grasp_io.hpp"
+#include "eigengrasp/pipelines/targets.hpp"
 #include "eigengrasp/planning/grasp_planner.hpp"
+#include "eigengrasp/simulation/convex_decomposition.hpp"
+#include "eigengrasp/simulation/validate.hpp"
 
 namespace eigengrasp::cli {
 using nlohmann::json;

@@ -18,25 +18,32 @@ namespace eigengrasp::cli {
 int simulateCommand(const SimulateArgs& args) {
   const auto protocol = parseSimProtocol(args.protocol);
   if (!protocol) throw Error(ErrorCode::InvalidArgument, "--protocol", "'" + args.protocol + "' is not force or tabletop");
-  if (args.grasps.empty() == args.dexgraspbench.empty()) throw Error(ErrorCode::InvalidArgument, "simulate", "give --grasps FILE or --dexgraspbench FILE");
+  if (args.grasps.empty() == args.dexgraspbench.empty())
+    throw Error(ErrorCode::InvalidArgument, "simulate", "give --grasps FILE or --dexgraspbench FILE");
   const bool dgb = !args.dexgraspbench.empty();
   const std::string file = dgb ? args.dexgraspbench : args.grasps;
   if (!std::filesystem::exists(file)) throw Error(ErrorCode::FileNotFound, file, "no such grasps file");
-  if (dgb && (args.hand.empty() || args.object.empty())) throw Error(ErrorCode::InvalidArgument, file, "DexGraspBench's grasps name no hand or object: give --hand and --object");
+  if (dgb && (args.hand.empty() || args.object.empty()))
+    throw Error(ErrorCode::InvalidArgument, file,
+                "DexGraspBench's grasps name no hand or object: give --hand and --object");
   const std::string hand_name = args.hand.empty() ? plannedGraspsHand(file) : args.hand;
   if (hand_name.empty()) throw Error(ErrorCode::InvalidArgument, file, "the file names no hand: give --hand");
   const HandModel hand = HandModel::load(resolveHandFile(hand_name));
   PlannedGrasps planned;
   DexGraspBenchGrasps bench;
-  if (dgb) bench = loadDexGraspBench(file);
-  else planned = loadPlannedGrasps(file, hand);  // a grasp for another hand is an error
+  if (dgb)
+    bench = loadDexGraspBench(file);
+  else
+    planned = loadPlannedGrasps(file, hand);  // a grasp for another hand is an error
   const std::string object_name = args.object.empty() ? planned.object : args.object;
   if (object_name.empty()) throw Error(ErrorCode::InvalidArgument, file, "the file names no object: give --object");
   const Mesh object = loadMesh(resolveObjectFile(object_name)).mesh;
 
   const SqueezeRecipe recipe = requireSqueezeRecipe(args.squeeze_recipe, "--squeeze-recipe");
-  if (dgb && args.max > 0 && bench.grasps.size() > static_cast<std::size_t>(args.max)) bench.grasps.resize(static_cast<std::size_t>(args.max));
-  const std::vector<SimGrasp> grasps = dgb ? dexGraspBenchSimGrasps(bench, hand, file) : simGrasps(planned, static_cast<std::size_t>(std::max(0, args.max)));
+  if (dgb && args.max > 0 && bench.grasps.size() > static_cast<std::size_t>(args.max))
+    bench.grasps.resize(static_cast<std::size_t>(args.max));
+  const std::vector<SimGrasp> grasps = dgb ? dexGraspBenchSimGrasps(bench, hand, file)
+                                           : simGrasps(planned, static_cast<std::size_t>(std::max(0, args.max)));
 
   SimulateOptions options;
   options.settings.protocol = *protocol;
@@ -75,7 +82,8 @@ int simulateCommand(const SimulateArgs& args) {
         pick = i;
         break;
       }
-    saveSimulationPicture(hand, report.object_scale.empty() ? object : scaledMesh(object, report.object_scale[pick]), report.results[pick], args.render);
+    saveSimulationPicture(hand, report.object_scale.empty() ? object : scaledMesh(object, report.object_scale[pick]),
+                          report.results[pick], args.render);
     std::printf("wrote %s (grasp %zu, %s)\n", args.render.c_str(), pick, toString(report.results[pick].outcome));
   }
   return report.held > 0 ? 0 : 1;

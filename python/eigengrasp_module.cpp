@@ -16,21 +16,21 @@
 #include "eigengrasp/core/data_paths.hpp"
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/mesh_io.hpp"
+#include "eigengrasp/perception/symmetry.hpp"
+#include "eigengrasp/pipelines/dexgraspbench.hpp"
 #include "eigengrasp/pipelines/eval.hpp"
 #include "eigengrasp/pipelines/experiment.hpp"
+#include "eigengrasp/pipelines/grasp_io.hpp"
+#include "eigengrasp/pipelines/hand_new.hpp"
 #include "eigengrasp/pipelines/localize_cloud.hpp"
-#include "eigengrasp/perception/symmetry.hpp"
 #include "eigengrasp/pipelines/pictures.hpp"
 #include "eigengrasp/pipelines/reach_scene.hpp"
-#include "eigengrasp/pipelines/dexgraspbench.hpp"
-#include "eigengrasp/pipelines/grasp_io.hpp"
 #include "eigengrasp/pipelines/run.hpp"
 #include "eigengrasp/pipelines/simulate.hpp"
-#include "eigengrasp/pipelines/hand_new.hpp"
-#include "eigengrasp/simulation/validate.hpp"
 #include "eigengrasp/pipelines/targets.hpp"
 #include "eigengrasp/planning/grasp_planner.hpp"
 #include "eigengrasp/planning/online_planner.hpp"
+#include "eigengrasp/simulation/validate.hpp"
 
 namespace py = pybind11;
 using namespace eigengrasp;
@@ -116,8 +116,8 @@ struct Simulator {
   std::shared_ptr<const HandModel> hand;
   std::shared_ptr<const SimulationModel> model;
   std::unique_ptr<SimulationData> data;
-  Simulator(std::shared_ptr<const HandModel> h, std::shared_ptr<const Mesh> mesh, const std::string& protocol, double friction, double squeeze,
-            const std::string& squeeze_recipe)
+  Simulator(std::shared_ptr<const HandModel> h, std::shared_ptr<const Mesh> mesh, const std::string& protocol,
+            double friction, double squeeze, const std::string& squeeze_recipe)
       : hand(std::move(h)) {
     const auto p = parseSimProtocol(protocol);
     if (!p) throw Error(ErrorCode::InvalidArgument, "protocol", "'" + protocol + "' is not force or tabletop");
@@ -127,12 +127,12 @@ struct Simulator {
     model = std::make_shared<const SimulationModel>(*hand, decomposeConvexCached(*mesh), s, "object");
     data = std::make_unique<SimulationData>(*model);
   }
-  py::dict simulate(const Eigen::Matrix4d& T, const Eigen::VectorXd& posture, const std::optional<Eigen::VectorXd>& pre_grasp,
-                    const std::optional<Eigen::VectorXd>& squeeze) {
+  py::dict simulate(const Eigen::Matrix4d& T, const Eigen::VectorXd& posture,
+                    const std::optional<Eigen::VectorXd>& pre_grasp, const std::optional<Eigen::VectorXd>& squeeze) {
     return run(T, posture, {}, pre_grasp.value_or(Eigen::VectorXd()), squeeze.value_or(Eigen::VectorXd()));
   }
-  py::dict run(const Eigen::Matrix4d& T, const Eigen::VectorXd& posture, std::vector<SimContact> contacts, Eigen::VectorXd pre_grasp = {},
-               Eigen::VectorXd squeeze = {}) {
+  py::dict run(const Eigen::Matrix4d& T, const Eigen::VectorXd& posture, std::vector<SimContact> contacts,
+               Eigen::VectorXd pre_grasp = {}, Eigen::VectorXd squeeze = {}) {
     if (!T.allFinite() || orthonormalityError(T.topLeftCorner<3, 3>()) > 1e-6 || !T.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1)))
       throw Error(ErrorCode::InvalidArgument, "T_object_palm", "not a rigid transform (a finite 4×4 with an orthonormal rotation)");
     Transform palm = Transform::Identity();
@@ -315,18 +315,30 @@ PYBIND11_MODULE(_core, m) {
       .def_readonly("amplitudes", &PlannedGrasp::amplitudes)
       .def_readonly("pre_grasp", &PlannedGrasp::pre_grasp)
       .def_readonly("posture", &PlannedGrasp::posture)
-      .def_property_readonly("closing_start", [](const PlannedGrasp& g) { return g.squeeze.pre_grasp; },
-                             "Where the fingers start the closing (DexGraspBench's pre-grasp): the grasp opened 0.1 rad")
-      .def_property_readonly("squeeze", [](const PlannedGrasp& g) { return g.squeeze.posture; }, "The servo targets that press the object")
-      .def_property_readonly("squeeze_recipe", [](const PlannedGrasp& g) { return std::string(toString(g.squeeze.recipe)); })
-      .def_property_readonly("contact_forces", [](const PlannedGrasp& g) {
-        Eigen::MatrixXd f(static_cast<Eigen::Index>(g.squeeze.forces.size()), 3);
-        for (std::size_t i = 0; i < g.squeeze.forces.size(); ++i) f.row(static_cast<Eigen::Index>(i)) = g.squeeze.forces[i].transpose();
-        return f;
-      }, "Per contact, the force the squeeze was planned from (object frame), N: an n × 3 array")
-      .def_property_readonly("force_margin", [](const PlannedGrasp& g) { return g.squeeze.margin; },
-                             "N: the largest push along ±x, ±y, ±z the planned forces resist at μ 0.6")
-      .def_property_readonly("values", [](const PlannedGrasp& g) { return Eigen::Map<const Eigen::VectorXd>(g.values.data(), static_cast<Eigen::Index>(g.values.size())); })
+      .def_property_readonly(
+          "closing_start", [](const PlannedGrasp& g) { return g.squeeze.pre_grasp; },
+          "Where the fingers start the closing (DexGraspBench's pre-grasp): the grasp opened 0.1 rad")
+      .def_property_readonly(
+          "squeeze", [](const PlannedGrasp& g) { return g.squeeze.posture; }, "The servo targets that press the object")
+      .def_property_readonly("squeeze_recipe",
+                             [](const PlannedGrasp& g) { return std::string(toString(g.squeeze.recipe)); })
+      .def_property_readonly(
+          "contact_forces",
+          [](const PlannedGrasp& g) {
+            Eigen::MatrixXd f(static_cast<Eigen::Index>(g.squeeze.forces.size()), 3);
+            for (std::size_t i = 0; i < g.squeeze.forces.size(); ++i)
+              f.row(static_cast<Eigen::Index>(i)) = g.squeeze.forces[i].transpose();
+            return f;
+          },
+          "Per contact, the force the squeeze was planned from (object frame), N: an n × 3 array")
+      .def_property_readonly(
+          "force_margin", [](const PlannedGrasp& g) { return g.squeeze.margin; },
+          "N: the largest push along ±x, ±y, ±z the planned forces resist at μ 0.6")
+      .def_property_readonly("values",
+                             [](const PlannedGrasp& g) {
+                               return Eigen::Map<const Eigen::VectorXd>(g.values.data(),
+                                                                        static_cast<Eigen::Index>(g.values.size()));
+                             })
       .def_property_readonly("epsilon", [](const PlannedGrasp& g) { return g.quality.epsilon; })
       .def_property_readonly("volume", [](const PlannedGrasp& g) { return g.quality.volume; })
       .def_property_readonly("contacts", [](const PlannedGrasp& g) { return g.contacts.size(); })
@@ -334,7 +346,8 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("answers", [](const PlannedGrasp& g) { return g.intent.answers; })
       .def_property_readonly("orientation_to_intent", [](const PlannedGrasp& g) { return g.intent.orientation; })
       .def_property_readonly("position_to_intent", [](const PlannedGrasp& g) { return g.intent.position; })
-      .def("__repr__", [](const PlannedGrasp& g) { return "<eigengrasp.Grasp ε " + std::to_string(g.quality.epsilon) + ">"; });
+      .def("__repr__",
+           [](const PlannedGrasp& g) { return "<eigengrasp.Grasp ε " + std::to_string(g.quality.epsilon) + ">"; });
 
   py::class_<PlanResult>(m, "PlanResult")
       .def_property_readonly("status", [](const PlanResult& r) { return std::string(toString(r.status)); })
@@ -542,23 +555,35 @@ PYBIND11_MODULE(_core, m) {
         py::gil_scoped_release release;
         renderGrasp(hand, state, std::move(mesh), g.contacts, path, size);
       }, py::arg("hand"), py::arg("mesh"), py::arg("grasp"), py::arg("path"), py::arg("size") = 320, "Four views of the grasp on the object, contacts in red (PNG)");
-  py::class_<Simulator>(m, "Simulator", "MuJoCo on DexGraspBench's protocol for one hand and object (the GIL is released while it runs)")
-      .def(py::init<std::shared_ptr<const HandModel>, std::shared_ptr<const Mesh>, const std::string&, double, double, const std::string&>(),
-           py::arg("hand"), py::arg("mesh"), py::arg("protocol") = "force", py::arg("friction") = SimSettings{}.friction,
-           py::arg("squeeze") = SimSettings{}.squeeze, py::arg("squeeze_recipe") = std::string(toString(SimSettings{}.squeeze_recipe)))
-      .def("simulate", &Simulator::simulate, py::arg("T_object_palm"), py::arg("posture"), py::arg("pre_grasp") = py::none(),
-           py::arg("squeeze") = py::none(),
-           "One grasp, with its own pre-grasp and squeeze when given: {held, outcome, reason, failed_direction, translation_m, rotation_deg, "
+  py::class_<Simulator>(
+      m, "Simulator", "MuJoCo on DexGraspBench's protocol for one hand and object (the GIL is released while it runs)")
+      .def(py::init<std::shared_ptr<const HandModel>, std::shared_ptr<const Mesh>, const std::string&, double, double,
+                    const std::string&>(),
+           py::arg("hand"), py::arg("mesh"), py::arg("protocol") = "force",
+           py::arg("friction") = SimSettings{}.friction, py::arg("squeeze") = SimSettings{}.squeeze,
+           py::arg("squeeze_recipe") = std::string(toString(SimSettings{}.squeeze_recipe)))
+      .def("simulate", &Simulator::simulate, py::arg("T_object_palm"), py::arg("posture"),
+           py::arg("pre_grasp") = py::none(), py::arg("squeeze") = py::none(),
+           "One grasp, with its own pre-grasp and squeeze when given: {held, outcome, reason, failed_direction, "
+           "translation_m, rotation_deg, "
            "penetration_m, contacts, steps, squeeze_recipe, force_margin_n}")
-      .def("simulate_grasp", [](Simulator& s, const PlannedGrasp& g) {
-             SimGrasp sg = simGrasp(g);
-             return s.run(matrix(g.T_object_palm), g.posture, std::move(sg.contacts), std::move(sg.pre_grasp), std::move(sg.squeeze));
-           },
-           py::arg("grasp"), "The same for a planner's Grasp, with its own closing start and squeeze (its physics: Grasp.squeeze)")
-      .def_property_readonly("mjcf", [](const Simulator& s) { return s.model->mjcf(); }, "The model's MJCF")
-      .def_property_readonly("pieces", [](const Simulator& s) { return s.model->objectPieces(); }, "The object's convex pieces");
-  m.def("simulate", [](const std::filesystem::path& grasps, const std::optional<std::string>& hand_name, const std::optional<std::string>& object_name,
-                       const std::string& protocol, int threads) {
+      .def(
+          "simulate_grasp",
+          [](Simulator& s, const PlannedGrasp& g) {
+            SimGrasp sg = simGrasp(g);
+            return s.run(matrix(g.T_object_palm), g.posture, std::move(sg.contacts), std::move(sg.pre_grasp),
+                         std::move(sg.squeeze));
+          },
+          py::arg("grasp"),
+          "The same for a planner's Grasp, with its own closing start and squeeze (its physics: Grasp.squeeze)")
+      .def_property_readonly(
+          "mjcf", [](const Simulator& s) { return s.model->mjcf(); }, "The model's MJCF")
+      .def_property_readonly(
+          "pieces", [](const Simulator& s) { return s.model->objectPieces(); }, "The object's convex pieces");
+  m.def(
+      "simulate",
+      [](const std::filesystem::path& grasps, const std::optional<std::string>& hand_name,
+         const std::optional<std::string>& object_name, const std::string& protocol, int threads) {
         const auto p = parseSimProtocol(protocol);
         if (!p) throw Error(ErrorCode::InvalidArgument, "protocol", "'" + protocol + "' is not force or tabletop");
         const std::string hn = hand_name ? *hand_name : plannedGraspsHand(grasps);
@@ -576,10 +601,14 @@ PYBIND11_MODULE(_core, m) {
           json = simulationJson(simulateGrasps(hand, mesh, on, sg, o));
         }
         return py::module_::import("json").attr("loads")(json);
-      }, py::arg("grasps"), py::arg("hand") = std::nullopt, py::arg("object") = std::nullopt, py::arg("protocol") = "force", py::arg("threads") = 2,
+      },
+      py::arg("grasps"), py::arg("hand") = std::nullopt, py::arg("object") = std::nullopt,
+      py::arg("protocol") = "force", py::arg("threads") = 2,
       "eigengrasp simulate: a grasps file tested in MuJoCo; returns the report (eigengrasp.simulation/2) as a dict");
-  m.def("simulate_dexgraspbench", [](const std::string& grasps_json, const std::string& hand_name, const std::string& object_name,
-                                     const std::string& protocol, int threads) {
+  m.def(
+      "simulate_dexgraspbench",
+      [](const std::string& grasps_json, const std::string& hand_name, const std::string& object_name,
+         const std::string& protocol, int threads) {
         const auto p = parseSimProtocol(protocol);
         if (!p) throw Error(ErrorCode::InvalidArgument, "protocol", "'" + protocol + "' is not force or tabletop");
         const HandModel hand = HandModel::load(resolveHandFile(hand_name));
@@ -594,15 +623,20 @@ PYBIND11_MODULE(_core, m) {
           json = simulationJson(simulateDexGraspBench(hand, mesh, object_name, file, "grasps", o));
         }
         return py::module_::import("json").attr("loads")(json);
-      }, py::arg("grasps_json"), py::arg("hand"), py::arg("object"), py::arg("protocol") = "force", py::arg("threads") = 2,
-      "simulate --dexgraspbench: grasps in DexGraspBench's layout (JSON text: docs/FORMATS.md), each with its own pre-grasp, grasp and squeeze; "
+      },
+      py::arg("grasps_json"), py::arg("hand"), py::arg("object"), py::arg("protocol") = "force", py::arg("threads") = 2,
+      "simulate --dexgraspbench: grasps in DexGraspBench's layout (JSON text: docs/FORMATS.md), each with its own "
+      "pre-grasp, grasp and squeeze; "
       "the report as a dict. eigengrasp.simulate_dexgraspbench_npy takes their .npy");
-  m.def("dexgraspbench_json", [](std::shared_ptr<const HandModel> hand, const std::vector<PlannedGrasp>& grasps, double obj_scale) {
+  m.def(
+      "dexgraspbench_json",
+      [](std::shared_ptr<const HandModel> hand, const std::vector<PlannedGrasp>& grasps, double obj_scale) {
         if (!hand) throw Error(ErrorCode::InvalidArgument, "hand", "None is not a hand");
         std::vector<SimGrasp> sg;
         for (const PlannedGrasp& g : grasps) sg.push_back(simGrasp(g));
         return dexGraspBenchJson(*hand, sg, obj_scale);
-      }, py::arg("hand"), py::arg("grasps"), py::arg("obj_scale") = 1.0,
+      },
+      py::arg("hand"), py::arg("grasps"), py::arg("obj_scale") = 1.0,
       "plan --dexgraspbench: planned grasps in DexGraspBench's layout, as JSON text");
 
   m.def("new_hand", [](const std::filesystem::path& description, const std::filesystem::path& out, const std::string& name,

@@ -17,20 +17,25 @@ constexpr const char* kQposKeys[3] = {"pregrasp_qpos", "grasp_qpos", "squeeze_qp
 
 Eigen::VectorXd numbers(const json& a, const std::string& file, const std::string& key) {
   if (!a.is_array()) throw Error(ErrorCode::ParseError, file, key + ": expected a list of numbers");
-  if (a.size() > 100000) throw Error(ErrorCode::ParseError, file, key + ": " + std::to_string(a.size()) + " values (at most 100000)");
+  if (a.size() > 100000)
+    throw Error(ErrorCode::ParseError, file, key + ": " + std::to_string(a.size()) + " values (at most 100000)");
   Eigen::VectorXd v(static_cast<Eigen::Index>(a.size()));
-  for (std::size_t i = 0; i < a.size(); ++i) v[static_cast<Eigen::Index>(i)] = io::finiteJson(a[i], file, key + "[" + std::to_string(i) + "]");
+  for (std::size_t i = 0; i < a.size(); ++i)
+    v[static_cast<Eigen::Index>(i)] = io::finiteJson(a[i], file, key + "[" + std::to_string(i) + "]");
   return v;
 }
 
 // x y z, w x y z: a pose whose quaternion must be of unit length.
 Transform pose7(const Eigen::VectorXd& v, const std::string& file, const std::string& key) {
   internal::requireUnitQuaternion({v[3], v[4], v[5], v[6]}, file, key);
-  return makeTransform(Vec3(v[0], v[1], v[2]), Eigen::Quaterniond(v[3], v[4], v[5], v[6]).normalized().toRotationMatrix());
+  return makeTransform(Vec3(v[0], v[1], v[2]),
+                       Eigen::Quaterniond(v[3], v[4], v[5], v[6]).normalized().toRotationMatrix());
 }
 
 // The tree root in the palm's frame at rest, as the simulation places the hand (SimulationModel).
-Transform restRootInPalm(const HandModel& hand) { return hand.T_palm_root(hand.treeConfiguration(hand.eigengrasps().origin())); }
+Transform restRootInPalm(const HandModel& hand) {
+  return hand.T_palm_root(hand.treeConfiguration(hand.eigengrasps().origin()));
+}
 
 }  // namespace
 
@@ -41,20 +46,28 @@ DexGraspBenchGrasps parseDexGraspBench(const std::string& text, const std::strin
   } catch (const json::exception& e) {
     throw Error(ErrorCode::ParseError, file, std::string("malformed JSON: ") + e.what());
   }
-  if (!j.is_object()) throw Error(ErrorCode::ParseError, file, "expected an object with joint_names and the grasps (DexGraspBench's layout)");
+  if (!j.is_object())
+    throw Error(ErrorCode::ParseError, file,
+                "expected an object with joint_names and the grasps (DexGraspBench's layout)");
   const bool listed = j.contains("grasps");
-  if (listed) io::requireKnownJsonKeys(j, file, "", {"format", "hand", "object", "joint_names", "grasps"});
+  if (listed)
+    io::requireKnownJsonKeys(j, file, "", {"format", "hand", "object", "joint_names", "grasps"});
   else
-    io::requireKnownJsonKeys(j, file, "", {"format", "hand", "object", "joint_names", "pregrasp_qpos", "grasp_qpos", "squeeze_qpos", "obj_scale",
-                                           "obj_pose", "obj_path", "approach_qpos"});
-  if (j.contains("format") && j["format"] != "dexgraspbench") throw Error(ErrorCode::ParseError, file, "format: expected \"dexgraspbench\"");
+    io::requireKnownJsonKeys(j, file, "",
+                             {"format", "hand", "object", "joint_names", "pregrasp_qpos", "grasp_qpos", "squeeze_qpos",
+                              "obj_scale", "obj_pose", "obj_path", "approach_qpos"});
+  if (j.contains("format") && j["format"] != "dexgraspbench")
+    throw Error(ErrorCode::ParseError, file, "format: expected \"dexgraspbench\"");
   DexGraspBenchGrasps out;
-  if (!j.contains("joint_names") || !j["joint_names"].is_array()) throw Error(ErrorCode::ParseError, file, "joint_names: expected a list of the hand's joint names");
+  if (!j.contains("joint_names") || !j["joint_names"].is_array())
+    throw Error(ErrorCode::ParseError, file, "joint_names: expected a list of the hand's joint names");
   for (std::size_t i = 0; i < j["joint_names"].size(); ++i) {
     const auto& n = j["joint_names"][i];
-    if (!n.is_string()) throw Error(ErrorCode::ParseError, file, "joint_names[" + std::to_string(i) + "]: expected a string");
+    if (!n.is_string())
+      throw Error(ErrorCode::ParseError, file, "joint_names[" + std::to_string(i) + "]: expected a string");
     if (std::find(out.joint_names.begin(), out.joint_names.end(), n.get<std::string>()) != out.joint_names.end())
-      throw Error(ErrorCode::ParseError, file, "joint_names[" + std::to_string(i) + "]: '" + n.get<std::string>() + "' is named twice");
+      throw Error(ErrorCode::ParseError, file,
+                  "joint_names[" + std::to_string(i) + "]: '" + n.get<std::string>() + "' is named twice");
     out.joint_names.push_back(n.get<std::string>());
   }
   const std::size_t width = 7 + out.joint_names.size();
@@ -68,7 +81,9 @@ DexGraspBenchGrasps parseDexGraspBench(const std::string& text, const std::strin
     };
     auto rowOf = [&](const json& a, const std::string& k) -> std::pair<const json&, std::string> {
       if (row && a.is_array() && !a.empty() && a[0].is_array()) {
-        if (*row >= a.size()) throw Error(ErrorCode::ParseError, file, k + ": " + std::to_string(a.size()) + " rows, fewer than the grasps");
+        if (*row >= a.size())
+          throw Error(ErrorCode::ParseError, file,
+                      k + ": " + std::to_string(a.size()) + " rows, fewer than the grasps");
         return {a[*row], k + "[" + std::to_string(*row) + "]"};
       }
       return {a, k};
@@ -78,8 +93,9 @@ DexGraspBenchGrasps parseDexGraspBench(const std::string& text, const std::strin
       const auto [a, k] = rowOf(field(kQposKeys[s]), internal::keyPath(key, kQposKeys[s]));
       *slots[s] = numbers(a, file, k);
       if (static_cast<std::size_t>(slots[s]->size()) != width)
-        throw Error(ErrorCode::ParseError, file, k + ": " + std::to_string(slots[s]->size()) + " values; 7 root values and " +
-                                                     std::to_string(out.joint_names.size()) + " joints need " + std::to_string(width));
+        throw Error(ErrorCode::ParseError, file,
+                    k + ": " + std::to_string(slots[s]->size()) + " values; 7 root values and " +
+                        std::to_string(out.joint_names.size()) + " joints need " + std::to_string(width));
       pose7(*slots[s], file, k + " (its quaternion w x y z, values 3-6)");
     }
     {
@@ -88,12 +104,14 @@ DexGraspBenchGrasps parseDexGraspBench(const std::string& text, const std::strin
       double v = 0.0;
       if (sc.is_array()) {
         const std::size_t r = row.value_or(0);
-        if (sc.empty() || (sc.size() != 1 && r >= sc.size())) throw Error(ErrorCode::ParseError, file, k + ": no scale for this grasp");
+        if (sc.empty() || (sc.size() != 1 && r >= sc.size()))
+          throw Error(ErrorCode::ParseError, file, k + ": no scale for this grasp");
         v = io::finiteJson(sc[sc.size() == 1 ? 0 : r], file, k);
       } else {
         v = io::finiteJson(sc, file, k);
       }
-      if (!(v > 0) || v > 100) throw Error(ErrorCode::InvalidArgument, file, k + ": " + std::to_string(v) + " is not a scale in (0, 100]");
+      if (!(v > 0) || v > 100)
+        throw Error(ErrorCode::InvalidArgument, file, k + ": " + std::to_string(v) + " is not a scale in (0, 100]");
       g.obj_scale = v;
     }
     if (e.contains("obj_pose")) {
@@ -111,14 +129,18 @@ DexGraspBenchGrasps parseDexGraspBench(const std::string& text, const std::strin
     for (std::size_t k = 0; k < list.size(); ++k) {
       const std::string key = "grasps[" + std::to_string(k) + "]";
       if (!list[k].is_object()) throw Error(ErrorCode::ParseError, file, key + ": expected an object");
-      io::requireKnownJsonKeys(list[k], file, key, {"pregrasp_qpos", "grasp_qpos", "squeeze_qpos", "obj_scale", "obj_pose", "obj_path", "approach_qpos"});
+      io::requireKnownJsonKeys(
+          list[k], file, key,
+          {"pregrasp_qpos", "grasp_qpos", "squeeze_qpos", "obj_scale", "obj_pose", "obj_path", "approach_qpos"});
       out.grasps.push_back(readGrasp(list[k], key, std::nullopt));
     }
   } else {
-    if (!j.contains("grasp_qpos") || !j["grasp_qpos"].is_array()) throw Error(ErrorCode::ParseError, file, "grasp_qpos: missing (or give a \"grasps\" list)");
+    if (!j.contains("grasp_qpos") || !j["grasp_qpos"].is_array())
+      throw Error(ErrorCode::ParseError, file, "grasp_qpos: missing (or give a \"grasps\" list)");
     const bool batched = !j["grasp_qpos"].empty() && j["grasp_qpos"][0].is_array();
     const std::size_t n = batched ? j["grasp_qpos"].size() : 1;
-    for (std::size_t r = 0; r < n; ++r) out.grasps.push_back(readGrasp(j, "", batched ? std::optional<std::size_t>(r) : std::nullopt));
+    for (std::size_t r = 0; r < n; ++r)
+      out.grasps.push_back(readGrasp(j, "", batched ? std::optional<std::size_t>(r) : std::nullopt));
   }
   return out;
 }
@@ -127,14 +149,17 @@ DexGraspBenchGrasps loadDexGraspBench(const std::filesystem::path& path) {
   return parseDexGraspBench(io::readJson(path, "DexGraspBench grasps").dump(), path.string());
 }
 
-std::vector<SimGrasp> dexGraspBenchSimGrasps(const DexGraspBenchGrasps& in, const HandModel& hand, const std::string& file, double max_root_distance) {
+std::vector<SimGrasp> dexGraspBenchSimGrasps(const DexGraspBenchGrasps& in, const HandModel& hand,
+                                             const std::string& file, double max_root_distance) {
   const KinematicTree& tree = hand.tree();
   // Each listed name's tree joint.
   std::vector<int> listed;
   for (std::size_t i = 0; i < in.joint_names.size(); ++i) {
     const int j = tree.jointIndex(in.joint_names[i]);
     if (j < 0 || tree.joints()[static_cast<std::size_t>(j)].type == JointType::Fixed)
-      throw Error(ErrorCode::InvalidArgument, file, "joint_names[" + std::to_string(i) + "]: '" + in.joint_names[i] + "' is not a moving joint of hand '" + hand.name() + "'");
+      throw Error(ErrorCode::InvalidArgument, file,
+                  "joint_names[" + std::to_string(i) + "]: '" + in.joint_names[i] +
+                      "' is not a moving joint of hand '" + hand.name() + "'");
     listed.push_back(j);
   }
   // Each posture joint's source: its own column, else a listed mimic of it.
@@ -145,9 +170,12 @@ std::vector<SimGrasp> dexGraspBenchSimGrasps(const DexGraspBenchGrasps& in, cons
     for (std::size_t i = 0; i < listed.size() && column[static_cast<std::size_t>(p)] < 0; ++i)
       if (listed[i] == tree.dofJoint(dof)) column[static_cast<std::size_t>(p)] = static_cast<int>(i);
     for (std::size_t i = 0; i < listed.size() && column[static_cast<std::size_t>(p)] < 0; ++i)
-      if (tree.drive(listed[i]).dof == dof && std::abs(tree.drive(listed[i]).multiplier) > 1e-9) column[static_cast<std::size_t>(p)] = static_cast<int>(i);
+      if (tree.drive(listed[i]).dof == dof && std::abs(tree.drive(listed[i]).multiplier) > 1e-9)
+        column[static_cast<std::size_t>(p)] = static_cast<int>(i);
     if (column[static_cast<std::size_t>(p)] < 0)
-      throw Error(ErrorCode::InvalidArgument, file, "joint_names: no value for " + hand.name() + "'s posture joint '" + hand.postureJoints()[static_cast<std::size_t>(p)] + "'");
+      throw Error(ErrorCode::InvalidArgument, file,
+                  "joint_names: no value for " + hand.name() + "'s posture joint '" +
+                      hand.postureJoints()[static_cast<std::size_t>(p)] + "'");
   }
   const Eigen::VectorXd rest_q = hand.treeConfiguration(hand.eigengrasps().origin());
   std::vector<bool> simulated(static_cast<std::size_t>(tree.numDofs()), false);
@@ -165,10 +193,14 @@ std::vector<SimGrasp> dexGraspBenchSimGrasps(const DexGraspBenchGrasps& in, cons
       const Eigen::VectorXd& q = *qs[st];
       const std::string qk = key + "." + kQposKeys[st];
       // The root: where the hand description's frame stands, in the object's frame.
-      const Transform T_object_root = g.T_world_object.inverse(Eigen::Isometry) * makeTransform(Vec3(q[0], q[1], q[2]), Eigen::Quaterniond(q[3], q[4], q[5], q[6]).normalized().toRotationMatrix());
+      const Transform T_object_root =
+          g.T_world_object.inverse(Eigen::Isometry) *
+          makeTransform(Vec3(q[0], q[1], q[2]),
+                        Eigen::Quaterniond(q[3], q[4], q[5], q[6]).normalized().toRotationMatrix());
       if (T_object_root.translation().norm() > max_root_distance) {
         char b[160];
-        std::snprintf(b, sizeof b, ": the hand's root stands %.2f m from the object (at most %.2f m)", T_object_root.translation().norm(), max_root_distance);
+        std::snprintf(b, sizeof b, ": the hand's root stands %.2f m from the object (at most %.2f m)",
+                      T_object_root.translation().norm(), max_root_distance);
         throw Error(ErrorCode::InvalidArgument, file, qk + b);
       }
       if (st == 1) s.T_object_palm = T_object_root * T_root_palm;
@@ -185,8 +217,10 @@ std::vector<SimGrasp> dexGraspBenchSimGrasps(const DexGraspBenchGrasps& in, cons
         const double rest = tree.jointValue(listed[i], rest_q);
         if (std::abs(q[static_cast<Eigen::Index>(7 + i)] - rest) > 1e-3) {
           char b[200];
-          std::snprintf(b, sizeof b, ": joint '%s' is held at %.4g by %s's simulation (not a posture joint); the grasp sets it to %.4g",
-                        in.joint_names[i].c_str(), rest, hand.name().c_str(), q[static_cast<Eigen::Index>(7 + i)]);
+          std::snprintf(
+              b, sizeof b,
+              ": joint '%s' is held at %.4g by %s's simulation (not a posture joint); the grasp sets it to %.4g",
+              in.joint_names[i].c_str(), rest, hand.name().c_str(), q[static_cast<Eigen::Index>(7 + i)]);
           throw Error(ErrorCode::InvalidArgument, file, qk + b);
         }
       }
@@ -196,9 +230,14 @@ std::vector<SimGrasp> dexGraspBenchSimGrasps(const DexGraspBenchGrasps& in, cons
     for (int st : {0, 2}) {
       const Eigen::VectorXd& q = *qs[st];
       const Eigen::VectorXd& m = g.grasp_qpos;
-      const double dq = std::abs(Eigen::Quaterniond(q[3], q[4], q[5], q[6]).normalized().angularDistance(Eigen::Quaterniond(m[3], m[4], m[5], m[6]).normalized()));
+      const double dq = std::abs(Eigen::Quaterniond(q[3], q[4], q[5], q[6])
+                                     .normalized()
+                                     .angularDistance(Eigen::Quaterniond(m[3], m[4], m[5], m[6]).normalized()));
       if ((q.head<3>() - m.head<3>()).norm() > 1e-4 || dq > 1e-3)
-        throw Error(ErrorCode::Unsupported, file, key + "." + kQposKeys[st] + ": its root differs from grasp_qpos's (a moving wrist is not replayed; the hand is welded at the grasp's)");
+        throw Error(ErrorCode::Unsupported, file,
+                    key + "." + kQposKeys[st] +
+                        ": its root differs from grasp_qpos's (a moving wrist is not replayed; the hand is welded at "
+                        "the grasp's)");
     }
     out.push_back(std::move(s));
   }
@@ -223,21 +262,28 @@ std::string dexGraspBenchJson(const HandModel& hand, const std::vector<SimGrasp>
     const SimGrasp& s = grasps[g];
     const int n = hand.postureSize();
     if (s.grasp.size() != n || s.pre_grasp.size() != n || s.squeeze.size() != n)
-      throw Error(ErrorCode::InvalidArgument, "DexGraspBench grasps", "grasp " + std::to_string(g) + " lacks its pre-grasp, grasp or squeeze for " + hand.name());
+      throw Error(ErrorCode::InvalidArgument, "DexGraspBench grasps",
+                  "grasp " + std::to_string(g) + " lacks its pre-grasp, grasp or squeeze for " + hand.name());
     const Transform T = s.T_object_palm * T_palm_root;
     const Eigen::Quaterniond q(T.linear());
     auto qpos = [&](const Eigen::VectorXd& posture) {
       const Eigen::VectorXd tq = hand.treeConfiguration(posture);
-      nlohmann::ordered_json a = {T.translation().x(), T.translation().y(), T.translation().z(), q.w(), q.x(), q.y(), q.z()};
+      nlohmann::ordered_json a = {
+          T.translation().x(), T.translation().y(), T.translation().z(), q.w(), q.x(), q.y(), q.z()};
       for (int k : moving) a.push_back(tree.jointValue(k, tq));
       return a;
     };
-    j["grasps"].push_back({{"pregrasp_qpos", qpos(s.pre_grasp)}, {"grasp_qpos", qpos(s.grasp)}, {"squeeze_qpos", qpos(s.squeeze)},
-                           {"obj_scale", obj_scale}, {"obj_pose", {0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0}}});
+    j["grasps"].push_back({{"pregrasp_qpos", qpos(s.pre_grasp)},
+                           {"grasp_qpos", qpos(s.grasp)},
+                           {"squeeze_qpos", qpos(s.squeeze)},
+                           {"obj_scale", obj_scale},
+                           {"obj_pose", {0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0}}});
   }
   return j.dump(2) + "\n";
 }
 
-void saveDexGraspBench(const std::filesystem::path& path, const std::string& json_text) { io::writeFile(path, json_text); }
+void saveDexGraspBench(const std::filesystem::path& path, const std::string& json_text) {
+  io::writeFile(path, json_text);
+}
 
 }  // namespace eigengrasp

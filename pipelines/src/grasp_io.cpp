@@ -41,7 +41,8 @@ json graspJson(const HandModel& hand, const GraspSearchSpace& space, const Plann
     j["contacts"].push_back(cj);
   }
   const SqueezePlan& s = g.squeeze;
-  if (s.posture.size() == hand.postureSize() && s.pre_grasp.size() == hand.postureSize() && s.torques.size() == hand.postureSize()) {
+  if (s.posture.size() == hand.postureSize() && s.pre_grasp.size() == hand.postureSize() &&
+      s.torques.size() == hand.postureSize()) {
     json sq;
     sq["recipe"] = toString(s.recipe);
     sq["force_plan"] = toString(s.status);
@@ -143,8 +144,10 @@ PlannedGrasps loadPlannedGrasps(const fs::path& path, const HandModel& hand) {
       const auto& e = j["grasps"][k];
       const std::string key = "grasps[" + std::to_string(k) + "]";
       if (!e.is_object()) throw Error(ErrorCode::ParseError, file, key + ": expected an object");
-      requireKnownJsonKeys(e, file, key, {"T_object_palm", "amplitudes", "pre_grasp", "posture", "epsilon", "volume", "energy", "time_found_s",
-                                          "time_evaluated_s", "chain", "variables", "target_distance", "intent_distance", "contacts", "squeeze"});
+      requireKnownJsonKeys(
+          e, file, key,
+          {"T_object_palm", "amplitudes", "pre_grasp", "posture", "epsilon", "volume", "energy", "time_found_s",
+           "time_evaluated_s", "chain", "variables", "target_distance", "intent_distance", "contacts", "squeeze"});
       const auto& p = e.at("T_object_palm");
       if (!p.is_object()) throw Error(ErrorCode::ParseError, file, key + ".T_object_palm: expected {translation, quaternion_wxyz}");
       requireKnownJsonKeys(p, file, key + ".T_object_palm", {"translation", "quaternion_wxyz"});
@@ -168,7 +171,8 @@ PlannedGrasps loadPlannedGrasps(const fs::path& path, const HandModel& hand) {
             throw Error(ErrorCode::ParseError, file, key + "." + name + "." + joint + ": not a posture joint of hand '" + hand.name() + "'");
         for (int i = 0; i < hand.postureSize(); ++i) {
           const std::string& joint = hand.postureJoints()[static_cast<std::size_t>(i)];
-          if (!m.contains(joint)) throw Error(ErrorCode::ParseError, file, key + "." + name + ": no value for joint '" + joint + "'");
+          if (!m.contains(joint))
+            throw Error(ErrorCode::ParseError, file, key + "." + name + ": no value for joint '" + joint + "'");
           v[i] = finiteJson(m.at(joint), file, key + "." + name + "." + joint);
         }
         return v;
@@ -182,7 +186,9 @@ PlannedGrasps loadPlannedGrasps(const fs::path& path, const HandModel& hand) {
         const auto& sq = e["squeeze"];
         const std::string sk = key + ".squeeze";
         if (!sq.is_object()) throw Error(ErrorCode::ParseError, file, sk + ": expected {pre_grasp, posture, ...}");
-        requireKnownJsonKeys(sq, file, sk, {"recipe", "force_plan", "pre_grasp", "posture", "torques", "forces_n", "grip_n", "margin_n", "clamped"});
+        requireKnownJsonKeys(
+            sq, file, sk,
+            {"recipe", "force_plan", "pre_grasp", "posture", "torques", "forces_n", "grip_n", "margin_n", "clamped"});
         close_from = postureIn(sq, sk, "pre_grasp");
         squeeze = postureIn(sq, sk, "posture");
       }

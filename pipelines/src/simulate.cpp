@@ -4,8 +4,8 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <nlohmann/json.hpp>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <thread>
 
 #include "eigengrasp/core/error.hpp"
@@ -29,7 +29,8 @@ std::vector<SimGrasp> simGrasps(const PlannedGrasps& planned, std::size_t max) {
   out.reserve(n);
   for (std::size_t i = 0; i < n; ++i) {
     SimGrasp g = simGrasp(planned.T_object_palm[i], planned.grasp[i], planned.contacts[i]);
-    if (i < planned.squeeze.size()) g.pre_grasp = planned.closing_start[i], g.squeeze = planned.squeeze[i];  // the grasp's own physics
+    if (i < planned.squeeze.size())
+      g.pre_grasp = planned.closing_start[i], g.squeeze = planned.squeeze[i];  // the grasp's own physics
     out.push_back(std::move(g));
   }
   return out;
@@ -101,15 +102,17 @@ Mesh scaledMesh(const Mesh& mesh, double scale) {
   return Mesh(std::move(v), mesh.faces());
 }
 
-SimulateReport simulateDexGraspBench(const HandModel& hand, const Mesh& object, const std::string& object_name, const DexGraspBenchGrasps& file,
-                                     const std::string& where, const SimulateOptions& options, const TerminationCondition& stop) {
+SimulateReport simulateDexGraspBench(const HandModel& hand, const Mesh& object, const std::string& object_name,
+                                     const DexGraspBenchGrasps& file, const std::string& where,
+                                     const SimulateOptions& options, const TerminationCondition& stop) {
   std::vector<double> scale;
   for (const auto& g : file.grasps) scale.push_back(g.obj_scale);
   return simulateAtScales(hand, object, object_name, dexGraspBenchSimGrasps(file, hand, where), scale, options, stop);
 }
 
-SimulateReport simulateAtScales(const HandModel& hand, const Mesh& object, const std::string& object_name, const std::vector<SimGrasp>& all,
-                                const std::vector<double>& scale, const SimulateOptions& options, const TerminationCondition& stop) {
+SimulateReport simulateAtScales(const HandModel& hand, const Mesh& object, const std::string& object_name,
+                                const std::vector<SimGrasp>& all, const std::vector<double>& scale,
+                                const SimulateOptions& options, const TerminationCondition& stop) {
   if (scale.size() != all.size()) throw Error(ErrorCode::InvalidArgument, object_name, "a scale for every grasp");
   std::vector<double> scales;  // the distinct ones, in the grasps' order: one model each
   for (double s : scale)
@@ -123,7 +126,9 @@ SimulateReport simulateAtScales(const HandModel& hand, const Mesh& object, const
       if (scale[k] == scales[si]) group.push_back(all[k]), index.push_back(k);
     const Mesh scaled = scaledMesh(object, scales[si]);
     // The stop counts grasps over the whole file.
-    const TerminationCondition group_stop([&stop, done_before](const TerminationCondition::Progress& p) { return stop.why({p.steps + done_before, p.solutions}); });
+    const TerminationCondition group_stop([&stop, done_before](const TerminationCondition::Progress& p) {
+      return stop.why({p.steps + done_before, p.solutions});
+    });
     SimulateReport r = simulateGrasps(hand, scaled, object_name, group, options, group_stop);
     if (si == 0) {
       out = r;
@@ -221,7 +226,8 @@ std::string simulationJson(const SimulateReport& r) {
     g["penetration_m"] = x.penetration;
     if (!r.object_scale.empty()) g["obj_scale"] = r.object_scale[i];
     g["contacts"] = x.contacts;
-    g["squeeze"] = {{"recipe", toString(x.squeeze_recipe)}, {"force_plan", toString(x.force_plan)}, {"margin_n", x.force_margin}};
+    g["squeeze"] = {
+        {"recipe", toString(x.squeeze_recipe)}, {"force_plan", toString(x.force_plan)}, {"margin_n", x.force_margin}};
     g["contact_links"] = ordered_json::array();
     for (int l : x.contact_links)
       if (l >= 0 && l < static_cast<int>(r.link_names.size())) g["contact_links"].push_back(r.link_names[static_cast<std::size_t>(l)]);

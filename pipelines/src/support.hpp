@@ -5,9 +5,9 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
-#include <optional>
-#include <nlohmann/json.hpp>
 #include <initializer_list>
+#include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -56,7 +56,8 @@ void writeIntent(Json& j, const GraspSearchSpace& space, const PlannedGrasp& g) 
 /// A JSON file, parsed; throws FileNotFound ("no such <what> file") or ParseError naming it.
 nlohmann::json readJson(const std::filesystem::path& path, const char* what = "grasps");
 /// Throws ParseError naming the file and `path`.key for a key of `j` not in `allowed` (a typo or another format).
-void requireKnownJsonKeys(const nlohmann::json& j, const std::string& file, const std::string& path, std::initializer_list<std::string_view> allowed);
+void requireKnownJsonKeys(const nlohmann::json& j, const std::string& file, const std::string& path,
+                          std::initializer_list<std::string_view> allowed);
 /// A finite number, or ParseError naming the file and the key.
 double finiteJson(const nlohmann::json& v, const std::string& file, const std::string& key);
 

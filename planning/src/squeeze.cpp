@@ -11,20 +11,27 @@ namespace eigengrasp {
 
 const char* toString(SqueezeRecipe r) {
   switch (r) {
-    case SqueezeRecipe::Forces: return "forces";
-    case SqueezeRecipe::Balanced: return "balanced";
-    case SqueezeRecipe::Closing: return "closing";
-    case SqueezeRecipe::Normals: return "normals";
-    case SqueezeRecipe::Bodex: return "bodex";
-    case SqueezeRecipe::Scaled: return "scaled";
-    case SqueezeRecipe::Given: return "given";
+    case SqueezeRecipe::Forces:
+      return "forces";
+    case SqueezeRecipe::Balanced:
+      return "balanced";
+    case SqueezeRecipe::Closing:
+      return "closing";
+    case SqueezeRecipe::Normals:
+      return "normals";
+    case SqueezeRecipe::Bodex:
+      return "bodex";
+    case SqueezeRecipe::Scaled:
+      return "scaled";
+    case SqueezeRecipe::Given:
+      return "given";
   }
   return "?";
 }
 
 std::optional<SqueezeRecipe> parseSqueezeRecipe(const std::string& text) {
-  for (const auto r : {SqueezeRecipe::Forces, SqueezeRecipe::Balanced, SqueezeRecipe::Closing, SqueezeRecipe::Normals, SqueezeRecipe::Bodex,
-                       SqueezeRecipe::Scaled, SqueezeRecipe::Given})
+  for (const auto r : {SqueezeRecipe::Forces, SqueezeRecipe::Balanced, SqueezeRecipe::Closing, SqueezeRecipe::Normals,
+                       SqueezeRecipe::Bodex, SqueezeRecipe::Scaled, SqueezeRecipe::Given})
     if (text == toString(r)) return r;
   return std::nullopt;
 }
@@ -32,17 +39,23 @@ std::optional<SqueezeRecipe> parseSqueezeRecipe(const std::string& text) {
 SqueezeRecipe requireSqueezeRecipe(const std::string& text, const std::string& where, bool allow_given) {
   const auto r = parseSqueezeRecipe(text);
   if (!r || (*r == SqueezeRecipe::Given && !allow_given))
-    throw Error(ErrorCode::InvalidArgument, where, "'" + text + "' is not forces, balanced, closing, normals, bodex or scaled");
+    throw Error(ErrorCode::InvalidArgument, where,
+                "'" + text + "' is not forces, balanced, closing, normals, bodex or scaled");
   return *r;
 }
 
 const char* toString(ForcePlanStatus s) {
   switch (s) {
-    case ForcePlanStatus::Planned: return "planned";
-    case ForcePlanStatus::Unresisted: return "unresisted";
-    case ForcePlanStatus::Unbalanced: return "unbalanced";
-    case ForcePlanStatus::NoContacts: return "no_contacts";
-    case ForcePlanStatus::NotUsed: return "not_used";
+    case ForcePlanStatus::Planned:
+      return "planned";
+    case ForcePlanStatus::Unresisted:
+      return "unresisted";
+    case ForcePlanStatus::Unbalanced:
+      return "unbalanced";
+    case ForcePlanStatus::NoContacts:
+      return "no_contacts";
+    case ForcePlanStatus::NotUsed:
+      return "not_used";
   }
   return "?";
 }
@@ -55,7 +68,8 @@ Eigen::VectorXd servoStiffness(const HandModel& hand, double kp, double prismati
     if (J.type == JointType::Fixed) continue;
     const JointDrive& dr = tree.drive(j);
     for (int p = 0; p < hand.postureSize(); ++p)
-      if (dr.dof == hand.postureDofs()[static_cast<std::size_t>(p)]) k[p] += (J.type == JointType::Prismatic ? prismatic_kp : kp) * dr.multiplier * dr.multiplier;
+      if (dr.dof == hand.postureDofs()[static_cast<std::size_t>(p)])
+        k[p] += (J.type == JointType::Prismatic ? prismatic_kp : kp) * dr.multiplier * dr.multiplier;
   }
   return k;
 }
@@ -71,7 +85,8 @@ bool inCone(const Vec3& f, const Vec3& n, double mu) {
 }
 
 // The contacts' grasp map (6 × 3k; torques about `center` over `radius`), for those whose index is in `use`.
-Eigen::MatrixXd graspMap(const std::vector<GraspContact>& c, const std::vector<int>& use, const Vec3& center, double radius) {
+Eigen::MatrixXd graspMap(const std::vector<GraspContact>& c, const std::vector<int>& use, const Vec3& center,
+                         double radius) {
   Eigen::MatrixXd G = Eigen::MatrixXd::Zero(6, 3 * static_cast<Eigen::Index>(use.size()));
   for (std::size_t k = 0; k < use.size(); ++k) {
     const Vec3 r = (c[static_cast<std::size_t>(use[k])].point - center) / radius;
@@ -91,7 +106,8 @@ struct LoadShare {
   std::vector<std::vector<Vec3>> share;  // [direction][contact]
   bool resisted = true;
 };
-LoadShare loadShare(const std::vector<GraspContact>& contacts, const std::vector<Vec3>& forces, const Vec3& center, double radius) {
+LoadShare loadShare(const std::vector<GraspContact>& contacts, const std::vector<Vec3>& forces, const Vec3& center,
+                    double radius) {
   LoadShare out;
   std::vector<int> use;
   double total = 0.0;
@@ -110,7 +126,9 @@ LoadShare loadShare(const std::vector<GraspContact>& contacts, const std::vector
     w[d / 2] = d % 2 == 0 ? 1.0 : -1.0;
     const Eigen::VectorXd x = -cod.solve(w);
     if ((G * x + w).norm() > 1e-6) out.resisted = false;
-    for (std::size_t k = 0; k < use.size(); ++k) out.share[static_cast<std::size_t>(d)][static_cast<std::size_t>(use[k])] = x.segment<3>(static_cast<Eigen::Index>(3 * k));
+    for (std::size_t k = 0; k < use.size(); ++k)
+      out.share[static_cast<std::size_t>(d)][static_cast<std::size_t>(use[k])] =
+          x.segment<3>(static_cast<Eigen::Index>(3 * k));
   }
   return out;
 }
@@ -159,9 +177,12 @@ Kinematics contactJacobians(const HandModel& hand, const SqueezeInput& g) {
     const GraspContact& c = g.contacts[i];
     if (c.link < 0 || c.link >= static_cast<int>(tree.links().size()))
       throw Error(ErrorCode::InvalidArgument, "squeeze", "a contact on no link of " + hand.name());
-    const Vec3 p_link = (T_object_root * kd.T_root_link[static_cast<std::size_t>(c.link)]).inverse(Eigen::Isometry) * c.point;
+    const Vec3 p_link =
+        (T_object_root * kd.T_root_link[static_cast<std::size_t>(c.link)]).inverse(Eigen::Isometry) * c.point;
     const auto J = tree.pointJacobian(q, kd, c.link, p_link);
-    for (int p = 0; p < n; ++p) k.A.block<3, 1>(static_cast<Eigen::Index>(3 * i), p) = J.block<3, 1>(0, hand.postureDofs()[static_cast<std::size_t>(p)]);
+    for (int p = 0; p < n; ++p)
+      k.A.block<3, 1>(static_cast<Eigen::Index>(3 * i), p) =
+          J.block<3, 1>(0, hand.postureDofs()[static_cast<std::size_t>(p)]);
   }
   return k;
 }
@@ -170,7 +191,9 @@ Kinematics contactJacobians(const HandModel& hand, const SqueezeInput& g) {
 Eigen::VectorXd postureUnits(const HandModel& hand, double prismatic_scale) {
   Eigen::VectorXd u = Eigen::VectorXd::Ones(hand.postureSize());
   for (int p = 0; p < hand.postureSize(); ++p)
-    if (hand.tree().joints()[static_cast<std::size_t>(hand.tree().dofJoint(hand.postureDofs()[static_cast<std::size_t>(p)]))].type == JointType::Prismatic)
+    if (hand.tree()
+            .joints()[static_cast<std::size_t>(hand.tree().dofJoint(hand.postureDofs()[static_cast<std::size_t>(p)]))]
+            .type == JointType::Prismatic)
       u[p] = prismatic_scale;
   return u;
 }
@@ -186,15 +209,18 @@ void postureLimits(const HandModel& hand, Eigen::VectorXd& lo, Eigen::VectorXd& 
   const KinematicTree& tree = hand.tree();
   lo.resize(hand.postureSize()), hi.resize(hand.postureSize());
   for (int p = 0; p < hand.postureSize(); ++p) {
-    const Joint& J = tree.joints()[static_cast<std::size_t>(tree.dofJoint(hand.postureDofs()[static_cast<std::size_t>(p)]))];
+    const Joint& J =
+        tree.joints()[static_cast<std::size_t>(tree.dofJoint(hand.postureDofs()[static_cast<std::size_t>(p)]))];
     lo[p] = J.lower, hi[p] = J.upper;
   }
 }
 
 }  // namespace
 
-Eigen::VectorXd openedPosture(const HandModel& hand, const Eigen::VectorXd& grasp, double pre_open, double prismatic_scale) {
-  if (grasp.size() != hand.postureSize()) throw Error(ErrorCode::InvalidArgument, "pre-grasp", "a posture that does not fit " + hand.name());
+Eigen::VectorXd openedPosture(const HandModel& hand, const Eigen::VectorXd& grasp, double pre_open,
+                              double prismatic_scale) {
+  if (grasp.size() != hand.postureSize())
+    throw Error(ErrorCode::InvalidArgument, "pre-grasp", "a posture that does not fit " + hand.name());
   Eigen::VectorXd lo, hi;
   postureLimits(hand, lo, hi);
   return (grasp - pre_open * unitClosing(hand, postureUnits(hand, prismatic_scale))).cwiseMax(lo).cwiseMin(hi);
@@ -202,26 +228,32 @@ Eigen::VectorXd openedPosture(const HandModel& hand, const Eigen::VectorXd& gras
 
 namespace {
 // The margin for a load share already found (it depends on which contacts press, not on how hard).
-double marginFor(const LoadShare& ls, const std::vector<GraspContact>& contacts, const std::vector<Vec3>& forces, double mu) {
+double marginFor(const LoadShare& ls, const std::vector<GraspContact>& contacts, const std::vector<Vec3>& forces,
+                 double mu) {
   if (!ls.resisted) return 0.0;
   double margin = 1e4;
   for (int d = 0; d < 6; ++d)
     for (std::size_t i = 0; i < contacts.size(); ++i)
-      margin = std::min(margin, largestAlong(forces[i], ls.share[static_cast<std::size_t>(d)][i], contacts[i].normal.normalized(), mu, margin));
+      margin = std::min(margin, largestAlong(forces[i], ls.share[static_cast<std::size_t>(d)][i],
+                                             contacts[i].normal.normalized(), mu, margin));
   return margin;
 }
 }  // namespace
 
-double forcePlanMargin(const std::vector<GraspContact>& contacts, const std::vector<Vec3>& forces, double mu, const Vec3& center, double radius) {
+double forcePlanMargin(const std::vector<GraspContact>& contacts, const std::vector<Vec3>& forces, double mu,
+                       const Vec3& center, double radius) {
   if (contacts.empty() || forces.size() != contacts.size()) return 0.0;
   return marginFor(loadShare(contacts, forces, center, radius), contacts, forces, mu);
 }
 
 SqueezePlan planSqueeze(const HandModel& hand, const SqueezeInput& g, const SqueezeOptions& o) {
   const int n = hand.postureSize();
-  if (g.grasp.size() != n || !g.grasp.allFinite() || (g.pre_grasp.size() != 0 && (g.pre_grasp.size() != n || !g.pre_grasp.allFinite())))
-    throw Error(ErrorCode::InvalidArgument, "squeeze", "a posture that does not fit " + hand.name() + "'s " + std::to_string(n) + " posture joints");
-  if (o.recipe == SqueezeRecipe::Given) throw Error(ErrorCode::InvalidArgument, "squeeze", "a given squeeze is the grasp's own, not planned");
+  if (g.grasp.size() != n || !g.grasp.allFinite() ||
+      (g.pre_grasp.size() != 0 && (g.pre_grasp.size() != n || !g.pre_grasp.allFinite())))
+    throw Error(ErrorCode::InvalidArgument, "squeeze",
+                "a posture that does not fit " + hand.name() + "'s " + std::to_string(n) + " posture joints");
+  if (o.recipe == SqueezeRecipe::Given)
+    throw Error(ErrorCode::InvalidArgument, "squeeze", "a given squeeze is the grasp's own, not planned");
   const Eigen::VectorXd unit = postureUnits(hand, o.prismatic_scale);
   const Eigen::VectorXd closing = unitClosing(hand, unit);
   const Eigen::VectorXd K = servoStiffness(hand, o.kp, o.prismatic_kp);
@@ -238,7 +270,8 @@ SqueezePlan planSqueeze(const HandModel& hand, const SqueezeInput& g, const Sque
     plan.torques = K.cwiseProduct(c - g.grasp);
     return plan;
   };
-  const bool use_contacts = o.recipe == SqueezeRecipe::Forces || o.recipe == SqueezeRecipe::Balanced || o.recipe == SqueezeRecipe::Normals;
+  const bool use_contacts =
+      o.recipe == SqueezeRecipe::Forces || o.recipe == SqueezeRecipe::Balanced || o.recipe == SqueezeRecipe::Normals;
   if (o.recipe == SqueezeRecipe::Closing || (use_contacts && g.contacts.empty())) {
     if (use_contacts) plan.status = ForcePlanStatus::NoContacts;
     plan.recipe = SqueezeRecipe::Closing;
@@ -253,18 +286,23 @@ SqueezePlan planSqueeze(const HandModel& hand, const SqueezeInput& g, const Sque
   if (o.recipe == SqueezeRecipe::Normals) {
     Eigen::VectorXd b(k.A.rows());
     for (std::size_t i = 0; i < g.contacts.size(); ++i)
-      b.segment<3>(static_cast<Eigen::Index>(3 * i)) = k.R_root_object * (-o.squeeze_depth * g.contacts[i].normal.normalized());
-    const Eigen::VectorXd dq = (k.A.transpose() * k.A + 1e-4 * Eigen::MatrixXd::Identity(n, n)).ldlt().solve(k.A.transpose() * b);
+      b.segment<3>(static_cast<Eigen::Index>(3 * i)) =
+          k.R_root_object * (-o.squeeze_depth * g.contacts[i].normal.normalized());
+    const Eigen::VectorXd dq =
+        (k.A.transpose() * k.A + 1e-4 * Eigen::MatrixXd::Identity(n, n)).ldlt().solve(k.A.transpose() * b);
     return finish(g.grasp + dq);
   }
 
   // Forces and Balanced: the balanced internal forces (unit total normal force), the offsets they need.
   std::vector<WrenchContact> wc;
-  for (const GraspContact& c : g.contacts) wc.push_back({c.point, c.normal.normalized(), (o.recipe == SqueezeRecipe::Forces ? 0.7 * o.plan_friction : 0.8 * o.test_friction)});
+  for (const GraspContact& c : g.contacts)
+    wc.push_back({c.point, c.normal.normalized(),
+                  (o.recipe == SqueezeRecipe::Forces ? 0.7 * o.plan_friction : 0.8 * o.test_friction)});
   const BalancedForces bf = balancedContactForces(wc, o.cone_edges, g.center, g.radius);
   auto offsets = [&](const std::vector<Vec3>& f) {
     Eigen::VectorXd tau = Eigen::VectorXd::Zero(n);
-    for (std::size_t i = 0; i < f.size(); ++i) tau += k.A.middleRows(static_cast<Eigen::Index>(3 * i), 3).transpose() * (k.R_root_object * f[i]);
+    for (std::size_t i = 0; i < f.size(); ++i)
+      tau += k.A.middleRows(static_cast<Eigen::Index>(3 * i), 3).transpose() * (k.R_root_object * f[i]);
     Eigen::VectorXd dq = Eigen::VectorXd::Zero(n);
     for (int p = 0; p < n; ++p)
       if (K[p] > 0.0) dq[p] = tau[p] / K[p];
@@ -290,11 +328,14 @@ SqueezePlan planSqueeze(const HandModel& hand, const SqueezeInput& g, const Sque
     bool resisted = ls.resisted;
     for (int d = 0; d < 6 && resisted; ++d)
       for (std::size_t i = 0; i < g.contacts.size() && resisted; ++i) {
-        const double s = leastGrip(bf.forces[i], o.push_force * ls.share[static_cast<std::size_t>(d)][i], g.contacts[i].normal.normalized(), o.plan_friction, 1e4);
+        const double s = leastGrip(bf.forces[i], o.push_force * ls.share[static_cast<std::size_t>(d)][i],
+                                   g.contacts[i].normal.normalized(), o.plan_friction, 1e4);
         if (!std::isfinite(s)) resisted = false;
         need = std::max(need, s);
       }
-    plan.status = !resisted ? ForcePlanStatus::Unresisted : bf.residual > 0.05 ? ForcePlanStatus::Unbalanced : ForcePlanStatus::Planned;
+    plan.status = !resisted            ? ForcePlanStatus::Unresisted
+                  : bf.residual > 0.05 ? ForcePlanStatus::Unbalanced
+                                       : ForcePlanStatus::Planned;
     grip = resisted ? std::max(o.min_grip, o.safety * need) : cap;
     if (grip > cap) {
       grip = cap;

@@ -164,9 +164,9 @@ struct SimulationModel::Impl {
   int first_object_geom = 0, end_object_geom = 0;  // object geoms are [first, end)
   int pieces = 0;
   int table_geom = -1;  // tabletop only
-  std::vector<bool> dropped;   // per object piece: left out because MuJoCo refused it
+  std::vector<bool> dropped;  // per object piece: left out because MuJoCo refused it
   int dropped_pieces = 0;
-  double dropped_volume = 0.0; // m³
+  double dropped_volume = 0.0;  // m³
   double dropped_fraction = 0.0;
   Transform T_root_palm{Transform::Identity()};  // the tree root in the palm frame at rest
   Vec3 center{Vec3::Zero()};                     // the object's centre of mass (object frame)
@@ -309,7 +309,8 @@ SimulationModel::SimulationModel(const HandModel& hand, const ConvexDecompositio
     double volume = 0.0;
     for (std::size_t i = 0; i < object.pieces.size(); ++i)
       if (!I.dropped[i]) volume += std::max(0.0, object.pieces[i].volume());
-    if (!(volume > 0)) throw Error(ErrorCode::InvalidArgument, object_name, "the object's convex pieces have no volume");
+    if (!(volume > 0))
+      throw Error(ErrorCode::InvalidArgument, object_name, "the object's convex pieces have no volume");
     density = s.object_mass / volume;
     std::ostringstream obj;
     obj << "    <body name=\"eg_object\">\n      <freejoint name=\"eg_object_root\"/>\n";
@@ -325,29 +326,35 @@ SimulationModel::SimulationModel(const HandModel& hand, const ConvexDecompositio
         zmin = std::min(zmin, v.z());
       }
       assets << "\"/>\n";
-      obj << "      <geom class=\"eg_object\" type=\"mesh\" mesh=\"" << mname << "\" density=\"" << num(density) << "\"/>\n";
+      obj << "      <geom class=\"eg_object\" type=\"mesh\" mesh=\"" << mname << "\" density=\"" << num(density)
+          << "\"/>\n";
     }
     obj << "    </body>\n";
 
     const bool tabletop = s.protocol == SimProtocol::Tabletop;
     const std::string fr = num(s.friction) + " " + num(s.torsional_friction) + " 0.0001";
     std::ostringstream x;
-    x << "<mujoco model=\"eigengrasp " << xmlEscape(hand.name()) << " + " << xmlEscape(object_name) << " (" << toString(s.protocol) << ")\">\n"
+    x << "<mujoco model=\"eigengrasp " << xmlEscape(hand.name()) << " + " << xmlEscape(object_name) << " ("
+      << toString(s.protocol) << ")\">\n"
       << "  <!-- Written by eigengrasp (docs/SIMULATION.md): DexGraspBench's force-closure protocol. -->\n"
       << "  <compiler angle=\"radian\" inertiafromgeom=\"auto\"/>\n"
-      << "  <option timestep=\"" << num(s.timestep) << "\" gravity=\"0 0 " << (tabletop ? num(-s.gravity) : std::string("0"))
-      << "\" cone=\"elliptic\" impratio=\"" << num(s.impratio) << "\" noslip_iterations=\"" << s.noslip_iterations << "\" iterations=\"" << s.solver_iterations << "\" tolerance=\"" << num(s.solver_tolerance) << "\"/>\n"
+      << "  <option timestep=\"" << num(s.timestep) << "\" gravity=\"0 0 "
+      << (tabletop ? num(-s.gravity) : std::string("0")) << "\" cone=\"elliptic\" impratio=\"" << num(s.impratio)
+      << "\" noslip_iterations=\"" << s.noslip_iterations << "\" iterations=\"" << s.solver_iterations
+      << "\" tolerance=\"" << num(s.solver_tolerance) << "\"/>\n"
       << "  <size njmax=\"600\" nconmax=\"150\"/>\n"
       << "  <default>\n"
       << "    <default class=\"" << hand_class << "\">\n"
-      << "      <geom contype=\"0\" conaffinity=\"1\" condim=\"4\" friction=\"" << fr << "\" solimp=\"0.5 0.99 0.0001\" solref=\"0.005 1\" rgba=\"0.8 0.7 0.6 1\"/>\n"
+      << "      <geom contype=\"0\" conaffinity=\"1\" condim=\"4\" friction=\"" << fr
+      << "\" solimp=\"0.5 0.99 0.0001\" solref=\"0.005 1\" rgba=\"0.8 0.7 0.6 1\"/>\n"
       << "      <joint damping=\"" << num(s.joint_damping) << "\" limited=\"true\"/>\n"
       << "    </default>\n"
       << "    <default class=\"eg_object\">\n"
       << "      <geom contype=\"1\" conaffinity=\"1\" condim=\"4\" friction=\"" << fr << "\" rgba=\"0.3 0.5 0.8 1\"/>\n"
       << "    </default>\n"
       << "  </default>\n"
-      << "  <asset>\n" << assets.str() << "  </asset>\n"
+      << "  <asset>\n"
+      << assets.str() << "  </asset>\n"
       << "  <worldbody>\n"
       << "    <light pos=\"0 0 1\" dir=\"0 0 -1\" directional=\"true\"/>\n"
       << "    <body name=\"eg_hand_mocap\" mocap=\"true\"/>\n";
@@ -355,8 +362,10 @@ SimulationModel::SimulationModel(const HandModel& hand, const ConvexDecompositio
       x << "    <geom name=\"eg_table\" type=\"box\" size=\"0.5 0.5 0.01\" pos=\"0 0 " << num(zmin - 0.01)
         << "\" contype=\"1\" conaffinity=\"1\" condim=\"4\" friction=\"" << fr << "\" rgba=\"0.6 0.6 0.6 1\"/>\n";
     x << body.str() << obj.str() << "  </worldbody>\n"
-      << "  <equality>\n    <weld name=\"eg_wrist\" body1=\"eg_hand_mocap\" body2=\"h_" << xmlEscape(root.name) << "\" solimp=\"0.9 0.95 0.001 0.5 2\"/>\n  </equality>\n"
-      << "  <actuator>\n" << actuators.str() << "  </actuator>\n"
+      << "  <equality>\n    <weld name=\"eg_wrist\" body1=\"eg_hand_mocap\" body2=\"h_" << xmlEscape(root.name)
+      << "\" solimp=\"0.9 0.95 0.001 0.5 2\"/>\n  </equality>\n"
+      << "  <actuator>\n"
+      << actuators.str() << "  </actuator>\n"
       << "</mujoco>\n";
     I.xml = x.str();
 
@@ -369,7 +378,8 @@ SimulationModel::SimulationModel(const HandModel& hand, const ConvexDecompositio
     const auto at = error.rfind("eg_om");
     if (at != std::string::npos) {
       const std::size_t piece = std::strtoul(error.c_str() + at + 5, nullptr, 10);
-      if (piece < object.pieces.size() && !I.dropped[piece] && I.dropped_pieces + 1 < static_cast<int>(object.pieces.size())) {
+      if (piece < object.pieces.size() && !I.dropped[piece] &&
+          I.dropped_pieces + 1 < static_cast<int>(object.pieces.size())) {
         I.dropped[piece] = true;
         ++I.dropped_pieces;
         I.dropped_volume += std::max(0.0, object.pieces[piece].volume());
@@ -377,7 +387,8 @@ SimulationModel::SimulationModel(const HandModel& hand, const ConvexDecompositio
       }
       throw Error(ErrorCode::InvalidArgument, object_name, "MuJoCo refused the object's convex pieces: " + error);
     }
-    if (error.find("eg_object") != std::string::npos) throw Error(ErrorCode::InvalidArgument, object_name, "MuJoCo refused the object: " + error);
+    if (error.find("eg_object") != std::string::npos)
+      throw Error(ErrorCode::InvalidArgument, object_name, "MuJoCo refused the object: " + error);
     throw Error(ErrorCode::InvalidArgument, where, "MuJoCo refused the hand's simulation model: " + error);
   }
   mjModel* m = I.m.get();
@@ -433,8 +444,12 @@ const SimSettings& SimulationModel::settings() const { return impl_->settings; }
 const std::string& SimulationModel::mjcf() const { return impl_->xml; }
 int SimulationModel::numGeoms() const { return impl_->m->ngeom; }
 int SimulationModel::objectPieces() const { return impl_->pieces; }
-int SimulationModel::droppedPieces() const { return impl_->dropped_pieces; }
-double SimulationModel::droppedVolumeFraction() const { return impl_->dropped_fraction; }
+int SimulationModel::droppedPieces() const {
+  return impl_->dropped_pieces;
+}
+double SimulationModel::droppedVolumeFraction() const {
+  return impl_->dropped_fraction;
+}
 
 std::vector<SimulationModel::JointInfo> SimulationModel::joints() const {
   std::vector<JointInfo> out;
@@ -491,7 +506,6 @@ void placeHand(const SimulationModel::Impl& I, mjData* d, const Transform& T_wor
     d->ctrl[I.joints[i].actuator] = targets[static_cast<Eigen::Index>(i)];
   }
 }
-
 
 }  // namespace
 
@@ -557,10 +571,12 @@ SimResult simulateGrasp(const SimulationModel& model, SimulationData& data, cons
   const HandModel& hand = *I.hand;
   const SimSettings& s = I.settings;
   const int n = hand.postureSize();
-  if (grasp.grasp.size() != n || (grasp.pre_grasp.size() != 0 && grasp.pre_grasp.size() != n) || (grasp.squeeze.size() != 0 && grasp.squeeze.size() != n))
+  if (grasp.grasp.size() != n || (grasp.pre_grasp.size() != 0 && grasp.pre_grasp.size() != n) ||
+      (grasp.squeeze.size() != 0 && grasp.squeeze.size() != n))
     throw Error(ErrorCode::InvalidArgument, "simulation", "a posture of " + std::to_string(grasp.grasp.size()) + " values for " + hand.name() +
                                                              "'s " + std::to_string(n) + " posture joints");
-  if (!grasp.grasp.allFinite() || !grasp.pre_grasp.allFinite() || !grasp.squeeze.allFinite() || !grasp.T_object_palm.matrix().allFinite())
+  if (!grasp.grasp.allFinite() || !grasp.pre_grasp.allFinite() || !grasp.squeeze.allFinite() ||
+      !grasp.T_object_palm.matrix().allFinite())
     throw Error(ErrorCode::InvalidArgument, "simulation", "a grasp with a non-finite value");
   const mjModel* m = I.m.get();
   mjData* d = data.impl_->d.get();
@@ -598,12 +614,14 @@ SimResult simulateGrasp(const SimulationModel& model, SimulationData& data, cons
   };
   if (r.penetration > s.max_penetration) {
     char b[96];
-    std::snprintf(b, sizeof b, "the hand starts %.1f mm inside the object at its pre-grasp (limit %.1f mm)", 1e3 * r.penetration, 1e3 * s.max_penetration);
+    std::snprintf(b, sizeof b, "the hand starts %.1f mm inside the object at its pre-grasp (limit %.1f mm)",
+                  1e3 * r.penetration, 1e3 * s.max_penetration);
     return finish(SimOutcome::Penetrating, b);
   }
   if (table_penetration > s.max_penetration) {
     char b[96];
-    std::snprintf(b, sizeof b, "the hand starts %.1f mm inside the table at its pre-grasp (limit %.1f mm)", 1e3 * table_penetration, 1e3 * s.max_penetration);
+    std::snprintf(b, sizeof b, "the hand starts %.1f mm inside the table at its pre-grasp (limit %.1f mm)",
+                  1e3 * table_penetration, 1e3 * s.max_penetration);
     return finish(SimOutcome::Penetrating, b);
   }
 

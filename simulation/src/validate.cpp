@@ -15,7 +15,8 @@ SimGrasp simGrasp(const Transform& T_object_palm, const Eigen::VectorXd& posture
 
 SimGrasp simGrasp(const PlannedGrasp& g) {
   SimGrasp s = simGrasp(g.T_object_palm, g.posture, g.contacts);
-  s.pre_grasp = g.squeeze.pre_grasp;  // the planner's physics: its own pre-grasp and squeeze (empty: the simulation's recipe)
+  s.pre_grasp =
+      g.squeeze.pre_grasp;  // the planner's physics: its own pre-grasp and squeeze (empty: the simulation's recipe)
   s.squeeze = g.squeeze.posture;
   return s;
 }

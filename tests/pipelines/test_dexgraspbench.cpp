@@ -36,7 +36,9 @@ const std::vector<SimGrasp>& planned() {
     po.closure_friction = 0.6;
     po.min_epsilon = 0.05;
     auto shape = std::make_shared<const Mesh>(simulatedShape(decomposeConvexCached(can())));
-    const PlanResult r = GraspPlanner(hand(), shape, po).plan({}, TerminationCondition::solutions(6) || TerminationCondition::stepLimit(test::kTestSteps));
+    const PlanResult r =
+        GraspPlanner(hand(), shape, po)
+            .plan({}, TerminationCondition::solutions(6) || TerminationCondition::stepLimit(test::kTestSteps));
     std::vector<SimGrasp> out;
     for (const PlannedGrasp& g : r.grasps) out.push_back(simGrasp(g));
     return out;
@@ -69,7 +71,8 @@ TEST(DexGraspBench, our_grasps_in_their_layout_read_back_as_the_same_grasps) {
     batched[k] = nlohmann::json::array();
     for (const auto& g : j["grasps"]) batched[k].push_back(g[k]);
   }
-  const std::vector<SimGrasp> b = dexGraspBenchSimGrasps(parseDexGraspBench(batched.dump(), "batched.json"), hand(), "batched.json");
+  const std::vector<SimGrasp> b =
+      dexGraspBenchSimGrasps(parseDexGraspBench(batched.dump(), "batched.json"), hand(), "batched.json");
   ASSERT_EQ(b.size(), back.size());
   for (std::size_t i = 0; i < b.size(); ++i) EXPECT_EQ(b[i].squeeze, back[i].squeeze);
 }
@@ -99,11 +102,13 @@ TEST(DexGraspBench, grasps_hold_as_given_and_drop_three_centimetres_back_or_with
   }
   const SimulateReport moved = simulateText(back.dump()), unsqueezed = simulateText(bare.dump());
   // Without its squeeze no grasp holds: servos at contact press with no force.
-  for (std::size_t k = 0; k < held.size(); ++k) EXPECT_FALSE(unsqueezed.results[k].held()) << "grasp " << held[k] << " held without its squeeze";
+  for (std::size_t k = 0; k < held.size(); ++k)
+    EXPECT_FALSE(unsqueezed.results[k].held()) << "grasp " << held[k] << " held without its squeeze";
   // 3 cm back, most drop: a finger that closes on air, or meets the object off its planned contact. (A
   // wrap of the can by all four fingers still cages it 3 cm back now and then: DexGraspBench's figure for
   // BODex's fingertip grasps is 2-3 % held.)
-  std::printf("%zu of %zu grasps held as given; 3 cm back %d held, without the squeeze %d\n", held.size(), given.results.size(), moved.held, unsqueezed.held);
+  std::printf("%zu of %zu grasps held as given; 3 cm back %d held, without the squeeze %d\n", held.size(),
+              given.results.size(), moved.held, unsqueezed.held);
   EXPECT_LE(3 * moved.held, static_cast<int>(held.size())) << moved.held << " of " << held.size() << " held 3 cm back";
 }
 

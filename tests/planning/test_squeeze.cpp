@@ -18,7 +18,9 @@ const std::vector<SqueezeInput>& grasps() {
     o.seed = 3;
     o.max_grasps = 4;
     o.closure_friction = 0.6;
-    const PlanResult r = GraspPlanner(test::human(), test::mug(), o).plan({}, TerminationCondition::solutions(4) || TerminationCondition::stepLimit(test::kTestSteps));
+    const PlanResult r =
+        GraspPlanner(test::human(), test::mug(), o)
+            .plan({}, TerminationCondition::solutions(4) || TerminationCondition::stepLimit(test::kTestSteps));
     std::vector<SqueezeInput> v;
     for (const PlannedGrasp& g : r.grasps) {
       SqueezeInput in;
@@ -59,7 +61,8 @@ std::vector<Vec3> share(const SqueezeInput& g, const std::vector<Vec3>& forces, 
   w[d / 2] = d % 2 == 0 ? 1.0 : -1.0;
   const Eigen::VectorXd x = -G.completeOrthogonalDecomposition().pseudoInverse() * w;
   std::vector<Vec3> out(forces.size(), Vec3::Zero());
-  for (std::size_t k = 0; k < use.size(); ++k) out[static_cast<std::size_t>(use[k])] = x.segment<3>(static_cast<Eigen::Index>(3 * k));
+  for (std::size_t k = 0; k < use.size(); ++k)
+    out[static_cast<std::size_t>(use[k])] = x.segment<3>(static_cast<Eigen::Index>(3 * k));
   return out;
 }
 
@@ -91,7 +94,8 @@ TEST(Squeeze, the_force_plan_presses_inside_its_cones_balances_and_resists_every
       normal += -p.forces[i].dot(g.contacts[i].normal);
     }
     EXPECT_NEAR(normal, p.grip, 1e-9 * p.grip);
-    EXPECT_LT((net.norm() + moment.norm()) / p.grip, 0.075);  // balanced: at most 5 % net wrench (6-norm) per newton of grip
+    EXPECT_LT((net.norm() + moment.norm()) / p.grip,
+              0.075);  // balanced: at most 5 % net wrench (6-norm) per newton of grip
     // Unclamped, it resists the protocol's push at the plan's μ, and its margin is where the test's μ stops holding.
     if (!p.clamped) {
       EXPECT_TRUE(resists(g, p.forces, o.push_force, o.plan_friction));
@@ -117,7 +121,8 @@ TEST(Squeeze, offsets_are_the_forces_through_the_jacobians_over_the_servo_stiffn
       EXPECT_EQ(p.recipe, r);
       EXPECT_LT((p.torques - K.cwiseProduct(p.posture - g.grasp)).cwiseAbs().maxCoeff(), 1e-12);
       for (int k = 0; k < hand.postureSize(); ++k) {
-        const Joint& J = hand.tree().joints()[static_cast<std::size_t>(hand.tree().dofJoint(hand.postureDofs()[static_cast<std::size_t>(k)]))];
+        const Joint& J = hand.tree().joints()[static_cast<std::size_t>(
+            hand.tree().dofJoint(hand.postureDofs()[static_cast<std::size_t>(k)]))];
         EXPECT_GE(p.posture[k], J.lower - 1e-12);
         EXPECT_LE(p.posture[k], J.upper + 1e-12);
       }
@@ -130,9 +135,11 @@ TEST(Squeeze, offsets_are_the_forces_through_the_jacobians_over_the_servo_stiffn
       Eigen::VectorXd tau = Eigen::VectorXd::Zero(hand.postureSize());
       for (std::size_t i = 0; i < g.contacts.size(); ++i) {
         const Transform T_object_link = T_object_root * kd.T_root_link[static_cast<std::size_t>(g.contacts[i].link)];
-        const auto J = hand.tree().pointJacobian(q, kd, g.contacts[i].link, T_object_link.inverse(Eigen::Isometry) * g.contacts[i].point);
+        const auto J = hand.tree().pointJacobian(q, kd, g.contacts[i].link,
+                                                 T_object_link.inverse(Eigen::Isometry) * g.contacts[i].point);
         const Vec3 f_root = T_object_root.linear().transpose() * p.forces[i];
-        for (int k = 0; k < hand.postureSize(); ++k) tau[k] += J.block<3, 1>(0, hand.postureDofs()[static_cast<std::size_t>(k)]).dot(f_root);
+        for (int k = 0; k < hand.postureSize(); ++k)
+          tau[k] += J.block<3, 1>(0, hand.postureDofs()[static_cast<std::size_t>(k)]).dot(f_root);
       }
       EXPECT_LT((tau - p.torques).cwiseAbs().maxCoeff(), 1e-9 + 1e-6 * tau.cwiseAbs().maxCoeff());
     }

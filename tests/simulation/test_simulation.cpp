@@ -374,7 +374,9 @@ TEST(Simulation, the_planners_squeeze_is_the_simulations_own_recipe_for_the_same
   PlannerOptions po;
   po.seed = 2;
   po.max_grasps = 2;
-  const PlanResult r = GraspPlanner(barrett(), shape, po).plan({}, TerminationCondition::solutions(2) || TerminationCondition::stepLimit(test::kTestSteps));
+  const PlanResult r =
+      GraspPlanner(barrett(), shape, po)
+          .plan({}, TerminationCondition::solutions(2) || TerminationCondition::stepLimit(test::kTestSteps));
   ASSERT_FALSE(r.grasps.empty()) << r.reason;
   const SimulationModel model(barrett(), canPieces(), SimSettings{}, "soup_can");
   for (const PlannedGrasp& g : r.grasps) {
@@ -386,7 +388,8 @@ TEST(Simulation, the_planners_squeeze_is_the_simulations_own_recipe_for_the_same
     own.pre_grasp.resize(0);
     const SqueezePlan s = simulationSqueeze(model, own);
     EXPECT_EQ(s.recipe, SqueezeRecipe::Balanced);
-    EXPECT_LT((s.posture - g.squeeze.posture).cwiseAbs().maxCoeff(), 1e-3) << s.posture.transpose() << " / " << g.squeeze.posture.transpose();
+    EXPECT_LT((s.posture - g.squeeze.posture).cwiseAbs().maxCoeff(), 1e-3)
+        << s.posture.transpose() << " / " << g.squeeze.posture.transpose();
     EXPECT_LT((s.pre_grasp - g.squeeze.pre_grasp).cwiseAbs().maxCoeff(), 1e-9);
   }
 }

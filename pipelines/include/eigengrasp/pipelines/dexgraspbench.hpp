@@ -21,7 +21,7 @@ namespace eigengrasp {
 struct DexGraspBenchGrasp {
   Eigen::VectorXd pregrasp_qpos, grasp_qpos, squeeze_qpos;  ///< 7 root values, then joint_names' values
   double obj_scale = 1.0;
-  Transform T_world_object{Transform::Identity()};          ///< obj_pose
+  Transform T_world_object{Transform::Identity()};  ///< obj_pose
 };
 
 struct DexGraspBenchGrasps {
@@ -39,8 +39,8 @@ DexGraspBenchGrasps parseDexGraspBench(const std::string& json_text, const std::
 /// mimic joint's value follows its leader's). Throws InvalidArgument naming `where` and the key: a name
 /// that is no joint of the hand, a posture joint without a value, a joint the simulation holds at rest
 /// set elsewhere (more than 1e-3), a root more than `max_root_distance` from the object.
-std::vector<SimGrasp> dexGraspBenchSimGrasps(const DexGraspBenchGrasps& grasps, const HandModel& hand, const std::string& where,
-                                             double max_root_distance = 1.0);
+std::vector<SimGrasp> dexGraspBenchSimGrasps(const DexGraspBenchGrasps& grasps, const HandModel& hand,
+                                             const std::string& where, double max_root_distance = 1.0);
 
 /// Our grasps in that layout: their pre-grasp, grasp and squeeze (each SimGrasp must carry all three:
 /// simGrasp() of a planned grasp does), every moving joint of the hand's tree in order, the object at

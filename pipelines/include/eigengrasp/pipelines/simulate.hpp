@@ -53,11 +53,13 @@ SimulateReport simulateGrasps(const HandModel& hand, const Mesh& object, const s
 /// that do not fit the hand (dexGraspBenchSimGrasps).
 struct DexGraspBenchGrasps;
 /// The same for grasps already mapped onto the hand (dexGraspBenchSimGrasps), each with its object scale.
-SimulateReport simulateAtScales(const HandModel& hand, const Mesh& object, const std::string& object_name, const std::vector<SimGrasp>& grasps,
-                                const std::vector<double>& scales, const SimulateOptions& options,
+SimulateReport simulateAtScales(const HandModel& hand, const Mesh& object, const std::string& object_name,
+                                const std::vector<SimGrasp>& grasps, const std::vector<double>& scales,
+                                const SimulateOptions& options,
                                 const TerminationCondition& stop = TerminationCondition::never());
-SimulateReport simulateDexGraspBench(const HandModel& hand, const Mesh& object, const std::string& object_name, const DexGraspBenchGrasps& grasps,
-                                     const std::string& where, const SimulateOptions& options,
+SimulateReport simulateDexGraspBench(const HandModel& hand, const Mesh& object, const std::string& object_name,
+                                     const DexGraspBenchGrasps& grasps, const std::string& where,
+                                     const SimulateOptions& options,
                                      const TerminationCondition& stop = TerminationCondition::never());
 /// The object at a scale about its frame's origin (DexGraspBench's obj_scale).
 Mesh scaledMesh(const Mesh& mesh, double scale);

@@ -109,9 +109,9 @@ struct SimContact {
 /// A grasp to test: the palm in the object's frame and its three postures (the hand's posture joints).
 struct SimGrasp {
   Transform T_object_palm{Transform::Identity()};
-  Eigen::VectorXd pre_grasp;  ///< where the fingers start; empty: the grasp opened by SimSettings::pre_open
-  Eigen::VectorXd grasp;      ///< touching
-  Eigen::VectorXd squeeze;    ///< the servo targets that press; empty: SimSettings::squeeze_recipe's
+  Eigen::VectorXd pre_grasp;         ///< where the fingers start; empty: the grasp opened by SimSettings::pre_open
+  Eigen::VectorXd grasp;             ///< touching
+  Eigen::VectorXd squeeze;           ///< the servo targets that press; empty: SimSettings::squeeze_recipe's
   std::vector<SimContact> contacts;  ///< for the Forces, Balanced and Normals squeezes
 };
 
@@ -145,7 +145,8 @@ struct SimResult {
   int failed_direction = -1;      ///< the push that failed (force protocol), -1 if none
   double translation = 0.0;       ///< m: the object's at the end (the failed push's, else the largest)
   double rotation = 0.0;          ///< rad: likewise
-  double penetration = 0.0;       ///< m: deepest hand–object penetration at the pre-grasp posture, as DexGraspBench checks (0: none)
+  double penetration =
+      0.0;  ///< m: deepest hand–object penetration at the pre-grasp posture, as DexGraspBench checks (0: none)
   int contacts = 0;               ///< hand–object contacts after the squeeze
   std::vector<int> contact_links; ///< the hand links (tree indices) touching the object after the squeeze, sorted
   std::vector<PushResult> pushes; ///< those run (a failure stops the rest)
