@@ -88,13 +88,9 @@ int planCommand(const PlanArgs& args) {
   saveGrasps(args.out, hand, planner.searchSpace(), result, {hand.name(), args.object, targets});
   std::printf("wrote %s\n", args.out.c_str());
   if (!args.moveit.empty()) {
-    std::vector<Transform> palms;
-    std::vector<Eigen::VectorXd> pre, post;
-    std::vector<double> eps;
-    for (const auto& g : result.grasps) palms.push_back(g.T_object_palm), pre.push_back(g.pre_grasp), post.push_back(g.posture), eps.push_back(g.quality.epsilon);
     MoveItGraspOptions mo;
     mo.frame_id = args.object;  // the object's frame
-    saveMoveItGrasps(args.moveit, moveItGraspsJson(hand, palms, pre, post, eps, args.object, mo));
+    saveMoveItGrasps(args.moveit, moveItGraspsJson(hand, result.grasps, args.object, mo));
     std::printf("wrote %s (moveit_msgs/Grasp)\n", args.moveit.c_str());
   }
 

@@ -28,9 +28,7 @@ int reachCommand(const ReachArgs& a) {
   if (planned.T_object_palm.empty()) throw Error(ErrorCode::InvalidArgument, a.grasps, "the file holds no grasp");
   const CollisionWorld world = scene.world();
   const int target = world.objectIndex(scene.target);
-  const Transform T_base_object = scene.targetObject().T_base_object;
-  std::vector<ReachGoal> goals;
-  for (std::size_t k = 0; k < planned.T_object_palm.size(); ++k) goals.push_back({T_base_object * planned.T_object_palm[k], planned.pre_grasp[k], planned.grasp[k], nullptr});
+  const std::vector<ReachGoal> goals = reachGoals(scene, planned);
   std::fprintf(stderr, "reach: %zu grasps of %s for %s on %s, target %s\n", goals.size(), arm.hand().name().c_str(), planned.object.c_str(), arm.name().c_str(),
                scene.target.c_str());
   // IK ends on its restarts (50), not the clock: the same grasps are reached on a slow machine; only

@@ -259,6 +259,12 @@ py::dict rowDict(const TrialRow& r) {
   d["T_object_palm"] = matrix(r.T_object_palm);
   d["posture"] = r.posture;
   d["reached"] = r.reached ? py::cast(*r.reached) : py::none();
+  d["sim_held"] = r.sim_held ? py::cast(*r.sim_held) : py::none();
+  d["closing_start"] = r.closing_start, d["squeeze"] = r.squeeze, d["squeeze_recipe"] = r.squeeze_recipe;
+  d["force_plan"] = r.force_plan, d["grip_n"] = r.grip, d["margin_n"] = r.margin;
+  Eigen::MatrixXd forces(static_cast<Eigen::Index>(r.forces.size()), 3);
+  for (std::size_t k = 0; k < r.forces.size(); ++k) forces.row(static_cast<Eigen::Index>(k)) = r.forces[k].transpose();
+  d["contact_forces"] = forces;
   d["csv"] = r.csvLine();
   return d;
 }
@@ -512,9 +518,7 @@ PYBIND11_MODULE(_core, m) {
   m.def("reach", [](const std::filesystem::path& scene_file, const std::filesystem::path& grasps_file, int count, double budget, unsigned seed) {
         const ReachScene scene = ReachScene::load(scene_file, plannedGraspsHand(grasps_file));
         const PlannedGrasps planned = loadPlannedGrasps(grasps_file, scene.arm->hand());
-        std::vector<ReachGoal> goals;
-        for (std::size_t k = 0; k < planned.size(); ++k)
-          goals.push_back({scene.T_world_target() * planned.T_object_palm[k], planned.pre_grasp[k], planned.grasp[k], nullptr});
+        const std::vector<ReachGoal> goals = reachGoals(scene, planned);
         ReachOptions o;
         o.seed = seed;
         Ranking ranking;

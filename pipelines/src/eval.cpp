@@ -46,7 +46,8 @@ std::vector<EvalTrial> evalTrials(const EvalDataset& d, int shard, int shards) {
 const std::vector<std::string>& TrialRow::columns() {
   static const std::vector<std::string> c = {"trial", "hand", "object", "sigma", "seed", "found", "time_found_s", "time_evaluated_s", "epsilon", "volume",
                                              "steps", "candidates", "palm", "posture", "reached", "reach_s", "reach_status",
-                                             "sim_held", "sim_outcome", "sim_failed", "sim_s"};
+                                             "sim_held", "sim_outcome", "sim_failed", "sim_s", "closing_start", "squeeze",
+                                             "squeeze_recipe", "force_plan", "grip_n", "margin_n", "forces_n"};
   return c;
 }
 
@@ -75,6 +76,18 @@ std::string TrialRow::csvLine() const {
   row << ",";
   if (sim_held) row << (*sim_held ? 1 : 0) << "," << sim_outcome << "," << sim_failed << "," << sim_seconds;
   else row << ",,,";
+  auto numbers = [&](const Eigen::VectorXd& v) {
+    for (int i = 0; i < v.size(); ++i) row << (i ? " " : "") << v[i];
+  };
+  row << ",";
+  numbers(closing_start);
+  row << ",";
+  numbers(squeeze);
+  row << "," << squeeze_recipe << "," << force_plan << ",";
+  if (found && squeeze.size() > 0) row << grip << "," << margin;
+  else row << ",";
+  row << ",";
+  for (std::size_t k = 0; k < forces.size(); ++k) row << (k ? " " : "") << forces[k].x() << " " << forces[k].y() << " " << forces[k].z();
   return row.str();
 }
 
@@ -138,6 +151,23 @@ TrialRow TrialRow::fromCsv(const std::vector<std::string>& header, const std::st
     r.sim_outcome = at("sim_outcome");
     r.sim_failed = at("sim_failed");
     r.sim_seconds = numberCell(at("sim_s"), where, "sim_s");
+  }
+  // So did the squeeze's: a file without them reads as a grasp without its physics.
+  if (std::find(header.begin(), header.end(), "squeeze") != header.end() && !at("squeeze").empty()) {
+    auto vector = [&](const char* column) {
+      const auto v = numbersCell(at(column), where, column);
+      return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size())));
+    };
+    r.closing_start = vector("closing_start");
+    r.squeeze = vector("squeeze");
+    if (r.squeeze.size() != r.posture.size() || r.closing_start.size() != r.posture.size())
+      throw Error(ErrorCode::ParseError, where, "closing_start, squeeze: expected as many values as posture");
+    r.squeeze_recipe = at("squeeze_recipe"), r.force_plan = at("force_plan");
+    r.grip = numberCell(at("grip_n"), where, "grip_n");
+    r.margin = numberCell(at("margin_n"), where, "margin_n");
+    const auto f = numbersCell(at("forces_n"), where, "forces_n");
+    if (f.size() % 3 != 0) throw Error(ErrorCode::ParseError, where, "forces_n: expected x y z per contact");
+    for (std::size_t k = 0; k + 2 < f.size(); k += 3) r.forces.emplace_back(f[k], f[k + 1], f[k + 2]);
   }
   return r;
 }
@@ -299,6 +329,11 @@ TrialRow runTrial(const Evaluator& ev, const EvalTrial& t, const TerminationCond
     row.epsilon = g.quality.epsilon, row.volume = g.quality.volume;
     row.T_object_palm = g.T_object_palm;
     row.posture = g.posture;
+    if (g.squeeze.posture.size() == g.posture.size()) {
+      row.closing_start = g.squeeze.pre_grasp, row.squeeze = g.squeeze.posture;
+      row.squeeze_recipe = toString(g.squeeze.recipe), row.force_plan = toString(g.squeeze.status);
+      row.grip = g.squeeze.grip, row.margin = g.squeeze.margin, row.forces = g.squeeze.forces;
+    }
   }
   if (sim && r.answering > 0) {
     if (d.validate_in_simulation) {  // it held while the planner chose it: not simulated twice

@@ -2,6 +2,8 @@
 // plane, and as the planner's support plane), the approach test and the goals it passes on.
 #include "eigengrasp/pipelines/reach_scene.hpp"
 
+#include "eigengrasp/pipelines/grasp_io.hpp"
+
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
@@ -102,15 +104,23 @@ std::function<GraspVerdict(const PlannedGrasp&)> approachTest(std::shared_ptr<co
   validateReachOptions(options, "reach");
   const int target = world->objectIndex(scene.target);
   return [world = std::move(world), start = scene.start, T = scene.T_world_target(), target, options](const PlannedGrasp& g) {
-    auto r = std::make_shared<const ReachResult>(planApproach(*world, start, {T * g.T_object_palm, g.pre_grasp, g.posture, nullptr}, target, options));
+    auto r = std::make_shared<const ReachResult>(planApproach(*world, start, {T * g.T_object_palm, g.pre_grasp, g.posture, g.squeeze.posture, nullptr}, target, options));
     return r->ok() ? GraspVerdict::kept(std::shared_ptr<const ReachResult>(r)) : GraspVerdict::dropped(r->reason);
   };
 }
 
 ReachGoal reachGoal(const ReachScene& scene, const PlannedGrasp& g) {
-  ReachGoal goal{scene.T_world_target() * g.T_object_palm, g.pre_grasp, g.posture, nullptr};
+  ReachGoal goal{scene.T_world_target() * g.T_object_palm, g.pre_grasp, g.posture, g.squeeze.posture, nullptr};
   if (const auto* a = std::any_cast<std::shared_ptr<const ReachResult>>(&g.accepted)) goal.approach = *a;
   return goal;
+}
+
+std::vector<ReachGoal> reachGoals(const ReachScene& scene, const PlannedGrasps& planned) {
+  std::vector<ReachGoal> goals;
+  for (std::size_t k = 0; k < planned.size(); ++k)
+    goals.push_back({scene.T_world_target() * planned.T_object_palm[k], planned.pre_grasp[k], planned.grasp[k],
+                     k < planned.squeeze.size() ? planned.squeeze[k] : Eigen::VectorXd(), nullptr});
+  return goals;
 }
 
 ReachScene ReachScene::fromLocalized(std::shared_ptr<const ArmModel> arm, const std::vector<LocalizedObject>& objects, const Transform& T_world_camera,

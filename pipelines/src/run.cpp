@@ -421,7 +421,7 @@ std::vector<fs::path> saveRunOutputs(const RunResult& r, const RunScene& sc, con
   mo.T_frame_object = r.scene->T_world_target();
   mo.approach_desired = sc.reach.standoff;
   mo.approach_min = 0.5 * sc.reach.standoff;
-  saveMoveItGrasps(dir / "grasp.moveit.json", moveItGraspsJson(arm.hand(), {g.T_object_palm}, {g.pre_grasp}, {g.posture}, {g.quality.epsilon}, r.target, mo));
+  saveMoveItGrasps(dir / "grasp.moveit.json", moveItGraspsJson(arm.hand(), {g}, r.target, mo));
   wrote.push_back(dir / "grasp.moveit.json");
   if (picture_size > 0) {
     renderReachPicture(*r.scene, r.reach.q_pre_grasp, r.reach.q_grasp, (dir / "reach.png").string(), picture_size);

@@ -113,6 +113,8 @@ ReachResult planApproach(const CollisionWorld& world, const Eigen::VectorXd& q_s
     throw Error(ErrorCode::InvalidArgument, "reach", "the start must have " + std::to_string(tree.numDofs()) + " finite values");
   if (goal.pre_grasp.size() != hp || goal.grasp.size() != hp || !goal.pre_grasp.allFinite() || !goal.grasp.allFinite())
     throw Error(ErrorCode::InvalidArgument, "reach", "the goal's postures must have " + std::to_string(hp) + " finite values");
+  if (goal.squeeze.size() != 0 && (goal.squeeze.size() != hp || !goal.squeeze.allFinite()))
+    throw Error(ErrorCode::InvalidArgument, "reach", "the goal's squeeze must be empty or have " + std::to_string(hp) + " finite values");
   if (!goal.T_base_palm.matrix().allFinite()) throw Error(ErrorCode::InvalidArgument, "reach", "the goal pose is not finite");
   if (target < -1 || target >= world.numObjects()) throw Error(ErrorCode::InvalidArgument, "reach", "no world object " + std::to_string(target));
   validateReachOptions(o, "reach");
@@ -154,7 +156,7 @@ ReachResult planApproach(const CollisionWorld& world, const Eigen::VectorXd& q_s
       last_failure = "the pre-grasp is in collision: " + c.what;
       continue;
     }
-    approach.assign(1, {0.0, q_pre, "approach"});
+    approach.assign(1, {0.0, q_pre, PathSegment::Approach});
     bool blocked = false;
     IkOptions step_ik = o.ik;
     step_ik.max_restarts = 0;  // continue from the last step: the same IK branch
@@ -180,7 +182,7 @@ ReachResult planApproach(const CollisionWorld& world, const Eigen::VectorXd& q_s
         last_failure = "the approach collides " + std::to_string(back) + " m before the grasp: " + c.what;
         break;
       }
-      approach.push_back({0.0, q, "approach"});
+      approach.push_back({0.0, q, PathSegment::Approach});
     }
     if (blocked) continue;
     // Closing: the hand from its pre-grasp posture to the grasp; it may touch the target now.
@@ -194,11 +196,24 @@ ReachResult planApproach(const CollisionWorld& world, const Eigen::VectorXd& q_s
         last_failure = "closing the hand collides: " + c.what;
         break;
       }
-      closing.push_back({0.0, q, "close"});
+      closing.push_back({0.0, q, PathSegment::Close});
+    }
+    // The squeeze: the fingers press on into the target (which they may touch), clear of the rest.
+    const int squeeze_steps = goal.squeeze.size() ? std::max(1, o.close_steps / 2) : 0;
+    for (int k = 1; closes && k <= squeeze_steps; ++k) {
+      const Eigen::VectorXd posture = goal.grasp + (goal.squeeze - goal.grasp) * (static_cast<double>(k) / squeeze_steps);
+      const Eigen::VectorXd q = arm.configuration(arm.armPart(approach.back().q), posture);
+      if (const auto c = world.check(q, data, target); !c.valid) {
+        closes = false, last_status = ReachResult::Status::GraspInCollision;
+        last_failure = "squeezing the hand collides: " + c.what;
+        break;
+      }
+      closing.push_back({0.0, q, PathSegment::Squeeze});
     }
     if (!closes) continue;
     r.q_pre_grasp = q_pre;
-    r.q_grasp = closing.back().q;
+    r.q_grasp = closing[static_cast<std::size_t>(o.close_steps - 1)].q;
+    if (squeeze_steps > 0) r.q_squeeze = closing.back().q;
     found = true;
     break;
   }
@@ -236,18 +251,18 @@ ReachResult planReach(const CollisionWorld& world, const Eigen::VectorXd& q_star
     return r;
   };
   std::vector<Waypoint> approach, closing;  // planApproach's, from the pre-grasp on
-  for (auto& w : r.trajectory) (w.segment == "close" ? closing : approach).push_back(std::move(w));
+  for (auto& w : r.trajectory) (w.segment == PathSegment::Close || w.segment == PathSegment::Squeeze ? closing : approach).push_back(std::move(w));
   r.trajectory.clear();
 
   // Preshape at the start (the hand to its pre-grasp posture), then OMPL from there to the pre-grasp.
-  std::vector<Waypoint> traj{{0.0, q_start, "preshape"}};
+  std::vector<Waypoint> traj{{0.0, q_start, PathSegment::Preshape}};
   const Eigen::VectorXd q_shaped = arm.configuration(arm.armPart(q_start), goal.pre_grasp);
   if ((q_shaped - q_start).cwiseAbs().maxCoeff() > 1e-12) {
     for (int k = 1; k <= o.close_steps; ++k) {
       const Eigen::VectorXd q = q_start + (q_shaped - q_start) * (static_cast<double>(k) / o.close_steps);
       if (const auto c = world.check(q, data); !c.valid) return finish(ReachResult::Status::StartInCollision, "opening the hand at the start collides: " + c.what);
     }
-    traj.push_back({0.0, q_shaped, "preshape"});
+    traj.push_back({0.0, q_shaped, PathSegment::Preshape});
   }
   auto space = std::make_shared<ob::RealVectorStateSpace>(static_cast<unsigned>(n));
   ob::RealVectorBounds bounds(static_cast<unsigned>(n));
@@ -298,7 +313,7 @@ ReachResult planReach(const CollisionWorld& world, const Eigen::VectorXd& q_star
     const auto* v = path.getState(k)->as<ob::RealVectorStateSpace::StateType>();
     Eigen::VectorXd q = q_shaped;
     for (int i = 0; i < n; ++i) q[i] = v->values[i];
-    traj.push_back({0.0, q, "reach"});
+    traj.push_back({0.0, q, PathSegment::Reach});
   }
   traj.back().q = r.q_pre_grasp;  // exactly the IK solution
   for (std::size_t k = 1; k < approach.size(); ++k) traj.push_back(approach[k]);

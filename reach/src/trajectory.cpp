@@ -7,6 +7,18 @@
 #include "eigengrasp/reach/reach_planner.hpp"
 
 namespace eigengrasp {
+
+const char* toString(PathSegment segment) {
+  switch (segment) {
+    case PathSegment::Preshape: return "preshape";
+    case PathSegment::Reach: return "reach";
+    case PathSegment::Approach: return "approach";
+    case PathSegment::Close: return "close";
+    case PathSegment::Squeeze: return "squeeze";
+  }
+  return "unknown";
+}
+
 namespace {
 
 // A clamped cubic spline (zero velocity at both ends) through knots P (columns) at interval lengths h:
@@ -218,7 +230,7 @@ TimedTrajectory timeParameterize(const ArmModel& arm, const std::vector<Waypoint
   TimedTrajectory out;
   const int na = arm.armDofs();
   for (int d = 0; d < n; ++d) (d < na ? out.arm : out.hand).joint_names.push_back(arm.tree().dofName(d));
-  auto emit = [&](const Eigen::VectorXd& q, const Eigen::VectorXd& v, const Eigen::VectorXd& a, double t, const std::string& segment) {
+  auto emit = [&](const Eigen::VectorXd& q, const Eigen::VectorXd& v, const Eigen::VectorXd& a, double t, PathSegment segment) {
     out.arm.points.push_back({q.head(na), v.head(na), a.head(na), t});
     out.hand.points.push_back({q.tail(n - na), v.tail(n - na), a.tail(n - na), t});
     out.segments.push_back(segment);
@@ -230,7 +242,7 @@ TimedTrajectory timeParameterize(const ArmModel& arm, const std::vector<Waypoint
   Eigen::VectorXd last = path.front().q;
   // Runs of one segment, each from where the last ended (at rest there).
   for (std::size_t k = 1; k < path.size();) {
-    const std::string& segment = path[k].segment;
+    const PathSegment segment = path[k].segment;
     std::vector<Eigen::VectorXd> knots{last};
     std::vector<std::size_t> knot_of;  // per waypoint of the run: its knot
     const std::size_t first = k;

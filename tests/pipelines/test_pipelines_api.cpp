@@ -320,6 +320,8 @@ TEST(EvalRow, a_row_reads_back_by_column_name_in_any_order) {
   r.T_object_palm = makeTransform(Vec3(0.01, -0.02, 0.15), Eigen::AngleAxisd(0.4, Vec3(0, 1, 0)).toRotationMatrix());
   r.posture = Eigen::VectorXd::LinSpaced(5, 0.1, 0.5);
   r.reached = true, r.reach_seconds = 0.4, r.reach_status = "reached";
+  r.closing_start = r.posture * 0.8, r.squeeze = r.posture * 1.2, r.squeeze_recipe = "balanced", r.force_plan = "planned";
+  r.grip = 3.25, r.margin = 1.5, r.forces = {Vec3(0.1, 0.2, 0.3), Vec3(-0.1, -0.2, -0.3)};
   const std::vector<std::string> header = TrialRow::columns();
   const TrialRow same = TrialRow::fromCsv(header, r.csvLine(), "test");
   EXPECT_EQ(same.trial, r.trial);
@@ -329,6 +331,14 @@ TEST(EvalRow, a_row_reads_back_by_column_name_in_any_order) {
   EXPECT_TRUE(same.posture.isApprox(r.posture, 1e-9));
   ASSERT_TRUE(same.reached.has_value());
   EXPECT_TRUE(*same.reached);
+  EXPECT_TRUE(same.squeeze.isApprox(r.squeeze, 1e-9));
+  EXPECT_TRUE(same.closing_start.isApprox(r.closing_start, 1e-9));
+  EXPECT_EQ(same.squeeze_recipe, "balanced");
+  EXPECT_EQ(same.force_plan, "planned");
+  EXPECT_DOUBLE_EQ(same.grip, 3.25);
+  EXPECT_DOUBLE_EQ(same.margin, 1.5);
+  ASSERT_EQ(same.forces.size(), 2u);
+  EXPECT_TRUE(same.forces[1].isApprox(r.forces[1], 1e-9));
   // Shuffle the columns and add one: the same row.
   std::vector<std::size_t> order(header.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = order.size() - 1 - i;
@@ -354,6 +364,9 @@ TEST(EvalRow, a_row_reads_back_by_column_name_in_any_order) {
   std::string broken = r.csvLine();
   broken.replace(broken.find("812"), 3, "8x2");
   EXPECT_THROW(TrialRow::fromCsv(header, broken, "f.csv:3"), Error);
+  TrialRow short_squeeze = r;  // a squeeze that does not match the posture
+  short_squeeze.squeeze = r.squeeze.head(3);
+  EXPECT_THROW(TrialRow::fromCsv(header, short_squeeze.csvLine(), "f.csv:4"), Error);
   // No reach: empty cells, read back as none.
   TrialRow n = r;
   n.reached.reset();
@@ -395,7 +408,15 @@ TEST(MoveItGrasps, each_grasp_has_the_fields_of_moveit_msgs_grasp) {
   MoveItGraspOptions o;
   o.frame_id = "panda_link0";
   o.T_frame_object = makeTransform(Vec3(0.5, 0, 0), Mat3::Identity());
-  const auto j = nlohmann::json::parse(moveItGraspsJson(hand, {T}, {hand.openPosture()}, {hand.openPosture() * 0.5}, {0.12}, "can", o));
+  PlannedGrasp pg;
+  pg.T_object_palm = T;
+  pg.pre_grasp = hand.openPosture();
+  pg.posture = hand.openPosture() * 0.5;
+  pg.quality.epsilon = 0.12;
+  pg.squeeze.posture = hand.openPosture() * 0.4;
+  pg.squeeze.torques = Eigen::VectorXd::Constant(hand.postureSize(), 3.5);
+  pg.squeeze.forces = {Vec3(0, 0, 4.0), Vec3(0, 0, -2.0)};
+  const auto j = nlohmann::json::parse(moveItGraspsJson(hand, {pg}, "can", o));
   const auto& g = j["grasps"][0];
   for (const char* key : {"id", "pre_grasp_posture", "grasp_posture", "grasp_pose", "grasp_quality", "pre_grasp_approach", "post_grasp_retreat",
                           "post_place_retreat", "max_contact_force", "allowed_touch_objects"})
@@ -407,5 +428,23 @@ TEST(MoveItGrasps, each_grasp_has_the_fields_of_moveit_msgs_grasp) {
   EXPECT_NEAR(dir.norm(), 1.0, 1e-12);
   EXPECT_NEAR((dir - (o.T_frame_object * T).linear() * hand.T_palm_approach().linear().col(2)).norm(), 0.0, 1e-12);
   EXPECT_EQ(g["grasp_posture"]["joint_names"], nlohmann::json(hand.postureJoints()));
-  EXPECT_THROW(moveItGraspsJson(hand, {T}, {}, {}, {}, "can", o), Error);
+  // The approach posture, then touching and the squeeze with its efforts, in time.
+  EXPECT_EQ(g["pre_grasp_posture"]["points"][0]["positions"][0].get<double>(), pg.pre_grasp[0]);
+  const auto& points = g["grasp_posture"]["points"];
+  ASSERT_EQ(points.size(), 2u);
+  EXPECT_EQ(points[0]["positions"][0].get<double>(), pg.posture[0]);
+  EXPECT_FALSE(points[0].contains("effort"));
+  EXPECT_EQ(points[1]["positions"][0].get<double>(), pg.squeeze.posture[0]);
+  EXPECT_EQ(points[1]["effort"][0].get<double>(), 3.5);
+  EXPECT_GT(points[1]["time_from_start"].get<double>(), points[0]["time_from_start"].get<double>());
+  EXPECT_NEAR(g["max_contact_force"].get<double>(), o.force_allowance * 4.0, 1e-12);
+  // Without a squeeze: one point, no force limit.
+  PlannedGrasp bare = pg;
+  bare.squeeze = {};
+  const auto b = nlohmann::json::parse(moveItGraspsJson(hand, {bare}, "can", o))["grasps"][0];
+  EXPECT_EQ(b["grasp_posture"]["points"].size(), 1u);
+  EXPECT_EQ(b["max_contact_force"].get<double>(), 0.0);
+  PlannedGrasp wrong = pg;
+  wrong.posture = Eigen::VectorXd::Zero(hand.postureSize() + 1);
+  EXPECT_THROW(moveItGraspsJson(hand, {wrong}, "can", o), Error);
 }

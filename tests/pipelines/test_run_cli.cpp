@@ -68,7 +68,19 @@ TEST(RunCli, the_bundled_tabletop_runs_every_stage_to_a_reached_grasp) {
   EXPECT_GT(j["grasp"]["epsilon"].get<double>(), 0.0);
   EXPECT_EQ(j["outcome"], "ok");
   const auto& tr = j["trajectory"];
-  EXPECT_EQ(tr["waypoints"].back()["segment"], "close");
+  // The trajectory ends pressing the object: the closing, then the grasp's own squeeze.
+  EXPECT_EQ(tr["waypoints"].back()["segment"], "squeeze");
+  ASSERT_TRUE(j["grasp"].contains("squeeze"));
+  const auto& hand_names = tr["hand"]["joint_names"];
+  const auto& hand_last = tr["hand"]["points"].back()["positions"];
+  int matched = 0;
+  for (const auto& [name, value] : j["grasp"]["squeeze"]["posture"].items())
+    for (std::size_t k = 0; k < hand_names.size(); ++k)
+      if (hand_names[k] == name) {
+        EXPECT_NEAR(hand_last[k].get<double>(), value.get<double>(), 1e-9) << name;
+        ++matched;
+      }
+  EXPECT_GT(matched, 0);
   EXPECT_EQ(tr["arm"]["joint_names"].size() + tr["hand"]["joint_names"].size(), tr["waypoints"][0]["q"].size());
   EXPECT_EQ(tr["arm"]["points"].size(), tr["hand"]["points"].size());
   EXPECT_GT(fs::file_size(fs::path(a.out) / "reach.png"), 1000u);
@@ -83,6 +95,8 @@ TEST(RunCli, the_bundled_tabletop_runs_every_stage_to_a_reached_grasp) {
   for (int k = 0; k < 3; ++k)
     EXPECT_NEAR(mg["grasp_pose"]["pose"]["position"][std::string(1, "xyz"[k])].get<double>(), j["grasp"]["T_world_palm"]["translation"][k].get<double>(), 1e-9);
   EXPECT_EQ(mg["grasp_posture"]["joint_names"].size(), mg["grasp_posture"]["points"][0]["positions"].size());
+  ASSERT_EQ(mg["grasp_posture"]["points"].size(), 2u);  // touching, then the squeeze with its efforts
+  EXPECT_EQ(mg["grasp_posture"]["points"][1]["effort"].size(), mg["grasp_posture"]["joint_names"].size());
   EXPECT_NEAR(mg["grasp_quality"].get<double>(), j["grasp"]["epsilon"].get<double>(), 1e-12);
   EXPECT_GT(mg["pre_grasp_approach"]["desired_distance"].get<double>(), 0.0);
   // The glTF: Y-up root, the arm nested as its tree, the reach animated.

@@ -128,6 +128,14 @@ TEST(SimulateCli, eval_writes_sim_held_and_reads_it_back) {
     const SimResult s = simulateGrasp(*model, data, simGrasp(g));
     EXPECT_EQ(*r.sim_held, s.held()) << r.trial;
     EXPECT_EQ(r.sim_outcome, toString(s.outcome));
+    // The row carries the grasp's physics: where the closing starts, the squeeze and its forces.
+    ASSERT_EQ(r.squeeze.size(), g.squeeze.posture.size()) << r.trial;
+    EXPECT_LT((r.squeeze - g.squeeze.posture).cwiseAbs().maxCoeff(), 1e-6) << r.trial;
+    EXPECT_LT((r.closing_start - g.squeeze.pre_grasp).cwiseAbs().maxCoeff(), 1e-6) << r.trial;
+    EXPECT_EQ(r.squeeze_recipe, toString(g.squeeze.recipe));
+    EXPECT_EQ(r.force_plan, toString(g.squeeze.status));
+    EXPECT_NEAR(r.margin, g.squeeze.margin, 1e-6 * (1 + g.squeeze.margin));
+    EXPECT_EQ(r.forces.size(), g.squeeze.forces.size());
   }
   // The report has the column and the plot's data.
   writeEvalReport(dir / "out", rows, &d);
@@ -141,6 +149,7 @@ TEST(SimulateCli, eval_writes_sim_held_and_reads_it_back) {
   const auto old = readTrials(dir / "old.csv");
   ASSERT_EQ(old.size(), 1u);
   EXPECT_FALSE(old[0].sim_held.has_value());
+  EXPECT_EQ(old[0].squeeze.size(), 0);
 }
 
 TEST(SimulateCli, eval_validating_in_simulation_keeps_only_grasps_that_hold) {

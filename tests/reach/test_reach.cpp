@@ -254,14 +254,14 @@ TEST(Reach, a_top_grasp_among_three_objects_is_reached_by_a_checked_timed_trajec
     const int steps = static_cast<int>(std::ceil((b.q - a.q).norm() / 0.01)) + 1;
     for (int s = 0; s <= steps; ++s) {
       const Eigen::VectorXd q = a.q + (b.q - a.q) * (static_cast<double>(s) / steps);
-      const int allowed = (b.segment == "close" || b.segment == "approach") ? target : -1;
-      EXPECT_TRUE(w.isValid(q, d, allowed)) << "segment " << k << " (" << b.segment << "): " << w.check(q, d, allowed).what;
+      const int allowed = (b.segment == PathSegment::Close || b.segment == PathSegment::Approach || b.segment == PathSegment::Squeeze) ? target : -1;
+      EXPECT_TRUE(w.isValid(q, d, allowed)) << "segment " << k << " (" << toString(b.segment) << "): " << w.check(q, d, allowed).what;
     }
   }
   // The approach is straight: the palm moves along its approach direction.
   const Vec3 dir = g.T_base_palm.linear() * arm->T_palm_approach().linear().col(2);
   for (const auto& wp : r.trajectory)
-    if (wp.segment == "approach") {
+    if (wp.segment == PathSegment::Approach) {
       const Vec3 off = arm->T_base_palm(wp.q, d).translation() - g.T_base_palm.translation();
       EXPECT_LT((off - off.dot(dir) * dir).norm(), 1e-3);
     }
@@ -319,13 +319,43 @@ TEST(Reach, the_approach_test_agrees_with_the_full_plan_without_planning_a_path)
   ASSERT_FALSE(a.trajectory.empty());
   EXPECT_EQ(a.trajectory.front().q, a.q_pre_grasp);
   EXPECT_EQ(a.trajectory.back().q, a.q_grasp);
-  for (const auto& wp : a.trajectory) EXPECT_TRUE(wp.segment == "approach" || wp.segment == "close") << wp.segment;
+  for (const auto& wp : a.trajectory) EXPECT_TRUE(wp.segment == PathSegment::Approach || wp.segment == PathSegment::Close) << toString(wp.segment);
   for (const Vec3& p : {Vec3(1.5, 0, 0.1), Vec3(0.3, 0.4, -0.05)}) {
     const ReachResult fa = planApproach(w, arm->home(), topGrasp(*arm, p), target, o);
     const ReachResult ff = planReach(w, arm->home(), topGrasp(*arm, p), target, o);
     EXPECT_FALSE(fa.ok());
     EXPECT_EQ(fa.status, ff.status) << fa.reason << " / " << ff.reason;  // typed outcomes, not texts
   }
+}
+
+TEST(Reach, a_goal_with_a_squeeze_ends_in_a_squeeze_segment_that_presses_on_past_the_grasp) {
+  const auto arm = panda();
+  const CollisionWorld w = tabletop(arm);
+  const int target = w.objectIndex("target");
+  ReachOptions o;
+  o.ik = iterationBoundIk();
+  ReachGoal g = topGrasp(*arm, Vec3(0.5, 0, 0.10));
+  g.squeeze = Eigen::VectorXd::Constant(1, 0.02);  // 5 mm further in than touching the 5 cm box
+  const ReachResult r = planReach(w, arm->home(), g, target, o);
+  ASSERT_TRUE(r.ok()) << r.reason;
+  ASSERT_EQ(r.q_squeeze.size(), r.q_grasp.size());
+  EXPECT_NEAR(r.q_grasp[7], 0.025, 1e-12);
+  EXPECT_NEAR(r.q_squeeze[7], 0.02, 1e-12);
+  EXPECT_EQ(r.trajectory.back().q, r.q_squeeze);
+  EXPECT_EQ(r.trajectory.back().segment, PathSegment::Squeeze);
+  // The segments come in order, and the squeeze follows the closing.
+  int last = -1, squeezes = 0;
+  for (const auto& wp : r.trajectory) {
+    EXPECT_GE(static_cast<int>(wp.segment), last) << toString(wp.segment);
+    last = static_cast<int>(wp.segment);
+    squeezes += wp.segment == PathSegment::Squeeze;
+  }
+  EXPECT_EQ(squeezes, std::max(1, o.close_steps / 2));
+  ASSERT_FALSE(r.timed.segments.empty());
+  EXPECT_EQ(r.timed.segments.back(), PathSegment::Squeeze);
+  // A squeeze that does not fit the hand is refused.
+  g.squeeze = Eigen::VectorXd::Constant(2, 0.02);
+  EXPECT_THROW(planApproach(w, arm->home(), g, target, o), Error);
 }
 
 TEST(ArmModel, the_reach_bound_holds_over_random_configurations) {
@@ -513,7 +543,7 @@ TEST(Trajectory, a_cubic_through_collinear_knots_stays_on_the_line_and_a_corner_
   Eigen::VectorXd b = a, c = a;
   b[0] += 1.0;
   c[0] += 1.0, c[1] += 0.8;  // a right-angle corner at b
-  std::vector<Waypoint> path{{0, a, "reach"}, {0, b, "reach"}, {0, c, "reach"}};
+  std::vector<Waypoint> path{{0, a, PathSegment::Reach}, {0, b, PathSegment::Reach}, {0, c, PathSegment::Reach}};
   TimingOptions o;
   o.max_deviation = 0.005;
   const TimedTrajectory t = timeParameterize(*arm, path, o);
@@ -527,7 +557,7 @@ TEST(Trajectory, a_cubic_through_collinear_knots_stays_on_the_line_and_a_corner_
   EXPECT_LE(rv, 1.0 + 1e-6);
   EXPECT_LE(ra, 1.0 + 1e-6);
   // A straight run (a to b alone) stays on its line: the free knots that zero the end accelerations lie on it.
-  const TimedTrajectory straight = timeParameterize(*arm, {{0, a, "reach"}, {0, b, "reach"}}, o);
+  const TimedTrajectory straight = timeParameterize(*arm, {{0, a, PathSegment::Reach}, {0, b, PathSegment::Reach}}, o);
   EXPECT_LT(straight.max_deviation, 1e-9);
   EXPECT_EQ(straight.arm.points.size(), 4u);  // the two free knots at a third and two thirds
   // Velocities are continuous: between knots the cubic is C², and at a knot the left and right

@@ -88,6 +88,12 @@ struct TrialRow {
   long steps = 0, candidates = 0;
   Transform T_object_palm{Transform::Identity()};
   Eigen::VectorXd posture;       ///< the closed posture (empty when not found)
+  /// The grasp's physics (PlannedGrasp::squeeze; empty when not found): where the closing starts, the
+  /// squeeze's servo targets, how they were made, and the planned contact forces (object frame, N).
+  Eigen::VectorXd closing_start, squeeze;
+  std::string squeeze_recipe, force_plan;
+  double grip = 0.0, margin = 0.0;  ///< N
+  std::vector<Vec3> forces;
   std::optional<bool> reached;   ///< the arm reached it (none: reach not run)
   double reach_seconds = 0.0;
   std::string reach_status;      ///< ReachResult's status, or no_grasp / no_approach

@@ -50,14 +50,20 @@ struct MoveItGraspOptions {
   double approach_desired = 0.10, approach_min = 0.05;  ///< m, along the hand's approach direction
   double retreat_desired = 0.10, retreat_min = 0.05;    ///< m, along retreat_direction
   Vec3 retreat_direction{0.0, 0.0, 1.0};           ///< in frame_id (up: lift the object)
-  double max_contact_force = 0.0;                  ///< N; 0: no limit (MoveIt's convention)
+  /// N; 0: the squeeze's largest planned contact force × force_allowance, or no limit (MoveIt's 0) when
+  /// the squeeze planned none.
+  double max_contact_force = 0.0;
+  double force_allowance = 2.0;
+  double stage_duration = 0.4;  ///< s: pre-grasp → grasp, and grasp → squeeze (DexGraspBench's stages)
 };
-/// {format, grasps: [{id, grasp_pose {header {frame_id}, pose {position, orientation}}, pre_grasp_posture,
-/// grasp_posture (JointTrajectory, one point each), pre_grasp_approach, post_grasp_retreat (GripperTranslation:
-/// direction {header, vector}, desired_distance, min_distance), grasp_quality (ε), max_contact_force,
-/// allowed_touch_objects}]}. The pose is the palm's (the hand's frame, as MoveIt's end-effector link).
-std::string moveItGraspsJson(const HandModel& hand, const std::vector<Transform>& T_object_palm, const std::vector<Eigen::VectorXd>& pre_grasp,
-                             const std::vector<Eigen::VectorXd>& grasp, const std::vector<double>& quality, const std::string& object,
+/// {format, grasps: [{id, grasp_pose {header {frame_id}, pose {position, orientation}}, pre_grasp_posture
+/// (JointTrajectory, one point: the approach posture), grasp_posture (JointTrajectory: the touching
+/// posture at stage_duration, then the squeeze's servo targets with their efforts K·Δq at twice that),
+/// pre_grasp_approach, post_grasp_retreat (GripperTranslation: direction {header, vector},
+/// desired_distance, min_distance), grasp_quality (ε), max_contact_force, allowed_touch_objects}]}. The
+/// pose is the palm's (the hand's frame, as MoveIt's end-effector link). Throws InvalidArgument for
+/// postures that do not fit the hand or options out of range.
+std::string moveItGraspsJson(const HandModel& hand, const std::vector<PlannedGrasp>& grasps, const std::string& object,
                              const MoveItGraspOptions& options = {});
 void saveMoveItGrasps(const std::filesystem::path& path, const std::string& json_text);
 

@@ -96,5 +96,9 @@ std::function<GraspVerdict(const PlannedGrasp&)> approachTest(std::shared_ptr<co
                                                              const ReachOptions& options);
 /// The reach's goal for a grasp of the scene's target (with its approach, when the filter found it).
 ReachGoal reachGoal(const ReachScene& scene, const PlannedGrasp& grasp);
+struct PlannedGrasps;
+/// The reach's goals for a grasps file's grasps of the scene's target (with their squeezes, when the file
+/// gives them).
+std::vector<ReachGoal> reachGoals(const ReachScene& scene, const PlannedGrasps& grasps);
 
 }  // namespace eigengrasp

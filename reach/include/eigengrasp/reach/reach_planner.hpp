@@ -47,7 +47,7 @@ void validateReachOptions(const ReachOptions& options, const std::string& where)
 struct Waypoint {
   double t = 0.0;        ///< s from the start (0 everywhere if not timed)
   Eigen::VectorXd q;     ///< full tree configuration (arm, then hand), rad / m
-  std::string segment;   ///< "preshape", "reach", "approach" or "close"
+  PathSegment segment = PathSegment::Reach;
 };
 
 struct ReachResult {
@@ -58,6 +58,7 @@ struct ReachResult {
   std::vector<Waypoint> trajectory;      ///< the checked waypoints (t: the knot times when timed)
   TimedTrajectory timed;                 ///< arm and hand in time, when ReachOptions::time_parameterize
   Eigen::VectorXd q_pre_grasp, q_grasp;  ///< full configurations, when found
+  Eigen::VectorXd q_squeeze;             ///< the squeeze's, when the goal has one (else empty)
   double ik_seconds = 0.0, plan_seconds = 0.0, seconds = 0.0;
   bool ok() const { return status == Status::Reached; }
 };
@@ -68,6 +69,9 @@ struct ReachGoal {
   Transform T_base_palm{Transform::Identity()};  ///< the palm of the closed grasp
   Eigen::VectorXd pre_grasp;                     ///< hand posture while reaching and approaching
   Eigen::VectorXd grasp;                         ///< the closed posture
+  /// The squeeze's servo targets (PlannedGrasp::squeeze.posture): after the closing, the hand presses
+  /// on to them (segment Squeeze, which may touch the target). Empty: no squeeze segment.
+  Eigen::VectorXd squeeze;
   /// planApproach's result for this goal from the same start, when it is known (the planner's accept
   /// filter found it): planReach goes on from it instead of computing it again.
   std::shared_ptr<const ReachResult> approach;
@@ -78,9 +82,9 @@ struct ReachGoal {
 std::vector<std::string> plannerNames();
 
 /// The part of planReach that needs no motion planning: the start checked, IK of the pre-grasp, the
-/// straight approach and the closing, each checked. On success (status Reached, reason "the approach and
+/// straight approach, the closing and the goal's squeeze, each checked. On success (status Reached, reason "the approach and
 /// the closing are free…") q_pre_grasp and q_grasp are set and `trajectory` holds the untimed approach
-/// ("approach", from the pre-grasp) and closing ("close") waypoints; there is no path from the start yet.
+/// (Approach, from the pre-grasp), closing (Close) and squeeze (Squeeze) waypoints; there is no path from the start yet.
 /// A filter for planned grasps at a few milliseconds each (OMPL is the costly part). Throws as planReach.
 ReachResult planApproach(const CollisionWorld& world, const Eigen::VectorXd& q_start, const ReachGoal& goal, int target, const ReachOptions& options = {},
                          const TerminationCondition& stop = TerminationCondition::never());

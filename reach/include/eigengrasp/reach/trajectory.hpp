@@ -1,7 +1,7 @@
 #pragma once
 /// \file trajectory.hpp
 /// Timing a reach's waypoints for a real controller: a cubic spline through every waypoint of each
-/// segment (preshape, reach, approach, close), at rest and with zero acceleration where segments meet and
+/// segment (preshape, reach, approach, close, squeeze), at rest and with zero acceleration where segments meet and
 /// at both ends (a free knot inside the first and the last interval of each segment makes the end
 /// accelerations vanish), so the acceleration is continuous everywhere and the jerk bounded; its knot
 /// times stretched until every joint keeps its velocity and acceleration limits. Between waypoints the
@@ -17,6 +17,12 @@
 namespace eigengrasp {
 
 struct Waypoint;
+
+/// The parts of a reach: the hand opened to its pre-grasp at the start, the arm's planned path, the
+/// straight approach, the fingers closing to the grasp, and the squeeze that presses the object.
+enum class PathSegment { Preshape, Reach, Approach, Close, Squeeze };
+/// "preshape", "reach", "approach", "close", "squeeze" (the trajectory files' names).
+const char* toString(PathSegment segment);
 
 struct TrajectoryPoint {
   Eigen::VectorXd positions, velocities, accelerations;  ///< rad (m), rad/s, rad/s²
@@ -37,7 +43,7 @@ struct TimingOptions {
 /// A reach's trajectory in time, as two groups that share their knot times.
 struct TimedTrajectory {
   JointTrajectory arm, hand;
-  std::vector<std::string> segments;  ///< per knot: the segment it belongs to
+  std::vector<PathSegment> segments;  ///< per knot: the segment it belongs to
   std::vector<double> waypoint_times; ///< per waypoint given: its time, s
   double duration = 0.0;              ///< s
   double max_deviation = 0.0;         ///< the largest found, from the straight segments
