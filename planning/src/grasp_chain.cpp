@@ -469,6 +469,7 @@ std::optional<ClosedGrasp> GraspChain::tryCandidate(ChainCounters& counters, con
   squeeze_input.center = ctx_.center;
   squeeze_input.radius = ctx_.max_radius;
   g.squeeze = planSqueeze(hand, squeeze_input, options.squeeze);
+  if (options.self_collision) separateSqueeze(g.squeeze, g.posture, ctx_.self_collision, hs, grasp);  // no finger pressed into another
   g.energy = energy;
   g.values = values;
   g.chain = id_;

@@ -246,6 +246,24 @@ double forcePlanMargin(const std::vector<GraspContact>& contacts, const std::vec
   return marginFor(loadShare(contacts, forces, center, radius), contacts, forces, mu);
 }
 
+bool separateSqueeze(SqueezePlan& plan, const Eigen::VectorXd& grasp, const SelfCollision& self_collision, const HandScene& scene,
+                     HandState& state) {
+  const HandModel& hand = state.model();
+  if (plan.posture.size() != hand.postureSize() || grasp.size() != hand.postureSize())
+    throw Error(ErrorCode::InvalidArgument, "squeeze", "the postures do not fit hand " + hand.name());
+  state.setConfiguration(hand.treeConfiguration(plan.posture));
+  if (!self_collision.collides(state, scene)) return true;
+  const Eigen::VectorXd before = plan.posture;
+  const bool freed = self_collision.openApart(state, hand.treeConfiguration(grasp), scene);
+  plan.posture = freed ? hand.postureOf(state.configuration()) : grasp;
+  plan.clamped = true;
+  for (int i = 0; i < plan.posture.size(); ++i) {  // K·Δq with Δq shortened
+    const double was = before[i] - grasp[i];
+    plan.torques[i] = std::abs(was) > 0 ? plan.torques[i] * (plan.posture[i] - grasp[i]) / was : 0.0;
+  }
+  return freed;
+}
+
 SqueezePlan planSqueeze(const HandModel& hand, const SqueezeInput& g, const SqueezeOptions& o) {
   const int n = hand.postureSize();
   if (g.grasp.size() != n || !g.grasp.allFinite() ||

@@ -6,21 +6,29 @@
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/planning/grasp_planner.hpp"
 #include "eigengrasp/planning/squeeze.hpp"
+#include "eigengrasp/hand/hand_scene.hpp"
+#include "eigengrasp/hand/hand_state.hpp"
 #include "hand_fixtures.hpp"
 
 namespace eigengrasp {
 namespace {
 
 // The human hand's first grasps of the mug, and what the squeeze needs of them.
-const std::vector<SqueezeInput>& grasps() {
-  static const std::vector<SqueezeInput> out = [] {
+const PlanResult& planned() {
+  static const PlanResult r = [] {
     PlannerOptions o;
     o.seed = 3;
     o.max_grasps = 4;
     o.closure_friction = 0.6;
-    const PlanResult r =
-        GraspPlanner(test::human(), test::mug(), o)
-            .plan({}, TerminationCondition::solutions(4) || TerminationCondition::stepLimit(test::kTestSteps));
+    return GraspPlanner(test::human(), test::mug(), o)
+        .plan({}, TerminationCondition::solutions(4) || TerminationCondition::stepLimit(test::kTestSteps));
+  }();
+  return r;
+}
+
+const std::vector<SqueezeInput>& grasps() {
+  static const std::vector<SqueezeInput> out = [] {
+    const PlanResult& r = planned();
     std::vector<SqueezeInput> v;
     for (const PlannedGrasp& g : r.grasps) {
       SqueezeInput in;
@@ -170,6 +178,48 @@ TEST(Squeeze, the_other_recipes_and_a_grasp_without_contacts) {
   EXPECT_EQ(parseSqueezeRecipe("forces"), SqueezeRecipe::Forces);
   EXPECT_FALSE(parseSqueezeRecipe("sideways").has_value());
   EXPECT_THROW(requireSqueezeRecipe("given", "--squeeze-recipe"), Error);
+}
+
+TEST(Squeeze, no_finger_is_squeezed_into_another) {
+  const HandModel& hand = test::human();
+  const HandScene hs = HandScene::build(hand, nullptr, Transform::Identity(), false);
+  const SelfCollision sc = SelfCollision::build(hand, hs);
+  HandState state(hand);
+  int separated = 0;
+  for (const SqueezeInput& g : grasps()) {
+    // A squeeze that closes every finger to its limit drives them into each other.
+    state.setConfiguration(hand.treeConfiguration(g.grasp) + 10.0 * hand.treeClosingDirection());
+    SqueezePlan plan;
+    plan.posture = hand.postureOf(state.configuration());
+    plan.torques = Eigen::VectorXd::Constant(hand.postureSize(), 1.0);
+    state.setConfiguration(hand.treeConfiguration(g.grasp));
+    ASSERT_FALSE(sc.collides(state, hs)) << "the planner's grasps are free";
+    state.setConfiguration(hand.treeConfiguration(plan.posture));
+    if (!sc.collides(state, hs)) continue;
+    const SqueezePlan before = plan;
+    ASSERT_TRUE(separateSqueeze(plan, g.grasp, sc, hs, state));
+    ++separated;
+    state.setConfiguration(hand.treeConfiguration(plan.posture));
+    EXPECT_FALSE(sc.collides(state, hs));
+    EXPECT_TRUE(plan.clamped);
+    for (int i = 0; i < hand.postureSize(); ++i) {  // each joint between the grasp and where it was sent
+      const double lo = std::min(g.grasp[i], before.posture[i]), hi = std::max(g.grasp[i], before.posture[i]);
+      EXPECT_GE(plan.posture[i], lo - 1e-9) << i;
+      EXPECT_LE(plan.posture[i], hi + 1e-9) << i;
+      const double was = before.posture[i] - g.grasp[i];
+      if (std::abs(was) > 1e-9) {
+        EXPECT_NEAR(plan.torques[i], (plan.posture[i] - g.grasp[i]) / was, 1e-9) << i;
+      }
+    }
+    EXPECT_GT((plan.posture - before.posture).cwiseAbs().maxCoeff(), 0.0) << "something moved back";
+  }
+  EXPECT_GT(separated, 0) << "no test squeeze collided: the test shows nothing";
+  // The planner's own squeezes are free of the hand itself.
+  ASSERT_FALSE(planned().grasps.empty());
+  for (const PlannedGrasp& g : planned().grasps) {
+    state.setConfiguration(hand.treeConfiguration(g.squeeze.posture));
+    EXPECT_FALSE(sc.collides(state, hs));
+  }
 }
 
 }  // namespace

@@ -20,6 +20,7 @@
 #include "eigengrasp/core/transform.hpp"
 #include "eigengrasp/hand/auto_grasp.hpp"
 #include "eigengrasp/hand/hand_model.hpp"
+#include "eigengrasp/hand/self_collision.hpp"
 
 namespace eigengrasp {
 
@@ -112,6 +113,14 @@ Eigen::VectorXd openedPosture(const HandModel& hand, const Eigen::VectorXd& gras
 /// The squeeze of a grasp by `options.recipe` (Given is not planned: it throws InvalidArgument).
 /// Throws InvalidArgument for a posture that does not fit the hand or a contact on no link.
 SqueezePlan planSqueeze(const HandModel& hand, const SqueezeInput& grasp, const SqueezeOptions& options = {});
+
+/// No finger into another: where the squeeze's targets drive a tested pair of links into each other
+/// (SelfCollision), the joints that move one link of the pair go back towards the grasp until the pair
+/// is free (SelfCollision::openApart, per pair). Their torques shrink with their offsets, and `clamped`
+/// is set. `state` is scratch (any HandState of the hand). Returns false, leaving the grasp as the
+/// squeeze, when the hand cannot be freed that way.
+bool separateSqueeze(SqueezePlan& plan, const Eigen::VectorXd& grasp, const SelfCollision& self_collision, const HandScene& scene,
+                     HandState& state);
 
 /// The largest push along ±x, ±y, ±z at `center` that `forces` resist inside every cone at `mu`, N
 /// (load shared by −G⁺w over the contacts that press).
