@@ -194,7 +194,7 @@ eigengrasp_module(simulation
 eigengrasp_module(pipelines
   SOURCES pipelines/src/support.cpp pipelines/src/reach_scene.cpp pipelines/src/reach_pictures.cpp pipelines/src/yaml_io.cpp pipelines/src/grasp_io.cpp pipelines/src/dexgraspbench.cpp pipelines/src/run_scene.cpp pipelines/src/run.cpp
           pipelines/src/localize_cloud.cpp pipelines/src/eval_dataset.cpp pipelines/src/eval.cpp pipelines/src/operator_model.cpp
-          pipelines/src/experiment.cpp pipelines/src/targets.cpp pipelines/src/simulate.cpp pipelines/src/hand_new.cpp
+          pipelines/src/experiment.cpp pipelines/src/targets.cpp pipelines/src/simulate.cpp pipelines/src/hand_new.cpp pipelines/src/plan_for.cpp
   COMPONENT_DEPS planning simulation perception reach
   PRIVATE_DEPS nlohmann_json::nlohmann_json yaml-cpp eigengrasp_yaml)
 

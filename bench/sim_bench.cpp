@@ -60,7 +60,7 @@ std::vector<std::pair<std::string, fs::path>> objects() {
 // --friction MU (the simulation's).
 struct Variation {
   std::string energy;
-  double closure_friction = 0.0, min_epsilon = 0.0, budget = 1.0;
+  double closure_friction = 0.0, min_epsilon = 0.0, min_margin = 0.0, budget = 1.0;
   PlanOn plan_on = PlanOn::Mesh;
   SimSettings settings;
 };
@@ -84,6 +84,7 @@ std::vector<std::string> handsFrom(int argc, char** argv, int first, Variation* 
         v->settings.squeeze_safety = std::stod(val);
       else if (a == "--closure-friction") v->closure_friction = std::stod(val);
       else if (a == "--min-epsilon") v->min_epsilon = std::stod(val);
+      else if (a == "--min-margin") v->min_margin = std::stod(val);
       else if (a == "--budget") v->budget = std::stod(val);
       else if (a == "--plan-on") {
         const auto on = parsePlanOn(val);
@@ -148,7 +149,7 @@ int held(int seeds, const std::vector<std::string>& hands, const Variation& var)
       PlannerOptions po;
       po.max_grasps = 1, po.seed = static_cast<std::uint64_t>(t.seed);  // the default chains (4) on 2 threads
       if (!var.energy.empty()) po.energy = energyTypeFromString(var.energy);
-      po.closure_friction = var.closure_friction, po.min_epsilon = var.min_epsilon;
+      po.closure_friction = var.closure_friction, po.min_epsilon = var.min_epsilon, po.min_margin = var.min_margin;
       const GraspPlanner planner(*hm[t.hand], var.plan_on == PlanOn::Hulls ? shapes[t.object] : meshes[t.object], po);
       const auto a = Clock::now();
       const PlanResult pr = planner.plan({}, TerminationCondition::timeBudget(var.budget) || TerminationCondition::solutions(1));
@@ -238,7 +239,7 @@ int throughput(double seconds, const std::vector<std::string>& hands, const Vari
       const auto t0 = Clock::now();  // the model's build counts: a user pays it
       PlannerOptions po;
       po.threads = 2, po.chains = 4, po.max_grasps = 100000, po.seed = 1;
-      po.closure_friction = var.closure_friction, po.min_epsilon = var.min_epsilon;
+      po.closure_friction = var.closure_friction, po.min_epsilon = var.min_epsilon, po.min_margin = var.min_margin;
       const ConvexDecomposition pieces = decomposeConvexCached(*mesh);
       po.accept = heldInSimulation(std::make_shared<const SimulationModel>(hand, pieces, var.settings, name));
       const GraspPlanner planner(hand, var.plan_on == PlanOn::Hulls ? std::make_shared<const Mesh>(simulatedShape(pieces)) : mesh, po);
@@ -300,7 +301,7 @@ int recipes(int seeds, const std::vector<std::string>& hands, const Variation& v
       for (int seed = 1; seed <= seeds; ++seed) {
         PlannerOptions po;
         po.max_grasps = 1, po.seed = static_cast<std::uint64_t>(seed);
-        po.closure_friction = var.closure_friction, po.min_epsilon = var.min_epsilon;
+        po.closure_friction = var.closure_friction, po.min_epsilon = var.min_epsilon, po.min_margin = var.min_margin;
         const PlanResult pr =
             GraspPlanner(hand, shape, po)
                 .plan({}, TerminationCondition::timeBudget(var.budget) || TerminationCondition::solutions(1));

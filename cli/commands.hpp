@@ -67,9 +67,11 @@ struct PlanArgs {
   std::string energy = "guided";
   std::string params = "online";
   std::vector<std::string> param;    ///< NAME=VALUE overrides of the annealing parameters
-  double closure_friction = 0.0;     ///< PlannerOptions::closure_friction
-  double min_epsilon = 0.0;          ///< PlannerOptions::min_epsilon
-  std::string plan_on = "mesh";      ///< mesh | hulls (the simulation's shape, simulatedShape)
+  bool for_physics = false;          ///< plan for physics (plan_for.hpp); the three below override it
+  std::optional<double> closure_friction;  ///< PlannerOptions::closure_friction
+  std::optional<double> min_epsilon;       ///< PlannerOptions::min_epsilon
+  std::optional<double> min_margin;        ///< PlannerOptions::min_margin, N
+  std::string plan_on;               ///< mesh | hulls (the simulation's shape, simulatedShape)
   std::string out = "grasps.json";
   std::string moveit;                ///< also write the grasps as moveit_msgs/Grasp JSON (object frame)
   std::string dexgraspbench;         ///< also write them in DexGraspBench's layout (pre-grasp, grasp, squeeze)
@@ -155,9 +157,11 @@ struct EvalArgs {
   bool merge = false;               ///< join the shards' trials.csv in `inputs` into `out`
   std::string simulate;             ///< force | tabletop: test each trial's grasp in MuJoCo (overrides the dataset)
   bool validate_in_simulation = false;  ///< keep only grasps that hold while planning
+  std::string plan_for;             ///< physics | geometry: overrides the dataset's plan_for
   std::string plan_on;              ///< mesh | hulls: overrides the dataset's plan_on
   double closure_friction = -1.0;   ///< ≥ 0: overrides the dataset's closure_friction
   double min_epsilon = -1.0;        ///< ≥ 0: overrides the dataset's min_epsilon
+  double min_margin = -1.0;         ///< ≥ 0: overrides the dataset's min_margin
   std::vector<std::string> inputs;
 };
 

@@ -36,13 +36,19 @@ int evalCommand(const EvalArgs& a) {
     d.validate_in_simulation = true;
     if (!d.simulate) d.simulate = SimProtocol::Force;
   }
+  if (!a.plan_for.empty()) {
+    const std::optional<PlanFor> f = parsePlanFor(a.plan_for);
+    if (!f) throw Error(ErrorCode::InvalidArgument, "--plan-for", "'" + a.plan_for + "' is not physics or geometry");
+    d.plan_for = *f;
+  }
   if (!a.plan_on.empty()) {
     const std::optional<PlanOn> on = parsePlanOn(a.plan_on);
     if (!on) throw Error(ErrorCode::InvalidArgument, "--plan-on", "'" + a.plan_on + "' is not mesh or hulls");
-    d.plan_on = *on;
+    d.plan.plan_on = *on;
   }
-  if (a.closure_friction >= 0.0) d.closure_friction = a.closure_friction;
-  if (a.min_epsilon >= 0.0) d.min_epsilon = a.min_epsilon;
+  if (a.closure_friction >= 0.0) d.plan.closure_friction = a.closure_friction;
+  if (a.min_epsilon >= 0.0) d.plan.min_epsilon = a.min_epsilon;
+  if (a.min_margin >= 0.0) d.plan.min_margin = a.min_margin;
   EvalOptions o;
   o.out = out;
   o.shard = shard, o.shards = shards;

@@ -9,6 +9,7 @@
 #include "commands.hpp"
 #include "eigengrasp/core/data_paths.hpp"
 #include "eigengrasp/core/error.hpp"
+#include "eigengrasp/pipelines/plan_for.hpp"
 #include "eigengrasp/core/mesh_io.hpp"
 #include "eigengrasp/pipelines/dexgraspbench.hpp"
 #include "eigengrasp/pipelines/grasp_io.hpp"
@@ -36,18 +37,21 @@ PlannerTarget parseTarget(const std::string& text) {
 
 int planCommand(const PlanArgs& args) {
   const HandModel hand = HandModel::load(resolveHandFile(args.hand));
-  const std::optional<PlanOn> plan_on = parsePlanOn(args.plan_on);
-  if (!plan_on) throw Error(ErrorCode::InvalidArgument, "--plan-on", "'" + args.plan_on + "' is not mesh or hulls");
-  std::shared_ptr<const Mesh> object = std::make_shared<const Mesh>(loadMesh(resolveObjectFile(args.object)).mesh);
-  if (*plan_on == PlanOn::Hulls) object = std::make_shared<const Mesh>(simulatedShape(decomposeConvexCached(*object)));
+  PlanProfileOverrides overrides{args.closure_friction, args.min_epsilon, args.min_margin, std::nullopt};
+  if (!args.plan_on.empty()) {
+    overrides.plan_on = parsePlanOn(args.plan_on);
+    if (!overrides.plan_on) throw Error(ErrorCode::InvalidArgument, "--plan-on", "'" + args.plan_on + "' is not mesh or hulls");
+  }
+  const PlanProfile profile = planProfile(args.for_physics ? PlanFor::Physics : PlanFor::Geometry, hand, overrides);
+  const std::shared_ptr<const Mesh> object =
+      planningShape(std::make_shared<const Mesh>(loadMesh(resolveObjectFile(args.object)).mesh), profile.plan_on);
   PlannerOptions options;
   options.threads = args.threads;
   options.chains = args.chains;
   options.seed = args.seed;
   options.max_grasps = args.max_grasps;
   options.energy = energyTypeFromString(args.energy);
-  options.closure_friction = args.closure_friction;
-  options.min_epsilon = args.min_epsilon;
+  applyPlanProfile(profile, options);
   options.annealing = AnnealingParams::named(args.params);
   for (const auto& p : args.param) {
     const auto eq = p.find('=');

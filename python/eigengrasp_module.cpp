@@ -19,6 +19,7 @@
 #include "eigengrasp/perception/symmetry.hpp"
 #include "eigengrasp/pipelines/dexgraspbench.hpp"
 #include "eigengrasp/pipelines/eval.hpp"
+#include "eigengrasp/pipelines/plan_for.hpp"
 #include "eigengrasp/pipelines/experiment.hpp"
 #include "eigengrasp/pipelines/grasp_io.hpp"
 #include "eigengrasp/pipelines/hand_new.hpp"
@@ -82,11 +83,24 @@ struct Planner {
   PlannerOptions options;
   std::unique_ptr<GraspPlanner> planner;
   Planner(std::shared_ptr<const HandModel> h, std::shared_ptr<const Mesh> m, int threads, int chains, std::uint64_t seed, int max_grasps,
-          const std::string& energy, const std::optional<std::string>& validate, double closure_friction, double min_epsilon,
-          const std::optional<std::pair<std::array<double, 3>, double>>& approach_cone)
-      : hand(std::move(h)), mesh(std::move(m)) {
+          const std::string& energy, const std::optional<std::string>& validate, std::optional<double> closure_friction,
+          std::optional<double> min_epsilon, const std::optional<std::pair<std::array<double, 3>, double>>& approach_cone,
+          const std::string& plan_for, std::optional<double> min_margin, const std::optional<std::string>& plan_on)
+      : hand(std::move(h)) {
+    const std::optional<PlanFor> purpose = parsePlanFor(plan_for);
+    if (!purpose) throw Error(ErrorCode::InvalidArgument, "plan_for", "'" + plan_for + "' is not physics or geometry");
+    PlanProfileOverrides overrides{closure_friction, min_epsilon, min_margin, std::nullopt};
+    if (plan_on) {
+      overrides.plan_on = parsePlanOn(*plan_on);
+      if (!overrides.plan_on) throw Error(ErrorCode::InvalidArgument, "plan_on", "'" + *plan_on + "' is not mesh or hulls");
+    }
+    const PlanProfile profile = planProfile(*purpose, *hand, overrides);
+    {
+      py::gil_scoped_release release;  // a first decomposition takes seconds
+      mesh = planningShape(m, profile.plan_on);
+    }
     options.threads = threads, options.chains = chains, options.seed = seed, options.max_grasps = max_grasps;
-    options.closure_friction = closure_friction, options.min_epsilon = min_epsilon;
+    applyPlanProfile(profile, options);
     if (approach_cone) options.approach_cone = ApproachCone{Vec3(approach_cone->first[0], approach_cone->first[1], approach_cone->first[2]), approach_cone->second};
     options.energy = energyTypeFromString(energy);
     if (validate) {  // keep only grasps that hold in MuJoCo
@@ -94,7 +108,7 @@ struct Planner {
       const auto protocol = parseSimProtocol(*validate);
       if (!protocol) throw Error(ErrorCode::InvalidArgument, "validate_in_simulation", "'" + *validate + "' is not force or tabletop");
       ss.protocol = *protocol;
-      options.accept = heldInSimulation(std::make_shared<const SimulationModel>(*hand, decomposeConvexCached(*mesh), ss, "object"));
+      options.accept = heldInSimulation(std::make_shared<const SimulationModel>(*hand, decomposeConvexCached(*m), ss, "object"));
     }
     planner = std::make_unique<GraspPlanner>(*hand, mesh, options);
   }
@@ -366,12 +380,18 @@ PYBIND11_MODULE(_core, m) {
 
   py::class_<Planner>(m, "Planner", "The grasp planner for one hand and object (the GIL is released while it plans)")
       .def(py::init<std::shared_ptr<const HandModel>, std::shared_ptr<const Mesh>, int, int, std::uint64_t, int, const std::string&,
-                    const std::optional<std::string>&, double, double, const std::optional<std::pair<std::array<double, 3>, double>>&>(),
+                    const std::optional<std::string>&, std::optional<double>, std::optional<double>,
+                    const std::optional<std::pair<std::array<double, 3>, double>>&, const std::string&, std::optional<double>,
+                    const std::optional<std::string>&>(),
            py::arg("hand"), py::arg("mesh"), py::arg("threads") = 2, py::arg("chains") = 4, py::arg("seed") = 1, py::arg("max_grasps") = 10,
-           py::arg("energy") = "guided", py::arg("validate_in_simulation") = std::nullopt, py::arg("closure_friction") = 0.0,
-           py::arg("min_epsilon") = 0.0, py::arg("approach_cone") = std::nullopt,
+           py::arg("energy") = "guided", py::arg("validate_in_simulation") = std::nullopt, py::arg("closure_friction") = std::nullopt,
+           py::arg("min_epsilon") = std::nullopt, py::arg("approach_cone") = std::nullopt, py::arg("plan_for") = "geometry",
+           py::arg("min_margin") = std::nullopt, py::arg("plan_on") = std::nullopt,
+           "plan_for: 'geometry' (the default) or 'physics': grasps that hold in the simulation (μ 0.6, planned on the convex "
+           "decomposition, ε ≥ 0.05 but for parallel jaws), as `plan --for-physics`; the next overrides each part. "
            "validate_in_simulation: 'force' or 'tabletop' keeps only grasps that hold in MuJoCo (docs/SIMULATION.md); closure_friction: "
            "the μ every contact must close with (0: the hand file's; 0.6: the simulation's); min_epsilon: the least ε kept; "
+           "min_margin: the least push the squeeze resists, N; plan_on: 'mesh' or 'hulls'; "
            "approach_cone: ((x, y, z), half angle rad), the directions the hand may approach from (object frame)")
       .def("plan", &Planner::plan, py::arg("targets") = py::none(), py::arg("budget") = 1.0, py::arg("max_steps") = 0,
            "Plans: targets {variable: (value, σ)} or [(variable, value, σ)]; stops at the budget (s), max_steps (0: none) or max_grasps")

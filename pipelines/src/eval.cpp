@@ -251,9 +251,10 @@ std::shared_ptr<const ConvexDecomposition> Evaluator::decomposition(const EvalTr
   return cache_->get(cache_->decompositions, t.object, [&] { return std::make_shared<const ConvexDecomposition>(decomposeConvexCached(*mesh(t))); });
 }
 std::shared_ptr<const Mesh> Evaluator::plannedShape(const EvalTrial& t) const {
-  if (dataset_.plan_on == PlanOn::Mesh) return mesh(t);
+  if (profile(t).plan_on == PlanOn::Mesh) return mesh(t);
   return cache_->get(cache_->shapes, t.object, [&] { return std::make_shared<const Mesh>(simulatedShape(*decomposition(t))); });
 }
+PlanProfile Evaluator::profile(const EvalTrial& t) const { return planProfile(dataset_.plan_for, *hand(t.hand), dataset_.plan); }
 std::vector<PlannerTarget> Evaluator::referenceTargets(const EvalTrial& t) const {
   constexpr long kReferenceSteps = 200000;
   return cache_->get(cache_->references, t.hand + "/" + t.object, [&] {
@@ -303,7 +304,7 @@ TrialRow runTrial(const Evaluator& ev, const EvalTrial& t, const TerminationCond
   o.threads = 1;
   o.seed = static_cast<std::uint64_t>(t.seed);
   o.max_grasps = 1;
-  o.closure_friction = d.closure_friction, o.min_epsilon = d.min_epsilon;
+  applyPlanProfile(ev.profile(t), o);
   const std::shared_ptr<const ReachScene> scene = ev.reachScene(t);
   const std::shared_ptr<const CollisionWorld> world = ev.collisionWorld(t);
   if (scene) {  // the table top in the object's frame, and the approach test on each force-closure grasp

@@ -30,8 +30,8 @@ EvalDataset loadEvalDataset(const fs::path& path) {
   const std::string file = path.string();
   std::error_code ec;
   YAML::Node root = loadYamlFile(path, "dataset");
-  if (!root.IsMap()) throw Error(ErrorCode::ParseError, file, "expected a map (objects, ycb, hands, sigmas, budget, seeds, report_budgets, reach, simulate, validate_in_simulation, closure_friction, min_epsilon, plan_on)");
-  requireKnownKeys(root, file, "", {"objects", "ycb", "hands", "sigmas", "budget", "max_steps", "seeds", "report_budgets", "reach", "simulate", "validate_in_simulation", "closure_friction", "min_epsilon", "plan_on"});
+  if (!root.IsMap()) throw Error(ErrorCode::ParseError, file, "expected a map (objects, ycb, hands, sigmas, budget, seeds, report_budgets, reach, simulate, validate_in_simulation, plan_for, closure_friction, min_epsilon, min_margin, plan_on)");
+  requireKnownKeys(root, file, "", {"objects", "ycb", "hands", "sigmas", "budget", "max_steps", "seeds", "report_budgets", "reach", "simulate", "validate_in_simulation", "plan_for", "closure_friction", "min_epsilon", "min_margin", "plan_on"});
   requireKnownKeys(root["reach"], file, "reach", {"arm", "place", "yaw", "table", "planner", "plan_time", "approach_cone"});
   EvalDataset d;
   try {
@@ -78,14 +78,21 @@ EvalDataset loadEvalDataset(const fs::path& path) {
       d.validate_in_simulation = v.Scalar() == "true";
       if (d.validate_in_simulation && !d.simulate) d.simulate = SimProtocol::Force;
     }
-    if (root["closure_friction"]) d.closure_friction = numberIn(root["closure_friction"], file, "closure_friction", 0.0, 10.0);
+    if (root["plan_for"]) {
+      const std::string t = text(root["plan_for"], file, "plan_for");
+      const std::optional<PlanFor> f = parsePlanFor(t);
+      if (!f) throw Error(ErrorCode::ParseError, file, "plan_for: '" + t + "' is not physics or geometry");
+      d.plan_for = *f;
+    }
+    if (root["closure_friction"]) d.plan.closure_friction = numberIn(root["closure_friction"], file, "closure_friction", 0.0, 10.0);
     if (root["plan_on"]) {
       const std::string t = text(root["plan_on"], file, "plan_on");
       const std::optional<PlanOn> on = parsePlanOn(t);
       if (!on) throw Error(ErrorCode::ParseError, file, "plan_on: '" + t + "' is not mesh or hulls");
-      d.plan_on = *on;
+      d.plan.plan_on = *on;
     }
-    if (root["min_epsilon"]) d.min_epsilon = numberIn(root["min_epsilon"], file, "min_epsilon", 0.0, 0.99);
+    if (root["min_epsilon"]) d.plan.min_epsilon = numberIn(root["min_epsilon"], file, "min_epsilon", 0.0, 0.99);
+    if (root["min_margin"]) d.plan.min_margin = numberIn(root["min_margin"], file, "min_margin", 0.0, 1000.0, "N");
     if (const YAML::Node r = root["reach"]) {
       d.reach = true;
       if (r["arm"]) d.arm = text(r["arm"], file, "reach.arm");

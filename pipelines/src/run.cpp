@@ -238,6 +238,17 @@ RunResult runScene(const RunScene& sc, const RunOptions& options, const Terminat
   }
   PlannerOptions popt = sc.planner;
   if (options.seed) popt.seed = *options.seed;
+  const PlanProfile profile = planProfile(sc.plan_for, arm->hand(), sc.plan);
+  applyPlanProfile(profile, popt);
+  // The target's convex decomposition, made once for what needs it: planning on it, and the simulation.
+  std::optional<ConvexDecomposition> pieces;
+  std::shared_ptr<const Mesh> plan_shape = tgt.mesh;
+  try {
+    if (profile.plan_on == PlanOn::Hulls || sc.simulate) pieces = decomposeConvexCached(*tgt.mesh);
+    if (profile.plan_on == PlanOn::Hulls) plan_shape = std::make_shared<const Mesh>(simulatedShape(*pieces));
+  } catch (const Error& e) {
+    return run.end(RunStage::Plan, RunOutcome::BadInput, e.what());
+  }
   if (const auto plane = tableSupport(rs)) popt.support_planes.push_back(*plane);
   // The arm's side stands in for an operator who does not aim the approach: with a target on θ or φ, the
   // operator's trust region bounds the approach instead.
@@ -250,7 +261,7 @@ RunResult runScene(const RunScene& sc, const RunOptions& options, const Terminat
       SimSettings ss;
       ss.protocol = *sc.simulate;
       auto pool = std::make_shared<SimulationDataPool>(
-          std::make_shared<const SimulationModel>(arm->hand(), decomposeConvexCached(*tgt.mesh), ss, tgt.name));
+          std::make_shared<const SimulationModel>(arm->hand(), *pieces, ss, tgt.name));
       not_held = std::make_shared<std::atomic<long>>(0);
       auto held = heldInSimulation(pool, popt.accept);
       popt.accept = [held, not_held](const PlannedGrasp& g) {
@@ -272,7 +283,7 @@ RunResult runScene(const RunScene& sc, const RunOptions& options, const Terminat
     try {
       run.timed(RunStage::Plan, [&] {
         popt.seed = popt.seed + static_cast<std::uint64_t>(round > 0);
-        const GraspPlanner planner(arm->hand(), tgt.mesh, popt);
+        const GraspPlanner planner(arm->hand(), plan_shape, popt);
         if (!r.space) r.space = planner.searchSpace();
         TerminationCondition until = TerminationCondition::timeBudget(sc.budget) || TerminationCondition::solutions(popt.max_grasps) || stop;
         if (sc.max_steps > 0) until = until || TerminationCondition::stepLimit(sc.max_steps);

@@ -75,8 +75,20 @@ RunScene parse(const fs::path& path) {
     }
   }
   if (const YAML::Node p = root["plan"]) {
-    requireKnownKeys(p, file, "plan", {"budget", "max_grasps", "max_steps", "seed", "threads", "simulate", "closure_friction", "min_epsilon",
-                                          "settle", "approach_cone"});
+    requireKnownKeys(p, file, "plan", {"budget", "max_grasps", "max_steps", "seed", "threads", "simulate", "plan_for", "closure_friction", "min_epsilon",
+                                          "min_margin", "plan_on", "settle", "approach_cone"});
+    if (p["plan_for"]) {
+      const std::string t = text(p["plan_for"], file, "plan.plan_for");
+      const std::optional<PlanFor> f = parsePlanFor(t);
+      if (!f) throw Error(ErrorCode::ParseError, file, "plan.plan_for: '" + t + "' is not physics or geometry");
+      s.plan_for = *f;
+    }
+    if (p["plan_on"]) {
+      const std::string t = text(p["plan_on"], file, "plan.plan_on");
+      s.plan.plan_on = parsePlanOn(t);
+      if (!s.plan.plan_on) throw Error(ErrorCode::ParseError, file, "plan.plan_on: '" + t + "' is not mesh or hulls");
+    }
+    if (p["min_margin"]) s.plan.min_margin = numberIn(p["min_margin"], file, "plan.min_margin", 0.0, 1000.0, "N");
     if (p["simulate"]) {
       const std::string t = text(p["simulate"], file, "plan.simulate");
       s.simulate = parseSimProtocol(t);
@@ -89,8 +101,8 @@ RunScene parse(const fs::path& path) {
     if (p["max_grasps"]) s.planner.max_grasps = static_cast<int>(integerIn(p["max_grasps"], file, "plan.max_grasps", 1, 10000));
     if (p["seed"]) s.planner.seed = static_cast<std::uint64_t>(integerIn(p["seed"], file, "plan.seed", 0, std::numeric_limits<long>::max()));
     if (p["threads"]) s.planner.threads = static_cast<int>(integerIn(p["threads"], file, "plan.threads", 1, 64));
-    if (p["closure_friction"]) s.planner.closure_friction = numberIn(p["closure_friction"], file, "plan.closure_friction", 0.0, 10.0);
-    if (p["min_epsilon"]) s.planner.min_epsilon = numberIn(p["min_epsilon"], file, "plan.min_epsilon", 0.0, 0.99);
+    if (p["closure_friction"]) s.plan.closure_friction = numberIn(p["closure_friction"], file, "plan.closure_friction", 0.0, 10.0);
+    if (p["min_epsilon"]) s.plan.min_epsilon = numberIn(p["min_epsilon"], file, "plan.min_epsilon", 0.0, 0.99);
   }
   if (const YAML::Node r = root["reach"]) {
     requireKnownKeys(r, file, "reach", {"count", "planner", "plan_time", "standoff", "rounds", "prefilter"});

@@ -53,6 +53,14 @@ cli_test(plan 0 "." plan --hand human20 --object mug --threads 1 --seed 1 --max-
          --out ${CMAKE_CURRENT_BINARY_DIR}/grasps.json --render ${CMAKE_CURRENT_BINARY_DIR}/plan.png --moveit ${CMAKE_CURRENT_BINARY_DIR}/grasps.moveit.json)
 cli_test(plan_target_posture 0 "." plan --hand human20 --object soup_can --threads 1 --seed 1 --max-steps 200000 --budget 300s --max-grasps 1
          --target-posture ${D}/posture.yaml --confidence 0.8 --out ${CMAKE_CURRENT_BINARY_DIR}/grasps_posture.json)
+# --for-physics: the simulation's μ on every contact, ε ≥ 0.05, a squeeze on every grasp (checked in the file).
+add_test(NAME cli.plan_for_physics COMMAND bash -c
+  "${CLI} plan --hand barrett --object soup_can --for-physics --threads 1 --seed 2 --max-steps 40000 --budget 300s --max-grasps 2 \
+     --out ${CMAKE_CURRENT_BINARY_DIR}/grasps_physics.json > /dev/null && \
+   python3 -c \"import json, sys; g = json.load(open(sys.argv[1]))['grasps']; assert g, 'no grasp'; \
+assert all(c['mu'] == 0.6 for x in g for c in x['contacts']), 'mu'; assert all(x['epsilon'] >= 0.05 for x in g), 'epsilon'; \
+assert all('squeeze' in x for x in g), 'squeeze'; print('ok', len(g))\" ${CMAKE_CURRENT_BINARY_DIR}/grasps_physics.json")
+set_tests_properties(cli.plan_for_physics PROPERTIES PASS_REGULAR_EXPRESSION "^ok [12]")
 cli_test(plan_unknown_variable 2 "unknown variable 'wrist'" plan --target wrist=0:0.5 --budget 100ms --out none.json)
 cli_test(plan_sigma_out_of_range 2 "confidence .* outside \\[0, 1\\]" plan --target a1=0:1.5 --budget 100ms --out none.json)
 cli_test(plan_target_out_of_range 2 "target a1: value 99" plan --target a1=99:0.5 --budget 100ms --out none.json)

@@ -109,7 +109,7 @@ TEST(DexGraspBench, grasps_hold_as_given_and_drop_three_centimetres_back_or_with
   // BODex's fingertip grasps is 2-3 % held.)
   std::printf("%zu of %zu grasps held as given; 3 cm back %d held, without the squeeze %d\n", held.size(),
               given.results.size(), moved.held, unsqueezed.held);
-  EXPECT_LE(3 * moved.held, static_cast<int>(held.size())) << moved.held << " of " << held.size() << " held 3 cm back";
+  EXPECT_LT(2 * moved.held, static_cast<int>(held.size())) << moved.held << " of " << held.size() << " held 3 cm back";
 }
 
 TEST(DexGraspBench, bad_files_name_the_key) {

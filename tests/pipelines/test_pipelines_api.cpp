@@ -448,3 +448,37 @@ TEST(MoveItGrasps, each_grasp_has_the_fields_of_moveit_msgs_grasp) {
   wrong.posture = Eigen::VectorXd::Zero(hand.postureSize() + 1);
   EXPECT_THROW(moveItGraspsJson(hand, {wrong}, "can", o), Error);
 }
+
+namespace eigengrasp {
+TEST(PlanFor, physics_is_the_simulations_friction_on_its_shape_with_an_epsilon_bound_but_for_parallel_jaws) {
+  const HandModel barrett = HandModel::load(resolveHandFile("barrett"));
+  const HandModel jaw = HandModel::load(resolveHandFile("panda_gripper"));
+  const PlanProfile p = planProfile(PlanFor::Physics, barrett);
+  EXPECT_EQ(p.closure_friction, 0.6);
+  EXPECT_EQ(p.min_epsilon, 0.05);
+  EXPECT_EQ(p.plan_on, PlanOn::Hulls);
+  const PlanProfile j = planProfile(PlanFor::Physics, jaw);
+  EXPECT_EQ(j.closure_friction, 0.6);
+  EXPECT_EQ(j.min_epsilon, 0.0);
+  EXPECT_EQ(j.plan_on, PlanOn::Hulls);
+  const PlanProfile g = planProfile(PlanFor::Geometry, barrett);
+  EXPECT_EQ(g.closure_friction, 0.0);
+  EXPECT_EQ(g.min_epsilon, 0.0);
+  EXPECT_EQ(g.plan_on, PlanOn::Mesh);
+  PlanProfileOverrides o;
+  o.min_epsilon = 0.02, o.plan_on = PlanOn::Mesh, o.min_margin = 1.0;
+  const PlanProfile over = planProfile(PlanFor::Physics, barrett, o);
+  EXPECT_EQ(over.closure_friction, 0.6);
+  EXPECT_EQ(over.min_epsilon, 0.02);
+  EXPECT_EQ(over.min_margin, 1.0);
+  EXPECT_EQ(over.plan_on, PlanOn::Mesh);
+  PlannerOptions po;
+  applyPlanProfile(over, po);
+  EXPECT_EQ(po.closure_friction, 0.6);
+  EXPECT_EQ(po.min_epsilon, 0.02);
+  EXPECT_EQ(po.min_margin, 1.0);
+  EXPECT_EQ(parsePlanFor("physics"), PlanFor::Physics);
+  EXPECT_EQ(parsePlanFor(toString(PlanFor::Geometry)), PlanFor::Geometry);
+  EXPECT_FALSE(parsePlanFor("Physics").has_value());
+}
+}  // namespace eigengrasp

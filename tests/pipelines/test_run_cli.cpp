@@ -175,6 +175,7 @@ TEST(RunCli, each_stage_that_fails_says_so_with_its_exit_code) {
       r["plan"]["budget"] = 300;  // a step limit, not the clock, ends each round
       r["plan"]["max_steps"] = 3000;
       r["plan"]["threads"] = 1;
+      r["plan"]["plan_for"] = "geometry";  // the hand's frictions: force-closure grasps within the steps, for the approach test to drop
     }), "beyond");
     EXPECT_EQ(code, 1);
     EXPECT_EQ(failed(j)["name"], "reach");
@@ -202,7 +203,7 @@ TEST(RunCli, the_kinect_scene_registers_the_milk_and_reaches_it_over_the_segment
   root["models"] = (shipped / root["models"].as<std::string>()).string();
   root["plan"].remove("settle");
   root["plan"]["budget"] = 300;
-  root["plan"]["max_steps"] = 4000;
+  root["plan"]["max_steps"] = 12000;  // planned for physics (μ 0.6): most closings of the carton do not close at first
   root["plan"]["threads"] = 1;
   const fs::path dir = test::tempDir("run_kinect_scene");
   std::ofstream(dir / "run.yaml") << root;

@@ -92,7 +92,7 @@ PlannedGrasp replanned(const Evaluator& ev, const EvalTrial& t, std::function<Gr
   const EvalDataset& d = ev.dataset();
   PlannerOptions o;
   o.threads = 1, o.seed = static_cast<std::uint64_t>(t.seed), o.max_grasps = 1;
-  o.closure_friction = d.closure_friction, o.min_epsilon = d.min_epsilon;
+  applyPlanProfile(ev.profile(t), o);
   o.accept = std::move(accept);
   const PlanResult r = GraspPlanner(*ev.hand(t.hand), ev.plannedShape(t), o)
                            .plan({}, TerminationCondition::stepLimit(d.max_steps) || TerminationCondition::solutions(1));
@@ -179,11 +179,27 @@ TEST(SimulateCli, eval_validating_in_simulation_keeps_only_grasps_that_hold) {
   EXPECT_THROW(loadEvalDataset(dir / "bad_mu.yaml"), Error);
   std::ofstream(dir / "hulls.yaml") << "objects: [soup_can]\nhands: [barrett]\nplan_on: hulls\nclosure_friction: 0.6\nmin_epsilon: 0.05\n";
   const EvalDataset h = loadEvalDataset(dir / "hulls.yaml");
-  EXPECT_EQ(h.plan_on, PlanOn::Hulls);
-  EXPECT_EQ(h.closure_friction, 0.6);
-  EXPECT_EQ(h.min_epsilon, 0.05);
+  EXPECT_EQ(h.plan.plan_on, PlanOn::Hulls);
+  EXPECT_EQ(h.plan.closure_friction, 0.6);
+  EXPECT_EQ(h.plan.min_epsilon, 0.05);
   const Evaluator eh(h);
   const EvalTrial t0 = evalTrials(h)[0];
+  // Physics is the default, overridden key by key; geometry plans on the mesh with the hand's frictions.
+  EXPECT_EQ(h.plan_for, PlanFor::Physics);
+  const PlanProfile physics = eh.profile(t0);
+  EXPECT_EQ(physics.closure_friction, 0.6);
+  EXPECT_EQ(physics.min_epsilon, 0.05);
+  EXPECT_EQ(physics.plan_on, PlanOn::Hulls);
+  std::ofstream(dir / "geometry.yaml") << "objects: [soup_can]\nhands: [barrett, panda_gripper]\nplan_for: geometry\nmin_epsilon: 0.01\n";
+  const EvalDataset g = loadEvalDataset(dir / "geometry.yaml");
+  const Evaluator eg(g);
+  const PlanProfile geometry = eg.profile(evalTrials(g)[0]);
+  EXPECT_EQ(geometry.closure_friction, 0.0);
+  EXPECT_EQ(geometry.min_epsilon, 0.01);
+  EXPECT_EQ(geometry.plan_on, PlanOn::Mesh);
+  EXPECT_EQ(eg.plannedShape(evalTrials(g)[0]).get(), eg.mesh(evalTrials(g)[0]).get());
+  std::ofstream(dir / "bad_for.yaml") << "objects: [soup_can]\nhands: [barrett]\nplan_for: fun\n";
+  EXPECT_THROW(loadEvalDataset(dir / "bad_for.yaml"), Error);
   EXPECT_EQ(eh.plannedShape(t0)->numVertices(), simulatedShape(*eh.decomposition(t0)).numVertices());
   EXPECT_EQ(eh.plannedShape(t0).get(), eh.plannedShape(t0).get());  // made once
 }

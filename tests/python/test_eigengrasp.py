@@ -222,6 +222,16 @@ def test_planning_for_physics_on_the_simulated_shape(tmp_path):
     assert out["penetration_m"] < 0.002
     with pytest.raises(ValueError):
         eg.Planner(barrett, shape, min_epsilon=2.0)
+    # plan_for="physics" is the three in one (on the mesh given: it plans on its decomposition itself),
+    # as `plan --for-physics`; its grasps carry their squeeze.
+    p = eg.Planner(barrett, can, threads=1, chains=1, seed=2, max_grasps=1, plan_for="physics").plan(budget=60, max_steps=40000)
+    assert p.status == "found", p.reason
+    assert p.grasps[0].epsilon >= 0.05
+    assert p.grasps[0].squeeze_recipe == "balanced"
+    with pytest.raises(ValueError):
+        eg.Planner(barrett, can, plan_for="fun")
+    with pytest.raises(ValueError):
+        eg.Planner(barrett, can, plan_on="voxels")
 
 
 def test_new_hand_drafts_a_hand_that_loads_and_plans(tmp_path):

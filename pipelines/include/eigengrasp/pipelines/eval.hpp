@@ -21,6 +21,7 @@
 
 #include "eigengrasp/core/termination.hpp"
 #include "eigengrasp/planning/grasp_planner.hpp"
+#include "eigengrasp/pipelines/plan_for.hpp"
 #include "eigengrasp/pipelines/reach_scene.hpp"
 #include "eigengrasp/reach/reach_planner.hpp"
 #include "eigengrasp/simulation/validate.hpp"
@@ -50,12 +51,10 @@ struct EvalDataset {
   // or only grasps that hold kept while planning (`validate_in_simulation: true`, implies simulate).
   std::optional<SimProtocol> simulate;
   bool validate_in_simulation = false;
-  // The planner's closure requirements (PlannerOptions::closure_friction, min_epsilon): 0.6 and 0.05 plan
-  // for the simulation's friction (datasets/eval/ycb_sim.yaml).
-  double closure_friction = 0.0;
-  double min_epsilon = 0.0;
-  // What the planner plans on: the mesh, or the convex decomposition the simulation tests (`plan_on: hulls`).
-  PlanOn plan_on = PlanOn::Mesh;
+  // What the grasps are planned for (`plan_for`: physics, the default, or geometry; plan_for.hpp), and
+  // the keys that override its settings: closure_friction, min_epsilon, min_margin, plan_on.
+  PlanFor plan_for = PlanFor::Physics;
+  PlanProfileOverrides plan;
 };
 
 /// Reads and checks a dataset. Throws Error naming the file and the key: an unknown key (with the keys
@@ -126,6 +125,8 @@ public:
   std::shared_ptr<const Mesh> mesh(const EvalTrial& trial) const;
   /// What the trial plans on: the mesh, or (plan_on: hulls) its convex decomposition as one mesh.
   std::shared_ptr<const Mesh> plannedShape(const EvalTrial& trial) const;
+  /// The planner's settings for the trial's hand (the dataset's plan_for and its overrides).
+  PlanProfile profile(const EvalTrial& trial) const;
   /// The object's convex decomposition (through the cache on disk), made once per object.
   std::shared_ptr<const ConvexDecomposition> decomposition(const EvalTrial& trial) const;
   /// The reference grasp's variables as targets (confidence 0; a fixed seed, at most 200 000 steps).

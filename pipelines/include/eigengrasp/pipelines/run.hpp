@@ -19,6 +19,7 @@
 #include "eigengrasp/planning/grasp_planner.hpp"
 #include "eigengrasp/reach/reach_planner.hpp"
 #include "eigengrasp/core/termination.hpp"
+#include "eigengrasp/pipelines/plan_for.hpp"
 #include "eigengrasp/pipelines/reach_scene.hpp"
 #include "eigengrasp/simulation/grasp_simulation.hpp"
 
@@ -52,6 +53,11 @@ struct RunScene {
   /// when the intent targets θ or φ: the operator aims the approach then.
   double approach_cone = 75.0 * 3.14159265358979323846 / 180.0;
   PlannerOptions planner;
+  /// What the grasps are planned for (plan.plan_for: physics, the default, or geometry; plan_for.hpp),
+  /// and the keys that override its settings (plan.closure_friction, min_epsilon, min_margin, plan_on).
+  /// They set `planner`'s closure requirements for the run's hand.
+  PlanFor plan_for = PlanFor::Physics;
+  PlanProfileOverrides plan;
   /// Keep only grasps that hold in MuJoCo (plan.simulate: force | tabletop; docs/SIMULATION.md): each
   /// force-closure grasp is simulated while planning, before the approach test, so the reach goes to
   /// the first reachable grasp that holds.

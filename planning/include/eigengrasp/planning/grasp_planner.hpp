@@ -75,6 +75,11 @@ struct PlannerOptions {
   /// Grasps whose ε (with those frictions) is below this are not kept (PlanResult::candidates_weak):
   /// a grasp just inside closure resists a push only with a large squeeze.
   double min_epsilon = 0.0;
+  /// Grasps whose squeeze resists a smaller push than this are not kept (PlanResult::candidates_weak):
+  /// SqueezePlan::margin, the largest push along ±x, ±y, ±z its planned forces resist inside every cone
+  /// at the test's μ, N. The protocol pushes with 1 N. Unlike ε it does not shrink with the object's
+  /// size, so a parallel jaw's two pads on a long object pass it when they hold.
+  double min_margin = 0.0;
   /// How far from their targets targeted variables are searched (GraspSearchSpace::setTrustRegion).
   TrustRegion trust_region;
   /// Reject closed grasps whose links interpenetrate (SelfCollision).

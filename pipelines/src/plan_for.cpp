@@ -1,0 +1,45 @@
+#include "eigengrasp/pipelines/plan_for.hpp"
+
+namespace eigengrasp {
+
+const char* toString(PlanFor p) { return p == PlanFor::Physics ? "physics" : "geometry"; }
+
+std::optional<PlanFor> parsePlanFor(const std::string& text) {
+  if (text == "physics") return PlanFor::Physics;
+  if (text == "geometry") return PlanFor::Geometry;
+  return std::nullopt;
+}
+
+PlanProfile planProfile(PlanFor purpose, const HandModel& hand) {
+  PlanProfile p;
+  if (purpose == PlanFor::Geometry) return p;
+  p.closure_friction = 0.6;  // SimSettings::friction: the world's
+  p.plan_on = PlanOn::Hulls;
+  // ε is normalised by the object's radius, and two opposed pads resist a torque about their line only
+  // by the pads' own torsion: on a long object a jaw's grasps that hold have ε near 0.01. ε ≥ 0.05 left
+  // the jaws a grasp on 11 of 24 YCB objects (docs/PERFORMANCE.md, "Planning for physics").
+  if (hand.jawPairs().empty()) p.min_epsilon = 0.05;
+  return p;
+}
+
+PlanProfile planProfile(PlanFor purpose, const HandModel& hand, const PlanProfileOverrides& o) {
+  PlanProfile p = planProfile(purpose, hand);
+  if (o.closure_friction) p.closure_friction = *o.closure_friction;
+  if (o.min_epsilon) p.min_epsilon = *o.min_epsilon;
+  if (o.min_margin) p.min_margin = *o.min_margin;
+  if (o.plan_on) p.plan_on = *o.plan_on;
+  return p;
+}
+
+void applyPlanProfile(const PlanProfile& profile, PlannerOptions& options) {
+  options.closure_friction = profile.closure_friction;
+  options.min_epsilon = profile.min_epsilon;
+  options.min_margin = profile.min_margin;
+}
+
+std::shared_ptr<const Mesh> planningShape(std::shared_ptr<const Mesh> mesh, PlanOn on) {
+  if (on == PlanOn::Mesh || !mesh) return mesh;
+  return std::make_shared<const Mesh>(simulatedShape(decomposeConvexCached(*mesh)));
+}
+
+}  // namespace eigengrasp
