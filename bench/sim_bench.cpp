@@ -106,6 +106,7 @@ struct Trial {
 };
 struct Row {
   bool found = false, held = false, held_full = false;
+  bool thumb = false;  // a contact on the thumb (a link named thumb…, th…, or …_th…)
   SimOutcome outcome = SimOutcome::Unstable;
   int failed = -1;
   double plan_s = 0, sim_s = 0, sim_full_s = 0;
@@ -156,6 +157,10 @@ int held(int seeds, const std::vector<std::string>& hands, const Variation& var)
       r.plan_s = since(a);
       if (pr.grasps.empty()) continue;
       r.found = true;
+      for (const GraspContact& c : pr.grasps[0].contacts) {
+        const std::string& link = hm[t.hand]->tree().links()[static_cast<std::size_t>(c.link)].name;
+        r.thumb = r.thumb || link.find("thumb") != std::string::npos || link.rfind("th", 0) == 0 || link.find("_th") != std::string::npos;
+      }
       const SimGrasp g = simGrasp(pr.grasps[0]);
       {
         const auto m = model(t, false);
@@ -181,10 +186,10 @@ int held(int seeds, const std::vector<std::string>& hands, const Variation& var)
   std::fprintf(stderr, "\r%zu trials in %.0f s\n", trials.size(), since(t0));
 
   // Per hand.
-  std::printf("| hand | trials | first grasp found | median first grasp | held in simulation | of the grasps found | median sim time | p95 | full 2 s pushes agree |\n|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| hand | trials | first grasp found | median first grasp | held in simulation | of the grasps found | median sim time | p95 | full 2 s pushes agree | thumb in contact (held) |\n|---|---|---|---|---|---|---|---|---|---|\n");
   std::vector<double> all_ms;
   for (const auto& h : hands) {
-    int n = 0, found = 0, ok = 0, agree = 0;
+    int n = 0, found = 0, ok = 0, agree = 0, thumb = 0, thumb_held = 0;
     std::vector<double> ms, first_ms;
     for (std::size_t k = 0; k < trials.size(); ++k) {
       if (trials[k].hand != h) continue;
@@ -192,12 +197,14 @@ int held(int seeds, const std::vector<std::string>& hands, const Variation& var)
       if (!rows[k].found) continue;
       first_ms.push_back(1e3 * rows[k].plan_s);
       ++found, ok += rows[k].held, agree += rows[k].held == rows[k].held_full;
+      thumb += rows[k].thumb, thumb_held += rows[k].thumb && rows[k].held;
       ms.push_back(1e3 * rows[k].sim_s);
       all_ms.push_back(1e3 * rows[k].sim_s);
     }
     auto ms_or_dash = [](const std::vector<double>& v, double p) { return v.empty() ? std::string("–") : std::to_string(static_cast<int>(std::lround(bench::percentile(v, p)))) + " ms"; };
-    std::printf("| %s | %d | %d | %s | %.1f %% | %.1f %% | %s | %s | %d / %d |\n", h.c_str(), n, found, ms_or_dash(first_ms, 0.5).c_str(), 100.0 * ok / n,
-                found ? 100.0 * ok / found : 0.0, ms_or_dash(ms, 0.5).c_str(), ms_or_dash(ms, 0.95).c_str(), agree, found);
+    std::printf("| %s | %d | %d | %s | %.1f %% | %.1f %% | %s | %s | %d / %d | %d (%d) |\n", h.c_str(), n, found, ms_or_dash(first_ms, 0.5).c_str(),
+                100.0 * ok / n, found ? 100.0 * ok / found : 0.0, ms_or_dash(ms, 0.5).c_str(), ms_or_dash(ms, 0.95).c_str(), agree, found, thumb,
+                thumb_held);
   }
   std::printf("\nall grasps: median simulation %.1f ms, p95 %.1f ms\n\n", bench::percentile(all_ms, 0.5), bench::percentile(all_ms, 0.95));
   // Per object (held % per hand).

@@ -9,7 +9,9 @@
 //   - the time to that grasp (a failure counts as the budget).
 //
 // Run: build/bench/steering [--hands human20,shadow,barrett] [--refs 5] [--seeds 3] [--budget 1]
-//                           [--threads 2] [--csv trials.csv] [--ycb DIR] [object ...]
+//                           [--threads 2] [--csv trials.csv] [--ycb DIR] [--for-physics] [object ...]
+// --for-physics plans every grasp, references included, for physics (plan_for.hpp: μ 0.6 on the convex
+// decomposition, ε ≥ 0.05 but for parallel jaws), as run and eval do by default.
 // Prints one row per (noise, σ): medians of the distances, success within the budget, median and p95
 // time; then whether every distance falls strictly with σ. Needs ../shared/data (the YCB meshes).
 #include <algorithm>
@@ -28,6 +30,7 @@
 
 #include "bench_support.hpp"
 #include "eigengrasp/core/mesh_io.hpp"
+#include "eigengrasp/pipelines/plan_for.hpp"
 #include "eigengrasp/planning/grasp_planner.hpp"
 
 using namespace eigengrasp;
@@ -56,6 +59,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> hands{"human20", "shadow", "barrett"}, objects;
   int refs = 5, seeds = 3, threads = 2;
   double budget = 1.0;
+  PlanFor purpose = PlanFor::Geometry;
   std::string ycb = std::string(EIGENGRASP_SHARED_DATA) + "/ycb-elpis/ycb", csv_path;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--hands") && i + 1 < argc) hands = split(argv[++i]);
@@ -65,6 +69,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--budget") && i + 1 < argc) budget = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--csv") && i + 1 < argc) csv_path = argv[++i];
     else if (!std::strcmp(argv[i], "--ycb") && i + 1 < argc) ycb = argv[++i];
+    else if (!std::strcmp(argv[i], "--for-physics")) purpose = PlanFor::Physics;
     else if (argv[i][0] == '-') {
       std::fprintf(stderr, "steering: unknown option %s\n", argv[i]);
       return 2;
@@ -90,8 +95,10 @@ int main(int argc, char** argv) {
   for (const auto& hand_name : hands) {
     const HandModel hand = HandModel::load(std::string(EIGENGRASP_DATASETS_DIR) + "/hands/" + hand_name + "/hand.yaml");
     for (const auto& name : objects) {
-      const auto mesh = std::make_shared<const Mesh>(loadMesh(fs::path(ycb) / name / "google_16k/textured.obj").mesh);
+      const PlanProfile profile = planProfile(purpose, hand);
+      const auto mesh = planningShape(std::make_shared<const Mesh>(loadMesh(fs::path(ycb) / name / "google_16k/textured.obj").mesh), profile.plan_on);
       PlannerOptions o;
+      applyPlanProfile(profile, o);
       o.max_grasps = 1;
       o.threads = threads;
       std::vector<std::unique_ptr<GraspPlanner>> planners;  // one per seed, reused for every target

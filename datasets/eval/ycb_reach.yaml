@@ -7,3 +7,6 @@ sigmas: [none]
 budget: 1.0
 seeds: 3
 reach: {arm: panda, place: [0.5, 0.0, 0.0], planner: RRTConnect, plan_time: 1.0}
+# The paper's planner (the hand files' frictions on the mesh), as its figures in docs/PERFORMANCE.md
+# were measured; eval plans for physics unless a dataset says otherwise.
+plan_for: geometry

@@ -8,10 +8,9 @@ budget: 1.0
 seeds: 5
 report_budgets: [0.01, 0.03, 0.1, 0.3, 1.0]
 simulate: force
-# Plan for the simulation's friction: every contact closes with μ = 0.6 (not the hand files' rubber
-# μ = 1), and ε ≥ 0.05 (a grasp just inside closure resists the 1 N push only with a crushing squeeze).
-closure_friction: 0.6
-min_epsilon: 0.05
-# Plan on the shape the simulation tests (the convex decomposition): a finger 1 mm from the mesh can be
-# inside a hull that bridges a concavity, and the closing then throws the object out.
-plan_on: hulls
+# Planned for physics (the default, said here: docs/PERFORMANCE.md, "Planning for physics"): every contact
+# closes with the simulation's μ = 0.6 (not the hand files' rubber μ = 1); ε ≥ 0.05 (a grasp just inside
+# closure resists the 1 N push only with a crushing squeeze; not for the parallel jaws, whose two pads
+# have a small ε on any long object); on the shape the simulation tests (the convex decomposition: a
+# finger 1 mm from the mesh can be inside a hull that bridges a concavity).
+plan_for: physics

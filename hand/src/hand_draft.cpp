@@ -210,20 +210,22 @@ HandDraft draftHand(const fs::path& description, const fs::path& out_dir, const 
   // (abduction turns a finger about the palm's normal); the others flex, closing the way that moves their
   // tip towards the centre. A joint whose tip lies on its axis at rest (a straight finger's twist) is read
   // again with the flexion joints half closed.
-  const auto T_rest = fk(q0);
-  auto axisAlongApproach = [&](int k) {  // or along its finger: a twist, which spreads a bent finger
+  auto axisAlongApproach = [&](const Eigen::VectorXd& base, int k) {  // or along its finger: a twist, which spreads a bent finger
     const Joint& J = joints[static_cast<std::size_t>(tree.dofJoint(k))];
     if (J.type != JointType::Revolute) return false;
-    const Transform T_joint = T_rest[static_cast<std::size_t>(J.parent_link)] * J.T_parent_joint;
+    const auto T_base = fk(base);
+    const Transform T_joint = T_base[static_cast<std::size_t>(J.parent_link)] * J.T_parent_joint;
     const Vec3 a = T_joint.linear() * J.axis.normalized();
     const int t = tipOf(k);
-    Vec3 finger = t >= 0 ? Vec3(tip0[static_cast<std::size_t>(t)] - T_joint.translation()) : Vec3::Zero();
+    Vec3 finger = t >= 0 ? Vec3(tipPositions(base)[static_cast<std::size_t>(t)] - T_joint.translation()) : Vec3::Zero();
     const bool twist = finger.norm() > 1e-6 && std::abs(a.dot(finger.normalized())) > 0.9;
     return std::abs(a.dot(n)) > 0.7 || twist;
   };
   std::vector<double> closing(dofs.size(), 0.0), open(dofs.size()), shut(dofs.size());
   std::vector<bool> flex(dofs.size(), false), spread(dofs.size(), false);
-  auto classify = [&](const Eigen::VectorXd& base, std::size_t i) {
+  // `axes`: the configuration the spread test reads the joint's axis and finger at (the rest, but for a
+  // thumb swung into opposition).
+  auto classify = [&](const Eigen::VectorXd& base, std::size_t i, const Eigen::VectorXd& axes) {
     const int k = dofs[i];
     const int t = tipOf(k);
     const double span = hi[k] - lo[k];
@@ -233,7 +235,7 @@ HandDraft draftHand(const fs::path& description, const fs::path& out_dir, const 
     const Vec3 to = centre - tip;
     if (!(v.norm() > 1e-4 * reach) || !(to.norm() > 1e-9)) return false;  // under 0.1 mm of tip per rad per 10 cm
     const double c = v.normalized().dot(to.normalized());
-    if (std::abs(c) >= 0.5 || (!axisAlongApproach(k) && std::abs(c) >= 0.2)) {
+    if (std::abs(c) >= 0.5 || (!axisAlongApproach(axes, k) && std::abs(c) >= 0.2)) {
       flex[i] = true;
       closing[i] = c > 0 ? 1.0 : -1.0;
       open[i] = c > 0 ? lo[k] : hi[k];
@@ -246,13 +248,44 @@ HandDraft draftHand(const fs::path& description, const fs::path& out_dir, const 
   std::vector<bool> read(dofs.size(), false);
   for (std::size_t i = 0; i < dofs.size(); ++i) {
     open[i] = shut[i] = q0[dofs[i]];
-    read[i] = classify(q0, i);
+    read[i] = classify(q0, i, q0);
   }
   Eigen::VectorXd bent = q0;
   for (std::size_t i = 0; i < dofs.size(); ++i)
     if (flex[i]) bent[dofs[i]] = 0.5 * (open[i] + shut[i]);
   for (std::size_t i = 0; i < dofs.size(); ++i)
-    if (!read[i]) classify(bent, i);
+    if (!read[i]) classify(bent, i, q0);
+  // Opposition: a finger that reads as at most one flexion joint among two or more spread ones is a
+  // thumb mounted with its flexion axes along the palm's normal (Allegro's): at rest its joints move the
+  // tip across the palm, not towards the centre. Swung into opposition (its flexion joints closed) its
+  // spread joints are read again, and again with each one found to flex closed too, until none changes.
+  std::vector<bool> opposing(tips.size(), false);
+  for (std::size_t t = 0; t < tips.size(); ++t) {
+    std::vector<std::size_t> mine;
+    const auto& m = tree.dofsMovingLink(tips[t]);
+    for (std::size_t i = 0; i < dofs.size(); ++i)
+      if (std::find(m.begin(), m.end(), dofs[i]) != m.end()) mine.push_back(i);
+    const auto count = [&](const std::vector<bool>& v) { return std::count_if(mine.begin(), mine.end(), [&](std::size_t i) { return v[i]; }); };
+    if (count(flex) > 1 || count(spread) < 2) continue;
+    for (std::size_t round = 0; round < mine.size(); ++round) {
+      Eigen::VectorXd opposed = q0;
+      for (std::size_t i : mine)
+        if (flex[i]) opposed[dofs[i]] = shut[i];
+      bool changed = false;
+      for (std::size_t i : mine) {
+        if (!spread[i]) continue;
+        spread[i] = false;
+        classify(opposed, i, opposed);
+        if (flex[i]) changed = true;
+        else spread[i] = true;
+      }
+      if (!changed) break;
+    }
+    if (count(flex) > 1) {
+      opposing[t] = true;
+      d.notes.push_back("finger " + links[static_cast<std::size_t>(tips[t])].name + ": read as an opposing thumb (its joints read again swung into opposition)");
+    }
+  }
   for (std::size_t i = 0; i < dofs.size(); ++i) {
     if (flex[i]) d.flexion.push_back(tree.dofName(dofs[i]));
     if (spread[i]) d.spread.push_back(tree.dofName(dofs[i]));
@@ -263,6 +296,7 @@ HandDraft draftHand(const fs::path& description, const fs::path& out_dir, const 
   for (std::size_t t = 0; t < tips.size(); ++t) {
     DraftFinger fg;
     fg.distal = links[static_cast<std::size_t>(tips[t])].name;
+    fg.opposing = opposing[t];
     for (int x = parentLink(tips[t]); x >= 0 && x != palm; x = parentLink(x)) {
       if (!hasGeometry(links[static_cast<std::size_t>(x)]) || tree.dofsMovingLink(x).empty()) continue;
       fg.middle = links[static_cast<std::size_t>(x)].name;

@@ -28,7 +28,8 @@ std::string newHandJson(const NewHandReport& r) {
   j["flexion"] = r.draft.flexion;
   j["spread"] = r.draft.spread;
   j["fingers"] = ordered_json::array();
-  for (const DraftFinger& f : r.draft.fingers) j["fingers"].push_back({{"distal", f.distal}, {"middle", f.middle}, {"joints", f.joints}});
+  for (const DraftFinger& f : r.draft.fingers)
+    j["fingers"].push_back({{"distal", f.distal}, {"middle", f.middle}, {"joints", f.joints}, {"opposing", f.opposing}});
   j["virtual_contacts"] = r.draft.contacts;
   j["parallel_jaw"] = r.draft.parallel_jaw;
   j["notes"] = r.draft.notes;

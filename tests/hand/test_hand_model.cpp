@@ -119,6 +119,29 @@ TEST(HandModel, closing_flexes_the_fingers_towards_the_palm) {
   EXPECT_GT((closed - open).dot(approach), 0.01);
 }
 
+TEST(HandModel, every_finger_of_every_shipped_hand_curls_when_it_closes) {
+  // The fault Allegro's first draft had: a thumb that closed by its base rotation alone and stayed
+  // straight, in the air beside the fingers. Each finger (the DOFs that move a fingertip's contact, a
+  // tip: a contact whose link has no contact-carrying link below it) with three or more DOFs closes
+  // with at least two of them.
+  for (const char* name : kHands) {
+    const HandModel hand = HandModel::load(handFile(name));
+    const KinematicTree& tree = hand.tree();
+    const Eigen::VectorXd closing = hand.treeClosingDirection();
+    for (const VirtualContact& c : hand.contacts()) {
+      bool below = false;
+      for (const VirtualContact& o : hand.contacts())
+        for (int x = tree.parentLink(o.link); x >= 0 && !below; x = tree.parentLink(x)) below = x == c.link;
+      if (below || c.link == hand.palmLink()) continue;
+      const auto& dofs = tree.dofsMovingLink(c.link);
+      const long closes = std::count_if(dofs.begin(), dofs.end(), [&](int k) { return std::abs(closing[k]) > 1e-9; });
+      if (dofs.size() < 3) continue;
+      EXPECT_GE(closes, 2) << name << ": the finger of " << tree.links()[static_cast<std::size_t>(c.link)].name << " closes by " << closes << " of its "
+                           << dofs.size() << " DOFs";
+    }
+  }
+}
+
 TEST(HandModel, a_minimal_file_loads) { EXPECT_EQ(errorOf(kMinimal), ""); }
 
 TEST(HandModel, eigengrasps_fitted_by_pca_load_from_their_own_file) {

@@ -122,5 +122,16 @@ TEST(HandNew, menageries_shadow_and_allegro_without_hand_edits_grasp_five_ycb_ob
     const NewHandReport r = newHand(test::sharedData() / model, test::tempDir("hand_new_menagerie"), o);
     const HandModel hand = HandModel::load(r.yaml);
     EXPECT_EQ(plansOn(hand, ycb), 5) << model;
+    // Allegro's thumb, mounted with its flexion axes along the palm's normal, is read swung into
+    // opposition: its distal joints flex, and its closing curls it (not the base rotation alone).
+    if (std::string(model).find("allegro") != std::string::npos) {
+      int opposing = 0;
+      for (const DraftFinger& f : r.draft.fingers) opposing += f.opposing;
+      EXPECT_EQ(opposing, 1);
+      for (const char* j : {"thj0", "thj2", "thj3"})
+        EXPECT_NE(std::find(r.draft.flexion.begin(), r.draft.flexion.end(), j), r.draft.flexion.end()) << j;
+    } else {
+      for (const DraftFinger& f : r.draft.fingers) EXPECT_FALSE(f.opposing) << model << ": " << f.distal;
+    }
   }
 }

@@ -26,6 +26,9 @@ struct HandDraftOptions {
 struct DraftFinger {
   std::string distal, middle;       ///< links carrying virtual contacts (middle empty for a one-link finger)
   std::vector<std::string> joints;  ///< its posture joints, palm to tip
+  /// Read as an opposing thumb: its joints moved the tip across the palm at rest, and were read again
+  /// swung into opposition (docs/ADD_A_HAND.md).
+  bool opposing = false;
 };
 
 struct HandDraft {
