@@ -63,6 +63,7 @@ struct Variation {
   double closure_friction = 0.0, min_epsilon = 0.0, min_margin = 0.0, budget = 1.0;
   PlanOn plan_on = PlanOn::Mesh;
   SimSettings settings;
+  PhysicsSearch search;  // the validation's gentler squeezes (--search N: the first N; 0: none)
 };
 
 std::vector<std::string> handsFrom(int argc, char** argv, int first, Variation* v = nullptr) {
@@ -85,6 +86,8 @@ std::vector<std::string> handsFrom(int argc, char** argv, int first, Variation* 
       else if (a == "--closure-friction") v->closure_friction = std::stod(val);
       else if (a == "--min-epsilon") v->min_epsilon = std::stod(val);
       else if (a == "--min-margin") v->min_margin = std::stod(val);
+      else if (a == "--pre-open") v->settings.pre_open = std::stod(val);
+      else if (a == "--search") v->search.variants.resize(std::min(v->search.variants.size(), static_cast<std::size_t>(std::stoul(val))));
       else if (a == "--budget") v->budget = std::stod(val);
       else if (a == "--plan-on") {
         const auto on = parsePlanOn(val);
@@ -107,6 +110,7 @@ struct Trial {
 struct Row {
   bool found = false, held = false, held_full = false;
   bool thumb = false;  // a contact on the thumb (a link named thumb…, th…, or …_th…)
+  bool held_search = false;  // held as planned, or with one of the search's gentler squeezes
   SimOutcome outcome = SimOutcome::Unstable;
   int failed = -1;
   double plan_s = 0, sim_s = 0, sim_full_s = 0;
@@ -151,6 +155,7 @@ int held(int seeds, const std::vector<std::string>& hands, const Variation& var)
       po.max_grasps = 1, po.seed = static_cast<std::uint64_t>(t.seed);  // the default chains (4) on 2 threads
       if (!var.energy.empty()) po.energy = energyTypeFromString(var.energy);
       po.closure_friction = var.closure_friction, po.min_epsilon = var.min_epsilon, po.min_margin = var.min_margin;
+      po.squeeze = squeezeOptions(var.settings);  // the planner's squeeze as the simulation's settings make it
       const GraspPlanner planner(*hm[t.hand], var.plan_on == PlanOn::Hulls ? shapes[t.object] : meshes[t.object], po);
       const auto a = Clock::now();
       const PlanResult pr = planner.plan({}, TerminationCondition::timeBudget(var.budget) || TerminationCondition::solutions(1));
@@ -169,6 +174,14 @@ int held(int seeds, const std::vector<std::string>& hands, const Variation& var)
         const SimResult s = simulateGrasp(*m, d, g);
         r.sim_s = since(b);
         r.held = s.held(), r.outcome = s.outcome, r.failed = s.failed_direction;
+        r.held_search = r.held;
+        for (const auto& [start, press] : var.search.variants) {
+          if (r.held_search) break;
+          SimGrasp v = g;
+          const SqueezePlan p = gentlerSqueeze(pr.grasps[0].squeeze, pr.grasps[0].posture, start, press);
+          v.pre_grasp = p.pre_grasp, v.squeeze = p.posture;
+          r.held_search = simulateGrasp(*m, d, v).held();
+        }
       }
       {
         const auto m = model(t, true);
@@ -186,10 +199,10 @@ int held(int seeds, const std::vector<std::string>& hands, const Variation& var)
   std::fprintf(stderr, "\r%zu trials in %.0f s\n", trials.size(), since(t0));
 
   // Per hand.
-  std::printf("| hand | trials | first grasp found | median first grasp | held in simulation | of the grasps found | median sim time | p95 | full 2 s pushes agree | thumb in contact (held) |\n|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| hand | trials | first grasp found | median first grasp | held in simulation | of the grasps found | median sim time | p95 | full 2 s pushes agree | thumb in contact (held) | held with the search |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::vector<double> all_ms;
   for (const auto& h : hands) {
-    int n = 0, found = 0, ok = 0, agree = 0, thumb = 0, thumb_held = 0;
+    int n = 0, found = 0, ok = 0, agree = 0, thumb = 0, thumb_held = 0, searched = 0;
     std::vector<double> ms, first_ms;
     for (std::size_t k = 0; k < trials.size(); ++k) {
       if (trials[k].hand != h) continue;
@@ -197,14 +210,14 @@ int held(int seeds, const std::vector<std::string>& hands, const Variation& var)
       if (!rows[k].found) continue;
       first_ms.push_back(1e3 * rows[k].plan_s);
       ++found, ok += rows[k].held, agree += rows[k].held == rows[k].held_full;
-      thumb += rows[k].thumb, thumb_held += rows[k].thumb && rows[k].held;
+      thumb += rows[k].thumb, thumb_held += rows[k].thumb && rows[k].held, searched += rows[k].held_search;
       ms.push_back(1e3 * rows[k].sim_s);
       all_ms.push_back(1e3 * rows[k].sim_s);
     }
     auto ms_or_dash = [](const std::vector<double>& v, double p) { return v.empty() ? std::string("–") : std::to_string(static_cast<int>(std::lround(bench::percentile(v, p)))) + " ms"; };
-    std::printf("| %s | %d | %d | %s | %.1f %% | %.1f %% | %s | %s | %d / %d | %d (%d) |\n", h.c_str(), n, found, ms_or_dash(first_ms, 0.5).c_str(),
+    std::printf("| %s | %d | %d | %s | %.1f %% | %.1f %% | %s | %s | %d / %d | %d (%d) | %.1f %% |\n", h.c_str(), n, found, ms_or_dash(first_ms, 0.5).c_str(),
                 100.0 * ok / n, found ? 100.0 * ok / found : 0.0, ms_or_dash(ms, 0.5).c_str(), ms_or_dash(ms, 0.95).c_str(), agree, found, thumb,
-                thumb_held);
+                thumb_held, found ? 100.0 * searched / found : 0.0);
   }
   std::printf("\nall grasps: median simulation %.1f ms, p95 %.1f ms\n\n", bench::percentile(all_ms, 0.5), bench::percentile(all_ms, 0.95));
   // Per object (held % per hand).
@@ -248,7 +261,7 @@ int throughput(double seconds, const std::vector<std::string>& hands, const Vari
       po.threads = 2, po.chains = 4, po.max_grasps = 100000, po.seed = 1;
       po.closure_friction = var.closure_friction, po.min_epsilon = var.min_epsilon, po.min_margin = var.min_margin;
       const ConvexDecomposition pieces = decomposeConvexCached(*mesh);
-      po.accept = heldInSimulation(std::make_shared<const SimulationModel>(hand, pieces, var.settings, name));
+      po.accept = heldInSimulation(std::make_shared<const SimulationModel>(hand, pieces, var.settings, name), {}, var.search);
       const GraspPlanner planner(hand, var.plan_on == PlanOn::Hulls ? std::make_shared<const Mesh>(simulatedShape(pieces)) : mesh, po);
       const PlanResult r = planner.plan({}, TerminationCondition::timeBudget(seconds));
       spent += since(t0);
@@ -282,15 +295,15 @@ int recipes(int seeds, const std::vector<std::string>& hands, const Variation& v
                                  {"balanced, 3 cm back", SqueezeRecipe::Balanced, false, true}};
   std::printf("| hand | grasps |");
   for (const Way& w : ways) std::printf(" %s |", w.name.c_str());
-  std::printf(" balanced: median margin |\n|---|---|");
-  for (std::size_t i = 0; i <= ways.size(); ++i) std::printf("---|");
+  std::printf(" any recipe or its own | balanced: median margin |\n|---|---|");
+  for (std::size_t i = 0; i <= ways.size() + 1; ++i) std::printf("---|");
   std::printf("\n");
   const auto t0 = Clock::now();
   for (const auto& h : hands) {
     const HandModel hand = HandModel::load(resolveHandFile(h));
     std::vector<int> held(ways.size(), 0);
     std::vector<double> margins;
-    int grasps = 0;
+    int grasps = 0, any = 0;  // any: held by some squeeze (a recipe's or the planner's own), as given
     for (const auto& [name, path] : objs) {
       auto mesh = std::make_shared<const Mesh>(loadMesh(path).mesh);
       const ConvexDecomposition pieces = decomposeConvexCached(*mesh);
@@ -314,6 +327,7 @@ int recipes(int seeds, const std::vector<std::string>& hands, const Variation& v
                 .plan({}, TerminationCondition::timeBudget(var.budget) || TerminationCondition::solutions(1));
         if (pr.grasps.empty()) continue;
         ++grasps;
+        bool some = false;
         for (std::size_t w = 0; w < ways.size(); ++w) {
           SimGrasp g = simGrasp(pr.grasps[0]);                             // the planner's own pre-grasp and squeeze
           if (ways[w].recipe) g.squeeze.resize(0), g.pre_grasp.resize(0);  // the simulation's recipe instead
@@ -326,13 +340,16 @@ int recipes(int seeds, const std::vector<std::string>& hands, const Variation& v
           SimulationData d(*models[w]);
           const SimResult r = simulateGrasp(*models[w], d, g);
           held[w] += r.held();
+          some = some || (r.held() && !ways[w].no_squeeze && !ways[w].back);
           if (ways[w].recipe == SqueezeRecipe::Balanced && !ways[w].back) margins.push_back(r.force_margin);
         }
+        any += some;
       }
       std::fprintf(stderr, "\r%s %s (%.0f s)      ", h.c_str(), name.c_str(), since(t0));
     }
     std::printf("| %s | %d |", h.c_str(), grasps);
     for (int k : held) std::printf(" %.1f %% |", grasps ? 100.0 * k / grasps : 0.0);
+    std::printf(" %.1f %% |", grasps ? 100.0 * any / grasps : 0.0);
     std::printf(" %.2f N |\n", margins.empty() ? 0.0 : bench::percentile(margins, 0.5));
     std::fflush(stdout);
   }

@@ -415,10 +415,15 @@ PYBIND11_MODULE(_core, m) {
           d["pre_grasp"] = g.pre_grasp[k];
           d["posture"] = g.grasp[k];
           d["epsilon"] = g.epsilon[k];
+          const bool physics = k < g.squeeze.size() && g.squeeze[k].size() > 0;  // the file's squeeze block
+          d["closing_start"] = physics ? py::cast(g.closing_start[k]) : py::none();
+          d["squeeze"] = physics ? py::cast(g.squeeze[k]) : py::none();
           out.append(d);
         }
         return out;
-      }, py::arg("path"), py::arg("hand"), "Reads a grasps file: [{T_object_palm, pre_grasp, posture, epsilon}]");
+      }, py::arg("path"), py::arg("hand"),
+      "Reads a grasps file: [{T_object_palm, pre_grasp, posture, epsilon, closing_start, squeeze}] (the last two None when the "
+      "file carries no squeeze)");
 
   py::class_<OnlineEvent>(m, "OnlineEvent")
       .def_property_readonly("type", [](const OnlineEvent& e) { return std::string(toString(e.type)); })

@@ -197,6 +197,7 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
                 continue;
               }
               closed->grasp.accepted = std::move(verdict.detail);
+              if (verdict.squeeze) closed->grasp.squeeze = std::move(*verdict.squeeze);
             }
             closed->grasp.time_evaluated = seconds();
             closed->grasp.step = base + k;  // the chain set grasp.chain

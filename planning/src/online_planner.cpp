@@ -157,6 +157,7 @@ struct OnlinePlanner::Impl {
       GraspVerdict verdict = options.planner.accept(closed.grasp);
       if (!verdict.keep) return;
       closed.grasp.accepted = std::move(verdict.detail);
+      if (verdict.squeeze) closed.grasp.squeeze = std::move(*verdict.squeeze);
     }
     std::unique_lock<std::mutex> lk(m);
     pool.push_back(closed.grasp);

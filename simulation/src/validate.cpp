@@ -1,6 +1,9 @@
 #include "eigengrasp/simulation/validate.hpp"
 
+#include "eigengrasp/core/error.hpp"
+
 #include <mutex>
+#include <optional>
 #include <vector>
 
 namespace eigengrasp {
@@ -45,21 +48,43 @@ SimResult SimulationDataPool::simulate(const SimGrasp& grasp) {
   return r;
 }
 
+SqueezePlan gentlerSqueeze(const SqueezePlan& plan, const Eigen::VectorXd& grasp, double start, double press) {
+  if (plan.posture.size() != grasp.size() || plan.pre_grasp.size() != grasp.size())
+    throw Error(ErrorCode::InvalidArgument, "squeeze", "a squeeze plan without postures that fit the grasp");
+  SqueezePlan p = plan;
+  p.pre_grasp = grasp + start * (plan.pre_grasp - grasp);
+  p.posture = grasp + press * (plan.posture - grasp);
+  if (p.torques.size()) p.torques *= press;
+  for (Vec3& f : p.forces) f *= press;
+  p.grip *= press;
+  p.margin *= press;
+  return p;
+}
+
 std::function<GraspVerdict(const PlannedGrasp&)> heldInSimulation(std::shared_ptr<const SimulationModel> model,
-                                                                  std::function<GraspVerdict(const PlannedGrasp&)> then) {
-  return heldInSimulation(std::make_shared<SimulationDataPool>(std::move(model)), std::move(then));
+                                                                  std::function<GraspVerdict(const PlannedGrasp&)> then, PhysicsSearch search) {
+  return heldInSimulation(std::make_shared<SimulationDataPool>(std::move(model)), std::move(then), std::move(search));
 }
 
 std::function<GraspVerdict(const PlannedGrasp&)> heldInSimulation(std::shared_ptr<SimulationDataPool> pool,
-                                                                  std::function<GraspVerdict(const PlannedGrasp&)> then) {
-  return [pool, then = std::move(then)](const PlannedGrasp& g) -> GraspVerdict {
+                                                                  std::function<GraspVerdict(const PlannedGrasp&)> then, PhysicsSearch search) {
+  return [pool, then = std::move(then), search = std::move(search)](const PlannedGrasp& g) -> GraspVerdict {
     SimResult r = pool->simulate(simGrasp(g));
+    std::optional<PlannedGrasp> found;  // the grasp with the gentler squeeze that held
+    const bool searchable = g.squeeze.posture.size() == g.posture.size() && g.squeeze.pre_grasp.size() == g.posture.size();
+    for (std::size_t k = 0; !r.held() && searchable && k < search.variants.size(); ++k) {
+      PlannedGrasp v = g;
+      v.squeeze = gentlerSqueeze(g.squeeze, g.posture, search.variants[k].first, search.variants[k].second);
+      SimResult rv = pool->simulate(simGrasp(v));
+      if (rv.held()) r = std::move(rv), found = std::move(v);
+    }
     if (!r.held()) {  // dropped with what the simulation found: a caller tells this drop from others by its type
       std::string why = std::string("not held in simulation (") + toString(r.outcome) + "): " + r.reason;
-      return GraspVerdict{false, std::move(why), std::move(r)};
+      return GraspVerdict{false, std::move(why), std::move(r), std::nullopt};
     }
-    if (then) return then(g);
-    return GraspVerdict::kept(std::move(r));
+    GraspVerdict v = then ? then(found ? *found : g) : GraspVerdict::kept(std::move(r));
+    if (found && v.keep) v.squeeze = found->squeeze;
+    return v;
   };
 }
 

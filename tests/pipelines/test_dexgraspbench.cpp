@@ -27,18 +27,19 @@ const Mesh& can() {
   return m;
 }
 
-// The planner's grasps of the can, planned on the simulation's shape with the protocol's friction.
+// The planner's grasps of the can (ten: a wrap with the thumb still cages now and then 3 cm back), planned
+// on the simulation's shape with the protocol's friction.
 const std::vector<SimGrasp>& planned() {
   static const std::vector<SimGrasp> grasps = [] {
     PlannerOptions po;
     po.seed = 1;
-    po.max_grasps = 6;
+    po.max_grasps = 10;
     po.closure_friction = 0.6;
     po.min_epsilon = 0.05;
     auto shape = std::make_shared<const Mesh>(simulatedShape(decomposeConvexCached(can())));
     const PlanResult r =
         GraspPlanner(hand(), shape, po)
-            .plan({}, TerminationCondition::solutions(6) || TerminationCondition::stepLimit(test::kTestSteps));
+            .plan({}, TerminationCondition::solutions(10) || TerminationCondition::stepLimit(test::kTestSteps));
     std::vector<SimGrasp> out;
     for (const PlannedGrasp& g : r.grasps) out.push_back(simGrasp(g));
     return out;
@@ -109,7 +110,7 @@ TEST(DexGraspBench, grasps_hold_as_given_and_drop_three_centimetres_back_or_with
   // BODex's fingertip grasps is 2-3 % held.)
   std::printf("%zu of %zu grasps held as given; 3 cm back %d held, without the squeeze %d\n", held.size(),
               given.results.size(), moved.held, unsqueezed.held);
-  EXPECT_LT(2 * moved.held, static_cast<int>(held.size())) << moved.held << " of " << held.size() << " held 3 cm back";
+  EXPECT_LE(3 * moved.held, static_cast<int>(held.size())) << moved.held << " of " << held.size() << " held 3 cm back";
 }
 
 TEST(DexGraspBench, bad_files_name_the_key) {

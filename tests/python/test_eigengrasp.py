@@ -86,6 +86,9 @@ def test_grasps_are_written_and_read_back(human, mug, tmp_path):
     assert len(back) == len(r.grasps)
     assert np.allclose(back[0]["T_object_palm"], r.grasps[0].T_object_palm, atol=1e-12)
     assert np.allclose(back[0]["posture"], r.grasps[0].posture)
+    # The grasp's physics comes back with it: where the closing starts and the squeeze.
+    assert np.allclose(back[0]["squeeze"], r.grasps[0].squeeze, atol=1e-9)
+    assert np.allclose(back[0]["closing_start"], r.grasps[0].closing_start, atol=1e-9)
     (tmp_path / "bad.json").write_text('{"grasps": [{"T_object_palm": 3}]}')
     with pytest.raises(ValueError, match="bad.json"):
         eg.load_grasps(str(tmp_path / "bad.json"), human)

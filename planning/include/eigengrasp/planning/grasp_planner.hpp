@@ -43,8 +43,11 @@ struct GraspVerdict {
   bool keep = true;
   std::string reason;  ///< why it was dropped
   std::any detail;     ///< what the filter found, for a kept grasp (PlannedGrasp::accepted)
-  static GraspVerdict kept(std::any detail = {}) { return {true, {}, std::move(detail)}; }
-  static GraspVerdict dropped(std::string why) { return {false, std::move(why), {}}; }
+  /// The physics the filter found the grasp holds with, when not its own (a physics-in-the-loop search):
+  /// it replaces the kept grasp's PlannedGrasp::squeeze.
+  std::optional<SqueezePlan> squeeze;
+  static GraspVerdict kept(std::any detail = {}) { return {true, {}, std::move(detail), std::nullopt}; }
+  static GraspVerdict dropped(std::string why) { return {false, std::move(why), {}, std::nullopt}; }
 };
 
 
