@@ -9,7 +9,8 @@
 //     (both take the planner's --closure-friction MU --min-epsilon E --plan-on mesh|hulls --budget S (held)
 //      --energy NAME and the simulation's
 //      --squeeze RAD --squeeze-recipe forces|balanced|closing|normals|bodex|scaled --plan-friction MU
-//      --squeeze-safety K --squeeze-depth M --kp K --friction MU)
+//      --squeeze-safety K --squeeze-depth M --kp K --friction MU --pre-open RAD --search N
+//      --protocol force|tabletop: tabletop plans above a table under the object and lifts it)
 //   sim_bench recipes [SEEDS] [HANDS...]  the planner's first form-closure grasp of each trial, simulated
 //                                       with every squeeze recipe, with the planner's own squeeze, with no
 //                                       squeeze (squeeze = grasp) and with the palm 3 cm back along its
@@ -22,6 +23,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -41,6 +43,21 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// The object's narrowest width: the least extent of its vertices over 2000 directions spread over the
+// half sphere (a Fibonacci lattice), m. What a parallel jaw must span.
+double narrowestWidth(const Mesh& m) {
+  double best = std::numeric_limits<double>::infinity();
+  const int n = 2000;
+  for (int k = 0; k < n; ++k) {
+    const double z = (k + 0.5) / n, r = std::sqrt(1.0 - z * z), phi = k * 2.399963229728653;
+    const Vec3 d(r * std::cos(phi), r * std::sin(phi), z);
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const Vec3& v : m.vertices()) lo = std::min(lo, v.dot(d)), hi = std::max(hi, v.dot(d));
+    best = std::min(best, hi - lo);
+  }
+  return best;
+}
 
 std::vector<std::pair<std::string, fs::path>> objects() {
   std::vector<std::pair<std::string, fs::path>> out;
@@ -87,6 +104,11 @@ std::vector<std::string> handsFrom(int argc, char** argv, int first, Variation* 
       else if (a == "--min-epsilon") v->min_epsilon = std::stod(val);
       else if (a == "--min-margin") v->min_margin = std::stod(val);
       else if (a == "--pre-open") v->settings.pre_open = std::stod(val);
+      else if (a == "--protocol") {
+        const auto p = parseSimProtocol(val);
+        if (!p) throw std::invalid_argument("--protocol takes force or tabletop");
+        v->settings.protocol = *p;
+      }
       else if (a == "--search") v->search.variants.resize(std::min(v->search.variants.size(), static_cast<std::size_t>(std::stoul(val))));
       else if (a == "--budget") v->budget = std::stod(val);
       else if (a == "--plan-on") {
@@ -156,6 +178,11 @@ int held(int seeds, const std::vector<std::string>& hands, const Variation& var)
       if (!var.energy.empty()) po.energy = energyTypeFromString(var.energy);
       po.closure_friction = var.closure_friction, po.min_epsilon = var.min_epsilon, po.min_margin = var.min_margin;
       po.squeeze = squeezeOptions(var.settings);  // the planner's squeeze as the simulation's settings make it
+      if (var.settings.protocol == SimProtocol::Tabletop) {  // the table under the object: grasps from above and the sides
+        double zmin = std::numeric_limits<double>::infinity();
+        for (const Vec3& v : shapes[t.object]->vertices()) zmin = std::min(zmin, v.z());
+        po.support_planes.push_back({Vec3::UnitZ(), zmin});
+      }
       const GraspPlanner planner(*hm[t.hand], var.plan_on == PlanOn::Hulls ? shapes[t.object] : meshes[t.object], po);
       const auto a = Clock::now();
       const PlanResult pr = planner.plan({}, TerminationCondition::timeBudget(var.budget) || TerminationCondition::solutions(1));
@@ -235,6 +262,23 @@ int held(int seeds, const std::vector<std::string>& hands, const Variation& var)
       std::printf(" %d/%d |", ok, n);
     }
     std::printf("\n");
+  }
+  // Parallel jaws: the objects whose narrowest width fits the opening (the measure).
+  for (const auto& h : hands) {
+    const auto& jaws = hm[h]->jawPairs();
+    if (jaws.empty()) continue;
+    int fitting = 0, with_grasp = 0, grasps = 0, ok = 0;
+    for (const auto& o : objs) {
+      if (narrowestWidth(*meshes[o.first]) > jaws.front().opening) continue;
+      ++fitting;
+      bool any = false;
+      for (std::size_t k = 0; k < trials.size(); ++k)
+        if (trials[k].hand == h && trials[k].object == o.first && rows[k].found) any = true, ++grasps, ok += rows[k].held;
+      with_grasp += any;
+    }
+    std::printf("\n%s (opening %.1f mm): %d of %zu objects fit; %d of them got a grasp (%.0f %%); %d of their %d grasps held (%.1f %%)\n", h.c_str(),
+                1e3 * jaws.front().opening, fitting, objs.size(), with_grasp, fitting ? 100.0 * with_grasp / fitting : 0.0, ok, grasps,
+                grasps ? 100.0 * ok / grasps : 0.0);
   }
   // Outcomes.
   std::printf("\n| hand | held | slipped | ejected | penetrating | unstable | no grasp |\n|---|---|---|---|---|---|---|\n");
