@@ -205,7 +205,7 @@ int held(int seeds, const std::vector<std::string>& hands, const Variation& var)
         for (const auto& [start, press] : var.search.variants) {
           if (r.held_search) break;
           SimGrasp v = g;
-          const SqueezePlan p = gentlerSqueeze(pr.grasps[0].squeeze, pr.grasps[0].posture, start, press);
+          const SqueezePlan p = gentlerSqueeze(*hm[t.hand], pr.grasps[0].squeeze, pr.grasps[0].posture, start, press);
           v.pre_grasp = p.pre_grasp, v.squeeze = p.posture;
           r.held_search = simulateGrasp(*m, d, v).held();
         }

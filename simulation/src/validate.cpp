@@ -48,12 +48,14 @@ SimResult SimulationDataPool::simulate(const SimGrasp& grasp) {
   return r;
 }
 
-SqueezePlan gentlerSqueeze(const SqueezePlan& plan, const Eigen::VectorXd& grasp, double start, double press) {
-  if (plan.posture.size() != grasp.size() || plan.pre_grasp.size() != grasp.size())
-    throw Error(ErrorCode::InvalidArgument, "squeeze", "a squeeze plan without postures that fit the grasp");
+SqueezePlan gentlerSqueeze(const HandModel& hand, const SqueezePlan& plan, const Eigen::VectorXd& grasp, double start, double press) {
+  if (grasp.size() != hand.postureSize() || plan.posture.size() != grasp.size() || plan.pre_grasp.size() != grasp.size())
+    throw Error(ErrorCode::InvalidArgument, "squeeze", "a squeeze plan without postures that fit the grasp and hand " + hand.name());
   SqueezePlan p = plan;
   p.pre_grasp = grasp + start * (plan.pre_grasp - grasp);
-  p.posture = grasp + press * (plan.posture - grasp);
+  const Eigen::VectorXd wanted = grasp + press * (plan.posture - grasp);
+  p.posture = hand.postureOf(hand.treeConfiguration(wanted));  // within the joint limits
+  if ((p.posture - wanted).cwiseAbs().maxCoeff() > 1e-12) p.clamped = true;
   if (p.torques.size()) p.torques *= press;
   for (Vec3& f : p.forces) f *= press;
   p.grip *= press;
@@ -74,7 +76,7 @@ std::function<GraspVerdict(const PlannedGrasp&)> heldInSimulation(std::shared_pt
     const bool searchable = g.squeeze.posture.size() == g.posture.size() && g.squeeze.pre_grasp.size() == g.posture.size();
     for (std::size_t k = 0; !r.held() && searchable && k < search.variants.size(); ++k) {
       PlannedGrasp v = g;
-      v.squeeze = gentlerSqueeze(g.squeeze, g.posture, search.variants[k].first, search.variants[k].second);
+      v.squeeze = gentlerSqueeze(pool->model().hand(), g.squeeze, g.posture, search.variants[k].first, search.variants[k].second);
       SimResult rv = pool->simulate(simGrasp(v));
       if (rv.held()) r = std::move(rv), found = std::move(v);
     }

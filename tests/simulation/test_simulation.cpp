@@ -377,15 +377,20 @@ TEST(Simulation, a_gentler_squeeze_starts_nearer_the_grasp_and_presses_less) {
   p.torques = Eigen::VectorXd::Constant(hand.postureSize(), 1.0);
   p.forces = {Vec3(0, 0, 2.0)};
   p.grip = 2.0, p.margin = 3.0;
-  const SqueezePlan g = gentlerSqueeze(p, grasp, 0.2, 0.5);
+  const SqueezePlan g = gentlerSqueeze(hand, p, grasp, 0.2, 0.5);
   EXPECT_LT((g.pre_grasp - (grasp.array() - 0.02).matrix()).cwiseAbs().maxCoeff(), 1e-12);
   EXPECT_LT((g.posture - (grasp.array() + 0.1).matrix()).cwiseAbs().maxCoeff(), 1e-12);
   EXPECT_DOUBLE_EQ(g.torques[0], 0.5);
   EXPECT_DOUBLE_EQ(g.forces[0].z(), 1.0);
   EXPECT_DOUBLE_EQ(g.grip, 1.0);
   EXPECT_DOUBLE_EQ(g.margin, 1.5);
-  EXPECT_TRUE(gentlerSqueeze(p, grasp, 1.0, 1.0).posture.isApprox(p.posture));
-  EXPECT_THROW(gentlerSqueeze(SqueezePlan{}, grasp, 0.2, 0.5), Error);
+  EXPECT_TRUE(gentlerSqueeze(hand, p, grasp, 1.0, 1.0).posture.isApprox(p.posture));
+  EXPECT_FALSE(g.clamped);
+  // Pressing further stays within the joint limits.
+  const SqueezePlan far = gentlerSqueeze(hand, p, grasp, 0.2, 100.0);
+  EXPECT_TRUE(far.clamped);
+  EXPECT_TRUE(far.posture.isApprox(hand.postureOf(hand.treeConfiguration(far.posture))));
+  EXPECT_THROW(gentlerSqueeze(hand, SqueezePlan{}, grasp, 0.2, 0.5), Error);
 }
 
 TEST(Simulation, the_filters_search_keeps_a_grasp_with_the_gentler_squeeze_it_held_with) {

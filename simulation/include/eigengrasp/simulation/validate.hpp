@@ -17,16 +17,18 @@ SimGrasp simGrasp(const PlannedGrasp& grasp);
 /// The same from a grasp's parts (a grasps file's): palm, closed posture and the planner's contacts.
 SimGrasp simGrasp(const Transform& T_object_palm, const Eigen::VectorXd& posture, const std::vector<GraspContact>& contacts);
 
-/// A grasp's physics made gentler: its closing started `start` of the way from the grasp to its own
+/// A grasp's physics made gentler (or firmer, press > 1): its closing started `start` of the way from the grasp to its own
 /// start, and its squeeze pressing `press` of the way from the grasp to its targets (torques and
 /// forces scaled with it). The fingers then meet the free object closer together in time, and a squeeze
 /// that overpowers it presses less.
-SqueezePlan gentlerSqueeze(const SqueezePlan& plan, const Eigen::VectorXd& grasp, double start, double press);
+/// The squeeze stays within the hand's joint limits (`clamped` set when they cut it).
+SqueezePlan gentlerSqueeze(const HandModel& hand, const SqueezePlan& plan, const Eigen::VectorXd& grasp, double start, double press);
 
 /// The physics-in-the-loop search: after the grasp as planned, these (start, press) of gentlerSqueeze,
-/// in order, until one holds. Measured in docs/PERFORMANCE.md ("Planning for physics").
+/// in order, until one holds: the closing started a fifth of the way, pressing as planned, half as far,
+/// and half again as far. Measured in docs/PERFORMANCE.md ("Planning for physics").
 struct PhysicsSearch {
-  std::vector<std::pair<double, double>> variants{{0.2, 1.0}, {0.2, 0.5}};
+  std::vector<std::pair<double, double>> variants{{0.2, 1.0}, {0.2, 0.5}, {0.2, 1.5}};
 };
 
 /// A filter for PlannerOptions::accept: simulates each form-closure grasp (on the finding thread, with
