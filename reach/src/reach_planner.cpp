@@ -185,31 +185,25 @@ ReachResult planApproach(const CollisionWorld& world, const Eigen::VectorXd& q_s
       approach.push_back({0.0, q, PathSegment::Approach});
     }
     if (blocked) continue;
-    // Closing: the hand from its pre-grasp posture to the grasp; it may touch the target now.
+    // Closing: the hand from its pre-grasp posture to the grasp; it may touch the target now. Then the
+    // squeeze: the fingers press on into the target, clear of the rest.
     closing.clear();
-    bool closes = true;
-    for (int k = 1; k <= o.close_steps; ++k) {
-      const Eigen::VectorXd posture = goal.pre_grasp + (goal.grasp - goal.pre_grasp) * (static_cast<double>(k) / o.close_steps);
-      const Eigen::VectorXd q = arm.configuration(arm.armPart(approach.back().q), posture);
-      if (const auto c = world.check(q, data, target); !c.valid) {
-        closes = false, last_status = ReachResult::Status::GraspInCollision;
-        last_failure = "closing the hand collides: " + c.what;
-        break;
+    auto moveHand = [&](const Eigen::VectorXd& from, const Eigen::VectorXd& to, int steps, PathSegment segment, const char* doing) {
+      for (int k = 1; k <= steps; ++k) {
+        const Eigen::VectorXd posture = from + (to - from) * (static_cast<double>(k) / steps);
+        const Eigen::VectorXd q = arm.configuration(arm.armPart(approach.back().q), posture);
+        if (const auto c = world.check(q, data, target); !c.valid) {
+          last_status = ReachResult::Status::GraspInCollision;
+          last_failure = std::string(doing) + " the hand collides: " + c.what;
+          return false;
+        }
+        closing.push_back({0.0, q, segment});
       }
-      closing.push_back({0.0, q, PathSegment::Close});
-    }
-    // The squeeze: the fingers press on into the target (which they may touch), clear of the rest.
+      return true;
+    };
     const int squeeze_steps = goal.squeeze.size() ? std::max(1, o.close_steps / 2) : 0;
-    for (int k = 1; closes && k <= squeeze_steps; ++k) {
-      const Eigen::VectorXd posture = goal.grasp + (goal.squeeze - goal.grasp) * (static_cast<double>(k) / squeeze_steps);
-      const Eigen::VectorXd q = arm.configuration(arm.armPart(approach.back().q), posture);
-      if (const auto c = world.check(q, data, target); !c.valid) {
-        closes = false, last_status = ReachResult::Status::GraspInCollision;
-        last_failure = "squeezing the hand collides: " + c.what;
-        break;
-      }
-      closing.push_back({0.0, q, PathSegment::Squeeze});
-    }
+    const bool closes = moveHand(goal.pre_grasp, goal.grasp, o.close_steps, PathSegment::Close, "closing") &&
+                        moveHand(goal.grasp, goal.squeeze, squeeze_steps, PathSegment::Squeeze, "squeezing");
     if (!closes) continue;
     r.q_pre_grasp = q_pre;
     r.q_grasp = closing[static_cast<std::size_t>(o.close_steps - 1)].q;
