@@ -102,14 +102,16 @@ std::vector<std::string> handsFrom(int argc, char** argv, int first, Variation* 
         v->settings.squeeze_safety = std::stod(val);
       else if (a == "--closure-friction") v->closure_friction = std::stod(val);
       else if (a == "--min-epsilon") v->min_epsilon = std::stod(val);
-      else if (a == "--min-margin") v->min_margin = std::stod(val);
-      else if (a == "--pre-open") v->settings.pre_open = std::stod(val);
+      else if (a == "--min-margin")
+        v->min_margin = std::stod(val);
+      else if (a == "--pre-open")
+        v->settings.pre_open = std::stod(val);
       else if (a == "--protocol") {
         const auto p = parseSimProtocol(val);
         if (!p) throw std::invalid_argument("--protocol takes force or tabletop");
         v->settings.protocol = *p;
-      }
-      else if (a == "--search") v->search.variants.resize(std::min(v->search.variants.size(), static_cast<std::size_t>(std::stoul(val))));
+      } else if (a == "--search")
+        v->search.variants.resize(std::min(v->search.variants.size(), static_cast<std::size_t>(std::stoul(val))));
       else if (a == "--budget") v->budget = std::stod(val);
       else if (a == "--plan-on") {
         const auto on = parsePlanOn(val);
@@ -131,7 +133,7 @@ struct Trial {
 };
 struct Row {
   bool found = false, held = false, held_full = false;
-  bool thumb = false;  // a contact on the thumb (a link named thumb…, th…, or …_th…)
+  bool thumb = false;        // a contact on the thumb (a link named thumb…, th…, or …_th…)
   bool held_search = false;  // held as planned, or with one of the search's gentler squeezes
   SimOutcome outcome = SimOutcome::Unstable;
   int failed = -1;
@@ -178,7 +180,8 @@ int held(int seeds, const std::vector<std::string>& hands, const Variation& var)
       if (!var.energy.empty()) po.energy = energyTypeFromString(var.energy);
       po.closure_friction = var.closure_friction, po.min_epsilon = var.min_epsilon, po.min_margin = var.min_margin;
       po.squeeze = squeezeOptions(var.settings);  // the planner's squeeze as the simulation's settings make it
-      if (var.settings.protocol == SimProtocol::Tabletop) {  // the table under the object: grasps from above and the sides
+      if (var.settings.protocol ==
+          SimProtocol::Tabletop) {  // the table under the object: grasps from above and the sides
         double zmin = std::numeric_limits<double>::infinity();
         for (const Vec3& v : shapes[t.object]->vertices()) zmin = std::min(zmin, v.z());
         po.support_planes.push_back({Vec3::UnitZ(), zmin});
@@ -191,7 +194,8 @@ int held(int seeds, const std::vector<std::string>& hands, const Variation& var)
       r.found = true;
       for (const GraspContact& c : pr.grasps[0].contacts) {
         const std::string& link = hm[t.hand]->tree().links()[static_cast<std::size_t>(c.link)].name;
-        r.thumb = r.thumb || link.find("thumb") != std::string::npos || link.rfind("th", 0) == 0 || link.find("_th") != std::string::npos;
+        r.thumb = r.thumb || link.find("thumb") != std::string::npos || link.rfind("th", 0) == 0 ||
+                  link.find("_th") != std::string::npos;
       }
       const SimGrasp g = simGrasp(pr.grasps[0]);
       {
@@ -226,7 +230,10 @@ int held(int seeds, const std::vector<std::string>& hands, const Variation& var)
   std::fprintf(stderr, "\r%zu trials in %.0f s\n", trials.size(), since(t0));
 
   // Per hand.
-  std::printf("| hand | trials | first grasp found | median first grasp | held in simulation | of the grasps found | median sim time | p95 | full 2 s pushes agree | thumb in contact (held) | held with the search |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "| hand | trials | first grasp found | median first grasp | held in simulation | of the grasps found | median "
+      "sim time | p95 | full 2 s pushes agree | thumb in contact (held) | held with the search "
+      "|\n|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::vector<double> all_ms;
   for (const auto& h : hands) {
     int n = 0, found = 0, ok = 0, agree = 0, thumb = 0, thumb_held = 0, searched = 0;
@@ -242,9 +249,10 @@ int held(int seeds, const std::vector<std::string>& hands, const Variation& var)
       all_ms.push_back(1e3 * rows[k].sim_s);
     }
     auto ms_or_dash = [](const std::vector<double>& v, double p) { return v.empty() ? std::string("–") : std::to_string(static_cast<int>(std::lround(bench::percentile(v, p)))) + " ms"; };
-    std::printf("| %s | %d | %d | %s | %.1f %% | %.1f %% | %s | %s | %d / %d | %d (%d) | %.1f %% |\n", h.c_str(), n, found, ms_or_dash(first_ms, 0.5).c_str(),
-                100.0 * ok / n, found ? 100.0 * ok / found : 0.0, ms_or_dash(ms, 0.5).c_str(), ms_or_dash(ms, 0.95).c_str(), agree, found, thumb,
-                thumb_held, found ? 100.0 * searched / found : 0.0);
+    std::printf("| %s | %d | %d | %s | %.1f %% | %.1f %% | %s | %s | %d / %d | %d (%d) | %.1f %% |\n", h.c_str(), n,
+                found, ms_or_dash(first_ms, 0.5).c_str(), 100.0 * ok / n, found ? 100.0 * ok / found : 0.0,
+                ms_or_dash(ms, 0.5).c_str(), ms_or_dash(ms, 0.95).c_str(), agree, found, thumb, thumb_held,
+                found ? 100.0 * searched / found : 0.0);
   }
   std::printf("\nall grasps: median simulation %.1f ms, p95 %.1f ms\n\n", bench::percentile(all_ms, 0.5), bench::percentile(all_ms, 0.95));
   // Per object (held % per hand).
@@ -273,12 +281,15 @@ int held(int seeds, const std::vector<std::string>& hands, const Variation& var)
       ++fitting;
       bool any = false;
       for (std::size_t k = 0; k < trials.size(); ++k)
-        if (trials[k].hand == h && trials[k].object == o.first && rows[k].found) any = true, ++grasps, ok += rows[k].held;
+        if (trials[k].hand == h && trials[k].object == o.first && rows[k].found)
+          any = true, ++grasps, ok += rows[k].held;
       with_grasp += any;
     }
-    std::printf("\n%s (opening %.1f mm): %d of %zu objects fit; %d of them got a grasp (%.0f %%); %d of their %d grasps held (%.1f %%)\n", h.c_str(),
-                1e3 * jaws.front().opening, fitting, objs.size(), with_grasp, fitting ? 100.0 * with_grasp / fitting : 0.0, ok, grasps,
-                grasps ? 100.0 * ok / grasps : 0.0);
+    std::printf(
+        "\n%s (opening %.1f mm): %d of %zu objects fit; %d of them got a grasp (%.0f %%); %d of their %d grasps held "
+        "(%.1f %%)\n",
+        h.c_str(), 1e3 * jaws.front().opening, fitting, objs.size(), with_grasp,
+        fitting ? 100.0 * with_grasp / fitting : 0.0, ok, grasps, grasps ? 100.0 * ok / grasps : 0.0);
   }
   // Outcomes.
   std::printf("\n| hand | held | slipped | ejected | penetrating | unstable | no grasp |\n|---|---|---|---|---|---|---|\n");
@@ -305,7 +316,8 @@ int throughput(double seconds, const std::vector<std::string>& hands, const Vari
       po.threads = 2, po.chains = 4, po.max_grasps = 100000, po.seed = 1;
       po.closure_friction = var.closure_friction, po.min_epsilon = var.min_epsilon, po.min_margin = var.min_margin;
       const ConvexDecomposition pieces = decomposeConvexCached(*mesh);
-      po.accept = heldInSimulation(std::make_shared<const SimulationModel>(hand, pieces, var.settings, name), {}, var.search);
+      po.accept =
+          heldInSimulation(std::make_shared<const SimulationModel>(hand, pieces, var.settings, name), {}, var.search);
       const GraspPlanner planner(hand, var.plan_on == PlanOn::Hulls ? std::make_shared<const Mesh>(simulatedShape(pieces)) : mesh, po);
       const PlanResult r = planner.plan({}, TerminationCondition::timeBudget(seconds));
       spent += since(t0);

@@ -69,7 +69,8 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--budget") && i + 1 < argc) budget = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--csv") && i + 1 < argc) csv_path = argv[++i];
     else if (!std::strcmp(argv[i], "--ycb") && i + 1 < argc) ycb = argv[++i];
-    else if (!std::strcmp(argv[i], "--for-physics")) purpose = PlanFor::Physics;
+    else if (!std::strcmp(argv[i], "--for-physics"))
+      purpose = PlanFor::Physics;
     else if (argv[i][0] == '-') {
       std::fprintf(stderr, "steering: unknown option %s\n", argv[i]);
       return 2;
@@ -96,7 +97,9 @@ int main(int argc, char** argv) {
     const HandModel hand = HandModel::load(std::string(EIGENGRASP_DATASETS_DIR) + "/hands/" + hand_name + "/hand.yaml");
     for (const auto& name : objects) {
       const PlanProfile profile = planProfile(purpose, hand);
-      const auto mesh = planningShape(std::make_shared<const Mesh>(loadMesh(fs::path(ycb) / name / "google_16k/textured.obj").mesh), profile.plan_on);
+      const auto mesh =
+          planningShape(std::make_shared<const Mesh>(loadMesh(fs::path(ycb) / name / "google_16k/textured.obj").mesh),
+                        profile.plan_on);
       PlannerOptions o;
       applyPlanProfile(profile, o);
       o.max_grasps = 1;

@@ -73,12 +73,23 @@ int main(int argc, char** argv) {
   plan_cmd->add_option("--params", plan.params, "GraspIt! annealing set: online, default, loop, strict, modified")->capture_default_str();
   plan_cmd->add_option("--param", plan.param, "override an annealing parameter NAME=VALUE (YC, HC, YDIMS, HDIMS, NBR_ADJ, ERR_ADJ, T0, K0)");
   plan_cmd->add_flag("--for-physics", plan.for_physics,
-                     "plan grasps that hold in the simulation: μ 0.6 (the simulation's), on the convex decomposition it tests, ε ≥ 0.05 "
+                     "plan grasps that hold in the simulation: μ 0.6 (the simulation's), on the convex decomposition "
+                     "it tests, ε ≥ 0.05 "
                      "(parallel jaws: no ε bound); the flags below override each part");
-  plan_cmd->add_option("--closure-friction", plan.closure_friction, "μ every contact must close with (default 0: the hand file's materials; 0.6: the simulation's, docs/SIMULATION.md)")->check(CLI::Range(0.0, 10.0));
-  plan_cmd->add_option("--min-epsilon", plan.min_epsilon, "keep only grasps whose ε is at least this (default 0)")->check(CLI::Range(0.0, 0.99));
-  plan_cmd->add_option("--min-margin", plan.min_margin, "keep only grasps whose squeeze resists a push of at least this many N (default 0; the test pushes 1 N)")->check(CLI::Range(0.0, 1000.0));
-  plan_cmd->add_option("--plan-on", plan.plan_on, "mesh (the default), or hulls: the object's convex decomposition, the shape `simulate` tests");
+  plan_cmd
+      ->add_option("--closure-friction", plan.closure_friction,
+                   "μ every contact must close with (default 0: the hand file's materials; 0.6: the simulation's, "
+                   "docs/SIMULATION.md)")
+      ->check(CLI::Range(0.0, 10.0));
+  plan_cmd->add_option("--min-epsilon", plan.min_epsilon, "keep only grasps whose ε is at least this (default 0)")
+      ->check(CLI::Range(0.0, 0.99));
+  plan_cmd
+      ->add_option(
+          "--min-margin", plan.min_margin,
+          "keep only grasps whose squeeze resists a push of at least this many N (default 0; the test pushes 1 N)")
+      ->check(CLI::Range(0.0, 1000.0));
+  plan_cmd->add_option("--plan-on", plan.plan_on,
+                       "mesh (the default), or hulls: the object's convex decomposition, the shape `simulate` tests");
   plan_cmd->add_option("--out,-o", plan.out, "grasps JSON")->capture_default_str();
   plan_cmd->add_option("--render", plan.render, "PNG of the best grasp");
   plan_cmd->add_option("--moveit", plan.moveit, "also write the grasps as moveit_msgs/Grasp JSON (object frame; docs/FORMATS.md)");
@@ -163,11 +174,15 @@ int main(int argc, char** argv) {
   eval_cmd->add_flag("--no-report", ev.no_report, "trials only");
   eval_cmd->add_option("--simulate", ev.simulate, "test each trial's grasp in MuJoCo: force or tabletop (the sim_held column; docs/SIMULATION.md)");
   eval_cmd->add_flag("--validate-in-simulation", ev.validate_in_simulation, "keep only grasps that hold in simulation while planning (implies --simulate force)");
-  eval_cmd->add_option("--plan-for", ev.plan_for, "physics or geometry (overrides the dataset's plan_for; physics by default: plan_for.hpp)");
+  eval_cmd->add_option("--plan-for", ev.plan_for,
+                       "physics or geometry (overrides the dataset's plan_for; physics by default: plan_for.hpp)");
   eval_cmd->add_option("--closure-friction", ev.closure_friction, "μ every contact must close with (overrides the dataset's closure_friction; 0.6: the simulation's)")->check(CLI::Range(0.0, 10.0));
   eval_cmd->add_option("--plan-on", ev.plan_on, "mesh or hulls (overrides the dataset's plan_on)");
   eval_cmd->add_option("--min-epsilon", ev.min_epsilon, "keep only grasps whose ε is at least this (overrides the dataset's min_epsilon)")->check(CLI::Range(0.0, 0.99));
-  eval_cmd->add_option("--min-margin", ev.min_margin, "keep only grasps whose squeeze resists at least this push, N (overrides the dataset's min_margin)")->check(CLI::Range(0.0, 1000.0));
+  eval_cmd
+      ->add_option("--min-margin", ev.min_margin,
+                   "keep only grasps whose squeeze resists at least this push, N (overrides the dataset's min_margin)")
+      ->check(CLI::Range(0.0, 1000.0));
   auto* merge_cmd = eval_cmd->add_subcommand("merge", "Join shards: eigengrasp eval merge --out DIR [--dataset D] SHARD_DIR...");
   merge_cmd->add_option("inputs", ev.inputs, "the shards' output folders")->required();
   merge_cmd->add_option("--out,-o", ev.out, "output folder")->capture_default_str();

@@ -71,7 +71,7 @@ struct PlanArgs {
   std::optional<double> closure_friction;  ///< PlannerOptions::closure_friction
   std::optional<double> min_epsilon;       ///< PlannerOptions::min_epsilon
   std::optional<double> min_margin;        ///< PlannerOptions::min_margin, N
-  std::string plan_on;               ///< mesh | hulls (the simulation's shape, simulatedShape)
+  std::string plan_on;                     ///< mesh | hulls (the simulation's shape, simulatedShape)
   std::string out = "grasps.json";
   std::string moveit;                ///< also write the grasps as moveit_msgs/Grasp JSON (object frame)
   std::string dexgraspbench;         ///< also write them in DexGraspBench's layout (pre-grasp, grasp, squeeze)
@@ -157,7 +157,7 @@ struct EvalArgs {
   bool merge = false;               ///< join the shards' trials.csv in `inputs` into `out`
   std::string simulate;             ///< force | tabletop: test each trial's grasp in MuJoCo (overrides the dataset)
   bool validate_in_simulation = false;  ///< keep only grasps that hold while planning
-  std::string plan_for;             ///< physics | geometry: overrides the dataset's plan_for
+  std::string plan_for;                 ///< physics | geometry: overrides the dataset's plan_for
   std::string plan_on;              ///< mesh | hulls: overrides the dataset's plan_on
   double closure_friction = -1.0;   ///< ≥ 0: overrides the dataset's closure_friction
   double min_epsilon = -1.0;        ///< ≥ 0: overrides the dataset's min_epsilon

@@ -9,10 +9,10 @@
 #include "commands.hpp"
 #include "eigengrasp/core/data_paths.hpp"
 #include "eigengrasp/core/error.hpp"
-#include "eigengrasp/pipelines/plan_for.hpp"
 #include "eigengrasp/core/mesh_io.hpp"
 #include "eigengrasp/pipelines/dexgraspbench.hpp"
 #include "eigengrasp/pipelines/grasp_io.hpp"
+#include "eigengrasp/pipelines/plan_for.hpp"
 #include "eigengrasp/pipelines/targets.hpp"
 #include "eigengrasp/planning/grasp_planner.hpp"
 #include "eigengrasp/simulation/convex_decomposition.hpp"
@@ -40,7 +40,8 @@ int planCommand(const PlanArgs& args) {
   PlanProfileOverrides overrides{args.closure_friction, args.min_epsilon, args.min_margin, std::nullopt};
   if (!args.plan_on.empty()) {
     overrides.plan_on = parsePlanOn(args.plan_on);
-    if (!overrides.plan_on) throw Error(ErrorCode::InvalidArgument, "--plan-on", "'" + args.plan_on + "' is not mesh or hulls");
+    if (!overrides.plan_on)
+      throw Error(ErrorCode::InvalidArgument, "--plan-on", "'" + args.plan_on + "' is not mesh or hulls");
   }
   const PlanProfile profile = planProfile(args.for_physics ? PlanFor::Physics : PlanFor::Geometry, hand, overrides);
   const std::shared_ptr<const Mesh> object =

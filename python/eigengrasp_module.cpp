@@ -19,12 +19,12 @@
 #include "eigengrasp/perception/symmetry.hpp"
 #include "eigengrasp/pipelines/dexgraspbench.hpp"
 #include "eigengrasp/pipelines/eval.hpp"
-#include "eigengrasp/pipelines/plan_for.hpp"
 #include "eigengrasp/pipelines/experiment.hpp"
 #include "eigengrasp/pipelines/grasp_io.hpp"
 #include "eigengrasp/pipelines/hand_new.hpp"
 #include "eigengrasp/pipelines/localize_cloud.hpp"
 #include "eigengrasp/pipelines/pictures.hpp"
+#include "eigengrasp/pipelines/plan_for.hpp"
 #include "eigengrasp/pipelines/reach_scene.hpp"
 #include "eigengrasp/pipelines/run.hpp"
 #include "eigengrasp/pipelines/simulate.hpp"
@@ -82,17 +82,19 @@ struct Planner {
   std::shared_ptr<const Mesh> mesh;
   PlannerOptions options;
   std::unique_ptr<GraspPlanner> planner;
-  Planner(std::shared_ptr<const HandModel> h, std::shared_ptr<const Mesh> m, int threads, int chains, std::uint64_t seed, int max_grasps,
-          const std::string& energy, const std::optional<std::string>& validate, std::optional<double> closure_friction,
-          std::optional<double> min_epsilon, const std::optional<std::pair<std::array<double, 3>, double>>& approach_cone,
-          const std::string& plan_for, std::optional<double> min_margin, const std::optional<std::string>& plan_on)
+  Planner(std::shared_ptr<const HandModel> h, std::shared_ptr<const Mesh> m, int threads, int chains,
+          std::uint64_t seed, int max_grasps, const std::string& energy, const std::optional<std::string>& validate,
+          std::optional<double> closure_friction, std::optional<double> min_epsilon,
+          const std::optional<std::pair<std::array<double, 3>, double>>& approach_cone, const std::string& plan_for,
+          std::optional<double> min_margin, const std::optional<std::string>& plan_on)
       : hand(std::move(h)) {
     const std::optional<PlanFor> purpose = parsePlanFor(plan_for);
     if (!purpose) throw Error(ErrorCode::InvalidArgument, "plan_for", "'" + plan_for + "' is not physics or geometry");
     PlanProfileOverrides overrides{closure_friction, min_epsilon, min_margin, std::nullopt};
     if (plan_on) {
       overrides.plan_on = parsePlanOn(*plan_on);
-      if (!overrides.plan_on) throw Error(ErrorCode::InvalidArgument, "plan_on", "'" + *plan_on + "' is not mesh or hulls");
+      if (!overrides.plan_on)
+        throw Error(ErrorCode::InvalidArgument, "plan_on", "'" + *plan_on + "' is not mesh or hulls");
     }
     const PlanProfile profile = planProfile(*purpose, *hand, overrides);
     {
@@ -108,7 +110,8 @@ struct Planner {
       const auto protocol = parseSimProtocol(*validate);
       if (!protocol) throw Error(ErrorCode::InvalidArgument, "validate_in_simulation", "'" + *validate + "' is not force or tabletop");
       ss.protocol = *protocol;
-      options.accept = heldInSimulation(std::make_shared<const SimulationModel>(*hand, decomposeConvexCached(*m), ss, "object"));
+      options.accept =
+          heldInSimulation(std::make_shared<const SimulationModel>(*hand, decomposeConvexCached(*m), ss, "object"));
     }
     planner = std::make_unique<GraspPlanner>(*hand, mesh, options);
   }
@@ -379,26 +382,35 @@ PYBIND11_MODULE(_core, m) {
       .def("__repr__", [](const PlanResult& r) { return "<eigengrasp.PlanResult " + std::string(toString(r.status)) + ", " + std::to_string(r.grasps.size()) + " grasps>"; });
 
   py::class_<Planner>(m, "Planner", "The grasp planner for one hand and object (the GIL is released while it plans)")
-      .def(py::init<std::shared_ptr<const HandModel>, std::shared_ptr<const Mesh>, int, int, std::uint64_t, int, const std::string&,
-                    const std::optional<std::string>&, std::optional<double>, std::optional<double>,
-                    const std::optional<std::pair<std::array<double, 3>, double>>&, const std::string&, std::optional<double>,
-                    const std::optional<std::string>&>(),
-           py::arg("hand"), py::arg("mesh"), py::arg("threads") = 2, py::arg("chains") = 4, py::arg("seed") = 1, py::arg("max_grasps") = 10,
-           py::arg("energy") = "guided", py::arg("validate_in_simulation") = std::nullopt, py::arg("closure_friction") = std::nullopt,
-           py::arg("min_epsilon") = std::nullopt, py::arg("approach_cone") = std::nullopt, py::arg("plan_for") = "geometry",
+      .def(py::init<std::shared_ptr<const HandModel>, std::shared_ptr<const Mesh>, int, int, std::uint64_t, int,
+                    const std::string&, const std::optional<std::string>&, std::optional<double>, std::optional<double>,
+                    const std::optional<std::pair<std::array<double, 3>, double>>&, const std::string&,
+                    std::optional<double>, const std::optional<std::string>&>(),
+           py::arg("hand"), py::arg("mesh"), py::arg("threads") = 2, py::arg("chains") = 4, py::arg("seed") = 1,
+           py::arg("max_grasps") = 10, py::arg("energy") = "guided", py::arg("validate_in_simulation") = std::nullopt,
+           py::arg("closure_friction") = std::nullopt, py::arg("min_epsilon") = std::nullopt,
+           py::arg("approach_cone") = std::nullopt, py::arg("plan_for") = "geometry",
            py::arg("min_margin") = std::nullopt, py::arg("plan_on") = std::nullopt,
-           "plan_for: 'geometry' (the default) or 'physics': grasps that hold in the simulation (μ 0.6, planned on the convex "
+           "plan_for: 'geometry' (the default) or 'physics': grasps that hold in the simulation (μ 0.6, planned on the "
+           "convex "
            "decomposition, ε ≥ 0.05 but for parallel jaws), as `plan --for-physics`; the next overrides each part. "
-           "validate_in_simulation: 'force' or 'tabletop' keeps only grasps that hold in MuJoCo (docs/SIMULATION.md); closure_friction: "
-           "the μ every contact must close with (0: the hand file's; 0.6: the simulation's); min_epsilon: the least ε kept; "
+           "validate_in_simulation: 'force' or 'tabletop' keeps only grasps that hold in MuJoCo (docs/SIMULATION.md); "
+           "closure_friction: "
+           "the μ every contact must close with (0: the hand file's; 0.6: the simulation's); min_epsilon: the least ε "
+           "kept; "
            "min_margin: the least push the squeeze resists, N; plan_on: 'mesh' or 'hulls'; "
            "approach_cone: ((x, y, z), half angle rad), the directions the hand may approach from (object frame)")
       .def("plan", &Planner::plan, py::arg("targets") = py::none(), py::arg("budget") = 1.0, py::arg("max_steps") = 0,
-           "Plans: targets {variable: (value, σ)} or [(variable, value, σ)]; stops at the budget (s), max_steps (0: none) or max_grasps")
-      .def_property_readonly("variables", &Planner::variables, "The search variables' names (a1..ab, x, y, z, theta, phi, roll)")
-      .def("save", [](const Planner& p, const std::filesystem::path& path, const PlanResult& r, const std::string& object) {
-             saveGrasps(path, *p.hand, p.planner->searchSpace(), r, {p.hand->name(), object, {}});
-           }, py::arg("path"), py::arg("result"), py::arg("object") = "", "Writes the grasps file (eigengrasp.grasps/1)");
+           "Plans: targets {variable: (value, σ)} or [(variable, value, σ)]; stops at the budget (s), max_steps (0: "
+           "none) or max_grasps")
+      .def_property_readonly("variables", &Planner::variables,
+                             "The search variables' names (a1..ab, x, y, z, theta, phi, roll)")
+      .def(
+          "save",
+          [](const Planner& p, const std::filesystem::path& path, const PlanResult& r, const std::string& object) {
+            saveGrasps(path, *p.hand, p.planner->searchSpace(), r, {p.hand->name(), object, {}});
+          },
+          py::arg("path"), py::arg("result"), py::arg("object") = "", "Writes the grasps file (eigengrasp.grasps/1)");
 
   m.def("posture_targets", [](const HandModel& hand, const std::filesystem::path& file, double confidence) {
         py::list out;
@@ -406,7 +418,9 @@ PYBIND11_MODULE(_core, m) {
         return out;
       }, py::arg("hand"), py::arg("file"), py::arg("confidence"),
       "Targets [(variable, value, σ)] from a recorded posture YAML {joint: rad} projected onto the eigengrasps");
-  m.def("load_grasps", [](const std::filesystem::path& path, const HandModel& hand) {
+  m.def(
+      "load_grasps",
+      [](const std::filesystem::path& path, const HandModel& hand) {
         const PlannedGrasps g = loadPlannedGrasps(path, hand);
         py::list out;
         for (std::size_t k = 0; k < g.size(); ++k) {
@@ -421,8 +435,10 @@ PYBIND11_MODULE(_core, m) {
           out.append(d);
         }
         return out;
-      }, py::arg("path"), py::arg("hand"),
-      "Reads a grasps file: [{T_object_palm, pre_grasp, posture, epsilon, closing_start, squeeze}] (the last two None when the "
+      },
+      py::arg("path"), py::arg("hand"),
+      "Reads a grasps file: [{T_object_palm, pre_grasp, posture, epsilon, closing_start, squeeze}] (the last two None "
+      "when the "
       "file carries no squeeze)");
 
   py::class_<OnlineEvent>(m, "OnlineEvent")

@@ -210,7 +210,8 @@ HandDraft draftHand(const fs::path& description, const fs::path& out_dir, const 
   // (abduction turns a finger about the palm's normal); the others flex, closing the way that moves their
   // tip towards the centre. A joint whose tip lies on its axis at rest (a straight finger's twist) is read
   // again with the flexion joints half closed.
-  auto axisAlongApproach = [&](const Eigen::VectorXd& base, int k) {  // or along its finger: a twist, which spreads a bent finger
+  auto axisAlongApproach = [&](const Eigen::VectorXd& base,
+                               int k) {  // or along its finger: a twist, which spreads a bent finger
     const Joint& J = joints[static_cast<std::size_t>(tree.dofJoint(k))];
     if (J.type != JointType::Revolute) return false;
     const auto T_base = fk(base);
@@ -265,7 +266,9 @@ HandDraft draftHand(const fs::path& description, const fs::path& out_dir, const 
     const auto& m = tree.dofsMovingLink(tips[t]);
     for (std::size_t i = 0; i < dofs.size(); ++i)
       if (std::find(m.begin(), m.end(), dofs[i]) != m.end()) mine.push_back(i);
-    const auto count = [&](const std::vector<bool>& v) { return std::count_if(mine.begin(), mine.end(), [&](std::size_t i) { return v[i]; }); };
+    const auto count = [&](const std::vector<bool>& v) {
+      return std::count_if(mine.begin(), mine.end(), [&](std::size_t i) { return v[i]; });
+    };
     if (count(flex) > 1 || count(spread) < 2) continue;
     for (std::size_t round = 0; round < mine.size(); ++round) {
       Eigen::VectorXd opposed = q0;
@@ -276,14 +279,17 @@ HandDraft draftHand(const fs::path& description, const fs::path& out_dir, const 
         if (!spread[i]) continue;
         spread[i] = false;
         classify(opposed, i, opposed);
-        if (flex[i]) changed = true;
-        else spread[i] = true;
+        if (flex[i])
+          changed = true;
+        else
+          spread[i] = true;
       }
       if (!changed) break;
     }
     if (count(flex) > 1) {
       opposing[t] = true;
-      d.notes.push_back("finger " + links[static_cast<std::size_t>(tips[t])].name + ": read as an opposing thumb (its joints read again swung into opposition)");
+      d.notes.push_back("finger " + links[static_cast<std::size_t>(tips[t])].name +
+                        ": read as an opposing thumb (its joints read again swung into opposition)");
     }
   }
   for (std::size_t i = 0; i < dofs.size(); ++i) {

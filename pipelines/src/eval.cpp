@@ -44,10 +44,13 @@ std::vector<EvalTrial> evalTrials(const EvalDataset& d, int shard, int shards) {
 // ---- The row and its CSV ----
 
 const std::vector<std::string>& TrialRow::columns() {
-  static const std::vector<std::string> c = {"trial", "hand", "object", "sigma", "seed", "found", "time_found_s", "time_evaluated_s", "epsilon", "volume",
-                                             "steps", "candidates", "palm", "posture", "reached", "reach_s", "reach_status",
-                                             "sim_held", "sim_outcome", "sim_failed", "sim_s", "closing_start", "squeeze",
-                                             "squeeze_recipe", "force_plan", "grip_n", "margin_n", "forces_n"};
+  static const std::vector<std::string> c = {"trial",        "hand",          "object",       "sigma",
+                                             "seed",         "found",         "time_found_s", "time_evaluated_s",
+                                             "epsilon",      "volume",        "steps",        "candidates",
+                                             "palm",         "posture",       "reached",      "reach_s",
+                                             "reach_status", "sim_held",      "sim_outcome",  "sim_failed",
+                                             "sim_s",        "closing_start", "squeeze",      "squeeze_recipe",
+                                             "force_plan",   "grip_n",        "margin_n",     "forces_n"};
   return c;
 }
 
@@ -84,10 +87,13 @@ std::string TrialRow::csvLine() const {
   row << ",";
   numbers(squeeze);
   row << "," << squeeze_recipe << "," << force_plan << ",";
-  if (found && squeeze.size() > 0) row << grip << "," << margin;
-  else row << ",";
+  if (found && squeeze.size() > 0)
+    row << grip << "," << margin;
+  else
+    row << ",";
   row << ",";
-  for (std::size_t k = 0; k < forces.size(); ++k) row << (k ? " " : "") << forces[k].x() << " " << forces[k].y() << " " << forces[k].z();
+  for (std::size_t k = 0; k < forces.size(); ++k)
+    row << (k ? " " : "") << forces[k].x() << " " << forces[k].y() << " " << forces[k].z();
   return row.str();
 }
 
@@ -254,7 +260,9 @@ std::shared_ptr<const Mesh> Evaluator::plannedShape(const EvalTrial& t) const {
   if (profile(t).plan_on == PlanOn::Mesh) return mesh(t);
   return cache_->get(cache_->shapes, t.object, [&] { return std::make_shared<const Mesh>(simulatedShape(*decomposition(t))); });
 }
-PlanProfile Evaluator::profile(const EvalTrial& t) const { return planProfile(dataset_.plan_for, *hand(t.hand), dataset_.plan); }
+PlanProfile Evaluator::profile(const EvalTrial& t) const {
+  return planProfile(dataset_.plan_for, *hand(t.hand), dataset_.plan);
+}
 std::vector<PlannerTarget> Evaluator::referenceTargets(const EvalTrial& t) const {
   constexpr long kReferenceSteps = 200000;
   return cache_->get(cache_->references, t.hand + "/" + t.object, [&] {

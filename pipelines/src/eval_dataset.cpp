@@ -30,8 +30,14 @@ EvalDataset loadEvalDataset(const fs::path& path) {
   const std::string file = path.string();
   std::error_code ec;
   YAML::Node root = loadYamlFile(path, "dataset");
-  if (!root.IsMap()) throw Error(ErrorCode::ParseError, file, "expected a map (objects, ycb, hands, sigmas, budget, seeds, report_budgets, reach, simulate, validate_in_simulation, plan_for, closure_friction, min_epsilon, min_margin, plan_on)");
-  requireKnownKeys(root, file, "", {"objects", "ycb", "hands", "sigmas", "budget", "max_steps", "seeds", "report_budgets", "reach", "simulate", "validate_in_simulation", "plan_for", "closure_friction", "min_epsilon", "min_margin", "plan_on"});
+  if (!root.IsMap())
+    throw Error(ErrorCode::ParseError, file,
+                "expected a map (objects, ycb, hands, sigmas, budget, seeds, report_budgets, reach, simulate, "
+                "validate_in_simulation, plan_for, closure_friction, min_epsilon, min_margin, plan_on)");
+  requireKnownKeys(
+      root, file, "",
+      {"objects", "ycb", "hands", "sigmas", "budget", "max_steps", "seeds", "report_budgets", "reach", "simulate",
+       "validate_in_simulation", "plan_for", "closure_friction", "min_epsilon", "min_margin", "plan_on"});
   requireKnownKeys(root["reach"], file, "reach", {"arm", "place", "yaw", "table", "planner", "plan_time", "approach_cone"});
   EvalDataset d;
   try {
@@ -84,7 +90,8 @@ EvalDataset loadEvalDataset(const fs::path& path) {
       if (!f) throw Error(ErrorCode::ParseError, file, "plan_for: '" + t + "' is not physics or geometry");
       d.plan_for = *f;
     }
-    if (root["closure_friction"]) d.plan.closure_friction = numberIn(root["closure_friction"], file, "closure_friction", 0.0, 10.0);
+    if (root["closure_friction"])
+      d.plan.closure_friction = numberIn(root["closure_friction"], file, "closure_friction", 0.0, 10.0);
     if (root["plan_on"]) {
       const std::string t = text(root["plan_on"], file, "plan_on");
       const std::optional<PlanOn> on = parsePlanOn(t);

@@ -233,18 +233,26 @@ PlannedGrasps loadPlannedGrasps(const fs::path& path, const HandModel& hand) {
 
 namespace {
 ojson xyz(const Vec3& v) { return {{"x", v.x()}, {"y", v.y()}, {"z", v.z()}}; }
-std::vector<double> values(const Eigen::VectorXd& q) { return {q.data(), q.data() + q.size()}; }
+std::vector<double> values(const Eigen::VectorXd& q) {
+  return {q.data(), q.data() + q.size()};
+}
 }  // namespace
 
-std::string moveItGraspsJson(const HandModel& hand, const std::vector<PlannedGrasp>& grasps, const std::string& object, const MoveItGraspOptions& o) {
-  if (!(o.approach_min >= 0 && o.approach_desired >= o.approach_min && o.retreat_min >= 0 && o.retreat_desired >= o.retreat_min) ||
-      !(o.retreat_direction.norm() > 0) || !o.retreat_direction.allFinite() || !(o.stage_duration > 0 && o.stage_duration <= 60))
-    throw Error(ErrorCode::InvalidArgument, "moveit grasps",
-                "distances must be ≥ 0 with desired ≥ min, the retreat direction non-zero and the stage duration in (0, 60] s");
+std::string moveItGraspsJson(const HandModel& hand, const std::vector<PlannedGrasp>& grasps, const std::string& object,
+                             const MoveItGraspOptions& o) {
+  if (!(o.approach_min >= 0 && o.approach_desired >= o.approach_min && o.retreat_min >= 0 &&
+        o.retreat_desired >= o.retreat_min) ||
+      !(o.retreat_direction.norm() > 0) || !o.retreat_direction.allFinite() ||
+      !(o.stage_duration > 0 && o.stage_duration <= 60))
+    throw Error(
+        ErrorCode::InvalidArgument, "moveit grasps",
+        "distances must be ≥ 0 with desired ≥ min, the retreat direction non-zero and the stage duration in (0, 60] s");
   const int n = hand.postureSize();
   ojson out;
   out["format"] = "eigengrasp.moveit_grasps/2";
-  out["comment"] = "moveit_msgs/Grasp fields; poses are the palm's (the hand's frame) in frame_id; metres, radians, seconds, N·m (N)";
+  out["comment"] =
+      "moveit_msgs/Grasp fields; poses are the palm's (the hand's frame) in frame_id; metres, radians, seconds, N·m "
+      "(N)";
   out["grasps"] = ojson::array();
   for (std::size_t k = 0; k < grasps.size(); ++k) {
     const PlannedGrasp& pg = grasps[k];
@@ -252,18 +260,23 @@ std::string moveItGraspsJson(const HandModel& hand, const std::vector<PlannedGra
     const bool squeezes = sq.posture.size() == n;
     if (pg.pre_grasp.size() != n || pg.posture.size() != n || (sq.posture.size() != 0 && !squeezes) ||
         (squeezes && sq.torques.size() != n))
-      throw Error(ErrorCode::InvalidArgument, "moveit grasps", "grasp " + std::to_string(k) + "'s postures do not fit hand " + hand.name());
+      throw Error(ErrorCode::InvalidArgument, "moveit grasps",
+                  "grasp " + std::to_string(k) + "'s postures do not fit hand " + hand.name());
     const Transform T = o.T_frame_object * pg.T_object_palm;
     const Eigen::Quaterniond q(T.linear());
     // The approach in the frame: the hand's approach axis (z of T_palm_approach) at this grasp.
     const Vec3 approach = (T.linear() * hand.T_palm_approach().linear().col(2)).normalized();
     ojson g;
     g["id"] = object + "_" + std::to_string(k);
-    g["pre_grasp_posture"] = {{"joint_names", hand.postureJoints()},
-                              {"points", ojson::array({{{"positions", values(pg.pre_grasp)}, {"time_from_start", 0.0}}})}};
+    g["pre_grasp_posture"] = {
+        {"joint_names", hand.postureJoints()},
+        {"points", ojson::array({{{"positions", values(pg.pre_grasp)}, {"time_from_start", 0.0}}})}};
     // The closing to touch, then the squeeze with its efforts (what a gripper controller commands last).
     ojson points = ojson::array({{{"positions", values(pg.posture)}, {"time_from_start", o.stage_duration}}});
-    if (squeezes) points.push_back({{"positions", values(sq.posture)}, {"effort", values(sq.torques)}, {"time_from_start", 2.0 * o.stage_duration}});
+    if (squeezes)
+      points.push_back({{"positions", values(sq.posture)},
+                        {"effort", values(sq.torques)},
+                        {"time_from_start", 2.0 * o.stage_duration}});
     g["grasp_posture"] = {{"joint_names", hand.postureJoints()}, {"points", std::move(points)}};
     g["grasp_pose"] = {{"header", {{"frame_id", o.frame_id}}},
                        {"pose", {{"position", xyz(T.translation())}, {"orientation", {{"x", q.x()}, {"y", q.y()}, {"z", q.z()}, {"w", q.w()}}}}}};
@@ -275,7 +288,8 @@ std::string moveItGraspsJson(const HandModel& hand, const std::vector<PlannedGra
     g["post_place_retreat"] = g["post_grasp_retreat"];
     double largest = 0.0;  // the squeeze's largest planned contact force
     for (const Vec3& f : sq.forces) largest = std::max(largest, f.norm());
-    g["max_contact_force"] = o.max_contact_force > 0 ? o.max_contact_force : (largest > 0 ? o.force_allowance * largest : 0.0);
+    g["max_contact_force"] =
+        o.max_contact_force > 0 ? o.max_contact_force : (largest > 0 ? o.force_allowance * largest : 0.0);
     g["allowed_touch_objects"] = {object};
     out["grasps"].push_back(std::move(g));
   }
@@ -313,7 +327,10 @@ ojson trajectoryValue(const ArmModel& arm, const ReachResult& r) {
   t["segments"] = ojson::array();
   for (const PathSegment s : r.timed.segments) t["segments"].push_back(toString(s));
   t["waypoints"] = ojson::array();
-  for (const auto& p : r.trajectory) t["waypoints"].push_back({{"t", p.t}, {"segment", toString(p.segment)}, {"q", std::vector<double>(p.q.data(), p.q.data() + p.q.size())}});
+  for (const auto& p : r.trajectory)
+    t["waypoints"].push_back({{"t", p.t},
+                              {"segment", toString(p.segment)},
+                              {"q", std::vector<double>(p.q.data(), p.q.data() + p.q.size())}});
   return t;
 }
 }  // namespace io

@@ -29,7 +29,8 @@ std::string newHandJson(const NewHandReport& r) {
   j["spread"] = r.draft.spread;
   j["fingers"] = ordered_json::array();
   for (const DraftFinger& f : r.draft.fingers)
-    j["fingers"].push_back({{"distal", f.distal}, {"middle", f.middle}, {"joints", f.joints}, {"opposing", f.opposing}});
+    j["fingers"].push_back(
+        {{"distal", f.distal}, {"middle", f.middle}, {"joints", f.joints}, {"opposing", f.opposing}});
   j["virtual_contacts"] = r.draft.contacts;
   j["parallel_jaw"] = r.draft.parallel_jaw;
   j["notes"] = r.draft.notes;

@@ -2,7 +2,9 @@
 
 namespace eigengrasp {
 
-const char* toString(PlanFor p) { return p == PlanFor::Physics ? "physics" : "geometry"; }
+const char* toString(PlanFor p) {
+  return p == PlanFor::Physics ? "physics" : "geometry";
+}
 
 std::optional<PlanFor> parsePlanFor(const std::string& text) {
   if (text == "physics") return PlanFor::Physics;

@@ -2,8 +2,6 @@
 // plane, and as the planner's support plane), the approach test and the goals it passes on.
 #include "eigengrasp/pipelines/reach_scene.hpp"
 
-#include "eigengrasp/pipelines/grasp_io.hpp"
-
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
@@ -12,6 +10,7 @@
 
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/primitives.hpp"
+#include "eigengrasp/pipelines/grasp_io.hpp"
 
 namespace eigengrasp {
 
@@ -103,8 +102,10 @@ std::function<GraspVerdict(const PlannedGrasp&)> approachTest(std::shared_ptr<co
   if (!world) throw Error(ErrorCode::InvalidArgument, "approach test", "no collision world");
   validateReachOptions(options, "reach");
   const int target = world->objectIndex(scene.target);
-  return [world = std::move(world), start = scene.start, T = scene.T_world_target(), target, options](const PlannedGrasp& g) {
-    auto r = std::make_shared<const ReachResult>(planApproach(*world, start, {T * g.T_object_palm, g.pre_grasp, g.posture, g.squeeze.posture, nullptr}, target, options));
+  return [world = std::move(world), start = scene.start, T = scene.T_world_target(), target,
+          options](const PlannedGrasp& g) {
+    auto r = std::make_shared<const ReachResult>(planApproach(
+        *world, start, {T * g.T_object_palm, g.pre_grasp, g.posture, g.squeeze.posture, nullptr}, target, options));
     return r->ok() ? GraspVerdict::kept(std::shared_ptr<const ReachResult>(r)) : GraspVerdict::dropped(r->reason);
   };
 }

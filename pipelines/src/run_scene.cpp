@@ -75,8 +75,9 @@ RunScene parse(const fs::path& path) {
     }
   }
   if (const YAML::Node p = root["plan"]) {
-    requireKnownKeys(p, file, "plan", {"budget", "max_grasps", "max_steps", "seed", "threads", "simulate", "plan_for", "closure_friction", "min_epsilon",
-                                          "min_margin", "plan_on", "settle", "approach_cone"});
+    requireKnownKeys(p, file, "plan",
+                     {"budget", "max_grasps", "max_steps", "seed", "threads", "simulate", "plan_for",
+                      "closure_friction", "min_epsilon", "min_margin", "plan_on", "settle", "approach_cone"});
     if (p["plan_for"]) {
       const std::string t = text(p["plan_for"], file, "plan.plan_for");
       const std::optional<PlanFor> f = parsePlanFor(t);
@@ -101,7 +102,8 @@ RunScene parse(const fs::path& path) {
     if (p["max_grasps"]) s.planner.max_grasps = static_cast<int>(integerIn(p["max_grasps"], file, "plan.max_grasps", 1, 10000));
     if (p["seed"]) s.planner.seed = static_cast<std::uint64_t>(integerIn(p["seed"], file, "plan.seed", 0, std::numeric_limits<long>::max()));
     if (p["threads"]) s.planner.threads = static_cast<int>(integerIn(p["threads"], file, "plan.threads", 1, 64));
-    if (p["closure_friction"]) s.plan.closure_friction = numberIn(p["closure_friction"], file, "plan.closure_friction", 0.0, 10.0);
+    if (p["closure_friction"])
+      s.plan.closure_friction = numberIn(p["closure_friction"], file, "plan.closure_friction", 0.0, 10.0);
     if (p["min_epsilon"]) s.plan.min_epsilon = numberIn(p["min_epsilon"], file, "plan.min_epsilon", 0.0, 0.99);
   }
   if (const YAML::Node r = root["reach"]) {

@@ -469,8 +469,9 @@ std::optional<ClosedGrasp> GraspChain::tryCandidate(ChainCounters& counters, con
   squeeze_input.center = ctx_.center;
   squeeze_input.radius = ctx_.max_radius;
   g.squeeze = planSqueeze(hand, squeeze_input, options.squeeze);
-  if (options.self_collision) separateSqueeze(g.squeeze, g.posture, ctx_.self_collision, hs, grasp);  // no finger pressed into another
-  if (g.squeeze.margin < options.min_margin) {  // its forces do not resist the test's push
+  if (options.self_collision)
+    separateSqueeze(g.squeeze, g.posture, ctx_.self_collision, hs, grasp);  // no finger pressed into another
+  if (g.squeeze.margin < options.min_margin) {                              // its forces do not resist the test's push
     counters.weak.fetch_add(1, std::memory_order_relaxed);
     return std::nullopt;
   }

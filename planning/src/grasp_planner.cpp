@@ -55,9 +55,11 @@ GraspPlanner::GraspPlanner(const HandModel& hand, std::shared_ptr<const Mesh> ob
   if (options_.chains < 1 || options_.chains > 256) throw Error(ErrorCode::InvalidArgument, "plan", "chains must be in [1, 256]");
   if (options_.round_steps < 1 || options_.round_steps > 100000) throw Error(ErrorCode::InvalidArgument, "plan", "round_steps must be in [1, 100000]");
   if (options_.max_grasps < 1) throw Error(ErrorCode::InvalidArgument, "plan", "max_grasps must be ≥ 1");
-  if (!(options_.closure_friction >= 0.0 && options_.closure_friction <= 10.0) || !(options_.min_epsilon >= 0.0 && options_.min_epsilon < 1.0) ||
+  if (!(options_.closure_friction >= 0.0 && options_.closure_friction <= 10.0) ||
+      !(options_.min_epsilon >= 0.0 && options_.min_epsilon < 1.0) ||
       !(options_.min_margin >= 0.0 && options_.min_margin <= 1000.0))
-    throw Error(ErrorCode::InvalidArgument, "plan", "closure_friction must be in [0, 10], min_epsilon in [0, 1) and min_margin in [0, 1000] N");
+    throw Error(ErrorCode::InvalidArgument, "plan",
+                "closure_friction must be in [0, 10], min_epsilon in [0, 1) and min_margin in [0, 1000] N");
   if (options_.best_candidate_steps < 0 || options_.restart_steps < 1)
     throw Error(ErrorCode::InvalidArgument, "plan", "best_candidate_steps must be ≥ 0 and restart_steps ≥ 1");
   detail::normalizeWorkspace(options_, "plan");
@@ -254,13 +256,20 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
     result.reason = "no legal state in " + std::to_string(result.steps) + " steps: the hand penetrated the object (or went below a support plane) everywhere it was tried";
   } else {
     result.status = PlanStatus::Timeout;
-    result.reason = "stopped after " + std::to_string(result.steps) + " steps (" + std::to_string(result.seconds) + " s, " +
-                    std::to_string(result.candidates) + " pre-grasps tried: " + std::to_string(result.candidates_colliding) +
-                    " started in collision, " + std::to_string(result.candidates_open) + " closed without force closure" +
-                    (result.candidates_weak > 0 ? ", " + std::to_string(result.candidates_weak) + " closed with ε below " + std::to_string(options_.min_epsilon) +
-                                                       (options_.min_margin > 0 ? " or a squeeze resisting less than " + std::to_string(options_.min_margin) + " N" : "")
-                                                 : std::string()) +
-                    (result.rejected > 0 ? ", " + std::to_string(result.rejected) + " force-closure grasps dropped; the last: " + result.last_rejection : std::string()) + ")";
+    result.reason =
+        "stopped after " + std::to_string(result.steps) + " steps (" + std::to_string(result.seconds) + " s, " +
+        std::to_string(result.candidates) + " pre-grasps tried: " + std::to_string(result.candidates_colliding) +
+        " started in collision, " + std::to_string(result.candidates_open) + " closed without force closure" +
+        (result.candidates_weak > 0 ? ", " + std::to_string(result.candidates_weak) + " closed with ε below " +
+                                          std::to_string(options_.min_epsilon) +
+                                          (options_.min_margin > 0 ? " or a squeeze resisting less than " +
+                                                                         std::to_string(options_.min_margin) + " N"
+                                                                   : "")
+                                    : std::string()) +
+        (result.rejected > 0 ? ", " + std::to_string(result.rejected) +
+                                   " force-closure grasps dropped; the last: " + result.last_rejection
+                             : std::string()) +
+        ")";
   }
   return result;
 }

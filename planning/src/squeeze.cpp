@@ -246,8 +246,8 @@ double forcePlanMargin(const std::vector<GraspContact>& contacts, const std::vec
   return marginFor(loadShare(contacts, forces, center, radius), contacts, forces, mu);
 }
 
-bool separateSqueeze(SqueezePlan& plan, const Eigen::VectorXd& grasp, const SelfCollision& self_collision, const HandScene& scene,
-                     HandState& state) {
+bool separateSqueeze(SqueezePlan& plan, const Eigen::VectorXd& grasp, const SelfCollision& self_collision,
+                     const HandScene& scene, HandState& state) {
   const HandModel& hand = state.model();
   if (plan.posture.size() != hand.postureSize() || grasp.size() != hand.postureSize())
     throw Error(ErrorCode::InvalidArgument, "squeeze", "the postures do not fit hand " + hand.name());

@@ -114,7 +114,8 @@ ReachResult planApproach(const CollisionWorld& world, const Eigen::VectorXd& q_s
   if (goal.pre_grasp.size() != hp || goal.grasp.size() != hp || !goal.pre_grasp.allFinite() || !goal.grasp.allFinite())
     throw Error(ErrorCode::InvalidArgument, "reach", "the goal's postures must have " + std::to_string(hp) + " finite values");
   if (goal.squeeze.size() != 0 && (goal.squeeze.size() != hp || !goal.squeeze.allFinite()))
-    throw Error(ErrorCode::InvalidArgument, "reach", "the goal's squeeze must be empty or have " + std::to_string(hp) + " finite values");
+    throw Error(ErrorCode::InvalidArgument, "reach",
+                "the goal's squeeze must be empty or have " + std::to_string(hp) + " finite values");
   if (!goal.T_base_palm.matrix().allFinite()) throw Error(ErrorCode::InvalidArgument, "reach", "the goal pose is not finite");
   if (target < -1 || target >= world.numObjects()) throw Error(ErrorCode::InvalidArgument, "reach", "no world object " + std::to_string(target));
   validateReachOptions(o, "reach");
@@ -188,7 +189,8 @@ ReachResult planApproach(const CollisionWorld& world, const Eigen::VectorXd& q_s
     // Closing: the hand from its pre-grasp posture to the grasp; it may touch the target now. Then the
     // squeeze: the fingers press on into the target, clear of the rest.
     closing.clear();
-    auto moveHand = [&](const Eigen::VectorXd& from, const Eigen::VectorXd& to, int steps, PathSegment segment, const char* doing) {
+    auto moveHand = [&](const Eigen::VectorXd& from, const Eigen::VectorXd& to, int steps, PathSegment segment,
+                        const char* doing) {
       for (int k = 1; k <= steps; ++k) {
         const Eigen::VectorXd posture = from + (to - from) * (static_cast<double>(k) / steps);
         const Eigen::VectorXd q = arm.configuration(arm.armPart(approach.back().q), posture);
@@ -245,7 +247,8 @@ ReachResult planReach(const CollisionWorld& world, const Eigen::VectorXd& q_star
     return r;
   };
   std::vector<Waypoint> approach, closing;  // planApproach's, from the pre-grasp on
-  for (auto& w : r.trajectory) (w.segment == PathSegment::Close || w.segment == PathSegment::Squeeze ? closing : approach).push_back(std::move(w));
+  for (auto& w : r.trajectory)
+    (w.segment == PathSegment::Close || w.segment == PathSegment::Squeeze ? closing : approach).push_back(std::move(w));
   r.trajectory.clear();
 
   // Preshape at the start (the hand to its pre-grasp posture), then OMPL from there to the pre-grasp.

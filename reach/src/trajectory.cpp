@@ -10,11 +10,16 @@ namespace eigengrasp {
 
 const char* toString(PathSegment segment) {
   switch (segment) {
-    case PathSegment::Preshape: return "preshape";
-    case PathSegment::Reach: return "reach";
-    case PathSegment::Approach: return "approach";
-    case PathSegment::Close: return "close";
-    case PathSegment::Squeeze: return "squeeze";
+    case PathSegment::Preshape:
+      return "preshape";
+    case PathSegment::Reach:
+      return "reach";
+    case PathSegment::Approach:
+      return "approach";
+    case PathSegment::Close:
+      return "close";
+    case PathSegment::Squeeze:
+      return "squeeze";
   }
   return "unknown";
 }
@@ -230,7 +235,8 @@ TimedTrajectory timeParameterize(const ArmModel& arm, const std::vector<Waypoint
   TimedTrajectory out;
   const int na = arm.armDofs();
   for (int d = 0; d < n; ++d) (d < na ? out.arm : out.hand).joint_names.push_back(arm.tree().dofName(d));
-  auto emit = [&](const Eigen::VectorXd& q, const Eigen::VectorXd& v, const Eigen::VectorXd& a, double t, PathSegment segment) {
+  auto emit = [&](const Eigen::VectorXd& q, const Eigen::VectorXd& v, const Eigen::VectorXd& a, double t,
+                  PathSegment segment) {
     out.arm.points.push_back({q.head(na), v.head(na), a.head(na), t});
     out.hand.points.push_back({q.tail(n - na), v.tail(n - na), a.tail(n - na), t});
     out.segments.push_back(segment);

@@ -1,10 +1,10 @@
 #include "eigengrasp/simulation/validate.hpp"
 
-#include "eigengrasp/core/error.hpp"
-
 #include <mutex>
 #include <optional>
 #include <vector>
+
+#include "eigengrasp/core/error.hpp"
 
 namespace eigengrasp {
 
@@ -48,9 +48,12 @@ SimResult SimulationDataPool::simulate(const SimGrasp& grasp) {
   return r;
 }
 
-SqueezePlan gentlerSqueeze(const HandModel& hand, const SqueezePlan& plan, const Eigen::VectorXd& grasp, double start, double press) {
-  if (grasp.size() != hand.postureSize() || plan.posture.size() != grasp.size() || plan.pre_grasp.size() != grasp.size())
-    throw Error(ErrorCode::InvalidArgument, "squeeze", "a squeeze plan without postures that fit the grasp and hand " + hand.name());
+SqueezePlan gentlerSqueeze(const HandModel& hand, const SqueezePlan& plan, const Eigen::VectorXd& grasp, double start,
+                           double press) {
+  if (grasp.size() != hand.postureSize() || plan.posture.size() != grasp.size() ||
+      plan.pre_grasp.size() != grasp.size())
+    throw Error(ErrorCode::InvalidArgument, "squeeze",
+                "a squeeze plan without postures that fit the grasp and hand " + hand.name());
   SqueezePlan p = plan;
   p.pre_grasp = grasp + start * (plan.pre_grasp - grasp);
   const Eigen::VectorXd wanted = grasp + press * (plan.posture - grasp);
@@ -64,19 +67,23 @@ SqueezePlan gentlerSqueeze(const HandModel& hand, const SqueezePlan& plan, const
 }
 
 std::function<GraspVerdict(const PlannedGrasp&)> heldInSimulation(std::shared_ptr<const SimulationModel> model,
-                                                                  std::function<GraspVerdict(const PlannedGrasp&)> then, PhysicsSearch search) {
+                                                                  std::function<GraspVerdict(const PlannedGrasp&)> then,
+                                                                  PhysicsSearch search) {
   return heldInSimulation(std::make_shared<SimulationDataPool>(std::move(model)), std::move(then), std::move(search));
 }
 
 std::function<GraspVerdict(const PlannedGrasp&)> heldInSimulation(std::shared_ptr<SimulationDataPool> pool,
-                                                                  std::function<GraspVerdict(const PlannedGrasp&)> then, PhysicsSearch search) {
+                                                                  std::function<GraspVerdict(const PlannedGrasp&)> then,
+                                                                  PhysicsSearch search) {
   return [pool, then = std::move(then), search = std::move(search)](const PlannedGrasp& g) -> GraspVerdict {
     SimResult r = pool->simulate(simGrasp(g));
     std::optional<PlannedGrasp> found;  // the grasp with the gentler squeeze that held
-    const bool searchable = g.squeeze.posture.size() == g.posture.size() && g.squeeze.pre_grasp.size() == g.posture.size();
+    const bool searchable =
+        g.squeeze.posture.size() == g.posture.size() && g.squeeze.pre_grasp.size() == g.posture.size();
     for (std::size_t k = 0; !r.held() && searchable && k < search.variants.size(); ++k) {
       PlannedGrasp v = g;
-      v.squeeze = gentlerSqueeze(pool->model().hand(), g.squeeze, g.posture, search.variants[k].first, search.variants[k].second);
+      v.squeeze = gentlerSqueeze(pool->model().hand(), g.squeeze, g.posture, search.variants[k].first,
+                                 search.variants[k].second);
       SimResult rv = pool->simulate(simGrasp(v));
       if (rv.held()) r = std::move(rv), found = std::move(v);
     }

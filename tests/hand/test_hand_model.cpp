@@ -136,8 +136,8 @@ TEST(HandModel, every_finger_of_every_shipped_hand_curls_when_it_closes) {
       const auto& dofs = tree.dofsMovingLink(c.link);
       const long closes = std::count_if(dofs.begin(), dofs.end(), [&](int k) { return std::abs(closing[k]) > 1e-9; });
       if (dofs.size() < 3) continue;
-      EXPECT_GE(closes, 2) << name << ": the finger of " << tree.links()[static_cast<std::size_t>(c.link)].name << " closes by " << closes << " of its "
-                           << dofs.size() << " DOFs";
+      EXPECT_GE(closes, 2) << name << ": the finger of " << tree.links()[static_cast<std::size_t>(c.link)].name
+                           << " closes by " << closes << " of its " << dofs.size() << " DOFs";
     }
   }
 }

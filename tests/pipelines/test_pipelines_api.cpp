@@ -320,7 +320,8 @@ TEST(EvalRow, a_row_reads_back_by_column_name_in_any_order) {
   r.T_object_palm = makeTransform(Vec3(0.01, -0.02, 0.15), Eigen::AngleAxisd(0.4, Vec3(0, 1, 0)).toRotationMatrix());
   r.posture = Eigen::VectorXd::LinSpaced(5, 0.1, 0.5);
   r.reached = true, r.reach_seconds = 0.4, r.reach_status = "reached";
-  r.closing_start = r.posture * 0.8, r.squeeze = r.posture * 1.2, r.squeeze_recipe = "balanced", r.force_plan = "planned";
+  r.closing_start = r.posture * 0.8, r.squeeze = r.posture * 1.2, r.squeeze_recipe = "balanced",
+  r.force_plan = "planned";
   r.grip = 3.25, r.margin = 1.5, r.forces = {Vec3(0.1, 0.2, 0.3), Vec3(-0.1, -0.2, -0.3)};
   const std::vector<std::string> header = TrialRow::columns();
   const TrialRow same = TrialRow::fromCsv(header, r.csvLine(), "test");

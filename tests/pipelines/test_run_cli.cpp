@@ -175,7 +175,8 @@ TEST(RunCli, each_stage_that_fails_says_so_with_its_exit_code) {
       r["plan"]["budget"] = 300;  // a step limit, not the clock, ends each round
       r["plan"]["max_steps"] = 3000;
       r["plan"]["threads"] = 1;
-      r["plan"]["plan_for"] = "geometry";  // the hand's frictions: force-closure grasps within the steps, for the approach test to drop
+      r["plan"]["plan_for"] =
+          "geometry";  // the hand's frictions: force-closure grasps within the steps, for the approach test to drop
     }), "beyond");
     EXPECT_EQ(code, 1);
     EXPECT_EQ(failed(j)["name"], "reach");

@@ -190,7 +190,8 @@ TEST(SimulateCli, eval_validating_in_simulation_keeps_only_grasps_that_hold) {
   EXPECT_EQ(physics.closure_friction, 0.6);
   EXPECT_EQ(physics.min_epsilon, 0.05);
   EXPECT_EQ(physics.plan_on, PlanOn::Hulls);
-  std::ofstream(dir / "geometry.yaml") << "objects: [soup_can]\nhands: [barrett, panda_gripper]\nplan_for: geometry\nmin_epsilon: 0.01\n";
+  std::ofstream(dir / "geometry.yaml")
+      << "objects: [soup_can]\nhands: [barrett, panda_gripper]\nplan_for: geometry\nmin_epsilon: 0.01\n";
   const EvalDataset g = loadEvalDataset(dir / "geometry.yaml");
   const Evaluator eg(g);
   const PlanProfile geometry = eg.profile(evalTrials(g)[0]);

@@ -4,10 +4,10 @@
 #include <gtest/gtest.h>
 
 #include "eigengrasp/core/error.hpp"
-#include "eigengrasp/planning/grasp_planner.hpp"
-#include "eigengrasp/planning/squeeze.hpp"
 #include "eigengrasp/hand/hand_scene.hpp"
 #include "eigengrasp/hand/hand_state.hpp"
+#include "eigengrasp/planning/grasp_planner.hpp"
+#include "eigengrasp/planning/squeeze.hpp"
 #include "hand_fixtures.hpp"
 
 namespace eigengrasp {

@@ -254,8 +254,12 @@ TEST(Reach, a_top_grasp_among_three_objects_is_reached_by_a_checked_timed_trajec
     const int steps = static_cast<int>(std::ceil((b.q - a.q).norm() / 0.01)) + 1;
     for (int s = 0; s <= steps; ++s) {
       const Eigen::VectorXd q = a.q + (b.q - a.q) * (static_cast<double>(s) / steps);
-      const int allowed = (b.segment == PathSegment::Close || b.segment == PathSegment::Approach || b.segment == PathSegment::Squeeze) ? target : -1;
-      EXPECT_TRUE(w.isValid(q, d, allowed)) << "segment " << k << " (" << toString(b.segment) << "): " << w.check(q, d, allowed).what;
+      const int allowed =
+          (b.segment == PathSegment::Close || b.segment == PathSegment::Approach || b.segment == PathSegment::Squeeze)
+              ? target
+              : -1;
+      EXPECT_TRUE(w.isValid(q, d, allowed))
+          << "segment " << k << " (" << toString(b.segment) << "): " << w.check(q, d, allowed).what;
     }
   }
   // The approach is straight: the palm moves along its approach direction.
@@ -319,7 +323,8 @@ TEST(Reach, the_approach_test_agrees_with_the_full_plan_without_planning_a_path)
   ASSERT_FALSE(a.trajectory.empty());
   EXPECT_EQ(a.trajectory.front().q, a.q_pre_grasp);
   EXPECT_EQ(a.trajectory.back().q, a.q_grasp);
-  for (const auto& wp : a.trajectory) EXPECT_TRUE(wp.segment == PathSegment::Approach || wp.segment == PathSegment::Close) << toString(wp.segment);
+  for (const auto& wp : a.trajectory)
+    EXPECT_TRUE(wp.segment == PathSegment::Approach || wp.segment == PathSegment::Close) << toString(wp.segment);
   for (const Vec3& p : {Vec3(1.5, 0, 0.1), Vec3(0.3, 0.4, -0.05)}) {
     const ReachResult fa = planApproach(w, arm->home(), topGrasp(*arm, p), target, o);
     const ReachResult ff = planReach(w, arm->home(), topGrasp(*arm, p), target, o);

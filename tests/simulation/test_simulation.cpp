@@ -418,8 +418,8 @@ TEST(Simulation, the_filters_search_keeps_a_grasp_with_the_gentler_squeeze_it_he
       gentler += (g.squeeze.pre_grasp - g.posture).cwiseAbs().maxCoeff() < 0.05;  // started a fifth of the way
     }
     for (const PlannedGrasp& g : plain.grasps) EXPECT_TRUE(simulateGrasp(*model, data, simGrasp(g)).held());
-    std::printf("seed %d: %zu grasps kept without the search, %zu with it (%d with a gentler squeeze)\n", static_cast<int>(seed), plain.grasps.size(),
-                searched.grasps.size(), gentler);
+    std::printf("seed %d: %zu grasps kept without the search, %zu with it (%d with a gentler squeeze)\n",
+                static_cast<int>(seed), plain.grasps.size(), searched.grasps.size(), gentler);
   }
   EXPECT_GT(gentler, 0) << "the search found no gentler squeeze that held: the test shows nothing";
 }

@@ -20,9 +20,9 @@
 #include <vector>
 
 #include "eigengrasp/core/termination.hpp"
-#include "eigengrasp/planning/grasp_planner.hpp"
 #include "eigengrasp/pipelines/plan_for.hpp"
 #include "eigengrasp/pipelines/reach_scene.hpp"
+#include "eigengrasp/planning/grasp_planner.hpp"
 #include "eigengrasp/reach/reach_planner.hpp"
 #include "eigengrasp/simulation/validate.hpp"
 

@@ -15,12 +15,12 @@
 #include <string>
 #include <vector>
 
-#include "eigengrasp/perception/apriltag.hpp"
-#include "eigengrasp/planning/grasp_planner.hpp"
-#include "eigengrasp/reach/reach_planner.hpp"
 #include "eigengrasp/core/termination.hpp"
+#include "eigengrasp/perception/apriltag.hpp"
 #include "eigengrasp/pipelines/plan_for.hpp"
 #include "eigengrasp/pipelines/reach_scene.hpp"
+#include "eigengrasp/planning/grasp_planner.hpp"
+#include "eigengrasp/reach/reach_planner.hpp"
 #include "eigengrasp/simulation/grasp_simulation.hpp"
 
 namespace eigengrasp {

@@ -119,8 +119,8 @@ SqueezePlan planSqueeze(const HandModel& hand, const SqueezeInput& grasp, const 
 /// is free (SelfCollision::openApart, per pair). Their torques shrink with their offsets, and `clamped`
 /// is set. `state` is scratch (any HandState of the hand). Returns false, leaving the grasp as the
 /// squeeze, when the hand cannot be freed that way.
-bool separateSqueeze(SqueezePlan& plan, const Eigen::VectorXd& grasp, const SelfCollision& self_collision, const HandScene& scene,
-                     HandState& state);
+bool separateSqueeze(SqueezePlan& plan, const Eigen::VectorXd& grasp, const SelfCollision& self_collision,
+                     const HandScene& scene, HandState& state);
 
 /// The largest push along ±x, ±y, ±z at `center` that `forces` resist inside every cone at `mu`, N
 /// (load shared by −G⁺w over the contacts that press).

@@ -82,10 +82,10 @@ struct ReachGoal {
 std::vector<std::string> plannerNames();
 
 /// The part of planReach that needs no motion planning: the start checked, IK of the pre-grasp, the
-/// straight approach, the closing and the goal's squeeze, each checked. On success (status Reached, reason "the approach and
-/// the closing are free…") q_pre_grasp and q_grasp are set and `trajectory` holds the untimed approach
-/// (Approach, from the pre-grasp), closing (Close) and squeeze (Squeeze) waypoints; there is no path from the start yet.
-/// A filter for planned grasps at a few milliseconds each (OMPL is the costly part). Throws as planReach.
+/// straight approach, the closing and the goal's squeeze, each checked. On success (status Reached, reason "the
+/// approach and the closing are free…") q_pre_grasp and q_grasp are set and `trajectory` holds the untimed approach
+/// (Approach, from the pre-grasp), closing (Close) and squeeze (Squeeze) waypoints; there is no path from the start
+/// yet. A filter for planned grasps at a few milliseconds each (OMPL is the costly part). Throws as planReach.
 ReachResult planApproach(const CollisionWorld& world, const Eigen::VectorXd& q_start, const ReachGoal& goal, int target, const ReachOptions& options = {},
                          const TerminationCondition& stop = TerminationCondition::never());
 

@@ -17,12 +17,12 @@ SimGrasp simGrasp(const PlannedGrasp& grasp);
 /// The same from a grasp's parts (a grasps file's): palm, closed posture and the planner's contacts.
 SimGrasp simGrasp(const Transform& T_object_palm, const Eigen::VectorXd& posture, const std::vector<GraspContact>& contacts);
 
-/// A grasp's physics made gentler (or firmer, press > 1): its closing started `start` of the way from the grasp to its own
-/// start, and its squeeze pressing `press` of the way from the grasp to its targets (torques and
-/// forces scaled with it). The fingers then meet the free object closer together in time, and a squeeze
-/// that overpowers it presses less.
+/// A grasp's physics made gentler (or firmer, press > 1): its closing started `start` of the way from the grasp to its
+/// own start, and its squeeze pressing `press` of the way from the grasp to its targets (torques and forces scaled with
+/// it). The fingers then meet the free object closer together in time, and a squeeze that overpowers it presses less.
 /// The squeeze stays within the hand's joint limits (`clamped` set when they cut it).
-SqueezePlan gentlerSqueeze(const HandModel& hand, const SqueezePlan& plan, const Eigen::VectorXd& grasp, double start, double press);
+SqueezePlan gentlerSqueeze(const HandModel& hand, const SqueezePlan& plan, const Eigen::VectorXd& grasp, double start,
+                           double press);
 
 /// The physics-in-the-loop search: after the grasp as planned, these (start, press) of gentlerSqueeze,
 /// in order, until one holds: the closing started a fifth of the way, pressing as planned, half as far,
@@ -38,15 +38,15 @@ struct PhysicsSearch {
 /// (GraspVerdict::squeeze: it becomes the grasp's own).
 /// A grasp that holds goes on to `then` when given (the pipelines' approach test), whose verdict is
 /// returned; otherwise it is kept with its SimResult as the verdict's detail.
-std::function<GraspVerdict(const PlannedGrasp&)> heldInSimulation(std::shared_ptr<const SimulationModel> model,
-                                                                  std::function<GraspVerdict(const PlannedGrasp&)> then = {},
-                                                                  PhysicsSearch search = {});
+std::function<GraspVerdict(const PlannedGrasp&)> heldInSimulation(
+    std::shared_ptr<const SimulationModel> model, std::function<GraspVerdict(const PlannedGrasp&)> then = {},
+    PhysicsSearch search = {});
 
 class SimulationDataPool;
 /// The same over a pool the caller shares (one pool per model serves every planner that uses it).
-std::function<GraspVerdict(const PlannedGrasp&)> heldInSimulation(std::shared_ptr<SimulationDataPool> pool,
-                                                                  std::function<GraspVerdict(const PlannedGrasp&)> then = {},
-                                                                  PhysicsSearch search = {});
+std::function<GraspVerdict(const PlannedGrasp&)> heldInSimulation(
+    std::shared_ptr<SimulationDataPool> pool, std::function<GraspVerdict(const PlannedGrasp&)> then = {},
+    PhysicsSearch search = {});
 
 /// Workspaces for one model, handed out to whichever thread asks (no thread keeps one).
 class SimulationDataPool {
