@@ -79,7 +79,7 @@ struct SimSettings {
   double pre_open = 0.1;
   double max_translation = 0.05;       ///< m
   double max_rotation = 0.2617993877991494;  ///< rad (15°)
-  double max_penetration = 0.01;       ///< m: deeper at the grasp posture fails before the test
+  double max_penetration = 0.01;       ///< m: deeper at the pre-grasp posture fails before the test (DexGraspBench)
   int check_every = 10;                ///< steps between displacement checks (a direction stops at its first failure)
   /// A push also ends, held, once the object has settled: for this many checks running (5: 0.2 s) its speeds are
   /// below rest_speed (m/s) and rest_angular_speed (rad/s) and, doubled for the rest of the push, would
