@@ -11,7 +11,7 @@
 // Run: build/bench/steering [--hands human20,shadow,barrett] [--refs 5] [--seeds 3] [--budget 1]
 //                           [--threads 2] [--csv trials.csv] [--ycb DIR] [--for-physics] [object ...]
 // --for-physics plans every grasp, references included, for physics (plan_for.hpp: μ 0.6 on the convex
-// decomposition, ε ≥ 0.05 but for parallel jaws), as run and eval do by default.
+// decomposition, ε ≥ 0.05, 0.02 for parallel jaws), as run and eval do by default.
 // Prints one row per (noise, σ): medians of the distances, success within the budget, median and p95
 // time; then whether every distance falls strictly with σ. Needs ../shared/data (the YCB meshes).
 #include <algorithm>

@@ -75,7 +75,7 @@ int main(int argc, char** argv) {
   plan_cmd->add_flag("--for-physics", plan.for_physics,
                      "plan grasps that hold in the simulation: μ 0.6 (the simulation's), on the convex decomposition "
                      "it tests, ε ≥ 0.05 "
-                     "(parallel jaws: no ε bound); the flags below override each part");
+                     "(parallel jaws: ε ≥ 0.02); the flags below override each part");
   plan_cmd
       ->add_option("--closure-friction", plan.closure_friction,
                    "μ every contact must close with (default 0: the hand file's materials; 0.6: the simulation's, "

@@ -393,7 +393,7 @@ PYBIND11_MODULE(_core, m) {
            py::arg("min_margin") = std::nullopt, py::arg("plan_on") = std::nullopt,
            "plan_for: 'geometry' (the default) or 'physics': grasps that hold in the simulation (μ 0.6, planned on the "
            "convex "
-           "decomposition, ε ≥ 0.05 but for parallel jaws), as `plan --for-physics`; the next overrides each part. "
+           "decomposition, ε ≥ 0.05, 0.02 for parallel jaws), as `plan --for-physics`; the next overrides each part. "
            "validate_in_simulation: 'force' or 'tabletop' keeps only grasps that hold in MuJoCo (docs/SIMULATION.md); "
            "closure_friction: "
            "the μ every contact must close with (0: the hand file's; 0.6: the simulation's); min_epsilon: the least ε "

@@ -18,9 +18,10 @@ PlanProfile planProfile(PlanFor purpose, const HandModel& hand) {
   p.closure_friction = 0.6;  // SimSettings::friction: the world's
   p.plan_on = PlanOn::Hulls;
   // ε is normalised by the object's radius, and two opposed pads resist a torque about their line only
-  // by the pads' own torsion: on a long object a jaw's grasps that hold have ε near 0.01. ε ≥ 0.05 left
-  // the jaws a grasp on 11 of 24 YCB objects (docs/PERFORMANCE.md, "Planning for physics").
-  if (hand.jawPairs().empty()) p.min_epsilon = 0.05;
+  // by the pads' own torsion: on a long object a jaw's grasps that hold have ε of 0.01–0.03. ε ≥ 0.05
+  // left the jaws a grasp on 11 of 24 YCB objects; 0.02 keeps one on 91–95 % of those that fit and
+  // drops most that slip (docs/PERFORMANCE.md, "Planning for physics").
+  p.min_epsilon = hand.jawPairs().empty() ? 0.05 : 0.02;
   return p;
 }
 

@@ -451,7 +451,7 @@ TEST(MoveItGrasps, each_grasp_has_the_fields_of_moveit_msgs_grasp) {
 }
 
 namespace eigengrasp {
-TEST(PlanFor, physics_is_the_simulations_friction_on_its_shape_with_an_epsilon_bound_but_for_parallel_jaws) {
+TEST(PlanFor, physics_is_the_simulations_friction_on_its_shape_with_an_epsilon_bound_lower_for_parallel_jaws) {
   const HandModel barrett = HandModel::load(resolveHandFile("barrett"));
   const HandModel jaw = HandModel::load(resolveHandFile("panda_gripper"));
   const PlanProfile p = planProfile(PlanFor::Physics, barrett);
@@ -460,7 +460,7 @@ TEST(PlanFor, physics_is_the_simulations_friction_on_its_shape_with_an_epsilon_b
   EXPECT_EQ(p.plan_on, PlanOn::Hulls);
   const PlanProfile j = planProfile(PlanFor::Physics, jaw);
   EXPECT_EQ(j.closure_friction, 0.6);
-  EXPECT_EQ(j.min_epsilon, 0.0);
+  EXPECT_EQ(j.min_epsilon, 0.02);
   EXPECT_EQ(j.plan_on, PlanOn::Hulls);
   const PlanProfile g = planProfile(PlanFor::Geometry, barrett);
   EXPECT_EQ(g.closure_friction, 0.0);

@@ -4,7 +4,7 @@
 /// for physics must hold in the simulation (docs/SIMULATION.md): its contacts close with the world's
 /// friction (μ 0.6), it is planned on the shape the simulation touches (the convex decomposition), and
 /// it is kept only when it resists the test (ε ≥ 0.05; for a parallel jaw, whose two pads give a small ε
-/// on any long object, only the friction and the shape: docs/PERFORMANCE.md, "Planning for physics").
+/// on any long object, ε ≥ 0.02: docs/PERFORMANCE.md, "Planning for physics").
 /// `run` and `eval` plan for physics by default; `plan --for-physics` does.
 #include <memory>
 #include <optional>
