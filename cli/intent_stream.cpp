@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "cli_support.hpp"
+#include "support.hpp"
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/internal/yaml_strict.hpp"
 
@@ -119,6 +120,8 @@ nlohmann::ordered_json eventJson(const OnlineEvent& e, const HandModel& hand, co
   j["epsilon"] = g.quality.epsilon;
   j["volume"] = g.quality.volume;
   j["contacts"] = g.contacts.size();
+  // Its physics, as a grasps file's: where the closing starts, the squeeze's targets and forces.
+  if (const nlohmann::json sq = io::squeezeJson(hand, g.squeeze); !sq.is_null()) j["squeeze"] = nlohmann::ordered_json(sq);
   writeIntent(j, space, g);
   return j;
 }

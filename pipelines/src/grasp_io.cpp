@@ -16,6 +16,28 @@ using json = nlohmann::json;
 using ojson = nlohmann::ordered_json;
 
 namespace io {
+json squeezeJson(const HandModel& hand, const SqueezePlan& s) {
+  if (s.posture.size() != hand.postureSize() || s.pre_grasp.size() != hand.postureSize() || s.torques.size() != hand.postureSize())
+    return nullptr;
+  json sq;
+  sq["recipe"] = toString(s.recipe);
+  sq["force_plan"] = toString(s.status);
+  sq["pre_grasp"] = json::object();
+  sq["posture"] = json::object();
+  sq["torques"] = json::object();
+  for (int i = 0; i < hand.postureSize(); ++i) {
+    sq["pre_grasp"][hand.postureJoints()[i]] = s.pre_grasp[i];
+    sq["posture"][hand.postureJoints()[i]] = s.posture[i];
+    sq["torques"][hand.postureJoints()[i]] = s.torques[i];
+  }
+  sq["forces_n"] = json::array();
+  for (const Vec3& f : s.forces) sq["forces_n"].push_back(vec(f));
+  sq["grip_n"] = s.grip;
+  sq["margin_n"] = s.margin;
+  sq["clamped"] = s.clamped;
+  return sq;
+}
+
 json graspJson(const HandModel& hand, const GraspSearchSpace& space, const PlannedGrasp& g) {
   const Eigen::Quaterniond q(g.T_object_palm.linear());
   json j;
@@ -40,27 +62,7 @@ json graspJson(const HandModel& hand, const GraspSearchSpace& space, const Plann
     if (c.torsion > 0.0) cj["torsion"] = c.torsion;  // a soft contact's γ, m
     j["contacts"].push_back(cj);
   }
-  const SqueezePlan& s = g.squeeze;
-  if (s.posture.size() == hand.postureSize() && s.pre_grasp.size() == hand.postureSize() &&
-      s.torques.size() == hand.postureSize()) {
-    json sq;
-    sq["recipe"] = toString(s.recipe);
-    sq["force_plan"] = toString(s.status);
-    sq["pre_grasp"] = json::object();
-    sq["posture"] = json::object();
-    sq["torques"] = json::object();
-    for (int i = 0; i < hand.postureSize(); ++i) {
-      sq["pre_grasp"][hand.postureJoints()[i]] = s.pre_grasp[i];
-      sq["posture"][hand.postureJoints()[i]] = s.posture[i];
-      sq["torques"][hand.postureJoints()[i]] = s.torques[i];
-    }
-    sq["forces_n"] = json::array();
-    for (const Vec3& f : s.forces) sq["forces_n"].push_back(vec(f));
-    sq["grip_n"] = s.grip;
-    sq["margin_n"] = s.margin;
-    sq["clamped"] = s.clamped;
-    j["squeeze"] = sq;
-  }
+  if (json sq = squeezeJson(hand, g.squeeze); !sq.is_null()) j["squeeze"] = std::move(sq);
   return j;
 }
 }  // namespace io

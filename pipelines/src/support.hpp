@@ -65,5 +65,8 @@ double finiteJson(const nlohmann::json& v, const std::string& file, const std::s
 nlohmann::ordered_json trajectoryValue(const ArmModel& arm, const ReachResult& reach);
 /// One planned grasp as in `eigengrasp plan --out` (docs/FORMATS.md, planned grasps).
 nlohmann::json graspJson(const HandModel& hand, const GraspSearchSpace& space, const PlannedGrasp& g);
+/// A grasp's squeeze block as there (recipe, force_plan, pre_grasp, posture, torques, forces_n, grip_n,
+/// margin_n, clamped); null when the plan's postures do not fit the hand.
+nlohmann::json squeezeJson(const HandModel& hand, const SqueezePlan& squeeze);
 
 }  // namespace eigengrasp::io
