@@ -14,9 +14,9 @@
 #include <thread>
 
 #include "cli_support.hpp"
-#include "support.hpp"
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/internal/yaml_strict.hpp"
+#include "support.hpp"
 
 namespace eigengrasp::cli {
 using nlohmann::json;
@@ -121,7 +121,8 @@ nlohmann::ordered_json eventJson(const OnlineEvent& e, const HandModel& hand, co
   j["volume"] = g.quality.volume;
   j["contacts"] = g.contacts.size();
   // Its physics, as a grasps file's: where the closing starts, the squeeze's targets and forces.
-  if (const nlohmann::json sq = io::squeezeJson(hand, g.squeeze); !sq.is_null()) j["squeeze"] = nlohmann::ordered_json(sq);
+  if (const nlohmann::json sq = io::squeezeJson(hand, g.squeeze); !sq.is_null())
+    j["squeeze"] = nlohmann::ordered_json(sq);
   writeIntent(j, space, g);
   return j;
 }

@@ -17,7 +17,8 @@ using ojson = nlohmann::ordered_json;
 
 namespace io {
 json squeezeJson(const HandModel& hand, const SqueezePlan& s) {
-  if (s.posture.size() != hand.postureSize() || s.pre_grasp.size() != hand.postureSize() || s.torques.size() != hand.postureSize())
+  if (s.posture.size() != hand.postureSize() || s.pre_grasp.size() != hand.postureSize() ||
+      s.torques.size() != hand.postureSize())
     return nullptr;
   json sq;
   sq["recipe"] = toString(s.recipe);
