@@ -240,6 +240,7 @@ RunResult runScene(const RunScene& sc, const RunOptions& options, const Terminat
   if (options.seed) popt.seed = *options.seed;
   const PlanProfile profile = planProfile(sc.plan_for, arm->hand(), sc.plan);
   applyPlanProfile(profile, popt);
+  r.profile = profile;
   // The target's convex decomposition, made once for what needs it: planning on it, and the simulation.
   std::optional<ConvexDecomposition> pieces;
   std::shared_ptr<const Mesh> plan_shape = tgt.mesh;
@@ -381,6 +382,10 @@ std::string runResultJson(const RunResult& r, const RunScene& sc) {
     }
   }
   if (!r.target.empty()) out["target"] = r.target;
+  if (r.profile)  // what the grasps were planned for, and with what
+    out["plan_for"] = {{"purpose", toString(sc.plan_for)},       {"closure_friction", r.profile->closure_friction},
+                       {"min_epsilon", r.profile->min_epsilon}, {"min_margin_n", r.profile->min_margin},
+                       {"plan_on", toString(r.profile->plan_on)}};
   if (r.stage(RunStage::Plan).status != StageStatus::NotRun || !r.rounds.empty()) {
     out["tried"] = ojson::array();
     for (const auto& t : r.tried)

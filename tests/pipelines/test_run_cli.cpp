@@ -67,6 +67,11 @@ TEST(RunCli, the_bundled_tabletop_runs_every_stage_to_a_reached_grasp) {
   }
   EXPECT_GT(j["grasp"]["epsilon"].get<double>(), 0.0);
   EXPECT_EQ(j["outcome"], "ok");
+  // Planned for physics, the default: the simulation's friction on its shape; the grasp closes with it.
+  EXPECT_EQ(j["plan_for"]["purpose"], "physics");
+  EXPECT_EQ(j["plan_for"]["closure_friction"].get<double>(), 0.6);
+  EXPECT_EQ(j["plan_for"]["plan_on"], "hulls");
+  for (const auto& c : j["grasp"]["contacts"]) EXPECT_EQ(c["mu"].get<double>(), 0.6);
   const auto& tr = j["trajectory"];
   // The trajectory ends pressing the object: the closing, then the grasp's own squeeze.
   EXPECT_EQ(tr["waypoints"].back()["segment"], "squeeze");

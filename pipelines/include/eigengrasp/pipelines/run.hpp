@@ -149,6 +149,7 @@ struct RunResult {
   ReachResult reach;                     ///< the chosen grasp's reach (timed trajectory)
   std::optional<ReachScene> scene;       ///< the reach scene (world = the arm's base)
   std::optional<GraspSearchSpace> space; ///< the planner's search space (the grasps' variables)
+  std::optional<PlanProfile> profile;    ///< what the grasps were planned with (RunScene::plan_for and its overrides)
   bool ok() const { return outcome == RunOutcome::Reached; }
   const StageReport& stage(RunStage s) const { return stages[static_cast<std::size_t>(s)]; }
   const PlannedGrasp* chosenGrasp() const { return chosen >= 0 ? &grasps[static_cast<std::size_t>(chosen)] : nullptr; }
