@@ -383,8 +383,10 @@ std::string runResultJson(const RunResult& r, const RunScene& sc) {
   }
   if (!r.target.empty()) out["target"] = r.target;
   if (r.profile)  // what the grasps were planned for, and with what
-    out["plan_for"] = {{"purpose", toString(sc.plan_for)},       {"closure_friction", r.profile->closure_friction},
-                       {"min_epsilon", r.profile->min_epsilon}, {"min_margin_n", r.profile->min_margin},
+    out["plan_for"] = {{"purpose", toString(sc.plan_for)},
+                       {"closure_friction", r.profile->closure_friction},
+                       {"min_epsilon", r.profile->min_epsilon},
+                       {"min_margin_n", r.profile->min_margin},
                        {"plan_on", toString(r.profile->plan_on)}};
   if (r.stage(RunStage::Plan).status != StageStatus::NotRun || !r.rounds.empty()) {
     out["tried"] = ojson::array();
