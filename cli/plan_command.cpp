@@ -44,8 +44,16 @@ int planCommand(const PlanArgs& args) {
       throw Error(ErrorCode::InvalidArgument, "--plan-on", "'" + args.plan_on + "' is not mesh or hulls");
   }
   const PlanProfile profile = planProfile(args.for_physics ? PlanFor::Physics : PlanFor::Geometry, hand, overrides);
-  const std::shared_ptr<const Mesh> object =
-      planningShape(std::make_shared<const Mesh>(loadMesh(resolveObjectFile(args.object)).mesh), profile.plan_on);
+  std::optional<SimProtocol> validate;
+  if (!args.validate.empty()) {
+    validate = parseSimProtocol(args.validate);
+    if (!validate) throw Error(ErrorCode::InvalidArgument, "--validate", "'" + args.validate + "' is not force or tabletop");
+  }
+  const auto mesh = std::make_shared<const Mesh>(loadMesh(resolveObjectFile(args.object)).mesh);
+  // The decomposition once, for both the shape planned on and the simulation that validates.
+  std::optional<ConvexDecomposition> pieces;
+  if (validate || profile.plan_on == PlanOn::Hulls) pieces = decomposeConvexCached(*mesh);
+  const std::shared_ptr<const Mesh> object = profile.plan_on == PlanOn::Hulls ? std::make_shared<const Mesh>(simulatedShape(*pieces)) : mesh;
   PlannerOptions options;
   options.threads = args.threads;
   options.chains = args.chains;
@@ -53,6 +61,11 @@ int planCommand(const PlanArgs& args) {
   options.max_grasps = args.max_grasps;
   options.energy = energyTypeFromString(args.energy);
   applyPlanProfile(profile, options);
+  if (validate) {  // only grasps that hold in MuJoCo, each tried with gentler squeezes when it drops
+    SimSettings ss;
+    ss.protocol = *validate;
+    options.accept = heldInSimulation(std::make_shared<const SimulationModel>(hand, *pieces, ss, args.object));
+  }
   options.annealing = AnnealingParams::named(args.params);
   for (const auto& p : args.param) {
     const auto eq = p.find('=');
@@ -89,6 +102,7 @@ int planCommand(const PlanArgs& args) {
   std::printf("%s: %s; %ld steps (%.0f steps/s), %ld moves, %ld pre-grasps tried (%ld started in collision, %ld not closed), %.2f s\n",
               toString(result.status), result.reason.c_str(), result.steps, result.steps / std::max(result.seconds, 1e-9),
               result.legal_steps, result.candidates, result.candidates_colliding, result.candidates_open, result.seconds);
+  if (validate) std::printf("validated in MuJoCo (%s): %ld force-closure grasps did not hold and were dropped\n", toString(*validate), result.rejected);
 
   saveGrasps(args.out, hand, planner.searchSpace(), result, {hand.name(), args.object, targets});
   std::printf("wrote %s\n", args.out.c_str());

@@ -61,6 +61,16 @@ add_test(NAME cli.plan_for_physics COMMAND bash -c
 assert all(c['mu'] == 0.6 for x in g for c in x['contacts']), 'mu'; assert all(x['epsilon'] >= 0.05 for x in g), 'epsilon'; \
 assert all('squeeze' in x for x in g), 'squeeze'; print('ok', len(g))\" ${CMAKE_CURRENT_BINARY_DIR}/grasps_physics.json")
 set_tests_properties(cli.plan_for_physics PROPERTIES PASS_REGULAR_EXPRESSION "^ok [12]")
+# --validate force: every grasp kept holds when `simulate` replays it from the file (with the squeeze the
+# filter's search may have given it).
+add_test(NAME cli.plan_validate_then_simulate COMMAND bash -c
+  "${CLI} plan --hand human20 --object mug --for-physics --validate force --threads 1 --seed 2 --max-steps 6000 --budget 300s --max-grasps 3 \
+     --out ${CMAKE_CURRENT_BINARY_DIR}/grasps_validated.json > /dev/null && \
+   ${CLI} simulate --grasps ${CMAKE_CURRENT_BINARY_DIR}/grasps_validated.json --hand human20 --object mug --out ${CMAKE_CURRENT_BINARY_DIR}/sim_validated.json > /dev/null 2>&1 && \
+   python3 -c \"import json, sys; s = json.load(open(sys.argv[1]))['summary']; assert s['simulated'] > 0 and s['held'] == s['simulated'], s; print('ok', s['held'])\" \
+     ${CMAKE_CURRENT_BINARY_DIR}/sim_validated.json")
+set_tests_properties(cli.plan_validate_then_simulate PROPERTIES PASS_REGULAR_EXPRESSION "^ok [1-9]")
+cli_test(plan_bad_validate 2 "--validate.*'sideways' is not force or tabletop" plan --validate sideways --budget 100ms --out none.json)
 cli_test(plan_unknown_variable 2 "unknown variable 'wrist'" plan --target wrist=0:0.5 --budget 100ms --out none.json)
 cli_test(plan_sigma_out_of_range 2 "confidence .* outside \\[0, 1\\]" plan --target a1=0:1.5 --budget 100ms --out none.json)
 cli_test(plan_target_out_of_range 2 "target a1: value 99" plan --target a1=99:0.5 --budget 100ms --out none.json)
