@@ -89,7 +89,8 @@ int main(int argc, char** argv) {
           "keep only grasps whose squeeze resists a push of at least this many N (default 0; the test pushes 1 N)")
       ->check(CLI::Range(0.0, 1000.0));
   plan_cmd->add_option("--validate", plan.validate,
-                       "force or tabletop: keep only grasps that hold in MuJoCo on that protocol (a grasp that drops is tried with gentler "
+                       "force or tabletop: keep only grasps that hold in MuJoCo on that protocol (a grasp that drops "
+                       "is tried with gentler "
                        "squeezes; docs/SIMULATION.md)");
   plan_cmd->add_option("--plan-on", plan.plan_on,
                        "mesh (the default), or hulls: the object's convex decomposition, the shape `simulate` tests");

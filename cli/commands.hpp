@@ -72,7 +72,7 @@ struct PlanArgs {
   std::optional<double> min_epsilon;       ///< PlannerOptions::min_epsilon
   std::optional<double> min_margin;        ///< PlannerOptions::min_margin, N
   std::string plan_on;                     ///< mesh | hulls (the simulation's shape, simulatedShape)
-  std::string validate;                    ///< force | tabletop: keep only grasps that hold in MuJoCo (heldInSimulation)
+  std::string validate;  ///< force | tabletop: keep only grasps that hold in MuJoCo (heldInSimulation)
   std::string out = "grasps.json";
   std::string moveit;                ///< also write the grasps as moveit_msgs/Grasp JSON (object frame)
   std::string dexgraspbench;         ///< also write them in DexGraspBench's layout (pre-grasp, grasp, squeeze)

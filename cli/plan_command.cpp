@@ -47,13 +47,15 @@ int planCommand(const PlanArgs& args) {
   std::optional<SimProtocol> validate;
   if (!args.validate.empty()) {
     validate = parseSimProtocol(args.validate);
-    if (!validate) throw Error(ErrorCode::InvalidArgument, "--validate", "'" + args.validate + "' is not force or tabletop");
+    if (!validate)
+      throw Error(ErrorCode::InvalidArgument, "--validate", "'" + args.validate + "' is not force or tabletop");
   }
   const auto mesh = std::make_shared<const Mesh>(loadMesh(resolveObjectFile(args.object)).mesh);
   // The decomposition once, for both the shape planned on and the simulation that validates.
   std::optional<ConvexDecomposition> pieces;
   if (validate || profile.plan_on == PlanOn::Hulls) pieces = decomposeConvexCached(*mesh);
-  const std::shared_ptr<const Mesh> object = profile.plan_on == PlanOn::Hulls ? std::make_shared<const Mesh>(simulatedShape(*pieces)) : mesh;
+  const std::shared_ptr<const Mesh> object =
+      profile.plan_on == PlanOn::Hulls ? std::make_shared<const Mesh>(simulatedShape(*pieces)) : mesh;
   PlannerOptions options;
   options.threads = args.threads;
   options.chains = args.chains;
@@ -102,7 +104,9 @@ int planCommand(const PlanArgs& args) {
   std::printf("%s: %s; %ld steps (%.0f steps/s), %ld moves, %ld pre-grasps tried (%ld started in collision, %ld not closed), %.2f s\n",
               toString(result.status), result.reason.c_str(), result.steps, result.steps / std::max(result.seconds, 1e-9),
               result.legal_steps, result.candidates, result.candidates_colliding, result.candidates_open, result.seconds);
-  if (validate) std::printf("validated in MuJoCo (%s): %ld force-closure grasps did not hold and were dropped\n", toString(*validate), result.rejected);
+  if (validate)
+    std::printf("validated in MuJoCo (%s): %ld force-closure grasps did not hold and were dropped\n",
+                toString(*validate), result.rejected);
 
   saveGrasps(args.out, hand, planner.searchSpace(), result, {hand.name(), args.object, targets});
   std::printf("wrote %s\n", args.out.c_str());
