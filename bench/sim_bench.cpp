@@ -42,7 +42,9 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+double since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
 
 // The object's narrowest width: the least extent of its vertices over 2000 directions spread over the
 // half sphere (a Fibonacci lattice), m. What a parallel jaw must span.
@@ -65,7 +67,8 @@ std::vector<std::pair<std::string, fs::path>> objects() {
   std::error_code ec;
   if (fs::is_directory(ycb, ec)) {
     for (const auto& e : fs::directory_iterator(ycb))
-      if (fs::exists(e.path() / "google_16k/textured.obj")) out.emplace_back(e.path().filename().string(), e.path() / "google_16k/textured.obj");
+      if (fs::exists(e.path() / "google_16k/textured.obj"))
+        out.emplace_back(e.path().filename().string(), e.path() / "google_16k/textured.obj");
     std::sort(out.begin(), out.end());
   }
   if (out.empty()) out = {{"mug", resolveObjectFile("mug")}, {"soup_can", resolveObjectFile("soup_can")}};
@@ -89,19 +92,26 @@ std::vector<std::string> handsFrom(int argc, char** argv, int first, Variation* 
     const std::string a = argv[i];
     if (a.rfind("--", 0) == 0 && i + 1 < argc && v) {
       const std::string val = argv[++i];
-      if (a == "--energy") v->energy = val;
-      else if (a == "--squeeze") v->settings.squeeze = std::stod(val);
-      else if (a == "--squeeze-depth") v->settings.squeeze_depth = std::stod(val);
-      else if (a == "--kp") v->settings.kp = std::stod(val);
-      else if (a == "--friction") v->settings.friction = std::stod(val);
+      if (a == "--energy")
+        v->energy = val;
+      else if (a == "--squeeze")
+        v->settings.squeeze = std::stod(val);
+      else if (a == "--squeeze-depth")
+        v->settings.squeeze_depth = std::stod(val);
+      else if (a == "--kp")
+        v->settings.kp = std::stod(val);
+      else if (a == "--friction")
+        v->settings.friction = std::stod(val);
       else if (a == "--squeeze-recipe")
         v->settings.squeeze_recipe = requireSqueezeRecipe(val, a);
       else if (a == "--plan-friction")
         v->settings.plan_friction = std::stod(val);
       else if (a == "--squeeze-safety")
         v->settings.squeeze_safety = std::stod(val);
-      else if (a == "--closure-friction") v->closure_friction = std::stod(val);
-      else if (a == "--min-epsilon") v->min_epsilon = std::stod(val);
+      else if (a == "--closure-friction")
+        v->closure_friction = std::stod(val);
+      else if (a == "--min-epsilon")
+        v->min_epsilon = std::stod(val);
       else if (a == "--min-margin")
         v->min_margin = std::stod(val);
       else if (a == "--pre-open")
@@ -112,13 +122,14 @@ std::vector<std::string> handsFrom(int argc, char** argv, int first, Variation* 
         v->settings.protocol = *p;
       } else if (a == "--search")
         v->search.variants.resize(std::min(v->search.variants.size(), static_cast<std::size_t>(std::stoul(val))));
-      else if (a == "--budget") v->budget = std::stod(val);
+      else if (a == "--budget")
+        v->budget = std::stod(val);
       else if (a == "--plan-on") {
         const auto on = parsePlanOn(val);
         if (!on) throw std::invalid_argument("--plan-on takes mesh or hulls");
         v->plan_on = *on;
-      }
-      else throw std::invalid_argument("unknown flag " + a);
+      } else
+        throw std::invalid_argument("unknown flag " + a);
       continue;
     }
     h.push_back(a);
@@ -188,7 +199,8 @@ int held(int seeds, const std::vector<std::string>& hands, const Variation& var)
       }
       const GraspPlanner planner(*hm[t.hand], var.plan_on == PlanOn::Hulls ? shapes[t.object] : meshes[t.object], po);
       const auto a = Clock::now();
-      const PlanResult pr = planner.plan({}, TerminationCondition::timeBudget(var.budget) || TerminationCondition::solutions(1));
+      const PlanResult pr =
+          planner.plan({}, TerminationCondition::timeBudget(var.budget) || TerminationCondition::solutions(1));
       r.plan_s = since(a);
       if (pr.grasps.empty()) continue;
       r.found = true;
@@ -248,13 +260,17 @@ int held(int seeds, const std::vector<std::string>& hands, const Variation& var)
       ms.push_back(1e3 * rows[k].sim_s);
       all_ms.push_back(1e3 * rows[k].sim_s);
     }
-    auto ms_or_dash = [](const std::vector<double>& v, double p) { return v.empty() ? std::string("–") : std::to_string(static_cast<int>(std::lround(bench::percentile(v, p)))) + " ms"; };
+    auto ms_or_dash = [](const std::vector<double>& v, double p) {
+      return v.empty() ? std::string("–")
+                       : std::to_string(static_cast<int>(std::lround(bench::percentile(v, p)))) + " ms";
+    };
     std::printf("| %s | %d | %d | %s | %.1f %% | %.1f %% | %s | %s | %d / %d | %d (%d) | %.1f %% |\n", h.c_str(), n,
                 found, ms_or_dash(first_ms, 0.5).c_str(), 100.0 * ok / n, found ? 100.0 * ok / found : 0.0,
                 ms_or_dash(ms, 0.5).c_str(), ms_or_dash(ms, 0.95).c_str(), agree, found, thumb, thumb_held,
                 found ? 100.0 * searched / found : 0.0);
   }
-  std::printf("\nall grasps: median simulation %.1f ms, p95 %.1f ms\n\n", bench::percentile(all_ms, 0.5), bench::percentile(all_ms, 0.95));
+  std::printf("\nall grasps: median simulation %.1f ms, p95 %.1f ms\n\n", bench::percentile(all_ms, 0.5),
+              bench::percentile(all_ms, 0.95));
   // Per object (held % per hand).
   std::printf("| object |");
   for (const auto& h : hands) std::printf(" %s |", h.c_str());
@@ -292,19 +308,23 @@ int held(int seeds, const std::vector<std::string>& hands, const Variation& var)
         fitting ? 100.0 * with_grasp / fitting : 0.0, ok, grasps, grasps ? 100.0 * ok / grasps : 0.0);
   }
   // Outcomes.
-  std::printf("\n| hand | held | slipped | ejected | penetrating | unstable | no grasp |\n|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "\n| hand | held | slipped | ejected | penetrating | unstable | no grasp |\n|---|---|---|---|---|---|---|\n");
   for (const auto& h : hands) {
     std::map<std::string, int> c;
     for (std::size_t k = 0; k < trials.size(); ++k)
       if (trials[k].hand == h) ++c[rows[k].found ? toString(rows[k].outcome) : "none"];
-    std::printf("| %s | %d | %d | %d | %d | %d | %d |\n", h.c_str(), c["held"], c["slipped"], c["ejected"], c["penetrating"], c["unstable"], c["none"]);
+    std::printf("| %s | %d | %d | %d | %d | %d | %d |\n", h.c_str(), c["held"], c["slipped"], c["ejected"],
+                c["penetrating"], c["unstable"], c["none"]);
   }
   return 0;
 }
 
 int throughput(double seconds, const std::vector<std::string>& hands, const Variation& var) {
   const auto objs = objects();
-  std::printf("| hand | objects | grasps verified in physics | per second (2 threads) | form-closure grasps simulated | held of those |\n|---|---|---|---|---|---|\n");
+  std::printf(
+      "| hand | objects | grasps verified in physics | per second (2 threads) | form-closure grasps simulated | held "
+      "of those |\n|---|---|---|---|---|---|\n");
   for (const auto& h : hands) {
     const HandModel hand = HandModel::load(resolveHandFile(h));
     long verified = 0, rejected = 0;
@@ -318,14 +338,15 @@ int throughput(double seconds, const std::vector<std::string>& hands, const Vari
       const ConvexDecomposition pieces = decomposeConvexCached(*mesh);
       po.accept =
           heldInSimulation(std::make_shared<const SimulationModel>(hand, pieces, var.settings, name), {}, var.search);
-      const GraspPlanner planner(hand, var.plan_on == PlanOn::Hulls ? std::make_shared<const Mesh>(simulatedShape(pieces)) : mesh, po);
+      const GraspPlanner planner(
+          hand, var.plan_on == PlanOn::Hulls ? std::make_shared<const Mesh>(simulatedShape(pieces)) : mesh, po);
       const PlanResult r = planner.plan({}, TerminationCondition::timeBudget(seconds));
       spent += since(t0);
       verified += static_cast<long>(r.grasps.size());
       rejected += r.rejected;
     }
-    std::printf("| %s | %zu | %ld | %.1f | %ld | %.1f %% |\n", h.c_str(), objs.size(), verified, verified / spent, verified + rejected,
-                verified + rejected ? 100.0 * verified / (verified + rejected) : 0.0);
+    std::printf("| %s | %zu | %ld | %.1f | %ld | %.1f %% |\n", h.c_str(), objs.size(), verified, verified / spent,
+                verified + rejected, verified + rejected ? 100.0 * verified / (verified + rejected) : 0.0);
     std::fflush(stdout);
   }
   return 0;
@@ -414,18 +435,20 @@ int recipes(int seeds, const std::vector<std::string>& hands, const Variation& v
 }
 
 int decomposition() {
-  std::printf("| object | pieces | max outside the mesh | p95 | mean | one hull's max | time |\n|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "| object | pieces | max outside the mesh | p95 | mean | one hull's max | time "
+      "|\n|---|---|---|---|---|---|---|\n");
   for (const auto& [name, path] : objects()) {
     const Mesh mesh = loadMesh(path).mesh;
     const auto t0 = Clock::now();
     const ConvexDecomposition d = decomposeConvex(mesh);  // uncached
-    std::printf("| %s | %zu | %.1f mm | %.1f mm | %.1f mm | %.1f mm | %.0f ms |\n", name.c_str(), d.pieces.size(), 1e3 * d.deviation.max, 1e3 * d.deviation.p95,
-                1e3 * d.deviation.mean, 1e3 * d.deviation.single_hull_max, 1e3 * since(t0));
+    std::printf("| %s | %zu | %.1f mm | %.1f mm | %.1f mm | %.1f mm | %.0f ms |\n", name.c_str(), d.pieces.size(),
+                1e3 * d.deviation.max, 1e3 * d.deviation.p95, 1e3 * d.deviation.mean, 1e3 * d.deviation.single_hull_max,
+                1e3 * since(t0));
     std::fflush(stdout);
   }
   return 0;
 }
-
 
 }  // namespace
 

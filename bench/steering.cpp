@@ -39,7 +39,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-
 std::vector<std::string> split(const std::string& s) {
   std::vector<std::string> out;
   std::stringstream in(s);
@@ -62,19 +61,27 @@ int main(int argc, char** argv) {
   PlanFor purpose = PlanFor::Geometry;
   std::string ycb = std::string(EIGENGRASP_SHARED_DATA) + "/ycb-elpis/ycb", csv_path;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--hands") && i + 1 < argc) hands = split(argv[++i]);
-    else if (!std::strcmp(argv[i], "--refs") && i + 1 < argc) refs = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc) seeds = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--budget") && i + 1 < argc) budget = std::atof(argv[++i]);
-    else if (!std::strcmp(argv[i], "--csv") && i + 1 < argc) csv_path = argv[++i];
-    else if (!std::strcmp(argv[i], "--ycb") && i + 1 < argc) ycb = argv[++i];
+    if (!std::strcmp(argv[i], "--hands") && i + 1 < argc)
+      hands = split(argv[++i]);
+    else if (!std::strcmp(argv[i], "--refs") && i + 1 < argc)
+      refs = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc)
+      seeds = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc)
+      threads = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--budget") && i + 1 < argc)
+      budget = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--csv") && i + 1 < argc)
+      csv_path = argv[++i];
+    else if (!std::strcmp(argv[i], "--ycb") && i + 1 < argc)
+      ycb = argv[++i];
     else if (!std::strcmp(argv[i], "--for-physics"))
       purpose = PlanFor::Physics;
     else if (argv[i][0] == '-') {
       std::fprintf(stderr, "steering: unknown option %s\n", argv[i]);
       return 2;
-    } else objects.emplace_back(argv[i]);
+    } else
+      objects.emplace_back(argv[i]);
   }
   if (!fs::is_directory(ycb)) {
     std::fprintf(stderr, "steering: %s: no YCB folder (the benchmark needs ../shared/data)\n", ycb.c_str());
@@ -117,7 +124,9 @@ int main(int argc, char** argv) {
       for (int r = 0; r < refs; ++r) {
         PlannerOptions ro = o;
         ro.seed = 1000 + static_cast<std::uint64_t>(r);
-        const PlanResult ref = GraspPlanner(hand, mesh, ro).plan({}, TerminationCondition::timeBudget(5.0) || TerminationCondition::solutions(1));
+        const PlanResult ref =
+            GraspPlanner(hand, mesh, ro)
+                .plan({}, TerminationCondition::timeBudget(5.0) || TerminationCondition::solutions(1));
         if (!ref.grasps.empty()) references.push_back(ref.grasps[0]);
       }
       int done = 0;
@@ -125,15 +134,18 @@ int main(int argc, char** argv) {
       // reference (the distance of a grasp that ignores the operator to each operator's wish).
       std::vector<PlanResult> free_runs;
       for (int s = 0; s < seeds && !references.empty(); ++s)
-        free_runs.push_back(planners[static_cast<std::size_t>(s)]->plan({}, TerminationCondition::timeBudget(budget) || TerminationCondition::solutions(1)));
+        free_runs.push_back(planners[static_cast<std::size_t>(s)]->plan(
+            {}, TerminationCondition::timeBudget(budget) || TerminationCondition::solutions(1)));
       for (std::size_t r = 0; r < references.size(); ++r) {
         const PlannedGrasp& ref = references[r];
         for (int noisy = 0; noisy < 2; ++noisy) {
           std::vector<double> target = ref.values;
           if (noisy) {  // an operator's error: 5 % of range on amplitudes, 5 mm and 5° on the palm
             for (int k = 0; k < b; ++k)
-              target[static_cast<std::size_t>(k)] = std::clamp(target[static_cast<std::size_t>(k)] + 0.05 * vars[static_cast<std::size_t>(k)].range() * gauss(noise_rng),
-                                                               vars[static_cast<std::size_t>(k)].min, vars[static_cast<std::size_t>(k)].max);
+              target[static_cast<std::size_t>(k)] =
+                  std::clamp(target[static_cast<std::size_t>(k)] +
+                                 0.05 * vars[static_cast<std::size_t>(k)].range() * gauss(noise_rng),
+                             vars[static_cast<std::size_t>(k)].min, vars[static_cast<std::size_t>(k)].max);
             Transform T = space.T_object_palm(ref.values, hand.T_palm_approach());
             const Vec3 axis = Vec3(gauss(noise_rng), gauss(noise_rng), gauss(noise_rng)).normalized();
             const Vec3 dir = Vec3(gauss(noise_rng), gauss(noise_rng), gauss(noise_rng)).normalized();
@@ -141,7 +153,9 @@ int main(int argc, char** argv) {
             T.translation() += 0.005 * dir;
             const std::vector<double> w = space.wristValues(T, hand.T_palm_approach());
             for (int k = 0; k < 6; ++k)
-              target[static_cast<std::size_t>(b + k)] = std::clamp(w[static_cast<std::size_t>(k)], vars[static_cast<std::size_t>(b + k)].min, vars[static_cast<std::size_t>(b + k)].max);
+              target[static_cast<std::size_t>(b + k)] =
+                  std::clamp(w[static_cast<std::size_t>(k)], vars[static_cast<std::size_t>(b + k)].min,
+                             vars[static_cast<std::size_t>(b + k)].max);
           }
           for (std::size_t si = 0; si < sigmas.size(); ++si) {
             const double sigma = sigmas[si];
@@ -151,7 +165,8 @@ int main(int argc, char** argv) {
             for (int s = 0; s < seeds; ++s) {
               const PlanResult res = sigma < 0.0 ? free_runs[static_cast<std::size_t>(s)]
                                                  : planners[static_cast<std::size_t>(s)]->plan(
-                                                       targets, TerminationCondition::timeBudget(budget) || TerminationCondition::solutions(1));
+                                                       targets, TerminationCondition::timeBudget(budget) ||
+                                                                    TerminationCondition::solutions(1));
               Row& row = rows[{noisy, static_cast<int>(si)}];
               ++row.trials;
               const bool ok = res.answering > 0;
@@ -159,7 +174,8 @@ int main(int argc, char** argv) {
               if (ok) {
                 const PlannedGrasp& g = res.grasps[0];
                 t = g.time_found;
-                od = Eigen::AngleAxisd(ref.T_object_palm.linear().transpose() * g.T_object_palm.linear()).angle() * 180.0 / std::numbers::pi;
+                od = Eigen::AngleAxisd(ref.T_object_palm.linear().transpose() * g.T_object_palm.linear()).angle() *
+                     180.0 / std::numbers::pi;
                 pd = 100.0 * (ref.T_object_palm.translation() - g.T_object_palm.translation()).norm();
                 ad = std::abs(g.values[0] - ref.values[0]) / vars[0].range();
                 ++row.ok;
@@ -170,32 +186,40 @@ int main(int argc, char** argv) {
               }
               row.time_ms.push_back(1e3 * t);
               if (csv)
-                csv << hand_name << ',' << name << ',' << r << ',' << s + 1 << ',' << noisy << ',' << (sigma < 0 ? std::string("none") : std::to_string(sigma).substr(0, 3))
-                    << ',' << ok << ',' << 1e3 * t << ',' << od << ',' << pd << ',' << ad << ',' << res.answering << ',' << res.steps << '\n';
+                csv << hand_name << ',' << name << ',' << r << ',' << s + 1 << ',' << noisy << ','
+                    << (sigma < 0 ? std::string("none") : std::to_string(sigma).substr(0, 3)) << ',' << ok << ','
+                    << 1e3 * t << ',' << od << ',' << pd << ',' << ad << ',' << res.answering << ',' << res.steps
+                    << '\n';
               ++done;
             }
           }
         }
       }
-      std::fprintf(stderr, "%s %s: %zu references, %d trials\n", hand_name.c_str(), name.c_str(), references.size(), done);
+      std::fprintf(stderr, "%s %s: %zu references, %d trials\n", hand_name.c_str(), name.c_str(), references.size(),
+                   done);
     }
   }
-  std::printf("| targets | σ | trials | palm orientation (median °) | palm position (median cm) | a1 distance (median) | answering within budget | within 1 s | median ms | p95 ms |\n");
+  std::printf(
+      "| targets | σ | trials | palm orientation (median °) | palm position (median cm) | a1 distance (median) | "
+      "answering within budget | within 1 s | median ms | p95 ms |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
   for (int noisy = 0; noisy < 2; ++noisy) {
     double prev_o = 1e9, prev_p = 1e9, prev_a = 1e9;
     bool monotone = true;
     for (std::size_t si = 0; si < sigmas.size(); ++si) {
       const Row& row = rows[{noisy, static_cast<int>(si)}];
-      const double o = percentile(row.orientation_deg, 0.5), p = percentile(row.position_cm, 0.5), a = percentile(row.a1, 0.5);
+      const double o = percentile(row.orientation_deg, 0.5), p = percentile(row.position_cm, 0.5),
+                   a = percentile(row.a1, 0.5);
       if (si > 0 && !(o < prev_o && p < prev_p && a < prev_a)) monotone = false;
       prev_o = o, prev_p = p, prev_a = a;
-      std::printf("| %s | %s | %d | %.1f | %.2f | %.3f | %.1f %% | %.1f %% | %.1f | %.1f |\n", noisy ? "noisy" : "exact",
-                  sigmas[si] < 0 ? "none" : std::to_string(sigmas[si]).substr(0, 3).c_str(), row.trials, o, p, a,
-                  100.0 * row.ok / std::max(row.trials, 1), 100.0 * row.within1 / std::max(row.trials, 1), percentile(row.time_ms, 0.5),
+      std::printf("| %s | %s | %d | %.1f | %.2f | %.3f | %.1f %% | %.1f %% | %.1f | %.1f |\n",
+                  noisy ? "noisy" : "exact", sigmas[si] < 0 ? "none" : std::to_string(sigmas[si]).substr(0, 3).c_str(),
+                  row.trials, o, p, a, 100.0 * row.ok / std::max(row.trials, 1),
+                  100.0 * row.within1 / std::max(row.trials, 1), percentile(row.time_ms, 0.5),
                   percentile(row.time_ms, 0.95));
     }
-    std::printf("%s targets: every median distance falls strictly with σ: %s\n", noisy ? "noisy" : "exact", monotone ? "yes" : "NO");
+    std::printf("%s targets: every median distance falls strictly with σ: %s\n", noisy ? "noisy" : "exact",
+                monotone ? "yes" : "NO");
   }
   return 0;
 }

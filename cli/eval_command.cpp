@@ -16,7 +16,8 @@ int evalCommand(const EvalArgs& a) {
     const EvalDataset d = a.dataset.empty() ? EvalDataset{} : loadEvalDataset(a.dataset);  // bad input before any work
     const std::size_t n = mergeTrials(dirs, out);
     writeEvalReport(out, readTrials(out / "trials.csv"), a.dataset.empty() ? nullptr : &d);
-    std::printf("merged %zu trials into %s; report %s\n", n, (out / "trials.csv").c_str(), (out / "index.html").c_str());
+    std::printf("merged %zu trials into %s; report %s\n", n, (out / "trials.csv").c_str(),
+                (out / "index.html").c_str());
     return 0;
   }
   int shard = 0, shards = 1;
@@ -25,12 +26,14 @@ int evalCommand(const EvalArgs& a) {
     if (slash == std::string::npos) throw Error(ErrorCode::InvalidArgument, "--shard", "'" + a.shard + "' is not i/n");
     shard = static_cast<int>(parseNumber(a.shard.substr(0, slash), "--shard"));
     shards = static_cast<int>(parseNumber(a.shard.substr(slash + 1), "--shard"));
-    if (shards < 1 || shard < 0 || shard >= shards) throw Error(ErrorCode::InvalidArgument, "--shard", "'" + a.shard + "': need 0 ≤ i < n");
+    if (shards < 1 || shard < 0 || shard >= shards)
+      throw Error(ErrorCode::InvalidArgument, "--shard", "'" + a.shard + "': need 0 ≤ i < n");
   }
   EvalDataset d = loadEvalDataset(a.dataset);
   if (!a.simulate.empty()) {
     d.simulate = parseSimProtocol(a.simulate);
-    if (!d.simulate) throw Error(ErrorCode::InvalidArgument, "--simulate", "'" + a.simulate + "' is not force or tabletop");
+    if (!d.simulate)
+      throw Error(ErrorCode::InvalidArgument, "--simulate", "'" + a.simulate + "' is not force or tabletop");
   }
   if (a.validate_in_simulation) {
     d.validate_in_simulation = true;
@@ -64,7 +67,9 @@ int evalCommand(const EvalArgs& a) {
   std::fprintf(stderr, "eval: %d trials in this shard (%d/%d), %d workers\n", total, shard, shards, a.workers);
   const EvalSummary s = runEval(d, o);
   if (s.already_done > 0) std::fprintf(stderr, "eval: %d already done (resumed)\n", s.already_done);
-  if (s.ran > 0) std::printf("eval: %d trials in %.1f s (%.1f trials/s)\n", s.ran, s.seconds, static_cast<double>(s.ran) / s.seconds);
+  if (s.ran > 0)
+    std::printf("eval: %d trials in %.1f s (%.1f trials/s)\n", s.ran, s.seconds,
+                static_cast<double>(s.ran) / s.seconds);
   if (o.report) std::printf("wrote %s (trials.csv, plots, renders)\n", (out / "index.html").c_str());
   return 0;
 }

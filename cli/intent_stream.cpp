@@ -39,7 +39,8 @@ Eigen::VectorXd numbers(const json& j, const std::string& field, int size) {
   if (size >= 0 && static_cast<int>(j.size()) != size)
     bad(field, "expected " + std::to_string(size) + " numbers, got " + std::to_string(j.size()));
   Eigen::VectorXd v(static_cast<Eigen::Index>(j.size()));
-  for (std::size_t i = 0; i < j.size(); ++i) v[static_cast<Eigen::Index>(i)] = number(j[i], field + "[" + std::to_string(i) + "]");
+  for (std::size_t i = 0; i < j.size(); ++i)
+    v[static_cast<Eigen::Index>(i)] = number(j[i], field + "[" + std::to_string(i) + "]");
   return v;
 }
 
@@ -55,7 +56,8 @@ OperatorIntent parseIntent(const std::string& line, const HandModel& hand) {
   if (!j.is_object()) bad("message", "expected a JSON object");
   static const std::vector<std::string> known{"seq", "t", "wrist", "amplitudes", "posture", "confidence", "clear"};
   for (const auto& [key, value] : j.items())
-    if (std::find(known.begin(), known.end(), key) == known.end()) bad(key, "unknown field (known: seq, t, wrist, amplitudes, posture, confidence, clear)");
+    if (std::find(known.begin(), known.end(), key) == known.end())
+      bad(key, "unknown field (known: seq, t, wrist, amplitudes, posture, confidence, clear)");
   OperatorIntent in;
   if (!j.contains("seq")) bad("seq", "missing");
   if (!j["seq"].is_number_unsigned() && !(j["seq"].is_number_integer() && j["seq"].get<long long>() >= 0))
@@ -116,7 +118,8 @@ nlohmann::ordered_json eventJson(const OnlineEvent& e, const HandModel& hand, co
   j["T_object_palm"] = poseJson(g.T_object_palm);
   j["amplitudes"] = std::vector<double>(g.amplitudes.data(), g.amplitudes.data() + g.amplitudes.size());
   j["posture"] = nlohmann::ordered_json::object();
-  for (int i = 0; i < hand.postureSize(); ++i) j["posture"][hand.postureJoints()[static_cast<std::size_t>(i)]] = g.posture[i];
+  for (int i = 0; i < hand.postureSize(); ++i)
+    j["posture"][hand.postureJoints()[static_cast<std::size_t>(i)]] = g.posture[i];
   j["epsilon"] = g.quality.epsilon;
   j["volume"] = g.quality.volume;
   j["contacts"] = g.contacts.size();
@@ -130,7 +133,7 @@ nlohmann::ordered_json eventJson(const OnlineEvent& e, const HandModel& hand, co
 namespace {
 
 class StreamSource : public IntentSource {
-public:
+ public:
   StreamSource(std::istream& in, std::string name) : in_(in), name_(std::move(name)) {}
   std::optional<std::string> next(const std::atomic<bool>& stop) override {
     std::string line;
@@ -150,13 +153,13 @@ public:
   }
   std::string describe() const override { return name_; }
 
-private:
+ private:
   std::istream& in_;
   std::string name_;
 };
 
 class UdpSource : public IntentSource {
-public:
+ public:
   explicit UdpSource(int port) : port_(port) {
     if (port < 1 || port > 65535) throw Error(ErrorCode::InvalidArgument, "--udp", "port must be in [1, 65535]");
     fd_ = ::socket(AF_INET, SOCK_DGRAM, 0);
@@ -168,7 +171,8 @@ public:
     if (::bind(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
       const std::string why = std::strerror(errno);
       ::close(fd_);
-      throw Error(ErrorCode::InvalidArgument, "--udp", "cannot listen on 127.0.0.1:" + std::to_string(port) + ": " + why);
+      throw Error(ErrorCode::InvalidArgument, "--udp",
+                  "cannot listen on 127.0.0.1:" + std::to_string(port) + ": " + why);
     }
   }
   ~UdpSource() override { ::close(fd_); }
@@ -197,20 +201,21 @@ public:
   }
   std::string describe() const override { return "udp://127.0.0.1:" + std::to_string(port_); }
 
-private:
+ private:
   int port_;
   int fd_ = -1;
   std::deque<std::string> pending_;
 };
 
 class ReplaySource : public IntentSource {
-public:
+ public:
   // The trace is checked whole before it plays: every timestamp finite, none going back, and no gap over
   // kMaxReplayGap, so that a replay never waits unbounded (a timestamp far ahead is refused, not slept on).
   explicit ReplaySource(const std::string& path) : path_(path) {
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec)) throw Error(ErrorCode::FileNotFound, path, "no such trace file");
-    if (std::filesystem::file_size(path, ec) > kMaxTraceBytes) throw Error(ErrorCode::ParseError, path, "the trace is over 64 MiB, the most replayed");
+    if (std::filesystem::file_size(path, ec) > kMaxTraceBytes)
+      throw Error(ErrorCode::ParseError, path, "the trace is over 64 MiB, the most replayed");
     std::ifstream in(path);
     if (!in) throw Error(ErrorCode::FileNotFound, path, "no such trace file");
     std::string line;
@@ -221,16 +226,23 @@ public:
       try {
         const json j = json::parse(line);
         if (j.is_object() && j.contains("t")) {
-          if (!j["t"].is_number() || !std::isfinite(j["t"].get<double>())) throw Error(ErrorCode::ParseError, path, "line " + std::to_string(n) + ": t is not a finite number");
+          if (!j["t"].is_number() || !std::isfinite(j["t"].get<double>()))
+            throw Error(ErrorCode::ParseError, path, "line " + std::to_string(n) + ": t is not a finite number");
           t = j["t"].get<double>();
         }
-      } catch (const json::exception&) {  // a malformed line plays as it is and is refused by the planner's reader, in order
+      } catch (
+          const json::exception&) {  // a malformed line plays as it is and is refused by the planner's reader, in order
       }
       if (std::isfinite(t)) {
-        if (std::isfinite(last) && t < last) throw Error(ErrorCode::ParseError, path, "line " + std::to_string(n) + ": t goes back (" + std::to_string(t) + " s after " + std::to_string(last) + " s)");
+        if (std::isfinite(last) && t < last)
+          throw Error(ErrorCode::ParseError, path,
+                      "line " + std::to_string(n) + ": t goes back (" + std::to_string(t) + " s after " +
+                          std::to_string(last) + " s)");
         if (std::isfinite(last) && t - last > kMaxReplayGap)
-          throw Error(ErrorCode::ParseError, path, "line " + std::to_string(n) + ": t jumps " + std::to_string(t - last) + " s ahead; a replay waits at most " +
-                                                       std::to_string(static_cast<int>(kMaxReplayGap)) + " s between intents");
+          throw Error(ErrorCode::ParseError, path,
+                      "line " + std::to_string(n) + ": t jumps " + std::to_string(t - last) +
+                          " s ahead; a replay waits at most " + std::to_string(static_cast<int>(kMaxReplayGap)) +
+                          " s between intents");
         last = t;
       }
       times_.push_back(t);
@@ -247,7 +259,8 @@ public:
         t0_ = t;
         wall0_ = std::chrono::steady_clock::now();
       }
-      const auto due = wall0_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(std::max(0.0, t - t0_)));
+      const auto due = wall0_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                    std::chrono::duration<double>(std::max(0.0, t - t0_)));
       while (!stop.load() && std::chrono::steady_clock::now() < due)
         std::this_thread::sleep_until(std::min(due, std::chrono::steady_clock::now() + std::chrono::milliseconds(100)));
     }
@@ -256,7 +269,7 @@ public:
   }
   std::string describe() const override { return path_; }
 
-private:
+ private:
   std::string path_;
   std::vector<std::string> lines_;
   std::vector<double> times_;  // each line's t, NaN where it has none
@@ -268,8 +281,14 @@ private:
 
 }  // namespace
 
-std::unique_ptr<IntentSource> streamSource(std::istream& in, std::string name) { return std::make_unique<StreamSource>(in, std::move(name)); }
-std::unique_ptr<IntentSource> udpSource(int port) { return std::make_unique<UdpSource>(port); }
-std::unique_ptr<IntentSource> replaySource(const std::string& path) { return std::make_unique<ReplaySource>(path); }
+std::unique_ptr<IntentSource> streamSource(std::istream& in, std::string name) {
+  return std::make_unique<StreamSource>(in, std::move(name));
+}
+std::unique_ptr<IntentSource> udpSource(int port) {
+  return std::make_unique<UdpSource>(port);
+}
+std::unique_ptr<IntentSource> replaySource(const std::string& path) {
+  return std::make_unique<ReplaySource>(path);
+}
 
 }  // namespace eigengrasp::cli

@@ -34,7 +34,6 @@ PlannerTarget parseTarget(const std::string& text) {
 
 }  // namespace
 
-
 int planCommand(const PlanArgs& args) {
   const HandModel hand = HandModel::load(resolveHandFile(args.hand));
   PlanProfileOverrides overrides{args.closure_friction, args.min_epsilon, args.min_margin, std::nullopt};
@@ -86,24 +85,25 @@ int planCommand(const PlanArgs& args) {
   const GraspPlanner planner(hand, object, options);
   std::mutex print;
   if (args.max_steps < 0) throw Error(ErrorCode::InvalidArgument, "--max-steps", "must be ≥ 0 (0: no step limit)");
-  TerminationCondition stop = TerminationCondition::timeBudget(budget) || TerminationCondition::solutions(args.max_grasps);
+  TerminationCondition stop =
+      TerminationCondition::timeBudget(budget) || TerminationCondition::solutions(args.max_grasps);
   if (args.max_steps > 0) stop = stop || TerminationCondition::stepLimit(args.max_steps);
-  const PlanResult result = planner.plan(
-      targets, stop,
-      [&](const PlannedGrasp& g) {
-        std::lock_guard<std::mutex> lock(print);
-        if (std::isfinite(g.intent.orientation) || std::isfinite(g.intent.position))
-          std::printf("grasp %zu contacts  eps %.4f  volume %.3g  at %.1f ms (chain %d)  from the intent: %.1f° %.1f mm\n", g.contacts.size(),
-                      g.quality.epsilon, g.quality.volume, 1e3 * g.time_found, g.chain, g.intent.orientation * 180.0 / std::numbers::pi,
-                      1e3 * g.intent.position);
-        else
-          std::printf("grasp %zu contacts  eps %.4f  volume %.3g  at %.1f ms (chain %d)\n", g.contacts.size(), g.quality.epsilon,
-                      g.quality.volume, 1e3 * g.time_found, g.chain);
-        std::fflush(stdout);
-      });
-  std::printf("%s: %s; %ld steps (%.0f steps/s), %ld moves, %ld pre-grasps tried (%ld started in collision, %ld not closed), %.2f s\n",
-              toString(result.status), result.reason.c_str(), result.steps, result.steps / std::max(result.seconds, 1e-9),
-              result.legal_steps, result.candidates, result.candidates_colliding, result.candidates_open, result.seconds);
+  const PlanResult result = planner.plan(targets, stop, [&](const PlannedGrasp& g) {
+    std::lock_guard<std::mutex> lock(print);
+    if (std::isfinite(g.intent.orientation) || std::isfinite(g.intent.position))
+      std::printf("grasp %zu contacts  eps %.4f  volume %.3g  at %.1f ms (chain %d)  from the intent: %.1f° %.1f mm\n",
+                  g.contacts.size(), g.quality.epsilon, g.quality.volume, 1e3 * g.time_found, g.chain,
+                  g.intent.orientation * 180.0 / std::numbers::pi, 1e3 * g.intent.position);
+    else
+      std::printf("grasp %zu contacts  eps %.4f  volume %.3g  at %.1f ms (chain %d)\n", g.contacts.size(),
+                  g.quality.epsilon, g.quality.volume, 1e3 * g.time_found, g.chain);
+    std::fflush(stdout);
+  });
+  std::printf(
+      "%s: %s; %ld steps (%.0f steps/s), %ld moves, %ld pre-grasps tried (%ld started in collision, %ld not closed), "
+      "%.2f s\n",
+      toString(result.status), result.reason.c_str(), result.steps, result.steps / std::max(result.seconds, 1e-9),
+      result.legal_steps, result.candidates, result.candidates_colliding, result.candidates_open, result.seconds);
   if (validate)
     std::printf("validated in MuJoCo (%s): %ld force-closure grasps did not hold and were dropped\n",
                 toString(*validate), result.rejected);
