@@ -288,12 +288,14 @@ int held(int seeds, const std::vector<std::string>& hands, const Variation& var)
     std::printf("\n");
   }
   // Parallel jaws: the objects whose narrowest width fits the opening (the measure).
+  std::map<std::string, double> widths;  // each object's, found once
   for (const auto& h : hands) {
     const auto& jaws = hm[h]->jawPairs();
     if (jaws.empty()) continue;
     int fitting = 0, with_grasp = 0, grasps = 0, ok = 0;
     for (const auto& o : objs) {
-      if (narrowestWidth(*meshes[o.first]) > jaws.front().opening) continue;
+      if (!widths.count(o.first)) widths[o.first] = narrowestWidth(*meshes[o.first]);
+      if (widths[o.first] > jaws.front().opening) continue;
       ++fitting;
       bool any = false;
       for (std::size_t k = 0; k < trials.size(); ++k)

@@ -51,10 +51,8 @@ int planCommand(const PlanArgs& args) {
   }
   const auto mesh = std::make_shared<const Mesh>(loadMesh(resolveObjectFile(args.object)).mesh);
   // The decomposition once, for both the shape planned on and the simulation that validates.
-  std::optional<ConvexDecomposition> pieces;
-  if (validate || profile.plan_on == PlanOn::Hulls) pieces = decomposeConvexCached(*mesh);
-  const std::shared_ptr<const Mesh> object =
-      profile.plan_on == PlanOn::Hulls ? std::make_shared<const Mesh>(simulatedShape(*pieces)) : mesh;
+  const PlanningObject planned_on = planningObject(mesh, profile.plan_on, validate.has_value());
+  const std::shared_ptr<const Mesh>& object = planned_on.shape;
   PlannerOptions options;
   options.threads = args.threads;
   options.chains = args.chains;
@@ -65,7 +63,7 @@ int planCommand(const PlanArgs& args) {
   if (validate) {  // only grasps that hold in MuJoCo, each tried with gentler squeezes when it drops
     SimSettings ss;
     ss.protocol = *validate;
-    options.accept = heldInSimulation(std::make_shared<const SimulationModel>(hand, *pieces, ss, args.object));
+    options.accept = heldInSimulation(std::make_shared<const SimulationModel>(hand, *planned_on.pieces, ss, args.object));
   }
   options.annealing = AnnealingParams::named(args.params);
   for (const auto& p : args.param) {

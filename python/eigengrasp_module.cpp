@@ -97,10 +97,12 @@ struct Planner {
         throw Error(ErrorCode::InvalidArgument, "plan_on", "'" + *plan_on + "' is not mesh or hulls");
     }
     const PlanProfile profile = planProfile(*purpose, *hand, overrides);
+    PlanningObject object;
     {
       py::gil_scoped_release release;  // a first decomposition takes seconds
-      mesh = planningShape(m, profile.plan_on);
+      object = planningObject(m, profile.plan_on, validate.has_value());
     }
+    mesh = object.shape;
     options.threads = threads, options.chains = chains, options.seed = seed, options.max_grasps = max_grasps;
     applyPlanProfile(profile, options);
     if (approach_cone) options.approach_cone = ApproachCone{Vec3(approach_cone->first[0], approach_cone->first[1], approach_cone->first[2]), approach_cone->second};
@@ -110,8 +112,7 @@ struct Planner {
       const auto protocol = parseSimProtocol(*validate);
       if (!protocol) throw Error(ErrorCode::InvalidArgument, "validate_in_simulation", "'" + *validate + "' is not force or tabletop");
       ss.protocol = *protocol;
-      options.accept =
-          heldInSimulation(std::make_shared<const SimulationModel>(*hand, decomposeConvexCached(*m), ss, "object"));
+      options.accept = heldInSimulation(std::make_shared<const SimulationModel>(*hand, *object.pieces, ss, "object"));
     }
     planner = std::make_unique<GraspPlanner>(*hand, mesh, options);
   }

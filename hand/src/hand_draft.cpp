@@ -210,15 +210,20 @@ HandDraft draftHand(const fs::path& description, const fs::path& out_dir, const 
   // (abduction turns a finger about the palm's normal); the others flex, closing the way that moves their
   // tip towards the centre. A joint whose tip lies on its axis at rest (a straight finger's twist) is read
   // again with the flexion joints half closed.
-  auto axisAlongApproach = [&](const Eigen::VectorXd& base,
-                               int k) {  // or along its finger: a twist, which spreads a bent finger
+  // A configuration's link poses and fingertips, made once for every joint read there.
+  struct Posed {
+    std::vector<Transform> T;
+    std::vector<Vec3> tips;
+  };
+  auto posed = [&](const Eigen::VectorXd& q) { return Posed{fk(q), tipPositions(q)}; };
+  const Posed rest{fk(q0), tip0};
+  auto axisAlongApproach = [&](const Posed& at, int k) {  // or along its finger: a twist, which spreads a bent finger
     const Joint& J = joints[static_cast<std::size_t>(tree.dofJoint(k))];
     if (J.type != JointType::Revolute) return false;
-    const auto T_base = fk(base);
-    const Transform T_joint = T_base[static_cast<std::size_t>(J.parent_link)] * J.T_parent_joint;
+    const Transform T_joint = at.T[static_cast<std::size_t>(J.parent_link)] * J.T_parent_joint;
     const Vec3 a = T_joint.linear() * J.axis.normalized();
     const int t = tipOf(k);
-    Vec3 finger = t >= 0 ? Vec3(tipPositions(base)[static_cast<std::size_t>(t)] - T_joint.translation()) : Vec3::Zero();
+    Vec3 finger = t >= 0 ? Vec3(at.tips[static_cast<std::size_t>(t)] - T_joint.translation()) : Vec3::Zero();
     const bool twist = finger.norm() > 1e-6 && std::abs(a.dot(finger.normalized())) > 0.9;
     return std::abs(a.dot(n)) > 0.7 || twist;
   };
@@ -226,7 +231,7 @@ HandDraft draftHand(const fs::path& description, const fs::path& out_dir, const 
   std::vector<bool> flex(dofs.size(), false), spread(dofs.size(), false);
   // `axes`: the configuration the spread test reads the joint's axis and finger at (the rest, but for a
   // thumb swung into opposition).
-  auto classify = [&](const Eigen::VectorXd& base, std::size_t i, const Eigen::VectorXd& axes) {
+  auto classify = [&](const Eigen::VectorXd& base, std::size_t i, const Posed& axes) {
     const int k = dofs[i];
     const int t = tipOf(k);
     const double span = hi[k] - lo[k];
@@ -249,13 +254,13 @@ HandDraft draftHand(const fs::path& description, const fs::path& out_dir, const 
   std::vector<bool> read(dofs.size(), false);
   for (std::size_t i = 0; i < dofs.size(); ++i) {
     open[i] = shut[i] = q0[dofs[i]];
-    read[i] = classify(q0, i, q0);
+    read[i] = classify(q0, i, rest);
   }
   Eigen::VectorXd bent = q0;
   for (std::size_t i = 0; i < dofs.size(); ++i)
     if (flex[i]) bent[dofs[i]] = 0.5 * (open[i] + shut[i]);
   for (std::size_t i = 0; i < dofs.size(); ++i)
-    if (!read[i]) classify(bent, i, q0);
+    if (!read[i]) classify(bent, i, rest);
   // Opposition: a finger that reads as at most one flexion joint among two or more spread ones is a
   // thumb mounted with its flexion axes along the palm's normal (Allegro's): at rest its joints move the
   // tip across the palm, not towards the centre. Swung into opposition (its flexion joints closed) its
@@ -274,11 +279,12 @@ HandDraft draftHand(const fs::path& description, const fs::path& out_dir, const 
       Eigen::VectorXd opposed = q0;
       for (std::size_t i : mine)
         if (flex[i]) opposed[dofs[i]] = shut[i];
+      const Posed swung = posed(opposed);
       bool changed = false;
       for (std::size_t i : mine) {
         if (!spread[i]) continue;
         spread[i] = false;
-        classify(opposed, i, opposed);
+        classify(opposed, i, swung);
         if (flex[i])
           changed = true;
         else

@@ -40,9 +40,14 @@ void applyPlanProfile(const PlanProfile& profile, PlannerOptions& options) {
   options.min_margin = profile.min_margin;
 }
 
-std::shared_ptr<const Mesh> planningShape(std::shared_ptr<const Mesh> mesh, PlanOn on) {
-  if (on == PlanOn::Mesh || !mesh) return mesh;
-  return std::make_shared<const Mesh>(simulatedShape(decomposeConvexCached(*mesh)));
+PlanningObject planningObject(std::shared_ptr<const Mesh> mesh, PlanOn on, bool simulate) {
+  PlanningObject o{mesh, std::nullopt};
+  if (!mesh) return o;
+  if (on == PlanOn::Hulls || simulate) o.pieces = decomposeConvexCached(*mesh);
+  if (on == PlanOn::Hulls) o.shape = std::make_shared<const Mesh>(simulatedShape(*o.pieces));
+  return o;
 }
+
+std::shared_ptr<const Mesh> planningShape(std::shared_ptr<const Mesh> mesh, PlanOn on) { return planningObject(std::move(mesh), on, false).shape; }
 
 }  // namespace eigengrasp

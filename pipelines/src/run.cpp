@@ -242,11 +242,9 @@ RunResult runScene(const RunScene& sc, const RunOptions& options, const Terminat
   applyPlanProfile(profile, popt);
   r.profile = profile;
   // The target's convex decomposition, made once for what needs it: planning on it, and the simulation.
-  std::optional<ConvexDecomposition> pieces;
-  std::shared_ptr<const Mesh> plan_shape = tgt.mesh;
+  PlanningObject object;
   try {
-    if (profile.plan_on == PlanOn::Hulls || sc.simulate) pieces = decomposeConvexCached(*tgt.mesh);
-    if (profile.plan_on == PlanOn::Hulls) plan_shape = std::make_shared<const Mesh>(simulatedShape(*pieces));
+    object = planningObject(tgt.mesh, profile.plan_on, sc.simulate.has_value());
   } catch (const Error& e) {
     return run.end(RunStage::Plan, RunOutcome::BadInput, e.what());
   }
@@ -262,7 +260,7 @@ RunResult runScene(const RunScene& sc, const RunOptions& options, const Terminat
       SimSettings ss;
       ss.protocol = *sc.simulate;
       auto pool = std::make_shared<SimulationDataPool>(
-          std::make_shared<const SimulationModel>(arm->hand(), *pieces, ss, tgt.name));
+          std::make_shared<const SimulationModel>(arm->hand(), *object.pieces, ss, tgt.name));
       not_held = std::make_shared<std::atomic<long>>(0);
       auto held = heldInSimulation(pool, popt.accept);
       popt.accept = [held, not_held](const PlannedGrasp& g) {
@@ -284,7 +282,7 @@ RunResult runScene(const RunScene& sc, const RunOptions& options, const Terminat
     try {
       run.timed(RunStage::Plan, [&] {
         popt.seed = popt.seed + static_cast<std::uint64_t>(round > 0);
-        const GraspPlanner planner(arm->hand(), plan_shape, popt);
+        const GraspPlanner planner(arm->hand(), object.shape, popt);
         if (!r.space) r.space = planner.searchSpace();
         TerminationCondition until = TerminationCondition::timeBudget(sc.budget) || TerminationCondition::solutions(popt.max_grasps) || stop;
         if (sc.max_steps > 0) until = until || TerminationCondition::stepLimit(sc.max_steps);

@@ -171,6 +171,7 @@ struct SimulationModel::Impl {
   Transform T_root_palm{Transform::Identity()};  // the tree root in the palm frame at rest
   Vec3 center{Vec3::Zero()};                     // the object's centre of mass (object frame)
   double max_radius = 1.0;                       // the farthest piece vertex from it, m
+  Eigen::VectorXd stiffness;                     // per posture joint: the servos' K (servoStiffness), for a given squeeze's torques
 };
 
 struct SimulationData::Impl {
@@ -418,6 +419,7 @@ SimulationModel::SimulationModel(const HandModel& hand, const ConvexDecompositio
   for (const Mesh& piece : object.pieces) all_volume += std::max(0.0, piece.volume());
   I.dropped_fraction = all_volume > 0 ? I.dropped_volume / all_volume : 0.0;
   I.center = Vec3(m->body_ipos[3 * I.object_body], m->body_ipos[3 * I.object_body + 1], m->body_ipos[3 * I.object_body + 2]);
+  I.stiffness = servoStiffness(*I.hand, I.settings.kp, I.settings.prismatic_kp);
   I.max_radius = 1e-3;
   for (std::size_t i = 0; i < object.pieces.size(); ++i)
     for (const Vec3& v : object.pieces[i].vertices()) I.max_radius = std::max(I.max_radius, (v - I.center).norm());
@@ -517,7 +519,7 @@ SqueezePlan simulationSqueeze(const SimulationModel& model, const SimGrasp& g) {
     p.posture = g.squeeze;
     p.recipe = SqueezeRecipe::Given;
     p.pre_grasp = g.pre_grasp.size() ? g.pre_grasp : openedPosture(*I.hand, g.grasp, s.pre_open, s.prismatic_scale);
-    p.torques = servoStiffness(*I.hand, s.kp, s.prismatic_kp).cwiseProduct(g.squeeze - g.grasp);
+    p.torques = I.stiffness.cwiseProduct(g.squeeze - g.grasp);
     return p;
   }
   SqueezeInput in;

@@ -43,7 +43,15 @@ PlanProfile planProfile(PlanFor purpose, const HandModel& hand, const PlanProfil
 /// Sets the planner's closure requirements from the profile (not plan_on: that is the object's shape).
 void applyPlanProfile(const PlanProfile& profile, PlannerOptions& options);
 
-/// The shape to plan on: the mesh, or its convex decomposition as one mesh (cached on disk).
+/// What planning needs of an object, made once: the shape to plan on (the mesh, or its convex
+/// decomposition as one mesh), and the decomposition itself (through the cache on disk) when it is
+/// planned on or when `simulate` (the simulation that validates the grasps collides it).
+struct PlanningObject {
+  std::shared_ptr<const Mesh> shape;
+  std::optional<ConvexDecomposition> pieces;
+};
+PlanningObject planningObject(std::shared_ptr<const Mesh> mesh, PlanOn on, bool simulate);
+/// The shape alone.
 std::shared_ptr<const Mesh> planningShape(std::shared_ptr<const Mesh> mesh, PlanOn on);
 
 }  // namespace eigengrasp
