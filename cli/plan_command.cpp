@@ -63,7 +63,8 @@ int planCommand(const PlanArgs& args) {
   if (validate) {  // only grasps that hold in MuJoCo, each tried with gentler squeezes when it drops
     SimSettings ss;
     ss.protocol = *validate;
-    options.accept = heldInSimulation(std::make_shared<const SimulationModel>(hand, *planned_on.pieces, ss, args.object));
+    options.accept =
+        heldInSimulation(std::make_shared<const SimulationModel>(hand, *planned_on.pieces, ss, args.object));
   }
   options.annealing = AnnealingParams::named(args.params);
   for (const auto& p : args.param) {

@@ -48,6 +48,8 @@ PlanningObject planningObject(std::shared_ptr<const Mesh> mesh, PlanOn on, bool 
   return o;
 }
 
-std::shared_ptr<const Mesh> planningShape(std::shared_ptr<const Mesh> mesh, PlanOn on) { return planningObject(std::move(mesh), on, false).shape; }
+std::shared_ptr<const Mesh> planningShape(std::shared_ptr<const Mesh> mesh, PlanOn on) {
+  return planningObject(std::move(mesh), on, false).shape;
+}
 
 }  // namespace eigengrasp

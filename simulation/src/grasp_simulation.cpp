@@ -171,7 +171,7 @@ struct SimulationModel::Impl {
   Transform T_root_palm{Transform::Identity()};  // the tree root in the palm frame at rest
   Vec3 center{Vec3::Zero()};                     // the object's centre of mass (object frame)
   double max_radius = 1.0;                       // the farthest piece vertex from it, m
-  Eigen::VectorXd stiffness;                     // per posture joint: the servos' K (servoStiffness), for a given squeeze's torques
+  Eigen::VectorXd stiffness;  // per posture joint: the servos' K (servoStiffness), for a given squeeze's torques
 };
 
 struct SimulationData::Impl {
