@@ -69,6 +69,25 @@ TEST(IntentJson, malformed_messages_name_their_problem) {
   EXPECT_NE(errorOf(R"({"seq": 1, "speed": 3})").find("unknown field"), std::string::npos);
 }
 
+TEST(IntentJson, a_grasp_event_carries_the_grasps_squeeze) {
+  PlannerOptions po;
+  po.seed = 1, po.threads = 1, po.chains = 1, po.max_grasps = 1;
+  const GraspPlanner planner(human(), mug(), po);
+  const PlanResult r = planner.plan({}, TerminationCondition::solutions(1) || TerminationCondition::stepLimit(test::kTestSteps));
+  ASSERT_FALSE(r.grasps.empty()) << r.reason;
+  OnlineEvent e;
+  e.type = OnlineEvent::Type::Grasp;
+  e.grasp = r.grasps[0];
+  const auto j = eventJson(e, human(), planner.searchSpace());
+  ASSERT_TRUE(j.contains("squeeze"));
+  EXPECT_EQ(j["squeeze"]["recipe"], toString(e.grasp.squeeze.recipe));
+  EXPECT_EQ(j["squeeze"]["posture"].size(), static_cast<std::size_t>(human().postureSize()));
+  EXPECT_EQ(j["squeeze"]["forces_n"].size(), e.grasp.squeeze.forces.size());
+  // A grasp without a squeeze has no block (not an empty one).
+  e.grasp.squeeze = {};
+  EXPECT_FALSE(eventJson(e, human(), planner.searchSpace()).contains("squeeze"));
+}
+
 TEST(IntentStream, ten_thousand_random_and_garbage_messages_never_stop_the_planner) {
   // A stream mixing good intents with every kind of bad one: broken JSON, random bytes, wrong types, NaN
   // and infinities, out-of-order sequence numbers, out-of-range values and confidences. Each bad one is
