@@ -73,7 +73,8 @@ TEST(IntentJson, a_grasp_event_carries_the_grasps_squeeze) {
   PlannerOptions po;
   po.seed = 1, po.threads = 1, po.chains = 1, po.max_grasps = 1;
   const GraspPlanner planner(human(), mug(), po);
-  const PlanResult r = planner.plan({}, TerminationCondition::solutions(1) || TerminationCondition::stepLimit(test::kTestSteps));
+  const PlanResult r =
+      planner.plan({}, TerminationCondition::solutions(1) || TerminationCondition::stepLimit(test::kTestSteps));
   ASSERT_FALSE(r.grasps.empty()) << r.reason;
   OnlineEvent e;
   e.type = OnlineEvent::Type::Grasp;
