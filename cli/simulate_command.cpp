@@ -17,7 +17,8 @@ namespace eigengrasp::cli {
 
 int simulateCommand(const SimulateArgs& args) {
   const auto protocol = parseSimProtocol(args.protocol);
-  if (!protocol) throw Error(ErrorCode::InvalidArgument, "--protocol", "'" + args.protocol + "' is not force or tabletop");
+  if (!protocol)
+    throw Error(ErrorCode::InvalidArgument, "--protocol", "'" + args.protocol + "' is not force or tabletop");
   if (args.grasps.empty() == args.dexgraspbench.empty())
     throw Error(ErrorCode::InvalidArgument, "simulate", "give --grasps FILE or --dexgraspbench FILE");
   const bool dgb = !args.dexgraspbench.empty();
@@ -53,19 +54,23 @@ int simulateCommand(const SimulateArgs& args) {
   options.settings.friction = args.friction;
   if (args.full_pushes) options.settings.rest_checks = 0;
   options.threads = args.threads;
-  std::fprintf(stderr, "simulate: %zu grasps of %s on %s, %s protocol\n", grasps.size(), hand.name().c_str(), object_name.c_str(), toString(*protocol));
+  std::fprintf(stderr, "simulate: %zu grasps of %s on %s, %s protocol\n", grasps.size(), hand.name().c_str(),
+               object_name.c_str(), toString(*protocol));
   std::vector<double> scales;
   for (const auto& g : bench.grasps) scales.push_back(g.obj_scale);
   const SimulateReport report = dgb ? simulateAtScales(hand, object, object_name, grasps, scales, options)
                                     : simulateGrasps(hand, object, object_name, grasps, options);
   for (std::size_t i = 0; i < report.results.size(); ++i) {
     const SimResult& r = report.results[i];
-    std::printf("grasp %zu: %-11s %s (%.1f mm, %.1f°; %d contacts; %.0f ms)\n", i, toString(r.outcome), r.reason.c_str(), 1e3 * r.translation,
-                r.rotation * 180.0 / M_PI, r.contacts, 1e3 * report.seconds[i]);
+    std::printf("grasp %zu: %-11s %s (%.1f mm, %.1f°; %d contacts; %.0f ms)\n", i, toString(r.outcome),
+                r.reason.c_str(), 1e3 * r.translation, r.rotation * 180.0 / M_PI, r.contacts, 1e3 * report.seconds[i]);
   }
-  std::printf("%d of %zu held (%s protocol); object: %zu convex pieces, within %.1f mm of its mesh (one hull: %.1f mm); model %.0f ms\n", report.held,
-              report.results.size(), toString(*protocol), report.decomposition.pieces.size(), 1e3 * report.decomposition.deviation.max,
-              1e3 * report.decomposition.deviation.single_hull_max, 1e3 * report.model_seconds);
+  std::printf(
+      "%d of %zu held (%s protocol); object: %zu convex pieces, within %.1f mm of its mesh (one hull: %.1f mm); model "
+      "%.0f ms\n",
+      report.held, report.results.size(), toString(*protocol), report.decomposition.pieces.size(),
+      1e3 * report.decomposition.deviation.max, 1e3 * report.decomposition.deviation.single_hull_max,
+      1e3 * report.model_seconds);
   saveSimulation(args.out, report);
   std::printf("wrote %s\n", args.out.c_str());
   if (!args.export_mjcf.empty()) {
@@ -73,7 +78,8 @@ int simulateCommand(const SimulateArgs& args) {
     for (std::size_t i = 0; i < grasps.size(); ++i)
       if (report.object_scale.empty() || report.object_scale[i] == report.object_scale[0]) keyed.push_back(grasps[i]);
     io::writeFile(args.export_mjcf, report.model->mjcfWithKeyframes(keyed));
-    std::printf("wrote %s (MuJoCo MJCF, a keyframe per grasp: mujoco-simulate %s)\n", args.export_mjcf.c_str(), args.export_mjcf.c_str());
+    std::printf("wrote %s (MuJoCo MJCF, a keyframe per grasp: mujoco-simulate %s)\n", args.export_mjcf.c_str(),
+                args.export_mjcf.c_str());
   }
   if (!args.render.empty() && !report.results.empty()) {
     std::size_t pick = 0;

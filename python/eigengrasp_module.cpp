@@ -38,7 +38,9 @@ using namespace eigengrasp;
 
 namespace {
 
-Eigen::Matrix4d matrix(const Transform& T) { return T.matrix(); }
+Eigen::Matrix4d matrix(const Transform& T) {
+  return T.matrix();
+}
 Transform transform(const Eigen::Matrix4d& M) {
   if (!M.allFinite()) throw Error(ErrorCode::InvalidArgument, "pose", "the 4×4 matrix is not finite");
   Transform T = Transform::Identity();
@@ -105,12 +107,16 @@ struct Planner {
     mesh = object.shape;
     options.threads = threads, options.chains = chains, options.seed = seed, options.max_grasps = max_grasps;
     applyPlanProfile(profile, options);
-    if (approach_cone) options.approach_cone = ApproachCone{Vec3(approach_cone->first[0], approach_cone->first[1], approach_cone->first[2]), approach_cone->second};
+    if (approach_cone)
+      options.approach_cone = ApproachCone{
+          Vec3(approach_cone->first[0], approach_cone->first[1], approach_cone->first[2]), approach_cone->second};
     options.energy = energyTypeFromString(energy);
     if (validate) {  // keep only grasps that hold in MuJoCo
       SimSettings ss;
       const auto protocol = parseSimProtocol(*validate);
-      if (!protocol) throw Error(ErrorCode::InvalidArgument, "validate_in_simulation", "'" + *validate + "' is not force or tabletop");
+      if (!protocol)
+        throw Error(ErrorCode::InvalidArgument, "validate_in_simulation",
+                    "'" + *validate + "' is not force or tabletop");
       ss.protocol = *protocol;
       options.accept = heldInSimulation(std::make_shared<const SimulationModel>(*hand, *object.pieces, ss, "object"));
     }
@@ -151,8 +157,10 @@ struct Simulator {
   }
   py::dict run(const Eigen::Matrix4d& T, const Eigen::VectorXd& posture, std::vector<SimContact> contacts,
                Eigen::VectorXd pre_grasp = {}, Eigen::VectorXd squeeze = {}) {
-    if (!T.allFinite() || orthonormalityError(T.topLeftCorner<3, 3>()) > 1e-6 || !T.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1)))
-      throw Error(ErrorCode::InvalidArgument, "T_object_palm", "not a rigid transform (a finite 4×4 with an orthonormal rotation)");
+    if (!T.allFinite() || orthonormalityError(T.topLeftCorner<3, 3>()) > 1e-6 ||
+        !T.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1)))
+      throw Error(ErrorCode::InvalidArgument, "T_object_palm",
+                  "not a rigid transform (a finite 4×4 with an orthonormal rotation)");
     Transform palm = Transform::Identity();
     palm.matrix() = T;
     SimResult r;
@@ -170,7 +178,8 @@ struct Simulator {
     d["held"] = r.held();
     d["outcome"] = toString(r.outcome);
     d["reason"] = r.reason;
-    d["failed_direction"] = r.failed_direction >= 0 ? py::object(py::str(pushDirectionName(r.failed_direction))) : py::object(py::none());
+    d["failed_direction"] =
+        r.failed_direction >= 0 ? py::object(py::str(pushDirectionName(r.failed_direction))) : py::object(py::none());
     d["translation_m"] = r.translation;
     d["rotation_deg"] = r.rotation * 180.0 / M_PI;
     d["penetration_m"] = r.penetration;
@@ -191,7 +200,8 @@ struct Online {
   std::mutex error_mutex;
   std::string error;
   std::unique_ptr<OnlinePlanner> planner;
-  Online(std::shared_ptr<const HandModel> h, std::shared_ptr<const Mesh> m, py::function cb, double budget, int max_grasps, int threads, std::uint64_t seed)
+  Online(std::shared_ptr<const HandModel> h, std::shared_ptr<const Mesh> m, py::function cb, double budget,
+         int max_grasps, int threads, std::uint64_t seed)
       : hand(std::move(h)), mesh(std::move(m)), callback(std::move(cb)) {
     OnlineOptions o;
     o.intent_budget = budget;
@@ -217,16 +227,18 @@ struct Online {
     }
     if (!e.empty()) throw std::runtime_error("the on-line callback raised: " + e);
   }
-  void submit(std::uint64_t sequence, const std::optional<Eigen::Matrix4d>& palm, const std::optional<Eigen::VectorXd>& amplitudes,
-              const py::object& confidence, bool clear) {
+  void submit(std::uint64_t sequence, const std::optional<Eigen::Matrix4d>& palm,
+              const std::optional<Eigen::VectorXd>& amplitudes, const py::object& confidence, bool clear) {
     raiseKept();
     OperatorIntent in;
     in.sequence = sequence;
     if (palm) in.T_object_palm = transform(*palm);
     in.amplitudes = amplitudes;
     in.clear = clear;
-    if (py::isinstance<py::dict>(confidence)) in.confidence = confidence.cast<std::map<std::string, double>>();
-    else in.confidence_all = confidence.cast<double>();
+    if (py::isinstance<py::dict>(confidence))
+      in.confidence = confidence.cast<std::map<std::string, double>>();
+    else
+      in.confidence_all = confidence.cast<double>();
     py::gil_scoped_release release;  // the pool may answer inside submit, on this thread (the callback takes the GIL)
     planner->submit(in);
   }
@@ -266,13 +278,15 @@ std::shared_ptr<const LoadedDataset> evaluatorFor(const std::filesystem::path& d
 
 py::dict trialDict(const EvalTrial& t, int index) {
   py::dict d;
-  d["index"] = index, d["id"] = t.id(), d["hand"] = t.hand, d["object"] = t.object, d["sigma"] = t.sigma, d["seed"] = t.seed;
+  d["index"] = index, d["id"] = t.id(), d["hand"] = t.hand, d["object"] = t.object, d["sigma"] = t.sigma,
+  d["seed"] = t.seed;
   return d;
 }
 
 py::dict rowDict(const TrialRow& r) {
   py::dict d;
-  d["trial"] = r.trial, d["hand"] = r.hand, d["object"] = r.object, d["sigma"] = r.sigma, d["seed"] = r.seed, d["found"] = r.found;
+  d["trial"] = r.trial, d["hand"] = r.hand, d["object"] = r.object, d["sigma"] = r.sigma, d["seed"] = r.seed,
+  d["found"] = r.found;
   d["time_found"] = r.time_found, d["epsilon"] = r.epsilon, d["steps"] = r.steps;
   d["T_object_palm"] = matrix(r.T_object_palm);
   d["posture"] = r.posture;
@@ -296,8 +310,10 @@ PYBIND11_MODULE(_core, m) {
     try {
       if (p) std::rethrow_exception(p);
     } catch (const Error& e) {
-      if (e.code() == ErrorCode::FileNotFound) PyErr_SetString(PyExc_FileNotFoundError, e.what());
-      else PyErr_SetString(PyExc_ValueError, e.what());
+      if (e.code() == ErrorCode::FileNotFound)
+        PyErr_SetString(PyExc_FileNotFoundError, e.what());
+      else
+        PyErr_SetString(PyExc_ValueError, e.what());
     }
   });
 
@@ -305,34 +321,48 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("name", &HandModel::name)
       .def_property_readonly("posture_joints", &HandModel::postureJoints)
       .def_property_readonly("eigengrasps", [](const HandModel& h) { return h.eigengrasps().dimension(); })
-      .def_property_readonly("amplitude_min", [](const HandModel& h) { return Eigen::VectorXd(h.eigengrasps().amplitudeMin()); })
-      .def_property_readonly("amplitude_max", [](const HandModel& h) { return Eigen::VectorXd(h.eigengrasps().amplitudeMax()); })
+      .def_property_readonly("amplitude_min",
+                             [](const HandModel& h) { return Eigen::VectorXd(h.eigengrasps().amplitudeMin()); })
+      .def_property_readonly("amplitude_max",
+                             [](const HandModel& h) { return Eigen::VectorXd(h.eigengrasps().amplitudeMax()); })
       .def_property_readonly("open_posture", [](const HandModel& h) { return Eigen::VectorXd(h.openPosture()); })
       .def("__repr__", [](const HandModel& h) { return "<eigengrasp.Hand " + h.name() + ">"; });
-  m.def("load_hand", [](const std::string& name) { return std::make_shared<HandModel>(HandModel::load(resolveHandFile(name))); }, py::arg("name_or_path"),
-        "A hand by name (datasets/hands/<name>) or hand.yaml path");
+  m.def(
+      "load_hand",
+      [](const std::string& name) { return std::make_shared<HandModel>(HandModel::load(resolveHandFile(name))); },
+      py::arg("name_or_path"), "A hand by name (datasets/hands/<name>) or hand.yaml path");
 
   py::class_<Mesh, std::shared_ptr<Mesh>>(m, "Mesh", "A triangle mesh, metres")
       .def_property_readonly("vertices",
                              [](const Mesh& x) {
                                Eigen::MatrixX3d v(static_cast<Eigen::Index>(x.vertices().size()), 3);
-                               for (std::size_t i = 0; i < x.vertices().size(); ++i) v.row(static_cast<Eigen::Index>(i)) = x.vertices()[i].transpose();
+                               for (std::size_t i = 0; i < x.vertices().size(); ++i)
+                                 v.row(static_cast<Eigen::Index>(i)) = x.vertices()[i].transpose();
                                return v;
                              })
       .def_property_readonly("faces",
                              [](const Mesh& x) {
                                Eigen::Matrix<int, Eigen::Dynamic, 3> f(static_cast<Eigen::Index>(x.faces().size()), 3);
                                for (std::size_t i = 0; i < x.faces().size(); ++i)
-                                 for (int k = 0; k < 3; ++k) f(static_cast<Eigen::Index>(i), k) = x.faces()[i][static_cast<std::size_t>(k)];
+                                 for (int k = 0; k < 3; ++k)
+                                   f(static_cast<Eigen::Index>(i), k) = x.faces()[i][static_cast<std::size_t>(k)];
                                return f;
                              })
-      .def("__repr__", [](const Mesh& x) { return "<eigengrasp.Mesh " + std::to_string(x.vertices().size()) + " vertices>"; });
-  m.def("load_mesh", [](const std::string& name) { return std::make_shared<Mesh>(loadMesh(resolveObjectFile(name)).mesh); }, py::arg("name_or_path"),
-        "An object mesh by name (datasets/objects/<name>) or a mesh file (OBJ, STL, PLY, ...)");
-  m.def("simulated_shape", [](const Mesh& mesh) {
+      .def("__repr__",
+           [](const Mesh& x) { return "<eigengrasp.Mesh " + std::to_string(x.vertices().size()) + " vertices>"; });
+  m.def(
+      "load_mesh",
+      [](const std::string& name) { return std::make_shared<Mesh>(loadMesh(resolveObjectFile(name)).mesh); },
+      py::arg("name_or_path"), "An object mesh by name (datasets/objects/<name>) or a mesh file (OBJ, STL, PLY, ...)");
+  m.def(
+      "simulated_shape",
+      [](const Mesh& mesh) {
         py::gil_scoped_release release;
         return std::make_shared<Mesh>(simulatedShape(decomposeConvexCached(mesh)));
-      }, py::arg("mesh"), "The object as the simulation sees it: its convex decomposition (cached) as one mesh, to plan grasps that are simulated");
+      },
+      py::arg("mesh"),
+      "The object as the simulation sees it: its convex decomposition (cached) as one mesh, to plan grasps that are "
+      "simulated");
 
   py::class_<PlannedGrasp>(m, "Grasp", "A form-closure grasp, in the object's frame")
       .def_property_readonly("T_object_palm", [](const PlannedGrasp& g) { return matrix(g.T_object_palm); })
@@ -380,7 +410,10 @@ PYBIND11_MODULE(_core, m) {
       .def_readonly("answering", &PlanResult::answering)
       .def_readonly("steps", &PlanResult::steps)
       .def_readonly("seconds", &PlanResult::seconds)
-      .def("__repr__", [](const PlanResult& r) { return "<eigengrasp.PlanResult " + std::string(toString(r.status)) + ", " + std::to_string(r.grasps.size()) + " grasps>"; });
+      .def("__repr__", [](const PlanResult& r) {
+        return "<eigengrasp.PlanResult " + std::string(toString(r.status)) + ", " + std::to_string(r.grasps.size()) +
+               " grasps>";
+      });
 
   py::class_<Planner>(m, "Planner", "The grasp planner for one hand and object (the GIL is released while it plans)")
       .def(py::init<std::shared_ptr<const HandModel>, std::shared_ptr<const Mesh>, int, int, std::uint64_t, int,
@@ -413,11 +446,15 @@ PYBIND11_MODULE(_core, m) {
           },
           py::arg("path"), py::arg("result"), py::arg("object") = "", "Writes the grasps file (eigengrasp.grasps/1)");
 
-  m.def("posture_targets", [](const HandModel& hand, const std::filesystem::path& file, double confidence) {
+  m.def(
+      "posture_targets",
+      [](const HandModel& hand, const std::filesystem::path& file, double confidence) {
         py::list out;
-        for (const auto& t : postureTargets(hand, file, confidence)) out.append(py::make_tuple(t.variable, t.value, t.confidence));
+        for (const auto& t : postureTargets(hand, file, confidence))
+          out.append(py::make_tuple(t.variable, t.value, t.confidence));
         return out;
-      }, py::arg("hand"), py::arg("file"), py::arg("confidence"),
+      },
+      py::arg("hand"), py::arg("file"), py::arg("confidence"),
       "Targets [(variable, value, σ)] from a recorded posture YAML {joint: rad} projected onto the eigengrasps");
   m.def(
       "load_grasps",
@@ -449,17 +486,24 @@ PYBIND11_MODULE(_core, m) {
       .def_readonly("grasp", &OnlineEvent::grasp)
       .def_readonly("grasps", &OnlineEvent::grasps)
       .def_readonly("reason", &OnlineEvent::reason);
-  py::class_<Online>(m, "OnlinePlanner", "The on-line planner: submit intents, get events in `callback` (called on the planner's threads)")
-      .def(py::init<std::shared_ptr<const HandModel>, std::shared_ptr<const Mesh>, py::function, double, int, int, std::uint64_t>(), py::arg("hand"),
-           py::arg("mesh"), py::arg("callback"), py::arg("budget") = 10.0, py::arg("max_grasps") = 5, py::arg("threads") = 2, py::arg("seed") = 1)
-      .def("submit", &Online::submit, py::arg("sequence"), py::arg("palm") = std::nullopt, py::arg("amplitudes") = std::nullopt, py::arg("confidence") = 0.5,
-           py::arg("clear") = false, "An operator intent: a 4×4 palm pose (object frame), amplitudes, σ for all or {variable: σ}")
+  py::class_<Online>(m, "OnlinePlanner",
+                     "The on-line planner: submit intents, get events in `callback` (called on the planner's threads)")
+      .def(py::init<std::shared_ptr<const HandModel>, std::shared_ptr<const Mesh>, py::function, double, int, int,
+                    std::uint64_t>(),
+           py::arg("hand"), py::arg("mesh"), py::arg("callback"), py::arg("budget") = 10.0, py::arg("max_grasps") = 5,
+           py::arg("threads") = 2, py::arg("seed") = 1)
+      .def("submit", &Online::submit, py::arg("sequence"), py::arg("palm") = std::nullopt,
+           py::arg("amplitudes") = std::nullopt, py::arg("confidence") = 0.5, py::arg("clear") = false,
+           "An operator intent: a 4×4 palm pose (object frame), amplitudes, σ for all or {variable: σ}")
       .def("wait_idle", &Online::waitIdle, py::arg("timeout") = 10.0)
       .def("close", &Online::close)
       .def("__enter__", [](Online& o) -> Online& { return o; })
       .def("__exit__", [](Online& o, py::args) { o.close(); });
 
-  m.def("run_scene", [](const std::filesystem::path& scene, const std::optional<std::filesystem::path>& out, int picture_size, std::optional<std::uint64_t> seed) {
+  m.def(
+      "run_scene",
+      [](const std::filesystem::path& scene, const std::optional<std::filesystem::path>& out, int picture_size,
+         std::optional<std::uint64_t> seed) {
         RunScene sc;
         RunResult r;
         {
@@ -470,27 +514,40 @@ PYBIND11_MODULE(_core, m) {
           if (out) saveRunOutputs(r, sc, *out, picture_size);
         }
         return py::module_::import("json").attr("loads")(runResultJson(r, sc));
-      }, py::arg("scene"), py::arg("out") = std::nullopt, py::arg("picture_size") = 0, py::arg("seed") = std::nullopt,
-      "Runs a scene (run.yaml); returns result.json as a dict, and writes the outputs to `out` when given; `seed` replaces the scene's plan.seed");
+      },
+      py::arg("scene"), py::arg("out") = std::nullopt, py::arg("picture_size") = 0, py::arg("seed") = std::nullopt,
+      "Runs a scene (run.yaml); returns result.json as a dict, and writes the outputs to `out` when given; `seed` "
+      "replaces the scene's plan.seed");
 
-  m.def("eval_trials", [](const std::filesystem::path& dataset, int shard, int shards) {
+  m.def(
+      "eval_trials",
+      [](const std::filesystem::path& dataset, int shard, int shards) {
         const auto trials = evalTrials(evaluatorFor(dataset)->evaluator.dataset(), shard, shards);
         py::list out;
         for (std::size_t i = 0; i < trials.size(); ++i) out.append(trialDict(trials[i], static_cast<int>(i)));
         return out;
-      }, py::arg("dataset"), py::arg("shard") = 0, py::arg("shards") = 1, "The dataset's trials, in their fixed order");
-  m.def("run_trial", [](const std::filesystem::path& dataset, int index) {
+      },
+      py::arg("dataset"), py::arg("shard") = 0, py::arg("shards") = 1, "The dataset's trials, in their fixed order");
+  m.def(
+      "run_trial",
+      [](const std::filesystem::path& dataset, int index) {
         const auto loaded = evaluatorFor(dataset);
         const auto& trials = loaded->trials;
-        if (index < 0 || index >= static_cast<int>(trials.size())) throw Error(ErrorCode::InvalidArgument, "run_trial", "no trial " + std::to_string(index));
+        if (index < 0 || index >= static_cast<int>(trials.size()))
+          throw Error(ErrorCode::InvalidArgument, "run_trial", "no trial " + std::to_string(index));
         TrialRow row;
         {
           py::gil_scoped_release release;
           row = runTrial(loaded->evaluator, trials[static_cast<std::size_t>(index)]);
         }
         return rowDict(row);
-      }, py::arg("dataset"), py::arg("index"), "Runs trial `index` of the dataset; returns its row (with 'csv', its trials.csv line)");
-  m.def("run_eval", [](const std::filesystem::path& dataset, const std::filesystem::path& out, int workers, int shard, int shards, bool report) {
+      },
+      py::arg("dataset"), py::arg("index"),
+      "Runs trial `index` of the dataset; returns its row (with 'csv', its trials.csv line)");
+  m.def(
+      "run_eval",
+      [](const std::filesystem::path& dataset, const std::filesystem::path& out, int workers, int shard, int shards,
+         bool report) {
         EvalOptions o;
         o.out = out, o.workers = workers, o.shard = shard, o.shards = shards, o.report = report;
         EvalSummary s;
@@ -501,32 +558,51 @@ PYBIND11_MODULE(_core, m) {
         py::dict d;
         d["trials"] = s.trials, d["already_done"] = s.already_done, d["ran"] = s.ran, d["seconds"] = s.seconds;
         return d;
-      }, py::arg("dataset"), py::arg("out"), py::arg("workers") = 2, py::arg("shard") = 0, py::arg("shards") = 1, py::arg("report") = true,
-      "eval in this process: trials.csv (resumable) and the report in `out`");
-  m.def("write_trials", [](const std::filesystem::path& csv, const std::vector<std::string>& lines) {
+      },
+      py::arg("dataset"), py::arg("out"), py::arg("workers") = 2, py::arg("shard") = 0, py::arg("shards") = 1,
+      py::arg("report") = true, "eval in this process: trials.csv (resumable) and the report in `out`");
+  m.def(
+      "write_trials",
+      [](const std::filesystem::path& csv, const std::vector<std::string>& lines) {
         std::vector<TrialRow> rows;
-        for (std::size_t i = 0; i < lines.size(); ++i) rows.push_back(TrialRow::fromCsv(TrialRow::columns(), lines[i], "row " + std::to_string(i)));
+        for (std::size_t i = 0; i < lines.size(); ++i)
+          rows.push_back(TrialRow::fromCsv(TrialRow::columns(), lines[i], "row " + std::to_string(i)));
         writeTrials(csv, rows);
-      }, py::arg("csv"), py::arg("lines"), "Writes trials.csv from rows' 'csv' lines (each checked)");
-  m.def("read_trials", [](const std::filesystem::path& csv) {
+      },
+      py::arg("csv"), py::arg("lines"), "Writes trials.csv from rows' 'csv' lines (each checked)");
+  m.def(
+      "read_trials",
+      [](const std::filesystem::path& csv) {
         py::list out;
         for (const auto& r : readTrials(csv)) out.append(rowDict(r));
         return out;
-      }, py::arg("csv"));
-  m.def("write_eval_report", [](const std::filesystem::path& out, const std::filesystem::path& dataset) {
+      },
+      py::arg("csv"));
+  m.def(
+      "write_eval_report",
+      [](const std::filesystem::path& out, const std::filesystem::path& dataset) {
         const EvalDataset d = loadEvalDataset(dataset);
         const auto rows = readTrials(out / "trials.csv");
         py::gil_scoped_release release;
         writeEvalReport(out, rows, &d);
-      }, py::arg("out"), py::arg("dataset"), "The report (index.html, plots) from out/trials.csv");
-  m.def("merge_trials", [](const std::vector<std::filesystem::path>& dirs, const std::filesystem::path& out) { return mergeTrials(dirs, out); },
-        py::arg("shard_dirs"), py::arg("out"));
-  m.def("localize_cloud", [](const std::filesystem::path& cloud, const std::optional<std::filesystem::path>& models, bool unknown_as_hull, bool upright_only) {
+      },
+      py::arg("out"), py::arg("dataset"), "The report (index.html, plots) from out/trials.csv");
+  m.def(
+      "merge_trials",
+      [](const std::vector<std::filesystem::path>& dirs, const std::filesystem::path& out) {
+        return mergeTrials(dirs, out);
+      },
+      py::arg("shard_dirs"), py::arg("out"));
+  m.def(
+      "localize_cloud",
+      [](const std::filesystem::path& cloud, const std::optional<std::filesystem::path>& models, bool unknown_as_hull,
+         bool upright_only) {
         CloudObjects found;
         {
           py::gil_scoped_release release;
           const PointCloud pc = loadPointCloud(cloud);
-          found = localizeCloud(pc, loadCloudModels(models ? models->string() : ""), unknown_as_hull, {}, TerminationCondition::never(), 0, !upright_only);
+          found = localizeCloud(pc, loadCloudModels(models ? models->string() : ""), unknown_as_hull, {},
+                                TerminationCondition::never(), 0, !upright_only);
         }
         py::dict out;
         out["segmentation"] = std::string(toString(found.seg.status));
@@ -534,7 +610,8 @@ PYBIND11_MODULE(_core, m) {
         py::list objects;
         for (const auto& o : found.objects) {
           py::dict d;
-          d["name"] = o.name, d["source"] = o.source, d["cluster"] = o.cluster, d["T_camera_object"] = matrix(o.T_camera_object);
+          d["name"] = o.name, d["source"] = o.source, d["cluster"] = o.cluster,
+          d["T_camera_object"] = matrix(o.T_camera_object);
           d["fitness"] = o.fitness, d["inlier_rmse"] = o.inlier_rmse, d["confidence"] = o.confidence;
           d["symmetry"] = o.symmetry ? py::object(py::str(toString(o.symmetry->kind()))) : py::object(py::none());
           d["symmetry_description"] = o.symmetry ? py::object(py::str(o.symmetry->describe())) : py::object(py::none());
@@ -549,15 +626,22 @@ PYBIND11_MODULE(_core, m) {
             if (!t.ok) {
               py::dict r;
               r["cluster"] = cl.index, r["model"] = t.model, r["reason"] = t.reason, r["fitness"] = t.fitness;
-              if (t.checked) r["view_check"] = std::string(toString(t.check.status)), r["confidence"] = t.check.confidence;
+              if (t.checked)
+                r["view_check"] = std::string(toString(t.check.status)), r["confidence"] = t.check.confidence;
               rejected.append(r);
             }
         out["rejected"] = rejected;
         return out;
-      }, py::arg("cloud"), py::arg("models") = std::nullopt, py::arg("unknown_as_hull") = false, py::arg("upright_only") = false,
-      "Tabletop segmentation of a PCD/PLY cloud, the models (a folder) registered to its clusters (standing as scanned and, unless "
+      },
+      py::arg("cloud"), py::arg("models") = std::nullopt, py::arg("unknown_as_hull") = false,
+      py::arg("upright_only") = false,
+      "Tabletop segmentation of a PCD/PLY cloud, the models (a folder) registered to its clusters (standing as scanned "
+      "and, unless "
       "upright_only, lying on their other stable faces), hulls of the rest");
-  m.def("reach", [](const std::filesystem::path& scene_file, const std::filesystem::path& grasps_file, int count, double budget, unsigned seed) {
+  m.def(
+      "reach",
+      [](const std::filesystem::path& scene_file, const std::filesystem::path& grasps_file, int count, double budget,
+         unsigned seed) {
         const ReachScene scene = ReachScene::load(scene_file, plannedGraspsHand(grasps_file));
         const PlannedGrasps planned = loadPlannedGrasps(grasps_file, scene.arm->hand());
         const std::vector<ReachGoal> goals = reachGoals(scene, planned);
@@ -567,20 +651,29 @@ PYBIND11_MODULE(_core, m) {
         {
           py::gil_scoped_release release;
           const CollisionWorld world = scene.world();
-          ranking = rankByReachability(world, scene.start, goals, world.objectIndex(scene.target), count, o, TerminationCondition::timeBudget(budget));
+          ranking = rankByReachability(world, scene.start, goals, world.objectIndex(scene.target), count, o,
+                                       TerminationCondition::timeBudget(budget));
         }
         py::list reached, failed;
         for (const auto& g : ranking.reachable)
-          reached.append(py::dict(py::arg("grasp") = g.index, py::arg("trajectory") = py::module_::import("json").attr("loads")(trajectoryJson(*scene.arm, g.result))));
+          reached.append(py::dict(py::arg("grasp") = g.index, py::arg("trajectory") = py::module_::import("json").attr(
+                                                                  "loads")(trajectoryJson(*scene.arm, g.result))));
         for (const auto& g : ranking.failed)
-          failed.append(py::dict(py::arg("grasp") = g.index, py::arg("status") = std::string(toString(g.result.status)), py::arg("reason") = g.result.reason));
-        return py::dict(py::arg("reachable") = reached, py::arg("failed") = failed, py::arg("untried") = ranking.untried);
-      }, py::arg("scene"), py::arg("grasps"), py::arg("count") = 1, py::arg("budget") = 30.0, py::arg("seed") = 1,
-      "The first `count` reachable grasps of a grasps file in a reach scene, each with its timed trajectory (as `eigengrasp reach`)");
-  m.def("run_experiment", [](const std::string& kind, const std::string& op, int trials, double budget, std::uint64_t seed, long max_steps,
-                             const std::optional<std::filesystem::path>& out) {
+          failed.append(py::dict(py::arg("grasp") = g.index, py::arg("status") = std::string(toString(g.result.status)),
+                                 py::arg("reason") = g.result.reason));
+        return py::dict(py::arg("reachable") = reached, py::arg("failed") = failed,
+                        py::arg("untried") = ranking.untried);
+      },
+      py::arg("scene"), py::arg("grasps"), py::arg("count") = 1, py::arg("budget") = 30.0, py::arg("seed") = 1,
+      "The first `count` reachable grasps of a grasps file in a reach scene, each with its timed trajectory (as "
+      "`eigengrasp reach`)");
+  m.def(
+      "run_experiment",
+      [](const std::string& kind, const std::string& op, int trials, double budget, std::uint64_t seed, long max_steps,
+         const std::optional<std::filesystem::path>& out) {
         ExperimentOptions o;
-        o.kind = kind, o.op = op, o.trials = trials, o.budget = budget, o.seed = seed, o.max_steps = max_steps, o.threads = 2;
+        o.kind = kind, o.op = op, o.trials = trials, o.budget = budget, o.seed = seed, o.max_steps = max_steps,
+        o.threads = 2;
         ExperimentResult r;
         {
           py::gil_scoped_release release;
@@ -589,18 +682,27 @@ PYBIND11_MODULE(_core, m) {
         }
         py::list stats;
         for (const auto& st : r.stats)
-          stats.append(py::dict(py::arg("sigma") = st.sigma, py::arg("trials") = st.n, py::arg("closure") = st.closure, py::arg("answers") = st.answers,
-                                py::arg("a1_distance") = st.a_mean, py::arg("orientation") = st.o_mean, py::arg("mean_time") = st.t_mean));
-        return py::dict(py::arg("trials") = r.trials.size(), py::arg("answers") = r.total_answers, py::arg("closure") = r.total_closure, py::arg("stats") = stats);
-      }, py::arg("kind") = "monkey", py::arg("operator") = "glove", py::arg("trials") = 5, py::arg("budget") = 0.0, py::arg("seed") = 1,
-      py::arg("max_steps") = 0, py::arg("out") = std::nullopt, "The paper's monkey or human experiment (as `eigengrasp experiment`); per-σ statistics");
-  m.def("render_grasp", [](const HandModel& hand, std::shared_ptr<const Mesh> mesh, const PlannedGrasp& g, const std::string& path, int size) {
+          stats.append(py::dict(py::arg("sigma") = st.sigma, py::arg("trials") = st.n, py::arg("closure") = st.closure,
+                                py::arg("answers") = st.answers, py::arg("a1_distance") = st.a_mean,
+                                py::arg("orientation") = st.o_mean, py::arg("mean_time") = st.t_mean));
+        return py::dict(py::arg("trials") = r.trials.size(), py::arg("answers") = r.total_answers,
+                        py::arg("closure") = r.total_closure, py::arg("stats") = stats);
+      },
+      py::arg("kind") = "monkey", py::arg("operator") = "glove", py::arg("trials") = 5, py::arg("budget") = 0.0,
+      py::arg("seed") = 1, py::arg("max_steps") = 0, py::arg("out") = std::nullopt,
+      "The paper's monkey or human experiment (as `eigengrasp experiment`); per-σ statistics");
+  m.def(
+      "render_grasp",
+      [](const HandModel& hand, std::shared_ptr<const Mesh> mesh, const PlannedGrasp& g, const std::string& path,
+         int size) {
         HandState state(hand);
         state.setPosture(g.posture);
         state.setPalmPose(g.T_object_palm);
         py::gil_scoped_release release;
         renderGrasp(hand, state, std::move(mesh), g.contacts, path, size);
-      }, py::arg("hand"), py::arg("mesh"), py::arg("grasp"), py::arg("path"), py::arg("size") = 320, "Four views of the grasp on the object, contacts in red (PNG)");
+      },
+      py::arg("hand"), py::arg("mesh"), py::arg("grasp"), py::arg("path"), py::arg("size") = 320,
+      "Four views of the grasp on the object, contacts in red (PNG)");
   py::class_<Simulator>(
       m, "Simulator", "MuJoCo on DexGraspBench's protocol for one hand and object (the GIL is released while it runs)")
       .def(py::init<std::shared_ptr<const HandModel>, std::shared_ptr<const Mesh>, const std::string&, double, double,
@@ -685,8 +787,10 @@ PYBIND11_MODULE(_core, m) {
       py::arg("hand"), py::arg("grasps"), py::arg("obj_scale") = 1.0,
       "plan --dexgraspbench: planned grasps in DexGraspBench's layout, as JSON text");
 
-  m.def("new_hand", [](const std::filesystem::path& description, const std::filesystem::path& out, const std::string& name,
-                       const std::string& palm, const std::vector<std::string>& check, long check_steps) {
+  m.def(
+      "new_hand",
+      [](const std::filesystem::path& description, const std::filesystem::path& out, const std::string& name,
+         const std::string& palm, const std::vector<std::string>& check, long check_steps) {
         NewHandOptions o;
         o.draft.name = name;
         o.draft.palm = palm;
@@ -698,9 +802,11 @@ PYBIND11_MODULE(_core, m) {
           json = newHandJson(newHand(description, out, o));
         }
         return py::module_::import("json").attr("loads")(json);
-      }, py::arg("description"), py::arg("out"), py::arg("name") = "", py::arg("palm") = "",
+      },
+      py::arg("description"), py::arg("out"), py::arg("name") = "", py::arg("palm") = "",
       py::arg("check") = std::vector<std::string>{"mug", "soup_can"}, py::arg("check_steps") = 40000L,
-      "eigengrasp hand new: draft DIR/hand.yaml (and hand.png) from a URDF or MJCF and check that it plans; returns the report (eigengrasp.hand_new/1) as a dict");
+      "eigengrasp hand new: draft DIR/hand.yaml (and hand.png) from a URDF or MJCF and check that it plans; returns "
+      "the report (eigengrasp.hand_new/1) as a dict");
 
   m.def("datasets_dir", &datasetsDir, "The datasets folder in use");
 }

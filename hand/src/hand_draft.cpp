@@ -22,10 +22,13 @@ std::string num(double v) {
   std::snprintf(b, sizeof b, "%.6g", v);
   return b;
 }
-std::string vec3(const Vec3& v) { return "[" + num(v.x()) + ", " + num(v.y()) + ", " + num(v.z()) + "]"; }
+std::string vec3(const Vec3& v) {
+  return "[" + num(v.x()) + ", " + num(v.y()) + ", " + num(v.z()) + "]";
+}
 
 bool hasGeometry(const Link& l) {
-  return std::any_of(l.collisions.begin(), l.collisions.end(), [](const Geometry& g) { return g.mesh && g.mesh->numVertices() > 0; });
+  return std::any_of(l.collisions.begin(), l.collisions.end(),
+                     [](const Geometry& g) { return g.mesh && g.mesh->numVertices() > 0; });
 }
 
 // A link's collision vertices in its own frame.
@@ -79,7 +82,10 @@ HandDraft draftHand(const fs::path& description, const fs::path& out_dir, const 
     palm = tree.linkIndex(o.palm);
     if (palm < 0) throw Error(ErrorCode::InvalidArgument, file, "--palm: no link '" + o.palm + "'");
   } else {
-    if (tips.size() < 2) throw Error(ErrorCode::InvalidArgument, file, "found " + std::to_string(tips.size()) + " fingertip(s): a hand needs two or more links with geometry at the ends of movable chains");
+    if (tips.size() < 2)
+      throw Error(ErrorCode::InvalidArgument, file,
+                  "found " + std::to_string(tips.size()) +
+                      " fingertip(s): a hand needs two or more links with geometry at the ends of movable chains");
     std::vector<int> common = ancestors(tips[0]);
     for (std::size_t t = 1; t < tips.size(); ++t) {
       const std::vector<int> a = ancestors(tips[t]);
@@ -100,16 +106,22 @@ HandDraft draftHand(const fs::path& description, const fs::path& out_dir, const 
   {
     KinematicData rest = tree.makeData();
     tree.forwardKinematics(tree.clamp(Eigen::VectorXd::Zero(tree.numDofs())), rest);
-    auto at = [&](int l) { return Vec3(rest.T_root_link[static_cast<std::size_t>(l)] * centroid(linkPoints(links[static_cast<std::size_t>(l)]))); };
+    auto at = [&](int l) {
+      return Vec3(rest.T_root_link[static_cast<std::size_t>(l)] *
+                  centroid(linkPoints(links[static_cast<std::size_t>(l)])));
+    };
     const Vec3 p0 = rest.T_root_link[static_cast<std::size_t>(palm)].translation();
     const std::vector<int> all = tips;
     std::erase_if(tips, [&](int t) {
       return std::any_of(all.begin(), all.end(), [&](int u) {
-        return u != t && tree.dofsMovingLink(u) == tree.dofsMovingLink(t) && (at(u) - p0).norm() > 1.3 * (at(t) - p0).norm();
+        return u != t && tree.dofsMovingLink(u) == tree.dofsMovingLink(t) &&
+               (at(u) - p0).norm() > 1.3 * (at(t) - p0).norm();
       });
     });
   }
-  if (tips.size() < 2) throw Error(ErrorCode::InvalidArgument, file, "fewer than two fingertips below the palm '" + links[static_cast<std::size_t>(palm)].name + "'");
+  if (tips.size() < 2)
+    throw Error(ErrorCode::InvalidArgument, file,
+                "fewer than two fingertips below the palm '" + links[static_cast<std::size_t>(palm)].name + "'");
   d.palm = links[static_cast<std::size_t>(palm)].name;
 
   // Posture joints: the independent DOFs below the palm (not a wrist or an arm above it).
@@ -126,11 +138,13 @@ HandDraft draftHand(const fs::path& description, const fs::path& out_dir, const 
     tree.forwardKinematics(q, kd);
     const Transform T_palm_root = kd.T_root_link[static_cast<std::size_t>(palm)].inverse(Eigen::Isometry);
     std::vector<Transform> T(static_cast<std::size_t>(nl));
-    for (int l = 0; l < nl; ++l) T[static_cast<std::size_t>(l)] = T_palm_root * kd.T_root_link[static_cast<std::size_t>(l)];
+    for (int l = 0; l < nl; ++l)
+      T[static_cast<std::size_t>(l)] = T_palm_root * kd.T_root_link[static_cast<std::size_t>(l)];
     return T;
   };
   std::vector<Vec3> tip_local(tips.size());
-  for (std::size_t t = 0; t < tips.size(); ++t) tip_local[t] = centroid(linkPoints(links[static_cast<std::size_t>(tips[t])]));
+  for (std::size_t t = 0; t < tips.size(); ++t)
+    tip_local[t] = centroid(linkPoints(links[static_cast<std::size_t>(tips[t])]));
   auto tipPositions = [&](const Eigen::VectorXd& q) {
     const auto T = fk(q);
     std::vector<Vec3> p(tips.size());
@@ -150,7 +164,8 @@ HandDraft draftHand(const fs::path& description, const fs::path& out_dir, const 
     }
     return -1;
   };
-  auto tipMotionFrom = [&](const Eigen::VectorXd& base, int dof, double at, double delta, int tip = -1) {  // a tip's displacement, dof at `at` moved by delta
+  auto tipMotionFrom = [&](const Eigen::VectorXd& base, int dof, double at, double delta,
+                           int tip = -1) {  // a tip's displacement, dof at `at` moved by delta
     Eigen::VectorXd a = base, b = base;
     a[dof] = at;
     b[dof] = std::clamp(at + delta, lo[dof], hi[dof]);
@@ -158,13 +173,16 @@ HandDraft draftHand(const fs::path& description, const fs::path& out_dir, const 
     if (t < 0) return Vec3(Vec3::Zero());
     return Vec3(tipPositions(b)[static_cast<std::size_t>(t)] - tipPositions(a)[static_cast<std::size_t>(t)]);
   };
-  auto tipMotion = [&](int dof, double at, double delta, int tip = -1) { return tipMotionFrom(q0, dof, at, delta, tip); };
+  auto tipMotion = [&](int dof, double at, double delta, int tip = -1) {
+    return tipMotionFrom(q0, dof, at, delta, tip);
+  };
 
   // The approach: the palm's inner normal.
   Vec3 n;
   bool jaws_meet = false;  // the fingers close towards each other: the grasp centre is between them
   if (o.approach) {
-    if (!(o.approach->norm() > 1e-9) || !o.approach->allFinite()) throw Error(ErrorCode::InvalidArgument, file, "--approach: a finite, non-zero direction");
+    if (!(o.approach->norm() > 1e-9) || !o.approach->allFinite())
+      throw Error(ErrorCode::InvalidArgument, file, "--approach: a finite, non-zero direction");
     n = o.approach->normalized();
   } else {
     // Each tip's motion when its most distal DOF closes over its longer range (fingers flex far more than
@@ -191,9 +209,11 @@ HandDraft draftHand(const fs::path& description, const fs::path& out_dir, const 
     if (!(n.norm() > 1e-6)) n = curl;
     // Fingers that close towards each other (a gripper's jaws) curl to no side: it approaches along them.
     if (curl.norm() < 0.3 * static_cast<double>(tips.size())) n = f, jaws_meet = true;
-    if (!(n.norm() > 1e-6)) throw Error(ErrorCode::InvalidArgument, file, "cannot tell the palm's inner side: give --approach");
+    if (!(n.norm() > 1e-6))
+      throw Error(ErrorCode::InvalidArgument, file, "cannot tell the palm's inner side: give --approach");
     n.normalize();
-    d.notes.push_back("approach: the side the fingers curl to, " + vec3(n) + " in the palm frame (override with --approach)");
+    d.notes.push_back("approach: the side the fingers curl to, " + vec3(n) +
+                      " in the palm frame (override with --approach)");
   }
   double front = 0.0;  // the palm's surface along n
   for (const Vec3& p : palm_pts) front = std::max(front, (p - palm_c).dot(n));
@@ -302,7 +322,9 @@ HandDraft draftHand(const fs::path& description, const fs::path& out_dir, const 
     if (flex[i]) d.flexion.push_back(tree.dofName(dofs[i]));
     if (spread[i]) d.spread.push_back(tree.dofName(dofs[i]));
   }
-  if (d.flexion.empty()) throw Error(ErrorCode::InvalidArgument, file, "no joint moves a fingertip towards the palm's front: give --approach");
+  if (d.flexion.empty())
+    throw Error(ErrorCode::InvalidArgument, file,
+                "no joint moves a fingertip towards the palm's front: give --approach");
 
   // Fingers: per tip, its distal link and the next link up with geometry below a posture joint.
   for (std::size_t t = 0; t < tips.size(); ++t) {
@@ -378,7 +400,8 @@ HandDraft draftHand(const fs::path& description, const fs::path& out_dir, const 
   std::vector<double> origin(dofs.size());
   for (std::size_t i = 0; i < dofs.size(); ++i) origin[i] = flex[i] ? open[i] + 0.2 * (shut[i] - open[i]) : q0[dofs[i]];
   for (std::size_t i = 0; i < dofs.size(); ++i) y << (i ? ", " : "") << num(origin[i]);
-  y << "]\n  components:\n    - name: close           # -0.2: open; 0.8: every flexion joint at its closing limit\n      range: [-0.2, 0.8]\n      values: [";
+  y << "]\n  components:\n    - name: close           # -0.2: open; 0.8: every flexion joint at its closing limit\n    "
+       "  range: [-0.2, 0.8]\n      values: [";
   for (std::size_t i = 0; i < dofs.size(); ++i) y << (i ? ", " : "") << num(flex[i] ? shut[i] - open[i] : 0.0);
   y << "]\n";
   if (!d.spread.empty()) {
@@ -406,7 +429,8 @@ HandDraft draftHand(const fs::path& description, const fs::path& out_dir, const 
   for (std::size_t i = 0; i < dofs.size(); ++i) y << (i ? ", " : "") << num(closing[i]);
   y << "]\nvirtual_contacts:\n";
   for (const Contact& c : contacts)
-    y << "  - {link: " << c.link << ", position: " << vec3(c.p) << ", normal: " << vec3(c.n) << ", mu: " << num(c.mu) << "}\n";
+    y << "  - {link: " << c.link << ", position: " << vec3(c.p) << ", normal: " << vec3(c.n) << ", mu: " << num(c.mu)
+      << "}\n";
   if (d.parallel_jaw && o.jaw_torsion > 0) {
     // Each pad with the links fixed to it (a silicone skin modelled as its own body): one rigid pad.
     std::string links;
@@ -420,9 +444,11 @@ HandDraft draftHand(const fs::path& description, const fs::path& out_dir, const 
     d.notes.push_back("a parallel jaw: soft pads (γ " + num(o.jaw_torsion) + " m) on both fingers");
   }
   d.yaml = y.str();
-  d.notes.push_back("palm: " + d.palm + (o.palm.empty() ? " (the links every fingertip hangs from; override with --palm)" : ""));
-  d.notes.push_back(std::to_string(d.fingers.size()) + " fingers, " + std::to_string(d.flexion.size()) + " flexion and " +
-                    std::to_string(d.spread.size()) + " spread joints, " + std::to_string(d.contacts) + " virtual contacts");
+  d.notes.push_back("palm: " + d.palm +
+                    (o.palm.empty() ? " (the links every fingertip hangs from; override with --palm)" : ""));
+  d.notes.push_back(std::to_string(d.fingers.size()) + " fingers, " + std::to_string(d.flexion.size()) +
+                    " flexion and " + std::to_string(d.spread.size()) + " spread joints, " +
+                    std::to_string(d.contacts) + " virtual contacts");
   return d;
 }
 

@@ -5,8 +5,8 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
-#include <exception>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <thread>
 
@@ -54,13 +54,16 @@ struct YamlReader {
     return Vec3(number(node[0], path + "[0]"), number(node[1], path + "[1]"), number(node[2], path + "[2]"));
   }
   // A per-joint vector given as a list (in posture order) or a map {joint: value} (missing = 0).
-  Eigen::VectorXd jointVector(const YAML::Node& node, const std::vector<std::string>& joints, const std::string& path) const {
+  Eigen::VectorXd jointVector(const YAML::Node& node, const std::vector<std::string>& joints,
+                              const std::string& path) const {
     Eigen::VectorXd out = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(joints.size()));
     if (node.IsSequence()) {
       if (node.size() != joints.size())
         throw Error(ErrorCode::InvalidArgument, file,
-                    path + ": has " + std::to_string(node.size()) + " values, the hand has " + std::to_string(joints.size()) + " posture joints");
-      for (std::size_t i = 0; i < joints.size(); ++i) out[static_cast<Eigen::Index>(i)] = number(node[i], path + "[" + std::to_string(i) + "]");
+                    path + ": has " + std::to_string(node.size()) + " values, the hand has " +
+                        std::to_string(joints.size()) + " posture joints");
+      for (std::size_t i = 0; i < joints.size(); ++i)
+        out[static_cast<Eigen::Index>(i)] = number(node[i], path + "[" + std::to_string(i) + "]");
       return out;
     }
     if (!node.IsMap()) fail(path, "expected a list or a map of joint values");
@@ -209,7 +212,9 @@ LinkGeometry buildLinkGeometry(const Link& link) {
 
 }  // namespace
 
-HandModel HandModel::load(const fs::path& yaml_path) { return internal::guarded(yaml_path, [&] { return loadChecked(yaml_path); }); }
+HandModel HandModel::load(const fs::path& yaml_path) {
+  return internal::guarded(yaml_path, [&] { return loadChecked(yaml_path); });
+}
 
 HandModel HandModel::loadChecked(const fs::path& yaml_path) {
   using internal::requireKnownKeys;
@@ -220,11 +225,14 @@ HandModel HandModel::loadChecked(const fs::path& yaml_path) {
   try {
     root = YAML::LoadFile(file);
   } catch (const YAML::Exception& e) {
-    throw Error(ErrorCode::ParseError, file, "malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    throw Error(ErrorCode::ParseError, file,
+                "malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
   const YamlReader y{file};
   if (!root.IsMap()) y.fail("(root)", "expected a map");
-  requireKnownKeys(root, file, "", {"name", "description", "palm_link", "approach", "posture_joints", "eigengrasps", "closing", "virtual_contacts", "soft_contacts"});
+  requireKnownKeys(root, file, "",
+                   {"name", "description", "palm_link", "approach", "posture_joints", "eigengrasps", "closing",
+                    "virtual_contacts", "soft_contacts"});
 
   HandModel h;
   h.source_ = yaml_path;
@@ -272,15 +280,18 @@ HandModel HandModel::loadChecked(const fs::path& yaml_path) {
   YAML::Node eg = y.require(root, "eigengrasps", "");
   if (eg.IsScalar()) {  // eigengrasps: <file>, e.g. the output of `eigengrasp pca`
     const fs::path eg_path = yaml_path.parent_path() / internal::text(eg, file, "eigengrasps");
-    if (!fs::is_regular_file(eg_path, ec)) throw Error(ErrorCode::FileNotFound, file, "eigengrasps: no such file " + eg_path.string());
+    if (!fs::is_regular_file(eg_path, ec))
+      throw Error(ErrorCode::FileNotFound, file, "eigengrasps: no such file " + eg_path.string());
     try {
       eg = YAML::LoadFile(eg_path.string());
     } catch (const YAML::Exception& e) {
-      throw Error(ErrorCode::ParseError, eg_path.string(), "malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+      throw Error(ErrorCode::ParseError, eg_path.string(),
+                  "malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
     }
   }
   requireKnownKeys(eg, file, "eigengrasps", {"origin", "components", "normalize"});
-  const Eigen::VectorXd origin = y.jointVector(y.require(eg, "origin", "eigengrasps"), h.posture_joints_, "eigengrasps.origin");
+  const Eigen::VectorXd origin =
+      y.jointVector(y.require(eg, "origin", "eigengrasps"), h.posture_joints_, "eigengrasps.origin");
   const YAML::Node comps = y.require(eg, "components", "eigengrasps");
   if (!comps.IsSequence() || comps.size() == 0) y.fail("eigengrasps.components", "expected a non-empty list");
   const auto b = static_cast<Eigen::Index>(comps.size());
@@ -301,7 +312,8 @@ HandModel HandModel::loadChecked(const fs::path& yaml_path) {
   }
   try {
     h.subspace_ = EigengraspSubspace(E, origin, lo, hi, names, ev);
-    if (eg["normalize"] && internal::boolean(eg["normalize"], file, "eigengrasps.normalize")) h.subspace_ = h.subspace_.normalized();
+    if (eg["normalize"] && internal::boolean(eg["normalize"], file, "eigengrasps.normalize"))
+      h.subspace_ = h.subspace_.normalized();
   } catch (const Error& e) {
     throw Error(ErrorCode::InvalidArgument, file, e.what());
   }
@@ -314,15 +326,19 @@ HandModel HandModel::loadChecked(const fs::path& yaml_path) {
   if (const YAML::Node sc = root["soft_contacts"]) {
     if (!sc.IsMap()) y.fail("soft_contacts", "expected a map {torsional_friction, links}");
     requireKnownKeys(sc, file, "soft_contacts", {"torsional_friction", "links"});
-    const double gamma = y.number(y.require(sc, "torsional_friction", "soft_contacts"), "soft_contacts.torsional_friction");
+    const double gamma =
+        y.number(y.require(sc, "torsional_friction", "soft_contacts"), "soft_contacts.torsional_friction");
     if (!(gamma >= 0.0) || gamma > 0.1)
-      throw Error(ErrorCode::InvalidArgument, file, "soft_contacts.torsional_friction: expected a length in [0, 0.1] m");
+      throw Error(ErrorCode::InvalidArgument, file,
+                  "soft_contacts.torsional_friction: expected a length in [0, 0.1] m");
     if (const YAML::Node ls = sc["links"]) {
       if (!ls.IsSequence()) y.fail("soft_contacts.links", "expected a list of link names");
       for (std::size_t i = 0; i < ls.size(); ++i) {
         const std::string name = y.text(ls[i], "soft_contacts.links[" + std::to_string(i) + "]");
         const int l = h.tree_.linkIndex(name);
-        if (l < 0) throw Error(ErrorCode::InvalidArgument, file, "soft_contacts.links[" + std::to_string(i) + "]: unknown link '" + name + "'");
+        if (l < 0)
+          throw Error(ErrorCode::InvalidArgument, file,
+                      "soft_contacts.links[" + std::to_string(i) + "]: unknown link '" + name + "'");
         h.link_torsion_[static_cast<std::size_t>(l)] = gamma;
       }
     } else {
@@ -346,7 +362,8 @@ HandModel HandModel::loadChecked(const fs::path& yaml_path) {
       vc.normal.normalize();
       vc.mu = vcs[i]["mu"] ? y.number(vcs[i]["mu"], path + ".mu") : 0.5;
       if (vc.mu < 0.0) throw Error(ErrorCode::InvalidArgument, file, path + ".mu: friction must be ≥ 0");
-      if (vcs[i]["edges"]) vc.cone_edges = static_cast<int>(internal::integerIn(vcs[i]["edges"], file, path + ".edges", 3, 64));
+      if (vcs[i]["edges"])
+        vc.cone_edges = static_cast<int>(internal::integerIn(vcs[i]["edges"], file, path + ".edges", 3, 64));
       vc.torsion = h.link_torsion_[static_cast<std::size_t>(vc.link)];
       h.contacts_.push_back(vc);
     }
@@ -410,7 +427,8 @@ void HandModel::findJawPairs() {
 }
 
 double HandModel::linkTorsion(int link) const {
-  return link >= 0 && link < static_cast<int>(link_torsion_.size()) ? link_torsion_[static_cast<std::size_t>(link)] : 0.0;
+  return link >= 0 && link < static_cast<int>(link_torsion_.size()) ? link_torsion_[static_cast<std::size_t>(link)]
+                                                                    : 0.0;
 }
 
 bool HandModel::hasSoftContacts() const {
@@ -425,7 +443,9 @@ Transform HandModel::T_palm_root(const Eigen::VectorXd& tree_configuration) cons
 
 Eigen::VectorXd HandModel::treeConfiguration(const Eigen::VectorXd& posture) const {
   if (posture.size() != postureSize())
-    throw Error(ErrorCode::InvalidArgument, name_, "expected a posture of " + std::to_string(postureSize()) + " joints, got " + std::to_string(posture.size()));
+    throw Error(
+        ErrorCode::InvalidArgument, name_,
+        "expected a posture of " + std::to_string(postureSize()) + " joints, got " + std::to_string(posture.size()));
   if (!posture.allFinite()) throw Error(ErrorCode::InvalidArgument, name_, "posture contains NaN or infinite values");
   Eigen::VectorXd q = rest_q_;
   for (int i = 0; i < postureSize(); ++i) q[posture_dofs_[i]] = posture[i];

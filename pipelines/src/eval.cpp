@@ -1,4 +1,6 @@
 // The planner over a dataset (eval.hpp): trials, rows, the shared models, the run and the report.
+#include "eigengrasp/pipelines/eval.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -15,21 +17,22 @@
 #include "eigengrasp/core/data_paths.hpp"
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/mesh_io.hpp"
-#include "eigengrasp/pipelines/eval.hpp"
-#include "eigengrasp/simulation/validate.hpp"
 #include "eigengrasp/pipelines/pictures.hpp"
+#include "eigengrasp/simulation/validate.hpp"
 #include "support.hpp"
 
 namespace eigengrasp {
 namespace fs = std::filesystem;
 
 std::string EvalTrial::id() const {
-  return hand + "/" + object + "/" + (sigma < 0 ? "none" : std::to_string(sigma).substr(0, 4)) + "/" + std::to_string(seed);
+  return hand + "/" + object + "/" + (sigma < 0 ? "none" : std::to_string(sigma).substr(0, 4)) + "/" +
+         std::to_string(seed);
 }
 
 std::vector<EvalTrial> evalTrials(const EvalDataset& d, int shard, int shards) {
   if (shards < 1 || shard < 0 || shard >= shards)
-    throw Error(ErrorCode::InvalidArgument, "shard", std::to_string(shard) + "/" + std::to_string(shards) + ": need 0 ≤ i < n");
+    throw Error(ErrorCode::InvalidArgument, "shard",
+                std::to_string(shard) + "/" + std::to_string(shards) + ": need 0 ≤ i < n");
   std::vector<EvalTrial> all;
   for (const auto& h : d.hands)
     for (const auto& [name, mesh] : d.objects)
@@ -63,8 +66,9 @@ std::string TrialRow::csvHeader() {
 std::string TrialRow::csvLine() const {
   std::ostringstream row;
   row.precision(9);
-  row << trial << "," << hand << "," << object << "," << (sigma < 0 ? std::string("none") : std::to_string(sigma)) << "," << seed << "," << (found ? 1 : 0) << ","
-      << time_found << "," << time_evaluated << "," << epsilon << "," << volume << "," << steps << "," << candidates << ",";
+  row << trial << "," << hand << "," << object << "," << (sigma < 0 ? std::string("none") : std::to_string(sigma))
+      << "," << seed << "," << (found ? 1 : 0) << "," << time_found << "," << time_evaluated << "," << epsilon << ","
+      << volume << "," << steps << "," << candidates << ",";
   if (found) {
     const Eigen::Quaterniond q(T_object_palm.linear());
     const Vec3 t = T_object_palm.translation();
@@ -74,11 +78,15 @@ std::string TrialRow::csvLine() const {
     row << ",";
   }
   row << ",";
-  if (reached) row << (*reached ? 1 : 0) << "," << reach_seconds << "," << reach_status;
-  else row << ",,";
+  if (reached)
+    row << (*reached ? 1 : 0) << "," << reach_seconds << "," << reach_status;
+  else
+    row << ",,";
   row << ",";
-  if (sim_held) row << (*sim_held ? 1 : 0) << "," << sim_outcome << "," << sim_failed << "," << sim_seconds;
-  else row << ",,,";
+  if (sim_held)
+    row << (*sim_held ? 1 : 0) << "," << sim_outcome << "," << sim_failed << "," << sim_seconds;
+  else
+    row << ",,,";
   auto numbers = [&](const Eigen::VectorXd& v) {
     for (int i = 0; i < v.size(); ++i) row << (i ? " " : "") << v[i];
   };
@@ -142,7 +150,8 @@ TrialRow TrialRow::fromCsv(const std::vector<std::string>& header, const std::st
   if (r.found) {
     const auto p = numbersCell(at("palm"), where, "palm");
     if (p.size() != 7) throw Error(ErrorCode::ParseError, where, "palm: expected x y z qw qx qy qz");
-    r.T_object_palm = makeTransform(Vec3(p[0], p[1], p[2]), Eigen::Quaterniond(p[3], p[4], p[5], p[6]).normalized().toRotationMatrix());
+    r.T_object_palm = makeTransform(Vec3(p[0], p[1], p[2]),
+                                    Eigen::Quaterniond(p[3], p[4], p[5], p[6]).normalized().toRotationMatrix());
     const auto q = numbersCell(at("posture"), where, "posture");
     r.posture = Eigen::Map<const Eigen::VectorXd>(q.data(), static_cast<Eigen::Index>(q.size()));
   }
@@ -226,7 +235,8 @@ struct Evaluator::Cache {
   std::map<std::string, std::unique_ptr<Once<std::shared_ptr<const ArmModel>>>> arms;
   std::map<std::string, std::unique_ptr<Once<std::vector<PlannerTarget>>>> references;
   std::map<std::string, std::unique_ptr<Once<std::shared_ptr<const ReachScene>>>> scenes;
-  std::map<std::string, std::unique_ptr<Once<std::shared_ptr<const CollisionWorld>>>> robots, worlds;  // per hand; per hand and object
+  std::map<std::string, std::unique_ptr<Once<std::shared_ptr<const CollisionWorld>>>> robots,
+      worlds;  // per hand; per hand and object
   std::map<std::string, std::unique_ptr<Once<std::shared_ptr<SimulationDataPool>>>> simulations;
   std::map<std::string, std::unique_ptr<Once<std::shared_ptr<const ConvexDecomposition>>>> decompositions;
   std::map<std::string, std::unique_ptr<Once<std::shared_ptr<const Mesh>>>> shapes;
@@ -248,17 +258,20 @@ Evaluator::Evaluator(EvalDataset dataset) : dataset_(std::move(dataset)), cache_
 Evaluator::~Evaluator() = default;
 
 std::shared_ptr<const HandModel> Evaluator::hand(const std::string& name) const {
-  return cache_->get(cache_->hands, name, [&] { return std::make_shared<const HandModel>(HandModel::load(resolveHandFile(name))); });
+  return cache_->get(cache_->hands, name,
+                     [&] { return std::make_shared<const HandModel>(HandModel::load(resolveHandFile(name))); });
 }
 std::shared_ptr<const Mesh> Evaluator::mesh(const EvalTrial& t) const {
   return cache_->get(cache_->meshes, t.object, [&] { return std::make_shared<const Mesh>(loadMesh(t.mesh).mesh); });
 }
 std::shared_ptr<const ConvexDecomposition> Evaluator::decomposition(const EvalTrial& t) const {
-  return cache_->get(cache_->decompositions, t.object, [&] { return std::make_shared<const ConvexDecomposition>(decomposeConvexCached(*mesh(t))); });
+  return cache_->get(cache_->decompositions, t.object,
+                     [&] { return std::make_shared<const ConvexDecomposition>(decomposeConvexCached(*mesh(t))); });
 }
 std::shared_ptr<const Mesh> Evaluator::plannedShape(const EvalTrial& t) const {
   if (profile(t).plan_on == PlanOn::Mesh) return mesh(t);
-  return cache_->get(cache_->shapes, t.object, [&] { return std::make_shared<const Mesh>(simulatedShape(*decomposition(t))); });
+  return cache_->get(cache_->shapes, t.object,
+                     [&] { return std::make_shared<const Mesh>(simulatedShape(*decomposition(t))); });
 }
 PlanProfile Evaluator::profile(const EvalTrial& t) const {
   return planProfile(dataset_.plan_for, *hand(t.hand), dataset_.plan);
@@ -269,18 +282,23 @@ std::vector<PlannerTarget> Evaluator::referenceTargets(const EvalTrial& t) const
     PlannerOptions o;
     o.threads = 1, o.max_grasps = 1, o.seed = 999;
     const GraspPlanner p(*hand(t.hand), plannedShape(t), o);
-    const PlanResult r = p.plan({}, TerminationCondition::stepLimit(kReferenceSteps) || TerminationCondition::solutions(1));
+    const PlanResult r =
+        p.plan({}, TerminationCondition::stepLimit(kReferenceSteps) || TerminationCondition::solutions(1));
     std::vector<PlannerTarget> targets;
     if (!r.grasps.empty())
-      for (std::size_t i = 0; i < r.grasps[0].values.size(); ++i) targets.push_back({p.searchSpace().variables()[i].name, r.grasps[0].values[i], 0.0});
+      for (std::size_t i = 0; i < r.grasps[0].values.size(); ++i)
+        targets.push_back({p.searchSpace().variables()[i].name, r.grasps[0].values[i], 0.0});
     return targets;
   });
 }
 std::shared_ptr<const ReachScene> Evaluator::reachScene(const EvalTrial& t) const {
   if (!dataset_.reach) return nullptr;
   return cache_->get(cache_->scenes, t.hand + "/" + t.object, [&] {
-    const auto arm = cache_->get(cache_->arms, t.hand, [&] { return std::make_shared<const ArmModel>(ArmModel::load(resolveArmFile(dataset_.arm), t.hand)); });
-    return std::make_shared<const ReachScene>(ReachScene::objectOnTable(arm, t.object, mesh(t), dataset_.place, dataset_.yaw, dataset_.table));
+    const auto arm = cache_->get(cache_->arms, t.hand, [&] {
+      return std::make_shared<const ArmModel>(ArmModel::load(resolveArmFile(dataset_.arm), t.hand));
+    });
+    return std::make_shared<const ReachScene>(
+        ReachScene::objectOnTable(arm, t.object, mesh(t), dataset_.place, dataset_.yaw, dataset_.table));
   });
 }
 
@@ -288,8 +306,10 @@ std::shared_ptr<const CollisionWorld> Evaluator::collisionWorld(const EvalTrial&
   const std::shared_ptr<const ReachScene> scene = reachScene(t);
   if (!scene) return nullptr;
   // The arm's and hand's trees are fitted once per hand; each object's world is a copy with the object added.
-  const auto robot = cache_->get(cache_->robots, t.hand, [&] { return std::make_shared<const CollisionWorld>(scene->arm); });
-  return cache_->get(cache_->worlds, t.hand + "/" + t.object, [&] { return std::make_shared<const CollisionWorld>(scene->world(*robot)); });
+  const auto robot =
+      cache_->get(cache_->robots, t.hand, [&] { return std::make_shared<const CollisionWorld>(scene->arm); });
+  return cache_->get(cache_->worlds, t.hand + "/" + t.object,
+                     [&] { return std::make_shared<const CollisionWorld>(scene->world(*robot)); });
 }
 
 std::shared_ptr<SimulationDataPool> Evaluator::simulation(const EvalTrial& t) const {
@@ -297,7 +317,8 @@ std::shared_ptr<SimulationDataPool> Evaluator::simulation(const EvalTrial& t) co
   return cache_->get(cache_->simulations, t.hand + "/" + t.object, [&] {
     SimSettings s;
     s.protocol = *dataset_.simulate;
-    return std::make_shared<SimulationDataPool>(std::make_shared<const SimulationModel>(*hand(t.hand), *decomposition(t), s, t.object));
+    return std::make_shared<SimulationDataPool>(
+        std::make_shared<const SimulationModel>(*hand(t.hand), *decomposition(t), s, t.object));
   });
 }
 
@@ -364,7 +385,8 @@ TrialRow runTrial(const Evaluator& ev, const EvalTrial& t, const TerminationCond
     } else {
       ReachOptions ro = d.reach_options;
       ro.seed = static_cast<unsigned>(t.seed);  // the trial's seed: the same reach on every run
-      const ReachResult rr = planReach(*world, scene->start, reachGoal(*scene, r.grasps[0]), world->objectIndex(t.object), ro, stop);
+      const ReachResult rr =
+          planReach(*world, scene->start, reachGoal(*scene, r.grasps[0]), world->objectIndex(t.object), ro, stop);
       row.reached = rr.ok();
       row.reach_seconds = rr.seconds;
       row.reach_status = toString(rr.status);
@@ -445,7 +467,8 @@ std::size_t mergeTrials(const std::vector<fs::path>& dirs, const fs::path& out) 
   std::set<std::string> seen;
   std::string text = TrialRow::csvHeader() + "\n";
   for (const auto& dir : dirs) {
-    if (!fs::is_regular_file(dir / "trials.csv", ec)) throw Error(ErrorCode::FileNotFound, (dir / "trials.csv").string(), "no trials to merge");
+    if (!fs::is_regular_file(dir / "trials.csv", ec))
+      throw Error(ErrorCode::FileNotFound, (dir / "trials.csv").string(), "no trials to merge");
     for (auto& [r, line] : readTrialLines(dir / "trials.csv"))
       if (seen.insert(r.trial).second) text += line + "\n";
   }
@@ -471,18 +494,22 @@ void writeEvalReport(const fs::path& out, const std::vector<TrialRow>& rows, con
     hand_names += (hand_names.empty() ? "" : " ") + hand;
     success << "# " << hand << "\n";
     for (double b : budgets) {
-      const long ok = std::count_if(rs.begin(), rs.end(), [&](const TrialRow* r) { return r->found && r->time_found <= b; });
+      const long ok =
+          std::count_if(rs.begin(), rs.end(), [&](const TrialRow* r) { return r->found && r->time_found <= b; });
       success << b << " " << 100.0 * static_cast<double>(ok) / static_cast<double>(rs.size()) << "\n";
     }
     success << "\n\n";
   }
   int k = 0;
   std::ostringstream table;
-  const bool with_reach = std::any_of(rows.begin(), rows.end(), [](const TrialRow& r) { return r.reached.has_value(); });
+  const bool with_reach =
+      std::any_of(rows.begin(), rows.end(), [](const TrialRow& r) { return r.reached.has_value(); });
   const bool with_sim = std::any_of(rows.begin(), rows.end(), [](const TrialRow& r) { return r.sim_held.has_value(); });
-  table << "<table><tr><th>hand / object</th><th>trials</th><th>success</th><th>median time to the first grasp</th><th>p95</th><th>median ε</th>"
+  table << "<table><tr><th>hand / object</th><th>trials</th><th>success</th><th>median time to the first "
+           "grasp</th><th>p95</th><th>median ε</th>"
         << (with_reach ? "<th>reached by the arm</th>" : "")
-        << (with_sim ? "<th>held in simulation (of the trials)</th><th>held (of the grasps found)</th>" : "") << "</tr>\n";
+        << (with_sim ? "<th>held in simulation (of the trials)</th><th>held (of the grasps found)</th>" : "")
+        << "</tr>\n";
   std::ostringstream held;
   for (const auto& [name, rs] : by_object) {
     std::vector<double> t, e;
@@ -494,12 +521,16 @@ void writeEvalReport(const fs::path& out, const std::vector<TrialRow>& rows, con
     times << k << " \"" << name << "\" " << quantile(t, 0.5) << " " << quantile(t, 0.95) << "\n";
     eps << k << " \"" << name << "\" " << quantile(e, 0.5) << " " << quantile(e, 0.95) << "\n";
     char buf[512];
-    std::snprintf(buf, sizeof buf, "<tr><td>%s</td><td>%zu</td><td>%.1f %%</td><td>%.1f ms</td><td>%.1f ms</td><td>%.3f</td>", name.c_str(), rs.size(),
-                  100.0 * ok / static_cast<double>(rs.size()), quantile(t, 0.5), quantile(t, 0.95), quantile(e, 0.5));
+    std::snprintf(buf, sizeof buf,
+                  "<tr><td>%s</td><td>%zu</td><td>%.1f %%</td><td>%.1f ms</td><td>%.1f ms</td><td>%.3f</td>",
+                  name.c_str(), rs.size(), 100.0 * ok / static_cast<double>(rs.size()), quantile(t, 0.5),
+                  quantile(t, 0.95), quantile(e, 0.5));
     table << buf;
     if (with_reach) {
-      const long reached = std::count_if(rs.begin(), rs.end(), [](const TrialRow* r) { return r->reached.value_or(false); });
-      std::snprintf(buf, sizeof buf, "<td>%.1f %%</td>", 100.0 * static_cast<double>(reached) / static_cast<double>(rs.size()));
+      const long reached =
+          std::count_if(rs.begin(), rs.end(), [](const TrialRow* r) { return r->reached.value_or(false); });
+      std::snprintf(buf, sizeof buf, "<td>%.1f %%</td>",
+                    100.0 * static_cast<double>(reached) / static_cast<double>(rs.size()));
       table << buf;
     }
     if (with_sim) {
@@ -522,18 +553,37 @@ void writeEvalReport(const fs::path& out, const std::vector<TrialRow>& rows, con
   // Every path in the script is absolute: gnuplot runs wherever the process is, and the process's
   // working directory is not touched.
   const std::string o = fs::absolute(out).string() + "/";
-  io::writeFile(out / "plots.gp",
-                "set terminal pngcairo size 900,500 noenhanced\nset datafile separator ' '\nset key outside right top\n"
-                "set output '" + o + "success.png'\nset logscale x\nset xlabel 'budget (s)'\nset ylabel 'trials with a form-closure grasp (%)'\nset yrange [0:105]\n"
-                "hands = '" + hand_names + "'\n"
-                "plot for [i=1:words(hands)] '" + o + "success.dat' index (i-1) using 1:2 with linespoints title word(hands, i)\nunset logscale x\n"
-                "set output '" + o + "times.png'\nunset xlabel\nset xrange [-0.5:" + std::to_string(by_object.size()) + "-0.5]\nset boxwidth 0.6\n"
-                "set xtics rotate by -30 font ',8'\nset ylabel 'time to the first grasp (ms)'\nset yrange [0:*]\nset style fill solid 0.5\n"
-                "plot '" + o + "times.dat' using 1:3:xtic(2) with boxes title 'median', '' using 1:4 with points pt 7 title 'p95'\n"
-                "set output '" + o + "epsilon.png'\nset ylabel 'ε'\nplot '" + o + "epsilon.dat' using 1:3:xtic(2) with boxes title 'median ε', '' using 1:4 with points pt 7 title 'p95'\n" +
-                (with_sim ? "set output '" + o + "held.png'\nset ylabel 'held in simulation (%)'\nset yrange [0:105]\n"
-                            "plot '" + o + "held.dat' using 1:3:xtic(2) with boxes title 'of the trials', '' using 1:4 with points pt 7 title 'of the grasps found'\n"
-                          : std::string()));
+  io::writeFile(
+      out / "plots.gp",
+      "set terminal pngcairo size 900,500 noenhanced\nset datafile separator ' '\nset key outside right top\n"
+      "set output '" +
+          o +
+          "success.png'\nset logscale x\nset xlabel 'budget (s)'\nset ylabel 'trials with a form-closure grasp "
+          "(%)'\nset yrange [0:105]\n"
+          "hands = '" +
+          hand_names +
+          "'\n"
+          "plot for [i=1:words(hands)] '" +
+          o +
+          "success.dat' index (i-1) using 1:2 with linespoints title word(hands, i)\nunset logscale x\n"
+          "set output '" +
+          o + "times.png'\nunset xlabel\nset xrange [-0.5:" + std::to_string(by_object.size()) +
+          "-0.5]\nset boxwidth 0.6\n"
+          "set xtics rotate by -30 font ',8'\nset ylabel 'time to the first grasp (ms)'\nset yrange [0:*]\nset style "
+          "fill solid 0.5\n"
+          "plot '" +
+          o +
+          "times.dat' using 1:3:xtic(2) with boxes title 'median', '' using 1:4 with points pt 7 title 'p95'\n"
+          "set output '" +
+          o + "epsilon.png'\nset ylabel 'ε'\nplot '" + o +
+          "epsilon.dat' using 1:3:xtic(2) with boxes title 'median ε', '' using 1:4 with points pt 7 title 'p95'\n" +
+          (with_sim ? "set output '" + o +
+                          "held.png'\nset ylabel 'held in simulation (%)'\nset yrange [0:105]\n"
+                          "plot '" +
+                          o +
+                          "held.dat' using 1:3:xtic(2) with boxes title 'of the trials', '' using 1:4 with points pt 7 "
+                          "title 'of the grasps found'\n"
+                    : std::string()));
   io::runGnuplot(out / "plots.gp");
   // The best grasp of each object, drawn.
   std::ostringstream imgs;
@@ -544,7 +594,8 @@ void writeEvalReport(const fs::path& out, const std::vector<TrialRow>& rows, con
     for (const TrialRow* r : rs)
       if (r->found && (!best || r->epsilon > best->epsilon)) best = r;
     if (!best || !d) continue;
-    const auto it = std::find_if(d->objects.begin(), d->objects.end(), [&](const auto& ob) { return ob.first == best->object; });
+    const auto it =
+        std::find_if(d->objects.begin(), d->objects.end(), [&](const auto& ob) { return ob.first == best->object; });
     if (it == d->objects.end()) continue;
     const HandModel hand = HandModel::load(resolveHandFile(best->hand));
     if (best->posture.size() != hand.postureSize()) continue;
@@ -553,16 +604,20 @@ void writeEvalReport(const fs::path& out, const std::vector<TrialRow>& rows, con
     state.setPosture(best->posture);
     const std::string img = "img/" + best->hand + "_" + best->object + ".png";
     renderGrasp(hand, state, std::make_shared<const Mesh>(loadMesh(it->second).mesh), {}, (out / img).string(), 200);
-    imgs << "<figure><img src=\"" << img << "\" width=\"800\"><figcaption>" << name << ": the best grasp, ε " << best->epsilon << " (" << best->trial
-         << ")</figcaption></figure>\n";
+    imgs << "<figure><img src=\"" << img << "\" width=\"800\"><figcaption>" << name << ": the best grasp, ε "
+         << best->epsilon << " (" << best->trial << ")</figcaption></figure>\n";
   }
-  io::writeFile(out / "index.html", "<!doctype html><html><head><meta charset=\"utf-8\"><title>eigengrasp eval</title></head><body>\n<h1>eigengrasp eval</h1>\n<p>" +
-                                        std::to_string(rows.size()) + " trials (trials.csv)</p>\n" + table.str() +
-                                        "<h2>Success against budget</h2><img src=\"success.png\">\n<h2>Time to the first form-closure grasp</h2><img src=\"times.png\">\n"
-                                        "<h2>ε of the best grasp of each trial</h2><img src=\"epsilon.png\">\n" +
-                                        (with_sim ? std::string("<h2>Held in simulation (MuJoCo, docs/SIMULATION.md)</h2><img src=\"held.png\">\n") : std::string()) +
-                                        "<h2>Best grasps</h2>\n" +
-                                        imgs.str() + "</body></html>\n");
+  io::writeFile(
+      out / "index.html",
+      "<!doctype html><html><head><meta charset=\"utf-8\"><title>eigengrasp eval</title></head><body>\n<h1>eigengrasp "
+      "eval</h1>\n<p>" +
+          std::to_string(rows.size()) + " trials (trials.csv)</p>\n" + table.str() +
+          "<h2>Success against budget</h2><img src=\"success.png\">\n<h2>Time to the first form-closure grasp</h2><img "
+          "src=\"times.png\">\n"
+          "<h2>ε of the best grasp of each trial</h2><img src=\"epsilon.png\">\n" +
+          (with_sim ? std::string("<h2>Held in simulation (MuJoCo, docs/SIMULATION.md)</h2><img src=\"held.png\">\n")
+                    : std::string()) +
+          "<h2>Best grasps</h2>\n" + imgs.str() + "</body></html>\n");
 }
 
 }  // namespace eigengrasp

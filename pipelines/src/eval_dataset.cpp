@@ -1,5 +1,3 @@
-#include "eigengrasp/pipelines/eval.hpp"
-
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -8,6 +6,7 @@
 #include "eigengrasp/core/data_paths.hpp"
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/internal/yaml_strict.hpp"
+#include "eigengrasp/pipelines/eval.hpp"
 #include "yaml_io.hpp"
 
 namespace eigengrasp {
@@ -18,8 +17,10 @@ namespace {
 YAML::Node listAt(const YAML::Node& root, const char* key, const std::string& file, bool may_be_empty) {
   const YAML::Node n = root[key];
   if (!n) return n;
-  if (!n.IsSequence()) throw Error(ErrorCode::ParseError, file, std::string(key) + ": expected a list, e.g. " + key + ": [...]");
-  if (n.size() == 0 && !may_be_empty) throw Error(ErrorCode::ParseError, file, std::string(key) + ": an empty list (leave the key out for the default)");
+  if (!n.IsSequence())
+    throw Error(ErrorCode::ParseError, file, std::string(key) + ": expected a list, e.g. " + key + ": [...]");
+  if (n.size() == 0 && !may_be_empty)
+    throw Error(ErrorCode::ParseError, file, std::string(key) + ": an empty list (leave the key out for the default)");
   return n;
 }
 
@@ -38,7 +39,8 @@ EvalDataset loadEvalDataset(const fs::path& path) {
       root, file, "",
       {"objects", "ycb", "hands", "sigmas", "budget", "max_steps", "seeds", "report_budgets", "reach", "simulate",
        "validate_in_simulation", "plan_for", "closure_friction", "min_epsilon", "min_margin", "plan_on"});
-  requireKnownKeys(root["reach"], file, "reach", {"arm", "place", "yaw", "table", "planner", "plan_time", "approach_cone"});
+  requireKnownKeys(root["reach"], file, "reach",
+                   {"arm", "place", "yaw", "table", "planner", "plan_time", "approach_cone"});
   EvalDataset d;
   try {
     if (const YAML::Node ycb = root["ycb"]) {  // every <dir>/<name>/google_16k/textured.obj
@@ -46,7 +48,8 @@ EvalDataset loadEvalDataset(const fs::path& path) {
       if (!fs::is_directory(dir, ec)) throw Error(ErrorCode::FileNotFound, file, "ycb: no folder " + dir.string());
       std::vector<std::pair<std::string, fs::path>> found;
       for (const auto& e : fs::directory_iterator(dir))
-        if (fs::is_regular_file(e.path() / "google_16k/textured.obj", ec)) found.emplace_back(e.path().filename().string(), e.path() / "google_16k/textured.obj");
+        if (fs::is_regular_file(e.path() / "google_16k/textured.obj", ec))
+          found.emplace_back(e.path().filename().string(), e.path() / "google_16k/textured.obj");
       std::sort(found.begin(), found.end());
       d.objects.insert(d.objects.end(), found.begin(), found.end());
     }
@@ -54,23 +57,29 @@ EvalDataset loadEvalDataset(const fs::path& path) {
     for (std::size_t i = 0; objects && i < objects.size(); ++i) {
       const std::string ref = text(objects[i], file, "objects[" + std::to_string(i) + "]");
       const fs::path rel = path.parent_path() / ref;
-      d.objects.emplace_back(fs::path(ref).stem() == "mesh" ? fs::path(ref).parent_path().filename().string() : fs::path(ref).stem().string(),
+      d.objects.emplace_back(fs::path(ref).stem() == "mesh" ? fs::path(ref).parent_path().filename().string()
+                                                            : fs::path(ref).stem().string(),
                              fs::is_regular_file(rel, ec) ? rel : resolveObjectFile(ref));
     }
     const YAML::Node hands = listAt(root, "hands", file, false);
-    for (std::size_t i = 0; hands && i < hands.size(); ++i) d.hands.push_back(text(hands[i], file, "hands[" + std::to_string(i) + "]"));
+    for (std::size_t i = 0; hands && i < hands.size(); ++i)
+      d.hands.push_back(text(hands[i], file, "hands[" + std::to_string(i) + "]"));
     const YAML::Node sigmas = listAt(root, "sigmas", file, false);
     for (std::size_t i = 0; sigmas && i < sigmas.size(); ++i) {
       const std::string key = "sigmas[" + std::to_string(i) + "]";
-      d.sigmas.push_back(sigmas[i].IsScalar() && sigmas[i].Scalar() == "none" ? -1.0 : numberIn(sigmas[i], file, key, 0.0, 1.0));
+      d.sigmas.push_back(
+          sigmas[i].IsScalar() && sigmas[i].Scalar() == "none" ? -1.0 : numberIn(sigmas[i], file, key, 0.0, 1.0));
     }
     if (root["budget"]) d.budget = numberIn(root["budget"], file, "budget", 1e-3, 3600.0, "s");
     if (root["max_steps"]) d.max_steps = integerIn(root["max_steps"], file, "max_steps", 1, 1000000000);
     if (root["seeds"]) d.seeds = static_cast<int>(integerIn(root["seeds"], file, "seeds", 1, 100000));
     if (const YAML::Node rb = listAt(root, "report_budgets", file, false)) {
       d.report_budgets.clear();
-      for (std::size_t i = 0; i < rb.size(); ++i) d.report_budgets.push_back(numberIn(rb[i], file, "report_budgets[" + std::to_string(i) + "]", 1e-6, 3600.0, "s"));
-      if (!std::is_sorted(d.report_budgets.begin(), d.report_budgets.end())) throw Error(ErrorCode::ParseError, file, "report_budgets: must be increasing");
+      for (std::size_t i = 0; i < rb.size(); ++i)
+        d.report_budgets.push_back(
+            numberIn(rb[i], file, "report_budgets[" + std::to_string(i) + "]", 1e-6, 3600.0, "s"));
+      if (!std::is_sorted(d.report_budgets.begin(), d.report_budgets.end()))
+        throw Error(ErrorCode::ParseError, file, "report_budgets: must be increasing");
     }
     if (root["simulate"]) {
       const std::string t = text(root["simulate"], file, "simulate");
@@ -108,20 +117,24 @@ EvalDataset loadEvalDataset(const fs::path& path) {
         d.place = Vec3(v[0], v[1], v[2]);
       }
       if (r["yaw"]) d.yaw = number(r["yaw"], file, "reach.yaw");
-      if (r["approach_cone"]) d.approach_cone = numberIn(r["approach_cone"], file, "reach.approach_cone", 1e-3, std::numbers::pi, "rad");
+      if (r["approach_cone"])
+        d.approach_cone = numberIn(r["approach_cone"], file, "reach.approach_cone", 1e-3, std::numbers::pi, "rad");
       if (r["table"]) {
         const auto v = numbers(r["table"], 3, file, "reach.table");
         d.table = Vec3(v[0], v[1], v[2]);
-        if (!(d.table.array() > 0).all() || !(d.table.array() < 100).all()) throw Error(ErrorCode::ParseError, file, "reach.table: extents must be in (0, 100) m");
+        if (!(d.table.array() > 0).all() || !(d.table.array() < 100).all())
+          throw Error(ErrorCode::ParseError, file, "reach.table: extents must be in (0, 100) m");
       }
       if (r["planner"]) d.reach_options.planner = text(r["planner"], file, "reach.planner");
-      if (r["plan_time"]) d.reach_options.plan_time = numberIn(r["plan_time"], file, "reach.plan_time", 1e-3, 60.0, "s");
+      if (r["plan_time"])
+        d.reach_options.plan_time = numberIn(r["plan_time"], file, "reach.plan_time", 1e-3, 60.0, "s");
       validateReachOptions(d.reach_options, file + ": reach");
     }
   } catch (const YAML::Exception& e) {
     throw Error(ErrorCode::ParseError, file, e.what());
   }
-  if (d.objects.empty()) throw Error(ErrorCode::ParseError, file, "objects: none (a list of names or meshes, or ycb: a folder)");
+  if (d.objects.empty())
+    throw Error(ErrorCode::ParseError, file, "objects: none (a list of names or meshes, or ycb: a folder)");
   if (d.hands.empty()) d.hands.push_back("human20");
   if (d.sigmas.empty()) d.sigmas.push_back(-1.0);
   return d;

@@ -42,7 +42,8 @@ json squeezeJson(const HandModel& hand, const SqueezePlan& s) {
 json graspJson(const HandModel& hand, const GraspSearchSpace& space, const PlannedGrasp& g) {
   const Eigen::Quaterniond q(g.T_object_palm.linear());
   json j;
-  j["T_object_palm"] = {{"translation", vec(Vec3(g.T_object_palm.translation()))}, {"quaternion_wxyz", {q.w(), q.x(), q.y(), q.z()}}};
+  j["T_object_palm"] = {{"translation", vec(Vec3(g.T_object_palm.translation()))},
+                        {"quaternion_wxyz", {q.w(), q.x(), q.y(), q.z()}}};
   j["amplitudes"] = vec(g.amplitudes);
   j["posture"] = json::object();
   j["pre_grasp"] = json::object();
@@ -59,7 +60,8 @@ json graspJson(const HandModel& hand, const GraspSearchSpace& space, const Plann
   writeIntent(j, space, g);
   j["contacts"] = json::array();
   for (const auto& c : g.contacts) {
-    json cj = {{"link", hand.tree().links()[c.link].name}, {"point", vec(c.point)}, {"normal", vec(c.normal)}, {"mu", c.mu}};
+    json cj = {
+        {"link", hand.tree().links()[c.link].name}, {"point", vec(c.point)}, {"normal", vec(c.normal)}, {"mu", c.mu}};
     if (c.torsion > 0.0) cj["torsion"] = c.torsion;  // a soft contact's γ, m
     j["contacts"].push_back(cj);
   }
@@ -68,7 +70,8 @@ json graspJson(const HandModel& hand, const GraspSearchSpace& space, const Plann
 }
 }  // namespace io
 
-std::string graspsJson(const HandModel& hand, const GraspSearchSpace& space, const PlanResult& result, const GraspsHeader& header) {
+std::string graspsJson(const HandModel& hand, const GraspSearchSpace& space, const PlanResult& result,
+                       const GraspsHeader& header) {
   json out;
   out["format"] = "eigengrasp.grasps/1";
   out["frame"] = "object (metres, radians)";
@@ -79,23 +82,29 @@ std::string graspsJson(const HandModel& hand, const GraspSearchSpace& space, con
   out["steps"] = result.steps;
   out["seconds"] = result.seconds;
   out["answering"] = result.answering;
-  out["candidates"] = {{"tried", result.candidates}, {"started_in_collision", result.candidates_colliding},
-                       {"not_closed", result.candidates_open}, {"self_colliding", result.candidates_self_colliding}, {"weak", result.candidates_weak}};
+  out["candidates"] = {{"tried", result.candidates},
+                       {"started_in_collision", result.candidates_colliding},
+                       {"not_closed", result.candidates_open},
+                       {"self_colliding", result.candidates_self_colliding},
+                       {"weak", result.candidates_weak}};
   out["targets"] = json::array();
-  for (const auto& t : header.targets) out["targets"].push_back({{"variable", t.variable}, {"value", t.value}, {"confidence", t.confidence}});
+  for (const auto& t : header.targets)
+    out["targets"].push_back({{"variable", t.variable}, {"value", t.value}, {"confidence", t.confidence}});
   out["grasps"] = json::array();
   for (const auto& g : result.grasps) out["grasps"].push_back(io::graspJson(hand, space, g));
   return out.dump(2) + "\n";
 }
 
-void saveGrasps(const fs::path& path, const HandModel& hand, const GraspSearchSpace& space, const PlanResult& result, const GraspsHeader& header) {
+void saveGrasps(const fs::path& path, const HandModel& hand, const GraspSearchSpace& space, const PlanResult& result,
+                const GraspsHeader& header) {
   io::writeFile(path, graspsJson(hand, space, result, header));
 }
 
 namespace io {
 nlohmann::json readJson(const fs::path& path, const char* what) {
   std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) throw Error(ErrorCode::FileNotFound, path.string(), std::string("no such ") + what + " file");
+  if (!fs::is_regular_file(path, ec))
+    throw Error(ErrorCode::FileNotFound, path.string(), std::string("no such ") + what + " file");
   std::ifstream f(path);
   try {
     return nlohmann::json::parse(f);
@@ -105,12 +114,14 @@ nlohmann::json readJson(const fs::path& path, const char* what) {
 }
 
 // The keys `plan --out` writes; any other is a typo or another format, and an error.
-void requireKnownJsonKeys(const nlohmann::json& j, const std::string& file, const std::string& path, std::initializer_list<std::string_view> allowed) {
+void requireKnownJsonKeys(const nlohmann::json& j, const std::string& file, const std::string& path,
+                          std::initializer_list<std::string_view> allowed) {
   for (const auto& [key, value] : j.items())
     if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
       std::string list;
       for (std::string_view a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-      throw Error(ErrorCode::ParseError, file, internal::keyPath(path, key) + ": unknown key (allowed here: " + list + ")");
+      throw Error(ErrorCode::ParseError, file,
+                  internal::keyPath(path, key) + ": unknown key (allowed here: " + list + ")");
     }
 }
 
@@ -133,15 +144,22 @@ std::string plannedGraspsHand(const fs::path& path) {
 PlannedGrasps loadPlannedGrasps(const fs::path& path, const HandModel& hand) {
   const std::string file = path.string();
   const nlohmann::json j = readJson(path);
-  if (!j.is_object() || !j.contains("grasps") || !j["grasps"].is_array()) throw Error(ErrorCode::ParseError, file, "no \"grasps\" list (the output of eigengrasp plan --out)");
-  requireKnownJsonKeys(j, file, "", {"format", "frame", "hand", "object", "status", "reason", "steps", "seconds", "answering", "candidates", "targets", "grasps"});
-  if (j.contains("format") && j["format"] != "eigengrasp.grasps/1") throw Error(ErrorCode::ParseError, file, "format: expected \"eigengrasp.grasps/1\"");
+  if (!j.is_object() || !j.contains("grasps") || !j["grasps"].is_array())
+    throw Error(ErrorCode::ParseError, file, "no \"grasps\" list (the output of eigengrasp plan --out)");
+  requireKnownJsonKeys(j, file, "",
+                       {"format", "frame", "hand", "object", "status", "reason", "steps", "seconds", "answering",
+                        "candidates", "targets", "grasps"});
+  if (j.contains("format") && j["format"] != "eigengrasp.grasps/1")
+    throw Error(ErrorCode::ParseError, file, "format: expected \"eigengrasp.grasps/1\"");
   for (const char* key : {"hand", "object"})
-    if (j.contains(key) && !j[key].is_string()) throw Error(ErrorCode::ParseError, file, std::string(key) + ": expected a string");
+    if (j.contains(key) && !j[key].is_string())
+      throw Error(ErrorCode::ParseError, file, std::string(key) + ": expected a string");
   PlannedGrasps g;
   g.hand = j.value("hand", "");
   g.object = j.value("object", "");
-  if (!g.hand.empty() && g.hand != hand.name()) throw Error(ErrorCode::InvalidArgument, file, "the grasps are for hand '" + g.hand + "', not '" + hand.name() + "'");
+  if (!g.hand.empty() && g.hand != hand.name())
+    throw Error(ErrorCode::InvalidArgument, file,
+                "the grasps are for hand '" + g.hand + "', not '" + hand.name() + "'");
   try {
     for (std::size_t k = 0; k < j["grasps"].size(); ++k) {
       const auto& e = j["grasps"][k];
@@ -152,7 +170,8 @@ PlannedGrasps loadPlannedGrasps(const fs::path& path, const HandModel& hand) {
           {"T_object_palm", "amplitudes", "pre_grasp", "posture", "epsilon", "volume", "energy", "time_found_s",
            "time_evaluated_s", "chain", "variables", "target_distance", "intent_distance", "contacts", "squeeze"});
       const auto& p = e.at("T_object_palm");
-      if (!p.is_object()) throw Error(ErrorCode::ParseError, file, key + ".T_object_palm: expected {translation, quaternion_wxyz}");
+      if (!p.is_object())
+        throw Error(ErrorCode::ParseError, file, key + ".T_object_palm: expected {translation, quaternion_wxyz}");
       requireKnownJsonKeys(p, file, key + ".T_object_palm", {"translation", "quaternion_wxyz"});
       const auto& tj = p.at("translation");
       const auto& qj = p.at("quaternion_wxyz");
@@ -171,7 +190,8 @@ PlannedGrasps loadPlannedGrasps(const fs::path& path, const HandModel& hand) {
         if (!m.is_object()) throw Error(ErrorCode::ParseError, file, key + "." + name + ": expected {joint: value}");
         for (const auto& [joint, value] : m.items())
           if (std::find(hand.postureJoints().begin(), hand.postureJoints().end(), joint) == hand.postureJoints().end())
-            throw Error(ErrorCode::ParseError, file, key + "." + name + "." + joint + ": not a posture joint of hand '" + hand.name() + "'");
+            throw Error(ErrorCode::ParseError, file,
+                        key + "." + name + "." + joint + ": not a posture joint of hand '" + hand.name() + "'");
         for (int i = 0; i < hand.postureSize(); ++i) {
           const std::string& joint = hand.postureJoints()[static_cast<std::size_t>(i)];
           if (!m.contains(joint))
@@ -207,21 +227,29 @@ PlannedGrasps loadPlannedGrasps(const fs::path& path, const HandModel& hand) {
           const auto& c = cs[ci];
           if (!c.is_object()) throw Error(ErrorCode::ParseError, file, ck + ": expected {link, point, normal, mu}");
           requireKnownJsonKeys(c, file, ck, {"link", "point", "normal", "mu", "torsion", "distance"});
-          if (!c.contains("link") || !c["link"].is_string()) throw Error(ErrorCode::ParseError, file, ck + ".link: expected a link name");
+          if (!c.contains("link") || !c["link"].is_string())
+            throw Error(ErrorCode::ParseError, file, ck + ".link: expected a link name");
           GraspContact gc;
           gc.link = hand.tree().linkIndex(c["link"].get<std::string>());
-          if (gc.link < 0) throw Error(ErrorCode::ParseError, file, ck + ".link: '" + c["link"].get<std::string>() + "' is not a link of hand '" + hand.name() + "'");
+          if (gc.link < 0)
+            throw Error(
+                ErrorCode::ParseError, file,
+                ck + ".link: '" + c["link"].get<std::string>() + "' is not a link of hand '" + hand.name() + "'");
           auto v3 = [&](const char* name) {
             const auto& a = c.at(name);
-            if (!a.is_array() || a.size() != 3) throw Error(ErrorCode::ParseError, file, ck + "." + name + ": expected [x, y, z]");
-            return Vec3(finiteJson(a[0], file, ck + "." + name), finiteJson(a[1], file, ck + "." + name), finiteJson(a[2], file, ck + "." + name));
+            if (!a.is_array() || a.size() != 3)
+              throw Error(ErrorCode::ParseError, file, ck + "." + name + ": expected [x, y, z]");
+            return Vec3(finiteJson(a[0], file, ck + "." + name), finiteJson(a[1], file, ck + "." + name),
+                        finiteJson(a[2], file, ck + "." + name));
           };
           gc.point = v3("point");
           gc.normal = v3("normal");
-          if (std::abs(gc.normal.norm() - 1.0) > 0.01) throw Error(ErrorCode::ParseError, file, ck + ".normal: not of unit length");
+          if (std::abs(gc.normal.norm() - 1.0) > 0.01)
+            throw Error(ErrorCode::ParseError, file, ck + ".normal: not of unit length");
           if (c.contains("mu")) gc.mu = finiteJson(c["mu"], file, ck + ".mu");
           if (c.contains("torsion")) gc.torsion = finiteJson(c["torsion"], file, ck + ".torsion");
-          if (gc.mu < 0.0 || gc.torsion < 0.0) throw Error(ErrorCode::ParseError, file, ck + ": mu and torsion must be ≥ 0");
+          if (gc.mu < 0.0 || gc.torsion < 0.0)
+            throw Error(ErrorCode::ParseError, file, ck + ": mu and torsion must be ≥ 0");
           contacts.push_back(gc);
         }
       }
@@ -233,9 +261,10 @@ PlannedGrasps loadPlannedGrasps(const fs::path& path, const HandModel& hand) {
   return g;
 }
 
-
 namespace {
-ojson xyz(const Vec3& v) { return {{"x", v.x()}, {"y", v.y()}, {"z", v.z()}}; }
+ojson xyz(const Vec3& v) {
+  return {{"x", v.x()}, {"y", v.y()}, {"z", v.z()}};
+}
 std::vector<double> values(const Eigen::VectorXd& q) {
   return {q.data(), q.data() + q.size()};
 }
@@ -282,12 +311,17 @@ std::string moveItGraspsJson(const HandModel& hand, const std::vector<PlannedGra
                         {"time_from_start", 2.0 * o.stage_duration}});
     g["grasp_posture"] = {{"joint_names", hand.postureJoints()}, {"points", std::move(points)}};
     g["grasp_pose"] = {{"header", {{"frame_id", o.frame_id}}},
-                       {"pose", {{"position", xyz(T.translation())}, {"orientation", {{"x", q.x()}, {"y", q.y()}, {"z", q.z()}, {"w", q.w()}}}}}};
+                       {"pose",
+                        {{"position", xyz(T.translation())},
+                         {"orientation", {{"x", q.x()}, {"y", q.y()}, {"z", q.z()}, {"w", q.w()}}}}}};
     g["grasp_quality"] = pg.quality.epsilon;
     g["pre_grasp_approach"] = {{"direction", {{"header", {{"frame_id", o.frame_id}}}, {"vector", xyz(approach)}}},
-                               {"desired_distance", o.approach_desired}, {"min_distance", o.approach_min}};
-    g["post_grasp_retreat"] = {{"direction", {{"header", {{"frame_id", o.frame_id}}}, {"vector", xyz(o.retreat_direction.normalized())}}},
-                               {"desired_distance", o.retreat_desired}, {"min_distance", o.retreat_min}};
+                               {"desired_distance", o.approach_desired},
+                               {"min_distance", o.approach_min}};
+    g["post_grasp_retreat"] = {
+        {"direction", {{"header", {{"frame_id", o.frame_id}}}, {"vector", xyz(o.retreat_direction.normalized())}}},
+        {"desired_distance", o.retreat_desired},
+        {"min_distance", o.retreat_min}};
     g["post_place_retreat"] = g["post_grasp_retreat"];
     double largest = 0.0;  // the squeeze's largest planned contact force
     for (const Vec3& f : sq.forces) largest = std::max(largest, f.norm());
@@ -299,7 +333,9 @@ std::string moveItGraspsJson(const HandModel& hand, const std::vector<PlannedGra
   return out.dump(2) + "\n";
 }
 
-void saveMoveItGrasps(const fs::path& path, const std::string& json_text) { io::writeFile(path, json_text); }
+void saveMoveItGrasps(const fs::path& path, const std::string& json_text) {
+  io::writeFile(path, json_text);
+}
 
 namespace {
 ojson groupJson(const JointTrajectory& t) {
@@ -308,7 +344,10 @@ ojson groupJson(const JointTrajectory& t) {
   g["points"] = ojson::array();
   auto v = [](const Eigen::VectorXd& x) { return std::vector<double>(x.data(), x.data() + x.size()); };
   for (const auto& p : t.points)
-    g["points"].push_back({{"positions", v(p.positions)}, {"velocities", v(p.velocities)}, {"accelerations", v(p.accelerations)}, {"time_from_start", p.time_from_start}});
+    g["points"].push_back({{"positions", v(p.positions)},
+                           {"velocities", v(p.velocities)},
+                           {"accelerations", v(p.accelerations)},
+                           {"time_from_start", p.time_from_start}});
   return g;
 }
 }  // namespace
@@ -322,8 +361,11 @@ ojson trajectoryValue(const ArmModel& arm, const ReachResult& r) {
   t["hand_name"] = arm.hand().name();
   t["status"] = toString(r.status);
   t["duration_s"] = r.timed.duration;
-  t["limits"] = {{"velocity", std::vector<double>(arm.velocityLimits().data(), arm.velocityLimits().data() + arm.velocityLimits().size())},
-                 {"acceleration", std::vector<double>(arm.accelerationLimits().data(), arm.accelerationLimits().data() + arm.accelerationLimits().size())}};
+  t["limits"] = {
+      {"velocity",
+       std::vector<double>(arm.velocityLimits().data(), arm.velocityLimits().data() + arm.velocityLimits().size())},
+      {"acceleration", std::vector<double>(arm.accelerationLimits().data(),
+                                           arm.accelerationLimits().data() + arm.accelerationLimits().size())}};
   t["max_deviation"] = r.timed.max_deviation;
   t["arm"] = groupJson(r.timed.arm);
   t["hand"] = groupJson(r.timed.hand);
@@ -338,21 +380,27 @@ ojson trajectoryValue(const ArmModel& arm, const ReachResult& r) {
 }
 }  // namespace io
 
-std::string trajectoryJson(const ArmModel& arm, const ReachResult& r) { return io::trajectoryValue(arm, r).dump(2) + "\n"; }
+std::string trajectoryJson(const ArmModel& arm, const ReachResult& r) {
+  return io::trajectoryValue(arm, r).dump(2) + "\n";
+}
 
-void saveTrajectory(const fs::path& path, const ArmModel& arm, const ReachResult& reach) { io::writeFile(path, trajectoryJson(arm, reach)); }
+void saveTrajectory(const fs::path& path, const ArmModel& arm, const ReachResult& reach) {
+  io::writeFile(path, trajectoryJson(arm, reach));
+}
 
 TimedTrajectory loadTrajectory(const fs::path& path) {
   const std::string file = path.string();
   const json j = readJson(path, "trajectory");
   auto group = [&](const char* name) {
     JointTrajectory g;
-    if (!j.contains(name) || !j[name].is_object()) throw Error(ErrorCode::ParseError, file, std::string(name) + ": missing (a JointTrajectory group)");
+    if (!j.contains(name) || !j[name].is_object())
+      throw Error(ErrorCode::ParseError, file, std::string(name) + ": missing (a JointTrajectory group)");
     const json& o = j[name];
     if (!o.contains("joint_names") || !o["joint_names"].is_array() || !o.contains("points") || !o["points"].is_array())
       throw Error(ErrorCode::ParseError, file, std::string(name) + ": needs joint_names and points");
     for (const auto& n : o["joint_names"]) {
-      if (!n.is_string()) throw Error(ErrorCode::ParseError, file, std::string(name) + ".joint_names: expected strings");
+      if (!n.is_string())
+        throw Error(ErrorCode::ParseError, file, std::string(name) + ".joint_names: expected strings");
       g.joint_names.push_back(n.get<std::string>());
     }
     const std::size_t n = g.joint_names.size();
@@ -365,26 +413,31 @@ TimedTrajectory loadTrajectory(const fs::path& path) {
         if (!p.contains(field) || !p[field].is_array() || p[field].size() != n)
           throw Error(ErrorCode::ParseError, file, key + "." + field + ": expected " + std::to_string(n) + " numbers");
         Eigen::VectorXd v(static_cast<Eigen::Index>(n));
-        for (std::size_t i = 0; i < n; ++i) v[static_cast<Eigen::Index>(i)] = finiteJson(p[field][i], file, key + "." + field);
+        for (std::size_t i = 0; i < n; ++i)
+          v[static_cast<Eigen::Index>(i)] = finiteJson(p[field][i], file, key + "." + field);
         return v;
       };
       TrajectoryPoint tp{vecOf("positions"), vecOf("velocities"), vecOf("accelerations"), 0.0};
       if (!p.contains("time_from_start")) throw Error(ErrorCode::ParseError, file, key + ".time_from_start: missing");
       tp.time_from_start = finiteJson(p["time_from_start"], file, key + ".time_from_start");
-      if (!(tp.time_from_start > last) && k > 0) throw Error(ErrorCode::ParseError, file, key + ".time_from_start: not after the point before");
+      if (!(tp.time_from_start > last) && k > 0)
+        throw Error(ErrorCode::ParseError, file, key + ".time_from_start: not after the point before");
       last = tp.time_from_start;
       g.points.push_back(std::move(tp));
     }
     return g;
   };
   try {
-    if (j.value("format", "") != "eigengrasp.trajectory/2") throw Error(ErrorCode::ParseError, file, "format: expected \"eigengrasp.trajectory/2\"");
+    if (j.value("format", "") != "eigengrasp.trajectory/2")
+      throw Error(ErrorCode::ParseError, file, "format: expected \"eigengrasp.trajectory/2\"");
     TimedTrajectory t;
     t.arm = group("arm");
     t.hand = group("hand");
-    if (t.arm.points.size() != t.hand.points.size()) throw Error(ErrorCode::ParseError, file, "the arm and hand groups have different numbers of points");
+    if (t.arm.points.size() != t.hand.points.size())
+      throw Error(ErrorCode::ParseError, file, "the arm and hand groups have different numbers of points");
     for (std::size_t k = 0; k < t.arm.points.size(); ++k)
-      if (t.arm.points[k].time_from_start != t.hand.points[k].time_from_start) throw Error(ErrorCode::ParseError, file, "the groups' times differ");
+      if (t.arm.points[k].time_from_start != t.hand.points[k].time_from_start)
+        throw Error(ErrorCode::ParseError, file, "the groups' times differ");
     t.duration = t.arm.points.empty() ? 0.0 : t.arm.points.back().time_from_start;
     return t;
   } catch (const nlohmann::json::exception& e) {

@@ -36,7 +36,12 @@ std::string newHandJson(const NewHandReport& r) {
   j["notes"] = r.draft.notes;
   j["checks"] = ordered_json::array();
   for (const HandCheckResult& c : r.checks)
-    j["checks"].push_back({{"object", c.object}, {"found", c.found}, {"seconds", c.seconds}, {"epsilon", c.epsilon}, {"steps", c.steps}, {"reason", c.reason}});
+    j["checks"].push_back({{"object", c.object},
+                           {"found", c.found},
+                           {"seconds", c.seconds},
+                           {"epsilon", c.epsilon},
+                           {"steps", c.steps},
+                           {"reason", c.reason}});
   j["plans"] = r.plans();
   return j.dump(2) + "\n";
 }
@@ -45,7 +50,8 @@ bool NewHandReport::plans() const {
   return std::all_of(checks.begin(), checks.end(), [](const HandCheckResult& c) { return c.found; });
 }
 
-NewHandReport newHand(const std::filesystem::path& description, const std::filesystem::path& out_dir, const NewHandOptions& o) {
+NewHandReport newHand(const std::filesystem::path& description, const std::filesystem::path& out_dir,
+                      const NewHandOptions& o) {
   NewHandReport r;
   r.draft = draftHand(description, out_dir, o.draft);
   std::error_code ec;
@@ -72,7 +78,8 @@ NewHandReport newHand(const std::filesystem::path& description, const std::files
     po.seed = 1;
     const GraspPlanner planner(hand, mesh, po);
     const auto t0 = std::chrono::steady_clock::now();
-    const PlanResult p = planner.plan({}, TerminationCondition::stepLimit(o.check_steps) || TerminationCondition::solutions(1));
+    const PlanResult p =
+        planner.plan({}, TerminationCondition::stepLimit(o.check_steps) || TerminationCondition::solutions(1));
     c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     c.found = p.status == PlanStatus::Found && !p.grasps.empty();
     if (c.found) c.seconds = p.grasps[0].time_found, c.epsilon = p.grasps[0].quality.epsilon;

@@ -14,10 +14,12 @@
 
 namespace eigengrasp {
 
-SceneObject tableFromPlane(const Vec3& normal, double d, const std::vector<Vec3>& points, const Transform& T_base_cloud, double band,
-                           double thickness, double margin) {
-  if (!normal.allFinite() || !(normal.norm() > 0) || !std::isfinite(d)) throw Error(ErrorCode::InvalidArgument, "table", "the plane is not finite");
-  if (!(band > 0) || !(thickness > 0) || !(margin >= 0)) throw Error(ErrorCode::InvalidArgument, "table", "band and thickness must be positive, margin not negative");
+SceneObject tableFromPlane(const Vec3& normal, double d, const std::vector<Vec3>& points, const Transform& T_base_cloud,
+                           double band, double thickness, double margin) {
+  if (!normal.allFinite() || !(normal.norm() > 0) || !std::isfinite(d))
+    throw Error(ErrorCode::InvalidArgument, "table", "the plane is not finite");
+  if (!(band > 0) || !(thickness > 0) || !(margin >= 0))
+    throw Error(ErrorCode::InvalidArgument, "table", "band and thickness must be positive, margin not negative");
   const Vec3 n = normal.normalized();
   const double dn = d / normal.norm();
   const Vec3 e1 = n.unitOrthogonal(), e2 = n.cross(e1);
@@ -58,14 +60,17 @@ std::vector<std::string> dofNames(const ArmModel& arm) {
   return names;
 }
 
-
-CollisionWorld ReachScene::world() const { return world(CollisionWorld(arm)); }
+CollisionWorld ReachScene::world() const {
+  return world(CollisionWorld(arm));
+}
 
 CollisionWorld ReachScene::world(CollisionWorld w) const {
   if (w.armPtr() != arm) throw Error(ErrorCode::InvalidArgument, "reach scene", "the robot's world is of another arm");
   for (const auto& o : objects) {
-    if (o.box) w.addBox(o.name, o.size, o.T_base_object);
-    else w.addMesh(o.name, o.mesh, o.T_base_object);
+    if (o.box)
+      w.addBox(o.name, o.size, o.T_base_object);
+    else
+      w.addMesh(o.name, o.mesh, o.T_base_object);
   }
   return w;
 }
@@ -85,11 +90,13 @@ SupportPlane supportPlane(const Transform& T_world_object, const Vec3& up, const
 std::optional<SupportPlane> tableSupport(const ReachScene& scene) {
   const SceneObject* t = scene.table();
   if (!t || !t->box) return std::nullopt;  // a mesh table is left to the reach's collision checks
-  return supportPlane(scene.T_world_target(), t->T_base_object.linear().col(2), t->T_base_object * Vec3(0.0, 0.0, 0.5 * t->size.z()));
+  return supportPlane(scene.T_world_target(), t->T_base_object.linear().col(2),
+                      t->T_base_object * Vec3(0.0, 0.0, 0.5 * t->size.z()));
 }
 
 ApproachCone approachConeFrom(const ReachScene& scene, const double half_angle) {
-  if (!(half_angle > 0.0 && half_angle <= std::numbers::pi)) throw Error(ErrorCode::InvalidArgument, "approach cone", "the half angle must be in (0, π] rad");
+  if (!(half_angle > 0.0 && half_angle <= std::numbers::pi))
+    throw Error(ErrorCode::InvalidArgument, "approach cone", "the half angle must be in (0, π] rad");
   const Transform T = scene.T_world_target();
   const Vec3 line = T * scene.targetObject().mesh->centerOfMass() - scene.arm->shoulder();
   // A target at the shoulder itself has no side: every direction.
@@ -97,8 +104,8 @@ ApproachCone approachConeFrom(const ReachScene& scene, const double half_angle) 
   return {T.linear().transpose() * line.normalized(), half_angle};
 }
 
-std::function<GraspVerdict(const PlannedGrasp&)> approachTest(std::shared_ptr<const CollisionWorld> world, const ReachScene& scene,
-                                                             const ReachOptions& options) {
+std::function<GraspVerdict(const PlannedGrasp&)> approachTest(std::shared_ptr<const CollisionWorld> world,
+                                                              const ReachScene& scene, const ReachOptions& options) {
   if (!world) throw Error(ErrorCode::InvalidArgument, "approach test", "no collision world");
   validateReachOptions(options, "reach");
   const int target = world->objectIndex(scene.target);
@@ -124,8 +131,9 @@ std::vector<ReachGoal> reachGoals(const ReachScene& scene, const PlannedGrasps& 
   return goals;
 }
 
-ReachScene ReachScene::fromLocalized(std::shared_ptr<const ArmModel> arm, const std::vector<LocalizedObject>& objects, const Transform& T_world_camera,
-                                     const std::optional<SceneObject>& table, const std::string& target) {
+ReachScene ReachScene::fromLocalized(std::shared_ptr<const ArmModel> arm, const std::vector<LocalizedObject>& objects,
+                                     const Transform& T_world_camera, const std::optional<SceneObject>& table,
+                                     const std::string& target) {
   if (!arm) throw Error(ErrorCode::InvalidArgument, "reach scene", "no arm");
   ReachScene s;
   s.arm = std::move(arm);
@@ -140,11 +148,14 @@ ReachScene ReachScene::fromLocalized(std::shared_ptr<const ArmModel> arm, const 
   return s;
 }
 
-ReachScene ReachScene::objectOnTable(std::shared_ptr<const ArmModel> arm, const std::string& name, std::shared_ptr<const Mesh> mesh, const Vec3& place,
-                                     double yaw, const Vec3& table_size, const Vec3& table_offset) {
-  if (!arm || !mesh || mesh->vertices().empty()) throw Error(ErrorCode::InvalidArgument, "reach scene", "an arm and a non-empty mesh are needed");
+ReachScene ReachScene::objectOnTable(std::shared_ptr<const ArmModel> arm, const std::string& name,
+                                     std::shared_ptr<const Mesh> mesh, const Vec3& place, double yaw,
+                                     const Vec3& table_size, const Vec3& table_offset) {
+  if (!arm || !mesh || mesh->vertices().empty())
+    throw Error(ErrorCode::InvalidArgument, "reach scene", "an arm and a non-empty mesh are needed");
   if (!place.allFinite() || !std::isfinite(yaw) || !(table_size.array() > 0).all() || !table_offset.allFinite())
-    throw Error(ErrorCode::InvalidArgument, "reach scene", "the place, yaw and table must be finite (the table's size positive)");
+    throw Error(ErrorCode::InvalidArgument, "reach scene",
+                "the place, yaw and table must be finite (the table's size positive)");
   const Mat3 R = Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix();
   double low = std::numeric_limits<double>::infinity();
   for (const Vec3& v : mesh->vertices()) low = std::min(low, (R * v).z());

@@ -1,13 +1,15 @@
 // runScene: one scene from what the camera sees to an executable grasp (run.hpp).
+#include "eigengrasp/pipelines/run.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <future>
+#include <nlohmann/json.hpp>
 #include <numbers>
 #include <tuple>
-#include <nlohmann/json.hpp>
 
 #include "eigengrasp/core/data_paths.hpp"
 #include "eigengrasp/core/error.hpp"
@@ -15,7 +17,6 @@
 #include "eigengrasp/perception/objects.hpp"
 #include "eigengrasp/pipelines/grasp_io.hpp"
 #include "eigengrasp/pipelines/localize_cloud.hpp"
-#include "eigengrasp/pipelines/run.hpp"
 #include "eigengrasp/simulation/validate.hpp"
 #include "support.hpp"
 
@@ -25,55 +26,81 @@ using ojson = nlohmann::ordered_json;
 
 const char* toString(RunStage s) {
   switch (s) {
-    case RunStage::Load: return "load";
-    case RunStage::Localize: return "localize";
-    case RunStage::Select: return "select";
-    case RunStage::Plan: return "plan";
-    case RunStage::Reach: return "reach";
+    case RunStage::Load:
+      return "load";
+    case RunStage::Localize:
+      return "localize";
+    case RunStage::Select:
+      return "select";
+    case RunStage::Plan:
+      return "plan";
+    case RunStage::Reach:
+      return "reach";
   }
   return "?";
 }
 const char* toString(StageStatus s) {
   switch (s) {
-    case StageStatus::NotRun: return "not_run";
-    case StageStatus::Ok: return "ok";
-    case StageStatus::Failed: return "failed";
-    case StageStatus::BadInput: return "bad_input";
-    case StageStatus::Stopped: return "stopped";
+    case StageStatus::NotRun:
+      return "not_run";
+    case StageStatus::Ok:
+      return "ok";
+    case StageStatus::Failed:
+      return "failed";
+    case StageStatus::BadInput:
+      return "bad_input";
+    case StageStatus::Stopped:
+      return "stopped";
   }
   return "?";
 }
 const char* toString(RunOutcome o) {
   switch (o) {
-    case RunOutcome::Reached: return "ok";
-    case RunOutcome::BadInput: return "bad_input";
-    case RunOutcome::NoTable: return "no_table";
-    case RunOutcome::NothingInView: return "nothing_in_view";
-    case RunOutcome::TargetNotInView: return "target_not_in_view";
-    case RunOutcome::OutOfReach: return "out_of_reach";
-    case RunOutcome::NoGrasp: return "no_grasp";
-    case RunOutcome::NoneApproachable: return "none_approachable";
-    case RunOutcome::NoneHeld: return "none_held";
-    case RunOutcome::NoneReachable: return "none_reachable";
-    case RunOutcome::Stopped: return "stopped";
+    case RunOutcome::Reached:
+      return "ok";
+    case RunOutcome::BadInput:
+      return "bad_input";
+    case RunOutcome::NoTable:
+      return "no_table";
+    case RunOutcome::NothingInView:
+      return "nothing_in_view";
+    case RunOutcome::TargetNotInView:
+      return "target_not_in_view";
+    case RunOutcome::OutOfReach:
+      return "out_of_reach";
+    case RunOutcome::NoGrasp:
+      return "no_grasp";
+    case RunOutcome::NoneApproachable:
+      return "none_approachable";
+    case RunOutcome::NoneHeld:
+      return "none_held";
+    case RunOutcome::NoneReachable:
+      return "none_reachable";
+    case RunOutcome::Stopped:
+      return "stopped";
   }
   return "?";
 }
 
 namespace {
-double since(std::chrono::steady_clock::time_point t0) { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); }
+double since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
 
 // The run's bookkeeping: each stage's report, and the one outcome when a stage ends the run.
 struct Runner {
   RunResult r;
   std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
   Runner() {
-    for (RunStage s : {RunStage::Load, RunStage::Localize, RunStage::Select, RunStage::Plan, RunStage::Reach}) r.stages.push_back({s, StageStatus::NotRun, "", 0.0});
+    for (RunStage s : {RunStage::Load, RunStage::Localize, RunStage::Select, RunStage::Plan, RunStage::Reach})
+      r.stages.push_back({s, StageStatus::NotRun, "", 0.0});
   }
   StageReport& stage(RunStage s) { return r.stages[static_cast<std::size_t>(s)]; }
   RunResult end(RunStage s, RunOutcome o, std::string why) {
     StageReport& st = stage(s);
-    st.status = o == RunOutcome::BadInput ? StageStatus::BadInput : o == RunOutcome::Stopped ? StageStatus::Stopped : StageStatus::Failed;
+    st.status = o == RunOutcome::BadInput  ? StageStatus::BadInput
+                : o == RunOutcome::Stopped ? StageStatus::Stopped
+                                           : StageStatus::Failed;
     st.reason = why;
     r.outcome = o;
     r.reason = std::move(why);
@@ -104,12 +131,14 @@ RunResult runScene(const RunScene& sc, const RunOptions& options, const Terminat
   GrayImage image;
   PointCloud cloud;
   std::vector<CloudModel> models;
-  std::future<std::pair<std::shared_ptr<const ArmModel>, std::shared_ptr<const CollisionWorld>>> robot = std::async(std::launch::async, [&sc] {
-    std::error_code ec;
-    const fs::path arm_rel = sc.file.parent_path() / sc.arm;
-    auto a = std::make_shared<const ArmModel>(ArmModel::load(fs::is_regular_file(arm_rel, ec) ? arm_rel : resolveArmFile(sc.arm), sc.hand));
-    return std::make_pair(a, std::make_shared<const CollisionWorld>(a));
-  });
+  std::future<std::pair<std::shared_ptr<const ArmModel>, std::shared_ptr<const CollisionWorld>>> robot =
+      std::async(std::launch::async, [&sc] {
+        std::error_code ec;
+        const fs::path arm_rel = sc.file.parent_path() / sc.arm;
+        auto a = std::make_shared<const ArmModel>(
+            ArmModel::load(fs::is_regular_file(arm_rel, ec) ? arm_rel : resolveArmFile(sc.arm), sc.hand));
+        return std::make_pair(a, std::make_shared<const CollisionWorld>(a));
+      });
   try {
     run.timed(RunStage::Load, [&] {
       r.table = sc.table;
@@ -127,7 +156,8 @@ RunResult runScene(const RunScene& sc, const RunOptions& options, const Terminat
     return run.end(RunStage::Load, RunOutcome::BadInput, e.what());
   }
   run.stage(RunStage::Load).status = StageStatus::Ok;
-  run.stage(RunStage::Load).reason = use_cloud ? "the cloud and its models read (the arm still loading)" : "the camera, image and registry read (the arm still loading)";
+  run.stage(RunStage::Load).reason = use_cloud ? "the cloud and its models read (the arm still loading)"
+                                               : "the camera, image and registry read (the arm still loading)";
 
   // 2. Localize: the registry's objects seen by their tags, or the cloud's clusters registered to the
   // known models (the rest as convex hulls). A cloud without a table in the scene gives the table as a
@@ -174,14 +204,18 @@ RunResult runScene(const RunScene& sc, const RunOptions& options, const Terminat
   r.hand = arm->hand().name();
   if (no_plane) return run.end(RunStage::Localize, RunOutcome::NoTable, "no table: " + no_plane_reason);
   if (localize_stopped != StopReason::None)
-    return run.end(RunStage::Localize, RunOutcome::Stopped, std::string("stopped (") + toString(localize_stopped) + ") before every cluster was tried");
+    return run.end(RunStage::Localize, RunOutcome::Stopped,
+                   std::string("stopped (") + toString(localize_stopped) + ") before every cluster was tried");
   if (r.objects.empty())
     return run.end(RunStage::Localize, RunOutcome::NothingInView,
-                   use_cloud ? "no object on the table (no cluster, or none registered)" : "no object of the registry in view (no tag of it detected)");
+                   use_cloud ? "no object on the table (no cluster, or none registered)"
+                             : "no object of the registry in view (no tag of it detected)");
   for (const auto& o : r.objects)
-    if (!o.mesh) return run.end(RunStage::Localize, RunOutcome::BadInput, "object '" + o.name + "': its mesh could not be loaded");
+    if (!o.mesh)
+      return run.end(RunStage::Localize, RunOutcome::BadInput, "object '" + o.name + "': its mesh could not be loaded");
   run.stage(RunStage::Localize).status = StageStatus::Ok;
-  run.stage(RunStage::Localize).reason = std::to_string(r.objects.size()) + (use_cloud ? " object(s) from the cloud" : " object(s) from their tags");
+  run.stage(RunStage::Localize).reason =
+      std::to_string(r.objects.size()) + (use_cloud ? " object(s) from the cloud" : " object(s) from their tags");
 
   // 3. Select the target: by name, by tag id, or the object nearest a point (world frame).
   int target = -1;
@@ -191,16 +225,22 @@ RunResult runScene(const RunScene& sc, const RunOptions& options, const Terminat
     if (!sc.target_name.empty()) {
       for (std::size_t i = 0; i < objs.size(); ++i)
         if (objs[i].name == sc.target_name) target = static_cast<int>(i);
-      if (target < 0) return run.end(RunStage::Select, RunOutcome::TargetNotInView, "the target '" + sc.target_name + "' is not in view");
+      if (target < 0)
+        return run.end(RunStage::Select, RunOutcome::TargetNotInView,
+                       "the target '" + sc.target_name + "' is not in view");
     } else if (sc.target_tag) {
       for (std::size_t i = 0; i < objs.size(); ++i)
-        if (std::find(objs[i].tags.begin(), objs[i].tags.end(), *sc.target_tag) != objs[i].tags.end()) target = static_cast<int>(i);
-      if (target < 0) return run.end(RunStage::Select, RunOutcome::TargetNotInView, "no object seen by tag " + std::to_string(*sc.target_tag));
+        if (std::find(objs[i].tags.begin(), objs[i].tags.end(), *sc.target_tag) != objs[i].tags.end())
+          target = static_cast<int>(i);
+      if (target < 0)
+        return run.end(RunStage::Select, RunOutcome::TargetNotInView,
+                       "no object seen by tag " + std::to_string(*sc.target_tag));
     } else {
       double best = std::numeric_limits<double>::infinity();
       for (std::size_t i = 0; i < objs.size(); ++i) {
         const Bounds b = objs[i].mesh->bounds();  // its middle: a model's frame may be far from its points
-        const double dd = (sc.T_world_camera * objs[i].T_camera_object * (0.5 * (b.min + b.max)) - *sc.target_nearest).norm();
+        const double dd =
+            (sc.T_world_camera * objs[i].T_camera_object * (0.5 * (b.min + b.max)) - *sc.target_nearest).norm();
         if (dd < best) best = dd, target = static_cast<int>(i);
       }
     }
@@ -230,10 +270,13 @@ RunResult runScene(const RunScene& sc, const RunOptions& options, const Terminat
   r.scene = rs;
   const Transform T_world_target = rs.T_world_target();
   const int target_index = world->objectIndex(rs.target);
-  if (const double gap = (T_world_target * tgt.mesh->centerOfMass()).norm() - tgt.mesh->maxRadius();  // world = the arm's base
+  if (const double gap =
+          (T_world_target * tgt.mesh->centerOfMass()).norm() - tgt.mesh->maxRadius();  // world = the arm's base
       gap > arm->reach() + arm->handExtent()) {
     char why[200];
-    std::snprintf(why, sizeof why, "the target is %.2f m from the arm's base, and the arm with the hand reaches at most %.2f m", gap, arm->reach() + arm->handExtent());
+    std::snprintf(why, sizeof why,
+                  "the target is %.2f m from the arm's base, and the arm with the hand reaches at most %.2f m", gap,
+                  arm->reach() + arm->handExtent());
     return run.end(RunStage::Reach, RunOutcome::OutOfReach, why);
   }
   PlannerOptions popt = sc.planner;
@@ -251,7 +294,8 @@ RunResult runScene(const RunScene& sc, const RunOptions& options, const Terminat
   if (const auto plane = tableSupport(rs)) popt.support_planes.push_back(*plane);
   // The arm's side stands in for an operator who does not aim the approach: with a target on θ or φ, the
   // operator's trust region bounds the approach instead.
-  const bool aimed = std::any_of(sc.intent.begin(), sc.intent.end(), [](const PlannerTarget& t) { return t.variable == "theta" || t.variable == "phi"; });
+  const bool aimed = std::any_of(sc.intent.begin(), sc.intent.end(),
+                                 [](const PlannerTarget& t) { return t.variable == "theta" || t.variable == "phi"; });
   if (sc.approach_cone < std::numbers::pi && !aimed) popt.approach_cone = approachConeFrom(rs, sc.approach_cone);
   if (sc.prefilter) popt.accept = approachTest(world, rs, sc.reach);
   std::shared_ptr<std::atomic<long>> not_held;
@@ -284,7 +328,8 @@ RunResult runScene(const RunScene& sc, const RunOptions& options, const Terminat
         popt.seed = popt.seed + static_cast<std::uint64_t>(round > 0);
         const GraspPlanner planner(arm->hand(), object.shape, popt);
         if (!r.space) r.space = planner.searchSpace();
-        TerminationCondition until = TerminationCondition::timeBudget(sc.budget) || TerminationCondition::solutions(popt.max_grasps) || stop;
+        TerminationCondition until =
+            TerminationCondition::timeBudget(sc.budget) || TerminationCondition::solutions(popt.max_grasps) || stop;
         if (sc.max_steps > 0) until = until || TerminationCondition::stepLimit(sc.max_steps);
         if (sc.settle > 0.0) until = until || TerminationCondition::settle(sc.settle);
         planned = planner.plan(sc.intent, until);
@@ -292,8 +337,9 @@ RunResult runScene(const RunScene& sc, const RunOptions& options, const Terminat
     } catch (const Error& e) {
       return run.end(RunStage::Plan, RunOutcome::BadInput, e.what());
     }
-    r.rounds.push_back({round, popt.seed, planned.status, planned.reason, planned.grasps.size(), planned.steps, planned.rejected, planned.candidates,
-                        planned.candidates_colliding, planned.candidates_open, planned.candidates_self_colliding, planned.candidates_weak, planned.first_found});
+    r.rounds.push_back({round, popt.seed, planned.status, planned.reason, planned.grasps.size(), planned.steps,
+                        planned.rejected, planned.candidates, planned.candidates_colliding, planned.candidates_open,
+                        planned.candidates_self_colliding, planned.candidates_weak, planned.first_found});
     rejected += planned.rejected;
     if (planned.rejected > 0) last_rejection = planned.last_rejection;
     stopped = stop({0, 0});
@@ -318,21 +364,27 @@ RunResult runScene(const RunScene& sc, const RunOptions& options, const Terminat
     stopped = stopped || ranking.stopped != StopReason::None;
   }
   if (not_held) r.not_held = not_held->load();
-  if (r.grasps.empty() && stopped) return run.end(RunStage::Plan, RunOutcome::Stopped, "stopped after " + std::to_string(round) + " round(s), before any grasp");
+  if (r.grasps.empty() && stopped)
+    return run.end(RunStage::Plan, RunOutcome::Stopped,
+                   "stopped after " + std::to_string(round) + " round(s), before any grasp");
   if (r.grasps.empty() && rejected > 0 && r.not_held == rejected)
     return run.end(RunStage::Plan, RunOutcome::NoneHeld,
-                   "none of the " + std::to_string(rejected) + " force-closure grasps found in " + std::to_string(round) +
-                       " round(s) held in simulation; the last: " + last_rejection);
+                   "none of the " + std::to_string(rejected) + " force-closure grasps found in " +
+                       std::to_string(round) + " round(s) held in simulation; the last: " + last_rejection);
   if (r.grasps.empty() && rejected > 0)
     return run.end(RunStage::Reach, RunOutcome::NoneApproachable,
-                   "none of the " + std::to_string(rejected) + " force-closure grasps found in " + std::to_string(round) +
-                       " round(s) can be approached by the arm; the last: " + last_rejection);
+                   "none of the " + std::to_string(rejected) + " force-closure grasps found in " +
+                       std::to_string(round) + " round(s) can be approached by the arm; the last: " + last_rejection);
   if (r.grasps.empty())
-    return run.end(RunStage::Plan, RunOutcome::NoGrasp, "no form-closure grasp in " + std::to_string(round) + " round(s) of " + std::to_string(sc.budget) + " s");
-  run.stage(RunStage::Plan).reason = std::to_string(r.grasps.size()) + " grasps in " + std::to_string(round) + " round(s)";
+    return run.end(
+        RunStage::Plan, RunOutcome::NoGrasp,
+        "no form-closure grasp in " + std::to_string(round) + " round(s) of " + std::to_string(sc.budget) + " s");
+  run.stage(RunStage::Plan).reason =
+      std::to_string(r.grasps.size()) + " grasps in " + std::to_string(round) + " round(s)";
   if (ranking.reachable.empty())
     return run.end(RunStage::Reach, stopped ? RunOutcome::Stopped : RunOutcome::NoneReachable,
-                   "none of the " + std::to_string(r.grasps.size()) + " grasps of " + std::to_string(round) + " round(s) is reachable; the last: " +
+                   "none of the " + std::to_string(r.grasps.size()) + " grasps of " + std::to_string(round) +
+                       " round(s) is reachable; the last: " +
                        (ranking.failed.empty() ? std::string("-") : ranking.failed.back().result.reason));
   RankedGrasp& best = ranking.reachable.front();
   r.chosen = best.index;
@@ -349,7 +401,6 @@ RunResult runScene(const fs::path& file, RunScene& scene, const RunOptions& opti
   try {
     scene = loadRunScene(file);
   } catch (const Error& e) {
-
     scene.file = file;
     Runner run;
     return run.end(RunStage::Load, RunOutcome::BadInput, e.what());
@@ -369,12 +420,18 @@ std::string runResultJson(const RunResult& r, const RunScene& sc) {
     out["T_world_camera"] = poseJson(r.T_world_camera);
   }
   if (r.table && r.table_from_plane)
-    out["table"] = {{"from", "the segmented plane"}, {"size", {r.table->size.x(), r.table->size.y(), r.table->size.z()}}, {"T_world_table", poseJson(r.table->T_base_object)}};
+    out["table"] = {{"from", "the segmented plane"},
+                    {"size", {r.table->size.x(), r.table->size.y(), r.table->size.z()}},
+                    {"T_world_table", poseJson(r.table->T_base_object)}};
   if (r.stage(RunStage::Localize).status != StageStatus::NotRun || !r.objects.empty()) {
     out["objects"] = ojson::array();
     for (const auto& o : r.objects) {
-      ojson j = {{"name", o.name}, {"tags", o.tags}, {"source", o.source}, {"T_camera_object", poseJson(o.T_camera_object)},
-                 {"T_world_object", poseJson(r.T_world_camera * o.T_camera_object)}, {"mesh", o.mesh_path.string()}};
+      ojson j = {{"name", o.name},
+                 {"tags", o.tags},
+                 {"source", o.source},
+                 {"T_camera_object", poseJson(o.T_camera_object)},
+                 {"T_world_object", poseJson(r.T_world_camera * o.T_camera_object)},
+                 {"mesh", o.mesh_path.string()}};
       if (!std::isnan(o.reprojection_error)) j["reprojection_error_px"] = o.reprojection_error;
       out["objects"].push_back(std::move(j));
     }
@@ -389,17 +446,31 @@ std::string runResultJson(const RunResult& r, const RunScene& sc) {
   if (r.stage(RunStage::Plan).status != StageStatus::NotRun || !r.rounds.empty()) {
     out["tried"] = ojson::array();
     for (const auto& t : r.tried)
-      out["tried"].push_back({{"grasp", t.grasp}, {"round", t.round}, {"status", toString(t.status)}, {"reason", t.reason}, {"seconds", t.seconds}});
+      out["tried"].push_back({{"grasp", t.grasp},
+                              {"round", t.round},
+                              {"status", toString(t.status)},
+                              {"reason", t.reason},
+                              {"seconds", t.seconds}});
     out["planned"] = ojson::array();
     for (const auto& p : r.rounds)
-      out["planned"].push_back({{"round", p.round}, {"seed", p.seed}, {"status", toString(p.status)}, {"reason", p.reason}, {"grasps", p.grasps},
-                                {"steps", p.steps}, {"dropped_unreachable", p.dropped_unreachable},
-                                {"candidates", {{"tried", p.candidates}, {"started_in_collision", p.colliding}, {"not_closed", p.open},
-                                                {"self_colliding", p.self_colliding}, {"weak", p.weak}}},  // as in `plan --out`
+      out["planned"].push_back({{"round", p.round},
+                                {"seed", p.seed},
+                                {"status", toString(p.status)},
+                                {"reason", p.reason},
+                                {"grasps", p.grasps},
+                                {"steps", p.steps},
+                                {"dropped_unreachable", p.dropped_unreachable},
+                                {"candidates",
+                                 {{"tried", p.candidates},
+                                  {"started_in_collision", p.colliding},
+                                  {"not_closed", p.open},
+                                  {"self_colliding", p.self_colliding},
+                                  {"weak", p.weak}}},  // as in `plan --out`
                                 {"first_seconds", p.first_seconds ? ojson(*p.first_seconds) : ojson(nullptr)}});
   }
   if (sc.simulate)
-    out["simulation"] = {{"protocol", toString(*sc.simulate)}, {"not_held", r.not_held},
+    out["simulation"] = {{"protocol", toString(*sc.simulate)},
+                         {"not_held", r.not_held},
                          {"chosen_held", r.ok()}};  // a reached grasp passed the simulation while planning
   if (r.ok() && r.scene) {
     const ArmModel& arm = *r.scene->arm;
@@ -414,7 +485,9 @@ std::string runResultJson(const RunResult& r, const RunScene& sc) {
   out["outcome"] = toString(r.outcome);
   out["reason"] = r.reason;
   out["stages"] = ojson::array();
-  for (const auto& s : r.stages) out["stages"].push_back({{"name", toString(s.stage)}, {"status", toString(s.status)}, {"reason", s.reason}, {"seconds", s.seconds}});
+  for (const auto& s : r.stages)
+    out["stages"].push_back(
+        {{"name", toString(s.stage)}, {"status", toString(s.status)}, {"reason", s.reason}, {"seconds", s.seconds}});
   out["seconds"] = r.seconds;
   out["exit_code"] = r.ok() ? 0 : r.outcome == RunOutcome::BadInput ? 2 : 1;
   return out.dump(2) + "\n";

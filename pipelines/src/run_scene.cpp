@@ -1,5 +1,3 @@
-#include "eigengrasp/pipelines/run.hpp"
-
 #include <yaml-cpp/yaml.h>
 
 #include <limits>
@@ -7,6 +5,7 @@
 
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/internal/yaml_strict.hpp"
+#include "eigengrasp/pipelines/run.hpp"
 #include "yaml_io.hpp"
 
 namespace eigengrasp {
@@ -19,19 +18,22 @@ RunScene parse(const fs::path& path) {
   const std::string file = path.string();
   const YAML::Node root = loadYaml(path, "scene");
   if (!root.IsMap()) throw Error(ErrorCode::ParseError, file, "expected a map (docs/FORMATS.md, run scene)");
-  requireKnownKeys(root, file, "", {"camera", "T_world_camera", "image", "registry", "cloud", "models", "unknown_as_hull", "detector", "arm", "hand",
-                                    "table", "target", "intent", "plan", "reach"});
+  requireKnownKeys(root, file, "",
+                   {"camera", "T_world_camera", "image", "registry", "cloud", "models", "unknown_as_hull", "detector",
+                    "arm", "hand", "table", "target", "intent", "plan", "reach"});
   RunScene s;
   s.file = path;
   const fs::path base = path.parent_path();
   auto pathAt = [&](const char* key) { return base / text(root[key], file, key); };
-  if (root["cloud"] && root["image"]) throw Error(ErrorCode::ParseError, file, "give image (with camera and registry) or cloud, not both");
+  if (root["cloud"] && root["image"])
+    throw Error(ErrorCode::ParseError, file, "give image (with camera and registry) or cloud, not both");
   if (root["cloud"]) {
     s.cloud = pathAt("cloud");
     if (root["models"]) s.models = pathAt("models");
     if (root["unknown_as_hull"]) s.unknown_as_hull = boolean(root["unknown_as_hull"], file, "unknown_as_hull");
   } else {
-    if (!root["image"]) throw Error(ErrorCode::ParseError, file, "image: missing (the picture with the tags), or cloud: a point cloud");
+    if (!root["image"])
+      throw Error(ErrorCode::ParseError, file, "image: missing (the picture with the tags), or cloud: a point cloud");
     for (const char* key : {"camera", "registry"})
       if (!root[key]) throw Error(ErrorCode::ParseError, file, std::string(key) + ": missing (a path)");
     s.camera = pathAt("camera");
@@ -42,7 +44,8 @@ RunScene parse(const fs::path& path) {
   s.detector.max_hamming = 1;  // one frame: hamming-2 tables cost 130 ms to build for tag36h11, more than the detection
   if (const YAML::Node d = root["detector"]) {
     requireKnownKeys(d, file, "detector", {"max_hamming", "decimate"});
-    if (d["max_hamming"]) s.detector.max_hamming = static_cast<int>(integerIn(d["max_hamming"], file, "detector.max_hamming", 0, 3));
+    if (d["max_hamming"])
+      s.detector.max_hamming = static_cast<int>(integerIn(d["max_hamming"], file, "detector.max_hamming", 0, 3));
     if (d["decimate"]) s.detector.quad_decimate = numberIn(d["decimate"], file, "detector.decimate", 1.0, 16.0);
   }
   if (root["arm"]) s.arm = text(root["arm"], file, "arm");
@@ -53,7 +56,8 @@ RunScene parse(const fs::path& path) {
   }
 
   const YAML::Node t = root["target"];
-  if (!t || !t.IsMap()) throw Error(ErrorCode::ParseError, file, "target: expected {name: N}, {tag: ID} or {nearest: [x, y, z]}");
+  if (!t || !t.IsMap())
+    throw Error(ErrorCode::ParseError, file, "target: expected {name: N}, {tag: ID} or {nearest: [x, y, z]}");
   requireKnownKeys(t, file, "target", {"name", "tag", "nearest"});
   if (t.size() != 1) throw Error(ErrorCode::ParseError, file, "target: give exactly one of name, tag and nearest");
   if (t["name"]) s.target_name = text(t["name"], file, "target.name");
@@ -66,11 +70,13 @@ RunScene parse(const fs::path& path) {
   if (const YAML::Node in = root["intent"]) {
     requireKnownKeys(in, file, "intent", {"targets"});
     const YAML::Node ts = in["targets"];
-    if (ts && !ts.IsSequence()) throw Error(ErrorCode::ParseError, file, "intent.targets: expected a list of {variable, value, confidence}");
+    if (ts && !ts.IsSequence())
+      throw Error(ErrorCode::ParseError, file, "intent.targets: expected a list of {variable, value, confidence}");
     for (std::size_t i = 0; ts && i < ts.size(); ++i) {
       const std::string key = "intent.targets[" + std::to_string(i) + "]";
       requireKnownKeys(ts[i], file, key, {"variable", "value", "confidence"});
-      s.intent.push_back({text(ts[i]["variable"], file, key + ".variable"), number(ts[i]["value"], file, key + ".value"),
+      s.intent.push_back({text(ts[i]["variable"], file, key + ".variable"),
+                          number(ts[i]["value"], file, key + ".value"),
                           numberIn(ts[i]["confidence"], file, key + ".confidence", 0.0, 1.0)});
     }
   }
@@ -97,10 +103,14 @@ RunScene parse(const fs::path& path) {
     }
     if (p["budget"]) s.budget = numberIn(p["budget"], file, "plan.budget", 1e-3, 3600.0, "s");
     if (p["settle"]) s.settle = numberIn(p["settle"], file, "plan.settle", 0.0, 3600.0, "s");
-    if (p["approach_cone"]) s.approach_cone = numberIn(p["approach_cone"], file, "plan.approach_cone", 1e-3, std::numbers::pi, "rad");
+    if (p["approach_cone"])
+      s.approach_cone = numberIn(p["approach_cone"], file, "plan.approach_cone", 1e-3, std::numbers::pi, "rad");
     if (p["max_steps"]) s.max_steps = integerIn(p["max_steps"], file, "plan.max_steps", 1, 1000000000);
-    if (p["max_grasps"]) s.planner.max_grasps = static_cast<int>(integerIn(p["max_grasps"], file, "plan.max_grasps", 1, 10000));
-    if (p["seed"]) s.planner.seed = static_cast<std::uint64_t>(integerIn(p["seed"], file, "plan.seed", 0, std::numeric_limits<long>::max()));
+    if (p["max_grasps"])
+      s.planner.max_grasps = static_cast<int>(integerIn(p["max_grasps"], file, "plan.max_grasps", 1, 10000));
+    if (p["seed"])
+      s.planner.seed =
+          static_cast<std::uint64_t>(integerIn(p["seed"], file, "plan.seed", 0, std::numeric_limits<long>::max()));
     if (p["threads"]) s.planner.threads = static_cast<int>(integerIn(p["threads"], file, "plan.threads", 1, 64));
     if (p["closure_friction"])
       s.plan.closure_friction = numberIn(p["closure_friction"], file, "plan.closure_friction", 0.0, 10.0);
@@ -121,6 +131,8 @@ RunScene parse(const fs::path& path) {
 
 }  // namespace
 
-RunScene loadRunScene(const fs::path& path) { return internal::guarded(path, [&] { return parse(path); }); }
+RunScene loadRunScene(const fs::path& path) {
+  return internal::guarded(path, [&] { return parse(path); });
+}
 
 }  // namespace eigengrasp

@@ -15,8 +15,10 @@
 
 namespace eigengrasp {
 
-std::shared_ptr<const SimulationModel> makeSimulationModel(const HandModel& hand, const Mesh& object, const std::string& object_name,
-                                                           const SimulateOptions& options, ConvexDecomposition* decomposition) {
+std::shared_ptr<const SimulationModel> makeSimulationModel(const HandModel& hand, const Mesh& object,
+                                                           const std::string& object_name,
+                                                           const SimulateOptions& options,
+                                                           ConvexDecomposition* decomposition) {
   ConvexDecomposition d = decomposeConvexCached(object, options.decomposition, options.cache_dir);
   auto model = std::make_shared<const SimulationModel>(hand, d, options.settings, object_name);
   if (decomposition) *decomposition = std::move(d);
@@ -36,8 +38,9 @@ std::vector<SimGrasp> simGrasps(const PlannedGrasps& planned, std::size_t max) {
   return out;
 }
 
-SimulateReport simulateGrasps(const HandModel& hand, const Mesh& object, const std::string& object_name, const std::vector<SimGrasp>& grasps,
-                              const SimulateOptions& options, const TerminationCondition& stop) {
+SimulateReport simulateGrasps(const HandModel& hand, const Mesh& object, const std::string& object_name,
+                              const std::vector<SimGrasp>& grasps, const SimulateOptions& options,
+                              const TerminationCondition& stop) {
   SimulateReport r;
   r.hand = hand.name();
   for (const Link& l : hand.tree().links()) r.link_names.push_back(l.name);
@@ -195,7 +198,11 @@ std::string simulationJson(const SimulateReport& r) {
   const auto& d = r.decomposition;
   j["object_model"] = {{"pieces", d.pieces.size()},
                        {"convex", d.convex},
-                       {"deviation_m", {{"max", d.deviation.max}, {"p95", d.deviation.p95}, {"mean", d.deviation.mean}, {"single_hull_max", d.deviation.single_hull_max}}},
+                       {"deviation_m",
+                        {{"max", d.deviation.max},
+                         {"p95", d.deviation.p95},
+                         {"mean", d.deviation.mean},
+                         {"single_hull_max", d.deviation.single_hull_max}}},
                        {"model_seconds", r.model_seconds}};
   if (r.model) {
     j["object_model"]["dropped_pieces"] = r.model->droppedPieces();  // slivers MuJoCo refused
@@ -209,8 +216,12 @@ std::string simulationJson(const SimulateReport& r) {
     std::sort(ms.begin(), ms.end());
     median = ms[ms.size() / 2];
   }
-  j["summary"] = {{"grasps", r.results.size()}, {"simulated", r.run}, {"held", r.held},
-                  {"held_rate", r.run ? static_cast<double>(r.held) / r.run : 0.0}, {"median_ms", median}, {"stopped", toString(r.stopped)}};
+  j["summary"] = {{"grasps", r.results.size()},
+                  {"simulated", r.run},
+                  {"held", r.held},
+                  {"held_rate", r.run ? static_cast<double>(r.held) / r.run : 0.0},
+                  {"median_ms", median},
+                  {"stopped", toString(r.stopped)}};
   ordered_json grasps = ordered_json::array();
   for (std::size_t i = 0; i < r.results.size(); ++i) {
     const SimResult& x = r.results[i];
@@ -219,8 +230,10 @@ std::string simulationJson(const SimulateReport& r) {
     g["held"] = x.held();
     g["outcome"] = r.simulated[i] ? toString(x.outcome) : "not_run";
     g["reason"] = r.simulated[i] ? x.reason : std::string("the stop fired first");
-    if (x.failed_direction >= 0) g["failed_direction"] = pushDirectionName(x.failed_direction);
-    else g["failed_direction"] = nullptr;
+    if (x.failed_direction >= 0)
+      g["failed_direction"] = pushDirectionName(x.failed_direction);
+    else
+      g["failed_direction"] = nullptr;
     g["translation_m"] = x.translation;
     g["rotation_deg"] = x.rotation * deg;
     g["penetration_m"] = x.penetration;
@@ -230,13 +243,17 @@ std::string simulationJson(const SimulateReport& r) {
         {"recipe", toString(x.squeeze_recipe)}, {"force_plan", toString(x.force_plan)}, {"margin_n", x.force_margin}};
     g["contact_links"] = ordered_json::array();
     for (int l : x.contact_links)
-      if (l >= 0 && l < static_cast<int>(r.link_names.size())) g["contact_links"].push_back(r.link_names[static_cast<std::size_t>(l)]);
+      if (l >= 0 && l < static_cast<int>(r.link_names.size()))
+        g["contact_links"].push_back(r.link_names[static_cast<std::size_t>(l)]);
     g["steps"] = x.steps;
     g["seconds"] = r.seconds[i];
     ordered_json pushes = ordered_json::array();
     for (const PushResult& p : x.pushes)
-      pushes.push_back({{"direction", pushDirectionName(p.direction)}, {"held", p.held}, {"translation_m", p.translation},
-                        {"rotation_deg", p.rotation * deg}, {"steps", p.steps}});
+      pushes.push_back({{"direction", pushDirectionName(p.direction)},
+                        {"held", p.held},
+                        {"translation_m", p.translation},
+                        {"rotation_deg", p.rotation * deg},
+                        {"steps", p.steps}});
     g["pushes"] = pushes;
     grasps.push_back(g);
   }
@@ -244,6 +261,8 @@ std::string simulationJson(const SimulateReport& r) {
   return j.dump(2) + "\n";
 }
 
-void saveSimulation(const std::filesystem::path& path, const SimulateReport& report) { io::writeFile(path, simulationJson(report)); }
+void saveSimulation(const std::filesystem::path& path, const SimulateReport& report) {
+  io::writeFile(path, simulationJson(report));
+}
 
 }  // namespace eigengrasp

@@ -17,24 +17,29 @@ double stateDistance(const Transform& a, const Transform& b, double max_radius) 
 
 void requirePlannableObject(const Mesh* object, const char* who) {
   if (!object || object->empty()) throw Error(ErrorCode::InvalidArgument, who, "the object mesh is empty");
-  if (!object->closed()) throw Error(ErrorCode::InvalidArgument, who, "the object mesh is open (not watertight): inside and outside are undefined");
+  if (!object->closed())
+    throw Error(ErrorCode::InvalidArgument, who,
+                "the object mesh is open (not watertight): inside and outside are undefined");
   if (!(object->volume() > 0.0))
-    throw Error(ErrorCode::InvalidArgument, who, "the object mesh is inside out (its volume is " + std::to_string(object->volume()) +
-                                                     " m³): its faces must wind counter-clockwise seen from outside");
+    throw Error(ErrorCode::InvalidArgument, who,
+                "the object mesh is inside out (its volume is " + std::to_string(object->volume()) +
+                    " m³): its faces must wind counter-clockwise seen from outside");
 }
 
 void normalizeWorkspace(PlannerOptions& options, const char* who) {
   for (SupportPlane& p : options.support_planes) {
     const double len = p.normal.norm();
     if (!(len > 1e-9) || !p.normal.allFinite() || !std::isfinite(p.offset))
-      throw Error(ErrorCode::InvalidArgument, who, "a support plane needs a finite, non-zero normal and a finite offset");
+      throw Error(ErrorCode::InvalidArgument, who,
+                  "a support plane needs a finite, non-zero normal and a finite offset");
     p.normal /= len;
     p.offset /= len;
   }
   if (auto& c = options.approach_cone) {
     const double len = c->axis.norm();
     if (!(len > 1e-9) || !c->axis.allFinite() || !(c->half_angle > 0.0 && c->half_angle <= std::numbers::pi))
-      throw Error(ErrorCode::InvalidArgument, who, "an approach cone needs a finite, non-zero axis and a half angle in (0, π]");
+      throw Error(ErrorCode::InvalidArgument, who,
+                  "an approach cone needs a finite, non-zero axis and a half angle in (0, π]");
     c->axis /= len;
   }
 }
@@ -60,9 +65,15 @@ bool aboveSupports(const HandState& state, const std::vector<SupportPlane>& plan
 }
 
 GraspChain::GraspChain(const ChainContext& context, const GraspSearchSpace& space, std::uint64_t seed, int id)
-    : ctx_(context), space_(space), state_(context.hand), vars_(space.variables()), sa_(context.options.annealing, seed), id_(id) {
+    : ctx_(context),
+      space_(space),
+      state_(context.hand),
+      vars_(space.variables()),
+      sa_(context.options.annealing, seed),
+      id_(id) {
   energy_of_ = [this](const std::vector<double>& values) {
-    state_.setAmplitudesAndPalmPose(space_.amplitudes(values), space_.T_object_palm(values, ctx_.hand.T_palm_approach()));
+    state_.setAmplitudesAndPalmPose(space_.amplitudes(values),
+                                    space_.T_object_palm(values, ctx_.hand.T_palm_approach()));
     return ctx_.energy.energy(state_, &energy_data_);
   };
   legal_now_ = [this](const std::vector<double>& values) {  // the state energy_of_ set
@@ -97,7 +108,9 @@ SurfaceSampler::SurfaceSampler(const Mesh& mesh) : mesh_(&mesh) {
   double sum = 0.0;
   for (const auto& f : mesh.faces()) {
     const Vec3& a = mesh.vertices()[static_cast<std::size_t>(f[0])];
-    sum += 0.5 * (mesh.vertices()[static_cast<std::size_t>(f[1])] - a).cross(mesh.vertices()[static_cast<std::size_t>(f[2])] - a).norm();
+    sum += 0.5 * (mesh.vertices()[static_cast<std::size_t>(f[1])] - a)
+                     .cross(mesh.vertices()[static_cast<std::size_t>(f[2])] - a)
+                     .norm();
     cumulative_.push_back(sum);
   }
   if (!(sum > 0.0)) cumulative_.clear();
@@ -107,12 +120,15 @@ std::pair<Vec3, int> SurfaceSampler::sample(std::mt19937_64& rng) const {
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   const double at = u01(rng) * cumulative_.back();
   const auto it = std::upper_bound(cumulative_.begin(), cumulative_.end(), at);
-  const int f = static_cast<int>(std::min<std::ptrdiff_t>(it - cumulative_.begin(), static_cast<std::ptrdiff_t>(cumulative_.size()) - 1));
+  const int f = static_cast<int>(
+      std::min<std::ptrdiff_t>(it - cumulative_.begin(), static_cast<std::ptrdiff_t>(cumulative_.size()) - 1));
   const auto& face = mesh_->faces()[static_cast<std::size_t>(f)];
   double r1 = u01(rng), r2 = u01(rng);
   if (r1 + r2 > 1.0) r1 = 1.0 - r1, r2 = 1.0 - r2;
   const Vec3& a = mesh_->vertices()[static_cast<std::size_t>(face[0])];
-  return {a + r1 * (mesh_->vertices()[static_cast<std::size_t>(face[1])] - a) + r2 * (mesh_->vertices()[static_cast<std::size_t>(face[2])] - a), f};
+  return {a + r1 * (mesh_->vertices()[static_cast<std::size_t>(face[1])] - a) +
+              r2 * (mesh_->vertices()[static_cast<std::size_t>(face[2])] - a),
+          f};
 }
 
 JawSeeding::JawSeeding(const HandModel& hand, const Mesh& object) : surface(object) {
@@ -126,7 +142,8 @@ JawSeeding::JawSeeding(const HandModel& hand, const Mesh& object) : surface(obje
   const int pad = hand.contacts()[static_cast<std::size_t>(jaw.contact_a)].link;
   const Transform T_approach_pad = T_approach_palm * open.T_world_link(pad);
   const double mid = (T_approach_palm * jaw.center).z();
-  for (const Vec3& v : hand.linkGeometry()[static_cast<std::size_t>(pad)].samples) pad_behind = std::max(pad_behind, mid - (T_approach_pad * v).z());
+  for (const Vec3& v : hand.linkGeometry()[static_cast<std::size_t>(pad)].samples)
+    pad_behind = std::max(pad_behind, mid - (T_approach_pad * v).z());
   // The jaw's openings along its closing, from open to the amplitudes' bound: a seed opens the jaws to
   // just wider than the object there (a wide-open jaw about a mug's wall has its inner pad in the far
   // wall), with the pads' midpoint as it is at that opening (a linkage moves it along the approach).
@@ -163,7 +180,8 @@ bool GraspChain::seedAntipodal() {
   const JawPair& jaw = hand.jawPairs().front();
   const Scene& scene = ctx_.scene.scene;
   const int object = ctx_.scene.object;
-  const double mu = ctx_.options.closure_friction > 0.0 ? ctx_.options.closure_friction : hand.contacts()[static_cast<std::size_t>(jaw.contact_a)].mu;
+  const double mu = ctx_.options.closure_friction > 0.0 ? ctx_.options.closure_friction
+                                                        : hand.contacts()[static_cast<std::size_t>(jaw.contact_a)].mu;
   const double cos_cone = std::cos(std::atan(mu));
   // The jaw in the approach frame: its axis (across the approach) and the pads' midpoint.
   const Transform T_approach_palm = hand.T_palm_approach().inverse(Eigen::Isometry);
@@ -176,9 +194,12 @@ bool GraspChain::seedAntipodal() {
   // With targets, only seeds inside every targeted variable's trust region count; the pads' midpoint
   // then lies near the targeted approach point, so surface points far from it are not tried.
   const bool position_targeted = vars_[wx].target.active && vars_[wx + 1].target.active && vars_[wx + 2].target.active;
-  const Vec3 target_point = position_targeted ? Vec3(vars_[wx].target.value, vars_[wx + 1].target.value, vars_[wx + 2].target.value) : Vec3::Zero();
+  const Vec3 target_point = position_targeted
+                                ? Vec3(vars_[wx].target.value, vars_[wx + 1].target.value, vars_[wx + 2].target.value)
+                                : Vec3::Zero();
   double position_reach = 0.0;
-  for (int k = 0; k < 3; ++k) position_reach = std::max(position_reach, 0.5 * (vars_[wx + k].upper() - vars_[wx + k].lower()));
+  for (int k = 0; k < 3; ++k)
+    position_reach = std::max(position_reach, 0.5 * (vars_[wx + k].upper() - vars_[wx + k].lower()));
   position_reach += (T_approach_palm * jaw.center).norm() + jaw.opening;
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   const double far = 2.0 * ctx_.max_radius + 1.0;
@@ -223,11 +244,14 @@ bool GraspChain::seedAntipodal() {
       T_object_approach.translation() = c - T_object_approach.linear() * mid - (retreat + jitter) * d;
       const std::vector<double> v = space_.wristValues(T_object_approach * T_approach_palm, hand.T_palm_approach());
       bool inside = true;
-      for (int i = 0; i < 6 && inside; ++i) inside = !vars_[wx + i].target.active || vars_[wx + i].inBounds(v[static_cast<std::size_t>(i)]);
+      for (int i = 0; i < 6 && inside; ++i)
+        inside = !vars_[wx + i].target.active || vars_[wx + i].inBounds(v[static_cast<std::size_t>(i)]);
       if (!inside) continue;
       // The whole hand clear of the object there (the palm may sit in a mug whose handle the pads hold).
-      for (int i = 0; i < wx; ++i) trial[static_cast<std::size_t>(i)] = vars_[i].target.active ? vars_[i].value : vars_[i].held(amplitudes[i]);
-      for (int i = 0; i < 6; ++i) trial[static_cast<std::size_t>(wx + i)] = vars_[wx + i].held(v[static_cast<std::size_t>(i)]);
+      for (int i = 0; i < wx; ++i)
+        trial[static_cast<std::size_t>(i)] = vars_[i].target.active ? vars_[i].value : vars_[i].held(amplitudes[i]);
+      for (int i = 0; i < 6; ++i)
+        trial[static_cast<std::size_t>(wx + i)] = vars_[wx + i].held(v[static_cast<std::size_t>(i)]);
       energy_of_(trial);
       if (!legal_now_(trial)) continue;
       best_depth = depth;
@@ -248,9 +272,11 @@ void GraspChain::seed() {
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   for (auto& v : vars_) v.value = v.held(v.lower() + u01(sa_.rng()) * (v.upper() - v.lower()));
   const int wx = space_.amplitudeCount();
-  if (const auto& cone = ctx_.options.approach_cone; cone && !vars_[wx + 3].target.active && !vars_[wx + 4].target.active) {
+  if (const auto& cone = ctx_.options.approach_cone;
+      cone && !vars_[wx + 3].target.active && !vars_[wx + 4].target.active) {
     // The approach direction uniform over the cone (its cap's area is uniform in cos).
-    const double c = 1.0 - u01(sa_.rng()) * (1.0 - std::cos(cone->half_angle)), s = std::sqrt(std::max(0.0, 1.0 - c * c));
+    const double c = 1.0 - u01(sa_.rng()) * (1.0 - std::cos(cone->half_angle)),
+                 s = std::sqrt(std::max(0.0, 1.0 - c * c));
     const double beta = 2.0 * std::numbers::pi * u01(sa_.rng());
     const Vec3 u = cone->axis.unitOrthogonal(), w = cone->axis.cross(u);
     const Vec3 d = c * cone->axis + s * (std::cos(beta) * u + std::sin(beta) * w);
@@ -347,7 +373,8 @@ std::optional<ClosedGrasp> GraspChain::step(ChainCounters& counters) {
     if (g) return g;
   }
   const long window = ctx_.options.best_candidate_steps;
-  if (window > 0 && static_cast<long>(sa_.step()) % window == 0 && window_best_ < std::numeric_limits<double>::infinity()) {
+  if (window > 0 && static_cast<long>(sa_.step()) % window == 0 &&
+      window_best_ < std::numeric_limits<double>::infinity()) {
     // The window's best state: closed as a candidate, then the chain's own state restored.
     const double e = window_best_;
     window_best_ = std::numeric_limits<double>::infinity();
@@ -359,7 +386,8 @@ std::optional<ClosedGrasp> GraspChain::step(ChainCounters& counters) {
     if (g) return g;
   }
   if (out != SimulatedAnnealing::Outcome::Jump) return std::nullopt;
-  const bool candidate = ctx_.options.energy == EnergyType::Contact ? energy_ < ctx_.options.contact_candidate_mm : energy_ < 0.0;
+  const bool candidate =
+      ctx_.options.energy == EnergyType::Contact ? energy_ < ctx_.options.contact_candidate_mm : energy_ < 0.0;
   if (!candidate) {
     if (energy_ < window_best_) {
       window_best_ = energy_;
@@ -372,7 +400,8 @@ std::optional<ClosedGrasp> GraspChain::step(ChainCounters& counters) {
   return tryCandidate(counters, values_, energy_);
 }
 
-std::optional<ClosedGrasp> GraspChain::tryCandidate(ChainCounters& counters, const std::vector<double>& values, double energy) {
+std::optional<ClosedGrasp> GraspChain::tryCandidate(ChainCounters& counters, const std::vector<double>& values,
+                                                    double energy) {
   const HandModel& hand = ctx_.hand;
   const HandScene& hs = ctx_.scene;
   const PlannerOptions& options = ctx_.options;
@@ -417,7 +446,7 @@ std::optional<ClosedGrasp> GraspChain::tryCandidate(ChainCounters& counters, con
   AutoGraspOptions close_options = options.auto_grasp;
   close_options.check_start = false;  // checked above; the approach keeps it clear
   AutoGraspResult closed = centerOnObject(grasp, hs, autoGrasp(grasp, hs, close_options), close_options);
-  T_closed = grasp.T_world_palm();  // a gripper slides to centre its jaws on the object
+  T_closed = grasp.T_world_palm();                      // a gripper slides to centre its jaws on the object
   if (!aboveSupports(grasp, options.support_planes)) {  // moved in, or closed, through the table
     counters.colliding.fetch_add(1, std::memory_order_relaxed);
     return std::nullopt;
@@ -449,7 +478,9 @@ std::optional<ClosedGrasp> GraspChain::tryCandidate(ChainCounters& counters, con
       counters.self_colliding.fetch_add(1, std::memory_order_relaxed);
       return std::nullopt;
     }
-    std::erase_if(closed.contacts, [&](const GraspContact& c) { return std::find(opened.begin(), opened.end(), c.link) != opened.end(); });
+    std::erase_if(closed.contacts, [&](const GraspContact& c) {
+      return std::find(opened.begin(), opened.end(), c.link) != opened.end();
+    });
     if (closed.contacts.size() < 2 || !closes()) {
       counters.self_colliding.fetch_add(1, std::memory_order_relaxed);
       return std::nullopt;

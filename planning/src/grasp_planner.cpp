@@ -2,11 +2,11 @@
 
 #include <algorithm>
 #include <atomic>
+#include <barrier>
 #include <chrono>
 #include <cmath>
 #include <exception>
 #include <limits>
-#include <barrier>
 #include <mutex>
 #include <thread>
 
@@ -17,12 +17,18 @@ namespace eigengrasp {
 
 const char* toString(PlanStatus status) {
   switch (status) {
-    case PlanStatus::Found: return "found";
-    case PlanStatus::FarFromIntent: return "far_from_intent";
-    case PlanStatus::Timeout: return "timeout";
-    case PlanStatus::NoLegalStart: return "no_legal_start";
-    case PlanStatus::AllRejected: return "all_rejected";
-    case PlanStatus::Cancelled: return "cancelled";
+    case PlanStatus::Found:
+      return "found";
+    case PlanStatus::FarFromIntent:
+      return "far_from_intent";
+    case PlanStatus::Timeout:
+      return "timeout";
+    case PlanStatus::NoLegalStart:
+      return "no_legal_start";
+    case PlanStatus::AllRejected:
+      return "all_rejected";
+    case PlanStatus::Cancelled:
+      return "cancelled";
   }
   return "?";
 }
@@ -51,9 +57,12 @@ struct GraspPlanner::Impl {
 GraspPlanner::GraspPlanner(const HandModel& hand, std::shared_ptr<const Mesh> object, PlannerOptions options)
     : options_(std::move(options)) {
   detail::requirePlannableObject(object.get(), "plan");
-  if (options_.threads < 1 || options_.threads > 64) throw Error(ErrorCode::InvalidArgument, "plan", "threads must be in [1, 64]");
-  if (options_.chains < 1 || options_.chains > 256) throw Error(ErrorCode::InvalidArgument, "plan", "chains must be in [1, 256]");
-  if (options_.round_steps < 1 || options_.round_steps > 100000) throw Error(ErrorCode::InvalidArgument, "plan", "round_steps must be in [1, 100000]");
+  if (options_.threads < 1 || options_.threads > 64)
+    throw Error(ErrorCode::InvalidArgument, "plan", "threads must be in [1, 64]");
+  if (options_.chains < 1 || options_.chains > 256)
+    throw Error(ErrorCode::InvalidArgument, "plan", "chains must be in [1, 256]");
+  if (options_.round_steps < 1 || options_.round_steps > 100000)
+    throw Error(ErrorCode::InvalidArgument, "plan", "round_steps must be in [1, 100000]");
   if (options_.max_grasps < 1) throw Error(ErrorCode::InvalidArgument, "plan", "max_grasps must be ≥ 1");
   if (!(options_.closure_friction >= 0.0 && options_.closure_friction <= 10.0) ||
       !(options_.min_epsilon >= 0.0 && options_.min_epsilon < 1.0) ||
@@ -69,8 +78,12 @@ GraspPlanner::GraspPlanner(const HandModel& hand, std::shared_ptr<const Mesh> ob
 
 GraspPlanner::~GraspPlanner() = default;
 
-const GraspSearchSpace& GraspPlanner::searchSpace() const { return impl_->space; }
-const HandScene& GraspPlanner::scene() const { return impl_->hand_scene; }
+const GraspSearchSpace& GraspPlanner::searchSpace() const {
+  return impl_->space;
+}
+const HandScene& GraspPlanner::scene() const {
+  return impl_->hand_scene;
+}
 
 double GraspPlanner::distance(const Transform& a, const Transform& b) const {
   return detail::stateDistance(a, b, impl_->max_radius);
@@ -82,8 +95,17 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
   for (const auto& t : targets) space.setTarget(t.variable, t.value, t.confidence);
   const HandModel& hand = impl_->hand;
   const HandScene& hs = impl_->hand_scene;
-  const GraspEnergy energy(hand, hs.scene, hs.object, impl_->center, impl_->max_radius, options_.energy, options_.closure_friction);
-  const detail::ChainContext context{hand, hs, energy, impl_->center, impl_->max_radius, options_, impl_->self_collision, *impl_->object, impl_->jaw_seeding};
+  const GraspEnergy energy(hand, hs.scene, hs.object, impl_->center, impl_->max_radius, options_.energy,
+                           options_.closure_friction);
+  const detail::ChainContext context{hand,
+                                     hs,
+                                     energy,
+                                     impl_->center,
+                                     impl_->max_radius,
+                                     options_,
+                                     impl_->self_collision,
+                                     *impl_->object,
+                                     impl_->jaw_seeding};
 
   const auto start = std::chrono::steady_clock::now();
   auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
@@ -97,13 +119,14 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
 
   std::vector<std::unique_ptr<detail::GraspChain>> chains;
   for (int c = 0; c < n_chains; ++c)
-    chains.push_back(std::make_unique<detail::GraspChain>(context, space, options_.seed * 1000003ULL + static_cast<std::uint64_t>(c), c));
+    chains.push_back(std::make_unique<detail::GraspChain>(
+        context, space, options_.seed * 1000003ULL + static_cast<std::uint64_t>(c), c));
 
   // Each chain's finds of the round: grasps with ε known and accepted, stamped with their step and chain.
   std::vector<std::vector<PlannedGrasp>> finds(static_cast<std::size_t>(n_chains));
   std::vector<PlannedGrasp> answering, far;
-  long round = 0;         // rounds merged
-  long done_steps = 0;    // steps of the merged rounds
+  long round = 0;       // rounds merged
+  long done_steps = 0;  // steps of the merged rounds
   // `finished` is written only by the merge, which runs before any thread leaves the barrier, so every
   // thread reads the same value; a worker that must stop early raises `aborted` and still arrives.
   bool finished = false;
@@ -117,7 +140,9 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
     aborted.store(true);
   };
   auto distinctFrom = [&](const std::vector<PlannedGrasp>& kept, const PlannedGrasp& g) {
-    return std::none_of(kept.begin(), kept.end(), [&](const PlannedGrasp& k) { return distance(k.T_object_palm, g.T_object_palm) < options_.distinct; });
+    return std::none_of(kept.begin(), kept.end(), [&](const PlannedGrasp& k) {
+      return distance(k.T_object_palm, g.T_object_palm) < options_.distinct;
+    });
   };
 
   // The merge, on one thread while the others wait: finds in (step, chain) order, so the same on any
@@ -129,7 +154,9 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
         for (auto& x : f) all.push_back(std::move(x));
         f.clear();
       }
-      std::sort(all.begin(), all.end(), [](const PlannedGrasp& a, const PlannedGrasp& b) { return a.step != b.step ? a.step < b.step : a.chain < b.chain; });
+      std::sort(all.begin(), all.end(), [](const PlannedGrasp& a, const PlannedGrasp& b) {
+        return a.step != b.step ? a.step < b.step : a.chain < b.chain;
+      });
       for (PlannedGrasp& g : all) {
         if (static_cast<int>(answering.size()) >= capacity) break;
         if (g.intent.answers) {
@@ -144,7 +171,8 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
       done_steps = counters.steps.load();
       if (aborted.load() || static_cast<int>(answering.size()) >= capacity) {
         finished = true;
-      } else if (const StopReason why = termination.why({done_steps, static_cast<int>(answering.size())}); why != StopReason::None) {
+      } else if (const StopReason why = termination.why({done_steps, static_cast<int>(answering.size())});
+                 why != StopReason::None) {
         stop_reason.store(why);
         finished = true;
       }
@@ -231,29 +259,35 @@ PlanResult GraspPlanner::plan(const std::vector<PlannerTarget>& targets, const T
   result.stopped = stop_reason.load();
   auto by_epsilon = [](const PlannedGrasp& a, const PlannedGrasp& b) { return a.quality.epsilon > b.quality.epsilon; };
   std::sort(answering.begin(), answering.end(), by_epsilon);
-  std::sort(far.begin(), far.end(), [](const PlannedGrasp& a, const PlannedGrasp& b) { return a.intent.worst < b.intent.worst; });
+  std::sort(far.begin(), far.end(),
+            [](const PlannedGrasp& a, const PlannedGrasp& b) { return a.intent.worst < b.intent.worst; });
   result.answering = static_cast<int>(answering.size());
   result.grasps = std::move(answering);
   for (auto& g : far) result.grasps.push_back(std::move(g));
-  for (const auto& g : result.grasps) result.first_found = std::min(result.first_found.value_or(g.time_found), g.time_found);
+  for (const auto& g : result.grasps)
+    result.first_found = std::min(result.first_found.value_or(g.time_found), g.time_found);
   result.candidates_self_colliding = counters.self_colliding.load();
   result.candidates_weak = counters.weak.load();
   if (result.answering == 0 && !result.grasps.empty()) {
     result.status = PlanStatus::FarFromIntent;
-    result.reason = std::to_string(result.grasps.size()) + " form-closure grasps, none within the targets' trust regions (the nearest is " +
+    result.reason = std::to_string(result.grasps.size()) +
+                    " form-closure grasps, none within the targets' trust regions (the nearest is " +
                     std::to_string(result.grasps[0].intent.worst) + " × its region's half-width away)";
   } else if (!result.grasps.empty()) {
     result.status = PlanStatus::Found;
-    result.reason = std::to_string(result.grasps.size()) + " distinct force-closure grasps, the first after " + std::to_string(*result.first_found) + " s";
+    result.reason = std::to_string(result.grasps.size()) + " distinct force-closure grasps, the first after " +
+                    std::to_string(*result.first_found) + " s";
   } else if (result.stopped == StopReason::Cancelled) {
     result.status = PlanStatus::Cancelled;
     result.reason = "cancelled after " + std::to_string(result.steps) + " steps, before any grasp";
   } else if (result.rejected > 0) {
     result.status = PlanStatus::AllRejected;
-    result.reason = "all " + std::to_string(result.rejected) + " force-closure grasps were dropped by the accept filter; the last: " + result.last_rejection;
+    result.reason = "all " + std::to_string(result.rejected) +
+                    " force-closure grasps were dropped by the accept filter; the last: " + result.last_rejection;
   } else if (result.legal_steps == 0) {
     result.status = PlanStatus::NoLegalStart;
-    result.reason = "no legal state in " + std::to_string(result.steps) + " steps: the hand penetrated the object (or went below a support plane) everywhere it was tried";
+    result.reason = "no legal state in " + std::to_string(result.steps) +
+                    " steps: the hand penetrated the object (or went below a support plane) everywhere it was tried";
   } else {
     result.status = PlanStatus::Timeout;
     result.reason =

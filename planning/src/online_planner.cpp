@@ -17,17 +17,23 @@ namespace eigengrasp {
 
 const char* toString(OnlineEvent::Type type) {
   switch (type) {
-    case OnlineEvent::Type::Grasp: return "grasp";
-    case OnlineEvent::Type::GaveUp: return "gave_up";
-    case OnlineEvent::Type::Done: return "done";
-    case OnlineEvent::Type::Superseded: return "superseded";
+    case OnlineEvent::Type::Grasp:
+      return "grasp";
+    case OnlineEvent::Type::GaveUp:
+      return "gave_up";
+    case OnlineEvent::Type::Done:
+      return "done";
+    case OnlineEvent::Type::Superseded:
+      return "superseded";
   }
   return "?";
 }
 
 namespace {
 using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
 [[noreturn]] void refuse(std::uint64_t seq, const std::string& why) {
   throw Error(ErrorCode::InvalidArgument, "intent " + std::to_string(seq), why);
 }
@@ -75,7 +81,8 @@ struct OnlinePlanner::Impl {
         max_radius(object->maxRadius()),
         base_space(h, object->bounds()),
         self_collision(options.planner.self_collision ? SelfCollision::build(h, hand_scene) : SelfCollision()),
-        energy(h, hand_scene.scene, hand_scene.object, center, max_radius, options.planner.energy, options.planner.closure_friction),
+        energy(h, hand_scene.scene, hand_scene.object, center, max_radius, options.planner.energy,
+               options.planner.closure_friction),
         jaw_seeding(h.jawPairs().empty() ? detail::JawSeeding() : detail::JawSeeding(h, *object)),
         context{h, hand_scene, energy, center, max_radius, options.planner, self_collision, *object, jaw_seeding},
         space(base_space) {
@@ -110,7 +117,8 @@ struct OnlinePlanner::Impl {
     std::unique_lock<std::mutex> lk(m);
     if (version.load() != seen || finished.load() || since(received) < options.intent_budget) return;
     if (found.empty())
-      finish(lk, OnlineEvent::Type::GaveUp, "no form-closure grasp within " + std::to_string(options.intent_budget) + " s");
+      finish(lk, OnlineEvent::Type::GaveUp,
+             "no form-closure grasp within " + std::to_string(options.intent_budget) + " s");
     else
       finish(lk, OnlineEvent::Type::Done, "budget of " + std::to_string(options.intent_budget) + " s used");
   }
@@ -239,7 +247,8 @@ struct OnlinePlanner::Impl {
       if (options.slide_along_approach) {  // the approach ray to just before the surface
         const Transform A = palm * hand.T_palm_approach();
         const Vec3 z = A.linear().col(2);
-        const RayHit hit = hand_scene.scene.castRay({A.translation(), z, 0.0, 2.0 * max_radius + 1.0}, hand_scene.object);
+        const RayHit hit =
+            hand_scene.scene.castRay({A.translation(), z, 0.0, 2.0 * max_radius + 1.0}, hand_scene.object);
         if (hit.hit && hit.t > options.approach_standoff) palm.translation() += (hit.t - options.approach_standoff) * z;
       }
       const std::vector<double> w = next.wristValues(palm, hand.T_palm_approach());
@@ -247,24 +256,28 @@ struct OnlinePlanner::Impl {
     }
     if (in.amplitudes && in.posture) refuse(seq, "give amplitudes or a posture, not both");
     if (in.amplitudes) {
-      if (in.amplitudes->size() != b) refuse(seq, std::to_string(in.amplitudes->size()) + " amplitudes for " + std::to_string(b) + " eigengrasps");
+      if (in.amplitudes->size() != b)
+        refuse(seq, std::to_string(in.amplitudes->size()) + " amplitudes for " + std::to_string(b) + " eigengrasps");
       if (!in.amplitudes->allFinite()) refuse(seq, "amplitudes are not finite");
       for (int k = 0; k < b; ++k) values[vars[static_cast<std::size_t>(k)].name] = (*in.amplitudes)[k];
     }
     if (in.posture) {
       if (in.posture->size() != hand.postureSize())
-        refuse(seq, std::to_string(in.posture->size()) + " posture values for " + std::to_string(hand.postureSize()) + " joints");
+        refuse(seq, std::to_string(in.posture->size()) + " posture values for " + std::to_string(hand.postureSize()) +
+                        " joints");
       if (!in.posture->allFinite()) refuse(seq, "posture is not finite");
       // Projected onto the subspace (least squares), then held to the amplitude ranges: a recorded posture
       // lies outside the low-dimensional subspace, and its projection may too.
       const Eigen::VectorXd a = hand.eigengrasps().project(*in.posture);
       for (int k = 0; k < b; ++k)
-        values[vars[static_cast<std::size_t>(k)].name] = std::clamp(a[k], vars[static_cast<std::size_t>(k)].min, vars[static_cast<std::size_t>(k)].max);
+        values[vars[static_cast<std::size_t>(k)].name] =
+            std::clamp(a[k], vars[static_cast<std::size_t>(k)].min, vars[static_cast<std::size_t>(k)].max);
     }
     if (!std::isfinite(in.confidence_all) || in.confidence_all < 0.0 || in.confidence_all > 1.0)
       refuse(seq, "confidence " + std::to_string(in.confidence_all) + " is outside [0, 1]");
     for (const auto& [name, sigma] : in.confidence) {
-      if (!std::isfinite(sigma) || sigma < 0.0 || sigma > 1.0) refuse(seq, "confidence of " + name + " is outside [0, 1]");
+      if (!std::isfinite(sigma) || sigma < 0.0 || sigma > 1.0)
+        refuse(seq, "confidence of " + name + " is outside [0, 1]");
       int i = -1;
       try {
         i = next.index(name);
@@ -293,7 +306,8 @@ struct OnlinePlanner::Impl {
 OnlinePlanner::OnlinePlanner(const HandModel& hand, std::shared_ptr<const Mesh> object, OnlineOptions options,
                              std::function<void(const OnlineEvent&)> on_event) {
   detail::requirePlannableObject(object.get(), "online");
-  if (options.planner.threads < 1 || options.planner.threads > 64) throw Error(ErrorCode::InvalidArgument, "online", "threads must be in [1, 64]");
+  if (options.planner.threads < 1 || options.planner.threads > 64)
+    throw Error(ErrorCode::InvalidArgument, "online", "threads must be in [1, 64]");
   if (options.planner.max_grasps < 1) throw Error(ErrorCode::InvalidArgument, "online", "max_grasps must be ≥ 1");
   if (options.planner.best_candidate_steps < 0 || options.planner.restart_steps < 1)
     throw Error(ErrorCode::InvalidArgument, "online", "best_candidate_steps must be ≥ 0 and restart_steps ≥ 1");
@@ -304,7 +318,9 @@ OnlinePlanner::OnlinePlanner(const HandModel& hand, std::shared_ptr<const Mesh> 
   for (int t = 0; t < impl_->options.planner.threads; ++t) impl_->threads.emplace_back([this, t] { impl_->worker(t); });
 }
 
-OnlinePlanner::~OnlinePlanner() { stop(); }
+OnlinePlanner::~OnlinePlanner() {
+  stop();
+}
 
 void OnlinePlanner::stop() {
   if (!impl_) return;
@@ -345,7 +361,8 @@ void OnlinePlanner::submit(const OperatorIntent& intent) {
     g.intent = s.space.distanceToIntent(g.values, g.T_object_palm, s.hand.T_palm_approach());
     if (!g.intent.answers) continue;
     bool same = false;
-    for (const auto& a : answers) same = same || detail::stateDistance(a.T_object_palm, g.T_object_palm, s.max_radius) < s.options.planner.distinct;
+    for (const auto& a : answers)
+      same = same || detail::stateDistance(a.T_object_palm, g.T_object_palm, s.max_radius) < s.options.planner.distinct;
     if (!same) answers.push_back(std::move(g));
   }
   if (superseded) {
@@ -354,7 +371,7 @@ void OnlinePlanner::submit(const OperatorIntent& intent) {
   }
   for (auto& g : answers) {
     if (s.finished.load() || s.version.load() != mine) break;  // done already, or a newer intent came
-    if (!s.distinct(g)) continue;                               // a chain reported it meanwhile
+    if (!s.distinct(g)) continue;                              // a chain reported it meanwhile
     s.report(lk, std::move(g));
     lk.lock();
   }
@@ -362,20 +379,26 @@ void OnlinePlanner::submit(const OperatorIntent& intent) {
   s.cv.notify_all();
 }
 
-bool OnlinePlanner::idle() const { return impl_->settled.load(std::memory_order_acquire); }
+bool OnlinePlanner::idle() const {
+  return impl_->settled.load(std::memory_order_acquire);
+}
 
 bool OnlinePlanner::waitIdle(double timeout_s) const {
   std::unique_lock<std::mutex> lk(impl_->m);
   return impl_->cv.wait_for(lk, std::chrono::duration<double>(timeout_s), [&] { return impl_->settled.load(); });
 }
 
-const GraspSearchSpace& OnlinePlanner::searchSpace() const { return impl_->base_space; }
+const GraspSearchSpace& OnlinePlanner::searchSpace() const {
+  return impl_->base_space;
+}
 
 std::uint64_t OnlinePlanner::currentIntent() const {
   std::lock_guard<std::mutex> lk(impl_->m);
   return impl_->sequence;
 }
 
-long OnlinePlanner::steps() const { return impl_->counters.steps.load(); }
+long OnlinePlanner::steps() const {
+  return impl_->counters.steps.load();
+}
 
 }  // namespace eigengrasp

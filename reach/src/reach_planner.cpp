@@ -36,15 +36,24 @@ namespace og = ompl::geometric;
 
 const char* toString(ReachResult::Status s) {
   switch (s) {
-    case ReachResult::Status::Reached: return "reached";
-    case ReachResult::Status::NoIk: return "no_ik";
-    case ReachResult::Status::PreGraspInCollision: return "pre_grasp_in_collision";
-    case ReachResult::Status::GraspInCollision: return "grasp_in_collision";
-    case ReachResult::Status::ApproachBlocked: return "approach_blocked";
-    case ReachResult::Status::NoPath: return "no_path";
-    case ReachResult::Status::Timeout: return "timeout";
-    case ReachResult::Status::StartInCollision: return "start_in_collision";
-    case ReachResult::Status::Stopped: return "stopped";
+    case ReachResult::Status::Reached:
+      return "reached";
+    case ReachResult::Status::NoIk:
+      return "no_ik";
+    case ReachResult::Status::PreGraspInCollision:
+      return "pre_grasp_in_collision";
+    case ReachResult::Status::GraspInCollision:
+      return "grasp_in_collision";
+    case ReachResult::Status::ApproachBlocked:
+      return "approach_blocked";
+    case ReachResult::Status::NoPath:
+      return "no_path";
+    case ReachResult::Status::Timeout:
+      return "timeout";
+    case ReachResult::Status::StartInCollision:
+      return "start_in_collision";
+    case ReachResult::Status::Stopped:
+      return "stopped";
   }
   return "?";
 }
@@ -54,22 +63,29 @@ namespace {
 // depend on every OMPL object made before it): the state sampler, RRTConnect's own generator and the
 // path simplifier's.
 class SeededSampler : public ob::RealVectorStateSampler {
-public:
-  SeededSampler(const ob::StateSpace* space, unsigned seed) : ob::RealVectorStateSampler(space) { rng_.setLocalSeed(seed); }
+ public:
+  SeededSampler(const ob::StateSpace* space, unsigned seed) : ob::RealVectorStateSampler(space) {
+    rng_.setLocalSeed(seed);
+  }
 };
 class SeededRRTConnect : public og::RRTConnect {
-public:
-  SeededRRTConnect(const ob::SpaceInformationPtr& si, unsigned seed) : og::RRTConnect(si) { rng_.setLocalSeed(seed + 1); }
+ public:
+  SeededRRTConnect(const ob::SpaceInformationPtr& si, unsigned seed) : og::RRTConnect(si) {
+    rng_.setLocalSeed(seed + 1);
+  }
 };
 class SeededSimplifier : public og::PathSimplifier {
-public:
-  SeededSimplifier(const ob::SpaceInformationPtr& si, unsigned seed) : og::PathSimplifier(si) { rng_.setLocalSeed(seed + 2); }
+ public:
+  SeededSimplifier(const ob::SpaceInformationPtr& si, unsigned seed) : og::PathSimplifier(si) {
+    rng_.setLocalSeed(seed + 2);
+  }
 };
 
 using Factory = std::function<ob::PlannerPtr(const ob::SpaceInformationPtr&, unsigned)>;
 const std::map<std::string, Factory>& planners() {
   static const std::map<std::string, Factory> m = {
-      {"RRTConnect", [](const auto& si, unsigned seed) -> ob::PlannerPtr { return std::make_shared<SeededRRTConnect>(si, seed); }},
+      {"RRTConnect",
+       [](const auto& si, unsigned seed) -> ob::PlannerPtr { return std::make_shared<SeededRRTConnect>(si, seed); }},
       {"RRT", [](const auto& si, unsigned) -> ob::PlannerPtr { return std::make_shared<og::RRT>(si); }},
       {"RRTstar", [](const auto& si, unsigned) -> ob::PlannerPtr { return std::make_shared<og::RRTstar>(si); }},
       {"LazyRRT", [](const auto& si, unsigned) -> ob::PlannerPtr { return std::make_shared<og::LazyRRT>(si); }},
@@ -93,7 +109,9 @@ void initOmpl() {
   std::call_once(once, [] { ompl::msg::setLogLevel(ompl::msg::LOG_NONE); });  // statuses carry the reasons
 }
 
-double since(std::chrono::steady_clock::time_point t0) { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); }
+double since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
 }  // namespace
 
 std::vector<std::string> plannerNames() {
@@ -102,22 +120,26 @@ std::vector<std::string> plannerNames() {
   return names;
 }
 
-ReachResult planApproach(const CollisionWorld& world, const Eigen::VectorXd& q_start, const ReachGoal& goal, int target, const ReachOptions& o,
-                         const TerminationCondition& stop) {
+ReachResult planApproach(const CollisionWorld& world, const Eigen::VectorXd& q_start, const ReachGoal& goal, int target,
+                         const ReachOptions& o, const TerminationCondition& stop) {
   const auto t0 = std::chrono::steady_clock::now();
   const ArmModel& arm = world.arm();
   const KinematicTree& tree = arm.tree();
   const int n = arm.armDofs();
   const int hp = arm.hand().postureSize();
   if (q_start.size() != tree.numDofs() || !q_start.allFinite())
-    throw Error(ErrorCode::InvalidArgument, "reach", "the start must have " + std::to_string(tree.numDofs()) + " finite values");
+    throw Error(ErrorCode::InvalidArgument, "reach",
+                "the start must have " + std::to_string(tree.numDofs()) + " finite values");
   if (goal.pre_grasp.size() != hp || goal.grasp.size() != hp || !goal.pre_grasp.allFinite() || !goal.grasp.allFinite())
-    throw Error(ErrorCode::InvalidArgument, "reach", "the goal's postures must have " + std::to_string(hp) + " finite values");
+    throw Error(ErrorCode::InvalidArgument, "reach",
+                "the goal's postures must have " + std::to_string(hp) + " finite values");
   if (goal.squeeze.size() != 0 && (goal.squeeze.size() != hp || !goal.squeeze.allFinite()))
     throw Error(ErrorCode::InvalidArgument, "reach",
                 "the goal's squeeze must be empty or have " + std::to_string(hp) + " finite values");
-  if (!goal.T_base_palm.matrix().allFinite()) throw Error(ErrorCode::InvalidArgument, "reach", "the goal pose is not finite");
-  if (target < -1 || target >= world.numObjects()) throw Error(ErrorCode::InvalidArgument, "reach", "no world object " + std::to_string(target));
+  if (!goal.T_base_palm.matrix().allFinite())
+    throw Error(ErrorCode::InvalidArgument, "reach", "the goal pose is not finite");
+  if (target < -1 || target >= world.numObjects())
+    throw Error(ErrorCode::InvalidArgument, "reach", "no world object " + std::to_string(target));
   validateReachOptions(o, "reach");
   ReachResult r;
   KinematicData data = tree.makeData();
@@ -127,7 +149,8 @@ ReachResult planApproach(const CollisionWorld& world, const Eigen::VectorXd& q_s
     r.seconds = since(t0);
     return r;
   };
-  if (const auto c = world.check(q_start, data); !c.valid) return finish(ReachResult::Status::StartInCollision, "the start is in collision: " + c.what);
+  if (const auto c = world.check(q_start, data); !c.valid)
+    return finish(ReachResult::Status::StartInCollision, "the start is in collision: " + c.what);
 
   // The approach: the palm moves along its approach direction (base frame) into the grasp.
   const Vec3 dir = (goal.T_base_palm.linear() * arm.T_palm_approach().linear().col(2)).normalized();
@@ -143,7 +166,8 @@ ReachResult planApproach(const CollisionWorld& world, const Eigen::VectorXd& q_s
   const auto ik0 = std::chrono::steady_clock::now();
   const IkResult pre = solveIk(arm, palmAt(o.standoff), seed, ik, stop);
   r.ik_seconds += since(ik0);
-  if (pre.status == IkResult::Status::Stopped) return finish(ReachResult::Status::Stopped, "stopped during the pre-grasp's IK: " + pre.reason);
+  if (pre.status == IkResult::Status::Stopped)
+    return finish(ReachResult::Status::Stopped, "stopped during the pre-grasp's IK: " + pre.reason);
   if (!pre.ok()) return finish(ReachResult::Status::NoIk, "no IK for the pre-grasp: " + pre.reason);
 
   // For each pre-grasp solution: free of collision, then the straight approach and the closing.
@@ -174,7 +198,8 @@ ReachResult planApproach(const CollisionWorld& world, const Eigen::VectorXd& q_s
       const Eigen::VectorXd& q = s.solutions.front();
       if ((q.head(n) - approach.back().q.head(n)).cwiseAbs().maxCoeff() > 0.25) {
         blocked = true, last_status = ReachResult::Status::ApproachBlocked;
-        last_failure = "the approach needs a joint to jump (a singularity or a limit) " + std::to_string(back) + " m before the grasp";
+        last_failure = "the approach needs a joint to jump (a singularity or a limit) " + std::to_string(back) +
+                       " m before the grasp";
         break;
       }
       const auto c = world.check(q, data, back <= o.contact_allowance + 1e-9 ? target : -1);
@@ -216,12 +241,13 @@ ReachResult planApproach(const CollisionWorld& world, const Eigen::VectorXd& q_s
   if (!found) return finish(last_status, last_failure);
   r.trajectory = std::move(approach);
   for (auto& w : closing) r.trajectory.push_back(std::move(w));
-  return finish(ReachResult::Status::Reached, "the approach and the closing are free: " + std::to_string(r.trajectory.size() - closing.size() - 1) +
-                                                  " approach steps over " + std::to_string(o.standoff) + " m");
+  return finish(ReachResult::Status::Reached,
+                "the approach and the closing are free: " + std::to_string(r.trajectory.size() - closing.size() - 1) +
+                    " approach steps over " + std::to_string(o.standoff) + " m");
 }
 
-ReachResult planReach(const CollisionWorld& world, const Eigen::VectorXd& q_start, const ReachGoal& goal, int target, const ReachOptions& o,
-                      const TerminationCondition& stop) {
+ReachResult planReach(const CollisionWorld& world, const Eigen::VectorXd& q_start, const ReachGoal& goal, int target,
+                      const ReachOptions& o, const TerminationCondition& stop) {
   const auto t0 = std::chrono::steady_clock::now();
   ReachResult r;
   if (goal.approach && goal.approach->ok()) {  // found before (the planner's accept filter): go on from it
@@ -257,16 +283,20 @@ ReachResult planReach(const CollisionWorld& world, const Eigen::VectorXd& q_star
   if ((q_shaped - q_start).cwiseAbs().maxCoeff() > 1e-12) {
     for (int k = 1; k <= o.close_steps; ++k) {
       const Eigen::VectorXd q = q_start + (q_shaped - q_start) * (static_cast<double>(k) / o.close_steps);
-      if (const auto c = world.check(q, data); !c.valid) return finish(ReachResult::Status::StartInCollision, "opening the hand at the start collides: " + c.what);
+      if (const auto c = world.check(q, data); !c.valid)
+        return finish(ReachResult::Status::StartInCollision, "opening the hand at the start collides: " + c.what);
     }
     traj.push_back({0.0, q_shaped, PathSegment::Preshape});
   }
   auto space = std::make_shared<ob::RealVectorStateSpace>(static_cast<unsigned>(n));
   ob::RealVectorBounds bounds(static_cast<unsigned>(n));
-  for (int i = 0; i < n; ++i) bounds.setLow(static_cast<unsigned>(i), tree.lowerLimits()[i]), bounds.setHigh(static_cast<unsigned>(i), tree.upperLimits()[i]);
+  for (int i = 0; i < n; ++i)
+    bounds.setLow(static_cast<unsigned>(i), tree.lowerLimits()[i]),
+        bounds.setHigh(static_cast<unsigned>(i), tree.upperLimits()[i]);
   space->setBounds(bounds);
   const unsigned seed = o.seed;
-  space->setStateSamplerAllocator([seed](const ob::StateSpace* sp) -> ob::StateSamplerPtr { return std::make_shared<SeededSampler>(sp, seed); });
+  space->setStateSamplerAllocator(
+      [seed](const ob::StateSpace* sp) -> ob::StateSamplerPtr { return std::make_shared<SeededSampler>(sp, seed); });
   og::SimpleSetup ss(space);
   Eigen::VectorXd q_check = q_shaped;
   KinematicData check_data = tree.makeData();
@@ -277,7 +307,8 @@ ReachResult planReach(const CollisionWorld& world, const Eigen::VectorXd& q_star
   });
   ss.getSpaceInformation()->setStateValidityCheckingResolution(o.resolution / space->getMaximumExtent());
   ob::ScopedState<> start(space), goal_state(space);
-  for (int i = 0; i < n; ++i) start[static_cast<unsigned>(i)] = q_shaped[i], goal_state[static_cast<unsigned>(i)] = r.q_pre_grasp[i];
+  for (int i = 0; i < n; ++i)
+    start[static_cast<unsigned>(i)] = q_shaped[i], goal_state[static_cast<unsigned>(i)] = r.q_pre_grasp[i];
   ss.setStartAndGoalStates(start, goal_state);
   ss.setPlanner(planners().at(o.planner)(ss.getSpaceInformation(), seed));
   const auto tp = std::chrono::steady_clock::now();
@@ -300,9 +331,12 @@ ReachResult planReach(const CollisionWorld& world, const Eigen::VectorXd& q_star
   }
   r.plan_seconds = since(tp);
   if (status != ob::PlannerStatus::EXACT_SOLUTION) {
-    if (stopped != StopReason::None) return finish(ReachResult::Status::Stopped, o.planner + " stopped (" + std::string(toString(stopped)) + ") before a path");
+    if (stopped != StopReason::None)
+      return finish(ReachResult::Status::Stopped,
+                    o.planner + " stopped (" + std::string(toString(stopped)) + ") before a path");
     if (status == ob::PlannerStatus::TIMEOUT || status == ob::PlannerStatus::APPROXIMATE_SOLUTION)
-      return finish(ReachResult::Status::Timeout, o.planner + " found no path to the pre-grasp within " + std::to_string(o.plan_time) + " s");
+      return finish(ReachResult::Status::Timeout,
+                    o.planner + " found no path to the pre-grasp within " + std::to_string(o.plan_time) + " s");
     return finish(ReachResult::Status::NoPath, o.planner + ": " + status.asString());
   }
   const og::PathGeometric& path = ss.getSolutionPath();
@@ -320,8 +354,9 @@ ReachResult planReach(const CollisionWorld& world, const Eigen::VectorXd& q_star
     r.timed = timeParameterize(arm, r.trajectory, o.timing);
     for (std::size_t k = 0; k < r.trajectory.size(); ++k) r.trajectory[k].t = r.timed.waypoint_times[k];
   }
-  return finish(ReachResult::Status::Reached, "reached: " + std::to_string(r.trajectory.size()) + " waypoints, " + std::to_string(approach.size() - 1) +
-                                                  " approach steps over " + std::to_string(o.standoff) + " m");
+  return finish(ReachResult::Status::Reached, "reached: " + std::to_string(r.trajectory.size()) + " waypoints, " +
+                                                  std::to_string(approach.size() - 1) + " approach steps over " +
+                                                  std::to_string(o.standoff) + " m");
 }
 
 void validateReachOptions(const ReachOptions& o, const std::string& where) {
@@ -332,14 +367,17 @@ void validateReachOptions(const ReachOptions& o, const std::string& where) {
   }
   auto in = [&](double v, double lo, double hi, bool open_low, const char* what, const char* unit) {
     if (!(open_low ? v > lo : v >= lo) || !(v <= hi))
-      throw Error(ErrorCode::InvalidArgument, where, std::string(what) + " " + std::to_string(v) + " is outside " + (open_low ? "(" : "[") + std::to_string(lo) + ", " +
-                                                          std::to_string(hi) + "] " + unit);
+      throw Error(ErrorCode::InvalidArgument, where,
+                  std::string(what) + " " + std::to_string(v) + " is outside " + (open_low ? "(" : "[") +
+                      std::to_string(lo) + ", " + std::to_string(hi) + "] " + unit);
   };
   in(o.plan_time, 0.0, 3600.0, true, "plan time", "s");
   in(o.resolution, 0.005, 0.5, false, "resolution", "rad");
   in(o.standoff, 0.0, 1.0, false, "standoff", "m");
   in(o.approach_step, 0.0005, 0.1, false, "approach step", "m");
-  if (o.standoff / o.approach_step > 2000) throw Error(ErrorCode::InvalidArgument, where, "the standoff over the approach step makes more than 2000 approach steps");
+  if (o.standoff / o.approach_step > 2000)
+    throw Error(ErrorCode::InvalidArgument, where,
+                "the standoff over the approach step makes more than 2000 approach steps");
   in(o.contact_allowance, 0.0, 0.1, false, "contact allowance", "m");
   in(o.close_steps, 1, 1000, false, "close steps", "");
   in(o.timing.velocity_scale, 0.0, 1.0, true, "velocity scale", "");
@@ -353,20 +391,23 @@ void validateReachOptions(const ReachOptions& o, const std::string& where) {
   in(o.ik.max_restarts, 0, 10000, false, "IK restarts", "");
 }
 
-Ranking rankByReachability(const CollisionWorld& world, const Eigen::VectorXd& q_start, const std::vector<ReachGoal>& goals, int target, int n,
-                           const ReachOptions& options, const TerminationCondition& stop) {
+Ranking rankByReachability(const CollisionWorld& world, const Eigen::VectorXd& q_start,
+                           const std::vector<ReachGoal>& goals, int target, int n, const ReachOptions& options,
+                           const TerminationCondition& stop) {
   if (n < 1) throw Error(ErrorCode::InvalidArgument, "reach", "ask for at least one reachable grasp");
   validateReachOptions(options, "reach");
   Ranking out;
   for (std::size_t i = 0; i < goals.size() && static_cast<int>(out.reachable.size()) < n; ++i) {
-    if (const StopReason why = stop.why({static_cast<long>(i), static_cast<int>(out.reachable.size())}); why != StopReason::None) {
+    if (const StopReason why = stop.why({static_cast<long>(i), static_cast<int>(out.reachable.size())});
+        why != StopReason::None) {
       out.untried = static_cast<int>(goals.size() - i);
       out.stopped = why;
       break;
     }
     RankedGrasp g{static_cast<int>(i), planReach(world, q_start, goals[i], target, options, stop)};
     (g.result.ok() ? out.reachable : out.failed).push_back(std::move(g));
-    if (!out.failed.empty() && out.failed.back().result.status == ReachResult::Status::StartInCollision) break;  // no grasp can do better
+    if (!out.failed.empty() && out.failed.back().result.status == ReachResult::Status::StartInCollision)
+      break;  // no grasp can do better
   }
   return out;
 }

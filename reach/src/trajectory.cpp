@@ -36,7 +36,8 @@ Eigen::MatrixXd secondDerivatives(const Eigen::MatrixXd& P, const std::vector<do
   for (int i = 0; i <= m; ++i) {
     const double hl = i > 0 ? h[i - 1] : 0.0, hr = i < m ? h[i] : 0.0;
     a[i] = hl, b[i] = 2.0 * (hl + hr), c[i] = hr;
-    const Eigen::VectorXd sr = i < m ? Eigen::VectorXd((P.col(i + 1) - P.col(i)) / hr) : Eigen::VectorXd::Zero(n);  // end slope 0
+    const Eigen::VectorXd sr =
+        i < m ? Eigen::VectorXd((P.col(i + 1) - P.col(i)) / hr) : Eigen::VectorXd::Zero(n);  // end slope 0
     const Eigen::VectorXd sl = i > 0 ? Eigen::VectorXd((P.col(i) - P.col(i - 1)) / hl) : Eigen::VectorXd::Zero(n);
     d.col(i) = 6.0 * (sr - sl);
   }
@@ -56,7 +57,8 @@ struct Piece {  // one interval of the spline
   Eigen::VectorXd y0, y1, M0, M1;
   Eigen::VectorXd position(double s) const {  // s ∈ [0, h] from the interval's start
     const double u = h - s;
-    return M0 * (u * u * u / (6 * h)) + M1 * (s * s * s / (6 * h)) + (y0 / h - M0 * h / 6) * u + (y1 / h - M1 * h / 6) * s;
+    return M0 * (u * u * u / (6 * h)) + M1 * (s * s * s / (6 * h)) + (y0 / h - M0 * h / 6) * u +
+           (y1 / h - M1 * h / 6) * s;
   }
   Eigen::VectorXd velocity(double s) const {
     const double u = h - s;
@@ -65,7 +67,8 @@ struct Piece {  // one interval of the spline
   Eigen::VectorXd acceleration(double s) const { return M0 * ((h - s) / h) + M1 * (s / h); }
   // The largest |velocity| / limit on the interval: the ends, and per joint where the acceleration crosses 0.
   double velocityRatio(const Eigen::VectorXd& vlim) const {
-    double r = std::max((velocity(0).cwiseAbs().array() / vlim.array()).maxCoeff(), (velocity(h).cwiseAbs().array() / vlim.array()).maxCoeff());
+    double r = std::max((velocity(0).cwiseAbs().array() / vlim.array()).maxCoeff(),
+                        (velocity(h).cwiseAbs().array() / vlim.array()).maxCoeff());
     for (int j = 0; j < M0.size(); ++j) {
       if ((M0[j] > 0) == (M1[j] > 0) || M0[j] == M1[j]) continue;
       const double s = h * M0[j] / (M0[j] - M1[j]);
@@ -74,7 +77,8 @@ struct Piece {  // one interval of the spline
     return r;
   }
   double accelerationRatio(const Eigen::VectorXd& alim) const {
-    return std::max((M0.cwiseAbs().array() / alim.array()).maxCoeff(), (M1.cwiseAbs().array() / alim.array()).maxCoeff());
+    return std::max((M0.cwiseAbs().array() / alim.array()).maxCoeff(),
+                    (M1.cwiseAbs().array() / alim.array()).maxCoeff());
   }
 };
 
@@ -115,7 +119,8 @@ std::vector<Segment> segments(const Eigen::MatrixXd& P, const std::vector<double
   } else {
     hh.push_back(0.5 * h[0]), hh.push_back(0.5 * h[0]), owner = {0, 0};
     for (int i = 1; i + 1 < m; ++i) hh.push_back(h[static_cast<std::size_t>(i)]), owner.push_back(i);
-    hh.push_back(0.5 * h[static_cast<std::size_t>(m - 1)]), hh.push_back(0.5 * h[static_cast<std::size_t>(m - 1)]), owner.push_back(m - 1), owner.push_back(m - 1);
+    hh.push_back(0.5 * h[static_cast<std::size_t>(m - 1)]), hh.push_back(0.5 * h[static_cast<std::size_t>(m - 1)]),
+        owner.push_back(m - 1), owner.push_back(m - 1);
     Y = Eigen::MatrixXd::Zero(n, m + 3);
     Y.col(0) = P.col(0);
     for (int k = 1; k < m; ++k) Y.col(k + 1) = P.col(k);
@@ -123,7 +128,7 @@ std::vector<Segment> segments(const Eigen::MatrixXd& P, const std::vector<double
     ia = 1, ib = m + 1;
   }
   const Eigen::Index last = Y.cols() - 1;
-  const Eigen::MatrixXd M0 = secondDerivatives(Y, hh);  // the free knots at 0
+  const Eigen::MatrixXd M0 = secondDerivatives(Y, hh);               // the free knots at 0
   Eigen::MatrixXd Ea = Eigen::MatrixXd::Zero(1, Y.cols()), Eb = Ea;  // a unit free knot: the same for every joint
   Ea(0, ia) = 1.0, Eb(0, ib) = 1.0;
   const Eigen::MatrixXd Ma = secondDerivatives(Ea, hh), Mb = secondDerivatives(Eb, hh);
@@ -136,21 +141,24 @@ std::vector<Segment> segments(const Eigen::MatrixXd& P, const std::vector<double
       Y(j, ia) = y[0], Y(j, ib) = y[1];
     }
   } else {  // the plain clamped spline: the free knots on the straight segments
-    Y.col(ia) = m == 1 ? Eigen::VectorXd(P.col(0) + (P.col(1) - P.col(0)) / 3.0) : Eigen::VectorXd(0.5 * (P.col(0) + P.col(1)));
-    Y.col(ib) = m == 1 ? Eigen::VectorXd(P.col(0) + 2.0 * (P.col(1) - P.col(0)) / 3.0) : Eigen::VectorXd(0.5 * (P.col(m - 1) + P.col(m)));
+    Y.col(ia) =
+        m == 1 ? Eigen::VectorXd(P.col(0) + (P.col(1) - P.col(0)) / 3.0) : Eigen::VectorXd(0.5 * (P.col(0) + P.col(1)));
+    Y.col(ib) = m == 1 ? Eigen::VectorXd(P.col(0) + 2.0 * (P.col(1) - P.col(0)) / 3.0)
+                       : Eigen::VectorXd(0.5 * (P.col(m - 1) + P.col(m)));
   }
   const Eigen::MatrixXd M = secondDerivatives(Y, hh);
   std::vector<Segment> out(static_cast<std::size_t>(m));
   for (std::size_t i = 0; i < hh.size(); ++i)
-    out[static_cast<std::size_t>(owner[i])].parts.push_back({hh[i], Y.col(static_cast<Eigen::Index>(i)), Y.col(static_cast<Eigen::Index>(i) + 1),
-                                                             M.col(static_cast<Eigen::Index>(i)), M.col(static_cast<Eigen::Index>(i) + 1)});
+    out[static_cast<std::size_t>(owner[i])].parts.push_back(
+        {hh[i], Y.col(static_cast<Eigen::Index>(i)), Y.col(static_cast<Eigen::Index>(i) + 1),
+         M.col(static_cast<Eigen::Index>(i)), M.col(static_cast<Eigen::Index>(i) + 1)});
   return out;
 }
 
 struct TimedRun {
-  Eigen::MatrixXd P;         // knots
-  std::vector<double> h;     // interval lengths, s
-  std::vector<bool> given;   // per knot: a waypoint (not one inserted on a straight segment)
+  Eigen::MatrixXd P;        // knots
+  std::vector<double> h;    // interval lengths, s
+  std::vector<bool> given;  // per knot: a waypoint (not one inserted on a straight segment)
   double deviation = 0.0;
 };
 
@@ -171,7 +179,8 @@ TimedRun timeRun(Eigen::MatrixXd P, const Eigen::VectorXd& vlim, const Eigen::Ve
       sp = segments(P, h);
       bool ok = true;
       for (int i = 0; i < m; ++i) {
-        const double k = std::max(sp[static_cast<std::size_t>(i)].velocityRatio(vlim), std::sqrt(sp[static_cast<std::size_t>(i)].accelerationRatio(alim)));
+        const double k = std::max(sp[static_cast<std::size_t>(i)].velocityRatio(vlim),
+                                  std::sqrt(sp[static_cast<std::size_t>(i)].accelerationRatio(alim)));
         if (k > 1.0 + 1e-9) ok = false, h[static_cast<std::size_t>(i)] *= std::min(1.0 + 0.5 * (k - 1.0) + 1e-3, 2.0);
       }
       if (ok) break;
@@ -213,7 +222,8 @@ TimedRun timeRun(Eigen::MatrixXd P, const Eigen::VectorXd& vlim, const Eigen::Ve
     for (int i = 0; i <= m; ++i) {
       Q.col(q++) = P.col(i);
       given.push_back(run.given[static_cast<std::size_t>(i)]);
-      if (std::find(split.begin(), split.end(), i) != split.end()) Q.col(q++) = 0.5 * (P.col(i) + P.col(i + 1)), given.push_back(false);
+      if (std::find(split.begin(), split.end(), i) != split.end())
+        Q.col(q++) = 0.5 * (P.col(i) + P.col(i + 1)), given.push_back(false);
     }
     P = std::move(Q);
     run.given = std::move(given);
@@ -226,11 +236,15 @@ TimedTrajectory timeParameterize(const ArmModel& arm, const std::vector<Waypoint
   const int n = arm.tree().numDofs();
   if (path.empty()) throw Error(ErrorCode::InvalidArgument, "trajectory", "no waypoints to time");
   for (const auto& w : path)
-    if (w.q.size() != n || !w.q.allFinite()) throw Error(ErrorCode::InvalidArgument, "trajectory", "a waypoint must have " + std::to_string(n) + " finite values");
-  if (!(o.velocity_scale > 0 && o.velocity_scale <= 1) || !(o.acceleration_scale > 0 && o.acceleration_scale <= 1) || !(o.max_deviation > 0) ||
-      o.max_iterations < 1 || o.max_iterations > 100000)
-    throw Error(ErrorCode::InvalidArgument, "trajectory", "velocity and acceleration scales must be in (0, 1], the deviation > 0, iterations in [1, 100000]");
-  const Eigen::VectorXd vlim = arm.velocityLimits() * o.velocity_scale, alim = arm.accelerationLimits() * o.acceleration_scale;
+    if (w.q.size() != n || !w.q.allFinite())
+      throw Error(ErrorCode::InvalidArgument, "trajectory",
+                  "a waypoint must have " + std::to_string(n) + " finite values");
+  if (!(o.velocity_scale > 0 && o.velocity_scale <= 1) || !(o.acceleration_scale > 0 && o.acceleration_scale <= 1) ||
+      !(o.max_deviation > 0) || o.max_iterations < 1 || o.max_iterations > 100000)
+    throw Error(ErrorCode::InvalidArgument, "trajectory",
+                "velocity and acceleration scales must be in (0, 1], the deviation > 0, iterations in [1, 100000]");
+  const Eigen::VectorXd vlim = arm.velocityLimits() * o.velocity_scale,
+                        alim = arm.accelerationLimits() * o.acceleration_scale;
 
   TimedTrajectory out;
   const int na = arm.armDofs();
@@ -282,8 +296,10 @@ TimedTrajectory timeParameterize(const ArmModel& arm, const std::vector<Waypoint
   return out;
 }
 
-std::pair<double, double> limitRatios(const ArmModel& arm, const TimedTrajectory& tr, const TimingOptions& o, int samples) {
-  const Eigen::VectorXd vlim = arm.velocityLimits() * o.velocity_scale, alim = arm.accelerationLimits() * o.acceleration_scale;
+std::pair<double, double> limitRatios(const ArmModel& arm, const TimedTrajectory& tr, const TimingOptions& o,
+                                      int samples) {
+  const Eigen::VectorXd vlim = arm.velocityLimits() * o.velocity_scale,
+                        alim = arm.accelerationLimits() * o.acceleration_scale;
   const int n = arm.tree().numDofs();
   double rv = 0.0, ra = 0.0;
   auto full = [&](std::size_t i, auto member) {
@@ -299,8 +315,10 @@ std::pair<double, double> limitRatios(const ArmModel& arm, const TimedTrajectory
     const Eigen::VectorXd v0 = full(i, &TrajectoryPoint::velocities), v1 = full(i + 1, &TrajectoryPoint::velocities);
     for (int s = 0; s <= samples; ++s) {
       const double u = static_cast<double>(s) / samples;
-      const Eigen::VectorXd v = p0 * ((6 * u * u - 6 * u) / h) + v0 * (3 * u * u - 4 * u + 1) + p1 * ((-6 * u * u + 6 * u) / h) + v1 * (3 * u * u - 2 * u);
-      const Eigen::VectorXd a = p0 * ((12 * u - 6) / (h * h)) + v0 * ((6 * u - 4) / h) + p1 * ((-12 * u + 6) / (h * h)) + v1 * ((6 * u - 2) / h);
+      const Eigen::VectorXd v = p0 * ((6 * u * u - 6 * u) / h) + v0 * (3 * u * u - 4 * u + 1) +
+                                p1 * ((-6 * u * u + 6 * u) / h) + v1 * (3 * u * u - 2 * u);
+      const Eigen::VectorXd a = p0 * ((12 * u - 6) / (h * h)) + v0 * ((6 * u - 4) / h) +
+                                p1 * ((-12 * u + 6) / (h * h)) + v1 * ((6 * u - 2) / h);
       rv = std::max(rv, (v.cwiseAbs().array() / vlim.array()).maxCoeff());
       ra = std::max(ra, (a.cwiseAbs().array() / alim.array()).maxCoeff());
     }

@@ -18,7 +18,9 @@
 
 namespace eigengrasp {
 
-const char* toString(SimProtocol p) { return p == SimProtocol::Force ? "force" : "tabletop"; }
+const char* toString(SimProtocol p) {
+  return p == SimProtocol::Force ? "force" : "tabletop";
+}
 std::optional<SimProtocol> parseSimProtocol(const std::string& t) {
   if (t == "force") return SimProtocol::Force;
   if (t == "tabletop") return SimProtocol::Tabletop;
@@ -44,12 +46,18 @@ SqueezeOptions squeezeOptions(const SimSettings& s) {
 
 const char* toString(SimOutcome o) {
   switch (o) {
-    case SimOutcome::Held: return "held";
-    case SimOutcome::Slipped: return "slipped";
-    case SimOutcome::Ejected: return "ejected";
-    case SimOutcome::Dropped: return "dropped";
-    case SimOutcome::Penetrating: return "penetrating";
-    case SimOutcome::Unstable: return "unstable";
+    case SimOutcome::Held:
+      return "held";
+    case SimOutcome::Slipped:
+      return "slipped";
+    case SimOutcome::Ejected:
+      return "ejected";
+    case SimOutcome::Dropped:
+      return "dropped";
+    case SimOutcome::Penetrating:
+      return "penetrating";
+    case SimOutcome::Unstable:
+      return "unstable";
   }
   return "?";
 }
@@ -83,7 +91,9 @@ std::string exact(double v) {  // every digit: joint limits compile to the hand'
   std::snprintf(b, sizeof b, "%.17g", v);
   return b;
 }
-std::string vec(const Vec3& v) { return num(v.x()) + " " + num(v.y()) + " " + num(v.z()); }
+std::string vec(const Vec3& v) {
+  return num(v.x()) + " " + num(v.y()) + " " + num(v.z());
+}
 std::string quat(const Mat3& R) {
   const Eigen::Quaterniond q(R);
   return num(q.w()) + " " + num(q.x()) + " " + num(q.y()) + " " + num(q.z());
@@ -92,11 +102,20 @@ std::string xmlEscape(const std::string& s) {
   std::string o;
   for (char c : s) {
     switch (c) {
-      case '&': o += "&amp;"; break;
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '"': o += "&quot;"; break;
-      default: o += c;
+      case '&':
+        o += "&amp;";
+        break;
+      case '<':
+        o += "&lt;";
+        break;
+      case '>':
+        o += "&gt;";
+        break;
+      case '"':
+        o += "&quot;";
+        break;
+      default:
+        o += c;
     }
   }
   return o;
@@ -163,7 +182,7 @@ struct SimulationModel::Impl {
   int root_qpos = -1, object_dof = -1;
   int first_object_geom = 0, end_object_geom = 0;  // object geoms are [first, end)
   int pieces = 0;
-  int table_geom = -1;  // tabletop only
+  int table_geom = -1;        // tabletop only
   std::vector<bool> dropped;  // per object piece: left out because MuJoCo refused it
   int dropped_pieces = 0;
   double dropped_volume = 0.0;  // m³
@@ -206,7 +225,8 @@ struct SimulationData::Impl {
   }
 };
 
-SimulationModel::SimulationModel(const HandModel& hand, const ConvexDecomposition& object, const SimSettings& s, const std::string& object_name)
+SimulationModel::SimulationModel(const HandModel& hand, const ConvexDecomposition& object, const SimSettings& s,
+                                 const std::string& object_name)
     : impl_(std::make_unique<Impl>()) {
   Impl& I = *impl_;
   I.hand = &hand;
@@ -214,8 +234,10 @@ SimulationModel::SimulationModel(const HandModel& hand, const ConvexDecompositio
   const KinematicTree& tree = hand.tree();
   const std::string where = hand.source().string();
   if (object.pieces.empty()) throw Error(ErrorCode::InvalidArgument, object_name, "the object has no convex pieces");
-  if (!(s.timestep > 0) || s.test_steps < 1 || !(s.kp > 0) || !(s.prismatic_kp > 0) || !(s.prismatic_scale > 0) || !(s.object_mass > 0) || s.check_every < 1)
-    throw Error(ErrorCode::InvalidArgument, "simulation settings", "timestep, kp, object mass, test and check steps must be > 0");
+  if (!(s.timestep > 0) || s.test_steps < 1 || !(s.kp > 0) || !(s.prismatic_kp > 0) || !(s.prismatic_scale > 0) ||
+      !(s.object_mass > 0) || s.check_every < 1)
+    throw Error(ErrorCode::InvalidArgument, "simulation settings",
+                "timestep, kp, object mass, test and check steps must be > 0");
 
   // The posture's DOFs are simulated; the rest stay at rest (the planner never moves them).
   const Eigen::VectorXd rest_q = hand.treeConfiguration(hand.eigengrasps().origin());
@@ -223,7 +245,8 @@ SimulationModel::SimulationModel(const HandModel& hand, const ConvexDecompositio
   for (int d : hand.postureDofs()) posture_dof[static_cast<std::size_t>(d)] = true;
   auto driven = [&](int j) {
     const JointDrive& dr = tree.drive(j);
-    return tree.joints()[static_cast<std::size_t>(j)].type != JointType::Fixed && dr.dof >= 0 && posture_dof[static_cast<std::size_t>(dr.dof)];
+    return tree.joints()[static_cast<std::size_t>(j)].type != JointType::Fixed && dr.dof >= 0 &&
+           posture_dof[static_cast<std::size_t>(dr.dof)];
   };
   auto valueAtRest = [&](int j) { return tree.jointValue(j, rest_q); };
 
@@ -272,8 +295,10 @@ SimulationModel::SimulationModel(const HandModel& hand, const ConvexDecompositio
       const Vec3 e = (hi - lo).cwiseMax(Vec3::Constant(1e-3));
       const double mass = is_root ? std::max(0.5, 500.0 * e.prod()) : std::clamp(500.0 * e.prod(), 0.01, 2.0);
       const Vec3 I3 = Vec3(mass / 12 * (e.y() * e.y() + e.z() * e.z()), mass / 12 * (e.x() * e.x() + e.z() * e.z()),
-                           mass / 12 * (e.x() * e.x() + e.y() * e.y())).cwiseMax(Vec3::Constant(is_root ? 5e-4 : 1e-6));
-      body << pad << "  <inertial pos=\"" << vec(0.5 * (lo + hi)) << "\" mass=\"" << num(mass) << "\" diaginertia=\"" << vec(I3) << "\"/>\n";
+                           mass / 12 * (e.x() * e.x() + e.y() * e.y()))
+                          .cwiseMax(Vec3::Constant(is_root ? 5e-4 : 1e-6));
+      body << pad << "  <inertial pos=\"" << vec(0.5 * (lo + hi)) << "\" mass=\"" << num(mass) << "\" diaginertia=\""
+           << vec(I3) << "\"/>\n";
     }
     for (int j : child_joints[static_cast<std::size_t>(link)]) {
       const Joint& J = tree.joints()[static_cast<std::size_t>(j)];
@@ -281,23 +306,30 @@ SimulationModel::SimulationModel(const HandModel& hand, const ConvexDecompositio
       if (driven(j)) {
         const Transform B = J.T_parent_joint * J.T_joint_child;
         const Transform Cj = J.T_joint_child.inverse(Eigen::Isometry);
-        body << pad << "  <body name=\"h_" << xmlEscape(C.name) << "\" pos=\"" << vec(B.translation()) << "\" quat=\"" << quat(B.linear()) << "\">\n";
-        body << pad << "    <joint name=\"" << xmlEscape(J.name) << "\" type=\"" << (J.type == JointType::Revolute ? "hinge" : "slide")
-             << "\" pos=\"" << vec(Cj.translation()) << "\" axis=\"" << vec(Cj.linear() * J.axis.normalized()) << "\" range=\"" << exact(J.lower)
-             << " " << exact(J.upper) << "\"" << (J.type == JointType::Prismatic ? " damping=\"" + num(s.prismatic_damping) + "\"" : std::string()) << "/>\n";
+        body << pad << "  <body name=\"h_" << xmlEscape(C.name) << "\" pos=\"" << vec(B.translation()) << "\" quat=\""
+             << quat(B.linear()) << "\">\n";
+        body << pad << "    <joint name=\"" << xmlEscape(J.name) << "\" type=\""
+             << (J.type == JointType::Revolute ? "hinge" : "slide") << "\" pos=\"" << vec(Cj.translation())
+             << "\" axis=\"" << vec(Cj.linear() * J.axis.normalized()) << "\" range=\"" << exact(J.lower) << " "
+             << exact(J.upper) << "\""
+             << (J.type == JointType::Prismatic ? " damping=\"" + num(s.prismatic_damping) + "\"" : std::string())
+             << "/>\n";
         const bool slide = J.type == JointType::Prismatic;
-        actuators << "    <position name=\"eg_a_" << xmlEscape(J.name) << "\" joint=\"" << xmlEscape(J.name) << "\" kp=\"" << num(slide ? s.prismatic_kp : s.kp)
-                  << "\" ctrllimited=\"true\" ctrlrange=\"" << exact(J.lower) << " " << exact(J.upper) << "\"/>\n";
+        actuators << "    <position name=\"eg_a_" << xmlEscape(J.name) << "\" joint=\"" << xmlEscape(J.name)
+                  << "\" kp=\"" << num(slide ? s.prismatic_kp : s.kp) << "\" ctrllimited=\"true\" ctrlrange=\""
+                  << exact(J.lower) << " " << exact(J.upper) << "\"/>\n";
       } else {
         const Transform B = J.T_parent_joint * jointMotion(J, valueAtRest(j)) * J.T_joint_child;
-        body << pad << "  <body name=\"h_" << xmlEscape(C.name) << "\" pos=\"" << vec(B.translation()) << "\" quat=\"" << quat(B.linear()) << "\">\n";
+        body << pad << "  <body name=\"h_" << xmlEscape(C.name) << "\" pos=\"" << vec(B.translation()) << "\" quat=\""
+             << quat(B.linear()) << "\">\n";
       }
       emitLink(J.child_link, depth + 1);
       body << pad << "  </body>\n";
     }
   };
   const Link& root = tree.links()[static_cast<std::size_t>(tree.root())];
-  body << "    <body name=\"h_" << xmlEscape(root.name) << "\" childclass=\"" << hand_class << "\">\n      <freejoint name=\"eg_hand_root\"/>\n";
+  body << "    <body name=\"h_" << xmlEscape(root.name) << "\" childclass=\"" << hand_class
+       << "\">\n      <freejoint name=\"eg_hand_root\"/>\n";
   emitLink(tree.root(), 0);
   body << "    </body>\n";
 
@@ -395,7 +427,8 @@ SimulationModel::SimulationModel(const HandModel& hand, const ConvexDecompositio
   mjModel* m = I.m.get();
 
   I.link_body.assign(tree.links().size(), -1);
-  for (std::size_t l = 0; l < tree.links().size(); ++l) I.link_body[l] = mj_name2id(m, mjOBJ_BODY, ("h_" + tree.links()[l].name).c_str());
+  for (std::size_t l = 0; l < tree.links().size(); ++l)
+    I.link_body[l] = mj_name2id(m, mjOBJ_BODY, ("h_" + tree.links()[l].name).c_str());
   for (int j = 0; j < static_cast<int>(tree.joints().size()); ++j) {
     if (!driven(j)) continue;
     Impl::SimJoint sj;
@@ -403,7 +436,8 @@ SimulationModel::SimulationModel(const HandModel& hand, const ConvexDecompositio
     const std::string& n = tree.joints()[static_cast<std::size_t>(j)].name;
     const int mj_joint = mj_name2id(m, mjOBJ_JOINT, n.c_str());
     sj.actuator = mj_name2id(m, mjOBJ_ACTUATOR, ("eg_a_" + n).c_str());
-    if (mj_joint < 0 || sj.actuator < 0) throw Error(ErrorCode::Internal, where, "simulation model lost joint '" + n + "'");
+    if (mj_joint < 0 || sj.actuator < 0)
+      throw Error(ErrorCode::Internal, where, "simulation model lost joint '" + n + "'");
     sj.qpos = m->jnt_qposadr[mj_joint];
     I.joints.push_back(sj);
   }
@@ -418,7 +452,8 @@ SimulationModel::SimulationModel(const HandModel& hand, const ConvexDecompositio
   double all_volume = 0.0;
   for (const Mesh& piece : object.pieces) all_volume += std::max(0.0, piece.volume());
   I.dropped_fraction = all_volume > 0 ? I.dropped_volume / all_volume : 0.0;
-  I.center = Vec3(m->body_ipos[3 * I.object_body], m->body_ipos[3 * I.object_body + 1], m->body_ipos[3 * I.object_body + 2]);
+  I.center =
+      Vec3(m->body_ipos[3 * I.object_body], m->body_ipos[3 * I.object_body + 1], m->body_ipos[3 * I.object_body + 2]);
   I.stiffness = servoStiffness(*I.hand, I.settings.kp, I.settings.prismatic_kp);
   I.max_radius = 1e-3;
   for (std::size_t i = 0; i < object.pieces.size(); ++i)
@@ -431,7 +466,8 @@ SimulationModel::SimulationModel(const HandModel& hand, const ConvexDecompositio
     for (int a = 0; a < 3; ++a) m->body_inertia[3 * I.object_body + a] *= k;
     // The exported text says the same: the object's density as MuJoCo's own volumes need it.
     const std::string from = "density=\"" + num(density) + "\"", to = "density=\"" + num(density * k) + "\"";
-    for (std::size_t at = I.xml.find(from); at != std::string::npos; at = I.xml.find(from, at + to.size())) I.xml.replace(at, from.size(), to);
+    for (std::size_t at = I.xml.find(from); at != std::string::npos; at = I.xml.find(from, at + to.size()))
+      I.xml.replace(at, from.size(), to);
   }
   // The tree root in the palm's frame at rest.
   I.T_root_palm = hand.T_palm_root(rest_q);
@@ -441,11 +477,21 @@ SimulationModel::~SimulationModel() = default;
 SimulationModel::SimulationModel(SimulationModel&&) noexcept = default;
 SimulationModel& SimulationModel::operator=(SimulationModel&&) noexcept = default;
 
-const HandModel& SimulationModel::hand() const { return *impl_->hand; }
-const SimSettings& SimulationModel::settings() const { return impl_->settings; }
-const std::string& SimulationModel::mjcf() const { return impl_->xml; }
-int SimulationModel::numGeoms() const { return impl_->m->ngeom; }
-int SimulationModel::objectPieces() const { return impl_->pieces; }
+const HandModel& SimulationModel::hand() const {
+  return *impl_->hand;
+}
+const SimSettings& SimulationModel::settings() const {
+  return impl_->settings;
+}
+const std::string& SimulationModel::mjcf() const {
+  return impl_->xml;
+}
+int SimulationModel::numGeoms() const {
+  return impl_->m->ngeom;
+}
+int SimulationModel::objectPieces() const {
+  return impl_->pieces;
+}
 int SimulationModel::droppedPieces() const {
   return impl_->dropped_pieces;
 }
@@ -491,14 +537,16 @@ void setPose(mjtNum* pos, mjtNum* quat, const Transform& T) {
 
 Transform bodyPose(const mjData* d, int body) {
   Transform T = Transform::Identity();
-  const Eigen::Quaterniond q(d->xquat[4 * body], d->xquat[4 * body + 1], d->xquat[4 * body + 2], d->xquat[4 * body + 3]);
+  const Eigen::Quaterniond q(d->xquat[4 * body], d->xquat[4 * body + 1], d->xquat[4 * body + 2],
+                             d->xquat[4 * body + 3]);
   T.linear() = q.normalized().toRotationMatrix();
   T.translation() = Vec3(d->xpos[3 * body], d->xpos[3 * body + 1], d->xpos[3 * body + 2]);
   return T;
 }
 
 // The hand at a pose and a posture, the object at its start, everything at rest.
-void placeHand(const SimulationModel::Impl& I, mjData* d, const Transform& T_world_root, const Eigen::VectorXd& targets) {
+void placeHand(const SimulationModel::Impl& I, mjData* d, const Transform& T_world_root,
+               const Eigen::VectorXd& targets) {
   const mjModel* m = I.m.get();
   mj_resetData(m, d);
   setPose(d->mocap_pos + 3 * I.mocap, d->mocap_quat + 4 * I.mocap, T_world_root);
@@ -544,7 +592,9 @@ SqueezePlan simulationSqueeze(const SimulationModel& model, const SimGrasp& g) {
 
 namespace {
 
-bool isObjectGeom(const SimulationModel::Impl& I, int g) { return g >= I.first_object_geom && g < I.end_object_geom; }
+bool isObjectGeom(const SimulationModel::Impl& I, int g) {
+  return g >= I.first_object_geom && g < I.end_object_geom;
+}
 bool isHandGeom(const SimulationModel::Impl& I, const mjModel* m, int g) {
   return !isObjectGeom(I, g) && m->geom_bodyid[g] != 0;
 }
@@ -554,8 +604,9 @@ bool finiteState(const mjModel* m, const mjData* d) {
     if (!std::isfinite(d->qpos[i])) return false;
   // A full contact or constraint list drops contacts silently: that answer would be wrong, not unstable
   // physics, but it is reported the same way (never as held).
-  return d->warning[mjWARN_BADQACC].number == 0 && d->warning[mjWARN_BADQVEL].number == 0 && d->warning[mjWARN_BADQPOS].number == 0 &&
-         d->warning[mjWARN_CONTACTFULL].number == 0 && d->warning[mjWARN_CNSTRFULL].number == 0;
+  return d->warning[mjWARN_BADQACC].number == 0 && d->warning[mjWARN_BADQVEL].number == 0 &&
+         d->warning[mjWARN_BADQPOS].number == 0 && d->warning[mjWARN_CONTACTFULL].number == 0 &&
+         d->warning[mjWARN_CNSTRFULL].number == 0;
 }
 
 }  // namespace
@@ -569,14 +620,16 @@ SimulationData::~SimulationData() = default;
 
 SimResult simulateGrasp(const SimulationModel& model, SimulationData& data, const SimGrasp& grasp) {
   const SimulationModel::Impl& I = *model.impl_;
-  if (data.impl_->model != &I) throw Error(ErrorCode::InvalidArgument, "simulation", "the data belongs to another model");
+  if (data.impl_->model != &I)
+    throw Error(ErrorCode::InvalidArgument, "simulation", "the data belongs to another model");
   const HandModel& hand = *I.hand;
   const SimSettings& s = I.settings;
   const int n = hand.postureSize();
   if (grasp.grasp.size() != n || (grasp.pre_grasp.size() != 0 && grasp.pre_grasp.size() != n) ||
       (grasp.squeeze.size() != 0 && grasp.squeeze.size() != n))
-    throw Error(ErrorCode::InvalidArgument, "simulation", "a posture of " + std::to_string(grasp.grasp.size()) + " values for " + hand.name() +
-                                                             "'s " + std::to_string(n) + " posture joints");
+    throw Error(ErrorCode::InvalidArgument, "simulation",
+                "a posture of " + std::to_string(grasp.grasp.size()) + " values for " + hand.name() + "'s " +
+                    std::to_string(n) + " posture joints");
   if (!grasp.grasp.allFinite() || !grasp.pre_grasp.allFinite() || !grasp.squeeze.allFinite() ||
       !grasp.T_object_palm.matrix().allFinite())
     throw Error(ErrorCode::InvalidArgument, "simulation", "a grasp with a non-finite value");
@@ -601,9 +654,11 @@ SimResult simulateGrasp(const SimulationModel& model, SimulationData& data, cons
   mj_forward(m, d);
   for (int c = 0; c < d->ncon; ++c) {
     const mjContact& con = d->contact[c];
-    const bool ho = (isObjectGeom(I, con.geom1) && isHandGeom(I, m, con.geom2)) || (isObjectGeom(I, con.geom2) && isHandGeom(I, m, con.geom1));
+    const bool ho = (isObjectGeom(I, con.geom1) && isHandGeom(I, m, con.geom2)) ||
+                    (isObjectGeom(I, con.geom2) && isHandGeom(I, m, con.geom1));
     if (ho) r.penetration = std::max(r.penetration, -con.dist);
-    const bool ht = I.table_geom >= 0 && ((con.geom1 == I.table_geom && isHandGeom(I, m, con.geom2)) || (con.geom2 == I.table_geom && isHandGeom(I, m, con.geom1)));
+    const bool ht = I.table_geom >= 0 && ((con.geom1 == I.table_geom && isHandGeom(I, m, con.geom2)) ||
+                                          (con.geom2 == I.table_geom && isHandGeom(I, m, con.geom1)));
     if (ht) table_penetration = std::max(table_penetration, -con.dist);
   }
   auto finish = [&](SimOutcome o, std::string why) {
@@ -611,7 +666,8 @@ SimResult simulateGrasp(const SimulationModel& model, SimulationData& data, cons
     r.reason = std::move(why);
     r.T_world_object = bodyPose(d, I.object_body);
     r.T_world_link.resize(I.link_body.size());
-    for (std::size_t l = 0; l < I.link_body.size(); ++l) r.T_world_link[l] = I.link_body[l] >= 0 ? bodyPose(d, I.link_body[l]) : Transform::Identity();
+    for (std::size_t l = 0; l < I.link_body.size(); ++l)
+      r.T_world_link[l] = I.link_body[l] >= 0 ? bodyPose(d, I.link_body[l]) : Transform::Identity();
     return r;
   };
   if (r.penetration > s.max_penetration) {
@@ -637,7 +693,8 @@ SimResult simulateGrasp(const SimulationModel& model, SimulationData& data, cons
     for (int k = 1; k <= steps; ++k) {
       const double t = std::ceil(static_cast<double>(k) * stages / steps) / stages;
       for (std::size_t i = 0; i < I.joints.size(); ++i)
-        d->ctrl[I.joints[i].actuator] = (1 - t) * from[static_cast<Eigen::Index>(i)] + t * to[static_cast<Eigen::Index>(i)];
+        d->ctrl[I.joints[i].actuator] =
+            (1 - t) * from[static_cast<Eigen::Index>(i)] + t * to[static_cast<Eigen::Index>(i)];
       mj_step(m, d);
       ++r.steps;
     }
@@ -646,11 +703,13 @@ SimResult simulateGrasp(const SimulationModel& model, SimulationData& data, cons
 
   placeHand(I, d, T_world_root, pre);
   mj_forward(m, d);
-  if (!drive(pre, mid, s.approach_steps) || !drive(mid, sq, s.squeeze_steps) || (s.settle_steps > 0 && !drive(sq, sq, s.settle_steps)))
+  if (!drive(pre, mid, s.approach_steps) || !drive(mid, sq, s.squeeze_steps) ||
+      (s.settle_steps > 0 && !drive(sq, sq, s.settle_steps)))
     return finish(SimOutcome::Unstable, "the simulation diverged while the hand closed");
   for (int c = 0; c < d->ncon; ++c) {
     const mjContact& con = d->contact[c];
-    const bool a = isObjectGeom(I, con.geom1) && isHandGeom(I, m, con.geom2), b = isObjectGeom(I, con.geom2) && isHandGeom(I, m, con.geom1);
+    const bool a = isObjectGeom(I, con.geom1) && isHandGeom(I, m, con.geom2),
+               b = isObjectGeom(I, con.geom2) && isHandGeom(I, m, con.geom1);
     if (!a && !b) continue;
     ++r.contacts;
     const int body = m->geom_bodyid[a ? con.geom2 : con.geom1];
@@ -663,16 +722,19 @@ SimResult simulateGrasp(const SimulationModel& model, SimulationData& data, cons
     r.translation = dr.first;
     r.rotation = dr.second;
     char b[160];
-    std::snprintf(b, sizeof b, "the closing pushed the object %.1f mm and %.1f° away before any push (limits %.0f mm, %.0f°)", 1e3 * dr.first,
-                  dr.second * 180 / M_PI, 1e3 * s.max_translation, s.max_rotation * 180 / M_PI);
+    std::snprintf(b, sizeof b,
+                  "the closing pushed the object %.1f mm and %.1f° away before any push (limits %.0f mm, %.0f°)",
+                  1e3 * dr.first, dr.second * 180 / M_PI, 1e3 * s.max_translation, s.max_rotation * 180 / M_PI);
     return finish(SimOutcome::Ejected, b);
   }
 
-  auto outOfBounds = [&](std::pair<double, double> dr) { return dr.first >= s.max_translation || dr.second >= s.max_rotation; };
+  auto outOfBounds = [&](std::pair<double, double> dr) {
+    return dr.first >= s.max_translation || dr.second >= s.max_rotation;
+  };
   auto describe = [&](const char* what, std::pair<double, double> dr) {
     char b[160];
-    std::snprintf(b, sizeof b, "%s: the object moved %.1f mm and %.1f° (limits %.0f mm, %.0f°)", what, 1e3 * dr.first, dr.second * 180 / M_PI,
-                  1e3 * s.max_translation, s.max_rotation * 180 / M_PI);
+    std::snprintf(b, sizeof b, "%s: the object moved %.1f mm and %.1f° (limits %.0f mm, %.0f°)", what, 1e3 * dr.first,
+                  dr.second * 180 / M_PI, 1e3 * s.max_translation, s.max_rotation * 180 / M_PI);
     return std::string(b);
   };
 
@@ -708,7 +770,8 @@ SimResult simulateGrasp(const SimulationModel& model, SimulationData& data, cons
             const double remaining = (s.test_steps - k) * s.timestep;
             const double* v = d->qvel + I.object_dof;  // free joint: linear, then angular (world frame)
             const double lin = Vec3(v[0], v[1], v[2]).norm(), ang = Vec3(v[3], v[4], v[5]).norm();
-            const bool rest = lin < s.rest_speed && ang < s.rest_angular_speed && dr.first + 2 * lin * remaining < 0.5 * s.max_translation &&
+            const bool rest = lin < s.rest_speed && ang < s.rest_angular_speed &&
+                              dr.first + 2 * lin * remaining < 0.5 * s.max_translation &&
                               dr.second + 2 * ang * remaining < 0.5 * s.max_rotation;
             at_rest = rest ? at_rest + 1 : 0;
             if (at_rest >= s.rest_checks) break;
@@ -719,12 +782,15 @@ SimResult simulateGrasp(const SimulationModel& model, SimulationData& data, cons
       p.translation = dr.first;
       p.rotation = dr.second;
       r.pushes.push_back(p);
-      if (diverged) return finish(SimOutcome::Unstable, std::string("the simulation diverged under the ") + pushDirectionName(dir) + " push");
+      if (diverged)
+        return finish(SimOutcome::Unstable,
+                      std::string("the simulation diverged under the ") + pushDirectionName(dir) + " push");
       if (!p.held) {
         r.failed_direction = dir;
         r.translation = p.translation;
         r.rotation = p.rotation;
-        return finish(SimOutcome::Slipped, describe((std::string("pushed along ") + pushDirectionName(dir)).c_str(), dr));
+        return finish(SimOutcome::Slipped,
+                      describe((std::string("pushed along ") + pushDirectionName(dir)).c_str(), dr));
       }
       r.translation = std::max(r.translation, p.translation);
       r.rotation = std::max(r.rotation, p.rotation);
@@ -740,7 +806,8 @@ SimResult simulateGrasp(const SimulationModel& model, SimulationData& data, cons
     d->mocap_pos[3 * I.mocap + 2] = p0.z() + t * s.lift_height;
     mj_step(m, d);
     ++r.steps;
-    if (k % s.check_every == 0 && !finiteState(m, d)) return finish(SimOutcome::Unstable, "the simulation diverged during the lift");
+    if (k % s.check_every == 0 && !finiteState(m, d))
+      return finish(SimOutcome::Unstable, "the simulation diverged during the lift");
   }
   const Transform T_palm_object = bodyPose(d, I.root_body).inverse(Eigen::Isometry) * bodyPose(d, I.object_body);
   const Transform D = T_palm_object0.inverse(Eigen::Isometry) * T_palm_object;
@@ -752,11 +819,12 @@ SimResult simulateGrasp(const SimulationModel& model, SimulationData& data, cons
   return finish(SimOutcome::Held, "lifted and held");
 }
 
-std::vector<Transform> simulatedLinkPoses(const SimulationModel& model, SimulationData& data, const Transform& T_object_palm,
-                                          const Eigen::VectorXd& posture) {
+std::vector<Transform> simulatedLinkPoses(const SimulationModel& model, SimulationData& data,
+                                          const Transform& T_object_palm, const Eigen::VectorXd& posture) {
   const SimulationModel::Impl& I = *model.impl_;
   if (posture.size() != I.hand->postureSize() || !posture.allFinite() || !T_object_palm.matrix().allFinite())
-    throw Error(ErrorCode::InvalidArgument, "simulation", "a posture that does not fit " + I.hand->name() + ", or a non-finite value");
+    throw Error(ErrorCode::InvalidArgument, "simulation",
+                "a posture that does not fit " + I.hand->name() + ", or a non-finite value");
   mjData* d = data.impl_->d.get();
   placeHand(I, d, T_object_palm * I.T_root_palm, jointTargets(I, posture));
   mj_kinematics(I.m.get(), d);
@@ -780,8 +848,9 @@ std::string SimulationModel::mjcfWithKeyframes(const std::vector<SimGrasp>& gras
     placeHand(I, d.get(), gr.T_object_palm * I.T_root_palm, t);
     k << "    <key name=\"grasp " << g << "\" qpos=\"";
     for (int i = 0; i < I.m->nq; ++i) k << (i ? " " : "") << num(d->qpos[i]);
-    k << "\" mpos=\"" << num(d->mocap_pos[0]) << ' ' << num(d->mocap_pos[1]) << ' ' << num(d->mocap_pos[2]) << "\" mquat=\""
-      << num(d->mocap_quat[0]) << ' ' << num(d->mocap_quat[1]) << ' ' << num(d->mocap_quat[2]) << ' ' << num(d->mocap_quat[3]) << "\" ctrl=\"";
+    k << "\" mpos=\"" << num(d->mocap_pos[0]) << ' ' << num(d->mocap_pos[1]) << ' ' << num(d->mocap_pos[2])
+      << "\" mquat=\"" << num(d->mocap_quat[0]) << ' ' << num(d->mocap_quat[1]) << ' ' << num(d->mocap_quat[2]) << ' '
+      << num(d->mocap_quat[3]) << "\" ctrl=\"";
     const Eigen::VectorXd c = jointTargets(I, sq.posture);
     for (int a = 0; a < I.m->nu; ++a) {
       double v = 0;
@@ -798,7 +867,8 @@ std::string SimulationModel::mjcfWithKeyframes(const std::vector<SimGrasp>& gras
   return xml;
 }
 
-void saveSimulationPicture(const HandModel& hand, const Mesh& object, const SimResult& result, const std::filesystem::path& path, int tile) {
+void saveSimulationPicture(const HandModel& hand, const Mesh& object, const SimResult& result,
+                           const std::filesystem::path& path, int tile) {
   Scene scene;
   const int ob = scene.addBody(std::make_shared<const Mesh>(object), result.T_world_object, "object");
   scene.setColor(ob, result.held() ? Vec3(0.35, 0.6, 0.35) : Vec3(0.75, 0.35, 0.3));

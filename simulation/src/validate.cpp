@@ -8,7 +8,8 @@
 
 namespace eigengrasp {
 
-SimGrasp simGrasp(const Transform& T_object_palm, const Eigen::VectorXd& posture, const std::vector<GraspContact>& contacts) {
+SimGrasp simGrasp(const Transform& T_object_palm, const Eigen::VectorXd& posture,
+                  const std::vector<GraspContact>& contacts) {
   SimGrasp s;
   s.T_object_palm = T_object_palm;
   s.grasp = posture;
@@ -29,7 +30,8 @@ struct SimulationDataPool::Impl {
   std::vector<std::unique_ptr<SimulationData>> free;
 };
 
-SimulationDataPool::SimulationDataPool(std::shared_ptr<const SimulationModel> model) : model_(std::move(model)), impl_(std::make_unique<Impl>()) {}
+SimulationDataPool::SimulationDataPool(std::shared_ptr<const SimulationModel> model)
+    : model_(std::move(model)), impl_(std::make_unique<Impl>()) {}
 SimulationDataPool::~SimulationDataPool() = default;
 
 SimResult SimulationDataPool::simulate(const SimGrasp& grasp) {

@@ -15,7 +15,9 @@ namespace {
 
 const char* kHands[] = {"human20", "monkey20", "shadow", "barrett", "panda_gripper", "allegro", "robotiq_2f85"};
 
-fs::path handFile(const std::string& name) { return test::datasets() / "hands" / name / "hand.yaml"; }
+fs::path handFile(const std::string& name) {
+  return test::datasets() / "hands" / name / "hand.yaml";
+}
 
 // GraspIt!'s eigengrasp XML values, read as plain numbers: <DimVals d0="..." .../> per <EG>.
 std::vector<std::vector<double>> graspitEigengrasps(const fs::path& path, int dims) {
@@ -36,7 +38,8 @@ std::vector<std::vector<double>> graspitEigengrasps(const fs::path& path, int di
 
 std::string errorOf(const std::string& yaml, const std::string& name = "hand.yaml") {
   const auto dir = test::tempDir("hand_yaml");
-  fs::copy_file(test::datasets() / "hands/human20/human20.urdf", dir / "human20.urdf", fs::copy_options::overwrite_existing);
+  fs::copy_file(test::datasets() / "hands/human20/human20.urdf", dir / "human20.urdf",
+                fs::copy_options::overwrite_existing);
   test::writeFile(dir / name, yaml);
   try {
     HandModel::load(dir / name);
@@ -97,7 +100,8 @@ TEST(HandModel, human20_carries_graspit_eigengrasps) {
 TEST(HandModel, monkey20_carries_the_first_three_graspit_eigengrasps) {
   EIGENGRASP_REQUIRE_SHARED("graspit/models/robots/MonkeyHand/eigen/monkey_eigen.xml");
   const HandModel hand = HandModel::load(handFile("monkey20"));
-  const auto eg = graspitEigengrasps(test::sharedData() / "graspit/models/robots/MonkeyHand/eigen/monkey_eigen.xml", 20);
+  const auto eg =
+      graspitEigengrasps(test::sharedData() / "graspit/models/robots/MonkeyHand/eigen/monkey_eigen.xml", 20);
   ASSERT_GE(eg.size(), 3u);
   ASSERT_EQ(hand.eigengrasps().dimension(), 3);
   for (int i = 0; i < 3; ++i) {
@@ -142,7 +146,9 @@ TEST(HandModel, every_finger_of_every_shipped_hand_curls_when_it_closes) {
   }
 }
 
-TEST(HandModel, a_minimal_file_loads) { EXPECT_EQ(errorOf(kMinimal), ""); }
+TEST(HandModel, a_minimal_file_loads) {
+  EXPECT_EQ(errorOf(kMinimal), "");
+}
 
 TEST(HandModel, eigengrasps_fitted_by_pca_load_from_their_own_file) {
   // Postures along a known direction over two joints; fit, save, and name the file in a hand.yaml.
@@ -155,7 +161,8 @@ TEST(HandModel, eigengrasps_fitted_by_pca_load_from_their_own_file) {
   }
   const PcaFit fit = fitPca(X, 1);
   const auto dir = test::tempDir("pca_hand");
-  fs::copy_file(test::datasets() / "hands/human20/human20.urdf", dir / "human20.urdf", fs::copy_options::overwrite_existing);
+  fs::copy_file(test::datasets() / "hands/human20/human20.urdf", dir / "human20.urdf",
+                fs::copy_options::overwrite_existing);
   saveEigengraspYaml(fit.subspace, {"index_mcp", "index_pip"}, dir / "eigen.yaml", fit.variance_explained, "test");
   std::string yaml = kMinimal;
   const auto at = yaml.find("eigengrasps:");
@@ -210,11 +217,14 @@ TEST(HandModel, bad_files_get_one_line_naming_file_and_problem) {
 
 TEST(HandModel, virtual_contacts_carry_their_cone_edges_and_unit_ranges_stay_as_written) {
   const auto dir = test::tempDir("hand_edges");
-  fs::copy_file(test::datasets() / "hands/human20/human20.urdf", dir / "human20.urdf", fs::copy_options::overwrite_existing);
+  fs::copy_file(test::datasets() / "hands/human20/human20.urdf", dir / "human20.urdf",
+                fs::copy_options::overwrite_existing);
   std::string yaml = kMinimal;
   yaml.replace(yaml.find("  origin: [0.1, 0.2]"), 0, "  normalize: true\n");
   yaml.replace(yaml.find("values: [1, 1]"), 14, "values: [3, 4]");
-  yaml += "virtual_contacts:\n  - {link: palm, position: [0, 0, 0], normal: [0, 1, 0], edges: 20}\n  - {link: palm, position: [0, 0, 0], normal: [0, 1, 0]}\n";
+  yaml +=
+      "virtual_contacts:\n  - {link: palm, position: [0, 0, 0], normal: [0, 1, 0], edges: 20}\n  - {link: palm, "
+      "position: [0, 0, 0], normal: [0, 1, 0]}\n";
   test::writeFile(dir / "hand.yaml", yaml);
   const HandModel hand = HandModel::load(dir / "hand.yaml");
   ASSERT_EQ(hand.contacts().size(), 2u);
@@ -266,14 +276,18 @@ TEST(LinkGeometry, every_surface_point_lies_within_the_cover_radius_of_a_sample)
 
 TEST(HandModel, soft_contacts_are_selected_per_hand_or_per_link) {
   const auto dir = test::tempDir("hand_soft");
-  fs::copy_file(test::datasets() / "hands/human20/human20.urdf", dir / "human20.urdf", fs::copy_options::overwrite_existing);
-  const std::string contacts = "virtual_contacts:\n  - {link: index3, position: [0, 0, 0], normal: [0, 1, 0]}\n  - {link: palm, position: [0, 0, 0], normal: [0, 1, 0]}\n";
+  fs::copy_file(test::datasets() / "hands/human20/human20.urdf", dir / "human20.urdf",
+                fs::copy_options::overwrite_existing);
+  const std::string contacts =
+      "virtual_contacts:\n  - {link: index3, position: [0, 0, 0], normal: [0, 1, 0]}\n  - {link: palm, position: [0, "
+      "0, 0], normal: [0, 1, 0]}\n";
   test::writeFile(dir / "point.yaml", std::string(kMinimal) + contacts);
   const HandModel point = HandModel::load(dir / "point.yaml");
   EXPECT_FALSE(point.hasSoftContacts());
   for (const auto& vc : point.contacts()) EXPECT_EQ(vc.torsion, 0.0);
   // Per link: only the listed link is soft, and its virtual contacts carry its γ.
-  test::writeFile(dir / "link.yaml", std::string(kMinimal) + contacts + "soft_contacts: {torsional_friction: 0.004, links: [index3]}\n");
+  test::writeFile(dir / "link.yaml",
+                  std::string(kMinimal) + contacts + "soft_contacts: {torsional_friction: 0.004, links: [index3]}\n");
   const HandModel link = HandModel::load(dir / "link.yaml");
   EXPECT_TRUE(link.hasSoftContacts());
   const int distal = link.tree().linkIndex("index3"), palm = link.tree().linkIndex("palm");

@@ -52,7 +52,8 @@ TEST(HandNew, the_human_hand_and_the_barrett_from_their_urdf_alone_load_and_plan
     state.setPosture(origin);
     const Vec3 front = state.T_world_palm().linear() * hand.T_palm_approach().linear().col(2);
     std::vector<Vec3> before;
-    for (const DraftFinger& f : r.draft.fingers) before.push_back(state.T_world_link(hand.tree().linkIndex(f.distal)).translation());
+    for (const DraftFinger& f : r.draft.fingers)
+      before.push_back(state.T_world_link(hand.tree().linkIndex(f.distal)).translation());
     state.setPosture(origin + 0.2 * hand.closingDirection());
     for (std::size_t i = 0; i < r.draft.fingers.size(); ++i) {
       const Vec3 moved = state.T_world_link(hand.tree().linkIndex(r.draft.fingers[i].distal)).translation() - before[i];
@@ -60,7 +61,8 @@ TEST(HandNew, the_human_hand_and_the_barrett_from_their_urdf_alone_load_and_plan
     }
   }
   // The human hand's palm is found as its own file names it.
-  const NewHandReport h = newHand(test::datasets() / "hands/human20/human20.urdf", test::tempDir("hand_new_h"), {{}, {}, 100, false});
+  const NewHandReport h =
+      newHand(test::datasets() / "hands/human20/human20.urdf", test::tempDir("hand_new_h"), {{}, {}, 100, false});
   EXPECT_EQ(h.draft.palm, "palm");
   EXPECT_EQ(h.draft.fingers.size(), 5u);
   EXPECT_EQ(h.draft.posture_joints.size(), 20u);
@@ -115,7 +117,8 @@ TEST(HandNew, menageries_shadow_and_allegro_without_hand_edits_grasp_five_ycb_ob
   std::vector<fs::path> ycb;
   for (const char* o : {"003_cracker_box", "005_tomato_soup_can", "006_mustard_bottle", "013_apple", "025_mug"})
     ycb.push_back(test::sharedData() / "ycb-elpis/ycb" / o / "google_16k/textured.obj");
-  for (const char* model : {"mujoco_menagerie/shadow_hand/right_hand.xml", "mujoco_menagerie/wonik_allegro/right_hand.xml"}) {
+  for (const char* model :
+       {"mujoco_menagerie/shadow_hand/right_hand.xml", "mujoco_menagerie/wonik_allegro/right_hand.xml"}) {
     NewHandOptions o;
     o.render = false;
     o.check_objects.clear();

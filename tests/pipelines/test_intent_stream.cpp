@@ -12,8 +12,8 @@
 
 #include "eigengrasp/core/error.hpp"
 #include "eigengrasp/core/mesh_io.hpp"
-#include "intent_stream.hpp"
 #include "hand_fixtures.hpp"
+#include "intent_stream.hpp"
 
 using namespace eigengrasp;
 using namespace eigengrasp::cli;
@@ -58,12 +58,19 @@ TEST(IntentJson, malformed_messages_name_their_problem) {
   EXPECT_NE(errorOf(R"({"t": 1})").find("seq: missing"), std::string::npos);
   EXPECT_NE(errorOf(R"({"seq": -3})").find("non-negative integer"), std::string::npos);
   EXPECT_NE(errorOf(R"({"seq": 1, "amplitudes": [1e999, 0]})").find("malformed JSON"), std::string::npos);
-  EXPECT_NE(errorOf(R"({"seq": 1, "amplitudes": ["a", 0]})").find("amplitudes[0]: expected a number"), std::string::npos);
+  EXPECT_NE(errorOf(R"({"seq": 1, "amplitudes": ["a", 0]})").find("amplitudes[0]: expected a number"),
+            std::string::npos);
   EXPECT_NE(errorOf(R"({"seq": 1, "wrist": {"translation": [0, 0]}})").find("wrist"), std::string::npos);
-  EXPECT_NE(errorOf(R"({"seq": 1, "wrist": {"translation": [0, 0, 0], "quaternion_wxyz": [0, 0, 0, 0]}})").find("not 1"), std::string::npos);
+  EXPECT_NE(
+      errorOf(R"({"seq": 1, "wrist": {"translation": [0, 0, 0], "quaternion_wxyz": [0, 0, 0, 0]}})").find("not 1"),
+      std::string::npos);
   // Not a unit quaternion: refused, never normalised into some other rotation (or, at 1e300, the identity).
-  EXPECT_NE(errorOf(R"({"seq": 1, "wrist": {"translation": [0, 0, 0], "quaternion_wxyz": [0, 0, 0, 2]}})").find("outside [-1, 1]"), std::string::npos);
-  EXPECT_NE(errorOf(R"({"seq": 1, "wrist": {"translation": [0, 0, 0], "quaternion_wxyz": [1e300, 1e300, 0, 0]}})").find("outside [-1, 1]"), std::string::npos);
+  EXPECT_NE(errorOf(R"({"seq": 1, "wrist": {"translation": [0, 0, 0], "quaternion_wxyz": [0, 0, 0, 2]}})")
+                .find("outside [-1, 1]"),
+            std::string::npos);
+  EXPECT_NE(errorOf(R"({"seq": 1, "wrist": {"translation": [0, 0, 0], "quaternion_wxyz": [1e300, 1e300, 0, 0]}})")
+                .find("outside [-1, 1]"),
+            std::string::npos);
   EXPECT_NE(errorOf(R"({"seq": 1, "posture": {"elbow": 1}})").find("unknown joint"), std::string::npos);
   EXPECT_NE(errorOf(R"({"seq": 1, "confidence": "high"})").find("confidence"), std::string::npos);
   EXPECT_NE(errorOf(R"({"seq": 1, "speed": 3})").find("unknown field"), std::string::npos);
@@ -117,17 +124,36 @@ TEST(IntentStream, ten_thousand_random_and_garbage_messages_never_stop_the_plann
         s << junk;
         break;
       }
-      case 1: s << R"({"seq": )" << seq + 1 << R"(, "amplitudes": [)"; break;  // truncated
-      case 2: s << R"({"seq": )" << seq + 1 << R"(, "amplitudes": [NaN, 0]})"; break;
-      case 3: s << R"({"seq": )" << seq + 1 << R"(, "amplitudes": [1e400, 0]})"; break;
-      case 4: s << R"({"seq": )" << seq << R"(, "amplitudes": [0, 0]})"; break;  // repeated / out of order
-      case 5: s << R"({"seq": )" << seq + 1 << R"(, "amplitudes": [99, 0]})"; break;  // out of range
-      case 6: s << R"({"seq": )" << seq + 1 << R"(, "amplitudes": [0, 0], "confidence": 1.7})"; break;
-      case 7: s << R"({"seq": "x"})"; break;
-      case 8: s << R"({"seq": )" << seq + 1 << R"(, "wrist": {"translation": [0, 0, 0], "quaternion_wxyz": [1, 0, 0]}})"; break;
-      case 9: s << R"({"seq": )" << seq + 1 << R"(, "confidence": {"a9": 0.5}})"; break;
-      default: s << R"({"seq": )" << seq + 1 << R"(, "t": )" << i * 1e-3 << R"(, "amplitudes": [)" << 3 * u(rng) << ", " << 3 * u(rng)
-                 << R"(], "confidence": )" << 0.5 * (u(rng) + 1.0) << "}";
+      case 1:
+        s << R"({"seq": )" << seq + 1 << R"(, "amplitudes": [)";
+        break;  // truncated
+      case 2:
+        s << R"({"seq": )" << seq + 1 << R"(, "amplitudes": [NaN, 0]})";
+        break;
+      case 3:
+        s << R"({"seq": )" << seq + 1 << R"(, "amplitudes": [1e400, 0]})";
+        break;
+      case 4:
+        s << R"({"seq": )" << seq << R"(, "amplitudes": [0, 0]})";
+        break;  // repeated / out of order
+      case 5:
+        s << R"({"seq": )" << seq + 1 << R"(, "amplitudes": [99, 0]})";
+        break;  // out of range
+      case 6:
+        s << R"({"seq": )" << seq + 1 << R"(, "amplitudes": [0, 0], "confidence": 1.7})";
+        break;
+      case 7:
+        s << R"({"seq": "x"})";
+        break;
+      case 8:
+        s << R"({"seq": )" << seq + 1 << R"(, "wrist": {"translation": [0, 0, 0], "quaternion_wxyz": [1, 0, 0]}})";
+        break;
+      case 9:
+        s << R"({"seq": )" << seq + 1 << R"(, "confidence": {"a9": 0.5}})";
+        break;
+      default:
+        s << R"({"seq": )" << seq + 1 << R"(, "t": )" << i * 1e-3 << R"(, "amplitudes": [)" << 3 * u(rng) << ", "
+          << 3 * u(rng) << R"(], "confidence": )" << 0.5 * (u(rng) + 1.0) << "}";
     }
     try {
       const OperatorIntent in = parseIntent(s.str(), human());
@@ -153,13 +179,18 @@ TEST(IntentStream, replay_releases_lines_at_their_timestamps) {
   const std::string path = ::testing::TempDir() + "/trace.jsonl";
   {
     std::ofstream f(path);
-    f << R"({"seq": 1, "t": 10.0})" << "\n\n" << "garbage\n" << R"({"seq": 2, "t": 10.3})" << "\n";
+    f << R"({"seq": 1, "t": 10.0})"
+      << "\n\n"
+      << "garbage\n"
+      << R"({"seq": 2, "t": 10.3})"
+      << "\n";
   }
   auto src = replaySource(path);
   std::atomic<bool> stop{false};
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::pair<std::string, double>> got;
-  while (auto line = src->next(stop)) got.emplace_back(*line, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  while (auto line = src->next(stop))
+    got.emplace_back(*line, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   ASSERT_EQ(got.size(), 3u);  // the blank line is not a message
   EXPECT_EQ(got[1].first, "garbage");
   // In order, and never early: the last line is held until 0.3 s after the first (a lower bound, which a
@@ -169,9 +200,16 @@ TEST(IntentStream, replay_releases_lines_at_their_timestamps) {
   EXPECT_GE(got[2].second, 0.3 - 1e-3);
   EXPECT_THROW(replaySource("/no/such/trace.jsonl"), Error);
   // Timestamps that go back, jump past the longest wait, or are not numbers are refused before playing.
-  for (const char* trace : {R"({"seq": 1, "t": 5.0})" "\n" R"({"seq": 2, "t": 4.0})" "\n",
-                            R"({"seq": 1, "t": 0.0})" "\n" R"({"seq": 2, "t": 1e9})" "\n",
-                            R"({"seq": 1, "t": "soon"})" "\n"}) {
+  for (const char* trace : {R"({"seq": 1, "t": 5.0})"
+                            "\n"
+                            R"({"seq": 2, "t": 4.0})"
+                            "\n",
+                            R"({"seq": 1, "t": 0.0})"
+                            "\n"
+                            R"({"seq": 2, "t": 1e9})"
+                            "\n",
+                            R"({"seq": 1, "t": "soon"})"
+                            "\n"}) {
     std::ofstream(path) << trace;
     EXPECT_THROW(replaySource(path), Error) << trace;
   }

@@ -1,11 +1,10 @@
 // The pipeline as a library: typed outcomes, values returned, files through the public API.
 #include <gtest/gtest.h>
-
-#include <random>
 #include <yaml-cpp/yaml.h>
 
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <random>
 
 #include "eigengrasp/core/data_paths.hpp"
 #include "eigengrasp/core/error.hpp"
@@ -41,7 +40,8 @@ TEST(RunScene, the_bundled_scene_returns_its_values_and_a_typed_outcome) {
   // The reach ends at the chosen grasp's palm, in the world.
   KinematicData d = r.scene->arm->tree().makeData();
   const Transform T = r.scene->arm->T_base_palm(r.reach.q_grasp, d);
-  EXPECT_LT((T.translation() - (r.scene->T_world_target() * r.chosenGrasp()->T_object_palm).translation()).norm(), 2e-3);
+  EXPECT_LT((T.translation() - (r.scene->T_world_target() * r.chosenGrasp()->T_object_palm).translation()).norm(),
+            2e-3);
 }
 
 TEST(RunScene, outcomes_are_enums_not_texts_and_a_cancel_is_stopped) {
@@ -54,8 +54,9 @@ TEST(RunScene, outcomes_are_enums_not_texts_and_a_cancel_is_stopped) {
   EXPECT_EQ(stopped.outcome, RunOutcome::Stopped) << stopped.reason;
   // From a cloud, a cancel stops the localization between clusters: a partial object list is never
   // planned among (an object left out would be no obstacle to the reach).
-  const RunResult cloud = runScene(loadRunScene(fs::path(EIGENGRASP_SOURCE_DIR) / "datasets/scenes/kinect_milk/run.yaml"), {},
-                                   TerminationCondition::cancelled(flag));
+  const RunResult cloud =
+      runScene(loadRunScene(fs::path(EIGENGRASP_SOURCE_DIR) / "datasets/scenes/kinect_milk/run.yaml"), {},
+               TerminationCondition::cancelled(flag));
   EXPECT_EQ(cloud.outcome, RunOutcome::Stopped) << cloud.reason;
   EXPECT_EQ(cloud.stage(RunStage::Localize).status, StageStatus::Stopped);
   RunScene bad;
@@ -84,7 +85,9 @@ TEST(ReachScene, an_object_on_a_table_stands_on_its_top_and_the_approach_travels
   o.threads = 1, o.max_grasps = 1;
   o.support_planes.push_back(*plane);
   o.accept = approachTest(world, s, ReachOptions{});
-  const PlanResult r = GraspPlanner(arm->hand(), mesh, o).plan({}, TerminationCondition::stepLimit(test::kTestSteps) || TerminationCondition::solutions(1));
+  const PlanResult r =
+      GraspPlanner(arm->hand(), mesh, o)
+          .plan({}, TerminationCondition::stepLimit(test::kTestSteps) || TerminationCondition::solutions(1));
   ASSERT_FALSE(r.grasps.empty()) << r.reason;
   const ReachGoal g = reachGoal(s, r.grasps[0]);
   ASSERT_NE(g.approach, nullptr);
@@ -140,10 +143,12 @@ TEST(LocalizeCloud, unknown_objects_are_completed_down_to_the_table_and_the_milk
       ++hulls;
       EXPECT_EQ(o.completion, "extruded_to_table");
       double lowest = 1e9;
-      for (const Vec3& v : o.mesh->vertices()) lowest = std::min(lowest, std::abs(plane.signedDistance(o.T_camera_object * v)) / plane.normal.norm());
+      for (const Vec3& v : o.mesh->vertices())
+        lowest = std::min(lowest, std::abs(plane.signedDistance(o.T_camera_object * v)) / plane.normal.norm());
       EXPECT_LT(lowest, 0.002) << o.id;
       std::vector<Vec3> seen;
-      for (int i : found.seg.clusters[static_cast<std::size_t>(o.cluster)]) seen.push_back(cloud.points[static_cast<std::size_t>(i)]);
+      for (int i : found.seg.clusters[static_cast<std::size_t>(o.cluster)])
+        seen.push_back(cloud.points[static_cast<std::size_t>(i)]);
       EXPECT_GT(o.mesh->volume(), convexHullMesh(seen).volume()) << o.id;
     } else {
       ++milk;
@@ -200,20 +205,23 @@ TEST(LocalizeCloud, the_same_objects_and_reports_for_any_number_of_workers) {
 }
 
 namespace {
-// A mug-like model (a 4 × 10 cm cylinder under a 3 cm conical lid, a 1.5 × 2 × 5 cm handle) standing on a table at a yaw, seen by a
-// 640 × 480 pinhole camera (f = 525 px) 0.75 m away and 40° above the table; the cloud in the camera's
+// A mug-like model (a 4 × 10 cm cylinder under a 3 cm conical lid, a 1.5 × 2 × 5 cm handle) standing on a table at a
+// yaw, seen by a 640 × 480 pinhole camera (f = 525 px) 0.75 m away and 40° above the table; the cloud in the camera's
 // frame (noise-free), and the mug's true pose in it.
 Mesh mugMesh() {
   Mesh m = makeCylinder(0.04, 0.1, 96).transformed(makeTransform(Vec3(0, 0, 0.05), Mat3::Identity()));
-  m.append(makeCone(0.04, 0.03, 96).transformed(makeTransform(Vec3(0, 0, 0.115), Mat3::Identity())));  // a lid: it does not flip
-  m.append(makeBox(Vec3(0.02, 0.015, 0.05)).transformed(makeTransform(Vec3(0.05, 0.0, 0.065), Mat3::Identity())));  // high: no flip carries it
+  m.append(makeCone(0.04, 0.03, 96)
+               .transformed(makeTransform(Vec3(0, 0, 0.115), Mat3::Identity())));  // a lid: it does not flip
+  m.append(makeBox(Vec3(0.02, 0.015, 0.05))
+               .transformed(makeTransform(Vec3(0.05, 0.0, 0.065), Mat3::Identity())));  // high: no flip carries it
   return m;
 }
 struct MugShot {
   std::shared_ptr<const Mesh> mug;
   PointCloud cloud;
   Transform T_camera_mug;
-  explicit MugShot(double yaw, Mesh m = mugMesh()) : MugShot(makeTransform(Vec3::Zero(), Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix()), std::move(m)) {}
+  explicit MugShot(double yaw, Mesh m = mugMesh())
+      : MugShot(makeTransform(Vec3::Zero(), Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix()), std::move(m)) {}
   MugShot(const Transform& T_world_mug, Mesh m) {
     mug = std::make_shared<const Mesh>(std::move(m));
     const Vec3 eye(0.0, -0.75 * std::cos(0.7), 0.75 * std::sin(0.7));
@@ -223,7 +231,8 @@ struct MugShot {
     const Transform T_world_camera = makeTransform(eye, Rc);
     T_camera_mug = T_world_camera.inverse(Eigen::Isometry) * T_world_mug;
     Scene scene;
-    scene.addBody(std::make_shared<const Mesh>(makeBox(Vec3(1.0, 1.0, 0.02)).transformed(makeTransform(Vec3(0, 0, -0.01), Mat3::Identity()))));
+    scene.addBody(std::make_shared<const Mesh>(
+        makeBox(Vec3(1.0, 1.0, 0.02)).transformed(makeTransform(Vec3(0, 0, -0.01), Mat3::Identity()))));
     scene.addBody(mug, T_world_mug);
     scene.commit();
     for (int v = 0; v < 480; ++v)
@@ -235,7 +244,9 @@ struct MugShot {
   }
   CloudModel model() const {
     PointCloud samples = sampleSurface(*mug, 0.003);
-    return CloudModel{"mug", "mug.obj", std::move(samples), mug, 0.16, std::make_shared<const PoseVerifier>(mug), false, nullptr, nullptr, nullptr};
+    return CloudModel{
+        "mug",   "mug.obj", std::move(samples), mug, 0.16, std::make_shared<const PoseVerifier>(mug), false, nullptr,
+        nullptr, nullptr};
   }
   // The one object localizeCloud finds in the shot (a default one when it finds another number: a
   // failure), and its turn from the truth up to the symmetry it reports.
@@ -261,9 +272,12 @@ TEST(LocalizeCloud, the_view_decides_a_mugs_turn_or_says_it_cannot) {
     const auto [o, turn] = shot.found();
     ASSERT_NE(o.symmetry, nullptr) << "yaw " << yaw;
     EXPECT_LT(turn, 5.0 * M_PI / 180.0) << "yaw " << yaw << ": " << o.symmetry->describe();
-    EXPECT_LT((o.T_camera_object * Vec3(0, 0, 0.05) - shot.T_camera_mug * Vec3(0, 0, 0.05)).norm(), 0.005) << "yaw " << yaw;
-    if (yaw == 1.57) EXPECT_TRUE(o.symmetry->open_in_view || turn < 5.0 * M_PI / 180.0);  // hidden: open, or right
-    else EXPECT_FALSE(o.symmetry->open_in_view) << "yaw " << yaw << ": the handle is in view";
+    EXPECT_LT((o.T_camera_object * Vec3(0, 0, 0.05) - shot.T_camera_mug * Vec3(0, 0, 0.05)).norm(), 0.005)
+        << "yaw " << yaw;
+    if (yaw == 1.57)
+      EXPECT_TRUE(o.symmetry->open_in_view || turn < 5.0 * M_PI / 180.0);  // hidden: open, or right
+    else
+      EXPECT_FALSE(o.symmetry->open_in_view) << "yaw " << yaw << ": the handle is in view";
   }
 }
 
@@ -273,16 +287,18 @@ TEST(LocalizeCloud, a_turn_that_would_sink_into_the_table_is_no_pose) {
   // cloud as well and the view cannot refute it (the table hides what sinks into it); a solid table rules
   // it out. The pose is right or reported with the turn open, and the placed model stays on the table.
   Mat3 R;
-  R.col(2) = Vec3::UnitX();                                                         // the axis across the view
-  R.col(0) = Vec3(0.0, std::cos(M_PI / 6.0), -std::sin(M_PI / 6.0));                // the handle: away, 30° down
+  R.col(2) = Vec3::UnitX();                                           // the axis across the view
+  R.col(0) = Vec3(0.0, std::cos(M_PI / 6.0), -std::sin(M_PI / 6.0));  // the handle: away, 30° down
   R.col(1) = R.col(2).cross(R.col(0));
   const MugShot shot(makeTransform(Vec3(-0.065, 0.0, 0.04), R), mugMesh());
   const auto [o, turn] = shot.found();
   ASSERT_NE(o.symmetry, nullptr);
-  EXPECT_TRUE(turn < 5.0 * M_PI / 180.0 || o.symmetry->open_in_view) << "turned " << turn * 180.0 / M_PI << "°: " << o.symmetry->describe();
+  EXPECT_TRUE(turn < 5.0 * M_PI / 180.0 || o.symmetry->open_in_view)
+      << "turned " << turn * 180.0 / M_PI << "°: " << o.symmetry->describe();
   EXPECT_LT((o.T_camera_object * Vec3(0, 0, 0.05) - shot.T_camera_mug * Vec3(0, 0, 0.05)).norm(), 0.005);
   // The table's top in the camera frame is the world's z = 0: the placed mug reaches no more than 1 cm below.
-  const Transform T_world_camera = makeTransform(Vec3(-0.065, 0.0, 0.04), R) * shot.T_camera_mug.inverse(Eigen::Isometry);
+  const Transform T_world_camera =
+      makeTransform(Vec3(-0.065, 0.0, 0.04), R) * shot.T_camera_mug.inverse(Eigen::Isometry);
   double low = 1e9;
   for (const Vec3& v : shot.mug->vertices()) low = std::min(low, (T_world_camera * o.T_camera_object * v).z());
   EXPECT_GT(low, -0.01);
@@ -300,7 +316,9 @@ TEST(LocalizeCloud, a_turn_by_a_near_symmetry_the_view_cannot_tell_is_reported_o
   SymmetryOptions loose;
   loose.outlier_share = 0.10;
   ASSERT_GT(detectSymmetry(block, loose).rotations.size(), own.rotations.size());
-  for (const double yaw : {-1.57, 0.9, 1.2}) {  // the camera is on −y: the knob (+x) turned towards it, then away (wrong turns without the check)
+  for (const double yaw :
+       {-1.57, 0.9,
+        1.2}) {  // the camera is on −y: the knob (+x) turned towards it, then away (wrong turns without the check)
     const MugShot shot(yaw, block);
     const auto [o, turn] = shot.found();
     ASSERT_NE(o.symmetry, nullptr) << "yaw " << yaw;
@@ -308,7 +326,9 @@ TEST(LocalizeCloud, a_turn_by_a_near_symmetry_the_view_cannot_tell_is_reported_o
     if (yaw < 0) {
       EXPECT_FALSE(o.symmetry->open_in_view) << "the knob is in view";
     } else {
-      EXPECT_TRUE(o.symmetry->open_in_view || rotationErrorUpToSymmetry(own, o.T_camera_object.linear(), shot.T_camera_mug.linear()) < 5.0 * M_PI / 180.0);
+      EXPECT_TRUE(o.symmetry->open_in_view ||
+                  rotationErrorUpToSymmetry(own, o.T_camera_object.linear(), shot.T_camera_mug.linear()) <
+                      5.0 * M_PI / 180.0);
     }
   }
 }
@@ -316,7 +336,8 @@ TEST(LocalizeCloud, a_turn_by_a_near_symmetry_the_view_cannot_tell_is_reported_o
 TEST(EvalRow, a_row_reads_back_by_column_name_in_any_order) {
   TrialRow r;
   r.trial = "human20/mug/0.50/3", r.hand = "human20", r.object = "mug", r.sigma = 0.5, r.seed = 3;
-  r.found = true, r.time_found = 0.0125, r.time_evaluated = 0.0131, r.epsilon = 0.21, r.volume = 0.003, r.steps = 812, r.candidates = 40;
+  r.found = true, r.time_found = 0.0125, r.time_evaluated = 0.0131, r.epsilon = 0.21, r.volume = 0.003, r.steps = 812,
+  r.candidates = 40;
   r.T_object_palm = makeTransform(Vec3(0.01, -0.02, 0.15), Eigen::AngleAxisd(0.4, Vec3(0, 1, 0)).toRotationMatrix());
   r.posture = Eigen::VectorXd::LinSpaced(5, 0.1, 0.5);
   r.reached = true, r.reach_seconds = 0.4, r.reach_status = "reached";
@@ -376,7 +397,8 @@ TEST(EvalRow, a_row_reads_back_by_column_name_in_any_order) {
 
 TEST(Eval, trials_reproduce_and_the_report_leaves_the_working_directory_alone) {
   const fs::path dir = test::tempDir("eval_api");
-  std::ofstream(dir / "d.yaml") << "objects: [soup_can]\nhands: [human20]\nsigmas: [none, 0.5]\nseeds: 2\nmax_steps: 3000\nbudget: 60\n";
+  std::ofstream(dir / "d.yaml")
+      << "objects: [soup_can]\nhands: [human20]\nsigmas: [none, 0.5]\nseeds: 2\nmax_steps: 3000\nbudget: 60\n";
   const EvalDataset d = loadEvalDataset(dir / "d.yaml");
   const auto trials = evalTrials(d);
   ASSERT_EQ(trials.size(), 4u);
@@ -419,8 +441,9 @@ TEST(MoveItGrasps, each_grasp_has_the_fields_of_moveit_msgs_grasp) {
   pg.squeeze.forces = {Vec3(0, 0, 4.0), Vec3(0, 0, -2.0)};
   const auto j = nlohmann::json::parse(moveItGraspsJson(hand, {pg}, "can", o));
   const auto& g = j["grasps"][0];
-  for (const char* key : {"id", "pre_grasp_posture", "grasp_posture", "grasp_pose", "grasp_quality", "pre_grasp_approach", "post_grasp_retreat",
-                          "post_place_retreat", "max_contact_force", "allowed_touch_objects"})
+  for (const char* key :
+       {"id", "pre_grasp_posture", "grasp_posture", "grasp_pose", "grasp_quality", "pre_grasp_approach",
+        "post_grasp_retreat", "post_place_retreat", "max_contact_force", "allowed_touch_objects"})
     EXPECT_TRUE(g.contains(key)) << key;
   EXPECT_NEAR(g["grasp_pose"]["pose"]["position"]["x"].get<double>(), 0.6, 1e-12);
   // The approach is the hand's approach axis in the frame; unit length.

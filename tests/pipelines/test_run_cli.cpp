@@ -24,14 +24,16 @@ nlohmann::json result(const fs::path& dir) {
 // The tabletop's run.yaml with some keys replaced, written beside copies of its files.
 fs::path variant(const std::string& name, const std::function<void(YAML::Node&)>& edit) {
   const fs::path dir = test::tempDir("run_" + name);
-  for (const char* f : {"image.png", "camera.yaml", "tags.yaml"}) fs::copy_file(kScene / f, dir / f, fs::copy_options::overwrite_existing);
+  for (const char* f : {"image.png", "camera.yaml", "tags.yaml"})
+    fs::copy_file(kScene / f, dir / f, fs::copy_options::overwrite_existing);
   std::string tags;
   {
     std::ifstream in(kScene / "tags.yaml");
     tags.assign(std::istreambuf_iterator<char>(in), {});
   }
   const std::string rel = "../../objects/";
-  for (std::size_t p = tags.find(rel); p != std::string::npos; p = tags.find(rel)) tags.replace(p, rel.size(), (fs::path(EIGENGRASP_SOURCE_DIR) / "datasets/objects/").string());
+  for (std::size_t p = tags.find(rel); p != std::string::npos; p = tags.find(rel))
+    tags.replace(p, rel.size(), (fs::path(EIGENGRASP_SOURCE_DIR) / "datasets/objects/").string());
   std::ofstream(dir / "tags.yaml") << tags;
   YAML::Node root = YAML::LoadFile((kScene / "run.yaml").string());
   edit(root);
@@ -58,11 +60,13 @@ TEST(RunCli, the_bundled_tabletop_runs_every_stage_to_a_reached_grasp) {
     ASSERT_TRUE(t) << o["name"];
     const auto& p = o["T_world_object"];
     const Vec3 got(p["translation"][0], p["translation"][1], p["translation"][2]);
-    const Vec3 want(t["translation"][0].as<double>(), t["translation"][1].as<double>(), t["translation"][2].as<double>());
+    const Vec3 want(t["translation"][0].as<double>(), t["translation"][1].as<double>(),
+                    t["translation"][2].as<double>());
     EXPECT_LT((got - want).norm(), 0.005) << o["name"];
-    const Eigen::Quaterniond qg(p["quaternion_wxyz"][0], p["quaternion_wxyz"][1], p["quaternion_wxyz"][2], p["quaternion_wxyz"][3]);
-    const Eigen::Quaterniond qw(t["quaternion_wxyz"][0].as<double>(), t["quaternion_wxyz"][1].as<double>(), t["quaternion_wxyz"][2].as<double>(),
-                                t["quaternion_wxyz"][3].as<double>());
+    const Eigen::Quaterniond qg(p["quaternion_wxyz"][0], p["quaternion_wxyz"][1], p["quaternion_wxyz"][2],
+                                p["quaternion_wxyz"][3]);
+    const Eigen::Quaterniond qw(t["quaternion_wxyz"][0].as<double>(), t["quaternion_wxyz"][1].as<double>(),
+                                t["quaternion_wxyz"][2].as<double>(), t["quaternion_wxyz"][3].as<double>());
     EXPECT_LT(qg.angularDistance(qw) * 180 / M_PI, 2.0) << o["name"];
   }
   EXPECT_GT(j["grasp"]["epsilon"].get<double>(), 0.0);
@@ -98,7 +102,8 @@ TEST(RunCli, the_bundled_tabletop_runs_every_stage_to_a_reached_grasp) {
   const auto mg = nlohmann::json::parse(mf)["grasps"][0];
   EXPECT_EQ(mg["grasp_pose"]["header"]["frame_id"], "panda_link0");
   for (int k = 0; k < 3; ++k)
-    EXPECT_NEAR(mg["grasp_pose"]["pose"]["position"][std::string(1, "xyz"[k])].get<double>(), j["grasp"]["T_world_palm"]["translation"][k].get<double>(), 1e-9);
+    EXPECT_NEAR(mg["grasp_pose"]["pose"]["position"][std::string(1, "xyz"[k])].get<double>(),
+                j["grasp"]["T_world_palm"]["translation"][k].get<double>(), 1e-9);
   EXPECT_EQ(mg["grasp_posture"]["joint_names"].size(), mg["grasp_posture"]["points"][0]["positions"].size());
   ASSERT_EQ(mg["grasp_posture"]["points"].size(), 2u);  // touching, then the squeeze with its efforts
   EXPECT_EQ(mg["grasp_posture"]["points"][1]["effort"].size(), mg["grasp_posture"]["joint_names"].size());
@@ -147,7 +152,8 @@ TEST(RunCli, each_stage_that_fails_says_so_with_its_exit_code) {
     EXPECT_NE(failed(j)["reason"].get<std::string>().find("no such hand"), std::string::npos);
   }
   {  // planning values out of range, named by their keys
-    for (const auto& [key, value] : {std::pair<std::string, double>{"settle", -1.0}, {"approach_cone", 0.0}, {"approach_cone", 4.0}}) {
+    for (const auto& [key, value] :
+         {std::pair<std::string, double>{"settle", -1.0}, {"approach_cone", 0.0}, {"approach_cone", 4.0}}) {
       const auto [code, j] = run(variant("plan_" + key, [&](YAML::Node& r) { r["plan"][key] = value; }), "plan_" + key);
       EXPECT_EQ(code, 2);
       EXPECT_EQ(failed(j)["name"], "load");
@@ -162,35 +168,46 @@ TEST(RunCli, each_stage_that_fails_says_so_with_its_exit_code) {
   {  // no object in view: the registry knows other tags only
     const fs::path scene = variant("noview", [](YAML::Node&) {});
     std::ofstream(scene.parent_path() / "tags.yaml")
-        << "objects:\n  - {name: ghost, mesh: " << (fs::path(EIGENGRASP_SOURCE_DIR) / "datasets/objects/mug/mesh.obj").string()
+        << "objects:\n  - {name: ghost, mesh: "
+        << (fs::path(EIGENGRASP_SOURCE_DIR) / "datasets/objects/mug/mesh.obj").string()
         << ", tag_size: 0.05, tags: [{id: 40}]}\n";
     const auto [code, j] = run(scene, "noview");
     EXPECT_EQ(code, 1);
     EXPECT_EQ(failed(j)["name"], "localize");
   }
   {  // the arm far from the table (the camera, and so the objects, 3 m away): nothing reachable
-    const auto [code, j] = run(variant("far", [](YAML::Node& r) { r["T_world_camera"]["translation"][0] = r["T_world_camera"]["translation"][0].as<double>() + 3.0; }), "far");
+    const auto [code, j] = run(variant("far",
+                                       [](YAML::Node& r) {
+                                         r["T_world_camera"]["translation"][0] =
+                                             r["T_world_camera"]["translation"][0].as<double>() + 3.0;
+                                       }),
+                               "far");
     EXPECT_EQ(code, 1);
     EXPECT_EQ(failed(j)["name"], "reach");
     EXPECT_EQ(j["status"], "no_grasp");
   }
   {  // beyond the arm's 0.85 m but within the reach bound: the planner's grasps are all dropped by the approach test
-    const auto [code, j] = run(variant("beyond", [](YAML::Node& r) {
-      r["T_world_camera"]["translation"][0] = r["T_world_camera"]["translation"][0].as<double>() + 0.6;
-      r["plan"]["budget"] = 300;  // a step limit, not the clock, ends each round
-      r["plan"]["max_steps"] = 3000;
-      r["plan"]["threads"] = 1;
-      r["plan"]["plan_for"] =
-          "geometry";  // the hand's frictions: force-closure grasps within the steps, for the approach test to drop
-    }), "beyond");
+    const auto [code, j] =
+        run(variant("beyond",
+                    [](YAML::Node& r) {
+                      r["T_world_camera"]["translation"][0] = r["T_world_camera"]["translation"][0].as<double>() + 0.6;
+                      r["plan"]["budget"] = 300;  // a step limit, not the clock, ends each round
+                      r["plan"]["max_steps"] = 3000;
+                      r["plan"]["threads"] = 1;
+                      r["plan"]["plan_for"] = "geometry";  // the hand's frictions: force-closure grasps within the
+                                                           // steps, for the approach test to drop
+                    }),
+            "beyond");
     EXPECT_EQ(code, 1);
     EXPECT_EQ(failed(j)["name"], "reach");
-    EXPECT_NE(failed(j)["reason"].get<std::string>().find("can be approached"), std::string::npos) << failed(j)["reason"];
+    EXPECT_NE(failed(j)["reason"].get<std::string>().find("can be approached"), std::string::npos)
+        << failed(j)["reason"];
     EXPECT_GT(j["planned"][0]["dropped_unreachable"].get<int>(), 0);
     // What became of the pre-grasps: every force-closure grasp the approach test dropped was one of them,
     // and no grasp was kept, so the round has no first one.
     const auto& c = j["planned"][0]["candidates"];
-    EXPECT_GE(c["tried"].get<long>(), c["started_in_collision"].get<long>() + c["not_closed"].get<long>() + c["self_colliding"].get<long>() + c["weak"].get<long>() +
+    EXPECT_GE(c["tried"].get<long>(), c["started_in_collision"].get<long>() + c["not_closed"].get<long>() +
+                                          c["self_colliding"].get<long>() + c["weak"].get<long>() +
                                           j["planned"][0]["dropped_unreachable"].get<long>());
     EXPECT_TRUE(j["planned"][0]["first_seconds"].is_null());
   }
@@ -232,7 +249,8 @@ TEST(RunCli, the_kinect_scene_registers_the_milk_and_reaches_it_over_the_segment
       EXPECT_LE(round["first_seconds"].get<double>(), s["seconds"].get<double>());
     }
   }
-  EXPECT_GT(round["candidates"]["tried"].get<long>(), round["candidates"]["not_closed"].get<long>() + round["candidates"]["started_in_collision"].get<long>());
+  EXPECT_GT(round["candidates"]["tried"].get<long>(),
+            round["candidates"]["not_closed"].get<long>() + round["candidates"]["started_in_collision"].get<long>());
   EXPECT_EQ(j["target"], "milk");
   EXPECT_TRUE(j.contains("table"));  // from the plane
   bool milk = false;

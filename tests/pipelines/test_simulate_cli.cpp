@@ -50,7 +50,8 @@ TEST(SimulateCli, reports_each_grasp_as_the_simulation_finds_it) {
   SimulationData data(*model);
   int held = 0;
   for (std::size_t i = 0; i < g.size(); ++i) {
-    const SimResult r = simulateGrasp(*model, data, simGrasp(g.T_object_palm[i], g.grasp[i], g.contacts[i]));  // the balanced squeeze's contacts
+    const SimResult r = simulateGrasp(
+        *model, data, simGrasp(g.T_object_palm[i], g.grasp[i], g.contacts[i]));  // the balanced squeeze's contacts
     EXPECT_EQ(j["grasps"][i]["squeeze"]["recipe"], "balanced") << i;
     EXPECT_EQ(j["grasps"][i]["held"].get<bool>(), r.held()) << i;
     EXPECT_EQ(j["grasps"][i]["outcome"], toString(r.outcome)) << i;
@@ -88,21 +89,24 @@ TEST(SimulateCli, a_stop_leaves_the_rest_unsimulated_and_says_so) {
 // A trial's grasp planned again as runTrial plans it (one thread, the trial's seed, one grasp, the
 // dataset's step limit, planner settings and shape), with its contacts: a trials file keeps the palm and
 // posture only, and the balanced squeeze needs the contacts.
-PlannedGrasp replanned(const Evaluator& ev, const EvalTrial& t, std::function<GraspVerdict(const PlannedGrasp&)> accept = {}) {
+PlannedGrasp replanned(const Evaluator& ev, const EvalTrial& t,
+                       std::function<GraspVerdict(const PlannedGrasp&)> accept = {}) {
   const EvalDataset& d = ev.dataset();
   PlannerOptions o;
   o.threads = 1, o.seed = static_cast<std::uint64_t>(t.seed), o.max_grasps = 1;
   applyPlanProfile(ev.profile(t), o);
   o.accept = std::move(accept);
-  const PlanResult r = GraspPlanner(*ev.hand(t.hand), ev.plannedShape(t), o)
-                           .plan({}, TerminationCondition::stepLimit(d.max_steps) || TerminationCondition::solutions(1));
+  const PlanResult r =
+      GraspPlanner(*ev.hand(t.hand), ev.plannedShape(t), o)
+          .plan({}, TerminationCondition::stepLimit(d.max_steps) || TerminationCondition::solutions(1));
   EXPECT_FALSE(r.grasps.empty()) << r.reason;
   return r.grasps.empty() ? PlannedGrasp{} : r.grasps[0];
 }
 
 TEST(SimulateCli, eval_writes_sim_held_and_reads_it_back) {
   const fs::path dir = test::tempDir("eval_sim");
-  std::ofstream(dir / "d.yaml") << "objects: [soup_can]\nhands: [barrett]\nsigmas: [none]\nbudget: 60\nmax_steps: 20000\nseeds: 2\nsimulate: force\n";
+  std::ofstream(dir / "d.yaml") << "objects: [soup_can]\nhands: [barrett]\nsigmas: [none]\nbudget: 60\nmax_steps: "
+                                   "20000\nseeds: 2\nsimulate: force\n";
   const EvalDataset d = loadEvalDataset(dir / "d.yaml");
   ASSERT_TRUE(d.simulate.has_value());
   EvalOptions o;
@@ -124,7 +128,8 @@ TEST(SimulateCli, eval_writes_sim_held_and_reads_it_back) {
     const auto t = std::find_if(trials.begin(), trials.end(), [&](const EvalTrial& x) { return x.id() == r.trial; });
     ASSERT_NE(t, trials.end()) << r.trial;
     const PlannedGrasp g = replanned(ev, *t);
-    EXPECT_LT((g.T_object_palm.translation() - r.T_object_palm.translation()).norm(), 1e-6) << r.trial;  // the row's grasp (9 digits)
+    EXPECT_LT((g.T_object_palm.translation() - r.T_object_palm.translation()).norm(), 1e-6)
+        << r.trial;  // the row's grasp (9 digits)
     const SimResult s = simulateGrasp(*model, data, simGrasp(g));
     EXPECT_EQ(*r.sim_held, s.held()) << r.trial;
     EXPECT_EQ(r.sim_outcome, toString(s.outcome));
@@ -144,7 +149,8 @@ TEST(SimulateCli, eval_writes_sim_held_and_reads_it_back) {
   EXPECT_NE(h.find("held in simulation"), std::string::npos);
   EXPECT_TRUE(fs::exists(dir / "out/held.dat"));
   // A trials.csv from before the simulation's columns reads as not simulated.
-  std::ofstream(dir / "old.csv") << "trial,hand,object,sigma,seed,found,time_found_s,time_evaluated_s,epsilon,volume,steps,candidates,palm,posture,reached,reach_s,reach_status\n"
+  std::ofstream(dir / "old.csv") << "trial,hand,object,sigma,seed,found,time_found_s,time_evaluated_s,epsilon,volume,"
+                                    "steps,candidates,palm,posture,reached,reach_s,reach_status\n"
                                  << "barrett/soup_can/none/1,barrett,soup_can,none,1,0,1,1,0,0,10,1,,,,,\n";
   const auto old = readTrials(dir / "old.csv");
   ASSERT_EQ(old.size(), 1u);
@@ -154,7 +160,8 @@ TEST(SimulateCli, eval_writes_sim_held_and_reads_it_back) {
 
 TEST(SimulateCli, eval_validating_in_simulation_keeps_only_grasps_that_hold) {
   const fs::path dir = test::tempDir("eval_val");
-  std::ofstream(dir / "d.yaml") << "objects: [soup_can]\nhands: [barrett]\nsigmas: [none]\nbudget: 60\nmax_steps: 40000\nseeds: 2\nvalidate_in_simulation: true\n";
+  std::ofstream(dir / "d.yaml") << "objects: [soup_can]\nhands: [barrett]\nsigmas: [none]\nbudget: 60\nmax_steps: "
+                                   "40000\nseeds: 2\nvalidate_in_simulation: true\n";
   const EvalDataset d = loadEvalDataset(dir / "d.yaml");
   EXPECT_EQ(d.simulate, SimProtocol::Force);
   const Evaluator ev(d);
@@ -177,7 +184,8 @@ TEST(SimulateCli, eval_validating_in_simulation_keeps_only_grasps_that_hold) {
   EXPECT_THROW(loadEvalDataset(dir / "bad_on.yaml"), Error);
   std::ofstream(dir / "bad_mu.yaml") << "objects: [soup_can]\nhands: [barrett]\nclosure_friction: -1\n";
   EXPECT_THROW(loadEvalDataset(dir / "bad_mu.yaml"), Error);
-  std::ofstream(dir / "hulls.yaml") << "objects: [soup_can]\nhands: [barrett]\nplan_on: hulls\nclosure_friction: 0.6\nmin_epsilon: 0.05\n";
+  std::ofstream(dir / "hulls.yaml")
+      << "objects: [soup_can]\nhands: [barrett]\nplan_on: hulls\nclosure_friction: 0.6\nmin_epsilon: 0.05\n";
   const EvalDataset h = loadEvalDataset(dir / "hulls.yaml");
   EXPECT_EQ(h.plan.plan_on, PlanOn::Hulls);
   EXPECT_EQ(h.plan.closure_friction, 0.6);
@@ -224,7 +232,8 @@ TEST(SimulateCli, run_with_plan_simulate_reaches_a_grasp_that_holds_or_says_none
   RunScene sc;
   const RunResult r = runScene(dir / "run.yaml", sc);
   ASSERT_EQ(sc.simulate, SimProtocol::Force);
-  ASSERT_TRUE(r.ok() || r.outcome == RunOutcome::NoneHeld || r.outcome == RunOutcome::NoneApproachable || r.outcome == RunOutcome::NoneReachable)
+  ASSERT_TRUE(r.ok() || r.outcome == RunOutcome::NoneHeld || r.outcome == RunOutcome::NoneApproachable ||
+              r.outcome == RunOutcome::NoneReachable)
       << toString(r.outcome) << ": " << r.reason;
   const auto j = nlohmann::json::parse(runResultJson(r, sc));
   EXPECT_EQ(j["simulation"]["protocol"], "force");

@@ -29,7 +29,6 @@ Eigen::VectorXd randomArm(const ArmModel& arm, std::mt19937& rng) {
   return q;
 }
 
-
 // A table whose top is 2 mm below the arm's base, a 5 × 5 × 10 cm box to grasp in front of the arm and
 // two more objects beside it (the "Panda over a table with 3 objects").
 // IK bounded by its restarts (and so the same on a slow machine), not by its 50 ms default clock.
@@ -43,7 +42,8 @@ CollisionWorld tabletop(std::shared_ptr<const ArmModel> arm) {
   CollisionWorld w(std::move(arm));
   w.addBox("table", Vec3(1.6, 1.2, 0.04), makeTransform(Vec3(0.3, 0, -0.022), Mat3::Identity()));
   w.addBox("target", Vec3(0.05, 0.05, 0.10), makeTransform(Vec3(0.5, 0.0, 0.05), Mat3::Identity()));
-  w.addMesh("can", std::make_shared<const Mesh>(makeCylinder(0.035, 0.12, 32)), makeTransform(Vec3(0.45, 0.22, 0.06), Mat3::Identity()));
+  w.addMesh("can", std::make_shared<const Mesh>(makeCylinder(0.035, 0.12, 32)),
+            makeTransform(Vec3(0.45, 0.22, 0.06), Mat3::Identity()));
   w.addBox("carton", Vec3(0.08, 0.16, 0.2), makeTransform(Vec3(0.55, -0.25, 0.1), Mat3::Identity()));
   return w;
 }
@@ -52,7 +52,8 @@ CollisionWorld tabletop(std::shared_ptr<const ArmModel> arm) {
 // below the top of an object at `top`, fingers open 4 cm each, closed on a 5 cm box.
 ReachGoal topGrasp(const ArmModel& arm, const Vec3& top, double yaw = 0.0, double depth = 0.03) {
   ReachGoal g;
-  const Mat3 R = Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix() * Eigen::AngleAxisd(M_PI, Vec3::UnitX()).toRotationMatrix();
+  const Mat3 R = Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix() *
+                 Eigen::AngleAxisd(M_PI, Vec3::UnitX()).toRotationMatrix();
   const Vec3 approach_point = top - Vec3(0, 0, depth);
   g.T_base_palm = makeTransform(approach_point - R * arm.T_palm_approach().translation(), R);
   g.pre_grasp = Eigen::VectorXd::Constant(1, 0.04);
@@ -69,10 +70,13 @@ TEST(ArmModel, the_panda_loads_with_its_hand_limits_srdf_and_home) {
   EXPECT_EQ(arm->armJointNames().front(), "panda_joint1");
   EXPECT_NEAR(arm->velocityLimits()[0], 2.175, 1e-9);  // arm.yaml's (Franka's documented), not the URDF's 2.3925
   EXPECT_NEAR(arm->velocityLimits()[6], 2.61, 1e-9);
-  EXPECT_NEAR(arm->velocityLimits()[7], arm->tree().joints()[static_cast<std::size_t>(arm->tree().dofJoint(7))].velocity, 1e-12);  // the hand's: its URDF
+  EXPECT_NEAR(arm->velocityLimits()[7],
+              arm->tree().joints()[static_cast<std::size_t>(arm->tree().dofJoint(7))].velocity,
+              1e-12);  // the hand's: its URDF
   EXPECT_NEAR(arm->accelerationLimits()[1], 7.5, 1e-12);
   EXPECT_NEAR(arm->accelerationLimits()[7], 5.0 * arm->velocityLimits()[7], 1e-12);
-  EXPECT_TRUE(arm->pairDisabled(arm->tree().linkIndex("panda_link0"), arm->tree().linkIndex("panda_link2")));  // SRDF "Never"
+  EXPECT_TRUE(
+      arm->pairDisabled(arm->tree().linkIndex("panda_link0"), arm->tree().linkIndex("panda_link2")));  // SRDF "Never"
   EXPECT_FALSE(arm->pairDisabled(arm->tree().linkIndex("panda_link0"), arm->tree().linkIndex("panda_link5")));
   EXPECT_TRUE(arm->pairDisabled(arm->palmLink(), arm->tree().linkIndex("panda_link7")));
   // Home is the SRDF's "ready" state.
@@ -122,7 +126,8 @@ TEST(ArmModel, bad_files_are_errors_that_name_the_problem) {
       EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
     }
   };
-  const std::string arm_only = "name: p\ndescription: panda_arm.urdf\nsrdf: panda.srdf\nbase_link: panda_link0\nflange_link: panda_link8\n";
+  const std::string arm_only =
+      "name: p\ndescription: panda_arm.urdf\nsrdf: panda.srdf\nbase_link: panda_link0\nflange_link: panda_link8\n";
   const std::string good = arm_only + "hand: panda_gripper\n";
   expectError(dir / "nothing.yaml", "no such arm file");
   // Found by fuzz_yaml_arm: a scalar where the mounts map belongs let yaml-cpp's BadSubscript escape.
@@ -131,10 +136,17 @@ TEST(ArmModel, bad_files_are_errors_that_name_the_problem) {
   expectError(write("a1.yaml", good + "home: [0, 0, 0]\n"), "home: 3 values");
   expectError(write("a2.yaml", good + "home: [0, 0, 0, 0.5, 0, 0, 0]\n"), "outside its limits");  // joint 4 ≤ 0.087
   expectError(write("a3.yaml", good + "home: sleeping\n"), "no SRDF state 'sleeping'");
-  expectError(write("a4.yaml", "description: panda_arm.urdf\nbase_link: panda_link0\nflange_link: nowhere\nhand: panda_gripper\n"), "flange_link: no link 'nowhere'");
+  expectError(write("a4.yaml",
+                    "description: panda_arm.urdf\nbase_link: panda_link0\nflange_link: nowhere\nhand: panda_gripper\n"),
+              "flange_link: no link 'nowhere'");
   write("broken.srdf", "<robot><disable_collisions link1=\"a\"");
-  expectError(write("a5.yaml", "description: panda_arm.urdf\nsrdf: broken.srdf\nbase_link: panda_link0\nflange_link: panda_link8\nhand: panda_gripper\n"), "malformed SRDF");
-  write("broken.urdf", "<robot name=\"x\"><link name=\"a\"/><joint name=\"j\" type=\"revolute\"><parent link=\"a\"/><child link=\"zz\"/></joint></robot>");
+  expectError(write("a5.yaml",
+                    "description: panda_arm.urdf\nsrdf: broken.srdf\nbase_link: panda_link0\nflange_link: "
+                    "panda_link8\nhand: panda_gripper\n"),
+              "malformed SRDF");
+  write("broken.urdf",
+        "<robot name=\"x\"><link name=\"a\"/><joint name=\"j\" type=\"revolute\"><parent link=\"a\"/><child "
+        "link=\"zz\"/></joint></robot>");
   try {
     ArmModel::load(write("a6.yaml", "description: broken.urdf\nbase_link: a\nflange_link: a\nhand: panda_gripper\n"));
     ADD_FAILURE() << "a broken URDF loaded";
@@ -172,17 +184,20 @@ TEST(Ik, several_distinct_solutions_and_an_unreachable_pose_within_the_budget) {
   const auto arm = panda();
   KinematicData d = arm->tree().makeData();
   std::mt19937 rng(4);
-  const Transform target = arm->T_base_palm(arm->configuration(randomArm(*arm, rng), Eigen::VectorXd::Constant(1, 0.02)), d);
+  const Transform target =
+      arm->T_base_palm(arm->configuration(randomArm(*arm, rng), Eigen::VectorXd::Constant(1, 0.02)), d);
   IkOptions o;
   o.solutions = 3;
   const IkResult r = solveIk(*arm, target, arm->home(), o);
   ASSERT_TRUE(r.ok()) << r.reason;
   ASSERT_GE(r.solutions.size(), 2u);
   for (std::size_t a = 0; a < r.solutions.size(); ++a)
-    for (std::size_t b = a + 1; b < r.solutions.size(); ++b) EXPECT_GE((r.solutions[a] - r.solutions[b]).head(7).cwiseAbs().maxCoeff(), o.distinct);
+    for (std::size_t b = a + 1; b < r.solutions.size(); ++b)
+      EXPECT_GE((r.solutions[a] - r.solutions[b]).head(7).cwiseAbs().maxCoeff(), o.distinct);
   EXPECT_NEAR(r.solutions[0][7], arm->home()[7], 1e-12);  // the hand keeps the seed's posture
   // 2 m away: not solved, after every restart the options allow (an iteration bound, not a clock).
-  const IkResult far = solveIk(*arm, makeTransform(Vec3(2.0, 0, 0.5), Mat3::Identity()), arm->home(), iterationBoundIk());
+  const IkResult far =
+      solveIk(*arm, makeTransform(Vec3(2.0, 0, 0.5), Mat3::Identity()), arm->home(), iterationBoundIk());
   EXPECT_FALSE(far.ok());
   EXPECT_EQ(far.status, IkResult::Status::NotSolved);
   EXPECT_NE(far.reason.find("best position error"), std::string::npos);
@@ -199,7 +214,8 @@ TEST(CollisionWorld, objects_and_self_collisions_are_found_and_agree_with_the_fu
   EXPECT_TRUE(w.isValid(arm->home(), d)) << w.check(arm->home(), d).what;
   // A box around the elbow.
   CollisionWorld boxed(arm);
-  const Vec3 elbow = (arm->tree().forwardKinematics(arm->home(), d), d.T_root_link[static_cast<std::size_t>(arm->tree().linkIndex("panda_link4"))].translation());
+  const Vec3 elbow = (arm->tree().forwardKinematics(arm->home(), d),
+                      d.T_root_link[static_cast<std::size_t>(arm->tree().linkIndex("panda_link4"))].translation());
   boxed.addBox("block", Vec3(0.1, 0.1, 0.1), makeTransform(elbow, Mat3::Identity()));
   const auto c = boxed.check(arm->home(), d);
   EXPECT_FALSE(c.valid);
@@ -214,8 +230,8 @@ TEST(CollisionWorld, objects_and_self_collisions_are_found_and_agree_with_the_fu
     const auto all = w.collisions(q);
     EXPECT_EQ(w.isValid(q, d), all.empty());
     self += std::any_of(all.begin(), all.end(), [&](const std::string& s) {
-      return s.find("table") == std::string::npos && s.find("target") == std::string::npos && s.find("can") == std::string::npos &&
-             s.find("carton") == std::string::npos;
+      return s.find("table") == std::string::npos && s.find("target") == std::string::npos &&
+             s.find("can") == std::string::npos && s.find("carton") == std::string::npos;
     });
   }
   EXPECT_GT(self, 0);  // self-collision is checked
@@ -281,7 +297,9 @@ TEST(Reach, unreachable_colliding_and_blocked_goals_get_their_status) {
   EXPECT_EQ(planReach(w, arm->home(), topGrasp(*arm, Vec3(1.5, 0, 0.1)), target, o).status, ReachResult::Status::NoIk);
   // Inside the table: the approach (or the pre-grasp) collides.
   const ReachResult sunk = planReach(w, arm->home(), topGrasp(*arm, Vec3(0.3, 0.4, -0.05)), target, o);
-  EXPECT_TRUE(sunk.status == ReachResult::Status::ApproachBlocked || sunk.status == ReachResult::Status::PreGraspInCollision) << toString(sunk.status) << ": " << sunk.reason;
+  EXPECT_TRUE(sunk.status == ReachResult::Status::ApproachBlocked ||
+              sunk.status == ReachResult::Status::PreGraspInCollision)
+      << toString(sunk.status) << ": " << sunk.reason;
   // Through the carton.
   const ReachResult through = planReach(w, arm->home(), topGrasp(*arm, Vec3(0.55, -0.25, 0.12), 0.0, 0.05), -1, o);
   EXPECT_FALSE(through.ok());
@@ -290,8 +308,10 @@ TEST(Reach, unreachable_colliding_and_blocked_goals_get_their_status) {
   CollisionWorld blocked = tabletop(arm);
   KinematicData d = arm->tree().makeData();
   arm->tree().forwardKinematics(arm->home(), d);
-  blocked.addBox("wall", Vec3(0.05, 0.05, 0.05), d.T_root_link[static_cast<std::size_t>(arm->tree().linkIndex("panda_link4"))]);
-  const ReachResult stuck = planReach(blocked, arm->home(), topGrasp(*arm, Vec3(0.5, 0, 0.10)), blocked.objectIndex("target"), o);
+  blocked.addBox("wall", Vec3(0.05, 0.05, 0.05),
+                 d.T_root_link[static_cast<std::size_t>(arm->tree().linkIndex("panda_link4"))]);
+  const ReachResult stuck =
+      planReach(blocked, arm->home(), topGrasp(*arm, Vec3(0.5, 0, 0.10)), blocked.objectIndex("target"), o);
   EXPECT_EQ(stuck.status, ReachResult::Status::StartInCollision);
   EXPECT_NE(stuck.reason.find("wall"), std::string::npos);
   // Bad input.
@@ -370,7 +390,10 @@ TEST(ArmModel, the_reach_bound_holds_over_random_configurations) {
   std::mt19937 rng(4);
   KinematicData d = arm->tree().makeData();
   double farthest = 0.0;
-  for (int i = 0; i < 2000; ++i) farthest = std::max(farthest, arm->T_base_palm(arm->configuration(randomArm(*arm, rng), arm->hand().openPosture()), d).translation().norm());
+  for (int i = 0; i < 2000; ++i)
+    farthest = std::max(
+        farthest,
+        arm->T_base_palm(arm->configuration(randomArm(*arm, rng), arm->hand().openPosture()), d).translation().norm());
   EXPECT_LE(farthest, arm->reach());
   EXPECT_GT(farthest, 0.5 * arm->reach());  // a bound, not a wild one
 }
@@ -395,7 +418,8 @@ TEST(Reach, ranking_keeps_the_first_reachable_grasps_and_says_why_others_fail) {
   const CollisionWorld w = tabletop(arm);
   ReachOptions o;
   o.ik = iterationBoundIk();
-  const std::vector<ReachGoal> goals = {topGrasp(*arm, Vec3(1.5, 0, 0.1)), topGrasp(*arm, Vec3(0.5, 0, 0.10)), topGrasp(*arm, Vec3(0.5, 0, 0.10), M_PI / 2)};
+  const std::vector<ReachGoal> goals = {topGrasp(*arm, Vec3(1.5, 0, 0.1)), topGrasp(*arm, Vec3(0.5, 0, 0.10)),
+                                        topGrasp(*arm, Vec3(0.5, 0, 0.10), M_PI / 2)};
   const Ranking one = rankByReachability(w, arm->home(), goals, w.objectIndex("target"), 1, o);
   ASSERT_EQ(one.reachable.size(), 1u);
   EXPECT_EQ(one.reachable[0].index, 1);
@@ -464,7 +488,8 @@ TEST(Reach, termination_conditions_stop_ik_the_reach_and_the_ranking_with_their_
   const TabletopReach t;
   const auto& [arm, w, target, o, g] = t;
   // IK: a step limit of 3 iterations stops a far pose's search (the steps are iterations).
-  const IkResult ik = solveIk(*arm, topGrasp(*arm, Vec3(1.5, 0, 0.1)).T_base_palm, arm->home(), o.ik, TerminationCondition::stepLimit(3));
+  const IkResult ik = solveIk(*arm, topGrasp(*arm, Vec3(1.5, 0, 0.1)).T_base_palm, arm->home(), o.ik,
+                              TerminationCondition::stepLimit(3));
   EXPECT_EQ(ik.status, IkResult::Status::Stopped) << ik.reason;
   EXPECT_LE(ik.iterations, 4);
   // A cancelled reach is Stopped, not a failure of the goal.
@@ -501,13 +526,15 @@ TEST(Trajectory, the_timed_reach_keeps_the_limits_passes_every_waypoint_and_is_c
   EXPECT_DOUBLE_EQ(arm->velocityLimits()[0], 2.175);
   EXPECT_DOUBLE_EQ(arm->accelerationLimits()[1], 7.5);
   // Times increase; it starts and ends at rest; every waypoint is passed at its time.
-  for (std::size_t k = 1; k < t.arm.points.size(); ++k) EXPECT_GT(t.arm.points[k].time_from_start, t.arm.points[k - 1].time_from_start);
+  for (std::size_t k = 1; k < t.arm.points.size(); ++k)
+    EXPECT_GT(t.arm.points[k].time_from_start, t.arm.points[k - 1].time_from_start);
   EXPECT_EQ(t.arm.points.front().velocities.norm(), 0.0);
   EXPECT_EQ(t.hand.points.back().velocities.norm(), 0.0);
   EXPECT_NEAR(t.duration, t.arm.points.back().time_from_start, 1e-12);
   for (std::size_t k = 0; k < r.trajectory.size(); ++k) {
     const auto& wp = r.trajectory[k];
-    const auto it = std::find_if(t.arm.points.begin(), t.arm.points.end(), [&](const TrajectoryPoint& p) { return std::abs(p.time_from_start - wp.t) < 1e-12; });
+    const auto it = std::find_if(t.arm.points.begin(), t.arm.points.end(),
+                                 [&](const TrajectoryPoint& p) { return std::abs(p.time_from_start - wp.t) < 1e-12; });
     ASSERT_NE(it, t.arm.points.end()) << "waypoint " << k << " has no knot";
     EXPECT_LT((it->positions - wp.q.head(7)).cwiseAbs().maxCoeff(), 1e-9) << k;
   }
@@ -517,8 +544,8 @@ TEST(Trajectory, the_timed_reach_keeps_the_limits_passes_every_waypoint_and_is_c
   // end acceleration equals the right cubic's start acceleration and the knot's written one.
   auto hermiteAcc = [](const TrajectoryPoint& a, const TrajectoryPoint& b, double u) {
     const double h = b.time_from_start - a.time_from_start;
-    return Eigen::VectorXd(a.positions * ((12 * u - 6) / (h * h)) + a.velocities * ((6 * u - 4) / h) + b.positions * ((-12 * u + 6) / (h * h)) +
-                           b.velocities * ((6 * u - 2) / h));
+    return Eigen::VectorXd(a.positions * ((12 * u - 6) / (h * h)) + a.velocities * ((6 * u - 4) / h) +
+                           b.positions * ((-12 * u + 6) / (h * h)) + b.velocities * ((6 * u - 2) / h));
   };
   int moving = 0, resting = 0;
   for (std::size_t k = 1; k + 1 < t.arm.points.size(); ++k) {
@@ -532,7 +559,8 @@ TEST(Trajectory, the_timed_reach_keeps_the_limits_passes_every_waypoint_and_is_c
   EXPECT_GT(moving, 5);
   EXPECT_GE(resting, 2) << "the segments meet at rest";
   const std::size_t last = t.arm.points.size() - 1;
-  EXPECT_LT(hermiteAcc(t.arm.points[0], t.arm.points[1], 0.0).cwiseAbs().maxCoeff(), 1e-6) << "it starts with zero acceleration";
+  EXPECT_LT(hermiteAcc(t.arm.points[0], t.arm.points[1], 0.0).cwiseAbs().maxCoeff(), 1e-6)
+      << "it starts with zero acceleration";
   EXPECT_LT(hermiteAcc(t.arm.points[last - 1], t.arm.points[last], 1.0).cwiseAbs().maxCoeff(), 1e-6) << "and ends so";
   EXPECT_LE(t.max_deviation, o.timing.max_deviation + 1e-12);
   // Bad input is refused.
@@ -569,6 +597,7 @@ TEST(Trajectory, a_cubic_through_collinear_knots_stays_on_the_line_and_a_corner_
   // intervals share its velocity; here the corner knot b is passed moving (not at rest).
   bool moving_at_b = false;
   for (std::size_t k = 0; k < t.arm.points.size(); ++k)
-    if (std::abs(t.arm.points[k].time_from_start - t.waypoint_times[1]) < 1e-12) moving_at_b = t.arm.points[k].velocities.norm() > 1e-6;
+    if (std::abs(t.arm.points[k].time_from_start - t.waypoint_times[1]) < 1e-12)
+      moving_at_b = t.arm.points[k].velocities.norm() > 1e-6;
   EXPECT_TRUE(moving_at_b);
 }

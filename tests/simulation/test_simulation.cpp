@@ -192,7 +192,8 @@ TEST(Simulation, is_deterministic) {
   EXPECT_DOUBLE_EQ(a.rotation, b.rotation);
 }
 
-TEST(Simulation, tabletop_the_power_grasp_lifts_the_can_and_neither_the_hand_two_centimetres_away_nor_without_friction) {
+TEST(Simulation,
+     tabletop_the_power_grasp_lifts_the_can_and_neither_the_hand_two_centimetres_away_nor_without_friction) {
   SimSettings s;
   s.protocol = SimProtocol::Tabletop;
   const SimGrasp g = powerGrasp();
@@ -258,15 +259,18 @@ TEST(Simulation, every_shipped_hand_stands_in_mujoco_where_the_planner_puts_it) 
       Eigen::VectorXd p(hand.postureSize());
       for (int i = 0; i < p.size(); ++i) {
         const int dof = hand.postureDofs()[static_cast<std::size_t>(i)];
-        p[i] = hand.tree().lowerLimits()[dof] + u(rng) * (hand.tree().upperLimits()[dof] - hand.tree().lowerLimits()[dof]);
+        p[i] =
+            hand.tree().lowerLimits()[dof] + u(rng) * (hand.tree().upperLimits()[dof] - hand.tree().lowerLimits()[dof]);
       }
       const Transform T = test::randomPose(rng, 0.2);
       state.setPosture(p);
       state.setPalmPose(T);
       const std::vector<Transform> sim = simulatedLinkPoses(model, data, T, p);
       for (std::size_t l = 0; l < sim.size(); ++l) {
-        EXPECT_LT((sim[l].translation() - state.T_world_link(static_cast<int>(l)).translation()).norm(), 1e-6) << name << " " << hand.tree().links()[l].name;
-        EXPECT_LT((sim[l].linear() - state.T_world_link(static_cast<int>(l)).linear()).norm(), 1e-6) << name << " " << hand.tree().links()[l].name;
+        EXPECT_LT((sim[l].translation() - state.T_world_link(static_cast<int>(l)).translation()).norm(), 1e-6)
+            << name << " " << hand.tree().links()[l].name;
+        EXPECT_LT((sim[l].linear() - state.T_world_link(static_cast<int>(l)).linear()).norm(), 1e-6)
+            << name << " " << hand.tree().links()[l].name;
       }
     }
   }
@@ -299,7 +303,8 @@ TEST(Simulation, an_object_mujoco_refuses_names_the_object_and_gives_mujocos_tex
   // Hull vertices MuJoCo cannot take (a surface too small): the object's only piece is refused, and the
   // message blames the object, not the hand file.
   ConvexDecomposition bad = canPieces();
-  bad.pieces[0] = Mesh({{0, 0, 0}, {1e-9, 0, 0}, {0, 1e-9, 0}, {0, 0, 1e-9}}, {{{0, 2, 1}}, {{0, 1, 3}}, {{0, 3, 2}}, {{1, 2, 3}}});
+  bad.pieces[0] =
+      Mesh({{0, 0, 0}, {1e-9, 0, 0}, {0, 1e-9, 0}, {0, 0, 1e-9}}, {{{0, 2, 1}}, {{0, 1, 3}}, {{0, 3, 2}}, {{1, 2, 3}}});
   try {
     const SimulationModel model(barrett(), bad, {}, "tiny");
     FAIL() << "compiled";
@@ -322,7 +327,8 @@ TEST(Simulation, a_parallel_jaw_pinch_holds_with_the_prismatic_servo_and_slips_w
   po.max_grasps = 5;
   po.closure_friction = 0.6;
   const GraspPlanner planner(gripper, std::make_shared<const Mesh>(simulatedShape(canPieces())), po);
-  const PlanResult r = planner.plan({}, TerminationCondition::solutions(5) || TerminationCondition::stepLimit(test::kTestSteps));
+  const PlanResult r =
+      planner.plan({}, TerminationCondition::solutions(5) || TerminationCondition::stepLimit(test::kTestSteps));
   ASSERT_EQ(r.status, PlanStatus::Found) << r.reason;
   const SimulationModel firm(gripper, canPieces(), SimSettings{}, "soup_can");
   SimSettings weak_settings;
@@ -349,7 +355,8 @@ TEST(Simulation, the_planner_filter_keeps_only_grasps_that_hold) {
   auto model = std::make_shared<const SimulationModel>(barrett(), canPieces(), SimSettings{}, "soup_can");
   po.accept = heldInSimulation(model);
   const GraspPlanner planner(barrett(), object, po);
-  const PlanResult r = planner.plan({}, TerminationCondition::solutions(3) || TerminationCondition::stepLimit(test::kTestSteps));
+  const PlanResult r =
+      planner.plan({}, TerminationCondition::solutions(3) || TerminationCondition::stepLimit(test::kTestSteps));
   ASSERT_EQ(r.status, PlanStatus::Found) << r.reason;
   SimulationData data(*model);
   for (const PlannedGrasp& g : r.grasps) {
@@ -494,7 +501,8 @@ double outsideDistance(const Mesh& mesh, const ConvexDecomposition& d) {
       for (int k = 0; k < 6; ++k) {
         double a = u(rng), c = u(rng);
         if (a + c > 1) a = 1 - a, c = 1 - c;
-        const Vec3 x = p.vertices()[f[0]] + a * (p.vertices()[f[1]] - p.vertices()[f[0]]) + c * (p.vertices()[f[2]] - p.vertices()[f[0]]);
+        const Vec3 x = p.vertices()[f[0]] + a * (p.vertices()[f[1]] - p.vertices()[f[0]]) +
+                       c * (p.vertices()[f[2]] - p.vertices()[f[0]]);
         if (!scene.contains(b, x)) worst = std::max(worst, scene.closestPoint(x, b).distance);
       }
   return worst;
@@ -527,13 +535,15 @@ TEST(ConvexDecomposition, the_mug_is_cut_into_pieces_within_12_mm_of_its_mesh_wh
   for (std::size_t i = 0; i < mug.numVertices(); i += 7) {
     const Vec3& v = mug.vertices()[i];
     bool in = false;
-    for (int b = 0; b < pieces.numBodies() && !in; ++b) in = pieces.contains(b, v) || pieces.closestPoint(v, b).distance < 0.003;
+    for (int b = 0; b < pieces.numBodies() && !in; ++b)
+      in = pieces.contains(b, v) || pieces.closestPoint(v, b).distance < 0.003;
     uncovered += !in;
   }
   EXPECT_EQ(uncovered, 0);
 }
 
-TEST(ConvexDecomposition, the_simulated_shape_is_every_piece_in_one_closed_mesh_and_grasps_planned_on_it_touch_the_hulls) {
+TEST(ConvexDecomposition,
+     the_simulated_shape_is_every_piece_in_one_closed_mesh_and_grasps_planned_on_it_touch_the_hulls) {
   const ConvexDecomposition d = decomposeConvexCached(mugMesh());
   const Mesh shape = simulatedShape(d);
   std::size_t vertices = 0;
@@ -602,7 +612,9 @@ TEST(ConvexDecomposition, the_cache_returns_what_was_computed_and_survives_a_cor
   std::filesystem::remove_all(dir);
 }
 
-TEST(ConvexDecomposition, rejects_an_empty_mesh) { EXPECT_THROW(decomposeConvex(Mesh()), Error); }
+TEST(ConvexDecomposition, rejects_an_empty_mesh) {
+  EXPECT_THROW(decomposeConvex(Mesh()), Error);
+}
 
 }  // namespace
 }  // namespace eigengrasp

@@ -42,7 +42,7 @@ struct Joint {
   Vec3 axis{Vec3::UnitZ()};                        ///< unit, joint frame
   double lower = 0.0;                              ///< rad or m
   double upper = 0.0;
-  double velocity = 0.0;                           ///< speed limit, rad/s or m/s (URDF <limit velocity>); 0: none given
+  double velocity = 0.0;  ///< speed limit, rad/s or m/s (URDF <limit velocity>); 0: none given
   /// Mimic: value = multiplier · value(mimic_joint) + offset (URDF <mimic>, MJCF joint equality/tendon).
   std::string mimic_joint;
   double multiplier = 1.0;
@@ -61,7 +61,7 @@ struct KinematicData {
 };
 
 class KinematicTree {
-public:
+ public:
   /// Adds a link; returns its index. Names must be unique.
   int addLink(Link link);
   /// Adds a joint between two existing links (by index).
@@ -78,9 +78,9 @@ public:
   /// The joint an independent DOF belongs to.
   int dofJoint(int dof) const { return dof_joints_[dof]; }
   const std::string& dofName(int dof) const { return joints_[dof_joints_[dof]].name; }
-  int linkIndex(const std::string& name) const;   ///< -1 if absent
-  int jointIndex(const std::string& name) const;  ///< -1 if absent
-  int dofIndex(const std::string& joint_name) const;  ///< -1 if absent or not independent
+  int linkIndex(const std::string& name) const;                  ///< -1 if absent
+  int jointIndex(const std::string& name) const;                 ///< -1 if absent
+  int dofIndex(const std::string& joint_name) const;             ///< -1 if absent or not independent
   const Eigen::VectorXd& lowerLimits() const { return lower_; }  ///< per DOF, rad or m
   const Eigen::VectorXd& upperLimits() const { return upper_; }
   /// q clamped into the joint limits.
@@ -119,10 +119,10 @@ public:
   void forwardKinematics(const Eigen::VectorXd& q, KinematicData& data) const;
   /// Geometric Jacobian (6×numDofs, linear rows first) of a point fixed to a link, root frame,
   /// evaluated at the data of the last forwardKinematics(q) call.
-  Eigen::Matrix<double, 6, Eigen::Dynamic> pointJacobian(const Eigen::VectorXd& q, const KinematicData& data,
-                                                         int link, const Vec3& p_link) const;
+  Eigen::Matrix<double, 6, Eigen::Dynamic> pointJacobian(const Eigen::VectorXd& q, const KinematicData& data, int link,
+                                                         const Vec3& p_link) const;
 
-private:
+ private:
   std::vector<Link> links_;
   std::vector<Joint> joints_;
   std::vector<JointDrive> drives_;

@@ -13,11 +13,11 @@
 namespace eigengrasp {
 
 struct HandDraftOptions {
-  std::string name;                 ///< the hand's name (default: the description file's stem)
-  std::string palm;                 ///< the palm link (default: the deepest link every fingertip hangs from)
-  std::optional<Vec3> approach;     ///< the approach direction in the palm frame (default: the palm's inner normal)
-  double tip_friction = 1.0;        ///< μ of the distal links' virtual contacts (GraspIt!'s rubber tips)
-  double link_friction = 0.5;       ///< μ of the other virtual contacts
+  std::string name;              ///< the hand's name (default: the description file's stem)
+  std::string palm;              ///< the palm link (default: the deepest link every fingertip hangs from)
+  std::optional<Vec3> approach;  ///< the approach direction in the palm frame (default: the palm's inner normal)
+  double tip_friction = 1.0;     ///< μ of the distal links' virtual contacts (GraspIt!'s rubber tips)
+  double link_friction = 0.5;    ///< μ of the other virtual contacts
   /// A parallel jaw (two fingers, one posture joint) gets soft pads with this γ (m); 0: point contacts.
   double jaw_torsion = 0.005;
 };
@@ -32,16 +32,16 @@ struct DraftFinger {
 };
 
 struct HandDraft {
-  std::string yaml;                 ///< the hand.yaml text
+  std::string yaml;  ///< the hand.yaml text
   std::string name, palm;
-  Vec3 approach{Vec3::UnitZ()};     ///< palm frame
+  Vec3 approach{Vec3::UnitZ()};  ///< palm frame
   Vec3 approach_origin{Vec3::Zero()};
   std::vector<DraftFinger> fingers;
   std::vector<std::string> posture_joints;
   std::vector<std::string> flexion, spread;  ///< how each posture joint was read
   int contacts = 0;
   bool parallel_jaw = false;
-  std::vector<std::string> notes;   ///< what was guessed, for the user to check
+  std::vector<std::string> notes;  ///< what was guessed, for the user to check
 };
 
 /// Drafts a hand.yaml for a URDF or MJCF description, to be written into `out_dir` (its `description:`
@@ -58,6 +58,7 @@ struct HandDraft {
 /// - virtual contacts: on each finger's distal and middle links, where their collision surface faces the
 ///   grasp centre at the half-closed posture, and one on the palm.
 /// Throws Error naming the file for a description it cannot read or a hand it cannot find fingers in.
-HandDraft draftHand(const std::filesystem::path& description, const std::filesystem::path& out_dir, const HandDraftOptions& options = {});
+HandDraft draftHand(const std::filesystem::path& description, const std::filesystem::path& out_dir,
+                    const HandDraftOptions& options = {});
 
 }  // namespace eigengrasp

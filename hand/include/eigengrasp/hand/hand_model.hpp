@@ -56,7 +56,7 @@ struct JawPair {
 };
 
 class HandModel {
-public:
+ public:
   /// Loads a hand.yaml. Throws Error naming the file and the problem.
   static HandModel load(const std::filesystem::path& yaml_path);
 
@@ -101,7 +101,7 @@ public:
   /// Closing direction as a tree-DOF velocity.
   Eigen::VectorXd treeClosingDirection() const;
 
-private:
+ private:
   static HandModel loadChecked(const std::filesystem::path& yaml_path);
   void findJawPairs();
   std::string name_;

@@ -78,22 +78,22 @@ std::vector<EvalTrial> evalTrials(const EvalDataset& dataset, int shard = 0, int
 /// its columns in another order, or with more of them, reads the same.
 struct TrialRow {
   std::string trial, hand, object;
-  double sigma = -1.0;           ///< < 0: none
+  double sigma = -1.0;  ///< < 0: none
   int seed = 0;
-  bool found = false;            ///< a form-closure grasp that answers the targets (all grasps answer without targets)
-  double time_found = 0.0;       ///< s; the budget when none
-  double time_evaluated = 0.0;   ///< s
+  bool found = false;           ///< a form-closure grasp that answers the targets (all grasps answer without targets)
+  double time_found = 0.0;      ///< s; the budget when none
+  double time_evaluated = 0.0;  ///< s
   double epsilon = 0.0, volume = 0.0;
   long steps = 0, candidates = 0;
   Transform T_object_palm{Transform::Identity()};
-  Eigen::VectorXd posture;       ///< the closed posture (empty when not found)
+  Eigen::VectorXd posture;  ///< the closed posture (empty when not found)
   /// The grasp's physics (PlannedGrasp::squeeze; empty when not found): where the closing starts, the
   /// squeeze's servo targets, how they were made, and the planned contact forces (object frame, N).
   Eigen::VectorXd closing_start, squeeze;
   std::string squeeze_recipe, force_plan;
   double grip = 0.0, margin = 0.0;  ///< N
   std::vector<Vec3> forces;
-  std::optional<bool> reached;   ///< the arm reached it (none: reach not run)
+  std::optional<bool> reached;  ///< the arm reached it (none: reach not run)
   double reach_seconds = 0.0;
   std::string reach_status;      ///< ReachResult's status, or no_grasp / no_approach
   std::optional<bool> sim_held;  ///< the grasp held in simulation (none: not simulated, or no grasp)
@@ -117,7 +117,7 @@ void writeTrials(const std::filesystem::path& csv, const std::vector<TrialRow>& 
 /// (the σ targets) and reach scene. Thread-safe: each item is made once, outside any lock held by
 /// another item's maker.
 class Evaluator {
-public:
+ public:
   explicit Evaluator(EvalDataset dataset);
   ~Evaluator();
   const EvalDataset& dataset() const { return dataset_; }
@@ -138,7 +138,7 @@ public:
   /// The MuJoCo model of the trial's hand and object (dataset.simulate only), and workspaces for it.
   std::shared_ptr<SimulationDataPool> simulation(const EvalTrial& trial) const;
 
-private:
+ private:
   struct Cache;
   EvalDataset dataset_;
   std::unique_ptr<Cache> cache_;
@@ -147,12 +147,13 @@ private:
 /// Runs one trial: plans (one chain, the trial's seed, max_grasps 1) under the dataset's budget and step
 /// limit and `stop`; with reach, the grasp must pass the approach test while planning and is then reached;
 /// with simulate, the grasp is tested in MuJoCo (or, validating, only grasps that hold are kept).
-TrialRow runTrial(const Evaluator& evaluator, const EvalTrial& trial, const TerminationCondition& stop = TerminationCondition::never());
+TrialRow runTrial(const Evaluator& evaluator, const EvalTrial& trial,
+                  const TerminationCondition& stop = TerminationCondition::never());
 
 struct EvalOptions {
   std::filesystem::path out = "eval";  ///< trials.csv (appended to: a rerun resumes), the report
   int shard = 0, shards = 1;
-  int workers = 2;                     ///< trials in parallel, one planner chain each
+  int workers = 2;  ///< trials in parallel, one planner chain each
   bool report = true;
   /// Called after each trial (from the finishing worker, one at a time): done, total, the trial's id.
   std::function<void(int, int, const std::string&)> progress;
@@ -166,7 +167,8 @@ struct EvalSummary {
 /// finishes; then the report. `stop` is asked before each trial and passed to it. Throws InvalidArgument
 /// for an output folder that cannot be made or written; an exception in a worker stops the others and
 /// is rethrown here.
-EvalSummary runEval(const EvalDataset& dataset, const EvalOptions& options, const TerminationCondition& stop = TerminationCondition::never());
+EvalSummary runEval(const EvalDataset& dataset, const EvalOptions& options,
+                    const TerminationCondition& stop = TerminationCondition::never());
 /// Joins shards' trials.csv (a trial twice: the first kept) into out/trials.csv; returns the rows kept.
 std::size_t mergeTrials(const std::vector<std::filesystem::path>& shard_dirs, const std::filesystem::path& out);
 /// The report in `out`: index.html, success/time/ε plots (gnuplot), the best grasp of each object drawn

@@ -20,10 +20,11 @@ struct GraspsHeader {
 
 /// Writes `eigengrasp plan --out`'s file: the result's status and counts, the targets, every grasp.
 /// Throws InvalidArgument if it cannot write.
-void saveGrasps(const std::filesystem::path& path, const HandModel& hand, const GraspSearchSpace& space, const PlanResult& result,
-                const GraspsHeader& header);
+void saveGrasps(const std::filesystem::path& path, const HandModel& hand, const GraspSearchSpace& space,
+                const PlanResult& result, const GraspsHeader& header);
 /// The same as text.
-std::string graspsJson(const HandModel& hand, const GraspSearchSpace& space, const PlanResult& result, const GraspsHeader& header);
+std::string graspsJson(const HandModel& hand, const GraspSearchSpace& space, const PlanResult& result,
+                       const GraspsHeader& header);
 
 /// A grasps file read back: per grasp the palm, the postures (posture-joint order of `hand`) and ε.
 struct PlannedGrasps {
@@ -45,11 +46,11 @@ std::string plannedGraspsHand(const std::filesystem::path& path);
 
 /// moveit_msgs/Grasp as JSON: where the grasp is and how to approach and leave it.
 struct MoveItGraspOptions {
-  std::string frame_id = "object";                 ///< grasp_pose.header.frame_id (the frame of T_frame_object)
-  Transform T_frame_object{Transform::Identity()}; ///< the object in that frame
+  std::string frame_id = "object";                      ///< grasp_pose.header.frame_id (the frame of T_frame_object)
+  Transform T_frame_object{Transform::Identity()};      ///< the object in that frame
   double approach_desired = 0.10, approach_min = 0.05;  ///< m, along the hand's approach direction
   double retreat_desired = 0.10, retreat_min = 0.05;    ///< m, along retreat_direction
-  Vec3 retreat_direction{0.0, 0.0, 1.0};           ///< in frame_id (up: lift the object)
+  Vec3 retreat_direction{0.0, 0.0, 1.0};                ///< in frame_id (up: lift the object)
   /// N; 0: the squeeze's largest planned contact force × force_allowance, or no limit (MoveIt's 0) when
   /// the squeeze planned none.
   double max_contact_force = 0.0;

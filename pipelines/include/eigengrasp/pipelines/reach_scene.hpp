@@ -25,7 +25,7 @@ struct SceneObject {
   std::string name;
   std::shared_ptr<const Mesh> mesh;  ///< a box's mesh too (for pictures)
   bool box = false;
-  Vec3 size{Vec3::Zero()};           ///< a box's full extents, m
+  Vec3 size{Vec3::Zero()};  ///< a box's full extents, m
   Transform T_base_object{Transform::Identity()};
 };
 
@@ -47,12 +47,15 @@ struct ReachScene {
   static ReachScene load(const std::filesystem::path& path, const std::string& hand_hint = "");
   /// Localized objects (camera frame, each with its mesh) seen from T_world_camera, with the table when
   /// known; the arm at home. Throws InvalidArgument for an object without a mesh or an unknown target.
-  static ReachScene fromLocalized(std::shared_ptr<const ArmModel> arm, const std::vector<LocalizedObject>& objects, const Transform& T_world_camera,
-                                  const std::optional<SceneObject>& table, const std::string& target);
+  static ReachScene fromLocalized(std::shared_ptr<const ArmModel> arm, const std::vector<LocalizedObject>& objects,
+                                  const Transform& T_world_camera, const std::optional<SceneObject>& table,
+                                  const std::string& target);
   /// One object standing with its lowest point at `place` (the table top is at place.z), turned by `yaw`
   /// about the vertical, on a box table of `table_size` whose top is centred `table_offset` from the place.
-  static ReachScene objectOnTable(std::shared_ptr<const ArmModel> arm, const std::string& name, std::shared_ptr<const Mesh> mesh, const Vec3& place,
-                                  double yaw = 0.0, const Vec3& table_size = Vec3(1.6, 1.2, 0.04), const Vec3& table_offset = Vec3(-0.2, 0.0, 0.0));
+  static ReachScene objectOnTable(std::shared_ptr<const ArmModel> arm, const std::string& name,
+                                  std::shared_ptr<const Mesh> mesh, const Vec3& place, double yaw = 0.0,
+                                  const Vec3& table_size = Vec3(1.6, 1.2, 0.04),
+                                  const Vec3& table_offset = Vec3(-0.2, 0.0, 0.0));
 
   CollisionWorld world() const;
   /// The scene's objects added to `robot`, a world of this scene's arm (CollisionWorld(arm), built once
@@ -67,7 +70,8 @@ struct ReachScene {
 std::vector<std::string> dofNames(const ArmModel& arm);
 
 /// A picture of three tiles: the arm at the pre-grasp, at the grasp, and the grasp close up (PNG).
-void renderReachPicture(const ReachScene& scene, const Eigen::VectorXd& q_pre, const Eigen::VectorXd& q_grasp, const std::string& path, int size);
+void renderReachPicture(const ReachScene& scene, const Eigen::VectorXd& q_pre, const Eigen::VectorXd& q_grasp,
+                        const std::string& path, int size);
 /// The scene with the arm at q (objects, then every link's visual shapes, collision shapes where it has none).
 Scene sceneWithArm(const ReachScene& scene, const Eigen::VectorXd& q);
 
@@ -92,8 +96,8 @@ ApproachCone approachConeFrom(const ReachScene& scene, double half_angle);
 /// PlannerOptions::accept for grasps of the scene's target: the reach's approach test (planApproach) from
 /// the scene's start. A kept grasp carries the approach (PlannedGrasp::accepted, a
 /// std::shared_ptr<const ReachResult>), which reachGoal passes on to the reach. The filter owns the world.
-std::function<GraspVerdict(const PlannedGrasp&)> approachTest(std::shared_ptr<const CollisionWorld> world, const ReachScene& scene,
-                                                             const ReachOptions& options);
+std::function<GraspVerdict(const PlannedGrasp&)> approachTest(std::shared_ptr<const CollisionWorld> world,
+                                                              const ReachScene& scene, const ReachOptions& options);
 /// The reach's goal for a grasp of the scene's target (with its approach, when the filter found it).
 ReachGoal reachGoal(const ReachScene& scene, const PlannedGrasp& grasp);
 struct PlannedGrasps;

@@ -26,23 +26,23 @@
 namespace eigengrasp {
 
 struct RunScene {
-  std::filesystem::path file;   ///< the scene file; relative paths are relative to its folder
+  std::filesystem::path file;  ///< the scene file; relative paths are relative to its folder
   // Tags: camera, image and registry; or a point cloud and its models.
   std::filesystem::path camera, image, registry;
   std::filesystem::path cloud, models;  ///< empty when absent
   bool unknown_as_hull = true;
   Transform T_world_camera = Transform::Identity();
   TagDetectorOptions detector;
-  std::string arm = "panda", hand;      ///< names or paths (relative to the scene); hand empty: the arm's
+  std::string arm = "panda", hand;  ///< names or paths (relative to the scene); hand empty: the arm's
   std::optional<SceneObject> table;
   // The target: exactly one of these.
   std::string target_name;
   std::optional<int> target_tag;
-  std::optional<Vec3> target_nearest;   ///< world
+  std::optional<Vec3> target_nearest;  ///< world
   std::vector<PlannerTarget> intent;
   // Planning, per round.
-  double budget = 1.0;                  ///< s
-  long max_steps = 0;                   ///< 0: none
+  double budget = 1.0;  ///< s
+  long max_steps = 0;   ///< 0: none
   /// Once a grasp is kept (it passed the approach test), planning goes on at most this long for better
   /// ones, s (plan.settle; 0: until max_grasps or the budget). A clock: a run bounded by max_steps alone
   /// gives the same grasps on any machine only without it.
@@ -119,7 +119,8 @@ struct PlanRound {
   /// What became of the pre-grasps sent to auto-grasp (PlanResult's counters): tried, of which started in
   /// collision, closed without force closure, closed through the hand itself, closed with ε below min_epsilon.
   long candidates = 0, colliding = 0, open = 0, self_colliding = 0, weak = 0;
-  std::optional<double> first_seconds;  ///< when the round's first kept grasp was found, s after its search began (none: no grasp)
+  std::optional<double>
+      first_seconds;  ///< when the round's first kept grasp was found, s after its search began (none: no grasp)
 };
 /// A grasp the reach tried, by its index in RunResult::grasps.
 struct TriedGrasp {
@@ -131,8 +132,8 @@ struct TriedGrasp {
 
 struct RunResult {
   RunOutcome outcome = RunOutcome::BadInput;
-  std::string reason;                    ///< the failing stage's reason, or the reached grasp's
-  std::vector<StageReport> stages;       ///< load, localize, select, plan, reach
+  std::string reason;               ///< the failing stage's reason, or the reached grasp's
+  std::vector<StageReport> stages;  ///< load, localize, select, plan, reach
   double seconds = 0.0;
   // What was found, as far as the run got.
   std::string arm, hand;
@@ -142,14 +143,14 @@ struct RunResult {
   bool table_from_plane = false;
   std::string target;
   std::vector<PlanRound> rounds;
-  long not_held = 0;                     ///< force-closure grasps dropped because they did not hold in simulation
-  std::vector<PlannedGrasp> grasps;      ///< every round's, in the order tried (target frame)
+  long not_held = 0;                 ///< force-closure grasps dropped because they did not hold in simulation
+  std::vector<PlannedGrasp> grasps;  ///< every round's, in the order tried (target frame)
   std::vector<TriedGrasp> tried;
-  int chosen = -1;                       ///< index into grasps of the reached one
-  ReachResult reach;                     ///< the chosen grasp's reach (timed trajectory)
-  std::optional<ReachScene> scene;       ///< the reach scene (world = the arm's base)
-  std::optional<GraspSearchSpace> space; ///< the planner's search space (the grasps' variables)
-  std::optional<PlanProfile> profile;    ///< what the grasps were planned with (RunScene::plan_for and its overrides)
+  int chosen = -1;                        ///< index into grasps of the reached one
+  ReachResult reach;                      ///< the chosen grasp's reach (timed trajectory)
+  std::optional<ReachScene> scene;        ///< the reach scene (world = the arm's base)
+  std::optional<GraspSearchSpace> space;  ///< the planner's search space (the grasps' variables)
+  std::optional<PlanProfile> profile;     ///< what the grasps were planned with (RunScene::plan_for and its overrides)
   bool ok() const { return outcome == RunOutcome::Reached; }
   const StageReport& stage(RunStage s) const { return stages[static_cast<std::size_t>(s)]; }
   const PlannedGrasp* chosenGrasp() const { return chosen >= 0 ? &grasps[static_cast<std::size_t>(chosen)] : nullptr; }
@@ -157,7 +158,8 @@ struct RunResult {
 
 /// Runs the scene. Never throws for bad input or an outcome: both are in the result (a bug may still
 /// throw). `stop` bounds the whole run: it is passed to the planner's rounds and to the reach.
-RunResult runScene(const RunScene& scene, const RunOptions& options = {}, const TerminationCondition& stop = TerminationCondition::never());
+RunResult runScene(const RunScene& scene, const RunOptions& options = {},
+                   const TerminationCondition& stop = TerminationCondition::never());
 /// Reads the scene file (loadRunScene), then runs it; a bad file is the load stage's BadInput. `scene`
 /// receives what was read (for saveRunOutputs).
 RunResult runScene(const std::filesystem::path& scene_file, RunScene& scene, const RunOptions& options = {},
@@ -166,7 +168,8 @@ RunResult runScene(const std::filesystem::path& scene_file, RunScene& scene, con
 /// What the CLI writes for a run (docs/FORMATS.md, eigengrasp.run/1): result.json, and for a reached
 /// grasp trajectory.json (arm and hand groups), grasp.moveit.json and scene.gltf (Y-up, the arm nested as
 /// its tree, the trajectory animated), and reach.png unless `picture_size` is 0. Returns the files written.
-std::vector<std::filesystem::path> saveRunOutputs(const RunResult& result, const RunScene& scene, const std::filesystem::path& dir, int picture_size = 480);
+std::vector<std::filesystem::path> saveRunOutputs(const RunResult& result, const RunScene& scene,
+                                                  const std::filesystem::path& dir, int picture_size = 480);
 std::string runResultJson(const RunResult& result, const RunScene& scene);
 
 }  // namespace eigengrasp

@@ -25,13 +25,13 @@ struct SimulateReport {
   std::vector<std::string> link_names;  ///< the hand's links (SimResult::contact_links index them)
   SimSettings settings;
   ConvexDecomposition decomposition;
-  std::vector<SimResult> results;  ///< one per grasp, in the file's order
-  std::vector<bool> simulated;     ///< per grasp: false when the stop fired before it
-  std::vector<double> seconds;     ///< each grasp's simulation time, s
+  std::vector<SimResult> results;    ///< one per grasp, in the file's order
+  std::vector<bool> simulated;       ///< per grasp: false when the stop fired before it
+  std::vector<double> seconds;       ///< each grasp's simulation time, s
   std::vector<double> object_scale;  ///< per grasp, the object's scale (DexGraspBench's obj_scale); empty: 1 for all
   int held = 0;
-  int run = 0;                     ///< grasps simulated (all, unless the stop fired)
-  double model_seconds = 0.0;      ///< decomposition (or its cache) and MuJoCo's compile
+  int run = 0;                 ///< grasps simulated (all, unless the stop fired)
+  double model_seconds = 0.0;  ///< decomposition (or its cache) and MuJoCo's compile
   StopReason stopped = StopReason::None;
   std::shared_ptr<const SimulationModel> model;  ///< the compiled model (its MJCF, for the export)
 };
@@ -40,12 +40,15 @@ struct SimulateReport {
 std::vector<SimGrasp> simGrasps(const PlannedGrasps& planned, std::size_t max = 0);
 
 /// The model for a hand and an object mesh: the decomposition (cached) and MuJoCo's compile.
-std::shared_ptr<const SimulationModel> makeSimulationModel(const HandModel& hand, const Mesh& object, const std::string& object_name,
-                                                           const SimulateOptions& options, ConvexDecomposition* decomposition = nullptr);
+std::shared_ptr<const SimulationModel> makeSimulationModel(const HandModel& hand, const Mesh& object,
+                                                           const std::string& object_name,
+                                                           const SimulateOptions& options,
+                                                           ConvexDecomposition* decomposition = nullptr);
 
 /// Simulates every grasp (threads in parallel), checked against `stop` between grasps (steps: grasps done).
-SimulateReport simulateGrasps(const HandModel& hand, const Mesh& object, const std::string& object_name, const std::vector<SimGrasp>& grasps,
-                              const SimulateOptions& options, const TerminationCondition& stop = TerminationCondition::never());
+SimulateReport simulateGrasps(const HandModel& hand, const Mesh& object, const std::string& object_name,
+                              const std::vector<SimGrasp>& grasps, const SimulateOptions& options,
+                              const TerminationCondition& stop = TerminationCondition::never());
 
 /// DexGraspBench's grasps (eigengrasp/pipelines/dexgraspbench.hpp) with their own pre-grasps, grasps
 /// and squeezes, each on `object` scaled by its obj_scale (one model per scale; the report's model and

@@ -50,26 +50,26 @@ struct GraspVerdict {
   static GraspVerdict dropped(std::string why) { return {false, std::move(why), {}, std::nullopt}; }
 };
 
-
 struct PlannerOptions {
   /// Annealing chains. The work is split into this many chains whatever the thread count, and they
   /// advance in rounds of `round_steps` steps whose finds are merged in a fixed order, so a seed gives
   /// the same grasps on any number of threads when the stop is a step or grasp count.
   int chains = 4;
-  int threads = 2;                      ///< threads that run the chains (at most `chains` are used)
-  long round_steps = 32;                ///< steps each chain takes between merges
+  int threads = 2;        ///< threads that run the chains (at most `chains` are used)
+  long round_steps = 32;  ///< steps each chain takes between merges
   EnergyType energy = EnergyType::GuidedPotentialQuality;
   AnnealingParams annealing = AnnealingParams::online();
-  long restart_steps = 1500;            ///< a chain re-anneals (k back to K0) after this many steps
-  double contact_candidate_mm = 12.0;   ///< with the contact energy: states below this go to auto-grasp
+  long restart_steps = 1500;           ///< a chain re-anneals (k back to K0) after this many steps
+  double contact_candidate_mm = 12.0;  ///< with the contact energy: states below this go to auto-grasp
   /// Every this many steps the lowest-energy state the chain accepted in them goes to auto-grasp too, as
   /// GraspIt!'s on-line planner tests states that improve on its best, not only closed ones (0: only
   /// states whose potential quality closes, or below contact_candidate_mm).
   long best_candidate_steps = 50;
-  int max_grasps = 20;                  ///< distinct grasps kept
-  double distinct = 0.2;                ///< GraspIt!'s state distance below which two grasps are the same
-  double approach_distance = 0.03;      ///< before closing, the hand moves in along its approach until it touches, up to this, m
-  int cone_edges = 8;                   ///< friction cone edges in the wrench space
+  int max_grasps = 20;    ///< distinct grasps kept
+  double distinct = 0.2;  ///< GraspIt!'s state distance below which two grasps are the same
+  double approach_distance =
+      0.03;            ///< before closing, the hand moves in along its approach until it touches, up to this, m
+  int cone_edges = 8;  ///< friction cone edges in the wrench space
   /// The friction the kept grasps must close with: when > 0, every contact's μ is this in the closure
   /// test and ε (and on the kept contacts), instead of the hand file's materials (GraspIt!'s rubber
   /// fingertips carry μ = 1). The simulation's protocol has 0.6: a grasp that closes only with more
@@ -118,21 +118,21 @@ struct PlannedGrasp {
   /// The closed grasp's palm pose: the searched one, backed off (≤ 5 cm) along the approach if it penetrated
   /// the object, then moved in along the approach until a link touched (the wrist does not move while closing).
   Transform T_object_palm{Transform::Identity()};
-  Eigen::VectorXd amplitudes;                      ///< the searched (pre-grasp) eigengrasp amplitudes
-  Eigen::VectorXd pre_grasp;                       ///< pre-grasp posture (posture joints, rad / m)
-  Eigen::VectorXd posture;                         ///< closed posture after auto-grasp
+  Eigen::VectorXd amplitudes;  ///< the searched (pre-grasp) eigengrasp amplitudes
+  Eigen::VectorXd pre_grasp;   ///< pre-grasp posture (posture joints, rad / m)
+  Eigen::VectorXd posture;     ///< closed posture after auto-grasp
   std::vector<GraspContact> contacts;
   /// The physics of the grasp (PlannerOptions::squeeze): where the fingers start the closing
   /// (squeeze.pre_grasp, DexGraspBench's pre-grasp; `pre_grasp` above is where the search stood, the
   /// arm's approach posture), the servo targets that press the object, the contact forces they were
   /// planned from and the margin.
   SqueezePlan squeeze;
-  GraspQuality quality;                            ///< ε and volume of the contacts' wrench space
-  double energy = 0.0;                             ///< search energy of the pre-grasp
-  double time_found = 0.0;                         ///< s since plan() started, when form closure was established
-  double time_evaluated = 0.0;                     ///< s since plan() started, when ε and volume were known
-  std::vector<double> values;                      ///< the search variables
-  IntentDistance intent;                           ///< how far it is from the targets (answers = true without any)
+  GraspQuality quality;         ///< ε and volume of the contacts' wrench space
+  double energy = 0.0;          ///< search energy of the pre-grasp
+  double time_found = 0.0;      ///< s since plan() started, when form closure was established
+  double time_evaluated = 0.0;  ///< s since plan() started, when ε and volume were known
+  std::vector<double> values;   ///< the search variables
+  IntentDistance intent;        ///< how far it is from the targets (answers = true without any)
   int chain = 0;
   /// The step of its chain (round × round_steps + step in the round) when it was found: with `chain`,
   /// the order of discovery, the same on any thread count (time_found is a clock's).
@@ -158,25 +158,26 @@ struct PlanResult {
   /// Those that answer the targets first, best ε first; then (up to max_grasps) form-closure grasps
   /// outside the trust regions, nearest first (PlannedGrasp::intent).
   std::vector<PlannedGrasp> grasps;
-  int answering = 0;              ///< how many of `grasps` answer the targets (all of them without targets)
+  int answering = 0;  ///< how many of `grasps` answer the targets (all of them without targets)
   long steps = 0;
-  long legal_steps = 0;  ///< steps that moved to a (legal) neighbour
-  long candidates = 0;            ///< pre-grasps sent to auto-grasp
-  long candidates_colliding = 0;  ///< … of which started in collision (auto-grasp refused them)
-  long candidates_open = 0;       ///< … of which closed but not into force closure
+  long legal_steps = 0;                ///< steps that moved to a (legal) neighbour
+  long candidates = 0;                 ///< pre-grasps sent to auto-grasp
+  long candidates_colliding = 0;       ///< … of which started in collision (auto-grasp refused them)
+  long candidates_open = 0;            ///< … of which closed but not into force closure
   long candidates_self_colliding = 0;  ///< … of which closed with links through each other
-  long candidates_weak = 0;       ///< … of which closed, with ε below PlannerOptions::min_epsilon
-  long duplicates = 0;            ///< force-closure grasps within `distinct` of one kept in an earlier round (never asked about)
-  long rejected = 0;              ///< force-closure grasps PlannerOptions::accept dropped
-  std::string last_rejection;     ///< the reason it gave for the last of them
-  StopReason stopped = StopReason::None;  ///< why the termination condition fired (None: max_grasps reached, or a failure)
+  long candidates_weak = 0;            ///< … of which closed, with ε below PlannerOptions::min_epsilon
+  long duplicates = 0;  ///< force-closure grasps within `distinct` of one kept in an earlier round (never asked about)
+  long rejected = 0;    ///< force-closure grasps PlannerOptions::accept dropped
+  std::string last_rejection;  ///< the reason it gave for the last of them
+  StopReason stopped =
+      StopReason::None;  ///< why the termination condition fired (None: max_grasps reached, or a failure)
   double seconds = 0.0;
   /// When the first of `grasps` was found, s after the search began (none: no grasp).
   std::optional<double> first_found;
 };
 
 class GraspPlanner {
-public:
+ public:
   /// Builds the scene once. Throws InvalidArgument for an empty or open object mesh (metres, object frame).
   GraspPlanner(const HandModel& hand, std::shared_ptr<const Mesh> object, PlannerOptions options = {});
   ~GraspPlanner();
@@ -196,7 +197,7 @@ public:
   /// GraspIt!'s state distance between two palm poses: max(|Δt| / max radius, 0.5·|Δangle| / π).
   double distance(const Transform& a, const Transform& b) const;
 
-private:
+ private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
   PlannerOptions options_;

@@ -45,14 +45,24 @@ struct ReachOptions {
 void validateReachOptions(const ReachOptions& options, const std::string& where);
 
 struct Waypoint {
-  double t = 0.0;        ///< s from the start (0 everywhere if not timed)
-  Eigen::VectorXd q;     ///< full tree configuration (arm, then hand), rad / m
+  double t = 0.0;     ///< s from the start (0 everywhere if not timed)
+  Eigen::VectorXd q;  ///< full tree configuration (arm, then hand), rad / m
   PathSegment segment = PathSegment::Reach;
 };
 
 struct ReachResult {
   /// Timeout: OMPL's plan_time ran out; Stopped: the caller's termination condition fired.
-  enum class Status { Reached, NoIk, PreGraspInCollision, GraspInCollision, ApproachBlocked, NoPath, Timeout, StartInCollision, Stopped };
+  enum class Status {
+    Reached,
+    NoIk,
+    PreGraspInCollision,
+    GraspInCollision,
+    ApproachBlocked,
+    NoPath,
+    Timeout,
+    StartInCollision,
+    Stopped
+  };
   Status status = Status::NoPath;
   std::string reason;
   std::vector<Waypoint> trajectory;      ///< the checked waypoints (t: the knot times when timed)
@@ -77,7 +87,6 @@ struct ReachGoal {
   std::shared_ptr<const ReachResult> approach;
 };
 
-
 /// The planners planReach can use by name.
 std::vector<std::string> plannerNames();
 
@@ -86,7 +95,8 @@ std::vector<std::string> plannerNames();
 /// approach and the closing are free…") q_pre_grasp and q_grasp are set and `trajectory` holds the untimed approach
 /// (Approach, from the pre-grasp), closing (Close) and squeeze (Squeeze) waypoints; there is no path from the start
 /// yet. A filter for planned grasps at a few milliseconds each (OMPL is the costly part). Throws as planReach.
-ReachResult planApproach(const CollisionWorld& world, const Eigen::VectorXd& q_start, const ReachGoal& goal, int target, const ReachOptions& options = {},
+ReachResult planApproach(const CollisionWorld& world, const Eigen::VectorXd& q_start, const ReachGoal& goal, int target,
+                         const ReachOptions& options = {},
                          const TerminationCondition& stop = TerminationCondition::never());
 
 /// Plans the reach from q_start (a full configuration) to the goal; `target` is the world object being
@@ -94,7 +104,8 @@ ReachResult planApproach(const CollisionWorld& world, const Eigen::VectorXd& q_s
 /// OMPL stops at options.plan_time or when `stop` fires (its steps: OMPL's termination checks), IK on
 /// its restarts or `stop`. A goal with its approach known goes on from it.
 /// Throws InvalidArgument for wrong sizes, non-finite values, an unknown planner or options out of range.
-ReachResult planReach(const CollisionWorld& world, const Eigen::VectorXd& q_start, const ReachGoal& goal, int target, const ReachOptions& options = {},
+ReachResult planReach(const CollisionWorld& world, const Eigen::VectorXd& q_start, const ReachGoal& goal, int target,
+                      const ReachOptions& options = {},
                       const TerminationCondition& stop = TerminationCondition::never());
 
 struct RankedGrasp {
@@ -109,7 +120,8 @@ struct Ranking {
 };
 /// Goals in quality order (best first); stops after n reachable ones, or when `stop` fires (asked before
 /// each goal with {goals tried, reachable found}, and inside each reach; `untried` counts the rest).
-Ranking rankByReachability(const CollisionWorld& world, const Eigen::VectorXd& q_start, const std::vector<ReachGoal>& goals, int target, int n,
-                           const ReachOptions& options = {}, const TerminationCondition& stop = TerminationCondition::never());
+Ranking rankByReachability(const CollisionWorld& world, const Eigen::VectorXd& q_start,
+                           const std::vector<ReachGoal>& goals, int target, int n, const ReachOptions& options = {},
+                           const TerminationCondition& stop = TerminationCondition::never());
 
 }  // namespace eigengrasp

@@ -26,7 +26,7 @@ const char* toString(PathSegment segment);
 
 struct TrajectoryPoint {
   Eigen::VectorXd positions, velocities, accelerations;  ///< rad (m), rad/s, rad/s²
-  double time_from_start = 0.0;                           ///< s
+  double time_from_start = 0.0;                          ///< s
 };
 struct JointTrajectory {
   std::vector<std::string> joint_names;
@@ -43,18 +43,20 @@ struct TimingOptions {
 /// A reach's trajectory in time, as two groups that share their knot times.
 struct TimedTrajectory {
   JointTrajectory arm, hand;
-  std::vector<PathSegment> segments;  ///< per knot: the segment it belongs to
-  std::vector<double> waypoint_times; ///< per waypoint given: its time, s
-  double duration = 0.0;              ///< s
-  double max_deviation = 0.0;         ///< the largest found, from the straight segments
+  std::vector<PathSegment> segments;   ///< per knot: the segment it belongs to
+  std::vector<double> waypoint_times;  ///< per waypoint given: its time, s
+  double duration = 0.0;               ///< s
+  double max_deviation = 0.0;          ///< the largest found, from the straight segments
 };
 
 /// Times `path` (full configurations of `arm`'s tree). Throws InvalidArgument for an empty path, a
 /// waypoint of the wrong size or not finite, or options out of range.
-TimedTrajectory timeParameterize(const ArmModel& arm, const std::vector<Waypoint>& path, const TimingOptions& options = {});
+TimedTrajectory timeParameterize(const ArmModel& arm, const std::vector<Waypoint>& path,
+                                 const TimingOptions& options = {});
 
 /// The trajectory's largest |velocity| / limit and |acceleration| / limit over both groups, sampled
 /// `samples` times per knot interval of the cubic (what a checker of the limits does).
-std::pair<double, double> limitRatios(const ArmModel& arm, const TimedTrajectory& t, const TimingOptions& options = {}, int samples = 20);
+std::pair<double, double> limitRatios(const ArmModel& arm, const TimedTrajectory& t, const TimingOptions& options = {},
+                                      int samples = 20);
 
 }  // namespace eigengrasp

@@ -35,14 +35,14 @@ std::optional<SimProtocol> parseSimProtocol(const std::string& text);
 /// The protocol's constants (DexGraspBench's force-closure settings by default). SI units.
 struct SimSettings {
   SimProtocol protocol = SimProtocol::Force;
-  double timestep = 0.004;             ///< s
-  double friction = 0.6;               ///< sliding
-  double torsional_friction = 0.02;    ///< m (MuJoCo's torsional coefficient)
+  double timestep = 0.004;           ///< s
+  double friction = 0.6;             ///< sliding
+  double torsional_friction = 0.02;  ///< m (MuJoCo's torsional coefficient)
   double impratio = 10.0;
   int noslip_iterations = 2;
-  int solver_iterations = 100;         ///< MuJoCo's defaults
+  int solver_iterations = 100;  ///< MuJoCo's defaults
   double solver_tolerance = 1e-8;
-  double kp = 5.0;                     ///< position servo gain, N·m/rad (N/m for prismatic joints)
+  double kp = 5.0;  ///< position servo gain, N·m/rad (N/m for prismatic joints)
   /// Every hand joint's damping, N·m·s/rad (with the link masses' floors in the model, it keeps the
   /// kp = 5 servos on finger links of a few grams from ringing faster than the 4 ms step can follow).
   double joint_damping = 0.1;
@@ -55,13 +55,13 @@ struct SimSettings {
   /// How far a prismatic posture joint moves for one radian of `squeeze` and `pre_open`, m/rad: 0.2 rad of
   /// squeeze moves a gripper's finger 1 cm.
   double prismatic_scale = 0.05;
-  int max_hull_vertices = 64;          ///< per hand collision hull (convexHullLimited)
-  double object_mass = 0.1;            ///< kg (the decomposition's density is scaled to it)
-  double force_per_mass = 10.0;        ///< N/kg: the push is force_per_mass × object_mass
-  int test_steps = 500;                ///< per direction (2 s at 4 ms)
-  int approach_steps = 100;            ///< pre-grasp → grasp (DexGraspBench: 10 targets × 10 steps)
-  int squeeze_steps = 100;             ///< grasp → squeeze
-  int settle_steps = 0;                ///< at the squeeze, before the test
+  int max_hull_vertices = 64;    ///< per hand collision hull (convexHullLimited)
+  double object_mass = 0.1;      ///< kg (the decomposition's density is scaled to it)
+  double force_per_mass = 10.0;  ///< N/kg: the push is force_per_mass × object_mass
+  int test_steps = 500;          ///< per direction (2 s at 4 ms)
+  int approach_steps = 100;      ///< pre-grasp → grasp (DexGraspBench: 10 targets × 10 steps)
+  int squeeze_steps = 100;       ///< grasp → squeeze
+  int settle_steps = 0;          ///< at the squeeze, before the test
   /// How far the Balanced and Closing squeezes close beyond the grasp: the joint that moves most moves
   /// this much (rad; the others in proportion), clamped to the joint limits.
   double squeeze = 0.2;
@@ -69,18 +69,18 @@ struct SimSettings {
   /// recipes (Given is refused). Forces and Balanced need the grasp's contacts; without them the squeeze
   /// is along the closing direction (SimResult::squeeze_recipe says which was used).
   SqueezeRecipe squeeze_recipe = SqueezeRecipe::Balanced;
-  double plan_friction = 0.3;          ///< Forces: the cones the forces are planned in
-  double squeeze_safety = 2.0;         ///< Forces: the grip over the least that resists every push
-  double max_squeeze_offset = 0.6;     ///< Forces: rad, no servo target further from the grasp
-  double squeeze_depth = 0.02;         ///< m (Normals; Barrett held best at 1–3 cm, docs/PERFORMANCE.md)
+  double plan_friction = 0.3;       ///< Forces: the cones the forces are planned in
+  double squeeze_safety = 2.0;      ///< Forces: the grip over the least that resists every push
+  double max_squeeze_offset = 0.6;  ///< Forces: rad, no servo target further from the grasp
+  double squeeze_depth = 0.02;      ///< m (Normals; Barrett held best at 1–3 cm, docs/PERFORMANCE.md)
   /// The pre-grasp, unless the grasp gives its own: the grasp opened this much along the closing motion
   /// (rad at the fastest joint), so the fingers meet the object together, as DexGraspBench's pre-grasps
   /// are the grasp backed off a little, not a search's start.
   double pre_open = 0.1;
-  double max_translation = 0.05;       ///< m
+  double max_translation = 0.05;             ///< m
   double max_rotation = 0.2617993877991494;  ///< rad (15°)
-  double max_penetration = 0.01;       ///< m: deeper at the pre-grasp posture fails before the test (DexGraspBench)
-  int check_every = 10;                ///< steps between displacement checks (a direction stops at its first failure)
+  double max_penetration = 0.01;  ///< m: deeper at the pre-grasp posture fails before the test (DexGraspBench)
+  int check_every = 10;           ///< steps between displacement checks (a direction stops at its first failure)
   /// A push also ends, held, once the object has settled: for this many checks running (5: 0.2 s) its speeds are
   /// below rest_speed (m/s) and rest_angular_speed (rad/s) and, doubled for the rest of the push, would
   /// leave it within half the bounds (soft contacts creep by a few mm/s under a steady push). 0: every
@@ -89,8 +89,8 @@ struct SimSettings {
   double rest_speed = 0.01;
   double rest_angular_speed = 0.05;
   // The tabletop protocol.
-  double gravity = 9.81;               ///< m/s²
-  double lift_height = 0.10;           ///< m
+  double gravity = 9.81;      ///< m/s²
+  double lift_height = 0.10;  ///< m
   int lift_steps = 250;
   int hold_steps = 250;
 };
@@ -142,20 +142,20 @@ struct SimResult {
   SimOutcome outcome = SimOutcome::Unstable;
   bool held() const { return outcome == SimOutcome::Held; }
   std::string reason;
-  int failed_direction = -1;      ///< the push that failed (force protocol), -1 if none
-  double translation = 0.0;       ///< m: the object's at the end (the failed push's, else the largest)
-  double rotation = 0.0;          ///< rad: likewise
+  int failed_direction = -1;  ///< the push that failed (force protocol), -1 if none
+  double translation = 0.0;   ///< m: the object's at the end (the failed push's, else the largest)
+  double rotation = 0.0;      ///< rad: likewise
   double penetration =
       0.0;  ///< m: deepest hand–object penetration at the pre-grasp posture, as DexGraspBench checks (0: none)
-  int contacts = 0;               ///< hand–object contacts after the squeeze
-  std::vector<int> contact_links; ///< the hand links (tree indices) touching the object after the squeeze, sorted
-  std::vector<PushResult> pushes; ///< those run (a failure stops the rest)
+  int contacts = 0;                ///< hand–object contacts after the squeeze
+  std::vector<int> contact_links;  ///< the hand links (tree indices) touching the object after the squeeze, sorted
+  std::vector<PushResult> pushes;  ///< those run (a failure stops the rest)
   /// How the squeeze was made: Given (the grasp's own), the settings' recipe, or Closing when the grasp
   /// has no contacts for it; with its force plan's status and margin (N, 0 without forces).
   SqueezeRecipe squeeze_recipe = SqueezeRecipe::Closing;
   ForcePlanStatus force_plan = ForcePlanStatus::NotUsed;
   double force_margin = 0.0;
-  long steps = 0;                 ///< simulation steps taken
+  long steps = 0;  ///< simulation steps taken
   /// Where the bodies ended (for pictures): the object and every hand link, world = object's start frame.
   Transform T_world_object{Transform::Identity()};
   std::vector<Transform> T_world_link;
@@ -167,7 +167,7 @@ class SimulationData;
 /// (so the simulated hand is the planned hand, whatever file it came from) and the object's convex
 /// decomposition. Throws Error naming the hand file when MuJoCo refuses the model, with MuJoCo's text.
 class SimulationModel {
-public:
+ public:
   SimulationModel(const HandModel& hand, const ConvexDecomposition& object, const SimSettings& settings = {},
                   const std::string& object_name = "object");
   ~SimulationModel();
@@ -197,25 +197,27 @@ public:
 
   struct Impl;  // opaque (MuJoCo's model and the index maps)
 
-private:
+ private:
   friend class SimulationData;
   friend SimResult simulateGrasp(const SimulationModel&, SimulationData&, const SimGrasp&);
   friend SqueezePlan simulationSqueeze(const SimulationModel&, const SimGrasp&);
-  friend std::vector<Transform> simulatedLinkPoses(const SimulationModel&, SimulationData&, const Transform&, const Eigen::VectorXd&);
+  friend std::vector<Transform> simulatedLinkPoses(const SimulationModel&, SimulationData&, const Transform&,
+                                                   const Eigen::VectorXd&);
   std::unique_ptr<Impl> impl_;
 };
 
 /// One thread's workspace for a SimulationModel (MuJoCo's mjData).
 class SimulationData {
-public:
+ public:
   explicit SimulationData(const SimulationModel& model);
   ~SimulationData();
   SimulationData(const SimulationData&) = delete;
   SimulationData& operator=(const SimulationData&) = delete;
 
-private:
+ private:
   friend SimResult simulateGrasp(const SimulationModel&, SimulationData&, const SimGrasp&);
-  friend std::vector<Transform> simulatedLinkPoses(const SimulationModel&, SimulationData&, const Transform&, const Eigen::VectorXd&);
+  friend std::vector<Transform> simulatedLinkPoses(const SimulationModel&, SimulationData&, const Transform&,
+                                                   const Eigen::VectorXd&);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
@@ -229,11 +231,11 @@ SimResult simulateGrasp(const SimulationModel& model, SimulationData& data, cons
 
 /// Where MuJoCo puts every hand link (object frame) for a palm pose and posture, before any step: the
 /// model's kinematics, to compare with the planner's (HandState). Throws as simulateGrasp for bad input.
-std::vector<Transform> simulatedLinkPoses(const SimulationModel& model, SimulationData& data, const Transform& T_object_palm,
-                                          const Eigen::VectorXd& posture);
+std::vector<Transform> simulatedLinkPoses(const SimulationModel& model, SimulationData& data,
+                                          const Transform& T_object_palm, const Eigen::VectorXd& posture);
 
 /// The hand holding the object where the simulation left them, four views, to a PNG.
-void saveSimulationPicture(const HandModel& hand, const Mesh& object, const SimResult& result, const std::filesystem::path& path,
-                           int tile_size = 320);
+void saveSimulationPicture(const HandModel& hand, const Mesh& object, const SimResult& result,
+                           const std::filesystem::path& path, int tile_size = 320);
 
 }  // namespace eigengrasp

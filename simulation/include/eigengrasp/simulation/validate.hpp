@@ -15,7 +15,8 @@ namespace eigengrasp {
 /// search stood, often wide open, and is not used).
 SimGrasp simGrasp(const PlannedGrasp& grasp);
 /// The same from a grasp's parts (a grasps file's): palm, closed posture and the planner's contacts.
-SimGrasp simGrasp(const Transform& T_object_palm, const Eigen::VectorXd& posture, const std::vector<GraspContact>& contacts);
+SimGrasp simGrasp(const Transform& T_object_palm, const Eigen::VectorXd& posture,
+                  const std::vector<GraspContact>& contacts);
 
 /// A grasp's physics made gentler (or firmer, press > 1): its closing started `start` of the way from the grasp to its
 /// own start, and its squeeze pressing `press` of the way from the grasp to its targets (torques and forces scaled with
@@ -50,14 +51,14 @@ std::function<GraspVerdict(const PlannedGrasp&)> heldInSimulation(
 
 /// Workspaces for one model, handed out to whichever thread asks (no thread keeps one).
 class SimulationDataPool {
-public:
+ public:
   explicit SimulationDataPool(std::shared_ptr<const SimulationModel> model);
   ~SimulationDataPool();
   /// Simulates on a free workspace (made when none is free).
   SimResult simulate(const SimGrasp& grasp);
   const SimulationModel& model() const { return *model_; }
 
-private:
+ private:
   std::shared_ptr<const SimulationModel> model_;
   struct Impl;
   std::unique_ptr<Impl> impl_;
